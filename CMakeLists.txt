@@ -1,0 +1,39 @@
+cmake_minimum_required(VERSION 3.25)
+project(mmca VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Hybrid-automaton control of mobile manipulators, verified before it moves a robot")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+option(MMCA_BUILD_TESTS "Build the Catch2 test suites" ON)
+option(MMCA_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(MMCA_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+# The installed robot library (INTERFACE lookup falls back to it); the source tree is used in place.
+set(MMCA_ROBOT_LIB_DIR ${PROJECT_SOURCE_DIR}/robots/lib)
+
+include(cmake/Dependencies.cmake)
+
+# One component, one folder, one target. Components are added in dependency order; a folder
+# that does not yet hold a CMakeLists.txt is skipped so that the tree builds at every step.
+foreach(component dsl compiler robots analysis runtime tools)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/${component}/CMakeLists.txt)
+    add_subdirectory(${component})
+  endif()
+endforeach()
+
+if(MMCA_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(MMCA_BUILD_BENCH AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()

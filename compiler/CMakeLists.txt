@@ -1,0 +1,17 @@
+# Two targets in one folder, as the architecture says:
+#   mmca::ir        IR types, JSON I/O and the expression library (src/ir/)
+#   mmca::compiler  semantic analysis and lowering of the dsl AST to the IR (src/compiler/)
+file(GLOB MMCA_IR_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/ir/*.cpp)
+add_library(mmca_ir ${MMCA_IR_SOURCES})
+add_library(mmca::ir ALIAS mmca_ir)
+target_include_directories(mmca_ir PUBLIC include)
+target_link_libraries(mmca_ir PUBLIC nlohmann_json::nlohmann_json PRIVATE Boost::headers)
+
+file(GLOB MMCA_COMPILER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/compiler/*.cpp)
+if(MMCA_COMPILER_SOURCES)
+  add_library(mmca_compiler ${MMCA_COMPILER_SOURCES})
+  add_library(mmca::compiler ALIAS mmca_compiler)
+  target_include_directories(mmca_compiler PUBLIC include)
+  target_compile_definitions(mmca_compiler PRIVATE MMCA_ROBOT_LIB_DIR="${MMCA_ROBOT_LIB_DIR}")
+  target_link_libraries(mmca_compiler PUBLIC mmca_ir mmca_dsl)
+endif()

@@ -1,0 +1,31 @@
+// JSON form of the IR: lossless round trip, versioned (docs/ir.md documents every key).
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "mmca/ir/ir.hpp"
+
+namespace mmca::ir {
+
+/// Thrown when a document is not a valid IR: names the JSON pointer of the offending value,
+/// e.g. "/nodes/2/flows/0/rhs: unknown operator 'foo'" or "unsupported schema_version 7".
+class IrFormatError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+nlohmann::json to_json(const Program& program);
+Program program_from_json(const nlohmann::json& document);  // throws IrFormatError
+
+nlohmann::json to_json(const Expr& e);
+Expr expr_from_json(const nlohmann::json& j, const std::string& pointer = "");
+
+/// Reads / writes a file. write_ir_file writes to a temporary file beside the target and renames
+/// it, so a failure never leaves a half-written IR behind. Both throw std::runtime_error on I/O.
+Program read_ir_file(const std::string& path);
+void write_ir_file(const Program& program, const std::string& path);
+
+}  // namespace mmca::ir

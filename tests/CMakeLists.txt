@@ -1,0 +1,21 @@
+# Catch2 v2 is one large header: its main is compiled once, here, and linked into every suite.
+add_library(mmca_catch_main OBJECT common/catch_main.cpp)
+target_link_libraries(mmca_catch_main PUBLIC Catch2::Catch2)
+
+# mmca_add_test_suite(NAME SOURCES... LIBS ...): one Catch2 executable per component,
+# every TEST_CASE discovered as its own ctest.
+function(mmca_add_test_suite name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES} $<TARGET_OBJECTS:mmca_catch_main>)
+  target_link_libraries(${name} PRIVATE Catch2::Catch2 ${ARG_LIBS})
+  target_compile_definitions(${name} PRIVATE
+    MMCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MMCA_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    MMCA_EXE="${PROJECT_BINARY_DIR}/bin/mmca")
+  catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT 600)
+endfunction()
+
+foreach(component dsl compiler robots analysis runtime tools)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)
+    add_subdirectory(${component})
+  endif()
+endforeach()
