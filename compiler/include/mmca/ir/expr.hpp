@@ -123,10 +123,19 @@ class CompiledExpr {
   CompiledExpr() = default;
   explicit CompiledExpr(const Expr& e);
 
+  /// Throws std::invalid_argument if `at.x` / `at.u` are shorter than the variables / inputs the
+  /// expression uses (checked once at entry; the loop itself does no checks and no allocation).
+  /// Thread-safe for stack_depth() <= kLocalStack (the stack then lives on the C++ stack).
   double eval(const EvalPoint& at) const;
   bool holds(const EvalPoint& at) const { return eval(at) != 0.0; }
   bool empty() const { return code_.empty(); }
   std::size_t stack_depth() const { return max_depth_; }
+  /// Number of variables / inputs the expression needs (largest index used + 1).
+  int num_vars() const { return num_vars_; }
+  int num_inputs() const { return num_inputs_; }
+  /// Number of instructions of the postfix program.
+  std::size_t size() const { return code_.size(); }
+  static constexpr std::size_t kLocalStack = 64;
 
  private:
   struct Instr {
@@ -136,6 +145,8 @@ class CompiledExpr {
   };
   std::vector<Instr> code_;
   std::size_t max_depth_ = 0;
+  int num_vars_ = 0;
+  int num_inputs_ = 0;
   mutable std::vector<double> stack_;  // sized once at compile time; eval never grows it
 };
 

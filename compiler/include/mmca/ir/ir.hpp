@@ -11,6 +11,7 @@
 // source location. The JSON form (ir_json.hpp) is versioned and documented in docs/ir.md.
 #pragma once
 
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -197,6 +198,23 @@ struct Verify {
   friend bool operator==(const Verify&, const Verify&) = default;
 };
 
+namespace detail {
+/// Storage behind Program::names(): the spans it returns point here. Not part of the value of a
+/// Program: copies start empty and operator== ignores it. Refreshed (under a lock) in place, so
+/// spans from earlier calls stay valid while the program lives and its names do not change.
+struct NameCache {
+  NameCache() = default;
+  NameCache(const NameCache&) {}
+  NameCache& operator=(const NameCache&) { return *this; }
+  friend bool operator==(const NameCache&, const NameCache&) { return true; }
+
+  mutable std::mutex mutex;
+  mutable std::vector<std::string> variables;
+  mutable std::vector<std::string> nodes;
+  mutable std::vector<std::vector<std::string>> inputs;  // per node
+};
+}  // namespace detail
+
 struct Program {
   int schema_version = kSchemaVersion;
   std::vector<std::string> files;  // SourceLoc::file indexes this; files[0] is the spec
@@ -214,9 +232,12 @@ struct Program {
   /// "End" for kEndNode, else the node's name.
   const std::string& node_name(int index) const;
   /// Names for printing expressions of node `node` (inputs of that node; -1 for none).
+  /// The spans stay valid while the program lives and its names do not change.
   ExprNames names(int node = -1) const;
 
   friend bool operator==(const Program&, const Program&) = default;
+
+  detail::NameCache name_cache_;  // internal: storage for names(); not part of the value
 };
 
 }  // namespace mmca::ir

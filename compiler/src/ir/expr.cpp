@@ -1,0 +1,424 @@
+// Operator table, construction helpers, printing and the flat (postfix) evaluator.
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "mmca/ir/expr.hpp"
+
+namespace mmca::ir {
+namespace {
+
+struct OpInfo {
+  Op op;
+  const char* name;
+  int arity;
+};
+
+// One row per Op, in enum order (checked below). Leaves and `neg` have word spellings so that
+// every name is unique: "-" is subtraction, "neg" is negation.
+constexpr OpInfo kOps[] = {
+    {Op::Const, "const", 0},    {Op::Var, "var", 0},     {Op::Input, "input", 0},
+    {Op::InNode, "in_node", 0}, {Op::Neg, "neg", 1},     {Op::Not, "NOT", 1},
+    {Op::Add, "+", 2},          {Op::Sub, "-", 2},       {Op::Mul, "*", 2},
+    {Op::Div, "/", 2},          {Op::Pow, "^", 2},       {Op::Lt, "<", 2},
+    {Op::Le, "<=", 2},          {Op::Gt, ">", 2},        {Op::Ge, ">=", 2},
+    {Op::Eq, "==", 2},          {Op::Ne, "!=", 2},       {Op::And, "AND", 2},
+    {Op::Or, "OR", 2},          {Op::Sin, "sin", 1},     {Op::Cos, "cos", 1},
+    {Op::Tan, "tan", 1},        {Op::Asin, "asin", 1},   {Op::Acos, "acos", 1},
+    {Op::Atan, "atan", 1},      {Op::Atan2, "atan2", 2}, {Op::Exp, "exp", 1},
+    {Op::Log, "log", 1},        {Op::Sqrt, "sqrt", 1},   {Op::Abs, "abs", 1},
+    {Op::Min, "min", 2},        {Op::Max, "max", 2},
+};
+constexpr bool table_in_enum_order() {
+  for (std::size_t i = 0; i < std::size(kOps); ++i)
+    if (static_cast<std::size_t>(kOps[i].op) != i) return false;
+  return true;
+}
+static_assert(table_in_enum_order(), "kOps must list every Op in declaration order");
+static_assert(std::size(kOps) == static_cast<std::size_t>(Op::Max) + 1);
+
+const OpInfo& info(Op op) {
+  const auto i = static_cast<std::size_t>(op);
+  if (i >= std::size(kOps)) throw std::invalid_argument("invalid Op value " + std::to_string(i));
+  return kOps[i];
+}
+
+bool is_comparison(Op op) {
+  return op >= Op::Lt && op <= Op::Ne;
+}
+bool is_function(Op op) {
+  return op >= Op::Sin;
+}
+
+}  // namespace
+
+const char* op_name(Op op) {
+  return info(op).name;
+}
+
+std::optional<Op> op_from_name(const std::string& name) {
+  for (const auto& row : kOps)
+    if (name == row.name) return row.op;
+  return std::nullopt;
+}
+
+int op_arity(Op op) {
+  return info(op).arity;
+}
+
+// ---- construction ---------------------------------------------------------------------------
+
+Expr make_const(double value, Dim dim, SourceLoc loc) {
+  Expr e;
+  e.op = Op::Const;
+  e.value = value;
+  e.dim = dim;
+  e.loc = loc;
+  return e;
+}
+
+Expr make_bool(bool value, SourceLoc loc) {
+  Expr e = make_const(value ? 1.0 : 0.0, Dim::none(), loc);
+  e.boolean = true;
+  return e;
+}
+
+Expr make_var(int index, Dim dim, SourceLoc loc) {
+  Expr e;
+  e.op = Op::Var;
+  e.index = index;
+  e.dim = dim;
+  e.loc = loc;
+  return e;
+}
+
+Expr make_input(int index, Dim dim, SourceLoc loc) {
+  Expr e = make_var(index, dim, loc);
+  e.op = Op::Input;
+  return e;
+}
+
+// The result's dimension follows from the arguments where it can (the caller may overwrite it):
+// products and quotients combine, Pow with a constant integer exponent multiplies, sums and
+// min/max take the first argument's, predicates and transcendental functions are dimensionless
+// (sqrt halves even exponents).
+Expr make_op(Op op, std::vector<Expr> args, SourceLoc loc) {
+  if (static_cast<int>(args.size()) != op_arity(op))
+    throw std::invalid_argument(std::string("operator '") + op_name(op) + "' takes " +
+                                std::to_string(op_arity(op)) + " arguments, got " +
+                                std::to_string(args.size()));
+  Expr e;
+  e.op = op;
+  e.loc = loc;
+  switch (op) {
+    case Op::Neg:
+    case Op::Add:
+    case Op::Sub:
+    case Op::Abs:
+    case Op::Min:
+    case Op::Max:
+      e.dim = args[0].dim;
+      break;
+    case Op::Mul:
+      e.dim = args[0].dim * args[1].dim;
+      break;
+    case Op::Div:
+      e.dim = args[0].dim / args[1].dim;
+      break;
+    case Op::Pow:
+      if (args[1].op == Op::Const && std::nearbyint(args[1].value) == args[1].value &&
+          std::abs(args[1].value) <= 64)
+        e.dim = args[0].dim.pow(static_cast<int>(args[1].value));
+      break;
+    case Op::Sqrt: {
+      Dim d = args[0].dim;
+      bool even = true;
+      for (auto x : d.exp) even = even && (x % 2 == 0);
+      if (even) {
+        for (auto& x : d.exp) x = static_cast<std::int8_t>(x / 2);
+        e.dim = d;
+      }
+      break;
+    }
+    default:
+      break;
+  }
+  e.boolean = op == Op::Not || op == Op::And || op == Op::Or || is_comparison(op);
+  e.args = std::move(args);
+  return e;
+}
+
+// ---- printing -------------------------------------------------------------------------------
+
+namespace {
+
+// Binding strength in the grammar of the language (higher binds tighter):
+//   1 OR, 2 AND, 3 NOT, 4 comparison (non-associative), 5 + -, 6 * /, 7 unary minus,
+//   8 ^ (base must be an atom, exponent a unary), 9 atoms (leaves, calls, parentheses).
+int precedence(const Expr& e) {
+  switch (e.op) {
+    case Op::Or:
+      return 1;
+    case Op::And:
+      return 2;
+    case Op::Not:
+      return 3;
+    case Op::Add:
+    case Op::Sub:
+      return 5;
+    case Op::Mul:
+    case Op::Div:
+      return 6;
+    case Op::Neg:
+      return 7;
+    case Op::Pow:
+      return 8;
+    case Op::Const:
+      // A negative number reads as a unary minus: "(-2)^x", "x - -2" is fine.
+      return (!e.boolean && std::signbit(e.value)) ? 7 : 9;
+    default:
+      return is_comparison(e.op) ? 4 : 9;
+  }
+}
+
+void append_number(std::string& out, double v) {
+  if (std::isnan(v)) {
+    out += "nan";
+    return;
+  }
+  if (std::isinf(v)) {
+    out += v > 0 ? "inf" : "-inf";
+    return;
+  }
+  std::array<char, 32> buf{};
+  // Shortest representation that reads back to the same double.
+  auto [ptr, ec] = std::to_chars(buf.data(), buf.data() + buf.size(), v);
+  (void)ec;
+  out.append(buf.data(), ptr);
+}
+
+void append_name(std::string& out, std::span<const std::string> names, int index,
+                 const char* fallback) {
+  if (index >= 0 && static_cast<std::size_t>(index) < names.size()) {
+    out += names[static_cast<std::size_t>(index)];
+  } else {
+    out += fallback;
+    out += std::to_string(index);
+  }
+}
+
+void print(std::string& out, const Expr& e, const ExprNames& names, int min_prec);
+
+void print_child(std::string& out, const Expr& e, const ExprNames& names, int min_prec) {
+  print(out, e, names, min_prec);
+}
+
+void print(std::string& out, const Expr& e, const ExprNames& names, int min_prec) {
+  const int prec = precedence(e);
+  const bool parens = prec < min_prec;
+  if (parens) out += '(';
+  switch (e.op) {
+    case Op::Const:
+      if (e.boolean)
+        out += e.value != 0.0 ? "TRUE" : "FALSE";
+      else
+        append_number(out, e.value);
+      break;
+    case Op::Var:
+      append_name(out, names.variables, e.index, "x#");
+      break;
+    case Op::Input:
+      append_name(out, names.inputs, e.index, "u#");
+      break;
+    case Op::InNode:
+      if (e.index == -1)
+        out += "End";
+      else
+        append_name(out, names.nodes, e.index, "node#");
+      break;
+    case Op::Neg:
+      out += '-';
+      print_child(out, e.args.at(0), names, 8);
+      break;
+    case Op::Not:
+      out += "NOT ";
+      print_child(out, e.args.at(0), names, 4);
+      break;
+    default: {
+      if (is_function(e.op)) {
+        out += op_name(e.op);
+        out += '(';
+        for (std::size_t i = 0; i < e.args.size(); ++i) {
+          if (i) out += ", ";
+          print_child(out, e.args[i], names, 0);
+        }
+        out += ')';
+        break;
+      }
+      // binary infix: left-associative except ^ (right-associative, atom base) and the
+      // comparisons (non-associative: both sides are sums).
+      int left = prec;
+      int right = prec + 1;
+      if (e.op == Op::Pow) {
+        left = 9;
+        right = 7;
+      } else if (is_comparison(e.op)) {
+        left = 5;
+        right = 5;
+      } else if (e.op == Op::Mul || e.op == Op::Div) {
+        right = 7;
+      } else if (e.op == Op::Add || e.op == Op::Sub) {
+        right = 6;
+      }
+      print_child(out, e.args.at(0), names, left);
+      if (e.op == Op::Pow) {
+        out += '^';
+      } else {
+        out += ' ';
+        out += op_name(e.op);
+        out += ' ';
+      }
+      print_child(out, e.args.at(1), names, right);
+      break;
+    }
+  }
+  if (parens) out += ')';
+}
+
+}  // namespace
+
+std::string to_string(const Expr& e, const ExprNames& names) {
+  std::string out;
+  print(out, e, names, 0);
+  return out;
+}
+
+// ---- compiled (postfix) evaluation --------------------------------------------------------
+
+namespace {
+
+// Emits the postfix code of `e`; `depth` is the stack height before `e` is evaluated.
+template <class Instr>
+void emit(const Expr& e, std::vector<Instr>& code, std::size_t depth, std::size_t& max_depth,
+          int& num_vars, int& num_inputs) {
+  const int arity = op_arity(e.op);
+  if (static_cast<int>(e.args.size()) != arity)
+    throw std::invalid_argument(std::string("CompiledExpr: operator '") + op_name(e.op) + "' has " +
+                                std::to_string(e.args.size()) + " arguments, expected " +
+                                std::to_string(arity));
+  for (std::size_t i = 0; i < e.args.size(); ++i)
+    emit(e.args[i], code, depth + i, max_depth, num_vars, num_inputs);
+  if (e.op == Op::Var || e.op == Op::Input) {
+    if (e.index < 0)
+      throw std::invalid_argument(std::string("CompiledExpr: ") + op_name(e.op) +
+                                  " leaf with negative index " + std::to_string(e.index));
+    int& n = e.op == Op::Var ? num_vars : num_inputs;
+    n = std::max(n, e.index + 1);
+  }
+  code.push_back(Instr{e.op, e.index, e.value});
+  // after the operator the stack holds depth + 1 values; during it, depth + arity
+  max_depth = std::max(max_depth, depth + std::max<std::size_t>(1, e.args.size()));
+}
+
+}  // namespace
+
+CompiledExpr::CompiledExpr(const Expr& e) {
+  emit(e, code_, 0, max_depth_, num_vars_, num_inputs_);
+  if (max_depth_ > kLocalStack) stack_.assign(max_depth_, 0.0);
+}
+
+double CompiledExpr::eval(const EvalPoint& at) const {
+  if (code_.empty()) throw std::logic_error("CompiledExpr::eval on an empty program");
+  if (at.x.size() < static_cast<std::size_t>(num_vars_) ||
+      at.u.size() < static_cast<std::size_t>(num_inputs_))
+    throw std::invalid_argument("CompiledExpr::eval: expression uses " + std::to_string(num_vars_) +
+                                " variables and " + std::to_string(num_inputs_) +
+                                " inputs, point has " + std::to_string(at.x.size()) + " and " +
+                                std::to_string(at.u.size()));
+  std::array<double, kLocalStack> local;
+  double* const base = max_depth_ <= kLocalStack ? local.data() : stack_.data();
+  double* sp = base;  // one past the top of the stack
+  const double* x = at.x.data();
+  const double* u = at.u.data();
+  for (const Instr& in : code_) {
+    switch (in.op) {
+      case Op::Const:
+        *sp++ = in.value;
+        break;
+      case Op::Var:
+        *sp++ = x[in.index];
+        break;
+      case Op::Input:
+        *sp++ = u[in.index];
+        break;
+      case Op::InNode:
+        *sp++ = at.node == in.index ? 1.0 : 0.0;
+        break;
+      case Op::Neg:
+        sp[-1] = -sp[-1];
+        break;
+      case Op::Not:
+        sp[-1] = sp[-1] == 0.0 ? 1.0 : 0.0;
+        break;
+#define MMCA_BINARY(OP, EXPR) \
+  case Op::OP: {              \
+    const double b = *--sp;   \
+    const double a = sp[-1];  \
+    sp[-1] = (EXPR);          \
+    break;                    \
+  }
+        MMCA_BINARY(Add, a + b)
+        MMCA_BINARY(Sub, a - b)
+        MMCA_BINARY(Mul, a * b)
+        MMCA_BINARY(Div, a / b)
+        MMCA_BINARY(Pow, std::pow(a, b))
+        MMCA_BINARY(Lt, a < b ? 1.0 : 0.0)
+        MMCA_BINARY(Le, a <= b ? 1.0 : 0.0)
+        MMCA_BINARY(Gt, a > b ? 1.0 : 0.0)
+        MMCA_BINARY(Ge, a >= b ? 1.0 : 0.0)
+        MMCA_BINARY(Eq, a == b ? 1.0 : 0.0)
+        MMCA_BINARY(Ne, a != b ? 1.0 : 0.0)
+        MMCA_BINARY(And, (a != 0.0 && b != 0.0) ? 1.0 : 0.0)
+        MMCA_BINARY(Or, (a != 0.0 || b != 0.0) ? 1.0 : 0.0)
+        MMCA_BINARY(Atan2, std::atan2(a, b))
+        MMCA_BINARY(Min, std::fmin(a, b))
+        MMCA_BINARY(Max, std::fmax(a, b))
+#undef MMCA_BINARY
+      case Op::Sin:
+        sp[-1] = std::sin(sp[-1]);
+        break;
+      case Op::Cos:
+        sp[-1] = std::cos(sp[-1]);
+        break;
+      case Op::Tan:
+        sp[-1] = std::tan(sp[-1]);
+        break;
+      case Op::Asin:
+        sp[-1] = std::asin(sp[-1]);
+        break;
+      case Op::Acos:
+        sp[-1] = std::acos(sp[-1]);
+        break;
+      case Op::Atan:
+        sp[-1] = std::atan(sp[-1]);
+        break;
+      case Op::Exp:
+        sp[-1] = std::exp(sp[-1]);
+        break;
+      case Op::Log:
+        sp[-1] = std::log(sp[-1]);
+        break;
+      case Op::Sqrt:
+        sp[-1] = std::sqrt(sp[-1]);
+        break;
+      case Op::Abs:
+        sp[-1] = std::fabs(sp[-1]);
+        break;
+    }
+  }
+  return base[0];
+}
+
+}  // namespace mmca::ir

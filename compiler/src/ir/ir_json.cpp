@@ -1,0 +1,891 @@
+// JSON writer and reader of the IR (docs/ir.md documents every key).
+//
+// The reader is strict: every required key must be present with the right type, unknown keys are
+// rejected, every index must point at something that exists, and every error names the JSON
+// pointer (RFC 6901) of the offending value. The writer refuses non-finite numbers (JSON has no
+// NaN or infinity), so that everything it writes the reader accepts.
+#include "mmca/ir/ir_json.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <random>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+namespace mmca::ir {
+
+using nlohmann::json;
+
+namespace {
+
+constexpr int kMaxExprDepth = 1000;  // deeper trees are rejected (guards the recursion)
+
+std::string escape_token(const std::string& key) {
+  std::string out;
+  for (char c : key) {
+    if (c == '~')
+      out += "~0";
+    else if (c == '/')
+      out += "~1";
+    else
+      out += c;
+  }
+  return out;
+}
+std::string child(const std::string& ptr, const std::string& key) {
+  return ptr + "/" + escape_token(key);
+}
+std::string child(const std::string& ptr, std::size_t index) {
+  return ptr + "/" + std::to_string(index);
+}
+
+[[noreturn]] void fail(const std::string& ptr, const std::string& message) {
+  throw IrFormatError((ptr.empty() ? std::string("(document root)") : ptr) + ": " + message);
+}
+
+const char* type_name(const json& j) {
+  if (j.is_number_float()) return "a floating-point number";
+  if (j.is_number()) return "an integer";
+  switch (j.type()) {
+    case json::value_t::null:
+      return "null";
+    case json::value_t::object:
+      return "an object";
+    case json::value_t::array:
+      return "an array";
+    case json::value_t::string:
+      return "a string";
+    case json::value_t::boolean:
+      return "a boolean";
+    default:
+      return "an unsupported value";
+  }
+}
+
+// ---- writer ---------------------------------------------------------------------------------
+
+const char* kind_name(ParamKind k) {
+  switch (k) {
+    case ParamKind::Quantity:
+      return "quantity";
+    case ParamKind::Symbol:
+      return "symbol";
+    case ParamKind::Int:
+      return "int";
+    case ParamKind::Bool:
+      return "bool";
+  }
+  return "quantity";
+}
+
+class Writer {
+ public:
+  explicit Writer(const Program* program) : program_(program) {}
+
+  json number(double v, const std::string& ptr) const {
+    if (!std::isfinite(v))
+      fail(ptr, std::string("cannot write the non-finite number ") +
+                    (std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf")) +
+                    " (the IR holds finite numbers only)");
+    return json(v);
+  }
+
+  void put_loc(json& obj, const char* key, const SourceLoc& loc) const {
+    if (loc == SourceLoc{}) return;  // absent key = no location
+    obj[key] = json{{"file", loc.file},
+                    {"line", loc.line},
+                    {"column", loc.column},
+                    {"end_line", loc.end_line},
+                    {"end_column", loc.end_column}};
+  }
+
+  json range(const Range& r, const std::string& ptr) const {
+    return json{{"lo", number(r.lo, child(ptr, "lo"))}, {"hi", number(r.hi, child(ptr, "hi"))}};
+  }
+  json opt_range(const std::optional<Range>& r, const std::string& ptr) const {
+    return r ? range(*r, ptr) : json(nullptr);
+  }
+
+  // Names for readability: written only when the index resolves.
+  void put_var_name(json& obj, const char* key, int var) const {
+    if (program_ && var >= 0 && static_cast<std::size_t>(var) < program_->variables.size())
+      obj[key] = program_->variables[static_cast<std::size_t>(var)].name;
+  }
+  void put_node_name(json& obj, const char* key, int node) const {
+    if (!program_) return;
+    if (node == kEndNode)
+      obj[key] = "End";
+    else if (node >= 0 && static_cast<std::size_t>(node) < program_->nodes.size())
+      obj[key] = program_->nodes[static_cast<std::size_t>(node)].name;
+  }
+
+  json expr(const Expr& e, const std::string& ptr, const Node* node) const {
+    json j;
+    j["op"] = op_name(e.op);
+    // `value` and `index` belong to constants and indexed leaves; on any other node they are
+    // written only when they differ from the defaults, so that even hand-built trees round-trip.
+    const bool indexed = e.op == Op::Var || e.op == Op::Input || e.op == Op::InNode;
+    if (e.op == Op::Const || e.value != 0.0 || std::signbit(e.value))
+      j["value"] = number(e.value, child(ptr, "value"));
+    if (indexed || e.index != -1) j["index"] = e.index;
+    if (e.op == Op::Var) {
+      put_var_name(j, "name", e.index);
+    } else if (e.op == Op::Input) {
+      if (node && e.index >= 0 && static_cast<std::size_t>(e.index) < node->inputs.size())
+        j["name"] = node->inputs[static_cast<std::size_t>(e.index)].name;
+    } else if (e.op == Op::InNode) {
+      put_node_name(j, "name", e.index);
+    }
+    if (!e.dim.dimensionless()) j["dim"] = to_string(e.dim);
+    if (e.boolean) j["boolean"] = true;
+    put_loc(j, "loc", e.loc);
+    if (!e.args.empty() || op_arity(e.op) > 0) {
+      json args = json::array();
+      const std::string aptr = child(ptr, "args");
+      for (std::size_t i = 0; i < e.args.size(); ++i)
+        args.push_back(expr(e.args[i], child(aptr, i), node));
+      j["args"] = std::move(args);
+    }
+    return j;
+  }
+
+  json program(const Program& p) const {
+    json doc;
+    doc["schema_version"] = p.schema_version;
+    doc["files"] = p.files;
+
+    json iface;
+    iface["name"] = p.interface.name;
+    iface["channels"] = json::array();
+    for (std::size_t i = 0; i < p.interface.channels.size(); ++i) {
+      const Channel& c = p.interface.channels[i];
+      json jc;
+      jc["name"] = c.name;
+      jc["size"] = c.size;
+      jc["units"] = json::array();
+      for (const Dim& d : c.units) jc["units"].push_back(to_string(d));
+      jc["rate_hz"] = number(c.rate_hz, child(child("/interface/channels", i), "rate_hz"));
+      put_loc(jc, "loc", c.loc);
+      iface["channels"].push_back(std::move(jc));
+    }
+    put_loc(iface, "loc", p.interface.loc);
+    doc["interface"] = std::move(iface);
+
+    doc["types"] = json::array();
+    for (std::size_t t = 0; t < p.types.size(); ++t) {
+      const PrimitiveType& type = p.types[t];
+      const std::string tptr = child("/types", t);
+      json jt;
+      jt["name"] = type.name;
+      jt["params"] = json::array();
+      for (std::size_t k = 0; k < type.params.size(); ++k) {
+        const ParamDecl& d = type.params[k];
+        const std::string ptr = child(child(tptr, "params"), k);
+        json jd;
+        jd["name"] = d.name;
+        jd["kind"] = kind_name(d.kind);
+        jd["dim"] = to_string(d.dim);
+        jd["range"] = opt_range(d.range, child(ptr, "range"));
+        jd["has_default"] = d.has_default;
+        put_loc(jd, "loc", d.loc);
+        jt["params"].push_back(std::move(jd));
+      }
+      jt["events"] = type.events;
+      jt["has_model"] = type.has_model;
+      put_loc(jt, "loc", type.loc);
+      doc["types"].push_back(std::move(jt));
+    }
+
+    doc["variables"] = json::array();
+    for (std::size_t v = 0; v < p.variables.size(); ++v) {
+      const Variable& var = p.variables[v];
+      json jv;
+      jv["name"] = var.name;
+      jv["dim"] = to_string(var.dim);
+      jv["range"] = opt_range(var.range, child(child("/variables", v), "range"));
+      put_loc(jv, "loc", var.loc);
+      doc["variables"].push_back(std::move(jv));
+    }
+
+    doc["nodes"] = json::array();
+    for (std::size_t n = 0; n < p.nodes.size(); ++n)
+      doc["nodes"].push_back(node(p.nodes[n], child("/nodes", n)));
+
+    doc["initial_node"] = p.initial_node;
+    put_node_name(doc, "initial_node_name", p.initial_node);
+    put_loc(doc, "initial_loc", p.initial_loc);
+    doc["verify"] = p.verify ? verify(*p.verify) : json(nullptr);
+    return doc;
+  }
+
+  json node(const Node& n, const std::string& nptr) const {
+    json jn;
+    jn["name"] = n.name;
+    jn["type"] = n.type;
+    jn["type_index"] = n.type_index;
+    jn["params"] = json::array();
+    for (std::size_t k = 0; k < n.params.size(); ++k) {
+      const ParamValue& v = n.params[k];
+      const std::string ptr = child(child(nptr, "params"), k);
+      json jv;
+      jv["name"] = v.name;
+      jv["kind"] = kind_name(v.kind);
+      jv["number"] = number(v.number, child(ptr, "number"));
+      jv["numbers"] = json::array();
+      for (std::size_t i = 0; i < v.numbers.size(); ++i)
+        jv["numbers"].push_back(number(v.numbers[i], child(child(ptr, "numbers"), i)));
+      jv["symbol"] = v.symbol;
+      jv["dim"] = to_string(v.dim);
+      jv["is_default"] = v.is_default;
+      put_loc(jv, "loc", v.loc);
+      jn["params"].push_back(std::move(jv));
+    }
+    jn["inputs"] = json::array();
+    for (std::size_t k = 0; k < n.inputs.size(); ++k) {
+      const Input& in = n.inputs[k];
+      json ji;
+      ji["name"] = in.name;
+      ji["dim"] = to_string(in.dim);
+      ji["range"] = range(in.range, child(child(child(nptr, "inputs"), k), "range"));
+      put_loc(ji, "loc", in.loc);
+      jn["inputs"].push_back(std::move(ji));
+    }
+    jn["flows"] = json::array();
+    for (std::size_t k = 0; k < n.flows.size(); ++k) {
+      const Flow& f = n.flows[k];
+      json jf;
+      jf["var"] = f.var;
+      put_var_name(jf, "var_name", f.var);
+      jf["rhs"] = expr(f.rhs, child(child(child(nptr, "flows"), k), "rhs"), &n);
+      put_loc(jf, "loc", f.loc);
+      jn["flows"].push_back(std::move(jf));
+    }
+    jn["entry"] = json::array();
+    for (std::size_t k = 0; k < n.entry.size(); ++k) {
+      const Reset& r = n.entry[k];
+      json jr;
+      jr["var"] = r.var;
+      put_var_name(jr, "var_name", r.var);
+      jr["value"] = expr(r.value, child(child(child(nptr, "entry"), k), "value"), &n);
+      put_loc(jr, "loc", r.loc);
+      jn["entry"].push_back(std::move(jr));
+    }
+    jn["invariant"] =
+        n.invariant ? expr(*n.invariant, child(nptr, "invariant"), &n) : json(nullptr);
+    jn["events"] = json::array();
+    for (std::size_t k = 0; k < n.events.size(); ++k) {
+      const Event& ev = n.events[k];
+      json je;
+      je["name"] = ev.name;
+      je["guard"] =
+          ev.guard ? expr(*ev.guard, child(child(child(nptr, "events"), k), "guard"), &n) : json();
+      put_loc(je, "loc", ev.loc);
+      jn["events"].push_back(std::move(je));
+    }
+    jn["transitions"] = json::array();
+    for (const Transition& t : n.transitions) {
+      json jt;
+      jt["event"] = t.event;
+      if (t.event >= 0 && static_cast<std::size_t>(t.event) < n.events.size())
+        jt["event_name"] = n.events[static_cast<std::size_t>(t.event)].name;
+      jt["target"] = t.target;
+      put_node_name(jt, "target_name", t.target);
+      put_loc(jt, "loc", t.loc);
+      jn["transitions"].push_back(std::move(jt));
+    }
+    put_loc(jn, "loc", n.loc);
+    put_loc(jn, "name_loc", n.name_loc);
+    return jn;
+  }
+
+  json verify(const Verify& v) const {
+    const std::string vptr = "/verify";
+    json jv;
+    jv["init"] = json::array();
+    for (std::size_t k = 0; k < v.init.size(); ++k) {
+      const InitRange& r = v.init[k];
+      json ji;
+      ji["var"] = r.var;
+      put_var_name(ji, "var_name", r.var);
+      ji["range"] = range(r.range, child(child(child(vptr, "init"), k), "range"));
+      put_loc(ji, "loc", r.loc);
+      jv["init"].push_back(std::move(ji));
+    }
+    jv["horizon_s"] = v.horizon_s ? number(*v.horizon_s, child(vptr, "horizon_s")) : json();
+    jv["safe"] = json::array();
+    for (std::size_t k = 0; k < v.safe.size(); ++k) {
+      const SafeProperty& s = v.safe[k];
+      json js;
+      js["label"] = s.label;
+      js["predicate"] =
+          expr(s.predicate, child(child(child(vptr, "safe"), k), "predicate"), nullptr);
+      put_loc(js, "loc", s.loc);
+      jv["safe"].push_back(std::move(js));
+    }
+    jv["reach"] = json::array();
+    for (std::size_t k = 0; k < v.reach.size(); ++k) {
+      const ReachProperty& r = v.reach[k];
+      json jr;
+      jr["node"] = r.node;
+      put_node_name(jr, "node_name", r.node);
+      jr["within_s"] = number(r.within_s, child(child(child(vptr, "reach"), k), "within_s"));
+      put_loc(jr, "loc", r.loc);
+      jv["reach"].push_back(std::move(jr));
+    }
+    jv["sweeps"] = json::array();
+    for (std::size_t k = 0; k < v.sweeps.size(); ++k) {
+      const SweepAxis& s = v.sweeps[k];
+      json js;
+      js["var"] = s.var;
+      put_var_name(js, "var_name", s.var);
+      js["node"] = s.node;
+      if (s.node >= 0) put_node_name(js, "node_name", s.node);
+      js["param"] = s.param;
+      js["range"] = range(s.range, child(child(child(vptr, "sweeps"), k), "range"));
+      js["steps"] = s.steps;
+      put_loc(js, "loc", s.loc);
+      jv["sweeps"].push_back(std::move(js));
+    }
+    put_loc(jv, "loc", v.loc);
+    return jv;
+  }
+
+ private:
+  const Program* program_;
+};
+
+// ---- reader ---------------------------------------------------------------------------------
+
+// What the expressions of one place may refer to; null members mean "not checked".
+struct ExprContext {
+  const std::vector<std::string>* variables = nullptr;
+  const std::vector<std::string>* inputs = nullptr;  // null with check_inputs: no inputs allowed
+  const std::vector<std::string>* nodes = nullptr;
+  bool check_inputs = false;
+  int num_files = -1;  // -1: file indices not checked
+};
+
+// An object whose keys are checked against the allowed set.
+class Obj {
+ public:
+  Obj(const json& j, std::string ptr, std::initializer_list<const char*> allowed)
+      : j_(j), ptr_(std::move(ptr)) {
+    if (!j.is_object()) fail(ptr_, std::string("expected an object, found ") + type_name(j));
+    for (const auto& item : j.items()) {
+      bool known = false;
+      for (const char* a : allowed) known = known || item.key() == a;
+      if (!known) fail(child(ptr_, item.key()), "unknown key '" + item.key() + "'");
+    }
+  }
+  const json& req(const char* key) const {
+    auto it = j_.find(key);
+    if (it == j_.end()) fail(ptr_, std::string("missing required key '") + key + "'");
+    return *it;
+  }
+  const json* opt(const char* key) const {
+    auto it = j_.find(key);
+    return it == j_.end() ? nullptr : &*it;
+  }
+  std::string at(const char* key) const { return child(ptr_, key); }
+  const std::string& ptr() const { return ptr_; }
+
+ private:
+  const json& j_;
+  std::string ptr_;
+};
+
+double get_double(const json& j, const std::string& ptr) {
+  if (!j.is_number()) fail(ptr, std::string("expected a number, found ") + type_name(j));
+  const double v = j.get<double>();
+  if (!std::isfinite(v)) fail(ptr, "non-finite number (the IR holds finite numbers only)");
+  return v;
+}
+
+int get_int(const json& j, const std::string& ptr) {
+  if (!j.is_number_integer()) fail(ptr, std::string("expected an integer, found ") + type_name(j));
+  if (j.is_number_unsigned()) {
+    const auto v = j.get<std::uint64_t>();
+    if (v > static_cast<std::uint64_t>(std::numeric_limits<int>::max()))
+      fail(ptr, "integer " + std::to_string(v) + " out of range");
+    return static_cast<int>(v);
+  }
+  const auto v = j.get<std::int64_t>();
+  if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+    fail(ptr, "integer " + std::to_string(v) + " out of range");
+  return static_cast<int>(v);
+}
+
+bool get_bool(const json& j, const std::string& ptr) {
+  if (!j.is_boolean()) fail(ptr, std::string("expected a boolean, found ") + type_name(j));
+  return j.get<bool>();
+}
+
+std::string get_string(const json& j, const std::string& ptr) {
+  if (!j.is_string()) fail(ptr, std::string("expected a string, found ") + type_name(j));
+  return j.get<std::string>();
+}
+
+const json& get_array(const json& j, const std::string& ptr) {
+  if (!j.is_array()) fail(ptr, std::string("expected an array, found ") + type_name(j));
+  return j;
+}
+
+Dim get_dim(const json& j, const std::string& ptr) {
+  const std::string s = get_string(j, ptr);
+  auto d = parse_dim(s);
+  if (!d) fail(ptr, "invalid dimension '" + s + "' (expected e.g. \"m\", \"rad/s\", \"1\")");
+  return *d;
+}
+
+SourceLoc get_loc(const json* j, const std::string& ptr, const ExprContext& ctx) {
+  if (!j) return SourceLoc{};
+  Obj o(*j, ptr, {"file", "line", "column", "end_line", "end_column"});
+  SourceLoc loc;
+  loc.file = get_int(o.req("file"), o.at("file"));
+  loc.line = get_int(o.req("line"), o.at("line"));
+  loc.column = get_int(o.req("column"), o.at("column"));
+  loc.end_line = get_int(o.req("end_line"), o.at("end_line"));
+  loc.end_column = get_int(o.req("end_column"), o.at("end_column"));
+  if (loc.file < -1 || (ctx.num_files >= 0 && loc.file >= ctx.num_files))
+    fail(o.at("file"), "file index " + std::to_string(loc.file) + " out of range (the files " +
+                           "table has " + std::to_string(std::max(ctx.num_files, 0)) + " entries)");
+  return loc;
+}
+
+Range get_range(const json& j, const std::string& ptr) {
+  Obj o(j, ptr, {"lo", "hi"});
+  Range r;
+  r.lo = get_double(o.req("lo"), o.at("lo"));
+  r.hi = get_double(o.req("hi"), o.at("hi"));
+  return r;
+}
+
+std::optional<Range> get_opt_range(const json& j, const std::string& ptr) {
+  if (j.is_null()) return std::nullopt;
+  return get_range(j, ptr);
+}
+
+ParamKind get_kind(const json& j, const std::string& ptr) {
+  const std::string s = get_string(j, ptr);
+  if (s == "quantity") return ParamKind::Quantity;
+  if (s == "symbol") return ParamKind::Symbol;
+  if (s == "int") return ParamKind::Int;
+  if (s == "bool") return ParamKind::Bool;
+  fail(ptr, "unknown parameter kind '" + s + "' (expected quantity, symbol, int or bool)");
+}
+
+// index must lie in [lo, size); `what` names the table.
+void check_index(int index, int lo, std::size_t size, const std::string& ptr, const char* what) {
+  if (index < lo || (index >= 0 && static_cast<std::size_t>(index) >= size))
+    fail(ptr, std::string(what) + " index " + std::to_string(index) + " out of range (there " +
+                  (size == 1 ? "is 1 " : "are " + std::to_string(size) + " ") + what +
+                  (size == 1 ? "" : "s") + ")");
+}
+
+// A readability name beside an index: optional, but when present it must agree.
+void check_name(const json* name, const std::string& ptr, const std::string& expected) {
+  if (!name) return;
+  const std::string got = get_string(*name, ptr);
+  if (got != expected)
+    fail(ptr, "name '" + got + "' does not match the index, which refers to '" + expected + "'");
+}
+
+const std::string kEndName = "End";
+
+Expr read_expr(const json& j, const std::string& ptr, const ExprContext& ctx, int depth) {
+  if (depth > kMaxExprDepth)
+    fail(ptr, "expression nested deeper than " + std::to_string(kMaxExprDepth) + " levels");
+  Obj o(j, ptr, {"op", "value", "index", "name", "dim", "boolean", "loc", "args"});
+  Expr e;
+  const std::string name = get_string(o.req("op"), o.at("op"));
+  auto op = op_from_name(name);
+  if (!op) fail(o.at("op"), "unknown operator '" + name + "'");
+  e.op = *op;
+  const int arity = op_arity(e.op);
+  if (e.op == Op::Const)
+    e.value = get_double(o.req("value"), o.at("value"));
+  else if (const json* v = o.opt("value"))
+    e.value = get_double(*v, o.at("value"));
+  const bool indexed = e.op == Op::Var || e.op == Op::Input || e.op == Op::InNode;
+  if (indexed)
+    e.index = get_int(o.req("index"), o.at("index"));
+  else if (const json* v = o.opt("index"))
+    e.index = get_int(*v, o.at("index"));
+  const json* jname = o.opt("name");
+  if (jname && !indexed) fail(o.at("name"), "only var, input and in_node leaves carry a name");
+  switch (e.op) {
+    case Op::Var: {
+      const std::size_t n = ctx.variables ? ctx.variables->size() : SIZE_MAX;
+      check_index(e.index, 0, n, o.at("index"), "variable");
+      if (ctx.variables) check_name(jname, o.at("name"), (*ctx.variables)[std::size_t(e.index)]);
+      if (!ctx.variables && jname) get_string(*jname, o.at("name"));
+      break;
+    }
+    case Op::Input: {
+      if (ctx.check_inputs && !ctx.inputs)
+        fail(o.at("op"), "an input cannot appear here (inputs belong to a node)");
+      const std::size_t n = ctx.inputs ? ctx.inputs->size() : SIZE_MAX;
+      check_index(e.index, 0, n, o.at("index"), "input");
+      if (ctx.inputs) check_name(jname, o.at("name"), (*ctx.inputs)[std::size_t(e.index)]);
+      if (!ctx.inputs && jname) get_string(*jname, o.at("name"));
+      break;
+    }
+    case Op::InNode: {
+      const std::size_t n = ctx.nodes ? ctx.nodes->size() : SIZE_MAX;
+      check_index(e.index, -1, n, o.at("index"), "node");
+      if (ctx.nodes)
+        check_name(jname, o.at("name"),
+                   e.index == kEndNode ? kEndName : (*ctx.nodes)[std::size_t(e.index)]);
+      if (!ctx.nodes && jname) get_string(*jname, o.at("name"));
+      break;
+    }
+    default:
+      break;
+  }
+  if (const json* d = o.opt("dim")) e.dim = get_dim(*d, o.at("dim"));
+  if (const json* b = o.opt("boolean")) e.boolean = get_bool(*b, o.at("boolean"));
+  e.loc = get_loc(o.opt("loc"), o.at("loc"), ctx);
+  const json* args = o.opt("args");
+  if (arity > 0 && !args) fail(ptr, "missing required key 'args' of operator '" + name + "'");
+  if (args) {
+    const std::string aptr = o.at("args");
+    get_array(*args, aptr);
+    if (static_cast<int>(args->size()) != arity)
+      fail(aptr, "operator '" + name + "' takes " + std::to_string(arity) + " argument" +
+                     (arity == 1 ? "" : "s") + ", found " + std::to_string(args->size()));
+    e.args.reserve(args->size());
+    for (std::size_t i = 0; i < args->size(); ++i)
+      e.args.push_back(read_expr((*args)[i], child(aptr, i), ctx, depth + 1));
+  }
+  return e;
+}
+
+template <class F>
+void for_each(const Obj& o, const char* key, F f) {
+  const json& a = get_array(o.req(key), o.at(key));
+  for (std::size_t i = 0; i < a.size(); ++i) f(a[i], child(o.at(key), i));
+}
+
+Program read_program(const json& doc) {
+  if (!doc.is_object())
+    fail("", std::string("an IR document is a JSON object, found ") + type_name(doc));
+  // The version first: a document of another version may differ in anything else.
+  auto sv = doc.find("schema_version");
+  if (sv == doc.end())
+    fail("", "missing 'schema_version' (this reader supports schema_version " +
+                 std::to_string(kSchemaVersion) + ")");
+  if (!sv->is_number_integer())
+    fail("/schema_version", std::string("expected an integer, found ") + type_name(*sv));
+  if (*sv != kSchemaVersion)
+    fail("/schema_version", "unsupported schema_version " + sv->dump() +
+                                " (this reader supports schema_version " +
+                                std::to_string(kSchemaVersion) + ")");
+
+  Obj top(doc, "",
+          {"schema_version", "files", "interface", "types", "variables", "nodes", "initial_node",
+           "initial_node_name", "initial_loc", "verify"});
+  Program p;
+  p.schema_version = kSchemaVersion;
+  for_each(top, "files",
+           [&](const json& j, const std::string& ptr) { p.files.push_back(get_string(j, ptr)); });
+  ExprContext ctx;
+  ctx.num_files = static_cast<int>(p.files.size());
+  ctx.check_inputs = true;
+
+  {
+    Obj o(top.req("interface"), top.at("interface"), {"name", "channels", "loc"});
+    p.interface.name = get_string(o.req("name"), o.at("name"));
+    for_each(o, "channels", [&](const json& j, const std::string& ptr) {
+      Obj c(j, ptr, {"name", "size", "units", "rate_hz", "loc"});
+      Channel ch;
+      ch.name = get_string(c.req("name"), c.at("name"));
+      ch.size = get_int(c.req("size"), c.at("size"));
+      for_each(c, "units", [&](const json& u, const std::string& uptr) {
+        ch.units.push_back(get_dim(u, uptr));
+      });
+      ch.rate_hz = get_double(c.req("rate_hz"), c.at("rate_hz"));
+      ch.loc = get_loc(c.opt("loc"), c.at("loc"), ctx);
+      p.interface.channels.push_back(std::move(ch));
+    });
+    p.interface.loc = get_loc(o.opt("loc"), o.at("loc"), ctx);
+  }
+
+  for_each(top, "types", [&](const json& j, const std::string& ptr) {
+    Obj o(j, ptr, {"name", "params", "events", "has_model", "loc"});
+    PrimitiveType t;
+    t.name = get_string(o.req("name"), o.at("name"));
+    for_each(o, "params", [&](const json& jd, const std::string& dptr) {
+      Obj d(jd, dptr, {"name", "kind", "dim", "range", "has_default", "loc"});
+      ParamDecl pd;
+      pd.name = get_string(d.req("name"), d.at("name"));
+      pd.kind = get_kind(d.req("kind"), d.at("kind"));
+      pd.dim = get_dim(d.req("dim"), d.at("dim"));
+      pd.range = get_opt_range(d.req("range"), d.at("range"));
+      pd.has_default = get_bool(d.req("has_default"), d.at("has_default"));
+      pd.loc = get_loc(d.opt("loc"), d.at("loc"), ctx);
+      t.params.push_back(std::move(pd));
+    });
+    for_each(o, "events", [&](const json& je, const std::string& eptr) {
+      t.events.push_back(get_string(je, eptr));
+    });
+    t.has_model = get_bool(o.req("has_model"), o.at("has_model"));
+    t.loc = get_loc(o.opt("loc"), o.at("loc"), ctx);
+    p.types.push_back(std::move(t));
+  });
+
+  std::vector<std::string> var_names;
+  for_each(top, "variables", [&](const json& j, const std::string& ptr) {
+    Obj o(j, ptr, {"name", "dim", "range", "loc"});
+    Variable v;
+    v.name = get_string(o.req("name"), o.at("name"));
+    v.dim = get_dim(o.req("dim"), o.at("dim"));
+    v.range = get_opt_range(o.req("range"), o.at("range"));
+    v.loc = get_loc(o.opt("loc"), o.at("loc"), ctx);
+    var_names.push_back(v.name);
+    p.variables.push_back(std::move(v));
+  });
+  ctx.variables = &var_names;
+
+  // Node names first: transitions and in_node leaves may refer to later nodes.
+  std::vector<std::string> node_names;
+  for_each(top, "nodes", [&](const json& j, const std::string& ptr) {
+    Obj o(j, ptr,
+          {"name", "type", "type_index", "params", "inputs", "flows", "entry", "invariant",
+           "events", "transitions", "loc", "name_loc"});
+    node_names.push_back(get_string(o.req("name"), o.at("name")));
+  });
+  ctx.nodes = &node_names;
+  const std::size_t num_nodes = node_names.size();
+
+  for_each(top, "nodes", [&](const json& j, const std::string& ptr) {
+    Obj o(j, ptr,
+          {"name", "type", "type_index", "params", "inputs", "flows", "entry", "invariant",
+           "events", "transitions", "loc", "name_loc"});
+    Node n;
+    n.name = get_string(o.req("name"), o.at("name"));
+    n.type = get_string(o.req("type"), o.at("type"));
+    n.type_index = get_int(o.req("type_index"), o.at("type_index"));
+    check_index(n.type_index, -1, p.types.size(), o.at("type_index"), "type");
+    if (n.type_index >= 0 && p.types[std::size_t(n.type_index)].name != n.type)
+      fail(o.at("type"), "type '" + n.type + "' does not match type_index " +
+                             std::to_string(n.type_index) + ", which is '" +
+                             p.types[std::size_t(n.type_index)].name + "'");
+    for_each(o, "params", [&](const json& jv, const std::string& vptr) {
+      Obj v(jv, vptr, {"name", "kind", "number", "numbers", "symbol", "dim", "is_default", "loc"});
+      ParamValue pv;
+      pv.name = get_string(v.req("name"), v.at("name"));
+      pv.kind = get_kind(v.req("kind"), v.at("kind"));
+      pv.number = get_double(v.req("number"), v.at("number"));
+      for_each(v, "numbers", [&](const json& x, const std::string& xptr) {
+        pv.numbers.push_back(get_double(x, xptr));
+      });
+      pv.symbol = get_string(v.req("symbol"), v.at("symbol"));
+      pv.dim = get_dim(v.req("dim"), v.at("dim"));
+      pv.is_default = get_bool(v.req("is_default"), v.at("is_default"));
+      pv.loc = get_loc(v.opt("loc"), v.at("loc"), ctx);
+      n.params.push_back(std::move(pv));
+    });
+    std::vector<std::string> input_names;
+    for_each(o, "inputs", [&](const json& ji, const std::string& iptr) {
+      Obj i(ji, iptr, {"name", "dim", "range", "loc"});
+      Input in;
+      in.name = get_string(i.req("name"), i.at("name"));
+      in.dim = get_dim(i.req("dim"), i.at("dim"));
+      in.range = get_range(i.req("range"), i.at("range"));
+      in.loc = get_loc(i.opt("loc"), i.at("loc"), ctx);
+      input_names.push_back(in.name);
+      n.inputs.push_back(std::move(in));
+    });
+    ExprContext nctx = ctx;
+    nctx.inputs = &input_names;
+    auto var_ref = [&](const Obj& r, int& var) {
+      var = get_int(r.req("var"), r.at("var"));
+      check_index(var, 0, p.variables.size(), r.at("var"), "variable");
+      check_name(r.opt("var_name"), r.at("var_name"), var_names[std::size_t(var)]);
+    };
+    for_each(o, "flows", [&](const json& jf, const std::string& fptr) {
+      Obj f(jf, fptr, {"var", "var_name", "rhs", "loc"});
+      Flow fl;
+      var_ref(f, fl.var);
+      fl.rhs = read_expr(f.req("rhs"), f.at("rhs"), nctx, 0);
+      fl.loc = get_loc(f.opt("loc"), f.at("loc"), ctx);
+      n.flows.push_back(std::move(fl));
+    });
+    for_each(o, "entry", [&](const json& jr, const std::string& rptr) {
+      Obj r(jr, rptr, {"var", "var_name", "value", "loc"});
+      Reset rs;
+      var_ref(r, rs.var);
+      rs.value = read_expr(r.req("value"), r.at("value"), nctx, 0);
+      rs.loc = get_loc(r.opt("loc"), r.at("loc"), ctx);
+      n.entry.push_back(std::move(rs));
+    });
+    const json& inv = o.req("invariant");
+    if (!inv.is_null()) n.invariant = read_expr(inv, o.at("invariant"), nctx, 0);
+    for_each(o, "events", [&](const json& je, const std::string& eptr) {
+      Obj e(je, eptr, {"name", "guard", "loc"});
+      Event ev;
+      ev.name = get_string(e.req("name"), e.at("name"));
+      const json& g = e.req("guard");
+      if (!g.is_null()) ev.guard = read_expr(g, e.at("guard"), nctx, 0);
+      ev.loc = get_loc(e.opt("loc"), e.at("loc"), ctx);
+      n.events.push_back(std::move(ev));
+    });
+    for_each(o, "transitions", [&](const json& jt, const std::string& tptr) {
+      Obj t(jt, tptr, {"event", "event_name", "target", "target_name", "loc"});
+      Transition tr;
+      tr.event = get_int(t.req("event"), t.at("event"));
+      check_index(tr.event, 0, n.events.size(), t.at("event"), "event");
+      check_name(t.opt("event_name"), t.at("event_name"), n.events[std::size_t(tr.event)].name);
+      tr.target = get_int(t.req("target"), t.at("target"));
+      check_index(tr.target, kEndNode, num_nodes, t.at("target"), "node");
+      check_name(t.opt("target_name"), t.at("target_name"),
+                 tr.target == kEndNode ? kEndName : node_names[std::size_t(tr.target)]);
+      tr.loc = get_loc(t.opt("loc"), t.at("loc"), ctx);
+      n.transitions.push_back(std::move(tr));
+    });
+    n.loc = get_loc(o.opt("loc"), o.at("loc"), ctx);
+    n.name_loc = get_loc(o.opt("name_loc"), o.at("name_loc"), ctx);
+    p.nodes.push_back(std::move(n));
+  });
+
+  // -1 is both "End" and "not set" (a program under construction); anything else must exist.
+  p.initial_node = get_int(top.req("initial_node"), top.at("initial_node"));
+  check_index(p.initial_node, -1, num_nodes, top.at("initial_node"), "node");
+  check_name(top.opt("initial_node_name"), top.at("initial_node_name"),
+             p.initial_node == kEndNode ? kEndName : node_names[std::size_t(p.initial_node)]);
+  p.initial_loc = get_loc(top.opt("initial_loc"), top.at("initial_loc"), ctx);
+
+  const json& jv = top.req("verify");
+  if (!jv.is_null()) {
+    Obj o(jv, top.at("verify"), {"init", "horizon_s", "safe", "reach", "sweeps", "loc"});
+    Verify v;
+    for_each(o, "init", [&](const json& ji, const std::string& iptr) {
+      Obj i(ji, iptr, {"var", "var_name", "range", "loc"});
+      InitRange r;
+      r.var = get_int(i.req("var"), i.at("var"));
+      check_index(r.var, 0, p.variables.size(), i.at("var"), "variable");
+      check_name(i.opt("var_name"), i.at("var_name"), var_names[std::size_t(r.var)]);
+      r.range = get_range(i.req("range"), i.at("range"));
+      r.loc = get_loc(i.opt("loc"), i.at("loc"), ctx);
+      v.init.push_back(std::move(r));
+    });
+    const json& h = o.req("horizon_s");
+    if (!h.is_null()) v.horizon_s = get_double(h, o.at("horizon_s"));
+    for_each(o, "safe", [&](const json& js, const std::string& sptr) {
+      Obj s(js, sptr, {"label", "predicate", "loc"});
+      SafeProperty sp;
+      sp.label = get_string(s.req("label"), s.at("label"));
+      sp.predicate = read_expr(s.req("predicate"), s.at("predicate"), ctx, 0);
+      sp.loc = get_loc(s.opt("loc"), s.at("loc"), ctx);
+      v.safe.push_back(std::move(sp));
+    });
+    for_each(o, "reach", [&](const json& jr, const std::string& rptr) {
+      Obj r(jr, rptr, {"node", "node_name", "within_s", "loc"});
+      ReachProperty rp;
+      rp.node = get_int(r.req("node"), r.at("node"));
+      check_index(rp.node, kEndNode, num_nodes, r.at("node"), "node");
+      check_name(r.opt("node_name"), r.at("node_name"),
+                 rp.node == kEndNode ? kEndName : node_names[std::size_t(rp.node)]);
+      rp.within_s = get_double(r.req("within_s"), r.at("within_s"));
+      rp.loc = get_loc(r.opt("loc"), r.at("loc"), ctx);
+      v.reach.push_back(std::move(rp));
+    });
+    for_each(o, "sweeps", [&](const json& js, const std::string& sptr) {
+      Obj s(js, sptr, {"var", "var_name", "node", "node_name", "param", "range", "steps", "loc"});
+      SweepAxis a;
+      a.var = get_int(s.req("var"), s.at("var"));
+      check_index(a.var, -1, p.variables.size(), s.at("var"), "variable");
+      if (a.var >= 0)
+        check_name(s.opt("var_name"), s.at("var_name"), var_names[std::size_t(a.var)]);
+      else if (s.opt("var_name"))
+        fail(s.at("var_name"), "var_name given but var is -1");
+      a.node = get_int(s.req("node"), s.at("node"));
+      check_index(a.node, -1, num_nodes, s.at("node"), "node");
+      if (a.node >= 0)
+        check_name(s.opt("node_name"), s.at("node_name"), node_names[std::size_t(a.node)]);
+      else if (s.opt("node_name"))
+        fail(s.at("node_name"), "node_name given but node is -1");
+      a.param = get_string(s.req("param"), s.at("param"));
+      a.range = get_range(s.req("range"), s.at("range"));
+      a.steps = get_int(s.req("steps"), s.at("steps"));
+      a.loc = get_loc(s.opt("loc"), s.at("loc"), ctx);
+      v.sweeps.push_back(std::move(a));
+    });
+    v.loc = get_loc(o.opt("loc"), o.at("loc"), ctx);
+    p.verify = std::move(v);
+  }
+  return p;
+}
+
+}  // namespace
+
+json to_json(const Program& program) {
+  return Writer(&program).program(program);
+}
+
+Program program_from_json(const json& document) {
+  return read_program(document);
+}
+
+json to_json(const Expr& e) {
+  return Writer(nullptr).expr(e, "", nullptr);
+}
+
+Expr expr_from_json(const json& j, const std::string& pointer) {
+  return read_expr(j, pointer, ExprContext{}, 0);
+}
+
+Program read_ir_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot open '" + path + "' for reading");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw std::runtime_error("error reading '" + path + "'");
+  json doc;
+  try {
+    doc = json::parse(text.str());
+  } catch (const json::parse_error& e) {
+    throw IrFormatError(path + ": not valid JSON: " + e.what());
+  }
+  try {
+    return program_from_json(doc);
+  } catch (const IrFormatError& e) {
+    throw IrFormatError(path + ": " + e.what());
+  }
+}
+
+void write_ir_file(const Program& program, const std::string& path) {
+  // Serialize first: a Program the writer refuses leaves the file system untouched.
+  const std::string text = to_json(program).dump(2) + "\n";
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  std::random_device rd;
+  fs::path tmp = target;
+  tmp += ".tmp" + std::to_string(rd());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot create '" + tmp.string() + "' for writing");
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+    out.flush();
+    if (!out) {
+      out.close();
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw std::runtime_error("error writing '" + tmp.string() + "'");
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, target, ec);
+  if (ec) {
+    std::error_code ignore;
+    fs::remove(tmp, ignore);
+    throw std::runtime_error("cannot rename '" + tmp.string() + "' to '" + path +
+                             "': " + ec.message());
+  }
+}
+
+}  // namespace mmca::ir
