@@ -1,0 +1,113 @@
+#include "mmca/robots/kinematics.hpp"
+
+#include <Eigen/LU>
+#include <Eigen/SVD>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace mmca::robots {
+
+namespace {
+
+void check_finite(const Vector6& q, const char* what) {
+  if (!q.allFinite()) {
+    throw std::invalid_argument(std::string(what) + " must be 6 finite numbers");
+  }
+}
+
+}  // namespace
+
+// Each link post-multiplies the running frame T = [x y z p] by A = Rz(theta) Tz(d) Tx(a) Rx(alpha).
+// Written column by column it is 30 multiplications per link and no 4x4 product:
+//   x' = c x + s y,   y' = -s x + c y,            (Rz)
+//   p' = p + d z + a x',                            (Tz, Tx)
+//   y'' = ca y' + sa z,   z'' = -sa y' + ca z.      (Rx)
+const Matrix4& fk(const ArmModel& model, ArmData& data, const Vector6& q,
+                  const Matrix4& world_from_model) {
+  check_finite(q, "fk: q");
+  data.frame[0].noalias() = world_from_model * model.base();
+  Vector3 x = data.frame[0].block<3, 1>(0, 0);
+  Vector3 y = data.frame[0].block<3, 1>(0, 1);
+  Vector3 z = data.frame[0].block<3, 1>(0, 2);
+  Vector3 p = data.frame[0].block<3, 1>(0, 3);
+  for (int i = 0; i < kArmDof; ++i) {
+    const DhLink& dh = model.link(i).dh;
+    const double theta = q(i) + dh.offset_rad;
+    const double c = std::cos(theta);
+    const double s = std::sin(theta);
+    const double ca = model.cos_alpha(i);
+    const double sa = model.sin_alpha(i);
+    const Vector3 xr = c * x + s * y;
+    const Vector3 yr = c * y - s * x;
+    p += dh.d_m * z + dh.a_m * xr;
+    x = xr;
+    y = ca * yr + sa * z;
+    z = ca * z - sa * yr;
+    Matrix4& f = data.frame[static_cast<std::size_t>(i + 1)];
+    f.block<3, 1>(0, 0) = x;
+    f.block<3, 1>(0, 1) = y;
+    f.block<3, 1>(0, 2) = z;
+    f.block<3, 1>(0, 3) = p;
+    f.row(3) << 0, 0, 0, 1;
+  }
+  data.ee.noalias() = data.frame[kArmDof] * model.tool();
+  return data.ee;
+}
+
+const Matrix4& fk(const ArmModel& model, ArmData& data, const Vector6& q) {
+  return fk(model, data, q, Matrix4::Identity());
+}
+
+// Column i of the geometric Jacobian: joint i+1 turns about z of frame i through its origin o_i,
+// so it moves the tool point p_e with v = z_i x (p_e - o_i) and turns it with w = z_i.
+const Matrix6& jacobian_from_frames(const ArmModel& /*model*/, ArmData& data, JacobianFrame frame) {
+  const Vector3 pe = data.ee.block<3, 1>(0, 3);
+  for (int i = 0; i < kArmDof; ++i) {
+    const Matrix4& f = data.frame[static_cast<std::size_t>(i)];
+    const Vector3 zi = f.block<3, 1>(0, 2);
+    const Vector3 oi = f.block<3, 1>(0, 3);
+    data.jacobian.block<3, 1>(0, i) = zi.cross(pe - oi);
+    data.jacobian.block<3, 1>(3, i) = zi;
+  }
+  if (frame == JacobianFrame::kTool) {
+    const Matrix3 rt = data.ee.topLeftCorner<3, 3>().transpose();
+    data.jacobian.topRows<3>() = (rt * data.jacobian.topRows<3>()).eval();
+    data.jacobian.bottomRows<3>() = (rt * data.jacobian.bottomRows<3>()).eval();
+  }
+  return data.jacobian;
+}
+
+const Matrix6& jacobian(const ArmModel& model, ArmData& data, const Vector6& q,
+                        JacobianFrame frame) {
+  fk(model, data, q);
+  return jacobian_from_frames(model, data, frame);
+}
+
+double manipulability(const Matrix6& jacobian) {
+  // For a square J, sqrt(det(J J^T)) = |det J|, which is better conditioned to compute.
+  return std::abs(jacobian.determinant());
+}
+
+// GCC 12 reports a false "maybe-uninitialized" inside Eigen's fixed-size JacobiSVD.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+SingularityMeasures singularity_measures(const Matrix6& jacobian) {
+  SingularityMeasures m;
+  const Eigen::JacobiSVD<Matrix6> svd(jacobian);
+  m.singular_values = svd.singularValues();
+  m.sigma_max = m.singular_values(0);
+  m.sigma_min = m.singular_values(kArmDof - 1);
+  m.condition_number =
+      m.sigma_min > 0 ? m.sigma_max / m.sigma_min : std::numeric_limits<double>::infinity();
+  m.manipulability = m.singular_values.prod();
+  return m;
+}
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+
+}  // namespace mmca::robots
