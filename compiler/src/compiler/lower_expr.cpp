@@ -1,0 +1,568 @@
+// Type checking and lowering of expressions: names resolved in a Scope, every node given its
+// dimension (exponents of m, kg, s, rad), units converted to SI, constant subtrees folded.
+#include <cmath>
+#include <numbers>
+
+#include "internal.hpp"
+#include "mmca/dsl/lexer.hpp"
+
+namespace mmca::compiler::detail {
+
+namespace {
+
+using ir::Dim;
+using ir::Op;
+
+struct FunctionInfo {
+  std::string_view name;
+  Op op;
+  int arity;
+};
+constexpr FunctionInfo kFunctions[] = {
+    {"sin", Op::Sin, 1},   {"cos", Op::Cos, 1},   {"tan", Op::Tan, 1},     {"asin", Op::Asin, 1},
+    {"acos", Op::Acos, 1}, {"atan", Op::Atan, 1}, {"atan2", Op::Atan2, 2}, {"exp", Op::Exp, 1},
+    {"log", Op::Log, 1},   {"sqrt", Op::Sqrt, 1}, {"abs", Op::Abs, 1},     {"min", Op::Min, 2},
+    {"max", Op::Max, 2},
+};
+
+const FunctionInfo* find_function(std::string_view name) {
+  for (const auto& f : kFunctions)
+    if (f.name == name) return &f;
+  return nullptr;
+}
+
+std::vector<std::string> function_names() {
+  std::vector<std::string> names;
+  for (const auto& f : kFunctions) names.emplace_back(f.name);
+  return names;
+}
+
+// Dimension exponents are int8 in the IR; anything beyond +-32 is a mistake, not physics.
+bool dim_in_bounds(Dim d) {
+  for (auto e : d.exp)
+    if (e > 32 || e < -32) return false;
+  return true;
+}
+
+bool is_placeholder(const ir::Expr& e) {
+  return e.op == Op::Const && e.index >= 0;
+}
+bool is_plain_const(const ir::Expr& e) {
+  return e.op == Op::Const && e.index < 0;
+}
+
+// The value of `op` applied to constant arguments.
+double apply_op(Op op, const std::vector<ir::Expr>& a) {
+  auto v = [&](std::size_t i) { return a[i].value; };
+  switch (op) {
+    case Op::Neg:
+      return -v(0);
+    case Op::Not:
+      return v(0) != 0.0 ? 0.0 : 1.0;
+    case Op::Add:
+      return v(0) + v(1);
+    case Op::Sub:
+      return v(0) - v(1);
+    case Op::Mul:
+      return v(0) * v(1);
+    case Op::Div:
+      return v(0) / v(1);
+    case Op::Pow:
+      return std::pow(v(0), v(1));
+    case Op::Lt:
+      return v(0) < v(1);
+    case Op::Le:
+      return v(0) <= v(1);
+    case Op::Gt:
+      return v(0) > v(1);
+    case Op::Ge:
+      return v(0) >= v(1);
+    case Op::Eq:
+      return v(0) == v(1);
+    case Op::Ne:
+      return v(0) != v(1);
+    case Op::And:
+      return (v(0) != 0.0 && v(1) != 0.0) ? 1.0 : 0.0;
+    case Op::Or:
+      return (v(0) != 0.0 || v(1) != 0.0) ? 1.0 : 0.0;
+    case Op::Sin:
+      return std::sin(v(0));
+    case Op::Cos:
+      return std::cos(v(0));
+    case Op::Tan:
+      return std::tan(v(0));
+    case Op::Asin:
+      return std::asin(v(0));
+    case Op::Acos:
+      return std::acos(v(0));
+    case Op::Atan:
+      return std::atan(v(0));
+    case Op::Atan2:
+      return std::atan2(v(0), v(1));
+    case Op::Exp:
+      return std::exp(v(0));
+    case Op::Log:
+      return std::log(v(0));
+    case Op::Sqrt:
+      return std::sqrt(v(0));
+    case Op::Abs:
+      return std::abs(v(0));
+    case Op::Min:
+      return std::min(v(0), v(1));
+    case Op::Max:
+      return std::max(v(0), v(1));
+    default:
+      return std::nan("");
+  }
+}
+
+// Folds one node whose arguments are already folded.
+void fold_node(ir::Expr& e) {
+  if (e.args.empty()) return;
+  for (const auto& a : e.args)
+    if (!is_plain_const(a)) return;
+  const double value = apply_op(e.op, e.args);
+  if (!std::isfinite(value)) return;  // 1/0 stays as written: the analyses report it
+  e.op = Op::Const;
+  e.value = value;
+  e.index = -1;
+  e.args.clear();
+}
+
+ir::Expr node(Op op, std::vector<ir::Expr> args, Dim dim, bool boolean, ir::SourceLoc loc) {
+  ir::Expr e;
+  e.op = op;
+  e.dim = dim;
+  e.boolean = boolean;
+  e.loc = loc;
+  e.args = std::move(args);
+  fold_node(e);
+  return e;
+}
+
+class Lowerer {
+ public:
+  Lowerer(const Scope& scope, ExprContext& ctx) : scope_(scope), ctx_(ctx) {}
+
+  Typed lower(const ast::Expr& e) {
+    const ir::SourceLoc loc = ctx_.loc(e.range);
+    switch (e.kind) {
+      case ast::Expr::Kind::Error:
+        return fail();
+      case ast::Expr::Kind::Bool: {
+        Typed t;
+        t.e = ir::make_bool(e.boolean, loc);
+        return t;
+      }
+      case ast::Expr::Kind::Number:
+        return number(e, loc);
+      case ast::Expr::Kind::Name:
+        return name(e, loc);
+      case ast::Expr::Kind::Call:
+        return call(e, loc);
+      case ast::Expr::Kind::Unary:
+        return unary(e, loc);
+      case ast::Expr::Kind::Binary:
+        return binary(e, loc);
+    }
+    return fail();
+  }
+
+ private:
+  static Typed fail() {
+    Typed t;
+    t.ok = false;
+    return t;
+  }
+
+  Typed number(const ast::Expr& e, const ir::SourceLoc& loc) {
+    Typed t;
+    double value = e.number.value;
+    Dim dim;
+    if (e.number.unit) {
+      auto u = resolve_unit(*e.number.unit);
+      if (!u) return fail();  // unknown unit: reported by the parser
+      value *= u->to_si;
+      dim = u->dim;
+    } else {
+      t.unitless_literal = true;
+    }
+    t.e = ir::make_const(value, dim, loc);
+    return t;
+  }
+
+  Typed name(const ast::Expr& e, const ir::SourceLoc& loc) {
+    const Symbol* s = scope_.find(e.name.text);
+    if (!s) {
+      if (find_function(e.name.text)) {
+        ctx_.diagnostics.report(
+            DiagKind::WrongArity, e.range,
+            "'" + std::string(e.name.text) + "' is a function: call it with its arguments");
+        return fail();
+      }
+      const auto candidates = scope_.names();
+      ctx_.diagnostics.report(DiagKind::UnknownName, e.range,
+                              "unknown name '" + std::string(e.name.text) + "' in " +
+                                  scope_.what() + dsl::did_you_mean(e.name.text, candidates));
+      return fail();
+    }
+    Typed t;
+    switch (s->kind) {
+      case Symbol::Kind::Param:
+        if (s->symbol_param) {
+          ctx_.diagnostics
+              .report(DiagKind::IllTypedParameter, e.range,
+                      "parameter '" + std::string(e.name.text) +
+                          "' is a SYMBOL: it has no value to compute with")
+              .note("declared here", s->declared);
+          return fail();
+        }
+        t.e = ir::make_const(0.0, s->dim, loc);
+        t.e.index = s->index;  // placeholder, see instantiate()
+        break;
+      case Symbol::Kind::Bool:
+        t.e = ir::make_bool(false, loc);
+        t.e.index = s->index;  // a BOOL parameter: placeholder with a boolean value
+        break;
+      case Symbol::Kind::Var:
+        t.e = ir::make_var(s->index, s->dim, loc);
+        break;
+      case Symbol::Kind::Input:
+        t.e = ir::make_input(s->index, s->dim, loc);
+        break;
+      case Symbol::Kind::Constant:
+        t.e = ir::make_const(s->value, s->dim, loc);
+        break;
+      case Symbol::Kind::Node: {
+        ir::Expr n;
+        n.op = Op::InNode;
+        n.index = s->index;
+        n.boolean = true;
+        n.loc = loc;
+        t.e = std::move(n);
+        break;
+      }
+    }
+    return t;
+  }
+
+  Typed call(const ast::Expr& e, const ir::SourceLoc& loc) {
+    const FunctionInfo* f = find_function(e.name.text);
+    if (!f) {
+      std::string message = "unknown function '" + std::string(e.name.text) + "'";
+      if (scope_.find(e.name.text))
+        message = "'" + std::string(e.name.text) + "' is not a function";
+      const auto names = function_names();
+      ctx_.diagnostics.report(DiagKind::UnknownFunction, e.name.range,
+                              message + dsl::did_you_mean(e.name.text, names) +
+                                  " (functions: sin cos tan asin acos atan atan2 exp log sqrt "
+                                  "abs min max)");
+      for (const auto& a : e.args) lower(a);  // report errors inside the arguments too
+      return fail();
+    }
+    if (static_cast<int>(e.args.size()) != f->arity) {
+      ctx_.diagnostics.report(DiagKind::WrongArity, e.range,
+                              "'" + std::string(f->name) + "' takes " + std::to_string(f->arity) +
+                                  (f->arity == 1 ? " argument" : " arguments") + ", found " +
+                                  std::to_string(e.args.size()));
+      for (const auto& a : e.args) lower(a);
+      return fail();
+    }
+    std::vector<Typed> args;
+    bool ok = true;
+    for (const auto& a : e.args) {
+      args.push_back(lower(a));
+      ok = ok && args.back().ok;
+    }
+    if (!ok) return fail();
+    for (std::size_t i = 0; i < args.size(); ++i)
+      if (!numeric(args[i], e.args[i], "argument of '" + std::string(f->name) + "'")) return fail();
+
+    Dim result;
+    const std::string fname(f->name);
+    switch (f->op) {
+      case Op::Sin:
+      case Op::Cos:
+      case Op::Tan:
+        // An angle (rad) or a pure number; a bare literal is taken as rad.
+        if (args[0].unitless_literal) args[0].e.dim = Dim::angle();
+        if (args[0].e.dim != Dim::angle() && !args[0].e.dim.dimensionless())
+          return mismatch(e.args[0], "the argument of '" + fname + "'", args[0].e.dim, "rad or 1");
+        break;
+      case Op::Asin:
+      case Op::Acos:
+      case Op::Atan:
+        if (!args[0].e.dim.dimensionless())
+          return mismatch(e.args[0], "the argument of '" + fname + "'", args[0].e.dim, "1");
+        result = Dim::angle();
+        break;
+      case Op::Atan2:
+        if (!unify(args[0], args[1], e, "the arguments of 'atan2'")) return fail();
+        result = Dim::angle();
+        break;
+      case Op::Exp:
+      case Op::Log:
+        if (!args[0].e.dim.dimensionless())
+          return mismatch(e.args[0], "the argument of '" + fname + "'", args[0].e.dim, "1");
+        break;
+      case Op::Sqrt: {
+        for (auto x : args[0].e.dim.exp)
+          if (x % 2 != 0)
+            return mismatch(e.args[0], "the argument of 'sqrt'", args[0].e.dim,
+                            "a unit with even powers");
+        for (int i = 0; i < 4; ++i)
+          result.exp[i] = static_cast<std::int8_t>(args[0].e.dim.exp[i] / 2);
+        break;
+      }
+      case Op::Abs:
+        result = args[0].e.dim;
+        break;
+      case Op::Min:
+      case Op::Max:
+        if (!unify(args[0], args[1], e, "the arguments of '" + fname + "'")) return fail();
+        result = args[0].e.dim;
+        break;
+      default:
+        break;
+    }
+    const bool literal = args.size() == 1 ? args[0].unitless_literal
+                                          : args[0].unitless_literal && args[1].unitless_literal;
+    std::vector<ir::Expr> irargs;
+    for (auto& a : args) irargs.push_back(std::move(a.e));
+    Typed t;
+    t.e = node(f->op, std::move(irargs), result, false, loc);
+    t.unitless_literal = literal && is_plain_const(t.e) && f->op != Op::Asin && f->op != Op::Acos &&
+                         f->op != Op::Atan && f->op != Op::Atan2;
+    return t;
+  }
+
+  Typed unary(const ast::Expr& e, const ir::SourceLoc& loc) {
+    Typed a = lower(e.args[0]);
+    if (!a.ok) return a;
+    Typed t;
+    if (e.unary == ast::UnaryOp::Not) {
+      if (!require_predicate(a, e.args[0], "the operand of 'NOT'", ctx_)) return fail();
+      std::vector<ir::Expr> args;
+      args.push_back(std::move(a.e));
+      t.e = node(Op::Not, std::move(args), Dim::none(), true, loc);
+      return t;
+    }
+    if (!numeric(a, e.args[0], "the operand of '-'")) return fail();
+    const Dim d = a.e.dim;
+    t.unitless_literal = a.unitless_literal;
+    std::vector<ir::Expr> args;
+    args.push_back(std::move(a.e));
+    t.e = node(Op::Neg, std::move(args), d, false, loc);
+    t.unitless_literal = t.unitless_literal && is_plain_const(t.e);
+    return t;
+  }
+
+  Typed binary(const ast::Expr& e, const ir::SourceLoc& loc) {
+    Typed a = lower(e.args[0]);
+    Typed b = lower(e.args[1]);
+    if (!a.ok || !b.ok) return fail();
+    const std::string opname = std::string("'") + ast::op_spelling(e.binary) + "'";
+    Typed t;
+    Op op = Op::Add;
+    Dim dim;
+    bool boolean = false;
+    switch (e.binary) {
+      case ast::BinaryOp::And:
+      case ast::BinaryOp::Or:
+        if (!require_predicate(a, e.args[0], "the left operand of " + opname, ctx_) ||
+            !require_predicate(b, e.args[1], "the right operand of " + opname, ctx_))
+          return fail();
+        op = e.binary == ast::BinaryOp::And ? Op::And : Op::Or;
+        boolean = true;
+        break;
+      case ast::BinaryOp::Lt:
+      case ast::BinaryOp::Le:
+      case ast::BinaryOp::Gt:
+      case ast::BinaryOp::Ge:
+      case ast::BinaryOp::Eq:
+      case ast::BinaryOp::Ne:
+        if (!numeric(a, e.args[0], "the left operand of " + opname) ||
+            !numeric(b, e.args[1], "the right operand of " + opname) ||
+            !unify(a, b, e, "the operands of " + opname))
+          return fail();
+        op = e.binary == ast::BinaryOp::Lt   ? Op::Lt
+             : e.binary == ast::BinaryOp::Le ? Op::Le
+             : e.binary == ast::BinaryOp::Gt ? Op::Gt
+             : e.binary == ast::BinaryOp::Ge ? Op::Ge
+             : e.binary == ast::BinaryOp::Eq ? Op::Eq
+                                             : Op::Ne;
+        boolean = true;
+        break;
+      case ast::BinaryOp::Add:
+      case ast::BinaryOp::Sub:
+        if (!numeric(a, e.args[0], "the left operand of " + opname) ||
+            !numeric(b, e.args[1], "the right operand of " + opname) ||
+            !unify(a, b, e, "the operands of " + opname))
+          return fail();
+        op = e.binary == ast::BinaryOp::Add ? Op::Add : Op::Sub;
+        dim = a.e.dim;
+        t.unitless_literal = a.unitless_literal && b.unitless_literal;
+        break;
+      case ast::BinaryOp::Mul:
+      case ast::BinaryOp::Div:
+        if (!numeric(a, e.args[0], "the left operand of " + opname) ||
+            !numeric(b, e.args[1], "the right operand of " + opname))
+          return fail();
+        op = e.binary == ast::BinaryOp::Mul ? Op::Mul : Op::Div;
+        dim = op == Op::Mul ? a.e.dim * b.e.dim : a.e.dim / b.e.dim;
+        if (!dim_in_bounds(dim)) {
+          ctx_.diagnostics.report(DiagKind::UnitMismatch, e.range,
+                                  "the unit of this product has powers beyond 32");
+          return fail();
+        }
+        t.unitless_literal = a.unitless_literal && b.unitless_literal;
+        break;
+      case ast::BinaryOp::Pow: {
+        if (!numeric(a, e.args[0], "the base of '^'") ||
+            !numeric(b, e.args[1], "the exponent of '^'"))
+          return fail();
+        if (b.unitless_literal) b.e.dim = Dim::none();
+        if (!b.e.dim.dimensionless())
+          return mismatch(e.args[1], "the exponent of '^'", b.e.dim, "1");
+        op = Op::Pow;
+        if (!a.e.dim.dimensionless()) {
+          const double n = b.e.value;
+          if (!b.unitless_literal || n != std::round(n) || std::abs(n) > 32) {
+            ctx_.diagnostics.report(
+                DiagKind::InvalidExponent, e.args[1].range,
+                "the exponent of a base with unit " + dim_text(a.e.dim) +
+                    " must be an integer literal (found a " +
+                    (b.unitless_literal ? "non-integer number" : "computed value") + ")");
+            return fail();
+          }
+          dim = a.e.dim.pow(static_cast<int>(n));
+          if (!dim_in_bounds(dim)) {
+            ctx_.diagnostics.report(DiagKind::InvalidExponent, e.args[1].range,
+                                    "the unit of this power has powers beyond 32");
+            return fail();
+          }
+        }
+        t.unitless_literal = a.unitless_literal && b.unitless_literal;
+        break;
+      }
+    }
+    std::vector<ir::Expr> args;
+    args.reserve(2);
+    args.push_back(std::move(a.e));
+    args.push_back(std::move(b.e));
+    t.e = node(op, std::move(args), dim, boolean, loc);
+    t.unitless_literal = t.unitless_literal && is_plain_const(t.e);
+    return t;
+  }
+
+  bool numeric(const Typed& t, const ast::Expr& where, const std::string& what) {
+    if (!t.e.boolean) return true;
+    ctx_.diagnostics.report(DiagKind::PredicateExpected, where.range,
+                            what + " must be a number, found a condition");
+    return false;
+  }
+
+  // Operands that must share a unit; a unitless literal takes the other side's.
+  bool unify(Typed& a, Typed& b, const ast::Expr& where, const std::string& what) {
+    if (a.unitless_literal && !b.unitless_literal) a.e.dim = b.e.dim;
+    if (b.unitless_literal && !a.unitless_literal) b.e.dim = a.e.dim;
+    if (a.e.dim == b.e.dim) return true;
+    ctx_.diagnostics.report(
+        DiagKind::UnitMismatch, where.range,
+        what + " have different units: " + dim_text(a.e.dim) + " and " + dim_text(b.e.dim));
+    return false;
+  }
+
+  Typed mismatch(const ast::Expr& where, const std::string& what, Dim found,
+                 const std::string& expected) {
+    ctx_.diagnostics.report(DiagKind::UnitMismatch, where.range,
+                            what + " has unit " + dim_text(found) + ", expected " + expected);
+    return fail();
+  }
+
+  const Scope& scope_;
+  ExprContext& ctx_;
+};
+
+}  // namespace
+
+Typed lower_expr(const ast::Expr& e, const Scope& scope, ExprContext& ctx) {
+  return Lowerer(scope, ctx).lower(e);
+}
+
+bool require_dim(Typed& t, ir::Dim dim, const ast::Expr& where, const std::string& what,
+                 ExprContext& ctx) {
+  if (!t.ok) return false;
+  if (t.e.boolean) {
+    ctx.diagnostics.report(
+        DiagKind::PredicateExpected, where.range,
+        what + " must be a number with unit " + dim_text(dim) + ", found a condition");
+    return false;
+  }
+  if (t.unitless_literal) t.e.dim = dim;
+  if (t.e.dim == dim) return true;
+  ctx.diagnostics.report(DiagKind::UnitMismatch, where.range,
+                         what + " has unit " + dim_text(t.e.dim) + ", expected " + dim_text(dim));
+  return false;
+}
+
+bool require_predicate(const Typed& t, const ast::Expr& where, const std::string& what,
+                       ExprContext& ctx) {
+  if (!t.ok) return false;
+  if (t.e.boolean) return true;
+  ctx.diagnostics.report(DiagKind::PredicateExpected, where.range,
+                         what + " must be a condition, found a number");
+  return false;
+}
+
+void fold_constants(ir::Expr& e) {
+  for (auto& a : e.args) fold_constants(a);
+  fold_node(e);
+}
+
+ir::Expr instantiate(const ir::Expr& tmpl, const std::vector<double>& param_si,
+                     const std::vector<int>& var_map) {
+  ir::Expr e;
+  e.op = tmpl.op;
+  e.value = tmpl.value;
+  e.index = tmpl.index;
+  e.boolean = tmpl.boolean;
+  e.dim = tmpl.dim;
+  e.loc = tmpl.loc;
+  if (is_placeholder(tmpl)) {
+    e.value = param_si[static_cast<std::size_t>(tmpl.index)];
+    e.index = -1;
+    return e;
+  }
+  if (tmpl.op == Op::Var) e.index = var_map[static_cast<std::size_t>(tmpl.index)];
+  if (!tmpl.args.empty()) {
+    e.args.reserve(tmpl.args.size());
+    for (const auto& a : tmpl.args) e.args.push_back(instantiate(a, param_si, var_map));
+    fold_node(e);
+  }
+  return e;
+}
+
+std::optional<ir::Unit> resolve_unit(const ast::Unit& unit) {
+  ir::Unit u{Dim::none(), 1.0};
+  for (const auto& f : unit.factors) {
+    auto base = ir::lookup_unit(f.name);
+    if (!base) return std::nullopt;
+    u.dim = u.dim * base->dim.pow(f.exponent);
+    u.to_si *= std::pow(base->to_si, f.exponent);
+  }
+  if (!dim_in_bounds(u.dim)) return std::nullopt;
+  return u;
+}
+
+std::string unit_text(const dsl::SourceManager& sources, const ast::Unit& unit) {
+  std::string_view t = sources.text(unit.range);
+  return t.empty() ? std::string("1") : std::string(t);
+}
+
+std::string dim_text(ir::Dim dim) {
+  if (dim.dimensionless()) return "1";
+  return ir::to_string(dim);
+}
+
+}  // namespace mmca::compiler::detail
