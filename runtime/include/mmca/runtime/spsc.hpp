@@ -1,0 +1,55 @@
+// A bounded single-producer single-consumer queue without locks: the handoff between the control
+// thread and the rest of the program (reconfiguration requests in, retired objects and trace
+// records out). Storage is allocated once at construction; push and pop never allocate, never
+// block, and touch only two atomics (acquire/release), so the control cycle can use them.
+#pragma once
+
+#include <atomic>
+#include <cstddef>
+#include <stdexcept>
+#include <vector>
+
+namespace mmca::runtime {
+
+template <class T>
+class SpscQueue {
+ public:
+  /// capacity is rounded up to a power of two (at least 2).
+  explicit SpscQueue(std::size_t capacity = 16) {
+    std::size_t n = 2;
+    while (n < capacity) n <<= 1;
+    slots_.resize(n);
+    mask_ = n - 1;
+  }
+  SpscQueue(const SpscQueue&) = delete;
+  SpscQueue& operator=(const SpscQueue&) = delete;
+
+  /// Producer side. False when full (the value is not enqueued).
+  bool try_push(const T& value) {
+    const std::size_t head = head_.load(std::memory_order_relaxed);
+    if (head - tail_.load(std::memory_order_acquire) > mask_) return false;
+    slots_[head & mask_] = value;
+    head_.store(head + 1, std::memory_order_release);
+    return true;
+  }
+  /// Consumer side. False when empty.
+  bool try_pop(T& out) {
+    const std::size_t tail = tail_.load(std::memory_order_relaxed);
+    if (tail == head_.load(std::memory_order_acquire)) return false;
+    out = slots_[tail & mask_];
+    tail_.store(tail + 1, std::memory_order_release);
+    return true;
+  }
+  bool empty() const {
+    return tail_.load(std::memory_order_acquire) == head_.load(std::memory_order_acquire);
+  }
+  std::size_t capacity() const { return mask_ + 1; }
+
+ private:
+  std::vector<T> slots_;
+  std::size_t mask_ = 1;
+  alignas(64) std::atomic<std::size_t> head_{0};  // written by the producer
+  alignas(64) std::atomic<std::size_t> tail_{0};  // written by the consumer
+};
+
+}  // namespace mmca::runtime

@@ -1,0 +1,318 @@
+#include "mmca/runtime/automaton.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+
+#include "mmca/runtime/model_primitive.hpp"
+
+namespace mmca::runtime {
+
+namespace {
+std::int64_t period_of(double rate_hz) {
+  return std::llround(1e9 / rate_hz);
+}
+}  // namespace
+
+Automaton::Automaton(std::shared_ptr<const ir::Program> program, AutomatonOptions options,
+                     const PrimitiveRegistry& registry, const InterfaceInfo& iface)
+    : program_(std::move(program)), options_(std::move(options)), iface_(&iface) {
+  if (!program_) throw BindError("Automaton: no program");
+  const ir::Program& p = *program_;
+  const std::string where = location_prefix(p, p.interface.loc);
+  if (options_.name.empty()) options_.name = p.files.empty() ? "automaton" : p.files.front();
+
+  // The spec's interface must be the one we run against, channel by channel.
+  if (!p.interface.name.empty() && p.interface.name != iface.name) {
+    throw BindError(where + "the spec uses interface '" + p.interface.name +
+                    "' but the engine runs interface '" + iface.name + "'");
+  }
+  std::vector<int> declared;  // command-channel indices the spec declares
+  for (const auto& ch : p.interface.channels) {
+    const int c = find_channel(iface.command, ch.name);
+    if (c < 0) {
+      std::string have;
+      for (const auto& k : iface.command) have += " " + k.name;
+      throw BindError(location_prefix(p, ch.loc) + "channel '" + ch.name +
+                      "' is not a command channel of interface '" + iface.name +
+                      "' (it has:" + have + ")");
+    }
+    if (iface.command[static_cast<std::size_t>(c)].size != ch.size) {
+      throw BindError(location_prefix(p, ch.loc) + "channel '" + ch.name + "' has " +
+                      std::to_string(ch.size) + " elements in the spec but " +
+                      std::to_string(iface.command[static_cast<std::size_t>(c)].size) +
+                      " in interface '" + iface.name + "'");
+    }
+    declared.push_back(c);
+  }
+  if (p.interface.channels.empty()) {
+    for (std::size_t c = 0; c < iface.command.size(); ++c) declared.push_back(static_cast<int>(c));
+  }
+
+  rate_hz_ = options_.rate_hz > 0.0            ? options_.rate_hz
+             : p.interface.max_rate_hz() > 0.0 ? p.interface.max_rate_hz()
+                                               : 100.0;
+  if (!(rate_hz_ > 0.0) || rate_hz_ > 100'000.0) {
+    throw BindError("automaton '" + options_.name + "': rate " + std::to_string(rate_hz_) +
+                    " Hz is outside (0, 100000]");
+  }
+  period_ns_ = period_of(rate_hz_);
+
+  if (options_.channels.empty()) {
+    for (int c : declared) owned_[static_cast<std::size_t>(c)] = true;
+  } else {
+    for (const auto& name : options_.channels) {
+      const int c = find_channel(iface.command, name);
+      if (c < 0 || std::find(declared.begin(), declared.end(), c) == declared.end()) {
+        throw BindError("automaton '" + options_.name + "': channel '" + name +
+                        "' is not declared by its spec");
+      }
+      owned_[static_cast<std::size_t>(c)] = true;
+    }
+  }
+  for (const auto& ch : p.interface.channels) {
+    const auto c = static_cast<std::size_t>(find_channel(iface.command, ch.name));
+    channel_period_ns_[c] = ch.rate_hz > 0.0 && ch.rate_hz < rate_hz_ ? period_of(ch.rate_hz) : 0;
+  }
+  desired_ = State(iface.command);
+
+  // Continuous state: VERIFY INIT midpoints, then overrides, clamped into declared ranges.
+  x_.assign(p.variables.size(), 0.0);
+  for (std::size_t v = 0; v < p.variables.size(); ++v) {
+    if (p.variables[v].range) {
+      x_[v] = std::clamp(0.0, p.variables[v].range->lo, p.variables[v].range->hi);
+    }
+  }
+  if (p.verify) {
+    for (const auto& init : p.verify->init) {
+      if (init.var >= 0 && init.var < static_cast<int>(x_.size())) {
+        x_[static_cast<std::size_t>(init.var)] = 0.5 * (init.range.lo + init.range.hi);
+      }
+    }
+  }
+  for (const auto& [name, value] : options_.initial_values) {
+    auto v = p.find_variable(name);
+    if (!v) {
+      throw BindError("automaton '" + options_.name + "': no model variable '" + name + "'");
+    }
+    x_[static_cast<std::size_t>(*v)] = value;
+  }
+
+  if (p.initial_node < 0 || p.initial_node >= static_cast<int>(p.nodes.size())) {
+    throw BindError(location_prefix(p, p.initial_loc) + "the program has no valid initial node");
+  }
+
+  // Transition table and primitives.
+  table_.resize(p.nodes.size());
+  for (std::size_t n = 0; n < p.nodes.size(); ++n) {
+    const ir::Node& node = p.nodes[n];
+    table_[n].assign(node.events.size(), kUnmapped);
+    for (const auto& t : node.transitions) {
+      if (t.event < 0 || t.event >= static_cast<int>(node.events.size()) ||
+          (t.target != ir::kEndNode &&
+           (t.target < 0 || t.target >= static_cast<int>(p.nodes.size())))) {
+        throw BindError(location_prefix(p, t.loc) + "node '" + node.name +
+                        "': malformed transition");
+      }
+      table_[n][static_cast<std::size_t>(t.event)] = t.target;
+    }
+    (void)registry;
+  }
+  registry_ = &registry;
+  for (std::size_t n = 0; n < p.nodes.size(); ++n) {
+    primitives_.push_back(bind_node(p, static_cast<int>(n)));
+  }
+}
+
+Automaton::~Automaton() = default;
+
+std::unique_ptr<Primitive> Automaton::bind_node(const ir::Program& p, int n) const {
+  if (n < 0 || n >= static_cast<int>(p.nodes.size()))
+    throw BindError("bind_node: no node " + std::to_string(n));
+  const ir::Node& node = p.nodes[static_cast<std::size_t>(n)];
+  const ir::PrimitiveType* type = nullptr;
+  if (node.type_index >= 0 && node.type_index < static_cast<int>(p.types.size())) {
+    type = &p.types[static_cast<std::size_t>(node.type_index)];
+  }
+  if (type == nullptr || type->name != node.type) {
+    throw BindError(location_prefix(p, node.loc) + "node '" + node.name + "': type '" + node.type +
+                    "' is not declared in the program");
+  }
+  BindContext ctx{p,
+                  n,
+                  iface_->command,
+                  iface_->sensors,
+                  std::span<double>(const_cast<std::vector<double>&>(x_)),
+                  1.0 / rate_hz_,
+                  options_.model_substeps,
+                  &options_.primitive_options};
+  if (const PrimitiveSpec* spec = registry_->find(node.type)) {
+    auto problems = check_contract(*spec, *type);
+    if (!problems.empty()) {
+      std::string msg = location_prefix(p, type->loc) + "the C++ implementation of primitive '" +
+                        type->name + "' does not match its declaration:";
+      for (const auto& pr : problems) msg += "\n  - " + pr;
+      throw BindError(msg);
+    }
+    auto prim = spec->make(ctx);
+    if (!prim) throw BindError("primitive factory for '" + type->name + "' returned nothing");
+    return prim;
+  }
+  if (type->has_model) return std::make_unique<ModelPrimitive>(ctx);
+  throw BindError(location_prefix(p, node.loc) + "node '" + node.name + "': primitive type '" +
+                  node.type + "' has no registered C++ implementation and no model to run");
+}
+
+int Automaton::target(int node, int event) const {
+  return table_[static_cast<std::size_t>(node)][static_cast<std::size_t>(event)];
+}
+
+int Automaton::find_event(const char* event) const {
+  if (node_ < 0) return kNoEvent;
+  const auto& events = program_->nodes[static_cast<std::size_t>(node_)].events;
+  for (std::size_t e = 0; e < events.size(); ++e) {
+    if (std::strcmp(events[e].name.c_str(), event) == 0) return static_cast<int>(e);
+  }
+  return kNoEvent;
+}
+
+void Automaton::exchange_primitive(int node, std::unique_ptr<Primitive>& replacement) {
+  primitives_[static_cast<std::size_t>(node)].swap(replacement);
+  if (node == node_) reenter_ = true;
+}
+
+void Automaton::adopt_desired(const State& previous) {
+  for (int c = 0; c < desired_.channel_count() && c < previous.channel_count(); ++c) {
+    if (previous.size(c) != desired_.size(c)) continue;
+    for (int i = 0; i < desired_.size(c); ++i) desired_.at(c, i) = previous.at(c, i);
+  }
+}
+
+void Automaton::set_fault(FaultKind kind, const char* fmt, ...) {
+  fault_kind_ = kind;
+  va_list args;
+  va_start(args, fmt);
+  std::vsnprintf(fault_message_.data(), fault_message_.size(), fmt, args);
+  va_end(args);
+}
+
+CycleOutcome Automaton::cycle(std::int64_t t_ns, const State& measured, int injected_event) {
+  CycleOutcome out;
+  if (ended_) {
+    out.result = CycleResult::End;
+    return out;
+  }
+  Context ctx;
+  ctx.t = static_cast<double>(t_ns) * 1e-9;
+  ctx.dt = static_cast<double>(period_ns_) * 1e-9;
+  ctx.cycle = cycles_++;
+  ctx.measured = &measured;
+  for (int c = 0; c < desired_.channel_count(); ++c) {
+    const auto cu = static_cast<std::size_t>(c);
+    if (!owned_[cu]) continue;
+    if (channel_period_ns_[cu] == 0) {
+      ctx.due[cu] = true;
+    } else if (t_ns >= next_due_ns_[cu]) {
+      ctx.due[cu] = true;
+      next_due_ns_[cu] += channel_period_ns_[cu];
+      if (next_due_ns_[cu] <= t_ns) next_due_ns_[cu] = t_ns + channel_period_ns_[cu];
+    }
+  }
+  desired_.clear_updated();
+
+  const char* phase = "enter";
+  const ir::Program& p = *program_;
+  try {
+    if (!started_) {
+      started_ = true;
+      node_ = p.initial_node;
+      entry_ns_ = t_ns;
+      primitives_[static_cast<std::size_t>(node_)]->enter(ctx);
+    } else if (reenter_) {
+      reenter_ = false;
+      entry_ns_ = t_ns;
+      primitives_[static_cast<std::size_t>(node_)]->enter(ctx);
+    } else {
+      ctx.t_node = static_cast<double>(t_ns - entry_ns_) * 1e-9;
+      phase = "jump";
+      const int event = injected_event != kNoEvent
+                            ? injected_event
+                            : primitives_[static_cast<std::size_t>(node_)]->jump(ctx);
+      if (event != kNoEvent) {
+        const auto& row = table_[static_cast<std::size_t>(node_)];
+        if (event < 0 || event >= static_cast<int>(row.size())) {
+          set_fault(FaultKind::PrimitiveThrew,
+                    "node '%s' (type %s): jump() returned %d but the type declares %zu events",
+                    p.nodes[static_cast<std::size_t>(node_)].name.c_str(),
+                    p.nodes[static_cast<std::size_t>(node_)].type.c_str(), event, row.size());
+          out.result = CycleResult::Fault;
+          out.from = node_;
+          return out;
+        }
+        out.from = node_;
+        out.event = event;
+        const int to = row[static_cast<std::size_t>(event)];
+        if (to == kUnmapped) {
+          out.result = CycleResult::Ignored;
+        } else if (to == ir::kEndNode) {
+          out.result = CycleResult::End;
+          out.to = ir::kEndNode;
+          ended_ = true;
+          return out;  // End: nothing more is commanded; the interface holds the last setpoint
+        } else {
+          out.result = CycleResult::Transition;
+          out.to = to;
+          node_ = to;
+          entry_ns_ = t_ns;
+          ctx.t_node = 0.0;
+          phase = "enter";
+          primitives_[static_cast<std::size_t>(node_)]->enter(ctx);
+        }
+      }
+    }
+    phase = "desired_state";
+    primitives_[static_cast<std::size_t>(node_)]->desired_state(ctx, desired_);
+  } catch (const std::exception& e) {
+    set_fault(FaultKind::PrimitiveThrew, "node '%s' (type %s) threw in %s(): %s",
+              p.nodes[static_cast<std::size_t>(node_)].name.c_str(),
+              p.nodes[static_cast<std::size_t>(node_)].type.c_str(), phase, e.what());
+    out.result = CycleResult::Fault;
+    out.from = node_;
+    return out;
+  } catch (...) {
+    set_fault(FaultKind::PrimitiveThrew,
+              "node '%s' (type %s) threw a non-standard exception in %s()",
+              p.nodes[static_cast<std::size_t>(node_)].name.c_str(),
+              p.nodes[static_cast<std::size_t>(node_)].type.c_str(), phase);
+    out.result = CycleResult::Fault;
+    out.from = node_;
+    return out;
+  }
+
+  // Channels this automaton does not drive are not its to command.
+  for (int c = 0; c < desired_.channel_count(); ++c) {
+    if (!owned_[static_cast<std::size_t>(c)]) desired_.set_updated(c, false);
+  }
+  for (int c = 0; c < desired_.channel_count(); ++c) {
+    if (!desired_.updated(c)) continue;
+    for (int i = 0; i < desired_.size(c); ++i) {
+      if (!std::isfinite(desired_.at(c, i))) {
+        set_fault(FaultKind::NonFiniteDesired,
+                  "node '%s' (type %s) produced a non-finite desired value %g in channel '%s'[%d]",
+                  p.nodes[static_cast<std::size_t>(node_)].name.c_str(),
+                  p.nodes[static_cast<std::size_t>(node_)].type.c_str(), desired_.at(c, i),
+                  iface_->command[static_cast<std::size_t>(c)].name.c_str(), i);
+        desired_.set_updated(c, false);
+        if (out.result == CycleResult::Continue) out.from = node_;
+        out.result = CycleResult::Fault;
+        return out;
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace mmca::runtime

@@ -1,0 +1,802 @@
+#include "mmca/runtime/engine.hpp"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+
+namespace mmca::runtime {
+
+const char* stop_reason_name(StopReason reason) {
+  switch (reason) {
+    case StopReason::AllEnded:
+      return "all_ended";
+    case StopReason::Duration:
+      return "duration";
+    case StopReason::Requested:
+      return "requested";
+    case StopReason::Fault:
+      return "fault";
+  }
+  return "?";
+}
+
+const char* trace_kind_name(TraceKind kind) {
+  switch (kind) {
+    case TraceKind::Cycle:
+      return "cycle";
+    case TraceKind::Transition:
+      return "transition";
+    case TraceKind::Ignored:
+      return "ignored";
+    case TraceKind::End:
+      return "end";
+    case TraceKind::Fault:
+      return "fault";
+    case TraceKind::Swap:
+      return "swap";
+  }
+  return "?";
+}
+
+const char* fault_kind_name(FaultKind kind) {
+  switch (kind) {
+    case FaultKind::None:
+      return "none";
+    case FaultKind::PrimitiveThrew:
+      return "primitive_threw";
+    case FaultKind::NonFiniteDesired:
+      return "non_finite_desired";
+    case FaultKind::InterfaceTimeout:
+      return "interface_timeout";
+    case FaultKind::OverrunStreak:
+      return "overrun_streak";
+    case FaultKind::InterfaceThrew:
+      return "interface_threw";
+  }
+  return "?";
+}
+
+struct Engine::FaultCell {
+  std::atomic<bool> set{false};
+  FaultKind kind = FaultKind::None;
+  int automaton = -1;
+  int node = -1;
+  std::int64_t t_ns = 0;
+  std::array<char, 384> message{};
+};
+
+struct Engine::Slot {
+  struct ProgramSwap {
+    Automaton* automaton = nullptr;
+    int generation = 0;
+  };
+  struct NodeSwap {
+    Primitive* primitive = nullptr;
+    int node = -1;
+    int generation = 0;
+  };
+  struct Injection {
+    std::array<char, 64> name{};
+  };
+
+  // control thread
+  Automaton* current = nullptr;
+  int generation = 0;
+  std::int64_t period_ns = 0;
+  std::int64_t next_ns = 0;
+  std::int64_t prev_wake_ns = -1;
+  std::uint64_t streak = 0;
+  bool ended = false;
+  int last_event = -1;
+  int last_event_node = -1;
+  std::int64_t last_event_ns = 0;
+  ProgramSwap deferred;
+
+  // statistics (written by the control thread, read anywhere)
+  LatencyHistogram latency;
+  LatencyHistogram exec;
+  std::atomic<std::uint64_t> cycles{0};
+  std::atomic<std::uint64_t> overruns{0};
+  std::atomic<std::uint64_t> missed{0};
+  std::atomic<std::uint64_t> max_streak{0};
+  std::atomic<std::int64_t> period_min{std::numeric_limits<std::int64_t>::max()};
+  std::atomic<std::int64_t> period_max{0};
+  std::atomic<std::int64_t> period_sum{0};
+  std::atomic<std::uint64_t> period_count{0};
+
+  // status, published under a sequence lock
+  std::atomic<std::uint32_t> seq{0};
+  std::atomic<int> st_node{-1};
+  std::atomic<int> st_generation{0};
+  std::atomic<int> st_event{-1};
+  std::atomic<int> st_event_node{-1};
+  std::atomic<std::int64_t> st_t{0};
+  std::atomic<std::int64_t> st_entry{0};
+  std::atomic<std::int64_t> st_event_t{0};
+  std::atomic<bool> st_ended{false};
+
+  // mailboxes
+  SpscQueue<ProgramSwap> swap_in{4};
+  SpscQueue<Automaton*> retired{16};
+  SpscQueue<NodeSwap> node_in{16};
+  SpscQueue<Primitive*> prim_retired{64};
+  SpscQueue<Injection> events_in{16};
+
+  // non-control side, under Engine::mutex_
+  const PrimitiveRegistry* registry = nullptr;
+  AutomatonOptions options;
+  std::vector<std::shared_ptr<const ir::Program>> programs;  // by generation
+  Automaton* latest = nullptr;                               // latest submitted
+  int latest_generation = 0;
+
+  ~Slot() {
+    Automaton* a = nullptr;
+    while (retired.try_pop(a)) delete a;
+    Primitive* p = nullptr;
+    while (prim_retired.try_pop(p)) delete p;
+    ProgramSwap ps;
+    while (swap_in.try_pop(ps)) delete ps.automaton;
+    NodeSwap ns;
+    while (node_in.try_pop(ns)) delete ns.primitive;
+    delete deferred.automaton;
+    delete current;
+  }
+};
+
+Engine::Engine(Interface& iface, EngineOptions options)
+    : iface_(iface), options_(std::move(options)), fault_(std::make_unique<FaultCell>()) {
+  const InterfaceInfo& info = iface_.info();
+  measured_ = State(info.sensors);
+  write_ = State(info.command);
+  trace_ =
+      std::make_unique<SpscQueue<TraceRecord>>(std::max<std::size_t>(options_.trace_capacity, 16));
+  for (const auto& ch : info.sensors) {
+    for (int i = 0; i < ch.size; ++i) columns_.push_back(ch.name + "[" + std::to_string(i) + "]");
+  }
+  for (const auto& ch : info.command) {
+    for (int i = 0; i < ch.size; ++i) {
+      columns_.push_back("desired." + ch.name + "[" + std::to_string(i) + "]");
+    }
+  }
+  for (const auto& p : info.probe_columns) columns_.push_back(p);
+  if (columns_.size() > static_cast<std::size_t>(kTraceValues)) columns_.resize(kTraceValues);
+}
+
+Engine::~Engine() {
+  request_stop();
+  if (control_.joinable()) control_.join();
+  if (drainer_.joinable()) drainer_.join();
+}
+
+void Engine::check_running_for_add() const {
+  if (begun_ || running()) throw std::logic_error("Engine::add: the engine has already run");
+}
+
+int Engine::add(std::shared_ptr<const ir::Program> program, AutomatonOptions options,
+                const PrimitiveRegistry& registry) {
+  check_running_for_add();
+  auto automaton = std::make_unique<Automaton>(program, options, registry, iface_.info());
+  if (slots_.size() >= 255) throw BindError("Engine::add: at most 255 automata");
+  for (std::size_t a = 0; a < slots_.size(); ++a) {
+    for (int c = 0; c < write_.channel_count(); ++c) {
+      if (automaton->owns(c) && slots_[a]->current->owns(c)) {
+        throw BindError("automaton '" + automaton->options().name + "' and automaton '" +
+                        slots_[a]->current->options().name + "' both drive channel '" +
+                        iface_.info().command[static_cast<std::size_t>(c)].name +
+                        "'; give each its own channels (AutomatonOptions::channels)");
+      }
+    }
+  }
+  auto slot = std::make_unique<Slot>();
+  slot->registry = &registry;
+  slot->options = automaton->options();
+  slot->period_ns = automaton->period_ns();
+  slot->programs.push_back(program);
+  slot->current = automaton.release();
+  slot->latest = slot->current;
+  std::lock_guard<std::mutex> lock(mutex_);
+  slots_.push_back(std::move(slot));
+  return static_cast<int>(slots_.size()) - 1;
+}
+
+void Engine::set_trace_sink(TraceSink sink) {
+  if (running()) throw std::logic_error("Engine::set_trace_sink while running");
+  sink_ = std::move(sink);
+}
+
+std::vector<std::string> Engine::trace_columns() const {
+  return columns_;
+}
+
+// ---- the loop ----------------------------------------------------------------------------
+
+void Engine::begin(double duration_s) {
+  if (slots_.empty()) throw std::logic_error("Engine: no automaton to run");
+  const std::int64_t now = now_ns_.load(std::memory_order_relaxed);
+  const double d_ns = duration_s * 1e9;
+  end_ns_ = std::isfinite(d_ns) ? now + static_cast<std::int64_t>(std::llround(d_ns))
+                                : std::numeric_limits<std::int64_t>::max();
+  stop_requested_.store(false, std::memory_order_relaxed);
+  begun_ = true;
+}
+
+bool Engine::step() {
+  if (options_.mode != ClockMode::Simulated)
+    throw std::logic_error("Engine::step: simulated mode only");
+  if (!begun_) begin(kForever);
+  if (over_) return false;
+  if (stop_requested_.load(std::memory_order_relaxed)) {
+    finish(StopReason::Requested, now_ns_.load(std::memory_order_relaxed));
+    return false;
+  }
+  std::int64_t next = std::numeric_limits<std::int64_t>::max();
+  for (const auto& s : slots_) {
+    if (!s->ended) next = std::min(next, s->next_ns);
+  }
+  if (next > end_ns_) {
+    now_ns_.store(end_ns_, std::memory_order_relaxed);
+    reason_ = StopReason::Duration;
+    return false;
+  }
+  wake(next);
+  if (sink_) drain_trace();
+  return !over_;
+}
+
+RunResult Engine::run_for(double duration_s) {
+  if (options_.mode == ClockMode::RealTime) {
+    start(duration_s);
+    return wait();
+  }
+  if (over_) return wait();
+  begin(duration_s);
+  while (step()) {
+  }
+  return wait();
+}
+
+void Engine::start(double duration_s) {
+  if (options_.mode != ClockMode::RealTime) {
+    throw std::logic_error("Engine::start: use run_for in simulated mode");
+  }
+  if (running()) throw std::logic_error("Engine::start: already running");
+  if (control_.joinable()) control_.join();
+  if (drainer_.joinable()) drainer_.join();
+  if (over_) return;
+  begin(duration_s);
+  running_.store(true, std::memory_order_release);
+  control_ = std::thread([this] { control_thread_main(); });
+  if (sink_) {
+    drainer_ = std::thread([this] {
+      while (running()) {
+        drain_trace();
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      }
+    });
+  }
+}
+
+void Engine::control_thread_main() {
+  RealtimeReport report =
+      enter_realtime(options_.realtime_priority, options_.fifo_priority, options_.lock_memory);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    rt_report_ = std::move(report);
+  }
+  // Engine time continues from where a previous run stopped; the first deadline is 1 ms away
+  // so that it is not already in the past.
+  const std::int64_t engine_now = now_ns_.load(std::memory_order_relaxed);
+  std::int64_t first = std::numeric_limits<std::int64_t>::max();
+  for (const auto& s : slots_) {
+    if (!s->ended) first = std::min(first, s->next_ns);
+  }
+  t0_ns_ = monotonic_ns() + 1'000'000 - std::max(first, engine_now);
+  while (!over_) {
+    if (stop_requested_.load(std::memory_order_relaxed)) {
+      finish(StopReason::Requested, now_ns_.load(std::memory_order_relaxed));
+      break;
+    }
+    std::int64_t next = std::numeric_limits<std::int64_t>::max();
+    for (const auto& s : slots_) {
+      if (!s->ended) next = std::min(next, s->next_ns);
+    }
+    if (next > end_ns_) {
+      now_ns_.store(end_ns_, std::memory_order_relaxed);
+      reason_ = StopReason::Duration;
+      break;
+    }
+    sleep_until_ns(t0_ns_ + next);
+    wake(monotonic_ns() - t0_ns_);
+  }
+  running_.store(false, std::memory_order_release);
+}
+
+void Engine::request_stop() {
+  stop_requested_.store(true, std::memory_order_relaxed);
+}
+
+RunResult Engine::wait() {
+  if (control_.joinable()) control_.join();
+  if (drainer_.joinable()) drainer_.join();
+  if (sink_) drain_trace();
+  for (auto& s : slots_) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    reclaim(*s);
+  }
+  RunResult r;
+  r.reason = reason_;
+  r.t_end_s = now_s();
+  r.wakeups = wakeups_;
+  r.fault = fault();
+  return r;
+}
+
+void Engine::finish(StopReason reason, std::int64_t t_ns) {
+  over_ = true;
+  reason_ = reason;
+  now_ns_.store(t_ns, std::memory_order_relaxed);
+}
+
+void Engine::push_trace(const TraceRecord& r) {
+  if (!trace_->try_push(r)) {
+    trace_dropped_.store(trace_dropped_.load(std::memory_order_relaxed) + 1,
+                         std::memory_order_relaxed);
+  }
+}
+
+void Engine::drain_trace() {
+  TraceRecord r;
+  while (trace_->try_pop(r)) sink_(r);
+}
+
+void Engine::raise_fault(FaultKind kind, int automaton, int node, std::int64_t t_ns,
+                         const char* msg) {
+  FaultCell& f = *fault_;
+  if (f.set.load(std::memory_order_relaxed)) return;
+  f.kind = kind;
+  f.automaton = automaton;
+  f.node = node;
+  f.t_ns = t_ns;
+  std::snprintf(f.message.data(), f.message.size(), "%s", msg);
+  f.set.store(true, std::memory_order_release);
+  iface_.safe_stop(static_cast<double>(t_ns) * 1e-9, f.message.data());
+  if (sink_) {
+    TraceRecord r;
+    r.kind = TraceKind::Fault;
+    r.automaton = static_cast<std::uint8_t>(std::max(automaton, 0));
+    r.node = static_cast<std::int16_t>(node);
+    r.t_ns = t_ns;
+    push_trace(r);
+  }
+  finish(StopReason::Fault, t_ns);
+}
+
+void Engine::apply_mailboxes(std::size_t index, std::int64_t t_ns) {
+  Slot& s = *slots_[index];
+  Slot::ProgramSwap ps = s.deferred;
+  s.deferred = {};
+  while (ps.automaton != nullptr || s.swap_in.try_pop(ps)) {
+    if (!s.retired.try_push(s.current)) {  // the non-control side has not reclaimed yet
+      s.deferred = ps;
+      break;
+    }
+    ps.automaton->adopt_desired(s.current->desired());
+    s.current = ps.automaton;
+    s.generation = ps.generation;
+    s.ended = false;
+    s.last_event = -1;
+    s.last_event_node = -1;
+    if (sink_) {
+      TraceRecord r;
+      r.kind = TraceKind::Swap;
+      r.automaton = static_cast<std::uint8_t>(index);
+      r.generation = s.generation;
+      r.t_ns = t_ns;
+      push_trace(r);
+    }
+    ps = {};
+  }
+  Slot::NodeSwap ns;
+  while (s.node_in.try_pop(ns)) {
+    std::unique_ptr<Primitive> p(ns.primitive);
+    if (ns.generation == s.generation) s.current->exchange_primitive(ns.node, p);
+    // The replaced (or stale) primitive is freed off the control thread.
+    if (!s.prim_retired.try_push(p.get())) continue;  // full: freed here, as a last resort
+    (void)p.release();
+  }
+}
+
+void Engine::publish_status(Slot& s, std::int64_t t_ns) {
+  const std::uint32_t q = s.seq.load(std::memory_order_relaxed);
+  s.seq.store(q + 1, std::memory_order_relaxed);
+  std::atomic_thread_fence(std::memory_order_release);
+  s.st_node.store(s.ended ? ir::kEndNode : s.current->current_node(), std::memory_order_relaxed);
+  s.st_generation.store(s.generation, std::memory_order_relaxed);
+  s.st_event.store(s.last_event, std::memory_order_relaxed);
+  s.st_event_node.store(s.last_event_node, std::memory_order_relaxed);
+  s.st_event_t.store(s.last_event_ns, std::memory_order_relaxed);
+  s.st_t.store(t_ns, std::memory_order_relaxed);
+  s.st_entry.store(s.current->entry_ns(), std::memory_order_relaxed);
+  s.st_ended.store(s.ended, std::memory_order_relaxed);
+  s.seq.store(q + 2, std::memory_order_release);
+}
+
+void Engine::wake(std::int64_t now_ns) {
+  const std::int64_t wall_wake = monotonic_ns();
+  ++wakeups_;
+  now_ns_.store(now_ns, std::memory_order_relaxed);
+  const double now_s = static_cast<double>(now_ns) * 1e-9;
+  for (std::size_t a = 0; a < slots_.size(); ++a) apply_mailboxes(a, now_ns);
+
+  bool answered = false;
+  try {
+    iface_.advance_to(now_s);
+    answered = iface_.read(now_s, measured_);
+  } catch (const std::exception& e) {
+    char msg[320];
+    std::snprintf(msg, sizeof msg, "interface '%s' threw while sampling: %s",
+                  iface_.info().name.c_str(), e.what());
+    raise_fault(FaultKind::InterfaceThrew, -1, -1, now_ns, msg);
+    return;
+  }
+  if (!answered) {
+    if (miss_streak_++ == 0) miss_since_ns_ = now_ns;
+    if (options_.interface_miss_limit > 0 && miss_streak_ >= options_.interface_miss_limit) {
+      char msg[320];
+      std::snprintf(msg, sizeof msg,
+                    "interface '%s' (backend %s) stopped answering: %d consecutive cycles "
+                    "without a sample since t=%.6f s",
+                    iface_.info().name.c_str(), iface_.info().backend.c_str(), miss_streak_,
+                    static_cast<double>(miss_since_ns_) * 1e-9);
+      raise_fault(FaultKind::InterfaceTimeout, -1, -1, now_ns, msg);
+      return;
+    }
+  } else {
+    miss_streak_ = 0;
+  }
+
+  write_.clear_updated();
+  bool any_write = false;
+  std::array<bool, 256> due{};
+  std::int64_t wall = wall_wake;
+  for (std::size_t a = 0; a < slots_.size(); ++a) {
+    Slot& s = *slots_[a];
+    if (s.ended || s.next_ns > now_ns) continue;
+    due[a] = true;
+    const std::int64_t deadline = s.next_ns;
+    s.latency.record(now_ns - deadline);
+    if (s.prev_wake_ns >= 0) {
+      const std::int64_t period = now_ns - s.prev_wake_ns;
+      s.period_sum.store(s.period_sum.load(std::memory_order_relaxed) + period,
+                         std::memory_order_relaxed);
+      s.period_count.store(s.period_count.load(std::memory_order_relaxed) + 1,
+                           std::memory_order_relaxed);
+      if (period < s.period_min.load(std::memory_order_relaxed))
+        s.period_min.store(period, std::memory_order_relaxed);
+      if (period > s.period_max.load(std::memory_order_relaxed))
+        s.period_max.store(period, std::memory_order_relaxed);
+    }
+    s.prev_wake_ns = now_ns;
+
+    int injected = kNoEvent;
+    bool injected_unknown = false;
+    Slot::Injection inj;
+    if (s.events_in.try_pop(inj)) {
+      injected = s.current->find_event(inj.name.data());
+      injected_unknown = injected == kNoEvent;
+    }
+    CycleOutcome out;
+    const int node_before = s.current->current_node();
+    if (answered) out = s.current->cycle(deadline, measured_, injected);
+    s.cycles.store(s.cycles.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+
+    if (out.result == CycleResult::Fault) {
+      raise_fault(s.current->fault_kind(), static_cast<int>(a), out.from, deadline,
+                  s.current->fault_message());
+      return;
+    }
+    const State& d = s.current->desired();
+    for (int c = 0; c < d.channel_count(); ++c) {
+      if (!d.updated(c)) continue;
+      for (int i = 0; i < d.size(c); ++i) write_.at(c, i) = d.at(c, i);
+      write_.set_updated(c, true);
+      write_.set_stamp(c, now_s);
+      any_write = true;
+    }
+    if (out.result != CycleResult::Continue) {
+      s.last_event = out.event;
+      s.last_event_node = out.from;
+      s.last_event_ns = deadline;
+      if (out.result == CycleResult::End) s.ended = true;
+    }
+    if (sink_) {
+      if (injected_unknown) {
+        TraceRecord r;
+        r.kind = TraceKind::Ignored;
+        r.automaton = static_cast<std::uint8_t>(a);
+        r.node = static_cast<std::int16_t>(node_before);
+        r.generation = s.generation;
+        r.t_ns = deadline;
+        push_trace(r);
+      }
+      if (out.result == CycleResult::Transition || out.result == CycleResult::Ignored ||
+          out.result == CycleResult::End) {
+        TraceRecord r;
+        r.kind = out.result == CycleResult::Transition ? TraceKind::Transition
+                 : out.result == CycleResult::End      ? TraceKind::End
+                                                       : TraceKind::Ignored;
+        r.automaton = static_cast<std::uint8_t>(a);
+        r.node = static_cast<std::int16_t>(out.from);
+        r.event = static_cast<std::int16_t>(out.event);
+        r.target = static_cast<std::int16_t>(out.to);
+        r.generation = s.generation;
+        r.t_ns = deadline;
+        push_trace(r);
+      }
+      if (options_.trace_cycles) {
+        TraceRecord r;
+        r.kind = TraceKind::Cycle;
+        r.automaton = static_cast<std::uint8_t>(a);
+        r.node = static_cast<std::int16_t>(s.current->current_node());
+        r.generation = s.generation;
+        r.t_ns = deadline;
+        r.latency_ns =
+            static_cast<std::int32_t>(std::min<std::int64_t>(now_ns - deadline, INT32_MAX));
+        int k = 0;
+        for (int c = 0; c < measured_.channel_count(); ++c) {
+          for (int i = 0; i < measured_.size(c) && k < kTraceValues; ++i)
+            r.values[static_cast<std::size_t>(k++)] = measured_.at(c, i);
+        }
+        for (int c = 0; c < d.channel_count(); ++c) {
+          for (int i = 0; i < d.size(c) && k < kTraceValues; ++i)
+            r.values[static_cast<std::size_t>(k++)] = d.at(c, i);
+        }
+        const std::size_t probes = iface_.info().probe_columns.size();
+        if (probes > 0 && k < kTraceValues) {
+          iface_.probe(std::span<double>(
+              r.values.data() + k,
+              std::min<std::size_t>(probes, static_cast<std::size_t>(kTraceValues - k))));
+          k += static_cast<int>(probes);
+        }
+        r.value_count = static_cast<std::uint16_t>(std::min(k, kTraceValues));
+        const std::int64_t now_wall = monotonic_ns();
+        r.exec_ns = static_cast<std::int32_t>(std::min<std::int64_t>(now_wall - wall, INT32_MAX));
+        push_trace(r);
+      }
+    }
+    const std::int64_t end_wall = monotonic_ns();
+    s.exec.record(end_wall - wall);
+    wall = end_wall;
+    s.next_ns = deadline + s.period_ns;
+    publish_status(s, deadline);
+  }
+
+  if (any_write) {
+    try {
+      iface_.write(now_s, write_);
+    } catch (const std::exception& e) {
+      char msg[320];
+      std::snprintf(msg, sizeof msg, "interface '%s' threw while commanding: %s",
+                    iface_.info().name.c_str(), e.what());
+      raise_fault(FaultKind::InterfaceThrew, -1, -1, now_ns, msg);
+      return;
+    }
+  }
+
+  // Overruns: in real time, a cycle that ends after its next deadline. Missed deadlines are
+  // skipped (the next cycle runs at the next deadline still ahead), never run in a burst.
+  if (options_.mode == ClockMode::RealTime) {
+    const std::int64_t end = monotonic_ns() - t0_ns_;
+    for (std::size_t a = 0; a < slots_.size(); ++a) {
+      if (!due[a]) continue;
+      Slot& s = *slots_[a];
+      if (end > s.next_ns) {
+        s.overruns.store(s.overruns.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+        ++s.streak;
+        if (s.streak > s.max_streak.load(std::memory_order_relaxed))
+          s.max_streak.store(s.streak, std::memory_order_relaxed);
+        const std::int64_t skip = (end - s.next_ns) / s.period_ns + 1;
+        s.next_ns += skip * s.period_ns;
+        s.missed.store(s.missed.load(std::memory_order_relaxed) + static_cast<std::uint64_t>(skip),
+                       std::memory_order_relaxed);
+        if (options_.overrun_streak_limit > 0 &&
+            s.streak >= static_cast<std::uint64_t>(options_.overrun_streak_limit)) {
+          char msg[320];
+          std::snprintf(msg, sizeof msg,
+                        "automaton '%s' overran its %.3f ms period %llu times in a row (last "
+                        "cycle ended %.3f ms after its deadline)",
+                        s.current->options().name.c_str(), static_cast<double>(s.period_ns) * 1e-6,
+                        static_cast<unsigned long long>(s.streak),
+                        static_cast<double>(end - (s.next_ns - skip * s.period_ns)) * 1e-6);
+          raise_fault(FaultKind::OverrunStreak, static_cast<int>(a), s.current->current_node(),
+                      now_ns, msg);
+          return;
+        }
+      } else {
+        s.streak = 0;
+      }
+    }
+  }
+
+  bool all_ended = true;
+  for (const auto& s : slots_) all_ended = all_ended && s->ended;
+  if (all_ended) finish(StopReason::AllEnded, now_ns);
+}
+
+// ---- access ------------------------------------------------------------------------------
+
+AutomatonStatus Engine::status(int a) const {
+  const Slot& s = *slots_.at(static_cast<std::size_t>(a));
+  AutomatonStatus st;
+  std::int64_t t = 0;
+  std::int64_t entry = 0;
+  std::int64_t event_t = 0;
+  for (;;) {
+    const std::uint32_t q1 = s.seq.load(std::memory_order_acquire);
+    if (q1 & 1u) continue;
+    st.node = s.st_node.load(std::memory_order_relaxed);
+    st.generation = s.st_generation.load(std::memory_order_relaxed);
+    st.last_event = s.st_event.load(std::memory_order_relaxed);
+    st.last_event_node = s.st_event_node.load(std::memory_order_relaxed);
+    event_t = s.st_event_t.load(std::memory_order_relaxed);
+    t = s.st_t.load(std::memory_order_relaxed);
+    entry = s.st_entry.load(std::memory_order_relaxed);
+    st.ended = s.st_ended.load(std::memory_order_relaxed);
+    std::atomic_thread_fence(std::memory_order_acquire);
+    if (s.seq.load(std::memory_order_relaxed) == q1) break;
+  }
+  st.cycles = s.cycles.load(std::memory_order_relaxed);
+  st.t_s = static_cast<double>(t) * 1e-9;
+  st.time_in_node_s = st.node >= 0 ? static_cast<double>(t - entry) * 1e-9 : 0.0;
+  st.last_event_t_s = static_cast<double>(event_t) * 1e-9;
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto& programs = s.programs;
+  if (st.generation >= 0 && st.generation < static_cast<int>(programs.size())) {
+    const ir::Program& p = *programs[static_cast<std::size_t>(st.generation)];
+    if (st.node == ir::kEndNode || (st.node >= 0 && st.node < static_cast<int>(p.nodes.size()))) {
+      st.node_name = p.node_name(st.node);
+    }
+    if (st.last_event_node >= 0 && st.last_event_node < static_cast<int>(p.nodes.size())) {
+      const auto& events = p.nodes[static_cast<std::size_t>(st.last_event_node)].events;
+      if (st.last_event >= 0 && st.last_event < static_cast<int>(events.size())) {
+        st.last_event_name = events[static_cast<std::size_t>(st.last_event)].name;
+      }
+    }
+  }
+  return st;
+}
+
+CycleStats Engine::stats(int a) const {
+  const Slot& s = *slots_.at(static_cast<std::size_t>(a));
+  CycleStats c;
+  c.cycles = s.cycles.load(std::memory_order_relaxed);
+  c.overruns = s.overruns.load(std::memory_order_relaxed);
+  c.missed_deadlines = s.missed.load(std::memory_order_relaxed);
+  c.max_overrun_streak = s.max_streak.load(std::memory_order_relaxed);
+  c.period_us = static_cast<double>(s.period_ns) * 1e-3;
+  const auto n = s.period_count.load(std::memory_order_relaxed);
+  if (n > 0) {
+    c.period_mean_us = static_cast<double>(s.period_sum.load(std::memory_order_relaxed)) /
+                       static_cast<double>(n) * 1e-3;
+    c.period_min_us = static_cast<double>(s.period_min.load(std::memory_order_relaxed)) * 1e-3;
+    c.period_max_us = static_cast<double>(s.period_max.load(std::memory_order_relaxed)) * 1e-3;
+  }
+  c.jitter_us = {s.latency.quantile_ns(0.5) * 1e-3, s.latency.quantile_ns(0.99) * 1e-3,
+                 static_cast<double>(s.latency.max_ns()) * 1e-3};
+  c.exec_us = {s.exec.quantile_ns(0.5) * 1e-3, s.exec.quantile_ns(0.99) * 1e-3,
+               static_cast<double>(s.exec.max_ns()) * 1e-3};
+  return c;
+}
+
+RealtimeReport Engine::realtime_report() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return rt_report_;
+}
+
+std::optional<Fault> Engine::fault() const {
+  const FaultCell& f = *fault_;
+  if (!f.set.load(std::memory_order_acquire)) return std::nullopt;
+  Fault out;
+  out.kind = f.kind;
+  out.automaton = f.automaton;
+  out.node = f.node;
+  out.t_s = static_cast<double>(f.t_ns) * 1e-9;
+  out.message = f.message.data();
+  return out;
+}
+
+std::shared_ptr<const ir::Program> Engine::program(int a, int generation) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const Slot& s = *slots_.at(static_cast<std::size_t>(a));
+  if (generation < 0) return s.programs.back();
+  return s.programs.at(static_cast<std::size_t>(generation));
+}
+
+// ---- reconfiguration ----------------------------------------------------------------------
+
+void Engine::reclaim(Slot& s) {
+  Automaton* a = nullptr;
+  while (s.retired.try_pop(a)) delete a;
+  Primitive* p = nullptr;
+  while (s.prim_retired.try_pop(p)) delete p;
+}
+
+void Engine::swap_program(int a, std::shared_ptr<const ir::Program> program) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  Slot& s = *slots_.at(static_cast<std::size_t>(a));
+  reclaim(s);
+  auto automaton = std::make_unique<Automaton>(program, s.options, *s.registry, iface_.info());
+  for (std::size_t b = 0; b < slots_.size(); ++b) {
+    if (static_cast<int>(b) == a) continue;
+    for (int c = 0; c < write_.channel_count(); ++c) {
+      if (automaton->owns(c) && slots_[b]->latest->owns(c)) {
+        throw BindError("swap_program: the new program of automaton '" + s.options.name +
+                        "' drives channel '" +
+                        iface_.info().command[static_cast<std::size_t>(c)].name +
+                        "', which another automaton drives");
+      }
+    }
+  }
+  if (automaton->period_ns() != s.period_ns) {
+    throw BindError("swap_program: the new program runs at " +
+                    std::to_string(automaton->rate_hz()) +
+                    " Hz; a swap keeps the automaton's rate");
+  }
+  const int generation = s.latest_generation + 1;
+  Automaton* raw = automaton.get();
+  if (!s.swap_in.try_push({raw, generation})) {
+    throw std::runtime_error("swap_program: earlier swaps are still pending");
+  }
+  (void)automaton.release();
+  s.latest = raw;
+  s.latest_generation = generation;
+  s.programs.push_back(std::move(program));
+}
+
+void Engine::swap_node(int a, const ir::Node& replacement) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  Slot& s = *slots_.at(static_cast<std::size_t>(a));
+  reclaim(s);
+  const ir::Program& base = s.latest->program();
+  auto index = base.find_node(replacement.name);
+  if (!index || *index < 0) {
+    throw BindError("swap_node: automaton '" + s.options.name + "' has no node '" +
+                    replacement.name + "'");
+  }
+  const ir::Node& old = base.nodes[static_cast<std::size_t>(*index)];
+  if (old.type != replacement.type || old.type_index != replacement.type_index) {
+    throw BindError("swap_node: node '" + old.name + "' is of type '" + old.type +
+                    "'; a node swap keeps the type (got '" + replacement.type + "')");
+  }
+  if (old.transitions.size() != replacement.transitions.size()) {
+    throw BindError("swap_node: node '" + old.name + "': a node swap keeps the transitions");
+  }
+  for (std::size_t t = 0; t < old.transitions.size(); ++t) {
+    if (old.transitions[t].event != replacement.transitions[t].event ||
+        old.transitions[t].target != replacement.transitions[t].target) {
+      throw BindError("swap_node: node '" + old.name + "': a node swap keeps the transitions");
+    }
+  }
+  ir::Program modified = base;
+  modified.nodes[static_cast<std::size_t>(*index)] = replacement;
+  std::unique_ptr<Primitive> p = s.latest->bind_node(modified, *index);
+  if (!s.node_in.try_push({p.get(), *index, s.latest_generation})) {
+    throw std::runtime_error("swap_node: earlier node swaps are still pending");
+  }
+  (void)p.release();
+}
+
+bool Engine::inject_event(int a, const std::string& event) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  Slot& s = *slots_.at(static_cast<std::size_t>(a));
+  Slot::Injection inj;
+  if (event.size() >= inj.name.size()) return false;
+  std::memcpy(inj.name.data(), event.c_str(), event.size() + 1);
+  return s.events_in.try_push(inj);
+}
+
+}  // namespace mmca::runtime
