@@ -238,10 +238,15 @@ void print(std::string& out, const Expr& e, const ExprNames& names, int min_prec
       else
         append_name(out, names.nodes, e.index, "node#");
       break;
-    case Op::Neg:
+    case Op::Neg: {
+      // "-2^x" could read as (-2)^x (a negative quantity is an atom): write "-(2^x)".
+      const Expr& arg = e.args.at(0);
+      const bool number_base = arg.op == Op::Pow && arg.args.size() == 2 &&
+                               arg.args[0].op == Op::Const && !arg.args[0].boolean;
       out += '-';
-      print_child(out, e.args.at(0), names, 8);
+      print_child(out, arg, names, number_base ? 10 : 8);
       break;
+    }
     case Op::Not:
       out += "NOT ";
       print_child(out, e.args.at(0), names, 4);
@@ -342,6 +347,10 @@ double CompiledExpr::eval(const EvalPoint& at) const {
   double* sp = base;  // one past the top of the stack
   const double* x = at.x.data();
   const double* u = at.u.data();
+  // min/max are written out rather than std::fmin/fmax: those may return either zero for
+  // min(-0, +0), and compilers may swap their operands. Here a tie returns the first operand and
+  // a NaN operand is ignored (as fmin/fmax do), so every evaluator of the library agrees bit for
+  // bit.
   for (const Instr& in : code_) {
     switch (in.op) {
       case Op::Const:
@@ -383,8 +392,8 @@ double CompiledExpr::eval(const EvalPoint& at) const {
         MMCA_BINARY(And, (a != 0.0 && b != 0.0) ? 1.0 : 0.0)
         MMCA_BINARY(Or, (a != 0.0 || b != 0.0) ? 1.0 : 0.0)
         MMCA_BINARY(Atan2, std::atan2(a, b))
-        MMCA_BINARY(Min, std::fmin(a, b))
-        MMCA_BINARY(Max, std::fmax(a, b))
+        MMCA_BINARY(Min, (b < a || std::isnan(a)) ? b : a)
+        MMCA_BINARY(Max, (b > a || std::isnan(a)) ? b : a)
 #undef MMCA_BINARY
       case Op::Sin:
         sp[-1] = std::sin(sp[-1]);

@@ -848,7 +848,8 @@ Program read_ir_file(const std::string& path) {
   json doc;
   try {
     doc = json::parse(text.str());
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // parse_error, and out_of_range for numbers that overflow a double (1e400)
     throw IrFormatError(path + ": not valid JSON: " + e.what());
   }
   try {

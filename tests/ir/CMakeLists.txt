@@ -1,0 +1,9 @@
+mmca_add_test_suite(ir_tests
+  SOURCES
+    test_units.cpp
+    test_print.cpp
+    test_compiled.cpp
+    test_alloc.cpp
+    test_json.cpp
+  LIBS mmca::ir nlohmann_json::nlohmann_json)
+target_include_directories(ir_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,0 +1,174 @@
+// Test helpers: seeded random expression trees and an independent recursive evaluator.
+#pragma once
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "mmca/ir/expr.hpp"
+
+namespace mmca::ir::test {
+
+// Reference evaluator: a direct recursion over the tree, written independently of the postfix
+// machine in CompiledExpr (same IEEE/libm semantics for each operator).
+inline double tree_eval(const Expr& e, const std::vector<double>& x, const std::vector<double>& u,
+                        int node = -1) {
+  auto a = [&](std::size_t i) { return tree_eval(e.args[i], x, u, node); };
+  switch (e.op) {
+    case Op::Const:
+      return e.value;
+    case Op::Var:
+      return x.at(static_cast<std::size_t>(e.index));
+    case Op::Input:
+      return u.at(static_cast<std::size_t>(e.index));
+    case Op::InNode:
+      return node == e.index ? 1.0 : 0.0;
+    case Op::Neg:
+      return -a(0);
+    case Op::Not:
+      return a(0) == 0.0 ? 1.0 : 0.0;
+    case Op::Add:
+      return a(0) + a(1);
+    case Op::Sub:
+      return a(0) - a(1);
+    case Op::Mul:
+      return a(0) * a(1);
+    case Op::Div:
+      return a(0) / a(1);
+    case Op::Pow:
+      return std::pow(a(0), a(1));
+    case Op::Lt:
+      return a(0) < a(1) ? 1.0 : 0.0;
+    case Op::Le:
+      return a(0) <= a(1) ? 1.0 : 0.0;
+    case Op::Gt:
+      return a(0) > a(1) ? 1.0 : 0.0;
+    case Op::Ge:
+      return a(0) >= a(1) ? 1.0 : 0.0;
+    case Op::Eq:
+      return a(0) == a(1) ? 1.0 : 0.0;
+    case Op::Ne:
+      return a(0) != a(1) ? 1.0 : 0.0;
+    case Op::And: {
+      const bool l = a(0) != 0.0;
+      const bool r = a(1) != 0.0;
+      return l && r ? 1.0 : 0.0;
+    }
+    case Op::Or: {
+      const bool l = a(0) != 0.0;
+      const bool r = a(1) != 0.0;
+      return l || r ? 1.0 : 0.0;
+    }
+    case Op::Sin:
+      return std::sin(a(0));
+    case Op::Cos:
+      return std::cos(a(0));
+    case Op::Tan:
+      return std::tan(a(0));
+    case Op::Asin:
+      return std::asin(a(0));
+    case Op::Acos:
+      return std::acos(a(0));
+    case Op::Atan:
+      return std::atan(a(0));
+    case Op::Atan2:
+      return std::atan2(a(0), a(1));
+    case Op::Exp:
+      return std::exp(a(0));
+    case Op::Log:
+      return std::log(a(0));
+    case Op::Sqrt:
+      return std::sqrt(a(0));
+    case Op::Abs:
+      return std::fabs(a(0));
+    case Op::Min: {
+      const double l = a(0), r = a(1);
+      if (std::isnan(l)) return r;
+      if (std::isnan(r)) return l;
+      return r < l ? r : l;  // ties: the first operand
+    }
+    case Op::Max: {
+      const double l = a(0), r = a(1);
+      if (std::isnan(l)) return r;
+      if (std::isnan(r)) return l;
+      return r > l ? r : l;
+    }
+  }
+  return NAN;
+}
+
+struct GenOptions {
+  int num_vars = 3;
+  int num_inputs = 2;
+  int max_depth = 5;
+  bool predicates = true;  // comparisons and logic may appear (at the top)
+  bool nonsmooth = true;   // abs, min, max
+  bool domain_ops = true;  // log, sqrt, asin, acos, tan, pow with real exponents, division
+};
+
+// Random trees over every operator. Arithmetic subtrees are numbers; when `predicates` is set,
+// the root may be a comparison or a logical combination of comparisons.
+class ExprGen {
+ public:
+  ExprGen(std::uint64_t seed, GenOptions opt) : rng_(seed), opt_(opt) {}
+
+  Expr arith(int depth) {
+    if (depth >= opt_.max_depth || pick(0, 9) < 3) return leaf();
+    std::vector<Op> un{Op::Neg, Op::Sin, Op::Cos, Op::Atan, Op::Exp};
+    std::vector<Op> bin{Op::Add, Op::Sub, Op::Mul};
+    if (opt_.domain_ops) {
+      un.insert(un.end(), {Op::Tan, Op::Asin, Op::Acos, Op::Log, Op::Sqrt});
+      bin.insert(bin.end(), {Op::Div, Op::Pow, Op::Atan2});
+    }
+    if (opt_.nonsmooth) {
+      un.push_back(Op::Abs);
+      bin.insert(bin.end(), {Op::Min, Op::Max});
+    }
+    if (pick(0, 2) == 0) {
+      Op o = un[static_cast<std::size_t>(pick(0, static_cast<int>(un.size()) - 1))];
+      return make_op(o, {arith(depth + 1)});
+    }
+    Op o = bin[static_cast<std::size_t>(pick(0, static_cast<int>(bin.size()) - 1))];
+    if (o == Op::Pow && pick(0, 1) == 0) {
+      // integer exponents are the common case in specs
+      return make_op(o, {arith(depth + 1), make_const(static_cast<double>(pick(-3, 4)))});
+    }
+    return make_op(o, {arith(depth + 1), arith(depth + 1)});
+  }
+
+  Expr predicate(int depth) {
+    const int k = pick(0, 9);
+    if (depth < 2 && k < 2)
+      return make_op(k == 0 ? Op::And : Op::Or, {predicate(depth + 1), predicate(depth + 1)});
+    if (depth < 2 && k == 2) return make_op(Op::Not, {predicate(depth + 1)});
+    static const Op cmps[] = {Op::Lt, Op::Le, Op::Gt, Op::Ge, Op::Eq, Op::Ne};
+    Op c = cmps[pick(0, 9) < 8 ? pick(0, 3) : pick(4, 5)];
+    return make_op(c, {arith(depth + 1), arith(depth + 1)});
+  }
+
+  Expr any() { return opt_.predicates && pick(0, 2) == 0 ? predicate(0) : arith(0); }
+
+  Expr leaf() {
+    const int k = pick(0, 9);
+    if (k < 4 && opt_.num_vars > 0) return make_var(pick(0, opt_.num_vars - 1), Dim::none());
+    if (k < 6 && opt_.num_inputs > 0) return make_input(pick(0, opt_.num_inputs - 1), Dim::none());
+    // constants: small integers, simple decimals and random reals
+    if (k < 8) return make_const(static_cast<double>(pick(-3, 3)));
+    return make_const(real(-2.0, 2.0));
+  }
+
+  int pick(int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng_); }
+  double real(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng_); }
+  std::mt19937_64& rng() { return rng_; }
+
+ private:
+  std::mt19937_64 rng_;
+  GenOptions opt_;
+};
+
+inline bool same_value(double a, double b) {
+  if (std::isnan(a) || std::isnan(b)) return std::isnan(a) && std::isnan(b);
+  return a == b;
+}
+
+}  // namespace mmca::ir::test
