@@ -1,0 +1,122 @@
+// Exact linear arithmetic for the analyses: affine forms over exact rationals and the decision
+// procedure for conjunctions of linear constraints.
+//
+// Every double of the IR is a dyadic rational and converts to a Rational without error, so a
+// constraint system built from the IR is decided exactly: a box/interval presolve in rationals
+// settles the easy systems, the rest goes to CGAL's exact LP solver
+// (CGAL::Quadratic_program<CGAL::Gmpq>, solve_linear_program) in src/exact_lp.cpp, the only
+// translation unit that includes CGAL. Strict inequalities are decided soundly: a slack t is
+// maximized in a.w + t <= b and the system is feasible iff t* > 0, exactly.
+#pragma once
+
+#include <gmpxx.h>
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace mmca::analysis {
+
+using Rational = mpq_class;
+
+/// The exact rational value of a finite double (throws std::invalid_argument for NaN/inf).
+Rational to_rational(double v);
+/// Nearest double (ties to even, through GMP's mpq -> double, which truncates; we round).
+double to_double(const Rational& q);
+/// "3", "-1/3".
+std::string to_string(const Rational& q);
+
+/// sum_j coeff[j] * w_j + constant, over the variables w of one problem. `coeff` may be shorter
+/// than the number of variables: missing coefficients are 0.
+struct LinExpr {
+  std::vector<Rational> coeff;
+  Rational constant = 0;
+
+  /// Coefficient of w_j (0 past the end).
+  const Rational& at(std::size_t j) const;
+  void add_term(std::size_t j, const Rational& c);
+  bool is_constant() const;
+  Rational eval(std::span<const Rational> w) const;
+  /// The number of variables with a nonzero coefficient.
+  int support_size() const;
+
+  LinExpr& operator+=(const LinExpr& o);
+  LinExpr& operator-=(const LinExpr& o);
+  LinExpr& operator*=(const Rational& c);
+  friend LinExpr operator+(LinExpr a, const LinExpr& b) { return a += b; }
+  friend LinExpr operator-(LinExpr a, const LinExpr& b) { return a -= b; }
+  friend LinExpr operator*(LinExpr a, const Rational& c) { return a *= c; }
+  friend LinExpr operator-(LinExpr a) { return a *= Rational(-1); }
+  friend bool operator==(const LinExpr& a, const LinExpr& b);
+};
+
+/// A constant LinExpr.
+LinExpr lin_const(const Rational& c);
+/// The variable w_j.
+LinExpr lin_var(std::size_t j);
+
+/// Relation of a constraint `e rel 0`.
+enum class Rel : std::uint8_t { Le, Lt, Eq };
+
+struct LinAtom {
+  LinExpr e;
+  Rel rel = Rel::Le;
+  bool holds(std::span<const Rational> w) const;
+};
+
+/// Substitutes w_j := map[j] (an affine form over other variables) into `e`.
+LinExpr substitute(const LinExpr& e, std::span<const LinExpr> map);
+
+// ---- the decision procedure -------------------------------------------------------------------
+
+struct FeasibleResult {
+  bool feasible = false;
+  std::vector<Rational> point;  // a point of the set when feasible (size num_vars)
+};
+
+/// What kind of point find_point returns for a feasible system.
+enum class PointKind : std::uint8_t {
+  Any,      // any point of the set (cheapest)
+  Central,  // a point that maximizes the smallest slack over the inequalities (capped at 1):
+            // away from the boundaries where possible, so that it survives rounding to double
+};
+
+/// Decides exactly whether { w in Q^n : every atom holds } is empty; returns a point if not.
+FeasibleResult find_point(int num_vars, std::span<const LinAtom> atoms,
+                          PointKind kind = PointKind::Any);
+
+struct MaxResult {
+  enum class Status : std::uint8_t { Infeasible, Unbounded, Optimal };
+  Status status = Status::Infeasible;
+  Rational value = 0;           // the supremum when Optimal
+  std::vector<Rational> point;  // a maximizer of the closure when Optimal
+};
+
+/// sup { objective(w) : atoms } computed exactly. Strict atoms are relaxed to their closure,
+/// which has the same supremum whenever the strict set is nonempty (the caller's business).
+MaxResult maximize(int num_vars, std::span<const LinAtom> atoms, const LinExpr& objective);
+
+/// Counters of the decision procedure (for benchmarks and tests): how many systems the presolve
+/// settled and how many reached CGAL. Thread-local.
+struct LpStats {
+  long long systems = 0;
+  long long presolved = 0;
+  long long cgal_calls = 0;
+};
+LpStats& lp_stats();
+
+// ---- the CGAL layer (src/exact_lp.cpp) ----------------------------------------------------
+
+/// A bound of one variable in the CGAL layer.
+struct VarBound {
+  bool has_lo = false, has_hi = false;
+  Rational lo = 0, hi = 0;
+};
+
+/// Maximizes (or just finds a point when `objective` is null) over closed constraints and bounds
+/// with CGAL's exact solver. Atoms must not be strict here.
+MaxResult cgal_solve(int num_vars, std::span<const VarBound> bounds, std::span<const LinAtom> atoms,
+                     const LinExpr* objective);
+
+}  // namespace mmca::analysis

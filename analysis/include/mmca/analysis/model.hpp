@@ -1,0 +1,95 @@
+// The analysis model of a compiled program: every guard, invariant, flow and reset in exact
+// linear form where it is one, and for every node the set of states in which it can be entered
+// and the set of states in which it can be (section 5 of the language: may-semantics).
+//
+// Entry set of node N (a union of DomainCells):
+//   - for the initial node: the VERIFY INIT box intersected with the declared ranges;
+//   - for every transition M --e--> N: the states z in ranges ∩ Inv_M ∩ guard_e;
+//   then the entry resets of N: x_i := R_i(z) for a reset variable, x_i := z_i for the others.
+// Domain of N (where it can be while active): the entry set with every variable that flows in N
+// freed (a variable without a flow keeps its entry value), intersected with ranges ∩ Inv_N.
+// Both are sound over-approximations; a constraint that is not linear is dropped (the cell is
+// then marked inexact), so a proof of emptiness is always sound and a witness found in an
+// inexact cell is checked by evaluating the original predicates before it is reported.
+//
+// A DomainCell is a parametrized polyhedron: x = X(w) for base variables w subject to linear
+// constraints; keeping resets as substitutions (not equations) keeps the LPs small.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mmca/analysis/linear.hpp"
+#include "mmca/analysis/predicate.hpp"
+#include "mmca/ir/ir.hpp"
+
+namespace mmca::analysis {
+
+struct DomainCell {
+  int num_base = 0;
+  std::vector<LinExpr> x;    // state, one affine form over w per program variable
+  std::vector<LinExpr> pre;  // the pre-state of the jump (per program variable)
+  std::vector<LinAtom> constraints;
+  int source_node = -1;   // node the cell was entered from; -1 for the VERIFY initial set
+  int source_event = -1;  // event of source_node
+  bool exact = true;      // no constraint was dropped
+
+  /// Appends a base variable with optional bounds; returns its index.
+  int add_base(const std::optional<ir::Range>& range);
+  /// Maps the atoms of a node's space (vars, then that node's inputs) to the base variables:
+  /// appends one base variable per input, bounded by the input's range.
+  std::vector<LinExpr> bind_space(const ir::Node& node);
+};
+
+struct EventModel {
+  bool guarded = false;  // has a WHEN (else sensor-driven: may fire at any time)
+  Dnf guard;             // over the node's space
+  Dnf not_guard;
+  int transition = -1;  // index into Node::transitions, -1 when unmapped
+  int target = ir::kEndNode;
+};
+
+struct NodeModel {
+  Space space;
+  bool has_invariant = false;
+  Dnf invariant;  // TRUE when absent
+  Dnf not_invariant;
+  std::vector<EventModel> events;
+  /// x_i' over the node's space: zero for a variable without a flow; nullopt if not affine.
+  std::vector<std::optional<LinExpr>> flow;
+  std::vector<bool> flowing;  // the variable changes in this node (a flow other than 0)
+  /// Reset value over the variables (pre-state), per variable: nullopt = not reset.
+  std::vector<std::optional<LinExpr>> reset;
+  std::vector<bool> reset_nonlinear;  // reset present but not affine in the pre-state
+
+  std::vector<DomainCell> entry;   // entry set
+  std::vector<DomainCell> domain;  // where the node can be
+  bool entered = false;            // has an entry source at all (initial or a transition)
+};
+
+struct ModelOptions {
+  std::size_t max_cells = kDefaultMaxCells;
+  std::size_t max_domain_cells = 512;  // per node, beyond: the invariant is dropped
+};
+
+struct ProgramModel {
+  const ir::Program* program = nullptr;
+  int num_vars = 0;
+  std::vector<LinAtom> ranges;  // declared ranges over the variables
+  std::vector<NodeModel> nodes;
+};
+
+ProgramModel build_model(const ir::Program& program, const ModelOptions& options = {});
+
+/// The constraints of `cell` with the atoms of `cell_atoms` (over the node's space) bound by `map`.
+void add_atoms(std::vector<LinAtom>& out, std::span<const LinAtom> atoms,
+               std::span<const LinExpr> map);
+
+/// Evaluates a point of a cell: x_i = X_i(w) (exact) rounded to double.
+std::vector<double> state_at(const std::vector<LinExpr>& x, std::span<const Rational> w);
+
+/// Whether every range holds at x (double point, exact comparison).
+bool in_ranges(const ir::Program& program, std::span<const double> x);
+
+}  // namespace mmca::analysis

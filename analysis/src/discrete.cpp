@@ -1,0 +1,330 @@
+// The discrete pass (see discrete.hpp).
+#include "mmca/analysis/discrete.hpp"
+
+#include <functional>
+#include <sstream>
+
+namespace mmca::analysis {
+
+Reachability compute_reachability(const ir::Program& program) {
+  return compute_reachability(program, [](int, int) { return true; });
+}
+
+std::string format_path(const ir::Program& program, const std::vector<Step>& steps) {
+  if (steps.empty()) return "";
+  std::string s = program.node_name(steps.front().from);
+  for (const Step& st : steps) {
+    const ir::Node& node = program.nodes[static_cast<std::size_t>(st.from)];
+    const std::string ev = st.event >= 0 && st.event < static_cast<int>(node.events.size())
+                               ? node.events[static_cast<std::size_t>(st.event)].name
+                               : "?";
+    s += " -[" + ev + "]-> " + program.node_name(st.to);
+  }
+  return s;
+}
+
+namespace {
+
+// ---- zero-time chains -------------------------------------------------------------------------
+
+// Intersects every cell with a predicate of `node` at the cell's current state.
+std::vector<DomainCell> constrain(const std::vector<DomainCell>& cells, const ir::Node& node,
+                                  const Dnf& dnf, bool& exact) {
+  if (!dnf.complete) {
+    exact = false;
+    return cells;
+  }
+  std::vector<DomainCell> out;
+  for (const DomainCell& c : cells)
+    for (const Cell& d : dnf.cells) {
+      DomainCell n = c;
+      const std::vector<LinExpr> map = n.bind_space(node);
+      if (!d.linear()) exact = false;
+      add_atoms(n.constraints, d.linear_atoms(), map);
+      if (find_point(n.num_base, n.constraints).feasible) out.push_back(std::move(n));
+    }
+  return out;
+}
+
+// The jump into `target`: its entry resets, then the declared ranges.
+void jump(std::vector<DomainCell>& cells, const ProgramModel& model, const NodeModel& target,
+          bool& exact) {
+  for (DomainCell& c : cells) {
+    std::vector<LinExpr> next = c.x;
+    for (std::size_t i = 0; i < next.size(); ++i) {
+      if (target.reset[i]) {
+        next[i] = substitute(*target.reset[i], c.x);
+      } else if (target.reset_nonlinear[i]) {
+        next[i] = lin_var(static_cast<std::size_t>(c.add_base({})));
+        exact = false;
+      }
+    }
+    c.x = std::move(next);
+    add_atoms(c.constraints, model.ranges, c.x);
+  }
+}
+
+DomainCell start_cell(const ProgramModel& model) {
+  DomainCell c;
+  for (int i = 0; i < model.num_vars; ++i)
+    c.x.push_back(lin_var(static_cast<std::size_t>(c.add_base({}))));
+  c.pre = c.x;
+  add_atoms(c.constraints, model.ranges, c.x);
+  return c;
+}
+
+struct ChainResult {
+  bool feasible = false;
+  bool exact = true;
+  std::vector<WitnessValue> witness;
+};
+
+// Fires `steps` in order with no time passing between them, then checks that the event of
+// `closing` (a step whose guard must hold again right after the last jump) is enabled.
+ChainResult chain(const ir::Program& program, const ProgramModel& model,
+                  const std::vector<Step>& steps, const Step& closing) {
+  ChainResult r;
+  std::vector<DomainCell> cells{start_cell(model)};
+  auto fire_condition = [&](const Step& s) {
+    const ir::Node& node = program.nodes[static_cast<std::size_t>(s.from)];
+    const NodeModel& nm = model.nodes[static_cast<std::size_t>(s.from)];
+    cells = constrain(cells, node, nm.invariant, r.exact);
+    cells = constrain(cells, node, nm.events[static_cast<std::size_t>(s.event)].guard, r.exact);
+  };
+  for (const Step& s : steps) {
+    fire_condition(s);
+    if (cells.empty()) return r;
+    jump(cells, model, model.nodes[static_cast<std::size_t>(s.to)], r.exact);
+  }
+  fire_condition(closing);
+  if (cells.empty()) return r;
+  r.feasible = true;
+  // Witness: the state before the first jump, taken from a central point of the first cell.
+  const DomainCell& c = cells.front();
+  const FeasibleResult p = find_point(c.num_base, c.constraints, PointKind::Central);
+  if (p.feasible)
+    for (std::size_t i = 0; i < c.pre.size(); ++i) {
+      const Rational v = c.pre[i].eval(p.point);
+      r.witness.push_back({program.variables[i].name, to_double(v), to_string(v)});
+    }
+  return r;
+}
+
+}  // namespace
+
+std::vector<ZeroTimeCycle> find_zero_time_cycles(const ir::Program& program,
+                                                 const ProgramModel& model, int max_cycles,
+                                                 bool& truncated) {
+  truncated = false;
+  // Vertices: transitions between nodes (End stops the automaton: no cycle through it).
+  std::vector<Step> edges;
+  for (std::size_t m = 0; m < program.nodes.size(); ++m)
+    for (const ir::Transition& t : program.nodes[m].transitions)
+      if (t.target >= 0 && t.target < static_cast<int>(program.nodes.size()) && t.event >= 0 &&
+          t.event < static_cast<int>(program.nodes[m].events.size()))
+        edges.push_back({static_cast<int>(m), t.event, t.target});
+  const std::size_t n = edges.size();
+  // Arcs: e2 can fire at zero time right after e1 (an over-approximation of the cycle test;
+  // nonlinear parts keep the arc).
+  std::vector<std::vector<std::size_t>> succ(n);
+  for (std::size_t a = 0; a < n; ++a)
+    for (std::size_t b = 0; b < n; ++b)
+      if (edges[b].from == edges[a].to && chain(program, model, {edges[a]}, edges[b]).feasible)
+        succ[a].push_back(b);
+
+  // Simple cycles of the arc graph, each found once from its smallest vertex.
+  std::vector<ZeroTimeCycle> cycles;
+  int examined = 0;
+  std::vector<std::size_t> stack;
+  std::vector<bool> on_stack(n, false);
+  std::function<void(std::size_t, std::size_t)> dfs = [&](std::size_t start, std::size_t v) {
+    if (truncated) return;
+    for (std::size_t w : succ[v]) {
+      if (w < start) continue;
+      if (w == start) {
+        if (++examined > max_cycles) {
+          truncated = true;
+          return;
+        }
+        std::vector<Step> steps;
+        for (std::size_t s : stack) steps.push_back(edges[s]);
+        // The full round: fire every step at zero time and return to an enabled first guard.
+        ChainResult r = chain(program, model, steps, steps.front());
+        if (r.feasible) cycles.push_back({std::move(steps), r.exact, std::move(r.witness)});
+        continue;
+      }
+      if (on_stack[w]) continue;
+      on_stack[w] = true;
+      stack.push_back(w);
+      dfs(start, w);
+      stack.pop_back();
+      on_stack[w] = false;
+      if (truncated) return;
+    }
+  };
+  for (std::size_t s = 0; s < n && !truncated; ++s) {
+    stack = {s};
+    on_stack[s] = true;
+    dfs(s, s);
+    on_stack[s] = false;
+  }
+  return cycles;
+}
+
+namespace {
+
+nlohmann::json steps_json(const ir::Program& program, const std::vector<Step>& steps) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const Step& s : steps) {
+    const ir::Node& node = program.nodes[static_cast<std::size_t>(s.from)];
+    a.push_back({{"from", node.name},
+                 {"event", node.events[static_cast<std::size_t>(s.event)].name},
+                 {"to", program.node_name(s.to)}});
+  }
+  return a;
+}
+
+ir::SourceLoc transition_loc(const ir::Program& program, const Step& s) {
+  const ir::Node& node = program.nodes[static_cast<std::size_t>(s.from)];
+  for (const ir::Transition& t : node.transitions)
+    if (t.event == s.event && t.target == s.to) return t.loc;
+  return node.name_loc;
+}
+
+}  // namespace
+
+PassResult DiscretePass::run(const AnalysisContext& ctx) const {
+  const ir::Program& program = ctx.program;
+  PassResult out;
+  out.pass = std::string(name());
+  const Reachability reach = compute_reachability(program);
+  const std::string init_name =
+      program.initial_node >= 0 && program.initial_node < static_cast<int>(program.nodes.size())
+          ? program.node_name(program.initial_node)
+          : std::string("(none)");
+
+  auto add = [&](FindingKind kind, std::string message, ir::SourceLoc loc, std::string node) {
+    Finding f;
+    f.kind = kind;
+    f.severity = default_severity(kind);
+    f.message = std::move(message);
+    f.loc = loc;
+    f.node = std::move(node);
+    f.pass = out.pass;
+    out.findings.push_back(std::move(f));
+    return &out.findings.back();
+  };
+
+  nlohmann::json nodes = nlohmann::json::array();
+  out.summary.push_back("reachability from INITNODE " + init_name + ":");
+  for (std::size_t k = 0; k < program.nodes.size(); ++k) {
+    const ir::Node& node = program.nodes[k];
+    const ir::SourceLoc where = node.name_loc.valid() ? node.name_loc : node.loc;
+    if (!reach.reachable[k]) {
+      add(FindingKind::Unreachable,
+          "node '" + node.name + "' is not reachable from INITNODE '" + init_name + "'", where,
+          node.name);
+      out.summary.push_back("  " + node.name + ": not reachable");
+    } else if (static_cast<int>(k) == program.initial_node) {
+      out.summary.push_back("  " + node.name + ": initial node");
+    } else {
+      out.summary.push_back("  " + node.name + ": by " + format_path(program, reach.path[k]));
+    }
+    if (!reach.reaches_end[k])
+      add(FindingKind::NoPathToEnd, "End cannot be reached from node '" + node.name + "'", where,
+          node.name);
+    nlohmann::json incoming = nlohmann::json::array();
+    for (std::size_t m = 0; m < program.nodes.size(); ++m)
+      for (const ir::Transition& t : program.nodes[m].transitions)
+        if (t.target == static_cast<int>(k) && reach.reachable[m])
+          incoming.push_back(
+              {{"from", program.nodes[m].name},
+               {"event", program.nodes[m].events[static_cast<std::size_t>(t.event)].name}});
+    nodes.push_back({{"name", node.name},
+                     {"reachable", static_cast<bool>(reach.reachable[k])},
+                     {"path", steps_json(program, reach.path[k])},
+                     {"incoming", incoming},
+                     {"reaches_end", static_cast<bool>(reach.reaches_end[k])}});
+    // Declared events with no transition.
+    for (std::size_t e = 0; e < node.events.size(); ++e) {
+      bool mapped = false;
+      for (const ir::Transition& t : node.transitions) mapped |= t.event == static_cast<int>(e);
+      if (mapped) continue;
+      Finding* f = add(FindingKind::UnmappedEvent,
+                       "event '" + node.events[e].name + "' of type '" + node.type +
+                           "' has no TRANSITION in node '" + node.name +
+                           "': the runtime logs it and ignores it",
+                       where, node.name);
+      f->events.push_back(node.events[e].name);
+      f->notes.push_back({"'" + node.events[e].name + "' is declared here", node.events[e].loc});
+    }
+  }
+  out.summary.push_back(std::string("  End: ") + (reach.end_reachable
+                                                      ? "by " + format_path(program, reach.end_path)
+                                                      : "not reachable"));
+
+  // Zero-time cycles.
+  bool truncated = false;
+  const auto cycles = find_zero_time_cycles(program, ctx.model, ctx.options.max_cycles, truncated);
+  for (const ZeroTimeCycle& c : cycles) {
+    const std::string path = format_path(program, c.steps);
+    const FindingKind kind = c.decided ? FindingKind::Zeno : FindingKind::Unknown;
+    std::string message =
+        c.decided ? "zero-time cycle (Zeno candidate): " + path + " can fire with no time passing"
+                  : "cycle " + path +
+                        " may fire with no time passing: not decided (a nonlinear guard, "
+                        "invariant or reset was over-approximated)";
+    if (c.decided && !c.witness.empty()) {
+      message += ", e.g. from " + format_witness(c.witness);
+    }
+    Finding* f = add(kind, message, transition_loc(program, c.steps.front()),
+                     program.node_name(c.steps.front().from));
+    f->check = c.decided ? "" : "zeno";
+    f->witness = c.witness;
+    for (const Step& s : c.steps) {
+      const ir::Node& node = program.nodes[static_cast<std::size_t>(s.from)];
+      const ir::Event& ev = node.events[static_cast<std::size_t>(s.event)];
+      f->events.push_back(ev.name);
+      f->cycle.push_back(node.name);
+      f->notes.push_back(
+          {node.name + " -[" + ev.name + "]-> " + program.node_name(s.to) +
+               (ev.guard ? "" : " ('" + ev.name + "' is sensor-driven: it may fire at any time)"),
+           transition_loc(program, s)});
+    }
+    f->cycle.push_back(program.node_name(c.steps.front().from));
+  }
+  if (truncated) {
+    Finding* f = add(FindingKind::Unknown,
+                     "more than " + std::to_string(ctx.options.max_cycles) +
+                         " candidate zero-time cycles: the rest were not examined",
+                     program.initial_loc, "");
+    f->check = "zeno";
+  }
+
+  out.details = {{"initial", init_name},
+                 {"nodes", nodes},
+                 {"end_reachable", reach.end_reachable},
+                 {"end_path", steps_json(program, reach.end_path)}};
+
+  // REACH: a node that no path of transitions reaches is never reached, in any time.
+  if (program.verify)
+    for (std::size_t i = 0; i < program.verify->reach.size(); ++i) {
+      const int target = program.verify->reach[i].node;
+      const bool reachable = target == ir::kEndNode
+                                 ? reach.end_reachable
+                                 : target >= 0 &&
+                                       static_cast<std::size_t>(target) < reach.reachable.size() &&
+                                       reach.reachable[static_cast<std::size_t>(target)];
+      if (!reachable)
+        out.properties.push_back(
+            {PropertyKind::Reach,
+             static_cast<int>(i),
+             PropertyStatus::Failed,
+             "no path of transitions from INITNODE reaches " + program.node_name(target),
+             {},
+             ""});
+    }
+  return out;
+}
+
+}  // namespace mmca::analysis

@@ -1,0 +1,850 @@
+// The guard-consistency pass (see guards.hpp for what is checked, model.hpp for the sets).
+#include "mmca/analysis/guards.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <set>
+
+#include "mmca/analysis/discrete.hpp"
+#include "mmca/analysis/nonlinear.hpp"
+
+namespace mmca::analysis {
+
+namespace {
+
+using ir::Expr;
+
+// ---- questions over a node's sets ----------------------------------------------------------
+
+enum class Status : std::uint8_t { Empty, Witness, Unknown };
+
+struct Answer {
+  Status status = Status::Empty;
+  std::vector<double> x, u;      // the witness (SI)
+  std::vector<Rational> xq, uq;  // exact, when it came from the exact LP
+  bool exact = false;
+  const DomainCell* cell = nullptr;  // the cell the witness lies in
+  std::vector<Rational> w;           // its base point (exact)
+  std::string method;
+};
+
+struct NodeView {
+  const ir::Program& program;
+  const ProgramModel& model;
+  const AnalysisOptions& options;
+  int index;
+  const ir::Node& node;
+  const NodeModel& nm;
+  ir::ExprNames names() const { return program.names(index); }
+};
+
+void mark_used(const Expr& e, std::vector<bool>& used_x, std::vector<bool>& used_u) {
+  if (e.op == ir::Op::Var && e.index >= 0 && e.index < static_cast<int>(used_x.size()))
+    used_x[static_cast<std::size_t>(e.index)] = true;
+  if (e.op == ir::Op::Input && e.index >= 0 && e.index < static_cast<int>(used_u.size()))
+    used_u[static_cast<std::size_t>(e.index)] = true;
+  for (const Expr& a : e.args) mark_used(a, used_x, used_u);
+}
+
+// "x + 2*y" (rationals exact) for messages.
+std::string lin_text(const LinExpr& e, const ir::Program& program) {
+  std::string s;
+  for (std::size_t i = 0; i < e.coeff.size() && i < program.variables.size(); ++i) {
+    const Rational& c = e.coeff[i];
+    if (c == 0) continue;
+    if (!s.empty())
+      s += c > 0 ? " + " : " - ";
+    else if (c < 0)
+      s += "-";
+    const Rational a = abs(c);
+    if (a != 1) s += to_string(a) + "*";
+    s += program.variables[i].name;
+  }
+  return s.empty() ? "0" : s;
+}
+
+bool predicate_holds(const Expr& p, std::span<const double> x, std::span<const double> u) {
+  return ir::CompiledExpr(p).holds(ir::EvalPoint{x, u, -1});
+}
+
+// Membership of a double point (only the coordinates `fixed` are pinned) in a cell: an exact LP.
+std::optional<std::vector<Rational>> member(const DomainCell& cell, const ir::Node& node,
+                                            std::span<const std::optional<double>> fixed) {
+  DomainCell c = cell;
+  const std::vector<LinExpr> map = c.bind_space(node);
+  for (std::size_t i = 0; i < fixed.size() && i < map.size(); ++i) {
+    if (!fixed[i]) continue;
+    LinExpr e = map[i];
+    e.constant -= to_rational(*fixed[i]);
+    c.constraints.push_back({std::move(e), Rel::Eq});
+  }
+  FeasibleResult r = find_point(c.num_base, c.constraints);
+  if (!r.feasible) return std::nullopt;
+  return r.point;
+}
+
+// The bounding box of a union of cells over the node's space (x, then the node's inputs), or
+// nullopt when a used coordinate is unbounded.
+std::optional<std::vector<ir::Interval>> bounding_box(const NodeView& v,
+                                                      std::span<const DomainCell> cells,
+                                                      const std::vector<bool>& used) {
+  const int n = v.model.num_vars;
+  const int m = static_cast<int>(v.node.inputs.size());
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<ir::Interval> box(static_cast<std::size_t>(n + m), ir::Interval{inf, -inf});
+  for (const DomainCell& cell : cells) {
+    DomainCell c = cell;
+    const std::vector<LinExpr> map = c.bind_space(v.node);
+    for (int i = 0; i < n + m; ++i) {
+      if (!used[static_cast<std::size_t>(i)]) continue;
+      ir::Interval& b = box[static_cast<std::size_t>(i)];
+      const MaxResult hi = maximize(c.num_base, c.constraints, map[static_cast<std::size_t>(i)]);
+      const MaxResult lo = maximize(c.num_base, c.constraints, -map[static_cast<std::size_t>(i)]);
+      if (hi.status == MaxResult::Status::Infeasible) break;  // an empty cell adds nothing
+      if (hi.status == MaxResult::Status::Unbounded || lo.status == MaxResult::Status::Unbounded)
+        return std::nullopt;
+      // outward: the nearest doubles below/above the exact bounds
+      double h = to_double(hi.value), l = to_double(Rational(-lo.value));
+      if (to_rational(h) < hi.value) h = std::nextafter(h, inf);
+      if (to_rational(l) > -lo.value) l = std::nextafter(l, -inf);
+      b.lo = std::min(b.lo, l);
+      b.hi = std::max(b.hi, h);
+    }
+  }
+  return box;
+}
+
+// Is there a point of `cells` (x and the node's inputs) where a cell of each DNF holds (and,
+// for a domain question, the node's invariant)? Exact for linear data; the nonlinear procedure
+// otherwise. `predicates` are the DNFs' source expressions, evaluated to check a witness that
+// did not come from an exact linear system.
+Answer ask(const NodeView& v, std::span<const DomainCell> cells, std::span<const Dnf* const> dnfs,
+           const std::vector<Expr>& predicates, bool domain_question, PointKind kind) {
+  bool need_nonlinear = false;
+  std::vector<Expr> checks = predicates;
+  if (domain_question && v.node.invariant) checks.push_back(*v.node.invariant);
+  for (const Dnf* d : dnfs)
+    if (!d->complete) need_nonlinear = true;
+
+  for (const DomainCell& cell : cells) {
+    // walk the product of the DNFs' cells
+    std::vector<std::size_t> idx(dnfs.size(), 0);
+    bool any_incomplete = false;
+    for (const Dnf* d : dnfs) any_incomplete |= !d->complete || d->cells.empty();
+    if (any_incomplete) continue;
+    while (true) {
+      DomainCell c = cell;
+      const std::vector<LinExpr> map = c.bind_space(v.node);
+      bool linear = true;
+      for (std::size_t j = 0; j < dnfs.size(); ++j) {
+        const Cell& dc = dnfs[j]->cells[idx[j]];
+        linear &= dc.linear();
+        add_atoms(c.constraints, dc.linear_atoms(), map);
+      }
+      FeasibleResult r = find_point(c.num_base, c.constraints, kind);
+      if (r.feasible) {
+        Answer a;
+        a.cell = &cell;
+        a.w = r.point;
+        const int n = v.model.num_vars;
+        for (std::size_t i = 0; i < map.size(); ++i) {
+          const Rational q = map[i].eval(r.point);
+          (static_cast<int>(i) < n ? a.xq : a.uq).push_back(q);
+          (static_cast<int>(i) < n ? a.x : a.u).push_back(to_double(q));
+        }
+        if (linear && cell.exact) {
+          a.status = Status::Witness;
+          a.exact = true;
+          a.method = "exact LP";
+          return a;
+        }
+        bool ok = true;
+        for (const Expr& p : checks) ok = ok && predicate_holds(p, a.x, a.u);
+        if (ok) {
+          a.status = Status::Witness;
+          a.method = "exact LP on the linear part, checked by evaluation";
+          return a;
+        }
+        need_nonlinear = true;
+      }
+      // next combination
+      std::size_t j = 0;
+      while (j < idx.size() && ++idx[j] == dnfs[j]->cells.size()) idx[j++] = 0;
+      if (j == idx.size()) break;
+    }
+  }
+  if (!need_nonlinear) return Answer{};
+
+  // Nonlinear: the bounding box of the cells, then branch-and-prune and Ipopt.
+  Answer a;
+  a.status = Status::Unknown;
+  const int n = v.model.num_vars;
+  const int m = static_cast<int>(v.node.inputs.size());
+  std::vector<bool> used_x(static_cast<std::size_t>(n), false),
+      used_u(static_cast<std::size_t>(m), false);
+  for (const Expr& p : checks) mark_used(p, used_x, used_u);
+  std::vector<bool> used(used_x);
+  used.insert(used.end(), used_u.begin(), used_u.end());
+  const auto box = bounding_box(v, cells, used);
+  if (!box) {
+    a.method = "the domain is unbounded in a variable of the predicates";
+    return a;
+  }
+  NonlinearQuery q;
+  q.num_vars = n;
+  q.num_inputs = m;
+  q.box = *box;
+  for (std::size_t i = 0; i < q.box.size(); ++i)
+    if (!used[i] || q.box[i].lo > q.box[i].hi) q.box[i] = ir::Interval{0.0, 0.0};
+  bool empty_box = false;
+  for (std::size_t i = 0; i < q.box.size(); ++i)
+    empty_box |= used[i] && (*box)[i].lo > (*box)[i].hi;
+  if (empty_box) return Answer{};  // every cell is empty
+  q.predicates = checks;
+  // Ipopt's cells: the first complete product of the DNFs (with the invariant's cells).
+  {
+    Dnf all{{Cell{}}, true};
+    for (const Dnf* d : dnfs) all = conjoin(all, *d);
+    if (domain_question) all = conjoin(all, v.nm.invariant);
+    if (all.complete) q.cells = all.cells;
+  }
+  std::vector<Rational> base;
+  const DomainCell* base_cell = nullptr;
+  q.accept = [&](std::span<const double> x, std::span<const double> u) {
+    std::vector<std::optional<double>> fixed;
+    for (int i = 0; i < n; ++i)
+      fixed.push_back(used_x[static_cast<std::size_t>(i)] ? std::optional<double>(x[i])
+                                                          : std::nullopt);
+    for (int j = 0; j < m; ++j)
+      fixed.push_back(used_u[static_cast<std::size_t>(j)] ? std::optional<double>(u[j])
+                                                          : std::nullopt);
+    for (const DomainCell& c : cells)
+      if (auto w = member(c, v.node, fixed)) {
+        base = *w;
+        base_cell = &c;
+        return true;
+      }
+    return false;
+  };
+  const NonlinearResult r =
+      solve_nonlinear(q, NonlinearOptions{v.options.max_boxes, v.options.ipopt_starts});
+  a.method = r.method;
+  if (r.status == NonlinearStatus::Empty) {
+    a.status = Status::Empty;
+    return a;
+  }
+  if (r.status == NonlinearStatus::Unknown) return a;
+  // A witness: the used coordinates from the search, the others from the cell's base point.
+  a.status = Status::Witness;
+  a.cell = base_cell;
+  a.w = base;
+  DomainCell c = *base_cell;
+  const std::vector<LinExpr> map = c.bind_space(v.node);
+  for (int i = 0; i < n + m; ++i) {
+    const bool is_x = i < n;
+    const double val = used[static_cast<std::size_t>(i)]
+                           ? r.point[static_cast<std::size_t>(i)]
+                           : to_double(map[static_cast<std::size_t>(i)].eval(base));
+    (is_x ? a.x : a.u).push_back(val);
+  }
+  return a;
+}
+
+// ---- reporting helpers ------------------------------------------------------------------------
+
+std::vector<WitnessValue> witness_of(const NodeView& v, const Answer& a, bool with_inputs) {
+  std::vector<WitnessValue> w;
+  for (std::size_t i = 0; i < a.x.size(); ++i)
+    w.push_back({v.program.variables[i].name, a.x[i],
+                 a.exact && i < a.xq.size() ? to_string(a.xq[i]) : ""});
+  if (with_inputs)
+    for (std::size_t j = 0; j < a.u.size(); ++j)
+      w.push_back(
+          {v.node.inputs[j].name, a.u[j], a.exact && j < a.uq.size() ? to_string(a.uq[j]) : ""});
+  return w;
+}
+
+// Only the coordinates that matter to the finding, for the message: the variables the
+// expressions read (all of them when none).
+std::string witness_text(const NodeView& v, const Answer& a, const std::vector<Expr>& about) {
+  std::vector<bool> ux(a.x.size(), false), uu(a.u.size(), false);
+  for (const Expr& e : about) mark_used(e, ux, uu);
+  const bool none = std::none_of(ux.begin(), ux.end(), [](bool b) { return b; }) &&
+                    std::none_of(uu.begin(), uu.end(), [](bool b) { return b; });
+  std::string s;
+  for (std::size_t i = 0; i < a.x.size(); ++i)
+    if (none || ux[i]) {
+      if (!s.empty()) s += ", ";
+      s +=
+          v.program.variables[i].name + " = " + format_quantity(a.x[i], v.program.variables[i].dim);
+    }
+  for (std::size_t j = 0; j < a.u.size(); ++j)
+    if (uu[j]) {
+      if (!s.empty()) s += ", ";
+      s += v.node.inputs[j].name + " = " + format_quantity(a.u[j], v.node.inputs[j].dim);
+    }
+  return s;
+}
+
+ir::SourceLoc event_site(const NodeView& v, int event) {
+  for (const ir::Transition& t : v.node.transitions)
+    if (t.event == event) return t.loc;
+  return v.node.name_loc.valid() ? v.node.name_loc : v.node.loc;
+}
+
+ir::SourceLoc node_site(const NodeView& v) {
+  return v.node.name_loc.valid() ? v.node.name_loc : v.node.loc;
+}
+
+const std::string& event_name(const NodeView& v, int e) {
+  return v.node.events[static_cast<std::size_t>(e)].name;
+}
+
+std::string guard_text(const NodeView& v, int e) {
+  const auto& g = v.node.events[static_cast<std::size_t>(e)].guard;
+  return g ? ir::to_string(*g, v.names()) : "TRUE";
+}
+
+class Reporter {
+ public:
+  Reporter(PassResult& out, const NodeView& v) : out_(out), v_(v) {}
+  Finding& add(FindingKind kind, std::string message, ir::SourceLoc loc) {
+    Finding f;
+    f.kind = kind;
+    f.severity = default_severity(kind);
+    f.message = std::move(message);
+    f.loc = loc;
+    f.node = v_.node.name;
+    f.pass = out_.pass;
+    out_.findings.push_back(std::move(f));
+    return out_.findings.back();
+  }
+  Finding& unknown(std::string check, std::string message, ir::SourceLoc loc,
+                   const std::string& method) {
+    Finding& f = add(FindingKind::Unknown,
+                     check + " not decided in node '" + v_.node.name + "': " + message +
+                         (method.empty() ? "" : " (" + method + ")"),
+                     loc);
+    f.check = std::move(check);
+    return f;
+  }
+  void guard_note(Finding& f, int e) {
+    const ir::Event& ev = v_.node.events[static_cast<std::size_t>(e)];
+    f.notes.push_back(
+        {"guard of '" + ev.name + "': " + guard_text(v_, e), ev.guard ? ev.guard->loc : ev.loc});
+  }
+
+ private:
+  PassResult& out_;
+  const NodeView& v_;
+};
+
+// ---- the checks -------------------------------------------------------------------------------
+
+// dead_guard; returns per event whether the guard is live (true for unknown and sensor events).
+std::vector<bool> check_dead(const NodeView& v, Reporter& rep) {
+  std::vector<bool> live(v.node.events.size(), true);
+  for (std::size_t e = 0; e < v.node.events.size(); ++e) {
+    const EventModel& em = v.nm.events[e];
+    if (!em.guarded) continue;
+    const Dnf* dnfs[] = {&em.guard};
+    const Answer a = ask(v, v.nm.domain, dnfs, {*v.node.events[e].guard}, true, PointKind::Any);
+    const int ev = static_cast<int>(e);
+    if (a.status == Status::Empty) {
+      live[e] = false;
+      Finding& f =
+          rep.add(FindingKind::DeadGuard,
+                  "guard of event '" + event_name(v, ev) + "' (" + guard_text(v, ev) +
+                      ") never holds in node '" + v.node.name +
+                      "' (within the declared ranges, the invariant and the states it "
+                      "is entered in)" +
+                      (a.method.empty() || a.method == "exact LP" ? "" : "; proved by " + a.method),
+                  event_site(v, ev));
+      f.events.push_back(event_name(v, ev));
+      rep.guard_note(f, ev);
+      if (v.node.invariant)
+        f.notes.push_back(
+            {"invariant: " + ir::to_string(*v.node.invariant, v.names()), v.node.invariant->loc});
+    } else if (a.status == Status::Unknown) {
+      Finding& f =
+          rep.unknown("dead_guard", "whether the guard of '" + event_name(v, ev) + "' can hold",
+                      event_site(v, ev), a.method);
+      f.events.push_back(event_name(v, ev));
+    }
+  }
+  return live;
+}
+
+void check_overlap(const NodeView& v, Reporter& rep, const std::vector<bool>& live) {
+  const std::size_t ne = v.node.events.size();
+  for (std::size_t e1 = 0; e1 < ne; ++e1)
+    for (std::size_t e2 = e1 + 1; e2 < ne; ++e2) {
+      const EventModel& a1 = v.nm.events[e1];
+      const EventModel& a2 = v.nm.events[e2];
+      if (!a1.guarded || !a2.guarded || !live[e1] || !live[e2]) continue;
+      const Expr& g1 = *v.node.events[e1].guard;
+      const Expr& g2 = *v.node.events[e2].guard;
+      const Dnf* dnfs[] = {&a1.guard, &a2.guard};
+      const Answer a = ask(v, v.nm.domain, dnfs, {g1, g2}, true, PointKind::Central);
+      const int i1 = static_cast<int>(e1), i2 = static_cast<int>(e2);
+      if (a.status == Status::Witness) {
+        // The witness is checked by evaluating both guards at the reported (double) point.
+        const bool b1 = predicate_holds(g1, a.x, a.u), b2 = predicate_holds(g2, a.x, a.u);
+        std::string message = "guards of events '" + event_name(v, i1) + "' and '" +
+                              event_name(v, i2) + "' overlap in node '" + v.node.name +
+                              "': both hold at " + witness_text(v, a, {g1, g2}) +
+                              " (the choice between them is non-deterministic)";
+        if (!(b1 && b2))
+          message +=
+              "; the exact rational witness is in the JSON output (rounded to double, "
+              "a guard evaluates false)";
+        Finding& f = rep.add(FindingKind::Overlap, message, event_site(v, i1));
+        f.events = {event_name(v, i1), event_name(v, i2)};
+        f.witness = witness_of(v, a, !a.u.empty());
+        rep.guard_note(f, i1);
+        rep.guard_note(f, i2);
+      } else if (a.status == Status::Unknown) {
+        Finding& f = rep.unknown("overlap",
+                                 "whether the guards of '" + event_name(v, i1) + "' and '" +
+                                     event_name(v, i2) + "' overlap",
+                                 event_site(v, i1), a.method);
+        f.events = {event_name(v, i1), event_name(v, i2)};
+      }
+    }
+}
+
+void check_entry(const NodeView& v, Reporter& rep) {
+  if (!v.node.invariant) return;
+  const Expr not_inv = ir::make_op(ir::Op::Not, {*v.node.invariant}, v.node.invariant->loc);
+  // one question per source (INIT or a transition): group the entry cells
+  std::set<std::pair<int, int>> done;
+  for (const DomainCell& cell : v.nm.entry) {
+    const std::pair<int, int> source{cell.source_node, cell.source_event};
+    if (done.count(source)) continue;
+    done.insert(source);
+    std::vector<DomainCell> group;
+    for (const DomainCell& c : v.nm.entry)
+      if (c.source_node == source.first && c.source_event == source.second) group.push_back(c);
+    const Dnf* dnfs[] = {&v.nm.not_invariant};
+    const Answer a = ask(v, group, dnfs, {not_inv}, false, PointKind::Any);
+    std::string from;
+    ir::SourceLoc site;
+    if (source.first < 0) {
+      from = "from the VERIFY initial set";
+      site = v.program.verify && !v.program.verify->init.empty() ? v.program.verify->init[0].loc
+                                                                 : v.program.initial_loc;
+    } else {
+      const ir::Node& src = v.program.nodes[static_cast<std::size_t>(source.first)];
+      const std::string& ev = src.events[static_cast<std::size_t>(source.second)].name;
+      from = "from '" + src.name + "' by '" + ev + "'";
+      site = src.name_loc;
+      for (const ir::Transition& t : src.transitions)
+        if (t.event == source.second && t.target == v.index) site = t.loc;
+    }
+    if (a.status == Status::Witness) {
+      std::string message = "node '" + v.node.name + "' can be entered " + from +
+                            " in a state that violates its invariant (" +
+                            ir::to_string(*v.node.invariant, v.names()) +
+                            "): " + witness_text(v, a, {*v.node.invariant});
+      Finding& f = rep.add(FindingKind::EntryInvariant, message, site);
+      f.witness = witness_of(v, a, false);
+      if (source.second >= 0)
+        f.events.push_back(v.program.nodes[static_cast<std::size_t>(source.first)]
+                               .events[static_cast<std::size_t>(source.second)]
+                               .name);
+      // the pre-state of the jump, for the JSON evidence
+      if (a.cell && a.exact)
+        for (std::size_t i = 0; i < a.cell->pre.size(); ++i) {
+          const Rational q = a.cell->pre[i].eval(a.w);
+          f.witness.push_back({"pre." + v.program.variables[i].name, to_double(q), to_string(q)});
+        }
+      f.notes.push_back({"invariant of '" + v.node.name + "'", v.node.invariant->loc});
+      for (const ir::Reset& r : v.node.entry)
+        f.notes.push_back({"entry reset " +
+                               v.program.variables[static_cast<std::size_t>(r.var)].name + " = " +
+                               ir::to_string(r.value, v.names()),
+                           r.loc});
+    } else if (a.status == Status::Unknown) {
+      rep.unknown("entry_invariant",
+                  "whether the states entered " + from + " satisfy the invariant", site, a.method);
+    }
+  }
+}
+
+// Lie derivative of a linear atom h along the node's flow, over the node's space.
+std::optional<LinExpr> lie_derivative(const NodeView& v, const LinExpr& h) {
+  LinExpr d;
+  for (int i = 0; i < v.model.num_vars; ++i) {
+    const Rational& a = h.at(static_cast<std::size_t>(i));
+    if (a == 0) continue;
+    const auto& f = v.nm.flow[static_cast<std::size_t>(i)];
+    if (!f) return std::nullopt;
+    d += *f * a;
+  }
+  return d;
+}
+
+void check_blocking(const NodeView& v, Reporter& rep) {
+  if (!v.node.invariant) return;
+  const ir::SourceLoc site = node_site(v);
+  const Dnf& inv = v.nm.invariant;
+  if (!inv.linear()) {
+    rep.unknown("blocking", "the invariant is not linear", v.node.invariant->loc, "");
+    return;
+  }
+  if (inv.cells.size() != 1) {
+    if (!inv.cells.empty())
+      rep.unknown("blocking",
+                  "the invariant is a union of " + std::to_string(inv.cells.size()) +
+                      " linear pieces (only a single convex piece is decided)",
+                  v.node.invariant->loc, "");
+    return;
+  }
+  // Guards that can take the automaton out: the modeled ones (a sensor event is not relied on).
+  std::vector<const Dnf*> negated;
+  for (const EventModel& em : v.nm.events)
+    if (em.guarded) {
+      if (!em.not_guard.linear()) {
+        rep.unknown("blocking", "a guard is not linear", site, "");
+        return;
+      }
+      negated.push_back(&em.not_guard);
+    }
+  std::set<std::vector<Rational>> faces_seen;
+  for (const Atom& atom : inv.cells[0].atoms) {
+    const LinExpr& h = *atom.lin;
+    bool on_state = false;
+    for (int i = 0; i < v.model.num_vars; ++i) on_state |= h.at(static_cast<std::size_t>(i)) != 0;
+    if (!on_state) continue;
+    // Eq: the invariant is a hyperplane; leaving it in either direction blocks.
+    std::vector<int> directions =
+        atom.rel == Rel::Eq ? std::vector<int>{1, -1} : std::vector<int>{1};
+    for (int sign : directions) {
+      const LinExpr hs = h * Rational(sign);
+      const auto lie = lie_derivative(v, hs);
+      if (!lie) {
+        rep.unknown("blocking",
+                    "the flow is not affine in the variables of '" +
+                        ir::to_string(*v.node.invariant, v.names()) + "'",
+                    v.node.invariant->loc, "");
+        return;
+      }
+      bool found = false;
+      for (const DomainCell& cell : v.nm.domain) {
+        if (found) break;
+        DomainCell c = cell;
+        const std::vector<LinExpr> map = c.bind_space(v.node);
+        c.constraints.push_back({substitute(h, map), Rel::Eq});      // on the face
+        c.constraints.push_back({-substitute(*lie, map), Rel::Lt});  // flow outward
+        if (!find_point(c.num_base, c.constraints).feasible) continue;
+        // depth-first over one cell of each negated guard
+        std::function<bool(std::size_t, DomainCell&)> dfs = [&](std::size_t k,
+                                                                DomainCell& cur) -> bool {
+          if (k == negated.size()) return true;
+          for (const Cell& nc : negated[k]->cells) {
+            DomainCell next = cur;
+            add_atoms(next.constraints, nc.linear_atoms(), map);
+            if (!find_point(next.num_base, next.constraints).feasible) continue;
+            if (dfs(k + 1, next)) {
+              cur = std::move(next);
+              return true;
+            }
+          }
+          return false;
+        };
+        if (!dfs(0, c)) continue;
+        const FeasibleResult p = find_point(c.num_base, c.constraints, PointKind::Central);
+        Answer a;
+        a.exact = cell.exact;
+        for (std::size_t i = 0; i < map.size(); ++i) {
+          const Rational q = map[i].eval(p.point);
+          (static_cast<int>(i) < v.model.num_vars ? a.xq : a.uq).push_back(q);
+          (static_cast<int>(i) < v.model.num_vars ? a.x : a.u).push_back(to_double(q));
+        }
+        std::string flow_text;
+        for (const ir::Flow& fl : v.node.flows)
+          if (h.at(static_cast<std::size_t>(fl.var)) != 0)
+            flow_text += (flow_text.empty() ? "" : ", ") +
+                         v.program.variables[static_cast<std::size_t>(fl.var)].name +
+                         "' = " + ir::to_string(fl.rhs, v.names());
+        std::string message =
+            "node '" + v.node.name + "' can block: at " + witness_text(v, a, {*v.node.invariant}) +
+            " on the boundary of its invariant (" + ir::to_string(*v.node.invariant, v.names()) +
+            ") the flow (" + flow_text + ") points outward and no guard holds";
+        Finding& f = rep.add(FindingKind::Blocking, message, site);
+        f.witness = witness_of(v, a, !a.u.empty());
+        f.notes.push_back({"invariant", v.node.invariant->loc});
+        for (std::size_t e = 0; e < v.node.events.size(); ++e)
+          if (v.nm.events[e].guarded) rep.guard_note(f, static_cast<int>(e));
+        found = true;
+      }
+    }
+  }
+}
+
+void check_sample_skip(const NodeView& v, Reporter& rep, const std::vector<bool>& live,
+                       double rate_hz) {
+  if (!(rate_hz > 0)) return;
+  const Rational period = Rational(1) / to_rational(rate_hz);
+  const int n = v.model.num_vars;
+  for (std::size_t e = 0; e < v.node.events.size(); ++e) {
+    const EventModel& em = v.nm.events[e];
+    if (!em.guarded || !live[e]) continue;
+    const int ev = static_cast<int>(e);
+    if (!em.guard.linear()) {
+      Finding& f =
+          rep.unknown("sample_skip", "the guard of '" + event_name(v, ev) + "' is not linear",
+                      event_site(v, ev), "");
+      f.events.push_back(event_name(v, ev));
+      continue;
+    }
+    bool reported = false;
+    for (const Cell& gc : em.guard.cells) {
+      if (reported) break;
+      // the guard region alone (inputs within their ranges)
+      DomainCell region;
+      for (int i = 0; i < n; ++i)
+        region.x.push_back(lin_var(static_cast<std::size_t>(region.add_base({}))));
+      const std::vector<LinExpr> rmap = region.bind_space(v.node);
+      add_atoms(region.constraints, gc.linear_atoms(), rmap);
+      std::set<std::vector<Rational>> seen;
+      for (const Atom& atom : gc.atoms) {
+        // direction d: the atom's coefficients on the state, normalized by the first nonzero one
+        std::vector<Rational> d(static_cast<std::size_t>(n));
+        Rational first = 0;
+        for (int i = 0; i < n; ++i) {
+          d[static_cast<std::size_t>(i)] = atom.lin->at(static_cast<std::size_t>(i));
+          if (first == 0 && d[static_cast<std::size_t>(i)] != 0)
+            first = abs(d[static_cast<std::size_t>(i)]);
+        }
+        if (first == 0) continue;
+        for (auto& c : d) c /= first;
+        if (!seen.insert(d).second) continue;
+        LinExpr dx;
+        for (int i = 0; i < n; ++i)
+          dx.add_term(static_cast<std::size_t>(i), d[static_cast<std::size_t>(i)]);
+        // width of the region along d
+        const MaxResult hi = maximize(region.num_base, region.constraints, substitute(dx, rmap));
+        const MaxResult lo = maximize(region.num_base, region.constraints, -substitute(dx, rmap));
+        if (hi.status != MaxResult::Status::Optimal || lo.status != MaxResult::Status::Optimal)
+          continue;  // unbounded along d (or empty): not a band
+        const Rational width = hi.value + lo.value;
+        // speed across it: sup |d . f| over the domain ∩ the region
+        const auto lie = lie_derivative(v, dx);
+        if (!lie) {
+          Finding& f =
+              rep.unknown("sample_skip",
+                          "the flow across the guard of '" + event_name(v, ev) + "' is not affine",
+                          event_site(v, ev), "");
+          f.events.push_back(event_name(v, ev));
+          reported = true;
+          break;
+        }
+        if (lie->is_constant() && lie->constant == 0) continue;  // nothing moves across
+        Rational speed = 0;
+        bool unbounded = false, any = false;
+        std::vector<Rational> at_point;
+        const DomainCell* at_cell = nullptr;
+        std::vector<LinExpr> at_map;
+        for (const DomainCell& cell : v.nm.domain) {
+          DomainCell c = cell;
+          const std::vector<LinExpr> map = c.bind_space(v.node);
+          add_atoms(c.constraints, gc.linear_atoms(), map);
+          for (int sign : {1, -1}) {
+            const MaxResult s =
+                maximize(c.num_base, c.constraints, substitute(*lie, map) * Rational(sign));
+            if (s.status == MaxResult::Status::Infeasible) break;
+            any = true;
+            if (s.status == MaxResult::Status::Unbounded) {
+              unbounded = true;
+              break;
+            }
+            if (!at_cell || s.value > speed) {
+              speed = s.value;
+              at_point = s.point;
+              at_cell = &cell;
+              at_map = map;
+            }
+          }
+          if (unbounded) break;
+        }
+        if (!any) continue;
+        if (!unbounded && !(speed * period > width)) continue;
+        // Report: the numbers, in the variable's unit when the direction is one variable.
+        int single = -1, support = 0;
+        for (int i = 0; i < n; ++i)
+          if (d[static_cast<std::size_t>(i)] != 0) {
+            ++support;
+            single = i;
+          }
+        // per unit of the variable when the direction is one variable (|d_i| = 1 then)
+        const ir::Dim dim =
+            support == 1 ? v.program.variables[static_cast<std::size_t>(single)].dim : ir::Dim{};
+        const std::string along = support == 1
+                                      ? v.program.variables[static_cast<std::size_t>(single)].name
+                                      : "the normal of " + lin_text(dx, v.program);
+        const std::string speed_text =
+            unbounded ? std::string("unbounded values")
+                      : format_quantity(to_double(speed), dim / ir::Dim::time());
+        const std::string step_text =
+            unbounded ? std::string("any distance")
+                      : format_quantity(to_double(Rational(speed * period)), dim);
+        const std::string message =
+            "guard of event '" + event_name(v, ev) + "' (" + guard_text(v, ev) + ") in node '" +
+            v.node.name + "' is " + format_quantity(to_double(width), dim) + " wide along " +
+            along + " and the speed across it reaches " + speed_text + ": at " +
+            format_number(rate_hz) + " Hz (a sample every " +
+            format_quantity(to_double(period), ir::Dim::time()) + ") one step covers " + step_text +
+            ", so a sampled runtime can step over the guard";
+        Finding& f = rep.add(FindingKind::SampleSkip, message, event_site(v, ev));
+        f.events.push_back(event_name(v, ev));
+        rep.guard_note(f, ev);
+        if (at_cell && !at_point.empty()) {
+          Answer a;
+          a.exact = at_cell->exact;
+          for (std::size_t i = 0; i < at_map.size(); ++i) {
+            const Rational q = at_map[i].eval(at_point);
+            (static_cast<int>(i) < n ? a.xq : a.uq).push_back(q);
+            (static_cast<int>(i) < n ? a.x : a.u).push_back(to_double(q));
+          }
+          f.witness = witness_of(v, a, !a.u.empty());
+        }
+        reported = true;
+        break;
+      }
+    }
+  }
+}
+
+// ---- properties -------------------------------------------------------------------------------
+
+void decide_safe(const ir::Program& program, const ProgramModel& model,
+                 const AnalysisOptions& options, PassResult& out) {
+  if (!program.verify) return;
+  for (std::size_t p = 0; p < program.verify->safe.size(); ++p) {
+    const ir::SafeProperty& prop = program.verify->safe[p];
+    bool violated_somewhere = false, undecided = false;
+    PropertyVerdict verdict{
+        PropertyKind::Safe, static_cast<int>(p), PropertyStatus::Passed, "", {}, ""};
+    for (std::size_t k = 0; k < program.nodes.size() && verdict.status != PropertyStatus::Failed;
+         ++k) {
+      const NodeModel& nm = model.nodes[k];
+      const NodeView v{program, model, options, static_cast<int>(k), program.nodes[k], nm};
+      const Expr bound = bind_node(prop.predicate, static_cast<int>(k));
+      const Expr negated = ir::make_op(ir::Op::Not, {bound}, prop.loc);
+      const Dnf neg = to_dnf(bound, nm.space, true);
+      const Dnf* dnfs[] = {&neg};
+      // a violating state of the initial set (after the entry resets, inside the invariant) is a
+      // real counterexample at time 0
+      if (static_cast<int>(k) == program.initial_node) {
+        std::vector<DomainCell> init;
+        for (const DomainCell& c : nm.entry)
+          if (c.source_node < 0) init.push_back(c);
+        if (!init.empty()) {
+          Dnf neg_in = conjoin(neg, nm.invariant);
+          const Dnf* d2[] = {&neg_in};
+          std::vector<Expr> checks{negated};
+          if (program.nodes[k].invariant) checks.push_back(*program.nodes[k].invariant);
+          const Answer a = ask(v, init, d2, checks, false, PointKind::Any);
+          if (a.status == Status::Witness) {
+            verdict.status = PropertyStatus::Failed;
+            verdict.reason = "violated at time 0 in the initial node " + program.nodes[k].name;
+            verdict.witness = witness_of(v, a, false);
+            verdict.node = program.nodes[k].name;
+            break;
+          }
+        }
+      }
+      if (nm.domain.empty()) continue;
+      const Answer a = ask(v, nm.domain, dnfs, {negated}, true, PointKind::Any);
+      if (a.status == Status::Witness) violated_somewhere = true;
+      if (a.status == Status::Unknown) undecided = true;
+    }
+    if (verdict.status == PropertyStatus::Failed) {
+      out.properties.push_back(std::move(verdict));
+      continue;
+    }
+    // End: the states in which End is entered (source ranges ∩ invariant ∩ guard).
+    for (std::size_t m = 0; m < program.nodes.size() && !violated_somewhere; ++m) {
+      const ir::Node& src = program.nodes[m];
+      const NodeModel& sm = model.nodes[m];
+      for (const ir::Transition& t : src.transitions) {
+        if (t.target != ir::kEndNode || sm.domain.empty()) continue;
+        const NodeView v{program, model, options, static_cast<int>(m), src, sm};
+        const Expr bound = bind_node(prop.predicate, ir::kEndNode);
+        const Dnf neg = to_dnf(bound, sm.space, true);
+        const Dnf* dnfs[] = {&neg, &sm.events[static_cast<std::size_t>(t.event)].guard};
+        std::vector<Expr> checks{ir::make_op(ir::Op::Not, {bound}, prop.loc)};
+        if (src.events[static_cast<std::size_t>(t.event)].guard)
+          checks.push_back(*src.events[static_cast<std::size_t>(t.event)].guard);
+        const Answer a = ask(v, sm.domain, dnfs, checks, true, PointKind::Any);
+        if (a.status == Status::Witness) violated_somewhere = true;
+        if (a.status == Status::Unknown) undecided = true;
+      }
+    }
+    if (!violated_somewhere && !undecided) {
+      verdict.reason =
+          "holds in every state of every node's domain (declared ranges, invariants, entry "
+          "states; an over-approximation of the reachable states)";
+      out.properties.push_back(std::move(verdict));
+    }
+    // else: not decided here (the over-approximation admits a violating state); no verdict
+  }
+}
+
+}  // namespace
+
+PassResult GuardPass::run(const AnalysisContext& ctx) const {
+  PassResult out;
+  out.pass = std::string(name());
+  const ir::Program& program = ctx.program;
+  const double rate = ctx.options.rate_hz ? *ctx.options.rate_hz : program.interface.max_rate_hz();
+  std::vector<std::vector<bool>> live(program.nodes.size());
+  int checked = 0;
+  for (std::size_t k = 0; k < program.nodes.size(); ++k) {
+    const NodeModel& nm = ctx.model.nodes[k];
+    const NodeView v{program, ctx.model, ctx.options, static_cast<int>(k), program.nodes[k], nm};
+    Reporter rep(out, v);
+    live[k].assign(program.nodes[k].events.size(), true);
+    if (!nm.entered) continue;  // never entered: the discrete pass reports it
+    ++checked;
+    check_entry(v, rep);
+    if (nm.domain.empty()) continue;  // every entry state violates the invariant: reported above
+    live[k] = check_dead(v, rep);
+    check_overlap(v, rep, live[k]);
+    check_blocking(v, rep);
+    check_sample_skip(v, rep, live[k], rate);
+  }
+  out.summary.push_back("guards: " + std::to_string(checked) + " of " +
+                        std::to_string(program.nodes.size()) + " nodes checked" +
+                        (rate > 0 ? ", sampled at " + format_number(rate) + " Hz"
+                                  : ", no interface rate: sample_skip not checked"));
+  out.details = {{"nodes_checked", checked}, {"rate_hz", rate}};
+
+  // REACH through live transitions only (a dead guard never fires).
+  if (program.verify && !program.verify->reach.empty()) {
+    const Reachability r = compute_reachability(program, [&](int m, int t) {
+      const ir::Transition& tr =
+          program.nodes[static_cast<std::size_t>(m)].transitions[static_cast<std::size_t>(t)];
+      return tr.event < 0 || live[static_cast<std::size_t>(m)][static_cast<std::size_t>(tr.event)];
+    });
+    for (std::size_t i = 0; i < program.verify->reach.size(); ++i) {
+      const int target = program.verify->reach[i].node;
+      const bool ok =
+          target == ir::kEndNode ? r.end_reachable : r.reachable[static_cast<std::size_t>(target)];
+      if (!ok)
+        out.properties.push_back({PropertyKind::Reach,
+                                  static_cast<int>(i),
+                                  PropertyStatus::Failed,
+                                  "every path from INITNODE to " + program.node_name(target) +
+                                      " takes a transition whose guard is dead",
+                                  {},
+                                  ""});
+    }
+  }
+  decide_safe(program, ctx.model, ctx.options, out);
+  return out;
+}
+
+}  // namespace mmca::analysis

@@ -1,0 +1,452 @@
+// Exact linear arithmetic and the presolve in front of CGAL (no CGAL header here: see
+// exact_lp.cpp).
+//
+// find_point() decides a conjunction of linear constraints over the rationals:
+//   1. constraints on one variable become bounds (b/a, with their strictness);
+//   2. an empty box, or a constraint whose range over the box excludes it, proves emptiness;
+//      a constraint that holds on the whole box is dropped;
+//   3. with nothing left the box's centre is a point; else the centre is tried exactly;
+//   4. the rest goes to CGAL's exact LP. Strict constraints get a slack t (a.w + t <= b,
+//      0 <= t <= 1) that is maximized: the set is nonempty iff t* > 0.
+// Every step is exact rational arithmetic, so the answer is exact.
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+
+#include "mmca/analysis/linear.hpp"
+
+namespace mmca::analysis {
+
+Rational to_rational(double v) {
+  if (!std::isfinite(v)) throw std::invalid_argument("to_rational: value is not finite");
+  Rational q;
+  mpq_set_d(q.get_mpq_t(), v);  // exact: a finite double is a dyadic rational
+  return q;
+}
+
+double to_double(const Rational& q) {
+  double d = q.get_d();  // truncates toward zero; pick the nearest of d and its neighbours
+  double best = d;
+  Rational best_err = abs(Rational(to_rational(d) - q));
+  for (double c : {std::nextafter(d, std::numeric_limits<double>::infinity()),
+                   std::nextafter(d, -std::numeric_limits<double>::infinity())}) {
+    if (!std::isfinite(c)) continue;
+    Rational err = abs(Rational(to_rational(c) - q));
+    if (err < best_err) {
+      best_err = err;
+      best = c;
+    }
+  }
+  return best;
+}
+
+std::string to_string(const Rational& q) {
+  return q.get_str();
+}
+
+// ---- LinExpr ----------------------------------------------------------------------------------
+
+namespace {
+const Rational kZero = 0;
+}
+
+const Rational& LinExpr::at(std::size_t j) const {
+  return j < coeff.size() ? coeff[j] : kZero;
+}
+
+void LinExpr::add_term(std::size_t j, const Rational& c) {
+  if (c == 0) return;
+  if (coeff.size() <= j) coeff.resize(j + 1);
+  coeff[j] += c;
+}
+
+bool LinExpr::is_constant() const {
+  for (const auto& c : coeff)
+    if (c != 0) return false;
+  return true;
+}
+
+Rational LinExpr::eval(std::span<const Rational> w) const {
+  Rational s = constant;
+  for (std::size_t j = 0; j < coeff.size(); ++j)
+    if (coeff[j] != 0) s += coeff[j] * w[j];
+  return s;
+}
+
+int LinExpr::support_size() const {
+  int n = 0;
+  for (const auto& c : coeff) n += c != 0;
+  return n;
+}
+
+LinExpr& LinExpr::operator+=(const LinExpr& o) {
+  if (coeff.size() < o.coeff.size()) coeff.resize(o.coeff.size());
+  for (std::size_t j = 0; j < o.coeff.size(); ++j) coeff[j] += o.coeff[j];
+  constant += o.constant;
+  return *this;
+}
+
+LinExpr& LinExpr::operator-=(const LinExpr& o) {
+  if (coeff.size() < o.coeff.size()) coeff.resize(o.coeff.size());
+  for (std::size_t j = 0; j < o.coeff.size(); ++j) coeff[j] -= o.coeff[j];
+  constant -= o.constant;
+  return *this;
+}
+
+LinExpr& LinExpr::operator*=(const Rational& c) {
+  for (auto& a : coeff) a *= c;
+  constant *= c;
+  return *this;
+}
+
+bool operator==(const LinExpr& a, const LinExpr& b) {
+  if (a.constant != b.constant) return false;
+  const std::size_t n = std::max(a.coeff.size(), b.coeff.size());
+  for (std::size_t j = 0; j < n; ++j)
+    if (a.at(j) != b.at(j)) return false;
+  return true;
+}
+
+LinExpr lin_const(const Rational& c) {
+  LinExpr e;
+  e.constant = c;
+  return e;
+}
+
+LinExpr lin_var(std::size_t j) {
+  LinExpr e;
+  e.add_term(j, 1);
+  return e;
+}
+
+bool LinAtom::holds(std::span<const Rational> w) const {
+  const Rational v = e.eval(w);
+  switch (rel) {
+    case Rel::Le:
+      return v <= 0;
+    case Rel::Lt:
+      return v < 0;
+    case Rel::Eq:
+      return v == 0;
+  }
+  return false;
+}
+
+LinExpr substitute(const LinExpr& e, std::span<const LinExpr> map) {
+  LinExpr r = lin_const(e.constant);
+  for (std::size_t j = 0; j < e.coeff.size(); ++j) {
+    if (e.coeff[j] == 0) continue;
+    if (j >= map.size()) throw std::out_of_range("substitute: variable without a mapping");
+    LinExpr t = map[j];
+    t *= e.coeff[j];
+    r += t;
+  }
+  return r;
+}
+
+LpStats& lp_stats() {
+  thread_local LpStats stats;
+  return stats;
+}
+
+// ---- presolve ---------------------------------------------------------------------------------
+
+namespace {
+
+struct Bound {
+  bool has_lo = false, has_hi = false;
+  bool lo_strict = false, hi_strict = false;
+  Rational lo = 0, hi = 0;
+
+  void tighten_lo(const Rational& v, bool strict) {
+    if (!has_lo || v > lo) {
+      lo = v;
+      lo_strict = strict;
+      has_lo = true;
+    } else if (v == lo) {
+      lo_strict = lo_strict || strict;
+    }
+  }
+  void tighten_hi(const Rational& v, bool strict) {
+    if (!has_hi || v < hi) {
+      hi = v;
+      hi_strict = strict;
+      has_hi = true;
+    } else if (v == hi) {
+      hi_strict = hi_strict || strict;
+    }
+  }
+  bool empty() const {
+    if (!has_lo || !has_hi) return false;
+    return lo > hi || (lo == hi && (lo_strict || hi_strict));
+  }
+  // A point of the (nonempty) bound: the centre, or one unit inside a one-sided bound.
+  Rational pick() const {
+    if (has_lo && has_hi) return (lo + hi) / 2;
+    if (has_lo) return lo_strict ? Rational(lo + 1) : lo;
+    if (has_hi) return hi_strict ? Rational(hi - 1) : hi;
+    return 0;
+  }
+};
+
+// The range of e over the closed box: nullopt for an infinite end.
+struct Span {
+  std::optional<Rational> lo, hi;
+};
+
+Span range_over_box(const LinExpr& e, const std::vector<Bound>& box) {
+  Span s{e.constant, e.constant};
+  for (std::size_t j = 0; j < e.coeff.size(); ++j) {
+    const Rational& a = e.coeff[j];
+    if (a == 0) continue;
+    const Bound& b = box[j];
+    const bool pos = a > 0;
+    // min of a*w_j: a*lo if a > 0 else a*hi; max the other way round
+    const bool min_finite = pos ? b.has_lo : b.has_hi;
+    const bool max_finite = pos ? b.has_hi : b.has_lo;
+    if (s.lo) {
+      if (min_finite)
+        *s.lo += a * (pos ? b.lo : b.hi);
+      else
+        s.lo.reset();
+    }
+    if (s.hi) {
+      if (max_finite)
+        *s.hi += a * (pos ? b.hi : b.lo);
+      else
+        s.hi.reset();
+    }
+  }
+  return s;
+}
+
+enum class Presolve : std::uint8_t { Empty, Open };
+
+struct Presolved {
+  Presolve status = Presolve::Open;
+  std::vector<Bound> box;
+  std::vector<LinAtom> rest;  // constraints on two or more variables that were not settled
+};
+
+Presolved presolve(int num_vars, std::span<const LinAtom> atoms, bool relax_strict) {
+  Presolved p;
+  p.box.resize(static_cast<std::size_t>(num_vars));
+  for (const LinAtom& atom : atoms) {
+    const Rel rel = relax_strict && atom.rel == Rel::Lt ? Rel::Le : atom.rel;
+    int support = 0;
+    std::size_t var = 0;
+    for (std::size_t j = 0; j < atom.e.coeff.size(); ++j)
+      if (atom.e.coeff[j] != 0) {
+        ++support;
+        var = j;
+      }
+    if (var >= p.box.size() && support > 0)
+      throw std::out_of_range("find_point: constraint on a variable past num_vars");
+    if (support == 0) {
+      const Rational& c = atom.e.constant;
+      const bool ok = rel == Rel::Le ? c <= 0 : rel == Rel::Lt ? c < 0 : c == 0;
+      if (!ok) {
+        p.status = Presolve::Empty;
+        return p;
+      }
+      continue;
+    }
+    if (support == 1) {
+      // a*w + c rel 0  <=>  w rel' -c/a, flipped when a < 0
+      const Rational& a = atom.e.coeff[var];
+      const Rational v = -atom.e.constant / a;
+      Bound& b = p.box[var];
+      const bool strict = rel == Rel::Lt;
+      if (rel == Rel::Eq) {
+        b.tighten_lo(v, false);
+        b.tighten_hi(v, false);
+      } else if (a > 0) {
+        b.tighten_hi(v, strict);
+      } else {
+        b.tighten_lo(v, strict);
+      }
+      continue;
+    }
+    p.rest.push_back(LinAtom{atom.e, rel});
+  }
+  for (const Bound& b : p.box)
+    if (b.empty()) {
+      p.status = Presolve::Empty;
+      return p;
+    }
+  // Constraints whose range over the closed box excludes or implies them.
+  std::vector<LinAtom> kept;
+  for (LinAtom& atom : p.rest) {
+    const Span s = range_over_box(atom.e, p.box);
+    bool empty = false, implied = false;
+    switch (atom.rel) {
+      case Rel::Le:
+        empty = s.lo && *s.lo > 0;
+        implied = s.hi && *s.hi <= 0;
+        break;
+      case Rel::Lt:
+        empty = s.lo && *s.lo >= 0;
+        implied = s.hi && *s.hi < 0;
+        break;
+      case Rel::Eq:
+        empty = (s.lo && *s.lo > 0) || (s.hi && *s.hi < 0);
+        implied = s.lo && s.hi && *s.lo == 0 && *s.hi == 0;
+        break;
+    }
+    if (empty) {
+      p.status = Presolve::Empty;
+      return p;
+    }
+    if (!implied) kept.push_back(std::move(atom));
+  }
+  p.rest = std::move(kept);
+  return p;
+}
+
+std::vector<Rational> box_point(const std::vector<Bound>& box) {
+  std::vector<Rational> w(box.size());
+  for (std::size_t j = 0; j < box.size(); ++j) w[j] = box[j].pick();
+  return w;
+}
+
+// Slack of every inequality at w is positive (the point is interior to all of them).
+bool strictly_inside(std::span<const LinAtom> atoms, std::span<const Rational> w) {
+  for (const LinAtom& a : atoms) {
+    if (a.rel == Rel::Eq) {
+      if (a.e.eval(w) != 0) return false;
+    } else if (!(a.e.eval(w) < 0)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+bool all_hold(std::span<const LinAtom> atoms, std::span<const Rational> w) {
+  for (const LinAtom& a : atoms)
+    if (!a.holds(w)) return false;
+  return true;
+}
+
+std::vector<VarBound> closed_bounds(const std::vector<Bound>& box, std::size_t extra) {
+  std::vector<VarBound> b(box.size() + extra);
+  for (std::size_t j = 0; j < box.size(); ++j) {
+    b[j].has_lo = box[j].has_lo;
+    b[j].has_hi = box[j].has_hi;
+    b[j].lo = box[j].lo;
+    b[j].hi = box[j].hi;
+  }
+  return b;
+}
+
+// Maximizes a slack t in [0, 1] added to the chosen inequalities (`all`: every inequality and
+// every finite bound; else only the strict ones). Returns the CGAL result over (w, t).
+MaxResult max_slack(int num_vars, const Presolved& p, bool all) {
+  const std::size_t t = static_cast<std::size_t>(num_vars);
+  std::vector<VarBound> bounds = closed_bounds(p.box, 1);
+  bounds[t].has_lo = bounds[t].has_hi = true;
+  bounds[t].lo = 0;
+  bounds[t].hi = 1;
+  std::vector<LinAtom> atoms;
+  for (const LinAtom& a : p.rest) {
+    LinAtom c{a.e, a.rel == Rel::Eq ? Rel::Eq : Rel::Le};
+    if (a.rel == Rel::Lt || (all && a.rel == Rel::Le)) c.e.add_term(t, 1);
+    atoms.push_back(std::move(c));
+  }
+  for (std::size_t j = 0; j < p.box.size(); ++j) {
+    const Bound& b = p.box[j];
+    if (b.has_lo && b.has_hi && b.lo == b.hi) continue;  // a fixed variable: no slack there
+    if (b.has_lo && (b.lo_strict || all)) {              // lo - w + t <= 0
+      LinExpr e = lin_const(b.lo);
+      e.add_term(j, -1);
+      e.add_term(t, 1);
+      atoms.push_back({std::move(e), Rel::Le});
+    }
+    if (b.has_hi && (b.hi_strict || all)) {  // w - hi + t <= 0
+      LinExpr e = lin_const(-b.hi);
+      e.add_term(j, 1);
+      e.add_term(t, 1);
+      atoms.push_back({std::move(e), Rel::Le});
+    }
+  }
+  const LinExpr objective = lin_var(t);
+  ++lp_stats().cgal_calls;
+  return cgal_solve(num_vars + 1, bounds, atoms, &objective);
+}
+
+bool has_strict(const Presolved& p) {
+  for (const LinAtom& a : p.rest)
+    if (a.rel == Rel::Lt) return true;
+  for (const Bound& b : p.box)
+    if (b.lo_strict || b.hi_strict) return true;
+  return false;
+}
+
+}  // namespace
+
+FeasibleResult find_point(int num_vars, std::span<const LinAtom> atoms, PointKind kind) {
+  ++lp_stats().systems;
+  Presolved p = presolve(num_vars, atoms, false);
+  if (p.status == Presolve::Empty) {
+    ++lp_stats().presolved;
+    return {};
+  }
+  std::vector<Rational> w = box_point(p.box);
+  if (p.rest.empty() ||
+      (kind == PointKind::Any ? all_hold(p.rest, w) : strictly_inside(p.rest, w))) {
+    ++lp_stats().presolved;
+    return {true, std::move(w)};
+  }
+
+  FeasibleResult result;
+  if (has_strict(p)) {
+    MaxResult r = max_slack(num_vars, p, false);
+    if (r.status != MaxResult::Status::Optimal || !(r.value > 0)) return {};
+    r.point.resize(static_cast<std::size_t>(num_vars));
+    result = {true, std::move(r.point)};
+  } else {
+    ++lp_stats().cgal_calls;
+    MaxResult r = cgal_solve(num_vars, closed_bounds(p.box, 0), p.rest, nullptr);
+    if (r.status == MaxResult::Status::Infeasible) return {};
+    result = {true, std::move(r.point)};
+  }
+  if (kind == PointKind::Central) {
+    MaxResult c = max_slack(num_vars, p, true);
+    if (c.status == MaxResult::Status::Optimal && c.value > 0) {
+      c.point.resize(static_cast<std::size_t>(num_vars));
+      result.point = std::move(c.point);
+    }
+  }
+  return result;
+}
+
+MaxResult maximize(int num_vars, std::span<const LinAtom> atoms, const LinExpr& objective) {
+  ++lp_stats().systems;
+  Presolved p = presolve(num_vars, atoms, true);
+  if (p.status == Presolve::Empty) {
+    ++lp_stats().presolved;
+    return {};
+  }
+  if (p.rest.empty()) {
+    // Separable: each variable at the bound its coefficient points to.
+    ++lp_stats().presolved;
+    MaxResult r;
+    r.status = MaxResult::Status::Optimal;
+    r.point = box_point(p.box);
+    r.value = objective.constant;
+    for (std::size_t j = 0; j < p.box.size(); ++j) {
+      const Rational& c = objective.at(j);
+      if (c == 0) continue;
+      const Bound& b = p.box[j];
+      if (c > 0 ? !b.has_hi : !b.has_lo) return {MaxResult::Status::Unbounded, 0, {}};
+      r.point[j] = c > 0 ? b.hi : b.lo;
+      r.value += c * r.point[j];
+    }
+    return r;
+  }
+  ++lp_stats().cgal_calls;
+  MaxResult r = cgal_solve(num_vars, closed_bounds(p.box, 0), p.rest, &objective);
+  return r;
+}
+
+}  // namespace mmca::analysis
