@@ -174,8 +174,13 @@ class Parser {
     panic_ = true;
     return &diag_.report(k, where, std::move(message));
   }
+  // At the end of the file, errors point just past the last token (not at a blank last line).
+  SourceRange here() const {
+    if (at(TK::Eof)) return {tb_.file, prev_end_, prev_end_};
+    return range(cur());
+  }
   void error_here(std::string message) {
-    error(DiagKind::ExpectedToken, range(cur()), std::move(message));
+    error(DiagKind::ExpectedToken, here(), std::move(message));
   }
   bool expect(TK k, const char* context) {
     if (accept(k)) return true;
@@ -476,9 +481,9 @@ class Parser {
     return lhs;
   }
   ast::Expr parse_not() {
-    DepthGuard g(depth_);
-    if (too_deep()) return make_error(cur().offset);
     if (at(TK::KwNot)) {
+      DepthGuard g(depth_);
+      if (too_deep()) return make_error(cur().offset);
       const std::uint32_t begin = advance().offset;
       return make_unary(ast::UnaryOp::Not, parse_not(), begin);
     }
@@ -544,9 +549,9 @@ class Parser {
     return lhs;
   }
   ast::Expr parse_unary() {
-    DepthGuard g(depth_);
-    if (too_deep()) return make_error(cur().offset);
     if (at(TK::Minus)) {
+      DepthGuard g(depth_);
+      if (too_deep()) return make_error(cur().offset);
       const std::uint32_t begin = advance().offset;
       return make_unary(ast::UnaryOp::Neg, parse_unary(), begin);
     }
@@ -555,15 +560,19 @@ class Parser {
   ast::Expr parse_power() {
     ast::Expr base = parse_atom();
     if (at(TK::Caret)) {
+      DepthGuard g(depth_);
+      if (too_deep()) return make_error(cur().offset);
       advance();
       return make_binary(ast::BinaryOp::Pow, std::move(base), parse_unary());
     }
     return base;
   }
+  // Nesting (parentheses, calls, prefix operators, exponents) is bounded so that hostile input
+  // cannot exhaust the stack: depth_ counts the open constructs.
   ast::Expr parse_atom() {
     DepthGuard g(depth_);
     const std::uint32_t begin = cur().offset;
-    if (too_deep()) return make_error(begin);
+    if ((at(TK::LParen) || at(TK::Identifier)) && too_deep()) return make_error(begin);
     ast::Expr e;
     switch (kind()) {
       case TK::Number:
@@ -639,6 +648,10 @@ class Parser {
       return;
     }
     const Token& t = advance();
+    if (t.length < 2 || text(t).back() != '"') {  // unterminated: reported by the lexer
+      end_statement(Block::Top, "after the import path");
+      return;
+    }
     ast::Import imp;
     imp.path = string_value(text(t));
     imp.path_range = range(t);
@@ -657,7 +670,7 @@ class Parser {
     if (at(TK::Eof) || is_item_start(kind())) {
       panic_ = false;
       if (Diagnostic* d = error(
-              DiagKind::UnterminatedBlock, range(cur()),
+              DiagKind::UnterminatedBlock, here(),
               std::string("expected 'END' to close the ") + what + ", found " + describe(cur())))
         d->note(std::string("the ") + what + " begins here", opener);
       panic_ = false;

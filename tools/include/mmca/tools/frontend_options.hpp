@@ -1,0 +1,72 @@
+// Shared driver helpers for the commands that read a spec (check, compile, graph, and the
+// verify/run commands): the common options, compiling with them, printing diagnostics in the
+// chosen format and the exit code that follows.
+//
+//   FrontendOptions opts;
+//   add_frontend_options(sub, opts);             // SPEC, --lib DIR..., --format, --werror
+//   return [&opts] {
+//     if (!spec_readable(opts, "check")) return kExitUsage;
+//     auto result = compile_spec(opts);          // --werror applied to result.diagnostics
+//     print_diagnostics(opts, "check", result.diagnostics, result.sources);
+//     return diagnostics_exit_code(result.diagnostics);
+//   };
+//
+// Formats: text goes to stderr (colored when stderr is a terminal and NO_COLOR is unset);
+// json and sarif go to stdout as one document (so `mmca check --format json f.mmca | jq` works).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "mmca/compiler/compiler.hpp"
+#include "mmca/dsl/diagnostics.hpp"
+
+namespace CLI {
+class App;
+}
+
+namespace mmca::tools {
+
+enum class OutputFormat { Text, Json, Sarif };
+
+struct FrontendOptions {
+  std::string spec;                   // the positional SPEC
+  std::vector<std::string> lib_dirs;  // --lib DIR (repeatable), searched before MMCA_PATH
+  OutputFormat format = OutputFormat::Text;
+  bool werror = false;  // --werror: warnings are errors (and make the exit code 1)
+
+  compiler::Options compiler_options() const;
+};
+
+/// Adds SPEC (positional, required), --lib, --werror and, if `with_format`, --format
+/// text|json|sarif to `app`. `opts` must outlive the parse and the action.
+void add_frontend_options(CLI::App& app, FrontendOptions& opts, bool with_format = true);
+
+/// Checks that the spec can be read. If not, prints "mmca <command>: error: cannot open ...:
+/// <reason>" to stderr and returns false: the command then exits with kExitUsage (2).
+bool spec_readable(const FrontendOptions& opts, const std::string& command);
+
+/// Compiles opts.spec with opts' library path; applies --werror to the diagnostics.
+compiler::CompileResult compile_spec(const FrontendOptions& opts);
+
+/// Prints diagnostics in opts.format. JSON is
+///   {"command", "file", "ok", "diagnostics": [...], "errors", "warnings"} + `extra` keys
+/// (each diagnostic with severity, code, message, file, line, column, end_line, end_column,
+/// notes, and extra when set). SARIF is a 2.1.0 log; `rules` describe codes outside the
+/// front-end table (an analysis' own codes). Text prints nothing when there is nothing to say.
+void print_diagnostics(const FrontendOptions& opts, const std::string& command,
+                       const std::vector<dsl::Diagnostic>& diagnostics,
+                       const dsl::SourceManager& sources,
+                       const nlohmann::json& extra = nlohmann::json::object(),
+                       const std::vector<dsl::RuleInfo>& rules = {});
+
+/// kExitErrors if any diagnostic is an error (after --werror), else kExitOk.
+int diagnostics_exit_code(const std::vector<dsl::Diagnostic>& diagnostics);
+
+/// Writes `data` to `path` through a temporary file beside it and a rename, so a failure never
+/// leaves a half-written file. Throws std::runtime_error with the path and the reason.
+void write_file_atomically(const std::string& path, const std::string& data);
+
+}  // namespace mmca::tools
