@@ -1,0 +1,307 @@
+// The verify gate and its JUnit report (see verify.hpp).
+#include "mmca/analysis/verify.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <sstream>
+
+namespace mmca::analysis {
+
+namespace {
+
+std::string property_text(const ir::Program& program, PropertyKind kind, int index) {
+  const ir::Verify& v = *program.verify;
+  switch (kind) {
+    case PropertyKind::Safe: {
+      const ir::SafeProperty& s = v.safe[static_cast<std::size_t>(index)];
+      ir::ExprNames names = program.names();
+      std::vector<std::string> nodes;
+      for (const ir::Node& n : program.nodes) nodes.push_back(n.name);
+      names.nodes = nodes;
+      return "SAFE " + (s.label.empty() ? "" : "\"" + s.label + "\": ") +
+             ir::to_string(s.predicate, names);
+    }
+    case PropertyKind::Reach: {
+      const ir::ReachProperty& r = v.reach[static_cast<std::size_t>(index)];
+      return "REACH " + program.node_name(r.node) + " WITHIN " + format_number(r.within_s) + " s";
+    }
+    case PropertyKind::Sweep: {
+      const ir::SweepAxis& s = v.sweeps[static_cast<std::size_t>(index)];
+      const std::string target = s.var >= 0
+                                     ? program.variables[static_cast<std::size_t>(s.var)].name
+                                     : program.node_name(s.node) + "." + s.param;
+      return "SWEEP " + target + " IN [" + format_number(s.range.lo) + ", " +
+             format_number(s.range.hi) + "] STEPS " + std::to_string(s.steps);
+    }
+  }
+  return "";
+}
+
+std::string not_checked_reason(PropertyKind kind) {
+  switch (kind) {
+    case PropertyKind::Safe:
+      return "not decided by the passes that ran: the guard pass' over-approximation of the "
+             "reachable states (ranges, invariants, entry states) contains a state that "
+             "violates it, or a nonlinear part was undecided; it needs a reachability analysis";
+    case PropertyKind::Reach:
+      return "a bounded-time goal: the graph analyses only show that the node is not "
+             "unreachable; it needs a reachability or simulation analysis";
+    case PropertyKind::Sweep:
+      return "a stability sweep needs a simulation analysis over the sweep axis";
+  }
+  return "";
+}
+
+std::string xml_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&apos;";
+        break;
+      default:
+        // XML 1.0 forbids most control characters
+        if (static_cast<unsigned char>(c) < 0x20 && c != '\n' && c != '\t' && c != '\r')
+          out += ' ';
+        else
+          out += c;
+    }
+  }
+  return out;
+}
+
+std::string where(const ir::SourceLoc& loc, const LocationMap* locations) {
+  if (!locations || !loc.valid()) return "";
+  const dsl::SourceRange r = locations->range(loc);
+  if (!r.valid()) return "";
+  return locations->sources().name(r.file) + ":" + std::to_string(loc.line) + ":" +
+         std::to_string(loc.column) + ": ";
+}
+
+}  // namespace
+
+VerifyReport run_verify(const ir::Program& program, const AnalysisOptions& options) {
+  return run_verify(program, options, default_passes());
+}
+
+VerifyReport run_verify(const ir::Program& program, const AnalysisOptions& options,
+                        const std::vector<std::unique_ptr<Pass>>& passes) {
+  VerifyReport report;
+  const auto t0 = std::chrono::steady_clock::now();
+  const ProgramModel model = build_model(program, options.model);
+  const double model_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const AnalysisContext ctx{program, model, options};
+  for (const auto& pass : passes) {
+    const auto start = std::chrono::steady_clock::now();
+    PassOutcome o;
+    o.name = std::string(pass->name());
+    o.description = std::string(pass->description());
+    o.result = pass->run(ctx);
+    o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    report.findings.insert(report.findings.end(), o.result.findings.begin(),
+                           o.result.findings.end());
+    report.passes.push_back(std::move(o));
+  }
+  if (!report.passes.empty()) report.passes.front().seconds += model_s;  // the shared model
+  sort_findings(report.findings);
+
+  if (program.verify) {
+    auto add = [&](PropertyKind kind, std::size_t count, auto loc_of) {
+      for (std::size_t i = 0; i < count; ++i) {
+        PropertyOutcome p;
+        p.kind = kind;
+        p.index = static_cast<int>(i);
+        p.text = property_text(program, kind, p.index);
+        p.loc = loc_of(i);
+        for (const PassOutcome& o : report.passes)
+          for (const PropertyVerdict& v : o.result.properties) {
+            if (v.kind != kind || v.index != p.index) continue;
+            if (v.status == PropertyStatus::Failed && p.status != PropertyStatus::Failed) {
+              p.status = PropertyStatus::Failed;
+              p.decided_by = o.name;
+              p.reason = v.reason;
+              p.witness = v.witness;
+              p.node = v.node;
+            } else if (v.status == PropertyStatus::Passed &&
+                       p.status == PropertyStatus::NotChecked) {
+              p.status = PropertyStatus::Passed;
+              p.decided_by = o.name;
+              p.reason = v.reason;
+            }
+          }
+        if (p.status == PropertyStatus::NotChecked) p.reason = not_checked_reason(kind);
+        report.properties.push_back(std::move(p));
+      }
+    };
+    const ir::Verify& v = *program.verify;
+    add(PropertyKind::Safe, v.safe.size(), [&](std::size_t i) { return v.safe[i].loc; });
+    add(PropertyKind::Reach, v.reach.size(), [&](std::size_t i) { return v.reach[i].loc; });
+    add(PropertyKind::Sweep, v.sweeps.size(), [&](std::size_t i) { return v.sweeps[i].loc; });
+  }
+  return report;
+}
+
+void promote_warnings(std::vector<Finding>& findings) {
+  for (Finding& f : findings)
+    if (f.severity == dsl::Severity::Warning) f.severity = dsl::Severity::Error;
+}
+
+dsl::Diagnostic property_diagnostic(const PropertyOutcome& p, const LocationMap& locations) {
+  dsl::Diagnostic d;
+  d.range = locations.range(p.loc);
+  if (p.status == PropertyStatus::Failed) {
+    d.severity = dsl::Severity::Error;
+    d.code = "property_failed";
+    d.message = "property failed: " + p.text + " (" + p.reason +
+                (p.witness.empty() ? "" : ": " + format_witness(p.witness)) + ")";
+  } else {
+    d.severity = dsl::Severity::Note;
+    d.code = p.status == PropertyStatus::Passed ? "property_passed" : "property_not_checked";
+    d.message =
+        (p.status == PropertyStatus::Passed ? "property passed: " : "property not checked: ") +
+        p.text + " (" + p.reason + ")";
+  }
+  d.extra = property_to_json(p, locations);
+  return d;
+}
+
+std::vector<dsl::RuleInfo> property_rules() {
+  return {{"property_failed", "PropertyFailed", "A VERIFY property that an analysis refuted."},
+          {"property_passed", "PropertyPassed", "A VERIFY property that an analysis proved."},
+          {"property_not_checked", "PropertyNotChecked",
+           "A VERIFY property that no analysis that ran can decide yet."}};
+}
+
+nlohmann::json property_to_json(const PropertyOutcome& p, const LocationMap& locations) {
+  nlohmann::json j;
+  j["property"] = property_kind_name(p.kind);
+  j["index"] = p.index;
+  j["text"] = p.text;
+  j["status"] = property_status_name(p.status);
+  j["decided_by"] = p.decided_by.empty() ? nlohmann::json(nullptr) : nlohmann::json(p.decided_by);
+  j["reason"] = p.reason;
+  if (p.witness.empty()) {
+    j["witness"] = nullptr;
+  } else {
+    nlohmann::json w = nlohmann::json::object();
+    for (const WitnessValue& v : p.witness) w[v.name] = v.value;
+    j["witness"] = w;
+  }
+  j["node"] = p.node.empty() ? nlohmann::json(nullptr) : nlohmann::json(p.node);
+  std::string file;
+  const dsl::SourceRange r = locations.range(p.loc);
+  if (r.valid()) file = locations.sources().name(r.file);
+  j["location"] = {{"file", file},
+                   {"line", p.loc.valid() ? p.loc.line : 0},
+                   {"column", p.loc.valid() ? p.loc.column : 0},
+                   {"end_line", p.loc.valid() ? p.loc.end_line : 0},
+                   {"end_column", p.loc.valid() ? p.loc.end_column : 0}};
+  return j;
+}
+
+bool gate_fails(const VerifyReport& report) {
+  for (const Finding& f : report.findings)
+    if (f.severity == dsl::Severity::Error) return true;
+  for (const PropertyOutcome& p : report.properties)
+    if (p.status == PropertyStatus::Failed) return true;
+  return false;
+}
+
+std::string render_junit(const std::string& spec, const std::vector<std::string>& compile_errors,
+                         const VerifyReport* report, const LocationMap* locations) {
+  struct Case {
+    std::string classname, name, failure, failure_text, skipped, out;
+    double seconds = 0;
+  };
+  std::vector<Case> cases;
+  Case compile{"mmca.verify", "compile", "", "", "", "", 0};
+  if (!compile_errors.empty()) {
+    compile.failure = std::to_string(compile_errors.size()) + " compile error(s)";
+    for (const std::string& e : compile_errors) compile.failure_text += e + "\n";
+  }
+  cases.push_back(compile);
+  if (report) {
+    for (const PassOutcome& o : report->passes) {
+      Case c{"mmca.verify.pass", o.name, "", "", "", "", o.seconds};
+      int errors = 0;
+      // the merged findings carry the final severities (after --werror)
+      for (const Finding& f : report->findings) {
+        if (f.pass != o.name) continue;
+        const std::string line = where(f.loc, locations) + dsl::severity_name(f.severity) + ": " +
+                                 f.message + " [" + kind_name(f.kind) + "]\n";
+        if (f.severity == dsl::Severity::Error) {
+          ++errors;
+          c.failure_text += line;
+        } else {
+          c.out += line;
+        }
+      }
+      if (errors) c.failure = std::to_string(errors) + " error finding(s)";
+      for (const std::string& s : o.result.summary) c.out += s + "\n";
+      cases.push_back(std::move(c));
+    }
+    for (const PropertyOutcome& p : report->properties) {
+      Case c{"mmca.verify.property", p.text, "", "", "", "", 0};
+      if (p.status == PropertyStatus::Failed) {
+        c.failure = "failed (" + p.decided_by + "): " + p.reason;
+        c.failure_text =
+            where(p.loc, locations) + p.reason +
+            (p.witness.empty() ? "" : "\ncounterexample: " + format_witness(p.witness)) + "\n";
+      } else if (p.status == PropertyStatus::NotChecked) {
+        c.skipped = "not checked: " + p.reason;
+      } else {
+        c.out = "passed (" + p.decided_by + "): " + p.reason + "\n";
+      }
+      cases.push_back(std::move(c));
+    }
+  }
+  int failures = 0, skipped = 0;
+  double total = 0;
+  for (const Case& c : cases) {
+    failures += !c.failure.empty();
+    skipped += !c.skipped.empty();
+    total += c.seconds;
+  }
+  std::ostringstream x;
+  char time_buf[32];
+  std::snprintf(time_buf, sizeof time_buf, "%.6f", total);
+  x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+  x << "<testsuites name=\"mmca verify\" tests=\"" << cases.size() << "\" failures=\"" << failures
+    << "\" errors=\"0\" skipped=\"" << skipped << "\" time=\"" << time_buf << "\">\n";
+  x << "  <testsuite name=\"" << xml_escape("mmca verify " + spec) << "\" tests=\"" << cases.size()
+    << "\" failures=\"" << failures << "\" errors=\"0\" skipped=\"" << skipped << "\" time=\""
+    << time_buf << "\">\n";
+  for (const Case& c : cases) {
+    std::snprintf(time_buf, sizeof time_buf, "%.6f", c.seconds);
+    x << "    <testcase classname=\"" << xml_escape(c.classname) << "\" name=\""
+      << xml_escape(c.name) << "\" time=\"" << time_buf << "\"";
+    if (c.failure.empty() && c.skipped.empty() && c.out.empty()) {
+      x << "/>\n";
+      continue;
+    }
+    x << ">\n";
+    if (!c.failure.empty())
+      x << "      <failure message=\"" << xml_escape(c.failure) << "\" type=\"mmca\">"
+        << xml_escape(c.failure_text) << "</failure>\n";
+    if (!c.skipped.empty()) x << "      <skipped message=\"" << xml_escape(c.skipped) << "\"/>\n";
+    if (!c.out.empty()) x << "      <system-out>" << xml_escape(c.out) << "</system-out>\n";
+    x << "    </testcase>\n";
+  }
+  x << "  </testsuite>\n</testsuites>\n";
+  return x.str();
+}
+
+}  // namespace mmca::analysis
