@@ -86,12 +86,22 @@ void ArmModel::validate_and_precompute() {
          {&cos_alpha_[static_cast<std::size_t>(i)], &sin_alpha_[static_cast<std::size_t>(i)]}) {
       if (std::abs(*v) < 1e-15) *v = 0.0;
     }
+    {
+      const double ca = cos_alpha_[static_cast<std::size_t>(i)];
+      const double sa = sin_alpha_[static_cast<std::size_t>(i)];
+      TwistKind& kind = twist_kind_[static_cast<std::size_t>(i)];
+      kind = TwistKind::kGeneral;
+      if (ca == 1.0 && sa == 0.0) kind = TwistKind::kZero;
+      if (ca == 0.0 && sa == 1.0) kind = TwistKind::kPlusHalfPi;
+      if (ca == 0.0 && sa == -1.0) kind = TwistKind::kMinusHalfPi;
+    }
     motor_inertia_[static_cast<std::size_t>(i)] =
         l.drive.gear_ratio * l.drive.gear_ratio * l.drive.motor_inertia_kgm2;
   }
   if (!gravity_.allFinite()) fail(name_, "gravity is not finite");
   if (!is_rigid(base_, 1e-9)) fail(name_, "base transform is not a rigid transform");
   if (!is_rigid(tool_, 1e-9)) fail(name_, "tool transform is not a rigid transform");
+  tool_is_identity_ = tool_.isIdentity(0);
 }
 
 Vector6 ArmModel::lower_limits() const {

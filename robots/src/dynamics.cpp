@@ -18,6 +18,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "fast_trig.hpp"
+
 namespace mmca::robots {
 
 namespace {
@@ -41,10 +43,14 @@ inline Vector3 rot(double c, double s, double ca, double sa, const Vector3& v) {
 }
 
 void set_trig(const ArmModel& model, ArmData& data, const Vector6& q) {
+  Eigen::Array<double, kArmDof, 1> theta;
+  for (int i = 0; i < kArmDof; ++i) theta(i) = q(i) + model.link(i).dh.offset_rad;
+  Eigen::Array<double, kArmDof, 1> s;
+  Eigen::Array<double, kArmDof, 1> c;
+  detail::fast_sincos(theta, s, c);
   for (int i = 0; i < kArmDof; ++i) {
-    const double theta = q(i) + model.link(i).dh.offset_rad;
-    data.cos_theta[static_cast<std::size_t>(i)] = std::cos(theta);
-    data.sin_theta[static_cast<std::size_t>(i)] = std::sin(theta);
+    data.cos_theta[static_cast<std::size_t>(i)] = c(i);
+    data.sin_theta[static_cast<std::size_t>(i)] = s(i);
   }
 }
 

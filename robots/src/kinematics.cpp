@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "fast_trig.hpp"
+
 namespace mmca::robots {
 
 namespace {
@@ -20,31 +22,61 @@ void check_finite(const Vector6& q, const char* what) {
 }  // namespace
 
 // Each link post-multiplies the running frame T = [x y z p] by A = Rz(theta) Tz(d) Tx(a) Rx(alpha).
-// Written column by column it is 30 multiplications per link and no 4x4 product:
+// Written column by column it needs no 4x4 product:
 //   x' = c x + s y,   y' = -s x + c y,            (Rz)
 //   p' = p + d z + a x',                            (Tz, Tx)
 //   y'' = ca y' + sa z,   z'' = -sa y' + ca z.      (Rx)
-const Matrix4& fk(const ArmModel& model, ArmData& data, const Vector6& q,
-                  const Matrix4& world_from_model) {
+// Twists of 0 and +-pi/2 (every Puma link) make the Rx step a signed swap; the branch on the twist
+// is the same at every call and so costs nothing.
+namespace {
+
+const Matrix4& fk_impl(const ArmModel& model, ArmData& data, const Vector6& q,
+                       const Matrix4* world_from_model) {
   check_finite(q, "fk: q");
-  data.frame[0].noalias() = world_from_model * model.base();
+  Eigen::Array<double, kArmDof, 1> theta;
+  for (int i = 0; i < kArmDof; ++i) theta(i) = q(i) + model.link(i).dh.offset_rad;
+  Eigen::Array<double, kArmDof, 1> sin_t;
+  Eigen::Array<double, kArmDof, 1> cos_t;
+  detail::fast_sincos(theta, sin_t, cos_t);
+
+  if (world_from_model == nullptr) {
+    data.frame[0] = model.base();
+  } else {
+    data.frame[0].noalias() = *world_from_model * model.base();
+  }
   Vector3 x = data.frame[0].block<3, 1>(0, 0);
   Vector3 y = data.frame[0].block<3, 1>(0, 1);
   Vector3 z = data.frame[0].block<3, 1>(0, 2);
   Vector3 p = data.frame[0].block<3, 1>(0, 3);
   for (int i = 0; i < kArmDof; ++i) {
     const DhLink& dh = model.link(i).dh;
-    const double theta = q(i) + dh.offset_rad;
-    const double c = std::cos(theta);
-    const double s = std::sin(theta);
-    const double ca = model.cos_alpha(i);
-    const double sa = model.sin_alpha(i);
+    const double c = cos_t(i);
+    const double s = sin_t(i);
     const Vector3 xr = c * x + s * y;
     const Vector3 yr = c * y - s * x;
-    p += dh.d_m * z + dh.a_m * xr;
+    if (dh.d_m != 0) p += dh.d_m * z;
+    if (dh.a_m != 0) p += dh.a_m * xr;
     x = xr;
-    y = ca * yr + sa * z;
-    z = ca * z - sa * yr;
+    switch (model.twist_kind(i)) {
+      case TwistKind::kZero:
+        y = yr;
+        break;
+      case TwistKind::kPlusHalfPi:  // y'' = z, z'' = -y'
+        y = z;
+        z = -yr;
+        break;
+      case TwistKind::kMinusHalfPi:  // y'' = -z, z'' = y'
+        y = -z;
+        z = yr;
+        break;
+      case TwistKind::kGeneral: {
+        const double ca = model.cos_alpha(i);
+        const double sa = model.sin_alpha(i);
+        y = ca * yr + sa * z;
+        z = ca * z - sa * yr;
+        break;
+      }
+    }
     Matrix4& f = data.frame[static_cast<std::size_t>(i + 1)];
     f.block<3, 1>(0, 0) = x;
     f.block<3, 1>(0, 1) = y;
@@ -52,12 +84,23 @@ const Matrix4& fk(const ArmModel& model, ArmData& data, const Vector6& q,
     f.block<3, 1>(0, 3) = p;
     f.row(3) << 0, 0, 0, 1;
   }
-  data.ee.noalias() = data.frame[kArmDof] * model.tool();
+  if (model.tool_is_identity()) {
+    data.ee = data.frame[kArmDof];
+  } else {
+    data.ee.noalias() = data.frame[kArmDof] * model.tool();
+  }
   return data.ee;
 }
 
+}  // namespace
+
+const Matrix4& fk(const ArmModel& model, ArmData& data, const Vector6& q,
+                  const Matrix4& world_from_model) {
+  return fk_impl(model, data, q, &world_from_model);
+}
+
 const Matrix4& fk(const ArmModel& model, ArmData& data, const Vector6& q) {
-  return fk(model, data, q, Matrix4::Identity());
+  return fk_impl(model, data, q, nullptr);
 }
 
 // Column i of the geometric Jacobian: joint i+1 turns about z of frame i through its origin o_i,

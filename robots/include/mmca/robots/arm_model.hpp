@@ -55,6 +55,9 @@ struct ArmLink {
   JointLimit limit;
 };
 
+/// Twists the hot loops special-case (every Puma link has one of the first three).
+enum class TwistKind { kZero, kPlusHalfPi, kMinusHalfPi, kGeneral };
+
 /// Immutable description of a 6R arm. Construct once, share by const reference.
 class ArmModel {
  public:
@@ -88,6 +91,8 @@ class ArmModel {
   // Precomputed per link, for the hot loops.
   double cos_alpha(int i) const { return cos_alpha_[static_cast<std::size_t>(i)]; }
   double sin_alpha(int i) const { return sin_alpha_[static_cast<std::size_t>(i)]; }
+  bool tool_is_identity() const { return tool_is_identity_; }
+  TwistKind twist_kind(int i) const { return twist_kind_[static_cast<std::size_t>(i)]; }
   /// Reflected motor inertia G^2 Jm of joint i (kg m^2), added to M's diagonal.
   double reflected_motor_inertia(int i) const {
     return motor_inertia_[static_cast<std::size_t>(i)];
@@ -104,6 +109,8 @@ class ArmModel {
   std::array<double, kArmDof> cos_alpha_{};
   std::array<double, kArmDof> sin_alpha_{};
   std::array<double, kArmDof> motor_inertia_{};
+  std::array<TwistKind, kArmDof> twist_kind_{};
+  bool tool_is_identity_ = true;
 };
 
 /// Every buffer an arm algorithm writes. Construct once per model (and per thread); the algorithms

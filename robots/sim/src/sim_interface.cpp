@@ -1,0 +1,352 @@
+#include "mmca/sim/sim_interface.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "mmca/robots/dynamics.hpp"
+#include "mmca/robots/kinematics.hpp"
+
+namespace mmca::sim {
+
+namespace {
+constexpr int kArm = 0;  // command and sensor channel indices
+constexpr int kPlatform = 1;
+constexpr int kBaseCmd = 2;  // sensor only
+
+double wrap_angle(double a) {
+  return std::remainder(a, 2.0 * M_PI);
+}
+
+double parse_number(const std::string& key, const std::string& value) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(value, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != value.size() || !std::isfinite(v)) {
+    throw std::invalid_argument("sim option " + key + "=" + value + ": not a number");
+  }
+  return v;
+}
+
+bool parse_bool(const std::string& key, const std::string& value) {
+  if (value == "1" || value == "true" || value == "on") return true;
+  if (value == "0" || value == "false" || value == "off") return false;
+  throw std::invalid_argument("sim option " + key + "=" + value + ": expected 0 or 1");
+}
+}  // namespace
+
+SimConfig sim_config_from_options(const runtime::InterfaceOptions& options) {
+  SimConfig c;
+  std::string scenario = "none";
+  ScenarioParams sp;
+  auto positive = [](const std::string& k, double v) {
+    if (!(v > 0.0)) throw std::invalid_argument("sim option " + k + ": must be > 0");
+    return v;
+  };
+  auto nonnegative = [](const std::string& k, double v) {
+    if (v < 0.0) throw std::invalid_argument("sim option " + k + ": must be >= 0");
+    return v;
+  };
+  for (const auto& [k, v] : options) {
+    if (k == "servo_rate")
+      c.servo_rate_hz = positive(k, parse_number(k, v));
+    else if (k == "servo_bandwidth")
+      c.servo_bandwidth_radps = positive(k, parse_number(k, v));
+    else if (k == "servo_damping")
+      c.servo_damping = positive(k, parse_number(k, v));
+    else if (k == "gravity_compensation")
+      c.gravity_compensation = parse_bool(k, v);
+    else if (k == "extrapolation")
+      c.setpoint_extrapolation = parse_bool(k, v);
+    else if (k == "friction")
+      c.friction = parse_bool(k, v);
+    else if (k == "q0") {
+      robots::Vector6 q;
+      if (!robots::puma560::named_configuration(v, q)) {
+        std::stringstream in(v);
+        std::string item;
+        int i = 0;
+        while (std::getline(in, item, ',')) {
+          if (i >= 6) throw std::invalid_argument("sim option q0: more than six values");
+          q[i++] = parse_number(k, item);
+        }
+        if (i != 6)
+          throw std::invalid_argument(
+              "sim option q0: expected six comma-separated angles (rad) or qz/qr/qs/qn");
+      }
+      c.q0 = q;
+    } else if (k == "base_x")
+      c.base_pose0.x() = parse_number(k, v);
+    else if (k == "base_y")
+      c.base_pose0.y() = parse_number(k, v);
+    else if (k == "base_th")
+      c.base_pose0.z() = parse_number(k, v);
+    else if (k == "odometry_rate")
+      c.odometry_rate_hz = positive(k, parse_number(k, v));
+    else if (k == "odometry_delay")
+      c.odometry_delay_s = nonnegative(k, parse_number(k, v));
+    else if (k == "odometry_noise_xy")
+      c.odometry_noise_xy_m = nonnegative(k, parse_number(k, v));
+    else if (k == "odometry_noise_th")
+      c.odometry_noise_th_rad = nonnegative(k, parse_number(k, v));
+    else if (k == "seed")
+      c.seed = static_cast<std::uint64_t>(nonnegative(k, parse_number(k, v)));
+    else if (k == "scenario")
+      scenario = v;
+    else if (k == "speed")
+      sp.speed = positive(k, parse_number(k, v));
+    else if (k == "leg")
+      sp.leg = positive(k, parse_number(k, v));
+    else if (k == "pause")
+      sp.pause_s = nonnegative(k, parse_number(k, v));
+    else if (k == "start")
+      sp.start_s = nonnegative(k, parse_number(k, v));
+    else if (k == "stall_at")
+      c.stall_at_s = nonnegative(k, parse_number(k, v));
+    else if (k == "rtol")
+      c.plant.rtol = positive(k, parse_number(k, v));
+    else if (k == "atol")
+      c.plant.atol = positive(k, parse_number(k, v));
+    else {
+      throw std::invalid_argument(
+          "unknown sim option '" + k +
+          "' (known: servo_rate servo_bandwidth servo_damping gravity_compensation extrapolation "
+          "friction q0 base_x base_y base_th odometry_rate odometry_delay odometry_noise_xy "
+          "odometry_noise_th seed scenario speed leg pause start stall_at rtol atol)");
+    }
+  }
+  if (c.odometry_delay_s > 60.0)
+    throw std::invalid_argument("sim option odometry_delay: at most 60 s");
+  c.script = BaseScript::named(scenario, sp);
+  return c;
+}
+
+SimInterface::SimInterface(SimConfig config)
+    : config_(std::move(config)),
+      model_(robots::make_puma560(), robots::Xr4000Model(config_.base)),
+      pdata_(model_),
+      adata_(model_.arm()),
+      plant_(model_.arm(),
+             [&] {
+               ArmPlantOptions o = config_.plant;
+               o.dynamics.friction = config_.friction;
+               return o;
+             }()),
+      rng_(config_.seed) {
+  info_.name = "Puma560_XR4000";
+  info_.backend = "sim";
+  info_.command = {{"arm", 6, 100.0}, {"platform", 3, 10.0}};
+  info_.sensors = {{"arm", 6, config_.servo_rate_hz},
+                   {"platform", 3, config_.odometry_rate_hz},
+                   {"base_cmd", 3, config_.servo_rate_hz}};
+  info_.probe_columns = {"base_x",  "base_y",  "base_th", "ee_x",   "ee_y",   "ee_z",
+                         "base_vx", "base_vy", "base_wz", "odom_x", "odom_y", "odom_th"};
+  if (!config_.q0.allFinite() || !model_.arm().within_limits(config_.q0)) {
+    throw std::invalid_argument("sim: initial joints q0 are outside the Puma 560's joint limits");
+  }
+  h_ = 1.0 / config_.servo_rate_hz;
+  // PD gains from the diagonal of M at the initial pose: each joint a critically damped
+  // (servo_damping = 1) second-order loop of natural frequency wn.
+  const robots::Matrix6& m = robots::inertia(model_.arm(), adata_, config_.q0);
+  const double wn = config_.servo_bandwidth_radps;
+  for (int i = 0; i < 6; ++i) {
+    kp_[i] = m(i, i) * wn * wn;
+    kd_[i] = 2.0 * config_.servo_damping * wn * m(i, i);
+  }
+  plant_.reset(0.0, config_.q0, Vector6::Zero());
+  q_des_ = config_.q0;
+  qd_ff_.setZero();
+  pose_ = config_.base_pose0;
+  // Odometry in flight: delay * rate samples, plus slack.
+  ring_.resize(
+      static_cast<std::size_t>(std::ceil(config_.odometry_delay_s * config_.odometry_rate_hz)) + 8);
+  delivered_.pose = pose_;
+}
+
+Vector3 SimInterface::base_command(double t_s) const {
+  if (stopped_) return Vector3::Zero();
+  Vector3 v = config_.script.command(t_s);
+  if (have_target_) {
+    Vector3 e = target_ - pose_;
+    e.z() = wrap_angle(e.z());
+    const Vector3 world = config_.base_position_gain * e;
+    v += robots::Xr4000Model::world_to_base_velocity(pose_, world);
+  }
+  return model_.base().saturate_velocity(v);
+}
+
+void SimInterface::servo_tick(double t_s) {
+  Vector6 q_set = q_des_;
+  Vector6 qd_set = Vector6::Zero();
+  if (have_des_ && config_.setpoint_extrapolation && !stopped_) {
+    const double tau = t_s - t_des_;
+    if (tau < horizon_s_) {
+      q_set += qd_ff_ * tau;
+      qd_set = qd_ff_;
+    } else {
+      q_set += qd_ff_ * horizon_s_;
+    }
+  }
+  const Vector6& q = plant_.q();
+  const Vector6& qd = plant_.qd();
+  Vector6 tau = kp_.cwiseProduct(q_set - q) + kd_.cwiseProduct(qd_set - qd);
+  if (config_.gravity_compensation) tau += robots::gravity_torque(model_.arm(), adata_, q);
+  for (int i = 0; i < 6; ++i) {
+    tau[i] = std::clamp(tau[i], -config_.torque_limit_Nm[i], config_.torque_limit_Nm[i]);
+  }
+  plant_.set_torque(tau);
+
+  // Base velocity controller: follow the command within the acceleration limits.
+  vcmd_ = base_command(t_s);
+  const Vector3& amax = config_.base.max_acceleration;
+  for (int i = 0; i < 3; ++i) {
+    vel_[i] += std::clamp(vcmd_[i] - vel_[i], -amax[i] * h_, amax[i] * h_);
+  }
+}
+
+void SimInterface::integrate_base(double dt) {
+  // Exact for a constant base-frame twist: the heading turns at wz, the velocity with it.
+  const double th0 = pose_.z();
+  const double w = vel_.z();
+  double s = 0.0;
+  double c = 0.0;
+  if (std::abs(w * dt) < 1e-9) {
+    s = std::cos(th0) * dt;
+    c = std::sin(th0) * dt;
+  } else {
+    const double th1 = th0 + w * dt;
+    s = (std::sin(th1) - std::sin(th0)) / w;  // integral of cos
+    c = (std::cos(th0) - std::cos(th1)) / w;  // integral of sin
+  }
+  pose_.x() += vel_.x() * s - vel_.y() * c;
+  pose_.y() += vel_.x() * c + vel_.y() * s;
+  pose_.z() = th0 + w * dt;
+}
+
+void SimInterface::odometry_sample(double t_s) {
+  OdometrySample smp;
+  smp.t_meas = t_s;
+  smp.t_deliver = t_s + config_.odometry_delay_s;
+  smp.pose = pose_;
+  if (config_.odometry_noise_xy_m > 0.0) {
+    smp.pose.x() += config_.odometry_noise_xy_m * gauss_(rng_);
+    smp.pose.y() += config_.odometry_noise_xy_m * gauss_(rng_);
+  }
+  if (config_.odometry_noise_th_rad > 0.0)
+    smp.pose.z() += config_.odometry_noise_th_rad * gauss_(rng_);
+  if (ring_head_ - ring_tail_ >= ring_.size()) ++ring_tail_;  // cannot happen: sized for the delay
+  ring_[ring_head_++ % ring_.size()] = smp;
+}
+
+void SimInterface::advance_to(double t_s) {
+  constexpr double kEps = 1e-12;
+  const double odom_period = 1.0 / config_.odometry_rate_hz;
+  while (t_ < t_s - kEps) {
+    // The servo tick at t_ runs now, with the setpoint the engine wrote at t_ (ticks are taken
+    // lazily so that a command written at a tick instant is used from that tick on).
+    if (t_ >= static_cast<double>(servo_k_) * h_ - kEps) {
+      servo_tick(t_);
+      ++servo_k_;
+    }
+    if (t_ >= static_cast<double>(odom_k_) * odom_period - kEps) {
+      odometry_sample(t_);
+      ++odom_k_;
+    }
+    const double t_next = std::min(
+        {static_cast<double>(servo_k_) * h_, static_cast<double>(odom_k_) * odom_period, t_s});
+    plant_.advance_to(t_next);
+    integrate_base(t_next - t_);
+    t_ = t_next;
+  }
+  t_ = std::max(t_, t_s);
+  if (t_ >= static_cast<double>(odom_k_) * odom_period - kEps) {
+    odometry_sample(t_);
+    ++odom_k_;
+  }
+}
+
+bool SimInterface::read(double t_s, runtime::State& measured) {
+  if (t_s >= config_.stall_at_s) return false;
+  for (int i = 0; i < 6; ++i) measured.at(kArm, i) = plant_.q()[i];
+  measured.set_updated(kArm);
+  measured.set_stamp(kArm, t_s);
+  // Deliver the odometry samples whose delay has passed; the latest one is the sensor value.
+  while (ring_tail_ != ring_head_ && ring_[ring_tail_ % ring_.size()].t_deliver <= t_s + 1e-12) {
+    delivered_ = ring_[ring_tail_ % ring_.size()];
+    ++ring_tail_;
+  }
+  for (int i = 0; i < 3; ++i) measured.at(kPlatform, i) = delivered_.pose[i];
+  measured.set_updated(kPlatform, delivered_.t_deliver != last_stamp_read_);
+  measured.set_stamp(kPlatform, delivered_.t_deliver);
+  last_stamp_read_ = delivered_.t_deliver;
+  const Vector3 cmd = base_command(t_s);
+  for (int i = 0; i < 3; ++i) measured.at(kBaseCmd, i) = cmd[i];
+  measured.set_updated(kBaseCmd);
+  measured.set_stamp(kBaseCmd, t_s);
+  return true;
+}
+
+void SimInterface::write(double t_s, const runtime::State& desired) {
+  if (stopped_) return;
+  if (desired.updated(kArm)) {
+    Vector6 q;
+    for (int i = 0; i < 6; ++i) q[i] = desired.at(kArm, i);
+    const double dt = t_s - t_des_;
+    if (have_des_ && dt > 1e-9 && dt < 0.5) {
+      qd_ff_ = (q - q_des_) / dt;
+      horizon_s_ = 1.5 * dt;
+    } else {
+      qd_ff_.setZero();
+      horizon_s_ = 0.0;
+    }
+    q_des_ = q;
+    t_des_ = t_s;
+    have_des_ = true;
+  }
+  if (desired.updated(kPlatform)) {
+    for (int i = 0; i < 3; ++i) target_[i] = desired.at(kPlatform, i);
+    have_target_ = true;
+  }
+}
+
+void SimInterface::safe_stop(double /*t_s*/, std::string_view reason) noexcept {
+  if (stopped_) return;
+  stopped_ = true;
+  // Hold the arm where it is, zero velocity; the base decelerates to rest at its limits.
+  q_des_ = plant_.q();
+  qd_ff_.setZero();
+  horizon_s_ = 0.0;
+  have_target_ = false;
+  try {
+    stop_reason_ = std::string(reason);
+  } catch (...) {
+  }
+}
+
+Vector3 SimInterface::end_effector() const {
+  return robots::fk(model_, pdata_, pose_, plant_.q()).topRightCorner<3, 1>();
+}
+
+void SimInterface::probe(std::span<double> out) const {
+  const Vector3 ee = end_effector();
+  const double v[12] = {pose_.x(),
+                        pose_.y(),
+                        pose_.z(),
+                        ee.x(),
+                        ee.y(),
+                        ee.z(),
+                        vel_.x(),
+                        vel_.y(),
+                        vel_.z(),
+                        delivered_.pose.x(),
+                        delivered_.pose.y(),
+                        delivered_.pose.z()};
+  for (std::size_t i = 0; i < out.size() && i < 12; ++i) out[i] = v[i];
+}
+
+}  // namespace mmca::sim
