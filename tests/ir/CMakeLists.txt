@@ -5,5 +5,8 @@ mmca_add_test_suite(ir_tests
     test_compiled.cpp
     test_alloc.cpp
     test_json.cpp
+    test_derivative.cpp
+    test_interval.cpp
+    test_affine.cpp
   LIBS mmca::ir nlohmann_json::nlohmann_json)
 target_include_directories(ir_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -166,6 +166,54 @@ class ExprGen {
   GenOptions opt_;
 };
 
+// True if every subexpression of e is finite at the point (the domain on which the symbolic
+// transformations -- simplify, derivative -- are claimed to be exact).
+inline bool all_finite(const Expr& e, const std::vector<double>& x, const std::vector<double>& u) {
+  if (!std::isfinite(tree_eval(e, x, u))) return false;
+  for (const auto& a : e.args)
+    if (!all_finite(a, x, u)) return false;
+  return true;
+}
+
+// True if the sign of a zero can change the value: atan2(+-0, x <= 0) is +-pi. simplify() may
+// turn -0 into +0 (0*x -> 0), which is the one difference it is allowed to make.
+inline bool zero_sign_matters(const Expr& e, const std::vector<double>& x,
+                              const std::vector<double>& u) {
+  if (e.op == Op::Atan2 && tree_eval(e.args[0], x, u) == 0.0 && tree_eval(e.args[1], x, u) <= 0.0)
+    return true;
+  for (const auto& a : e.args)
+    if (zero_sign_matters(a, x, u)) return true;
+  return false;
+}
+
+// A point where the chain rule meets an infinite or undefined outer derivative: asin/acos at
+// +-1, sqrt and log at 0, a power with base 0 (d(a^b) has a^(b-1) and log a), atan2 at the
+// origin. There the symbolic derivative is inf or NaN (0 * inf) even where the function is
+// locally constant (asin(max(x, 1)) for x < 1); documented in docs/ir.md.
+inline bool at_singularity(const Expr& e, const std::vector<double>& x,
+                           const std::vector<double>& u) {
+  auto arg = [&](std::size_t i) { return tree_eval(e.args[i], x, u); };
+  switch (e.op) {
+    case Op::Asin:
+    case Op::Acos:
+      if (std::fabs(arg(0)) == 1.0) return true;
+      break;
+    case Op::Sqrt:
+    case Op::Log:
+    case Op::Pow:
+      if (arg(0) == 0.0) return true;
+      break;
+    case Op::Atan2:
+      if (arg(0) == 0.0 && arg(1) == 0.0) return true;
+      break;
+    default:
+      break;
+  }
+  for (const auto& a : e.args)
+    if (at_singularity(a, x, u)) return true;
+  return false;
+}
+
 inline bool same_value(double a, double b) {
   if (std::isnan(a) || std::isnan(b)) return std::isnan(a) && std::isnan(b);
   return a == b;

@@ -145,6 +145,11 @@ IV add(const IV& a, const IV& b) {
 IV mul(const IV& a, const IV& b) {
   if (a.empty() || b.empty()) return none();
   IV r{kInf, -kInf, a.nan || b.nan};
+  // 0 * inf is NaN: possible when one factor can be 0 and the other infinite (at any point, not
+  // only at the corners)
+  auto has_zero = [](const IV& v) { return v.lo <= 0.0 && 0.0 <= v.hi; };
+  auto has_inf = [](const IV& v) { return std::isinf(v.lo) || std::isinf(v.hi); };
+  if ((has_zero(a) && has_inf(b)) || (has_zero(b) && has_inf(a))) r.nan = true;
   for (double x : {a.lo, a.hi})
     for (double y : {b.lo, b.hi}) {
       if (std::isnan(x * y)) {  // 0 * inf: NaN there, but 0 * (large finite) = 0 nearby
@@ -261,6 +266,13 @@ IV pow_iv(const IV& a, const IV& b) {
       r = hull(r, IV{-mag.hi, mag.hi, false});
     }
     if (a.lo < 0.0) r.nan = true;  // a non-integer exponent of a negative base
+    if (a.lo == -kInf) {
+      // IEEE pow(-inf, y) is defined for every y: +0 (y < 0), 1 (y = 0), +inf (y > 0), with a
+      // sign for odd integers (covered above)
+      r = hull(r, IV{std::min(std::pow(-kInf, b.lo), std::pow(-kInf, b.hi)),
+                     std::max(std::pow(-kInf, b.lo), std::pow(-kInf, b.hi)), false});
+      if (b.lo <= 0.0 && 0.0 <= b.hi) r = hull(r, IV{1.0, 1.0, false});
+    }
   }
   if (r.empty()) r.nan = true;
   return r;

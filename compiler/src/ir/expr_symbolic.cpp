@@ -193,10 +193,17 @@ struct Diff {
           Expr bm1 = simplify(node(Op::Sub, {a[1], num(1.0, e)}, e, Dim::none()));
           Expr p = node(Op::Pow, {a[0], bm1}, e, e.dim / a[0].dim);
           r = mul(mul(a[1], p), D(0));
+        } else if (Expr da = D(0); is_const(da, 0.0)) {
+          // constant base: (a^b)' = a^b log(a) b'; 0^b is 0 wherever it is defined (b > 0)
+          if (is_const(a[0], 0.0)) {
+            r = num(0.0, e, dd);
+          } else {
+            r = mul(mul(e, fn(Op::Log, a[0])), std::move(db));
+          }
         } else {
           // (a^b)' = a^b (b' log a + b a'/a)
           Expr t1 = mul(std::move(db), fn(Op::Log, a[0]));
-          Expr t2 = div(mul(a[1], D(0)), a[0]);
+          Expr t2 = div(mul(a[1], std::move(da)), a[0]);
           Expr sum = node(Op::Add, {std::move(t1), std::move(t2)}, e, Dim::none() / leaf_dim);
           r = mul(e, std::move(sum));
         }
@@ -284,7 +291,8 @@ Expr derivative(const Expr& e, LeafKind kind, int index) {
     throw std::invalid_argument("derivative: a predicate has no derivative");
   Dim leaf;
   find_leaf_dim(e, kind, index, leaf);  // absent leaf: derivative 0, dimension e.dim
-  return Diff{kind, index, leaf}.d(e);
+  // on the simplified tree, so that constant subexpressions (a constant base of a power) are seen
+  return Diff{kind, index, leaf}.d(simplify(e));
 }
 
 }  // namespace mmca::ir
