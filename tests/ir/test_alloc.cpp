@@ -45,7 +45,7 @@ TEST_CASE("CompiledExpr::eval does not allocate", "[expr][alloc]") {
   std::vector<CompiledExpr> programs;
   for (int i = 0; i < 300; ++i) programs.emplace_back(gen.any());
   Expr deep = make_var(0, {});
-  for (int i = 0; i < 150; ++i) deep = make_op(Op::Mul, {make_const(1.01), deep});
+  for (int i = 0; i < 150; ++i) deep = make_op(Op::Add, {make_var(1, {}), deep});
   programs.emplace_back(deep);  // uses the preallocated heap stack
   REQUIRE(programs.back().stack_depth() > CompiledExpr::kLocalStack);
 

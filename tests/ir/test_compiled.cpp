@@ -94,11 +94,11 @@ TEST_CASE("CompiledExpr: InNode, deep trees, size checks", "[expr]") {
 
   // a chain deeper than the local stack uses the preallocated heap stack
   Expr deep = make_var(0, {});
-  for (int i = 0; i < 200; ++i) deep = make_op(Op::Add, {make_const(1), deep});
+  for (int i = 0; i < 200; ++i) deep = make_op(Op::Add, {make_var(0, {}), deep});
   const CompiledExpr cd(deep);
   CHECK(cd.stack_depth() > CompiledExpr::kLocalStack);
   const double x0 = 0.5;
-  CHECK(cd.eval({{&x0, 1}, {}}) == 200.5);
+  CHECK(cd.eval({{&x0, 1}, {}}) == 100.5);  // 201 * 0.5, exact
 
   const CompiledExpr needs(make_op(Op::Add, {make_var(2, {}), make_input(1, {})}));
   CHECK(needs.num_vars() == 3);

@@ -361,7 +361,11 @@ TEST_CASE("number edge cases in JSON text", "[json]") {
 
   // deep nesting is refused, not a stack overflow
   json deep = {{"op", "const"}, {"value", 1}};
-  for (int i = 0; i < 5000; ++i) deep = {{"op", "neg"}, {"args", json::array({deep})}};
+  for (int i = 0; i < 5000; ++i) {
+    json next = {{"op", "neg"}, {"args", json::array()}};
+    next["args"].push_back(std::move(deep));
+    deep = std::move(next);
+  }
   try {
     (void)expr_from_json(deep, "/x");
     FAIL("deep expression accepted");

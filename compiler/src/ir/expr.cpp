@@ -304,6 +304,13 @@ std::string to_string(const Expr& e, const ExprNames& names) {
 
 namespace {
 
+// Internal opcodes beyond the Op values: a binary operator whose right (or left) operand is a
+// constant carries it as an immediate, saving a push and a dispatch ("abs(ex) <= 0.005" is
+// var, abs, <=imm instead of var, abs, const, <=).
+constexpr unsigned kImmRight = 64;
+constexpr unsigned kImmLeft = 128;
+static_assert(static_cast<unsigned>(Op::Max) < kImmRight);
+
 // Emits the postfix code of `e`; `depth` is the stack height before `e` is evaluated.
 template <class Instr>
 void emit(const Expr& e, std::vector<Instr>& code, std::size_t depth, std::size_t& max_depth,
@@ -313,8 +320,6 @@ void emit(const Expr& e, std::vector<Instr>& code, std::size_t depth, std::size_
     throw std::invalid_argument(std::string("CompiledExpr: operator '") + op_name(e.op) + "' has " +
                                 std::to_string(e.args.size()) + " arguments, expected " +
                                 std::to_string(arity));
-  for (std::size_t i = 0; i < e.args.size(); ++i)
-    emit(e.args[i], code, depth + i, max_depth, num_vars, num_inputs);
   if (e.op == Op::Var || e.op == Op::Input) {
     if (e.index < 0)
       throw std::invalid_argument(std::string("CompiledExpr: ") + op_name(e.op) +
@@ -322,6 +327,17 @@ void emit(const Expr& e, std::vector<Instr>& code, std::size_t depth, std::size_
     int& n = e.op == Op::Var ? num_vars : num_inputs;
     n = std::max(n, e.index + 1);
   }
+  if (arity == 2 && (e.args[1].op == Op::Const || e.args[0].op == Op::Const)) {
+    const bool right = e.args[1].op == Op::Const;
+    const Expr& other = e.args[right ? 0 : 1];
+    emit(other, code, depth, max_depth, num_vars, num_inputs);
+    const unsigned opcode = (right ? kImmRight : kImmLeft) + static_cast<unsigned>(e.op);
+    code.push_back(Instr{static_cast<Op>(opcode), e.index, e.args[right ? 1 : 0].value});
+    max_depth = std::max(max_depth, depth + 1);
+    return;
+  }
+  for (std::size_t i = 0; i < e.args.size(); ++i)
+    emit(e.args[i], code, depth + i, max_depth, num_vars, num_inputs);
   code.push_back(Instr{e.op, e.index, e.value});
   // after the operator the stack holds depth + 1 values; during it, depth + arity
   max_depth = std::max(max_depth, depth + std::max<std::size_t>(1, e.args.size()));
@@ -352,31 +368,43 @@ double CompiledExpr::eval(const EvalPoint& at) const {
   // a NaN operand is ignored (as fmin/fmax do), so every evaluator of the library agrees bit for
   // bit.
   for (const Instr& in : code_) {
-    switch (in.op) {
-      case Op::Const:
+    switch (static_cast<unsigned>(in.op)) {
+      case static_cast<unsigned>(Op::Const):
         *sp++ = in.value;
         break;
-      case Op::Var:
+      case static_cast<unsigned>(Op::Var):
         *sp++ = x[in.index];
         break;
-      case Op::Input:
+      case static_cast<unsigned>(Op::Input):
         *sp++ = u[in.index];
         break;
-      case Op::InNode:
+      case static_cast<unsigned>(Op::InNode):
         *sp++ = at.node == in.index ? 1.0 : 0.0;
         break;
-      case Op::Neg:
+      case static_cast<unsigned>(Op::Neg):
         sp[-1] = -sp[-1];
         break;
-      case Op::Not:
+      case static_cast<unsigned>(Op::Not):
         sp[-1] = sp[-1] == 0.0 ? 1.0 : 0.0;
         break;
-#define MMCA_BINARY(OP, EXPR) \
-  case Op::OP: {              \
-    const double b = *--sp;   \
-    const double a = sp[-1];  \
-    sp[-1] = (EXPR);          \
-    break;                    \
+#define MMCA_BINARY(OP, EXPR)                       \
+  case static_cast<unsigned>(Op::OP): {             \
+    const double b = *--sp;                         \
+    const double a = sp[-1];                        \
+    sp[-1] = (EXPR);                                \
+    break;                                          \
+  }                                                 \
+  case kImmRight + static_cast<unsigned>(Op::OP): { \
+    const double a = sp[-1];                        \
+    const double b = in.value;                      \
+    sp[-1] = (EXPR);                                \
+    break;                                          \
+  }                                                 \
+  case kImmLeft + static_cast<unsigned>(Op::OP): {  \
+    const double a = in.value;                      \
+    const double b = sp[-1];                        \
+    sp[-1] = (EXPR);                                \
+    break;                                          \
   }
         MMCA_BINARY(Add, a + b)
         MMCA_BINARY(Sub, a - b)
@@ -395,35 +423,37 @@ double CompiledExpr::eval(const EvalPoint& at) const {
         MMCA_BINARY(Min, (b < a || std::isnan(a)) ? b : a)
         MMCA_BINARY(Max, (b > a || std::isnan(a)) ? b : a)
 #undef MMCA_BINARY
-      case Op::Sin:
+      case static_cast<unsigned>(Op::Sin):
         sp[-1] = std::sin(sp[-1]);
         break;
-      case Op::Cos:
+      case static_cast<unsigned>(Op::Cos):
         sp[-1] = std::cos(sp[-1]);
         break;
-      case Op::Tan:
+      case static_cast<unsigned>(Op::Tan):
         sp[-1] = std::tan(sp[-1]);
         break;
-      case Op::Asin:
+      case static_cast<unsigned>(Op::Asin):
         sp[-1] = std::asin(sp[-1]);
         break;
-      case Op::Acos:
+      case static_cast<unsigned>(Op::Acos):
         sp[-1] = std::acos(sp[-1]);
         break;
-      case Op::Atan:
+      case static_cast<unsigned>(Op::Atan):
         sp[-1] = std::atan(sp[-1]);
         break;
-      case Op::Exp:
+      case static_cast<unsigned>(Op::Exp):
         sp[-1] = std::exp(sp[-1]);
         break;
-      case Op::Log:
+      case static_cast<unsigned>(Op::Log):
         sp[-1] = std::log(sp[-1]);
         break;
-      case Op::Sqrt:
+      case static_cast<unsigned>(Op::Sqrt):
         sp[-1] = std::sqrt(sp[-1]);
         break;
-      case Op::Abs:
+      case static_cast<unsigned>(Op::Abs):
         sp[-1] = std::fabs(sp[-1]);
+        break;
+      default:  // not produced by emit()
         break;
     }
   }
