@@ -59,10 +59,13 @@ ModelPrimitive::ModelPrimitive(const BindContext& ctx)
   k3_.assign(nx, 0.0);
   k4_.assign(nx, 0.0);
   xtmp_.assign(nx, 0.0);
+  comp_.assign(nx, 0.0);
   reset_values_.assign(resets_.size(), 0.0);
 }
 
 void ModelPrimitive::enter(const Context& /*ctx*/) {
+  // Other nodes may have changed the shared state since this node last ran.
+  std::fill(comp_.begin(), comp_.end(), 0.0);
   const ir::EvalPoint at{x_, u_, node_};
   // All resets see the pre-state, then all are applied.
   for (std::size_t i = 0; i < resets_.size(); ++i) reset_values_[i] = resets_[i].expr.eval(at);
@@ -90,7 +93,12 @@ void ModelPrimitive::integrate(double h) {
     for (std::size_t i = 0; i < nx; ++i) xtmp_[i] = x_[i] + s * k3_[i];
     derivative(xtmp_, k4_);
     for (std::size_t i = 0; i < nx; ++i) {
-      x_[i] += s / 6.0 * (k1_[i] + 2.0 * k2_[i] + 2.0 * k3_[i] + k4_[i]);
+      // Compensated (Kahan) summation: over many cycles x = x0 + sum of increments stays
+      // correctly rounded, so that a flow like g' = 1 reaches g = 1 at exactly t = 1 s.
+      const double inc = s * (k1_[i] + 2.0 * k2_[i] + 2.0 * k3_[i] + k4_[i]) / 6.0 - comp_[i];
+      const double sum = x_[i] + inc;
+      comp_[i] = (sum - x_[i]) - inc;
+      x_[i] = sum;
     }
   }
 }

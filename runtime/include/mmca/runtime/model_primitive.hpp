@@ -47,7 +47,7 @@ class ModelPrimitive final : public Primitive {
   std::vector<Assign> flows_;
   std::vector<Assign> resets_;
   std::vector<ir::CompiledExpr> guards_;  // empty(): sensor-driven event
-  std::vector<double> k1_, k2_, k3_, k4_, xtmp_, reset_values_;
+  std::vector<double> k1_, k2_, k3_, k4_, xtmp_, comp_, reset_values_;
   int substeps_ = 4;
   int node_ = -1;
 };

@@ -49,9 +49,11 @@ struct SimConfig {
   /// ASSUMED: the commonly quoted peak joint torques of the Puma 560 (N m).
   Vector6 torque_limit_Nm = (Vector6() << 97.6, 186.4, 89.4, 24.2, 20.1, 21.3).finished();
   bool friction = false;  // the toolbox's viscous + Coulomb friction in the plant
-  /// Initial joints (rad): right arm, elbow up, the tool about 0.55 m in front of the shoulder
-  /// at shoulder height, pointing down; the wrist is far from its singularity (theta5 = -0.7).
-  Vector6 q0 = (Vector6() << 0.0, 0.9, -3.3, 0.0, -0.7, 0.0).finished();
+  /// Initial joints (rad): right arm, elbow up, the tool 0.70 m in front of the shoulder and
+  /// 0.1 m below it, pointing down. Chosen so that the default scenarios stay reachable with
+  /// margin: every joint >= 0.25 rad inside its limits and |sin theta5| >= 0.25 along the
+  /// translate and rotate scripts.
+  Vector6 q0 = (Vector6() << 0.0, 0.47, -2.75, 0.0, -0.86, 0.0).finished();
   robots::Xr4000Params base;
   Vector3 base_pose0 = Vector3::Zero();
   double base_position_gain = 1.0;  // 1/s, for platform pose commands
