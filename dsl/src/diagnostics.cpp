@@ -162,6 +162,51 @@ std::string did_you_mean(std::string_view name, std::span<const std::string> can
   return {};
 }
 
+std::string valid_utf8(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  const std::size_t n = text.size();
+  std::size_t i = 0;
+  while (i < n) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    // Length of the sequence c starts, and the valid range of its second byte (RFC 3629): no
+    // overlong forms, no surrogates, nothing above U+10FFFF.
+    std::size_t len = 0;
+    unsigned char lo = 0x80, hi = 0xBF;
+    if (c < 0x80)
+      len = 1;
+    else if (c >= 0xC2 && c <= 0xDF)
+      len = 2;
+    else if (c == 0xE0)
+      len = 3, lo = 0xA0;
+    else if (c >= 0xE1 && c <= 0xEC)
+      len = 3;
+    else if (c == 0xED)
+      len = 3, hi = 0x9F;
+    else if (c >= 0xEE && c <= 0xEF)
+      len = 3;
+    else if (c == 0xF0)
+      len = 4, lo = 0x90;
+    else if (c >= 0xF1 && c <= 0xF3)
+      len = 4;
+    else if (c == 0xF4)
+      len = 4, hi = 0x8F;
+    bool ok = len > 0 && i + len <= n;
+    for (std::size_t k = 1; ok && k < len; ++k) {
+      const unsigned char b = static_cast<unsigned char>(text[i + k]);
+      ok = k == 1 ? (b >= lo && b <= hi) : (b >= 0x80 && b <= 0xBF);
+    }
+    if (ok) {
+      out.append(text.substr(i, len));
+      i += len;
+    } else {
+      out += "\xEF\xBF\xBD";  // U+FFFD REPLACEMENT CHARACTER
+      ++i;
+    }
+  }
+  return out;
+}
+
 // ---- text ------------------------------------------------------------------------------------
 
 namespace {
@@ -285,7 +330,7 @@ void put_location(nlohmann::json& j, const SourceRange& range, const SourceManag
     return;
   }
   const ResolvedRange r = sources.resolve(range);
-  j["file"] = sources.name(range.file);
+  j["file"] = valid_utf8(sources.name(range.file));
   j["line"] = r.start.line;
   j["column"] = r.start.column;
   j["end_line"] = r.end.line;
@@ -297,12 +342,12 @@ nlohmann::json to_json(const Diagnostic& d, const SourceManager& sources) {
   nlohmann::json j = nlohmann::json::object();
   j["severity"] = severity_name(d.severity);
   j["code"] = d.code;
-  j["message"] = d.message;
+  j["message"] = valid_utf8(d.message);
   put_location(j, d.range, sources);
   nlohmann::json notes = nlohmann::json::array();
   for (const auto& n : d.notes) {
     nlohmann::json jn = nlohmann::json::object();
-    jn["message"] = n.message;
+    jn["message"] = valid_utf8(n.message);
     put_location(jn, n.range, sources);
     notes.push_back(std::move(jn));
   }
@@ -333,7 +378,7 @@ namespace {
 // A URI reference for a display path: '/' separators, RFC 3986 unreserved characters kept,
 // everything else percent-encoded; absolute paths become file:// URIs.
 std::string to_uri(const std::string& path) {
-  std::string p = path;
+  std::string p = path;  // every byte outside the unreserved set is percent-encoded: valid UTF-8
   std::replace(p.begin(), p.end(), '\\', '/');
   static const char* hex = "0123456789ABCDEF";
   std::string out;
@@ -411,7 +456,7 @@ nlohmann::json render_sarif(std::span<const Diagnostic> diagnostics, const Sourc
     r["ruleId"] = code;
     r["ruleIndex"] = rule_index(code);
     r["level"] = sarif_level(d.severity);
-    r["message"] = {{"text", d.message}};
+    r["message"] = {{"text", valid_utf8(d.message)}};
     if (sources.valid(d.range.file)) {
       nlohmann::json loc = {
           {"physicalLocation", physical_location(d.range, sources, artifact(d.range.file))}};
@@ -420,7 +465,7 @@ nlohmann::json render_sarif(std::span<const Diagnostic> diagnostics, const Sourc
     nlohmann::json related = nlohmann::json::array();
     int related_id = 0;
     for (const auto& n : d.notes) {
-      nlohmann::json rl = {{"id", related_id++}, {"message", {{"text", n.message}}}};
+      nlohmann::json rl = {{"id", related_id++}, {"message", {{"text", valid_utf8(n.message)}}}};
       if (sources.valid(n.range.file))
         rl["physicalLocation"] = physical_location(n.range, sources, artifact(n.range.file));
       related.push_back(std::move(rl));

@@ -88,7 +88,7 @@ void load_imports(dsl::SourceManager& sources, dsl::DiagnosticEngine& diagnostic
         auto& d = diagnostics.report(DiagKind::ImportNotFound, imp.path_range,
                                      "cannot import '" + imp.path + "': " + error);
         d.note("searched " + path + " (relative to the importing file)");
-        d.extra = {{"searched", nlohmann::json::array({path})}};
+        d.extra = {{"searched", nlohmann::json::array({dsl::valid_utf8(path)})}};
         continue;
       }
       if (!already_loaded(out, *id)) add_file(sources, diagnostics, *id, true, out);
@@ -148,7 +148,9 @@ void load_dependencies(dsl::SourceManager& sources, dsl::DiagnosticEngine& diagn
     d.note("the library path is empty (no --lib, no MMCA_PATH, no robot library)");
   for (const auto& s : searched) d.note("searched " + s);
   d.note("add a directory with --lib DIR or MMCA_PATH");
-  d.extra = {{"searched", searched}};
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& s : searched) list.push_back(dsl::valid_utf8(s));
+  d.extra = {{"searched", std::move(list)}};
 }
 
 ir::SourceLoc LocResolver::operator()(const SourceRange& r) const {

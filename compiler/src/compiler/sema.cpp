@@ -141,7 +141,9 @@ class Analyzer {
         ctx_{sources, diagnostics, loc_} {}
 
   std::optional<ir::Program> run() {
-    for (int i = 0; i < sources_.file_count(); ++i) program_.files.push_back(sources_.name(i));
+    // Names are for display; the IR's JSON must be valid UTF-8 whatever bytes a path holds.
+    for (int i = 0; i < sources_.file_count(); ++i)
+      program_.files.push_back(dsl::valid_utf8(sources_.name(i)));
     check_library_items();
     collect_declarations();
     for (auto& t : types_) check_type(t);
@@ -295,7 +297,7 @@ class Analyzer {
           return out;
         }
         if (v.kind == ast::Value::Kind::String) {
-          out.symbol = v.string;
+          out.symbol = dsl::valid_utf8(v.string);
           return out;
         }
         return ill("a symbol (a name)");
@@ -987,7 +989,7 @@ class Analyzer {
       Typed p = lower_expr(s.predicate, scope, ctx_);
       if (!require_predicate(p, s.predicate, "a SAFE property", ctx_)) continue;
       ir::SafeProperty sp;
-      sp.label = s.label.value_or("");
+      sp.label = dsl::valid_utf8(s.label.value_or(""));
       sp.predicate = std::move(p.e);
       sp.loc = loc_(s.range);
       out.safe.push_back(std::move(sp));

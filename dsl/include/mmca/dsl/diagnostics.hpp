@@ -124,6 +124,10 @@ std::optional<std::string> closest_match(std::string_view name,
 /// " did you mean 'X'?" or "" (ready to append to a message).
 std::string did_you_mean(std::string_view name, std::span<const std::string> candidates);
 
+/// `text` with every invalid UTF-8 sequence replaced by U+FFFD: JSON (and so SARIF and the IR)
+/// must be valid UTF-8, while source text, and so messages quoting it, may be any bytes.
+std::string valid_utf8(std::string_view text);
+
 // ---- renderers -------------------------------------------------------------------------------
 
 struct TextOptions {

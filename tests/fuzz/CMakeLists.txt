@@ -1,0 +1,50 @@
+# Fuzzing the front end (dsl + compiler + ir).
+#
+#   fuzz_frontend  libFuzzer target, only with -DMMCA_FUZZ=ON and clang (preset `fuzz`):
+#                    cmake --preset fuzz && cmake --build --preset fuzz --target fuzz_frontend
+#                    build-fuzz/bin/fuzz_frontend -dict=tests/fuzz/mmca.dict tests/fuzz/corpus
+#   fuzz_replay    a ctest of the normal build: the corpus plus seeded mutations of the examples,
+#                  the robot library and the golden samples, under ASan + UBSan.
+#
+# Both executables compile the library sources themselves, with their own instrumentation:
+# the uninstrumented mmca_* libraries of the build cannot be linked into a sanitized binary.
+file(GLOB MMCA_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/dsl/src/*.cpp
+     ${PROJECT_SOURCE_DIR}/compiler/src/compiler/*.cpp
+     ${PROJECT_SOURCE_DIR}/compiler/src/ir/*.cpp)
+
+function(mmca_fuzz_executable target main)
+  add_executable(${target} ${main} fuzz_target.cpp ${MMCA_FUZZ_LIB_SOURCES})
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/dsl/include
+                                               ${PROJECT_SOURCE_DIR}/compiler/include)
+  target_compile_definitions(${target} PRIVATE MMCA_ROBOT_LIB_DIR="${MMCA_ROBOT_LIB_DIR}")
+  target_link_libraries(${target} PRIVATE nlohmann_json::nlohmann_json Boost::headers)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # gcc's flow analysis is noisy under sanitizers (false maybe-uninitialized in nlohmann-json).
+    target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized)
+  endif()
+endfunction()
+
+if(MMCA_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "MMCA_FUZZ needs clang (libFuzzer): use the 'fuzz' preset")
+  endif()
+  mmca_fuzz_executable(fuzz_frontend fuzz_frontend.cpp)
+  target_compile_options(fuzz_frontend PRIVATE -fsanitize=fuzzer,address,undefined
+                                               -fno-sanitize-recover=all)
+  target_link_options(fuzz_frontend PRIVATE -fsanitize=fuzzer,address,undefined)
+endif()
+
+if(MMCA_BUILD_TESTS)
+  mmca_fuzz_executable(fuzz_replay replay_main.cpp)
+  target_compile_options(fuzz_replay PRIVATE -O1 -g -fno-omit-frame-pointer
+                                             -fsanitize=address,undefined -fno-sanitize-recover=all)
+  target_link_options(fuzz_replay PRIVATE -fsanitize=address,undefined)
+  add_test(NAME fuzz_replay
+           COMMAND fuzz_replay --mutations 3000 --seed 20240601 --timeout-ms 5000
+                   ${CMAKE_CURRENT_SOURCE_DIR}/corpus ${PROJECT_SOURCE_DIR}/examples
+                   ${PROJECT_SOURCE_DIR}/robots/lib ${PROJECT_SOURCE_DIR}/tests/compiler/golden)
+  set_tests_properties(fuzz_replay PROPERTIES
+    TIMEOUT 300
+    ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+endif()
