@@ -185,11 +185,11 @@ void SimInterface::servo_tick(double t_s) {
   Vector6 qd_set = Vector6::Zero();
   if (have_des_ && config_.setpoint_extrapolation && !stopped_) {
     const double tau = t_s - t_des_;
+    // Between setpoints, move on with their velocity; when no new one comes within 1.5
+    // periods (the automaton ended, the link stalled), hold the last one commanded.
     if (tau < horizon_s_) {
       q_set += qd_ff_ * tau;
       qd_set = qd_ff_;
-    } else {
-      q_set += qd_ff_ * horizon_s_;
     }
   }
   const Vector6& q = plant_.q();

@@ -6,8 +6,9 @@
 //   tau = sat( Kp (q_set - q) + Kd (qd_set - qd) + g(q) ),   |tau_i| <= torque_limit_i,
 // with Kp = M_ii(q0) wn^2, Kd = 2 zeta wn M_ii(q0) (wn = servo_bandwidth_radps), gravity
 // compensation, and the engine's setpoints (arriving at the control rate) extrapolated with
-// the velocity between the last two of them (for at most 1.5 control periods), as a joint
-// servo that receives position and velocity setpoints does.
+// the velocity between the last two of them for at most 1.5 control periods (after that, when
+// no new setpoint came, the last one is held), as a joint servo that receives position and
+// velocity setpoints does.
 //
 // Base: the XR4000, velocity controlled. Its velocity (base frame) follows the command within
 // the acceleration limits of robots::Xr4000Params; the command is the scripted disturbance (the
@@ -94,6 +95,7 @@ class SimInterface final : public runtime::Interface {
   const Vector3& base_velocity() const { return vel_; }  // base frame
   Vector3 end_effector() const;                          // world, m
   const Vector6& setpoint() const { return q_des_; }
+  const Vector6& torque() const { return plant_.torque(); }  // the servo torque held now (N m)
   bool stopped() const { return stopped_; }
   const std::string& stop_reason() const { return stop_reason_; }
   const SimConfig& config() const { return config_; }

@@ -1,0 +1,12 @@
+mmca_add_test_suite(sim_tests
+  SOURCES
+    test_arm_plant.cpp
+    test_sim_interface.cpp
+    test_estimator.cpp
+    test_stay.cpp
+    test_run_e2e.cpp
+    alloc_counter.cpp
+  LIBS mmca::sim mmca::runtime mmca::robots nlohmann_json::nlohmann_json)
+if(TARGET mmca)
+  add_dependencies(sim_tests mmca)
+endif()

@@ -1,0 +1,153 @@
+// End-to-end runs of `mmca run` (the executable of this build tree): the Stay experiment, the
+// door sample, faults, bad input.
+#include <catch2/catch.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+struct Result {
+  int code = -1;
+  std::string out;
+};
+
+/// Runs `mmca ARGS` from the source tree; stdout captured, stderr into a file.
+Result mmca(const std::string& args, const std::string& err_file = "/dev/null") {
+  const std::string cmd =
+      std::string("cd ") + MMCA_SOURCE_DIR + " && " + MMCA_EXE + " " + args + " 2>" + err_file;
+  Result r;
+  FILE* p = popen(cmd.c_str(), "r");
+  REQUIRE(p != nullptr);
+  char buf[4096];
+  std::size_t n = 0;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::filesystem::path scratch(const std::string& name) {
+  auto dir = std::filesystem::path(MMCA_BINARY_DIR) / "sim_tests_out" / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+}  // namespace
+
+TEST_CASE("e2e: mmca run stay --scenario translate writes trace, plots and a JSON summary",
+          "[e2e]") {
+  const auto dir = scratch("translate");
+  const auto trace = (dir / "t.csv").string();
+  const auto plots = (dir / "plots").string();
+  const Result r = mmca("run examples/stay/stay.mmca --scenario translate --duration 3 --trace " +
+                        trace + " --plot " + plots + " --format json");
+  REQUIRE(r.code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["cycles"] == 301);
+  CHECK(j["overruns"] == 0);
+  CHECK(j["stop_reason"] == "duration");
+  for (const char* k : {"p50", "p99", "max"}) CHECK(j["jitter_us"].contains(k));
+  // 100 ms odometry delay at 0.2 m/s: centimetres, as in the paper.
+  CHECK(j["peak_deviation_mm"].get<double>() > 20.0);
+  CHECK(j["rms_deviation_mm"].get<double>() > 1.0);
+  CHECK(j["transitions"].empty());
+  const std::string csv = slurp(trace);
+  CHECK(csv.rfind("t,node,q1,q2,q3,q4,q5,q6,base_x,base_y,base_th,ee_x,ee_y,ee_z,", 0) == 0);
+  CHECK(std::count(csv.begin(), csv.end(), '\n') == 302);
+  for (const char* f : {"base.svg", "ee.svg", "figure.svg"}) {
+    const std::string svg = slurp(plots + "/" + f);
+    CHECK(svg.rfind("<?xml", 0) == 0);
+    CHECK(svg.find("<polyline") != std::string::npos);
+    CHECK(svg.find("</svg>") != std::string::npos);
+  }
+}
+
+TEST_CASE("e2e: the predictor takes the delay out (translate and rotate)", "[e2e]") {
+  for (const std::string scenario : {"translate", "rotate"}) {
+    const Result none =
+        mmca("run examples/stay/stay.mmca --scenario " + scenario + " --duration 4 --format json");
+    const Result predict = mmca("run examples/stay/stay.mmca --scenario " + scenario +
+                                " --duration 4 --estimator predict --format json");
+    REQUIRE(none.code == 0);
+    REQUIRE(predict.code == 0);
+    const double a = nlohmann::json::parse(none.out)["peak_deviation_mm"];
+    const double b = nlohmann::json::parse(predict.out)["peak_deviation_mm"];
+    CHECK(b < a / 5.0);
+  }
+}
+
+TEST_CASE("e2e: mmca run door.mmca runs the door sample to End", "[e2e]") {
+  const Result text = mmca("run examples/door_opening/door.mmca");
+  REQUIRE(text.code == 0);
+  CHECK(text.out.find("Approach -> Grasp  [End_Position]") != std::string::npos);
+  CHECK(text.out.find("Pull -> End  [Ready]") != std::string::npos);
+  // ex starts 0.3 m off: ln(0.3 / 0.005) / 2 s of servoing, 1 s of grasping, (pi/2) / 0.5 s of
+  // pulling, each seen at the next 10 ms cycle.
+  const Result r = mmca("run examples/door_opening/door.mmca --init ex=0.3 --format json");
+  REQUIRE(r.code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["stop_reason"] == "all_ended");
+  CHECK(j["final_node"] == "End");
+  const auto& tr = j["transitions"];
+  REQUIRE(tr.size() == 3);
+  CHECK(tr[0]["from"] == "Approach");
+  CHECK(tr[0]["to"] == "Grasp");
+  CHECK(tr[0]["t"].get<double>() == Approx(2.05).margin(1e-9));
+  CHECK(tr[1]["to"] == "Pull");
+  CHECK(tr[1]["t"].get<double>() == Approx(3.05).margin(1e-9));
+  CHECK(tr[2]["to"] == "End");
+  CHECK(tr[2]["event"] == "Ready");
+  CHECK(tr[2]["t"].get<double>() == Approx(3.05 + 3.15).margin(1e-9));
+}
+
+TEST_CASE("e2e: a sensor-driven event injected into the door run", "[e2e]") {
+  const Result r = mmca("run examples/door_opening/door.mmca --event Lost_Grip@0.5 --format json");
+  REQUIRE(r.code == 0);
+  const auto tr = nlohmann::json::parse(r.out)["transitions"];
+  REQUIRE(tr.size() == 5);
+  CHECK(tr[1]["event"] == "Lost_Grip");
+  CHECK(tr[1]["to"] == "Approach");
+  CHECK(tr[1]["t"].get<double>() == Approx(0.51));
+}
+
+TEST_CASE("e2e: a stalled interface ends in the safe stop with exit status 3", "[e2e]") {
+  const auto dir = scratch("stall");
+  const auto err = (dir / "err.txt").string();
+  const Result r = mmca(
+      "run examples/stay/stay.mmca --scenario translate --sim stall_at=1.5 --format json", err);
+  CHECK(r.code == 3);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["stop_reason"] == "fault");
+  CHECK(j["fault"]["kind"] == "interface_timeout");
+  CHECK(j["end_time_s"].get<double>() == Approx(1.54));
+  CHECK(slurp(err).find("safe stop taken") != std::string::npos);
+}
+
+TEST_CASE("e2e: bad input gives clear errors, no crash", "[e2e]") {
+  const auto dir = scratch("bad");
+  const auto err = (dir / "err.txt").string();
+  CHECK(mmca("run examples/stay/no_such.mmca", err).code == 2);
+  CHECK(slurp(err).find("cannot open") != std::string::npos);
+  CHECK(mmca("run examples/stay/stay.mmca --estimator magic", err).code == 2);
+  CHECK(mmca("run examples/stay/stay.mmca --sim warp=9", err).code == 2);
+  CHECK(slurp(err).find("unknown sim option 'warp'") != std::string::npos);
+  CHECK(mmca("run examples/stay/stay.mmca --init ex", err).code == 2);
+  // A library file has no automaton to run.
+  CHECK(mmca("run examples/stay/stay_lib.mmca", err).code == 1);
+  // A trace that cannot be written: usage/I-O error, nothing half-written.
+  CHECK(
+      mmca("run examples/stay/stay.mmca --duration 0.1 --trace /nonexistent/dir/t.csv", err).code ==
+      2);
+}
