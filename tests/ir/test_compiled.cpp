@@ -73,10 +73,13 @@ TEST_CASE("CompiledExpr agrees with a recursive tree evaluator on 5000 random tr
       const double got = ce.eval({x, u});
       ++evaluations;
       if (std::isfinite(want)) ++finite;
-      INFO(to_string(e, {}) << "\n  compiled " << got << " tree " << want << "\n  "
-                            << smallest_mismatch(e, x, u));
-      REQUIRE(test::same_value(got, want));
-      REQUIRE(ce.holds({x, u}) == (want != 0.0));
+      // the failure message is built only on failure (this loop runs 40000 times, also under ASan)
+      const bool ok = test::same_value(got, want) && ce.holds({x, u}) == (want != 0.0);
+      if (!ok) {
+        INFO(to_string(e, {}) << "\n  compiled " << got << " tree " << want << "\n  "
+                              << smallest_mismatch(e, x, u));
+        REQUIRE(ok);
+      }
     }
   }
   // the generator must produce mostly meaningful values for the test to mean something

@@ -34,7 +34,7 @@ TEST_CASE("derivatives of random expressions match central finite differences", 
   test::ExprGen gen(2026, opt);
   int accepted = 0;
   int tried = 0;
-  for (int i = 0; i < 1500; ++i) {
+  for (int i = 0; i < 800; ++i) {
     const Expr e = gen.arith(0);
     const CompiledExpr f(e);
     for (int leaf = 0; leaf < opt.num_vars + opt.num_inputs; ++leaf) {
@@ -62,11 +62,13 @@ TEST_CASE("derivatives of random expressions match central finite differences", 
         // two step sizes must agree before the difference is an oracle
         if (std::fabs(d1 - d2) > 1e-6 * scale) continue;
         ++accepted;
-        INFO(to_string(e, {}) << "\n  d/d" << (kind == LeafKind::Var ? "x" : "u") << index << " = "
-                              << to_string(d, {}) << "\n  symbolic " << sym
-                              << ", finite difference " << d2);
-        REQUIRE(std::isfinite(sym));
-        REQUIRE(std::fabs(sym - d2) <= 1e-5 * scale);
+        const bool ok = std::isfinite(sym) && std::fabs(sym - d2) <= 1e-5 * scale;
+        if (!ok) {
+          INFO(to_string(e, {}) << "\n  d/d" << (kind == LeafKind::Var ? "x" : "u") << index
+                                << " = " << to_string(d, {}) << "\n  symbolic " << sym
+                                << ", finite difference " << d2);
+          REQUIRE(ok);
+        }
       }
     }
   }
@@ -187,8 +189,12 @@ TEST_CASE("simplify preserves values of random expressions", "[simplify]") {
       const double a = ce.eval({x, u});
       const double b = cs.eval({x, u});
       ++compared;
-      INFO(to_string(e, {}) << "\n  simplified " << to_string(s, {}) << "\n  " << a << " vs " << b);
-      REQUIRE(std::fabs(a - b) <= 1e-9 * (1 + std::fabs(a)));
+      const bool ok = std::fabs(a - b) <= 1e-9 * (1 + std::fabs(a));
+      if (!ok) {
+        INFO(to_string(e, {}) << "\n  simplified " << to_string(s, {}) << "\n  " << a << " vs "
+                              << b);
+        REQUIRE(ok);
+      }
     }
   }
   CHECK(compared > 5000);

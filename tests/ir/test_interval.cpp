@@ -93,16 +93,20 @@ TEST_CASE("interval enclosures contain every sampled value of random expressions
       for (std::size_t k = 0; k < 2; ++k)
         us[k] = pu[k][static_cast<std::size_t>(g.pick(0, static_cast<int>(pu[k].size()) - 1))];
       const double v = ce.eval({xs, us});
-      INFO(to_string(e, {}) << "\n  value " << v << " at x = (" << xs[0] << ", " << xs[1] << ", "
-                            << xs[2] << "), u = (" << us[0] << ", " << us[1] << ")\n  enclosure ["
-                            << enc.lo << ", " << enc.hi << "]");
       const bool holds = v != 0.0;
-      if (truth == Truth::True) REQUIRE(holds);
-      if (truth == Truth::False) REQUIRE_FALSE(holds);
+      const bool truth_ok = truth == Truth::Unknown || holds == (truth == Truth::True);
       ++truth_checked;
-      if (std::isnan(v)) continue;  // undefined there: not part of the enclosure (documented)
-      ++checked;
-      REQUIRE(enc.contains(v));
+      // undefined (NaN) points are not part of the enclosure (documented)
+      const bool enclosed = std::isnan(v) || enc.contains(v);
+      if (!std::isnan(v)) ++checked;
+      if (!truth_ok || !enclosed) {  // the message is built only on failure
+        INFO(to_string(e, {}) << "\n  value " << v << " at x = (" << xs[0] << ", " << xs[1] << ", "
+                              << xs[2] << "), u = (" << us[0] << ", " << us[1] << ")\n  enclosure ["
+                              << enc.lo << ", " << enc.hi << "], truth "
+                              << static_cast<int>(truth));
+        REQUIRE(truth_ok);
+        REQUIRE(enclosed);
+      }
     }
   }
   CHECK(checked > 60000);

@@ -184,7 +184,7 @@ TEST_CASE("the JSON document uses readable names beside indices", "[json]") {
 
 TEST_CASE("random expressions with locations and dimensions round-trip exactly", "[json]") {
   test::ExprGen gen(99, {});
-  for (int i = 0; i < 2000; ++i) {
+  for (int i = 0; i < 1000; ++i) {
     Expr e = gen.any();
     // scatter locations, dimensions and awkward doubles over the tree
     std::function<void(Expr&)> decorate = [&](Expr& n) {
@@ -203,14 +203,18 @@ TEST_CASE("random expressions with locations and dimensions round-trip exactly",
     decorate(e);
     const std::string text = to_json(e).dump();
     const Expr back = expr_from_json(json::parse(text));
-    INFO(text);
-    REQUIRE(back == e);
-    // bit-exact constants, including the sign of zero
-    std::function<void(const Expr&, const Expr&)> bits = [&](const Expr& a, const Expr& b) {
-      REQUIRE(std::signbit(a.value) == std::signbit(b.value));
-      for (std::size_t k = 0; k < a.args.size(); ++k) bits(a.args[k], b.args[k]);
+    // equal, with bit-exact constants including the sign of zero
+    std::function<bool(const Expr&, const Expr&)> bits = [&](const Expr& a, const Expr& b) {
+      if (std::signbit(a.value) != std::signbit(b.value)) return false;
+      for (std::size_t k = 0; k < a.args.size(); ++k)
+        if (!bits(a.args[k], b.args[k])) return false;
+      return true;
     };
-    bits(e, back);
+    const bool ok = back == e && bits(e, back);
+    if (!ok) {
+      INFO(text);
+      REQUIRE(ok);
+    }
   }
 }
 

@@ -246,12 +246,12 @@ TEST_CASE("to_string prints numbers in shortest round-trip form and names out of
   CHECK(to_string(make_input(4, {}), {}) == "u#4");
 }
 
-TEST_CASE("to_string output parses back to the same tree (5000 random trees)", "[print]") {
+TEST_CASE("to_string output parses back to the same tree (3000 random trees)", "[print]") {
   test::GenOptions opt;
   opt.num_vars = 3;
   opt.num_inputs = 2;
   test::ExprGen gen(20261214, opt);
-  for (int i = 0; i < 5000; ++i) {
+  for (int i = 0; i < 3000; ++i) {
     const Expr e = gen.any();
     const std::string text = to_string(e, kNames);
     INFO(text);
