@@ -8,5 +8,6 @@ mmca_add_test_suite(ir_tests
     test_derivative.cpp
     test_interval.cpp
     test_affine.cpp
+    test_program.cpp
   LIBS mmca::ir nlohmann_json::nlohmann_json)
 target_include_directories(ir_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
