@@ -102,6 +102,7 @@ void ArmModel::validate_and_precompute() {
   if (!is_rigid(base_, 1e-9)) fail(name_, "base transform is not a rigid transform");
   if (!is_rigid(tool_, 1e-9)) fail(name_, "tool transform is not a rigid transform");
   tool_is_identity_ = tool_.isIdentity(0);
+  base_is_identity_ = base_.isIdentity(0);
 }
 
 Vector6 ArmModel::lower_limits() const {

@@ -6,6 +6,8 @@
 #include <numbers>
 #include <sstream>
 
+#include "fast_trig.hpp"
+
 namespace mmca::robots {
 
 namespace {
@@ -16,9 +18,10 @@ constexpr double kLimitTolerance = 1e-9;   // rad: a solution this close to a li
 constexpr double kReachTolerance = 1e-12;  // relative slack on the law of cosines
 constexpr double kRigidTolerance = 1e-6;   // orthonormality of the target's rotation
 
-double wrap(double a) {  // to (-pi, pi]
-  a = std::remainder(a, kTwoPi);
-  if (a <= -kPi) a += kTwoPi;
+double wrap(double a) {  // to (-pi, pi]; the angles here are within a few turns
+  if (std::abs(a) > 8 * kPi) a = std::remainder(a, kTwoPi);
+  while (a > kPi) a -= kTwoPi;
+  while (a <= -kPi) a += kTwoPi;
   return a;
 }
 
@@ -87,10 +90,8 @@ std::string fmt(double v) {
   return s.str();
 }
 
-// R = Rz(theta) Rx(alpha) of one DH link.
-Matrix3 link_rotation(double theta, double ca, double sa) {
-  const double c = std::cos(theta);
-  const double s = std::sin(theta);
+// R = Rz(theta) Rx(alpha) of one DH link, from cos/sin of theta and alpha.
+Matrix3 link_rotation(double c, double s, double ca, double sa) {
   Matrix3 r;
   r << c, -s * ca, s * sa, s, c * ca, -c * sa, 0, sa, ca;
   return r;
@@ -150,7 +151,9 @@ const IkSolutions& ik(const ArmModel& model, const Matrix4& target, IkSolutions&
   if (!ref.allFinite()) ref.setZero();
 
   // The flange in frame 0: T06 = base^-1 T tool^-1.
-  const Matrix4 t06 = inverse_transform(model.base()) * target * inverse_transform(model.tool());
+  Matrix4 t06 = target;
+  if (!model.base_is_identity()) t06 = (inverse_transform(model.base()) * t06).eval();
+  if (!model.tool_is_identity()) t06 = (t06 * inverse_transform(model.tool())).eval();
   const Matrix3 r06 = t06.topLeftCorner<3, 3>();
   const DhLink& l1 = model.link(0).dh;
   const DhLink& l2 = model.link(1).dh;
@@ -162,15 +165,15 @@ const IkSolutions& ik(const ArmModel& model, const Matrix4& target, IkSolutions&
   const Vector3 pw = t06.block<3, 1>(0, 3) - l6.d_m * r06.col(2) - Vector3(0, 0, l1.d_m);
   const double shoulder_offset = l2.d_m + l3.d_m;  // along z1 = z2
   const double a2 = l2.a_m;
-  const double forearm = std::hypot(l3.a_m, l4.d_m);  // elbow to wrist centre
+  const double forearm = std::sqrt(l3.a_m * l3.a_m + l4.d_m * l4.d_m);  // elbow to wrist centre
   const double phi = std::atan2(l4.d_m, l3.a_m);
 
-  double r2 = pw.x() * pw.x() + pw.y() * pw.y() - shoulder_offset * shoulder_offset;
+  const double rho2 = pw.x() * pw.x() + pw.y() * pw.y();
+  double r2 = rho2 - shoulder_offset * shoulder_offset;
   if (r2 < 0) {
     if (r2 < -kReachTolerance * (shoulder_offset * shoulder_offset + 1e-300)) {
       out.status = IkStatus::kUnreachable;
-      out.message = "unreachable: the wrist centre is " +
-                    fmt(std::sqrt(pw.x() * pw.x() + pw.y() * pw.y())) +
+      out.message = "unreachable: the wrist centre is " + fmt(std::sqrt(rho2)) +
                     " m from the shoulder axis, closer than the shoulder offset " +
                     fmt(std::abs(shoulder_offset)) + " m";
       return out;
@@ -188,68 +191,99 @@ const IkSolutions& ik(const ArmModel& model, const Matrix4& target, IkSolutions&
                   ", " + fmt(a2 + forearm) + "] m";
     return out;
   }
-  const double acos_k = std::acos(std::min(1.0, std::max(-1.0, k_cos)));
+  // psi = theta3 + phi = +-acos(K); its sine and cosine are known without trigonometry.
+  const double cpsi = std::min(1.0, std::max(-1.0, k_cos));
+  const double spsi = std::sqrt(std::max(0.0, 1 - cpsi * cpsi));
+  const double acos_k = std::atan2(spsi, cpsi);
+  // theta2 = atan2(vertical, x) - atan2(L sin psi, a2 + L cos psi); the second term is odd in psi.
+  const double beta = std::atan2(forearm * spsi, a2 + forearm * cpsi);
+  const double gamma = std::atan2(pw.y(), pw.x());
 
-  int within = 0;
+  // Per (arm, elbow): theta1..3, and theta2 + theta3 for R03 = Rz(t1) Rx(a1) Rz(t2 + t3) Rx(a3)
+  // (alpha2 = 0 merges the two middle rotations).
+  double th1[2], th2[4], th3[4];
+  Eigen::Array4d th23;
+  double c1[2], s1[2];
   for (int arm = 0; arm < 2; ++arm) {  // 0 left (x1 < 0), 1 right (x1 > 0)
     const double x = arm == 1 ? horizontal : -horizontal;
-    const double th1 = std::atan2(pw.y(), pw.x()) - std::atan2(-shoulder_offset, x);
+    th1[arm] = gamma - std::atan2(-shoulder_offset, x);
+    // (px, py) = Rz(theta1) (x, -offset), so cos/sin theta1 follow algebraically.
+    const double inv = rho2 > 0 ? 1.0 / rho2 : 0.0;
+    c1[arm] = (pw.x() * x - pw.y() * shoulder_offset) * inv;
+    s1[arm] = (pw.y() * x + pw.x() * shoulder_offset) * inv;
+    if (rho2 <= 0) {  // the wrist centre on the shoulder axis (only with no shoulder offset)
+      c1[arm] = std::cos(th1[arm]);
+      s1[arm] = std::sin(th1[arm]);
+    }
+    const double elevation = std::atan2(vertical, x);
     for (int elbow = 0; elbow < 2; ++elbow) {  // 0 up, 1 down
-      // Elbow up <=> sign(x) sin(psi) < 0 with psi = theta3 + phi (see docs/robots.md).
-      const bool right = arm == 1;
+      // Elbow up <=> sign(x) sin(psi) < 0 (see docs/robots.md).
       const bool up = elbow == 0;
-      const double psi = (right == up) ? -acos_k : acos_k;
-      const double th3 = psi - phi;
-      const double th2 = std::atan2(vertical, x) -
-                         std::atan2(forearm * std::sin(psi), a2 + forearm * std::cos(psi));
+      const double sign = ((arm == 1) == up) ? -1.0 : 1.0;
+      const int k = arm * 2 + elbow;
+      th3[k] = sign * acos_k - phi;
+      th2[k] = elevation - sign * beta;
+      th23(k) = th2[k] + th3[k];
+    }
+  }
+  Eigen::Array4d s23, c23;
+  detail::fast_sincos(th23, s23, c23);
 
-      // The wrist: R36 = R03^T R06 = Rz(theta4) Ry(-theta5) Rz(theta6).
-      const Matrix3 r03 = link_rotation(th1, model.cos_alpha(0), model.sin_alpha(0)) *
-                          link_rotation(th2, model.cos_alpha(1), model.sin_alpha(1)) *
-                          link_rotation(th3, model.cos_alpha(2), model.sin_alpha(2));
-      const Matrix3 r36 = r03.transpose() * r06;
-      const double sb = std::hypot(r36(0, 2), r36(1, 2));
-      for (int wrist = 0; wrist < 2; ++wrist) {  // 0 noflip (theta5 >= 0), 1 flip
-        double th4 = 0;
-        double th5 = 0;
-        double th6 = 0;
-        const double ref4 = ref(3) + model.link(3).dh.offset_rad;
-        if (sb < kWristSingularTolerance) {
-          out.wrist_singular = true;
-          th4 = ref4 + (wrist == 1 ? kPi : 0.0);
-          if (r36(2, 2) > 0) {  // theta5 = 0: R36 = Rz(theta4 + theta6)
-            th5 = 0;
-            th6 = std::atan2(r36(1, 0), r36(0, 0)) - th4;
-          } else {  // theta5 = pi: R36 = Rz(theta4 - theta6) Ry(pi)
-            th5 = wrist == 1 ? -kPi : kPi;
-            th6 = th4 - std::atan2(-r36(0, 1), r36(1, 1));
-          }
-        } else if (wrist == 0) {  // sin(-theta5) < 0
-          th4 = std::atan2(-r36(1, 2), -r36(0, 2));
-          th5 = std::atan2(sb, r36(2, 2));
-          th6 = std::atan2(-r36(2, 1), r36(2, 0));
-        } else {
-          th4 = std::atan2(r36(1, 2), r36(0, 2));
-          th5 = -std::atan2(sb, r36(2, 2));
-          th6 = std::atan2(r36(2, 1), -r36(2, 0));
-        }
-        const double thetas[kArmDof] = {th1, th2, th3, th4, th5, th6};
-        IkSolution& sol = out.solutions[static_cast<std::size_t>(arm * 4 + elbow * 2 + wrist)];
-        sol.branch =
-            IkBranch{right ? ArmSide::kRight : ArmSide::kLeft, up ? Elbow::kUp : Elbow::kDown,
-                     wrist == 0 ? Wrist::kNoFlip : Wrist::kFlip};
-        sol.within_limits = true;
-        for (int j = 0; j < kArmDof; ++j) {
-          const JointLimit& lim = model.link(j).limit;
-          const double qj = wrap(thetas[j] - model.link(j).dh.offset_rad);
-          double fitted = qj;
-          if (!fit_into_limits(qj, lim.lower_rad, lim.upper_rad, ref(j), fitted)) {
-            sol.within_limits = false;
-          }
-          sol.q(j) = fitted;
-        }
-        if (sol.within_limits) ++within;
+  const double ca1 = model.cos_alpha(0), sa1 = model.sin_alpha(0);
+  const double ca3 = model.cos_alpha(2), sa3 = model.sin_alpha(2);
+  const double ref4 = ref(3) + model.link(3).dh.offset_rad;
+  int within = 0;
+  for (int k = 0; k < 4; ++k) {
+    const int arm = k / 2;
+    const bool right = arm == 1;
+    const bool up = k % 2 == 0;
+    // R03 = Rz(theta1) Rx(alpha1) Rz(theta23) Rx(alpha3); R36 = R03^T R06.
+    const Matrix3 r01 = link_rotation(c1[arm], s1[arm], ca1, sa1);
+    const Matrix3 r13 = link_rotation(c23(k), s23(k), ca3, sa3);
+    const Matrix3 r03 = r01 * r13;
+    const Matrix3 r36 = r03.transpose() * r06;
+    const double sb = std::sqrt(r36(0, 2) * r36(0, 2) + r36(1, 2) * r36(1, 2));
+    // R36 = Rz(theta4) Ry(-theta5) Rz(theta6). Noflip (theta5 >= 0):
+    double w4 = 0, w5 = 0, w6 = 0;
+    const bool singular = sb < kWristSingularTolerance;
+    if (singular) {
+      out.wrist_singular = true;
+      w4 = ref4;
+      if (r36(2, 2) > 0) {  // theta5 = 0: R36 = Rz(theta4 + theta6)
+        w5 = 0;
+        w6 = std::atan2(r36(1, 0), r36(0, 0)) - w4;
+      } else {  // theta5 = pi: R36 = Rz(theta4 - theta6) Ry(pi)
+        w5 = kPi;
+        w6 = w4 - std::atan2(-r36(0, 1), r36(1, 1));
       }
+    } else {
+      w4 = std::atan2(-r36(1, 2), -r36(0, 2));
+      w5 = std::atan2(sb, r36(2, 2));
+      w6 = std::atan2(-r36(2, 1), r36(2, 0));
+    }
+    for (int wrist = 0; wrist < 2; ++wrist) {
+      // Flip: (theta4 + pi, -theta5, theta6 + pi) gives the same R36.
+      const double thetas[kArmDof] = {th1[arm],
+                                      th2[k],
+                                      th3[k],
+                                      wrist == 0 ? w4 : w4 + kPi,
+                                      wrist == 0 ? w5 : -w5,
+                                      wrist == 0 ? w6 : (singular ? w6 - kPi : w6 + kPi)};
+      IkSolution& sol = out.solutions[static_cast<std::size_t>(k * 2 + wrist)];
+      sol.branch =
+          IkBranch{right ? ArmSide::kRight : ArmSide::kLeft, up ? Elbow::kUp : Elbow::kDown,
+                   wrist == 0 ? Wrist::kNoFlip : Wrist::kFlip};
+      sol.within_limits = true;
+      for (int j = 0; j < kArmDof; ++j) {
+        const JointLimit& lim = model.link(j).limit;
+        const double qj = wrap(thetas[j] - model.link(j).dh.offset_rad);
+        double fitted = qj;
+        if (!fit_into_limits(qj, lim.lower_rad, lim.upper_rad, ref(j), fitted)) {
+          sol.within_limits = false;
+        }
+        sol.q(j) = fitted;
+      }
+      if (sol.within_limits) ++within;
     }
   }
   out.count = 8;

@@ -92,6 +92,7 @@ class ArmModel {
   double cos_alpha(int i) const { return cos_alpha_[static_cast<std::size_t>(i)]; }
   double sin_alpha(int i) const { return sin_alpha_[static_cast<std::size_t>(i)]; }
   bool tool_is_identity() const { return tool_is_identity_; }
+  bool base_is_identity() const { return base_is_identity_; }
   TwistKind twist_kind(int i) const { return twist_kind_[static_cast<std::size_t>(i)]; }
   /// Reflected motor inertia G^2 Jm of joint i (kg m^2), added to M's diagonal.
   double reflected_motor_inertia(int i) const {
@@ -111,6 +112,7 @@ class ArmModel {
   std::array<double, kArmDof> motor_inertia_{};
   std::array<TwistKind, kArmDof> twist_kind_{};
   bool tool_is_identity_ = true;
+  bool base_is_identity_ = true;
 };
 
 /// Every buffer an arm algorithm writes. Construct once per model (and per thread); the algorithms
