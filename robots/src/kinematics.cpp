@@ -39,15 +39,15 @@ const Matrix4& fk_impl(const ArmModel& model, ArmData& data, const Vector6& q,
   Eigen::Array<double, kArmDof, 1> cos_t;
   detail::fast_sincos(theta, sin_t, cos_t);
 
-  if (world_from_model == nullptr) {
-    data.frame[0] = model.base();
-  } else {
-    data.frame[0].noalias() = *world_from_model * model.base();
-  }
-  Vector3 x = data.frame[0].block<3, 1>(0, 0);
-  Vector3 y = data.frame[0].block<3, 1>(0, 1);
-  Vector3 z = data.frame[0].block<3, 1>(0, 2);
-  Vector3 p = data.frame[0].block<3, 1>(0, 3);
+  // The running frame lives in registers (x, y, z, p); each frame is stored, never reloaded
+  // (reloading just-stored columns stalls store forwarding).
+  const Matrix4& start = world_from_model == nullptr ? model.base() : data.frame[0];
+  if (world_from_model != nullptr) data.frame[0].noalias() = *world_from_model * model.base();
+  Vector3 x = start.block<3, 1>(0, 0);
+  Vector3 y = start.block<3, 1>(0, 1);
+  Vector3 z = start.block<3, 1>(0, 2);
+  Vector3 p = start.block<3, 1>(0, 3);
+  if (world_from_model == nullptr) data.frame[0] = model.base();
   for (int i = 0; i < kArmDof; ++i) {
     const DhLink& dh = model.link(i).dh;
     const double c = cos_t(i);
@@ -81,14 +81,23 @@ const Matrix4& fk_impl(const ArmModel& model, ArmData& data, const Vector6& q,
     f.block<3, 1>(0, 0) = x;
     f.block<3, 1>(0, 1) = y;
     f.block<3, 1>(0, 2) = z;
-    f.block<3, 1>(0, 3) = p;
-    f.row(3) << 0, 0, 0, 1;
+    f.block<3, 1>(0, 3) = p;  // row 3 stays (0 0 0 1), as the ArmData constructor set it
   }
+  Matrix4& ee = data.ee;
   if (model.tool_is_identity()) {
-    data.ee = data.frame[kArmDof];
-  } else {
-    data.ee.noalias() = data.frame[kArmDof] * model.tool();
+    ee.block<3, 1>(0, 0) = x;
+    ee.block<3, 1>(0, 1) = y;
+    ee.block<3, 1>(0, 2) = z;
+    ee.block<3, 1>(0, 3) = p;
+  } else {  // [R p] [Rt pt] = [R Rt, R pt + p]
+    const Matrix4& t = model.tool();
+    for (int c = 0; c < 4; ++c) {
+      Vector3 col = t(0, c) * x + t(1, c) * y + t(2, c) * z;
+      if (c == 3) col += p;
+      ee.block<3, 1>(0, c) = col;
+    }
   }
+  ee.row(3) << 0, 0, 0, 1;
   return data.ee;
 }
 

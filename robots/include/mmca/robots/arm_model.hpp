@@ -120,7 +120,9 @@ class ArmModel {
 struct ArmData {
   explicit ArmData(const ArmModel& model);
 
-  std::array<Matrix4, kArmDof + 1> frame;  ///< world <- frame i, i = 0..6 (frame[0] = base)
+  /// world <- frame i, i = 0..6 (frame[0] = base); fk writes the top three rows only, the last
+  /// row (0 0 0 1) is set once here by the constructor.
+  std::array<Matrix4, kArmDof + 1> frame;
   Matrix4 ee;                              ///< world <- tool point = frame[6] * tool
   Matrix6 jacobian;                        ///< last Jacobian (see kinematics.hpp for its frame)
 
