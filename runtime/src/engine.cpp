@@ -200,6 +200,7 @@ int Engine::add(std::shared_ptr<const ir::Program> program, AutomatonOptions opt
   slot->latest = slot->current;
   std::lock_guard<std::mutex> lock(mutex_);
   slots_.push_back(std::move(slot));
+  due_.assign(slots_.size(), 0);
   return static_cast<int>(slots_.size()) - 1;
 }
 
@@ -242,7 +243,7 @@ bool Engine::step() {
     reason_ = StopReason::Duration;
     return false;
   }
-  wake(next);
+  wake(next, monotonic_ns());
   if (sink_) drain_trace();
   return !over_;
 }
@@ -310,7 +311,8 @@ void Engine::control_thread_main() {
       break;
     }
     sleep_until_ns(t0_ns_ + next);
-    wake(monotonic_ns() - t0_ns_);
+    const std::int64_t wall = monotonic_ns();
+    wake(wall - t0_ns_, wall);
   }
   running_.store(false, std::memory_order_release);
 }
@@ -349,8 +351,7 @@ void Engine::push_trace(const TraceRecord& r) {
 }
 
 void Engine::drain_trace() {
-  TraceRecord r;
-  while (trace_->try_pop(r)) sink_(r);
+  trace_->drain([this](const TraceRecord& r) { sink_(r); });
 }
 
 void Engine::raise_fault(FaultKind kind, int automaton, int node, std::int64_t t_ns,
@@ -425,8 +426,7 @@ void Engine::publish_status(Slot& s, std::int64_t t_ns) {
   s.seq.store(q + 2, std::memory_order_release);
 }
 
-void Engine::wake(std::int64_t now_ns) {
-  const std::int64_t wall_wake = monotonic_ns();
+void Engine::wake(std::int64_t now_ns, std::int64_t wall_wake) {
   ++wakeups_;
   now_ns_.store(now_ns, std::memory_order_relaxed);
   const double now_s = static_cast<double>(now_ns) * 1e-9;
@@ -461,12 +461,12 @@ void Engine::wake(std::int64_t now_ns) {
 
   write_.clear_updated();
   bool any_write = false;
-  std::array<bool, 256> due{};
+  std::fill(due_.begin(), due_.end(), 0);
   std::int64_t wall = wall_wake;
   for (std::size_t a = 0; a < slots_.size(); ++a) {
     Slot& s = *slots_[a];
     if (s.ended || s.next_ns > now_ns) continue;
-    due[a] = true;
+    due_[a] = 1;
     const std::int64_t deadline = s.next_ns;
     s.latency.record(now_ns - deadline);
     if (s.prev_wake_ns >= 0) {
@@ -482,6 +482,7 @@ void Engine::wake(std::int64_t now_ns) {
     }
     s.prev_wake_ns = now_ns;
 
+    std::int64_t cycle_end_wall = -1;
     int injected = kNoEvent;
     bool injected_unknown = false;
     Slot::Injection inj;
@@ -538,37 +539,48 @@ void Engine::wake(std::int64_t now_ns) {
         push_trace(r);
       }
       if (options_.trace_cycles) {
-        TraceRecord r;
-        r.kind = TraceKind::Cycle;
-        r.automaton = static_cast<std::uint8_t>(a);
-        r.node = static_cast<std::int16_t>(s.current->current_node());
-        r.generation = s.generation;
-        r.t_ns = deadline;
-        r.latency_ns =
-            static_cast<std::int32_t>(std::min<std::int64_t>(now_ns - deadline, INT32_MAX));
-        int k = 0;
-        for (int c = 0; c < measured_.channel_count(); ++c) {
-          for (int i = 0; i < measured_.size(c) && k < kTraceValues; ++i)
-            r.values[static_cast<std::size_t>(k++)] = measured_.at(c, i);
+        // Written in place into the ring: only the values in use are copied.
+        const std::int64_t latency = now_ns - deadline;
+        const bool pushed = trace_->try_emplace([&](TraceRecord& r) {
+          r.kind = TraceKind::Cycle;
+          r.automaton = static_cast<std::uint8_t>(a);
+          r.node = static_cast<std::int16_t>(s.current->current_node());
+          r.event = -1;
+          r.target = -1;
+          r.generation = s.generation;
+          r.t_ns = deadline;
+          r.latency_ns = static_cast<std::int32_t>(std::min<std::int64_t>(latency, INT32_MAX));
+          int k = 0;
+          for (int c = 0; c < measured_.channel_count(); ++c) {
+            for (int i = 0; i < measured_.size(c) && k < kTraceValues; ++i) {
+              r.values[static_cast<std::size_t>(k++)] = measured_.at(c, i);
+            }
+          }
+          for (int c = 0; c < d.channel_count(); ++c) {
+            for (int i = 0; i < d.size(c) && k < kTraceValues; ++i) {
+              r.values[static_cast<std::size_t>(k++)] = d.at(c, i);
+            }
+          }
+          const std::size_t probes = iface_.info().probe_columns.size();
+          if (probes > 0 && k < kTraceValues) {
+            iface_.probe(std::span<double>(
+                r.values.data() + k,
+                std::min<std::size_t>(probes, static_cast<std::size_t>(kTraceValues - k))));
+            k += static_cast<int>(probes);
+          }
+          r.value_count = static_cast<std::uint16_t>(std::min(k, kTraceValues));
+          // The execution time of this automaton's cycle, up to the trace itself.
+          cycle_end_wall = monotonic_ns();
+          r.exec_ns =
+              static_cast<std::int32_t>(std::min<std::int64_t>(cycle_end_wall - wall, INT32_MAX));
+        });
+        if (!pushed) {
+          trace_dropped_.store(trace_dropped_.load(std::memory_order_relaxed) + 1,
+                               std::memory_order_relaxed);
         }
-        for (int c = 0; c < d.channel_count(); ++c) {
-          for (int i = 0; i < d.size(c) && k < kTraceValues; ++i)
-            r.values[static_cast<std::size_t>(k++)] = d.at(c, i);
-        }
-        const std::size_t probes = iface_.info().probe_columns.size();
-        if (probes > 0 && k < kTraceValues) {
-          iface_.probe(std::span<double>(
-              r.values.data() + k,
-              std::min<std::size_t>(probes, static_cast<std::size_t>(kTraceValues - k))));
-          k += static_cast<int>(probes);
-        }
-        r.value_count = static_cast<std::uint16_t>(std::min(k, kTraceValues));
-        const std::int64_t now_wall = monotonic_ns();
-        r.exec_ns = static_cast<std::int32_t>(std::min<std::int64_t>(now_wall - wall, INT32_MAX));
-        push_trace(r);
       }
     }
-    const std::int64_t end_wall = monotonic_ns();
+    const std::int64_t end_wall = cycle_end_wall >= 0 ? cycle_end_wall : monotonic_ns();
     s.exec.record(end_wall - wall);
     wall = end_wall;
     s.next_ns = deadline + s.period_ns;
@@ -592,7 +604,7 @@ void Engine::wake(std::int64_t now_ns) {
   if (options_.mode == ClockMode::RealTime) {
     const std::int64_t end = monotonic_ns() - t0_ns_;
     for (std::size_t a = 0; a < slots_.size(); ++a) {
-      if (!due[a]) continue;
+      if (due_[a] == 0) continue;
       Slot& s = *slots_[a];
       if (end > s.next_ns) {
         s.overruns.store(s.overruns.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);

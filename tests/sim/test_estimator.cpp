@@ -46,7 +46,7 @@ Errors run(EstimatorKind kind, const BaseScript& script, double delay, double ra
     const double t = 0.01 * k;
     s.advance_to(t);
     s.read(t, m);
-    est.update(t, Vector3(m.at(2, 0), m.at(2, 1), m.at(2, 2)), m.updated(1),
+    est.update(t, Vector3(m.at(2, 0), m.at(2, 1), m.at(2, 2)), m.stamp(2), m.updated(1),
                Vector3(m.at(1, 0), m.at(1, 1), m.at(1, 2)), m.stamp(1));
     if (t < t_from) continue;
     const double err = (est.pose().head<2>() - s.base_pose().head<2>()).norm();

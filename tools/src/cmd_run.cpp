@@ -317,6 +317,14 @@ int run(const RunOptions& opts) {
   ao.model_substeps = opts.substeps;
   ao.primitive_options["estimator"] = opts.estimator;
   ao.primitive_options["estimator_latency"] = fmt(opts.odometry_delay_s, 9);
+  // The odometry's noise, when the simulated one has some, is known to the filter as its
+  // latency is (both are properties of the sensor, measured once).
+  if (auto it = iface_options.find("odometry_noise_xy"); it != iface_options.end()) {
+    ao.primitive_options["kalman_odometry_xy"] = it->second;
+  }
+  if (auto it = iface_options.find("odometry_noise_th"); it != iface_options.end()) {
+    ao.primitive_options["kalman_odometry_th"] = it->second;
+  }
   for (const auto& kv : opts.init) {
     std::string k, v;
     double value = 0.0;

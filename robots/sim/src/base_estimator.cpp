@@ -128,15 +128,24 @@ void BaseEstimator::correct(const Vector3& z, double t_m) {
   p_ = p;
 }
 
-void BaseEstimator::update(double t_s, const Vector3& command, bool new_odometry,
-                           const Vector3& odometry, double arrival_s) {
+void BaseEstimator::update(double t_s, const Vector3& command, double command_since_s,
+                           bool new_odometry, const Vector3& odometry, double arrival_s) {
   if (config_.kind == EstimatorKind::None) {
     t_ = t_s;
     if (new_odometry) odom_ = odometry;
     pose_ = odom_;
     return;
   }
-  // Dead-reckon from the last cycle under the command held since then.
+  // Dead-reckon from the last cycle: the old command up to the switch, if it switched within
+  // the cycle (an entry marks the switch, for re-propagation after a late measurement)...
+  if (command != cmd_ && command_since_s > t_ && command_since_s < t_s) {
+    propagate(pose_, vel_, p_, cmd_, command_since_s - t_);
+    t_ = command_since_s;
+    cmd_ = command;
+    ring_[count_ % kHistory] = {t_, pose_, vel_, cmd_, p_};
+    ++count_;
+  }
+  // ...then the command in effect.
   propagate(pose_, vel_, p_, cmd_, t_s - t_);
   t_ = t_s;
   cmd_ = command;

@@ -202,7 +202,9 @@ void SimInterface::servo_tick(double t_s) {
   plant_.set_torque(tau);
 
   // Base velocity controller: follow the command within the acceleration limits.
-  vcmd_ = base_command(t_s);
+  const Vector3 cmd = base_command(t_s);
+  if (cmd != vcmd_) cmd_since_ = t_s;
+  vcmd_ = cmd;
   const Vector3& amax = config_.base.max_acceleration;
   for (int i = 0; i < 3; ++i) {
     vel_[i] += std::clamp(vcmd_[i] - vel_[i], -amax[i] * h_, amax[i] * h_);
@@ -284,10 +286,12 @@ bool SimInterface::read(double t_s, runtime::State& measured) {
   measured.set_updated(kPlatform, delivered_.t_deliver != last_stamp_read_);
   measured.set_stamp(kPlatform, delivered_.t_deliver);
   last_stamp_read_ = delivered_.t_deliver;
+  // The command in effect from now on, stamped with the time it took effect (a command
+  // message carries its time): an estimator can then split a cycle at the switch.
   const Vector3 cmd = base_command(t_s);
   for (int i = 0; i < 3; ++i) measured.at(kBaseCmd, i) = cmd[i];
   measured.set_updated(kBaseCmd);
-  measured.set_stamp(kBaseCmd, t_s);
+  measured.set_stamp(kBaseCmd, cmd == vcmd_ ? cmd_since_ : t_s);
   return true;
 }
 

@@ -1,5 +1,6 @@
 #include "mmca/sim/stay.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "mmca/robots/kinematics.hpp"
@@ -43,7 +44,8 @@ Stay::Stay(const robots::PlatformModel& model, const EstimatorConfig& estimator,
 void Stay::estimate(const runtime::Context& ctx) {
   const runtime::State& m = *ctx.measured;
   const robots::Vector3 cmd = s_cmd_ >= 0 ? vec3_of(m, s_cmd_) : robots::Vector3::Zero();
-  estimator_.update(ctx.t, cmd, m.updated(s_platform_), vec3_of(m, s_platform_),
+  const double since = s_cmd_ >= 0 ? m.stamp(s_cmd_) : ctx.t;
+  estimator_.update(ctx.t, cmd, since, m.updated(s_platform_), vec3_of(m, s_platform_),
                     m.stamp(s_platform_));
 }
 
@@ -101,8 +103,9 @@ runtime::PrimitiveSpec stay_spec() {
     e.latency_s = number("estimator_latency", 0.0);
     e.process_xy_mps = number("kalman_process_xy", e.process_xy_mps);
     e.process_th_radps = number("kalman_process_th", e.process_th_radps);
-    e.odometry_xy_m = number("kalman_odometry_xy", e.odometry_xy_m);
-    e.odometry_th_rad = number("kalman_odometry_th", e.odometry_th_rad);
+    // Floors keep the innovation covariance invertible for noise-free odometry.
+    e.odometry_xy_m = std::max(1e-4, number("kalman_odometry_xy", e.odometry_xy_m));
+    e.odometry_th_rad = std::max(1e-4, number("kalman_odometry_th", e.odometry_th_rad));
     const auto& model = default_platform_model();
     e.max_acceleration = model.base().params().max_acceleration;
     const int s_arm = runtime::find_channel(b.sensor_channels, "arm");

@@ -147,7 +147,7 @@ class Engine {
   struct Slot;
   struct FaultCell;
   void begin(double duration_s);
-  void wake(std::int64_t now_ns);
+  void wake(std::int64_t now_ns, std::int64_t wall_ns);
   void raise_fault(FaultKind kind, int automaton, int node, std::int64_t t_ns, const char* msg);
   void apply_mailboxes(std::size_t index, std::int64_t t_ns);
   void publish_status(Slot& s, std::int64_t t_ns);
@@ -161,6 +161,7 @@ class Engine {
   Interface& iface_;
   EngineOptions options_;
   std::vector<std::unique_ptr<Slot>> slots_;
+  std::vector<char> due_;  // per automaton: ran in the current wake-up
   State measured_;
   State write_;
   TraceSink sink_;

@@ -32,6 +32,28 @@ class SpscQueue {
     head_.store(head + 1, std::memory_order_release);
     return true;
   }
+  /// Producer side, in place: `fill(T& slot)` writes the value into its slot (no copy of a
+  /// whole T). False when full (fill is not called).
+  template <class F>
+  bool try_emplace(F&& fill) {
+    const std::size_t head = head_.load(std::memory_order_relaxed);
+    if (head - tail_.load(std::memory_order_acquire) > mask_) return false;
+    fill(slots_[head & mask_]);
+    head_.store(head + 1, std::memory_order_release);
+    return true;
+  }
+  /// Consumer side, in place: calls `use(const T&)` for every queued value; returns how many.
+  template <class F>
+  std::size_t drain(F&& use) {
+    std::size_t tail = tail_.load(std::memory_order_relaxed);
+    const std::size_t head = head_.load(std::memory_order_acquire);
+    const std::size_t n = head - tail;
+    for (; tail != head; ++tail) {
+      use(static_cast<const T&>(slots_[tail & mask_]));
+      tail_.store(tail + 1, std::memory_order_release);
+    }
+    return n;
+  }
   /// Consumer side. False when empty.
   bool try_pop(T& out) {
     const std::size_t tail = tail_.load(std::memory_order_relaxed);

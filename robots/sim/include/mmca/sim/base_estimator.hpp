@@ -33,8 +33,8 @@ struct EstimatorConfig {
   double latency_s = 0.0;                             // odometry latency (arrival - measurement), s
   Vector3 max_acceleration = Vector3(1.0, 1.0, 2.0);  // base frame, m/s^2, rad/s^2
   // Kalman: process noise of the modelled velocity (white, per sqrt(s)) and odometry noise.
-  double process_xy_mps = 0.02;
-  double process_th_radps = 0.02;
+  double process_xy_mps = 0.004;
+  double process_th_radps = 0.004;
   double odometry_xy_m = 0.001;
   double odometry_th_rad = 0.001;
 };
@@ -47,10 +47,12 @@ class BaseEstimator {
 
   /// Starts at time t with the base at rest at `pose`.
   void reset(double t_s, const Vector3& pose);
-  /// One control cycle at time t: `command` is the commanded base twist now (base frame);
-  /// when `new_odometry`, `odometry` is a sample that arrived at `arrival_s`.
-  void update(double t_s, const Vector3& command, bool new_odometry, const Vector3& odometry,
-              double arrival_s);
+  /// One control cycle at time t: `command` is the commanded base twist now (base frame), in
+  /// effect since `command_since_s` (when that lies within the last cycle, the cycle is split
+  /// there: the old command before, the new one after); when `new_odometry`, `odometry` is a
+  /// sample that arrived at `arrival_s`.
+  void update(double t_s, const Vector3& command, double command_since_s, bool new_odometry,
+              const Vector3& odometry, double arrival_s);
   /// The estimated base pose at the time of the last update (world, m, m, rad).
   const Vector3& pose() const { return pose_; }
   /// The modelled base velocity (base frame).

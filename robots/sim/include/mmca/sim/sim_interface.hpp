@@ -21,9 +21,10 @@
 //
 // Channels. Command: arm[6] (rad), platform[3] (m, m, rad; world). Sensors: arm[6] (encoder
 // joints, rad), platform[3] (odometry, world), base_cmd[3] (the commanded base twist vx, vy,
-// wz in the base frame: known to the host that sends it). Probe columns (trace): true base pose
-// base_x, base_y, base_th; the true end-effector position ee_x, ee_y, ee_z (world, m); the
-// true base twist base_vx, base_vy, base_wz; the latest odometry odom_x, odom_y, odom_th.
+// wz in the base frame: known to the host that sends it; stamped with the time it took effect).
+// Probe columns (trace): true base pose base_x, base_y, base_th; the true end-effector position
+// ee_x, ee_y, ee_z (world, m); the true base twist base_vx, base_vy, base_wz; the latest odometry
+// odom_x, odom_y, odom_th.
 #pragma once
 
 #include <cstdint>
@@ -137,6 +138,7 @@ class SimInterface final : public runtime::Interface {
   Vector3 pose_ = Vector3::Zero();
   Vector3 vel_ = Vector3::Zero();
   Vector3 vcmd_ = Vector3::Zero();
+  double cmd_since_ = 0.0;  // servo tick at which vcmd_ took its value
   Vector3 target_ = Vector3::Zero();
   bool have_target_ = false;
   // odometry
