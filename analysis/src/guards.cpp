@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <set>
 
@@ -127,22 +128,39 @@ Answer ask(const NodeView& v, std::span<const DomainCell> cells, std::span<const
   for (const Dnf* d : dnfs)
     if (!d->complete) need_nonlinear = true;
 
+  bool any_incomplete = false;
+  for (const Dnf* d : dnfs) any_incomplete |= !d->complete || d->cells.empty();
   for (const DomainCell& cell : cells) {
+    if (any_incomplete) break;
+    // bind the node's inputs once per cell, substitute every DNF cell once
+    DomainCell tmp;
+    const DomainCell* use = &cell;
+    std::vector<LinExpr> map;
+    if (v.node.inputs.empty()) {
+      map = cell.x;
+    } else {
+      tmp = cell;
+      map = tmp.bind_space(v.node);
+      use = &tmp;
+    }
+    std::vector<std::vector<std::vector<LinAtom>>> subs(dnfs.size());
+    for (std::size_t j = 0; j < dnfs.size(); ++j)
+      for (const Cell& dc : dnfs[j]->cells) {
+        std::vector<LinAtom> out;
+        add_atoms(out, dc.linear_atoms(), map);
+        subs[j].push_back(std::move(out));
+      }
+    std::vector<std::span<const LinAtom>> parts(dnfs.size() + 1);
+    parts[0] = use->constraints;
     // walk the product of the DNFs' cells
     std::vector<std::size_t> idx(dnfs.size(), 0);
-    bool any_incomplete = false;
-    for (const Dnf* d : dnfs) any_incomplete |= !d->complete || d->cells.empty();
-    if (any_incomplete) continue;
     while (true) {
-      DomainCell c = cell;
-      const std::vector<LinExpr> map = c.bind_space(v.node);
       bool linear = true;
       for (std::size_t j = 0; j < dnfs.size(); ++j) {
-        const Cell& dc = dnfs[j]->cells[idx[j]];
-        linear &= dc.linear();
-        add_atoms(c.constraints, dc.linear_atoms(), map);
+        linear &= dnfs[j]->cells[idx[j]].linear();
+        parts[j + 1] = subs[j][idx[j]];
       }
-      FeasibleResult r = find_point(c.num_base, c.constraints, kind);
+      FeasibleResult r = find_point(use->num_base, parts, kind);
       if (r.feasible) {
         Answer a;
         a.cell = &cell;
@@ -421,6 +439,7 @@ void check_entry(const NodeView& v, Reporter& rep) {
   std::set<std::pair<int, int>> done;
   for (const DomainCell& cell : v.nm.entry) {
     const std::pair<int, int> source{cell.source_node, cell.source_event};
+    if (cell.assumed_invariant) continue;  // the initial set was assumed inside the invariant
     if (done.count(source)) continue;
     done.insert(source);
     std::vector<DomainCell> group;
@@ -535,25 +554,31 @@ void check_blocking(const NodeView& v, Reporter& rep) {
         if (found) break;
         DomainCell c = cell;
         const std::vector<LinExpr> map = c.bind_space(v.node);
-        c.constraints.push_back({substitute(h, map), Rel::Eq});      // on the face
-        c.constraints.push_back({-substitute(*lie, map), Rel::Lt});  // flow outward
-        if (!find_point(c.num_base, c.constraints).feasible) continue;
-        // depth-first over one cell of each negated guard
-        std::function<bool(std::size_t, DomainCell&)> dfs = [&](std::size_t k,
-                                                                DomainCell& cur) -> bool {
-          if (k == negated.size()) return true;
+        std::vector<LinAtom> face{{substitute(h, map), Rel::Eq},       // on the face
+                                  {-substitute(*lie, map), Rel::Lt}};  // flow outward
+        std::vector<std::span<const LinAtom>> parts{c.constraints, face};
+        if (!find_point(c.num_base, parts).feasible) continue;
+        // depth-first over one cell of each negated guard (substituted once)
+        std::vector<std::vector<std::vector<LinAtom>>> subs(negated.size());
+        for (std::size_t k = 0; k < negated.size(); ++k)
           for (const Cell& nc : negated[k]->cells) {
-            DomainCell next = cur;
-            add_atoms(next.constraints, nc.linear_atoms(), map);
-            if (!find_point(next.num_base, next.constraints).feasible) continue;
-            if (dfs(k + 1, next)) {
-              cur = std::move(next);
-              return true;
-            }
+            std::vector<LinAtom> out;
+            add_atoms(out, nc.linear_atoms(), map);
+            subs[k].push_back(std::move(out));
+          }
+        std::function<bool(std::size_t)> dfs = [&](std::size_t k) -> bool {
+          if (k == negated.size()) return true;
+          for (const std::vector<LinAtom>& chosen : subs[k]) {
+            parts.push_back(chosen);
+            if (find_point(c.num_base, parts).feasible && dfs(k + 1)) return true;
+            parts.pop_back();
           }
           return false;
         };
-        if (!dfs(0, c)) continue;
+        if (!dfs(0)) continue;
+        for (std::size_t k = 2; k < parts.size(); ++k)
+          c.constraints.insert(c.constraints.end(), parts[k].begin(), parts[k].end());
+        c.constraints.insert(c.constraints.end(), face.begin(), face.end());
         const FeasibleResult p = find_point(c.num_base, c.constraints, PointKind::Central);
         Answer a;
         a.exact = cell.exact;
@@ -583,9 +608,52 @@ void check_blocking(const NodeView& v, Reporter& rep) {
   }
 }
 
+// The extent of a cell along d when every atom's state part is parallel to d (and no atom reads
+// an input): a.x = lambda d.x, so each atom bounds d.x on one side (both for ==).
+struct Extent {
+  bool known = false, empty = false;
+  std::optional<Rational> lo, hi;
+};
+Extent parallel_extent(const Cell& cell, const std::vector<Rational>& d, int n) {
+  Extent e;
+  std::size_t k = 0;
+  while (k < d.size() && d[k] == 0) ++k;
+  if (k == d.size()) return e;
+  for (const Atom& atom : cell.atoms) {
+    const LinExpr& a = *atom.lin;
+    for (std::size_t j = static_cast<std::size_t>(n); j < a.coeff.size(); ++j)
+      if (a.coeff[j] != 0) return e;  // reads an input
+    const Rational lambda = a.at(k) / d[k];
+    for (int i = 0; i < n; ++i)
+      if (a.at(static_cast<std::size_t>(i)) != lambda * d[static_cast<std::size_t>(i)]) return e;
+    if (lambda == 0) {  // a constant atom
+      const Rational& c = a.constant;
+      const bool ok = atom.rel == Rel::Le ? c <= 0 : atom.rel == Rel::Lt ? c < 0 : c == 0;
+      if (!ok) e.empty = true;
+      continue;
+    }
+    // lambda * (d.x) + c rel 0  =>  d.x rel -c / lambda, flipped for lambda < 0
+    const Rational v = -a.constant / lambda;
+    if (atom.rel == Rel::Eq || lambda > 0)
+      if (!e.hi || v < *e.hi) e.hi = v;
+    if (atom.rel == Rel::Eq || lambda < 0)
+      if (!e.lo || v > *e.lo) e.lo = v;
+  }
+  if (e.lo && e.hi && *e.lo > *e.hi) e.empty = true;
+  e.known = true;
+  return e;
+}
+
+// sample_skip. The guard's cells are grouped into connected pieces (abs(x - c) <= w splits into
+// two half-bands that touch: one band). For each piece and each constraint normal d of its
+// cells: width = sup d.x - inf d.x over the piece alone (an unbounded side: not a band), speed =
+// sup |d . f(x, u)| over the piece ∩ the node's domain, inputs in their ranges. The guard can be
+// stepped over when speed * period > width (exact rationals).
 void check_sample_skip(const NodeView& v, Reporter& rep, const std::vector<bool>& live,
                        double rate_hz) {
   if (!(rate_hz > 0)) return;
+  if (std::none_of(v.nm.flowing.begin(), v.nm.flowing.end(), [](bool b) { return b; }))
+    return;  // nothing moves in this node: nothing can be stepped over
   const Rational period = Rational(1) / to_rational(rate_hz);
   const int n = v.model.num_vars;
   for (std::size_t e = 0; e < v.node.events.size(); ++e) {
@@ -599,119 +667,192 @@ void check_sample_skip(const NodeView& v, Reporter& rep, const std::vector<bool>
       f.events.push_back(event_name(v, ev));
       continue;
     }
-    bool reported = false;
+    // each cell of the guard alone over (x, u), inputs within their ranges
+    std::vector<DomainCell> regions;
+    std::vector<std::vector<LinExpr>> region_maps;
     for (const Cell& gc : em.guard.cells) {
-      if (reported) break;
-      // the guard region alone (inputs within their ranges)
       DomainCell region;
       for (int i = 0; i < n; ++i)
         region.x.push_back(lin_var(static_cast<std::size_t>(region.add_base({}))));
-      const std::vector<LinExpr> rmap = region.bind_space(v.node);
-      add_atoms(region.constraints, gc.linear_atoms(), rmap);
+      region_maps.push_back(region.bind_space(v.node));
+      add_atoms(region.constraints, gc.linear_atoms(), region_maps.back());
+      regions.push_back(std::move(region));
+    }
+    // the node's domain cells with the inputs bound, and the guard's cells substituted, once
+    std::vector<DomainCell> bound;
+    std::vector<std::vector<LinExpr>> bound_maps;
+    std::vector<std::vector<std::vector<LinAtom>>> guard_subs;
+    for (const DomainCell& cell : v.nm.domain) {
+      bound.push_back(cell);
+      bound_maps.push_back(bound.back().bind_space(v.node));
+      guard_subs.emplace_back();
+      for (const Cell& gc : em.guard.cells) {
+        std::vector<LinAtom> out;
+        add_atoms(out, gc.linear_atoms(), bound_maps.back());
+        guard_subs.back().push_back(std::move(out));
+      }
+    }
+    // connected pieces: union-find over pairs of cells whose closures meet
+    const std::size_t nc = regions.size();
+    std::vector<std::size_t> parent(nc);
+    for (std::size_t i = 0; i < nc; ++i) parent[i] = i;
+    std::function<std::size_t(std::size_t)> root = [&](std::size_t i) {
+      return parent[i] == i ? i : parent[i] = root(parent[i]);
+    };
+    for (std::size_t i = 0; i < nc; ++i)
+      for (std::size_t j = i + 1; j < nc; ++j) {
+        if (root(i) == root(j)) continue;
+        std::vector<LinAtom> both = regions[i].constraints;
+        add_atoms(both, em.guard.cells[j].linear_atoms(), region_maps[i]);
+        for (LinAtom& a : both)
+          if (a.rel == Rel::Lt) a.rel = Rel::Le;  // closures
+        if (find_point(regions[i].num_base, both).feasible) parent[root(j)] = root(i);
+      }
+    bool reported = false;
+    for (std::size_t piece = 0; piece < nc && !reported; ++piece) {
+      if (root(piece) != piece) continue;
+      std::vector<std::size_t> members;
+      for (std::size_t i = 0; i < nc; ++i)
+        if (root(i) == piece) members.push_back(i);
       std::set<std::vector<Rational>> seen;
-      for (const Atom& atom : gc.atoms) {
-        // direction d: the atom's coefficients on the state, normalized by the first nonzero one
-        std::vector<Rational> d(static_cast<std::size_t>(n));
-        Rational first = 0;
-        for (int i = 0; i < n; ++i) {
-          d[static_cast<std::size_t>(i)] = atom.lin->at(static_cast<std::size_t>(i));
-          if (first == 0 && d[static_cast<std::size_t>(i)] != 0)
-            first = abs(d[static_cast<std::size_t>(i)]);
-        }
-        if (first == 0) continue;
-        for (auto& c : d) c /= first;
-        if (!seen.insert(d).second) continue;
-        LinExpr dx;
-        for (int i = 0; i < n; ++i)
-          dx.add_term(static_cast<std::size_t>(i), d[static_cast<std::size_t>(i)]);
-        // width of the region along d
-        const MaxResult hi = maximize(region.num_base, region.constraints, substitute(dx, rmap));
-        const MaxResult lo = maximize(region.num_base, region.constraints, -substitute(dx, rmap));
-        if (hi.status != MaxResult::Status::Optimal || lo.status != MaxResult::Status::Optimal)
-          continue;  // unbounded along d (or empty): not a band
-        const Rational width = hi.value + lo.value;
-        // speed across it: sup |d . f| over the domain ∩ the region
-        const auto lie = lie_derivative(v, dx);
-        if (!lie) {
-          Finding& f =
-              rep.unknown("sample_skip",
-                          "the flow across the guard of '" + event_name(v, ev) + "' is not affine",
-                          event_site(v, ev), "");
+      for (std::size_t mi : members) {
+        if (reported) break;
+        for (const Atom& atom : em.guard.cells[mi].atoms) {
+          // direction d: the atom's state coefficients, normalized by the first nonzero one
+          std::vector<Rational> d(static_cast<std::size_t>(n));
+          Rational first = 0;
+          for (int i = 0; i < n; ++i) {
+            d[static_cast<std::size_t>(i)] = atom.lin->at(static_cast<std::size_t>(i));
+            if (first == 0 && d[static_cast<std::size_t>(i)] != 0)
+              first = abs(d[static_cast<std::size_t>(i)]);
+          }
+          if (first == 0) continue;
+          for (auto& c : d) c /= first;
+          if (!seen.insert(d).second) continue;
+          LinExpr dx;
+          for (int i = 0; i < n; ++i)
+            dx.add_term(static_cast<std::size_t>(i), d[static_cast<std::size_t>(i)]);
+          // width of the piece along d: analytic when every constraint of the piece is
+          // parallel to d (bands, half-spaces, thresholds), else two LPs per cell
+          bool bounded = true, any_cell = false;
+          Rational hi = 0, lo = 0;
+          for (std::size_t m : members) {
+            const auto ext = parallel_extent(em.guard.cells[m], d, n);
+            if (ext.known) {
+              if (ext.empty) continue;
+              if (!ext.lo || !ext.hi) {
+                bounded = false;
+                break;
+              }
+              if (!any_cell || *ext.hi > hi) hi = *ext.hi;
+              if (!any_cell || *ext.lo < lo) lo = *ext.lo;
+              any_cell = true;
+              continue;
+            }
+            const MaxResult h = maximize(regions[m].num_base, regions[m].constraints,
+                                         substitute(dx, region_maps[m]));
+            const MaxResult l = maximize(regions[m].num_base, regions[m].constraints,
+                                         -substitute(dx, region_maps[m]));
+            if (h.status == MaxResult::Status::Infeasible) continue;
+            if (h.status != MaxResult::Status::Optimal || l.status != MaxResult::Status::Optimal) {
+              bounded = false;
+              break;
+            }
+            if (!any_cell || h.value > hi) hi = h.value;
+            if (!any_cell || -l.value < lo) lo = -l.value;
+            any_cell = true;
+          }
+          if (!bounded || !any_cell) continue;
+          const Rational width = hi - lo;
+          const auto lie = lie_derivative(v, dx);
+          if (!lie) {
+            Finding& f = rep.unknown(
+                "sample_skip",
+                "the flow across the guard of '" + event_name(v, ev) + "' is not affine",
+                event_site(v, ev), "");
+            f.events.push_back(event_name(v, ev));
+            reported = true;
+            break;
+          }
+          if (lie->is_constant() && lie->constant == 0) continue;  // nothing moves across
+          // speed across it: sup |d . f| over the domain ∩ the piece. First a cheap exact upper
+          // bound from the boxes: when even that cannot cross the band in one period, done.
+          bool below = true;
+          for (std::size_t ci = 0; ci < bound.size() && below; ++ci)
+            for (std::size_t m : members) {
+              const std::span<const LinAtom> parts[] = {bound[ci].constraints, guard_subs[ci][m]};
+              const LinExpr l = substitute(*lie, bound_maps[ci]);
+              for (int sign : {1, -1}) {
+                const BoundResult b =
+                    box_upper_bound(bound[ci].num_base, parts, l * Rational(sign));
+                if (b.empty) break;
+                if (!b.upper || *b.upper * period > width) below = false;
+              }
+              if (!below) break;
+            }
+          if (below) continue;
+          Rational speed = 0;
+          bool unbounded = false, any = false;
+          Answer at;
+          for (std::size_t ci = 0; ci < bound.size() && !unbounded; ++ci)
+            for (std::size_t m : members) {
+              const std::span<const LinAtom> parts[] = {bound[ci].constraints, guard_subs[ci][m]};
+              const LinExpr l = substitute(*lie, bound_maps[ci]);
+              for (int sign : {1, -1}) {
+                const MaxResult sp = maximize(bound[ci].num_base, parts, l * Rational(sign));
+                if (sp.status == MaxResult::Status::Infeasible) break;
+                if (sp.status == MaxResult::Status::Unbounded) {
+                  unbounded = true;
+                  break;
+                }
+                if (!any || sp.value > speed) {
+                  speed = sp.value;
+                  at = Answer{};
+                  at.exact = bound[ci].exact;
+                  for (std::size_t i = 0; i < bound_maps[ci].size(); ++i) {
+                    const Rational q = bound_maps[ci][i].eval(sp.point);
+                    (static_cast<int>(i) < n ? at.xq : at.uq).push_back(q);
+                    (static_cast<int>(i) < n ? at.x : at.u).push_back(to_double(q));
+                  }
+                }
+                any = true;
+              }
+              if (unbounded) break;
+            }
+          if (!any && !unbounded) continue;
+          if (!unbounded && !(speed * period > width)) continue;
+          // the numbers, in the variable's unit when d is one variable (then |d_i| = 1)
+          int single = -1, support = 0;
+          for (int i = 0; i < n; ++i)
+            if (d[static_cast<std::size_t>(i)] != 0) {
+              ++support;
+              single = i;
+            }
+          const ir::Dim dim =
+              support == 1 ? v.program.variables[static_cast<std::size_t>(single)].dim : ir::Dim{};
+          const std::string along = support == 1
+                                        ? v.program.variables[static_cast<std::size_t>(single)].name
+                                        : "the normal of " + lin_text(dx, v.program);
+          const std::string speed_text =
+              unbounded ? std::string("unbounded values")
+                        : format_quantity(to_double(speed), dim / ir::Dim::time());
+          const std::string step_text =
+              unbounded ? std::string("any distance")
+                        : format_quantity(to_double(Rational(speed * period)), dim);
+          const std::string message =
+              "guard of event '" + event_name(v, ev) + "' (" + guard_text(v, ev) + ") in node '" +
+              v.node.name + "' is " + format_quantity(to_double(width), dim) + " wide along " +
+              along + " and the speed across it reaches " + speed_text + ": at " +
+              format_number(rate_hz) + " Hz (a sample every " +
+              format_quantity(to_double(period), ir::Dim::time()) + ") one step covers " +
+              step_text + ", so a sampled runtime can step over the guard";
+          Finding& f = rep.add(FindingKind::SampleSkip, message, event_site(v, ev));
           f.events.push_back(event_name(v, ev));
+          rep.guard_note(f, ev);
+          if (!at.x.empty()) f.witness = witness_of(v, at, !at.u.empty());
           reported = true;
           break;
         }
-        if (lie->is_constant() && lie->constant == 0) continue;  // nothing moves across
-        Rational speed = 0;
-        bool unbounded = false, any = false;
-        std::vector<Rational> at_point;
-        const DomainCell* at_cell = nullptr;
-        std::vector<LinExpr> at_map;
-        for (const DomainCell& cell : v.nm.domain) {
-          DomainCell c = cell;
-          const std::vector<LinExpr> map = c.bind_space(v.node);
-          add_atoms(c.constraints, gc.linear_atoms(), map);
-          for (int sign : {1, -1}) {
-            const MaxResult s =
-                maximize(c.num_base, c.constraints, substitute(*lie, map) * Rational(sign));
-            if (s.status == MaxResult::Status::Infeasible) break;
-            any = true;
-            if (s.status == MaxResult::Status::Unbounded) {
-              unbounded = true;
-              break;
-            }
-            if (!at_cell || s.value > speed) {
-              speed = s.value;
-              at_point = s.point;
-              at_cell = &cell;
-              at_map = map;
-            }
-          }
-          if (unbounded) break;
-        }
-        if (!any) continue;
-        if (!unbounded && !(speed * period > width)) continue;
-        // Report: the numbers, in the variable's unit when the direction is one variable.
-        int single = -1, support = 0;
-        for (int i = 0; i < n; ++i)
-          if (d[static_cast<std::size_t>(i)] != 0) {
-            ++support;
-            single = i;
-          }
-        // per unit of the variable when the direction is one variable (|d_i| = 1 then)
-        const ir::Dim dim =
-            support == 1 ? v.program.variables[static_cast<std::size_t>(single)].dim : ir::Dim{};
-        const std::string along = support == 1
-                                      ? v.program.variables[static_cast<std::size_t>(single)].name
-                                      : "the normal of " + lin_text(dx, v.program);
-        const std::string speed_text =
-            unbounded ? std::string("unbounded values")
-                      : format_quantity(to_double(speed), dim / ir::Dim::time());
-        const std::string step_text =
-            unbounded ? std::string("any distance")
-                      : format_quantity(to_double(Rational(speed * period)), dim);
-        const std::string message =
-            "guard of event '" + event_name(v, ev) + "' (" + guard_text(v, ev) + ") in node '" +
-            v.node.name + "' is " + format_quantity(to_double(width), dim) + " wide along " +
-            along + " and the speed across it reaches " + speed_text + ": at " +
-            format_number(rate_hz) + " Hz (a sample every " +
-            format_quantity(to_double(period), ir::Dim::time()) + ") one step covers " + step_text +
-            ", so a sampled runtime can step over the guard";
-        Finding& f = rep.add(FindingKind::SampleSkip, message, event_site(v, ev));
-        f.events.push_back(event_name(v, ev));
-        rep.guard_note(f, ev);
-        if (at_cell && !at_point.empty()) {
-          Answer a;
-          a.exact = at_cell->exact;
-          for (std::size_t i = 0; i < at_map.size(); ++i) {
-            const Rational q = at_map[i].eval(at_point);
-            (static_cast<int>(i) < n ? a.xq : a.uq).push_back(q);
-            (static_cast<int>(i) < n ? a.x : a.u).push_back(to_double(q));
-          }
-          f.witness = witness_of(v, a, !a.u.empty());
-        }
-        reported = true;
-        break;
       }
     }
   }

@@ -6,15 +6,22 @@
 //   2. an empty box, or a constraint whose range over the box excludes it, proves emptiness;
 //      a constraint that holds on the whole box is dropped;
 //   3. with nothing left the box's centre is a point; else the centre is tried exactly;
-//   4. the rest goes to CGAL's exact LP. Strict constraints get a slack t (a.w + t <= b,
+//   4. a floating-point simplex (float_filter.cpp) proposes a point or an emptiness certificate,
+//      and either is VERIFIED in rationals (the point against every constraint; the certificate
+//      by the Neumaier–Shcherbina bound over the box), so a wrong float answer costs time only;
+//   5. what is left goes to CGAL's exact LP. Strict constraints get a slack t (a.w + t <= b,
 //      0 <= t <= 1) that is maximized: the set is nonempty iff t* > 0.
-// Every step is exact rational arithmetic, so the answer is exact.
+// Equalities on several variables are first substituted away (exactly). Every decision is
+// exact, so the answer is exact; the filter only saves CGAL calls (touching sets, where t* = 0,
+// always reach CGAL).
 #include <cmath>
 #include <limits>
 #include <optional>
 #include <stdexcept>
 
 #include "mmca/analysis/linear.hpp"
+
+#include "float_filter.hpp"
 
 namespace mmca::analysis {
 
@@ -229,47 +236,56 @@ struct Presolved {
   std::vector<LinAtom> rest;  // constraints on two or more variables that were not settled
 };
 
+using Parts = std::span<const std::span<const LinAtom>>;
+
+Presolved presolve(int num_vars, Parts parts, bool relax_strict);
 Presolved presolve(int num_vars, std::span<const LinAtom> atoms, bool relax_strict) {
+  const std::span<const LinAtom> one[] = {atoms};
+  return presolve(num_vars, Parts(one), relax_strict);
+}
+
+Presolved presolve(int num_vars, Parts parts, bool relax_strict) {
   Presolved p;
   p.box.resize(static_cast<std::size_t>(num_vars));
-  for (const LinAtom& atom : atoms) {
-    const Rel rel = relax_strict && atom.rel == Rel::Lt ? Rel::Le : atom.rel;
-    int support = 0;
-    std::size_t var = 0;
-    for (std::size_t j = 0; j < atom.e.coeff.size(); ++j)
-      if (atom.e.coeff[j] != 0) {
-        ++support;
-        var = j;
+  for (const auto& part : parts)
+    for (const LinAtom& atom : part) {
+      const Rel rel = relax_strict && atom.rel == Rel::Lt ? Rel::Le : atom.rel;
+      int support = 0;
+      std::size_t var = 0;
+      for (std::size_t j = 0; j < atom.e.coeff.size(); ++j)
+        if (atom.e.coeff[j] != 0) {
+          ++support;
+          var = j;
+        }
+      if (var >= p.box.size() && support > 0)
+        throw std::out_of_range("find_point: constraint on a variable past num_vars");
+      if (support == 0) {
+        const Rational& c = atom.e.constant;
+        const bool ok = rel == Rel::Le ? c <= 0 : rel == Rel::Lt ? c < 0 : c == 0;
+        if (!ok) {
+          p.status = Presolve::Empty;
+          return p;
+        }
+        continue;
       }
-    if (var >= p.box.size() && support > 0)
-      throw std::out_of_range("find_point: constraint on a variable past num_vars");
-    if (support == 0) {
-      const Rational& c = atom.e.constant;
-      const bool ok = rel == Rel::Le ? c <= 0 : rel == Rel::Lt ? c < 0 : c == 0;
-      if (!ok) {
-        p.status = Presolve::Empty;
-        return p;
+      if (support == 1) {
+        // a*w + c rel 0  <=>  w rel' -c/a, flipped when a < 0
+        const Rational& a = atom.e.coeff[var];
+        const Rational v = -atom.e.constant / a;
+        Bound& b = p.box[var];
+        const bool strict = rel == Rel::Lt;
+        if (rel == Rel::Eq) {
+          b.tighten_lo(v, false);
+          b.tighten_hi(v, false);
+        } else if (a > 0) {
+          b.tighten_hi(v, strict);
+        } else {
+          b.tighten_lo(v, strict);
+        }
+        continue;
       }
-      continue;
+      p.rest.push_back(LinAtom{atom.e, rel});
     }
-    if (support == 1) {
-      // a*w + c rel 0  <=>  w rel' -c/a, flipped when a < 0
-      const Rational& a = atom.e.coeff[var];
-      const Rational v = -atom.e.constant / a;
-      Bound& b = p.box[var];
-      const bool strict = rel == Rel::Lt;
-      if (rel == Rel::Eq) {
-        b.tighten_lo(v, false);
-        b.tighten_hi(v, false);
-      } else if (a > 0) {
-        b.tighten_hi(v, strict);
-      } else {
-        b.tighten_lo(v, strict);
-      }
-      continue;
-    }
-    p.rest.push_back(LinAtom{atom.e, rel});
-  }
   for (const Bound& b : p.box)
     if (b.empty()) {
       p.status = Presolve::Empty;
@@ -382,11 +398,141 @@ bool has_strict(const Presolved& p) {
   return false;
 }
 
+// The floating-point filter, verified exactly: a point (every constraint checked in rationals)
+// or an emptiness certificate (Neumaier–Shcherbina bound over the box, in rationals).
+enum class Filtered : std::uint8_t { Unsure, Feasible, Empty };
+
+Filtered float_filter(int num_vars, const Presolved& p, std::vector<Rational>& point) {
+  // fixed variables are constants for the filter (a zero-width box leaves no slack)
+  std::vector<int> index(static_cast<std::size_t>(num_vars), -1);
+  std::vector<detail::FloatBound> box;
+  int n = 0;
+  for (int j = 0; j < num_vars; ++j) {
+    const Bound& b = p.box[static_cast<std::size_t>(j)];
+    if (b.has_lo && b.has_hi && b.lo == b.hi) continue;
+    index[static_cast<std::size_t>(j)] = n++;
+    box.push_back(
+        {b.has_lo, b.has_hi, b.has_lo ? b.lo.get_d() : 0.0, b.has_hi ? b.hi.get_d() : 0.0});
+  }
+  std::vector<detail::FloatRow> rows;
+  for (const LinAtom& atom : p.rest) {
+    if (atom.rel == Rel::Eq) return Filtered::Unsure;
+    detail::FloatRow r;
+    r.a.assign(static_cast<std::size_t>(n), 0.0);
+    Rational c = atom.e.constant;
+    for (std::size_t j = 0; j < atom.e.coeff.size(); ++j) {
+      if (atom.e.coeff[j] == 0) continue;
+      if (index[j] < 0)
+        c += atom.e.coeff[j] * p.box[j].lo;
+      else
+        r.a[static_cast<std::size_t>(index[j])] = atom.e.coeff[j].get_d();
+    }
+    r.b = Rational(-c).get_d();
+    rows.push_back(std::move(r));
+  }
+  const detail::FilterResult f = detail::float_slack_lp(n, box, rows);
+  if (f.kind == detail::FilterResult::Kind::Point) {
+    std::vector<Rational> w = box_point(p.box);
+    for (int j = 0; j < num_vars; ++j)
+      if (index[static_cast<std::size_t>(j)] >= 0) {
+        const double v = f.w[static_cast<std::size_t>(index[static_cast<std::size_t>(j)])];
+        if (!std::isfinite(v)) return Filtered::Unsure;
+        w[static_cast<std::size_t>(j)] = to_rational(v);
+      }
+    for (std::size_t j = 0; j < p.box.size(); ++j) {
+      const Bound& b = p.box[j];
+      if (b.has_lo && (b.lo_strict ? !(w[j] > b.lo) : !(w[j] >= b.lo))) return Filtered::Unsure;
+      if (b.has_hi && (b.hi_strict ? !(w[j] < b.hi) : !(w[j] <= b.hi))) return Filtered::Unsure;
+    }
+    if (!all_hold(p.rest, w)) return Filtered::Unsure;
+    point = std::move(w);
+    return Filtered::Feasible;
+  }
+  if (f.kind == detail::FilterResult::Kind::Certificate) {
+    // sum_i y_i e_i(w) <= 0 (< 0 if a strict row has y_i > 0) for every point of the set
+    LinExpr combo;
+    bool strict = false, any = false;
+    for (std::size_t i = 0; i < p.rest.size(); ++i) {
+      const double y = f.y[i];
+      if (!(y > 0) || !std::isfinite(y)) continue;
+      LinExpr t = p.rest[i].e;
+      t *= to_rational(y);
+      combo += t;
+      strict |= p.rest[i].rel == Rel::Lt;
+      any = true;
+    }
+    if (!any) return Filtered::Unsure;
+    const Span s = range_over_box(combo, p.box);
+    if (s.lo && (*s.lo > 0 || (strict && *s.lo >= 0))) return Filtered::Empty;
+  }
+  return Filtered::Unsure;
+}
+
+// Eliminates one equality on two or more variables by substitution (exact), if there is one:
+// returns the variable eliminated and its expression in the others.
+std::optional<std::pair<std::size_t, LinExpr>> pick_equality(std::span<const LinAtom> atoms) {
+  for (const LinAtom& a : atoms) {
+    if (a.rel != Rel::Eq || a.e.support_size() < 2) continue;
+    for (std::size_t k = 0; k < a.e.coeff.size(); ++k) {
+      if (a.e.coeff[k] == 0) continue;
+      // a_k w_k + rest = 0  =>  w_k = -(rest) / a_k
+      LinExpr rest = a.e;
+      const Rational ak = rest.coeff[k];
+      rest.coeff[k] = 0;
+      rest *= Rational(-1 / ak);
+      return std::make_pair(k, std::move(rest));
+    }
+  }
+  return std::nullopt;
+}
+
+FeasibleResult decide(int num_vars, Presolved p, PointKind kind);
+FeasibleResult find_point_eq(int num_vars, std::span<const LinAtom> atoms, PointKind kind);
+
 }  // namespace
 
 FeasibleResult find_point(int num_vars, std::span<const LinAtom> atoms, PointKind kind) {
+  const std::span<const LinAtom> one[] = {atoms};
+  return find_point(num_vars, std::span<const std::span<const LinAtom>>(one), kind);
+}
+
+FeasibleResult find_point(int num_vars, std::span<const std::span<const LinAtom>> parts,
+                          PointKind kind) {
+  // Equalities on several variables: substitute one variable away (on a concatenated copy).
+  bool has_eq = false;
+  for (const auto& part : parts)
+    for (const LinAtom& a : part) has_eq |= a.rel == Rel::Eq && a.e.support_size() >= 2;
+  if (has_eq) {
+    std::vector<LinAtom> all;
+    for (const auto& part : parts) all.insert(all.end(), part.begin(), part.end());
+    return find_point_eq(num_vars, all, kind);
+  }
   ++lp_stats().systems;
-  Presolved p = presolve(num_vars, atoms, false);
+  Presolved p = presolve(num_vars, parts, false);
+  return decide(num_vars, std::move(p), kind);
+}
+
+namespace {
+
+FeasibleResult find_point_eq(int num_vars, std::span<const LinAtom> atoms, PointKind kind) {
+  // Equalities on several variables: substitute one variable away, solve, then recover it.
+  if (auto eq = pick_equality(atoms)) {
+    const auto& [k, expr] = *eq;
+    std::vector<LinExpr> map;
+    for (int j = 0; j < num_vars; ++j)
+      map.push_back(static_cast<std::size_t>(j) == k ? expr : lin_var(static_cast<std::size_t>(j)));
+    std::vector<LinAtom> reduced;
+    reduced.reserve(atoms.size());
+    for (const LinAtom& a : atoms) reduced.push_back({substitute(a.e, map), a.rel});
+    FeasibleResult r = find_point(num_vars, reduced, kind);
+    if (r.feasible) r.point[k] = expr.eval(r.point);
+    return r;
+  }
+  ++lp_stats().systems;
+  return decide(num_vars, presolve(num_vars, atoms, false), kind);
+}
+
+FeasibleResult decide(int num_vars, Presolved p, PointKind kind) {
   if (p.status == Presolve::Empty) {
     ++lp_stats().presolved;
     return {};
@@ -396,6 +542,19 @@ FeasibleResult find_point(int num_vars, std::span<const LinAtom> atoms, PointKin
       (kind == PointKind::Any ? all_hold(p.rest, w) : strictly_inside(p.rest, w))) {
     ++lp_stats().presolved;
     return {true, std::move(w)};
+  }
+
+  {
+    std::vector<Rational> point;
+    const Filtered f = float_filter(num_vars, p, point);
+    if (f == Filtered::Empty) {
+      ++lp_stats().filtered;
+      return {};
+    }
+    if (f == Filtered::Feasible) {
+      ++lp_stats().filtered;
+      return {true, std::move(point)};
+    }
   }
 
   FeasibleResult result;
@@ -420,9 +579,35 @@ FeasibleResult find_point(int num_vars, std::span<const LinAtom> atoms, PointKin
   return result;
 }
 
+}  // namespace
+
+BoundResult box_upper_bound(int num_vars, std::span<const LinAtom> atoms,
+                            const LinExpr& objective) {
+  const std::span<const LinAtom> one[] = {atoms};
+  return box_upper_bound(num_vars, std::span<const std::span<const LinAtom>>(one), objective);
+}
+
+BoundResult box_upper_bound(int num_vars, std::span<const std::span<const LinAtom>> parts,
+                            const LinExpr& objective) {
+  const Presolved p = presolve(num_vars, parts, true);
+  BoundResult r;
+  if (p.status == Presolve::Empty) {
+    r.empty = true;
+    return r;
+  }
+  r.upper = range_over_box(objective, p.box).hi;
+  return r;
+}
+
 MaxResult maximize(int num_vars, std::span<const LinAtom> atoms, const LinExpr& objective) {
+  const std::span<const LinAtom> one[] = {atoms};
+  return maximize(num_vars, std::span<const std::span<const LinAtom>>(one), objective);
+}
+
+MaxResult maximize(int num_vars, std::span<const std::span<const LinAtom>> parts,
+                   const LinExpr& objective) {
   ++lp_stats().systems;
-  Presolved p = presolve(num_vars, atoms, true);
+  Presolved p = presolve(num_vars, parts, true);
   if (p.status == Presolve::Empty) {
     ++lp_stats().presolved;
     return {};

@@ -74,6 +74,27 @@ std::vector<DomainCell> multiply(std::vector<DomainCell> cells, const Dnf& dnf, 
   return out;
 }
 
+void mark_vars(const ir::Expr& e, std::vector<bool>& used) {
+  if (e.op == ir::Op::Var && e.index >= 0 && e.index < static_cast<int>(used.size()))
+    used[static_cast<std::size_t>(e.index)] = true;
+  for (const ir::Expr& a : e.args) mark_vars(a, used);
+}
+
+// Every variable the invariant of node k reads has a VERIFY INIT range (or there is none).
+bool node_invariant_covered(const ir::Program& program, int k) {
+  const ir::Node& node = program.nodes[static_cast<std::size_t>(k)];
+  if (!node.invariant) return true;
+  std::vector<bool> used(program.variables.size(), false), init(program.variables.size(), false);
+  mark_vars(*node.invariant, used);
+  if (program.verify)
+    for (const ir::InitRange& r : program.verify->init)
+      if (r.var >= 0 && r.var < static_cast<int>(init.size()))
+        init[static_cast<std::size_t>(r.var)] = true;
+  for (std::size_t i = 0; i < used.size(); ++i)
+    if (used[i] && !init[i]) return false;
+  return true;
+}
+
 // Removes the cells that are empty (one exact decision each).
 void prune(std::vector<DomainCell>& cells) {
   std::vector<DomainCell> kept;
@@ -182,8 +203,26 @@ ProgramModel build_model(const ir::Program& program, const ModelOptions& options
           c.constraints.push_back({std::move(lo), Rel::Le});
           c.constraints.push_back({std::move(hi), Rel::Le});
         }
+      // A variable without an INIT range starts anywhere in its range; if the initial node's
+      // invariant reads such a variable, the run is assumed to start inside the invariant.
+      bool covered = node_invariant_covered(program, static_cast<int>(k));
       entry_map(c, nm, z);
-      entry.push_back(std::move(c));
+      if (covered) {
+        entry.push_back(std::move(c));
+      } else {
+        c.assumed_invariant = true;
+        const ir::Node& init_node = program.nodes[k];
+        for (DomainCell& d : multiply(
+                 std::vector<DomainCell>{c}, nm.invariant,
+                 [&](DomainCell& cell) {
+                   std::vector<LinExpr> map = cell.x;
+                   for (const ir::Input& in : init_node.inputs)
+                     map.push_back(lin_var(static_cast<std::size_t>(cell.add_base(in.range))));
+                   return map;
+                 },
+                 options.max_domain_cells))
+          entry.push_back(std::move(d));
+      }
     }
     for (std::size_t m = 0; m < program.nodes.size(); ++m) {
       const ir::Node& src = program.nodes[m];
@@ -219,10 +258,21 @@ ProgramModel build_model(const ir::Program& program, const ModelOptions& options
     std::vector<DomainCell> domain;
     for (const DomainCell& e : entry) {
       DomainCell d = e;
-      for (int i = 0; i < n; ++i)
-        if (nm.flowing[static_cast<std::size_t>(i)])
-          d.x[static_cast<std::size_t>(i)] = lin_var(static_cast<std::size_t>(d.add_base({})));
-      add_atoms(d.constraints, model.ranges, d.x);
+      for (int i = 0; i < n; ++i) {
+        const auto v = static_cast<std::size_t>(i);
+        // a variable that flows is free (within its range); one that kept its pre-state value
+        // already carries the range on the pre-state: only new values get the range again
+        const bool moved = nm.flowing[v] || nm.reset[v] || nm.reset_nonlinear[v];
+        if (nm.flowing[v]) d.x[v] = lin_var(static_cast<std::size_t>(d.add_base({})));
+        const auto& r = program.variables[v].range;
+        if (!moved || !r) continue;
+        LinExpr lo = d.x[v] * Rational(-1);
+        lo.constant += to_rational(r->lo);
+        LinExpr hi = d.x[v];
+        hi.constant -= to_rational(r->hi);
+        d.constraints.push_back({std::move(lo), Rel::Le});
+        d.constraints.push_back({std::move(hi), Rel::Le});
+      }
       domain.push_back(std::move(d));
     }
     const ir::Node& node = program.nodes[k];

@@ -54,6 +54,8 @@ int run(VerifyArgs& args) {
   for (dsl::Diagnostic& d : result.diagnostics)
     if (!(result.program && reported_by_discrete_pass(d))) diagnostics.push_back(std::move(d));
   if (opts.werror) dsl::promote_warnings(diagnostics);
+  // the compiler's own errors, for the JUnit "compile" testcase (findings are added below)
+  const std::vector<std::string> compile_errors = error_lines(diagnostics, result.sources);
 
   auto write_junit = [&](const analysis::VerifyReport* report,
                          const analysis::LocationMap* locations) {

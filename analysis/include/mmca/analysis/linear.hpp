@@ -3,7 +3,8 @@
 //
 // Every double of the IR is a dyadic rational and converts to a Rational without error, so a
 // constraint system built from the IR is decided exactly: a box/interval presolve in rationals
-// settles the easy systems, the rest goes to CGAL's exact LP solver
+// settles the easy systems, a floating-point simplex whose answers are verified in rationals
+// settles most others, the rest goes to CGAL's exact LP solver
 // (CGAL::Quadratic_program<CGAL::Gmpq>, solve_linear_program) in src/exact_lp.cpp, the only
 // translation unit that includes CGAL. Strict inequalities are decided soundly: a slack t is
 // maximized in a.w + t <= b and the system is feasible iff t* > 0, exactly.
@@ -12,6 +13,7 @@
 #include <gmpxx.h>
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -85,6 +87,9 @@ enum class PointKind : std::uint8_t {
 /// Decides exactly whether { w in Q^n : every atom holds } is empty; returns a point if not.
 FeasibleResult find_point(int num_vars, std::span<const LinAtom> atoms,
                           PointKind kind = PointKind::Any);
+/// The same over the conjunction of several lists of atoms (no copy of them is made).
+FeasibleResult find_point(int num_vars, std::span<const std::span<const LinAtom>> parts,
+                          PointKind kind = PointKind::Any);
 
 struct MaxResult {
   enum class Status : std::uint8_t { Infeasible, Unbounded, Optimal };
@@ -96,12 +101,26 @@ struct MaxResult {
 /// sup { objective(w) : atoms } computed exactly. Strict atoms are relaxed to their closure,
 /// which has the same supremum whenever the strict set is nonempty (the caller's business).
 MaxResult maximize(int num_vars, std::span<const LinAtom> atoms, const LinExpr& objective);
+MaxResult maximize(int num_vars, std::span<const std::span<const LinAtom>> parts,
+                   const LinExpr& objective);
+
+/// A cheap exact upper bound of `objective` over the set, from the box the one-variable
+/// constraints span (no LP): `empty` when that box (or a constraint over it) is empty, `upper`
+/// unset when the box does not bound the objective. Never below the true supremum.
+struct BoundResult {
+  bool empty = false;
+  std::optional<Rational> upper;
+};
+BoundResult box_upper_bound(int num_vars, std::span<const LinAtom> atoms, const LinExpr& objective);
+BoundResult box_upper_bound(int num_vars, std::span<const std::span<const LinAtom>> parts,
+                            const LinExpr& objective);
 
 /// Counters of the decision procedure (for benchmarks and tests): how many systems the presolve
 /// settled and how many reached CGAL. Thread-local.
 struct LpStats {
   long long systems = 0;
   long long presolved = 0;
+  long long filtered = 0;  // settled by the verified floating-point filter
   long long cgal_calls = 0;
 };
 LpStats& lp_stats();

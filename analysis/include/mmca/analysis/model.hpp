@@ -3,7 +3,9 @@
 // and the set of states in which it can be (section 5 of the language: may-semantics).
 //
 // Entry set of node N (a union of DomainCells):
-//   - for the initial node: the VERIFY INIT box intersected with the declared ranges;
+//   - for the initial node: the VERIFY INIT box intersected with the declared ranges (a variable
+//     without INIT: its whole range; when the node's invariant reads such a variable, the
+//     initial set is also intersected with the invariant: runs are assumed to start inside it);
 //   - for every transition M --e--> N: the states z in ranges ∩ Inv_M ∩ guard_e;
 //   then the entry resets of N: x_i := R_i(z) for a reset variable, x_i := z_i for the others.
 // Domain of N (where it can be while active): the entry set with every variable that flows in N
@@ -34,6 +36,9 @@ struct DomainCell {
   int source_node = -1;   // node the cell was entered from; -1 for the VERIFY initial set
   int source_event = -1;  // event of source_node
   bool exact = true;      // no constraint was dropped
+  /// The initial set intersected with the initial node's invariant because the invariant reads
+  /// a variable without a VERIFY INIT range (the run is assumed to start inside it).
+  bool assumed_invariant = false;
 
   /// Appends a base variable with optional bounds; returns its index.
   int add_base(const std::optional<ir::Range>& range);

@@ -1,0 +1,17 @@
+# analysis_tests: the exact LP layer against independent oracles, predicates to DNF, every
+# finding kind on small automata whose answers are known by hand (and a near case without it),
+# the nonlinear procedures, the renderers (SARIF structure), and `mmca verify`/`mmca guards`
+# end to end.
+mmca_add_test_suite(analysis_tests
+  SOURCES
+    test_linear.cpp
+    test_predicate.cpp
+    test_discrete.cpp
+    test_guards.cpp
+    test_nonlinear.cpp
+    test_render.cpp
+    test_cli.cpp
+  LIBS mmca::analysis mmca::compiler)
+if(TARGET mmca)
+  add_dependencies(analysis_tests mmca)
+endif()

@@ -1,0 +1,170 @@
+// `mmca verify` and `mmca guards` end to end: exit codes, JSON, SARIF and the JUnit report.
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "specs.hpp"
+
+void check_sarif_log(const nlohmann::json& log);  // test_render.cpp
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Run {
+  int code = -1;
+  std::string out;
+};
+
+Run run(const std::string& args) {
+  const std::string cmd = std::string(MMCA_EXE) + " " + args + " 2>/dev/null";
+  Run r;
+  FILE* p = popen(cmd.c_str(), "r");
+  REQUIRE(p);
+  char buf[4096];
+  std::size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string write_spec(const std::string& name, const std::string& text) {
+  const fs::path dir = fs::path(MMCA_BINARY_DIR) / "analysis_cli";
+  fs::create_directories(dir);
+  const fs::path file = dir / name;
+  std::ofstream(file) << text;
+  return file.string();
+}
+
+const char* kHeader =
+    "INTERFACE Sim\n  CHANNEL s[1] : m RATE 100 Hz;\nEND\nINTERFACE = Sim;\n"
+    "INITNODE = A;\n";
+
+// clean: one event, a half-space guard, nothing to report
+const char* kClean = R"(PRIMITIVE T
+  VAR x : m IN [0, 10];
+  FLOW x' = 1 m/s;
+  INVARIANT x <= 5 m;
+  EVENT Done WHEN x >= 5 m;
+END
+BEGIN  NAME = A;  TYPE = T;  TRANSITION[Done] = End;  END
+)";
+
+// a warning only (overlap)
+const char* kWarning = R"(PRIMITIVE T
+  VAR x : m IN [0, 10];
+  VAR y : m IN [0, 10];
+  EVENT Left WHEN x + y <= 4 m;
+  EVENT Right WHEN x - y >= 1 m;
+END
+BEGIN  NAME = A;  TYPE = T;  TRANSITION[Left] = End;  TRANSITION[Right] = End;  END
+)";
+
+// an error finding (blocking)
+const char* kError = R"(PRIMITIVE T
+  VAR x : m IN [0, 10];
+  VAR y : m IN [0, 10];
+  FLOW x' = 1 m/s;
+  INVARIANT x <= 5 m;
+  EVENT Out WHEN x >= 5 m AND y >= 3 m;
+END
+BEGIN  NAME = A;  TYPE = T;  TRANSITION[Out] = End;  END
+)";
+
+}  // namespace
+
+TEST_CASE("mmca verify gates with the documented exit codes", "[cli]") {
+  const std::string clean = write_spec("clean.mmca", std::string(kHeader) + kClean);
+  const std::string warn = write_spec("warn.mmca", std::string(kHeader) + kWarning);
+  const std::string err = write_spec("err.mmca", std::string(kHeader) + kError);
+  const std::string broken =
+      write_spec("broken.mmca", std::string(kHeader) + "BEGIN NAME = A; END\n");
+  CHECK(run("verify " + clean).code == 0);
+  CHECK(run("verify " + warn).code == 0);
+  CHECK(run("verify --werror " + warn).code == 1);
+  CHECK(run("verify --werror " + clean).code == 0);
+  CHECK(run("verify " + err).code == 1);
+  CHECK(run("verify " + broken).code == 1);                                // compile error
+  CHECK(run("verify /nonexistent/spec.mmca").code == 2);                   // I/O
+  CHECK(run("verify --format yaml " + clean).code == 2);                   // usage
+  CHECK(run("verify").code == 2);                                          // usage: no SPEC
+  CHECK(run("verify --junit /nonexistent/dir/r.xml " + clean).code == 2);  // cannot write
+  CHECK(run("guards " + warn).code == 0);
+  CHECK(run("guards " + err).code == 1);
+  CHECK(run("guards --werror " + warn).code == 1);
+  CHECK(run("guards /nonexistent.mmca").code == 2);
+}
+
+TEST_CASE("mmca verify --format json lists findings with the documented keys", "[cli]") {
+  const std::string warn = write_spec("warn.mmca", std::string(kHeader) + kWarning);
+  const Run r = run("verify --format json " + warn);
+  REQUIRE(r.code == 0);
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  CHECK(j["command"] == "verify");
+  CHECK(j["gate"] == "passed");
+  REQUIRE(j["findings"].size() == 1);
+  const auto& f = j["findings"][0];
+  CHECK(f["kind"] == "overlap");
+  CHECK(f["severity"] == "warning");
+  CHECK(f["node"] == "A");
+  CHECK(f["events"] == nlohmann::json::array({"Left", "Right"}));
+  const double x = f["witness"]["x"], y = f["witness"]["y"];
+  CHECK(x + y <= 4.0);  // the witness satisfies both guards (by hand)
+  CHECK(x - y >= 1.0);
+  CHECK(f["location"]["line"] == 12);  // the TRANSITION[Left] line
+  CHECK(j["passes"].size() == 2);
+}
+
+TEST_CASE("mmca verify --format sarif prints a valid SARIF 2.1.0 log", "[cli][sarif]") {
+  const std::string err = write_spec("err.mmca", std::string(kHeader) + kError);
+  const Run r = run("verify --format sarif " + err);
+  CHECK(r.code == 1);
+  const nlohmann::json log = nlohmann::json::parse(r.out);
+  check_sarif_log(log);
+  bool blocking = false;
+  for (const auto& res : log["runs"][0]["results"]) blocking |= res["ruleId"] == "blocking";
+  CHECK(blocking);
+}
+
+TEST_CASE("mmca verify --junit writes a testcase per pass and per property", "[cli][junit]") {
+  const std::string door =
+      std::string(MMCA_SOURCE_DIR) + "/examples/door_opening/door_verified.mmca";
+  const fs::path xml = fs::path(MMCA_BINARY_DIR) / "analysis_cli" / "door.junit.xml";
+  fs::create_directories(xml.parent_path());
+  fs::remove(xml);
+  const Run r = run("verify " + door + " --junit " + xml.string());
+  CHECK(r.code == 0);
+  std::ifstream in(xml);
+  REQUIRE(in);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string s = ss.str();
+  INFO(s);
+  CHECK(s.rfind("<?xml version=\"1.0\" encoding=\"UTF-8\"?>", 0) == 0);
+  CHECK(s.find("<testsuites") != std::string::npos);
+  CHECK(s.find("name=\"compile\"") != std::string::npos);
+  CHECK(s.find("name=\"discrete\"") != std::string::npos);
+  CHECK(s.find("name=\"guards\"") != std::string::npos);
+  CHECK(s.find("name=\"SAFE &quot;never pull before the grip&quot;: NOT (Pull AND g &lt; 1)\"") !=
+        std::string::npos);
+  CHECK(s.find("<skipped message=\"not checked: ") != std::string::npos);  // REACH, SWEEP
+  CHECK(s.find("tests=\"6\"") != std::string::npos);  // compile + 2 passes + 3 properties
+  CHECK(s.find("failures=\"0\"") != std::string::npos);
+  CHECK(s.find("skipped=\"2\"") != std::string::npos);
+
+  // a failing spec: the failing pass is a <failure>
+  const std::string err = write_spec("err.mmca", std::string(kHeader) + kError);
+  const fs::path xml2 = xml.parent_path() / "err.junit.xml";
+  CHECK(run("verify " + err + " --junit " + xml2.string()).code == 1);
+  std::ifstream in2(xml2);
+  std::stringstream s2;
+  s2 << in2.rdbuf();
+  CHECK(s2.str().find("<failure message=\"1 error finding(s)\"") != std::string::npos);
+  CHECK(s2.str().find("failures=\"1\"") != std::string::npos);  // only the guards pass fails
+}

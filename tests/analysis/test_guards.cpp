@@ -1,0 +1,254 @@
+// The guard pass: for every finding kind a small automaton that has it (answer known by hand)
+// and a near one that must not. Witnesses are checked by evaluating the IR's own guards.
+#include <cmath>
+
+#include "specs.hpp"
+
+using namespace mmca;
+using namespace mmca::analysis;
+using namespace mmca::analysis::test;
+
+namespace {
+
+std::string header(double rate_hz) {
+  return "INTERFACE Sim\n  CHANNEL s[1] : m RATE " + std::to_string(rate_hz) +
+         " Hz;\nEND\nINTERFACE = Sim;\nINITNODE = A;\n";
+}
+
+// One node A of a type with two variables x, y in [0, 10] m, the given body, and the events
+// mapped to End.
+std::string one_node(const std::string& body, const std::vector<std::string>& events,
+                     double rate_hz = 100) {
+  std::string s = header(rate_hz) +
+                  "PRIMITIVE T\n  VAR x : m IN [0, 10];\n  VAR y : m IN [0, 10];\n" + body +
+                  "END\nBEGIN\n  NAME = A;\n  TYPE = T;\n";
+  for (const std::string& e : events) s += "  TRANSITION[" + e + "] = End;\n";
+  return s + "END\n";
+}
+
+VerifyReport guards_only(const ir::Program& p, const AnalysisOptions& o = {}) {
+  std::vector<std::unique_ptr<Pass>> passes;
+  passes.push_back(std::make_unique<GuardPass>());
+  return run_verify(p, o, passes);
+}
+
+}  // namespace
+
+TEST_CASE("overlapping half-planes: a witness that satisfies both guards", "[guards][overlap]") {
+  const ir::Program p = compile(one_node(
+      "  FLOW x' = 1 m/s;\n  EVENT Left WHEN x + y <= 4 m;\n  EVENT Right WHEN x - y >= 1 m;\n",
+      {"Left", "Right"}));
+  const VerifyReport r = guards_only(p);
+  INFO(dump(r));
+  const auto ov = of_kind(r, FindingKind::Overlap);
+  REQUIRE(ov.size() == 1);
+  CHECK(ov[0].events == std::vector<std::string>{"Left", "Right"});
+  CHECK(ov[0].severity == dsl::Severity::Warning);
+  const std::vector<double> x = state_of(p, ov[0]);
+  CHECK(holds(*event(p, "A", "Left").guard, x));
+  CHECK(holds(*event(p, "A", "Right").guard, x));
+  CHECK(x[0] >= 0);  // inside the declared ranges
+  CHECK(x[1] >= 0);
+
+  // Near case: x + y <= 4 and x + y >= 4.5 are disjoint.
+  const ir::Program q = compile(one_node(
+      "  FLOW x' = 1 m/s;\n  EVENT Left WHEN x + y <= 4 m;\n  EVENT Right WHEN x + y >= 4.5 m;\n",
+      {"Left", "Right"}));
+  const VerifyReport s = guards_only(q);
+  INFO(dump(s));
+  CHECK(of_kind(s, FindingKind::Overlap).empty());
+  CHECK(of_kind(s, FindingKind::Unknown).empty());
+}
+
+TEST_CASE("guards touching in exactly one point overlap there", "[guards][overlap]") {
+  const ir::Program p = compile(one_node(
+      "  EVENT Low WHEN x <= 1 m AND y <= 1 m;\n  EVENT High WHEN x >= 1 m AND y >= 1 m;\n",
+      {"Low", "High"}));
+  const VerifyReport r = guards_only(p);
+  INFO(dump(r));
+  const auto ov = of_kind(r, FindingKind::Overlap);
+  REQUIRE(ov.size() == 1);
+  const std::vector<double> x = state_of(p, ov[0]);
+  CHECK(x[0] == 1.0);  // the only common point, exactly
+  CHECK(x[1] == 1.0);
+  for (const WitnessValue& w : ov[0].witness) CHECK(w.exact == "1");
+  CHECK(holds(*event(p, "A", "Low").guard, x));
+  CHECK(holds(*event(p, "A", "High").guard, x));
+
+  // Near case: y > 1 strictly removes the common point.
+  const ir::Program q = compile(
+      one_node("  EVENT Low WHEN x <= 1 m AND y <= 1 m;\n  EVENT High WHEN x >= 1 m AND y > 1 m;\n",
+               {"Low", "High"}));
+  const VerifyReport s = guards_only(q);
+  INFO(dump(s));
+  CHECK(of_kind(s, FindingKind::Overlap).empty());
+
+  // A slanted touch: x + y <= 2 and x - y >= 0 and y >= 1 meet only at (1, 1).
+  const ir::Program t = compile(
+      one_node("  EVENT Low WHEN x + y <= 2 m;\n  EVENT High WHEN x - y >= 0 m AND y >= 1 m;\n",
+               {"Low", "High"}));
+  const auto tv = of_kind(guards_only(t), FindingKind::Overlap);
+  REQUIRE(tv.size() == 1);
+  CHECK(state_of(t, tv[0]) == std::vector<double>{1.0, 1.0});
+}
+
+TEST_CASE("a guard dead within the invariant", "[guards][dead_guard]") {
+  const ir::Program p = compile(one_node(
+      "  FLOW x' = 1 m/s;\n  INVARIANT x <= 5 m;\n  EVENT Late WHEN x >= 6 m;\n", {"Late"}));
+  const VerifyReport r = guards_only(p);
+  INFO(dump(r));
+  const auto dead = of_kind(r, FindingKind::DeadGuard);
+  REQUIRE(dead.size() == 1);
+  CHECK(dead[0].events == std::vector<std::string>{"Late"});
+  CHECK(dead[0].node == "A");
+
+  // Near case: x >= 5 touches the invariant's boundary: alive (and then nothing blocks).
+  const ir::Program q = compile(one_node(
+      "  FLOW x' = 1 m/s;\n  INVARIANT x <= 5 m;\n  EVENT Late WHEN x >= 5 m;\n", {"Late"}));
+  const VerifyReport s = guards_only(q);
+  INFO(dump(s));
+  CHECK(of_kind(s, FindingKind::DeadGuard).empty());
+  CHECK(of_kind(s, FindingKind::Blocking).empty());
+  CHECK(s.findings.empty());
+}
+
+TEST_CASE("a blocking invariant: outward flow on the boundary, no guard", "[guards][blocking]") {
+  const ir::Program p = compile(one_node(
+      "  FLOW x' = 1 m/s;\n  INVARIANT x <= 5 m;\n  EVENT Out WHEN x >= 5 m AND y >= 3 m;\n",
+      {"Out"}));
+  const VerifyReport r = guards_only(p);
+  INFO(dump(r));
+  const auto b = of_kind(r, FindingKind::Blocking);
+  REQUIRE(b.size() == 1);
+  CHECK(b[0].severity == dsl::Severity::Error);
+  const std::vector<double> x = state_of(p, b[0]);
+  CHECK(x[0] == 5.0);                                  // on the boundary
+  CHECK(holds(*p.nodes[0].invariant, x));              // ... of the invariant
+  CHECK_FALSE(holds(*event(p, "A", "Out").guard, x));  // and no guard holds
+  CHECK(gate_fails(r));
+
+  // Near case 1: the guard covers the whole boundary.
+  const VerifyReport s = guards_only(compile(one_node(
+      "  FLOW x' = 1 m/s;\n  INVARIANT x <= 5 m;\n  EVENT Out WHEN x >= 5 m;\n", {"Out"})));
+  INFO(dump(s));
+  CHECK(of_kind(s, FindingKind::Blocking).empty());
+  // Near case 2: the flow points inward at x = 5.
+  const VerifyReport t = guards_only(compile(one_node(
+      "  FLOW x' = -1 m/s;\n  INVARIANT x <= 5 m;\n  EVENT Out WHEN x >= 5 m AND y >= 3 m;\n",
+      {"Out"})));
+  INFO(dump(t));
+  CHECK(of_kind(t, FindingKind::Blocking).empty());
+}
+
+TEST_CASE("an entry reset outside the invariant", "[guards][entry_invariant]") {
+  auto spec = [](double reset) {
+    return header(100) + R"(
+PRIMITIVE Go
+  VAR x : m IN [0, 10];
+  FLOW x' = 1 m/s;
+  EVENT Next WHEN x >= 1 m;
+END
+PRIMITIVE Hold
+  VAR x : m IN [0, 10];
+  ENTRY x = )" +
+           std::to_string(reset) +
+           R"( m;
+  FLOW x' = -1 m/s;
+  INVARIANT x <= 5 m;
+  EVENT Done WHEN x <= 0 m;
+END
+BEGIN  NAME = A;  TYPE = Go;  TRANSITION[Next] = B;  END
+BEGIN  NAME = B;  TYPE = Hold;  TRANSITION[Done] = End;  END
+)";
+  };
+  const ir::Program p = compile(spec(7));
+  const VerifyReport r = guards_only(p);
+  INFO(dump(r));
+  const auto e = of_kind(r, FindingKind::EntryInvariant);
+  REQUIRE(e.size() == 1);
+  CHECK(e[0].node == "B");
+  CHECK(e[0].severity == dsl::Severity::Error);
+  CHECK(e[0].events == std::vector<std::string>{"Next"});
+  const std::vector<double> x = state_of(p, e[0]);
+  CHECK(x[0] == 7.0);
+  CHECK_FALSE(holds(*p.nodes[1].invariant, x));
+
+  const VerifyReport s = guards_only(compile(spec(3)));
+  INFO(dump(s));
+  CHECK(of_kind(s, FindingKind::EntryInvariant).empty());
+}
+
+TEST_CASE("a 1 cm guard band crossed at 5 m/s: skipped at 200 Hz, not at 1 kHz",
+          "[guards][sample_skip]") {
+  auto spec = [](double rate) {
+    return header(rate) + R"(
+PRIMITIVE Sweep
+  VAR x : m IN [0, 2];
+  FLOW x' = 5 m/s;
+  EVENT Hit WHEN abs(x - 1 m) <= 0.005 m;
+END
+BEGIN  NAME = A;  TYPE = Sweep;  TRANSITION[Hit] = End;  END
+)";
+  };
+  const VerifyReport r = guards_only(compile(spec(200)));
+  INFO(dump(r));
+  const auto s = of_kind(r, FindingKind::SampleSkip);
+  REQUIRE(s.size() == 1);
+  // the numbers: 0.01 m band, 5 m/s, a 5 ms period covers 0.025 m > 0.01 m
+  CHECK(s[0].message.find("0.01 m wide") != std::string::npos);
+  CHECK(s[0].message.find("5 m/s") != std::string::npos);
+  CHECK(s[0].message.find("200 Hz") != std::string::npos);
+  CHECK(s[0].message.find("0.005 s") != std::string::npos);
+  CHECK(s[0].message.find("0.025 m") != std::string::npos);
+  CHECK(r.findings.size() == 1);
+
+  const VerifyReport k = guards_only(compile(spec(1000)));
+  INFO(dump(k));
+  CHECK(of_kind(k, FindingKind::SampleSkip).empty());
+  // the rate can be overridden: 1 kHz data, checked at 200 Hz
+  AnalysisOptions slow;
+  slow.rate_hz = 200;
+  CHECK(of_kind(guards_only(compile(spec(1000)), slow), FindingKind::SampleSkip).size() == 1);
+}
+
+TEST_CASE("SAFE decided by the domain; a counterexample in the initial set", "[guards][verify]") {
+  const std::string base = header(100) + R"(
+PRIMITIVE Go
+  VAR x : m IN [0, 10];
+  FLOW x' = 1 m/s;
+  INVARIANT x <= 4 m;
+  EVENT Next WHEN x >= 4 m;
+END
+BEGIN  NAME = A;  TYPE = Go;  TRANSITION[Next] = End;  END
+VERIFY
+  INIT x IN [0, 1];
+)";
+  const VerifyReport ok = analyze(compile(base + "  SAFE x <= 4 m;\nEND\n"));
+  REQUIRE(ok.properties.size() == 1);
+  CHECK(ok.properties[0].status == PropertyStatus::Passed);
+  const VerifyReport bad = analyze(compile(base + "  SAFE \"small\": x <= 0.5 m;\nEND\n"));
+  REQUIRE(bad.properties.size() == 1);
+  CHECK(bad.properties[0].status == PropertyStatus::Failed);
+  REQUIRE(bad.properties[0].witness.size() == 1);
+  CHECK(bad.properties[0].witness[0].value > 0.5);
+  CHECK(bad.properties[0].witness[0].value <= 1.0);
+  CHECK(gate_fails(bad));
+  // reachable but the domain admits a violation later in time: not checked (not "passed")
+  const VerifyReport later = analyze(compile(base + "  SAFE x <= 2 m;\nEND\n"));
+  CHECK(later.properties[0].status == PropertyStatus::NotChecked);
+}
+
+TEST_CASE("the door sample has exactly one finding", "[guards][door]") {
+  compiler::CompileResult c = compiler::compile_file(std::string(MMCA_SOURCE_DIR) +
+                                                     "/examples/door_opening/door_verified.mmca");
+  REQUIRE(c.program);
+  const VerifyReport r = analyze(*c.program);
+  INFO(dump(r));
+  REQUIRE(r.findings.size() == 1);
+  CHECK(r.findings[0].kind == FindingKind::Zeno);
+  REQUIRE(r.properties.size() == 3);
+  CHECK(r.properties[0].status == PropertyStatus::Passed);      // never pull before the grip
+  CHECK(r.properties[1].status == PropertyStatus::NotChecked);  // REACH End WITHIN 30 s
+  CHECK(r.properties[2].status == PropertyStatus::NotChecked);  // SWEEP
+  CHECK_FALSE(gate_fails(r));
+}

@@ -1,0 +1,170 @@
+// The exact LP layer against independent oracles: hand-solved systems, and a brute-force
+// vertex enumeration in exact rationals for random 2-D programs.
+#include <catch2/catch.hpp>
+
+#include <random>
+
+#include "mmca/analysis/linear.hpp"
+
+using namespace mmca::analysis;
+
+namespace {
+
+LinAtom le(std::vector<Rational> a, Rational b) {  // a.w <= b
+  LinExpr e;
+  e.coeff = std::move(a);
+  e.constant = -b;
+  return {e, Rel::Le};
+}
+LinAtom lt(std::vector<Rational> a, Rational b) {
+  LinAtom x = le(std::move(a), b);
+  x.rel = Rel::Lt;
+  return x;
+}
+LinAtom eq(std::vector<Rational> a, Rational b) {
+  LinAtom x = le(std::move(a), b);
+  x.rel = Rel::Eq;
+  return x;
+}
+
+}  // namespace
+
+TEST_CASE("doubles convert to rationals exactly and back", "[linear]") {
+  CHECK(to_rational(0.5) == Rational(1, 2));
+  // 0.1 is the dyadic 3602879701896397 / 2^55
+  CHECK(to_rational(0.1) == Rational("3602879701896397/36028797018963968"));
+  CHECK(to_double(to_rational(0.1)) == 0.1);
+  CHECK(to_double(Rational(1, 3)) == 1.0 / 3.0);  // nearest double
+  CHECK(to_double(Rational(2, 3)) == 2.0 / 3.0);
+  CHECK_THROWS(to_rational(std::numeric_limits<double>::infinity()));
+}
+
+TEST_CASE("touching half-lines meet in exactly one point", "[linear]") {
+  // x <= 1 and x >= 1: the point 1; x < 1 and x >= 1: empty
+  const LinAtom a = le({1}, 1), b = le({-1}, -1);
+  const FeasibleResult r = find_point(1, std::vector<LinAtom>{a, b});
+  REQUIRE(r.feasible);
+  CHECK(r.point[0] == 1);
+  CHECK_FALSE(find_point(1, std::vector<LinAtom>{lt({1}, 1), b}).feasible);
+}
+
+TEST_CASE("multi-variable touching and strict systems go through CGAL exactly", "[linear]") {
+  // x + y <= 1, x - y >= 1/3 (i.e. -x + y <= -1/3), x + 2y >= 1  -> one point? solve by hand:
+  // with x + y = 1 and x + 2y = 1: y = 0, x = 1; x - y = 1 >= 1/3 holds -> feasible
+  std::vector<LinAtom> s{le({1, 1}, 1), le({-1, 1}, Rational(-1, 3)), le({-1, -2}, -1)};
+  const FeasibleResult r = find_point(2, s);
+  REQUIRE(r.feasible);
+  for (const LinAtom& a : s) CHECK(a.holds(r.point));
+  // x + y < 1 and x + y >= 1: empty although the closure is not
+  CHECK_FALSE(find_point(2, std::vector<LinAtom>{lt({1, 1}, 1), le({-1, -1}, -1)}).feasible);
+  // x + y <= 1 and x + y >= 1 and x - y == 1/3: the single point (2/3, 1/3)
+  std::vector<LinAtom> p{le({1, 1}, 1), le({-1, -1}, -1), eq({1, -1}, Rational(1, 3))};
+  const FeasibleResult q = find_point(2, p);
+  REQUIRE(q.feasible);
+  CHECK(q.point[0] == Rational(2, 3));
+  CHECK(q.point[1] == Rational(1, 3));
+  // three half-planes around an empty triangle: x >= 0, y >= 0, x + y <= -1/1000
+  CHECK_FALSE(find_point(2, std::vector<LinAtom>{le({-1, 0}, 0), le({0, -1}, 0),
+                                                 le({1, 1}, Rational(-1, 1000))})
+                  .feasible);
+}
+
+TEST_CASE("a central point keeps a margin from every inequality", "[linear]") {
+  // 0 <= x <= 4, 0 <= y <= 4, x + y <= 6: maximal common slack 1 (capped) -> every slack >= 1
+  std::vector<LinAtom> s{le({-1, 0}, 0), le({1, 0}, 4), le({0, -1}, 0), le({0, 1}, 4),
+                         le({1, 1}, 6)};
+  const FeasibleResult r = find_point(2, s, PointKind::Central);
+  REQUIRE(r.feasible);
+  for (const LinAtom& a : s) CHECK(-a.e.eval(r.point) >= 1);
+}
+
+TEST_CASE("maximize matches a hand-solved LP", "[linear]") {
+  // max x + y  s.t. x + 2y <= 4, 3x + y <= 6, x, y >= 0: optimum (8/5, 6/5), value 14/5
+  std::vector<LinAtom> s{le({1, 2}, 4), le({3, 1}, 6), le({-1, 0}, 0), le({0, -1}, 0)};
+  LinExpr obj;
+  obj.coeff = {1, 1};
+  const MaxResult m = maximize(2, s, obj);
+  REQUIRE(m.status == MaxResult::Status::Optimal);
+  CHECK(m.value == Rational(14, 5));
+  CHECK(m.point[0] == Rational(8, 5));
+  CHECK(m.point[1] == Rational(6, 5));
+  // max x - y over x, y >= 0 is unbounded (x grows); max -x - y is 0 at the origin
+  obj.coeff = {1, -1};
+  CHECK(maximize(2, std::vector<LinAtom>{le({-1, 0}, 0), le({0, -1}, 0)}, obj).status ==
+        MaxResult::Status::Unbounded);
+  obj.coeff = {-1, -1};
+  const MaxResult z =
+      maximize(2, std::vector<LinAtom>{le({-1, 0}, 0), le({0, -1}, 0), le({1, 1}, 5)}, obj);
+  REQUIRE(z.status == MaxResult::Status::Optimal);
+  CHECK(z.value == 0);
+  obj.coeff = {1, 0};
+  CHECK(maximize(2, std::vector<LinAtom>{le({-1, 0}, 0)}, obj).status ==
+        MaxResult::Status::Unbounded);
+}
+
+// Brute force: the maximum of a bounded 2-D LP is attained at a vertex, an intersection of two
+// constraint lines; enumerate all of them in exact rationals.
+TEST_CASE("random 2-D programs agree with exact vertex enumeration", "[linear]") {
+  std::mt19937 rng(20240601);
+  std::uniform_int_distribution<int> coef(-6, 6);
+  int feasible_count = 0;
+  for (int trial = 0; trial < 150; ++trial) {
+    std::vector<LinAtom> s{le({1, 0}, 10), le({-1, 0}, 10), le({0, 1}, 10), le({0, -1}, 10)};
+    const int m = 2 + trial % 4;
+    for (int i = 0; i < m; ++i) {
+      Rational rhs(coef(rng), 1 + trial % 3);
+      rhs.canonicalize();  // mpq_class(num, den) does not reduce
+      s.push_back(le({Rational(coef(rng)), Rational(coef(rng))}, rhs));
+    }
+    LinExpr obj;
+    obj.coeff = {Rational(coef(rng)), Rational(coef(rng))};
+
+    bool any = false;
+    Rational best = 0;
+    for (std::size_t i = 0; i < s.size(); ++i)
+      for (std::size_t j = i + 1; j < s.size(); ++j) {
+        const Rational a = s[i].e.at(0), b = s[i].e.at(1), c = -s[i].e.constant;
+        const Rational d = s[j].e.at(0), e = s[j].e.at(1), f = -s[j].e.constant;
+        const Rational det = a * e - b * d;
+        if (det == 0) continue;
+        const std::vector<Rational> v{(c * e - b * f) / det, (a * f - c * d) / det};
+        bool ok = true;
+        for (const LinAtom& k : s) ok = ok && k.holds(v);
+        if (!ok) continue;
+        const Rational val = obj.eval(v);
+        if (!any || val > best) best = val;
+        any = true;
+      }
+    const FeasibleResult fr = find_point(2, s);
+    CHECK(fr.feasible == any);
+    if (fr.feasible)
+      for (const LinAtom& k : s) CHECK(k.holds(fr.point));
+    const MaxResult mr = maximize(2, s, obj);
+    if (!any) {
+      CHECK(mr.status == MaxResult::Status::Infeasible);
+      continue;
+    }
+    ++feasible_count;
+    REQUIRE(mr.status == MaxResult::Status::Optimal);
+    CHECK(mr.value == best);
+  }
+  CHECK(feasible_count > 20);  // the oracle was exercised on both sides
+}
+
+TEST_CASE("the presolve and CGAL are both exercised", "[linear]") {
+  const LpStats before = lp_stats();
+  find_point(1, std::vector<LinAtom>{le({1}, 1)});
+  // a general position system: the verified floating-point filter settles it
+  std::vector<LinAtom> s{le({1, 1}, 1), le({-1, 1}, Rational(-1, 3)), le({-1, -2}, -1)};
+  CHECK(find_point(2, s).feasible);
+  // a single point (1/2, 1/2) cut out by four inequalities: no slack, so CGAL decides it
+  std::vector<LinAtom> point{le({1, 1}, 1), le({-1, -1}, -1), le({1, -1}, 0), le({-1, 1}, 0)};
+  const FeasibleResult r = find_point(2, point);
+  REQUIRE(r.feasible);
+  CHECK(r.point[0] == Rational(1, 2));
+  CHECK(r.point[1] == Rational(1, 2));
+  const LpStats after = lp_stats();
+  CHECK(after.presolved > before.presolved);
+  CHECK(after.filtered > before.filtered);
+  CHECK(after.cgal_calls > before.cgal_calls);
+}
