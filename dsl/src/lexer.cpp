@@ -196,20 +196,15 @@ std::string string_value(std::string_view text) {
   return out;
 }
 
-TokenBuffer lex(const SourceManager& sources, FileId file, DiagnosticEngine& diagnostics) {
-  TokenBuffer buffer;
-  buffer.file = file;
-  buffer.text = sources.text(file);
-  const std::string_view t = buffer.text;
+Lexer::Lexer(const SourceManager& sources, FileId file, DiagnosticEngine& diagnostics)
+    : file_(file), text_(sources.text(file)), diag_(diagnostics) {}
+
+Token Lexer::next() {
+  const std::string_view t = text_;
   const std::uint32_t n = static_cast<std::uint32_t>(t.size());
-  buffer.tokens.reserve(n / 4 + 1);  // a typical spec has one token per ~5 bytes
-
-  auto push = [&](TokenKind kind, std::uint32_t begin, std::uint32_t end) {
-    buffer.tokens.push_back({kind, begin, end - begin});
-  };
-  auto range = [&](std::uint32_t b, std::uint32_t e) { return SourceRange{file, b, e}; };
-
-  std::uint32_t i = 0;
+  auto range = [&](std::uint32_t b, std::uint32_t e) { return SourceRange{file_, b, e}; };
+  DiagnosticEngine& diagnostics = diag_;
+  std::uint32_t& i = pos_;
   while (i < n) {
     const char c = t[i];
     if (is_space(c)) {
@@ -225,8 +220,7 @@ TokenBuffer lex(const SourceManager& sources, FileId file, DiagnosticEngine& dia
       while (i < n && is_ident_char(t[i])) ++i;
       TokenKind kind = TokenKind::Identifier;
       keyword_kind(t.substr(start, i - start), kind);
-      push(kind, start, i);
-      continue;
+      return {kind, start, i - start};
     }
     if (is_digit(c)) {
       while (i < n && is_digit(t[i])) ++i;
@@ -250,8 +244,7 @@ TokenBuffer lex(const SourceManager& sources, FileId file, DiagnosticEngine& dia
         // else: "2eV" and the like — the number ends before the letter; the parser sees an
         // identifier next (an unknown unit).
       }
-      push(TokenKind::Number, start, i);
-      continue;
+      return {TokenKind::Number, start, i - start};
     }
     if (c == '"') {
       ++i;
@@ -278,8 +271,7 @@ TokenBuffer lex(const SourceManager& sources, FileId file, DiagnosticEngine& dia
       if (!closed)
         diagnostics.report(DiagKind::UnterminatedString, range(start, start + 1),
                            "missing terminating '\"' character");
-      push(TokenKind::String, start, i);
-      continue;
+      return {TokenKind::String, start, i - start};
     }
     TokenKind kind = TokenKind::Eof;
     std::uint32_t len = 1;
@@ -355,9 +347,8 @@ TokenBuffer lex(const SourceManager& sources, FileId file, DiagnosticEngine& dia
         break;
     }
     if (kind != TokenKind::Eof) {
-      push(kind, start, start + len);
       i += len;
-      continue;
+      return {kind, start, len};
     }
     // A run of characters that start no token: one report for the run.
     ++i;
@@ -375,7 +366,21 @@ TokenBuffer lex(const SourceManager& sources, FileId file, DiagnosticEngine& dia
     }
     diagnostics.report(DiagKind::InvalidCharacter, range(start, i), message);
   }
-  push(TokenKind::Eof, n, n);
+  return {TokenKind::Eof, n, 0};
+}
+
+TokenBuffer lex(const SourceManager& sources, FileId file, DiagnosticEngine& diagnostics) {
+  TokenBuffer buffer;
+  buffer.file = file;
+  buffer.text = sources.text(file);
+  // Reserving is free (pages are touched only when written): never reallocate for a typical
+  // spec, which has one token per 5 to 6 bytes.
+  buffer.tokens.reserve(buffer.text.size() / 3 + 16);
+  Lexer lexer(sources, file, diagnostics);
+  for (;;) {
+    buffer.tokens.push_back(lexer.next());
+    if (buffer.tokens.back().kind == TokenKind::Eof) break;
+  }
   return buffer;
 }
 

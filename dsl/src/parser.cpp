@@ -1,6 +1,7 @@
 #include "mmca/dsl/parser.hpp"
 
 #include <charconv>
+#include <iterator>
 #include <string>
 
 #include "mmca/dsl/lexer.hpp"
@@ -74,15 +75,18 @@ bool is_statement_start(Block b, TK k) {
 
 class Parser {
  public:
+  // Tokens come from a buffer lexed before, or straight from a lexer (no buffer at all).
   Parser(const TokenBuffer& tokens, DiagnosticEngine& diagnostics)
-      : tb_(tokens), toks_(tokens.tokens), diag_(diagnostics) {}
+      : file_(tokens.file), text_(tokens.text), buffer_(&tokens.tokens), diag_(diagnostics) {}
+  Parser(Lexer& lexer, DiagnosticEngine& diagnostics)
+      : file_(lexer.file()), text_(lexer.text()), lexer_(&lexer), diag_(diagnostics) {}
 
   ast::File parse_file() {
     ast::File f;
-    f.file = tb_.file;
+    f.file = file_;
     while (!at(TK::Eof)) {
       panic_ = false;
-      const std::size_t before = pos_;
+      const std::size_t before = consumed_;
       switch (kind()) {
         case TK::KwInterface:
           if (kind(1) == TK::Assign)
@@ -114,7 +118,7 @@ class Parser {
           while (!at(TK::Eof) && !is_item_start(kind())) advance();
           break;
       }
-      if (pos_ == before) advance();  // never loop without progress
+      if (consumed_ == before) advance();  // never loop without progress
     }
     return f;
   }
@@ -127,18 +131,32 @@ class Parser {
 
  private:
   // ---- token access ---------------------------------------------------------------------------
-  const Token& cur() const { return toks_[pos_]; }
-  const Token& tok(std::size_t k) const {
-    const std::size_t i = pos_ + k;
-    return i < toks_.size() ? toks_[i] : toks_.back();
+  // A ring of lookahead tokens (the grammar needs two), filled from the source on demand.
+  // References returned by tok()/cur() stay valid until the next advance().
+  Token pull() const {
+    if (lexer_) return lexer_->next();
+    const auto& b = *buffer_;
+    if (next_ < b.size()) return b[next_++];
+    const auto n = static_cast<std::uint32_t>(text_.size());
+    return b.empty() ? Token{TK::Eof, n, 0} : b.back();  // a buffer always ends with Eof
   }
+  const Token& tok(std::size_t k) const {
+    while (count_ <= k) {
+      ring_[(head_ + count_) % kRing] = pull();
+      ++count_;
+    }
+    return ring_[(head_ + k) % kRing];
+  }
+  const Token& cur() const { return tok(0); }
   TK kind(std::size_t k = 0) const { return tok(k).kind; }
   bool at(TK k) const { return cur().kind == k; }
-  const Token& advance() {
-    const Token& t = toks_[pos_];
+  Token advance() {
+    const Token t = cur();
     if (t.kind != TK::Eof) {
       prev_end_ = t.end();
-      ++pos_;
+      head_ = (head_ + 1) % kRing;
+      --count_;
+      ++consumed_;
     }
     return t;
   }
@@ -147,9 +165,9 @@ class Parser {
     advance();
     return true;
   }
-  SourceRange range(const Token& t) const { return tb_.range(t); }
-  SourceRange from(std::uint32_t begin) const { return {tb_.file, begin, prev_end_}; }
-  std::string_view text(const Token& t) const { return tb_.spelling(t); }
+  SourceRange range(const Token& t) const { return {file_, t.offset, t.end()}; }
+  SourceRange from(std::uint32_t begin) const { return {file_, begin, prev_end_}; }
+  std::string_view text(const Token& t) const { return text_.substr(t.offset, t.length); }
 
   std::string describe(const Token& t) const {
     switch (t.kind) {
@@ -176,7 +194,7 @@ class Parser {
   }
   // At the end of the file, errors point just past the last token (not at a blank last line).
   SourceRange here() const {
-    if (at(TK::Eof)) return {tb_.file, prev_end_, prev_end_};
+    if (at(TK::Eof)) return {file_, prev_end_, prev_end_};
     return range(cur());
   }
   void error_here(std::string message) {
@@ -192,15 +210,15 @@ class Parser {
   // reported and treated as present, so the next line still parses.
   bool newline_before_current() const {
     const std::uint32_t b = prev_end_, e = cur().offset;
-    for (std::uint32_t i = b; i < e && i < tb_.text.size(); ++i)
-      if (tb_.text[i] == '\n' || tb_.text[i] == '\r') return true;
+    for (std::uint32_t i = b; i < e && i < text_.size(); ++i)
+      if (text_[i] == '\n' || text_[i] == '\r') return true;
     return false;
   }
   // Ends a statement; on failure skips to the next ';' or statement start of `block`.
   void end_statement(Block block, const char* context) {
     if (!panic_) {
       if (accept(TK::Semicolon)) return;
-      error(DiagKind::ExpectedToken, SourceRange{tb_.file, prev_end_, prev_end_},
+      error(DiagKind::ExpectedToken, SourceRange{file_, prev_end_, prev_end_},
             std::string("expected ';' ") + context + ", found " + describe(cur()));
       if (newline_before_current() || at(TK::KwEnd) || is_statement_start(block, kind()) ||
           is_item_start(kind())) {
@@ -229,7 +247,7 @@ class Parser {
     std::string found = describe(cur());
     if (is_keyword(kind())) found += " (a reserved keyword)";
     error_here(std::string("expected ") + what + ", found " + found);
-    out = {{}, SourceRange{tb_.file, cur().offset, cur().offset}};
+    out = {{}, SourceRange{file_, cur().offset, cur().offset}};
     return false;
   }
 
@@ -430,7 +448,7 @@ class Parser {
   ast::Expr make_error(std::uint32_t begin) {
     ast::Expr e;
     e.kind = ast::Expr::Kind::Error;
-    e.range = {tb_.file, begin, std::max(begin, prev_end_)};
+    e.range = {file_, begin, std::max(begin, prev_end_)};
     return e;
   }
   ast::Expr make_binary(ast::BinaryOp op, ast::Expr lhs, ast::Expr rhs) {
@@ -447,7 +465,7 @@ class Parser {
     ast::Expr e;
     e.kind = ast::Expr::Kind::Unary;
     e.unary = op;
-    e.range = {tb_.file, begin, arg.range.end};
+    e.range = {file_, begin, arg.range.end};
     e.args.push_back(std::move(arg));
     return e;
   }
@@ -696,7 +714,7 @@ class Parser {
           if (expect(TK::Assign, is_name ? "after 'NAME'" : "after 'TYPE'") &&
               parse_ident(field.value, is_name ? "the node's name" : "the node's type")) {
             field.range = from(begin);
-            (is_name ? n.names : n.types).push_back(field);
+            (is_name ? names_ : types_).push_back(field);
           }
           end_statement(Block::Node, is_name ? "after the node's name" : "after the node's type");
           break;
@@ -710,7 +728,7 @@ class Parser {
               expect(TK::Assign, "after 'TRANSITION[event]'") &&
               parse_ident(tr.target, "the target node's name")) {
             tr.range = from(begin);
-            n.transitions.push_back(tr);
+            transitions_.push_back(tr);
           }
           end_statement(Block::Node, "after the transition");
           break;
@@ -721,7 +739,7 @@ class Parser {
           if (expect(TK::Assign, "after the parameter name")) {
             p.value = parse_value();
             p.range = from(begin);
-            if (p.value.kind != ast::Value::Kind::Error) n.params.push_back(std::move(p));
+            if (p.value.kind != ast::Value::Kind::Error) params_.push_back(std::move(p));
           }
           end_statement(Block::Node, "after the parameter value");
           break;
@@ -734,6 +752,17 @@ class Parser {
           break;
       }
     }
+    // The items were collected in scratch vectors reused across nodes; each list is now
+    // allocated once at its final size (a spec of 100,000 nodes makes this count).
+    auto move_into = [](auto& scratch, auto& target) {
+      target.assign(std::make_move_iterator(scratch.begin()),
+                    std::make_move_iterator(scratch.end()));
+      scratch.clear();
+    };
+    move_into(names_, n.names);
+    move_into(types_, n.types);
+    move_into(transitions_, n.transitions);
+    move_into(params_, n.params);
     n.range = from(n.begin_range.begin);
     n.syntax_error = diag_.error_count() != errors_before;
     return n;
@@ -1033,13 +1062,22 @@ class Parser {
     return v;
   }
 
-  const TokenBuffer& tb_;
-  const std::vector<Token>& toks_;
+  static constexpr std::size_t kRing = 4;
+  FileId file_;
+  std::string_view text_;
+  Lexer* lexer_ = nullptr;
+  const std::vector<Token>* buffer_ = nullptr;
+  mutable std::size_t next_ = 0;  // next token of buffer_
+  mutable Token ring_[kRing];
+  mutable std::size_t head_ = 0, count_ = 0;
+  std::size_t consumed_ = 0;  // tokens consumed: the top-level loop checks it makes progress
   DiagnosticEngine& diag_;
-  std::size_t pos_ = 0;
   std::uint32_t prev_end_ = 0;
   bool panic_ = false;
   int depth_ = 0;
+  std::vector<ast::NodeField> names_, types_;
+  std::vector<ast::TransitionItem> transitions_;
+  std::vector<ast::ParamAssign> params_;
 };
 
 }  // namespace
@@ -1049,8 +1087,8 @@ ast::File parse(const TokenBuffer& tokens, DiagnosticEngine& diagnostics) {
 }
 
 ast::File parse_file(const SourceManager& sources, FileId file, DiagnosticEngine& diagnostics) {
-  const TokenBuffer tokens = lex(sources, file, diagnostics);
-  return parse(tokens, diagnostics);
+  Lexer lexer(sources, file, diagnostics);
+  return Parser(lexer, diagnostics).parse_file();
 }
 
 ast::Expr parse_expression(const TokenBuffer& tokens, DiagnosticEngine& diagnostics) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -78,20 +79,38 @@ std::optional<FileId> SourceManager::load_file(const std::string& path, std::str
     error = "cannot read '" + path + "': is a directory";
     return std::nullopt;
   }
-  std::ifstream in(path, std::ios::binary);
+  // One read into a buffer of the file's size (a 14 MB spec is read in one go, not copied
+  // through a string stream).
+  std::FILE* in = std::fopen(path.c_str(), "rb");
   if (!in) {
     error = "cannot open '" + path + "': " + std::strerror(errno);
     return std::nullopt;
   }
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) {
-    error = "cannot read '" + path + "'";
-    return std::nullopt;
+  std::string text;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec) {
+    if (size > kMaxFileSize) {
+      std::fclose(in);
+      error = "cannot read '" + path + "': file too large";
+      return std::nullopt;
+    }
+    text.resize(static_cast<std::size_t>(size));
+    text.resize(std::fread(text.data(), 1, text.size(), in));
   }
-  std::string text = std::move(buffer).str();
-  if (text.size() > kMaxFileSize) {
-    error = "cannot read '" + path + "': file too large";
+  // Whatever the size said (a pipe, a file that grows): read to the end.
+  char chunk[65536];
+  for (std::size_t got; (got = std::fread(chunk, 1, sizeof chunk, in)) > 0;) {
+    if (text.size() + got > kMaxFileSize) {
+      std::fclose(in);
+      error = "cannot read '" + path + "': file too large";
+      return std::nullopt;
+    }
+    text.append(chunk, got);
+  }
+  const bool failed = std::ferror(in) != 0;
+  std::fclose(in);
+  if (failed) {
+    error = "cannot read '" + path + "'";
     return std::nullopt;
   }
   const FileId id = add_buffer(path, std::move(text));
@@ -132,21 +151,44 @@ int count_code_points(std::string_view s) {
 }  // namespace
 
 LineCol SourceManager::line_col(FileId id, std::uint32_t offset) const {
+  std::size_t hint = 0;
+  return line_col(id, offset, hint);
+}
+
+LineCol SourceManager::line_col(FileId id, std::uint32_t offset, std::size_t& hint) const {
   const File& f = file(id);
   const auto& starts = f.lines();
   offset = std::min<std::uint32_t>(offset, static_cast<std::uint32_t>(f.text.size()));
-  // The last line start <= offset.
-  auto it = std::upper_bound(starts.begin(), starts.end(), offset);
-  const std::size_t line_index = static_cast<std::size_t>(it - starts.begin()) - 1;
+  auto contains = [&](std::size_t line) {
+    return starts[line] <= offset && (line + 1 == starts.size() || offset < starts[line + 1]);
+  };
+  std::size_t line_index = hint < starts.size() ? hint : 0;
+  // The previous line or one of the next few: a short walk; anything else: binary search for
+  // the last line start <= offset.
+  std::size_t steps = 0;
+  while (!contains(line_index) && starts[line_index] <= offset && steps < 8) {
+    ++line_index;
+    ++steps;
+  }
+  if (!contains(line_index)) {
+    auto it = std::upper_bound(starts.begin(), starts.end(), offset);
+    line_index = static_cast<std::size_t>(it - starts.begin()) - 1;
+  }
+  hint = line_index;
   const std::uint32_t start = starts[line_index];
   const int column = 1 + count_code_points(std::string_view(f.text).substr(start, offset - start));
   return {static_cast<int>(line_index) + 1, column};
 }
 
 ResolvedRange SourceManager::resolve(const SourceRange& range) const {
+  std::size_t hint = 0;
+  return resolve(range, hint);
+}
+
+ResolvedRange SourceManager::resolve(const SourceRange& range, std::size_t& hint) const {
   if (!valid(range.file)) return {};
   ResolvedRange r;
-  r.start = line_col(range.file, range.begin);
+  r.start = line_col(range.file, range.begin, hint);
   if (range.end <= range.begin) {
     r.end = r.start;
   } else {
@@ -155,7 +197,8 @@ ResolvedRange SourceManager::resolve(const SourceRange& range) const {
     std::uint32_t last = std::min<std::uint32_t>(range.end, static_cast<std::uint32_t>(t.size()));
     if (last > range.begin) --last;
     while (last > range.begin && (static_cast<unsigned char>(t[last]) & 0xC0) == 0x80) --last;
-    r.end = line_col(range.file, last);
+    std::size_t end_hint = hint;
+    r.end = line_col(range.file, last, end_hint);
   }
   return r;
 }

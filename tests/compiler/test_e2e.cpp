@@ -113,11 +113,10 @@ TEST_CASE("mmca compile -o writes an IR that reads back equal to the in-process 
   const ir::Program back = ir::read_ir_file(out.string());
   compiler::Options o;
   o.use_mmca_path = false;
-  auto in_process = compiler::compile_file("examples/door_opening/door_verified.mmca", o);
   // Same spec, compiled from the same working directory as the binary ran in.
   const fs::path cwd = fs::current_path();
   fs::current_path(test::source_dir());
-  in_process = compiler::compile_file("examples/door_opening/door_verified.mmca", o);
+  auto in_process = compiler::compile_file("examples/door_opening/door_verified.mmca", o);
   fs::current_path(cwd);
   REQUIRE(in_process.program);
   CHECK(back == *in_process.program);

@@ -193,3 +193,24 @@ TEST_CASE("the engine caps the recorded diagnostics but keeps counting", "[diagn
   CHECK(e.diagnostics().size() == 3);
   CHECK(e.error_count() == 10);
 }
+
+TEST_CASE("valid_utf8 keeps valid text and replaces every invalid sequence", "[diagnostics]") {
+  const std::string fffd = "\xEF\xBF\xBD";
+  CHECK(valid_utf8("plain ASCII") == "plain ASCII");
+  CHECK(valid_utf8("\xC3\xA9t\xC3\xA9 \xE2\x82\xAC \xF0\x9F\x98\x80") ==
+        "\xC3\xA9t\xC3\xA9 \xE2\x82\xAC \xF0\x9F\x98\x80");  // 2, 3 and 4-byte forms
+  CHECK(valid_utf8("a\xFF"
+                   "b") == "a" + fffd + "b");
+  CHECK(valid_utf8("\xC0\xAF") == fffd + fffd);                        // overlong '/'
+  CHECK(valid_utf8("\xED\xA0\x80") == fffd + fffd + fffd);             // a UTF-16 surrogate
+  CHECK(valid_utf8("\xF4\x90\x80\x80") == fffd + fffd + fffd + fffd);  // above U+10FFFF
+  CHECK(valid_utf8("\xE2\x82") == fffd + fffd);                        // truncated
+  // The JSON renderer's output can always be dumped (nlohmann throws on invalid UTF-8).
+  SourceManager sm;
+  const FileId f = sm.add_buffer("bad\xFF.mmca", "\"\xFF\"");
+  DiagnosticEngine e;
+  e.report(DiagKind::ExpectedToken, {f, 0, 3}, "found string \"\xFF\"").note("\xFE", {f, 1, 2});
+  const auto diags = e.take();
+  CHECK_NOTHROW(render_json(diags, sm).dump());
+  CHECK_NOTHROW(render_sarif(diags, sm, SarifTool{}).dump());
+}

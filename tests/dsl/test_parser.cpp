@@ -301,3 +301,26 @@ TEST_CASE("deep nesting is an error, not a stack overflow", "[parser]") {
   CHECK(p->codes() == std::vector<std::string>{"E0205", "E0205", "E0205"});
   CHECK(p->file.primitives.size() == 2);
 }
+
+TEST_CASE("parsing from the lexer directly equals parsing a token buffer", "[parser]") {
+  // parse_file streams tokens from the lexer; parse() reads a buffer: same tree, same errors.
+  const std::string text = read(kDoor) + "\nPRIMITIVE P VAR x : m; FLOW x' = -2 1/s * x + ; END\n";
+  SourceManager sm;
+  const FileId f = sm.add_buffer("s.mmca", text);
+  DiagnosticEngine d1, d2;
+  const ast::File a = parse_file(sm, f, d1);
+  const TokenBuffer tb = lex(sm, f, d2);
+  const ast::File b = parse(tb, d2);
+  REQUIRE(a.nodes.size() == b.nodes.size());
+  for (std::size_t i = 0; i < a.nodes.size(); ++i) {
+    CHECK(a.nodes[i].range == b.nodes[i].range);
+    CHECK(a.nodes[i].params.size() == b.nodes[i].params.size());
+    CHECK(a.nodes[i].transitions.size() == b.nodes[i].transitions.size());
+  }
+  REQUIRE(d1.diagnostics().size() == d2.diagnostics().size());
+  for (std::size_t i = 0; i < d1.diagnostics().size(); ++i) {
+    CHECK(d1.diagnostics()[i].code == d2.diagnostics()[i].code);
+    CHECK(d1.diagnostics()[i].range == d2.diagnostics()[i].range);
+  }
+  CHECK(d1.diagnostics().size() == 1);
+}

@@ -19,20 +19,20 @@ CommandAction setup(CLI::App& app) {
       "Exit status: 0 clean (warnings allowed unless --werror), 1 errors, 2 usage or I/O error.");
   return [opts, quiet] {
     if (!spec_readable(*opts, "check")) return static_cast<int>(kExitUsage);
-    const compiler::CompileResult result = compile_spec(*opts);
+    // Diagnostics only: every check runs, the models are not instantiated (see Options).
+    const compiler::CompileResult result = compile_spec(*opts, /*check_only=*/true);
+    const bool ok = !dsl::has_errors(result.diagnostics);
     nlohmann::json extra = nlohmann::json::object();
-    if (result.program) {
-      extra["nodes"] = result.program->nodes.size();
-      extra["variables"] = result.program->variables.size();
-      extra["types"] = result.program->types.size();
+    if (ok) {
+      extra["nodes"] = result.node_count;
+      extra["variables"] = result.variable_count;
+      extra["types"] = result.type_count;
     }
     print_diagnostics(*opts, "check", result.diagnostics, result.sources, extra);
-    if (opts->format == OutputFormat::Text && result.program && !*quiet) {
-      const auto& p = *result.program;
-      std::cout << opts->spec << ": ok: " << p.nodes.size() << " nodes, " << p.variables.size()
-                << " model variables, " << p.types.size() << " primitive types, interface '"
-                << p.interface.name << "'\n";
-    }
+    if (opts->format == OutputFormat::Text && ok && !*quiet)
+      std::cout << opts->spec << ": ok: " << result.node_count << " nodes, "
+                << result.variable_count << " model variables, " << result.type_count
+                << " primitive types\n";
     return diagnostics_exit_code(result.diagnostics);
   };
 }

@@ -57,8 +57,10 @@ bool spec_readable(const FrontendOptions& opts, const std::string& command) {
   return false;
 }
 
-compiler::CompileResult compile_spec(const FrontendOptions& opts) {
-  compiler::CompileResult result = compiler::compile_file(opts.spec, opts.compiler_options());
+compiler::CompileResult compile_spec(const FrontendOptions& opts, bool check_only) {
+  compiler::Options options = opts.compiler_options();
+  options.check_only = check_only;
+  compiler::CompileResult result = compiler::compile_file(opts.spec, options);
   if (opts.werror) {
     dsl::promote_warnings(result.diagnostics);
     if (dsl::has_errors(result.diagnostics)) result.program.reset();

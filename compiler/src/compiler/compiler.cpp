@@ -155,7 +155,7 @@ void load_dependencies(dsl::SourceManager& sources, dsl::DiagnosticEngine& diagn
 
 ir::SourceLoc LocResolver::operator()(const SourceRange& r) const {
   if (!sources_.valid(r.file)) return {};
-  const dsl::ResolvedRange rr = sources_.resolve(r);
+  const dsl::ResolvedRange rr = sources_.resolve(r, hints_[static_cast<std::size_t>(r.file)]);
   ir::SourceLoc loc;
   loc.file = r.file;
   loc.line = rr.start.line;
@@ -173,7 +173,7 @@ CompileResult compile_loaded(CompileResult result, dsl::FileId spec, const Optio
   detail::Loaded loaded;
   detail::add_file(result.sources, diagnostics, spec, false, loaded);
   detail::load_dependencies(result.sources, diagnostics, options, loaded);
-  result.program = detail::analyze(result.sources, loaded, diagnostics);
+  detail::analyze(result.sources, loaded, diagnostics, options, result);
   result.diagnostics = diagnostics.take();
   dsl::sort_by_location(result.diagnostics);
   if (dsl::has_errors(result.diagnostics)) result.program.reset();

@@ -38,9 +38,10 @@ struct Loaded {
 void load_dependencies(dsl::SourceManager& sources, dsl::DiagnosticEngine& diagnostics,
                        const Options& options, Loaded& out);
 
-/// Checks the loaded files and lowers them. Returns the program if no error was reported.
-std::optional<ir::Program> analyze(const dsl::SourceManager& sources, const Loaded& loaded,
-                                   dsl::DiagnosticEngine& diagnostics);
+/// Checks the loaded files and lowers them into result.program (unless options.check_only),
+/// which is reset if an error was reported; fills the counts of the result.
+void analyze(const dsl::SourceManager& sources, const Loaded& loaded,
+             dsl::DiagnosticEngine& diagnostics, const Options& options, CompileResult& result);
 
 // ---- locations ----------------------------------------------------------------------------
 
@@ -48,11 +49,13 @@ std::optional<ir::Program> analyze(const dsl::SourceManager& sources, const Load
 /// last line looked up: lowering walks forward through a file, so most queries hit it.
 class LocResolver {
  public:
-  explicit LocResolver(const dsl::SourceManager& sources) : sources_(sources) {}
+  explicit LocResolver(const dsl::SourceManager& sources)
+      : sources_(sources), hints_(static_cast<std::size_t>(sources.file_count()), 0) {}
   ir::SourceLoc operator()(const SourceRange& r) const;
 
  private:
   const dsl::SourceManager& sources_;
+  mutable std::vector<std::size_t> hints_;  // per file: the line of the last query
 };
 
 // ---- expression lowering ------------------------------------------------------------------

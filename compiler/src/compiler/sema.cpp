@@ -76,8 +76,9 @@ struct TypeInfo {
   std::optional<ir::Expr> invariant;
   std::vector<EventInfo> events;
   std::unordered_map<std::string_view, int> event_index;
-  std::vector<bool> param_used;  // used in a model expression
-  std::vector<int> var_map;      // type-local var -> program var (set when first used)
+  std::vector<std::string> param_names;  // for "did you mean"
+  std::vector<bool> param_used;          // used in a model expression
+  std::vector<int> var_map;              // type-local var -> program var (set when first used)
   std::unordered_map<std::string_view, Symbol> symbols;
 };
 
@@ -133,14 +134,15 @@ Symbol pi_symbol() {
 class Analyzer {
  public:
   Analyzer(const dsl::SourceManager& sources, const Loaded& loaded,
-           dsl::DiagnosticEngine& diagnostics)
+           dsl::DiagnosticEngine& diagnostics, bool check_only)
       : sources_(sources),
         loaded_(loaded),
         diag_(diagnostics),
+        check_only_(check_only),
         loc_(sources),
         ctx_{sources, diagnostics, loc_} {}
 
-  std::optional<ir::Program> run() {
+  std::optional<ir::Program> run(CompileResult& counts) {
     // Names are for display; the IR's JSON must be valid UTF-8 whatever bytes a path holds.
     for (int i = 0; i < sources_.file_count(); ++i)
       program_.files.push_back(dsl::valid_utf8(sources_.name(i)));
@@ -153,8 +155,12 @@ class Analyzer {
     check_nodes(spec);
     check_initnode(spec);
     check_verify(spec);
+    counts.node_count = program_.nodes.size();
+    counts.variable_count = program_.variables.size();
+    counts.type_count = program_.types.size();
     if (diag_.has_errors()) return std::nullopt;
     check_structure();
+    if (check_only_) return std::nullopt;
     return std::move(program_);
   }
 
@@ -450,6 +456,7 @@ class Analyzer {
       t.params.push_back(std::move(pi));
     }
     t.param_used.assign(t.params.size(), false);
+    for (const auto& info : t.params) t.param_names.push_back(info.ir.name);
     // VARs
     for (const auto& d : p.vars) {
       if (!declare<ast::VarDecl>(t, d.name.text, d.name.range, "variable")) continue;
@@ -731,8 +738,21 @@ class Analyzer {
     }
 
     // Transitions: targets always; events only against a checkable type.
+    // Duplicate events: a linear scan over the node's few transitions (a map for many).
     std::unordered_map<std::string_view, SourceRange> seen_event;
-    std::vector<std::pair<int, const ast::TransitionItem*>> transitions;
+    const bool many = n.transitions.size() > 16;
+    auto first_for_event = [&](const ast::TransitionItem& tr) -> const SourceRange* {
+      if (many) {
+        auto [sit, inserted] = seen_event.emplace(tr.event.text, tr.range);
+        return inserted ? nullptr : &sit->second;
+      }
+      for (const auto& other : n.transitions) {
+        if (&other == &tr) return nullptr;
+        if (other.event.text == tr.event.text) return &other.range;
+      }
+      return nullptr;
+    };
+    out.transitions.reserve(n.transitions.size());
     for (const auto& tr : n.transitions) {
       int target = ir::kEndNode;
       bool ok = true;
@@ -749,11 +769,10 @@ class Analyzer {
           target = it->second;
         }
       }
-      auto [sit, inserted] = seen_event.emplace(tr.event.text, tr.range);
-      if (!inserted) {
+      if (const SourceRange* first = first_for_event(tr)) {
         report(DiagKind::DuplicateTransition, tr.event.range,
                "a second transition for event '" + str(tr.event.text) + "' in " + who)
-            .note("the first is here", sit->second);
+            .note("the first is here", *first);
         continue;
       }
       if (!type || !type->checkable) continue;
@@ -779,15 +798,15 @@ class Analyzer {
     if (!type || !type->checkable) return out;
 
     // Parameters.
-    std::vector<const ast::ParamAssign*> given(type->params.size(), nullptr);
-    std::vector<std::string> param_names;
-    for (const auto& p : type->params) param_names.push_back(p.ir.name);
+    // Scratch buffers reused across nodes: no allocation per node on the common path.
+    auto& given = scratch_given_;
+    given.assign(type->params.size(), nullptr);
     for (const auto& pa : n.params) {
       auto it = type->param_index.find(pa.name.text);
       if (it == type->param_index.end()) {
         report(DiagKind::UnknownParameter, pa.name.range,
                "primitive '" + type->ir.name + "' has no parameter '" + str(pa.name.text) + "'" +
-                   dsl::did_you_mean(pa.name.text, param_names))
+                   dsl::did_you_mean(pa.name.text, type->param_names))
             .note("'" + type->ir.name + "' is declared here", type->decl->name.range);
         continue;
       }
@@ -800,7 +819,9 @@ class Analyzer {
       }
       slot = &pa;
     }
-    std::vector<double> param_si(type->params.size(), 0.0);
+    auto& param_si = scratch_param_si_;
+    param_si.assign(type->params.size(), 0.0);
+    if (!check_only_) out.params.reserve(type->params.size());
     bool params_ok = true;
     for (std::size_t i = 0; i < type->params.size(); ++i) {
       const ParamInfo& p = type->params[i];
@@ -832,7 +853,7 @@ class Analyzer {
         continue;
       }
       param_si[i] = v->number;
-      out.params.push_back(std::move(*v));
+      if (!check_only_) out.params.push_back(std::move(*v));
     }
     if (!params_ok) return out;
 
@@ -852,6 +873,7 @@ class Analyzer {
         type->var_map.push_back(it->second);
       }
     }
+    if (check_only_) return out;  // the checks are done; instantiation reports nothing
     out.inputs = type->inputs;
     out.flows.reserve(type->flows.size());
     for (const auto& f : type->flows)
@@ -1085,28 +1107,38 @@ class Analyzer {
     const std::size_t n = program_.nodes.size();
     if (n == 0 || program_.initial_node < 0) return;
     // Forward reachability from INITNODE and backward reachability from End.
-    std::vector<std::vector<int>> preds(n);
+    // Predecessor lists in compressed form: pred[first[k] .. first[k+1]) precede node k.
+    std::vector<std::size_t> first(n + 1, 0);
+    for (const auto& node : program_.nodes)
+      for (const auto& t : node.transitions)
+        if (t.target != ir::kEndNode) ++first[static_cast<std::size_t>(t.target) + 1];
+    for (std::size_t k = 0; k < n; ++k) first[k + 1] += first[k];
+    std::vector<int> pred(first[n]);
+    {
+      std::vector<std::size_t> fill(first.begin(), first.end() - 1);
+      for (std::size_t i = 0; i < n; ++i)
+        for (const auto& t : program_.nodes[i].transitions)
+          if (t.target != ir::kEndNode)
+            pred[fill[static_cast<std::size_t>(t.target)]++] = static_cast<int>(i);
+    }
     std::vector<char> reaches_end(n, 0), reachable(n, 0);
     std::deque<int> queue;
     for (std::size_t i = 0; i < n; ++i)
-      for (const auto& t : program_.nodes[i].transitions) {
-        if (t.target == ir::kEndNode) {
-          if (!reaches_end[i]) {
-            reaches_end[i] = 1;
-            queue.push_back(static_cast<int>(i));
-          }
-        } else {
-          preds[static_cast<std::size_t>(t.target)].push_back(static_cast<int>(i));
+      for (const auto& t : program_.nodes[i].transitions)
+        if (t.target == ir::kEndNode && !reaches_end[i]) {
+          reaches_end[i] = 1;
+          queue.push_back(static_cast<int>(i));
+        }
+    while (!queue.empty()) {
+      const auto k = static_cast<std::size_t>(queue.front());
+      queue.pop_front();
+      for (std::size_t j = first[k]; j < first[k + 1]; ++j) {
+        const auto p = static_cast<std::size_t>(pred[j]);
+        if (!reaches_end[p]) {
+          reaches_end[p] = 1;
+          queue.push_back(pred[j]);
         }
       }
-    while (!queue.empty()) {
-      const int k = queue.front();
-      queue.pop_front();
-      for (int p : preds[static_cast<std::size_t>(k)])
-        if (!reaches_end[static_cast<std::size_t>(p)]) {
-          reaches_end[static_cast<std::size_t>(p)] = 1;
-          queue.push_back(p);
-        }
     }
     reachable[static_cast<std::size_t>(program_.initial_node)] = 1;
     queue.push_back(program_.initial_node);
@@ -1133,14 +1165,17 @@ class Analyzer {
                "no path leads from node '" + node.name +
                    "' to End: the automaton never stops "
                    "once it is here");
-      // Declared events without a transition: logged and ignored at run time.
-      std::vector<char> mapped(node.events.size(), 0);
+      // Declared events without a transition: logged and ignored at run time. (The type's
+      // events: with check_only the node's own list is not instantiated.)
+      const TypeInfo& type = types_[static_cast<std::size_t>(node.type_index)];
+      auto& mapped = scratch_mapped_;
+      mapped.assign(type.events.size(), 0);
       for (const auto& t : node.transitions) mapped[static_cast<std::size_t>(t.event)] = 1;
-      for (std::size_t e = 0; e < node.events.size(); ++e)
+      for (std::size_t e = 0; e < type.events.size(); ++e)
         if (!mapped[e]) {
-          const TypeInfo& t = types_[static_cast<std::size_t>(node.type_index)];
+          const TypeInfo& t = type;
           report(DiagKind::UnmappedEvent, name_range,
-                 "event '" + node.events[e].name + "' of '" + node.type +
+                 "event '" + str(type.events[e].name) + "' of '" + node.type +
                      "' has no TRANSITION in node '" + node.name +
                      "' (it is logged and ignored at run time)")
               .note("declared here", t.events[e].declared);
@@ -1151,6 +1186,7 @@ class Analyzer {
   const dsl::SourceManager& sources_;
   const Loaded& loaded_;
   dsl::DiagnosticEngine& diag_;
+  bool check_only_;
   LocResolver loc_;
   ExprContext ctx_;
   ir::Program program_;
@@ -1164,13 +1200,16 @@ class Analyzer {
   std::vector<std::string> node_names_;
   std::vector<const ast::Node*> accepted_;
   std::unordered_map<std::string_view, int> var_index_;
+  std::vector<const ast::ParamAssign*> scratch_given_;
+  std::vector<double> scratch_param_si_;
+  std::vector<char> scratch_mapped_;
 };
 
 }  // namespace
 
-std::optional<ir::Program> analyze(const dsl::SourceManager& sources, const Loaded& loaded,
-                                   dsl::DiagnosticEngine& diagnostics) {
-  return Analyzer(sources, loaded, diagnostics).run();
+void analyze(const dsl::SourceManager& sources, const Loaded& loaded,
+             dsl::DiagnosticEngine& diagnostics, const Options& options, CompileResult& result) {
+  result.program = Analyzer(sources, loaded, diagnostics, options.check_only).run(result);
 }
 
 }  // namespace mmca::compiler::detail

@@ -16,14 +16,22 @@ struct Options {
   std::vector<std::string> lib_dirs;  // --lib DIR, searched first, in order
   bool use_mmca_path = true;          // then the colon-separated MMCA_PATH
   bool use_robot_lib = true;          // then the installed robot library (robots/lib)
+  /// Diagnostics only (`mmca check`): every check runs, but the nodes' models are not
+  /// instantiated and CompileResult::program stays empty. Lowering reports nothing of its own,
+  /// so the diagnostics are the same as a full compile's.
+  bool check_only = false;
 };
 
 struct CompileResult {
   /// Owns every file read (spec, libraries, imports); diagnostics and IR locations refer to it.
   dsl::SourceManager sources;
   std::vector<dsl::Diagnostic> diagnostics;
-  /// Set when no error was reported.
+  /// Set when no error was reported (and Options::check_only was false).
   std::optional<ir::Program> program;
+  /// What was checked (set even with check_only): nodes, model variables, primitive types.
+  std::size_t node_count = 0;
+  std::size_t variable_count = 0;
+  std::size_t type_count = 0;
 
   bool has_errors() const;
 };

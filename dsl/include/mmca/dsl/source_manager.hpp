@@ -86,8 +86,12 @@ class SourceManager {
 
   /// Position of a byte offset (clamped to the file). Builds the file's line table on first use.
   LineCol line_col(FileId id, std::uint32_t offset) const;
+  /// The same, faster for a sequence of queries that mostly moves forward through a file (as
+  /// lowering does): `hint` (start it at 0, one per file) remembers the line last found.
+  LineCol line_col(FileId id, std::uint32_t offset, std::size_t& hint) const;
   /// Start and inclusive end of a range, as printed in JSON/SARIF/IR.
   ResolvedRange resolve(const SourceRange& range) const;
+  ResolvedRange resolve(const SourceRange& range, std::size_t& hint) const;
   /// Text of a 1-based line without its line terminator ("" past the end).
   std::string_view line_text(FileId id, int line) const;
   int line_count(FileId id) const;

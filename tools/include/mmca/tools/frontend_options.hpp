@@ -48,8 +48,9 @@ void add_frontend_options(CLI::App& app, FrontendOptions& opts, bool with_format
 /// <reason>" to stderr and returns false: the command then exits with kExitUsage (2).
 bool spec_readable(const FrontendOptions& opts, const std::string& command);
 
-/// Compiles opts.spec with opts' library path; applies --werror to the diagnostics.
-compiler::CompileResult compile_spec(const FrontendOptions& opts);
+/// Compiles opts.spec with opts' library path; applies --werror to the diagnostics. With
+/// `check_only` only the diagnostics are produced (compiler::Options::check_only).
+compiler::CompileResult compile_spec(const FrontendOptions& opts, bool check_only = false);
 
 /// Prints diagnostics in opts.format. JSON is
 ///   {"command", "file", "ok", "diagnostics": [...], "errors", "warnings"} + `extra` keys

@@ -1,0 +1,5 @@
+# bench_check: `mmca check` (compile_file: read, lex, parse, load the robot library, check,
+# lower to the IR) on generated specs of 100 to 100,000 nodes.
+add_executable(bench_check bench_check.cpp)
+target_link_libraries(bench_check PRIVATE mmca::compiler benchmark::benchmark)
+target_compile_definitions(bench_check PRIVATE MMCA_BINARY_DIR="${PROJECT_BINARY_DIR}")
