@@ -61,9 +61,8 @@ int run(VerifyArgs& args) {
                          const analysis::LocationMap* locations) {
     if (args.junit.empty()) return true;
     try {
-      write_file_atomically(
-          args.junit, analysis::render_junit(opts.spec, error_lines(diagnostics, result.sources),
-                                             report, locations));
+      write_file_atomically(args.junit,
+                            analysis::render_junit(opts.spec, compile_errors, report, locations));
     } catch (const std::exception& e) {
       std::cerr << "mmca verify: error: " << e.what() << "\n";
       return false;
