@@ -3,6 +3,7 @@
 #include "mmca/robots/ik.hpp"
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <sstream>
 

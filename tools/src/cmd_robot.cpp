@@ -196,6 +196,9 @@ int run_ik(const RobotArgs& a) {
       sols.status == IkStatus::kUnsupportedModel) {
     throw std::runtime_error("ik: " + sols.message);
   }
+  if (sols.status == IkStatus::kOutsideLimits && !a.all) {
+    throw std::runtime_error("ik: " + sols.message + " (--all lists them)");
+  }
   IkResult nearest;
   if (have_near) ik_nearest(m, target, q_near, sols, nearest);
   if (json_format(a)) {
