@@ -2,6 +2,7 @@
 // values, agreement with Orocos KDL on the same chain (1e-9 kinematics, 1e-6 dynamics) through
 // the JSON output, negative numbers as positionals, and bad input as exit 1 with a message.
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <catch2/catch.hpp>
 #include <cstdio>
@@ -36,7 +37,9 @@ std::string quote(const std::string& s) {
 }
 
 Run run_mmca(const std::vector<std::string>& args) {
-  const std::string err_path = std::string(MMCA_BINARY_DIR) + "/robots_cli_stderr.txt";
+  // One file per process: ctest runs the test cases in parallel.
+  const std::string err_path =
+      std::string(MMCA_BINARY_DIR) + "/robots_cli_stderr_" + std::to_string(getpid()) + ".txt";
   std::string cmd = quote(MMCA_EXE);
   for (const auto& a : args) cmd += " " + quote(a);
   cmd += " 2>" + quote(err_path);
@@ -52,6 +55,8 @@ Run run_mmca(const std::vector<std::string>& args) {
   std::stringstream ss;
   ss << in.rdbuf();
   r.err = ss.str();
+  in.close();
+  std::remove(err_path.c_str());
   return r;
 }
 
