@@ -32,13 +32,13 @@ using namespace mmca::runtime;
 
 namespace {
 
-/// Eight one-element command channels, nothing behind them.
+/// `channels` one-element command channels (one per automaton), nothing behind them.
 class NullInterface final : public Interface {
  public:
-  NullInterface() {
+  explicit NullInterface(int channels = 1) {
     info_.name = "Null";
     info_.backend = "bench";
-    for (int c = 0; c < kMaxChannels; ++c)
+    for (int c = 0; c < channels; ++c)
       info_.command.push_back({"c" + std::to_string(c), 1, 0.0});
     info_.sensors = info_.command;
   }
@@ -106,7 +106,7 @@ PrimitiveRegistry& noop_registry() {
 void BM_EngineCycle(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const bool trace = state.range(1) != 0;
-  NullInterface iface;
+  NullInterface iface(n);
   EngineOptions o;
   o.trace_cycles = trace;
   Engine e(iface, o);

@@ -73,6 +73,9 @@ Automaton::Automaton(std::shared_ptr<const ir::Program> program, AutomatonOption
       owned_[static_cast<std::size_t>(c)] = true;
     }
   }
+  for (int c = 0; c < static_cast<int>(iface.command.size()); ++c) {
+    (owned_[static_cast<std::size_t>(c)] ? owned_list_ : foreign_list_).push_back(c);
+  }
   for (const auto& ch : p.interface.channels) {
     const auto c = static_cast<std::size_t>(find_channel(iface.command, ch.name));
     channel_period_ns_[c] = ch.rate_hz > 0.0 && ch.rate_hz < rate_hz_ ? period_of(ch.rate_hz) : 0;
@@ -210,9 +213,8 @@ CycleOutcome Automaton::cycle(std::int64_t t_ns, const State& measured, int inje
   ctx.dt = static_cast<double>(period_ns_) * 1e-9;
   ctx.cycle = cycles_++;
   ctx.measured = &measured;
-  for (int c = 0; c < desired_.channel_count(); ++c) {
+  for (const int c : owned_list_) {
     const auto cu = static_cast<std::size_t>(c);
-    if (!owned_[cu]) continue;
     if (channel_period_ns_[cu] == 0) {
       ctx.due[cu] = true;
     } else if (t_ns >= next_due_ns_[cu]) {
@@ -293,10 +295,8 @@ CycleOutcome Automaton::cycle(std::int64_t t_ns, const State& measured, int inje
   }
 
   // Channels this automaton does not drive are not its to command.
-  for (int c = 0; c < desired_.channel_count(); ++c) {
-    if (!owned_[static_cast<std::size_t>(c)]) desired_.set_updated(c, false);
-  }
-  for (int c = 0; c < desired_.channel_count(); ++c) {
+  for (const int c : foreign_list_) desired_.set_updated(c, false);
+  for (const int c : owned_list_) {
     if (!desired_.updated(c)) continue;
     for (int i = 0; i < desired_.size(c); ++i) {
       if (!std::isfinite(desired_.at(c, i))) {

@@ -501,7 +501,7 @@ void Engine::wake(std::int64_t now_ns, std::int64_t wall_wake) {
       return;
     }
     const State& d = s.current->desired();
-    for (int c = 0; c < d.channel_count(); ++c) {
+    for (const int c : s.current->owned_channels()) {
       if (!d.updated(c)) continue;
       for (int i = 0; i < d.size(c); ++i) write_.at(c, i) = d.at(c, i);
       write_.set_updated(c, true);

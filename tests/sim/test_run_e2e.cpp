@@ -2,6 +2,7 @@
 // door sample, faults, bad input.
 #include <catch2/catch.hpp>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -150,4 +151,27 @@ TEST_CASE("e2e: bad input gives clear errors, no crash", "[e2e]") {
   CHECK(
       mmca("run examples/stay/stay.mmca --duration 0.1 --trace /nonexistent/dir/t.csv", err).code ==
       2);
+}
+
+TEST_CASE("e2e: mmca run reads a compiled .ir.json as well", "[e2e]") {
+  const auto dir = scratch("ir");
+  const auto ir = (dir / "door.ir.json").string();
+  REQUIRE(mmca("compile examples/door_opening/door.mmca -o " + ir).code == 0);
+  const Result r = mmca("run " + ir + " --init ex=0.3 --format json");
+  REQUIRE(r.code == 0);
+  const auto tr = nlohmann::json::parse(r.out)["transitions"];
+  REQUIRE(tr.size() == 3);
+  CHECK(tr[0]["t"].get<double>() == Approx(2.05).margin(1e-9));
+}
+
+TEST_CASE("e2e: mmca run --realtime paces the run by the wall clock", "[e2e]") {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Result r = mmca("run examples/stay/stay.mmca --realtime --duration 0.5 --format json");
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  REQUIRE(r.code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["mode"] == "realtime");
+  CHECK(j["realtime"].contains("fifo"));
+  CHECK(j["cycles"].get<int>() + j["missed_deadlines"].get<int>() == 51);
+  CHECK(wall >= 0.5);
 }

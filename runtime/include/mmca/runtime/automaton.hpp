@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -81,6 +82,8 @@ class Automaton {
   std::int64_t period_ns() const { return period_ns_; }
   /// owns(c): command channel c is driven by this automaton.
   bool owns(int c) const { return owned_[static_cast<std::size_t>(c)]; }
+  /// The command channels it drives, ascending.
+  std::span<const int> owned_channels() const { return owned_list_; }
   const State& desired() const { return desired_; }
   int current_node() const { return node_; }
   std::int64_t entry_ns() const { return entry_ns_; }
@@ -103,6 +106,8 @@ class Automaton {
   double rate_hz_ = 100.0;
   std::int64_t period_ns_ = 10'000'000;
   std::array<bool, kMaxChannels> owned_{};
+  std::vector<int> owned_list_;                                 // owned channel indices
+  std::vector<int> foreign_list_;                               // the others
   std::array<std::int64_t, kMaxChannels> channel_period_ns_{};  // 0: every cycle
   std::array<std::int64_t, kMaxChannels> next_due_ns_{};
   std::vector<std::unique_ptr<Primitive>> primitives_;
