@@ -656,6 +656,13 @@ void check_sample_skip(const NodeView& v, Reporter& rep, const std::vector<bool>
     return;  // nothing moves in this node: nothing can be stepped over
   const Rational period = Rational(1) / to_rational(rate_hz);
   const int n = v.model.num_vars;
+  // the node's domain cells with the inputs bound, once per node
+  std::vector<DomainCell> bound;
+  std::vector<std::vector<LinExpr>> bound_maps;
+  for (const DomainCell& cell : v.nm.domain) {
+    bound.push_back(cell);
+    bound_maps.push_back(bound.back().bind_space(v.node));
+  }
   for (std::size_t e = 0; e < v.node.events.size(); ++e) {
     const EventModel& em = v.nm.events[e];
     if (!em.guarded || !live[e]) continue;
@@ -678,17 +685,13 @@ void check_sample_skip(const NodeView& v, Reporter& rep, const std::vector<bool>
       add_atoms(region.constraints, gc.linear_atoms(), region_maps.back());
       regions.push_back(std::move(region));
     }
-    // the node's domain cells with the inputs bound, and the guard's cells substituted, once
-    std::vector<DomainCell> bound;
-    std::vector<std::vector<LinExpr>> bound_maps;
+    // the guard's cells substituted into every (input-bound) domain cell, once per event
     std::vector<std::vector<std::vector<LinAtom>>> guard_subs;
-    for (const DomainCell& cell : v.nm.domain) {
-      bound.push_back(cell);
-      bound_maps.push_back(bound.back().bind_space(v.node));
+    for (std::size_t ci = 0; ci < bound.size(); ++ci) {
       guard_subs.emplace_back();
       for (const Cell& gc : em.guard.cells) {
         std::vector<LinAtom> out;
-        add_atoms(out, gc.linear_atoms(), bound_maps.back());
+        add_atoms(out, gc.linear_atoms(), bound_maps[ci]);
         guard_subs.back().push_back(std::move(out));
       }
     }

@@ -35,6 +35,14 @@ struct LinExpr {
   std::vector<Rational> coeff;
   Rational constant = 0;
 
+  LinExpr() = default;
+  LinExpr(const LinExpr&) = default;
+  LinExpr& operator=(const LinExpr&) = default;
+  // gmpxx's move leaves a valid zero behind (it cannot fail short of out-of-memory, on which GMP
+  // aborts): noexcept lets vectors of atoms grow by moving instead of copying every rational.
+  LinExpr(LinExpr&&) noexcept = default;
+  LinExpr& operator=(LinExpr&&) noexcept = default;
+
   /// Coefficient of w_j (0 past the end).
   const Rational& at(std::size_t j) const;
   void add_term(std::size_t j, const Rational& c);
