@@ -40,7 +40,7 @@ std::vector<DomainCell> constrain(const std::vector<DomainCell>& cells, const ir
       DomainCell n = c;
       const std::vector<LinExpr> map = n.bind_space(node);
       if (!d.linear()) exact = false;
-      add_atoms(n.constraints, d.linear_atoms(), map);
+      add_atoms(n.constraints, d, map);
       if (find_point(n.num_base, n.constraints).feasible) out.push_back(std::move(n));
     }
   return out;

@@ -147,7 +147,7 @@ Answer ask(const NodeView& v, std::span<const DomainCell> cells, std::span<const
     for (std::size_t j = 0; j < dnfs.size(); ++j)
       for (const Cell& dc : dnfs[j]->cells) {
         std::vector<LinAtom> out;
-        add_atoms(out, dc.linear_atoms(), map);
+        add_atoms(out, dc, map);
         subs[j].push_back(std::move(out));
       }
     std::vector<std::span<const LinAtom>> parts(dnfs.size() + 1);
@@ -563,7 +563,7 @@ void check_blocking(const NodeView& v, Reporter& rep) {
         for (std::size_t k = 0; k < negated.size(); ++k)
           for (const Cell& nc : negated[k]->cells) {
             std::vector<LinAtom> out;
-            add_atoms(out, nc.linear_atoms(), map);
+            add_atoms(out, nc, map);
             subs[k].push_back(std::move(out));
           }
         std::function<bool(std::size_t)> dfs = [&](std::size_t k) -> bool {
@@ -682,7 +682,7 @@ void check_sample_skip(const NodeView& v, Reporter& rep, const std::vector<bool>
       for (int i = 0; i < n; ++i)
         region.x.push_back(lin_var(static_cast<std::size_t>(region.add_base({}))));
       region_maps.push_back(region.bind_space(v.node));
-      add_atoms(region.constraints, gc.linear_atoms(), region_maps.back());
+      add_atoms(region.constraints, gc, region_maps.back());
       regions.push_back(std::move(region));
     }
     // the guard's cells substituted into every (input-bound) domain cell, once per event
@@ -691,7 +691,7 @@ void check_sample_skip(const NodeView& v, Reporter& rep, const std::vector<bool>
       guard_subs.emplace_back();
       for (const Cell& gc : em.guard.cells) {
         std::vector<LinAtom> out;
-        add_atoms(out, gc.linear_atoms(), bound_maps[ci]);
+        add_atoms(out, gc, bound_maps[ci]);
         guard_subs.back().push_back(std::move(out));
       }
     }
@@ -706,7 +706,7 @@ void check_sample_skip(const NodeView& v, Reporter& rep, const std::vector<bool>
       for (std::size_t j = i + 1; j < nc; ++j) {
         if (root(i) == root(j)) continue;
         std::vector<LinAtom> both = regions[i].constraints;
-        add_atoms(both, em.guard.cells[j].linear_atoms(), region_maps[i]);
+        add_atoms(both, em.guard.cells[j], region_maps[i]);
         for (LinAtom& a : both)
           if (a.rel == Rel::Lt) a.rel = Rel::Le;  // closures
         if (find_point(regions[i].num_base, both).feasible) parent[root(j)] = root(i);

@@ -14,6 +14,7 @@
 // Equalities on several variables are first substituted away (exactly). Every decision is
 // exact, so the answer is exact; the filter only saves CGAL calls (touching sets, where t* = 0,
 // always reach CGAL).
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -142,12 +143,21 @@ bool LinAtom::holds(std::span<const Rational> w) const {
 
 LinExpr substitute(const LinExpr& e, std::span<const LinExpr> map) {
   LinExpr r = lin_const(e.constant);
+  std::size_t width = 0;
+  for (std::size_t j = 0; j < e.coeff.size(); ++j)
+    if (e.coeff[j] != 0) {
+      if (j >= map.size()) throw std::out_of_range("substitute: variable without a mapping");
+      width = std::max(width, map[j].coeff.size());
+    }
+  r.coeff.resize(width);
+  // r += c * map[j] in place (no temporary forms)
   for (std::size_t j = 0; j < e.coeff.size(); ++j) {
-    if (e.coeff[j] == 0) continue;
-    if (j >= map.size()) throw std::out_of_range("substitute: variable without a mapping");
-    LinExpr t = map[j];
-    t *= e.coeff[j];
-    r += t;
+    const Rational& c = e.coeff[j];
+    if (c == 0) continue;
+    const LinExpr& m = map[j];
+    for (std::size_t k = 0; k < m.coeff.size(); ++k)
+      if (m.coeff[k] != 0) r.coeff[k] += c * m.coeff[k];
+    if (m.constant != 0) r.constant += c * m.constant;
   }
   return r;
 }

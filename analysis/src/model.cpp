@@ -27,7 +27,14 @@ std::vector<LinExpr> DomainCell::bind_space(const ir::Node& node) {
 
 void add_atoms(std::vector<LinAtom>& out, std::span<const LinAtom> atoms,
                std::span<const LinExpr> map) {
+  out.reserve(out.size() + atoms.size());
   for (const LinAtom& a : atoms) out.push_back({substitute(a.e, map), a.rel});
+}
+
+void add_atoms(std::vector<LinAtom>& out, const Cell& cell, std::span<const LinExpr> map) {
+  out.reserve(out.size() + cell.atoms.size());
+  for (const Atom& a : cell.atoms)
+    if (a.lin) out.push_back({substitute(*a.lin, map), a.rel});
 }
 
 std::vector<double> state_at(const std::vector<LinExpr>& x, std::span<const Rational> w) {
@@ -68,7 +75,7 @@ std::vector<DomainCell> multiply(std::vector<DomainCell> cells, const Dnf& dnf, 
       DomainCell n = c;
       const std::vector<LinExpr> map = map_for(n);
       if (!d.linear()) n.exact = false;
-      add_atoms(n.constraints, d.linear_atoms(), map);
+      add_atoms(n.constraints, d, map);
       out.push_back(std::move(n));
     }
   return out;

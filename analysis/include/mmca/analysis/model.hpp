@@ -91,6 +91,9 @@ ProgramModel build_model(const ir::Program& program, const ModelOptions& options
 void add_atoms(std::vector<LinAtom>& out, std::span<const LinAtom> atoms,
                std::span<const LinExpr> map);
 
+/// The linear atoms of a DNF cell, bound by `map` (nonlinear atoms are skipped).
+void add_atoms(std::vector<LinAtom>& out, const Cell& cell, std::span<const LinExpr> map);
+
 /// Evaluates a point of a cell: x_i = X_i(w) (exact) rounded to double.
 std::vector<double> state_at(const std::vector<LinExpr>& x, std::span<const Rational> w);
 
