@@ -35,7 +35,7 @@ void add_frontend_options(CLI::App& app, FrontendOptions& opts, bool with_format
     const std::map<std::string, OutputFormat> formats = {
         {"text", OutputFormat::Text}, {"json", OutputFormat::Json}, {"sarif", OutputFormat::Sarif}};
     app.add_option("--format", opts.format, "diagnostics format: text (default), json or sarif")
-        ->transform(CLI::CheckedTransformer(formats, CLI::ignore_case))
+        ->transform(CLI::CheckedTransformer(formats, CLI::ignore_case).description(""))
         ->type_name("text|json|sarif");
   }
 }
@@ -95,7 +95,6 @@ void print_diagnostics(const FrontendOptions& opts, const std::string& command,
       dsl::SarifTool tool;
       tool.name = "mmca";
       tool.version = MMCA_VERSION;
-      tool.information_uri = "https://github.com/mmca/mmca";
       tool.rules = rules;
       std::cout << dsl::render_sarif(diagnostics, sources, tool).dump(2) << "\n";
       break;
