@@ -23,9 +23,15 @@ using ir::Op;
 constexpr int kVars = 5;
 constexpr int kGuards = 4;
 
-ir::Expr var(int i) { return ir::make_var(i, ir::Dim::length()); }
-ir::Expr num(double v) { return ir::make_const(v, ir::Dim::length()); }
-ir::Expr op(Op o, std::vector<ir::Expr> a) { return ir::make_op(o, std::move(a)); }
+ir::Expr var(int i) {
+  return ir::make_var(i, ir::Dim::length());
+}
+ir::Expr num(double v) {
+  return ir::make_const(v, ir::Dim::length());
+}
+ir::Expr op(Op o, std::vector<ir::Expr> a) {
+  return ir::make_op(o, std::move(a));
+}
 
 // A random linear form sum a_i x_i over 1..3 of the variables, small integer coefficients.
 ir::Expr linear(std::mt19937& rng, int terms) {
@@ -72,8 +78,9 @@ ir::Program generate(int nodes, unsigned seed) {
           guard = op(Op::Le, {linear(rng, terms(rng)), num(level(rng))});
           break;
         case 2:  // a band: abs(form - c) <= w
-          guard = op(Op::Le, {op(Op::Abs, {op(Op::Sub, {linear(rng, terms(rng)), num(level(rng))})}),
-                              num(width(rng))});
+          guard =
+              op(Op::Le, {op(Op::Abs, {op(Op::Sub, {linear(rng, terms(rng)), num(level(rng))})}),
+                          num(width(rng))});
           break;
         default:  // two thresholds
           guard = op(Op::And, {op(Op::Ge, {var(pick(rng)), num(level(rng))}),
