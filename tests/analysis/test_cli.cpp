@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -167,4 +168,15 @@ TEST_CASE("mmca verify --junit writes a testcase per pass and per property", "[c
   s2 << in2.rdbuf();
   CHECK(s2.str().find("<failure message=\"1 error finding(s)\"") != std::string::npos);
   CHECK(s2.str().find("failures=\"1\"") != std::string::npos);  // only the guards pass fails
+}
+
+TEST_CASE("the shipped example has the findings docs/analysis.md names", "[cli][example]") {
+  const std::string spec = std::string(MMCA_SOURCE_DIR) + "/examples/analysis/findings.mmca";
+  const Run r = run("verify --format json " + spec);
+  CHECK(r.code == 1);
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  std::set<std::string> kinds;
+  for (const auto& f : j["findings"]) kinds.insert(f["kind"].get<std::string>());
+  CHECK(kinds == std::set<std::string>{"blocking", "entry_invariant", "overlap", "dead_guard",
+                                       "sample_skip"});
 }
