@@ -71,11 +71,11 @@ int op_arity(Op op);
 
 struct Expr {
   Op op = Op::Const;
-  double value = 0.0;     // Const
-  int index = -1;         // Var, Input, InNode
-  bool boolean = false;   // the expression is a predicate (comparison, logic, TRUE/FALSE)
-  Dim dim;                // dimension of the value; dimensionless for predicates
-  SourceLoc loc;          // where it was written
+  double value = 0.0;    // Const
+  int index = -1;        // Var, Input, InNode
+  bool boolean = false;  // the expression is a predicate (comparison, logic, TRUE/FALSE)
+  Dim dim;               // dimension of the value; dimensionless for predicates
+  SourceLoc loc;         // where it was written
   std::vector<Expr> args;
 
   friend bool operator==(const Expr&, const Expr&) = default;
@@ -103,8 +103,9 @@ Expr simplify(const Expr& e);
 /// Which leaf a derivative is taken with respect to.
 enum class LeafKind : std::uint8_t { Var, Input };
 
-/// d e / d (leaf `index`), simplified. Predicates have no derivative (throws std::invalid_argument).
-/// abs, min and max are differentiated piecewise (the derivative at a kink is that of one branch).
+/// d e / d (leaf `index`), simplified. Predicates have no derivative (throws
+/// std::invalid_argument). abs, min and max are differentiated piecewise (the derivative at a kink
+/// is that of one branch).
 Expr derivative(const Expr& e, LeafKind kind, int index);
 
 // ---- flat evaluation --------------------------------------------------------------------------

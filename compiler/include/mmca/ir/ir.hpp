@@ -35,10 +35,10 @@ struct Range {
 // ---- interface ------------------------------------------------------------------------------
 
 struct Channel {
-  std::string name;          // "arm"
-  int size = 0;              // 6
-  std::vector<Dim> units;    // one per element (a single unit is repeated)
-  double rate_hz = 0.0;      // update rate of the channel
+  std::string name;        // "arm"
+  int size = 0;            // 6
+  std::vector<Dim> units;  // one per element (a single unit is repeated)
+  double rate_hz = 0.0;    // update rate of the channel
   SourceLoc loc;
   friend bool operator==(const Channel&, const Channel&) = default;
 };
@@ -60,8 +60,8 @@ enum class ParamKind { Quantity, Symbol, Int, Bool };
 struct ParamDecl {
   std::string name;
   ParamKind kind = ParamKind::Quantity;
-  Dim dim;                             // Quantity only
-  std::optional<Range> range;          // SI
+  Dim dim;                     // Quantity only
+  std::optional<Range> range;  // SI
   bool has_default = false;
   SourceLoc loc;
   friend bool operator==(const ParamDecl&, const ParamDecl&) = default;
@@ -101,12 +101,12 @@ struct Input {
 struct ParamValue {
   std::string name;
   ParamKind kind = ParamKind::Quantity;
-  double number = 0.0;                // Quantity (SI), Int, Bool (0/1)
-  std::vector<double> numbers;        // a list value `[a, b, c]` (SI)
-  std::string symbol;                 // Symbol
+  double number = 0.0;          // Quantity (SI), Int, Bool (0/1)
+  std::vector<double> numbers;  // a list value `[a, b, c]` (SI)
+  std::string symbol;           // Symbol
   Dim dim;
-  bool is_default = false;            // not written in the node: the declared default
-  SourceLoc loc;                      // the assignment in the node, or the PARAM declaration
+  bool is_default = false;  // not written in the node: the declared default
+  SourceLoc loc;            // the assignment in the node, or the PARAM declaration
   friend bool operator==(const ParamValue&, const ParamValue&) = default;
 };
 
@@ -179,8 +179,8 @@ struct ReachProperty {
 
 /// A stability-sweep axis: a VAR (node < 0... see `var`) or a node parameter.
 struct SweepAxis {
-  int var = -1;        // set when the axis is a VAR
-  int node = -1;       // set with `param` when the axis is Node.Param
+  int var = -1;   // set when the axis is a VAR
+  int node = -1;  // set with `param` when the axis is Node.Param
   std::string param;
   Range range;
   int steps = 0;
