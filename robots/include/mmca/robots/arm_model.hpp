@@ -123,8 +123,8 @@ struct ArmData {
   /// world <- frame i, i = 0..6 (frame[0] = base); fk writes the top three rows only, the last
   /// row (0 0 0 1) is set once here by the constructor.
   std::array<Matrix4, kArmDof + 1> frame;
-  Matrix4 ee;                              ///< world <- tool point = frame[6] * tool
-  Matrix6 jacobian;                        ///< last Jacobian (see kinematics.hpp for its frame)
+  Matrix4 ee;        ///< world <- tool point = frame[6] * tool
+  Matrix6 jacobian;  ///< last Jacobian (see kinematics.hpp for its frame)
 
   Vector6 tau;       ///< last inverse-dynamics result (N m)
   Matrix6 inertia;   ///< joint-space inertia M(q) (kg m^2), motor inertia included
