@@ -38,8 +38,7 @@ class NullInterface final : public Interface {
   explicit NullInterface(int channels = 1) {
     info_.name = "Null";
     info_.backend = "bench";
-    for (int c = 0; c < channels; ++c)
-      info_.command.push_back({"c" + std::to_string(c), 1, 0.0});
+    for (int c = 0; c < channels; ++c) info_.command.push_back({"c" + std::to_string(c), 1, 0.0});
     info_.sensors = info_.command;
   }
   const InterfaceInfo& info() const override { return info_; }
