@@ -24,7 +24,8 @@ include(cmake/Dependencies.cmake)
 
 # One component, one folder, one target. Components are added in dependency order; a folder
 # that does not yet hold a CMakeLists.txt is skipped so that the tree builds at every step.
-foreach(component dsl compiler robots runtime robots/sim analysis tools)
+foreach(component dsl compiler robots runtime robots/sim plot analysis simulation hardware report
+                  tools lsp python)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${component}/CMakeLists.txt)
     add_subdirectory(${component})
   endif()

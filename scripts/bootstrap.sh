@@ -10,6 +10,9 @@ packages=(
   libeigen3-dev libsundials-dev libcgal-dev libgmp-dev libmpfr-dev libboost-dev
   coinor-libipopt-dev nlohmann-json3-dev libcli11-dev catch2
   graphviz libgraphviz-dev liborocos-kdl-dev libbenchmark-dev
+  libzmq3-dev cppzmq-dev libsodium-dev libopenmpi-dev openmpi-bin
+  python3-dev pybind11-dev python3-numpy python3-scipy python3-matplotlib
+  chromium libjs-d3 libjs-vega gcovr
 )
 missing=()
 for p in "${packages[@]}"; do

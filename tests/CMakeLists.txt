@@ -14,7 +14,8 @@ function(mmca_add_test_suite name)
   catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT 600)
 endfunction()
 
-foreach(component dsl ir compiler robots runtime sim analysis tools fuzz)
+foreach(component dsl ir compiler robots runtime sim analysis reach simulation hardware plot
+                  report lsp python install tools fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)
     add_subdirectory(${component})
   endif()
