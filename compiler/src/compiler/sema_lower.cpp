@@ -1,0 +1,47 @@
+// Phase 4 of the checker, the lowering: a node's model is its type's templates with the node's
+// parameter values folded in (SI) and the type's variables mapped to the program's.
+#include "sema.hpp"
+
+namespace mmca::compiler::detail {
+
+// The first node of a type gives its variables their program indices (one variable per name).
+void Sema::map_type_vars(TypeInfo& type) {
+  if (!type.var_map.empty() || type.vars.empty()) return;
+  for (const auto& v : type.vars) {
+    auto it = var_index_.find(v.name);
+    if (it == var_index_.end()) {
+      it = var_index_.emplace(v.name, static_cast<int>(program_.variables.size())).first;
+      ir::Variable var;
+      var.name = str(v.name);
+      var.dim = v.unit.dim;
+      var.range = v.range;
+      var.loc = v.loc;
+      program_.variables.push_back(std::move(var));
+    }
+    type.var_map.push_back(it->second);
+  }
+}
+
+// The model, instantiated with this node's values (scratch_param_si_, from node_params).
+void Sema::lower_node_model(const TypeInfo& type, ir::Node& out) {
+  const auto& param_si = scratch_param_si_;
+  out.inputs = type.inputs;
+  out.flows.reserve(type.flows.size());
+  for (const auto& f : type.flows)
+    out.flows.push_back({type.var_map[static_cast<std::size_t>(f.var)],
+                         instantiate(f.tmpl, param_si, type.var_map), f.loc});
+  for (const auto& f : type.entries)
+    out.entry.push_back({type.var_map[static_cast<std::size_t>(f.var)],
+                         instantiate(f.tmpl, param_si, type.var_map), f.loc});
+  if (type.invariant) out.invariant = instantiate(*type.invariant, param_si, type.var_map);
+  out.events.reserve(type.events.size());
+  for (const auto& e : type.events) {
+    ir::Event ev;
+    ev.name = str(e.name);
+    ev.loc = e.loc;
+    if (e.guard) ev.guard = instantiate(*e.guard, param_si, type.var_map);
+    out.events.push_back(std::move(ev));
+  }
+}
+
+}  // namespace mmca::compiler::detail
