@@ -13,6 +13,7 @@
 #include <map>
 #include <stdexcept>
 
+#include "mmca/ir/output_file.hpp"
 #include "mmca/tools/command.hpp"
 
 namespace mmca::tools {
@@ -107,29 +108,7 @@ int diagnostics_exit_code(const std::vector<dsl::Diagnostic>& diagnostics) {
 }
 
 void write_file_atomically(const std::string& path, const std::string& data) {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  fs::path tmp = target;
-  tmp += ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out)
-      throw std::runtime_error("cannot write '" + tmp.string() + "': " + std::strerror(errno));
-    out.write(data.data(), static_cast<std::streamsize>(data.size()));
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw std::runtime_error("cannot write '" + tmp.string() + "'");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    std::error_code ignored;
-    fs::remove(tmp, ignored);
-    throw std::runtime_error("cannot write '" + path + "': " + ec.message());
-  }
+  ir::write_output_file(path, data);
 }
 
 }  // namespace mmca::tools

@@ -6,12 +6,13 @@
 // NaN or infinity), so that everything it writes the reader accepts.
 #include "mmca/ir/ir_json.hpp"
 
+#include "mmca/ir/output_file.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <random>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -861,32 +862,7 @@ Program read_ir_file(const std::string& path) {
 
 void write_ir_file(const Program& program, const std::string& path) {
   // Serialize first: a Program the writer refuses leaves the file system untouched.
-  const std::string text = to_json(program).dump(2) + "\n";
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  std::random_device rd;
-  fs::path tmp = target;
-  tmp += ".tmp" + std::to_string(rd());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot create '" + tmp.string() + "' for writing");
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    out.flush();
-    if (!out) {
-      out.close();
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw std::runtime_error("error writing '" + tmp.string() + "'");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    std::error_code ignore;
-    fs::remove(tmp, ignore);
-    throw std::runtime_error("cannot rename '" + tmp.string() + "' to '" + path +
-                             "': " + ec.message());
-  }
+  write_output_file(path, to_json(program).dump(2) + "\n");
 }
 
 }  // namespace mmca::ir

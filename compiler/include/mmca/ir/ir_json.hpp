@@ -23,8 +23,9 @@ Program program_from_json(const nlohmann::json& document);  // throws IrFormatEr
 nlohmann::json to_json(const Expr& e);
 Expr expr_from_json(const nlohmann::json& j, const std::string& pointer = "");
 
-/// Reads / writes a file. write_ir_file writes to a temporary file beside the target and renames
-/// it, so a failure never leaves a half-written IR behind. Both throw std::runtime_error on I/O.
+/// Reads / writes a file. write_ir_file goes through ir::write_output_file (output_file.hpp):
+/// a failure never leaves a half-written IR behind, a device or FIFO is written in place. Both
+/// throw std::runtime_error on I/O (ir::OutputError when writing).
 Program read_ir_file(const std::string& path);
 void write_ir_file(const Program& program, const std::string& path);
 

@@ -66,8 +66,9 @@ void print_diagnostics(const FrontendOptions& opts, const std::string& command,
 /// kExitErrors if any diagnostic is an error (after --werror), else kExitOk.
 int diagnostics_exit_code(const std::vector<dsl::Diagnostic>& diagnostics);
 
-/// Writes `data` to `path` through a temporary file beside it and a rename, so a failure never
-/// leaves a half-written file. Throws std::runtime_error with the path and the reason.
+/// ir::write_output_file (mmca/ir/output_file.hpp): a regular file is replaced atomically, a
+/// device or FIFO written in place, anything else refused. Throws ir::OutputError (a
+/// std::runtime_error) with the path and the reason: the command exits 2.
 void write_file_atomically(const std::string& path, const std::string& data);
 
 }  // namespace mmca::tools
