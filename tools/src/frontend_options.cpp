@@ -12,7 +12,9 @@
 #include <iostream>
 #include <map>
 #include <stdexcept>
+#include <string_view>
 
+#include "mmca/ir/ir_json.hpp"
 #include "mmca/tools/command.hpp"
 
 namespace mmca::tools {
@@ -66,6 +68,38 @@ compiler::CompileResult compile_spec(const FrontendOptions& opts, bool check_onl
     if (dsl::has_errors(result.diagnostics)) result.program.reset();
   }
   return result;
+}
+
+bool is_ir_path(const std::string& path) {
+  constexpr std::string_view suffix = ".ir.json";
+  return path.size() > suffix.size() &&
+         path.compare(path.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+std::shared_ptr<const ir::Program> load_program(const FrontendOptions& opts,
+                                                const std::string& command, bool quiet,
+                                                int* warnings) {
+  if (is_ir_path(opts.spec)) {
+    try {
+      return std::make_shared<const ir::Program>(ir::read_ir_file(opts.spec));
+    } catch (const std::exception& e) {
+      std::cerr << "mmca " << command << ": error: " << opts.spec << ": " << e.what() << "\n";
+      return nullptr;
+    }
+  }
+  compiler::CompileResult result = compile_spec(opts);
+  if (warnings != nullptr) {
+    *warnings = 0;
+    for (const auto& d : result.diagnostics) *warnings += d.severity != dsl::Severity::Error;
+  }
+  if (diagnostics_exit_code(result.diagnostics) != kExitOk || !result.program) {
+    FrontendOptions shown = opts;
+    if (shown.format == OutputFormat::Sarif) shown.format = OutputFormat::Json;
+    print_diagnostics(shown, command, result.diagnostics, result.sources);
+    return nullptr;
+  }
+  if (!quiet) print_diagnostics(opts, command, result.diagnostics, result.sources);
+  return std::make_shared<const ir::Program>(std::move(*result.program));
 }
 
 void print_diagnostics(const FrontendOptions& opts, const std::string& command,

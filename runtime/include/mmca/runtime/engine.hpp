@@ -148,6 +148,18 @@ class Engine {
   struct FaultCell;
   void begin(double duration_s);
   void wake(std::int64_t now_ns, std::int64_t wall_ns);
+  // the steps of a wake-up (each returns false when it raised a fault)
+  bool sample_interface(std::int64_t now_ns, bool& answered);
+  bool run_cycle(std::size_t a, std::int64_t now_ns, bool answered, std::int64_t& wall,
+                 bool& any_write);
+  void record_timing(Slot& s, std::int64_t now_ns);
+  bool merge_commands(const Slot& s, double now_s);
+  void trace_events(std::size_t a, const CycleOutcome& out, int node_before, bool injected_unknown,
+                    std::int64_t deadline);
+  std::int64_t trace_cycle(std::size_t a, std::int64_t now_ns, std::int64_t deadline,
+                           std::int64_t wall);
+  bool write_commands(std::int64_t now_ns);
+  bool account_overruns(std::int64_t now_ns);
   void raise_fault(FaultKind kind, int automaton, int node, std::int64_t t_ns, const char* msg);
   void apply_mailboxes(std::size_t index, std::int64_t t_ns);
   void publish_status(Slot& s, std::int64_t t_ns);

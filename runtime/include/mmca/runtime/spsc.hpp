@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cstddef>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 namespace mmca::runtime {
@@ -26,11 +27,12 @@ class SpscQueue {
 
   /// Producer side. False when full (the value is not enqueued).
   bool try_push(const T& value) {
-    const std::size_t head = head_.load(std::memory_order_relaxed);
-    if (head - tail_.load(std::memory_order_acquire) > mask_) return false;
-    slots_[head & mask_] = value;
-    head_.store(head + 1, std::memory_order_release);
-    return true;
+    return try_emplace([&](T& slot) { slot = value; });
+  }
+  /// Producer side, moving: ownership (e.g. a std::unique_ptr) passes to the queue. False when
+  /// full, and then `value` is left untouched, so the caller still owns it.
+  bool try_push(T&& value) {
+    return try_emplace([&](T& slot) { slot = std::move(value); });
   }
   /// Producer side, in place: `fill(T& slot)` writes the value into its slot (no copy of a
   /// whole T). False when full (fill is not called).
@@ -58,7 +60,7 @@ class SpscQueue {
   bool try_pop(T& out) {
     const std::size_t tail = tail_.load(std::memory_order_relaxed);
     if (tail == head_.load(std::memory_order_acquire)) return false;
-    out = slots_[tail & mask_];
+    out = std::move(slots_[tail & mask_]);  // a moved-from slot is reassigned on its next push
     tail_.store(tail + 1, std::memory_order_release);
     return true;
   }

@@ -15,6 +15,7 @@
 // json and sarif go to stdout as one document (so `mmca check --format json f.mmca | jq` works).
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,17 @@ bool spec_readable(const FrontendOptions& opts, const std::string& command);
 /// Compiles opts.spec with opts' library path; applies --werror to the diagnostics. With
 /// `check_only` only the diagnostics are produced (compiler::Options::check_only).
 compiler::CompileResult compile_spec(const FrontendOptions& opts, bool check_only = false);
+
+/// The program of opts.spec: a compiled `.ir.json` is read as it is, a spec is compiled (its
+/// warnings printed unless `quiet`). On failure prints the error (or the diagnostics in
+/// opts.format) and returns null: the command then exits with kExitErrors. `warnings` counts
+/// the spec's warnings.
+std::shared_ptr<const ir::Program> load_program(const FrontendOptions& opts,
+                                                const std::string& command, bool quiet,
+                                                int* warnings = nullptr);
+
+/// True for a path naming a compiled IR (`*.ir.json`).
+bool is_ir_path(const std::string& path);
 
 /// Prints diagnostics in opts.format. JSON is
 ///   {"command", "file", "ok", "diagnostics": [...], "errors", "warnings"} + `extra` keys

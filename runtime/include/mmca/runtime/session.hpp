@@ -1,0 +1,95 @@
+// A run of one program on one interface: the library side of `mmca run`, and what a sweep, a
+// test, the Python module or a live view drives when it wants "run this spec on that backend".
+//
+//   runtime::SessionOptions o;                  // backend, interface/automaton options, events
+//   runtime::Session session(program, o);       // creates the interface, binds the automaton
+//   session.on_transition([](const TransitionRow& t) { ... });   // optional, as they happen
+//   runtime::RunResult r = session.run(duration_s);
+//   session.trace();                            // every cycle record, with its column names
+//
+// The session records the engine's trace in memory: the cycle records (TraceTable) and the
+// transitions decoded to node and event names. Injected events (EVENT@S) split the run into
+// chunks at their times; an event the active node does not declare is traced as ignored.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mmca/ir/ir.hpp"
+#include "mmca/runtime/engine.hpp"
+#include "mmca/runtime/interface.hpp"
+#include "mmca/runtime/registry.hpp"
+#include "mmca/runtime/trace_table.hpp"
+
+namespace mmca::runtime {
+
+/// A sensor-driven event reported to the automaton at an engine time.
+struct EventInjection {
+  double t_s = 0.0;
+  std::string event;
+};
+
+struct SessionOptions {
+  std::string backend = "sim";
+  /// The interface to create; empty: the program's INTERFACE.
+  std::string interface_name;
+  InterfaceOptions interface_options;
+  EngineOptions engine;
+  AutomatonOptions automaton;
+  std::vector<EventInjection> injections;  // any order
+  /// Cycle records kept in memory (the rest are counted in TraceTable::dropped).
+  std::size_t max_cycle_records = 4'000'000;
+};
+
+/// One decoded transition-like trace record (transition, ignored event, End).
+struct TransitionRow {
+  double t_s = 0.0;
+  int automaton = 0;
+  std::string from, event, to;
+  std::string kind;  // trace_kind_name: "transition", "ignored", "end"
+};
+
+class Session {
+ public:
+  /// Creates the interface (registry lookup by name and backend) and binds the automaton.
+  /// Throws BindError (the spec does not fit the interface or a primitive) and
+  /// std::invalid_argument (a bad interface option).
+  Session(std::shared_ptr<const ir::Program> program, SessionOptions options,
+          const InterfaceRegistry& interfaces = global_interfaces(),
+          const PrimitiveRegistry& primitives = global_primitives());
+  ~Session();
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+
+  /// Called for every transition row as it is drained from the trace (not on the control
+  /// thread in real time).
+  void on_transition(std::function<void(const TransitionRow&)> callback);
+
+  /// Runs for `duration_s` of engine time, or until End or a fault; injections apply at their
+  /// times. Can be called once.
+  RunResult run(double duration_s);
+
+  const std::string& interface_name() const { return interface_name_; }
+  Interface& interface() { return *iface_; }
+  Engine& engine() { return *engine_; }
+  const Engine& engine() const { return *engine_; }
+  const TraceTable& trace() const { return trace_; }
+  const std::vector<TransitionRow>& transitions() const { return transitions_; }
+  /// The node a cycle record ran in ("End" after End).
+  std::string node_name(const TraceRecord& r) const;
+
+ private:
+  void record(const TraceRecord& r);
+
+  SessionOptions options_;
+  std::string interface_name_;
+  std::unique_ptr<Interface> iface_;
+  std::unique_ptr<Engine> engine_;
+  TraceTable trace_;
+  std::vector<TransitionRow> transitions_;
+  std::function<void(const TransitionRow&)> on_transition_;
+};
+
+}  // namespace mmca::runtime

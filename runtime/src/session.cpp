@@ -1,0 +1,74 @@
+#include "mmca/runtime/session.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+namespace mmca::runtime {
+
+Session::Session(std::shared_ptr<const ir::Program> program, SessionOptions options,
+                 const InterfaceRegistry& interfaces, const PrimitiveRegistry& primitives)
+    : options_(std::move(options)) {
+  interface_name_ = !options_.interface_name.empty()  ? options_.interface_name
+                    : program->interface.name.empty() ? std::string("Puma560_XR4000")
+                                                      : program->interface.name;
+  iface_ = interfaces.create(interface_name_, options_.backend, options_.interface_options);
+  engine_ = std::make_unique<Engine>(*iface_, options_.engine);
+  engine_->add(std::move(program), options_.automaton, primitives);
+  trace_ = TraceTable(engine_->trace_columns());
+  engine_->set_trace_sink([this](const TraceRecord& r) { record(r); });
+  std::stable_sort(options_.injections.begin(), options_.injections.end(),
+                   [](const EventInjection& a, const EventInjection& b) { return a.t_s < b.t_s; });
+}
+
+Session::~Session() = default;
+
+void Session::on_transition(std::function<void(const TransitionRow&)> callback) {
+  on_transition_ = std::move(callback);
+}
+
+void Session::record(const TraceRecord& r) {
+  if (r.kind == TraceKind::Cycle) {
+    trace_.push(r, options_.max_cycle_records);
+    return;
+  }
+  if (r.kind != TraceKind::Transition && r.kind != TraceKind::End && r.kind != TraceKind::Ignored)
+    return;
+  const ir::Program& p = *engine_->program(r.automaton, r.generation);
+  TransitionRow row;
+  row.t_s = static_cast<double>(r.t_ns) * 1e-9;
+  row.automaton = r.automaton;
+  row.from = r.node >= 0 ? p.node_name(r.node) : "";
+  if (r.node >= 0 && r.event >= 0) {
+    row.event =
+        p.nodes[static_cast<std::size_t>(r.node)].events[static_cast<std::size_t>(r.event)].name;
+  }
+  row.to = r.kind == TraceKind::Ignored ? "" : p.node_name(r.target);
+  row.kind = trace_kind_name(r.kind);
+  if (on_transition_) on_transition_(row);
+  transitions_.push_back(std::move(row));
+}
+
+std::string Session::node_name(const TraceRecord& r) const {
+  if (r.node < 0) return "End";
+  return engine_->program(r.automaton, r.generation)->node_name(r.node);
+}
+
+RunResult Session::run(double duration_s) {
+  // Reserve for the expected cycles (bounded: a long run grows the table as it goes).
+  const double cycles = duration_s * 1100.0;
+  trace_.reserve(
+      static_cast<std::size_t>(std::isfinite(cycles) ? std::clamp(cycles, 0.0, 4e6) : 4e6));
+  RunResult result;
+  double elapsed = 0.0;
+  for (const auto& inj : options_.injections) {
+    if (inj.t_s >= duration_s) break;
+    result = engine_->run_for(inj.t_s - elapsed);
+    elapsed = inj.t_s;
+    if (result.reason != StopReason::Duration) return result;
+    engine_->inject_event(0, inj.event);
+  }
+  return engine_->run_for(duration_s - elapsed);
+}
+
+}  // namespace mmca::runtime
