@@ -238,16 +238,33 @@ const char* severity_color(const Palette& p, Severity s) {
 
 // The source line and a caret line under [range.begin, range.end) (clipped to the first line).
 // Characters before the caret are copied as tabs where the source has tabs, spaces elsewhere, so
-// the caret lands under the right character whatever the terminal's tab width.
+// the caret lands under the right character whatever the terminal's tab width. A long line is
+// clipped to a window around the caret ("..." marks the cut): a 1 MB one-line spec with many
+// errors prints kilobytes, not gigabytes.
+constexpr std::size_t kExcerptBefore = 60;  // bytes of context before the caret
+constexpr std::size_t kExcerptWidth = 160;  // bytes of the window at most
+
+std::size_t code_point_start(std::string_view line, std::size_t i) {
+  while (i > 0 && i < line.size() && (static_cast<unsigned char>(line[i]) & 0xC0) == 0x80) --i;
+  return i;
+}
+
 void print_excerpt(std::ostream& out, const SourceRange& range, const SourceManager& sources,
                    const Palette& p) {
   if (!sources.valid(range.file)) return;
   const LineCol start = sources.line_col(range.file, range.begin);
-  const std::string_view line = sources.line_text(range.file, start.line);
+  const std::string_view full = sources.line_text(range.file, start.line);
   const std::uint32_t line_begin = sources.line_offset(range.file, start.line);
-  const std::size_t col_bytes = std::min<std::size_t>(range.begin - line_begin, line.size());
-  out << line << '\n';
-  std::string marks;
+  const std::size_t caret = std::min<std::size_t>(range.begin - line_begin, full.size());
+  const std::size_t from =
+      caret > kExcerptBefore ? code_point_start(full, caret - kExcerptBefore + 3) : 0;
+  const std::size_t to = from + kExcerptWidth >= full.size()
+                             ? full.size()
+                             : code_point_start(full, from + kExcerptWidth - 3);
+  const std::string_view line = full.substr(from, to - from);
+  const std::size_t col_bytes = caret - from;
+  out << (from > 0 ? "..." : "") << line << (to < full.size() ? "..." : "") << '\n';
+  std::string marks = from > 0 ? "   " : "";
   for (std::size_t i = 0; i < col_bytes; ++i) {
     const unsigned char c = static_cast<unsigned char>(line[i]);
     if ((c & 0xC0) == 0x80) continue;  // one mark per code point
@@ -256,8 +273,9 @@ void print_excerpt(std::ostream& out, const SourceRange& range, const SourceMana
   marks += p.caret;
   marks += '^';
   // Underline the rest of the range on this line, one '~' per code point.
-  const std::size_t end_bytes =
-      std::min<std::size_t>(std::max(range.end, range.begin) - line_begin, line.size());
+  const std::size_t end_bytes = std::min<std::size_t>(
+      std::max<std::size_t>(std::max(range.end, range.begin) - line_begin, from) - from,
+      line.size());
   bool first = true;
   for (std::size_t i = col_bytes; i < end_bytes; ++i) {
     const unsigned char c = static_cast<unsigned char>(line[i]);

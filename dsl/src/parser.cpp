@@ -474,6 +474,35 @@ class Parser {
     explicit DepthGuard(int& depth) : d(depth) { ++d; }
     ~DepthGuard() { --d; }
   };
+  // A chain `a + b + c` is a left-leaning tree one level deeper per operator: each operator of
+  // a chain counts as one level of nesting, so that 30,000 `+` are bounded like parentheses
+  // and every later recursive pass (lowering, JSON, intervals) stays within the limit.
+  struct ChainGuard {
+    int& d;
+    int n = 0;
+    explicit ChainGuard(int& depth) : d(depth) {}
+    ~ChainGuard() { d -= n; }
+    void add() {
+      ++d;
+      ++n;
+    }
+  };
+  // The next operand of a chain, or false after the chain went too deep: then the rest of the
+  // chain is consumed (each operand parsed at the chain's own depth) and lhs is an error.
+  bool chain_step(ChainGuard& chain, ast::Expr& lhs) {
+    chain.add();
+    if (depth_ < kMaxDepth) return true;  // room for the next operand's own level
+    error(DiagKind::NestingTooDeep, range(cur()),
+          "expression nested more than " + std::to_string(kMaxDepth) +
+              " levels deep (each operator of a chain counts as one level)");
+    d_reset(chain);
+    lhs = make_error(lhs.range.begin);
+    return false;
+  }
+  void d_reset(ChainGuard& chain) {
+    chain.d -= chain.n;
+    chain.n = 0;
+  }
   bool too_deep() {
     if (depth_ <= kMaxDepth) return false;
     error(DiagKind::NestingTooDeep, range(cur()),
@@ -484,17 +513,27 @@ class Parser {
   ast::Expr parse_expr() { return parse_or(); }
   ast::Expr parse_or() {
     ast::Expr lhs = parse_and();
+    ChainGuard chain(depth_);
+    bool ok = true;
     while (at(TK::KwOr)) {
+      const auto op = ast::BinaryOp::Or;
       advance();
-      lhs = make_binary(ast::BinaryOp::Or, std::move(lhs), parse_and());
+      if (ok && !chain_step(chain, lhs)) ok = false;
+      ast::Expr rhs = parse_and();
+      if (ok) lhs = make_binary(op, std::move(lhs), std::move(rhs));
     }
     return lhs;
   }
   ast::Expr parse_and() {
     ast::Expr lhs = parse_not();
+    ChainGuard chain(depth_);
+    bool ok = true;
     while (at(TK::KwAnd)) {
+      const auto op = ast::BinaryOp::And;
       advance();
-      lhs = make_binary(ast::BinaryOp::And, std::move(lhs), parse_not());
+      if (ok && !chain_step(chain, lhs)) ok = false;
+      ast::Expr rhs = parse_not();
+      if (ok) lhs = make_binary(op, std::move(lhs), std::move(rhs));
     }
     return lhs;
   }
@@ -550,19 +589,27 @@ class Parser {
   }
   ast::Expr parse_sum() {
     ast::Expr lhs = parse_prod();
+    ChainGuard chain(depth_);
+    bool ok = true;
     while (at(TK::Plus) || at(TK::Minus)) {
       const auto op = at(TK::Plus) ? ast::BinaryOp::Add : ast::BinaryOp::Sub;
       advance();
-      lhs = make_binary(op, std::move(lhs), parse_prod());
+      if (ok && !chain_step(chain, lhs)) ok = false;
+      ast::Expr rhs = parse_prod();
+      if (ok) lhs = make_binary(op, std::move(lhs), std::move(rhs));
     }
     return lhs;
   }
   ast::Expr parse_prod() {
     ast::Expr lhs = parse_unary();
+    ChainGuard chain(depth_);
+    bool ok = true;
     while (at(TK::Star) || at(TK::Slash)) {
       const auto op = at(TK::Star) ? ast::BinaryOp::Mul : ast::BinaryOp::Div;
       advance();
-      lhs = make_binary(op, std::move(lhs), parse_unary());
+      if (ok && !chain_step(chain, lhs)) ok = false;
+      ast::Expr rhs = parse_unary();
+      if (ok) lhs = make_binary(op, std::move(lhs), std::move(rhs));
     }
     return lhs;
   }

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <exception>
 
+#include "mmca/ir/limits.hpp"
 #include "mmca/runtime/model_primitive.hpp"
 
 namespace mmca::runtime {
@@ -55,9 +56,9 @@ Automaton::Automaton(std::shared_ptr<const ir::Program> program, AutomatonOption
   rate_hz_ = options_.rate_hz > 0.0            ? options_.rate_hz
              : p.interface.max_rate_hz() > 0.0 ? p.interface.max_rate_hz()
                                                : 100.0;
-  if (!(rate_hz_ > 0.0) || rate_hz_ > 100'000.0) {
+  if (!(rate_hz_ >= ir::kMinRateHz && rate_hz_ <= ir::kMaxRateHz)) {
     throw BindError("automaton '" + options_.name + "': rate " + std::to_string(rate_hz_) +
-                    " Hz is outside (0, 100000]");
+                    " Hz is outside [0.001, 100000] (the representable periods)");
   }
   period_ns_ = period_of(rate_hz_);
 
@@ -77,6 +78,9 @@ Automaton::Automaton(std::shared_ptr<const ir::Program> program, AutomatonOption
     (owned_[static_cast<std::size_t>(c)] ? owned_list_ : foreign_list_).push_back(c);
   }
   for (const auto& ch : p.interface.channels) {
+    if (!(ch.rate_hz >= ir::kMinRateHz && ch.rate_hz <= ir::kMaxRateHz))
+      throw BindError("channel '" + ch.name + "': rate " + std::to_string(ch.rate_hz) +
+                      " Hz is outside [0.001, 100000] (the representable periods)");
     const auto c = static_cast<std::size_t>(find_channel(iface.command, ch.name));
     channel_period_ns_[c] = ch.rate_hz > 0.0 && ch.rate_hz < rate_hz_ ? period_of(ch.rate_hz) : 0;
   }

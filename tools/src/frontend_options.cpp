@@ -50,6 +50,8 @@ bool spec_readable(const FrontendOptions& opts, const std::string& command) {
     reason = "no such file";
   } else if (std::filesystem::is_directory(opts.spec, ec)) {
     reason = "is a directory";
+  } else if (!std::filesystem::is_regular_file(opts.spec, ec)) {
+    reason = "not a regular file";  // /dev/zero, a FIFO: an I/O error (exit 2), not a spec error
   } else {
     std::ifstream in(opts.spec, std::ios::binary);
     if (!in) reason = std::strerror(errno);
@@ -84,7 +86,7 @@ std::shared_ptr<const ir::Program> load_program(const FrontendOptions& opts,
     try {
       return std::make_shared<const ir::Program>(ir::read_ir_file(opts.spec));
     } catch (const std::exception& e) {
-      std::cerr << "mmca " << command << ": error: " << opts.spec << ": " << e.what() << "\n";
+      std::cerr << "mmca " << command << ": error: " << e.what() << "\n";  // names the file
       return nullptr;
     }
   }

@@ -1,16 +1,47 @@
 // mmca: the command-line driver. Subcommands live in cmd_*.cpp and register themselves.
 #include <CLI/CLI.hpp>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <iostream>
 #include <map>
 
+#include "mmca/ir/output_file.hpp"
 #include "mmca/tools/command.hpp"
+#include "mmca/tools/signals.hpp"
 
 using mmca::tools::CommandAction;
 
+namespace {
+
+// What a command printed must have reached stdout: a full disk or a closed pipe is an I/O
+// error (exit 2), never a silent success.
+int checked_exit(int code, const std::string& command) {
+  std::cout.flush();
+  errno = 0;
+  const bool failed = !std::cout.good() || std::fflush(stdout) != 0 || std::ferror(stdout);
+  if (!failed) return code;
+  const int err = errno;
+  std::cerr << "mmca" << (command.empty() ? "" : " " + command)
+            << ": error: cannot write to standard output"
+            << (err != 0 ? std::string(": ") + std::strerror(err) : std::string()) << "\n";
+  return mmca::tools::kExitUsage;
+}
+
+int run(int argc, char** argv);
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  mmca::tools::install_signal_handlers();
+  return run(argc, argv);
+}
+
+namespace {
+
+int run(int argc, char** argv) {
   CLI::App app{"mmca: hybrid-automaton control of mobile manipulators, verified before it moves"};
   app.set_version_flag("--version", std::string("mmca ") + MMCA_VERSION);
   app.require_subcommand(0, 1);
@@ -29,11 +60,11 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
+    return checked_exit(app.exit(e), "");
   } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
+    return checked_exit(app.exit(e), "");
   } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
+    return checked_exit(app.exit(e), "");
   } catch (const CLI::ParseError& e) {
     app.exit(e);
     return mmca::tools::kExitUsage;
@@ -42,12 +73,12 @@ int main(int argc, char** argv) {
   if (help->parsed()) {
     if (help_topic.empty()) {
       std::cout << app.help();
-      return mmca::tools::kExitOk;
+      return checked_exit(mmca::tools::kExitOk, "help");
     }
     for (CLI::App* sub : app.get_subcommands({})) {
       if (sub->get_name() == help_topic) {
         std::cout << sub->help();
-        return mmca::tools::kExitOk;
+        return checked_exit(mmca::tools::kExitOk, "help");
       }
     }
     std::cerr << "mmca: error: no command named '" << help_topic << "' (see 'mmca help')\n";
@@ -56,14 +87,20 @@ int main(int argc, char** argv) {
 
   for (auto& [sub, action] : actions) {
     if (sub->parsed()) {
+      const std::string name = sub->get_name();
       try {
-        return action();
+        return checked_exit(action(), name);
+      } catch (const mmca::ir::OutputError& e) {  // an output that cannot be written: I/O
+        std::cerr << "mmca " << name << ": error: " << e.what() << "\n";
+        return checked_exit(mmca::tools::kExitUsage, name);
       } catch (const std::exception& e) {
-        std::cerr << "mmca " << sub->get_name() << ": error: " << e.what() << "\n";
-        return mmca::tools::kExitErrors;
+        std::cerr << "mmca " << name << ": error: " << e.what() << "\n";
+        return checked_exit(mmca::tools::kExitErrors, name);
       }
     }
   }
   std::cout << app.help();
-  return mmca::tools::kExitUsage;
+  return checked_exit(mmca::tools::kExitUsage, "");
 }
+
+}  // namespace

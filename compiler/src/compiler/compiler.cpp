@@ -49,6 +49,16 @@ bool is_regular_file(const std::string& path) {
   return fs::is_regular_file(path, ec);
 }
 
+// Why `path` cannot be read as a source file: "" when it is a regular file.
+std::string not_a_source(const std::string& path) {
+  std::error_code ec;
+  const auto st = fs::status(path, ec);
+  if (ec || !fs::exists(st)) return "no such file";
+  if (fs::is_directory(st)) return "it is a directory";
+  if (!fs::is_regular_file(st)) return "not a regular file";
+  return "";
+}
+
 // Parses a newly loaded file and appends it.
 void add_file(dsl::SourceManager& sources, dsl::DiagnosticEngine& diagnostics, dsl::FileId id,
               bool library, Loaded& out) {
@@ -78,12 +88,8 @@ void load_imports(dsl::SourceManager& sources, dsl::DiagnosticEngine& diagnostic
       const std::string path = p.lexically_normal().string();
       std::string error;
       std::optional<dsl::FileId> id;
-      if (imp.path.empty())
-        error = "empty path";
-      else if (!is_regular_file(path))
-        error = "no such file";
-      else
-        id = sources.load_file(path, error);
+      error = imp.path.empty() ? "empty path" : not_a_source(path);
+      if (error.empty()) id = sources.load_file(path, error);
       if (!id) {
         auto& d = diagnostics.report(DiagKind::ImportNotFound, imp.path_range,
                                      "cannot import '" + imp.path + "': " + error);

@@ -110,8 +110,12 @@ ir::Expr instantiate(const ir::Expr& tmpl, const std::vector<double>& param_si,
 void fold_constants(ir::Expr& e);
 
 /// A resolved unit: dimension and factor to SI. nullopt if a factor is unknown (the parser has
-/// reported it).
-std::optional<ir::Unit> resolve_unit(const ast::Unit& unit);
+/// reported it) or, reported here (E0606), if a power leaves [-32, 32] or the factor to SI is
+/// not a finite nonzero number.
+std::optional<ir::Unit> resolve_unit(const ast::Unit& unit, dsl::DiagnosticEngine& diagnostics);
+/// a * b, a / b (divide) and a^n with every exponent checked against [-32, 32]: nullopt beyond.
+std::optional<ir::Dim> checked_product(ir::Dim a, ir::Dim b, bool divide);
+std::optional<ir::Dim> checked_power(ir::Dim a, int n);
 /// "m", "rad/s", "1/s": the unit as written, for messages.
 std::string unit_text(const dsl::SourceManager& sources, const ast::Unit& unit);
 /// A dimension for messages: "m/s", "1 (dimensionless)".

@@ -38,11 +38,7 @@ std::vector<std::string> function_names() {
 }
 
 // Dimension exponents are int8 in the IR; anything beyond +-32 is a mistake, not physics.
-bool dim_in_bounds(Dim d) {
-  for (auto e : d.exp)
-    if (e > 32 || e < -32) return false;
-  return true;
-}
+constexpr int kMaxDimPower = 32;  // |exponent| of m, kg, s, rad in any unit of a model
 
 bool is_placeholder(const ir::Expr& e) {
   return e.op == Op::Const && e.index >= 0;
@@ -180,10 +176,15 @@ class Lowerer {
     double value = e.number.value;
     Dim dim;
     if (e.number.unit) {
-      auto u = resolve_unit(*e.number.unit);
+      auto u = resolve_unit(*e.number.unit, ctx_.diagnostics);
       if (!u) return fail();  // unknown unit: reported by the parser
       value *= u->to_si;
       dim = u->dim;
+      if (!std::isfinite(value)) {
+        ctx_.diagnostics.report(DiagKind::ValueOutOfRange, e.range,
+                                "this number is not representable: in SI it overflows a double");
+        return fail();
+      }
     } else {
       t.unitless_literal = true;
     }
@@ -409,9 +410,10 @@ class Lowerer {
             !numeric(b, e.args[1], "the right operand of " + opname))
           return fail();
         op = e.binary == ast::BinaryOp::Mul ? Op::Mul : Op::Div;
-        dim = op == Op::Mul ? a.e.dim * b.e.dim : a.e.dim / b.e.dim;
-        if (!dim_in_bounds(dim)) {
-          ctx_.diagnostics.report(DiagKind::UnitMismatch, e.range,
+        if (auto d = checked_product(a.e.dim, b.e.dim, op == Op::Div)) {
+          dim = *d;
+        } else {
+          ctx_.diagnostics.report(DiagKind::InvalidExponent, e.range,
                                   "the unit of this product has powers beyond 32");
           return fail();
         }
@@ -427,16 +429,19 @@ class Lowerer {
         op = Op::Pow;
         if (!a.e.dim.dimensionless()) {
           const double n = b.e.value;
-          if (!b.unitless_literal || n != std::round(n) || std::abs(n) > 32) {
-            ctx_.diagnostics.report(
-                DiagKind::InvalidExponent, e.args[1].range,
-                "the exponent of a base with unit " + dim_text(a.e.dim) +
-                    " must be an integer literal (found a " +
-                    (b.unitless_literal ? "non-integer number" : "computed value") + ")");
+          if (!b.unitless_literal || n != std::round(n) || std::abs(n) > kMaxDimPower) {
+            const std::string found = !b.unitless_literal  ? "a computed value"
+                                      : n != std::round(n) ? "a non-integer number"
+                                                           : "an integer beyond 32";
+            ctx_.diagnostics.report(DiagKind::InvalidExponent, e.args[1].range,
+                                    "the exponent of a base with unit " + dim_text(a.e.dim) +
+                                        " must be an integer literal (found " + found +
+                                        "), within [-32, 32]");
             return fail();
           }
-          dim = a.e.dim.pow(static_cast<int>(n));
-          if (!dim_in_bounds(dim)) {
+          auto powered = checked_power(a.e.dim, static_cast<int>(n));
+          if (powered) dim = *powered;
+          if (!powered) {
             ctx_.diagnostics.report(DiagKind::InvalidExponent, e.args[1].range,
                                     "the unit of this power has powers beyond 32");
             return fail();
@@ -543,15 +548,44 @@ ir::Expr instantiate(const ir::Expr& tmpl, const std::vector<double>& param_si,
   return e;
 }
 
-std::optional<ir::Unit> resolve_unit(const ast::Unit& unit) {
+std::optional<Dim> checked_product(Dim a, Dim b, bool divide) {
+  for (std::size_t i = 0; i < a.exp.size(); ++i) {
+    const int e = int{a.exp[i]} + (divide ? -int{b.exp[i]} : int{b.exp[i]});
+    if (e < -kMaxDimPower || e > kMaxDimPower) return std::nullopt;
+    a.exp[i] = static_cast<std::int8_t>(e);
+  }
+  return a;
+}
+
+std::optional<Dim> checked_power(Dim a, int n) {
+  for (auto& x : a.exp) {
+    const long e = long{x} * n;
+    if (e < -kMaxDimPower || e > kMaxDimPower) return std::nullopt;
+    x = static_cast<std::int8_t>(e);
+  }
+  return a;
+}
+
+std::optional<ir::Unit> resolve_unit(const ast::Unit& unit, dsl::DiagnosticEngine& diagnostics) {
   ir::Unit u{Dim::none(), 1.0};
   for (const auto& f : unit.factors) {
     auto base = ir::lookup_unit(f.name);
-    if (!base) return std::nullopt;
-    u.dim = u.dim * base->dim.pow(f.exponent);
+    if (!base) return std::nullopt;  // reported by the parser
+    auto powered = checked_power(base->dim, f.exponent);
+    auto dim = powered ? checked_product(u.dim, *powered, false) : std::nullopt;
+    if (!dim) {
+      diagnostics.report(DiagKind::InvalidExponent, unit.range,
+                         "this unit has powers beyond 32 (of m, kg, s or rad)");
+      return std::nullopt;
+    }
+    u.dim = *dim;
     u.to_si *= std::pow(base->to_si, f.exponent);
   }
-  if (!dim_in_bounds(u.dim)) return std::nullopt;
+  if (!std::isfinite(u.to_si) || u.to_si == 0.0) {
+    diagnostics.report(DiagKind::InvalidExponent, unit.range,
+                       "this unit's factor to SI is not representable as a number");
+    return std::nullopt;
+  }
   return u;
 }
 

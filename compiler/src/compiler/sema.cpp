@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <numbers>
 
+#include "mmca/ir/validate.hpp"
+
 namespace mmca::compiler::detail {
 
 const Symbol* TypeScope::find(std::string_view name) const {
@@ -75,6 +77,12 @@ std::optional<ir::Program> Sema::run(CompileResult& counts) {
   if (diag_.has_errors()) return std::nullopt;
   check_structure();
   if (check_only_) return std::nullopt;
+  // The IR's rules, the same the reader applies: what the compiler writes, the reader accepts.
+  for (const auto& problem : ir::validate(program_))
+    report(DiagKind::ValueOutOfRange, file_start(spec),
+           "internal error: the compiled program breaks the IR rule at " + problem.pointer +
+               ": " + problem.message);
+  if (diag_.has_errors()) return std::nullopt;
   return std::move(program_);
 }
 

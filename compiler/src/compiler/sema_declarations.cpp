@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "mmca/ir/limits.hpp"
 #include "sema.hpp"
 
 namespace mmca::compiler::detail {
@@ -108,16 +109,18 @@ std::optional<ir::Channel> Sema::check_channel(const ast::Channel& c) {
     return std::nullopt;
   }
   for (int i = 0; i < ch.size; ++i) {
-    auto u = resolve_unit(c.units[c.unit_list ? static_cast<std::size_t>(i) : 0]);
+    auto u = resolve_unit(c.units[c.unit_list ? static_cast<std::size_t>(i) : 0], diag_);
     if (!u) return std::nullopt;
     ch.units.push_back(u->dim);
   }
   auto rate = quantity_si(c.rate, ir::Unit{ir::Dim::none() / ir::Dim::time(), 1.0}, "Hz",
                           "rate of channel '" + ch.name + "'");
   if (!rate) return std::nullopt;
-  if (!(*rate > 0.0)) {
+  if (!(*rate >= ir::kMinRateHz && *rate <= ir::kMaxRateHz)) {
     report(DiagKind::ValueOutOfRange, c.rate.range,
-           "the rate of channel '" + ch.name + "' must be positive");
+           "the rate of channel '" + ch.name + "' is " + format_number(*rate) +
+               " Hz; the runtime runs rates from " + format_number(ir::kMinRateHz) + " to " +
+               format_number(ir::kMaxRateHz) + " Hz");
     return std::nullopt;
   }
   ch.rate_hz = *rate;

@@ -57,7 +57,7 @@ ParamInfo Sema::check_param_decl(TypeInfo& t, const ast::ParamDecl& d) {
       break;
     case ast::ParamType::Kind::Quantity: {
       pi.ir.kind = ir::ParamKind::Quantity;
-      auto u = resolve_unit(d.type.unit);
+      auto u = resolve_unit(d.type.unit, diag_);
       if (!u) {
         pi.ok = false;
         break;
@@ -120,7 +120,7 @@ void Sema::check_type_vars(TypeInfo& t) {
     v.name = d.name.text;
     v.declared = d.name.range;
     v.loc = loc_(d.decl_range);
-    auto u = resolve_unit(d.unit);
+    auto u = resolve_unit(d.unit, diag_);
     if (!u) continue;
     v.unit = *u;
     if (d.range)
@@ -140,7 +140,7 @@ void Sema::check_type_vars(TypeInfo& t) {
 void Sema::check_type_inputs(TypeInfo& t) {
   for (const auto& d : t.decl->inputs) {
     if (!declare(t, d.name.text, d.name.range, "input")) continue;
-    auto u = resolve_unit(d.unit);
+    auto u = resolve_unit(d.unit, diag_);
     if (!u) continue;
     auto r = range_si(d.range, *u, unit_text(sources_, d.unit),
                       "range of input '" + str(d.name.text) + "'");

@@ -43,8 +43,15 @@ std::string value_text(const ast::Value& v) {
 
 std::optional<double> Sema::quantity_si(const ast::Quantity& q, const ir::Unit& expected,
                                         const std::string& expected_name, const std::string& what) {
-  if (!q.unit) return q.value * expected.to_si;
-  auto u = resolve_unit(*q.unit);
+  auto finite = [&](double si) -> std::optional<double> {
+    if (std::isfinite(si)) return si;
+    report(DiagKind::ValueOutOfRange, q.range,
+           what + ": '" + str(sources_.text(q.range)) +
+               "' is not representable: in SI it overflows a double");
+    return std::nullopt;
+  };
+  if (!q.unit) return finite(q.value * expected.to_si);
+  auto u = resolve_unit(*q.unit, diag_);
   if (!u) return std::nullopt;  // unknown unit, reported by the parser
   if (u->dim != expected.dim) {
     report(DiagKind::UnitMismatch, q.range,
@@ -52,7 +59,7 @@ std::optional<double> Sema::quantity_si(const ast::Quantity& q, const ir::Unit& 
                " (" + dim_text(u->dim) + " vs " + dim_text(expected.dim) + ")");
     return std::nullopt;
   }
-  return q.value * u->to_si;
+  return finite(q.value * u->to_si);
 }
 
 std::optional<ir::Range> Sema::range_si(const ast::Range& r, const ir::Unit& expected,

@@ -1,6 +1,7 @@
 // Phase 5 of the checker: the VERIFY block. INIT ranges and the HORIZON in the variables'
 // SI units, SAFE predicates over model variables and node names, REACH targets and bounds,
 // SWEEP axes over an initial value or a node's numeric parameter (inside its declared range).
+#include "mmca/ir/limits.hpp"
 #include "sema.hpp"
 
 namespace mmca::compiler::detail {
@@ -154,9 +155,10 @@ void Sema::verify_sweeps(const ast::Verify& v, ir::Verify& out) {
   for (const auto& s : v.sweeps) {
     ir::SweepAxis ax;
     ax.loc = loc_(s.item_range);
-    if (s.steps < 2 || s.steps > 100000) {
+    if (s.steps < 2 || s.steps > ir::kMaxSweepSteps) {
       report(DiagKind::InvalidSweep, s.steps_range,
-             "a sweep axis takes 2 to 100000 STEPS, found " + std::to_string(s.steps));
+             "a sweep axis takes 2 to " + std::to_string(ir::kMaxSweepSteps) + " STEPS, found " +
+                 std::to_string(s.steps));
       continue;
     }
     ax.steps = static_cast<int>(s.steps);

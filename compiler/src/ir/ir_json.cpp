@@ -6,13 +6,16 @@
 // NaN or infinity), so that everything it writes the reader accepts.
 #include "mmca/ir/ir_json.hpp"
 
+#include "mmca/ir/limits.hpp"
 #include "mmca/ir/output_file.hpp"
+#include "mmca/ir/validate.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <set>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -23,7 +26,6 @@ using nlohmann::json;
 
 namespace {
 
-constexpr int kMaxExprDepth = 1000;  // deeper trees are rejected (guards the recursion)
 
 std::string escape_token(const std::string& key) {
   std::string out;
@@ -819,8 +821,37 @@ Program read_program(const json& doc) {
     v.loc = get_loc(o.opt("loc"), o.at("loc"), ctx);
     p.verify = std::move(v);
   }
+  // The rules beyond the shape (the compiler's rules): one validator for both.
+  const auto problems = validate(p);
+  if (!problems.empty()) fail(problems.front().pointer, problems.front().message);
   return p;
 }
+
+// Duplicate keys would silently keep the last value: the parser's callback refuses them.
+class DuplicateKeyCheck {
+ public:
+  bool operator()(int depth, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+        keys_.emplace_back();
+        break;
+      case json::parse_event_t::object_end:
+        if (!keys_.empty()) keys_.pop_back();
+        break;
+      case json::parse_event_t::key:
+        if (!keys_.empty() && !keys_.back().insert(parsed.get<std::string>()).second)
+          throw IrFormatError("duplicate key '" + parsed.get<std::string>() +
+                              "' in an object at nesting depth " + std::to_string(depth));
+        break;
+      default:
+        break;
+    }
+    return true;
+  }
+
+ private:
+  std::vector<std::set<std::string>> keys_;
+};
 
 }  // namespace
 
@@ -848,7 +879,9 @@ Program read_ir_file(const std::string& path) {
   if (in.bad()) throw std::runtime_error("error reading '" + path + "'");
   json doc;
   try {
-    doc = json::parse(text.str());
+    doc = json::parse(text.str(), DuplicateKeyCheck{});
+  } catch (const IrFormatError& e) {
+    throw IrFormatError(path + ": " + e.what());
   } catch (const json::exception& e) {
     // parse_error, and out_of_range for numbers that overflow a double (1e400)
     throw IrFormatError(path + ": not valid JSON: " + e.what());
