@@ -8,6 +8,7 @@ function(mmca_add_test_suite name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES} $<TARGET_OBJECTS:mmca_catch_main>)
   target_link_libraries(${name} PRIVATE Catch2::Catch2 ${ARG_LIBS})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
   target_compile_definitions(${name} PRIVATE
     MMCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MMCA_BINARY_DIR="${PROJECT_BINARY_DIR}"
     MMCA_EXE="${PROJECT_BINARY_DIR}/bin/mmca")

@@ -6,23 +6,6 @@
 
 namespace mmca::analysis {
 
-Reachability compute_reachability(const ir::Program& program) {
-  return compute_reachability(program, [](int, int) { return true; });
-}
-
-std::string format_path(const ir::Program& program, const std::vector<Step>& steps) {
-  if (steps.empty()) return "";
-  std::string s = program.node_name(steps.front().from);
-  for (const Step& st : steps) {
-    const ir::Node& node = program.nodes[static_cast<std::size_t>(st.from)];
-    const std::string ev = st.event >= 0 && st.event < static_cast<int>(node.events.size())
-                               ? node.events[static_cast<std::size_t>(st.event)].name
-                               : "?";
-    s += " -[" + ev + "]-> " + program.node_name(st.to);
-  }
-  return s;
-}
-
 namespace {
 
 // ---- zero-time chains -------------------------------------------------------------------------
@@ -217,47 +200,46 @@ PassResult DiscretePass::run(const AnalysisContext& ctx) const {
 
   nlohmann::json nodes = nlohmann::json::array();
   out.summary.push_back("reachability from INITNODE " + init_name + ":");
+  auto where = [&](std::size_t k) {
+    const ir::Node& node = program.nodes[k];
+    return node.name_loc.valid() ? node.name_loc : node.loc;
+  };
   for (std::size_t k = 0; k < program.nodes.size(); ++k) {
     const ir::Node& node = program.nodes[k];
-    const ir::SourceLoc where = node.name_loc.valid() ? node.name_loc : node.loc;
+    const int ki = static_cast<int>(k);
     if (!reach.reachable[k]) {
-      add(FindingKind::Unreachable,
-          "node '" + node.name + "' is not reachable from INITNODE '" + init_name + "'", where,
-          node.name);
+      add(FindingKind::Unreachable, ir::unreachable_message(program, ki), where(k), node.name);
       out.summary.push_back("  " + node.name + ": not reachable");
-    } else if (static_cast<int>(k) == program.initial_node) {
-      out.summary.push_back("  " + node.name + ": initial node");
     } else {
-      out.summary.push_back("  " + node.name + ": by " + format_path(program, reach.path[k]));
+      if (!reach.reaches_end[k])
+        add(FindingKind::NoPathToEnd, ir::no_path_to_end_message(program, ki), where(k), node.name);
+      out.summary.push_back("  " + node.name + ": " +
+                            (ki == program.initial_node
+                                 ? std::string("initial node")
+                                 : "by " + format_path(program, reach.path[k])));
     }
-    if (!reach.reaches_end[k])
-      add(FindingKind::NoPathToEnd, "End cannot be reached from node '" + node.name + "'", where,
-          node.name);
     nlohmann::json incoming = nlohmann::json::array();
     for (std::size_t m = 0; m < program.nodes.size(); ++m)
       for (const ir::Transition& t : program.nodes[m].transitions)
-        if (t.target == static_cast<int>(k) && reach.reachable[m])
-          incoming.push_back(
-              {{"from", program.nodes[m].name},
-               {"event", program.nodes[m].events[static_cast<std::size_t>(t.event)].name}});
+        if (t.target == ki && reach.reachable[m])
+          incoming.push_back({{"from", program.nodes[m].name},
+                              {"event", ir::event_name(program, static_cast<int>(m), t.event)}});
     nodes.push_back({{"name", node.name},
                      {"reachable", static_cast<bool>(reach.reachable[k])},
                      {"path", steps_json(program, reach.path[k])},
                      {"incoming", incoming},
                      {"reaches_end", static_cast<bool>(reach.reaches_end[k])}});
-    // Declared events with no transition.
-    for (std::size_t e = 0; e < node.events.size(); ++e) {
-      bool mapped = false;
-      for (const ir::Transition& t : node.transitions) mapped |= t.event == static_cast<int>(e);
-      if (mapped) continue;
-      Finding* f = add(FindingKind::UnmappedEvent,
-                       "event '" + node.events[e].name + "' of type '" + node.type +
-                           "' has no TRANSITION in node '" + node.name +
-                           "': the runtime logs it and ignores it",
-                       where, node.name);
-      f->events.push_back(node.events[e].name);
-      f->notes.push_back({"'" + node.events[e].name + "' is declared here", node.events[e].loc});
-    }
+  }
+  // Declared events with no transition.
+  for (const ir::UnmappedEvent& u : reach.unmapped) {
+    const auto k = static_cast<std::size_t>(u.node);
+    const ir::Node& node = program.nodes[k];
+    Finding* f = add(FindingKind::UnmappedEvent, ir::unmapped_event_message(program, u), where(k),
+                     node.name);
+    f->events.push_back(ir::event_name(program, u.node, u.event));
+    if (static_cast<std::size_t>(u.event) < node.events.size())
+      f->notes.push_back({"'" + f->events.back() + "' is declared here",
+                          node.events[static_cast<std::size_t>(u.event)].loc});
   }
   out.summary.push_back(std::string("  End: ") + (reach.end_reachable
                                                       ? "by " + format_path(program, reach.end_path)
@@ -269,16 +251,28 @@ PassResult DiscretePass::run(const AnalysisContext& ctx) const {
   for (const ZeroTimeCycle& c : cycles) {
     const std::string path = format_path(program, c.steps);
     const FindingKind kind = c.decided ? FindingKind::Zeno : FindingKind::Unknown;
+    // A cycle through a sensor-driven event repeats only if the sensor fires on the first cycle
+    // after each entry: the sensor's timing decides, not the model (a note; language.md 5.6).
+    std::string sensor;
+    for (const Step& s : c.steps) {
+      const ir::Event& ev =
+          program.nodes[static_cast<std::size_t>(s.from)].events[static_cast<std::size_t>(s.event)];
+      if (!ev.guard && sensor.empty()) sensor = ev.name;
+    }
     std::string message =
         c.decided ? "zero-time cycle (Zeno candidate): " + path + " can fire with no time passing"
                   : "cycle " + path +
                         " may fire with no time passing: not decided (a nonlinear guard, "
                         "invariant or reset was over-approximated)";
+    if (c.decided && !sensor.empty())
+      message += " if the sensor-driven event '" + sensor +
+                 "' fires on the first cycle after entry (the sensor decides, not the model)";
     if (c.decided && !c.witness.empty()) {
       message += ", e.g. from " + format_witness(c.witness);
     }
     Finding* f = add(kind, message, transition_loc(program, c.steps.front()),
                      program.node_name(c.steps.front().from));
+    if (c.decided && !sensor.empty()) f->severity = dsl::Severity::Note;
     f->check = c.decided ? "" : "zeno";
     f->witness = c.witness;
     for (const Step& s : c.steps) {

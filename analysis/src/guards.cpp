@@ -394,8 +394,11 @@ std::vector<bool> check_dead(const NodeView& v, Reporter& rep) {
   return live;
 }
 
-void check_overlap(const NodeView& v, Reporter& rep, const std::vector<bool>& live) {
+// overlap (a note: the runtime takes the first enabled event in declaration order, language.md
+// 5.6); returns per event whether its guard overlaps an earlier event's.
+std::vector<bool> check_overlap(const NodeView& v, Reporter& rep, const std::vector<bool>& live) {
   const std::size_t ne = v.node.events.size();
+  std::vector<bool> overlapped(ne, false);
   for (std::size_t e1 = 0; e1 < ne; ++e1)
     for (std::size_t e2 = e1 + 1; e2 < ne; ++e2) {
       const EventModel& a1 = v.nm.events[e1];
@@ -407,12 +410,13 @@ void check_overlap(const NodeView& v, Reporter& rep, const std::vector<bool>& li
       const Answer a = ask(v, v.nm.domain, dnfs, {g1, g2}, true, PointKind::Central);
       const int i1 = static_cast<int>(e1), i2 = static_cast<int>(e2);
       if (a.status == Status::Witness) {
+        overlapped[e2] = true;
         // The witness is checked by evaluating both guards at the reported (double) point.
         const bool b1 = predicate_holds(g1, a.x, a.u), b2 = predicate_holds(g2, a.x, a.u);
         std::string message = "guards of events '" + event_name(v, i1) + "' and '" +
                               event_name(v, i2) + "' overlap in node '" + v.node.name +
-                              "': both hold at " + witness_text(v, a, {g1, g2}) +
-                              " (the choice between them is non-deterministic)";
+                              "': both hold at " + witness_text(v, a, {g1, g2}) + "; '" +
+                              event_name(v, i1) + "' is taken there (declared first)";
         if (!(b1 && b2))
           message +=
               "; the exact rational witness is in the JSON output (rounded to double, "
@@ -423,6 +427,7 @@ void check_overlap(const NodeView& v, Reporter& rep, const std::vector<bool>& li
         rep.guard_note(f, i1);
         rep.guard_note(f, i2);
       } else if (a.status == Status::Unknown) {
+        overlapped[e2] = true;
         Finding& f = rep.unknown("overlap",
                                  "whether the guards of '" + event_name(v, i1) + "' and '" +
                                      event_name(v, i2) + "' overlap",
@@ -430,10 +435,129 @@ void check_overlap(const NodeView& v, Reporter& rep, const std::vector<bool>& li
         f.events = {event_name(v, i1), event_name(v, i2)};
       }
     }
+  return overlapped;
 }
 
-void check_entry(const NodeView& v, Reporter& rep) {
-  if (!v.node.invariant) return;
+// shadowed: an event whose guard overlaps an earlier one's is taken only where no earlier
+// guard holds (g_j AND NOT g_1 ... AND NOT g_(j-1)); where that is empty it is never taken.
+// Clears `live` for such an event.
+void check_shadowed(const NodeView& v, Reporter& rep, std::vector<bool>& live,
+                    const std::vector<bool>& overlapped) {
+  for (std::size_t e = 0; e < v.node.events.size(); ++e) {
+    if (!overlapped[e] || !live[e]) continue;
+    std::vector<const Dnf*> dnfs{&v.nm.events[e].guard};
+    std::vector<Expr> checks{*v.node.events[e].guard};
+    std::vector<int> earlier;
+    for (std::size_t k = 0; k < e; ++k) {
+      if (!v.nm.events[k].guarded || !live[k]) continue;
+      dnfs.push_back(&v.nm.events[k].not_guard);
+      checks.push_back(ir::make_op(ir::Op::Not, {*v.node.events[k].guard}, v.node.events[k].loc));
+      earlier.push_back(static_cast<int>(k));
+    }
+    const Answer a = ask(v, v.nm.domain, dnfs, checks, true, PointKind::Any);
+    const int ev = static_cast<int>(e);
+    if (a.status == Status::Empty) {
+      live[e] = false;
+      std::string names;
+      for (int k : earlier) names += (names.empty() ? "'" : ", '") + event_name(v, k) + "'";
+      Finding& f =
+          rep.add(FindingKind::Shadowed,
+                  "event '" + event_name(v, ev) + "' is never taken in node '" + v.node.name +
+                      "': wherever its guard (" + guard_text(v, ev) + ") holds, the guard of " +
+                      names + ", declared earlier, holds too (the first enabled event is taken)",
+                  event_site(v, ev));
+      f.events.push_back(event_name(v, ev));
+      rep.guard_note(f, ev);
+      for (int k : earlier) rep.guard_note(f, k);
+    } else if (a.status == Status::Unknown) {
+      Finding& f = rep.unknown("shadowed",
+                               "whether event '" + event_name(v, ev) +
+                                   "' is taken anywhere outside the earlier events' guards",
+                               event_site(v, ev), a.method);
+      f.events.push_back(event_name(v, ev));
+    }
+  }
+}
+
+// The initial node whose invariant reads a variable without VERIFY INIT: its entry set from the
+// initial set is assumed inside the invariant, and that assumption must not hide a violation.
+// Every initial state (after the entry resets) violates the invariant when the assumed set is
+// empty; otherwise a violated atom of a conjunctive invariant that reads only variables with an
+// INIT range (after the resets) is violated whatever the others start at. Returns whether an
+// error or unknown was reported.
+bool check_initial_assumed(const NodeView& v, Reporter& rep) {
+  if (!v.nm.initial_assumed || v.nm.initial.empty() || !v.node.invariant) return false;
+  const Expr not_inv = ir::make_op(ir::Op::Not, {*v.node.invariant}, v.node.invariant->loc);
+  const ir::SourceLoc site = v.program.verify && !v.program.verify->init.empty()
+                                 ? v.program.verify->init[0].loc
+                                 : v.program.initial_loc;
+  const std::string inv_text = ir::to_string(*v.node.invariant, v.names());
+  const bool any_entry = std::any_of(v.nm.entry.begin(), v.nm.entry.end(),
+                                     [](const DomainCell& c) { return c.source_node < 0; });
+  Dnf negated{{}, true};  // the negation of the assumption-free atoms
+  std::string how;
+  if (!any_entry) {
+    negated = v.nm.not_invariant;
+    how = "every state in which node '" + v.node.name +
+          "' can be entered from the VERIFY initial set (after its entry resets) violates its "
+          "invariant (" +
+          inv_text + "), e.g. ";
+  } else if (v.nm.invariant.complete && v.nm.invariant.cells.size() == 1) {
+    DomainCell c = v.nm.initial.front();
+    const std::vector<LinExpr> map = c.bind_space(v.node);
+    const int n = v.model.num_vars;
+    for (const Atom& atom : v.nm.invariant.cells[0].atoms) {
+      if (!atom.lin) continue;
+      const LinExpr e = substitute(*atom.lin, map);
+      bool free_of_assumption = true;
+      for (std::size_t j = 0; j < e.coeff.size(); ++j)
+        if (e.coeff[j] != 0 && (static_cast<int>(j) >= n || !v.model.init_covered[j]))
+          free_of_assumption = false;
+      if (!free_of_assumption) continue;
+      // NOT (f <= 0) is -f < 0, NOT (f < 0) is -f <= 0, NOT (f == 0) is f < 0 or -f < 0
+      const LinExpr minus = *atom.lin * Rational(-1);
+      auto cell_of = [&](const LinExpr& f, Rel rel) {
+        Cell cell;
+        cell.atoms.push_back(Atom{rel, f, {}});
+        return cell;
+      };
+      if (atom.rel == Rel::Eq) negated.cells.push_back(cell_of(*atom.lin, Rel::Lt));
+      negated.cells.push_back(cell_of(minus, atom.rel == Rel::Lt ? Rel::Le : Rel::Lt));
+    }
+    if (negated.cells.empty()) return false;
+    how = "node '" + v.node.name +
+          "' can be entered from the VERIFY initial set in a state that violates its invariant (" +
+          inv_text + "), whatever the variables without INIT start at: ";
+  } else {
+    return false;  // a union of pieces: the assumption stands (analysis.md)
+  }
+  const Dnf* dnfs[] = {&negated};
+  const Answer a = ask(v, v.nm.initial, dnfs, {not_inv}, false, PointKind::Any);
+  if (a.status == Status::Witness) {
+    Finding& f =
+        rep.add(FindingKind::EntryInvariant, how + witness_text(v, a, {*v.node.invariant}), site);
+    f.witness = witness_of(v, a, false);
+    f.notes.push_back({"invariant of '" + v.node.name + "'", v.node.invariant->loc});
+    for (const ir::Reset& r : v.node.entry)
+      f.notes.push_back({"entry reset " +
+                             v.program.variables[static_cast<std::size_t>(r.var)].name + " = " +
+                             ir::to_string(r.value, v.names()),
+                         r.loc});
+    return true;
+  }
+  if (a.status == Status::Unknown || !any_entry) {
+    rep.unknown("entry_invariant",
+                "whether the states entered from the VERIFY initial set satisfy the invariant",
+                site, a.method);
+    return true;
+  }
+  return false;
+}
+
+// entry_invariant; returns whether a violation (or an undecided one) was reported.
+bool check_entry(const NodeView& v, Reporter& rep) {
+  if (!v.node.invariant) return false;
+  bool flagged = check_initial_assumed(v, rep);
   const Expr not_inv = ir::make_op(ir::Op::Not, {*v.node.invariant}, v.node.invariant->loc);
   // one question per source (INIT or a transition): group the entry cells
   std::set<std::pair<int, int>> done;
@@ -484,11 +608,14 @@ void check_entry(const NodeView& v, Reporter& rep) {
                                v.program.variables[static_cast<std::size_t>(r.var)].name + " = " +
                                ir::to_string(r.value, v.names()),
                            r.loc});
+      flagged = true;
     } else if (a.status == Status::Unknown) {
       rep.unknown("entry_invariant",
                   "whether the states entered " + from + " satisfy the invariant", site, a.method);
+      flagged = true;
     }
   }
+  return flagged;
 }
 
 // Lie derivative of a linear atom h along the node's flow, over the node's space.
@@ -504,32 +631,44 @@ std::optional<LinExpr> lie_derivative(const NodeView& v, const LinExpr& h) {
   return d;
 }
 
-void check_blocking(const NodeView& v, Reporter& rep) {
-  if (!v.node.invariant) return;
+// blocking; returns whether a blocking point (or an undecided check) was reported.
+bool check_blocking(const NodeView& v, Reporter& rep) {
+  if (!v.node.invariant) return false;
   const ir::SourceLoc site = node_site(v);
   const Dnf& inv = v.nm.invariant;
   if (!inv.linear()) {
     rep.unknown("blocking", "the invariant is not linear", v.node.invariant->loc, "");
-    return;
+    return true;
   }
   if (inv.cells.size() != 1) {
-    if (!inv.cells.empty())
-      rep.unknown("blocking",
-                  "the invariant is a union of " + std::to_string(inv.cells.size()) +
-                      " linear pieces (only a single convex piece is decided)",
-                  v.node.invariant->loc, "");
-    return;
+    if (inv.cells.empty()) return false;  // FALSE: the node has no domain
+    rep.unknown("blocking",
+                "the invariant is a union of " + std::to_string(inv.cells.size()) +
+                    " linear pieces (only a single convex piece is decided)",
+                v.node.invariant->loc, "");
+    return true;
   }
-  // Guards that can take the automaton out: the modeled ones (a sensor event is not relied on).
-  std::vector<const Dnf*> negated;
-  for (const EventModel& em : v.nm.events)
-    if (em.guarded) {
-      if (!em.not_guard.linear()) {
-        rep.unknown("blocking", "a guard is not linear", site, "");
-        return;
-      }
-      negated.push_back(&em.not_guard);
+  // Guards that take the automaton out: the modeled events with a TRANSITION (a sensor event is
+  // not relied on; an unmapped event is ignored and the node stays). By priority (language.md
+  // 5.6) a mapped event is not taken where an earlier unmapped one holds: its exit is
+  // g AND NOT (earlier unmapped guards), and the point blocks where every exit fails.
+  std::vector<Dnf> exits;
+  Dnf earlier_unmapped{{}, true};  // FALSE
+  for (const EventModel& em : v.nm.events) {
+    if (!em.guarded) continue;
+    if (em.transition < 0) {
+      earlier_unmapped = disjoin(earlier_unmapped, em.guard);
+      continue;
     }
+    exits.push_back(disjoin(em.not_guard, earlier_unmapped));
+    if (!exits.back().linear()) {
+      rep.unknown("blocking", "a guard is not linear", site, "");
+      return true;
+    }
+  }
+  std::vector<const Dnf*> negated;
+  for (const Dnf& d : exits) negated.push_back(&d);
+  bool reported = false;
   std::set<std::vector<Rational>> faces_seen;
   for (const Atom& atom : inv.cells[0].atoms) {
     const LinExpr& h = *atom.lin;
@@ -547,7 +686,7 @@ void check_blocking(const NodeView& v, Reporter& rep) {
                     "the flow is not affine in the variables of '" +
                         ir::to_string(*v.node.invariant, v.names()) + "'",
                     v.node.invariant->loc, "");
-        return;
+        return true;
       }
       bool found = false;
       for (const DomainCell& cell : v.nm.domain) {
@@ -603,9 +742,11 @@ void check_blocking(const NodeView& v, Reporter& rep) {
         for (std::size_t e = 0; e < v.node.events.size(); ++e)
           if (v.nm.events[e].guarded) rep.guard_note(f, static_cast<int>(e));
         found = true;
+        reported = true;
       }
     }
   }
+  return reported;
 }
 
 // The extent of a cell along d when every atom's state part is parallel to d (and no atom reads
@@ -863,14 +1004,42 @@ void check_sample_skip(const NodeView& v, Reporter& rep, const std::vector<bool>
 
 // ---- properties -------------------------------------------------------------------------------
 
+// Whether some state of `cells` violates the property (its negation `neg`, bound to the node).
+Status violation(const NodeView& v, std::span<const DomainCell> cells, const Dnf& neg,
+                 const Expr& negated, bool domain_question, Answer* witness = nullptr) {
+  if (cells.empty()) return Status::Empty;
+  const Dnf* dnfs[] = {&neg};
+  Answer a = ask(v, cells, dnfs, {negated}, domain_question, PointKind::Any);
+  const Status st = a.status;
+  if (witness) *witness = std::move(a);
+  return st;
+}
+
+// SAFE p passes only over every state a run can be in: every node's entry states (also those
+// outside its invariant), its domain, and the states in which End is entered — and only when
+// every entered node is known to stay inside its invariant (no entry_invariant or blocking
+// finding, decided or not), since the domains assume it. A violation in the initial set (after
+// the entry resets) found by an exact LP is a real counterexample at time 0.
 void decide_safe(const ir::Program& program, const ProgramModel& model,
-                 const AnalysisOptions& options, PassResult& out) {
+                 const AnalysisOptions& options, const std::vector<bool>& trusted,
+                 PassResult& out) {
   if (!program.verify) return;
+  std::string untrusted;
+  int count = 0;
+  for (std::size_t k = 0; k < trusted.size(); ++k)
+    if (!trusted[k]) {
+      untrusted += (untrusted.empty() ? "'" : ", '") + program.nodes[k].name + "'";
+      ++count;
+    }
   for (std::size_t p = 0; p < program.verify->safe.size(); ++p) {
     const ir::SafeProperty& prop = program.verify->safe[p];
     bool violated_somewhere = false, undecided = false;
     PropertyVerdict verdict{
         PropertyKind::Safe, static_cast<int>(p), PropertyStatus::Passed, "", {}, ""};
+    auto note = [&](Status st) {
+      violated_somewhere |= st == Status::Witness;
+      undecided |= st == Status::Unknown;
+    };
     for (std::size_t k = 0; k < program.nodes.size() && verdict.status != PropertyStatus::Failed;
          ++k) {
       const NodeModel& nm = model.nodes[k];
@@ -878,38 +1047,31 @@ void decide_safe(const ir::Program& program, const ProgramModel& model,
       const Expr bound = bind_node(prop.predicate, static_cast<int>(k));
       const Expr negated = ir::make_op(ir::Op::Not, {bound}, prop.loc);
       const Dnf neg = to_dnf(bound, nm.space, true);
-      const Dnf* dnfs[] = {&neg};
-      // a violating state of the initial set (after the entry resets, inside the invariant) is a
-      // real counterexample at time 0
       if (static_cast<int>(k) == program.initial_node) {
+        // the initial states after the entry resets (the assumed ones when the assumption holds)
         std::vector<DomainCell> init;
         for (const DomainCell& c : nm.entry)
           if (c.source_node < 0) init.push_back(c);
-        if (!init.empty()) {
-          Dnf neg_in = conjoin(neg, nm.invariant);
-          const Dnf* d2[] = {&neg_in};
-          std::vector<Expr> checks{negated};
-          if (program.nodes[k].invariant) checks.push_back(*program.nodes[k].invariant);
-          const Answer a = ask(v, init, d2, checks, false, PointKind::Any);
-          if (a.status == Status::Witness) {
-            verdict.status = PropertyStatus::Failed;
-            verdict.reason = "violated at time 0 in the initial node " + program.nodes[k].name;
-            verdict.witness = witness_of(v, a, false);
-            verdict.node = program.nodes[k].name;
-            break;
-          }
+        if (init.empty()) init = nm.initial;
+        Answer a;
+        const Status st = violation(v, init, neg, negated, false, &a);
+        if (st == Status::Witness && a.exact) {
+          verdict.status = PropertyStatus::Failed;
+          verdict.reason = "violated at time 0 in the initial node " + program.nodes[k].name;
+          verdict.witness = witness_of(v, a, false);
+          verdict.node = program.nodes[k].name;
+          break;
         }
+        note(st);
       }
-      if (nm.domain.empty()) continue;
-      const Answer a = ask(v, nm.domain, dnfs, {negated}, true, PointKind::Any);
-      if (a.status == Status::Witness) violated_somewhere = true;
-      if (a.status == Status::Unknown) undecided = true;
+      note(violation(v, nm.entry, neg, negated, false));
+      note(violation(v, nm.domain, neg, negated, true));
     }
     if (verdict.status == PropertyStatus::Failed) {
       out.properties.push_back(std::move(verdict));
       continue;
     }
-    // End: the states in which End is entered (source ranges ∩ invariant ∩ guard).
+    // End: the states in which End is entered (source domain ∩ guard).
     for (std::size_t m = 0; m < program.nodes.size() && !violated_somewhere; ++m) {
       const ir::Node& src = program.nodes[m];
       const NodeModel& sm = model.nodes[m];
@@ -922,18 +1084,25 @@ void decide_safe(const ir::Program& program, const ProgramModel& model,
         std::vector<Expr> checks{ir::make_op(ir::Op::Not, {bound}, prop.loc)};
         if (src.events[static_cast<std::size_t>(t.event)].guard)
           checks.push_back(*src.events[static_cast<std::size_t>(t.event)].guard);
-        const Answer a = ask(v, sm.domain, dnfs, checks, true, PointKind::Any);
-        if (a.status == Status::Witness) violated_somewhere = true;
-        if (a.status == Status::Unknown) undecided = true;
+        note(ask(v, sm.domain, dnfs, checks, true, PointKind::Any).status);
       }
     }
-    if (!violated_somewhere && !undecided) {
+    if (!violated_somewhere && !undecided && untrusted.empty()) {
       verdict.reason =
-          "holds in every state of every node's domain (declared ranges, invariants, entry "
-          "states; an over-approximation of the reachable states)";
-      out.properties.push_back(std::move(verdict));
+          "holds in every state of every node's entry set and domain (declared ranges, "
+          "invariants, entry states; an over-approximation of the reachable states)";
+    } else {
+      verdict.status = PropertyStatus::NotChecked;
+      verdict.reason =
+          !untrusted.empty()
+              ? (count == 1 ? "node " + untrusted + " may be outside its invariant"
+                            : "nodes " + untrusted + " may be outside their invariants") +
+                    " (an entry_invariant, blocking or unknown finding), and the "
+                    "over-approximation of the reachable states assumes every invariant holds; "
+                    "it needs a reachability analysis"
+              : "";  // the generic reason
     }
-    // else: not decided here (the over-approximation admits a violating state); no verdict
+    out.properties.push_back(std::move(verdict));
   }
 }
 
@@ -944,30 +1113,61 @@ PassResult GuardPass::run(const AnalysisContext& ctx) const {
   out.pass = std::string(name());
   const ir::Program& program = ctx.program;
   const double rate = ctx.options.rate_hz ? *ctx.options.rate_hz : program.interface.max_rate_hz();
+  const Reachability graph = compute_reachability(program);
   std::vector<std::vector<bool>> live(program.nodes.size());
+  // trusted[k]: node k is known to stay inside its invariant while active (or is never entered)
+  std::vector<bool> trusted(program.nodes.size(), true);
   int checked = 0;
   for (std::size_t k = 0; k < program.nodes.size(); ++k) {
     const NodeModel& nm = ctx.model.nodes[k];
     const NodeView v{program, ctx.model, ctx.options, static_cast<int>(k), program.nodes[k], nm};
     Reporter rep(out, v);
     live[k].assign(program.nodes[k].events.size(), true);
-    if (!nm.entered) continue;  // never entered: the discrete pass reports it
+    // an initial set entirely outside the invariant is reported here (the entry set is empty)
+    const bool entry_flagged = check_entry(v, rep);
+    if (entry_flagged) trusted[k] = false;
+    if (nm.domain.empty()) {
+      // Not checked: never a silent pass (a finding, counted in the summary).
+      if (!entry_flagged) {
+        std::string why;
+        if (nm.entered)
+          why = "it can be entered, but in no state within the declared ranges and its invariant";
+        else if (!graph.reachable[k])
+          why = "it is not reachable from INITNODE";
+        else if (static_cast<int>(k) == program.initial_node)
+          why = "the VERIFY initial set is empty within the declared ranges";
+        else
+          why =
+              "no transition into it can fire (every incoming guard is impossible within its "
+              "source's ranges and invariant)";
+        Finding& f =
+            rep.add(FindingKind::Unknown,
+                    "node '" + program.nodes[k].name + "' was not checked: " + why, node_site(v));
+        f.check = "node";
+      }
+      if (nm.entered) trusted[k] = false;
+      continue;
+    }
     ++checked;
-    check_entry(v, rep);
-    if (nm.domain.empty()) continue;  // every entry state violates the invariant: reported above
     live[k] = check_dead(v, rep);
-    check_overlap(v, rep, live[k]);
-    check_blocking(v, rep);
+    check_shadowed(v, rep, live[k], check_overlap(v, rep, live[k]));
+    if (check_blocking(v, rep)) trusted[k] = false;
     check_sample_skip(v, rep, live[k], rate);
   }
-  out.summary.push_back("guards: " + std::to_string(checked) + " of " +
-                        std::to_string(program.nodes.size()) + " nodes checked" +
-                        (rate > 0 ? ", sampled at " + format_number(rate) + " Hz"
-                                  : ", no interface rate: sample_skip not checked"));
-  out.details = {{"nodes_checked", checked}, {"rate_hz", rate}};
+  const int not_checked = static_cast<int>(program.nodes.size()) - checked;
+  out.summary.push_back(
+      "guards: " + std::to_string(checked) + " of " + std::to_string(program.nodes.size()) +
+      " nodes checked" +
+      (not_checked > 0 ? " (" + std::to_string(not_checked) + " not checked: see the findings)"
+                       : "") +
+      (rate > 0 ? ", sampled at " + format_number(rate) + " Hz"
+                : ", no interface rate: sample_skip not checked"));
+  out.details = {{"nodes_checked", checked}, {"nodes_not_checked", not_checked}, {"rate_hz", rate}};
 
-  // REACH through live transitions only (a dead guard never fires).
-  if (program.verify && !program.verify->reach.empty()) {
+  // REACH through live transitions only (a dead guard never fires); the dead guards are decided
+  // over domains that assume the invariants, so only when every invariant is known to hold.
+  const bool all_trusted = std::all_of(trusted.begin(), trusted.end(), [](bool b) { return b; });
+  if (program.verify && !program.verify->reach.empty() && all_trusted) {
     const Reachability r = compute_reachability(program, [&](int m, int t) {
       const ir::Transition& tr =
           program.nodes[static_cast<std::size_t>(m)].transitions[static_cast<std::size_t>(t)];
@@ -987,7 +1187,7 @@ PassResult GuardPass::run(const AnalysisContext& ctx) const {
                                   ""});
     }
   }
-  decide_safe(program, ctx.model, ctx.options, out);
+  decide_safe(program, ctx.model, ctx.options, trusted, out);
   return out;
 }
 

@@ -87,16 +87,22 @@ void mark_vars(const ir::Expr& e, std::vector<bool>& used) {
   for (const ir::Expr& a : e.args) mark_vars(a, used);
 }
 
-// Every variable the invariant of node k reads has a VERIFY INIT range (or there is none).
-bool node_invariant_covered(const ir::Program& program, int k) {
-  const ir::Node& node = program.nodes[static_cast<std::size_t>(k)];
-  if (!node.invariant) return true;
-  std::vector<bool> used(program.variables.size(), false), init(program.variables.size(), false);
-  mark_vars(*node.invariant, used);
+// Per variable: VERIFY INIT gives its range.
+std::vector<bool> init_covered(const ir::Program& program) {
+  std::vector<bool> init(program.variables.size(), false);
   if (program.verify)
     for (const ir::InitRange& r : program.verify->init)
       if (r.var >= 0 && r.var < static_cast<int>(init.size()))
         init[static_cast<std::size_t>(r.var)] = true;
+  return init;
+}
+
+// Every variable the invariant of node k reads has a VERIFY INIT range (or there is none).
+bool node_invariant_covered(const ir::Program& program, int k, const std::vector<bool>& init) {
+  const ir::Node& node = program.nodes[static_cast<std::size_t>(k)];
+  if (!node.invariant) return true;
+  std::vector<bool> used(program.variables.size(), false);
+  mark_vars(*node.invariant, used);
   for (std::size_t i = 0; i < used.size(); ++i)
     if (used[i] && !init[i]) return false;
   return true;
@@ -117,6 +123,7 @@ ProgramModel build_model(const ir::Program& program, const ModelOptions& options
   model.program = &program;
   const int n = static_cast<int>(program.variables.size());
   model.num_vars = n;
+  model.init_covered = init_covered(program);
   for (int i = 0; i < n; ++i) {
     const auto& r = program.variables[static_cast<std::size_t>(i)].range;
     if (!r) continue;
@@ -210,13 +217,17 @@ ProgramModel build_model(const ir::Program& program, const ModelOptions& options
           c.constraints.push_back({std::move(lo), Rel::Le});
           c.constraints.push_back({std::move(hi), Rel::Le});
         }
-      // A variable without an INIT range starts anywhere in its range; if the initial node's
-      // invariant reads such a variable, the run is assumed to start inside the invariant.
-      bool covered = node_invariant_covered(program, static_cast<int>(k));
+      // A variable without an INIT range starts anywhere in its range; the entry resets are
+      // applied; if the initial node's invariant reads such a variable, the run is assumed to
+      // start inside the invariant (after the resets: a run is inside it once entered).
+      const bool covered = node_invariant_covered(program, static_cast<int>(k), model.init_covered);
       entry_map(c, nm, z);
+      nm.initial.push_back(c);
+      prune(nm.initial);
       if (covered) {
         entry.push_back(std::move(c));
       } else {
+        nm.initial_assumed = true;
         c.assumed_invariant = true;
         const ir::Node& init_node = program.nodes[k];
         for (DomainCell& d : multiply(

@@ -140,9 +140,13 @@ VerifyReport run_verify(const ir::Program& program, const AnalysisOptions& optio
               p.status = PropertyStatus::Passed;
               p.decided_by = o.name;
               p.reason = v.reason;
+            } else if (v.status == PropertyStatus::NotChecked &&
+                       p.status == PropertyStatus::NotChecked && p.reason.empty()) {
+              p.reason = v.reason;  // a pass that says why it could not decide
             }
           }
-        if (p.status == PropertyStatus::NotChecked) p.reason = not_checked_reason(kind);
+        if (p.status == PropertyStatus::NotChecked && p.reason.empty())
+          p.reason = not_checked_reason(kind);
         report.properties.push_back(std::move(p));
       }
     };

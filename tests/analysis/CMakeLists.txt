@@ -8,6 +8,7 @@ mmca_add_test_suite(analysis_tests
     test_predicate.cpp
     test_discrete.cpp
     test_guards.cpp
+    test_soundness.cpp
     test_nonlinear.cpp
     test_render.cpp
     test_cli.cpp

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "specs.hpp"
+#include "temp_dir.hpp"
 
 void check_sarif_log(const nlohmann::json& log);  // test_render.cpp
 
@@ -35,9 +36,9 @@ Run run(const std::string& args) {
   return r;
 }
 
-std::string write_spec(const std::string& name, const std::string& text) {
-  const fs::path dir = fs::path(MMCA_BINARY_DIR) / "analysis_cli";
-  fs::create_directories(dir);
+// Every test case writes into its own directory (ctest -j2 runs cases as parallel processes).
+std::string write_spec(const mmca::test::TempDir& dir, const std::string& name,
+                       const std::string& text) {
   const fs::path file = dir / name;
   std::ofstream(file) << text;
   return file.string();
@@ -57,14 +58,19 @@ END
 BEGIN  NAME = A;  TYPE = T;  TRANSITION[Done] = End;  END
 )";
 
-// a warning only (overlap)
+// a warning only (Never is dead: x stays within [0, 10]) and a note (Left and Right overlap;
+// Left, declared first, is taken there)
 const char* kWarning = R"(PRIMITIVE T
   VAR x : m IN [0, 10];
   VAR y : m IN [0, 10];
   EVENT Left WHEN x + y <= 4 m;
   EVENT Right WHEN x - y >= 1 m;
+  EVENT Never WHEN x >= 20 m;
 END
-BEGIN  NAME = A;  TYPE = T;  TRANSITION[Left] = End;  TRANSITION[Right] = End;  END
+BEGIN
+  NAME = A;  TYPE = T;
+  TRANSITION[Left] = End;  TRANSITION[Right] = End;  TRANSITION[Never] = End;
+END
 )";
 
 // an error finding (blocking)
@@ -81,11 +87,12 @@ BEGIN  NAME = A;  TYPE = T;  TRANSITION[Out] = End;  END
 }  // namespace
 
 TEST_CASE("mmca verify gates with the documented exit codes", "[cli]") {
-  const std::string clean = write_spec("clean.mmca", std::string(kHeader) + kClean);
-  const std::string warn = write_spec("warn.mmca", std::string(kHeader) + kWarning);
-  const std::string err = write_spec("err.mmca", std::string(kHeader) + kError);
+  const mmca::test::TempDir dir("analysis-cli");
+  const std::string clean = write_spec(dir, "clean.mmca", std::string(kHeader) + kClean);
+  const std::string warn = write_spec(dir, "warn.mmca", std::string(kHeader) + kWarning);
+  const std::string err = write_spec(dir, "err.mmca", std::string(kHeader) + kError);
   const std::string broken =
-      write_spec("broken.mmca", std::string(kHeader) + "BEGIN NAME = A; END\n");
+      write_spec(dir, "broken.mmca", std::string(kHeader) + "BEGIN NAME = A; END\n");
   CHECK(run("verify " + clean).code == 0);
   CHECK(run("verify " + warn).code == 0);
   CHECK(run("verify --werror " + warn).code == 1);
@@ -103,27 +110,31 @@ TEST_CASE("mmca verify gates with the documented exit codes", "[cli]") {
 }
 
 TEST_CASE("mmca verify --format json lists findings with the documented keys", "[cli]") {
-  const std::string warn = write_spec("warn.mmca", std::string(kHeader) + kWarning);
+  const mmca::test::TempDir dir("analysis-cli");
+  const std::string warn = write_spec(dir, "warn.mmca", std::string(kHeader) + kWarning);
   const Run r = run("verify --format json " + warn);
   REQUIRE(r.code == 0);
   const nlohmann::json j = nlohmann::json::parse(r.out);
   CHECK(j["command"] == "verify");
   CHECK(j["gate"] == "passed");
-  REQUIRE(j["findings"].size() == 1);
-  const auto& f = j["findings"][0];
-  CHECK(f["kind"] == "overlap");
-  CHECK(f["severity"] == "warning");
+  REQUIRE(j["findings"].size() == 2);
+  std::set<std::string> kinds;
+  for (const auto& g : j["findings"]) kinds.insert(g["kind"].get<std::string>());
+  CHECK(kinds == std::set<std::string>{"overlap", "dead_guard"});
+  const auto& f = j["findings"][0]["kind"] == "overlap" ? j["findings"][0] : j["findings"][1];
+  CHECK(f["severity"] == "note");
   CHECK(f["node"] == "A");
   CHECK(f["events"] == nlohmann::json::array({"Left", "Right"}));
   const double x = f["witness"]["x"], y = f["witness"]["y"];
   CHECK(x + y <= 4.0);  // the witness satisfies both guards (by hand)
   CHECK(x - y >= 1.0);
-  CHECK(f["location"]["line"] == 12);  // the TRANSITION[Left] line
+  CHECK(f["location"]["line"] == 15);  // the TRANSITION[Left] line
   CHECK(j["passes"].size() == 2);
 }
 
 TEST_CASE("mmca verify --format sarif prints a valid SARIF 2.1.0 log", "[cli][sarif]") {
-  const std::string err = write_spec("err.mmca", std::string(kHeader) + kError);
+  const mmca::test::TempDir dir("analysis-cli");
+  const std::string err = write_spec(dir, "err.mmca", std::string(kHeader) + kError);
   const Run r = run("verify --format sarif " + err);
   CHECK(r.code == 1);
   const nlohmann::json log = nlohmann::json::parse(r.out);
@@ -136,9 +147,8 @@ TEST_CASE("mmca verify --format sarif prints a valid SARIF 2.1.0 log", "[cli][sa
 TEST_CASE("mmca verify --junit writes a testcase per pass and per property", "[cli][junit]") {
   const std::string door =
       std::string(MMCA_SOURCE_DIR) + "/examples/door_opening/door_verified.mmca";
-  const fs::path xml = fs::path(MMCA_BINARY_DIR) / "analysis_cli" / "door.junit.xml";
-  fs::create_directories(xml.parent_path());
-  fs::remove(xml);
+  const mmca::test::TempDir dir("analysis-cli");
+  const fs::path xml = dir / "door.junit.xml";
   const Run r = run("verify " + door + " --junit " + xml.string());
   CHECK(r.code == 0);
   std::ifstream in(xml);
@@ -160,8 +170,8 @@ TEST_CASE("mmca verify --junit writes a testcase per pass and per property", "[c
   CHECK(s.find("skipped=\"2\"") != std::string::npos);
 
   // a failing spec: the failing pass is a <failure>
-  const std::string err = write_spec("err.mmca", std::string(kHeader) + kError);
-  const fs::path xml2 = xml.parent_path() / "err.junit.xml";
+  const std::string err = write_spec(dir, "err.mmca", std::string(kHeader) + kError);
+  const fs::path xml2 = dir / "err.junit.xml";
   CHECK(run("verify " + err + " --junit " + xml2.string()).code == 1);
   std::ifstream in2(xml2);
   std::stringstream s2;

@@ -15,14 +15,16 @@ INTERFACE = Sim;
 )";
 
 // A reaches B and End; B loops on itself (no path to End) and never maps Extra; C is unreachable.
+// Extra is declared first: where both guards hold (t >= 2) it is taken, so neither shadows the
+// other (with Done first, Extra could never be taken: see the test below).
 const char* kGraph = R"(
 INITNODE = A;
 PRIMITIVE Step
   VAR t : s;
   ENTRY t = 0 s;
   FLOW t' = 1;
-  EVENT Done WHEN t >= 1 s;
   EVENT Extra WHEN t >= 2 s;
+  EVENT Done WHEN t >= 1 s;
 END
 BEGIN
   NAME = A;  TYPE = Step;
@@ -150,4 +152,25 @@ TEST_CASE("a sensor-driven event closes a zero-time loop (the door sample)", "[d
   CHECK(of_kind(r, FindingKind::Unreachable).empty());
   CHECK(of_kind(r, FindingKind::NoPathToEnd).empty());
   CHECK(of_kind(r, FindingKind::UnmappedEvent).empty());
+}
+
+TEST_CASE("an event that priority never lets fire makes a REACH fail", "[discrete][priority]") {
+  // Done (t >= 1) declared before Extra (t >= 2): whenever Extra's guard holds Done's does, and
+  // the runtime takes the first enabled event, so A never takes Extra: End is never reached.
+  std::string spec = std::string(kHeader) + kGraph;
+  const std::string extra = "  EVENT Extra WHEN t >= 2 s;\n";
+  const std::size_t at = spec.find(extra);
+  REQUIRE(at != std::string::npos);
+  spec.erase(at, extra.size());
+  spec.insert(spec.find("END", spec.find("  EVENT Done")), extra);
+  const ir::Program p = compile(spec);
+  const VerifyReport r = analyze(p);
+  INFO(dump(r));
+  std::vector<std::string> shadowed;
+  for (const Finding& f : of_kind(r, FindingKind::Shadowed)) shadowed.push_back(f.node);
+  std::sort(shadowed.begin(), shadowed.end());
+  CHECK(shadowed == std::vector<std::string>{"A", "B"});  // C is never entered
+  REQUIRE(r.properties.size() == 2);
+  CHECK(r.properties[1].status == PropertyStatus::Failed);  // REACH End
+  CHECK(r.properties[1].decided_by == "guards");
 }

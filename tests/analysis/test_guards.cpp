@@ -43,7 +43,9 @@ TEST_CASE("overlapping half-planes: a witness that satisfies both guards", "[gua
   const auto ov = of_kind(r, FindingKind::Overlap);
   REQUIRE(ov.size() == 1);
   CHECK(ov[0].events == std::vector<std::string>{"Left", "Right"});
-  CHECK(ov[0].severity == dsl::Severity::Warning);
+  CHECK(ov[0].severity == dsl::Severity::Note);  // Left, declared first, is taken there
+  CHECK(ov[0].message.find("'Left' is taken there") != std::string::npos);
+  CHECK(of_kind(r, FindingKind::Shadowed).empty());  // Right holds alone at x = y = 5
   const std::vector<double> x = state_of(p, ov[0]);
   CHECK(holds(*event(p, "A", "Left").guard, x));
   CHECK(holds(*event(p, "A", "Right").guard, x));

@@ -54,7 +54,7 @@ TEST_CASE("findings print like compiler diagnostics", "[render]") {
   const std::string text = dsl::render_text(diags, r.compiled.sources, t);
   INFO(text);
   // file:line:col: severity: message [kind], the source line and a caret line
-  CHECK(text.find("render.mmca:17:3: warning: guards of events 'Left' and 'Right' overlap") !=
+  CHECK(text.find("render.mmca:17:3: note: guards of events 'Left' and 'Right' overlap") !=
         std::string::npos);
   CHECK(text.find("[overlap]") != std::string::npos);
   CHECK(text.find("  TRANSITION[Left] = End;\n  ^~~~") != std::string::npos);
@@ -161,7 +161,7 @@ TEST_CASE("SARIF of the findings has the structure of SARIF 2.1.0", "[render][sa
   for (const auto& res : results)
     if (res["ruleId"] == "overlap") {
       overlap = true;
-      CHECK(res["level"] == "warning");
+      CHECK(res["level"] == "note");  // resolved by priority
       CHECK(res["properties"]["witness"].is_object());
       CHECK(res["properties"]["events"].size() == 2);
     }

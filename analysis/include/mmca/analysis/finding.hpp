@@ -1,6 +1,6 @@
 // Findings: what an analysis pass reports, and how findings are printed.
 //
-// A finding is a kind (one of ten, below), a severity, a message, the source location it speaks
+// A finding is a kind (one of eleven, below), a severity, a message, the source location it speaks
 // of, the node and events concerned, and evidence: a witness point (variable -> value) where
 // there is one, and notes pointing at related places (the guard's text in the library...).
 // Findings are printed through the front end's diagnostics renderers (dsl/diagnostics.hpp), so
@@ -30,13 +30,14 @@ enum class FindingKind : std::uint8_t {
   UnmappedEvent,   // declared event without a TRANSITION in the node
   Zeno,            // a cycle of transitions that can fire with no time passing
   DeadGuard,       // a guard that holds nowhere in the node's domain
-  Overlap,         // guards of two events hold at one state (non-determinism)
+  Overlap,         // guards of two events hold at one state (a note: the first declared wins)
+  Shadowed,        // an event never taken: wherever its guard holds an earlier one's does
   Blocking,        // a boundary state of the invariant, flow outward, no guard enabled
   EntryInvariant,  // a state in which the node is entered violates its invariant
   SampleSkip,      // a guard region thin enough for a sampled runtime to step over it
   Unknown,         // a check that could not be decided (never a guess)
 };
-inline constexpr int kFindingKindCount = 10;
+inline constexpr int kFindingKindCount = 11;
 
 /// "unreachable", "no_path_to_end", ... (the JSON `kind` and the diagnostic code).
 const char* kind_name(FindingKind kind);
@@ -97,7 +98,7 @@ std::vector<dsl::Diagnostic> to_diagnostics(std::span<const Finding> findings,
 /// cycle, pass.
 nlohmann::json finding_to_json(const Finding& finding, const LocationMap& locations);
 
-/// SARIF rules for the ten kinds.
+/// SARIF rules for the kinds.
 std::vector<dsl::RuleInfo> analysis_rules();
 
 /// Shortest decimal that reads back as the same double ("0.005", "1e-06", "0.1").

@@ -4,8 +4,9 @@
 //
 // Entry set of node N (a union of DomainCells):
 //   - for the initial node: the VERIFY INIT box intersected with the declared ranges (a variable
-//     without INIT: its whole range; when the node's invariant reads such a variable, the
-//     initial set is also intersected with the invariant: runs are assumed to start inside it);
+//     without INIT: its whole range), then the node's entry resets; when the node's invariant
+//     reads a variable without INIT, the result is also intersected with the invariant: runs
+//     are assumed to start inside it (the set before that is kept in `initial`);
 //   - for every transition M --e--> N: the states z in ranges ∩ Inv_M ∩ guard_e;
 //   then the entry resets of N: x_i := R_i(z) for a reset variable, x_i := z_i for the others.
 // Domain of N (where it can be while active): the entry set with every variable that flows in N
@@ -71,6 +72,11 @@ struct NodeModel {
   std::vector<DomainCell> entry;   // entry set
   std::vector<DomainCell> domain;  // where the node can be
   bool entered = false;            // has an entry source at all (initial or a transition)
+  /// The initial node only: the VERIFY initial set after the entry resets, before the
+  /// assumption that the run starts inside the invariant (empty cells pruned). When the entry
+  /// set from it is empty but this is not, every initial state violates the invariant.
+  std::vector<DomainCell> initial;
+  bool initial_assumed = false;  // the entry set from `initial` was intersected with Inv_N
 };
 
 struct ModelOptions {
@@ -82,6 +88,9 @@ struct ProgramModel {
   const ir::Program* program = nullptr;
   int num_vars = 0;
   std::vector<LinAtom> ranges;  // declared ranges over the variables
+  /// Per variable: VERIFY INIT gives its initial range. In the initial cells the base variable
+  /// of the pre-state of variable i is i.
+  std::vector<bool> init_covered;
   std::vector<NodeModel> nodes;
 };
 

@@ -1,0 +1,54 @@
+// The automaton's graph structure, computed once on the IR: the nodes INITNODE reaches (with a
+// shortest event path to each), the nodes from which End can be reached, and the declared events
+// without a TRANSITION. The compiler's structure warnings (W0801-W0803) and the analysis'
+// discrete pass both report from this one computation, in the words of the functions below.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "mmca/ir/ir.hpp"
+
+namespace mmca::ir {
+
+/// One transition taken: node `from` --event--> node `to` (to may be kEndNode).
+struct Step {
+  int from = -1;
+  int event = -1;
+  int to = kEndNode;
+};
+
+struct UnmappedEvent {
+  int node = -1;
+  int event = -1;  // index into the node type's events
+};
+
+struct Structure {
+  std::vector<bool> reachable;          // per node, from INITNODE
+  std::vector<std::vector<Step>> path;  // per node: a shortest path from INITNODE
+  std::vector<bool> reaches_end;        // per node: End is reachable from it
+  bool end_reachable = false;
+  std::vector<Step> end_path;           // a shortest path from INITNODE to End
+  std::vector<UnmappedEvent> unmapped;  // in node order, then declaration order
+};
+
+/// Whether transition `transition` of node `node` may be taken (default: every one).
+using TransitionFilter = std::function<bool(int node, int transition)>;
+
+/// Breadth-first from INITNODE (shortest paths), a backward fixpoint from End, and the declared
+/// events (of the node's type) that no TRANSITION maps. Transitions out of range are skipped.
+Structure compute_structure(const Program& program, const TransitionFilter& usable = {});
+
+/// The event's name: the node's own list, else its type's (a check-only compile has no list).
+std::string event_name(const Program& program, int node, int event);
+
+/// "Approach -[End_Position]-> Grasp -[Lost_Grip]-> Approach"
+std::string format_path(const Program& program, const std::vector<Step>& steps);
+
+// The one wording of the structure findings (compiler warnings and analysis findings alike).
+std::string unreachable_message(const Program& program, int node);
+std::string no_path_to_end_message(const Program& program, int node);
+std::string unmapped_event_message(const Program& program, const UnmappedEvent& u);
+
+}  // namespace mmca::ir

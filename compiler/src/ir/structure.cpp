@@ -1,0 +1,125 @@
+// The automaton's graph structure (see structure.hpp).
+#include "mmca/ir/structure.hpp"
+
+namespace mmca::ir {
+
+namespace {
+
+bool valid_node(const Program& program, int k) {
+  return k >= 0 && static_cast<std::size_t>(k) < program.nodes.size();
+}
+
+int event_count(const Program& program, const Node& node) {
+  if (!node.events.empty()) return static_cast<int>(node.events.size());
+  if (node.type_index >= 0 && static_cast<std::size_t>(node.type_index) < program.types.size())
+    return static_cast<int>(program.types[static_cast<std::size_t>(node.type_index)].events.size());
+  return 0;
+}
+
+}  // namespace
+
+std::string event_name(const Program& program, int node, int event) {
+  if (!valid_node(program, node) || event < 0) return "?";
+  const Node& n = program.nodes[static_cast<std::size_t>(node)];
+  const auto e = static_cast<std::size_t>(event);
+  if (e < n.events.size()) return n.events[e].name;
+  if (n.type_index >= 0 && static_cast<std::size_t>(n.type_index) < program.types.size()) {
+    const auto& names = program.types[static_cast<std::size_t>(n.type_index)].events;
+    if (e < names.size()) return names[e];
+  }
+  return "?";
+}
+
+Structure compute_structure(const Program& program, const TransitionFilter& usable) {
+  const std::size_t n = program.nodes.size();
+  auto ok = [&](int m, int t) { return !usable || usable(m, t); };
+  Structure r;
+  r.reachable.assign(n, false);
+  r.path.assign(n, {});
+  r.reaches_end.assign(n, false);
+  // forward BFS from INITNODE: shortest event paths
+  std::vector<int> queue;
+  if (valid_node(program, program.initial_node)) {
+    r.reachable[static_cast<std::size_t>(program.initial_node)] = true;
+    queue.push_back(program.initial_node);
+  }
+  for (std::size_t head = 0; head < queue.size(); ++head) {
+    const int m = queue[head];
+    const Node& node = program.nodes[static_cast<std::size_t>(m)];
+    for (std::size_t t = 0; t < node.transitions.size(); ++t) {
+      if (!ok(m, static_cast<int>(t))) continue;
+      const Transition& tr = node.transitions[t];
+      if (tr.target == kEndNode) {
+        if (!r.end_reachable) {
+          r.end_reachable = true;
+          r.end_path = r.path[static_cast<std::size_t>(m)];
+          r.end_path.push_back({m, tr.event, tr.target});
+        }
+        continue;
+      }
+      if (!valid_node(program, tr.target) || r.reachable[static_cast<std::size_t>(tr.target)])
+        continue;
+      r.reachable[static_cast<std::size_t>(tr.target)] = true;
+      std::vector<Step>& p = r.path[static_cast<std::size_t>(tr.target)];
+      p = r.path[static_cast<std::size_t>(m)];
+      p.push_back({m, tr.event, tr.target});
+      queue.push_back(tr.target);
+    }
+  }
+  // backward fixpoint from End
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (std::size_t m = 0; m < n; ++m) {
+      if (r.reaches_end[m]) continue;
+      const Node& node = program.nodes[m];
+      for (std::size_t t = 0; t < node.transitions.size() && !r.reaches_end[m]; ++t) {
+        if (!ok(static_cast<int>(m), static_cast<int>(t))) continue;
+        const int target = node.transitions[t].target;
+        if (target == kEndNode ||
+            (valid_node(program, target) && r.reaches_end[static_cast<std::size_t>(target)])) {
+          r.reaches_end[m] = true;
+          changed = true;
+        }
+      }
+    }
+  }
+  // declared events without a TRANSITION
+  for (std::size_t m = 0; m < n; ++m) {
+    const Node& node = program.nodes[m];
+    const int events = event_count(program, node);
+    std::vector<bool> mapped(static_cast<std::size_t>(events), false);
+    for (const Transition& t : node.transitions)
+      if (t.event >= 0 && t.event < events) mapped[static_cast<std::size_t>(t.event)] = true;
+    for (int e = 0; e < events; ++e)
+      if (!mapped[static_cast<std::size_t>(e)]) r.unmapped.push_back({static_cast<int>(m), e});
+  }
+  return r;
+}
+
+std::string format_path(const Program& program, const std::vector<Step>& steps) {
+  if (steps.empty()) return "";
+  std::string s = program.node_name(steps.front().from);
+  for (const Step& st : steps)
+    s += " -[" + event_name(program, st.from, st.event) + "]-> " + program.node_name(st.to);
+  return s;
+}
+
+std::string unreachable_message(const Program& program, int node) {
+  const std::string init = valid_node(program, program.initial_node)
+                               ? program.node_name(program.initial_node)
+                               : std::string("(none)");
+  return "node '" + program.node_name(node) + "' is not reachable from INITNODE '" + init + "'";
+}
+
+std::string no_path_to_end_message(const Program& program, int node) {
+  return "End cannot be reached from node '" + program.node_name(node) +
+         "': the automaton never stops once it is there";
+}
+
+std::string unmapped_event_message(const Program& program, const UnmappedEvent& u) {
+  const Node& node = program.nodes[static_cast<std::size_t>(u.node)];
+  return "event '" + event_name(program, u.node, u.event) + "' of type '" + node.type +
+         "' has no TRANSITION in node '" + node.name + "': the runtime logs it and ignores it";
+}
+
+}  // namespace mmca::ir
