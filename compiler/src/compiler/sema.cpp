@@ -134,13 +134,15 @@ Symbol pi_symbol() {
 class Analyzer {
  public:
   Analyzer(const dsl::SourceManager& sources, const Loaded& loaded,
-           dsl::DiagnosticEngine& diagnostics, bool check_only)
+           dsl::DiagnosticEngine& diagnostics, bool check_only,
+           const std::vector<ParamOverride>& overrides)
       : sources_(sources),
         loaded_(loaded),
         diag_(diagnostics),
         check_only_(check_only),
         loc_(sources),
-        ctx_{sources, diagnostics, loc_} {}
+        ctx_{sources, diagnostics, loc_},
+        overrides_(overrides) {}
 
   std::optional<ir::Program> run(CompileResult& counts) {
     // Names are for display; the IR's JSON must be valid UTF-8 whatever bytes a path holds.
@@ -852,6 +854,12 @@ class Analyzer {
         params_ok = false;
         continue;
       }
+      for (const auto& o : overrides_) {
+        if (o.node == out.name && o.param == p.ir.name && v->kind != ir::ParamKind::Symbol) {
+          v->number = o.value;
+          v->numbers.clear();
+        }
+      }
       param_si[i] = v->number;
       if (!check_only_) out.params.push_back(std::move(*v));
     }
@@ -1192,6 +1200,7 @@ class Analyzer {
   ir::Program program_;
 
   std::unordered_map<std::string_view, const ast::InterfaceDecl*> interfaces_;
+  const std::vector<ParamOverride>& overrides_;
   std::vector<TypeInfo> types_;
   std::unordered_map<std::string_view, int> type_index_;
   std::vector<std::string> type_names_;
@@ -1209,7 +1218,8 @@ class Analyzer {
 
 void analyze(const dsl::SourceManager& sources, const Loaded& loaded,
              dsl::DiagnosticEngine& diagnostics, const Options& options, CompileResult& result) {
-  result.program = Analyzer(sources, loaded, diagnostics, options.check_only).run(result);
+  result.program = Analyzer(sources, loaded, diagnostics, options.check_only, options.param_overrides)
+                       .run(result);
 }
 
 }  // namespace mmca::compiler::detail

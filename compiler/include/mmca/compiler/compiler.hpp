@@ -12,6 +12,15 @@
 
 namespace mmca::compiler {
 
+/// A node parameter's value that replaces the one the spec gives (simulations and sweeps of a
+/// parameter: `mmca simulate --param Pull.Speed=0.2`). SI; numeric parameters only. The caller
+/// checks the name and the declared range (the compiler substitutes what matches).
+struct ParamOverride {
+  std::string node;
+  std::string param;
+  double value = 0.0;
+};
+
 struct Options {
   std::vector<std::string> lib_dirs;  // --lib DIR, searched first, in order
   bool use_mmca_path = true;          // then the colon-separated MMCA_PATH
@@ -20,6 +29,8 @@ struct Options {
   /// instantiated and CompileResult::program stays empty. Lowering reports nothing of its own,
   /// so the diagnostics are the same as a full compile's.
   bool check_only = false;
+  /// Parameter values to use instead of the spec's (and in the folded model expressions).
+  std::vector<ParamOverride> param_overrides;
 };
 
 struct CompileResult {

@@ -1,0 +1,31 @@
+// Setting up a simulation from the command line's words: `VAR=V` initial values and
+// `Node.Param=V` parameter values, checked against the program (names, kinds, declared ranges),
+// and the spec compiled with those parameters.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "mmca/compiler/compiler.hpp"
+#include "mmca/ir/ir.hpp"
+
+namespace mmca::simulation {
+
+/// "NAME=VALUE" with VALUE a finite number (SI). Throws std::invalid_argument with the reason.
+std::pair<std::string, double> parse_assignment(const std::string& text);
+
+/// Sets x[VAR] = V for each setting. Throws std::invalid_argument for an unknown variable
+/// (with the known names).
+void apply_inits(const ir::Program& program, std::vector<double>& x,
+                 const std::vector<std::pair<std::string, double>>& settings);
+
+/// Checks "Node.Param" = value: the node exists, the parameter is a quantity, INT or BOOL of its
+/// type, the value is inside the declared range. Throws std::invalid_argument with the reason.
+compiler::ParamOverride check_param(const ir::Program& program, const std::string& node_param,
+                                    double value);
+
+/// The current SI value of Node.Param in the program (after check_param succeeded).
+double param_value(const ir::Program& program, const std::string& node, const std::string& param);
+
+}  // namespace mmca::simulation

@@ -1,0 +1,331 @@
+// Simulator::run: the hybrid loop around CVODE in one-step mode. Between events CVODE integrates
+// the active node's flows and watches the witnesses; at a located root (or a scheduled sensor
+// event, or the horizon) the loop decides what happens: a jump, an invariant violation, a
+// monitor's crossing, the end.
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "mmca/simulation/simulator.hpp"
+#include "sim_state.hpp"
+
+namespace mmca::simulation {
+
+namespace {
+
+class Runner {
+ public:
+  Runner(detail::SimState& s, Result& r) : s_(s), r_(r), o_(s.options) {}
+
+  void run(std::span<const double> x0);
+
+ private:
+  double* x() { return N_VGetArrayPointer(s_.y); }
+  const detail::NodeData& nd() const { return s_.nodes[static_cast<std::size_t>(s_.node)]; }
+
+  bool enter(int target, double t);
+  bool jump(int event, double t, bool scheduled);
+  bool settle(double t);
+  int enabled_at_entry();
+  bool check_invariant_at_entry(double t);
+  void violation(std::size_t conjunct, double t);
+  void record(double t);
+  void record_dense(double t0, double t1);
+  void watch(double t);
+  bool zeno(double t);
+  bool on_root(double t);
+  void finish(Outcome o, double t, std::string message = {});
+
+  detail::SimState& s_;
+  Result& r_;
+  const Options& o_;
+  double next_trace_ = 0.0;
+  std::vector<double> jump_times_;
+  bool done_ = false;
+};
+
+void Runner::finish(Outcome o, double t, std::string message) {
+  r_.outcome = o;
+  r_.time_s = t;
+  r_.message = std::move(message);
+  done_ = true;
+}
+
+void Runner::record(double t) {
+  if (!o_.trace) return;
+  r_.trace.time.push_back(t);
+  r_.trace.node.push_back(s_.node);
+  r_.trace.x.insert(r_.trace.x.end(), x(), x() + s_.nvars);
+}
+
+// Dense output: the grid points in (t0, t1] interpolated by CVODE; every step when trace_dt = 0.
+void Runner::record_dense(double t0, double t1) {
+  if (!o_.trace) return;
+  if (o_.trace_dt_s <= 0.0) {
+    record(t1);
+    return;
+  }
+  while (next_trace_ <= t1) {
+    if (next_trace_ > t0 && CVodeGetDky(s_.mem, next_trace_, 0, s_.ytmp) == CV_SUCCESS) {
+      const double* v = N_VGetArrayPointer(s_.ytmp);
+      r_.trace.time.push_back(next_trace_);
+      r_.trace.node.push_back(s_.node);
+      r_.trace.x.insert(r_.trace.x.end(), v, v + s_.nvars);
+    }
+    next_trace_ += o_.trace_dt_s;
+  }
+}
+
+// Monitors sampled at every step and event; their crossings are located by root finding.
+void Runner::watch(double t) {
+  const ir::EvalPoint p = s_.at(x());
+  for (std::size_t m = 0; m < s_.monitors.size(); ++m) {
+    const double w = s_.monitors[m].eval(p);
+    auto& mr = r_.monitors[m];
+    if (w < mr.worst_margin) {
+      mr.worst_margin = w;
+      mr.worst_time_s = t;
+    }
+    if (w < 0.0 && !mr.first_violation_s) mr.first_violation_s = t;
+  }
+}
+
+void Runner::violation(std::size_t c, double t) {
+  r_.violated = nd().inv_text[c];
+  r_.violated_vars = nd().inv_vars[c];
+  std::string vars;
+  for (int v : r_.violated_vars)
+    vars += (vars.empty() ? "" : ", ") + s_.program.variables[static_cast<std::size_t>(v)].name;
+  finish(Outcome::InvariantViolation, t,
+         "invariant '" + r_.violated + "' of node '" +
+             s_.program.nodes[static_cast<std::size_t>(s_.node)].name +
+             "' violated at t = " + std::to_string(t) + " s (variables: " + vars + ")");
+}
+
+bool Runner::check_invariant_at_entry(double t) {
+  const ir::EvalPoint p = s_.at(x());
+  for (std::size_t c = 0; c < nd().inv.size(); ++c) {
+    if (nd().inv[c].eval(p) < -o_.event_tol) {
+      violation(c, t);
+      return false;
+    }
+  }
+  return true;
+}
+
+// The first event (declaration order) with a transition whose guard holds on entry and does
+// not merely graze (|w| <= event_tol while the flow leaves the guard).
+int Runner::enabled_at_entry() {
+  const ir::EvalPoint p = s_.at(x());
+  const auto& d = nd();
+  for (std::size_t e = 0; e < d.guard.size(); ++e) {
+    if (d.guard[e].empty() || d.target[e] == detail::kNoTransition) continue;
+    const double w = d.guard[e].eval(p);
+    if (w < 0.0) continue;
+    if (w <= o_.event_tol && d.rate[e].eval(p) < 0.0) continue;
+    return static_cast<int>(e);
+  }
+  return -1;
+}
+
+// More than zeno_jumps jumps within zeno_window_s: the cycle is the nodes since the current
+// node was last left.
+bool Runner::zeno(double t) {
+  jump_times_.push_back(t);
+  const auto n = jump_times_.size();
+  const auto z = static_cast<std::size_t>(o_.zeno_jumps);
+  if (n <= z || t - jump_times_[n - 1 - z] > o_.zeno_window_s) return false;
+  const int cur = r_.events.back().to;
+  std::vector<int> cycle{cur};
+  std::string names;
+  for (auto it = r_.events.rbegin(); it != r_.events.rend(); ++it) {
+    if (it->ignored) continue;
+    cycle.push_back(it->from);
+    const auto& ev = s_.program.nodes[static_cast<std::size_t>(it->from)].events;
+    names = s_.program.nodes[static_cast<std::size_t>(it->from)].name + " -(" +
+            ev[static_cast<std::size_t>(it->event)].name + ")-> " +
+            (names.empty() ? s_.program.node_name(cur) : names);
+    if (it->from == cur) break;
+  }
+  std::reverse(cycle.begin(), cycle.end());
+  r_.zeno_cycle = cycle;
+  std::ostringstream msg;
+  msg << "more than " << o_.zeno_jumps << " jumps within " << o_.zeno_window_s << " s (at t = " << t
+      << " s); cycle " << names;
+  finish(Outcome::Zeno, t, msg.str());
+  return true;
+}
+
+// Applies the target's ENTRY resets (evaluated in the pre-state), then checks its invariant.
+bool Runner::enter(int target, double t) {
+  s_.node = target;
+  const auto& d = nd();
+  const ir::EvalPoint p = s_.at(x());
+  for (std::size_t i = 0; i < d.resets.size(); ++i) s_.reset_values[i] = d.resets[i].expr.eval(p);
+  for (std::size_t i = 0; i < d.resets.size(); ++i) x()[d.resets[i].var] = s_.reset_values[i];
+  auto& first = r_.first_entry_s[static_cast<std::size_t>(target)];
+  if (std::isnan(first)) first = t;
+  record(t);
+  watch(t);
+  return check_invariant_at_entry(t);
+}
+
+// Takes event `event` of the active node at time t. Returns false when the run stops.
+bool Runner::jump(int event, double t, bool scheduled) {
+  const int from = s_.node;
+  const auto& d = nd();
+  EventRecord rec{t, from, -1, event, scheduled, false};
+  const int to = d.target[static_cast<std::size_t>(event)];
+  if (to == detail::kNoTransition) {
+    rec.to = -1;
+    rec.ignored = true;
+    r_.events.push_back(rec);
+    return true;
+  }
+  rec.to = to;
+  r_.events.push_back(rec);
+  ++r_.stats.jumps;
+  if (to == ir::kEndNode) {
+    s_.node = from;
+    r_.t_end = t;
+    finish(Outcome::End, t);
+    return false;
+  }
+  if (zeno(t)) return false;
+  return enter(to, t);
+}
+
+// Zero-time jumps on entry until no guard is enabled.
+bool Runner::settle(double t) {
+  while (!done_) {
+    const int e = enabled_at_entry();
+    if (e < 0) return true;
+    if (!jump(e, t, false)) return false;
+  }
+  return false;
+}
+
+void Runner::run(std::span<const double> x0) {
+  const auto& p = s_.program;
+  if (x0.size() != p.variables.size())
+    throw std::invalid_argument("initial state has " + std::to_string(x0.size()) +
+                                " values, the program " + std::to_string(p.variables.size()) +
+                                " variables");
+  const double horizon = o_.horizon_s                      ? *o_.horizon_s
+                         : p.verify && p.verify->horizon_s ? *p.verify->horizon_s
+                                                           : 10.0;
+  r_.monitors.assign(s_.monitors.size(), {std::numeric_limits<double>::infinity(), 0.0, {}});
+  r_.first_entry_s.assign(p.nodes.size(), std::numeric_limits<double>::quiet_NaN());
+  r_.trace.nvars = s_.nvars;
+  s_.total = {};
+  N_VConst(0.0, s_.y);
+  std::copy(x0.begin(), x0.end(), x());
+  double t = 0.0;
+  std::size_t next_sched = 0;
+  const auto& sched = o_.schedule;
+
+  CVodeReInit(s_.mem, t, s_.y);  // the counters start from zero for this run
+  s_.read_stats(s_.base);
+  if (enter(p.initial_node, t)) settle(t);
+  while (!done_) {
+    // Scheduled sensor events due now, in order; each sees the node active at that moment.
+    while (!done_ && next_sched < sched.size() && sched[next_sched].time_s <= t) {
+      const auto& evs = p.nodes[static_cast<std::size_t>(s_.node)].events;
+      const auto it = std::find_if(evs.begin(), evs.end(), [&](const ir::Event& e) {
+        return e.name == sched[next_sched].event;
+      });
+      ++next_sched;
+      if (it == evs.end()) {
+        r_.events.push_back({t, s_.node, -1, -1, true, true});
+        continue;
+      }
+      if (jump(static_cast<int>(it - evs.begin()), t, true)) settle(t);
+    }
+    if (done_) break;
+    if (t >= horizon) {
+      finish(Outcome::Horizon, t);
+      break;
+    }
+    s_.reinit(t);
+    const double t_stop =
+        next_sched < sched.size() ? std::min(horizon, sched[next_sched].time_s) : horizon;
+    CVodeSetStopTime(s_.mem, t_stop);
+    bool restart = false;
+    while (!done_ && !restart) {
+      if (s_.stats().steps >= o_.max_steps) {
+        finish(Outcome::Error, t, "more than " + std::to_string(o_.max_steps) + " solver steps");
+        break;
+      }
+      double tret = t;
+      const int flag = CVode(s_.mem, t_stop, s_.y, &tret, CV_ONE_STEP);
+      if (flag < 0) {
+        finish(Outcome::Error, t,
+               "CVODE failed at t = " + std::to_string(tret) + " s in node '" +
+                   p.nodes[static_cast<std::size_t>(s_.node)].name + "': " + s_.last_error);
+        break;
+      }
+      record_dense(t, tret);
+      t = tret;
+      watch(t);
+      if (flag == CV_TSTOP_RETURN) {
+        restart = true;
+      } else if (flag == CV_ROOT_RETURN) {
+        restart = on_root(t);
+      }
+    }
+  }
+  r_.stats = [&] {
+    Stats st = s_.stats();
+    st.jumps = r_.stats.jumps;
+    return st;
+  }();
+  r_.node = r_.outcome == Outcome::End ? ir::kEndNode : s_.node;
+  r_.x.assign(x(), x() + s_.nvars);
+  if (r_.outcome != Outcome::End) record(r_.time_s);
+}
+
+// A located root: an event whose guard rose (or holds), else a left invariant conjunct, else
+// only a monitor crossed. Returns true when CVODE must restart (a jump happened).
+bool Runner::on_root(double t) {
+  CVodeGetRootInfo(s_.mem, s_.rootsfound.data());
+  const auto& d = nd();
+  const ir::EvalPoint p = s_.at(x());
+  const int base = s_.max_events + s_.max_inv;
+  for (std::size_t m = 0; m < s_.monitors.size(); ++m) {
+    auto& mr = r_.monitors[m];
+    if (s_.rootsfound[static_cast<std::size_t>(base) + m] != 0 && !mr.first_violation_s)
+      mr.first_violation_s = t;
+  }
+  // Events: the first in declaration order that crossed or holds now.
+  for (std::size_t e = 0; e < d.guard.size(); ++e) {
+    if (d.guard[e].empty()) continue;
+    if (s_.rootsfound[e] == 0 && d.guard[e].eval(p) < 0.0) continue;
+    if (d.target[e] == detail::kNoTransition && s_.rootsfound[e] == 0) continue;
+    if (o_.trace_dt_s > 0.0) record(t);  // the pre-jump state (with dt = 0 the step has it)
+    if (jump(static_cast<int>(e), t, false)) settle(t);
+    return true;
+  }
+  for (std::size_t c = 0; c < d.inv.size(); ++c) {
+    if (s_.rootsfound[static_cast<std::size_t>(s_.max_events) + c] != 0 ||
+        d.inv[c].eval(p) < -o_.event_tol) {
+      violation(c, t);
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+Result Simulator::run(std::span<const double> x0) {
+  Result r;
+  Runner(*impl_, r).run(x0);
+  return r;
+}
+
+}  // namespace mmca::simulation

@@ -1,0 +1,274 @@
+#include "mmca/simulation/simulator.hpp"
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "mmca/simulation/witness.hpp"
+#include "sim_state.hpp"
+
+namespace mmca::simulation {
+
+const char* outcome_name(Outcome o) {
+  switch (o) {
+    case Outcome::End:
+      return "end";
+    case Outcome::Horizon:
+      return "horizon";
+    case Outcome::Zeno:
+      return "zeno";
+    case Outcome::InvariantViolation:
+      return "invariant_violation";
+    case Outcome::Error:
+      return "error";
+  }
+  return "error";
+}
+
+std::vector<double> initial_state(const ir::Program& p) {
+  std::vector<double> x(p.variables.size(), 0.0);
+  for (std::size_t v = 0; v < x.size(); ++v) {
+    if (p.variables[v].range)
+      x[v] = std::clamp(0.0, p.variables[v].range->lo, p.variables[v].range->hi);
+  }
+  if (p.verify) {
+    for (const auto& init : p.verify->init) {
+      if (init.var >= 0 && init.var < static_cast<int>(x.size()))
+        x[static_cast<std::size_t>(init.var)] = 0.5 * (init.range.lo + init.range.hi);
+    }
+  }
+  return x;
+}
+
+namespace detail {
+
+namespace {
+void check(int flag, const char* what) {
+  if (flag < 0)
+    throw std::runtime_error(std::string("CVODE: ") + what + " failed (flag " +
+                             std::to_string(flag) + ")");
+}
+
+// The inputs a node's flows see: 0, or the midpoint of the range when 0 is outside (runtime rule).
+std::vector<double> held_inputs(const ir::Node& n) {
+  std::vector<double> u;
+  for (const auto& in : n.inputs)
+    u.push_back(in.range.lo <= 0.0 && 0.0 <= in.range.hi ? 0.0 : 0.5 * (in.range.lo + in.range.hi));
+  return u;
+}
+}  // namespace
+
+int rhs_fn(realtype /*t*/, N_Vector y, N_Vector ydot, void* user) {
+  return static_cast<SimState*>(user)->rhs(N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+}
+int root_fn(realtype /*t*/, N_Vector y, realtype* g, void* user) {
+  return static_cast<SimState*>(user)->roots(N_VGetArrayPointer(y), g);
+}
+void err_fn(int code, const char* /*module*/, const char* function, char* msg, void* user) {
+  if (code == CV_WARNING) return;
+  auto* s = static_cast<SimState*>(user);
+  std::snprintf(s->last_error, sizeof s->last_error, "%s: %s", function, msg);
+}
+
+SimState::SimState(const ir::Program& p, const Options& o) : program(p), options(o) {
+  nvars = static_cast<int>(p.variables.size());
+  const int n = std::max(1, nvars);
+  for (const auto& pn : p.nodes) {
+    NodeData d;
+    d.u = held_inputs(pn);
+    for (const auto& f : pn.flows) d.flows.push_back({f.var, ir::CompiledExpr(f.rhs)});
+    for (const auto& r : pn.entry) d.resets.push_back({r.var, ir::CompiledExpr(r.value)});
+    d.target.assign(pn.events.size(), kNoTransition);
+    for (const auto& t : pn.transitions) d.target[static_cast<std::size_t>(t.event)] = t.target;
+    for (const auto& ev : pn.events) {
+      if (!ev.guard) {
+        d.guard.emplace_back();
+        d.rate.emplace_back();
+        continue;
+      }
+      const ir::Expr w = witness(*ev.guard);
+      d.guard.emplace_back(w);
+      ir::Expr rate = ir::make_const(0.0);
+      try {
+        rate = lie_derivative(w, pn.flows);
+      } catch (const std::exception&) {
+        // no derivative (e.g. a predicate inside): treat as not leaving at entry
+      }
+      d.rate.emplace_back(rate);
+    }
+    if (pn.invariant) {
+      for (const ir::Expr* c : conjuncts(*pn.invariant)) {
+        d.inv.emplace_back(witness(*c));
+        d.inv_vars.push_back(variables_of(*c));
+        d.inv_text.push_back(ir::to_string(*c, p.names(static_cast<int>(&pn - p.nodes.data()))));
+      }
+    }
+    max_events = std::max(max_events, static_cast<int>(d.guard.size()));
+    max_inv = std::max(max_inv, static_cast<int>(d.inv.size()));
+    nodes.push_back(std::move(d));
+  }
+  for (const auto& m : o.monitors) monitors.emplace_back(witness(m));
+  nroots = max_events + max_inv + static_cast<int>(monitors.size());
+  rootsfound.assign(static_cast<std::size_t>(std::max(1, nroots)), 0);
+  scratch.assign(static_cast<std::size_t>(n), 0.0);
+  reset_values.assign(static_cast<std::size_t>(n), 0.0);
+
+  check(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
+  y = N_VNew_Serial(n, ctx);
+  ytmp = N_VNew_Serial(n, ctx);
+  if (y == nullptr || ytmp == nullptr) throw std::runtime_error("CVODE: N_VNew_Serial failed");
+  N_VConst(0.0, y);
+  const bool bdf = o.method == Method::Bdf;
+  mem = CVodeCreate(bdf ? CV_BDF : CV_ADAMS, ctx);
+  if (mem == nullptr) throw std::runtime_error("CVODE: CVodeCreate failed");
+  check(CVodeInit(mem, rhs_fn, 0.0, y), "CVodeInit");
+  check(CVodeSetErrHandlerFn(mem, err_fn, this), "CVodeSetErrHandlerFn");
+  check(CVodeSStolerances(mem, o.rtol, o.atol), "CVodeSStolerances");
+  check(CVodeSetUserData(mem, this), "CVodeSetUserData");
+  check(CVodeSetMaxNumSteps(mem, -1), "CVodeSetMaxNumSteps");  // bounded by Options::max_steps
+  if (bdf) {
+    A = SUNDenseMatrix(n, n, ctx);
+    ls = SUNLinSol_Dense(y, A, ctx);
+    if (A == nullptr || ls == nullptr) throw std::runtime_error("CVODE: dense solver failed");
+    check(CVodeSetLinearSolver(mem, ls, A), "CVodeSetLinearSolver");
+  } else {
+    nls = SUNNonlinSol_FixedPoint(y, 0, ctx);
+    if (nls == nullptr) throw std::runtime_error("CVODE: SUNNonlinSol_FixedPoint failed");
+    check(CVodeSetNonlinearSolver(mem, nls), "CVodeSetNonlinearSolver");
+  }
+  if (nroots > 0) {
+    check(CVodeRootInit(mem, nroots, root_fn), "CVodeRootInit");
+    std::vector<int> dir(static_cast<std::size_t>(nroots), -1);
+    for (int k = 0; k < max_events; ++k) dir[static_cast<std::size_t>(k)] = 1;  // guard rises
+    check(CVodeSetRootDirection(mem, dir.data()), "CVodeSetRootDirection");
+    check(CVodeSetNoInactiveRootWarn(mem), "CVodeSetNoInactiveRootWarn");
+  }
+}
+
+SimState::~SimState() {
+  if (mem != nullptr) CVodeFree(&mem);
+  if (ls != nullptr) SUNLinSolFree(ls);
+  if (A != nullptr) SUNMatDestroy(A);
+  if (nls != nullptr) SUNNonlinSolFree(nls);
+  if (ytmp != nullptr) N_VDestroy(ytmp);
+  if (y != nullptr) N_VDestroy(y);
+  if (ctx != nullptr) SUNContext_Free(&ctx);
+}
+
+ir::EvalPoint SimState::at(const double* x) const {
+  return {std::span<const double>(x, static_cast<std::size_t>(nvars)),
+          nodes[static_cast<std::size_t>(node)].u, node};
+}
+
+int SimState::rhs(const double* x, double* dx) noexcept {
+  const int n = std::max(1, nvars);
+  std::fill(dx, dx + n, 0.0);
+  const NodeData& d = nodes[static_cast<std::size_t>(node)];
+  try {
+    const ir::EvalPoint p = at(x);
+    for (const auto& f : d.flows) {
+      const double v = f.expr.eval(p);
+      if (!std::isfinite(v)) return 1;  // recoverable: CVODE retries with a smaller step
+      dx[f.var] = v;
+    }
+  } catch (...) {
+    return -1;
+  }
+  return 0;
+}
+
+int SimState::roots(const double* x, double* g) noexcept {
+  const NodeData& d = nodes[static_cast<std::size_t>(node)];
+  try {
+    const ir::EvalPoint p = at(x);
+    for (int k = 0; k < max_events; ++k) {
+      const auto ks = static_cast<std::size_t>(k);
+      g[k] = ks < d.guard.size() && !d.guard[ks].empty() ? d.guard[ks].eval(p) : 1.0;
+    }
+    for (int k = 0; k < max_inv; ++k) {
+      const auto ks = static_cast<std::size_t>(k);
+      g[max_events + k] = ks < d.inv.size() ? d.inv[ks].eval(p) : 1.0;
+    }
+    for (std::size_t m = 0; m < monitors.size(); ++m)
+      g[max_events + max_inv + static_cast<int>(m)] = monitors[m].eval(p);
+  } catch (...) {
+    return -1;
+  }
+  return 0;
+}
+
+void SimState::read_stats(Stats& into) const {
+  long v = 0;
+  CVodeGetNumSteps(mem, &v);
+  into.steps = v;
+  CVodeGetNumRhsEvals(mem, &v);
+  into.rhs_evals = v;
+  CVodeGetNumGEvals(mem, &v);
+  into.root_evals = v;
+  into.jac_evals = 0;
+  if (ls != nullptr) {
+    CVodeGetNumJacEvals(mem, &v);
+    into.jac_evals = v;
+    CVodeGetNumLinRhsEvals(mem, &v);
+    into.rhs_evals += v;
+  }
+}
+
+void SimState::reinit(double t) {
+  Stats now;
+  read_stats(now);
+  total.steps += now.steps - base.steps;
+  total.rhs_evals += now.rhs_evals - base.rhs_evals;
+  total.root_evals += now.root_evals - base.root_evals;
+  total.jac_evals += now.jac_evals - base.jac_evals;
+  check(CVodeReInit(mem, t, y), "CVodeReInit");
+  read_stats(base);
+}
+
+Stats SimState::stats() const {
+  Stats now;
+  read_stats(now);
+  Stats s = total;
+  s.steps += now.steps - base.steps;
+  s.rhs_evals += now.rhs_evals - base.rhs_evals;
+  s.root_evals += now.root_evals - base.root_evals;
+  s.jac_evals += now.jac_evals - base.jac_evals;
+  return s;
+}
+
+}  // namespace detail
+
+Simulator::Simulator(const ir::Program& program, Options options)
+    : program_(program), options_(std::move(options)) {
+  if (program_.initial_node < 0 || program_.initial_node >= static_cast<int>(program_.nodes.size()))
+    throw std::invalid_argument("the program has no valid initial node");
+  if (!(options_.rtol > 0.0) || !(options_.atol > 0.0))
+    throw std::invalid_argument("rtol and atol must be positive");
+  if (options_.horizon_s && !(*options_.horizon_s > 0.0 && std::isfinite(*options_.horizon_s)))
+    throw std::invalid_argument("the horizon must be positive and finite");
+  if (options_.zeno_jumps < 1 || !(options_.zeno_window_s >= 0.0))
+    throw std::invalid_argument("bad Zeno guard (zeno_jumps >= 1, zeno_window_s >= 0)");
+  if (options_.trace_dt_s < 0.0 || !std::isfinite(options_.trace_dt_s))
+    throw std::invalid_argument("trace_dt_s must be >= 0");
+  for (const auto& s : options_.schedule)
+    if (!(s.time_s >= 0.0) || !std::isfinite(s.time_s))
+      throw std::invalid_argument("scheduled event '" + s.event + "' at a bad time");
+  std::stable_sort(
+      options_.schedule.begin(), options_.schedule.end(),
+      [](const ScheduledEvent& a, const ScheduledEvent& b) { return a.time_s < b.time_s; });
+  impl_ = std::make_unique<Impl>(program_, options_);
+}
+
+Simulator::~Simulator() = default;
+
+}  // namespace mmca::simulation
