@@ -4,7 +4,9 @@ add_library(mmca_simulation
   src/witness.cpp
   src/simulator.cpp
   src/run.cpp
-  src/setup.cpp)
+  src/setup.cpp
+  src/report.cpp
+  src/svg.cpp)
 add_library(mmca::simulation ALIAS mmca_simulation)
 target_include_directories(mmca_simulation PUBLIC include)
 target_link_libraries(mmca_simulation

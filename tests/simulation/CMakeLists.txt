@@ -2,6 +2,9 @@ mmca_add_test_suite(simulation_tests
   SOURCES
     test_simulator.cpp
     test_events.cpp
+    test_cli.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/../runtime/alloc_counter.cpp
   LIBS mmca::simulation mmca::compiler)
 target_include_directories(simulation_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(simulation_tests PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(simulation_tests mmca)

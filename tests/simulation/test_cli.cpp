@@ -1,0 +1,94 @@
+// `mmca simulate` end to end: the JSON document against analytic solutions, the trace and plot
+// files, and bad input (exit 1 for spec errors, 2 for usage, nothing half-written).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "cli.hpp"
+
+using mmca::simulation::test::run_mmca;
+using mmca::simulation::test::TempDir;
+using nlohmann::json;
+
+TEST_CASE("mmca simulate: the ball's bounces and End in JSON", "[simulation][cli]") {
+  TempDir dir;
+  const auto r = run_mmca(dir,
+                          "simulate examples/simulation/bouncing_ball.mmca --format json --rtol "
+                          "1e-10 --atol 1e-12 --init h=2 --trace '" +
+                              dir / "t.csv" + "'");
+  REQUIRE(r.exit_code == 0);
+  const json j = json::parse(r.out);
+  CHECK(j["command"] == "simulate");
+  CHECK(j["result"] == "end");
+  const double t1 = std::sqrt(2.0 * 2.0 / 9.81);
+  const auto& ev = j["events"];
+  REQUIRE(ev.size() >= 5);
+  double t = t1, flight = 1.5 * t1;
+  for (std::size_t k = 0; k < 5; ++k) {
+    CHECK(ev[k]["time"].get<double>() == Approx(t).margin(1e-6));
+    CHECK(ev[k]["event"] == "Bounce");
+    CHECK(ev[k]["from"] == "Fall");
+    CHECK(ev[k]["to"] == "Fall");
+    t += flight;
+    flight *= 0.75;
+  }
+  // Stop once the impact speed g t1 0.75^k is below 0.5 m/s.
+  CHECK(ev.back()["event"] == "Stop");
+  CHECK(ev.back()["to"] == "End");
+  CHECK(j["final"]["node"] == "End");
+  CHECK(j["t_end"].get<double>() == ev.back()["time"].get<double>());
+  CHECK(j["stats"]["steps"].get<long>() > 0);
+  CHECK(j["stats"]["jumps"].get<long>() == static_cast<long>(ev.size()));
+  CHECK(j["safe"][0]["label"] == "above the floor");
+  CHECK(j["safe"][0]["first_violation"].is_null());
+  const std::string csv = mmca::simulation::test::slurp(dir / "t.csv");
+  CHECK(csv.rfind("t,node,h,v\n", 0) == 0);
+}
+
+TEST_CASE("mmca simulate: the thermostat's period with a changed parameter", "[simulation][cli]") {
+  TempDir dir;
+  const auto r = run_mmca(dir,
+                          "simulate examples/simulation/thermostat.mmca --format json --init "
+                          "T=18 --param Heat.K=0.4 --param Cool.K=0.1 --horizon 40 --plot '" +
+                              dir / "plot" + "'");
+  REQUIRE(r.exit_code == 0);
+  const json j = json::parse(r.out);
+  const double heat = std::log(12.0 / 8.0) / 0.4, cool = std::log(12.0 / 8.0) / 0.1;
+  const auto& ev = j["events"];
+  REQUIRE(ev.size() >= 4);
+  CHECK(ev[0]["time"].get<double>() == Approx(heat).margin(1e-6));
+  CHECK(ev[1]["time"].get<double>() == Approx(heat + cool).margin(1e-6));
+  CHECK(ev[3]["time"].get<double>() - ev[1]["time"].get<double>() ==
+        Approx(heat + cool).margin(1e-6));
+  CHECK(j["result"] == "horizon");
+  CHECK(std::filesystem::exists(dir / "plot/trace.svg"));
+}
+
+TEST_CASE("mmca simulate: bad input is reported with exit 1 or 2", "[simulation][cli]") {
+  TempDir dir;
+  const std::string ball = "examples/simulation/bouncing_ball.mmca";
+  auto r = run_mmca(dir, "simulate " + ball + " --init nope=1");
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("no model variable 'nope'") != std::string::npos);
+  r = run_mmca(dir, "simulate " + ball + " --init h=nan");
+  CHECK(r.exit_code == 2);
+  r = run_mmca(dir, "simulate " + ball + " --param Fall.E=2");
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("outside its declared range") != std::string::npos);
+  r = run_mmca(dir, "simulate " + ball + " --event Stop@x");
+  CHECK(r.exit_code == 2);
+  r = run_mmca(dir, "simulate '" + dir / "missing.mmca" + "'");
+  CHECK(r.exit_code == 2);
+  {
+    std::ofstream bad(dir / "bad.mmca");
+    bad << "INTERFACE = Sim;\nINITNODE = X;\n";
+  }
+  r = run_mmca(dir, "simulate '" + dir / "bad.mmca" + "' --trace '" + dir / "t.csv" + "'");
+  CHECK(r.exit_code == 1);
+  CHECK_FALSE(std::filesystem::exists(dir / "t.csv"));
+  r = run_mmca(dir, "simulate " + ball + " --trace /nonexistent/dir/t.csv");
+  CHECK(r.exit_code == 2);
+}
