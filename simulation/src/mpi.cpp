@@ -1,0 +1,91 @@
+#include "mmca/simulation/mpi.hpp"
+
+#include <algorithm>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#ifdef MMCA_HAVE_MPI
+#include <mpi.h>
+#endif
+
+namespace mmca::simulation::mpi {
+
+namespace {
+bool launched_by_mpi() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK"})
+    if (std::getenv(v) != nullptr) return true;
+  return false;
+}
+
+nlohmann::json sorted(nlohmann::json runs) {
+  std::vector<nlohmann::json> v(runs.begin(), runs.end());
+  std::stable_sort(v.begin(), v.end(), [](const nlohmann::json& a, const nlohmann::json& b) {
+    return a["index"].get<std::size_t>() < b["index"].get<std::size_t>();
+  });
+  return nlohmann::json(v);
+}
+}  // namespace
+
+bool available() {
+#ifdef MMCA_HAVE_MPI
+  return true;
+#else
+  return false;
+#endif
+}
+
+World world() {
+  static const World w = [] {
+    World out;
+#ifdef MMCA_HAVE_MPI
+    if (!launched_by_mpi()) return out;
+    int provided = 0;
+    if (MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS)
+      return out;
+    std::atexit([] { MPI_Finalize(); });
+    MPI_Comm_rank(MPI_COMM_WORLD, &out.rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &out.size);
+    out.active = true;
+#else
+    (void)launched_by_mpi;
+#endif
+    return out;
+  }();
+  return w;
+}
+
+nlohmann::json gather_runs(const World& w, nlohmann::json mine) {
+  if (!w.active || w.size == 1) return sorted(std::move(mine));
+#ifdef MMCA_HAVE_MPI
+  // JSON text round-trips doubles exactly, so rank 0 sees the very values the ranks computed.
+  const std::string text = mine.dump();
+  int len = static_cast<int>(text.size());
+  std::vector<int> lens(static_cast<std::size_t>(w.size)), offs(static_cast<std::size_t>(w.size));
+  MPI_Gather(&len, 1, MPI_INT, lens.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+  std::string all;
+  if (w.rank == 0) {
+    int total = 0;
+    for (int r = 0; r < w.size; ++r) {
+      offs[static_cast<std::size_t>(r)] = total;
+      total += lens[static_cast<std::size_t>(r)];
+    }
+    all.resize(static_cast<std::size_t>(total));
+  }
+  MPI_Gatherv(text.data(), len, MPI_CHAR, all.data(), lens.data(), offs.data(), MPI_CHAR, 0,
+              MPI_COMM_WORLD);
+  if (w.rank != 0) return nlohmann::json::array();
+  nlohmann::json merged = nlohmann::json::array();
+  for (int r = 0; r < w.size; ++r) {
+    const auto part = nlohmann::json::parse(
+        all.substr(static_cast<std::size_t>(offs[static_cast<std::size_t>(r)]),
+                   static_cast<std::size_t>(lens[static_cast<std::size_t>(r)])));
+    for (const auto& rec : part) merged.push_back(rec);
+  }
+  return sorted(std::move(merged));
+#else
+  return sorted(std::move(mine));
+#endif
+}
+
+}  // namespace mmca::simulation::mpi

@@ -1,0 +1,145 @@
+// The summary of a sweep: counts per class, the boundary between classes, worst cases.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "mmca/simulation/sweep.hpp"
+
+namespace mmca::simulation {
+
+namespace {
+constexpr std::size_t kMaxBoundary = 200;
+
+std::vector<double> coords(const std::vector<Axis>& axes, const nlohmann::json& run) {
+  std::vector<double> c;
+  for (const auto& a : axes) c.push_back(run["point"][a.name].get<double>());
+  return c;
+}
+
+nlohmann::json boundary_pair(const std::vector<Axis>& axes, const nlohmann::json& a,
+                             const nlohmann::json& b) {
+  nlohmann::json mid = nlohmann::json::object();
+  const auto ca = coords(axes, a), cb = coords(axes, b);
+  for (std::size_t k = 0; k < axes.size(); ++k) mid[axes[k].name] = 0.5 * (ca[k] + cb[k]);
+  return {{"between", {a["index"], b["index"]}},
+          {"classes", {a["class"], b["class"]}},
+          {"midpoint", mid}};
+}
+
+// Grid neighbours (one step along one axis) of different classes.
+nlohmann::json grid_boundary(const std::vector<Axis>& axes, const nlohmann::json& runs) {
+  nlohmann::json out = nlohmann::json::array();
+  std::vector<std::size_t> stride(axes.size(), 1);
+  for (std::size_t a = axes.size(); a-- > 1;)
+    stride[a - 1] = stride[a] * static_cast<std::size_t>(axes[a].steps);
+  for (std::size_t i = 0; i < runs.size() && out.size() < kMaxBoundary; ++i) {
+    for (std::size_t a = 0; a < axes.size(); ++a) {
+      const std::size_t pos = i / stride[a] % static_cast<std::size_t>(axes[a].steps);
+      const std::size_t j = i + stride[a];
+      if (pos + 1 >= static_cast<std::size_t>(axes[a].steps) || j >= runs.size()) continue;
+      if (runs[i]["class"] != runs[j]["class"])
+        out.push_back(boundary_pair(axes, runs[i], runs[j]));
+    }
+  }
+  return out;
+}
+
+// Scattered points: each point's nearest neighbour (in coordinates scaled to the axes' spans)
+// when it is of another class; each pair once.
+nlohmann::json nearest_boundary(const std::vector<Axis>& axes, const nlohmann::json& runs) {
+  nlohmann::json out = nlohmann::json::array();
+  std::vector<std::vector<double>> c;
+  for (const auto& r : runs) {
+    auto x = coords(axes, r);
+    for (std::size_t k = 0; k < axes.size(); ++k)
+      x[k] = axes[k].hi > axes[k].lo ? (x[k] - axes[k].lo) / (axes[k].hi - axes[k].lo) : 0.0;
+    c.push_back(std::move(x));
+  }
+  std::vector<std::pair<std::size_t, std::size_t>> pairs;
+  for (std::size_t i = 0; i < c.size() && c.size() <= 20000; ++i) {
+    std::size_t best = i;
+    double bd = std::numeric_limits<double>::infinity();
+    for (std::size_t j = 0; j < c.size(); ++j) {
+      if (j == i) continue;
+      double d = 0.0;
+      for (std::size_t k = 0; k < axes.size(); ++k) d += (c[i][k] - c[j][k]) * (c[i][k] - c[j][k]);
+      if (d < bd) {
+        bd = d;
+        best = j;
+      }
+    }
+    if (best != i && runs[i]["class"] != runs[best]["class"])
+      pairs.emplace_back(std::min(i, best), std::max(i, best));
+  }
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  for (const auto& [i, j] : pairs) {
+    if (out.size() >= kMaxBoundary) break;
+    out.push_back(boundary_pair(axes, runs[i], runs[j]));
+  }
+  return out;
+}
+}  // namespace
+
+nlohmann::json summarize(const std::vector<Axis>& axes, Sampling method,
+                         const nlohmann::json& runs) {
+  nlohmann::json s;
+  nlohmann::json counts = nlohmann::json::object();
+  for (const char* c : kClasses) counts[c] = 0;
+  for (const auto& r : runs)
+    counts[r["class"].get<std::string>()] = counts[r["class"].get<std::string>()].get<int>() + 1;
+  s["runs"] = runs.size();
+  s["classes"] = counts;
+  s["boundary"] = axes.empty()               ? nlohmann::json::array()
+                  : method == Sampling::Grid ? grid_boundary(axes, runs)
+                                             : nearest_boundary(axes, runs);
+  // Worst case per SAFE property: the lowest margin over all runs.
+  nlohmann::json worst = nlohmann::json::array();
+  const std::size_t nsafe = runs.empty() ? 0 : runs[0]["safe"].size();
+  for (std::size_t m = 0; m < nsafe; ++m) {
+    const nlohmann::json* best = nullptr;
+    std::size_t violated = 0;
+    for (const auto& r : runs) {
+      const auto& sm = r["safe"][m];
+      if (!sm["violated_at"].is_null()) ++violated;
+      if (sm["worst_margin"].is_null()) continue;
+      if (!best ||
+          sm["worst_margin"].get<double>() < (*best)["safe"][m]["worst_margin"].get<double>())
+        best = &r;
+    }
+    nlohmann::json w = {{"label", runs[0]["safe"][m]["label"]}, {"violating_runs", violated}};
+    if (best) {
+      w["worst_margin"] = (*best)["safe"][m]["worst_margin"];
+      w["time"] = (*best)["safe"][m]["time"];
+      w["index"] = (*best)["index"];
+      w["point"] = (*best)["point"];
+    }
+    worst.push_back(w);
+  }
+  s["safe"] = worst;
+  nlohmann::json reach = nlohmann::json::array();
+  const std::size_t nreach = runs.empty() ? 0 : runs[0]["reach"].size();
+  for (std::size_t m = 0; m < nreach; ++m) {
+    std::size_t ok = 0;
+    const nlohmann::json* miss = nullptr;
+    for (const auto& r : runs) {
+      if (r["reach"][m]["ok"].get<bool>())
+        ++ok;
+      else if (!miss)
+        miss = &r;
+    }
+    nlohmann::json e = {{"node", runs[0]["reach"][m]["node"]},
+                        {"within", runs[0]["reach"][m]["within"]},
+                        {"reached_runs", ok},
+                        {"missed_runs", runs.size() - ok}};
+    e["first_miss"] = miss
+                          ? nlohmann::json{{"index", (*miss)["index"]}, {"point", (*miss)["point"]}}
+                          : nlohmann::json(nullptr);
+    reach.push_back(e);
+  }
+  s["reach"] = reach;
+  return s;
+}
+
+}  // namespace mmca::simulation

@@ -1,0 +1,258 @@
+// mmca sweep SPEC: a stability sweep — one continuous-time simulation per point of a box of
+// initial values and node parameters (from --axis, else the spec's SWEEP lines and INIT ranges),
+// each run classified; the summary counts the classes, finds the boundary between them and the
+// worst case of every SAFE property. Threads (--jobs) and MPI ranks (under mpirun) share the
+// runs; the output is byte-identical whatever their numbers.
+//
+// Exit status: 0 the sweep ran, 1 errors in the spec, 2 usage or I/O errors.
+#include <unistd.h>
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "mmca/simulation/mpi.hpp"
+#include "mmca/simulation/report.hpp"
+#include "mmca/simulation/svg.hpp"
+#include "mmca/simulation/sweep.hpp"
+#include "mmca/tools/command.hpp"
+#include "mmca/tools/frontend_options.hpp"
+
+namespace mmca::tools {
+namespace {
+
+struct SweepCliOptions {
+  FrontendOptions front;
+  std::string format = "text";
+  std::vector<std::string> axes, metrics;
+  int samples = 64;
+  std::string method = "grid";
+  std::uint64_t seed = 1;
+  int jobs = 1;
+  int init_steps = 5;
+  std::string output, plot;
+  double horizon = 0.0, rtol = 1e-8, atol = 1e-10;
+  std::string integrator = "bdf";
+  int zeno_jumps = 100;
+  double zeno_window = 1e-3;
+  bool quiet = false;
+};
+
+const std::vector<std::string> kColors = {"#2ca02c", "#98df8a", "#ff7f0e", "#ffbb78",
+                                          "#d62728", "#9467bd", "#8c564b", "#7f7f7f"};
+
+// Progress on stderr: a bar redrawn in place on a terminal, a line per 10 % otherwise.
+class Progress {
+ public:
+  explicit Progress(bool enabled) : enabled_(enabled), tty_(isatty(2) != 0) {}
+  void operator()(std::size_t done, std::size_t total) {
+    if (!enabled_ || total == 0) return;
+    const auto now = std::chrono::steady_clock::now();
+    const double el = std::chrono::duration<double>(now - start_).count();
+    const int decile = static_cast<int>(10 * done / total);
+    if (tty_ ? (done < total && el - last_ < 0.2) : (decile == last_decile_ && done < total))
+      return;
+    last_ = el;
+    last_decile_ = decile;
+    const double rate = el > 0 ? static_cast<double>(done) / el : 0.0;
+    const double eta = rate > 0 ? static_cast<double>(total - done) / rate : 0.0;
+    const int width = 30, fill = static_cast<int>(width * done / total);
+    std::fprintf(stderr, "%ssweep [%s%s] %zu/%zu runs, %.1f runs/s, ETA %.1f s%s", tty_ ? "\r" : "",
+                 std::string(static_cast<std::size_t>(fill), '#').c_str(),
+                 std::string(static_cast<std::size_t>(width - fill), '.').c_str(), done, total,
+                 rate, eta, tty_ && done < total ? "" : "\n");
+  }
+
+ private:
+  bool enabled_, tty_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  double last_ = -1.0;
+  int last_decile_ = -1;
+};
+
+std::string map_svg(const std::string& spec, const std::vector<simulation::Axis>& axes,
+                    const nlohmann::json& runs, const nlohmann::json& summary) {
+  simulation::svg::Map m;
+  m.title = std::filesystem::path(spec).filename().string() + ": stability map (" +
+            std::to_string(runs.size()) + " runs)";
+  for (const auto& a : axes) m.axes.push_back(a.name);
+  std::vector<std::string> classes(std::begin(simulation::kClasses),
+                                   std::end(simulation::kClasses));
+  m.class_names = classes;
+  m.class_colors = kColors;
+  for (const auto& r : runs) {
+    simulation::svg::Point p;
+    for (const auto& a : axes) p.coords.push_back(r["point"][a.name].get<double>());
+    const auto cls = r["class"].get<std::string>();
+    p.cls = static_cast<int>(std::find(classes.begin(), classes.end(), cls) - classes.begin());
+    p.label =
+        "#" + std::to_string(r["index"].get<std::size_t>()) + " " + r["point"].dump() + ": " + cls;
+    m.points.push_back(std::move(p));
+  }
+  if (!summary["safe"].empty() && summary["safe"][0].contains("index"))
+    m.worst = summary["safe"][0]["index"].get<int>();
+  return simulation::svg::stability_map(m);
+}
+
+void print_text(const nlohmann::json& doc) {
+  const auto& s = doc["summary"];
+  std::cout << "sweep: " << s["runs"] << " runs (" << doc["sampling"].get<std::string>()
+            << ") over";
+  for (const auto& a : doc["axes"]) std::cout << " " << a["name"].get<std::string>();
+  std::cout << "\nclasses:";
+  for (const auto& [k, v] : s["classes"].items())
+    if (v.get<int>() > 0) std::cout << " " << k << "=" << v;
+  std::cout << "\n";
+  if (!s["boundary"].empty())
+    std::cout << "boundary: " << s["boundary"].size() << " neighbouring pairs of different "
+              << "classes, e.g. " << s["boundary"][0]["classes"].dump() << " near "
+              << s["boundary"][0]["midpoint"].dump() << "\n";
+  for (const auto& w : s["safe"])
+    std::cout << "SAFE " << w["label"].get<std::string>() << ": " << w["violating_runs"]
+              << " violating runs; worst margin " << w.value("worst_margin", nlohmann::json())
+              << " at " << w.value("point", nlohmann::json()).dump() << "\n";
+  for (const auto& r : s["reach"])
+    std::cout << "REACH " << r["node"].get<std::string>() << " WITHIN " << r["within"] << ": "
+              << r["reached_runs"] << " reached, " << r["missed_runs"] << " missed\n";
+}
+
+int run(const SweepCliOptions& o) {
+  const simulation::mpi::World world = simulation::mpi::world();
+  const bool root = world.rank == 0;
+  if (!spec_readable(o.front, "sweep")) return kExitUsage;
+  auto compiled = compile_spec(o.front);
+  if (!compiled.program) {
+    if (root) print_diagnostics(o.front, "sweep", compiled.diagnostics, compiled.sources);
+    return kExitErrors;
+  }
+  const ir::Program& p = *compiled.program;
+  std::vector<simulation::Axis> axes;
+  std::vector<std::vector<double>> points;
+  simulation::Sampling sampling = o.method == "lhs"     ? simulation::Sampling::Lhs
+                                  : o.method == "sobol" ? simulation::Sampling::Sobol
+                                                        : simulation::Sampling::Grid;
+  simulation::SweepOptions so;
+  try {
+    for (const auto& a : o.axes) axes.push_back(simulation::parse_axis(p, a));
+    if (o.axes.empty()) axes = simulation::spec_axes(p, o.init_steps);
+    if (axes.empty())
+      throw std::invalid_argument("nothing to sweep: give --axis, or SWEEP lines / INIT ranges");
+    points = simulation::sample(axes, sampling, o.samples, o.seed);
+    so.sim.method = o.integrator == "adams" ? simulation::Method::Adams : simulation::Method::Bdf;
+    so.sim.rtol = o.rtol;
+    so.sim.atol = o.atol;
+    if (o.horizon > 0) so.sim.horizon_s = o.horizon;
+    so.sim.zeno_jumps = o.zeno_jumps;
+    so.sim.zeno_window_s = o.zeno_window;
+    so.metrics = o.metrics;
+    so.jobs = o.jobs;
+  } catch (const std::exception& e) {
+    if (root) std::cerr << "mmca sweep: error: " << e.what() << "\n";
+    return kExitUsage;
+  }
+  Progress progress(!o.quiet && root);
+  so.progress = [&progress, &world, n = points.size()](std::size_t done, std::size_t mine) {
+    // Rank 0 reports its own share, scaled to the whole sweep.
+    progress(done * n / std::max<std::size_t>(1, mine), n);
+    (void)world;
+  };
+  nlohmann::json runs;
+  try {
+    simulation::SweepRunner runner(o.front.spec, o.front.compiler_options(), p, axes, so);
+    runs = simulation::mpi::gather_runs(world, runner.run(points, world.rank, world.size));
+  } catch (const std::exception& e) {
+    std::cerr << "mmca sweep: error: " << e.what() << "\n";
+    return kExitUsage;
+  }
+  if (!root) return kExitOk;
+  nlohmann::json ax = nlohmann::json::array();
+  for (const auto& a : axes)
+    ax.push_back({{"name", a.name},
+                  {"kind", a.var >= 0 ? "variable" : "parameter"},
+                  {"lo", a.lo},
+                  {"hi", a.hi},
+                  {"steps", a.steps}});
+  const double horizon = so.sim.horizon_s                  ? *so.sim.horizon_s
+                         : p.verify && p.verify->horizon_s ? *p.verify->horizon_s
+                                                           : 10.0;
+  nlohmann::json doc = {
+      {"command", "sweep"},
+      {"file", o.front.spec},
+      {"sampling", simulation::sampling_name(sampling)},
+      {"samples", points.size()},
+      {"seed", o.seed},
+      {"axes", ax},
+      {"options",
+       {{"integrator", o.integrator}, {"rtol", o.rtol}, {"atol", o.atol}, {"horizon", horizon}}},
+      {"runs", runs}};
+  doc["summary"] = simulation::summarize(axes, sampling, runs);
+  try {
+    if (!o.output.empty()) write_file_atomically(o.output, doc.dump(1) + "\n");
+    if (!o.plot.empty()) {
+      std::filesystem::create_directories(o.plot);
+      write_file_atomically((std::filesystem::path(o.plot) / "stability.svg").string(),
+                            map_svg(o.front.spec, axes, runs, doc["summary"]));
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "mmca sweep: error: " << e.what() << "\n";
+    return kExitUsage;
+  }
+  if (o.format == "json")
+    std::cout << doc.dump(1) << "\n";
+  else
+    print_text(doc);
+  return kExitOk;
+}
+
+CommandAction setup(CLI::App& app) {
+  auto o = std::make_shared<SweepCliOptions>();
+  add_frontend_options(app, o->front, false);
+  app.add_option("--format", o->format, "output: text (default) or json (the whole document)")
+      ->check(CLI::IsMember({"text", "json"}));
+  app.add_option("--axis", o->axes, "a sweep axis (repeatable; default: SWEEP lines, INIT ranges)")
+      ->type_name("VAR=lo:hi:n|NODE.PARAM=lo:hi:n");
+  app.add_option("--method", o->method, "sampling: grid (default), lhs or sobol")
+      ->check(CLI::IsMember({"grid", "lhs", "sobol"}));
+  app.add_option("--samples", o->samples, "points for lhs and sobol (default 64)")
+      ->check(CLI::Range(1, 10000000));
+  app.add_option("--seed", o->seed, "seed of the lhs sampler (default 1)");
+  app.add_option("--jobs,-j", o->jobs, "worker threads (default 1)")->check(CLI::Range(1, 1024));
+  app.add_option("--init-steps", o->init_steps, "grid points of an INIT range axis (default 5)")
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--metric", o->metrics, "extra per-run metric (repeatable)")
+      ->type_name("max:VAR|min:VAR|final:VAR");
+  app.add_option("-o,--output", o->output, "write the JSON document (runs + summary)")
+      ->type_name("FILE");
+  app.add_option("--plot", o->plot, "write DIR/stability.svg")->type_name("DIR");
+  app.add_option("--horizon", o->horizon, "simulated time per run, s (default: VERIFY HORIZON)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--rtol", o->rtol, "relative tolerance (default 1e-8)")
+      ->check(CLI::Range(1e-15, 1.0));
+  app.add_option("--atol", o->atol, "absolute tolerance (default 1e-10)")
+      ->check(CLI::Range(1e-300, 1e6));
+  app.add_option("--integrator", o->integrator, "bdf (default) or adams")
+      ->check(CLI::IsMember({"bdf", "adams"}));
+  app.add_option("--zeno-jumps", o->zeno_jumps, "Zeno guard: jumps (default 100)")
+      ->check(CLI::Range(1, 100000000));
+  app.add_option("--zeno-window", o->zeno_window, "Zeno guard: window, s (default 1e-3)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_flag("--quiet,-q", o->quiet, "no progress bar on stderr");
+  app.footer(
+      "Under mpirun the runs are distributed over the ranks and gathered on rank 0, which alone "
+      "writes. Exit status: 0 the sweep ran, 1 errors in the spec, 2 usage or I/O error.");
+  return [o] { return run(*o); };
+}
+
+const bool registered = register_command(
+    {"sweep", "Stability sweep: simulate a box of initial values and parameters, classify runs",
+     setup});
+
+}  // namespace
+}  // namespace mmca::tools
