@@ -6,6 +6,9 @@
 #include <vector>
 
 #ifdef MMCA_HAVE_MPI
+// The calls go through the profiling names (PMPI_*): IPOPT's sequential MUMPS, linked into the
+// same binary, exports stub MPI_Init, MPI_Comm_rank and MPI_Finalize that would shadow Open
+// MPI's (every rank would think it is rank 0).
 #include <mpi.h>
 #endif
 
@@ -41,11 +44,11 @@ World world() {
 #ifdef MMCA_HAVE_MPI
     if (!launched_by_mpi()) return out;
     int provided = 0;
-    if (MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS)
+    if (PMPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS)
       return out;
-    std::atexit([] { MPI_Finalize(); });
-    MPI_Comm_rank(MPI_COMM_WORLD, &out.rank);
-    MPI_Comm_size(MPI_COMM_WORLD, &out.size);
+    std::atexit([] { PMPI_Finalize(); });
+    PMPI_Comm_rank(MPI_COMM_WORLD, &out.rank);
+    PMPI_Comm_size(MPI_COMM_WORLD, &out.size);
     out.active = true;
 #else
     (void)launched_by_mpi;
@@ -62,7 +65,7 @@ nlohmann::json gather_runs(const World& w, nlohmann::json mine) {
   const std::string text = mine.dump();
   int len = static_cast<int>(text.size());
   std::vector<int> lens(static_cast<std::size_t>(w.size)), offs(static_cast<std::size_t>(w.size));
-  MPI_Gather(&len, 1, MPI_INT, lens.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+  PMPI_Gather(&len, 1, MPI_INT, lens.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
   std::string all;
   if (w.rank == 0) {
     int total = 0;
@@ -72,8 +75,8 @@ nlohmann::json gather_runs(const World& w, nlohmann::json mine) {
     }
     all.resize(static_cast<std::size_t>(total));
   }
-  MPI_Gatherv(text.data(), len, MPI_CHAR, all.data(), lens.data(), offs.data(), MPI_CHAR, 0,
-              MPI_COMM_WORLD);
+  PMPI_Gatherv(text.data(), len, MPI_CHAR, all.data(), lens.data(), offs.data(), MPI_CHAR, 0,
+               MPI_COMM_WORLD);
   if (w.rank != 0) return nlohmann::json::array();
   nlohmann::json merged = nlohmann::json::array();
   for (int r = 0; r < w.size; ++r) {

@@ -3,6 +3,7 @@ mmca_add_test_suite(simulation_tests
     test_simulator.cpp
     test_events.cpp
     test_cli.cpp
+    test_sweep.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/../runtime/alloc_counter.cpp
   LIBS mmca::simulation mmca::compiler)
 target_include_directories(simulation_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,0 +1,205 @@
+// Sweeps: the samplers against independent references (scipy's unscrambled Sobol points, the
+// Latin-hypercube stratification property), the classes of runs with known behaviour, and the
+// byte-identical output whatever the number of threads and MPI ranks.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdlib>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "cli.hpp"
+#include "mmca/simulation/sweep.hpp"
+#include "models.hpp"
+
+using namespace mmca;
+using namespace mmca::simulation;
+using simulation::test::run_mmca;
+using simulation::test::slurp;
+using simulation::test::TempDir;
+
+TEST_CASE("sobol points equal scipy.stats.qmc.Sobol(d=5, scramble=False)", "[simulation][sweep]") {
+  // scipy 1.10: qmc.Sobol(d=5, scramble=False).random(16)
+  const double ref[16][5] = {{0.0, 0.0, 0.0, 0.0, 0.0},
+                             {0.5, 0.5, 0.5, 0.5, 0.5},
+                             {0.75, 0.25, 0.25, 0.25, 0.75},
+                             {0.25, 0.75, 0.75, 0.75, 0.25},
+                             {0.375, 0.375, 0.625, 0.875, 0.375},
+                             {0.875, 0.875, 0.125, 0.375, 0.875},
+                             {0.625, 0.125, 0.875, 0.625, 0.625},
+                             {0.125, 0.625, 0.375, 0.125, 0.125},
+                             {0.1875, 0.3125, 0.9375, 0.4375, 0.5625},
+                             {0.6875, 0.8125, 0.4375, 0.9375, 0.0625},
+                             {0.9375, 0.0625, 0.6875, 0.1875, 0.3125},
+                             {0.4375, 0.5625, 0.1875, 0.6875, 0.8125},
+                             {0.3125, 0.1875, 0.3125, 0.5625, 0.9375},
+                             {0.8125, 0.6875, 0.8125, 0.0625, 0.4375},
+                             {0.5625, 0.4375, 0.0625, 0.8125, 0.1875},
+                             {0.0625, 0.9375, 0.5625, 0.3125, 0.6875}};
+  const auto pts = sobol_points(16, 5);
+  for (int i = 0; i < 16; ++i)
+    for (int j = 0; j < 5; ++j)
+      CHECK(pts[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] == ref[i][j]);
+  // Every 2^k prefix of a (0, m, s)-net in base 2 puts one point in each dyadic interval.
+  const auto many = sobol_points(1024, 10);
+  for (std::size_t j = 0; j < 10; ++j) {
+    std::set<int> cells;
+    for (const auto& p : many) cells.insert(static_cast<int>(p[j] * 1024));
+    CHECK(cells.size() == 1024);
+  }
+}
+
+TEST_CASE("latin hypercube: one sample per stratum of every axis, reproducible",
+          "[simulation][sweep]") {
+  std::vector<Axis> axes(3);
+  axes[0] = {"a", 0, "", "", 0.0, 1.0, 2};
+  axes[1] = {"b", 1, "", "", -2.0, 2.0, 2};
+  axes[2] = {"c", 2, "", "", 10.0, 20.0, 2};
+  const auto pts = sample(axes, Sampling::Lhs, 50, 7);
+  REQUIRE(pts.size() == 50);
+  for (std::size_t a = 0; a < 3; ++a) {
+    std::set<int> strata;
+    for (const auto& p : pts) {
+      const double u = (p[a] - axes[a].lo) / (axes[a].hi - axes[a].lo);
+      CHECK(u >= 0.0);
+      CHECK(u < 1.0);
+      strata.insert(static_cast<int>(u * 50));
+    }
+    CHECK(strata.size() == 50);
+  }
+  CHECK(sample(axes, Sampling::Lhs, 50, 7) == pts);
+  CHECK(sample(axes, Sampling::Lhs, 50, 8) != pts);
+}
+
+TEST_CASE("grid: the product of the axes, last axis fastest", "[simulation][sweep]") {
+  std::vector<Axis> axes(2);
+  axes[0] = {"a", 0, "", "", 0.0, 1.0, 3};
+  axes[1] = {"b", 1, "", "", 5.0, 6.0, 2};
+  const auto pts = sample(axes, Sampling::Grid, 0);
+  REQUIRE(pts.size() == 6);
+  CHECK(pts[0] == std::vector<double>{0.0, 5.0});
+  CHECK(pts[1] == std::vector<double>{0.0, 6.0});
+  CHECK(pts[2] == std::vector<double>{0.5, 5.0});
+  CHECK(pts[5] == std::vector<double>{1.0, 6.0});
+}
+
+TEST_CASE("axes: parsed and checked, and the spec's SWEEP lines and INIT ranges",
+          "[simulation][sweep]") {
+  const ir::Program p = simulation::test::compile(
+      slurp(std::string(MMCA_SOURCE_DIR) + "/examples/simulation/oscillator.mmca"));
+  const Axis c = parse_axis(p, "Swing.C=0:1:5");
+  CHECK(c.node == "Swing");
+  CHECK(c.param == "C");
+  CHECK(c.steps == 5);
+  CHECK(parse_axis(p, "x=0:2:3").var == 0);
+  CHECK_THROWS_WITH(parse_axis(p, "Swing.C=0:5:5"), Catch::Contains("outside"));
+  CHECK_THROWS_WITH(parse_axis(p, "q=0:1:2"), Catch::Contains("no model variable"));
+  CHECK_THROWS_WITH(parse_axis(p, "x=1:0:2"), Catch::Contains("lo > hi"));
+  CHECK_THROWS_WITH(parse_axis(p, "x=0:1"), Catch::Contains("lo:hi:n"));
+  const auto axes = spec_axes(p, 4);
+  REQUIRE(axes.size() == 3);
+  CHECK(axes[0].name == "Swing.C");
+  CHECK(axes[1].name == "Swing.K");
+  CHECK(axes[2].name == "x");
+  CHECK(axes[2].steps == 4);
+}
+
+TEST_CASE("classes: captured, oscillating, escaping, settled runs", "[simulation][sweep]") {
+  TempDir dir;
+  // Undamped (C = 0) never reaches the capture zone; C = 1 is captured; C = -0.3 grows as
+  // exp(0.15 t) past |x| = 10 at t = ln(10)/0.15 = 15.4 s < 30 s.
+  const auto a = run_mmca(dir,
+                          "sweep examples/simulation/oscillator.mmca -q --format json "
+                          "--axis Swing.C=-0.3:1:14 --axis x=1:1:1");
+  REQUIRE(a.exit_code == 0);
+  const auto j = nlohmann::json::parse(a.out);
+  const auto& runs = j["runs"];
+  REQUIRE(runs.size() == 14);
+  CHECK(runs[0]["point"]["Swing.C"] == -0.3);
+  CHECK(runs[0]["class"] == "invariant_violation");
+  // |x| passes 5 at a peak of the growing swing: within half a period (pi / 0.99 s) after the
+  // envelope exp(0.15 t) does.
+  const double envelope = std::log(5.0) / 0.15;
+  CHECK(runs[0]["safe"][0]["violated_at"].get<double>() >= envelope - 0.1);
+  CHECK(runs[0]["safe"][0]["violated_at"].get<double>() <= envelope + M_PI / 0.99);
+  CHECK(runs[3]["point"]["Swing.C"] == Approx(0.0).margin(1e-12));
+  CHECK(runs[3]["class"] == "oscillating");
+  CHECK(runs[13]["class"] == "converged");
+  CHECK(runs[13]["result"] == "end");
+  CHECK(j["summary"]["classes"]["converged"].get<int>() > 0);
+  CHECK_FALSE(j["summary"]["boundary"].empty());
+  // A decay without End settles.
+  std::ofstream(dir / "settle.mmca") << simulation::test::kHeader << R"(
+INITNODE = D;
+PRIMITIVE Relax
+  PARAM K : 1/s = 2;
+  VAR x : m;
+  FLOW x' = -K * x;
+  EVENT Never WHEN x >= 100;
+END
+BEGIN
+  NAME = D;
+  TYPE = Relax;
+END
+VERIFY
+  INIT x IN [1, 2];
+  HORIZON = 20 s;
+END
+)";
+  const auto s = run_mmca(dir, "sweep '" + dir / "settle.mmca" + "' -q --format json");
+  REQUIRE(s.exit_code == 0);
+  const auto js = nlohmann::json::parse(s.out);
+  CHECK(js["summary"]["classes"]["settled"] == 5);
+}
+
+TEST_CASE("sweep output is byte-identical with 1 or 2 jobs", "[simulation][sweep]") {
+  TempDir dir;
+  const std::string base =
+      "sweep examples/simulation/oscillator.mmca -q --method sobol --samples 24 -o ";
+  REQUIRE(run_mmca(dir, base + "'" + dir / "j1.json" + "' --jobs 1").exit_code == 0);
+  REQUIRE(run_mmca(dir, base + "'" + dir / "j2.json" + "' --jobs 2").exit_code == 0);
+  const std::string a = slurp(dir / "j1.json");
+  CHECK(a.size() > 1000);
+  CHECK(a == slurp(dir / "j2.json"));
+}
+
+TEST_CASE("sweep output is byte-identical under mpirun -np 2", "[simulation][sweep][mpi]") {
+  if (std::system("command -v mpirun >/dev/null 2>&1") != 0) {
+    WARN("mpirun not found: MPI part skipped");
+    return;
+  }
+  TempDir dir;
+  const std::string base =
+      "sweep examples/simulation/oscillator.mmca -q --method lhs --samples 20 -o ";
+  REQUIRE(run_mmca(dir, base + "'" + dir / "threads.json" + "' --jobs 2").exit_code == 0);
+  const auto r = run_mmca(dir, base + "'" + dir / "mpi.json" + "'",
+                          "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
+                          "OMPI_MCA_rmaps_base_oversubscribe=1 mpirun -np 2 --oversubscribe");
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  CHECK(slurp(dir / "threads.json") == slurp(dir / "mpi.json"));
+}
+
+TEST_CASE("sweep: bad input exits 2 with the reason", "[simulation][sweep]") {
+  TempDir dir;
+  auto r = run_mmca(dir, "sweep examples/simulation/oscillator.mmca --axis nope=0:1:2");
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("no model variable 'nope'") != std::string::npos);
+  r = run_mmca(dir, "sweep examples/simulation/oscillator.mmca --metric max:q");
+  CHECK(r.exit_code == 2);
+  r = run_mmca(dir,
+               "sweep examples/simulation/oscillator.mmca --method sobol --samples 4 "
+               "--axis x=0:1:2 --axis x=0:1:2 --axis x=0:1:2 --axis x=0:1:2 --axis x=0:1:2 "
+               "--axis x=0:1:2 --axis x=0:1:2 --axis x=0:1:2 --axis x=0:1:2 --axis x=0:1:2 "
+               "--axis x=0:1:2");
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("1 to 10 axes") != std::string::npos);
+  std::ofstream(dir / "none.mmca") << simulation::test::kHeader
+                                   << "INITNODE = A;\nPRIMITIVE P\n VAR x : m;\nEND\n"
+                                      "BEGIN\n NAME = A;\n TYPE = P;\nEND\n";
+  r = run_mmca(dir, "sweep '" + dir / "none.mmca" + "' -o '" + dir / "o.json" + "'");
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("nothing to sweep") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir / "o.json"));
+}
