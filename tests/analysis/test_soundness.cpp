@@ -258,3 +258,60 @@ TEST_CASE("an unmapped event that has priority does not count as a way out",
   INFO(dump(s));
   CHECK(of_kind(s, FindingKind::Blocking).empty());
 }
+
+TEST_CASE(
+    "arrive, or time out: the clock t_node is a model variable, priority resolves the overlap",
+    "[soundness][clock][priority]") {
+  // Arrived is declared first: where both guards hold it is taken, so the overlap is a note and
+  // a --werror gate passes. t_node is a real IR variable: flow 1, reset 0 in every node.
+  const std::string spec = kHeader + R"(
+PRIMITIVE Reach_Or_Give_Up
+  PARAM MaxTime : s = 5;
+  VAR e : m IN [-1, 1];
+  FLOW e' = -e / (1 s);
+  EVENT Arrived WHEN abs(e) <= 0.001 m;
+  EVENT Timeout WHEN t_node >= MaxTime;
+END
+BEGIN  NAME = A;  TYPE = Reach_Or_Give_Up;  TRANSITION[Arrived] = End;  TRANSITION[Timeout] = End;  END
+VERIFY
+  INIT e IN [-1, 1];
+END
+)";
+  const ir::Program p = compile(spec);
+  REQUIRE(p.variables.size() == 2);
+  CHECK(p.variables[0].name == "e");
+  CHECK(p.variables[1].name == "t_node");
+  CHECK(p.variables[1].builtin);
+  CHECK(p.variables[1].dim == ir::Dim::time());
+  // the clock's flow is 1 and its reset 0 (evaluated, not compared as text)
+  bool flow = false, reset = false;
+  const double at[] = {0.3, 2.0};
+  const ir::EvalPoint pt{at, {}, 0};
+  for (const ir::Flow& f : p.nodes[0].flows)
+    if (f.var == 1) flow = ir::CompiledExpr(f.rhs).eval(pt) == 1.0;
+  for (const ir::Reset& r : p.nodes[0].entry)
+    if (r.var == 1) reset = ir::CompiledExpr(r.value).eval(pt) == 0.0;
+  CHECK(flow);
+  CHECK(reset);
+
+  const VerifyReport r = analyze(p);
+  INFO(dump(r));
+  const auto ov = of_kind(r, FindingKind::Overlap);
+  REQUIRE(ov.size() == 1);
+  CHECK(ov[0].severity == dsl::Severity::Note);
+  const std::vector<double> x = state_of(p, ov[0]);
+  CHECK(holds(*event(p, "A", "Arrived").guard, x));
+  CHECK(holds(*event(p, "A", "Timeout").guard, x));
+  CHECK(x[1] >= 5.0);                                // the clock part of the witness
+  CHECK(of_kind(r, FindingKind::Shadowed).empty());  // Timeout holds alone where |e| > 1 mm
+  VerifyReport strict = r;
+  promote_warnings(strict.findings);
+  CHECK_FALSE(gate_fails(strict));
+
+  // Near case: a spec that never reads t_node has no clock variable at all.
+  std::string plain = spec;
+  plain.replace(plain.find("t_node >= MaxTime"), 17, "e >= 0.5 m");
+  const ir::Program q = compile(plain);
+  REQUIRE(q.variables.size() == 1);
+  CHECK(q.variables[0].name == "e");
+}

@@ -117,4 +117,16 @@ std::string unit_text(const dsl::SourceManager& sources, const ast::Unit& unit);
 /// A dimension for messages: "m/s", "1 (dimensionless)".
 std::string dim_text(ir::Dim dim);
 
+// ---- the time-in-node clock t_node (language.md 5.6; clock.cpp) ------------------------------
+
+/// Whether `e` reads the variable `index` (type-local or program index, as `e` has them).
+bool reads_var(const ir::Expr& e, int index);
+/// Completes the program's clock variable (`ir::kClockName`) once every node is lowered: when
+/// `used` (some expression reads it) it moves to the end of `variables`, is marked builtin, and
+/// every node gets the flow t_node' = 1 and the entry reset t_node = 0; otherwise it is removed.
+/// Variable indices in every expression are renumbered to match.
+void finish_clock(ir::Program& program, bool used);
+/// Whether a program-level expression (a node's, or VERIFY's) reads the clock.
+bool program_reads_clock(const ir::Program& program);
+
 }  // namespace mmca::compiler::detail

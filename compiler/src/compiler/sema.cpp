@@ -155,6 +155,7 @@ class Analyzer {
     check_nodes(spec);
     check_initnode(spec);
     check_verify(spec);
+    finish_clock(program_, clock_used());
     counts.node_count = program_.nodes.size();
     counts.variable_count = program_.variables.size();
     counts.type_count = program_.types.size();
@@ -373,6 +374,12 @@ class Analyzer {
   // ---- primitive types ----------------------------------------------------------------------
   template <class Decl>
   bool declare(TypeInfo& t, std::string_view name, SourceRange where, const char* what) {
+    if (name == ir::kClockName) {
+      report(DiagKind::ReservedName, where,
+             std::string(what) + " '" + str(name) + "' in primitive '" + t.ir.name +
+                 "': t_node is the built-in time-in-node clock (s), declared in every primitive");
+      return false;
+    }
     auto it = declared_.find(name);
     if (it != declared_.end()) {
       report(DiagKind::DuplicateDeclaration, where,
@@ -501,11 +508,19 @@ class Analyzer {
       t.inputs.push_back(std::move(in));
     }
     if (!t.symbols.count("pi")) t.symbols.emplace("pi", pi_symbol());
+    declare_clock(t);
 
     TypeScope scope(t);
     // ENTRY and FLOW
     auto model_target = [&](const ast::Ident& var, const char* what,
                             std::unordered_map<std::string_view, SourceRange>& seen) -> int {
+      if (var.text == ir::kClockName) {
+        report(DiagKind::ReservedName, var.range,
+               std::string(what) +
+                   " for the built-in clock t_node: its flow is 1 and it is "
+                   "reset to 0 on entering every node");
+        return -1;
+      }
       auto it = t.var_index.find(var.text);
       if (it == t.var_index.end()) {
         std::vector<std::string> vars;
@@ -579,11 +594,45 @@ class Analyzer {
       t.ir.events.push_back(str(d.name.text));
       t.events.push_back(std::move(ev));
     }
-    t.ir.has_model = !t.vars.empty() || !t.flows.empty() || !t.entries.empty() ||
+    t.ir.has_model = t.vars.size() > 1 || !t.flows.empty() || !t.entries.empty() ||  // > clock
                      t.invariant.has_value() ||
                      std::any_of(t.events.begin(), t.events.end(),
                                  [](const EventInfo& e) { return e.guard.has_value(); });
     program_.types.push_back(t.ir);
+  }
+
+  // The built-in clock t_node, the last VAR of every type (language.md 5.6; clock.cpp).
+  void declare_clock(TypeInfo& t) {
+    VarInfo v;
+    v.name = ir::kClockName;
+    v.unit = ir::Unit{ir::Dim::time(), 1.0};
+    v.declared = t.decl->name.range;
+    v.loc = t.ir.loc;
+    Symbol s;
+    s.kind = Symbol::Kind::Var;
+    s.index = static_cast<int>(t.vars.size());
+    s.dim = v.unit.dim;
+    s.declared = v.declared;
+    t.symbols.insert_or_assign(v.name, s);
+    t.var_index.insert_or_assign(v.name, static_cast<int>(t.vars.size()));
+    t.vars.push_back(v);
+  }
+  // Whether a primitive's model or the VERIFY block reads the clock.
+  bool clock_used() const {
+    for (const TypeInfo& t : types_) {
+      const auto it = t.var_index.find(ir::kClockName);
+      if (it == t.var_index.end()) continue;
+      const int c = it->second;
+      auto reads = [&](const ir::Expr& e) { return reads_var(e, c); };
+      for (const auto& f : t.flows)
+        if (reads(f.tmpl)) return true;
+      for (const auto& f : t.entries)
+        if (reads(f.tmpl)) return true;
+      if (t.invariant && reads(*t.invariant)) return true;
+      for (const auto& e : t.events)
+        if (e.guard && reads(*e.guard)) return true;
+    }
+    return program_reads_clock(program_);
   }
 
   // One variable per name across all types: every declaration must agree on the unit.

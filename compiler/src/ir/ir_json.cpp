@@ -208,6 +208,7 @@ class Writer {
       jv["dim"] = to_string(var.dim);
       jv["range"] = opt_range(var.range, child(child("/variables", v), "range"));
       put_loc(jv, "loc", var.loc);
+      if (var.builtin) jv["builtin"] = true;
       doc["variables"].push_back(std::move(jv));
     }
 
@@ -639,12 +640,13 @@ Program read_program(const json& doc) {
 
   std::vector<std::string> var_names;
   for_each(top, "variables", [&](const json& j, const std::string& ptr) {
-    Obj o(j, ptr, {"name", "dim", "range", "loc"});
+    Obj o(j, ptr, {"name", "dim", "range", "loc", "builtin"});
     Variable v;
     v.name = get_string(o.req("name"), o.at("name"));
     v.dim = get_dim(o.req("dim"), o.at("dim"));
     v.range = get_opt_range(o.req("range"), o.at("range"));
     v.loc = get_loc(o.opt("loc"), o.at("loc"), ctx);
+    if (const json* b = o.opt("builtin")) v.builtin = get_bool(*b, o.at("builtin"));
     var_names.push_back(v.name);
     p.variables.push_back(std::move(v));
   });

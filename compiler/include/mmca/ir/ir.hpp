@@ -80,11 +80,16 @@ struct PrimitiveType {
 // ---- automaton ------------------------------------------------------------------------------
 
 /// A continuous state variable (VAR), shared by every node whose type declares it.
+/// The name of the built-in time-in-node clock (language.md 5.6).
+inline constexpr const char* kClockName = "t_node";
+
 struct Variable {
   std::string name;
   Dim dim;
   std::optional<Range> range;  // declared range (SI), if any
   SourceLoc loc;
+  /// The time-in-node clock `t_node` (kClockName): flow 1 and reset 0 in every node.
+  bool builtin = false;
   friend bool operator==(const Variable&, const Variable&) = default;
 };
 
