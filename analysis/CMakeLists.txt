@@ -1,7 +1,8 @@
 # mmca::analysis — discrete checks, guard consistency (exact rational LP through CGAL, interval
 # branch-and-prune and an Ipopt witness search for nonlinear guards), findings and the verify gate.
 # CGAL lives in src/exact_lp.cpp only and Ipopt in src/ipopt_search.cpp only (slow headers).
-file(GLOB MMCA_ANALYSIS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+file(GLOB MMCA_ANALYSIS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/reach/*.cpp)
 add_library(mmca_analysis ${MMCA_ANALYSIS_SOURCES})
 add_library(mmca::analysis ALIAS mmca_analysis)
 target_include_directories(mmca_analysis PUBLIC include)
@@ -10,7 +11,7 @@ find_library(MMCA_GMPXX_LIBRARY gmpxx REQUIRED)
 find_library(MMCA_GMP_LIBRARY gmp REQUIRED)
 # gmpxx.h shows in linear.hpp (Rational = mpq_class): GMP is a public dependency.
 target_link_libraries(mmca_analysis
-  PUBLIC mmca_ir mmca_dsl nlohmann_json::nlohmann_json ${MMCA_GMPXX_LIBRARY} ${MMCA_GMP_LIBRARY}
+  PUBLIC mmca_ir mmca_dsl nlohmann_json::nlohmann_json Eigen3::Eigen ${MMCA_GMPXX_LIBRARY} ${MMCA_GMP_LIBRARY}
   PRIVATE CGAL::CGAL PkgConfig::IPOPT)
 if(TARGET mmca_compiler)
   target_link_libraries(mmca_analysis PUBLIC mmca_compiler)

@@ -1,0 +1,27 @@
+// The reachability result as JSON (the schema of `mmca reach --format json`, docs/analysis.md)
+// and as SVG pictures of 2-D projections of the flowpipe.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "mmca/analysis/reach/reach.hpp"
+
+namespace mmca::analysis::reach {
+
+nlohmann::json to_json(const ReachResult& r, const ir::Program& program,
+                       const ReachSettings& settings);
+
+/// An SVG of the projection of every segment on (variable i, variable j) (indices into
+/// Program::variables, or n for the global time), the violating region of SAFE property
+/// `safe_index` (if >= 0) shaded, and its counterexample's trajectory if any.
+std::string render_svg(const ReachResult& r, const ir::Program& program, int i, int j,
+                       int safe_index);
+
+/// The pairs of variables worth a picture: for each SAFE property the first two variables it
+/// mentions (with time when it mentions one), else the first two variables.
+std::vector<std::pair<int, int>> plot_pairs(const ir::Program& program);
+
+}  // namespace mmca::analysis::reach

@@ -1,0 +1,328 @@
+// Per-node dynamics of the reachability: affine flows as matrices, nonlinear flows by
+// conservative linearisation with a Lagrange remainder, guards in set coordinates, resets.
+#include <cmath>
+#include <stdexcept>
+
+#include "internal.hpp"
+#include "mmca/analysis/reach/rounding.hpp"
+
+namespace mmca::analysis::reach::detail {
+
+namespace {
+
+// The double of an exact rational, if it is one.
+std::optional<double> exact_double(const Rational& q) {
+  const double d = to_double(q);
+  if (to_rational(d) != q) return std::nullopt;
+  return d;
+}
+
+}  // namespace
+
+std::vector<LinCell> cells_of(const Dnf& dnf, int n, int m) {
+  std::vector<LinCell> out;
+  if (!dnf.complete) {
+    out.push_back(LinCell{{}, {}, false});  // unknown shape: TRUE over-approximates it
+    return out;
+  }
+  for (const Cell& c : dnf.cells) {
+    LinCell lc;
+    for (const Atom& a : c.atoms) {
+      if (a.linear()) {
+        lc.atoms.push_back({to_joint(*a.lin, n, m), a.rel});
+      } else {
+        lc.nonlinear.push_back(a);
+        lc.exact = false;
+      }
+    }
+    out.push_back(std::move(lc));
+  }
+  return out;
+}
+
+namespace {
+
+bool build_affine(const NodeModel& nm, NodeDyn& d) {
+  for (int i = 0; i < d.n; ++i) {
+    const auto& fl = nm.flow[static_cast<std::size_t>(i)];
+    if (!fl) return false;
+    for (int j = 0; j < d.n + d.m; ++j) {
+      const auto v = exact_double(fl->at(static_cast<std::size_t>(j)));
+      if (!v) return false;
+      if (j < d.n)
+        d.a(i, j) = *v;
+      else
+        d.b(i, j - d.n) = *v;
+    }
+    const auto c = exact_double(fl->constant);
+    if (!c) return false;
+    d.a(i, d.n + 1) = *c;
+  }
+  // B (u_c + w) = B u_c + B w: the constant part of the inputs goes into the constant column,
+  // computed with its rounding bounded: if it is not exact, the node takes the nonlinear path.
+  for (int i = 0; i < d.n; ++i) {
+    double s = d.a(i, d.n + 1);
+    for (int k = 0; k < d.m; ++k) {
+      const double p = d.b(i, k) * d.u_center[k];
+      if (std::fma(d.b(i, k), d.u_center[k], -p) != 0) return false;
+      const double t = s + p;
+      if ((t - s) - p != 0) return false;  // inexact sum (a simple but sufficient test)
+      s = t;
+    }
+    d.a(i, d.n + 1) = s;
+  }
+  return true;
+}
+
+void build_nonlinear(const ir::Node& node, NodeDyn& d) {
+  d.f.assign(static_cast<std::size_t>(d.n), ir::make_const(0.0));
+  for (const ir::Flow& fl : node.flows) d.f[static_cast<std::size_t>(fl.var)] = fl.rhs;
+  const int k = d.n + d.m;
+  auto deriv = [&](const ir::Expr& e, int j) {
+    return j < d.n ? ir::derivative(e, ir::LeafKind::Var, j)
+                   : ir::derivative(e, ir::LeafKind::Input, j - d.n);
+  };
+  d.jac.assign(static_cast<std::size_t>(d.n), {});
+  d.hess.assign(static_cast<std::size_t>(d.n), {});
+  for (int i = 0; i < d.n; ++i) {
+    auto& row = d.jac[static_cast<std::size_t>(i)];
+    auto& h = d.hess[static_cast<std::size_t>(i)];
+    for (int j = 0; j < k; ++j) row.push_back(deriv(d.f[static_cast<std::size_t>(i)], j));
+    h.assign(static_cast<std::size_t>(k), {});
+    for (int j = 0; j < k; ++j)
+      for (int l = 0; l < k; ++l)
+        h[static_cast<std::size_t>(j)].push_back(deriv(row[static_cast<std::size_t>(j)], l));
+  }
+}
+
+void build_resets(const ir::Node& node, const NodeModel& nm, NodeDyn& d) {
+  d.reset = IntervalMatrix::point(Eigen::MatrixXd::Identity(d.dim, d.dim));
+  for (std::size_t e = 0; e < node.entry.size(); ++e) {
+    const int i = node.entry[e].var;
+    const auto& r = nm.reset[static_cast<std::size_t>(i)];
+    bool exact = r.has_value();
+    if (exact)
+      for (int j = 0; j <= d.n && exact; ++j)
+        exact =
+            exact_double(j < d.n ? r->at(static_cast<std::size_t>(j)) : r->constant).has_value();
+    if (!exact) {
+      d.nonlinear_resets.push_back(static_cast<int>(e));
+      continue;
+    }
+    d.reset.mid.row(i).setZero();
+    for (int j = 0; j < d.n; ++j)
+      d.reset.mid(i, j) = *exact_double(r->at(static_cast<std::size_t>(j)));
+    d.reset.mid(i, d.n + 1) = *exact_double(r->constant);
+  }
+}
+
+}  // namespace
+
+LinExpr to_joint(const LinExpr& e, int n, int m) {
+  LinExpr out;
+  out.constant = e.constant;
+  for (int j = 0; j < n + m; ++j) {
+    const Rational& c = e.at(static_cast<std::size_t>(j));
+    if (c == 0) continue;
+    out.add_term(static_cast<std::size_t>(j < n ? j : j + 2), c);
+  }
+  return out;
+}
+
+std::vector<NodeDyn> build_dynamics(const ir::Program& program, const ProgramModel& model) {
+  std::vector<NodeDyn> out;
+  const int n = static_cast<int>(program.variables.size());
+  for (std::size_t ni = 0; ni < program.nodes.size(); ++ni) {
+    const ir::Node& node = program.nodes[ni];
+    const NodeModel& nm = model.nodes[ni];
+    NodeDyn d;
+    d.n = n;
+    d.m = static_cast<int>(node.inputs.size());
+    d.dim = n + 2;
+    d.a = Eigen::MatrixXd::Zero(d.dim, d.dim);
+    d.a(n, n + 1) = 1.0;  // t' = 1
+    d.b = Eigen::MatrixXd::Zero(d.dim, d.m);
+    d.u_center.resize(d.m);
+    d.u_radius.resize(d.m);
+    for (int k = 0; k < d.m; ++k) {
+      const ir::Range& r = node.inputs[static_cast<std::size_t>(k)].range;
+      const Box b(Eigen::VectorXd::Constant(1, r.lo), Eigen::VectorXd::Constant(1, r.hi));
+      d.u_center[k] = b.center()[0];
+      d.u_radius[k] = b.radius()[0];
+    }
+    d.affine = build_affine(nm, d);
+    if (!d.affine) build_nonlinear(node, d);
+    for (std::size_t e = 0; e < node.events.size(); ++e) {
+      EventDyn ed;
+      ed.event = static_cast<int>(e);
+      const EventModel& em = nm.events[e];
+      ed.guarded = em.guarded;
+      if (em.transition >= 0) ed.target = em.target;
+      if (em.guarded) ed.guard = cells_of(em.guard, n, d.m);
+      if (node.events[e].guard) ed.guard_expr = *node.events[e].guard;
+      d.events.push_back(std::move(ed));
+    }
+    build_resets(node, nm, d);
+    out.push_back(std::move(d));
+  }
+  return out;
+}
+
+Zonotope joint(const Zonotope& z, const NodeDyn& d) {
+  if (d.m == 0) return z;
+  Eigen::VectorXd c(d.dim + d.m);
+  c << z.center(), d.u_center;
+  Eigen::MatrixXd g = Eigen::MatrixXd::Zero(d.dim + d.m, z.num_generators() + d.m);
+  g.topLeftCorner(d.dim, z.num_generators()) = z.generators();
+  for (int k = 0; k < d.m; ++k) g(d.dim + k, z.num_generators() + k) = d.u_radius[k];
+  return Zonotope(c, g);
+}
+
+IBox interval_box(const Box& jb, const NodeDyn& d) {
+  IBox b;
+  for (int i = 0; i < d.n; ++i) b.x.push_back({jb.lo()[i], jb.hi()[i]});
+  for (int k = 0; k < d.m; ++k) {
+    const double lo = d.u_center[k] - d.u_radius[k], hi = d.u_center[k] + d.u_radius[k];
+    b.u.push_back({round_down(lo), round_up(hi)});
+  }
+  return b;
+}
+
+namespace {
+
+struct Linearised {
+  Eigen::MatrixXd a;  // dim x dim
+  Eigen::MatrixXd b;  // dim x (m + n): inputs, then the remainder (identity rows)
+  Eigen::VectorXd r;  // radii of those inputs
+};
+
+// f(z) = f(c) + J(c) (z - c) + 1/2 (z - c)^T H(xi) (z - c), z = (x, u), c = (x_c, u_c),
+// xi in the enclosure. Every term not kept exactly goes into the remainder radius L.
+Linearised linearise(const NodeDyn& d, const Eigen::VectorXd& xc, const Box& enclosure) {
+  const int n = d.n, m = d.m, k = n + m;
+  std::vector<ir::Interval> px, pu;
+  for (int i = 0; i < n; ++i) px.push_back({xc[i], xc[i]});
+  for (int j = 0; j < m; ++j) pu.push_back({d.u_center[j], d.u_center[j]});
+  const ir::IntervalBox at_c{px, pu};
+  const IBox eb = interval_box(enclosure, d);
+  const ir::IntervalBox over{eb.x, eb.u};
+  Eigen::VectorXd dev(k);  // sup |z_j - c_j|
+  for (int j = 0; j < n; ++j)
+    dev[j] = round_up(
+        std::max(round_up(enclosure.hi()[j] - xc[j]), round_up(xc[j] - enclosure.lo()[j])));
+  for (int j = 0; j < m; ++j) dev[n + j] = d.u_radius[j];
+  Linearised lin;
+  lin.a = Eigen::MatrixXd::Zero(d.dim, d.dim);
+  lin.a(n, n + 1) = 1.0;
+  lin.b = Eigen::MatrixXd::Zero(d.dim, m + n);
+  lin.r = Eigen::VectorXd::Zero(m + n);
+  for (int i = 0; i < n; ++i) {
+    const ir::Interval fc = ir::eval_interval(d.f[static_cast<std::size_t>(i)], at_c);
+    if (fc.empty() || !std::isfinite(fc.lo) || !std::isfinite(fc.hi))
+      throw std::domain_error("flow undefined at the linearisation point");
+    double rem = round_up(fc.hi - fc.mid()) + round_up(fc.mid() - fc.lo);
+    double cst = fc.mid(), mag = std::fabs(fc.mid());
+    for (int j = 0; j < k; ++j) {
+      const ir::Interval jv =
+          ir::eval_interval(d.jac[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)], at_c);
+      if (jv.empty() || !std::isfinite(jv.lo) || !std::isfinite(jv.hi))
+        throw std::domain_error("Jacobian undefined at the linearisation point");
+      const double mid = jv.mid();
+      rem += round_up(std::max(jv.hi - mid, mid - jv.lo)) * dev[j];
+      if (j < n) {
+        lin.a(i, j) = mid;
+        cst -= mid * xc[j];  // f(c) - J x_c
+        mag += std::fabs(mid * xc[j]);
+      } else {
+        lin.b(i, j - n) = mid;
+      }
+      for (int l = 0; l < k; ++l) {
+        const ir::Interval h =
+            ir::eval_interval(d.hess[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)]
+                                    [static_cast<std::size_t>(l)],
+                              over);
+        if (h.empty() || !std::isfinite(h.lo) || !std::isfinite(h.hi))
+          throw std::domain_error("second derivative unbounded over the enclosure");
+        rem += 0.5 * std::max(std::fabs(h.lo), std::fabs(h.hi)) * dev[j] * dev[l];
+      }
+    }
+    rem += gamma(2 * k + 2) * mag;  // rounding of the constant f(c) - J x_c
+    lin.a(i, n + 1) = cst;
+    lin.b(i, m + i) = 1.0;
+    lin.r[m + i] = inflate(rem, 3 * k * k + 4 * k + 4);
+  }
+  for (int j = 0; j < m; ++j) lin.r[j] = d.u_radius[j];
+  return lin;
+}
+
+Box head(const Box& b, int n) {
+  return Box(b.lo().head(n), b.hi().head(n));
+}
+
+}  // namespace
+
+std::optional<StepResult> nonlinear_step(const NodeDyn& d, const Zonotope& x, double delta,
+                                         int order, int terms, double& taken) {
+  const int n = d.n;
+  const Eigen::VectorXd xc = x.center().head(n);
+  for (int halvings = 0; halvings <= 6; ++halvings, delta *= 0.5) {
+    const Box start = head(x.interval_hull(), n);
+    Box enclosure = start.enlarged((0.05 * (start.hi() - start.lo())).array() + 1e-9);
+    for (int it = 0; it < 6; ++it) {
+      Linearised lin;
+      StepOperators ops;
+      try {
+        lin = linearise(d, xc, enclosure);
+        ops = step_operators(lin.a, lin.b, lin.r, delta, terms);
+      } catch (const std::domain_error&) {
+        break;
+      }
+      StepResult r = advance(ops, x, order);
+      const Box seg = head(r.segment.interval_hull(), n);
+      bool inside = true;
+      for (int i = 0; i < n && inside; ++i)
+        inside = enclosure.lo()[i] < seg.lo()[i] && seg.hi()[i] < enclosure.hi()[i];
+      if (inside) {
+        taken = delta;
+        return r;
+      }
+      // enlarge: the new segment with a margin of a tenth of its width
+      enclosure = enclosure.hull(seg).enlarged((0.1 * (seg.hi() - seg.lo())).array() + 1e-9);
+    }
+  }
+  return std::nullopt;
+}
+
+Zonotope apply_reset(const ir::Program& program, const NodeDyn& target, int target_index,
+                     const Box& pre) {
+  Zonotope z = Zonotope::from_box(pre).linear_map(target.reset);
+  if (target.nonlinear_resets.empty()) return z;
+  const ir::Node& node = program.nodes[static_cast<std::size_t>(target_index)];
+  std::vector<ir::Interval> xs;
+  for (int i = 0; i < target.n; ++i) xs.push_back({pre.lo()[i], pre.hi()[i]});
+  Eigen::VectorXd c = z.center();
+  Eigen::MatrixXd g = z.generators();
+  std::vector<std::pair<int, ir::Interval>> values;
+  for (int e : target.nonlinear_resets) {
+    const ir::Reset& r = node.entry[static_cast<std::size_t>(e)];
+    const ir::Interval v = ir::eval_interval(r.value, ir::IntervalBox{xs, {}});
+    if (v.empty() || !std::isfinite(v.lo) || !std::isfinite(v.hi))
+      throw std::domain_error("entry reset of " +
+                              program.variables[static_cast<std::size_t>(r.var)].name +
+                              " is unbounded or undefined on the entry set");
+    values.emplace_back(r.var, v);
+  }
+  Eigen::MatrixXd extra = Eigen::MatrixXd::Zero(z.dim(), static_cast<Eigen::Index>(values.size()));
+  for (std::size_t k = 0; k < values.size(); ++k) {
+    const auto& [i, v] = values[k];
+    const Box b(Eigen::VectorXd::Constant(1, v.lo), Eigen::VectorXd::Constant(1, v.hi));
+    g.row(i).setZero();
+    c[i] = b.center()[0];
+    extra(i, static_cast<Eigen::Index>(k)) = b.radius()[0];
+  }
+  Eigen::MatrixXd all(z.dim(), g.cols() + extra.cols());
+  all << g, extra;
+  return Zonotope(c, all);
+}
+
+}  // namespace mmca::analysis::reach::detail

@@ -1,0 +1,223 @@
+// The hybrid exploration (reach.hpp): a worklist of entry sets, one zonotope flowpipe per entry,
+// the jump sets of each event clustered into one box, a fixpoint test by containment.
+#include "explore.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <limits>
+
+#include "mmca/analysis/reach/polyhedron.hpp"
+
+namespace mmca::analysis::reach::detail {
+
+namespace {
+
+bool refuted_by_intervals(const Atom& a, const IBox& b) {
+  const ir::Interval v = ir::eval_interval(a.f, ir::IntervalBox{b.x, b.u});
+  if (v.empty()) return true;
+  switch (a.rel) {
+    case Rel::Le:
+      return v.lo > 0;
+    case Rel::Lt:
+      return v.lo >= 0;
+    case Rel::Eq:
+      return v.lo > 0 || v.hi < 0;
+  }
+  return false;
+}
+
+}  // namespace
+
+bool cell_meets(const Zonotope& js, const Box& jbox, const LinCell& cell, const NodeDyn& d) {
+  if (!cell.nonlinear.empty()) {
+    const IBox ib = interval_box(jbox, d);
+    for (const Atom& a : cell.nonlinear)
+      if (refuted_by_intervals(a, ib)) return false;
+  }
+  return intersects(js, cell.atoms);
+}
+
+bool cell_holds(const Zonotope& js, const LinCell& cell) {
+  if (!cell.exact) return false;
+  for (const LinAtom& a : cell.atoms)
+    if (!holds_on(a, js)) return false;
+  return true;
+}
+
+Explorer::Explorer(const ir::Program& program, const ReachSettings& settings,
+                   const std::vector<NodeDyn>& dyn, const Frame& frame, ReachResult& out)
+    : p_(program), s_(settings), dyn_(dyn), f_(frame), out_(out) {
+  seen_.resize(program.nodes.size());
+}
+
+bool Explorer::cycle_instant(double tau, double h) const {
+  if (f_.period <= 0) return true;
+  const double eps = 1e-9 * f_.period;
+  const double first = std::max(1.0, std::ceil((tau + eps) / f_.period));
+  return first * f_.period <= tau + h - eps;
+}
+
+void Explorer::run(const Zonotope& x0) {
+  std::deque<Branch> work;
+  work.push_back({p_.initial_node, x0, 0});
+  while (!work.empty()) {
+    Branch b = std::move(work.front());
+    work.pop_front();
+    flow(b, work);
+  }
+}
+
+void Explorer::flow(const Branch& b, std::deque<Branch>& work) {
+  const NodeDyn& d = dyn_[static_cast<std::size_t>(b.node)];
+  const int n = d.n;
+  Zonotope x = b.x0;
+  double tau = 0, inside_since = 0;
+  std::vector<Box> pre(d.events.size(), Box::empty(d.dim));
+  bool stopped = false;
+  double last_t = -std::numeric_limits<double>::infinity();
+  for (;;) {
+    if (out_.total_segments >= s_.max_segments) {
+      cut("the segment budget (" + std::to_string(s_.max_segments) + ") ran out");
+      break;
+    }
+    StepResult r;
+    double h = f_.step;
+    if (d.affine) {
+      r = advance(*d.ops, x, s_.order);
+    } else {
+      auto o = nonlinear_step(d, x, f_.step, s_.order, s_.taylor_terms, h);
+      if (!o) {
+        cut("node " + p_.nodes[static_cast<std::size_t>(b.node)].name +
+            ": the linearisation remainder does not close (the set grows too fast)");
+        break;
+      }
+      r = std::move(*o);
+    }
+    const Box hull = r.segment.interval_hull();
+    if (hull.lo()[n] > f_.horizon) {
+      horizon_cut_ = true;
+      break;
+    }
+    ++out_.total_segments;
+    last_t = std::max(last_t, hull.hi()[n]);
+    if (s_.progress && out_.total_segments % 2000 == 0)
+      s_.progress(out_.total_segments, hull.lo()[n]);
+    // the questions to the exact LP on a reduced copy (a superset: sound, and small LPs)
+    const Zonotope js = joint(r.segment.reduce(s_.check_order), d);
+    const Box jbox = js.interval_hull();
+    on_segment(b.node, r.segment, hull, js, jbox);
+    // a cycle instant strictly inside the run of segments that lie inside some mapped guard
+    const double window_start = inside_since;
+    const bool instant = cycle_instant(window_start, tau + h - window_start);
+    bool blocked = false, must = false, inside_any = false;
+    for (std::size_t e = 0; e < d.events.size(); ++e) {
+      const EventDyn& ev = d.events[e];
+      if (!ev.guarded) {
+        if (ev.target != -2) pre[e] = pre[e].hull(hull);
+        continue;
+      }
+      // the whole segment inside the guard, for every input: by intervals (a union of cells)
+      if (ev.target != -2 && !blocked) {
+        const IBox ib = interval_box(jbox, d);
+        if (ir::eval_truth(ev.guard_expr, ir::IntervalBox{ib.x, ib.u, b.node}) == ir::Truth::True)
+          inside_any = true;
+      }
+      for (const LinCell& cell : ev.guard) {
+        if (!cell_meets(js, jbox, cell, d)) continue;
+        if (ev.target == -2) {
+          blocked = true;  // an unmapped earlier event may win: the node may stay
+          continue;
+        }
+        if (auto hb = intersection_hull(js, cell.atoms))
+          pre[e] = pre[e].hull(Box(hb->lo().head(d.dim), hb->hi().head(d.dim)));
+        if (!blocked && cell_holds(js, cell)) inside_any = true;
+      }
+    }
+    must = inside_any && instant;
+    x = std::move(r.next);
+    tau += h;
+    if (!inside_any) inside_since = tau;
+    if (must) {
+      stopped = true;
+      break;
+    }
+  }
+  if (!stopped) all_must_ = false;
+  if (std::isfinite(last_t)) latest_ = std::max(latest_, last_t);
+  for (std::size_t e = 0; e < d.events.size(); ++e) {
+    if (pre[e].is_empty()) continue;
+    const int target = d.events[e].target;
+    ++out_.nodes[static_cast<std::size_t>(b.node)].jumps;
+    ++out_.total_jumps;
+    if (target == f_.sink) continue;
+    if (target == ir::kEndNode) {
+      end_entered_ = true;
+      continue;
+    }
+    if (b.jumps + 1 > s_.max_jumps) {
+      cut("the jump bound (--max-jumps " + std::to_string(s_.max_jumps) + ") was reached");
+      continue;
+    }
+    const NodeDyn& td = dyn_[static_cast<std::size_t>(target)];
+    Zonotope z0 = apply_reset(p_, td, target, pre[e]).reduce(s_.order);
+    const Box zb = z0.interval_hull();
+    bool covered = false;
+    for (const Box& old : seen_[static_cast<std::size_t>(target)]) {
+      // Same states entered no earlier: their future is a time shift of one already explored.
+      Box o = old, c = zb;
+      o.lo()[n] = c.lo()[n] = 0;
+      o.hi()[n] = c.hi()[n] = 0;
+      if (o.contains(c) && zb.lo()[n] >= old.lo()[n]) covered = true;
+    }
+    if (covered) {
+      fixpoint_ = true;
+      continue;
+    }
+    auto& seen = seen_[static_cast<std::size_t>(target)];
+    if (!seen.empty()) {
+      // Widening: a node entered again explores the hull of its entry states (a superset, so
+      // sound); a later entry inside that hull is then closed by the test above.
+      Box w = zb;
+      for (const Box& old : seen) w = w.hull(old);
+      w.lo()[n] = zb.lo()[n];
+      w.hi()[n] = zb.hi()[n];
+      z0 = Zonotope::from_box(w);
+      seen.push_back(w);
+    } else {
+      seen.push_back(zb);
+    }
+    work.push_back({target, std::move(z0), b.jumps + 1});
+  }
+}
+
+void Explorer::cut(const std::string& why) {
+  out_.complete = false;
+  if (std::find(out_.notes.begin(), out_.notes.end(), why) == out_.notes.end())
+    out_.notes.push_back(why);
+}
+
+void Explorer::on_segment(int node, const Zonotope& seg, const Box& hull, const Zonotope& js,
+                          const Box& jbox) {
+  NodeBounds& nb = out_.nodes[static_cast<std::size_t>(node)];
+  nb.box = nb.box.hull(hull);
+  ++nb.segments;
+  out_.bounds = out_.bounds.hull(hull);
+  if (keep_) out_.segments.push_back({node, hull, seg.reduce(4)});
+  for (SafeCheck& sc : safe_) {
+    if (sc.possibly_violated) continue;
+    const auto& bp = sc.per_node[static_cast<std::size_t>(node)];
+    const IBox ib = interval_box(jbox, dyn_[static_cast<std::size_t>(node)]);
+    if (ir::eval_truth(bp.predicate, ir::IntervalBox{ib.x, ib.u, node}) == ir::Truth::True)
+      continue;
+    for (const LinCell& cell : bp.bad) {
+      if (!cell_meets(js, jbox, cell, dyn_[static_cast<std::size_t>(node)])) continue;
+      sc.possibly_violated = true;
+      sc.node = node;
+      sc.time = hull.lo()[dyn_[static_cast<std::size_t>(node)].n];
+      break;
+    }
+  }
+}
+
+}  // namespace mmca::analysis::reach::detail

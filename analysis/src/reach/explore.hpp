@@ -1,0 +1,72 @@
+// The exploration state of one reachability run (explore.cpp).
+#pragma once
+
+#include <deque>
+#include <string>
+#include <vector>
+
+#include "internal.hpp"
+
+namespace mmca::analysis::reach::detail {
+
+struct Frame {
+  double horizon = 10, step = 0.01, period = 0.01;
+  int sink = -3;  // REACH target: its entries are not explored (-3: none)
+};
+
+/// A SAFE property in set coordinates: per node, the predicate bound to the node and the cells
+/// of its negation (the bad set).
+struct SafeCheck {
+  struct PerNode {
+    ir::Expr predicate;
+    std::vector<LinCell> bad;
+  };
+  std::vector<PerNode> per_node;
+  bool possibly_violated = false;
+  int node = -1;
+  double time = 0;
+};
+
+struct Branch {
+  int node = 0;
+  Zonotope x0;
+  int jumps = 0;
+};
+
+bool cell_meets(const Zonotope& js, const Box& jbox, const LinCell& cell, const NodeDyn& d);
+bool cell_holds(const Zonotope& js, const LinCell& cell);
+
+class Explorer {
+ public:
+  Explorer(const ir::Program& program, const ReachSettings& settings,
+           const std::vector<NodeDyn>& dyn, const Frame& frame, ReachResult& out);
+  void keep_segments(bool keep) { keep_ = keep; }
+  std::vector<SafeCheck>& safe() { return safe_; }
+  void run(const Zonotope& x0);
+
+  bool all_must() const { return all_must_; }  // every flowpipe ended by a must-jump
+  bool fixpoint() const { return fixpoint_; }  // some branch was closed by containment
+  bool end_entered() const { return end_entered_; }
+  bool horizon_cut() const { return horizon_cut_; }
+  double latest() const { return latest_; }  // latest segment time outside the sink
+
+ private:
+  void flow(const Branch& b, std::deque<Branch>& work);
+  void on_segment(int node, const Zonotope& seg, const Box& hull, const Zonotope& js,
+                  const Box& jbox);
+  bool cycle_instant(double tau, double h) const;
+  void cut(const std::string& why);
+
+  const ir::Program& p_;
+  const ReachSettings& s_;
+  const std::vector<NodeDyn>& dyn_;
+  Frame f_;
+  ReachResult& out_;
+  bool keep_ = false;
+  std::vector<SafeCheck> safe_;
+  std::vector<std::vector<Box>> seen_;
+  bool all_must_ = true, fixpoint_ = false, end_entered_ = false, horizon_cut_ = false;
+  double latest_ = 0;
+};
+
+}  // namespace mmca::analysis::reach::detail

@@ -1,0 +1,181 @@
+// JSON and SVG renderings of a reachability result (report.hpp).
+#include "mmca/analysis/reach/report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <set>
+#include <sstream>
+
+#include "mmca/analysis/finding.hpp"
+
+namespace mmca::analysis::reach {
+
+namespace {
+
+nlohmann::json bounds_json(const Box& b, const ir::Program& p) {
+  nlohmann::json j = nlohmann::json::object();
+  if (b.is_empty()) return j;
+  for (std::size_t i = 0; i < p.variables.size(); ++i)
+    j[p.variables[i].name] = {b.lo()[static_cast<Eigen::Index>(i)],
+                              b.hi()[static_cast<Eigen::Index>(i)]};
+  const auto t = static_cast<Eigen::Index>(p.variables.size());
+  j["t"] = {std::max(0.0, b.lo()[t]), b.hi()[t]};
+  return j;
+}
+
+nlohmann::json state_json(const std::vector<double>& x, const ir::Program& p) {
+  nlohmann::json j = nlohmann::json::object();
+  for (std::size_t i = 0; i < p.variables.size() && i < x.size(); ++i)
+    j[p.variables[i].name] = x[i];
+  return j;
+}
+
+nlohmann::json cex_json(const Counterexample& c, const ir::Program& p) {
+  nlohmann::json jumps = nlohmann::json::array();
+  for (const auto& [t, node] : c.jumps) jumps.push_back({{"time", t}, {"node", node}});
+  return {{"time", c.time},
+          {"node", c.node},
+          {"initial", state_json(c.initial, p)},
+          {"state", state_json(c.state, p)},
+          {"jumps", jumps}};
+}
+
+}  // namespace
+
+nlohmann::json to_json(const ReachResult& r, const ir::Program& p, const ReachSettings& s) {
+  nlohmann::json props = nlohmann::json::array();
+  for (const PropertyResult& pr : r.properties) {
+    nlohmann::json j{{"label", pr.label},
+                     {"kind", pr.kind},
+                     {"index", pr.index},
+                     {"verdict", verdict_name(pr.verdict)},
+                     {"reason", pr.reason}};
+    j["time"] = pr.counterexample ? nlohmann::json(pr.counterexample->time)
+                : pr.time         ? nlohmann::json(*pr.time)
+                                  : nlohmann::json(nullptr);
+    j["node"] =
+        pr.counterexample ? nlohmann::json(pr.counterexample->node) : nlohmann::json(nullptr);
+    j["counterexample"] =
+        pr.counterexample ? cex_json(*pr.counterexample, p) : nlohmann::json(nullptr);
+    props.push_back(std::move(j));
+  }
+  nlohmann::json nodes = nlohmann::json::object();
+  for (std::size_t k = 0; k < p.nodes.size(); ++k)
+    nodes[p.nodes[k].name] = {{"bounds", bounds_json(r.nodes[k].box, p)},
+                              {"segments", r.nodes[k].segments},
+                              {"jumps", r.nodes[k].jumps}};
+  return {{"properties", props},
+          {"nodes", nodes},
+          {"bounds", bounds_json(r.bounds, p)},
+          {"settings",
+           {{"horizon", r.horizon_s},
+            {"step", r.step_s},
+            {"order", s.order},
+            {"max_jumps", s.max_jumps},
+            {"rate", r.rate_hz}}},
+          {"stats",
+           {{"segments", r.total_segments},
+            {"jumps", r.total_jumps},
+            {"seconds", r.seconds},
+            {"complete", r.complete},
+            {"notes", r.notes}}}};
+}
+
+std::vector<std::pair<int, int>> plot_pairs(const ir::Program& p) {
+  const int n = static_cast<int>(p.variables.size());
+  std::vector<std::pair<int, int>> out;
+  if (p.verify)
+    for (const ir::SafeProperty& s : p.verify->safe) {
+      std::set<int> vars;
+      std::function<void(const ir::Expr&)> walk = [&](const ir::Expr& e) {
+        if (e.op == ir::Op::Var) vars.insert(e.index);
+        for (const ir::Expr& a : e.args) walk(a);
+      };
+      walk(s.predicate);
+      std::vector<int> v(vars.begin(), vars.end());
+      if (v.size() == 1) v.insert(v.begin(), n);  // against time
+      if (v.size() >= 2) out.emplace_back(v[0], v[1]);
+    }
+  if (out.empty() && n >= 2) out.emplace_back(0, 1);
+  if (out.empty() && n == 1) out.emplace_back(n, 0);
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+std::string render_svg(const ReachResult& r, const ir::Program& p, int i, int j, int safe_index) {
+  const int n = static_cast<int>(p.variables.size());
+  auto name = [&](int k) {
+    return k == n ? std::string("t") : p.variables[static_cast<std::size_t>(k)].name;
+  };
+  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+  for (const Segment& s : r.segments) {
+    x0 = std::min(x0, s.box.lo()[i]);
+    x1 = std::max(x1, s.box.hi()[i]);
+    y0 = std::min(y0, s.box.lo()[j]);
+    y1 = std::max(y1, s.box.hi()[j]);
+  }
+  if (r.segments.empty()) x0 = y0 = 0, x1 = y1 = 1;
+  if (x1 <= x0) x1 = x0 + 1;
+  if (y1 <= y0) y1 = y0 + 1;
+  const double W = 640, H = 480, M = 60;
+  auto sx = [&](double v) { return M + (v - x0) / (x1 - x0) * (W - 2 * M); };
+  auto sy = [&](double v) { return H - M - (v - y0) / (y1 - y0) * (H - 2 * M); };
+  std::ostringstream o;
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H
+    << "\" viewBox=\"0 0 " << W << " " << H
+    << "\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  // the violating region of the property, sampled on a grid of cells over the plot
+  if (safe_index >= 0 && p.verify) {
+    const ir::CompiledExpr pred(p.verify->safe[static_cast<std::size_t>(safe_index)].predicate);
+    const int g = 80;
+    std::vector<double> x(static_cast<std::size_t>(n), 0.0);
+    for (const Segment& s : r.segments) {
+      for (int k = 0; k < n; ++k) x[static_cast<std::size_t>(k)] = s.box.center()[k];
+      break;
+    }
+    for (int a = 0; a < g; ++a)
+      for (int b = 0; b < g; ++b) {
+        const double vx = x0 + (a + 0.5) / g * (x1 - x0), vy = y0 + (b + 0.5) / g * (y1 - y0);
+        if (i < n) x[static_cast<std::size_t>(i)] = vx;
+        if (j < n) x[static_cast<std::size_t>(j)] = vy;
+        bool bad = false;
+        for (int node = 0; node < static_cast<int>(p.nodes.size()) && !bad; ++node)
+          bad = !pred.holds(ir::EvalPoint{x, {}, node});
+        if (bad)
+          o << "<rect x=\"" << sx(x0 + a * (x1 - x0) / g) << "\" y=\""
+            << sy(y0 + (b + 1) * (y1 - y0) / g) << "\" width=\"" << (W - 2 * M) / g + 0.5
+            << "\" height=\"" << (H - 2 * M) / g + 0.5 << "\" fill=\"#f4b6b6\"/>\n";
+      }
+  }
+  for (const Segment& s : r.segments) {
+    const auto poly = s.zonotope.polygon(i, j);
+    o << "<polygon fill=\"#6a9fd8\" fill-opacity=\"0.35\" stroke=\"#2b5d99\" stroke-width=\"0.4\" "
+         "points=\"";
+    for (const auto& v : poly) o << sx(v.x()) << "," << sy(v.y()) << " ";
+    o << "\"/>\n";
+  }
+  for (const PropertyResult& pr : r.properties)
+    if (pr.counterexample && pr.kind == "SAFE" && pr.index == safe_index) {
+      o << "<polyline fill=\"none\" stroke=\"#c0392b\" stroke-width=\"1.5\" points=\"";
+      for (const auto& [t, x] : pr.counterexample->samples)
+        o << sx(i == n ? t : x[static_cast<std::size_t>(i)]) << ","
+          << sy(j == n ? t : x[static_cast<std::size_t>(j)]) << " ";
+      o << "\"/>\n";
+    }
+  o << "<rect x=\"" << M << "\" y=\"" << M << "\" width=\"" << W - 2 * M << "\" height=\""
+    << H - 2 * M << "\" fill=\"none\" stroke=\"black\"/>\n";
+  o << "<text x=\"" << W / 2 << "\" y=\"" << H - 15
+    << "\" text-anchor=\"middle\" font-family=\"sans-serif\" font-size=\"14\">" << name(i) << " ["
+    << format_number(x0) << ", " << format_number(x1) << "]</text>\n";
+  o << "<text x=\"18\" y=\"" << H / 2
+    << "\" text-anchor=\"middle\" font-family=\"sans-serif\" font-size=\"14\" "
+       "transform=\"rotate(-90 18 "
+    << H / 2 << ")\">" << name(j) << " [" << format_number(y0) << ", " << format_number(y1)
+    << "]</text>\n";
+  o << "</svg>\n";
+  return o.str();
+}
+
+}  // namespace mmca::analysis::reach

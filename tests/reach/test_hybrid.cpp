@@ -1,0 +1,237 @@
+// The hybrid reachability against analytic trajectories (the oracle is independent of the
+// analysis: closed-form solutions, piecewise-constant random inputs, the bounces at the cycle
+// instants of docs/language.md §5.6). Every sample of every run must lie in a segment's box
+// (variables and time). MMCA_REACH_RUNS sets the runs per model (default 1000; the issue's
+// full harness is MMCA_REACH_RUNS=10000).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdlib>
+#include <random>
+
+#include "mmca/analysis/reach/reach.hpp"
+#include "mmca/compiler/compiler.hpp"
+
+using namespace mmca;
+using namespace mmca::analysis::reach;
+
+namespace {
+
+ir::Program compile(const std::string& text) {
+  compiler::CompileResult r = compiler::compile_source("test.mmca", text);
+  if (!r.program) {
+    std::string msg;
+    for (const auto& d : r.diagnostics) msg += d.message + "\n";
+    FAIL("spec does not compile:\n" << msg);
+  }
+  return std::move(*r.program);
+}
+
+int runs() {
+  const char* s = std::getenv("MMCA_REACH_RUNS");
+  return s ? std::max(1, std::atoi(s)) : 1000;
+}
+
+const std::string kHeader =
+    "INTERFACE Sim\n  CHANNEL s[1] : m RATE 1000 Hz;\nEND\nINTERFACE = Sim;\n";
+
+// Segments bucketed by time for the membership test of samples.
+struct Index {
+  std::vector<std::vector<const Segment*>> buckets;
+  double width = 0.01;
+  int n = 0;
+  Index(const ReachResult& r, int num_vars, double horizon) : n(num_vars) {
+    buckets.resize(static_cast<std::size_t>(horizon / width) + 2);
+    for (const Segment& s : r.segments) {
+      const int a = std::max(0, static_cast<int>(s.box.lo()[n] / width));
+      const int b =
+          std::min(static_cast<int>(buckets.size()) - 1, static_cast<int>(s.box.hi()[n] / width));
+      for (int k = a; k <= b; ++k) buckets[static_cast<std::size_t>(k)].push_back(&s);
+    }
+  }
+  bool covers(double t, const std::vector<double>& x) const {
+    const auto k = static_cast<std::size_t>(t / width);
+    if (k >= buckets.size()) return false;
+    for (const Segment* s : buckets[k]) {
+      if (!(s->box.lo()[n] <= t && t <= s->box.hi()[n])) continue;
+      bool in = true;
+      for (int i = 0; i < n && in; ++i)
+        in = s->box.lo()[i] <= x[static_cast<std::size_t>(i)] &&
+             x[static_cast<std::size_t>(i)] <= s->box.hi()[i];
+      if (in) return true;
+    }
+    return false;
+  }
+};
+
+std::string state_text(double t, const std::vector<double>& x) {
+  std::string s = "t = " + std::to_string(t) + ":";
+  for (double v : x) s += " " + std::to_string(v);
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("1-D decay with a bounded input: every random run stays inside, bounds are tight",
+          "[hybrid][harness]") {
+  const ir::Program p = compile(kHeader + R"(INITNODE = A;
+PRIMITIVE Decay
+  PARAM k : 1/s = 1;
+  VAR x : m;
+  INPUT u : m/s IN [-0.1, 0.1];
+  FLOW x' = -k*x + u;
+END
+BEGIN NAME = A; TYPE = Decay; END
+VERIFY INIT x IN [1, 1.2]; HORIZON = 3 s; SAFE x <= 1.21 m; SAFE x >= 0.1 m; END
+)");
+  ReachSettings s;
+  s.step_s = 0.005;
+  const ReachResult r = analyze(p, s, true);
+  REQUIRE(r.properties.size() == 2);
+  CHECK(r.properties[0].verdict == Verdict::Safe);
+  // the exact minimum over [0, 3]: 1 e^-3 - 0.1 (1 - e^-3) = 0.00506 < 0.1: violated
+  CHECK(r.properties[1].verdict == Verdict::Unsafe);
+  REQUIRE(r.properties[1].counterexample);
+  CHECK(r.properties[1].counterexample->state[0] < 0.1);
+  const double exact_lo = std::exp(-3.0) - 0.1 * (1 - std::exp(-3.0));
+  CHECK(r.bounds.lo()[0] <= exact_lo);
+  CHECK(r.bounds.lo()[0] >= exact_lo - 0.01);
+  CHECK(r.bounds.hi()[0] <= 1.2 + 0.002);  // the exact maximum is x0 = 1.2 at t = 0
+  const Index idx(r, 1, 3.0);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> U(0, 1);
+  for (int run = 0; run < runs(); ++run) {
+    double x = run % 2 ? 1.0 + 0.2 * U(rng) : (run % 4 == 0 ? 1.0 : 1.2);
+    double t = 0;
+    while (t < 2.999) {
+      const double u = run % 3 == 0 ? (U(rng) < 0.5 ? -0.1 : 0.1) : -0.1 + 0.2 * U(rng);
+      for (int k = 0; k < 10; ++k) {  // input held 0.1 s, sampled every 0.01 s
+        x = u + (x - u) * std::exp(-0.01);
+        t += 0.01;
+        INFO("run " << run << " " << state_text(t, {x}));
+        REQUIRE(idx.covers(std::min(t, 3.0), {x}));
+      }
+    }
+  }
+}
+
+TEST_CASE("rotation: the reach set hugs the disc swept by the initial box", "[hybrid][harness]") {
+  const ir::Program p = compile(kHeader + R"(INITNODE = A;
+PRIMITIVE Rot
+  PARAM w : 1/s = 1;
+  VAR x : m;  VAR y : m;
+  FLOW x' = w*y;  FLOW y' = -w*x;
+END
+BEGIN NAME = A; TYPE = Rot; END
+VERIFY INIT x IN [0.9, 1.1]; INIT y IN [-0.1, 0.1]; HORIZON = 6.3 s; SAFE x <= 1.12 m; END
+)");
+  ReachSettings s;
+  s.step_s = 0.01;
+  const ReachResult r = analyze(p, s, true);
+  // exact: the largest radius of the box is sqrt(1.1^2 + 0.1^2) = 1.10454
+  const double rmax = std::hypot(1.1, 0.1);
+  CHECK(r.bounds.hi()[0] >= rmax);
+  CHECK(r.bounds.hi()[0] <= rmax + 0.01);
+  CHECK(r.bounds.lo()[1] <= -rmax);
+  CHECK(r.bounds.lo()[1] >= -rmax - 0.01);
+  CHECK(r.properties[0].verdict == Verdict::Safe);
+  const Index idx(r, 2, 6.3);
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> U(0, 1);
+  for (int run = 0; run < runs(); ++run) {
+    const double x0 = 0.9 + 0.2 * (run % 5 == 0 ? std::round(U(rng)) : U(rng));
+    const double y0 = -0.1 + 0.2 * (run % 5 == 0 ? std::round(U(rng)) : U(rng));
+    for (int k = 0; k <= 62; ++k) {
+      const double t = 0.1 * k;
+      const double x = x0 * std::cos(t) + y0 * std::sin(t),
+                   y = -x0 * std::sin(t) + y0 * std::cos(t);
+      INFO("run " << run << " " << state_text(t, {x, y}));
+      REQUIRE(idx.covers(t, {x, y}));
+    }
+  }
+}
+
+namespace {
+
+const std::string kBall = kHeader + R"(INITNODE = Fall;
+PRIMITIVE Drop
+  VAR x : m;  VAR v : m/s;
+  FLOW x' = v;  FLOW v' = -9.81 m/s^2;
+  EVENT Bounce WHEN x <= 0 m AND v < 0 m/s;
+END
+PRIMITIVE Ball
+  VAR x : m;  VAR v : m/s;
+  FLOW x' = v;  FLOW v' = -9.81 m/s^2;
+  ENTRY v = -0.75 * v;
+  EVENT Bounce WHEN x <= 0 m AND v < 0 m/s;
+END
+BEGIN NAME = Fall; TYPE = Drop; TRANSITION[Bounce] = Up; END
+BEGIN NAME = Up; TYPE = Ball; TRANSITION[Bounce] = Up; END
+)";
+
+}  // namespace
+
+TEST_CASE("bouncing ball: v < 10.7 is proved safe, every sampled run stays inside",
+          "[hybrid][harness][ball]") {
+  const ir::Program p = compile(kBall + R"(VERIFY INIT x IN [10, 10.2]; INIT v = 0; HORIZON = 4 s;
+  SAFE "rebound": v < 10.7; REACH Up WITHIN 2 s; END
+)");
+  const ReachResult r = analyze(p, {}, true);
+  REQUIRE(r.properties.size() == 2);
+  INFO(r.properties[0].reason);
+  CHECK(r.properties[0].verdict == Verdict::Safe);
+  // first rebound 0.75 sqrt(2 g x0) <= 10.61 (plus one 1 ms cycle of fall): the bound is tight
+  CHECK(r.bounds.hi()[1] >= 0.75 * std::sqrt(2 * 9.81 * 10.2));
+  CHECK(r.bounds.hi()[1] < 10.7);
+  INFO(r.properties[1].reason);
+  CHECK(r.properties[1].verdict == Verdict::Reached);  // falls in sqrt(2 x0 / g) <= 1.442 s
+  REQUIRE(r.properties[1].time);
+  CHECK(*r.properties[1].time <= 2.0);
+  CHECK(*r.properties[1].time >= std::sqrt(2 * 10.2 / 9.81));
+
+  const Index idx(r, 2, 4.0);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> U(0, 1);
+  const double T = 0.001, g = 9.81;
+  for (int run = 0; run < runs(); ++run) {
+    double x = run % 3 == 0 ? (run % 2 ? 10.0 : 10.2) : 10.0 + 0.2 * U(rng), v = 0;
+    long since_entry = 0;
+    for (long k = 1; k <= 4000; ++k) {
+      // the exact parabola over one cycle, then the guard at the cycle instant
+      x += v * T - 0.5 * g * T * T;
+      v -= g * T;
+      ++since_entry;
+      if (since_entry >= 1 && x <= 0 && v < 0 && k < 4000) {
+        // event taken on this cycle: the node is entered, its flow runs over the next cycle
+        v = -0.75 * v;
+        since_entry = -1;  // no event on the cycle of entry
+      }
+      INFO("run " << run << " " << state_text(k * T, {x, v}));
+      REQUIRE(idx.covers(k * T, {x, v}));
+    }
+  }
+}
+
+TEST_CASE(
+    "bouncing ball: a violated bound is unsafe with a checked counterexample; an early "
+    "deadline is unreached",
+    "[hybrid][ball]") {
+  const ir::Program p = compile(kBall + R"(VERIFY INIT x IN [10, 10.2]; INIT v = 0; HORIZON = 3 s;
+  SAFE v < 10.5 m/s; REACH Up WITHIN 1 s; END
+)");
+  ReachSettings s;
+  s.max_splits = 0;
+  const ReachResult r = analyze(p, s);
+  REQUIRE(r.properties.size() == 2);
+  CHECK(r.properties[0].verdict == Verdict::Unsafe);
+  REQUIRE(r.properties[0].counterexample);
+  const Counterexample& c = *r.properties[0].counterexample;
+  CHECK(c.state[1] >= 10.5);  // the predicate is false at the reported state
+  CHECK(c.initial[0] >= 10.0);
+  CHECK(c.initial[0] <= 10.2);
+  CHECK(c.node == "Up");
+  CHECK(c.time > 1.4);
+  CHECK(r.properties[1].verdict == Verdict::Unreached);
+  REQUIRE(r.properties[1].counterexample);
+  CHECK(r.properties[1].counterexample->node == "Fall");
+}
