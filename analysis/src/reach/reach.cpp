@@ -203,7 +203,7 @@ bool prove_by_splitting(const Context& c, const Box& init, int index, int& budge
   ex.safe().push_back(std::move(checks[static_cast<std::size_t>(index)]));
   ex.run(start_set(c, init));
   if (scratch.complete && !ex.safe()[0].possibly_violated) return true;
-  if (!scratch.complete) return false;
+  // not proved on this part (met the bad set, or the remainder did not close): bisect
   // bisect the widest initial dimension (relative to the box's own widths)
   const int n = static_cast<int>(c.p.variables.size());
   int best = -1;
