@@ -1,0 +1,132 @@
+// bench_sweep [REPEATS]: one table, one run.
+//  1. Per simulation: mmca's Simulator (CVODE, one Simulator reused as a sweep does) against
+//     scipy.integrate.solve_ivp with terminal events (bench/sweep/scipy_models.py: the same
+//     models, tolerances rtol 1e-8, atol 1e-10), with the difference of the final states.
+//  2. Sweep throughput (runs/s) of `mmca sweep` over --jobs 1, 2 and mpirun -np 1, 2.
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "mmca/compiler/compiler.hpp"
+#include "mmca/simulation/simulator.hpp"
+
+using namespace mmca;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+constexpr double kRtol = 1e-8, kAtol = 1e-10;
+
+struct Model {
+  const char* name;
+  const char* spec;
+  simulation::Method method;
+  std::vector<std::pair<std::string, double>> init;
+};
+
+std::string run_capture(const std::string& cmd) {
+  std::string out;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return out;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
+  pclose(p);
+  return out;
+}
+
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+
+double seconds_of(const std::string& cmd) {
+  const auto t0 = Clock::now();
+  if (std::system(cmd.c_str()) != 0) return std::nan("");
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int repeats = argc > 1 ? std::atoi(argv[1]) : 200;
+  const std::string src = MMCA_SOURCE_DIR;
+  const std::vector<Model> models = {
+      {"ball", "/examples/simulation/bouncing_ball.mmca", simulation::Method::Adams, {{"h", 1.0}}},
+      {"door", "/examples/door_opening/door_verified.mmca", simulation::Method::Adams, {}},
+      {"robertson", "/bench/sweep/robertson.mmca", simulation::Method::Bdf, {}},
+  };
+  const std::string py =
+      run_capture("/usr/bin/python3 " + src + "/bench/sweep/scipy_models.py " + num(kRtol) + " " +
+                  num(kAtol) + " " + std::to_string(std::max(3, repeats / 20)));
+  nlohmann::json ref = nlohmann::json::object();
+  try {
+    ref = nlohmann::json::parse(py);
+  } catch (const std::exception&) {
+    std::cerr << "bench_sweep: scipy reference failed (is /usr/bin/python3 with scipy there?)\n";
+  }
+  std::printf("per simulation, rtol %g atol %g (mmca: %d runs of one Simulator; scipy solve_ivp)\n",
+              kRtol, kAtol, repeats);
+  std::printf("%-10s %6s %12s %12s %9s %12s %12s\n", "model", "method", "mmca_us", "scipy_us",
+              "speedup", "max|dx|", "|dt_end|");
+  for (const auto& m : models) {
+    auto c = compiler::compile_file(src + m.spec);
+    if (!c.program) {
+      std::cerr << "bench_sweep: " << m.spec << " does not compile\n";
+      return 1;
+    }
+    const ir::Program& p = *c.program;
+    simulation::Options o;
+    o.method = m.method;
+    o.rtol = kRtol;
+    o.atol = kAtol;
+    simulation::Simulator sim(p, o);
+    auto x0 = simulation::initial_state(p);
+    for (const auto& [k, v] : m.init) x0[static_cast<std::size_t>(*p.find_variable(k))] = v;
+    simulation::Result r = sim.run(x0);
+    const auto t0 = Clock::now();
+    for (int i = 0; i < repeats; ++i) r = sim.run(x0);
+    const double us =
+        std::chrono::duration<double, std::micro>(Clock::now() - t0).count() / repeats;
+    double scipy_us = std::nan(""), dx = std::nan(""), dt = std::nan("");
+    if (ref.contains(m.name)) {
+      const auto& s = ref[m.name];
+      scipy_us = s["seconds"].get<double>() * 1e6;
+      dt = std::abs(s["t"].get<double>() - r.time_s);
+      dx = 0.0;
+      for (std::size_t k = 0; k < r.x.size() && k < s["state"].size(); ++k)
+        dx = std::max(dx, std::abs(s["state"][k].get<double>() - r.x[k]));
+    }
+    std::printf("%-10s %6s %12.1f %12.1f %8.0fx %12.2e %12.2e\n", m.name,
+                m.method == simulation::Method::Bdf ? "bdf" : "adams", us, scipy_us, scipy_us / us,
+                dx, dt);
+  }
+
+  // Sweep throughput: the oscillator's 560-run grid (SWEEP lines and INIT range).
+  const std::string sweep = std::string(MMCA_EXE) + " sweep " + src +
+                            "/examples/simulation/oscillator.mmca -q -o /dev/null > /dev/null";
+  const double runs = 560;
+  std::printf("\nsweep throughput, %s (560 runs, one compile per run: parameter axes)\n",
+              "examples/simulation/oscillator.mmca");
+  std::printf("%-22s %10s %10s %8s\n", "configuration", "seconds", "runs/s", "scaling");
+  double base = 0;
+  for (int j : {1, 2}) {
+    const double s = seconds_of(sweep + " --jobs " + std::to_string(j));
+    if (j == 1) base = s;
+    std::printf("--jobs %-15d %10.2f %10.1f %7.2fx\n", j, s, runs / s, base / s);
+  }
+  const char* mpi_env =
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np ";
+  if (std::system("command -v mpirun >/dev/null 2>&1") == 0) {
+    for (int n : {1, 2}) {
+      const double s = seconds_of(std::string(mpi_env) + std::to_string(n) + " " + sweep);
+      std::printf("mpirun -np %-11d %10.2f %10.1f %7.2fx\n", n, s, runs / s, base / s);
+    }
+  }
+  return 0;
+}

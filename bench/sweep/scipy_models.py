@@ -1,0 +1,83 @@
+#!/usr/bin/python3
+"""The benchmark models of bench/sweep implemented with scipy's solve_ivp and events.
+
+Same hybrid semantics as mmca's simulator: integrate a node's flow until the first terminal
+event (guard witness crossing upward), apply the target's entry reset, restart. Prints one JSON
+object: per model the mean wall time of one simulation (s), the final time and state.
+Usage: scipy_models.py RTOL ATOL REPEATS
+"""
+import json
+import math
+import sys
+import time
+
+import warnings
+
+from scipy.integrate import solve_ivp
+
+warnings.simplefilter("ignore")
+
+RTOL, ATOL, REPEATS = float(sys.argv[1]), float(sys.argv[2]), int(sys.argv[3])
+
+
+def event(fun):
+    fun.terminal = True
+    fun.direction = 1  # guard becoming true: witness rising through zero
+    return fun
+
+
+def ball():
+    """examples/simulation/bouncing_ball.mmca from h = 1 m: Stop (first) or Bounce at h <= 0."""
+    g, e, rest = 9.81, 0.75, 0.5
+    t, y = 0.0, [1.0, 0.0]
+    while t < 20.0:
+        floor = event(lambda _t, s: -s[0])
+        sol = solve_ivp(lambda _t, s: [s[1], -g], (t, 20.0), y, method="LSODA", rtol=RTOL,
+                        atol=ATOL, events=floor)
+        t, y = sol.t[-1], list(sol.y[:, -1])
+        if sol.status != 1:
+            break
+        if y[1] >= -rest:  # Stop: declared first
+            return t, y
+        y[1] = -e * y[1]
+    return t, y
+
+
+def door():
+    """examples/door_opening/door_verified.mmca: Approach, Grasp, Pull, End."""
+    gain, tol, close_rate, speed, angle = 2.0, 0.005, 1.0, 0.5, math.pi / 2
+    x = [0.0, 0.0, 0.35, 0.0, 0.0]  # ex ey ez g phi
+    ep = event(lambda _t, s: min(tol - abs(s[0]), tol - abs(s[1]), tol - abs(s[2])))
+    sol = solve_ivp(lambda _t, s: [-gain * s[0], -gain * s[1], -gain * s[2], 0, 0], (0, 30), x,
+                    method="LSODA", rtol=RTOL, atol=ATOL, events=ep)
+    t, x = sol.t[-1], list(sol.y[:, -1])
+    x[3] = 0.0
+    grip = event(lambda _t, s: s[3] - 1.0)
+    sol = solve_ivp(lambda _t, s: [0, 0, 0, close_rate, 0], (t, 30), x, method="LSODA",
+                    rtol=RTOL, atol=ATOL, events=grip)
+    t, x = sol.t[-1], list(sol.y[:, -1])
+    x[4] = 0.0
+    ready = event(lambda _t, s: s[4] - angle)
+    sol = solve_ivp(lambda _t, s: [0, 0, 0, 0, speed], (t, 30), x, method="LSODA", rtol=RTOL,
+                    atol=ATOL, events=ready)
+    return sol.t[-1], list(sol.y[:, -1])
+
+
+def robertson():
+    """bench/sweep/robertson.mmca over 40 s, BDF."""
+    def f(_t, y):
+        return [-0.04 * y[0] + 1e4 * y[1] * y[2],
+                0.04 * y[0] - 1e4 * y[1] * y[2] - 3e7 * y[1] ** 2, 3e7 * y[1] ** 2]
+    never = event(lambda _t, y: y[2] - 2.0)
+    sol = solve_ivp(f, (0, 40), [1.0, 0.0, 0.0], method="BDF", rtol=RTOL, atol=ATOL,
+                    events=never)
+    return sol.t[-1], list(sol.y[:, -1])
+
+
+out = {}
+for name, model in (("ball", ball), ("door", door), ("robertson", robertson)):
+    start = time.perf_counter()
+    for _ in range(REPEATS):
+        t, y = model()
+    out[name] = {"seconds": (time.perf_counter() - start) / REPEATS, "t": t, "state": y}
+print(json.dumps(out))
