@@ -6,4 +6,4 @@ file(GLOB MMCA_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.c
 add_library(mmca_sim ${MMCA_SIM_SOURCES})
 add_library(mmca::sim ALIAS mmca_sim)
 target_include_directories(mmca_sim PUBLIC include)
-target_link_libraries(mmca_sim PUBLIC mmca_runtime mmca_robots PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial)
+target_link_libraries(mmca_sim PUBLIC mmca_runtime mmca_robots PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial CGAL::CGAL nlohmann_json::nlohmann_json)

@@ -6,7 +6,9 @@ mmca_add_test_suite(sim_tests
     test_stay.cpp
     test_run_e2e.cpp
     alloc_counter.cpp
-  LIBS mmca::sim mmca::runtime mmca::robots nlohmann_json::nlohmann_json)
+    door_fixture.cpp
+    test_door.cpp
+  LIBS mmca::sim mmca::runtime mmca::robots mmca::compiler nlohmann_json::nlohmann_json)
 if(TARGET mmca)
   add_dependencies(sim_tests mmca)
 endif()

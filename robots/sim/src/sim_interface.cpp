@@ -40,6 +40,59 @@ bool parse_bool(const std::string& key, const std::string& value) {
 }
 }  // namespace
 
+void apply_world(SimConfig& c, World world) {
+  c.base_pose0 = world.robot_start;
+  if (world.has_q0) c.q0 = world.q0;
+  if (!world.base_json.empty()) {
+    c.arbiter = runtime::parse_arbiter_config(world.base_json, world.source + ": base");
+  }
+  c.world = std::make_shared<const World>(std::move(world));
+}
+
+bool apply_world_option(SimConfig& c, const std::string& k, const std::string& v) {
+  auto nonnegative = [&](double x) {
+    if (x < 0.0) throw std::invalid_argument("sim option " + k + ": must be >= 0");
+    return x;
+  };
+  auto positive = [&](double x) {
+    if (!(x > 0.0)) throw std::invalid_argument("sim option " + k + ": must be > 0");
+    return x;
+  };
+  DoorWorldOptions& d = c.door;
+  if (k == "camera_rate")
+    d.camera_rate_hz = positive(parse_number(k, v));
+  else if (k == "camera_latency")
+    d.camera_latency_s = std::min(nonnegative(parse_number(k, v)), 10.0);
+  else if (k == "camera_noise")
+    d.camera_noise_m = nonnegative(parse_number(k, v));
+  else if (k == "camera_noise_rad")
+    d.camera_noise_rad = nonnegative(parse_number(k, v));
+  else if (k == "grasp_stiffness")
+    d.grasp_stiffness = positive(parse_number(k, v));
+  else if (k == "pull_out_force")
+    d.pull_out_force = positive(parse_number(k, v));
+  else if (k == "force_noise")
+    d.force_noise_n = nonnegative(parse_number(k, v));
+  else if (k == "base_rate")
+    c.base_rate_hz = positive(parse_number(k, v));
+  else if (k == "arbiter") {
+    if (v == "sum")
+      c.arbiter.kind = runtime::ArbiterKind::Sum;
+    else if (v == "priority")
+      c.arbiter.kind = runtime::ArbiterKind::Priority;
+    else
+      throw std::invalid_argument("sim option arbiter=" + v + ": expected sum or priority");
+  } else if (k == "locked") {
+    if (!c.world) throw std::invalid_argument("sim option locked: needs a world (world=FILE)");
+    World w = *c.world;
+    w.door.locked = parse_bool(k, v);
+    c.world = std::make_shared<const World>(std::move(w));
+  } else {
+    return false;
+  }
+  return true;
+}
+
 SimConfig sim_config_from_options(const runtime::InterfaceOptions& options) {
   SimConfig c;
   std::string scenario = "none";
@@ -52,7 +105,11 @@ SimConfig sim_config_from_options(const runtime::InterfaceOptions& options) {
     if (v < 0.0) throw std::invalid_argument("sim option " + k + ": must be >= 0");
     return v;
   };
+  // The world first: it sets the robot's start, which base_x/base_y/base_th/q0 then override.
+  if (auto it = options.find("world"); it != options.end()) apply_world(c, load_world(it->second));
   for (const auto& [k, v] : options) {
+    if (k == "world") continue;
+    if (apply_world_option(c, k, v)) continue;
     if (k == "servo_rate")
       c.servo_rate_hz = positive(k, parse_number(k, v));
     else if (k == "servo_bandwidth")
@@ -117,7 +174,9 @@ SimConfig sim_config_from_options(const runtime::InterfaceOptions& options) {
           "unknown sim option '" + k +
           "' (known: servo_rate servo_bandwidth servo_damping gravity_compensation extrapolation "
           "friction q0 base_x base_y base_th odometry_rate odometry_delay odometry_noise_xy "
-          "odometry_noise_th seed scenario speed leg pause start stall_at rtol atol)");
+          "odometry_noise_th seed scenario speed leg pause start stall_at rtol atol world "
+          "camera_rate camera_latency camera_noise camera_noise_rad grasp_stiffness "
+          "pull_out_force force_noise arbiter base_rate locked)");
     }
   }
   if (c.odometry_delay_s > 60.0)
@@ -159,6 +218,7 @@ SimInterface::SimInterface(SimConfig config)
     kd_[i] = 2.0 * config_.servo_damping * wn * m(i, i);
   }
   plant_.reset(0.0, config_.q0, Vector6::Zero());
+  if (config_.world) setup_world();
   q_des_ = config_.q0;
   qd_ff_.setZero();
   pose_ = config_.base_pose0;
@@ -170,6 +230,7 @@ SimInterface::SimInterface(SimConfig config)
 
 Vector3 SimInterface::base_command(double t_s) const {
   if (stopped_) return Vector3::Zero();
+  if (arbiter_) return model_.base().saturate_velocity(arbiter_->command());
   Vector3 v = config_.script.command(t_s);
   if (have_target_) {
     Vector3 e = target_ - pose_;
@@ -196,9 +257,15 @@ void SimInterface::servo_tick(double t_s) {
   const Vector6& qd = plant_.qd();
   Vector6 tau = kp_.cwiseProduct(q_set - q) + kd_.cwiseProduct(qd_set - qd);
   if (config_.gravity_compensation) tau += robots::gravity_torque(model_.arm(), adata_, q);
+  bool saturated = false;
   for (int i = 0; i < 6; ++i) {
+    const double ratio = std::abs(tau[i]) / config_.torque_limit_Nm[i];
+    wstats_.max_torque_ratio = std::max(wstats_.max_torque_ratio, ratio);
+    saturated = saturated || ratio > 1.0;
     tau[i] = std::clamp(tau[i], -config_.torque_limit_Nm[i], config_.torque_limit_Nm[i]);
   }
+  wstats_.torque_saturated_ticks += saturated;
+  if (door_) world_tick(t_s, tau);
   plant_.set_torque(tau);
 
   // Base velocity controller: follow the command within the acceleration limits.
@@ -251,6 +318,10 @@ void SimInterface::advance_to(double t_s) {
   while (t_ < t_s - kEps) {
     // The servo tick at t_ runs now, with the setpoint the engine wrote at t_ (ticks are taken
     // lazily so that a command written at a tick instant is used from that tick on).
+    if (arbiter_ && t_ >= static_cast<double>(base_k_) / config_.base_rate_hz - kEps) {
+      base_tick(t_);
+      ++base_k_;
+    }
     if (t_ >= static_cast<double>(servo_k_) * h_ - kEps) {
       servo_tick(t_);
       ++servo_k_;
@@ -259,8 +330,9 @@ void SimInterface::advance_to(double t_s) {
       odometry_sample(t_);
       ++odom_k_;
     }
-    const double t_next = std::min(
-        {static_cast<double>(servo_k_) * h_, static_cast<double>(odom_k_) * odom_period, t_s});
+    const double t_base = arbiter_ ? static_cast<double>(base_k_) / config_.base_rate_hz : t_s;
+    const double t_next = std::min({static_cast<double>(servo_k_) * h_,
+                                    static_cast<double>(odom_k_) * odom_period, t_base, t_s});
     plant_.advance_to(t_next);
     integrate_base(t_next - t_);
     t_ = t_next;
@@ -351,6 +423,7 @@ void SimInterface::probe(std::span<double> out) const {
                         delivered_.pose.y(),
                         delivered_.pose.z()};
   for (std::size_t i = 0; i < out.size() && i < 12; ++i) out[i] = v[i];
+  if (door_) probe_world(out.subspan(std::min<std::size_t>(out.size(), 12)));
 }
 
 }  // namespace mmca::sim

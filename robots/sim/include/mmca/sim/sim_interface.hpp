@@ -29,14 +29,18 @@
 
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "mmca/robots/platform.hpp"
+#include "mmca/runtime/behavior.hpp"
 #include "mmca/runtime/interface.hpp"
 #include "mmca/sim/arm_plant.hpp"
+#include "mmca/sim/base_behaviors.hpp"
 #include "mmca/sim/base_script.hpp"
+#include "mmca/sim/door_world.hpp"
 
 namespace mmca::sim {
 
@@ -67,6 +71,25 @@ struct SimConfig {
   BaseScript script;
   double stall_at_s = std::numeric_limits<double>::infinity();  // stop answering from then on
   ArmPlantOptions plant;
+  // ---- the world (sim_world.cpp): with one, the base is behavior-based -------------------
+  /// The door world; null: an empty world, the base follows the script and the pose controller.
+  std::shared_ptr<const World> world;
+  DoorWorldOptions door;
+  double base_rate_hz = 10.0;  // the behaviors' and the arbiter's rate
+  runtime::ArbiterConfig arbiter;
+  BehaviorParams behaviors;
+};
+
+/// What the world run measured (ground truth, over the whole run).
+struct WorldStats {
+  double min_clearance_m = std::numeric_limits<double>::infinity();
+  double min_clearance_t_s = 0.0;
+  std::string min_clearance_what;
+  double max_handle_force_n = 0.0;
+  double max_torque_ratio = 0.0;  // max over joints and ticks of |servo torque| / limit
+  long torque_saturated_ticks = 0;
+  double min_joint_margin_rad = std::numeric_limits<double>::infinity();  // to the nearest limit
+  bool collided = false;
 };
 
 /// Builds a configuration from `key=value` interface options; throws std::invalid_argument
@@ -75,9 +98,16 @@ struct SimConfig {
 /// q0 (six comma-separated rad, or qz/qr/qs/qn), base_x, base_y, base_th, odometry_rate (Hz),
 /// odometry_delay (s), odometry_noise_xy (m), odometry_noise_th (rad), seed, scenario
 /// (none/translate/rotate), speed, leg, pause, start, stall_at (s), rtol, atol.
+/// World keys: world (a JSON world file: the door world, the behavior-based base), camera_rate
+/// (Hz), camera_latency (s), camera_noise (m), camera_noise_rad (rad), grasp_stiffness (N/m),
+/// pull_out_force (N), force_noise (N), base_rate (Hz), arbiter (sum/priority), locked (0/1).
 SimConfig sim_config_from_options(const runtime::InterfaceOptions& options);
+/// Puts `world` into c: its robot start, arm start and arbiter configuration.
+void apply_world(SimConfig& c, World world);
+/// Applies one of the world keys above; false when `key` is not one of them.
+bool apply_world_option(SimConfig& c, const std::string& key, const std::string& value);
 
-class SimInterface final : public runtime::Interface {
+class SimInterface final : public runtime::Interface, public BaseSensing {
  public:
   explicit SimInterface(SimConfig config = {});
 
@@ -92,7 +122,7 @@ class SimInterface final : public runtime::Interface {
   double t() const { return t_; }
   const Vector6& q() const { return plant_.q(); }
   const Vector6& qd() const { return plant_.qd(); }
-  const Vector3& base_pose() const { return pose_; }
+  const Vector3& base_pose() const override { return pose_; }
   const Vector3& base_velocity() const { return vel_; }  // base frame
   Vector3 end_effector() const;                          // world, m
   const Vector6& setpoint() const { return q_des_; }
@@ -101,6 +131,17 @@ class SimInterface final : public runtime::Interface {
   const std::string& stop_reason() const { return stop_reason_; }
   const SimConfig& config() const { return config_; }
   const robots::PlatformModel& model() const { return model_; }
+  // ---- the world (null without one) ----------------------------------------------------------
+  DoorWorld* door_world() { return door_.get(); }
+  const DoorWorld* door_world() const { return door_.get(); }
+  const runtime::Arbiter* arbiter() const { return arbiter_.get(); }
+  const WorldStats& world_stats() const { return wstats_; }
+  // BaseSensing (the behaviors' view)
+  double door_angle() const override { return door_ ? door_->angle() : 0.0; }
+  bool platform_target(Vector3& target) const override {
+    target = target_;
+    return have_target_ && !stopped_;
+  }
   const Vector6& kp() const { return kp_; }
   const Vector6& kd() const { return kd_; }
   long rhs_evaluations() const { return plant_.rhs_evaluations(); }
@@ -117,6 +158,10 @@ class SimInterface final : public runtime::Interface {
   void servo_tick(double t_s);
   void odometry_sample(double t_s);
   void integrate_base(double dt);
+  void setup_world();
+  void world_tick(double t_s, Vector6& tau);
+  void base_tick(double t_s);
+  void probe_world(std::span<double> out) const;
 
   SimConfig config_;
   runtime::InterfaceInfo info_;
@@ -150,6 +195,11 @@ class SimInterface final : public runtime::Interface {
   std::normal_distribution<double> gauss_{0.0, 1.0};
   bool stopped_ = false;
   std::string stop_reason_;
+  // world
+  std::unique_ptr<DoorWorld> door_;
+  std::unique_ptr<runtime::Arbiter> arbiter_;
+  std::int64_t base_k_ = 0;
+  WorldStats wstats_;
 };
 
 }  // namespace mmca::sim

@@ -1,0 +1,40 @@
+// The door-opening primitives of robots/lib/Puma560_XR4000.mmca in C++, on the simulated robot
+// with its door world (door_world.hpp): they read the wrist camera, the gripper's grip detector
+// and the wrist force, command the gripper, and suggest a base pose through the platform
+// channel (the running automaton is one of the base's behaviors, base_behaviors.hpp).
+//
+// Shared by all three: the base pose estimate (the `predict` estimator: odometry carried forward
+// with the commanded twist, base_estimator.hpp), the tool's estimated world pose
+// T1(est) T2 T3(q), a short history of it (to place a camera sample taken `latency` ago), and the
+// arm's joints from the closed-form IK of a world-frame grasp target (the nearest branch), so
+// that the arm compensates the base's motion as Stay does. The base suggestion puts the base where
+// the grasp point sits at the arm's comfortable offset (the start configuration's grasp point in
+// the base frame), facing the leaf.
+//
+//   Visual_Servo (Object, Gain, Tolerance): position-based visual servoing of the grasp point onto
+//     the handle; the reference moves as p' = sat(Gain (p_handle - p), 0.25 m/s); exposes the
+//     camera's servo error (ex, ey, ez) in world axes; End_Position when every |e_i| <=
+//     Tolerance in a fresh camera sample. The handle not visible for 1 s is a fault.
+//   Grasp_Object (Object, Close_Rate): keeps servoing onto the handle and closes the gripper with
+//     g' = Close_Rate (exposes g); Got_Grip when g >= 1 and the grip detector reports a firm
+//     grip; Lost_Grip when g >= 1 and no grip 0.3 s later, or a grip lost.
+//   Follow_Arc (Radius, Angle, Speed): the arc about the hinge estimate h = p0 - Radius l0 (p0
+//     the grasp point, l0 the leaf direction from the camera at entry); the reference angle
+//     advances at Speed (slowed within 10 degrees of the goal, held while the handle force is
+//     above 60 N); Cartesian compliance in the radial direction: the reference radius moves by
+//     delta' = f_r / B (B = 300 N s/m, f_r the radial wrist force); exposes phi = the door angle
+//     the camera measures (the leaf's turn since entry); Ready when phi >= Angle. Faults: the
+//     handle slipped out of the fingers; no progress for 3 s (a locked door).
+#pragma once
+
+#include "mmca/runtime/registry.hpp"
+#include "mmca/sim/sim_interface.hpp"
+
+namespace mmca::sim {
+
+/// Registers Visual_Servo, Grasp_Object and Follow_Arc bound to `sim` (which must have a world
+/// and outlive the registry's use) into `registry`, replacing nothing: throws
+/// std::invalid_argument if a type is already registered there.
+void register_door_primitives(runtime::PrimitiveRegistry& registry, SimInterface& sim);
+
+}  // namespace mmca::sim

@@ -1,0 +1,422 @@
+#include "mmca/sim/door_primitives.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "mmca/robots/ik.hpp"
+#include "mmca/robots/kinematics.hpp"
+#include "mmca/sim/base_estimator.hpp"
+#include "mmca/sim/stay.hpp"
+
+namespace mmca::sim {
+
+namespace {
+using robots::Matrix3;
+using robots::Matrix4;
+using robots::Vector6;
+using runtime::BindContext;
+using runtime::Context;
+using runtime::State;
+
+constexpr double kDeg = M_PI / 180.0;
+constexpr double kServoSpeed = 0.25;    // m/s, the grasp reference's speed limit
+constexpr double kForceLimit = 60.0;    // N: Follow_Arc holds its reference above this force
+constexpr double kRadialDamping = 300;  // N s/m: the radial admittance of Follow_Arc
+
+Matrix3 rot_z(double a) {
+  return Eigen::AngleAxisd(a, robots::Vector3::UnitZ()).toRotationMatrix();
+}
+
+// What the three primitives share: estimator, tool pose history, IK, the base suggestion.
+class DoorRobot {
+ public:
+  DoorRobot(SimInterface& sim, const BindContext& b) : sim_(sim), model_(default_platform_model()),
+        data_(model_.arm()) {
+    s_arm_ = runtime::find_channel(b.sensor_channels, "arm");
+    s_platform_ = runtime::find_channel(b.sensor_channels, "platform");
+    s_cmd_ = runtime::find_channel(b.sensor_channels, "base_cmd");
+    c_arm_ = runtime::find_channel(b.command_channels, "arm");
+    c_platform_ = runtime::find_channel(b.command_channels, "platform");
+    if (s_arm_ < 0 || s_platform_ < 0 || s_cmd_ < 0 || c_arm_ < 0 || c_platform_ < 0)
+      throw runtime::BindError("the door primitives need the sim's arm, platform and base_cmd "
+                               "sensor channels and the arm and platform command channels");
+    if (sim.door_world() == nullptr)
+      throw runtime::BindError("the door primitives need a world (mmca run --world FILE)");
+    EstimatorConfig e;
+    e.kind = EstimatorKind::Predict;
+    e.latency_s = sim.config().odometry_delay_s;
+    e.max_acceleration = model_.base().params().max_acceleration;
+    estimator_ = BaseEstimator(e);
+    // The comfortable grasp offset: the start configuration's grasp point in the base frame.
+    const Matrix4 t = model_.base().mount() * robots::fk(model_.arm(), data_, sim.config().q0);
+    offset_ = t.topRightCorner<3, 1>();
+  }
+
+  void update(const Context& ctx) {
+    const State& m = *ctx.measured;
+    for (int i = 0; i < 6; ++i) q_[i] = m.at(s_arm_, i);
+    const robots::Vector3 odom(m.at(s_platform_, 0), m.at(s_platform_, 1), m.at(s_platform_, 2));
+    if (!started_) {
+      estimator_.reset(ctx.t, odom);
+      started_ = true;
+    }
+    if (ctx.cycle != last_cycle_ || ctx.t != last_t_) {
+      const robots::Vector3 cmd(m.at(s_cmd_, 0), m.at(s_cmd_, 1), m.at(s_cmd_, 2));
+      estimator_.update(ctx.t, cmd, m.stamp(s_cmd_), m.updated(s_platform_), odom,
+                        m.stamp(s_platform_));
+      last_cycle_ = ctx.cycle;
+      last_t_ = ctx.t;
+      world_arm_ = robots::Xr4000Model::base_transform(estimator_.pose()) * model_.base().mount();
+      tool_ = world_arm_ * robots::fk(model_.arm(), data_, q_);
+      history_[head_ % history_.size()] = {ctx.t, tool_};
+      ++head_;
+    }
+  }
+
+  // The tool's estimated world pose at time t (the newest entry not after t).
+  const Matrix4& tool_at(double t) const {
+    const std::size_t n = std::min(head_, history_.size());
+    for (std::size_t k = 1; k <= n; ++k) {
+      const auto& e = history_[(head_ - k) % history_.size()];
+      if (e.t <= t + 1e-9 || k == n) return e.tool;
+    }
+    return tool_;
+  }
+
+  // The handle (world) and the leaf direction (world, unit, horizontal) from the latest camera
+  // sample; false when there is none or the handle is not visible.
+  bool handle(double t, robots::Vector3& p, Vector2& leaf, robots::Vector3* error = nullptr,
+              double* sample_t = nullptr) {
+    const CameraSample& s = sim_.door_world()->camera(t);
+    if (!s.visible || s.t_meas < 0.0) return false;
+    const Matrix4& tool = tool_at(s.t_meas);
+    const robots::Vector3 e = tool.topLeftCorner<3, 3>() * s.handle_tool;
+    p = tool.topRightCorner<3, 1>() + e;
+    const robots::Vector3 l = tool.topLeftCorner<3, 3>() * s.leaf_tool;
+    leaf = l.head<2>().normalized();
+    if (error != nullptr) *error = e;
+    if (sample_t != nullptr) *sample_t = s.t_meas;
+    return true;
+  }
+
+  // The leaf normal towards the robot (the side the camera looks from).
+  Vector2 normal_towards_robot(const Vector2& leaf, const robots::Vector3& handle) const {
+    Vector2 n(-leaf.y(), leaf.x());
+    const Vector2 to_robot = tool_.topRightCorner<2, 1>() - handle.head<2>();
+    const Vector2 base = estimator_.pose().head<2>() - handle.head<2>();
+    if (n.dot(to_robot + base) < 0.0) n = -n;
+    return n;
+  }
+
+  // Arm joints for a world-frame grasp target; false (desired untouched) without a solution.
+  bool solve_arm(const Matrix4& target, State& desired) {
+    const Matrix4 t3 = robots::inverse_transform(world_arm_) * target;
+    if (robots::ik_nearest(model_.arm(), t3, q_, work_, result_) != robots::IkStatus::kOk)
+      return false;
+    for (int i = 0; i < 6; ++i) desired.at(c_arm_, i) = result_.q[i];
+    desired.set_updated(c_arm_);
+    return true;
+  }
+
+  // The base pose that puts `grasp` at the comfortable offset, facing along `facing` (unit).
+  void suggest_base(const Context& ctx, State& desired, const robots::Vector3& grasp,
+                    const Vector2& facing) {
+    if (!ctx.channel_due(c_platform_)) return;
+    const double psi = std::atan2(facing.y(), facing.x());
+    const Vector2 xy = grasp.head<2>() - rot_z(psi).topLeftCorner<2, 2>() * offset_.head<2>();
+    desired.at(c_platform_, 0) = xy.x();
+    desired.at(c_platform_, 1) = xy.y();
+    // The heading nearest the current one (no full turns).
+    const double th = estimator_.pose().z();
+    desired.at(c_platform_, 2) = th + std::remainder(psi - th, 2.0 * M_PI);
+    desired.set_updated(c_platform_);
+  }
+
+  robots::Vector3 wrist_force_world() const {
+    return tool_.topLeftCorner<3, 3>() * sim_.door_world()->wrist_force();
+  }
+
+  DoorWorld& world() { return *sim_.door_world(); }
+  const Matrix4& tool() const { return tool_; }
+
+ private:
+  struct Entry {
+    double t = -1.0;
+    Matrix4 tool = Matrix4::Identity();
+  };
+  SimInterface& sim_;
+  const robots::PlatformModel& model_;
+  robots::ArmData data_;
+  BaseEstimator estimator_;
+  int s_arm_ = -1, s_platform_ = -1, s_cmd_ = -1, c_arm_ = -1, c_platform_ = -1;
+  bool started_ = false;
+  std::uint64_t last_cycle_ = ~0ull;
+  double last_t_ = -1.0;
+  Vector6 q_ = Vector6::Zero();
+  Matrix4 world_arm_ = Matrix4::Identity();
+  Matrix4 tool_ = Matrix4::Identity();
+  robots::Vector3 offset_ = robots::Vector3::Zero();
+  std::array<Entry, 64> history_{};
+  std::size_t head_ = 0;
+  robots::IkSolutions work_;
+  robots::IkResult result_;
+};
+
+// Indices of the model variables a primitive exposes (-1: not in the program).
+int variable(const BindContext& b, const char* name) {
+  for (std::size_t v = 0; v < b.program.variables.size(); ++v) {
+    if (b.program.variables[v].name == name) return static_cast<int>(v);
+  }
+  return -1;
+}
+
+class Exposed {
+ public:
+  Exposed(const BindContext& b, std::initializer_list<const char*> names) : x_(b.model_state) {
+    for (const char* n : names) idx_.push_back(variable(b, n));
+  }
+  void set(std::size_t k, double v) {
+    if (idx_[k] >= 0) x_[static_cast<std::size_t>(idx_[k])] = v;
+  }
+
+ private:
+  std::span<double> x_;
+  std::vector<int> idx_;
+};
+
+[[noreturn]] void fault(const char* fmt, double a, double b = 0.0) {
+  char msg[256];
+  std::snprintf(msg, sizeof msg, fmt, a, b);
+  throw std::runtime_error(msg);
+}
+
+// Position-based visual servoing of the grasp point (shared by Visual_Servo and Grasp_Object).
+class Servo {
+ public:
+  void enter(DoorRobot& r) {
+    ref_ = r.tool();
+    lost_since_ = -1.0;
+  }
+  // Returns false while the handle is not visible.
+  bool cycle(DoorRobot& r, const Context& ctx, State& desired, double gain) {
+    if (!r.handle(ctx.t, handle_, leaf_, &error_, &sample_t_)) {
+      if (lost_since_ < 0.0) lost_since_ = ctx.t;
+      if (ctx.t - lost_since_ > 1.0)
+        fault("the handle is not visible to the camera (for %.1f s at t=%.2f s)",
+              ctx.t - lost_since_, ctx.t);
+      return false;
+    }
+    lost_since_ = -1.0;
+    robots::Vector3 v = gain * (handle_ - ref_.topRightCorner<3, 1>());
+    if (v.norm() > kServoSpeed) v *= kServoSpeed / v.norm();
+    ref_.topRightCorner<3, 1>() += v * ctx.dt;
+    r.solve_arm(ref_, desired);  // out of reach: hold, the base brings the handle closer
+    const Vector2 n = r.normal_towards_robot(leaf_, handle_);
+    r.suggest_base(ctx, desired, handle_, -n);
+    return true;
+  }
+  const robots::Vector3& error() const { return error_; }
+  double sample_t() const { return sample_t_; }
+
+ private:
+  Matrix4 ref_ = Matrix4::Identity();
+  robots::Vector3 handle_ = robots::Vector3::Zero(), error_ = robots::Vector3::Zero();
+  Vector2 leaf_ = Vector2::UnitX();
+  double lost_since_ = -1.0, sample_t_ = -1.0;
+};
+
+class VisualServo final : public runtime::Primitive {
+ public:
+  VisualServo(std::shared_ptr<DoorRobot> r, const BindContext& b)
+      : r_(std::move(r)), x_(b, {"ex", "ey", "ez"}),
+        gain_(b.param("Gain").number), tol_(b.param("Tolerance").number) {}
+  void enter(const Context& ctx) override {
+    r_->update(ctx);
+    r_->world().command_gripper(0.0);
+    servo_.enter(*r_);
+    fresh_ = false;
+  }
+  void desired_state(const Context& ctx, State& desired) override {
+    r_->update(ctx);
+    const double before = servo_.sample_t();
+    fresh_ = servo_.cycle(*r_, ctx, desired, gain_) && servo_.sample_t() != before;
+    for (int i = 0; i < 3; ++i) x_.set(static_cast<std::size_t>(i), servo_.error()[i]);
+  }
+  int jump(const Context& /*ctx*/) override {
+    const auto& e = servo_.error();
+    const bool in = std::abs(e.x()) <= tol_ && std::abs(e.y()) <= tol_ && std::abs(e.z()) <= tol_;
+    return fresh_ && in ? 0 : runtime::kNoEvent;
+  }
+
+ private:
+  std::shared_ptr<DoorRobot> r_;
+  Exposed x_;
+  double gain_, tol_;
+  Servo servo_;
+  bool fresh_ = false;
+};
+
+class GraspObject final : public runtime::Primitive {
+ public:
+  GraspObject(std::shared_ptr<DoorRobot> r, const BindContext& b)
+      : r_(std::move(r)), x_(b, {"g"}), rate_(b.param("Close_Rate").number) {}
+  void enter(const Context& ctx) override {
+    r_->update(ctx);
+    servo_.enter(*r_);
+    g_ = 0.0;
+    closed_at_ = -1.0;
+    had_grip_ = false;
+  }
+  void desired_state(const Context& ctx, State& desired) override {
+    r_->update(ctx);
+    if (!r_->world().grip()) servo_.cycle(*r_, ctx, desired, 2.0);  // stay on the handle
+    g_ = std::min(1.0, g_ + rate_ * ctx.dt);
+    if (g_ >= 1.0 && closed_at_ < 0.0) closed_at_ = ctx.t;
+    r_->world().command_gripper(g_);
+    x_.set(0, g_);
+  }
+  int jump(const Context& ctx) override {
+    const bool grip = r_->world().grip();
+    if (had_grip_ && !grip) return 1;  // Lost_Grip: it slipped
+    had_grip_ = had_grip_ || grip;
+    if (g_ >= 1.0 && grip) return 0;                                  // Got_Grip
+    if (closed_at_ >= 0.0 && ctx.t - closed_at_ > 0.3 && !grip) return 1;  // closed on nothing
+    return runtime::kNoEvent;
+  }
+
+ private:
+  std::shared_ptr<DoorRobot> r_;
+  Exposed x_;
+  double rate_;
+  Servo servo_;
+  double g_ = 0.0, closed_at_ = -1.0;
+  bool had_grip_ = false;
+};
+
+class FollowArc final : public runtime::Primitive {
+ public:
+  FollowArc(std::shared_ptr<DoorRobot> r, const BindContext& b)
+      : r_(std::move(r)), x_(b, {"phi"}), radius_(b.param("Radius").number),
+        angle_(b.param("Angle").number), speed_(b.param("Speed").number) {}
+
+  void enter(const Context& ctx) override {
+    r_->update(ctx);
+    entry_ = r_->tool();
+    const robots::Vector3 p0 = entry_.topRightCorner<3, 1>();
+    robots::Vector3 h;
+    if (!r_->handle(ctx.t, h, l0_))
+      fault("Follow_Arc: the camera does not see the door leaf at entry (t=%.2f s)", ctx.t);
+    n0_ = r_->normal_towards_robot(l0_, p0);
+    sigma_ = l0_.x() * n0_.y() - l0_.y() * n0_.x() > 0.0 ? 1.0 : -1.0;
+    hinge_ = p0.head<2>() - radius_ * l0_;
+    z_ = p0.z();
+    phi_ref_ = 0.0;
+    delta_ = 0.0;
+    phi_ = 0.0;
+    progress_t_ = ctx.t;
+    progress_phi_ = 0.0;
+    x_.set(0, 0.0);
+  }
+
+  void desired_state(const Context& ctx, State& desired) override {
+    r_->update(ctx);
+    if (!r_->world().grip())
+      fault("Follow_Arc: the handle slipped out of the gripper at t=%.2f s (door at %.1f deg)",
+            ctx.t, phi_ / kDeg);
+    robots::Vector3 h;
+    Vector2 l;
+    if (r_->handle(ctx.t, h, l)) {
+      phi_ = sigma_ * std::atan2(l0_.x() * l.y() - l0_.y() * l.x(), l0_.dot(l));
+    }
+    const robots::Vector3 f = r_->wrist_force_world();
+    // The reference angle: at Speed, slower near the goal, held while the force is too high.
+    double rate = 0.0;
+    if (phi_ < angle_ && f.norm() < kForceLimit) {
+      rate = speed_ * std::clamp((angle_ - phi_) / (10.0 * kDeg), 0.15, 1.0);
+      phi_ref_ += rate * ctx.dt;
+    }
+    if (phi_ > progress_phi_ + 0.5 * kDeg) {
+      progress_phi_ = phi_;
+      progress_t_ = ctx.t;
+    } else if (ctx.t - progress_t_ > 3.0) {
+      fault("Follow_Arc: the door does not open (no progress for 3 s; handle force %.0f N, door "
+            "at %.1f deg): locked?",
+            f.norm(), phi_ / kDeg);
+    }
+    const Vector2 u = std::cos(phi_ref_) * l0_ + std::sin(phi_ref_) * n0_;
+    delta_ = std::clamp(delta_ + ctx.dt * f.head<2>().dot(u) / kRadialDamping, -0.3 * radius_,
+                        0.3 * radius_);
+    const Vector2 p = hinge_ + (radius_ + delta_) * u;
+    Matrix4 target = entry_;
+    target.topLeftCorner<3, 3>() = rot_z(sigma_ * phi_ref_) * entry_.topLeftCorner<3, 3>();
+    target.topRightCorner<3, 1>() = robots::Vector3(p.x(), p.y(), z_);
+    if (!r_->solve_arm(target, desired))
+      fault("Follow_Arc: the arc point at %.1f deg is out of the arm's reach (t=%.2f s)",
+            phi_ref_ / kDeg, ctx.t);
+    // The base suggestion leads the reference by 1/gain of the automaton behavior's proportional
+    // controller, which would otherwise trail a moving target by rate/gain.
+    const double lead = phi_ref_ + rate / BehaviorParams{}.automaton_gain;
+    const Vector2 ul = std::cos(lead) * l0_ + std::sin(lead) * n0_;
+    const Vector2 nl = std::cos(lead) * n0_ - std::sin(lead) * l0_;
+    const Vector2 pl = hinge_ + (radius_ + delta_) * ul;
+    r_->suggest_base(ctx, desired, robots::Vector3(pl.x(), pl.y(), z_), -nl);
+    x_.set(0, phi_);
+  }
+
+  int jump(const Context& /*ctx*/) override { return phi_ >= angle_ ? 0 : runtime::kNoEvent; }
+
+ private:
+  std::shared_ptr<DoorRobot> r_;
+  Exposed x_;
+  double radius_, angle_, speed_;
+  Matrix4 entry_ = Matrix4::Identity();
+  Vector2 l0_ = Vector2::UnitX(), n0_ = Vector2::UnitY(), hinge_ = Vector2::Zero();
+  double sigma_ = 1.0, z_ = 0.0, phi_ref_ = 0.0, delta_ = 0.0, phi_ = 0.0;
+  double progress_t_ = 0.0, progress_phi_ = 0.0;
+};
+
+runtime::ParamSpec quantity(const char* name, ir::Dim dim) {
+  return {name, ir::ParamKind::Quantity, dim};
+}
+}  // namespace
+
+void register_door_primitives(runtime::PrimitiveRegistry& registry, SimInterface& sim) {
+  // One robot state per bound program: the factories share it through the first node's bind.
+  auto shared = std::make_shared<std::shared_ptr<DoorRobot>>();
+  auto robot = [shared, &sim](const BindContext& b) {
+    if (!*shared) *shared = std::make_shared<DoorRobot>(sim, b);
+    return *shared;
+  };
+  const ir::Dim per_s{{0, 0, -1, 0}};
+  runtime::PrimitiveSpec vs;
+  vs.type = "Visual_Servo";
+  vs.params = {{"Object", ir::ParamKind::Symbol, {}}, quantity("Gain", per_s),
+               quantity("Tolerance", ir::Dim::length())};
+  vs.events = {"End_Position"};
+  vs.make = [robot](const BindContext& b) -> std::unique_ptr<runtime::Primitive> {
+    return std::make_unique<VisualServo>(robot(b), b);
+  };
+  registry.add(std::move(vs));
+  runtime::PrimitiveSpec go;
+  go.type = "Grasp_Object";
+  go.params = {{"Object", ir::ParamKind::Symbol, {}}, quantity("Close_Rate", per_s)};
+  go.events = {"Got_Grip", "Lost_Grip"};
+  go.make = [robot](const BindContext& b) -> std::unique_ptr<runtime::Primitive> {
+    return std::make_unique<GraspObject>(robot(b), b);
+  };
+  registry.add(std::move(go));
+  runtime::PrimitiveSpec fa;
+  fa.type = "Follow_Arc";
+  fa.params = {quantity("Radius", ir::Dim::length()), quantity("Angle", ir::Dim::angle()),
+               quantity("Speed", ir::Dim{{0, 0, -1, 1}})};
+  fa.events = {"Ready"};
+  fa.make = [robot](const BindContext& b) -> std::unique_ptr<runtime::Primitive> {
+    return std::make_unique<FollowArc>(robot(b), b);
+  };
+  registry.add(std::move(fa));
+}
+
+}  // namespace mmca::sim

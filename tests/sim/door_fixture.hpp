@@ -1,0 +1,34 @@
+// The door sample on the simulated robot, for the door tests: compiles
+// examples/door_opening/door.mmca in-process, builds the sim with a world and the C++ door
+// primitives, runs the engine in simulated time and collects what the tests check.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mmca/runtime/engine.hpp"
+#include "mmca/sim/sim_interface.hpp"
+
+namespace mmca::sim::test {
+
+struct DoorRun {
+  runtime::RunResult result;
+  std::vector<std::string> path;  // nodes entered, in order, then "End"
+  double door_angle_deg = 0.0;
+  WorldStats stats;
+  int grip_losses = 0;
+  double max_radial_force = 0.0;
+  double base_travel_m = 0.0;
+  std::string final_node;
+};
+
+/// The source tree (MMCA_SOURCE_DIR).
+std::string source_dir();
+/// A world loaded from examples/door_opening/world.json, then edited by the caller.
+World default_world();
+/// Runs `spec_text` (default: door.mmca as shipped) on `world` for at most `duration_s`.
+DoorRun run_door(const World& world, const runtime::InterfaceOptions& sim_options = {},
+                 double duration_s = 40.0, const std::string& spec_file = "");
+
+}  // namespace mmca::sim::test
