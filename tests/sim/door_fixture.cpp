@@ -35,6 +35,7 @@ DoorRun run_door(const World& world, const runtime::InterfaceOptions& sim_option
     if (r.kind == runtime::TraceKind::Transition || r.kind == runtime::TraceKind::End) {
       const ir::Program& p = *engine.program(r.automaton, r.generation);
       out.path.push_back(r.kind == runtime::TraceKind::End ? "End" : p.node_name(r.target));
+      out.times.push_back(static_cast<double>(r.t_ns) * 1e-9);
     }
   });
   engine.add(program, {}, reg);

@@ -15,6 +15,7 @@ namespace mmca::sim::test {
 struct DoorRun {
   runtime::RunResult result;
   std::vector<std::string> path;  // nodes entered, in order, then "End"
+  std::vector<double> times;      // of each transition (path[i + 1])
   double door_angle_deg = 0.0;
   WorldStats stats;
   int grip_losses = 0;

@@ -21,6 +21,9 @@ void print(const char* what, const DoorRun& r) {
       what, path.c_str(), runtime::stop_reason_name(r.result.reason), r.result.t_end_s,
       r.door_angle_deg, r.stats.max_handle_force_n, r.max_radial_force, r.stats.min_clearance_m,
       r.stats.max_torque_ratio, r.stats.min_joint_margin_rad, r.base_travel_m);
+  std::printf("  max torque ratio at %.3f s (joint %d), max force at %.3f s\n",
+              r.stats.max_torque_t_s, r.stats.max_torque_joint + 1, r.stats.max_handle_force_t_s);
+  for (std::size_t i = 0; i < r.times.size(); ++i) std::printf("  %s at %.2f s\n", r.path[i + 1].c_str(), r.times[i]);
   if (r.result.fault) std::printf("  fault: %s\n", r.result.fault->message.c_str());
 }
 }  // namespace

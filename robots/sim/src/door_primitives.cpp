@@ -123,8 +123,8 @@ class DoorRobot {
 
   // The base pose that puts `grasp` at the comfortable offset, facing along `facing` (unit).
   void suggest_base(const Context& ctx, State& desired, const robots::Vector3& grasp,
-                    const Vector2& facing) {
-    if (!ctx.channel_due(c_platform_)) return;
+                    const Vector2& facing, bool now = false) {
+    if (!now && !ctx.channel_due(c_platform_)) return;
     const double psi = std::atan2(facing.y(), facing.x());
     const Vector2 xy = grasp.head<2>() - rot_z(psi).topLeftCorner<2, 2>() * offset_.head<2>();
     desired.at(c_platform_, 0) = xy.x();
@@ -335,7 +335,10 @@ class FollowArc final : public runtime::Primitive {
     // The reference angle: at Speed, slower near the goal, held while the force is too high.
     double rate = 0.0;
     if (phi_ < angle_ && f.norm() < kForceLimit) {
-      rate = speed_ * std::clamp((angle_ - phi_) / (10.0 * kDeg), 0.15, 1.0);
+      // Ramped up over the first second (the base starts with its acceleration limits), slowed
+      // within 10 degrees of the goal.
+      rate = speed_ * std::min(1.0, std::max(ctx.t_node, ctx.dt) / 1.0) *
+             std::clamp((angle_ - phi_) / (10.0 * kDeg), 0.15, 1.0);
       phi_ref_ += rate * ctx.dt;
     }
     if (phi_ > progress_phi_ + 0.5 * kDeg) {
@@ -362,7 +365,9 @@ class FollowArc final : public runtime::Primitive {
     const Vector2 ul = std::cos(lead) * l0_ + std::sin(lead) * n0_;
     const Vector2 nl = std::cos(lead) * n0_ - std::sin(lead) * l0_;
     const Vector2 pl = hinge_ + (radius_ + delta_) * ul;
-    r_->suggest_base(ctx, desired, robots::Vector3(pl.x(), pl.y(), z_), -nl);
+    // At the goal the last suggestion goes out at once, without the lead: the base then holds
+    // where the arm holds the handle.
+    r_->suggest_base(ctx, desired, robots::Vector3(pl.x(), pl.y(), z_), -nl, phi_ >= angle_);
     x_.set(0, phi_);
   }
 

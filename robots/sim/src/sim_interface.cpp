@@ -260,7 +260,11 @@ void SimInterface::servo_tick(double t_s) {
   bool saturated = false;
   for (int i = 0; i < 6; ++i) {
     const double ratio = std::abs(tau[i]) / config_.torque_limit_Nm[i];
-    wstats_.max_torque_ratio = std::max(wstats_.max_torque_ratio, ratio);
+    if (ratio > wstats_.max_torque_ratio) {
+      wstats_.max_torque_ratio = ratio;
+      wstats_.max_torque_t_s = t_s;
+      wstats_.max_torque_joint = i;
+    }
     saturated = saturated || ratio > 1.0;
     tau[i] = std::clamp(tau[i], -config_.torque_limit_Nm[i], config_.torque_limit_Nm[i]);
   }

@@ -45,7 +45,10 @@ void SimInterface::world_tick(double t_s, Vector6& tau) {
   tau += j.block<3, 6>(0, 3).transpose() * f;
 
   WorldStats& s = wstats_;
-  s.max_handle_force_n = door_->max_force();
+  if (door_->max_force() > s.max_handle_force_n) {
+    s.max_handle_force_n = door_->max_force();
+    s.max_handle_force_t_s = t_s;
+  }
   std::string* what = nullptr;
   const double clear =
       base_clearance(*config_.world, door_->angle(), pose_.head<2>(), config_.base.radius_m, what);

@@ -87,6 +87,9 @@ struct WorldStats {
   std::string min_clearance_what;
   double max_handle_force_n = 0.0;
   double max_torque_ratio = 0.0;  // max over joints and ticks of |servo torque| / limit
+  double max_torque_t_s = 0.0;
+  int max_torque_joint = -1;
+  double max_handle_force_t_s = 0.0;
   long torque_saturated_ticks = 0;
   double min_joint_margin_rad = std::numeric_limits<double>::infinity();  // to the nearest limit
   bool collided = false;
