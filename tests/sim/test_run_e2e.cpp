@@ -89,14 +89,14 @@ TEST_CASE("e2e: the predictor takes the delay out (translate and rotate)", "[e2e
   }
 }
 
-TEST_CASE("e2e: mmca run door.mmca runs the door sample to End", "[e2e]") {
-  const Result text = mmca("run examples/door_opening/door.mmca");
+TEST_CASE("e2e: mmca run door.mmca --world none runs the model primitives to End", "[e2e]") {
+  const Result text = mmca("run examples/door_opening/door.mmca --world none");
   REQUIRE(text.code == 0);
   CHECK(text.out.find("Approach -> Grasp  [End_Position]") != std::string::npos);
   CHECK(text.out.find("Pull -> End  [Ready]") != std::string::npos);
   // ex starts 0.3 m off: ln(0.3 / 0.005) / 2 s of servoing, 1 s of grasping, (pi/2) / 0.5 s of
   // pulling, each seen at the next 10 ms cycle.
-  const Result r = mmca("run examples/door_opening/door.mmca --init ex=0.3 --format json");
+  const Result r = mmca("run examples/door_opening/door.mmca --world none --init ex=0.3 --format json");
   REQUIRE(r.code == 0);
   const auto j = nlohmann::json::parse(r.out);
   CHECK(j["stop_reason"] == "all_ended");
@@ -114,13 +114,58 @@ TEST_CASE("e2e: mmca run door.mmca runs the door sample to End", "[e2e]") {
 }
 
 TEST_CASE("e2e: a sensor-driven event injected into the door run", "[e2e]") {
-  const Result r = mmca("run examples/door_opening/door.mmca --event Lost_Grip@0.5 --format json");
+  const Result r = mmca(
+      "run examples/door_opening/door.mmca --world none --event Lost_Grip@0.5 --format json");
   REQUIRE(r.code == 0);
   const auto tr = nlohmann::json::parse(r.out)["transitions"];
   REQUIRE(tr.size() == 5);
   CHECK(tr[1]["event"] == "Lost_Grip");
   CHECK(tr[1]["to"] == "Approach");
   CHECK(tr[1]["t"].get<double>() == Approx(0.51));
+}
+
+TEST_CASE("e2e: mmca run door.mmca opens the door of the default world", "[e2e][door]") {
+  const auto dir = scratch("door_world");
+  const auto csv = (dir / "t.csv").string();
+  const Result r = mmca("run examples/door_opening/door.mmca --format json --trace " + csv +
+                        " --plot " + dir.string());
+  REQUIRE(r.code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["final_node"] == "End");
+  REQUIRE(j["transitions"].size() == 3);
+  CHECK(j["transitions"][2]["event"] == "Ready");
+  const auto& w = j["world"];
+  CHECK(w["hinge"][0].get<double>() == Approx(2.0));
+  CHECK(w["door_angle_deg"].get<double>() == Approx(90.0).margin(2.0));
+  CHECK(w["max_handle_force_n"].get<double>() < 60.0);
+  CHECK(w["min_base_clearance_m"].get<double>() > 0.0);
+  CHECK(w["collision"] == false);
+  CHECK(w["max_torque_ratio"].get<double>() < 1.0);
+  std::ifstream in(csv);
+  std::string header;
+  std::getline(in, header);
+  for (const char* c : {"t,node,q1", "ee_x,ee_y,ee_z", "door_angle,gripper,handle_force",
+                        "automaton_vx", "avoid_obstacles_vx", "teleop_wz", "cmd_vx,cmd_vy,cmd_wz"})
+    CHECK(header.find(c) != std::string::npos);
+  CHECK(std::filesystem::exists(dir / "top.svg"));
+  CHECK(std::filesystem::exists(dir / "door.svg"));
+}
+
+TEST_CASE("e2e: a locked door ends in a fault, a bad world file is an error", "[e2e][door]") {
+  const auto dir = scratch("door_locked");
+  const auto err = (dir / "err.txt").string();
+  const Result locked =
+      mmca("run examples/door_opening/door.mmca --sim locked=1 --format json", err);
+  CHECK(locked.code == 3);
+  const auto j = nlohmann::json::parse(locked.out);
+  CHECK(j["fault"]["kind"] == "primitive_threw");
+  CHECK(j["fault"]["message"].get<std::string>().find("does not open") != std::string::npos);
+  CHECK(j["world"]["door_angle_deg"].get<double>() < 1.0);
+  const auto bad = (dir / "bad.json").string();
+  std::ofstream(bad) << "{\"door\": {\"leaf_width\": -1}}";
+  CHECK(mmca("run examples/door_opening/door.mmca --world " + bad, err).code == 1);
+  CHECK(mmca("run examples/door_opening/door.mmca --world " + (dir / "missing.json").string(), err)
+            .code == 2);
 }
 
 TEST_CASE("e2e: a stalled interface ends in the safe stop with exit status 3", "[e2e]") {

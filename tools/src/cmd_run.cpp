@@ -24,9 +24,12 @@
 #include <nlohmann/json.hpp>
 
 #include "mmca/runtime/session.hpp"
+#include "mmca/sim/door_primitives.hpp"
 #include "mmca/sim/register.hpp"
 #include "mmca/sim/run_setup.hpp"
+#include "mmca/sim/world_report.hpp"
 #include "mmca/tools/command.hpp"
+#include "mmca/tools/door_plot.hpp"
 #include "mmca/tools/frontend_options.hpp"
 #include "mmca/tools/run_plots.hpp"
 
@@ -44,6 +47,7 @@ struct RunOptions {
   sim::RunScenario scenario;
   std::string trace;
   std::string plot;
+  std::string world;  // --world FILE|none
   bool realtime = false;
   std::vector<std::string> init;
   std::vector<std::string> sim;
@@ -137,7 +141,9 @@ std::vector<std::string> write_outputs(const RunOptions& opts, const runtime::Se
   const runtime::TraceTable& trace = session.trace();
   if (!opts.trace.empty()) {
     std::ostringstream csv;
-    runtime::write_csv(csv, trace, sim::trace_csv_columns(trace, dev),
+    auto columns = sim::trace_csv_columns(trace, dev);
+    for (auto& c : sim::world_csv_columns(trace)) columns.push_back(std::move(c));
+    runtime::write_csv(csv, trace, columns,
                        [&](const runtime::TraceRecord& r) { return session.node_name(r); });
     write_file_atomically(opts.trace, csv.str());
     written.push_back(opts.trace);
@@ -156,6 +162,15 @@ std::vector<std::string> write_outputs(const RunOptions& opts, const runtime::Se
         << fmt(dev.peak_mm, 1) << " mm";
   for (auto& f : write_run_plots(opts.plot, trace, dev, title.str(), sc.scenario == "rotate"))
     written.push_back(std::move(f));
+  if (const auto* s = dynamic_cast<const sim::SimInterface*>(
+          &const_cast<runtime::Session&>(session).interface());
+      s != nullptr && s->config().world) {
+    const std::string t = std::filesystem::path(opts.front.spec).filename().string() +
+                          " in " + std::filesystem::path(s->config().world->source).filename().string();
+    for (auto& f : write_door_plots(opts.plot, trace, *s->config().world,
+                                    s->config().base.radius_m, t))
+      written.push_back(std::move(f));
+  }
   return written;
 }
 
@@ -173,6 +188,33 @@ struct RunSummary {
   int warnings;
   const std::vector<std::string>& written;
 };
+
+const sim::SimInterface* world_sim(runtime::Session& session) {
+  const auto* s = dynamic_cast<const sim::SimInterface*>(&session.interface());
+  return s != nullptr && s->door_world() != nullptr ? s : nullptr;
+}
+
+/// The world summary (null without a world): ground truth over the run.
+nlohmann::json world_json(runtime::Session& session) {
+  const sim::SimInterface* s = world_sim(session);
+  if (s == nullptr) return nullptr;
+  const sim::DoorWorld& d = *s->door_world();
+  const sim::WorldStats& w = s->world_stats();
+  return {{"file", s->config().world->source},
+          {"hinge", {d.world().door.hinge.x(), d.world().door.hinge.y()}},
+          {"door_angle_deg", d.angle() * 180.0 / M_PI},
+          {"latched", d.latched()},
+          {"grip", d.grip()},
+          {"max_handle_force_n", w.max_handle_force_n},
+          {"max_handle_force_t_s", w.max_handle_force_t_s},
+          {"min_base_clearance_m", w.min_clearance_m},
+          {"min_base_clearance_t_s", w.min_clearance_t_s},
+          {"collision", w.collided},
+          {"max_torque_ratio", w.max_torque_ratio},
+          {"torque_saturated_ticks", w.torque_saturated_ticks},
+          {"min_joint_margin_rad", w.min_joint_margin_rad},
+          {"grip_losses", d.grip_losses()}};
+}
 
 void print_json_summary(const RunSummary& s) {
   runtime::Engine& engine = s.session.engine();
@@ -231,6 +273,7 @@ void print_json_summary(const RunSummary& s) {
                      {"memory_locked", rt.memory_locked},
                      {"note", rt.note}};
   }
+  j["world"] = world_json(s.session);
   j["warnings"] = s.warnings;
   j["written"] = s.written;
   j["trace_dropped"] = engine.trace_dropped() + s.session.trace().dropped();
@@ -256,6 +299,14 @@ void print_text_summary(const RunSummary& s) {
               << " mm (at t=" << fmt(s.dev.peak_t_s, 2) << " s), RMS " << fmt(s.dev.rms_mm, 2)
               << " mm\n";
   }
+  if (const sim::SimInterface* w = world_sim(s.session)) {
+    const auto& ws = w->world_stats();
+    std::cout << "world: door at " << fmt(w->door_world()->angle() * 180.0 / M_PI, 2)
+              << " deg, max handle force " << fmt(ws.max_handle_force_n, 1)
+              << " N, min base clearance " << fmt(ws.min_clearance_m, 3) << " m"
+              << (ws.collided ? " (COLLISION)" : "") << ", max torque " << fmt(100.0 * ws.max_torque_ratio, 0)
+              << " % of the limit, min joint margin " << fmt(ws.min_joint_margin_rad, 3) << " rad\n";
+  }
   for (const auto& f : s.written) std::cout << "wrote " << f << "\n";
 }
 
@@ -273,9 +324,27 @@ int run(const RunOptions& opts) {
   runtime::SessionOptions so;
   if (!session_options(opts, so)) return kExitUsage;
   sim::register_sim(runtime::global_primitives(), runtime::global_interfaces());
+  // A world (--world, or world.json beside the spec): the door world, the behavior-based base
+  // and the C++ door primitives, from registries of this run.
+  std::unique_ptr<sim::WorldRegistries> world;
+  const std::string world_path =
+      opts.backend == "sim" ? sim::world_path_for(opts.front.spec, opts.world) : std::string();
+  if (!world_path.empty()) {
+    try {
+      (void)sim::load_world(world_path);
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "mmca run: error: " << e.what() << "\n";
+      std::error_code ec;
+      return std::filesystem::is_regular_file(world_path, ec) ? kExitErrors : kExitUsage;
+    }
+    so.interface_options["world"] = world_path;
+    world = sim::make_world_registries();
+  }
   std::unique_ptr<runtime::Session> session;
   try {
-    session = std::make_unique<runtime::Session>(program, so);
+    session = world ? std::make_unique<runtime::Session>(program, so, world->interfaces,
+                                                         world->primitives)
+                    : std::make_unique<runtime::Session>(program, so);
   } catch (const runtime::BindError& e) {
     std::cerr << "mmca run: error: " << e.what() << "\n";
     return kExitErrors;
@@ -346,6 +415,10 @@ CommandAction setup(CLI::App& app) {
   app.add_option("--trace", opts->trace, "write a CSV row per cycle")->type_name("FILE");
   app.add_option("--plot", opts->plot, "write SVG plots (base.svg, ee.svg, figure.svg) into DIR")
       ->type_name("DIR");
+  app.add_option("--world", opts->world,
+                 "a JSON world file (the door world; default: world.json beside the spec), or "
+                 "none")
+      ->type_name("FILE|none");
   app.add_flag("--realtime", opts->realtime,
                "run against the wall clock (absolute-deadline sleeps, SCHED_FIFO when permitted)");
   app.add_option("--init", opts->init, "initial value of a model variable, SI (repeatable)")

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <stdexcept>
 
 #include "mmca/robots/ik.hpp"
@@ -389,11 +390,46 @@ runtime::ParamSpec quantity(const char* name, ir::Dim dim) {
 }  // namespace
 
 void register_door_primitives(runtime::PrimitiveRegistry& registry, SimInterface& sim) {
-  // One robot state per bound program: the factories share it through the first node's bind.
-  auto shared = std::make_shared<std::shared_ptr<DoorRobot>>();
-  auto robot = [shared, &sim](const BindContext& b) {
-    if (!*shared) *shared = std::make_shared<DoorRobot>(sim, b);
-    return *shared;
+  register_door_primitives(registry, [&sim] { return &sim; });
+}
+
+std::unique_ptr<WorldRegistries> make_world_registries() {
+  auto r = std::make_unique<WorldRegistries>();
+  auto slot = r->created;
+  r->interfaces.add("Puma560_XR4000", "sim", [slot](const runtime::InterfaceOptions& options) {
+    auto sim = std::make_unique<SimInterface>(sim_config_from_options(options));
+    *slot = sim.get();
+    return sim;
+  });
+  r->primitives.add(stay_spec());
+  register_door_primitives(r->primitives, [slot] { return *slot; });
+  return r;
+}
+
+std::string world_path_for(const std::string& spec, const std::string& option) {
+  if (option == "none") return "";
+  if (!option.empty()) return option;
+  const auto beside = std::filesystem::path(spec).parent_path() / "world.json";
+  std::error_code ec;
+  return std::filesystem::is_regular_file(beside, ec) ? beside.string() : std::string();
+}
+
+void register_door_primitives(runtime::PrimitiveRegistry& registry,
+                              std::function<SimInterface*()> sim) {
+  // One robot state per interface: the factories share it across the nodes of a program.
+  struct Shared {
+    SimInterface* sim = nullptr;
+    std::shared_ptr<DoorRobot> robot;
+  };
+  auto shared = std::make_shared<Shared>();
+  auto robot = [shared, sim](const BindContext& b) {
+    SimInterface* s = sim();
+    if (s == nullptr) throw runtime::BindError("the door primitives need the simulated interface");
+    if (!shared->robot || shared->sim != s) {
+      shared->robot = std::make_shared<DoorRobot>(*s, b);
+      shared->sim = s;
+    }
+    return shared->robot;
   };
   const ir::Dim per_s{{0, 0, -1, 0}};
   runtime::PrimitiveSpec vs;

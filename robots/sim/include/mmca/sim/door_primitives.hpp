@@ -27,6 +27,10 @@
 //     handle slipped out of the fingers; no progress for 3 s (a locked door).
 #pragma once
 
+#include <functional>
+#include <memory>
+#include <string>
+
 #include "mmca/runtime/registry.hpp"
 #include "mmca/sim/sim_interface.hpp"
 
@@ -36,5 +40,22 @@ namespace mmca::sim {
 /// and outlive the registry's use) into `registry`, replacing nothing: throws
 /// std::invalid_argument if a type is already registered there.
 void register_door_primitives(runtime::PrimitiveRegistry& registry, SimInterface& sim);
+/// The same, bound to whatever `sim()` returns when a program is bound (the interface a
+/// registry's factory created last; null is a BindError).
+void register_door_primitives(runtime::PrimitiveRegistry& registry,
+                              std::function<SimInterface*()> sim);
+
+/// Registries for a run in a world: the simulated interface (its factory remembers the
+/// instance), Stay, and the door primitives bound to that instance.
+struct WorldRegistries {
+  runtime::PrimitiveRegistry primitives;
+  runtime::InterfaceRegistry interfaces;
+  std::shared_ptr<SimInterface*> created = std::make_shared<SimInterface*>(nullptr);
+};
+std::unique_ptr<WorldRegistries> make_world_registries();
+
+/// The world file of a run: `option` ("none": no world) if given, else world.json beside the
+/// spec if there is one, else "".
+std::string world_path_for(const std::string& spec, const std::string& option);
 
 }  // namespace mmca::sim
