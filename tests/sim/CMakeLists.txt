@@ -8,6 +8,8 @@ mmca_add_test_suite(sim_tests
     alloc_counter.cpp
     door_fixture.cpp
     test_door.cpp
+    test_world.cpp
+    test_behavior.cpp
   LIBS mmca::sim mmca::runtime mmca::robots mmca::compiler nlohmann_json::nlohmann_json)
 if(TARGET mmca)
   add_dependencies(sim_tests mmca)

@@ -4,6 +4,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
 
 #include "door_fixture.hpp"
 
@@ -41,4 +44,59 @@ TEST_CASE("door: the shipped spec opens the door to 90 degrees", "[door]") {
   CHECK(r.stats.min_joint_margin_rad > 0.0);
   CHECK(r.stats.max_handle_force_n < 60.0);
   CHECK(r.base_travel_m > 0.5);  // the base moved
+}
+
+namespace {
+// door.mmca with another radius estimate, in a directory of its own.
+std::string spec_with_radius(const std::string& radius) {
+  char tmpl[] = "/tmp/mmca_door_XXXXXX";
+  const char* dir = mkdtemp(tmpl);
+  REQUIRE(dir != nullptr);
+  std::ifstream in(source_dir() + "/examples/door_opening/door.mmca");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string s = text.str();
+  const auto at = s.find("Radius = 0.8;");
+  REQUIRE(at != std::string::npos);
+  s.replace(at, 13, "Radius = " + radius + ";");
+  const std::string path = std::string(dir) + "/door.mmca";
+  std::ofstream(path) << s;
+  return path;
+}
+}  // namespace
+
+TEST_CASE("door: a radius estimate 10 % off still opens the door with bounded force",
+          "[door]") {
+  for (const char* radius : {"0.88", "0.72"}) {
+    const DoorRun r = run_door(default_world(), {}, 40.0, spec_with_radius(radius));
+    print(radius, r);
+    REQUIRE_FALSE(r.result.fault);
+    CHECK(r.path.back() == "End");
+    CHECK(std::abs(r.door_angle_deg - 90.0) <= 2.0);
+    CHECK(r.stats.max_handle_force_n < 60.0);
+    CHECK_FALSE(r.stats.collided);
+    CHECK(r.grip_losses == 0);
+  }
+}
+
+TEST_CASE("door: with camera noise the door still opens", "[door]") {
+  const DoorRun r =
+      run_door(default_world(), {{"camera_noise", "0.002"}, {"camera_noise_rad", "0.005"}});
+  print("camera noise 2 mm / 5 mrad", r);
+  REQUIRE_FALSE(r.result.fault);
+  CHECK(r.path == std::vector<std::string>{"Approach", "Grasp", "Pull", "End"});
+  CHECK(std::abs(r.door_angle_deg - 90.0) <= 2.0);
+  CHECK(r.stats.max_handle_force_n < 60.0);
+  CHECK_FALSE(r.stats.collided);
+}
+
+TEST_CASE("door: a locked door is a fault, never a success", "[door]") {
+  World w = default_world();
+  w.door.locked = true;
+  const DoorRun r = run_door(w);
+  print("locked", r);
+  REQUIRE(r.result.fault);
+  CHECK(r.result.fault->message.find("does not open") != std::string::npos);
+  CHECK(r.path.back() == "Pull");
+  CHECK(r.door_angle_deg == 0.0);
 }
