@@ -94,7 +94,8 @@ const Eigen::Vector3d& Arbiter::tick(double t_s) {
     if (!s.active) continue;
     if (config_.kind == ArbiterKind::Sum) {
       sum += weights_[i].gain * s.twist;
-    } else if (winner_ < 0 || weights_[i].priority > weights_[static_cast<std::size_t>(winner_)].priority) {
+    } else if (winner_ < 0 ||
+               weights_[i].priority > weights_[static_cast<std::size_t>(winner_)].priority) {
       winner_ = static_cast<int>(i);
     }
   }

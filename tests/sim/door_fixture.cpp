@@ -9,9 +9,13 @@
 
 namespace mmca::sim::test {
 
-std::string source_dir() { return MMCA_SOURCE_DIR; }
+std::string source_dir() {
+  return MMCA_SOURCE_DIR;
+}
 
-World default_world() { return load_world(source_dir() + "/examples/door_opening/world.json"); }
+World default_world() {
+  return load_world(source_dir() + "/examples/door_opening/world.json");
+}
 
 DoorRun run_door(const World& world, const runtime::InterfaceOptions& sim_options,
                  double duration_s, const std::string& spec_file) {

@@ -72,9 +72,8 @@ TEST_CASE("arbiter: configuration from JSON, errors name the key", "[behavior]")
   CHECK(c.weights.at("teleop").priority == 3);
   CHECK_THROWS_WITH(runtime::parse_arbiter_config(R"({"arbiter": "vote"})", "x"),
                     "x: arbiter: expected \"sum\" or \"priority\"");
-  CHECK_THROWS_WITH(
-      runtime::parse_arbiter_config(R"({"behaviors": {"a": {"gain": -1}}})", "x"),
-      "x: behaviors.a.gain: expected a finite number >= 0");
+  CHECK_THROWS_WITH(runtime::parse_arbiter_config(R"({"behaviors": {"a": {"gain": -1}}})", "x"),
+                    "x: behaviors.a.gain: expected a finite number >= 0");
 }
 
 TEST_CASE("avoid_obstacles: Arkin's ramp by hand", "[behavior]") {

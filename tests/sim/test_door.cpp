@@ -26,7 +26,8 @@ void print(const char* what, const DoorRun& r) {
       r.stats.max_torque_ratio, r.stats.min_joint_margin_rad, r.base_travel_m);
   std::printf("  max torque ratio at %.3f s (joint %d), max force at %.3f s\n",
               r.stats.max_torque_t_s, r.stats.max_torque_joint + 1, r.stats.max_handle_force_t_s);
-  for (std::size_t i = 0; i < r.times.size(); ++i) std::printf("  %s at %.2f s\n", r.path[i + 1].c_str(), r.times[i]);
+  for (std::size_t i = 0; i < r.times.size(); ++i)
+    std::printf("  %s at %.2f s\n", r.path[i + 1].c_str(), r.times[i]);
   if (r.result.fault) std::printf("  fault: %s\n", r.result.fault->message.c_str());
 }
 }  // namespace
@@ -65,8 +66,7 @@ std::string spec_with_radius(const std::string& radius) {
 }
 }  // namespace
 
-TEST_CASE("door: a radius estimate 10 % off still opens the door with bounded force",
-          "[door]") {
+TEST_CASE("door: a radius estimate 10 % off still opens the door with bounded force", "[door]") {
   for (const char* radius : {"0.88", "0.72"}) {
     const DoorRun r = run_door(default_world(), {}, 40.0, spec_with_radius(radius));
     print(radius, r);

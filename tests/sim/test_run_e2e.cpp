@@ -96,7 +96,8 @@ TEST_CASE("e2e: mmca run door.mmca --world none runs the model primitives to End
   CHECK(text.out.find("Pull -> End  [Ready]") != std::string::npos);
   // ex starts 0.3 m off: ln(0.3 / 0.005) / 2 s of servoing, 1 s of grasping, (pi/2) / 0.5 s of
   // pulling, each seen at the next 10 ms cycle.
-  const Result r = mmca("run examples/door_opening/door.mmca --world none --init ex=0.3 --format json");
+  const Result r =
+      mmca("run examples/door_opening/door.mmca --world none --init ex=0.3 --format json");
   REQUIRE(r.code == 0);
   const auto j = nlohmann::json::parse(r.out);
   CHECK(j["stop_reason"] == "all_ended");
@@ -114,8 +115,8 @@ TEST_CASE("e2e: mmca run door.mmca --world none runs the model primitives to End
 }
 
 TEST_CASE("e2e: a sensor-driven event injected into the door run", "[e2e]") {
-  const Result r = mmca(
-      "run examples/door_opening/door.mmca --world none --event Lost_Grip@0.5 --format json");
+  const Result r =
+      mmca("run examples/door_opening/door.mmca --world none --event Lost_Grip@0.5 --format json");
   REQUIRE(r.code == 0);
   const auto tr = nlohmann::json::parse(r.out)["transitions"];
   REQUIRE(tr.size() == 5);

@@ -12,7 +12,9 @@ using mmca::robots::Matrix3;
 using mmca::robots::Vector3;
 
 namespace {
-Polygon2 unit_square() { return {"square", {{0, 0}, {1, 0}, {1, 1}, {0, 1}}}; }
+Polygon2 unit_square() {
+  return {"square", {{0, 0}, {1, 0}, {1, 1}, {0, 1}}};
+}
 }  // namespace
 
 TEST_CASE("world: distances to a polygon and a disk test, by hand", "[world]") {
@@ -80,7 +82,8 @@ DoorWorld grasped(const World& w) {
   DoorWorld d(w, DoorWorldOptions{});
   d.command_gripper(1.0);
   const Vector3 h = d.handle();
-  for (int k = 0; k < 1000 && !d.grip(); ++k) d.step(1e-3 * (k + 1), 1e-3, h, Vector3::Zero(), Matrix3::Identity());
+  for (int k = 0; k < 1000 && !d.grip(); ++k)
+    d.step(1e-3 * (k + 1), 1e-3, h, Vector3::Zero(), Matrix3::Identity());
   REQUIRE(d.grip());
   return d;
 }

@@ -165,10 +165,10 @@ std::vector<std::string> write_outputs(const RunOptions& opts, const runtime::Se
   if (const auto* s = dynamic_cast<const sim::SimInterface*>(
           &const_cast<runtime::Session&>(session).interface());
       s != nullptr && s->config().world) {
-    const std::string t = std::filesystem::path(opts.front.spec).filename().string() +
-                          " in " + std::filesystem::path(s->config().world->source).filename().string();
-    for (auto& f : write_door_plots(opts.plot, trace, *s->config().world,
-                                    s->config().base.radius_m, t))
+    const std::string t = std::filesystem::path(opts.front.spec).filename().string() + " in " +
+                          std::filesystem::path(s->config().world->source).filename().string();
+    for (auto& f :
+         write_door_plots(opts.plot, trace, *s->config().world, s->config().base.radius_m, t))
       written.push_back(std::move(f));
   }
   return written;
@@ -304,8 +304,9 @@ void print_text_summary(const RunSummary& s) {
     std::cout << "world: door at " << fmt(w->door_world()->angle() * 180.0 / M_PI, 2)
               << " deg, max handle force " << fmt(ws.max_handle_force_n, 1)
               << " N, min base clearance " << fmt(ws.min_clearance_m, 3) << " m"
-              << (ws.collided ? " (COLLISION)" : "") << ", max torque " << fmt(100.0 * ws.max_torque_ratio, 0)
-              << " % of the limit, min joint margin " << fmt(ws.min_joint_margin_rad, 3) << " rad\n";
+              << (ws.collided ? " (COLLISION)" : "") << ", max torque "
+              << fmt(100.0 * ws.max_torque_ratio, 0) << " % of the limit, min joint margin "
+              << fmt(ws.min_joint_margin_rad, 3) << " rad\n";
   }
   for (const auto& f : s.written) std::cout << "wrote " << f << "\n";
 }

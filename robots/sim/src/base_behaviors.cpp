@@ -49,7 +49,8 @@ class AvoidObstacles final : public runtime::Behavior {
     Vector2 v;
     Suggestion s;
     s.active = avoid_repulsion(w_, s_.door_angle(), pose.head<2>(), r_, p_, v);
-    if (s.active) s.twist = robots::Xr4000Model::world_to_base_velocity(pose, Vector3(v.x(), v.y(), 0.0));
+    if (s.active)
+      s.twist = robots::Xr4000Model::world_to_base_velocity(pose, Vector3(v.x(), v.y(), 0.0));
     return s;
   }
 

@@ -34,16 +34,17 @@ Matrix3 rot_z(double a) {
 // What the three primitives share: estimator, tool pose history, IK, the base suggestion.
 class DoorRobot {
  public:
-  DoorRobot(SimInterface& sim, const BindContext& b) : sim_(sim), model_(default_platform_model()),
-        data_(model_.arm()) {
+  DoorRobot(SimInterface& sim, const BindContext& b)
+      : sim_(sim), model_(default_platform_model()), data_(model_.arm()) {
     s_arm_ = runtime::find_channel(b.sensor_channels, "arm");
     s_platform_ = runtime::find_channel(b.sensor_channels, "platform");
     s_cmd_ = runtime::find_channel(b.sensor_channels, "base_cmd");
     c_arm_ = runtime::find_channel(b.command_channels, "arm");
     c_platform_ = runtime::find_channel(b.command_channels, "platform");
     if (s_arm_ < 0 || s_platform_ < 0 || s_cmd_ < 0 || c_arm_ < 0 || c_platform_ < 0)
-      throw runtime::BindError("the door primitives need the sim's arm, platform and base_cmd "
-                               "sensor channels and the arm and platform command channels");
+      throw runtime::BindError(
+          "the door primitives need the sim's arm, platform and base_cmd "
+          "sensor channels and the arm and platform command channels");
     if (sim.door_world() == nullptr)
       throw runtime::BindError("the door primitives need a world (mmca run --world FILE)");
     EstimatorConfig e;
@@ -232,8 +233,10 @@ class Servo {
 class VisualServo final : public runtime::Primitive {
  public:
   VisualServo(std::shared_ptr<DoorRobot> r, const BindContext& b)
-      : r_(std::move(r)), x_(b, {"ex", "ey", "ez"}),
-        gain_(b.param("Gain").number), tol_(b.param("Tolerance").number) {}
+      : r_(std::move(r)),
+        x_(b, {"ex", "ey", "ez"}),
+        gain_(b.param("Gain").number),
+        tol_(b.param("Tolerance").number) {}
   void enter(const Context& ctx) override {
     r_->update(ctx);
     r_->world().command_gripper(0.0);
@@ -283,7 +286,7 @@ class GraspObject final : public runtime::Primitive {
     const bool grip = r_->world().grip();
     if (had_grip_ && !grip) return 1;  // Lost_Grip: it slipped
     had_grip_ = had_grip_ || grip;
-    if (g_ >= 1.0 && grip) return 0;                                  // Got_Grip
+    if (g_ >= 1.0 && grip) return 0;                                       // Got_Grip
     if (closed_at_ >= 0.0 && ctx.t - closed_at_ > 0.3 && !grip) return 1;  // closed on nothing
     return runtime::kNoEvent;
   }
@@ -300,8 +303,11 @@ class GraspObject final : public runtime::Primitive {
 class FollowArc final : public runtime::Primitive {
  public:
   FollowArc(std::shared_ptr<DoorRobot> r, const BindContext& b)
-      : r_(std::move(r)), x_(b, {"phi"}), radius_(b.param("Radius").number),
-        angle_(b.param("Angle").number), speed_(b.param("Speed").number) {}
+      : r_(std::move(r)),
+        x_(b, {"phi"}),
+        radius_(b.param("Radius").number),
+        angle_(b.param("Angle").number),
+        speed_(b.param("Speed").number) {}
 
   void enter(const Context& ctx) override {
     r_->update(ctx);
@@ -346,9 +352,10 @@ class FollowArc final : public runtime::Primitive {
       progress_phi_ = phi_;
       progress_t_ = ctx.t;
     } else if (ctx.t - progress_t_ > 3.0) {
-      fault("Follow_Arc: the door does not open (no progress for 3 s; handle force %.0f N, door "
-            "at %.1f deg): locked?",
-            f.norm(), phi_ / kDeg);
+      fault(
+          "Follow_Arc: the door does not open (no progress for 3 s; handle force %.0f N, door "
+          "at %.1f deg): locked?",
+          f.norm(), phi_ / kDeg);
     }
     const Vector2 u = std::cos(phi_ref_) * l0_ + std::sin(phi_ref_) * n0_;
     delta_ = std::clamp(delta_ + ctx.dt * f.head<2>().dot(u) / kRadialDamping, -0.3 * radius_,
@@ -434,7 +441,8 @@ void register_door_primitives(runtime::PrimitiveRegistry& registry,
   const ir::Dim per_s{{0, 0, -1, 0}};
   runtime::PrimitiveSpec vs;
   vs.type = "Visual_Servo";
-  vs.params = {{"Object", ir::ParamKind::Symbol, {}}, quantity("Gain", per_s),
+  vs.params = {{"Object", ir::ParamKind::Symbol, {}},
+               quantity("Gain", per_s),
                quantity("Tolerance", ir::Dim::length())};
   vs.events = {"End_Position"};
   vs.make = [robot](const BindContext& b) -> std::unique_ptr<runtime::Primitive> {

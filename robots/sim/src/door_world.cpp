@@ -18,9 +18,8 @@ DoorWorld::DoorWorld(World world, DoorWorldOptions options)
       !(options_.gripper_close_rate > 0.0)) {
     throw std::invalid_argument("door world: invalid grasp, gripper or camera options");
   }
-  ring_.resize(static_cast<std::size_t>(
-                   std::ceil(options_.camera_latency_s * options_.camera_rate_hz)) +
-               4);
+  ring_.resize(
+      static_cast<std::size_t>(std::ceil(options_.camera_latency_s * options_.camera_rate_hz)) + 4);
 }
 
 const Vector3& DoorWorld::step(double t_s, double h, const Vector3& grasp_p, const Vector3& grasp_v,
@@ -48,7 +47,8 @@ const Vector3& DoorWorld::step(double t_s, double h, const Vector3& grasp_p, con
   if (held_ && gripper_cmd_ < 0.5) held_ = false;  // opened
 
   force_.setZero();
-  if (held_) force_ = options_.grasp_stiffness * (ph - grasp_p) + options_.grasp_damping * (vh - grasp_v);
+  if (held_)
+    force_ = options_.grasp_stiffness * (ph - grasp_p) + options_.grasp_damping * (vh - grasp_v);
   const double f = force_.norm();
   if (held_ && f > options_.pull_out_force) {
     held_ = false;  // pulled out of the fingers

@@ -16,7 +16,8 @@ const Vector9& null_space_rates(const robots::PlatformModel& model, robots::Plat
 Vector6 pose_error(const Matrix4& target, const Matrix4& current) {
   Vector6 e;
   e.head<3>() = target.topRightCorner<3, 1>() - current.topRightCorner<3, 1>();
-  const robots::Matrix3 r = target.topLeftCorner<3, 3>() * current.topLeftCorner<3, 3>().transpose();
+  const robots::Matrix3 r =
+      target.topLeftCorner<3, 3>() * current.topLeftCorner<3, 3>().transpose();
   const Eigen::AngleAxisd aa(r);
   e.tail<3>() = aa.angle() * aa.axis();
   return e;

@@ -29,7 +29,9 @@ void SimInterface::setup_world() {
   }
 }
 
-void SimInterface::base_tick(double t_s) { arbiter_->tick(t_s); }
+void SimInterface::base_tick(double t_s) {
+  arbiter_->tick(t_s);
+}
 
 void SimInterface::world_tick(double t_s, Vector6& tau) {
   // The grasp point, its velocity (9-DOF Jacobian times the coordinate rates) and the tool's

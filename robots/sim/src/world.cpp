@@ -24,7 +24,9 @@ using Segment = K::Segment_2;
 using Json = nlohmann::json;
 constexpr double kDeg = M_PI / 180.0;
 
-Point pt(const Vector2& v) { return {v.x(), v.y()}; }
+Point pt(const Vector2& v) {
+  return {v.x(), v.y()};
+}
 
 CGAL::Polygon_2<K> to_cgal(const Polygon2& p) {
   CGAL::Polygon_2<K> out;
@@ -77,8 +79,8 @@ std::vector<double> numbers(const Json& j, const std::string& source, const std:
 void parse_door(const Json& d, const std::string& src, DoorParams& door) {
   known_keys(d, src, "door",
              {"hinge", "closed_heading_deg", "opening", "leaf_width", "leaf_thickness",
-              "handle_along", "handle_offset", "handle_height", "inertia", "damping",
-              "latch_force", "locked", "max_angle_deg"});
+              "handle_along", "handle_offset", "handle_height", "inertia", "damping", "latch_force",
+              "locked", "max_angle_deg"});
   auto get = [&](const char* k, double& out) {
     if (d.contains(k)) out = number(d[k], src, std::string("door.") + k);
   };
@@ -142,8 +144,8 @@ World parse_world(const std::string& text, const std::string& source) {
       if (!o.contains("polygon") || !o["polygon"].is_array() || o["polygon"].size() < 3)
         fail(source, where + ".polygon", "expected an array of at least 3 [x, y] points");
       for (std::size_t k = 0; k < o["polygon"].size(); ++k) {
-        const auto v = numbers(o["polygon"][k], source,
-                               where + ".polygon[" + std::to_string(k) + "]", 2);
+        const auto v =
+            numbers(o["polygon"][k], source, where + ".polygon[" + std::to_string(k) + "]", 2);
         p.vertices.emplace_back(v[0], v[1]);
       }
       w.obstacles.push_back(std::move(p));
@@ -219,9 +221,8 @@ Vector2 leaf_normal(const DoorParams& door, double angle) {
 }
 
 Vector3 handle_position(const DoorParams& door, double angle) {
-  const Vector2 p =
-      door.hinge + door.handle_along * leaf_direction(door, angle) +
-      (0.5 * door.leaf_thickness + door.handle_offset) * leaf_normal(door, angle);
+  const Vector2 p = door.hinge + door.handle_along * leaf_direction(door, angle) +
+                    (0.5 * door.leaf_thickness + door.handle_offset) * leaf_normal(door, angle);
   return {p.x(), p.y(), door.handle_height};
 }
 
@@ -245,7 +246,8 @@ double signed_distance(const Polygon2& polygon, const Vector2& p) {
   for (std::size_t i = 0; i < n; ++i) v[i] = pt(polygon.vertices[i]);
   double best = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < n; ++i) {
-    best = std::min(best, CGAL::to_double(CGAL::squared_distance(pt(p), Segment(v[i], v[(i + 1) % n]))));
+    best = std::min(best,
+                    CGAL::to_double(CGAL::squared_distance(pt(p), Segment(v[i], v[(i + 1) % n]))));
   }
   const double d = std::sqrt(best);
   return CGAL::bounded_side_2(v, v + n, pt(p), K()) == CGAL::ON_BOUNDED_SIDE ? -d : d;

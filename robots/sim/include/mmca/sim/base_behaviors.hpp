@@ -27,19 +27,19 @@ class BaseSensing {
  public:
   virtual ~BaseSensing() = default;
   virtual const Vector3& base_pose() const = 0;  // world (x, y, theta)
-  virtual double door_angle() const = 0;          // the leaf the range sensor sees (rad)
+  virtual double door_angle() const = 0;         // the leaf the range sensor sees (rad)
   /// The automaton's platform pose command, if it has commanded one.
   virtual bool platform_target(Vector3& target) const = 0;
 };
 
 struct BehaviorParams {
-  double automaton_gain = 1.5;     // 1/s
+  double automaton_gain = 1.5;       // 1/s
   double automaton_max_speed = 0.6;  // m/s (and rad/s)
-  double influence_m = 0.30;       // clearance at which the repulsion starts
-  double safety_m = 0.05;          // clearance of full repulsion
-  double avoid_speed = 0.4;        // m/s at full repulsion
-  double goal_gain = 0.8;          // 1/s
-  double goal_max_speed = 0.3;     // m/s
+  double influence_m = 0.30;         // clearance at which the repulsion starts
+  double safety_m = 0.05;            // clearance of full repulsion
+  double avoid_speed = 0.4;          // m/s at full repulsion
+  double goal_gain = 0.8;            // 1/s
+  double goal_max_speed = 0.3;       // m/s
 };
 
 std::unique_ptr<runtime::Behavior> make_automaton_behavior(const BaseSensing& s,

@@ -97,8 +97,7 @@ class DoorWorld {
   int grip_losses() const { return grip_losses_; }
 
  private:
-  void camera_sample(double t_s, const robots::Vector3& grasp_p,
-                     const robots::Matrix3& world_tool);
+  void camera_sample(double t_s, const robots::Vector3& grasp_p, const robots::Matrix3& world_tool);
 
   World world_;
   DoorWorldOptions options_;

@@ -46,7 +46,7 @@ struct Polygon2 {
 struct World {
   std::string source;  // file it was loaded from ("" for a built one)
   DoorParams door;
-  std::vector<Polygon2> obstacles;  // walls and other obstacles
+  std::vector<Polygon2> obstacles;               // walls and other obstacles
   Vector3 robot_start = Vector3(0.6, 0.6, 0.0);  // x, y (m), heading (rad)
   bool has_q0 = false;
   robots::Vector6 q0 = robots::Vector6::Zero();  // arm start (rad), when given
