@@ -1,9 +1,8 @@
 // mmca graph SPEC -o OUT.svg|OUT.dot: the automaton drawn as in the seed paper's Figure 5 — each
 // node a box with its name, its type and the parameters the spec sets, the events on the edges,
-// an arrow into the initial node and End as the terminal (a double circle). The .dot text is
-// written here; SVG is laid out and rendered in-process with Graphviz (libgvc, layout "dot").
-#include <graphviz/cgraph.h>
-#include <graphviz/gvc.h>
+// an arrow into the initial node and End as the terminal (a double circle). The drawing is
+// mmca::report's (report/include/mmca/report/graph.hpp), shared with `mmca report` and the live
+// view; SVG is laid out and rendered in-process with Graphviz (libgvc, layout "dot").
 #include <CLI/CLI.hpp>
 
 #include <filesystem>
@@ -11,124 +10,12 @@
 #include <memory>
 #include <sstream>
 
+#include "mmca/report/graph.hpp"
 #include "mmca/tools/command.hpp"
 #include "mmca/tools/frontend_options.hpp"
 
 namespace mmca::tools {
 namespace {
-
-// Text for a Graphviz HTML-like label.
-std::string html(std::string_view s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-
-// A quoted DOT ID.
-std::string dot_id(std::string_view s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
-
-// The source text of a parameter assignment ("Angle = 90"), collapsed to one line.
-std::string assignment_text(const ir::ParamValue& p, const dsl::SourceManager& sources) {
-  if (!p.loc.valid()) return p.name;
-  auto r = sources.range_from_line_col(p.loc.file, p.loc.line, p.loc.column, p.loc.end_line,
-                                       p.loc.end_column);
-  if (!r) return p.name;
-  std::string out;
-  bool space = false;
-  for (char c : sources.text(*r)) {
-    if (c == ' ' || c == '\t' || c == '\n' || c == '\r') {
-      space = true;
-      continue;
-    }
-    if (space && !out.empty()) out += ' ';
-    space = false;
-    out += c;
-  }
-  return out;
-}
-
-std::string to_dot(const ir::Program& p, const dsl::SourceManager& sources,
-                   const std::string& title) {
-  std::ostringstream d;
-  d << "digraph " << dot_id(title) << " {\n"
-    << "  rankdir=LR;\n"
-    << "  node [shape=box, style=rounded, fontname=\"Helvetica\", fontsize=11];\n"
-    << "  edge [fontname=\"Helvetica\", fontsize=10];\n"
-    << "  __start [shape=point, width=0.12, label=\"\"];\n";
-  for (std::size_t i = 0; i < p.nodes.size(); ++i) {
-    const ir::Node& n = p.nodes[i];
-    d << "  n" << i << " [label=<<b>" << html(n.name) << "</b><br/><i>" << html(n.type) << "</i>";
-    for (const auto& param : n.params)
-      if (!param.is_default) d << "<br/>" << html(assignment_text(param, sources));
-    d << ">];\n";
-  }
-  d << "  End [shape=doublecircle, label=\"End\", fontsize=10];\n";
-  if (p.initial_node >= 0) d << "  __start -> n" << p.initial_node << ";\n";
-  for (std::size_t i = 0; i < p.nodes.size(); ++i) {
-    const ir::Node& n = p.nodes[i];
-    for (const auto& t : n.transitions) {
-      d << "  n" << i << " -> ";
-      if (t.target == ir::kEndNode)
-        d << "End";
-      else
-        d << "n" << t.target;
-      d << " [label=" << dot_id(n.events[static_cast<std::size_t>(t.event)].name) << "];\n";
-    }
-  }
-  d << "}\n";
-  return d.str();
-}
-
-// Lays out and renders DOT text as SVG with libgvc.
-std::string render_svg(const std::string& dot) {
-  GVC_t* gvc = gvContext();
-  if (!gvc) throw std::runtime_error("cannot initialize Graphviz");
-  Agraph_t* g = agmemread(dot.c_str());
-  if (!g) {
-    gvFreeContext(gvc);
-    throw std::runtime_error("Graphviz could not read the generated graph");
-  }
-  std::string svg;
-  int rc = gvLayout(gvc, g, "dot");
-  if (rc == 0) {
-    char* data = nullptr;
-    unsigned int length = 0;
-    rc = gvRenderData(gvc, g, "svg", &data, &length);
-    if (rc == 0 && data) svg.assign(data, length);
-    gvFreeRenderData(data);
-    gvFreeLayout(gvc, g);
-  }
-  agclose(g);
-  gvFreeContext(gvc);
-  if (rc != 0 || svg.empty())
-    throw std::runtime_error(
-        "Graphviz could not render SVG (is the 'dot' layout plugin installed?)");
-  return svg;
-}
 
 struct GraphOptions {
   FrontendOptions front;
@@ -158,8 +45,8 @@ CommandAction setup(CLI::App& app) {
       print_diagnostics(front, "graph", result.diagnostics, result.sources, extra);
       return diagnostics_exit_code(result.diagnostics);
     }
-    const std::string dot =
-        to_dot(*result.program, result.sources, std::filesystem::path(front.spec).stem().string());
+    const std::string dot = report::to_dot(*result.program, result.sources,
+                                           std::filesystem::path(front.spec).stem().string());
     try {
       if (opts->output.empty()) {
         if (front.format == OutputFormat::Text)
@@ -167,7 +54,7 @@ CommandAction setup(CLI::App& app) {
         else
           extra["dot"] = dot;
       } else {
-        write_file_atomically(opts->output, ext == ".svg" ? render_svg(dot) : dot);
+        write_file_atomically(opts->output, ext == ".svg" ? report::render_svg(dot) : dot);
         extra["output"] = opts->output;
       }
     } catch (const std::exception& e) {

@@ -1,0 +1,146 @@
+// DOT text of an automaton and its rendering with libgvc (moved here from `mmca graph` so the
+// report and the live view draw the same figure).
+#include "mmca/report/graph.hpp"
+
+#include <graphviz/cgraph.h>
+#include <graphviz/gvc.h>
+
+#include <sstream>
+#include <stdexcept>
+
+namespace mmca::report {
+namespace {
+
+// Text for a Graphviz HTML-like label.
+std::string html(std::string_view s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+// A quoted DOT ID.
+std::string dot_id(std::string_view s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+// The source text of a parameter assignment ("Angle = 90"), collapsed to one line.
+std::string assignment_text(const ir::ParamValue& p, const dsl::SourceManager& sources) {
+  if (!p.loc.valid()) return p.name;
+  auto r = sources.range_from_line_col(p.loc.file, p.loc.line, p.loc.column, p.loc.end_line,
+                                       p.loc.end_column);
+  if (!r) return p.name;
+  std::string out;
+  bool space = false;
+  for (char c : sources.text(*r)) {
+    if (c == ' ' || c == '\t' || c == '\n' || c == '\r') {
+      space = true;
+      continue;
+    }
+    if (space && !out.empty()) out += ' ';
+    space = false;
+    out += c;
+  }
+  return out;
+}
+
+std::string node_attrs(const ir::Node& n, const GraphStyle& style) {
+  std::string a;
+  if (style.ids) a += ", id=" + dot_id("node-" + n.name);
+  if (style.links && n.loc.valid()) {
+    const std::string href =
+        "#src-" + std::to_string(n.loc.file) + "-" + std::to_string(n.loc.line);
+    a += ", href=" + dot_id(href) +
+         ", tooltip=" + dot_id(n.name + " (source line " + std::to_string(n.loc.line) + ")");
+  }
+  return a;
+}
+
+}  // namespace
+
+std::string to_dot(const ir::Program& p, const dsl::SourceManager& sources,
+                   const std::string& title, const GraphStyle& style) {
+  std::ostringstream d;
+  d << "digraph " << dot_id(title) << " {\n"
+    << "  rankdir=LR;\n"
+    << "  node [shape=box, style=rounded, fontname=\"Helvetica\", fontsize=11];\n"
+    << "  edge [fontname=\"Helvetica\", fontsize=10];\n"
+    << "  __start [shape=point, width=0.12, label=\"\"];\n";
+  for (std::size_t i = 0; i < p.nodes.size(); ++i) {
+    const ir::Node& n = p.nodes[i];
+    d << "  n" << i << " [label=<<b>" << html(n.name) << "</b><br/><i>" << html(n.type) << "</i>";
+    for (const auto& param : n.params)
+      if (!param.is_default) d << "<br/>" << html(assignment_text(param, sources));
+    d << ">" << node_attrs(n, style) << "];\n";
+  }
+  d << "  End [shape=doublecircle, label=\"End\", fontsize=10"
+    << (style.ids ? ", id=\"node-End\"" : "") << "];\n";
+  if (p.initial_node >= 0) d << "  __start -> n" << p.initial_node << ";\n";
+  for (std::size_t i = 0; i < p.nodes.size(); ++i) {
+    const ir::Node& n = p.nodes[i];
+    for (const auto& t : n.transitions) {
+      d << "  n" << i << " -> ";
+      if (t.target == ir::kEndNode)
+        d << "End";
+      else
+        d << "n" << t.target;
+      d << " [label=" << dot_id(n.events[static_cast<std::size_t>(t.event)].name) << "];\n";
+    }
+  }
+  d << "}\n";
+  return d.str();
+}
+
+std::string render_svg(const std::string& dot) {
+  GVC_t* gvc = gvContext();
+  if (!gvc) throw std::runtime_error("cannot initialize Graphviz");
+  Agraph_t* g = agmemread(dot.c_str());
+  if (!g) {
+    gvFreeContext(gvc);
+    throw std::runtime_error("Graphviz could not read the generated graph");
+  }
+  std::string svg;
+  int rc = gvLayout(gvc, g, "dot");
+  if (rc == 0) {
+    char* data = nullptr;
+    unsigned int length = 0;
+    rc = gvRenderData(gvc, g, "svg", &data, &length);
+    if (rc == 0 && data) svg.assign(data, length);
+    gvFreeRenderData(data);
+    gvFreeLayout(gvc, g);
+  }
+  agclose(g);
+  gvFreeContext(gvc);
+  if (rc != 0 || svg.empty())
+    throw std::runtime_error(
+        "Graphviz could not render SVG (is the 'dot' layout plugin installed?)");
+  return svg;
+}
+
+std::string svg_element(const std::string& svg_document) {
+  const auto start = svg_document.find("<svg");
+  return start == std::string::npos ? svg_document : svg_document.substr(start);
+}
+
+}  // namespace mmca::report

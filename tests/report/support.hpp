@@ -1,0 +1,68 @@
+// Helpers of report_tests: a temporary directory per test case, running a command with a time
+// limit, and headless Chromium.
+#pragma once
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace rt {
+
+namespace fs = std::filesystem;
+
+inline fs::path temp_dir(const std::string& name) {
+  const fs::path d =
+      fs::temp_directory_path() / ("mmca-report-test-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+inline std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+struct Result {
+  int code = -1;
+  std::string out;
+};
+
+/// Runs a shell command (stdout captured, stderr to `err` or discarded).
+inline Result sh(const std::string& cmd, const std::string& err = "/dev/null") {
+  Result r;
+  FILE* p = popen((cmd + " 2>" + err).c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  std::size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+inline std::string mmca(const std::string& args) {
+  return std::string(MMCA_EXE) + " " + args;
+}
+
+inline bool have_chromium() {
+  return ::access("/usr/bin/chromium", X_OK) == 0;
+}
+
+/// Chromium headless with the flags a root container needs; bounded by `timeout` seconds.
+inline std::string chromium(const fs::path& profile, int timeout) {
+  return "timeout -k 5 " + std::to_string(timeout) +
+         " /usr/bin/chromium --headless --no-sandbox --disable-gpu --disable-quic "
+         "--no-first-run --disable-background-networking --disable-component-update "
+         "--disable-sync --user-data-dir=" +
+         profile.string() + " ";
+}
+
+}  // namespace rt
