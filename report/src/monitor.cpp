@@ -178,7 +178,7 @@ std::string Monitor::Impl::snapshot() const {
     return nlohmann::json{{"p50", p.p50}, {"p99", p.p99}, {"max", p.max}};
   };
   nlohmann::json j = {{"t", st.t_s},
-                      {"node", st.node_name},
+                      {"node", st.cycles == 0 ? std::string() : st.node_name},  // "" before the first cycle
                       {"time_in_node", st.time_in_node_s},
                       {"ended", st.ended},
                       {"cycles", st.cycles},

@@ -27,7 +27,12 @@ void Session::on_transition(std::function<void(const TransitionRow&)> callback) 
   on_transition_ = std::move(callback);
 }
 
+void Session::on_record(std::function<void(const TraceRecord&)> callback) {
+  on_record_ = std::move(callback);
+}
+
 void Session::record(const TraceRecord& r) {
+  if (on_record_) on_record_(r);
   if (r.kind == TraceKind::Cycle) {
     trace_.push(r, options_.max_cycle_records);
     return;

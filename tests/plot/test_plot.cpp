@@ -77,7 +77,7 @@ TEST_CASE("nice_ticks: hand-worked ranges", "[plot]") {
   CHECK(mmca::plot::tick_label(1500, 500) == "1500");
 }
 
-TEST_CASE("nice_ticks: steps of 1, 2, 2.5, 5 x 10^k, inside the range, about target many",
+TEST_CASE("nice_ticks: steps of 1 - 2 - 2.5 - 5 x 10^k - inside the range - about target many",
           "[plot]") {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> centre(-1e3, 1e3), logspan(-6, 6);
@@ -128,7 +128,7 @@ TEST_CASE("viridis matches matplotlib's published colour map", "[plot]") {
   }
 }
 
-TEST_CASE("a line chart: well formed, data recovered through the ticks, NaN breaks", "[plot]") {
+TEST_CASE("a line chart: well formed - data recovered through the ticks - NaN breaks", "[plot]") {
   Chart c;
   c.title = "y = x^2 & <friends>";
   c.x = mmca::plot::axis("time", "s");
@@ -179,7 +179,7 @@ TEST_CASE("a line chart: well formed, data recovered through the ticks, NaN brea
   CHECK(squeeze(legend[0]->all_text()) == "x\"sq\"dots");
 }
 
-TEST_CASE("equal aspect: a unit square is drawn square, fixed ranges are kept", "[plot]") {
+TEST_CASE("equal aspect: a unit square is drawn square - fixed ranges are kept", "[plot]") {
   Chart c;
   c.equal_aspect = true;
   c.width = 700;
@@ -206,7 +206,7 @@ TEST_CASE("equal aspect: a unit square is drawn square, fixed ranges are kept", 
   CHECK(std::stod(xt.back()->attr("data-value")) == 100.0);
 }
 
-TEST_CASE("heat maps: one cell per value, edges tile the area, colours by value", "[plot]") {
+TEST_CASE("heat maps: one cell per value - edges tile the area - colours by value", "[plot]") {
   HeatMap m;
   m.x = {0.2, 0.4, 0.6, 0.8, 1.0};
   m.y = {1, 2, 3};
@@ -253,7 +253,7 @@ TEST_CASE("heat maps: one cell per value, edges tile the area, colours by value"
   CHECK(squeeze(r2->by_class("legend").at(0)->all_text()) == "stableunstable");
 }
 
-TEST_CASE("figures stack panels; explicit ticks label Gantt rows", "[plot]") {
+TEST_CASE("figures stack panels - explicit ticks label Gantt rows", "[plot]") {
   Chart a;
   a.title = "(a)";
   a.height = 200;

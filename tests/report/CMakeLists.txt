@@ -2,8 +2,8 @@
 # reader, the graph's ids and links, `mmca report` end to end, and headless Chromium rendering
 # the page (skipped with a message where /usr/bin/chromium is missing).
 mmca_add_test_suite(report_tests
-  SOURCES test_page.cpp test_cli.cpp
-  LIBS mmca::report)
+  SOURCES test_page.cpp test_cli.cpp test_live.cpp
+  LIBS mmca::report Boost::headers)
 target_include_directories(report_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/plot)
 if(TARGET mmca)
   add_dependencies(report_tests mmca)

@@ -12,15 +12,15 @@ const std::string kDoor =
 
 }  // namespace
 
-TEST_CASE("mmca report on the door sample: graph linked to the source, findings, verdicts",
+TEST_CASE("mmca report on the door sample: graph linked to the source - findings - verdicts",
           "[report][cli]") {
   const auto dir = rt::temp_dir("door");
   const auto page = dir / "report.html";
   const auto r = rt::sh(rt::mmca("report " + kDoor + " -o " + page.string()));
   REQUIRE(r.code == 0);
   const std::string html = rt::slurp(page);
-  for (const char* n : {"node-Approach", "node-Grasp", "node-Pull", "node-End"})
-    CHECK(html.find(std::string("id=\"") + n + "\"") != std::string::npos);
+  for (const char* n : {"Approach", "Grasp", "Pull", "End"})  // Graphviz writes "-" as &#45;
+    CHECK(html.find(std::string("id=\"node&#45;") + n + "\"") != std::string::npos);
   // Approach's BEGIN is line 3 of the spec: its box links to that line of the listing.
   CHECK(html.find("xlink:href=\"#src-0-3\"") != std::string::npos);
   CHECK(html.find("id=\"src-0-3\"") != std::string::npos);
@@ -80,7 +80,7 @@ TEST_CASE("mmca report: bad input is an error and writes nothing", "[report][cli
   CHECK(!rt::fs::exists(page));
 }
 
-TEST_CASE("headless Chromium renders the report: graph nodes, findings, plots",
+TEST_CASE("headless Chromium renders the report: graph nodes - findings - plots",
           "[report][browser]") {
   if (!rt::have_chromium()) {
     WARN("skipped: /usr/bin/chromium is missing (scripts/bootstrap.sh installs it)");

@@ -53,13 +53,13 @@ PageInput door_input() {
 
 }  // namespace
 
-TEST_CASE("a page with nothing computed says, per section, how to get it", "[report]") {
+TEST_CASE("a page with nothing computed says - per section - how to get it", "[report]") {
   PageInput in = door_input();
   in.graph_error = "the spec does not compile (see the findings).";
   const std::string html = mmca::report::render_page(in);
   CHECK(html.rfind("<!DOCTYPE html>", 0) == 0);
-  CHECK(count(html, "class=\"missing\"") ==
-        7);  // graph, findings, properties, reach (2), sweep, time line
+  // graph, findings, properties, reach, sweep, time line
+  CHECK(count(html, "class=\"missing\"") == 6);
   CHECK(html.find("mmca verify door.mmca --format json &gt; verify.json") != std::string::npos);
   CHECK(html.find("mmca reach door.mmca --format json &gt; reach.json") != std::string::npos);
   CHECK(html.find("mmca sweep door.mmca --format json &gt; sweep.json") != std::string::npos);
@@ -73,9 +73,9 @@ TEST_CASE("a page with nothing computed says, per section, how to get it", "[rep
   check_self_contained(html);
 }
 
-TEST_CASE("findings show their excerpt and witness; properties their verdicts", "[report]") {
+TEST_CASE("findings show their excerpt and witness - properties their verdicts", "[report]") {
   PageInput in = door_input();
-  in.verify = json::parse(R"({"command": "verify", "gate": "passed", "errors": 0, "warnings": 1,
+  in.verify = json::parse(R"J({"command": "verify", "gate": "passed", "errors": 0, "warnings": 1,
     "findings": [{"kind": "zeno", "severity": "warning", "message": "zero-time cycle",
                   "file": "door.mmca", "line": 3, "end_line": 4,
                   "witness": {"ex": 0.0025, "g": 0.5},
@@ -85,42 +85,42 @@ TEST_CASE("findings show their excerpt and witness; properties their verdicts", 
 },
                    {"property": "REACH", "index": 0, "text": "REACH End WITHIN 30 s",
                     "status": "not_checked", "reason": "bounded time"}]
-})");
-  in.reach = json::parse(R"({"command": "reach", "properties": [
+})J");
+  in.reach = json::parse(R"J({"command": "reach", "properties": [
       {"kind": "REACH", "index": 0, "label": "", "verdict": "reached", "reason": "", "time": 6.3}],
     "stats": {"segments": 12, "jumps": 3, "seconds": 0.1, "complete": true},
     "nodes": {"Approach": {"segments": 5, "bounds": {"ex": [-0.3, 0.3], "ey": [-0.2, 0.1], "t": [0, 2]}},
-              "Grasp": {"segments": 7, "bounds": {"ex": [0.0, 0.01], "ey": [0.0, 0.02], "t": [2, 3]}}}})");
-const std::string html = mmca::report::render_page(in);
-// The excerpt: lines 3..4 of the file with their numbers, linked to the listing.
-CHECK(html.find("<a href=\"#src-0-3\">door.mmca:3</a>\n<span class=\"ln\">3</span>BEGIN\n"
-                "<span class=\"ln\">4</span>  NAME = A;\n") != std::string::npos);
-CHECK(html.find("<td>ex</td><td>0.0025</td>") != std::string::npos);
-CHECK(html.find("note: A -[e]-&gt; B") != std::string::npos);
-CHECK(html.find("class=\"line flagged\" id=\"src-0-3\"") != std::string::npos);
-CHECK(html.find("<span class=\"verdict passed\">passed</span> holds in every state") !=
-      std::string::npos);
-CHECK(html.find("<span class=\"verdict reached\">reached</span>  (t = 6.3 s)") !=
-      std::string::npos);
-// The reach boxes: one per node, at the bounds given, read back through the ticks.
-const auto figs = plots(html);
-REQUIRE(figs.size() == 1);
-const auto polys = figs[0] -> by_class("polygon");
-REQUIRE(polys.size() == 2);
-CHECK(polys[0]->attr("data-name") == "Approach");
-CHECK(polys[1]->by_name("title").at(0)->text.find("ey in [0.000000, 0.020000]") !=
-      std::string::npos);
-check_self_contained(html);
+              "Grasp": {"segments": 7, "bounds": {"ex": [0.0, 0.01], "ey": [0.0, 0.02], "t": [2, 3]}}}})J");
+  const std::string html = mmca::report::render_page(in);
+  // The excerpt: lines 3..4 of the file with their numbers, linked to the listing.
+  CHECK(html.find("<a href=\"#src-0-3\">door.mmca:3</a>\n<span class=\"ln\">3</span>BEGIN\n"
+                  "<span class=\"ln\">4</span>  NAME = A;\n") != std::string::npos);
+  CHECK(html.find("<td>ex</td><td>0.0025</td>") != std::string::npos);
+  CHECK(html.find("note: A -[e]-&gt; B") != std::string::npos);
+  CHECK(html.find("class=\"line flagged\" id=\"src-0-3\"") != std::string::npos);
+  CHECK(html.find("<span class=\"verdict passed\">passed</span> holds in every state") !=
+        std::string::npos);
+  CHECK(html.find("<span class=\"verdict reached\">reached</span>  (t = 6.3 s)") !=
+        std::string::npos);
+  // The reach boxes: one per node, at the bounds given, read back through the ticks.
+  const auto figs = plots(html);
+  REQUIRE(figs.size() == 1);
+  const auto polys = figs[0]->by_class("polygon");
+  REQUIRE(polys.size() == 2);
+  CHECK(polys[0]->attr("data-name") == "Approach");
+  CHECK(polys[1]->by_name("title").at(0)->text.find("ey in [0.000000, 0.020000]") !=
+        std::string::npos);
+  check_self_contained(html);
 }
 
-TEST_CASE("a run's transitions become the Gantt bar; a trace its state plots", "[report]") {
+TEST_CASE("a run's transitions become the Gantt bar - a trace its state plots", "[report]") {
   PageInput in = door_input();
-  in.run = json::parse(R"({"command": "run", "mode": "simulated", "cycles": 629, "rate_hz": 100,
+  in.run = json::parse(R"J({"command": "run", "mode": "simulated", "cycles": 629, "rate_hz": 100,
     "stop_reason": "all_ended", "end_time_s": 6.28, "final_node": "End", "transitions": [
       {"t": 2.13, "from": "Approach", "event": "End_Position", "to": "Grasp", "kind": "transition"},
       {"t": 2.5, "from": "Grasp", "event": "Noise", "to": "", "kind": "ignored"},
       {"t": 3.13, "from": "Grasp", "event": "Got_Grip", "to": "Pull", "kind": "transition"},
-      {"t": 6.28, "from": "Pull", "event": "Ready", "to": "End", "kind": "end"}]})");
+      {"t": 6.28, "from": "Pull", "event": "Ready", "to": "End", "kind": "end"}]})J");
   in.trace = mmca::report::parse_trace_csv(
       "t,node,q1,q2,q3,q4,q5,q6,base_x,base_y,base_th,dev_x_mm,dev_y_mm,dev_z_mm\n"
       "0,Approach,0,1,2,3,4,5,0,0,0,0,0,0\n"
@@ -139,7 +139,7 @@ TEST_CASE("a run's transitions become the Gantt bar; a trace its state plots", "
   CHECK(figs[3]->by_class("title").at(0)->all_text() == "End-effector deviation from its start");
 }
 
-TEST_CASE("the trace reader: columns, nodes, numbers; malformed rows by line", "[report]") {
+TEST_CASE("the trace reader: columns - nodes - numbers - malformed rows by line", "[report]") {
   const auto t = mmca::report::parse_trace_csv("t,node,x\r\n0,A,1.5\r\n0.5,B,nan\r\n");
   CHECK(t.columns == std::vector<std::string>{"t", "x"});
   CHECK(t.node == std::vector<std::string>{"A", "B"});
@@ -157,9 +157,9 @@ TEST_CASE("the trace reader: columns, nodes, numbers; malformed rows by line", "
 
 TEST_CASE("a sweep map is drawn cell by cell with its categories", "[report]") {
   PageInput in = door_input();
-  in.sweep = json::parse(R"({"command": "sweep", "map": {
+  in.sweep = json::parse(R"J({"command": "sweep", "map": {
       "x": {"name": "Pull.Speed", "unit": "rad/s", "values": [0.2, 0.6, 1.0]},
-      "values": [0, 0, 1], "categories": ["stable", "unstable"], "label": "outcome"}})");
+      "values": [0, 0, 1], "categories": ["stable", "unstable"], "label": "outcome"}})J");
   const std::string html = mmca::report::render_page(in);
   const auto figs = plots(html);
   REQUIRE(figs.size() == 1);

@@ -19,10 +19,13 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "mmca/report/graph.hpp"
+#include "mmca/report/monitor.hpp"
 #include "mmca/runtime/session.hpp"
 #include "mmca/sim/register.hpp"
 #include "mmca/sim/run_setup.hpp"
@@ -49,6 +52,9 @@ struct RunOptions {
   std::vector<std::string> sim;
   std::vector<std::string> events;
   int substeps = 4;
+  CLI::Option* monitor = nullptr;  // --monitor [HOST:PORT]: given when count() > 0
+  std::string monitor_address;
+  double monitor_wait_s = 0.0;
 };
 
 // ---- small helpers --------------------------------------------------------------------------
@@ -259,9 +265,51 @@ void print_text_summary(const RunSummary& s) {
   for (const auto& f : s.written) std::cout << "wrote " << f << "\n";
 }
 
+// --monitor: the live view (report/include/mmca/report/monitor.hpp) on the session's engine,
+// fed with its trace records; waits up to --monitor-wait s for a first viewer.
+std::unique_ptr<report::Monitor> start_monitor(const RunOptions& opts, runtime::Session& session,
+                                               const ir::Program& program) {
+  report::MonitorOptions mo;
+  if (!report::parse_listen_address(opts.monitor_address, mo)) {
+    usage_error("--monitor " + opts.monitor_address + ": expected [HOST:]PORT");
+    return nullptr;
+  }
+  mo.title = std::filesystem::path(opts.front.spec).filename().string();
+  try {
+    const dsl::SourceManager no_sources;  // parameter names without their source text
+    mo.graph_svg = report::svg_element(report::render_svg(
+        report::to_dot(program, no_sources, std::filesystem::path(opts.front.spec).stem().string(),
+                       {true, false})));
+  } catch (const std::exception& e) {
+    std::cerr << "mmca run: warning: no graph on the live page: " << e.what() << "\n";
+  }
+  auto m = std::make_unique<report::Monitor>(session.engine(), mo);
+  try {
+    m->start();
+  } catch (const std::exception& e) {
+    std::cerr << "mmca run: error: --monitor: " << e.what() << "\n";
+    return nullptr;
+  }
+  session.on_record([mp = m.get()](const runtime::TraceRecord& r) { mp->on_record(r); });
+  const bool v6 = mo.address.find(':') != std::string::npos;
+  std::cerr << "mmca run: monitor: http://" << (v6 ? "[" + mo.address + "]" : mo.address) << ":"
+            << m->port() << "/" << std::endl;
+  const auto until =
+      std::chrono::steady_clock::now() + std::chrono::duration<double>(opts.monitor_wait_s);
+  while (m->viewers() == 0 && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  return m;
+}
+
 // ---- the command ------------------------------------------------------------------------------
 
-int run(const RunOptions& opts) {
+int run(const RunOptions& given) {
+  RunOptions opts = given;
+  const bool monitoring = opts.monitor && opts.monitor->count() > 0;
+  if (monitoring && !opts.realtime) {
+    std::cerr << "mmca run: note: --monitor runs against the wall clock (as with --realtime)\n";
+    opts.realtime = true;
+  }
   const bool json = opts.format == "json";
   FrontendOptions front = opts.front;
   if (json) front.format = OutputFormat::Json;
@@ -284,10 +332,16 @@ int run(const RunOptions& opts) {
     return kExitUsage;
   }
   if (!json) session->on_transition(print_transition);
+  std::unique_ptr<report::Monitor> monitor;
+  if (monitoring && !(monitor = start_monitor(opts, *session, *program))) return kExitUsage;
   const double duration = opts.duration_s > 0.0
                               ? opts.duration_s
                               : sim::default_duration_s(session->interface(), opts.scenario);
   const runtime::RunResult result = session->run(duration);
+  if (monitor) {  // the viewers get the final state, then the server stops
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    monitor->stop();
+  }
 
   const sim::Deviation dev = sim::end_effector_deviation(session->trace());
   std::vector<std::string> written;
@@ -346,6 +400,16 @@ CommandAction setup(CLI::App& app) {
   app.add_option("--trace", opts->trace, "write a CSV row per cycle")->type_name("FILE");
   app.add_option("--plot", opts->plot, "write SVG plots (base.svg, ee.svg, figure.svg) into DIR")
       ->type_name("DIR");
+  opts->monitor =
+      app.add_option("--monitor", opts->monitor_address,
+                     "serve the live view (read-only) on [HOST:]PORT, default 127.0.0.1 and a free "
+                     "port (printed); implies --realtime")
+          ->expected(0, 1)
+          ->type_name("[HOST:PORT]");
+  app.add_option("--monitor-wait", opts->monitor_wait_s,
+                 "with --monitor: wait up to S seconds for a first viewer before starting")
+      ->check(CLI::Range(0.0, 600.0))
+      ->type_name("S");
   app.add_flag("--realtime", opts->realtime,
                "run against the wall clock (absolute-deadline sleeps, SCHED_FIFO when permitted)");
   app.add_option("--init", opts->init, "initial value of a model variable, SI (repeatable)")

@@ -66,6 +66,9 @@ class Session {
   /// Called for every transition row as it is drained from the trace (not on the control
   /// thread in real time).
   void on_transition(std::function<void(const TransitionRow&)> callback);
+  /// Called for every trace record (cycles too) before the session stores it, on the same
+  /// thread as on_transition (a live view: report::Monitor::on_record).
+  void on_record(std::function<void(const TraceRecord&)> callback);
 
   /// Runs for `duration_s` of engine time, or until End or a fault; injections apply at their
   /// times. Can be called once.
@@ -90,6 +93,7 @@ class Session {
   TraceTable trace_;
   std::vector<TransitionRow> transitions_;
   std::function<void(const TransitionRow&)> on_transition_;
+  std::function<void(const TraceRecord&)> on_record_;
 };
 
 }  // namespace mmca::runtime

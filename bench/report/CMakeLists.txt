@@ -1,0 +1,6 @@
+# bench_monitor: the control loop's wake-up jitter in real time without the live view, with the
+# server but no page, and with three reading pages plus one stalled one — one run, one table.
+add_executable(bench_monitor bench_monitor.cpp)
+target_link_libraries(bench_monitor PRIVATE mmca::report mmca::sim mmca::runtime mmca_compiler
+                                            Boost::headers)
+target_compile_definitions(bench_monitor PRIVATE MMCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
