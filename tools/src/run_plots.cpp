@@ -8,6 +8,10 @@
 #include "mmca/tools/frontend_options.hpp"
 
 namespace mmca::tools {
+namespace {
+// Standalone .svg files carry the XML declaration (inline SVG in HTML must not).
+const std::string kProlog = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+}  // namespace
 
 bool run_plots_available(const runtime::TraceTable& trace) {
   return trace.column("base_x") >= 0 && trace.column("ee_x") >= 0 && !trace.empty();
@@ -57,10 +61,12 @@ std::vector<std::string> write_run_plots(const std::string& dir, const runtime::
   }
   const auto d = std::filesystem::path(dir);
   std::vector<std::string> written;
-  write_file_atomically((d / "base.svg").string(), plot::to_svg(plot::Figure{title, {base}, ""}));
-  write_file_atomically((d / "ee.svg").string(), plot::to_svg(plot::Figure{title, {ee}, ""}));
+  write_file_atomically((d / "base.svg").string(),
+                        kProlog + plot::to_svg(plot::Figure{title, {base}, ""}));
+  write_file_atomically((d / "ee.svg").string(),
+                        kProlog + plot::to_svg(plot::Figure{title, {ee}, ""}));
   write_file_atomically((d / "figure.svg").string(),
-                        plot::to_svg(plot::Figure{title, {base, ee}, ""}));
+                        kProlog + plot::to_svg(plot::Figure{title, {base, ee}, ""}));
   for (const char* f : {"base.svg", "ee.svg", "figure.svg"}) written.push_back((d / f).string());
   return written;
 }
