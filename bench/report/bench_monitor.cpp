@@ -82,7 +82,7 @@ Row run_once(const char* name, std::shared_ptr<const mmca::ir::Program> program,
   session.run(30.0);
   Row row{name, session.engine().stats(0), monitor ? monitor->frames_sent() : 0, 0};
   stop = true;
-  if (monitor) monitor->stop();
+  monitor.reset();  // closes the sockets: the reading clients return
   for (auto& c : clients) c.join();
   row.received = received;
   return row;
