@@ -18,3 +18,6 @@ if(TARGET mmca_compiler)
 endif()
 # CGAL's headers trip -Wshadow etc.; keep them out of our warnings (the flags stay on our code).
 set_source_files_properties(src/exact_lp.cpp PROPERTIES COMPILE_OPTIONS "-Wno-shadow")
+# The certificate's SHA-256 (src/certificate.cpp) is libsodium's.
+pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
+target_link_libraries(mmca_analysis PRIVATE PkgConfig::SODIUM)

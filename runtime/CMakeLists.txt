@@ -6,4 +6,4 @@ file(GLOB MMCA_RUNTIME_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src
 add_library(mmca_runtime ${MMCA_RUNTIME_SOURCES})
 add_library(mmca::runtime ALIAS mmca_runtime)
 target_include_directories(mmca_runtime PUBLIC include)
-target_link_libraries(mmca_runtime PUBLIC mmca_ir Eigen3::Eigen Threads::Threads)
+target_link_libraries(mmca_runtime PUBLIC mmca_ir Eigen3::Eigen Threads::Threads ${CMAKE_DL_LIBS})

@@ -6,7 +6,7 @@ target_include_directories(mmca PRIVATE include)
 target_compile_definitions(mmca PRIVATE MMCA_VERSION="${PROJECT_VERSION}"
                                         MMCA_ROBOT_LIB_DIR="${MMCA_ROBOT_LIB_DIR}")
 target_link_libraries(mmca PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json)
-foreach(dep mmca_dsl mmca_ir mmca_compiler mmca_robots mmca_runtime mmca_sim mmca_analysis)
+foreach(dep mmca_dsl mmca_ir mmca_compiler mmca_robots mmca_runtime mmca_sim mmca_analysis mmca_hardware)
   if(TARGET ${dep})
     target_link_libraries(mmca PRIVATE ${dep})
   endif()
