@@ -2,7 +2,7 @@
 # server (ZeroMQ ROUTER + CURVE + ZAP), the engine's network backend, CURVE keys, the built-in
 # drivers. libzmq is Debian's (built with libsodium: CURVE available).
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(ZMQ REQUIRED IMPORTED_TARGET libzmq)
+pkg_check_modules(ZMQ REQUIRED IMPORTED_TARGET GLOBAL libzmq)
 file(GLOB MMCA_HARDWARE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(mmca_hardware ${MMCA_HARDWARE_SOURCES})
 add_library(mmca::hardware ALIAS mmca_hardware)

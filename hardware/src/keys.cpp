@@ -82,9 +82,10 @@ ServerKeys load_server_keys(const std::string& dir) {
   int n = 0;
   while (std::getline(in, line)) {
     ++n;
-    const auto hash = line.find('#');
-    const std::string key = trim(hash == std::string::npos ? line : line.substr(0, hash));
-    if (key.empty()) continue;
+    // '#' is a Z85 digit: a comment is a line starting with '#' or text after the key.
+    const std::string t = trim(line);
+    if (t.empty() || t[0] == '#') continue;
+    const std::string key = t.substr(0, t.find_first_of(" \t"));
     k.authorised.push_back(decode_z85_key(key, list.string() + ":" + std::to_string(n)));
   }
   return k;

@@ -6,7 +6,7 @@
 //   DIR/client.key         the client's public key
 //   DIR/client.key_secret  the client's secret key (mode 0600)
 //   DIR/authorized_clients public keys of the clients the server admits, one per line
-//                          ('#' starts a comment)
+//                          (a line starting with '#' is a comment; so is text after a key)
 //
 // The server reads server.key, server.key_secret and authorized_clients; the client reads
 // client.key, client.key_secret and server.key. On two machines, copy the files accordingly.
