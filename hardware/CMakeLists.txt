@@ -7,4 +7,4 @@ file(GLOB MMCA_HARDWARE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sr
 add_library(mmca_hardware ${MMCA_HARDWARE_SOURCES})
 add_library(mmca::hardware ALIAS mmca_hardware)
 target_include_directories(mmca_hardware PUBLIC include)
-target_link_libraries(mmca_hardware PUBLIC mmca_runtime PRIVATE mmca_sim PkgConfig::ZMQ)
+target_link_libraries(mmca_hardware PUBLIC mmca_runtime PRIVATE mmca_sim mmca_analysis PkgConfig::ZMQ)

@@ -95,6 +95,7 @@ struct NetInterface::Impl {
   std::uint64_t late = 0;
   std::uint64_t server_dropped = 0;
   bool stopped = false;
+  bool active = false;  // Activate is sent with the first cycle: the watchdog starts there
 
   wire::Header next_header() {
     wire::Header h;
@@ -182,7 +183,6 @@ void NetInterface::Impl::handshake() {
     info.sensors.push_back(
         {name_of(w.sensors[i].name), static_cast<int>(w.sensors[i].size), w.sensors[i].rate_hz});
   for (int i = 0; i < w.n_probes; ++i) info.probe_columns.push_back(name_of(w.probes[i]));
-  control(wire::Type::Activate, options.connect_timeout_ms);
 }
 
 NetInterface::NetInterface(NetOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {
@@ -211,6 +211,10 @@ const runtime::InterfaceInfo& NetInterface::info() const {
 
 bool NetInterface::read(double t_s, runtime::State& measured) {
   Impl& m = *impl_;
+  if (!m.active) {
+    m.control(wire::Type::Activate, m.options.connect_timeout_ms);
+    m.active = true;
+  }
   m.cycle.t_ns = std::llround(t_s * 1e9);
   if (m.cycle.cmd_mask == 0) m.cycle.t_cmd_ns = m.cycle.t_ns;
   wire::Header h = m.next_header();
@@ -284,6 +288,7 @@ int NetInterface::watchdog_cycles() const {
 
 void NetInterface::activate() {
   impl_->control(wire::Type::Activate, impl_->options.connect_timeout_ms);
+  impl_->active = true;
   impl_->stopped = false;
 }
 

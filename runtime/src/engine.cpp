@@ -1,5 +1,7 @@
 #include "mmca/runtime/engine.hpp"
 
+#include "mmca/runtime/monitor.hpp"
+
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -56,6 +58,8 @@ const char* fault_kind_name(FaultKind kind) {
       return "overrun_streak";
     case FaultKind::InterfaceThrew:
       return "interface_threw";
+    case FaultKind::MonitorViolation:
+      return "monitor_violation";
   }
   return "?";
 }
@@ -95,6 +99,8 @@ struct Engine::Slot {
   int last_event_node = -1;
   std::int64_t last_event_ns = 0;
   ProgramSwap deferred;
+  Monitor monitor;                          // EngineOptions::monitors
+  const ir::Program* monitored = nullptr;  // the program the monitor was compiled for
 
   // statistics (written by the control thread, read anywhere)
   LatencyHistogram latency;
@@ -187,6 +193,10 @@ int Engine::add(std::shared_ptr<const ir::Program> program, AutomatonOptions opt
   slot->programs.push_back(program);
   slot->current = std::move(automaton);
   slot->latest = slot->current.get();
+  if (options_.monitors) {
+    slot->monitor = Monitor(*program, iface_.info().sensors);
+    slot->monitored = program.get();
+  }
   std::lock_guard<std::mutex> lock(mutex_);
   slots_.push_back(std::move(slot));
   due_.assign(slots_.size(), 0);
@@ -510,6 +520,14 @@ bool Engine::run_cycle(std::size_t a, std::int64_t now_ns, bool answered, std::i
     raise_fault(s.current->fault_kind(), static_cast<int>(a), out.from, deadline,
                 s.current->fault_message());
     return false;
+  }
+  if (answered && s.monitored == &s.current->program()) {
+    char msg[384];
+    if (!s.monitor.check(s.current->current_node(), s.current->model_state(), measured_, msg)) {
+      raise_fault(FaultKind::MonitorViolation, static_cast<int>(a), s.current->current_node(),
+                  deadline, msg);
+      return false;
+    }
   }
   any_write = merge_commands(s, static_cast<double>(now_ns) * 1e-9) || any_write;
   if (out.result != CycleResult::Continue) {

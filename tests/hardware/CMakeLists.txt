@@ -5,9 +5,12 @@ mmca_add_test_suite(hardware_tests
     test_server.cpp
     test_driver.cpp
     test_certificate.cpp
+    test_monitor.cpp
+    test_run_e2e.cpp
   LIBS mmca::hardware mmca::sim mmca::runtime mmca::analysis nlohmann_json::nlohmann_json
        PkgConfig::ZMQ)
-target_include_directories(hardware_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(hardware_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+                                                  ${PROJECT_SOURCE_DIR}/tests/runtime)
 if(TARGET mmca)
   add_dependencies(hardware_tests mmca test_driver_ok test_driver_bad_abi)
 endif()

@@ -1,11 +1,16 @@
 #include "support.hpp"
 
+#include <spawn.h>
 #include <sys/stat.h>
 
+#include <chrono>
 #include <fstream>
+#include <sstream>
 
 #include "mmca/hardware/drivers.hpp"
 #include "mmca/hardware/keys.hpp"
+
+extern char** environ;
 
 namespace mmca::hardware::test {
 
@@ -38,6 +43,33 @@ std::unique_ptr<runtime::Driver> sim_driver(const runtime::InterfaceOptions& opt
   auto d = registry.create("sim");
   d->configure(options);
   return d;
+}
+
+int spawn_shell(const std::string& cmd) {
+  const char* argv[] = {"/bin/sh", "-c", cmd.c_str(), nullptr};
+  pid_t pid = 0;
+  if (posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ) != 0)
+    return -1;
+  return pid;
+}
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string wait_for_endpoint(const std::filesystem::path& err_file) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (std::chrono::steady_clock::now() < end) {
+    std::istringstream in(slurp(err_file));
+    std::string word;
+    while (in >> word)
+      if (word.rfind("tcp://", 0) == 0) return word;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return "";
 }
 
 ServerThread::ServerThread(std::unique_ptr<runtime::Driver> driver, ServerOptions options) {

@@ -20,6 +20,14 @@ void write_keys(const std::filesystem::path& dir);
 /// The sim driver, configured with `options`.
 std::unique_ptr<runtime::Driver> sim_driver(const runtime::InterfaceOptions& options = {});
 
+/// Starts `/bin/sh -c CMD` (CMD should `exec` the program, so that the pid is its); returns the
+/// pid.
+int spawn_shell(const std::string& cmd);
+/// The endpoint `mmca hw-server` printed into `err_file` (waits up to 10 s; empty if none).
+std::string wait_for_endpoint(const std::filesystem::path& err_file);
+/// The whole file.
+std::string slurp(const std::filesystem::path& p);
+
 /// A Server on tcp://127.0.0.1:* serving in its own thread until destroyed.
 class ServerThread {
  public:

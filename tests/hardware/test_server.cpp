@@ -3,7 +3,6 @@
 #include <catch2/catch.hpp>
 
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 
 #include <chrono>
@@ -23,8 +22,6 @@
 using namespace mmca;
 using namespace mmca::hardware;
 using namespace std::chrono_literals;
-
-extern char** environ;
 
 namespace {
 
@@ -341,24 +338,13 @@ TEST_CASE("net: a killed hw-server ends the client's run in a safe stop in bound
           "[net][kill]") {
   const auto dir = test::scratch("kill_server");
   test::write_keys(dir);
-  const std::string err = (dir / "server.err").string();
-  const std::string cmd = std::string(MMCA_EXE) + " hw-server --keys " + dir.string() +
-                          " --listen tcp://127.0.0.1:* --duration 60 2>" + err;
-  pid_t pid = 0;
-  const char* argv[] = {"/bin/sh", "-c", nullptr, nullptr};
-  const std::string exec_cmd = "exec " + cmd;
-  argv[2] = exec_cmd.c_str();
-  REQUIRE(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ) == 0);
-  std::string endpoint;
-  REQUIRE(eventually(
-      [&] {
-        std::ifstream in(err);
-        std::string word;
-        while (in >> word)
-          if (word.rfind("tcp://", 0) == 0) endpoint = word;
-        return !endpoint.empty();
-      },
-      10000ms));
+  const auto err = dir / "server.err";
+  const int pid =
+      test::spawn_shell("exec " + std::string(MMCA_EXE) + " hw-server --keys " + dir.string() +
+                        " --listen 'tcp://127.0.0.1:*' --duration 60 2>" + err.string());
+  REQUIRE(pid > 0);
+  const std::string endpoint = test::wait_for_endpoint(err);
+  REQUIRE_FALSE(endpoint.empty());
 
   sim::register_sim(runtime::global_primitives(), runtime::global_interfaces());
   const auto program = compile_stay(dir);

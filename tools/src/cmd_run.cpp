@@ -23,6 +23,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mmca/analysis/certificate.hpp"
+#include "mmca/hardware/client.hpp"
+#include "mmca/hardware/net_backend.hpp"
 #include "mmca/runtime/session.hpp"
 #include "mmca/sim/register.hpp"
 #include "mmca/sim/run_setup.hpp"
@@ -49,6 +52,20 @@ struct RunOptions {
   std::vector<std::string> sim;
   std::vector<std::string> events;
   int substeps = 4;
+  // backend net (docs/hardware.md)
+  std::string connect = "tcp://127.0.0.1:7700";
+  std::string keys;
+  std::string certificate;
+  bool allow_unverified = false;
+  bool monitor = false;
+};
+
+/// What `mmca run` knows of the program's verification (summary and trace).
+struct Verification {
+  bool required = false;  // a backend other than sim
+  std::string certificate;
+  std::string ir_sha256;
+  bool unverified = false;  // run under --allow-unverified
 };
 
 // ---- small helpers --------------------------------------------------------------------------
@@ -96,6 +113,11 @@ bool session_options(const RunOptions& opts, runtime::SessionOptions& so) {
   so.backend = opts.backend;
   so.interface_options =
       opts.backend == "sim" ? sim::interface_options(opts.scenario, extra) : extra;
+  so.engine.monitors = opts.monitor || opts.backend != "sim";
+  if (opts.backend == "net") {
+    so.interface_options.emplace("connect", opts.connect);
+    so.interface_options.emplace("keys", opts.keys);
+  }
   so.engine.mode = opts.realtime ? runtime::ClockMode::RealTime : runtime::ClockMode::Simulated;
   so.automaton.name = std::filesystem::path(opts.front.spec).filename().string();
   so.automaton.rate_hz = opts.rate_hz;
@@ -132,11 +154,14 @@ void print_transition(const runtime::TransitionRow& row) {
 
 /// The trace CSV and the figures; returns the files written. Throws on an I/O error.
 std::vector<std::string> write_outputs(const RunOptions& opts, const runtime::Session& session,
-                                       const sim::Deviation& dev) {
+                                       const sim::Deviation& dev, const Verification& ver) {
   std::vector<std::string> written;
   const runtime::TraceTable& trace = session.trace();
   if (!opts.trace.empty()) {
     std::ostringstream csv;
+    if (ver.unverified)
+      csv << "# UNVERIFIED program run on backend " << opts.backend
+          << " (--allow-unverified), IR sha256 " << ver.ir_sha256 << "\n";
     runtime::write_csv(csv, trace, sim::trace_csv_columns(trace, dev),
                        [&](const runtime::TraceRecord& r) { return session.node_name(r); });
     write_file_atomically(opts.trace, csv.str());
@@ -172,7 +197,22 @@ struct RunSummary {
   double duration_s;
   int warnings;
   const std::vector<std::string>& written;
+  const Verification& verification;
 };
+
+/// Round-trip statistics of the net backend (null for other backends).
+nlohmann::json round_trip_json(runtime::Session& session) {
+  auto* net = dynamic_cast<hardware::NetInterface*>(&session.interface());
+  if (net == nullptr) return nullptr;
+  const runtime::LatencyHistogram& h = net->round_trip();
+  return {{"count", h.count()},
+          {"p50_us", h.quantile_ns(0.5) * 1e-3},
+          {"p99_us", h.quantile_ns(0.99) * 1e-3},
+          {"max_us", static_cast<double>(h.max_ns()) * 1e-3},
+          {"late_replies", net->late_replies()},
+          {"server_dropped", net->server_dropped()},
+          {"driver", net->driver_name()}};
+}
 
 void print_json_summary(const RunSummary& s) {
   runtime::Engine& engine = s.session.engine();
@@ -234,6 +274,14 @@ void print_json_summary(const RunSummary& s) {
   j["warnings"] = s.warnings;
   j["written"] = s.written;
   j["trace_dropped"] = engine.trace_dropped() + s.session.trace().dropped();
+  j["round_trip"] = round_trip_json(s.session);
+  const Verification& v = s.verification;
+  j["verification"] = {{"required", v.required},
+                       {"certificate", v.certificate.empty() ? nlohmann::json(nullptr)
+                                                             : nlohmann::json(v.certificate)},
+                       {"ir_sha256", v.ir_sha256},
+                       {"unverified", v.unverified}};
+  j["monitors"] = s.opts.monitor || s.opts.backend != "sim";
   std::cout << j.dump(2) << "\n";
 }
 
@@ -256,7 +304,48 @@ void print_text_summary(const RunSummary& s) {
               << " mm (at t=" << fmt(s.dev.peak_t_s, 2) << " s), RMS " << fmt(s.dev.rms_mm, 2)
               << " mm\n";
   }
+  if (const nlohmann::json rt = round_trip_json(s.session); !rt.is_null()) {
+    std::cout << "round trip p50/p99/max " << fmt(rt["p50_us"].get<double>(), 1) << "/"
+              << fmt(rt["p99_us"].get<double>(), 1) << "/" << fmt(rt["max_us"].get<double>(), 1)
+              << " us over " << rt["count"] << " cycles (driver " << rt["driver"].get<std::string>()
+              << "), " << rt["late_replies"] << " late replies, " << rt["server_dropped"]
+              << " messages dropped by the server\n";
+  }
   for (const auto& f : s.written) std::cout << "wrote " << f << "\n";
+}
+
+/// Verified-only execution: every backend but sim needs a certificate that matches the IR,
+/// unless --allow-unverified (then said loudly and recorded). False after the message.
+bool check_verification(const RunOptions& opts, const ir::Program& program, Verification& v,
+                        runtime::SessionOptions& so) {
+  v.required = opts.backend != "sim";
+  v.ir_sha256 = analysis::to_hex(analysis::ir_content_hash(program));
+  if (!opts.certificate.empty()) {
+    v.certificate = opts.certificate;
+    try {
+      const analysis::Certificate c = analysis::read_certificate(opts.certificate);
+      if (const std::string why = analysis::certificate_mismatch(c, program); !why.empty()) {
+        std::cerr << "mmca run: error: " << opts.certificate << ": " << why << "\n";
+        return false;
+      }
+    } catch (const analysis::CertificateError& e) {
+      std::cerr << "mmca run: error: " << e.what() << "\n";
+      return false;
+    }
+    so.interface_options["ir_sha256"] = v.ir_sha256;
+    return true;
+  }
+  if (!v.required) return true;
+  if (!opts.allow_unverified) {
+    std::cerr << "mmca run: error: backend " << opts.backend
+              << " runs only verified programs: give --certificate FILE (written by mmca verify "
+                 "SPEC --certificate FILE), or --allow-unverified\n";
+    return false;
+  }
+  v.unverified = true;
+  std::cerr << "mmca run: warning: running an UNVERIFIED program on backend " << opts.backend
+            << " (--allow-unverified); recorded in the summary and the trace\n";
+  return true;
 }
 
 // ---- the command ------------------------------------------------------------------------------
@@ -272,7 +361,17 @@ int run(const RunOptions& opts) {
 
   runtime::SessionOptions so;
   if (!session_options(opts, so)) return kExitUsage;
+  Verification verification;
+  if (!check_verification(opts, *program, verification, so)) return kExitErrors;
   sim::register_sim(runtime::global_primitives(), runtime::global_interfaces());
+  if (opts.backend == "net") {
+    if (opts.keys.empty()) return usage_error("--backend net needs --keys DIR"), kExitUsage;
+    const double rate = opts.rate_hz > 0 ? opts.rate_hz : program->interface.max_rate_hz();
+    if (rate > 0) so.interface_options.emplace("rate", fmt(rate, 6));
+    hardware::register_net_backend(
+        runtime::global_interfaces(),
+        program->interface.name.empty() ? "Puma560_XR4000" : program->interface.name);
+  }
   std::unique_ptr<runtime::Session> session;
   try {
     session = std::make_unique<runtime::Session>(program, so);
@@ -292,12 +391,13 @@ int run(const RunOptions& opts) {
   const sim::Deviation dev = sim::end_effector_deviation(session->trace());
   std::vector<std::string> written;
   try {
-    written = write_outputs(opts, *session, dev);
+    written = write_outputs(opts, *session, dev, verification);
   } catch (const std::exception& e) {
     std::cerr << "mmca run: error: " << e.what() << "\n";
     return kExitUsage;
   }
-  const RunSummary summary{opts, *session, result, dev, duration, warnings, written};
+  const RunSummary summary{opts,     *session, result,      dev,
+                           duration, warnings, written, verification};
   json ? print_json_summary(summary) : print_text_summary(summary);
   if (const auto& fault = result.fault) {
     std::cerr << "mmca run: fault at t=" << fmt(fault->t_s) << " s ("
@@ -358,6 +458,19 @@ CommandAction setup(CLI::App& app) {
   app.add_option("--substeps", opts->substeps,
                  "RK4 steps per cycle of model primitives (default 4)")
       ->check(CLI::Range(1, 1000));
+  app.add_option("--connect", opts->connect,
+                 "backend net: the hw-server's endpoint (default tcp://127.0.0.1:7700)")
+      ->type_name("ENDPOINT");
+  app.add_option("--keys", opts->keys, "backend net: key directory (mmca keygen)")
+      ->type_name("DIR");
+  app.add_option("--certificate", opts->certificate,
+                 "the program's certificate (mmca verify --certificate); required on every "
+                 "backend but sim")
+      ->type_name("FILE");
+  app.add_flag("--allow-unverified", opts->allow_unverified,
+               "run without a certificate on a non-sim backend (printed and recorded)");
+  app.add_flag("--monitor", opts->monitor,
+               "check the node invariants every cycle on backend sim too (always on otherwise)");
   app.footer(
       "Exit status: 0 the run ended (End or duration), 1 errors in the spec or binding, 2 usage "
       "or I/O error, 3 a runtime fault (safe stop taken).");

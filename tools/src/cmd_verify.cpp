@@ -8,6 +8,7 @@
 #include <iostream>
 #include <memory>
 
+#include "mmca/analysis/certificate.hpp"
 #include "mmca/analysis/verify.hpp"
 #include "mmca/tools/command.hpp"
 #include "mmca/tools/frontend_options.hpp"
@@ -18,6 +19,7 @@ namespace {
 struct VerifyArgs {
   FrontendOptions frontend;
   std::string junit;
+  std::string certificate;
   double rate_hz = 0;
 };
 
@@ -134,6 +136,23 @@ int run(VerifyArgs& args) {
               << " failed, " << unchecked << " not checked)\n";
   }
   if (!write_junit(&report, &locations)) return kExitUsage;
+  if (!args.certificate.empty()) {
+    if (fails) {
+      std::cerr << "mmca verify: no certificate written: the gate failed\n";
+    } else {
+      try {
+        const analysis::Certificate c =
+            analysis::make_certificate(program, report, MMCA_VERSION, opts.spec);
+        write_file_atomically(args.certificate, analysis::certificate_to_json(c).dump(2) + "\n");
+        if (opts.format == OutputFormat::Text)
+          std::cout << "wrote certificate " << args.certificate << " (IR sha256 " << c.ir_sha256
+                    << ")\n";
+      } catch (const std::exception& e) {
+        std::cerr << "mmca verify: error: " << e.what() << "\n";
+        return kExitUsage;
+      }
+    }
+  }
   return fails ? kExitErrors : kExitOk;
 }
 
@@ -143,6 +162,10 @@ CommandAction setup(CLI::App& app) {
   app.add_option("--junit", args->junit,
                  "write a JUnit XML report (a testcase per pass and per "
                  "VERIFY property)")
+      ->type_name("FILE");
+  app.add_option("--certificate", args->certificate,
+                 "when the gate passes, write a certificate of the IR (for mmca run on a "
+                 "non-sim backend and mmca hw-server)")
       ->type_name("FILE");
   app.add_option("--rate", args->rate_hz,
                  "sample rate for sample_skip in Hz (default: the interface's fastest channel)")

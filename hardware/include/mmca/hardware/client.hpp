@@ -43,8 +43,9 @@ NetOptions net_options_from(const runtime::InterfaceOptions& options);
 
 class NetInterface final : public runtime::Interface {
  public:
-  /// Connects and opens an active session; throws NetError with the reason (no reply within the
-  /// timeout: server down or CURVE authentication refused; a refusal the server explains).
+  /// Connects and opens a session (the driver is activated by the first read(), so that the
+  /// server's watchdog starts with the cycles); throws NetError with the reason (no reply within
+  /// the timeout: server down or CURVE authentication refused; a refusal the server explains).
   explicit NetInterface(NetOptions options);
   ~NetInterface() override;
 

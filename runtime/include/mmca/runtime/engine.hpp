@@ -55,6 +55,9 @@ struct EngineOptions {
   int interface_miss_limit = 5;   // this many consecutive unanswered reads is a fault (0: never)
   std::size_t trace_capacity = 1u << 15;  // records in the ring (RealTime drains it every 5 ms)
   bool trace_cycles = true;               // a record per cycle (transitions always)
+  /// Check every node's invariant on the measured state each cycle (monitor.hpp); leaving it
+  /// is a MonitorViolation fault. `mmca run` turns this on for every backend but sim.
+  bool monitors = false;
 };
 
 enum class StopReason : std::uint8_t { AllEnded, Duration, Requested, Fault };

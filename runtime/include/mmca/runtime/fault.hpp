@@ -15,6 +15,7 @@ enum class FaultKind : std::uint8_t {
   InterfaceTimeout,  // the interface did not answer for too many consecutive cycles
   OverrunStreak,     // too many consecutive cycles finished after their next deadline
   InterfaceThrew,    // the interface threw while reading, writing or advancing
+  MonitorViolation,  // a runtime monitor saw the state leave the node's verified invariant
 };
 
 const char* fault_kind_name(FaultKind kind);

@@ -1,0 +1,33 @@
+#include "mmca/hardware/net_backend.hpp"
+
+#include "mmca/analysis/certificate.hpp"
+#include "mmca/hardware/client.hpp"
+
+namespace mmca::hardware {
+
+void register_net_backend(runtime::InterfaceRegistry& registry, const std::string& interface_name) {
+  if (registry.has(interface_name, "net")) return;
+  registry.add(interface_name, "net", [interface_name](const runtime::InterfaceOptions& options) {
+    runtime::InterfaceOptions rest = options;
+    std::optional<std::array<std::uint8_t, 32>> hash;
+    if (auto it = rest.find("ir_sha256"); it != rest.end()) {
+      try {
+        hash = analysis::sha256_from_hex(it->second);
+      } catch (const analysis::CertificateError& e) {
+        throw std::invalid_argument(std::string("net option ") + e.what());
+      }
+      rest.erase(it);
+    }
+    NetOptions o = net_options_from(rest);
+    o.interface_name = interface_name;
+    o.ir_sha256 = hash;
+    try {
+      return std::unique_ptr<runtime::Interface>(std::make_unique<NetInterface>(o));
+    } catch (const NetError& e) {
+      // No session is an error binding the program to its interface (exit 1), not a fault.
+      throw runtime::BindError(e.what());
+    }
+  });
+}
+
+}  // namespace mmca::hardware

@@ -1,0 +1,100 @@
+#include "mmca/runtime/monitor.hpp"
+
+#include <cstdio>
+
+namespace mmca::runtime {
+namespace {
+
+void flatten_and(const ir::Expr& e, std::vector<const ir::Expr*>& out) {
+  if (e.op == ir::Op::And) {
+    for (const auto& a : e.args) flatten_and(a, out);
+  } else {
+    out.push_back(&e);
+  }
+}
+
+bool is_comparison(ir::Op op) {
+  return op == ir::Op::Lt || op == ir::Op::Le || op == ir::Op::Gt || op == ir::Op::Ge ||
+         op == ir::Op::Eq || op == ir::Op::Ne;
+}
+
+bool uses_input(const ir::Expr& e) {
+  if (e.op == ir::Op::Input || e.op == ir::Op::InNode) return true;
+  for (const auto& a : e.args)
+    if (uses_input(a)) return true;
+  return false;
+}
+
+}  // namespace
+
+Monitor::Monitor(const ir::Program& program, std::span<const ChannelSpec> sensors) {
+  x_.assign(program.variables.size(), 0.0);
+  // `<channel>_<i>` binds a VAR to a measured element.
+  for (std::size_t v = 0; v < program.variables.size(); ++v) {
+    const std::string& name = program.variables[v].name;
+    for (std::size_t c = 0; c < sensors.size(); ++c) {
+      const std::string prefix = sensors[c].name + "_";
+      if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+      const std::string idx = name.substr(prefix.size());
+      if (idx.find_first_not_of("0123456789") != std::string::npos || idx.size() > 2) continue;
+      const int i = std::stoi(idx);
+      if (i >= sensors[c].size) continue;
+      bindings_.push_back({static_cast<int>(v), static_cast<int>(c), i});
+      binding_names_.push_back(name + " <- " + sensors[c].name + "[" + idx + "]");
+    }
+  }
+  nodes_.resize(program.nodes.size());
+  for (std::size_t n = 0; n < program.nodes.size(); ++n) {
+    const ir::Node& node = program.nodes[n];
+    node_names_.push_back(node.name);
+    if (!node.invariant) continue;
+    const ir::ExprNames names = program.names(static_cast<int>(n));
+    std::vector<const ir::Expr*> atoms;
+    flatten_and(*node.invariant, atoms);
+    for (const ir::Expr* a : atoms) {
+      if (uses_input(*a)) {
+        ++skipped_;
+        continue;
+      }
+      Atom atom;
+      atom.holds = ir::CompiledExpr(*a);
+      atom.text = ir::to_string(*a, names);
+      if (is_comparison(a->op) && a->args.size() == 2) {
+        atom.comparison = true;
+        atom.lhs = ir::CompiledExpr(a->args[0]);
+        atom.rhs = ir::CompiledExpr(a->args[1]);
+        atom.lhs_text = ir::to_string(a->args[0], names);
+      }
+      nodes_[n].push_back(std::move(atom));
+      ++monitored_;
+    }
+  }
+}
+
+bool Monitor::check(int node, std::span<const double> model_state, const State& measured,
+                    std::span<char> message) const {
+  if (node < 0 || static_cast<std::size_t>(node) >= nodes_.size()) return true;
+  const auto& atoms = nodes_[static_cast<std::size_t>(node)];
+  if (atoms.empty()) return true;
+  for (std::size_t v = 0; v < x_.size() && v < model_state.size(); ++v) x_[v] = model_state[v];
+  for (const Binding& b : bindings_) x_[b.var] = measured.at(b.channel, b.element);
+  const ir::EvalPoint at{x_, {}, node};
+  for (const Atom& a : atoms) {
+    if (a.holds.holds(at)) continue;
+    if (!message.empty()) {
+      if (a.comparison) {
+        std::snprintf(message.data(), message.size(),
+                      "monitor: node %s left its invariant `%s`: %s = %.9g, bound %.9g",
+                      node_names_[static_cast<std::size_t>(node)].c_str(), a.text.c_str(),
+                      a.lhs_text.c_str(), a.lhs.eval(at), a.rhs.eval(at));
+      } else {
+        std::snprintf(message.data(), message.size(), "monitor: node %s left its invariant `%s`",
+                      node_names_[static_cast<std::size_t>(node)].c_str(), a.text.c_str());
+      }
+    }
+    return false;
+  }
+  return true;
+}
+
+}  // namespace mmca::runtime

@@ -1,0 +1,199 @@
+// End to end with the `mmca` executable: keygen, verify --certificate, hw-server, run --backend
+// net; the loopback trace against the in-process one, verified-only execution, a killed client.
+#include <catch2/catch.hpp>
+
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <cstdio>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "support.hpp"
+
+using namespace mmca::hardware;
+using namespace std::chrono_literals;
+
+namespace {
+struct Result {
+  int code = -1;
+  std::string out;
+  std::string err;
+};
+
+Result run_mmca(const std::string& args, const std::filesystem::path& dir) {
+  const auto err = dir / "cmd.err";
+  const std::string cmd =
+      std::string("cd ") + MMCA_SOURCE_DIR + " && " + MMCA_EXE + " " + args + " 2>" + err.string();
+  Result r;
+  FILE* p = popen(cmd.c_str(), "r");
+  REQUIRE(p != nullptr);
+  char buf[4096];
+  std::size_t n = 0;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.err = test::slurp(err);
+  return r;
+}
+
+/// A `mmca hw-server` child; killed (SIGTERM) and reaped on destruction.
+struct ServerProcess {
+  int pid = -1;
+  std::string endpoint;
+  std::filesystem::path log;
+  ServerProcess(const std::filesystem::path& dir, const std::string& extra) {
+    log = dir / "server.err";
+    pid = test::spawn_shell(
+        "exec " + std::string(MMCA_EXE) + " hw-server --keys " + (dir / "keys").string() +
+        " --listen 'tcp://127.0.0.1:*' --duration 120 " + extra + " 2>" + log.string());
+    REQUIRE(pid > 0);
+    endpoint = test::wait_for_endpoint(log);
+    REQUIRE_FALSE(endpoint.empty());
+  }
+  ~ServerProcess() {
+    ::kill(pid, SIGTERM);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+  }
+};
+
+// Every column but the timing ones (latency_us, exec_us: wall-clock measurements).
+std::vector<std::string> rows_without_timing(const std::string& csv) {
+  std::vector<std::string> rows;
+  std::istringstream in(csv);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    for (int k = 0; k < 2; ++k) line = line.substr(0, line.rfind(','));
+    rows.push_back(line);
+  }
+  return rows;
+}
+
+bool eventually_log(const std::filesystem::path& log, const std::string& text) {
+  const auto end = std::chrono::steady_clock::now() + 10s;
+  while (std::chrono::steady_clock::now() < end) {
+    if (test::slurp(log).find(text) != std::string::npos) return true;
+    std::this_thread::sleep_for(5ms);
+  }
+  return false;
+}
+
+std::filesystem::path setup(const std::string& name) {
+  const auto dir = test::scratch(name);
+  std::filesystem::create_directories(dir / "keys");
+  test::write_keys(dir / "keys");
+  return dir;
+}
+}  // namespace
+
+TEST_CASE("e2e: a certified spec on hw-server's sim over CURVE matches the in-process trace",
+          "[e2e]") {
+  const auto dir = setup("e2e_loopback");
+  const std::string cert = (dir / "stay.cert.json").string();
+  const Result v = run_mmca("verify examples/stay/stay.mmca --certificate " + cert, dir);
+  REQUIRE(v.code == 0);
+  CHECK_THAT(v.out, Catch::Contains("wrote certificate"));
+
+  ServerProcess server(dir,
+                       "--option scenario=translate --require-certificate --certificate " + cert);
+  const Result net =
+      run_mmca("run examples/stay/stay.mmca --backend net --connect " + server.endpoint +
+                   " --keys " + (dir / "keys").string() + " --certificate " + cert +
+                   " --duration 2 --format json --trace " + (dir / "net.csv").string(),
+               dir);
+  INFO(net.err);
+  REQUIRE(net.code == 0);
+  const auto j = nlohmann::json::parse(net.out);
+  CHECK(j["backend"] == "net");
+  CHECK(j["verification"]["unverified"] == false);
+  CHECK(j["round_trip"]["count"] == j["cycles"]);
+  CHECK(j["round_trip"]["driver"] == "sim");
+  CHECK(j["round_trip"]["p50_us"].get<double>() > 0.0);
+  CHECK(j["monitors"] == true);
+
+  const Result local = run_mmca(
+      "run examples/stay/stay.mmca --scenario translate --duration 2 "
+      "--format json --trace " +
+          (dir / "sim.csv").string(),
+      dir);
+  REQUIRE(local.code == 0);
+  const auto a = rows_without_timing(test::slurp(dir / "net.csv"));
+  const auto b = rows_without_timing(test::slurp(dir / "sim.csv"));
+  REQUIRE(a.size() == b.size());
+  REQUIRE(a.size() > 100);
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    INFO("row " << k);
+    REQUIRE(a[k] == b[k]);  // tolerance 0: the same doubles, printed with 9 digits
+  }
+}
+
+TEST_CASE("e2e: an unverified or mismatched program is refused on backend net", "[e2e]") {
+  const auto dir = setup("e2e_refuse");
+  const std::string keys = " --keys " + (dir / "keys").string();
+  ServerProcess server(dir, "--require-certificate");
+  const std::string base = "run examples/stay/stay.mmca --backend net --connect " +
+                           server.endpoint + keys + " --duration 0.2";
+
+  Result r = run_mmca(base, dir);
+  CHECK(r.code == 1);
+  CHECK_THAT(r.err, Catch::Contains("runs only verified programs"));
+
+  // A certificate of another spec does not match this IR.
+  const std::string door_cert = (dir / "door.cert.json").string();
+  REQUIRE(run_mmca("verify examples/door_opening/door.mmca --certificate " + door_cert, dir).code ==
+          0);
+  r = run_mmca(base + " --certificate " + door_cert, dir);
+  CHECK(r.code == 1);
+  CHECK_THAT(r.err, Catch::Contains("re-run mmca verify"));
+
+  // --allow-unverified passes the client's check, is printed, and this server still refuses.
+  r = run_mmca(base + " --allow-unverified", dir);
+  CHECK(r.code == 1);
+  CHECK_THAT(r.err, Catch::Contains("UNVERIFIED") && Catch::Contains("certificate is required"));
+
+  // The sim backend needs none.
+  CHECK(run_mmca("run examples/stay/stay.mmca --duration 0.2", dir).code == 0);
+}
+
+TEST_CASE("e2e: --allow-unverified is recorded in the summary and the trace", "[e2e]") {
+  const auto dir = setup("e2e_unverified");
+  ServerProcess server(dir, "");
+  const Result r = run_mmca("run examples/stay/stay.mmca --backend net --connect " +
+                                server.endpoint + " --keys " + (dir / "keys").string() +
+                                " --allow-unverified --duration 0.3 --format json --trace " +
+                                (dir / "t.csv").string(),
+                            dir);
+  REQUIRE(r.code == 0);
+  CHECK(nlohmann::json::parse(r.out)["verification"]["unverified"] == true);
+  CHECK_THAT(test::slurp(dir / "t.csv"), Catch::StartsWith("# UNVERIFIED program"));
+}
+
+TEST_CASE("e2e: killing the client makes hw-server hold within its watchdog window", "[e2e]") {
+  const auto dir = setup("e2e_kill_client");
+  ServerProcess server(dir, "--watchdog 20");  // 20 cycles of the client's 100 Hz: 200 ms
+  const int client = test::spawn_shell(
+      std::string("cd ") + MMCA_SOURCE_DIR + " && exec " + MMCA_EXE +
+      " run examples/stay/stay.mmca --backend net --realtime --duration 60 --allow-unverified "
+      "--connect " +
+      server.endpoint + " --keys " + (dir / "keys").string() + " >/dev/null 2>&1");
+  REQUIRE(client > 0);
+  REQUIRE(eventually_log(server.log, "driver activated"));
+  std::this_thread::sleep_for(300ms);
+  ::kill(client, SIGKILL);
+  int status = 0;
+  ::waitpid(client, &status, 0);
+  const auto t0 = std::chrono::steady_clock::now();
+  bool held = false;
+  while (!held && std::chrono::steady_clock::now() - t0 < 3s) {
+    held = test::slurp(server.log).find("watchdog: no valid command for 20 cycles") !=
+           std::string::npos;
+    std::this_thread::sleep_for(2ms);
+  }
+  REQUIRE(held);
+  CHECK(std::chrono::steady_clock::now() - t0 < 200ms + 400ms);
+}
