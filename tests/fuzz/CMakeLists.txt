@@ -48,3 +48,30 @@ if(MMCA_BUILD_TESTS)
     TIMEOUT 300
     ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
 endif()
+
+# The hardware protocol's message decoder (hardware/src/wire.cpp, standard library only), with
+# the same two drivers: fuzz_wire (libFuzzer, preset `fuzz`) and fuzz_wire_replay (ctest, ASan +
+# UBSan) over corpus_wire/ (one valid message of each type) and seeded mutations of it.
+function(mmca_wire_fuzz_executable target main)
+  add_executable(${target} ${main} fuzz_wire_target.cpp ${PROJECT_SOURCE_DIR}/hardware/src/wire.cpp)
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/hardware/include)
+endfunction()
+if(MMCA_FUZZ)
+  mmca_wire_fuzz_executable(fuzz_wire fuzz_frontend.cpp)
+  target_compile_options(fuzz_wire PRIVATE -fsanitize=fuzzer,address,undefined
+                                           -fno-sanitize-recover=all)
+  target_link_options(fuzz_wire PRIVATE -fsanitize=fuzzer,address,undefined)
+endif()
+if(MMCA_BUILD_TESTS)
+  mmca_wire_fuzz_executable(fuzz_wire_replay replay_main.cpp)
+  target_compile_options(fuzz_wire_replay PRIVATE -O1 -g -fno-omit-frame-pointer
+                                                  -fsanitize=address,undefined
+                                                  -fno-sanitize-recover=all)
+  target_link_options(fuzz_wire_replay PRIVATE -fsanitize=address,undefined)
+  add_test(NAME fuzz_wire_replay
+           COMMAND fuzz_wire_replay --mutations 20000 --seed 20261216 --timeout-ms 2000
+                   ${CMAKE_CURRENT_SOURCE_DIR}/corpus_wire)
+  set_tests_properties(fuzz_wire_replay PROPERTIES
+    TIMEOUT 120
+    ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+endif()

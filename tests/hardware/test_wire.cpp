@@ -5,6 +5,8 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <vector>
 
@@ -194,4 +196,33 @@ TEST_CASE("wire: every single-bit flip of magic, version, type, flags or length 
     c[40 + bit / 8] ^= static_cast<std::uint8_t>(1u << (bit % 8));
     CHECK(decode(view(c, n), m) == DecodeError::BadField);
   }
+}
+
+TEST_CASE("wire: the fuzz corpus, written byte by byte with Python's struct, decodes", "[wire]") {
+  // tests/fuzz/corpus_wire/*.bin were packed from the documented table by another program: an
+  // independent check of the layout (and valid seeds for the fuzzer).
+  const std::string dir = std::string(MMCA_SOURCE_DIR) + "/tests/fuzz/corpus_wire/";
+  auto load = [&](const char* f) {
+    std::ifstream in(dir + f, std::ios::binary);
+    return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in), {});
+  };
+  Message m;
+  for (const char* f : {"hello.bin", "welcome.bin", "ack.bin", "cycle.bin", "sample.bin",
+                        "activate.bin", "deactivate.bin", "hold.bin", "error.bin"}) {
+    INFO(f);
+    const auto b = load(f);
+    REQUIRE_FALSE(b.empty());
+    CHECK(decode(b, m) == DecodeError::Ok);
+  }
+  REQUIRE(decode(load("welcome.bin"), m) == DecodeError::Ok);
+  CHECK(m.welcome.session == 7);
+  CHECK(m.welcome.n_sensors == 3);
+  CHECK(std::string(m.welcome.sensors[2].name.data()) == "base_cmd");
+  CHECK(m.welcome.command[1].rate_hz == 10.0);
+  REQUIRE(decode(load("cycle.bin"), m) == DecodeError::Ok);
+  CHECK(m.cycle.values[1][2] == 0.1 * 18);  // value i = 0.1 i, row-major 16 per channel
+  CHECK(m.cycle.cmd_mask == 3);
+  REQUIRE(decode(load("sample.bin"), m) == DecodeError::Ok);
+  CHECK(m.sample.stamps[3] == 0.01 * 3);
+  CHECK(m.sample.updated_mask == 7);
 }
