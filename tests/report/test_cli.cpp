@@ -35,7 +35,7 @@ TEST_CASE("mmca report on the door sample: graph linked to the source - findings
 TEST_CASE("mmca report --from a run's JSON and trace: the time line", "[report][cli]") {
   const auto dir = rt::temp_dir("from");
   const auto run = dir / "run.json", trace = dir / "trace.csv", page = dir / "r.html";
-  REQUIRE(rt::sh(rt::mmca("run " + kDoor + " --format json --trace " + trace.string() + " > " +
+  REQUIRE(rt::sh(rt::mmca("run " + kDoor + " --world none --format json --trace " + trace.string() + " > " +
                           run.string()))
               .code == 0);
   const auto r = rt::sh(rt::mmca("report " + kDoor + " -o " + page.string() + " --from " +
@@ -43,7 +43,7 @@ TEST_CASE("mmca report --from a run's JSON and trace: the time line", "[report][
   REQUIRE(r.code == 0);
   const std::string html = rt::slurp(page);
   CHECK(html.find("run read from " + run.string()) != std::string::npos);
-  CHECK(html.find("Approach: 0 s to 2.13 s") != std::string::npos);  // the run's first switch
+  CHECK(html.find("Approach: 0 s to 2.13 s") != std::string::npos);  // the model run's first switch
   CHECK(html.find("data-name=\"q1\"") != std::string::npos);
   CHECK(html.find(">Joint angles<") != std::string::npos);
 }
@@ -93,7 +93,8 @@ TEST_CASE("headless Chromium renders the report: graph nodes - findings - plots"
   REQUIRE(dom.code == 0);
   for (const char* n : {"node-Approach", "node-Grasp", "node-Pull", "node-End"})
     CHECK(dom.out.find(std::string("id=\"") + n + "\"") != std::string::npos);
-  CHECK(dom.out.find("class=\"finding warning\" data-kind=\"zeno\"") != std::string::npos);
+  // A Zeno cycle through a sensor-driven event is a note (docs/language.md, section 5.6).
+  CHECK(dom.out.find("class=\"finding note\" data-kind=\"zeno\"") != std::string::npos);
   CHECK(dom.out.find("class=\"zoomable mmca-plot\"") != std::string::npos);
   CHECK(dom.out.find(">Active node<") != std::string::npos);
   const auto shot = dir / "report.png";

@@ -246,388 +246,379 @@ nlohmann::json world_json(runtime::Session& session) {
           {"torque_saturated_ticks", w.torque_saturated_ticks},
           {"min_joint_margin_rad", w.min_joint_margin_rad},
           {"grip_losses", d.grip_losses()}};
-  /// Round-trip statistics of the net backend (null for other backends).
-  nlohmann::json round_trip_json(runtime::Session & session) {
-    auto* net = dynamic_cast<hardware::NetInterface*>(&session.interface());
-    if (net == nullptr) return nullptr;
-    const runtime::LatencyHistogram& h = net->round_trip();
-    return {{"count", h.count()},
-            {"p50_us", h.quantile_ns(0.5) * 1e-3},
-            {"p99_us", h.quantile_ns(0.99) * 1e-3},
-            {"max_us", static_cast<double>(h.max_ns()) * 1e-3},
-            {"late_replies", net->late_replies()},
-            {"server_dropped", net->server_dropped()},
-            {"driver", net->driver_name()}};
+}
+
+/// Round-trip statistics of the net backend (null for other backends).
+nlohmann::json round_trip_json(runtime::Session& session) {
+  auto* net = dynamic_cast<hardware::NetInterface*>(&session.interface());
+  if (net == nullptr) return nullptr;
+  const runtime::LatencyHistogram& h = net->round_trip();
+  return {{"count", h.count()},
+          {"p50_us", h.quantile_ns(0.5) * 1e-3},
+          {"p99_us", h.quantile_ns(0.99) * 1e-3},
+          {"max_us", static_cast<double>(h.max_ns()) * 1e-3},
+          {"late_replies", net->late_replies()},
+          {"server_dropped", net->server_dropped()},
+          {"driver", net->driver_name()}};
+}
+
+void print_json_summary(const RunSummary& s) {
+  runtime::Engine& engine = s.session.engine();
+  const runtime::CycleStats st = engine.stats(0);
+  nlohmann::json j;
+  j["command"] = "run";
+  j["file"] = s.opts.front.spec;
+  j["interface"] = s.session.interface_name();
+  j["backend"] = s.opts.backend;
+  j["mode"] = s.opts.realtime ? "realtime" : "simulated";
+  j["rate_hz"] = 1e6 / st.period_us;
+  j["duration_s"] = s.duration_s;
+  j["end_time_s"] = s.result.t_end_s;
+  j["stop_reason"] = runtime::stop_reason_name(s.result.reason);
+  j["final_node"] = engine.status(0).node_name;
+  j["cycles"] = st.cycles;
+  j["overruns"] = st.overruns;
+  j["missed_deadlines"] = st.missed_deadlines;
+  j["jitter_us"] = percentiles(st.jitter_us);
+  j["exec_us"] = percentiles(st.exec_us);
+  j["period_us"] = {{"nominal", st.period_us},
+                    {"mean", st.period_mean_us},
+                    {"min", st.period_min_us},
+                    {"max", st.period_max_us}};
+  nlohmann::json tr = nlohmann::json::array();
+  for (const auto& row : s.session.transitions()) {
+    tr.push_back({{"t", row.t_s},
+                  {"from", row.from},
+                  {"event", row.event},
+                  {"to", row.to},
+                  {"kind", row.kind}});
   }
-
-  void print_json_summary(const RunSummary& s) {
-    runtime::Engine& engine = s.session.engine();
-    const runtime::CycleStats st = engine.stats(0);
-    nlohmann::json j;
-    j["command"] = "run";
-    j["file"] = s.opts.front.spec;
-    j["interface"] = s.session.interface_name();
-    j["backend"] = s.opts.backend;
-    j["mode"] = s.opts.realtime ? "realtime" : "simulated";
-    j["rate_hz"] = 1e6 / st.period_us;
-    j["duration_s"] = s.duration_s;
-    j["end_time_s"] = s.result.t_end_s;
-    j["stop_reason"] = runtime::stop_reason_name(s.result.reason);
-    j["final_node"] = engine.status(0).node_name;
-    j["cycles"] = st.cycles;
-    j["overruns"] = st.overruns;
-    j["missed_deadlines"] = st.missed_deadlines;
-    j["jitter_us"] = percentiles(st.jitter_us);
-    j["exec_us"] = percentiles(st.exec_us);
-    j["period_us"] = {{"nominal", st.period_us},
-                      {"mean", st.period_mean_us},
-                      {"min", st.period_min_us},
-                      {"max", st.period_max_us}};
-    nlohmann::json tr = nlohmann::json::array();
-    for (const auto& row : s.session.transitions()) {
-      tr.push_back({{"t", row.t_s},
-                    {"from", row.from},
-                    {"event", row.event},
-                    {"to", row.to},
-                    {"kind", row.kind}});
-    }
-    j["transitions"] = tr;
-    j["peak_deviation_mm"] = nullptr;
-    j["rms_deviation_mm"] = nullptr;
-    if (s.dev.available) {
-      j["peak_deviation_mm"] = s.dev.peak_mm;
-      j["peak_deviation_t_s"] = s.dev.peak_t_s;
-      j["rms_deviation_mm"] = s.dev.rms_mm;
-      j["peak_deviation_axis_mm"] = {
-          {"x", s.dev.peak_axis_mm[0]}, {"y", s.dev.peak_axis_mm[1]}, {"z", s.dev.peak_axis_mm[2]}};
-    }
-    const sim::RunScenario& sc = s.opts.scenario;
-    j["scenario"] = sc.scenario;
-    j["estimator"] = sc.estimator;
-    j["odometry"] = {{"rate_hz", sc.odometry_rate_hz}, {"delay_s", sc.odometry_delay_s}};
-    const auto& fault = s.result.fault;
-    j["fault"] = fault ? nlohmann::json{{"kind", runtime::fault_kind_name(fault->kind)},
-                                        {"t", fault->t_s},
-                                        {"message", fault->message}}
-                       : nlohmann::json(nullptr);
-    if (s.opts.realtime) {
-      const auto rt = engine.realtime_report();
-      j["realtime"] = {{"fifo", rt.fifo},
-                       {"priority", rt.priority},
-                       {"memory_locked", rt.memory_locked},
-                       {"note", rt.note}};
-    }
-    j["world"] = world_json(s.session);
-    j["warnings"] = s.warnings;
-    j["written"] = s.written;
-    j["trace_dropped"] = engine.trace_dropped() + s.session.trace().dropped();
-    j["round_trip"] = round_trip_json(s.session);
-    const Verification& v = s.verification;
-    j["verification"] = {{"required", v.required},
-                         {"certificate", v.certificate.empty() ? nlohmann::json(nullptr)
-                                                               : nlohmann::json(v.certificate)},
-                         {"ir_sha256", v.ir_sha256},
-                         {"unverified", v.unverified}};
-    j["monitors"] = s.opts.invariant_monitors || s.opts.backend != "sim";
-    std::cout << j.dump(2) << "\n";
+  j["transitions"] = tr;
+  j["peak_deviation_mm"] = nullptr;
+  j["rms_deviation_mm"] = nullptr;
+  if (s.dev.available) {
+    j["peak_deviation_mm"] = s.dev.peak_mm;
+    j["peak_deviation_t_s"] = s.dev.peak_t_s;
+    j["rms_deviation_mm"] = s.dev.rms_mm;
+    j["peak_deviation_axis_mm"] = {
+        {"x", s.dev.peak_axis_mm[0]}, {"y", s.dev.peak_axis_mm[1]}, {"z", s.dev.peak_axis_mm[2]}};
   }
+  const sim::RunScenario& sc = s.opts.scenario;
+  j["scenario"] = sc.scenario;
+  j["estimator"] = sc.estimator;
+  j["odometry"] = {{"rate_hz", sc.odometry_rate_hz}, {"delay_s", sc.odometry_delay_s}};
+  const auto& fault = s.result.fault;
+  j["fault"] = fault ? nlohmann::json{{"kind", runtime::fault_kind_name(fault->kind)},
+                                      {"t", fault->t_s},
+                                      {"message", fault->message}}
+                     : nlohmann::json(nullptr);
+  if (s.opts.realtime) {
+    const auto rt = engine.realtime_report();
+    j["realtime"] = {{"fifo", rt.fifo},
+                     {"priority", rt.priority},
+                     {"memory_locked", rt.memory_locked},
+                     {"note", rt.note}};
+  }
+  j["world"] = world_json(s.session);
+  j["warnings"] = s.warnings;
+  j["written"] = s.written;
+  j["trace_dropped"] = engine.trace_dropped() + s.session.trace().dropped();
+  j["round_trip"] = round_trip_json(s.session);
+  const Verification& v = s.verification;
+  j["verification"] = {{"required", v.required},
+                       {"certificate", v.certificate.empty() ? nlohmann::json(nullptr)
+                                                             : nlohmann::json(v.certificate)},
+                       {"ir_sha256", v.ir_sha256},
+                       {"unverified", v.unverified}};
+  j["monitors"] = s.opts.invariant_monitors || s.opts.backend != "sim";
+  std::cout << j.dump(2) << "\n";
+}
 
-  void print_text_summary(const RunSummary& s) {
-    runtime::Engine& engine = s.session.engine();
-    const runtime::CycleStats st = engine.stats(0);
-    if (s.opts.realtime) {
-      const auto rt = engine.realtime_report();
-      if (!rt.note.empty()) std::cerr << "mmca run: note: " << rt.note << "\n";
-    }
-    std::cout << "stopped: " << runtime::stop_reason_name(s.result.reason)
-              << " at t=" << fmt(s.result.t_end_s) << " s in " << engine.status(0).node_name
-              << "\n";
-    std::cout << "cycles " << st.cycles << " at " << fmt(1e6 / st.period_us, 1) << " Hz, overruns "
-              << st.overruns << ", jitter p50/p99/max " << fmt(st.jitter_us.p50, 1) << "/"
-              << fmt(st.jitter_us.p99, 1) << "/" << fmt(st.jitter_us.max, 1) << " us"
-              << (s.opts.realtime ? "" : " (simulated time)") << ", cycle compute p50/p99 "
-              << fmt(st.exec_us.p50, 1) << "/" << fmt(st.exec_us.p99, 1) << " us\n";
-    if (s.dev.available) {
-      std::cout << "end-effector deviation: peak " << fmt(s.dev.peak_mm, 2)
-                << " mm (at t=" << fmt(s.dev.peak_t_s, 2) << " s), RMS " << fmt(s.dev.rms_mm, 2)
-                << " mm\n";
-    }
-    if (const sim::SimInterface* w = world_sim(s.session)) {
-      const auto& ws = w->world_stats();
-      std::cout << "world: door at " << fmt(w->door_world()->angle() * 180.0 / M_PI, 2)
-                << " deg, max handle force " << fmt(ws.max_handle_force_n, 1)
-                << " N, min base clearance " << fmt(ws.min_clearance_m, 3) << " m"
-                << (ws.collided ? " (COLLISION)" : "") << ", max torque "
-                << fmt(100.0 * ws.max_torque_ratio, 0) << " % of the limit, min joint margin "
-                << fmt(ws.min_joint_margin_rad, 3) << " rad\n";
-      if (const nlohmann::json rt = round_trip_json(s.session); !rt.is_null()) {
-        std::cout << "round trip p50/p99/max " << fmt(rt["p50_us"].get<double>(), 1) << "/"
-                  << fmt(rt["p99_us"].get<double>(), 1) << "/" << fmt(rt["max_us"].get<double>(), 1)
-                  << " us over " << rt["count"] << " cycles (driver "
-                  << rt["driver"].get<std::string>() << "), " << rt["late_replies"]
-                  << " late replies, " << rt["server_dropped"]
-                  << " messages dropped by the server\n";
-      }
-      for (const auto& f : s.written) std::cout << "wrote " << f << "\n";
-    }
+void print_text_summary(const RunSummary& s) {
+  runtime::Engine& engine = s.session.engine();
+  const runtime::CycleStats st = engine.stats(0);
+  if (s.opts.realtime) {
+    const auto rt = engine.realtime_report();
+    if (!rt.note.empty()) std::cerr << "mmca run: note: " << rt.note << "\n";
+  }
+  std::cout << "stopped: " << runtime::stop_reason_name(s.result.reason)
+            << " at t=" << fmt(s.result.t_end_s) << " s in " << engine.status(0).node_name << "\n";
+  std::cout << "cycles " << st.cycles << " at " << fmt(1e6 / st.period_us, 1) << " Hz, overruns "
+            << st.overruns << ", jitter p50/p99/max " << fmt(st.jitter_us.p50, 1) << "/"
+            << fmt(st.jitter_us.p99, 1) << "/" << fmt(st.jitter_us.max, 1) << " us"
+            << (s.opts.realtime ? "" : " (simulated time)") << ", cycle compute p50/p99 "
+            << fmt(st.exec_us.p50, 1) << "/" << fmt(st.exec_us.p99, 1) << " us\n";
+  if (s.dev.available) {
+    std::cout << "end-effector deviation: peak " << fmt(s.dev.peak_mm, 2)
+              << " mm (at t=" << fmt(s.dev.peak_t_s, 2) << " s), RMS " << fmt(s.dev.rms_mm, 2)
+              << " mm\n";
+  }
+  if (const sim::SimInterface* w = world_sim(s.session)) {
+    const auto& ws = w->world_stats();
+    std::cout << "world: door at " << fmt(w->door_world()->angle() * 180.0 / M_PI, 2)
+              << " deg, max handle force " << fmt(ws.max_handle_force_n, 1)
+              << " N, min base clearance " << fmt(ws.min_clearance_m, 3) << " m"
+              << (ws.collided ? " (COLLISION)" : "") << ", max torque "
+              << fmt(100.0 * ws.max_torque_ratio, 0) << " % of the limit, min joint margin "
+              << fmt(ws.min_joint_margin_rad, 3) << " rad\n";
+  }
+  if (const nlohmann::json rt = round_trip_json(s.session); !rt.is_null()) {
+    std::cout << "round trip p50/p99/max " << fmt(rt["p50_us"].get<double>(), 1) << "/"
+              << fmt(rt["p99_us"].get<double>(), 1) << "/" << fmt(rt["max_us"].get<double>(), 1)
+              << " us over " << rt["count"] << " cycles (driver " << rt["driver"].get<std::string>()
+              << "), " << rt["late_replies"] << " late replies, " << rt["server_dropped"]
+              << " messages dropped by the server\n";
+  }
+  for (const auto& f : s.written) std::cout << "wrote " << f << "\n";
+}
 
-    // --monitor: the live view (report/include/mmca/report/monitor.hpp) on the session's engine,
-    // fed with its trace records; waits up to --monitor-wait s for a first viewer.
-    std::unique_ptr<report::Monitor> start_monitor(
-        const RunOptions& opts, runtime::Session& session, const ir::Program& program) {
-      report::MonitorOptions mo;
-      if (!report::parse_listen_address(opts.monitor_address, mo)) {
-        usage_error("--monitor " + opts.monitor_address + ": expected [HOST:]PORT");
-        return nullptr;
+// --monitor: the live view (report/include/mmca/report/monitor.hpp) on the session's engine,
+// fed with its trace records; waits up to --monitor-wait s for a first viewer.
+std::unique_ptr<report::Monitor> start_monitor(const RunOptions& opts, runtime::Session& session,
+                                               const ir::Program& program) {
+  report::MonitorOptions mo;
+  if (!report::parse_listen_address(opts.monitor_address, mo)) {
+    usage_error("--monitor " + opts.monitor_address + ": expected [HOST:]PORT");
+    return nullptr;
+  }
+  mo.title = std::filesystem::path(opts.front.spec).filename().string();
+  try {
+    const dsl::SourceManager no_sources;  // parameter names without their source text
+    mo.graph_svg = report::svg_element(report::render_svg(
+        report::to_dot(program, no_sources, std::filesystem::path(opts.front.spec).stem().string(),
+                       {true, false})));
+  } catch (const std::exception& e) {
+    std::cerr << "mmca run: warning: no graph on the live page: " << e.what() << "\n";
+  }
+  auto m = std::make_unique<report::Monitor>(session.engine(), mo);
+  try {
+    m->start();
+  } catch (const std::exception& e) {
+    std::cerr << "mmca run: error: --monitor: " << e.what() << "\n";
+    return nullptr;
+  }
+  session.on_record([mp = m.get()](const runtime::TraceRecord& r) { mp->on_record(r); });
+  const bool v6 = mo.address.find(':') != std::string::npos;
+  std::cerr << "mmca run: monitor: http://" << (v6 ? "[" + mo.address + "]" : mo.address) << ":"
+            << m->port() << "/" << std::endl;
+  const auto until =
+      std::chrono::steady_clock::now() + std::chrono::duration<double>(opts.monitor_wait_s);
+  while (m->viewers() == 0 && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  return m;
+}
+
+/// Verified-only execution: every backend but sim needs a certificate that matches the IR,
+/// unless --allow-unverified (then said loudly and recorded). False after the message.
+bool check_verification(const RunOptions& opts, const ir::Program& program, Verification& v,
+                        runtime::SessionOptions& so) {
+  v.required = opts.backend != "sim";
+  v.ir_sha256 = analysis::to_hex(analysis::ir_content_hash(program));
+  if (!opts.certificate.empty()) {
+    v.certificate = opts.certificate;
+    try {
+      const analysis::Certificate c = analysis::read_certificate(opts.certificate);
+      if (const std::string why = analysis::certificate_mismatch(c, program); !why.empty()) {
+        std::cerr << "mmca run: error: " << opts.certificate << ": " << why << "\n";
+        return false;
       }
-      mo.title = std::filesystem::path(opts.front.spec).filename().string();
-      try {
-        const dsl::SourceManager no_sources;  // parameter names without their source text
-        mo.graph_svg = report::svg_element(report::render_svg(
-            report::to_dot(program, no_sources,
-                           std::filesystem::path(opts.front.spec).stem().string(), {true, false})));
-      } catch (const std::exception& e) {
-        std::cerr << "mmca run: warning: no graph on the live page: " << e.what() << "\n";
-      }
-      auto m = std::make_unique<report::Monitor>(session.engine(), mo);
-      try {
-        m->start();
-      } catch (const std::exception& e) {
-        std::cerr << "mmca run: error: --monitor: " << e.what() << "\n";
-        return nullptr;
-      }
-      session.on_record([mp = m.get()](const runtime::TraceRecord& r) { mp->on_record(r); });
-      const bool v6 = mo.address.find(':') != std::string::npos;
-      std::cerr << "mmca run: monitor: http://" << (v6 ? "[" + mo.address + "]" : mo.address) << ":"
-                << m->port() << "/" << std::endl;
-      const auto until =
-          std::chrono::steady_clock::now() + std::chrono::duration<double>(opts.monitor_wait_s);
-      while (m->viewers() == 0 && std::chrono::steady_clock::now() < until)
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      return m;
-      /// Verified-only execution: every backend but sim needs a certificate that matches the IR,
-      /// unless --allow-unverified (then said loudly and recorded). False after the message.
-      bool check_verification(const RunOptions& opts, const ir::Program& program, Verification& v,
-                              runtime::SessionOptions& so) {
-        v.required = opts.backend != "sim";
-        v.ir_sha256 = analysis::to_hex(analysis::ir_content_hash(program));
-        if (!opts.certificate.empty()) {
-          v.certificate = opts.certificate;
-          try {
-            const analysis::Certificate c = analysis::read_certificate(opts.certificate);
-            if (const std::string why = analysis::certificate_mismatch(c, program); !why.empty()) {
-              std::cerr << "mmca run: error: " << opts.certificate << ": " << why << "\n";
-              return false;
-            }
-          } catch (const analysis::CertificateError& e) {
-            std::cerr << "mmca run: error: " << e.what() << "\n";
-            return false;
-          }
-          so.interface_options["ir_sha256"] = v.ir_sha256;
-          return true;
-        }
-        if (!v.required) return true;
-        if (!opts.allow_unverified) {
-          std::cerr
-              << "mmca run: error: backend " << opts.backend
+    } catch (const analysis::CertificateError& e) {
+      std::cerr << "mmca run: error: " << e.what() << "\n";
+      return false;
+    }
+    so.interface_options["ir_sha256"] = v.ir_sha256;
+    return true;
+  }
+  if (!v.required) return true;
+  if (!opts.allow_unverified) {
+    std::cerr << "mmca run: error: backend " << opts.backend
               << " runs only verified programs: give --certificate FILE (written by mmca verify "
                  "SPEC --certificate FILE), or --allow-unverified\n";
-          return false;
-        }
-        v.unverified = true;
-        std::cerr << "mmca run: warning: running an UNVERIFIED program on backend " << opts.backend
-                  << " (--allow-unverified); recorded in the summary and the trace\n";
-        return true;
-      }
+    return false;
+  }
+  v.unverified = true;
+  std::cerr << "mmca run: warning: running an UNVERIFIED program on backend " << opts.backend
+            << " (--allow-unverified); recorded in the summary and the trace\n";
+  return true;
+}
 
-      // ---- the command
-      // ------------------------------------------------------------------------------
+// ---- the command
+// ------------------------------------------------------------------------------
 
-      int run(const RunOptions& given) {
-        RunOptions opts = given;
-        const bool monitoring = opts.monitor && opts.monitor->count() > 0;
-        if (monitoring && !opts.realtime) {
-          std::cerr
-              << "mmca run: note: --monitor runs against the wall clock (as with --realtime)\n";
-          opts.realtime = true;
-        }
-        const bool json = opts.format == "json";
-        FrontendOptions front = opts.front;
-        if (json) front.format = OutputFormat::Json;
-        if (!spec_readable(front, "run")) return kExitUsage;
-        int warnings = 0;
-        auto program = load_program(front, "run", json, &warnings);
-        if (!program) return kExitErrors;
+int run(const RunOptions& given) {
+  RunOptions opts = given;
+  const bool monitoring = opts.monitor && opts.monitor->count() > 0;
+  if (monitoring && !opts.realtime) {
+    std::cerr << "mmca run: note: --monitor runs against the wall clock (as with --realtime)\n";
+    opts.realtime = true;
+  }
+  const bool json = opts.format == "json";
+  FrontendOptions front = opts.front;
+  if (json) front.format = OutputFormat::Json;
+  if (!spec_readable(front, "run")) return kExitUsage;
+  int warnings = 0;
+  auto program = load_program(front, "run", json, &warnings);
+  if (!program) return kExitErrors;
 
-        runtime::SessionOptions so;
-        if (!session_options(opts, so)) return kExitUsage;
-        Verification verification;
-        if (!check_verification(opts, *program, verification, so)) return kExitErrors;
-        sim::register_sim(runtime::global_primitives(), runtime::global_interfaces());
-        // A world (--world, or world.json beside the spec): the door world, the behavior-based base
-        // and the C++ door primitives, from registries of this run.
-        std::unique_ptr<sim::WorldRegistries> world;
-        const std::string world_path = opts.backend == "sim"
-                                           ? sim::world_path_for(opts.front.spec, opts.world)
-                                           : std::string();
-        if (!world_path.empty()) {
-          try {
-            (void)sim::load_world(world_path);
-          } catch (const std::invalid_argument& e) {
-            std::cerr << "mmca run: error: " << e.what() << "\n";
-            std::error_code ec;
-            return std::filesystem::is_regular_file(world_path, ec) ? kExitErrors : kExitUsage;
-          }
-          so.interface_options["world"] = world_path;
-          world = sim::make_world_registries();
-        }
-        if (opts.backend == "net") {
-          if (opts.keys.empty()) return usage_error("--backend net needs --keys DIR"), kExitUsage;
-          const double rate = opts.rate_hz > 0 ? opts.rate_hz : program->interface.max_rate_hz();
-          if (rate > 0) so.interface_options.emplace("rate", fmt(rate, 6));
-          hardware::register_net_backend(
-              runtime::global_interfaces(),
-              program->interface.name.empty() ? "Puma560_XR4000" : program->interface.name);
-        }
-        std::unique_ptr<runtime::Session> session;
-        try {
-          session = world ? std::make_unique<runtime::Session>(program, so, world->interfaces,
-                                                               world->primitives)
-                          : std::make_unique<runtime::Session>(program, so);
-        } catch (const runtime::BindError& e) {
-          std::cerr << "mmca run: error: " << e.what() << "\n";
-          return kExitErrors;
-        } catch (const std::invalid_argument& e) {
-          std::cerr << "mmca run: error: " << e.what() << "\n";
-          return kExitUsage;
-        }
-        if (!json) session->on_transition(print_transition);
-        std::unique_ptr<report::Monitor> monitor;
-        if (monitoring && !(monitor = start_monitor(opts, *session, *program))) return kExitUsage;
-        const double duration = opts.duration_s > 0.0
-                                    ? opts.duration_s
-                                    : sim::default_duration_s(session->interface(), opts.scenario);
-        const runtime::RunResult result = session->run(duration);
-        if (monitor) {  // the viewers get the final state, then the server stops
-          std::this_thread::sleep_for(std::chrono::milliseconds(500));
-          monitor->stop();
-        }
+  runtime::SessionOptions so;
+  if (!session_options(opts, so)) return kExitUsage;
+  Verification verification;
+  if (!check_verification(opts, *program, verification, so)) return kExitErrors;
+  sim::register_sim(runtime::global_primitives(), runtime::global_interfaces());
+  // A world (--world, or world.json beside the spec): the door world, the behavior-based base
+  // and the C++ door primitives, from registries of this run.
+  std::unique_ptr<sim::WorldRegistries> world;
+  const std::string world_path =
+      opts.backend == "sim" ? sim::world_path_for(opts.front.spec, opts.world) : std::string();
+  if (!world_path.empty()) {
+    try {
+      (void)sim::load_world(world_path);
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "mmca run: error: " << e.what() << "\n";
+      std::error_code ec;
+      return std::filesystem::is_regular_file(world_path, ec) ? kExitErrors : kExitUsage;
+    }
+    so.interface_options["world"] = world_path;
+    world = sim::make_world_registries();
+  }
+  if (opts.backend == "net") {
+    if (opts.keys.empty()) return usage_error("--backend net needs --keys DIR"), kExitUsage;
+    const double rate = opts.rate_hz > 0 ? opts.rate_hz : program->interface.max_rate_hz();
+    if (rate > 0) so.interface_options.emplace("rate", fmt(rate, 6));
+    hardware::register_net_backend(runtime::global_interfaces(), program->interface.name.empty()
+                                                                     ? "Puma560_XR4000"
+                                                                     : program->interface.name);
+  }
+  std::unique_ptr<runtime::Session> session;
+  try {
+    session = world ? std::make_unique<runtime::Session>(program, so, world->interfaces,
+                                                         world->primitives)
+                    : std::make_unique<runtime::Session>(program, so);
+  } catch (const runtime::BindError& e) {
+    std::cerr << "mmca run: error: " << e.what() << "\n";
+    return kExitErrors;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "mmca run: error: " << e.what() << "\n";
+    return kExitUsage;
+  }
+  if (!json) session->on_transition(print_transition);
+  std::unique_ptr<report::Monitor> monitor;
+  if (monitoring && !(monitor = start_monitor(opts, *session, *program))) return kExitUsage;
+  const double duration = opts.duration_s > 0.0
+                              ? opts.duration_s
+                              : sim::default_duration_s(session->interface(), opts.scenario);
+  const runtime::RunResult result = session->run(duration);
+  if (monitor) {  // the viewers get the final state, then the server stops
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    monitor->stop();
+  }
 
-        const sim::Deviation dev = sim::end_effector_deviation(session->trace());
-        std::vector<std::string> written;
-        try {
-          written = write_outputs(opts, *session, dev, verification);
-        } catch (const std::exception& e) {
-          std::cerr << "mmca run: error: " << e.what() << "\n";
-          return kExitUsage;
-        }
-        const RunSummary summary{opts,     *session, result,  dev,
-                                 duration, warnings, written, verification};
-        json ? print_json_summary(summary) : print_text_summary(summary);
-        if (const auto& fault = result.fault) {
-          std::cerr << "mmca run: fault at t=" << fmt(fault->t_s) << " s ("
-                    << runtime::fault_kind_name(fault->kind) << "): " << fault->message
-                    << "; safe stop taken (arm held, base velocity zero)\n";
-          return kExitFault;
-        }
-        return kExitOk;
-      }
+  const sim::Deviation dev = sim::end_effector_deviation(session->trace());
+  std::vector<std::string> written;
+  try {
+    written = write_outputs(opts, *session, dev, verification);
+  } catch (const std::exception& e) {
+    std::cerr << "mmca run: error: " << e.what() << "\n";
+    return kExitUsage;
+  }
+  const RunSummary summary{opts, *session, result, dev, duration, warnings, written, verification};
+  json ? print_json_summary(summary) : print_text_summary(summary);
+  if (const auto& fault = result.fault) {
+    std::cerr << "mmca run: fault at t=" << fmt(fault->t_s) << " s ("
+              << runtime::fault_kind_name(fault->kind) << "): " << fault->message
+              << "; safe stop taken (arm held, base velocity zero)\n";
+    return kExitFault;
+  }
+  return kExitOk;
+}
 
-      CommandAction setup(CLI::App & app) {
-        auto opts = std::make_shared<RunOptions>();
-        add_frontend_options(app, opts->front, false);
-        app.add_option("--format", opts->format, "output: text (default) or json")
-            ->check(CLI::IsMember({"text", "json"}))
-            ->type_name("text|json");
-        app.add_option("--backend", opts->backend, "interface backend (default sim)")
-            ->type_name("NAME");
-        app.add_option("--rate", opts->rate_hz,
-                       "control rate in Hz (default: the spec's fastest channel)")
-            ->check(CLI::Range(0.001, 100000.0))
-            ->type_name("HZ");
-        app.add_option(
-               "--duration", opts->duration_s,
-               "engine time to run, s (default: the scenario plus 0.5 s, else 120 s or until End)")
-            ->check(CLI::NonNegativeNumber)
-            ->type_name("S");
-        app.add_option("--scenario", opts->scenario.scenario,
-                       "scripted base disturbance: none, translate, rotate")
-            ->check(CLI::IsMember({"none", "translate", "rotate"}));
-        app.add_option("--speed", opts->scenario.speed,
-                       "base speed of the scenario: m/s for translate (default 0.2), rad/s for "
-                       "rotate (0.4)")
-            ->check(CLI::PositiveNumber)
-            ->type_name("V");
-        app.add_option("--odometry-delay", opts->scenario.odometry_delay_s,
-                       "odometry latency, s (default 0.1)")
-            ->check(CLI::Range(0.0, 60.0))
-            ->type_name("S");
-        app.add_option("--odometry-rate", opts->scenario.odometry_rate_hz,
-                       "odometry rate, Hz (default 10)")
-            ->check(CLI::Range(0.01, 100000.0))
-            ->type_name("HZ");
-        app.add_option("--estimator", opts->scenario.estimator,
-                       "base pose estimator of Stay: none, predict, kalman")
-            ->check(CLI::IsMember({"none", "predict", "kalman"}));
-        app.add_option("--trace", opts->trace, "write a CSV row per cycle")->type_name("FILE");
-        app.add_option("--plot", opts->plot,
-                       "write SVG plots (base.svg, ee.svg, figure.svg) into DIR")
-            ->type_name("DIR");
-        app.add_option(
-               "--world", opts->world,
-               "a JSON world file (the door world; default: world.json beside the spec), or "
-               "none")
-            ->type_name("FILE|none");
+CommandAction setup(CLI::App& app) {
+  auto opts = std::make_shared<RunOptions>();
+  add_frontend_options(app, opts->front, false);
+  app.add_option("--format", opts->format, "output: text (default) or json")
+      ->check(CLI::IsMember({"text", "json"}))
+      ->type_name("text|json");
+  app.add_option("--backend", opts->backend, "interface backend (default sim)")->type_name("NAME");
+  app.add_option("--rate", opts->rate_hz,
+                 "control rate in Hz (default: the spec's fastest channel)")
+      ->check(CLI::Range(0.001, 100000.0))
+      ->type_name("HZ");
+  app.add_option(
+         "--duration", opts->duration_s,
+         "engine time to run, s (default: the scenario plus 0.5 s, else 120 s or until End)")
+      ->check(CLI::NonNegativeNumber)
+      ->type_name("S");
+  app.add_option("--scenario", opts->scenario.scenario,
+                 "scripted base disturbance: none, translate, rotate")
+      ->check(CLI::IsMember({"none", "translate", "rotate"}));
+  app.add_option("--speed", opts->scenario.speed,
+                 "base speed of the scenario: m/s for translate (default 0.2), rad/s for "
+                 "rotate (0.4)")
+      ->check(CLI::PositiveNumber)
+      ->type_name("V");
+  app.add_option("--odometry-delay", opts->scenario.odometry_delay_s,
+                 "odometry latency, s (default 0.1)")
+      ->check(CLI::Range(0.0, 60.0))
+      ->type_name("S");
+  app.add_option("--odometry-rate", opts->scenario.odometry_rate_hz,
+                 "odometry rate, Hz (default 10)")
+      ->check(CLI::Range(0.01, 100000.0))
+      ->type_name("HZ");
+  app.add_option("--estimator", opts->scenario.estimator,
+                 "base pose estimator of Stay: none, predict, kalman")
+      ->check(CLI::IsMember({"none", "predict", "kalman"}));
+  app.add_option("--trace", opts->trace, "write a CSV row per cycle")->type_name("FILE");
+  app.add_option("--plot", opts->plot, "write SVG plots (base.svg, ee.svg, figure.svg) into DIR")
+      ->type_name("DIR");
+  app.add_option("--world", opts->world,
+                 "a JSON world file (the door world; default: world.json beside the spec), or "
+                 "none")
+      ->type_name("FILE|none");
 
-        opts->monitor =
-            app.add_option(
-                   "--monitor", opts->monitor_address,
-                   "serve the live view (read-only) on [HOST:]PORT, default 127.0.0.1 and a free "
-                   "port (printed); implies --realtime")
-                ->expected(0, 1)
-                ->type_name("[HOST:PORT]");
-        app.add_option("--monitor-wait", opts->monitor_wait_s,
-                       "with --monitor: wait up to S seconds for a first viewer before starting")
-            ->check(CLI::Range(0.0, 600.0))
-            ->type_name("S");
-        app.add_flag(
-            "--realtime", opts->realtime,
-            "run against the wall clock (absolute-deadline sleeps, SCHED_FIFO when permitted)");
-        app.add_option("--init", opts->init, "initial value of a model variable, SI (repeatable)")
-            ->type_name("VAR=VALUE");
-        app.add_option("--event", opts->events,
-                       "inject a sensor-driven event at a time (repeatable)")
-            ->type_name("EVENT@S");
-        app.add_option("--sim", opts->sim,
-                       "an interface option of the backend (repeatable; see docs/runtime.md)")
-            ->type_name("KEY=VALUE");
-        app.add_option("--substeps", opts->substeps,
-                       "RK4 steps per cycle of model primitives (default 4)")
-            ->check(CLI::Range(1, 1000));
-        app.add_option("--connect", opts->connect,
-                       "backend net: the hw-server's endpoint (default tcp://127.0.0.1:7700)")
-            ->type_name("ENDPOINT");
-        app.add_option("--keys", opts->keys, "backend net: key directory (mmca keygen)")
-            ->type_name("DIR");
-        app.add_option("--certificate", opts->certificate,
-                       "the program's certificate (mmca verify --certificate); required on every "
-                       "backend but sim")
-            ->type_name("FILE");
-        app.add_flag("--allow-unverified", opts->allow_unverified,
-                     "run without a certificate on a non-sim backend (printed and recorded)");
-        app.add_flag(
-            "--invariant-monitors", opts->invariant_monitors,
-            "check the node invariants every cycle on backend sim too (always on otherwise)");
-        app.footer(
-            "Exit status: 0 the run ended (End or duration), 1 errors in the spec or binding, 2 "
-            "usage "
-            "or I/O error, 3 a runtime fault (safe stop taken).");
-        return [opts] { return run(*opts); };
-      }
+  opts->monitor =
+      app.add_option("--monitor", opts->monitor_address,
+                     "serve the live view (read-only) on [HOST:]PORT, default 127.0.0.1 and a free "
+                     "port (printed); implies --realtime")
+          ->expected(0, 1)
+          ->type_name("[HOST:PORT]");
+  app.add_option("--monitor-wait", opts->monitor_wait_s,
+                 "with --monitor: wait up to S seconds for a first viewer before starting")
+      ->check(CLI::Range(0.0, 600.0))
+      ->type_name("S");
+  app.add_flag("--realtime", opts->realtime,
+               "run against the wall clock (absolute-deadline sleeps, SCHED_FIFO when permitted)");
+  app.add_option("--init", opts->init, "initial value of a model variable, SI (repeatable)")
+      ->type_name("VAR=VALUE");
+  app.add_option("--event", opts->events, "inject a sensor-driven event at a time (repeatable)")
+      ->type_name("EVENT@S");
+  app.add_option("--sim", opts->sim,
+                 "an interface option of the backend (repeatable; see docs/runtime.md)")
+      ->type_name("KEY=VALUE");
+  app.add_option("--substeps", opts->substeps,
+                 "RK4 steps per cycle of model primitives (default 4)")
+      ->check(CLI::Range(1, 1000));
+  app.add_option("--connect", opts->connect,
+                 "backend net: the hw-server's endpoint (default tcp://127.0.0.1:7700)")
+      ->type_name("ENDPOINT");
+  app.add_option("--keys", opts->keys, "backend net: key directory (mmca keygen)")
+      ->type_name("DIR");
+  app.add_option("--certificate", opts->certificate,
+                 "the program's certificate (mmca verify --certificate); required on every "
+                 "backend but sim")
+      ->type_name("FILE");
+  app.add_flag("--allow-unverified", opts->allow_unverified,
+               "run without a certificate on a non-sim backend (printed and recorded)");
+  app.add_flag("--invariant-monitors", opts->invariant_monitors,
+               "check the node invariants every cycle on backend sim too (always on otherwise)");
+  app.footer(
+      "Exit status: 0 the run ended (End or duration), 1 errors in the spec or binding, 2 "
+      "usage "
+      "or I/O error, 3 a runtime fault (safe stop taken).");
+  return [opts] { return run(*opts); };
+}
 
-      const bool registered = register_command(
-          {"run", "Run a spec on the runtime engine against the simulated (or a real) interface",
-           setup});
+const bool registered = register_command(
+    {"run", "Run a spec on the runtime engine against the simulated (or a real) interface", setup});
 
-    }  // namespace
-  }    // namespace mmca::tools
+}  // namespace
+}  // namespace mmca::tools
