@@ -17,7 +17,11 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 
-# The installed robot library (INTERFACE lookup falls back to it); the source tree is used in place.
+# The robot library (INTERFACE lookup falls back to it) is found at run time relative to the
+# executable: BINDIR/MMCA_ROBOT_LIB_RELDIR, i.e. share/mmca/lib, which the build tree mirrors
+# (cmake/Install.cmake). MMCA_ROBOT_LIB_DIR is its source, for tests that name it.
+include(GNUInstallDirs)
+file(RELATIVE_PATH MMCA_ROBOT_LIB_RELDIR /${CMAKE_INSTALL_BINDIR} /${CMAKE_INSTALL_DATADIR}/mmca/lib)
 set(MMCA_ROBOT_LIB_DIR ${PROJECT_SOURCE_DIR}/robots/lib)
 
 include(cmake/Dependencies.cmake)
@@ -40,3 +44,6 @@ endif()
 if(MMCA_BUILD_BENCH AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
 endif()
+
+# install(), the exported CMake package, pkg-config and CPack (after every target exists).
+include(cmake/Install.cmake)

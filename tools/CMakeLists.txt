@@ -3,10 +3,9 @@
 file(GLOB MMCA_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cmd_*.cpp)
 add_executable(mmca src/main.cpp src/command.cpp ${MMCA_COMMAND_SOURCES})
 target_include_directories(mmca PRIVATE include)
-target_compile_definitions(mmca PRIVATE MMCA_VERSION="${PROJECT_VERSION}"
-                                        MMCA_ROBOT_LIB_DIR="${MMCA_ROBOT_LIB_DIR}")
+target_compile_definitions(mmca PRIVATE MMCA_VERSION="${PROJECT_VERSION}")
 target_link_libraries(mmca PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json)
-foreach(dep mmca_dsl mmca_ir mmca_compiler mmca_robots mmca_runtime mmca_sim mmca_analysis)
+foreach(dep mmca_dsl mmca_ir mmca_compiler mmca_robots mmca_runtime mmca_sim mmca_analysis mmca_lsp)
   if(TARGET ${dep})
     target_link_libraries(mmca PRIVATE ${dep})
   endif()

@@ -8,10 +8,6 @@
 #include "internal.hpp"
 #include "mmca/dsl/parser.hpp"
 
-#ifndef MMCA_ROBOT_LIB_DIR
-#define MMCA_ROBOT_LIB_DIR ""
-#endif
-
 namespace mmca::compiler {
 
 bool CompileResult::has_errors() const {
@@ -39,8 +35,10 @@ std::vector<std::string> library_path(const Options& options) {
       }
     }
   }
-  if (options.use_robot_lib && std::string_view(MMCA_ROBOT_LIB_DIR).size() > 0)
-    dirs.emplace_back(MMCA_ROBOT_LIB_DIR);
+  if (options.use_robot_lib) {
+    std::string dir = options.robot_lib_dir.empty() ? default_robot_lib_dir() : options.robot_lib_dir;
+    if (!dir.empty()) dirs.push_back(std::move(dir));
+  }
   return dirs;
 }
 

@@ -16,6 +16,7 @@ struct Options {
   std::vector<std::string> lib_dirs;  // --lib DIR, searched first, in order
   bool use_mmca_path = true;          // then the colon-separated MMCA_PATH
   bool use_robot_lib = true;          // then the installed robot library (robots/lib)
+  std::string robot_lib_dir;          // the robot library's directory; empty: default_robot_lib_dir()
   /// Diagnostics only (`mmca check`): every check runs, but the nodes' models are not
   /// instantiated and CompileResult::program stays empty. Lowering reports nothing of its own,
   /// so the diagnostics are the same as a full compile's.
@@ -35,6 +36,12 @@ struct CompileResult {
 
   bool has_errors() const;
 };
+
+/// The robot library next to the running executable: `<exe dir>/../share/mmca/lib` (the
+/// install layout; the build tree mirrors it with a link to robots/lib), symlinks resolved.
+/// Found at run time from /proc/self/exe, so an installed binary holds no build-tree path.
+/// Empty when the executable's path cannot be read.
+std::string default_robot_lib_dir();
 
 /// Compiles the spec at `path`. Never throws for bad user input: problems are diagnostics.
 CompileResult compile_file(const std::string& path, const Options& options = {});

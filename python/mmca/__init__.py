@@ -1,0 +1,108 @@
+"""MMCA from Python: compile, verify and run hybrid-automaton specs; the Puma 560 on numpy.
+
+    import mmca
+    door = mmca.compile("examples/door_opening/door.mmca")
+    door.nodes[0].type                      # 'Visual_Servo'
+    mmca.verify(door)["gate"]               # 'passed'
+    result = mmca.run(door, duration=10)
+    result["trace"]["t"], result["trace"]["ee_x"]   # numpy structured array, one row a cycle
+    mmca.robot.fk(mmca.robot.configurations["qn"])  # 4x4 numpy array
+
+Errors in a spec raise CompileError, whose .diagnostics are the compiler's Diagnostic objects
+(the same codes and locations as `mmca check --format json`). See docs/python.md.
+"""
+
+import os as _os
+
+from . import _mmca
+from ._mmca import Diagnostic, IrFormatError, Node, Note, Program, load_ir, robot  # noqa: F401
+from ._paths import ROBOT_LIB_RELDIR as _ROBOT_LIB_RELDIR
+
+__all__ = ["CompileError", "Diagnostic", "IrFormatError", "Node", "Note", "Program", "check",
+           "compile", "load_ir", "robot", "robot_lib_dir", "run", "verify"]
+
+#: The installed robot library (the one `INTERFACE = Puma560_XR4000;` loads), found next to this
+#: package: relative paths only, so an installed or relocated package finds its own.
+robot_lib_dir = _os.path.normpath(
+    _os.path.join(_os.path.dirname(_os.path.abspath(__file__)), _ROBOT_LIB_RELDIR))
+
+
+class CompileError(Exception):
+    """A spec with errors. `diagnostics` lists every Diagnostic (errors and warnings)."""
+
+    def __init__(self, diagnostics):
+        self.diagnostics = list(diagnostics)
+        errors = [d for d in self.diagnostics if d.is_error]
+        text = "".join(str(d) for d in errors) or "compilation failed"
+        super().__init__(f"{len(errors)} error(s):\n{text}")
+
+
+def _is_path(source):
+    if isinstance(source, _os.PathLike):
+        return True
+    if not isinstance(source, str):
+        raise TypeError("expected a path or the text of a spec (str)")
+    if "\n" in source or ";" in source:
+        return False
+    return source.endswith((".mmca", ".ir.json")) or _os.path.isfile(source)
+
+
+def _options(lib, use_mmca_path, werror):
+    if isinstance(lib, (str, _os.PathLike)):
+        lib = [lib]
+    o = _mmca._CompileOptions()
+    o.lib = [_os.fspath(d) for d in lib]
+    o.robot_lib = robot_lib_dir
+    o.use_mmca_path = use_mmca_path
+    o.werror = werror
+    return o
+
+
+def _compile(source, lib, name, use_mmca_path, werror):
+    options = _options(lib, use_mmca_path, werror)
+    if _is_path(source):
+        path = _os.fspath(source)
+        if path.endswith(".ir.json"):
+            return load_ir(path), []
+        return _mmca._compile(path, None, options)
+    return _mmca._compile(name, source, options)
+
+
+def compile(source, lib=(), *, name="<string>", use_mmca_path=True, werror=False):
+    """Compiles a spec: a path (str or os.PathLike; .ir.json is read as IR) or the spec's text.
+
+    lib: directories searched for `INTERFACE = X;` libraries before MMCA_PATH and the robot
+    library. Returns a Program (its .diagnostics hold the warnings); raises CompileError.
+    """
+    program, diagnostics = _compile(source, lib, name, use_mmca_path, werror)
+    if program is None:
+        raise CompileError(diagnostics)
+    return program
+
+
+def check(source, lib=(), *, name="<string>", use_mmca_path=True, werror=False):
+    """Every diagnostic of a spec (a path or its text), as Diagnostic objects; never raises for
+    errors in the spec."""
+    return list(_compile(source, lib, name, use_mmca_path, werror)[1])
+
+
+def _program(program_or_source, lib):
+    if isinstance(program_or_source, Program):
+        return program_or_source
+    return compile(program_or_source, lib)
+
+
+def verify(program, *, rate=None, lib=()):
+    """The verify gate (`mmca verify`): a dict with findings, properties, passes and gate
+    ('passed' or 'failed'), each as in `mmca verify --format json` (docs/analysis.md).
+
+    program: a Program, or a path or text to compile first. rate: the runtime's sample rate
+    for sample_skip, Hz (default: the interface's fastest channel)."""
+    return _mmca._verify(_program(program, lib), rate)
+
+
+def run(program, **options):
+    """Runs a program on the simulated Puma560/XR4000 (see docs/python.md)."""
+    if not hasattr(_mmca, "_run"):
+        raise NotImplementedError("this build of mmca has no run()")
+    return _mmca._run(_program(program, options.pop("lib", ())), options)
