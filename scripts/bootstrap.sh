@@ -13,6 +13,7 @@ packages=(
   libzmq3-dev cppzmq-dev libsodium-dev libopenmpi-dev openmpi-bin
   python3-dev pybind11-dev python3-numpy python3-scipy python3-matplotlib
   chromium libjs-d3 libjs-vega gcovr
+  dpkg-dev file
 )
 missing=()
 for p in "${packages[@]}"; do

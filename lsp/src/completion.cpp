@@ -43,7 +43,8 @@ const ast::Primitive* primitive(const Analysis& a, std::string_view name) {
 void node_names(const Analysis& a, json& out, bool with_end) {
   for (const ast::Node& n : a.files[static_cast<std::size_t>(a.doc)].nodes)
     if (!n.names.empty())
-      out.push_back(item(n.names[0].value.text, kItemModule, n.types.empty() ? "" : std::string(n.types[0].value.text)));
+      out.push_back(item(n.names[0].value.text, kItemModule,
+                         n.types.empty() ? "" : std::string(n.types[0].value.text)));
   if (with_end) out.push_back(item("End", kItemModule, "the terminal node"));
 }
 
@@ -126,7 +127,8 @@ json completion(const Env& env, std::uint32_t offset) {
          buf.tokens[count].end() <= offset)
     ++count;
   if (count > 0 && buf.tokens[count - 1].end() == offset &&
-      (buf.tokens[count - 1].kind == TokenKind::Identifier || dsl::is_keyword(buf.tokens[count - 1].kind)))
+      (buf.tokens[count - 1].kind == TokenKind::Identifier ||
+       dsl::is_keyword(buf.tokens[count - 1].kind)))
     --count;
   const auto kind = [&](std::size_t back) {
     return count >= back ? buf.tokens[count - back].kind : TokenKind::Eof;
@@ -143,12 +145,14 @@ json completion(const Env& env, std::uint32_t offset) {
     node_names(a, out, true);
   } else if (kind(1) == TokenKind::Assign && kind(2) == TokenKind::KwType) {
     for (const ast::File& f : a.files)
-      for (const ast::Primitive& p : f.primitives) out.push_back(item(p.name.text, kItemClass, "PRIMITIVE"));
+      for (const ast::Primitive& p : f.primitives)
+        out.push_back(item(p.name.text, kItemClass, "PRIMITIVE"));
   } else if (kind(1) == TokenKind::Assign && kind(2) == TokenKind::KwInitnode) {
     node_names(a, out, false);
   } else if (kind(1) == TokenKind::Assign && kind(2) == TokenKind::KwInterface) {
     for (const ast::File& f : a.files)
-      for (const ast::InterfaceDecl& d : f.interfaces) out.push_back(item(d.name.text, kItemClass, "INTERFACE"));
+      for (const ast::InterfaceDecl& d : f.interfaces)
+        out.push_back(item(d.name.text, kItemClass, "INTERFACE"));
   } else if (count == 0 || kind(1) == TokenKind::Semicolon || kind(1) == TokenKind::KwBegin ||
              kind(1) == TokenKind::KwEnd ||
              (kind(2) == TokenKind::KwPrimitive && kind(1) == TokenKind::Identifier)) {
@@ -195,7 +199,8 @@ json document_symbols(const Env& env) {
   for (const ast::InterfaceDecl& d : file.interfaces)
     out.push_back(symbol(d.name.text, kSymInterface, d.range, d.name.range, "INTERFACE"));
   for (const ast::Verify& v : file.verifies)
-    out.push_back(symbol("VERIFY", kSymNamespace, v.range, {v.range.file, v.range.begin, v.range.begin + 6}));
+    out.push_back(
+        symbol("VERIFY", kSymNamespace, v.range, {v.range.file, v.range.begin, v.range.begin + 6}));
   return out;
 }
 

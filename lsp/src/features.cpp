@@ -27,7 +27,9 @@ json Env::range(const dsl::SourceRange& r) const {
           {"end", offset_to_position(text(r.file), r.end, utf8)}};
 }
 
-json Env::location(const dsl::SourceRange& r) const { return {{"uri", uri(r.file)}, {"range", range(r)}}; }
+json Env::location(const dsl::SourceRange& r) const {
+  return {{"uri", uri(r.file)}, {"range", range(r)}};
+}
 
 namespace {
 
@@ -52,10 +54,16 @@ const ast::InterfaceDecl* find_interface(const Env& env, std::string_view name) 
   return nullptr;
 }
 
-const ast::File& doc_ast(const Env& env) { return env.a.files.at(static_cast<std::size_t>(env.a.doc)); }
+const ast::File& doc_ast(const Env& env) {
+  return env.a.files.at(static_cast<std::size_t>(env.a.doc));
+}
 
-std::string_view node_name(const ast::Node& n) { return n.names.empty() ? "" : n.names[0].value.text; }
-std::string_view node_type(const ast::Node& n) { return n.types.empty() ? "" : n.types[0].value.text; }
+std::string_view node_name(const ast::Node& n) {
+  return n.names.empty() ? "" : n.names[0].value.text;
+}
+std::string_view node_type(const ast::Node& n) {
+  return n.types.empty() ? "" : n.types[0].value.text;
+}
 
 const ast::Node* find_node(const Env& env, std::string_view name) {
   for (const ast::Node& n : doc_ast(env).nodes)
@@ -65,17 +73,6 @@ const ast::Node* find_node(const Env& env, std::string_view name) {
 
 bool at(const dsl::SourceRange& r, std::uint32_t offset) {
   return r.valid() && r.begin <= offset && offset <= r.end;
-}
-
-// The node whose BEGIN ... END holds `offset`; for a node still being typed (no END yet) the
-// last one begun before it.
-const ast::Node* node_at(const Env& env, std::uint32_t offset) {
-  const ast::Node* last = nullptr;
-  for (const ast::Node& n : doc_ast(env).nodes) {
-    if (at(n.range, offset)) return &n;
-    if (n.range.begin <= offset) last = &n;
-  }
-  return last && last->syntax_error ? last : nullptr;
 }
 
 // ---- text ----------------------------------------------------------------------------------
@@ -110,7 +107,9 @@ void list_decls(const Env& env, dsl::FileId f, const char* title, const std::vec
                 R T::*range, std::ostringstream& md) {
   if (items.empty()) return;
   md << "\n**" << title << "**\n";
-  for (const T& item : items) md << "- `" << one_line(env.a.result.sources.text({f, (item.*range).begin, (item.*range).end})) << "`\n";
+  for (const T& item : items)
+    md << "- `" << one_line(env.a.result.sources.text({f, (item.*range).begin, (item.*range).end}))
+       << ";`\n";
 }
 
 // The contract of a primitive type as Markdown: parameters with units, ranges and defaults as
@@ -139,7 +138,8 @@ json markdown(const Env& env, const std::string& value, const dsl::SourceRange& 
 }
 
 std::string decl_line(const Env& env, dsl::FileId f, const dsl::SourceRange& r) {
-  return "`" + one_line(env.a.result.sources.text({f, r.begin, r.end})) + "` — " + where(env, {f, r.begin, r.end});
+  return "`" + one_line(env.a.result.sources.text({f, r.begin, r.end})) + ";` — " +
+         where(env, {f, r.begin, r.end});
 }
 
 // What sits at `offset`: the identifier and what it refers to. Each case fills `hover` text and
@@ -154,32 +154,50 @@ std::optional<Hit> hit_in_node(const Env& env, const ast::Node& n, std::uint32_t
   const auto prim = find_primitive(env, node_type(n));
   for (const ast::NodeField& t : n.types) {
     if (!at(t.value.range, offset)) continue;
-    if (!prim) return Hit{t.value.range, "unknown primitive type `" + std::string(t.value.text) + "`", {}};
+    if (!prim)
+      return Hit{t.value.range, "unknown primitive type `" + std::string(t.value.text) + "`", {}};
     return Hit{t.value.range, contract(env, *prim), prim->decl->name.range};
   }
   for (const ast::NodeField& f : n.names)
     if (at(f.value.range, offset))
-      return Hit{f.value.range, "**node " + std::string(f.value.text) + "** : " + std::string(node_type(n)), f.value.range};
+      return Hit{f.value.range,
+                 "**node " + std::string(f.value.text) + "** : " + std::string(node_type(n)),
+                 f.value.range};
   for (const ast::ParamAssign& pa : n.params) {
     if (!at(pa.name.range, offset)) continue;
     if (prim)
       for (const ast::ParamDecl& d : prim->decl->params)
         if (d.name.text == pa.name.text)
-          return Hit{pa.name.range, "parameter of " + std::string(node_type(n)) + ": " + decl_line(env, prim->file, d.range_of_decl), d.name.range};
-    return Hit{pa.name.range, "`" + std::string(pa.name.text) + "` is not a parameter of " + std::string(node_type(n)), {}};
+          return Hit{pa.name.range,
+                     "parameter of " + std::string(node_type(n)) + ": " +
+                         decl_line(env, prim->file, d.range_of_decl),
+                     d.name.range};
+    return Hit{
+        pa.name.range,
+        "`" + std::string(pa.name.text) + "` is not a parameter of " + std::string(node_type(n)),
+        {}};
   }
   for (const ast::TransitionItem& tr : n.transitions) {
     if (at(tr.event.range, offset)) {
       if (prim)
         for (const ast::EventDecl& e : prim->decl->events)
           if (e.name.text == tr.event.text)
-            return Hit{tr.event.range, "event of " + std::string(node_type(n)) + ": " + decl_line(env, prim->file, e.range), e.name.range};
-      return Hit{tr.event.range, "`" + std::string(tr.event.text) + "` is not an event of " + std::string(node_type(n)), {}};
+            return Hit{tr.event.range,
+                       "event of " + std::string(node_type(n)) + ": " +
+                           decl_line(env, prim->file, e.range),
+                       e.name.range};
+      return Hit{
+          tr.event.range,
+          "`" + std::string(tr.event.text) + "` is not an event of " + std::string(node_type(n)),
+          {}};
     }
     if (at(tr.target.range, offset)) {
       if (tr.target.text == "End") return Hit{tr.target.range, "`End`: the terminal node", {}};
       if (const ast::Node* target = find_node(env, tr.target.text))
-        return Hit{tr.target.range, "**node " + std::string(tr.target.text) + "** : " + std::string(node_type(*target)), target->names[0].value.range};
+        return Hit{
+            tr.target.range,
+            "**node " + std::string(tr.target.text) + "** : " + std::string(node_type(*target)),
+            target->names[0].value.range};
       return Hit{tr.target.range, "no node `" + std::string(tr.target.text) + "`", {}};
     }
   }
@@ -195,27 +213,31 @@ std::optional<Hit> hit_at(const Env& env, std::uint32_t offset) {
     std::ostringstream md;
     md << "**INTERFACE " << d->name.text << "** — " << where(env, d->name.range) << "\n";
     for (const ast::Channel& c : d->channels)
-      md << "- `" << one_line(env.a.result.sources.text(c.range)) << "`\n";
+      md << "- `" << one_line(env.a.result.sources.text(c.range)) << ";`\n";
     return Hit{h.name.range, md.str(), d->name.range};
   }
   for (const ast::InitNodeHeader& h : file.initnode_headers) {
     if (!at(h.name.range, offset)) continue;
     const ast::Node* n = find_node(env, h.name.text);
     if (!n) return Hit{h.name.range, "no node `" + std::string(h.name.text) + "`", {}};
-    return Hit{h.name.range, "**initial node " + std::string(h.name.text) + "** : " + std::string(node_type(*n)), n->names[0].value.range};
+    return Hit{h.name.range,
+               "**initial node " + std::string(h.name.text) + "** : " + std::string(node_type(*n)),
+               n->names[0].value.range};
   }
   for (const ast::Import& imp : file.imports) {
     if (!at(imp.path_range, offset)) continue;
     const auto dir = std::filesystem::path(env.a.result.sources.name(env.a.doc)).parent_path();
     const auto id = env.a.result.sources.find_file((dir / imp.path).lexically_normal().string());
     if (!id) return Hit{imp.path_range, "not loaded: " + imp.path, {}};
-    return Hit{imp.path_range, "`" + env.a.result.sources.name(*id) + "`", dsl::SourceRange{*id, 0, 0}};
+    return Hit{imp.path_range, "`" + env.a.result.sources.name(*id) + "`",
+               dsl::SourceRange{*id, 0, 0}};
   }
   for (const ast::Node& n : file.nodes)
     if (at(n.range, offset))
       if (auto h = hit_in_node(env, n, offset)) return h;
   for (const ast::Primitive& p : file.primitives)
-    if (at(p.name.range, offset)) return Hit{p.name.range, contract(env, {env.a.doc, &p}), p.name.range};
+    if (at(p.name.range, offset))
+      return Hit{p.name.range, contract(env, {env.a.doc, &p}), p.name.range};
   return std::nullopt;
 }
 
@@ -238,13 +260,16 @@ json diagnostics(const Env& env) {
                   std::to_string(lc.column) + ": " + message;
       }
     }
-    j["severity"] = d.severity == dsl::Severity::Error ? 1 : d.severity == dsl::Severity::Warning ? 2 : 3;
+    j["severity"] = d.severity == dsl::Severity::Error     ? 1
+                    : d.severity == dsl::Severity::Warning ? 2
+                                                           : 3;
     j["code"] = d.code;
     j["source"] = "mmca";
     json related = json::array();
     for (const dsl::DiagNote& n : d.notes) {
       if (n.range.valid())
-        related.push_back({{"location", env.location(n.range)}, {"message", dsl::valid_utf8(n.message)}});
+        related.push_back(
+            {{"location", env.location(n.range)}, {"message", dsl::valid_utf8(n.message)}});
       else
         message += "\nnote: " + n.message;
     }

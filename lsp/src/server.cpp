@@ -47,13 +47,15 @@ nlohmann::json error_response(const nlohmann::json& id, int code, const std::str
 }
 
 const nlohmann::json& member(const nlohmann::json& j, const char* key) {
-  if (!j.is_object() || !j.contains(key)) throw RequestError(kInvalidParams, std::string("missing '") + key + "'");
+  if (!j.is_object() || !j.contains(key))
+    throw RequestError(kInvalidParams, std::string("missing '") + key + "'");
   return j.at(key);
 }
 
 std::string string_member(const nlohmann::json& j, const char* key) {
   const nlohmann::json& v = member(j, key);
-  if (!v.is_string()) throw RequestError(kInvalidParams, std::string("'") + key + "' must be a string");
+  if (!v.is_string())
+    throw RequestError(kInvalidParams, std::string("'") + key + "' must be a string");
   return v.get<std::string>();
 }
 
@@ -154,7 +156,8 @@ struct Server::State {
   void did_change(const nlohmann::json& params, std::vector<nlohmann::json>& out) {
     Document& d = doc(params);
     const nlohmann::json& changes = member(params, "contentChanges");
-    if (!changes.is_array() || changes.empty()) throw RequestError(kInvalidParams, "no contentChanges");
+    if (!changes.is_array() || changes.empty())
+      throw RequestError(kInvalidParams, "no contentChanges");
     // Full synchronization: the last change holds the whole text.
     d.text = string_member(changes.back(), "text");
     recheck(string_member(member(params, "textDocument"), "uri"), out);
@@ -223,7 +226,8 @@ std::vector<nlohmann::json> Server::handle(const nlohmann::json& message) {
   const bool has_id = message.contains("id");
   if (!message.contains("method")) return out;  // a response to a request of ours: none are sent
   if (!message["method"].is_string()) {
-    if (has_id) out.push_back(error_response(message["id"], kInvalidRequest, "method must be a string"));
+    if (has_id)
+      out.push_back(error_response(message["id"], kInvalidRequest, "method must be a string"));
     return out;
   }
   const std::string method = message["method"].get<std::string>();
@@ -252,7 +256,7 @@ std::vector<nlohmann::json> Server::handle(const nlohmann::json& message) {
     } else {
       result = state_->request(method, params);
     }
-    out.insert(out.begin(), {{"jsonrpc", "2.0"}, {"id", id}, {"result", result}});
+    out.insert(out.begin(), nlohmann::json{{"jsonrpc", "2.0"}, {"id", id}, {"result", result}});
   } catch (const RequestError& e) {
     out.insert(out.begin(), error_response(id, e.code, e.what()));
   } catch (const nlohmann::json::exception& e) {

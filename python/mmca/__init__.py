@@ -15,15 +15,15 @@ Errors in a spec raise CompileError, whose .diagnostics are the compiler's Diagn
 import os as _os
 
 from . import _mmca
-from ._mmca import Diagnostic, IrFormatError, Node, Note, Program, load_ir, robot  # noqa: F401
+from ._mmca import BindError, Diagnostic, IrFormatError, Node, Note, Program, load_ir, robot  # noqa: F401
 from ._paths import ROBOT_LIB_RELDIR as _ROBOT_LIB_RELDIR
 
-__all__ = ["CompileError", "Diagnostic", "IrFormatError", "Node", "Note", "Program", "check",
+__all__ = ["BindError", "CompileError", "Diagnostic", "IrFormatError", "Node", "Note", "Program", "check",
            "compile", "load_ir", "robot", "robot_lib_dir", "run", "verify"]
 
 #: The installed robot library (the one `INTERFACE = Puma560_XR4000;` loads), found next to this
 #: package: relative paths only, so an installed or relocated package finds its own.
-robot_lib_dir = _os.path.normpath(
+robot_lib_dir = _os.path.realpath(
     _os.path.join(_os.path.dirname(_os.path.abspath(__file__)), _ROBOT_LIB_RELDIR))
 
 
@@ -101,8 +101,54 @@ def verify(program, *, rate=None, lib=()):
     return _mmca._verify(_program(program, lib), rate)
 
 
-def run(program, **options):
-    """Runs a program on the simulated Puma560/XR4000 (see docs/python.md)."""
-    if not hasattr(_mmca, "_run"):
-        raise NotImplementedError("this build of mmca has no run()")
-    return _mmca._run(_program(program, options.pop("lib", ())), options)
+def run(program, *, duration=0.0, backend="sim", scenario="none", speed=0.0,
+        odometry_delay=0.1, odometry_rate=10.0, estimator="none", init=None, events=(),
+        sim=None, rate=0.0, substeps=4, lib=()):
+    """Runs a program on an interface backend (the simulated Puma560/XR4000 by default), in
+    simulated time, as `mmca run` does (docs/runtime.md for every option).
+
+    program: a Program, or a path or text to compile first. duration: engine seconds (0: the
+    scenario plus 0.5 s, else 120 s or until End). scenario: none, translate, rotate (scripted
+    base motion at `speed`); estimator: none, predict, kalman (Stay's base-pose estimator);
+    init: {VAR: value (SI)}; events: [(EVENT, t_s)] sensor-driven events; sim: {KEY: VALUE}
+    interface options; rate: control rate in Hz (0: the spec's fastest channel).
+
+    Returns a dict: stop_reason, end_time_s, final_node, cycles, rate_hz, transitions (list of
+    dicts t/from/event/to/kind), deviation (the end-effector's peak/RMS deviation in mm, or
+    None), fault (None or kind/t/message), columns (the trace's field names) and trace: a numpy
+    structured array with one row per control cycle and the fields t (s), node, then every
+    column (sensor channels "arm[0]".., commands "desired.arm[0]".., the sim's probes
+    "ee_x".., latency_us, exec_us, and dev_x_mm/dev_y_mm/dev_z_mm on the sim).
+    Raises BindError when the program does not fit the interface or a primitive."""
+    import numpy as np
+
+    if scenario not in ("none", "translate", "rotate"):
+        raise ValueError(f"run: scenario must be none, translate or rotate, not {scenario!r}")
+    if estimator not in ("none", "predict", "kalman"):
+        raise ValueError(f"run: estimator must be none, predict or kalman, not {estimator!r}")
+    a = _mmca._RunArgs()
+    a.duration = float(duration)
+    a.backend = backend
+    a.scenario = scenario
+    a.speed = float(speed)
+    a.odometry_delay = float(odometry_delay)
+    a.odometry_rate = float(odometry_rate)
+    a.estimator = estimator
+    a.init = {str(k): float(v) for k, v in (init or {}).items()}
+    a.events = [(str(e), float(t)) for e, t in events]
+    a.sim = {str(k): str(v) for k, v in (sim or {}).items()}
+    a.rate = float(rate)
+    a.substeps = int(substeps)
+    result = _mmca._run(_program(program, lib), a)
+    cols = result.pop("trace")
+    names, values = cols["names"], cols["values"]
+    width = max([len(n) for n in cols["node"]] + [3])
+    dtype = [("t", "f8"), ("node", f"U{width}")] + [(n, "f8") for n in names]
+    trace = np.zeros(len(cols["t"]), dtype=dtype)
+    trace["t"] = cols["t"]
+    trace["node"] = cols["node"]
+    for j, n in enumerate(names):
+        trace[n] = values[:, j]
+    result["columns"] = ["t", "node"] + list(names)
+    result["trace"] = trace
+    return result

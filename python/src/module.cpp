@@ -8,6 +8,7 @@ PYBIND11_MODULE(_mmca, m) {
   py::register_exception<mmca::ir::IrFormatError>(m, "IrFormatError", PyExc_ValueError);
   mmca::python::bind_diagnostics(m);
   mmca::python::bind_program(m);
+  mmca::python::bind_run(m);
   py::module_ robot = m.def_submodule("robot", "The Puma 560 arm (numpy arrays, SI units).");
   mmca::python::bind_robot(robot);
 }

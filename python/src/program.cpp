@@ -107,7 +107,8 @@ py::dict verify(const Program& p, std::optional<double> rate_hz) {
     py::gil_scoped_release release;
     report = analysis::run_verify(*p.ir, options);
     const analysis::LocationMap locations(*p.ir, *p.sources);
-    for (const auto& f : report.findings) findings.push_back(analysis::finding_to_json(f, locations));
+    for (const auto& f : report.findings)
+      findings.push_back(analysis::finding_to_json(f, locations));
     for (const auto& pr : report.properties)
       properties.push_back(analysis::property_to_json(pr, locations));
     for (const auto& o : report.passes)
@@ -176,7 +177,8 @@ void bind_node(py::module_& m, py::class_<Program>& program) {
       .def_property_readonly("params",
                              [](const NodeRef& n) {
                                py::dict d;
-                               for (const auto& v : n.node().params) d[py::str(v.name)] = param_value(v);
+                               for (const auto& v : n.node().params)
+                                 d[py::str(v.name)] = param_value(v);
                                return d;
                              })
       .def_property_readonly("events",
@@ -220,14 +222,16 @@ void bind_program(py::module_& m) {
       .def_property_readonly("initial_node",
                              [](const Program& p) { return p.ir->node_name(p.ir->initial_node); })
       .def_property_readonly("files", [](const Program& p) { return p.ir->files; })
-      .def("to_dict", [](const Program& p) { return to_python(ir::to_json(*p.ir)); },
-           "the IR as the JSON document of docs/ir.md")
       .def(
-          "write", [](const Program& p, const std::string& path) { ir::write_ir_file(*p.ir, path); },
+          "to_dict", [](const Program& p) { return to_python(ir::to_json(*p.ir)); },
+          "the IR as the JSON document of docs/ir.md")
+      .def(
+          "write",
+          [](const Program& p, const std::string& path) { ir::write_ir_file(*p.ir, path); },
           py::arg("path"), "writes the IR (.ir.json) atomically")
       .def("__repr__", [](const Program& p) {
-        return "<mmca.Program " + p.name + ": " + std::to_string(p.ir->nodes.size()) +
-               " nodes, " + std::to_string(p.ir->variables.size()) + " variables, " +
+        return "<mmca.Program " + p.name + ": " + std::to_string(p.ir->nodes.size()) + " nodes, " +
+               std::to_string(p.ir->variables.size()) + " variables, " +
                std::to_string(p.ir->types.size()) + " types>";
       });
   bind_node(m, program);

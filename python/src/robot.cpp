@@ -78,13 +78,14 @@ py::object ik_py(const Array& t, std::optional<Array> near, bool all) {
     if (batch_size(*near, "ik near") != 1) throw py::value_error("ik: near must have shape (6,)");
     const Vector6 q_near = row(*near, 0);
     const IkResult r = ik_nearest(puma(), target, q_near);
-    if (r.status != IkStatus::kOk) throw py::value_error("ik: " + to_string(r.status) + ": " + r.message);
+    if (r.status != IkStatus::kOk)
+      throw py::value_error("ik: " + to_string(r.status) + ": " + r.message);
     py::dict d;
     d["q"] = py::array_t<double>(kArmDof, r.q.data());
     d["branch"] = r.branch.name();
     d["distance"] = r.distance_rad;
     d["wrist_singular"] = r.wrist_singular;
-    return std::move(d);
+    return d;
   }
   ik(puma(), target, sols);
   if (sols.status == IkStatus::kUnreachable || sols.status == IkStatus::kInvalidPose ||
@@ -95,7 +96,7 @@ py::object ik_py(const Array& t, std::optional<Array> near, bool all) {
     const IkSolution& s = sols.solutions[static_cast<std::size_t>(i)];
     if (all || s.within_limits) out.append(solution(s));
   }
-  return std::move(out);
+  return out;
 }
 
 }  // namespace
@@ -141,7 +142,8 @@ void bind_robot(py::module_& m) {
       "inertia",
       [](const Array& q) {
         ArmData d(puma());
-        return map_batch<6, 6>(q, "inertia", [&](py::ssize_t i) { return inertia(puma(), d, row(q, i)); });
+        return map_batch<6, 6>(q, "inertia",
+                               [&](py::ssize_t i) { return inertia(puma(), d, row(q, i)); });
       },
       py::arg("q"), "joint-space inertia matrix M(q), kg m^2");
   m.def(

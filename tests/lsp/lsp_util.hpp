@@ -57,18 +57,23 @@ struct Client {
   int next_id = 1;
   std::vector<json> notifications;
 
-  Client() : server(mmca::lsp::ServerOptions{{}, (fs::path(MMCA_SOURCE_DIR) / "robots/lib").string()}) {
-    request("initialize", {{"processId", nullptr}, {"rootUri", nullptr}, {"capabilities", json::object()}});
+  Client()
+      : server(mmca::lsp::ServerOptions{{}, (fs::path(MMCA_SOURCE_DIR) / "robots/lib").string()}) {
+    request("initialize",
+            {{"processId", nullptr}, {"rootUri", nullptr}, {"capabilities", json::object()}});
     notify("initialized", json::object());
   }
 
   json request(const std::string& method, const json& params) {
     const int id = next_id++;
-    auto out = server.handle({{"jsonrpc", "2.0"}, {"id", id}, {"method", method}, {"params", params}});
+    auto out =
+        server.handle({{"jsonrpc", "2.0"}, {"id", id}, {"method", method}, {"params", params}});
     json response;
     for (auto& m : out) {
-      if (m.contains("id") && m["id"] == id) response = m;
-      else notifications.push_back(m);
+      if (m.contains("id") && m["id"] == id)
+        response = m;
+      else
+        notifications.push_back(m);
     }
     return response;
   }
@@ -77,8 +82,9 @@ struct Client {
       notifications.push_back(m);
   }
   void open(const std::string& uri, const std::string& text) {
-    notify("textDocument/didOpen",
-           {{"textDocument", {{"uri", uri}, {"languageId", "mmca"}, {"version", 1}, {"text", text}}}});
+    notify(
+        "textDocument/didOpen",
+        {{"textDocument", {{"uri", uri}, {"languageId", "mmca"}, {"version", 1}, {"text", text}}}});
   }
   void change(const std::string& uri, const std::string& text, int version) {
     notify("textDocument/didChange", {{"textDocument", {{"uri", uri}, {"version", version}}},

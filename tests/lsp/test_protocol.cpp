@@ -8,7 +8,8 @@
 using namespace mmca::lsp;
 
 TEST_CASE("framing: Content-Length messages in, the same out", "[protocol]") {
-  std::istringstream in("Content-Length: 7\r\n\r\n{\"a\":1}content-length: 2\r\nContent-Type: x\r\n\r\n[]");
+  std::istringstream in(
+      "Content-Length: 7\r\n\r\n{\"a\":1}content-length: 2\r\nContent-Type: x\r\n\r\n[]");
   std::string error;
   auto a = read_message(in, error);
   REQUIRE(a);

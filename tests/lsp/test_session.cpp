@@ -14,10 +14,13 @@ namespace {
 const fs::path kDoor = fs::path(MMCA_SOURCE_DIR) / "examples/door_opening/door.mmca";
 const fs::path kLib = fs::path(MMCA_SOURCE_DIR) / "robots/lib/Puma560_XR4000.mmca";
 
-std::string door_uri() { return mmca::lsp::path_to_uri(kDoor.string()); }
+std::string door_uri() {
+  return mmca::lsp::path_to_uri(kDoor.string());
+}
 
 json cli_check(const fs::path& spec) {
-  const std::string cmd = std::string(MMCA_EXE) + " check --format json '" + spec.string() + "' 2>/dev/null";
+  const std::string cmd =
+      std::string(MMCA_EXE) + " check --format json '" + spec.string() + "' 2>/dev/null";
   FILE* p = popen(cmd.c_str(), "r");
   REQUIRE(p != nullptr);
   std::string out;
@@ -39,11 +42,16 @@ std::vector<std::string> labels(const json& completion) {
 
 TEST_CASE("initialize announces the features; requests before it are refused", "[session]") {
   mmca::lsp::Server raw;
-  auto early = raw.handle({{"jsonrpc", "2.0"}, {"id", 1}, {"method", "textDocument/hover"}, {"params", json::object()}});
+  auto early = raw.handle({{"jsonrpc", "2.0"},
+                           {"id", 1},
+                           {"method", "textDocument/hover"},
+                           {"params", json::object()}});
   REQUIRE(early.size() == 1);
   CHECK(early[0]["error"]["code"] == -32002);
   Client c;
-  auto again = c.request("initialize", {{"capabilities", {{"general", {{"positionEncodings", {"utf-8", "utf-16"}}}}}}});
+  auto again =
+      c.request("initialize",
+                {{"capabilities", {{"general", {{"positionEncodings", {"utf-8", "utf-16"}}}}}}});
   const auto& caps = again["result"]["capabilities"];
   CHECK(caps["positionEncoding"] == "utf-8");
   CHECK(caps["hoverProvider"] == true);
@@ -51,8 +59,9 @@ TEST_CASE("initialize announces the features; requests before it are refused", "
   CHECK(caps["documentSymbolProvider"] == true);
   CHECK(caps["textDocumentSync"]["change"] == 1);
   CHECK(c.request("no/such", json::object())["error"]["code"] == -32601);
-  CHECK(c.request("textDocument/hover", {{"textDocument", {{"uri", "file:///nope.mmca"}}},
-                                         {"position", {{"line", 0}, {"character", 0}}}})["error"]["code"] == -32602);
+  CHECK(c.request("textDocument/hover",
+                  {{"textDocument", {{"uri", "file:///nope.mmca"}}},
+                   {"position", {{"line", 0}, {"character", 0}}}})["error"]["code"] == -32602);
   CHECK(c.request("shutdown", nullptr)["result"].is_null());
   c.notify("exit", nullptr);
   CHECK(c.server.exited());
@@ -93,7 +102,8 @@ TEST_CASE("diagnostics on open and change, at the CLI's locations", "[session][d
   const auto pul = find_pos(text, "= Pul;");
   bool found = false;
   for (const auto& x : d)
-    found |= x["range"]["start"]["line"] == pul.first && x["range"]["start"]["character"] == pul.second + 2;
+    found |= x["range"]["start"]["line"] == pul.first &&
+             x["range"]["start"]["character"] == pul.second + 2;
   CHECK(found);
 
   // Fixed in the editor: the errors go away at once (nothing saved).
@@ -101,7 +111,8 @@ TEST_CASE("diagnostics on open and change, at the CLI's locations", "[session][d
   CHECK(c.diagnostics(uri).empty());
 }
 
-TEST_CASE("hover: the primitive's contract on TYPE, a parameter's declaration", "[session][hover]") {
+TEST_CASE("hover: the primitive's contract on TYPE, a parameter's declaration",
+          "[session][hover]") {
   Client c;
   const std::string text = read(kDoor);
   c.open(door_uri(), text);
@@ -114,8 +125,10 @@ TEST_CASE("hover: the primitive's contract on TYPE, a parameter's declaration", 
   CHECK(h["result"]["contents"]["kind"] == "markdown");
   // What the robot library declares, as written there.
   const std::string lib = read(kLib);
-  for (const char* decl : {"PARAM Gain : 1/s IN [0.1, 20] = 2;", "PARAM Tolerance : m IN [0.0001, 0.1] = 0.005;",
-                           "PARAM Object : SYMBOL;", "FLOW ex' = -Gain*ex + w;", "INPUT w : m/s IN [-0.002, 0.002];"}) {
+  for (const char* decl :
+       {"PARAM Gain : 1/s IN [0.1, 20] = 2;", "PARAM Tolerance : m IN [0.0001, 0.1] = 0.005;",
+        "PARAM Object : SYMBOL;", "FLOW ex' = -Gain*ex + w;",
+        "INPUT w : m/s IN [-0.002, 0.002];"}) {
     REQUIRE(lib.find(decl) != std::string::npos);
     CHECK(md.find(decl) != std::string::npos);
   }
@@ -132,7 +145,8 @@ TEST_CASE("hover: the primitive's contract on TYPE, a parameter's declaration", 
   CHECK(c.at("textDocument/hover", door_uri(), find_pos(text, "% Servo"))["result"].is_null());
 }
 
-TEST_CASE("definition: type -> PRIMITIVE, target -> node, INTERFACE -> library", "[session][definition]") {
+TEST_CASE("definition: type -> PRIMITIVE, target -> node, INTERFACE -> library",
+          "[session][definition]") {
   Client c;
   const std::string text = read(kDoor);
   const std::string lib = read(kLib);
@@ -142,13 +156,15 @@ TEST_CASE("definition: type -> PRIMITIVE, target -> node, INTERFACE -> library",
   json r = c.at("textDocument/definition", door_uri(), find_pos(text, "Grasp_Object"));
   CHECK(r["result"]["uri"] == lib_uri);
   auto want = find_pos(lib, "PRIMITIVE Grasp_Object");
-  CHECK(r["result"]["range"]["start"] == json{{"line", want.first}, {"character", want.second + 10}});
+  CHECK(r["result"]["range"]["start"] ==
+        json{{"line", want.first}, {"character", want.second + 10}});
 
   auto from = find_pos(text, "= Grasp;");  // TRANSITION[End_Position] = Grasp;
   r = c.at("textDocument/definition", door_uri(), {from.first, from.second + 3});
   want = find_pos(text, "NAME = Grasp;");
   CHECK(r["result"]["uri"] == door_uri());
-  CHECK(r["result"]["range"]["start"] == json{{"line", want.first}, {"character", want.second + 7}});
+  CHECK(r["result"]["range"]["start"] ==
+        json{{"line", want.first}, {"character", want.second + 7}});
 
   r = c.at("textDocument/definition", door_uri(), {0, 14});  // INTERFACE = Puma560_XR4000;
   CHECK(r["result"]["uri"] == lib_uri);
@@ -158,13 +174,16 @@ TEST_CASE("definition: type -> PRIMITIVE, target -> node, INTERFACE -> library",
   from = find_pos(text, "TRANSITION[Ready]");
   r = c.at("textDocument/definition", door_uri(), {from.first, from.second + 12});
   want = find_pos(lib, "EVENT Ready");
-  CHECK(r["result"]["range"]["start"] == json{{"line", want.first}, {"character", want.second + 6}});
+  CHECK(r["result"]["range"]["start"] ==
+        json{{"line", want.first}, {"character", want.second + 6}});
   // End has no declaration.
   from = find_pos(text, "= End;");
-  CHECK(c.at("textDocument/definition", door_uri(), {from.first, from.second + 2})["result"].is_null());
+  CHECK(c.at("textDocument/definition", door_uri(), {from.first, from.second + 2})["result"]
+            .is_null());
 }
 
-TEST_CASE("completion: events in [ ], nodes after =, types, parameters, keywords", "[session][completion]") {
+TEST_CASE("completion: events in [ ], nodes after =, types, parameters, keywords",
+          "[session][completion]") {
   Client c;
   const std::string base = read(kDoor);
   // The Grasp node being edited: a new transition half typed.
@@ -199,15 +218,18 @@ TEST_CASE("completion: events in [ ], nodes after =, types, parameters, keywords
   CHECK(labels(c.at("textDocument/completion", door_uri(), {pos.first, 2})) ==
         std::vector<std::string>{"END", "NAME", "Speed", "TRANSITION", "TYPE"});
   // At the top level: the file-level keywords.
-  CHECK(labels(c.at("textDocument/completion", door_uri(), {0, 0})) ==
-        std::vector<std::string>{"BEGIN", "IMPORT", "INITNODE", "INTERFACE", "PRIMITIVE", "VERIFY"});
+  CHECK(
+      labels(c.at("textDocument/completion", door_uri(), {0, 0})) ==
+      std::vector<std::string>{"BEGIN", "IMPORT", "INITNODE", "INTERFACE", "PRIMITIVE", "VERIFY"});
 }
 
-TEST_CASE("document symbols: nodes with their types and transitions, primitives", "[session][symbols]") {
+TEST_CASE("document symbols: nodes with their types and transitions, primitives",
+          "[session][symbols]") {
   Client c;
   const std::string text = read(kDoor);
   c.open(door_uri(), text);
-  const json s = c.request("textDocument/documentSymbol", {{"textDocument", {{"uri", door_uri()}}}})["result"];
+  const json s =
+      c.request("textDocument/documentSymbol", {{"textDocument", {{"uri", door_uri()}}}})["result"];
   REQUIRE(s.size() == 3);
   CHECK(s[0]["name"] == "Approach");
   CHECK(s[0]["detail"] == "Visual_Servo");
@@ -220,7 +242,8 @@ TEST_CASE("document symbols: nodes with their types and transitions, primitives"
   const std::string lib = read(kLib);
   const std::string lib_uri = mmca::lsp::path_to_uri(kLib.string());
   c.open(lib_uri, lib);
-  const json ls = c.request("textDocument/documentSymbol", {{"textDocument", {{"uri", lib_uri}}}})["result"];
+  const json ls =
+      c.request("textDocument/documentSymbol", {{"textDocument", {{"uri", lib_uri}}}})["result"];
   std::vector<std::string> names;
   for (const auto& x : ls) names.push_back(x["name"]);
   CHECK(std::count(names.begin(), names.end(), "Visual_Servo") == 1);

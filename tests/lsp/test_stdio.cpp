@@ -44,12 +44,22 @@ TEST_CASE("stdio: a whole session through mmca lsp", "[stdio]") {
   const std::string text = read(door);
   const auto type_pos = find_pos(text, "Grasp_Object");
   std::string in;
-  in += frame({{"jsonrpc", "2.0"}, {"id", 1}, {"method", "initialize"}, {"params", {{"capabilities", json::object()}}}});
+  in += frame({{"jsonrpc", "2.0"},
+               {"id", 1},
+               {"method", "initialize"},
+               {"params", {{"capabilities", json::object()}}}});
   in += frame({{"jsonrpc", "2.0"}, {"method", "initialized"}, {"params", json::object()}});
-  in += frame({{"jsonrpc", "2.0"}, {"method", "textDocument/didOpen"},
-               {"params", {{"textDocument", {{"uri", uri}, {"languageId", "mmca"}, {"version", 1}, {"text", text}}}}}});
-  in += frame({{"jsonrpc", "2.0"}, {"id", 2}, {"method", "textDocument/hover"},
-               {"params", {{"textDocument", {{"uri", uri}}}, {"position", {{"line", type_pos.first}, {"character", type_pos.second}}}}}});
+  in += frame({{"jsonrpc", "2.0"},
+               {"method", "textDocument/didOpen"},
+               {"params",
+                {{"textDocument",
+                  {{"uri", uri}, {"languageId", "mmca"}, {"version", 1}, {"text", text}}}}}});
+  in += frame({{"jsonrpc", "2.0"},
+               {"id", 2},
+               {"method", "textDocument/hover"},
+               {"params",
+                {{"textDocument", {{"uri", uri}}},
+                 {"position", {{"line", type_pos.first}, {"character", type_pos.second}}}}}});
   in += "Content-Length: 5\r\n\r\n{oops";  // not JSON: a parse error, and the session goes on
   in += frame({{"jsonrpc", "2.0"}, {"id", 3}, {"method", "shutdown"}});
   in += frame({{"jsonrpc", "2.0"}, {"method", "exit"}});
@@ -62,17 +72,19 @@ TEST_CASE("stdio: a whole session through mmca lsp", "[stdio]") {
   CHECK(r.messages[1]["method"] == "textDocument/publishDiagnostics");
   CHECK(r.messages[1]["params"]["diagnostics"].empty());
   CHECK(r.messages[2]["id"] == 2);
-  CHECK(r.messages[2]["result"]["contents"]["value"].get<std::string>().find("EVENT Lost_Grip;") != std::string::npos);
+  CHECK(r.messages[2]["result"]["contents"]["value"].get<std::string>().find("EVENT Lost_Grip;") !=
+        std::string::npos);
   CHECK(r.messages[3]["error"]["code"] == -32700);
   CHECK(r.messages[3]["id"].is_null());
   CHECK(r.messages[4]["id"] == 3);
 }
 
-TEST_CASE("stdio: exit without shutdown is status 1; a broken frame is status 2", "[stdio]") {
+TEST_CASE("stdio: exit without shutdown is status 1, a broken frame status 2", "[stdio]") {
   const fs::path dir = scratch("stdio-exit");
   const Run a = run_session(dir, frame({{"jsonrpc", "2.0"}, {"method", "exit"}}));
   CHECK(a.code == 1);
   const Run b = run_session(dir, "Content-Length: 100\r\n\r\n{}");
   CHECK(b.code == 2);
-  CHECK(read(dir / "err").find("mmca lsp: error: the input ended inside a message") != std::string::npos);
+  CHECK(read(dir / "err").find("mmca lsp: error: the input ended inside a message") !=
+        std::string::npos);
 }

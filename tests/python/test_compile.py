@@ -4,7 +4,7 @@ import tempfile
 import unittest
 
 import mmca
-from util import DOOR, DOOR_VERIFIED, SRC, cli_json
+from util import DOOR, DOOR_VERIFIED, SRC, cli_json, read
 
 
 class CompileTest(unittest.TestCase):
@@ -34,7 +34,7 @@ class CompileTest(unittest.TestCase):
                         os.path.isfile(os.path.join(mmca.robot_lib_dir, "Puma560_XR4000.mmca")))
 
     def test_text_and_ir_round_trip(self):
-        text = open(DOOR, encoding="utf-8").read()
+        text = read(DOOR)
         from_text = mmca.compile(text, name="door.mmca")
         self.assertEqual(len(from_text.nodes), 3)
         with tempfile.TemporaryDirectory() as d:
@@ -49,7 +49,7 @@ class CompileTest(unittest.TestCase):
                 mmca.load_ir(os.path.join(d, "bad.ir.json"))
 
     def test_diagnostics_match_the_cli(self):
-        text = open(DOOR, encoding="utf-8").read().replace("= Pull;", "= Pul;").replace("[Ready]", "[Redy]")
+        text = read(DOOR).replace("= Pull;", "= Pul;").replace("[Ready]", "[Redy]")
         with tempfile.TemporaryDirectory() as d:
             bad = os.path.join(d, "bad.mmca")
             with open(bad, "w", encoding="utf-8") as f:
@@ -67,7 +67,7 @@ class CompileTest(unittest.TestCase):
                                  (w["severity"], w["code"], w["message"], w["file"], w["line"], w["column"],
                                   w["end_line"], w["end_column"]))
                 self.assertEqual([n.message for n in g.notes], [n["message"] for n in w["notes"]])
-            self.assertIn("Pul", str(caught.exception))
+            self.assertIn("Redy", str(caught.exception))
             self.assertEqual(len(mmca.check(bad)), len(want))
 
     def test_bad_input(self):

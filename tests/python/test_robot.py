@@ -69,7 +69,9 @@ class RobotTest(unittest.TestCase):
             self.assertTrue(s["within_limits"])
             np.testing.assert_allclose(robot.fk(s["q"]), target, atol=1e-9)
         near = robot.ik(target, near=QN)
-        self.assertLess(near["distance"], 1e-9)
+        # the nearest of the solutions within the limits, by a second computation
+        self.assertAlmostEqual(near["distance"], min(np.linalg.norm(s["q"] - QN) for s in solutions), places=9)
+        np.testing.assert_allclose(robot.fk(near["q"]), target, atol=1e-9)
         self.assertGreaterEqual(len(robot.ik(target, all=True)), len(solutions))
         far = np.eye(4)
         far[0, 3] = 5.0

@@ -13,3 +13,8 @@ DOOR_VERIFIED = os.path.join(SRC, "examples", "door_opening", "door_verified.mmc
 def cli_json(*args):
     p = subprocess.run([EXE, *args, "--format", "json"], capture_output=True, text=True, cwd=SRC)
     return p.returncode, json.loads(p.stdout)
+
+
+def read(path):
+    with open(path, encoding="utf-8") as f:
+        return f.read()

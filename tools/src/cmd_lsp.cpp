@@ -14,21 +14,22 @@ namespace {
 
 CommandAction setup(CLI::App& app) {
   auto options = std::make_shared<lsp::ServerOptions>();
+  auto stdio = std::make_shared<bool>(true);
   app.add_option("--lib", options->lib_dirs,
                  "a directory searched for INTERFACE libraries (repeatable), before MMCA_PATH")
       ->type_name("DIR");
-  app.add_flag("--stdio", "talk over stdin/stdout (the default and only transport)");
+  app.add_flag("--stdio", *stdio, "talk over stdin/stdout (the default and only transport)");
   app.footer(
       "JSON-RPC 2.0 over stdio (Language Server Protocol 3.17): diagnostics, hover, definition, "
       "completion, document symbols. See docs/editors.md.");
-  return [options] {
+  return [options, stdio] {
     std::ios::sync_with_stdio(false);
     return lsp::serve(std::cin, std::cout, std::cerr, *options);
   };
 }
 
-const bool registered = register_command(
-    {"lsp", "The language server for editors (LSP over stdin/stdout)", setup});
+const bool registered =
+    register_command({"lsp", "The language server for editors (LSP over stdin/stdout)", setup});
 
 }  // namespace
 }  // namespace mmca::tools

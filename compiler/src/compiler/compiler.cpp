@@ -36,7 +36,8 @@ std::vector<std::string> library_path(const Options& options) {
     }
   }
   if (options.use_robot_lib) {
-    std::string dir = options.robot_lib_dir.empty() ? default_robot_lib_dir() : options.robot_lib_dir;
+    std::string dir =
+        options.robot_lib_dir.empty() ? default_robot_lib_dir() : options.robot_lib_dir;
     if (!dir.empty()) dirs.push_back(std::move(dir));
   }
   return dirs;

@@ -16,7 +16,7 @@ struct Options {
   std::vector<std::string> lib_dirs;  // --lib DIR, searched first, in order
   bool use_mmca_path = true;          // then the colon-separated MMCA_PATH
   bool use_robot_lib = true;          // then the installed robot library (robots/lib)
-  std::string robot_lib_dir;          // the robot library's directory; empty: default_robot_lib_dir()
+  std::string robot_lib_dir;  // the robot library's directory; empty: default_robot_lib_dir()
   /// Diagnostics only (`mmca check`): every check runs, but the nodes' models are not
   /// instantiated and CompileResult::program stays empty. Lowering reports nothing of its own,
   /// so the diagnostics are the same as a full compile's.
