@@ -3,7 +3,7 @@
 #   1. cmake --install into a temporary prefix (stripped, as the .deb is);
 #   2. no path of the source or build tree in what was installed;
 #   3. a consumer project (consumer/) builds with find_package(mmca CONFIG), registers its own
-#      primitive and runs a spec on the simulator: End after 25 cycles at 100 Hz;
+#      primitive and runs a spec on the simulator: End after 25 cycles at 100 Hz (0.25 s);
 #   4. a program built with `pkg-config --cflags --libs mmca` compiles the door sample;
 #   5. the prefix is moved (relocated) and, with the source tree hidden (a private mount
 #      namespace puts an empty tmpfs over it), the installed mmca checks, verifies and runs the
@@ -27,7 +27,10 @@ for f in bin/mmca share/mmca/lib/Puma560_XR4000.mmca include/mmca/compiler/compi
 done
 
 step "no source or build path in the installed files"
-if grep -rlF "$src" "$prefix" >"$tmp/leaks"; then
+# The static archives keep their debug information (the compile directory in DWARF) for the
+# consumer's debugger; every other file (executables, the Python module, CMake/pkg-config/Python
+# text) must be free of the source tree.
+if grep -rlF --exclude='*.a' "$src" "$prefix" >"$tmp/leaks"; then
   cat "$tmp/leaks" >&2
   fail "the files above name $src"
 fi
@@ -37,9 +40,10 @@ cmake -S "$src/tests/install/consumer" -B "$tmp/consumer" -G Ninja -DCMAKE_BUILD
   -DCMAKE_PREFIX_PATH="$prefix" >"$tmp/consumer.log" 2>&1 || { cat "$tmp/consumer.log"; fail "consumer configure"; }
 cmake --build "$tmp/consumer" >>"$tmp/consumer.log" 2>&1 || { cat "$tmp/consumer.log"; fail "consumer build"; }
 out=$("$tmp/consumer/consumer") || fail "consumer run: $out"
-# Countdown fires on its 25th jump() call; the 100 Hz automaton calls it at t = 0, 0.01, ...:
-# End is taken at 24 * 0.01 s.
-[[ $out == "stop all_ended node End end 0.240000" ]] || fail "consumer printed '$out'"
+# Countdown fires on its 25th jump() call; the 100 Hz automaton asks jump() first 10 ms in
+# (docs/runtime.md: the door sample's End_Position "at the first jump(), 10 ms in"), then every
+# 10 ms: End is taken at 25 * 0.01 s.
+[[ $out == "stop all_ended node End end 0.250000" ]] || fail "consumer printed '$out'"
 
 step "pkg-config --cflags --libs mmca"
 cat >"$tmp/pc.cpp" <<'CPP'
