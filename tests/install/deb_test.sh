@@ -31,10 +31,13 @@ mkdir "$tmp/x"
 dpkg-deb -x "$run" "$tmp/x"
 for bin in "$tmp/x/usr/bin/mmca" $(find "$tmp/x" -name "_mmca*.so"); do
   for soname in $(readelf -d "$bin" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p'); do
-    path=$(ldconfig -p | awk -v s="$soname" '$1 == s { print $NF; exit }')
+    # awk reads all of ldconfig's output (an early exit would SIGPIPE it under pipefail)
+    path=$(ldconfig -p | awk -v s="$soname" '$1 == s && !p { p = $NF } END { print p }')
     [[ -n $path ]] || fail "$soname (needed by $(basename "$bin")) not found by ldconfig"
-    pkg=$(dpkg -S "$(realpath "$path")" 2>/dev/null | head -1 | cut -d: -f1) \
-      || pkg=$(dpkg -S "$path" | head -1 | cut -d: -f1)
+    # merged /usr: dpkg knows a library under /lib or under /usr/lib, whichever it shipped
+    pkg=$( (dpkg -S "$(realpath "$path")" 2>/dev/null || dpkg -S "$path" 2>/dev/null || true) \
+          | awk -F: 'NR == 1 { print $1 } END {}')
+    [[ -n $pkg ]] || fail "$path (needed by $(basename "$bin")) belongs to no package"
     [[ $depends == *"$pkg"* ]] || fail "$soname is in $pkg, which mmca does not depend on"
   done
 done
