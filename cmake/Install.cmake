@@ -203,6 +203,11 @@ set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)  # dpkg-shlibdeps: the shared libraries the binaries use
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_NAME mmca)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_RECOMMENDS "python3-numpy, python3-matplotlib")
+if(MMCA_PYTHON_VERSION)  # the extension module is built for this Python's ABI (python/)
+  string(REGEX REPLACE "^3\\.([0-9]+)$" "\\1" _minor ${MMCA_PYTHON_VERSION})
+  math(EXPR _next "${_minor} + 1")
+  set(CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS "python3 (>= ${MMCA_PYTHON_VERSION}), python3 (<< 3.${_next})")
+endif()
 set(CPACK_DEBIAN_DEV_PACKAGE_NAME libmmca-dev)
 set(CPACK_DEBIAN_DEV_PACKAGE_SECTION libdevel)
 # What find_package(mmca) and pkg-config need on the consumer's machine (headers, static libs'

@@ -41,6 +41,10 @@ for bin in "$tmp/x/usr/bin/mmca" $(find "$tmp/x" -name "_mmca*.so"); do
     [[ $depends == *"$pkg"* ]] || fail "$soname is in $pkg, which mmca does not depend on"
   done
 done
+# The Python module is built for one Python ABI (no shared library says so).
+if grep -q "dist-packages/mmca/_mmca" "$tmp/run.list"; then
+  [[ $depends == *"python3 (>= 3."*"python3 (<< 3."* ]] || fail "mmca does not pin python3 for the module"
+fi
 devdeps=$(dpkg-deb -f "$dev" Depends)
 echo "libmmca-dev Depends: $devdeps"
 for p in "mmca (= " libeigen3-dev nlohmann-json3-dev libsundials-dev libcgal-dev coinor-libipopt-dev; do
