@@ -50,13 +50,15 @@ Symbol pi_symbol() {
 }
 
 Sema::Sema(const dsl::SourceManager& sources, const Loaded& loaded,
-           dsl::DiagnosticEngine& diagnostics, bool check_only)
+           dsl::DiagnosticEngine& diagnostics, bool check_only,
+           const std::vector<ParamOverride>& overrides)
     : sources_(sources),
       loaded_(loaded),
       diag_(diagnostics),
       check_only_(check_only),
       loc_(sources),
-      ctx_{sources, diagnostics, loc_} {}
+      ctx_{sources, diagnostics, loc_},
+      overrides_(overrides) {}
 
 std::optional<ir::Program> Sema::run(CompileResult& counts) {
   // Names are for display; the IR's JSON must be valid UTF-8 whatever bytes a path holds.
@@ -71,6 +73,7 @@ std::optional<ir::Program> Sema::run(CompileResult& counts) {
   check_nodes(spec);
   check_initnode(spec);
   check_verify(spec);
+  finish_clock(program_, clock_used());
   counts.node_count = program_.nodes.size();
   counts.variable_count = program_.variables.size();
   counts.type_count = program_.types.size();
@@ -88,7 +91,7 @@ std::optional<ir::Program> Sema::run(CompileResult& counts) {
 
 void analyze(const dsl::SourceManager& sources, const Loaded& loaded,
              dsl::DiagnosticEngine& diagnostics, const Options& options, CompileResult& result) {
-  result.program = Sema(sources, loaded, diagnostics, options.check_only).run(result);
+  result.program = Sema(sources, loaded, diagnostics, options.check_only, options.param_overrides).run(result);
 }
 
 }  // namespace mmca::compiler::detail

@@ -107,7 +107,7 @@ Symbol pi_symbol();
 class Sema {
  public:
   Sema(const dsl::SourceManager& sources, const Loaded& loaded, dsl::DiagnosticEngine& diagnostics,
-       bool check_only);
+       bool check_only, const std::vector<ParamOverride>& overrides);
 
   /// The pipeline; nullopt with check_only or after an error.
   std::optional<ir::Program> run(CompileResult& counts);
@@ -148,6 +148,8 @@ class Sema {
   void check_type_inputs(TypeInfo& t);
   void check_type_model(TypeInfo& t);
   void check_type_events(TypeInfo& t, TypeScope& scope);
+  void declare_clock(TypeInfo& t);
+  bool clock_used() const;
 
   // ---- nodes (sema_nodes.cpp) ---------------------------------------------------------------
   void check_nodes(const ast::File& spec);
@@ -184,6 +186,7 @@ class Sema {
   LocResolver loc_;
   ExprContext ctx_;
   ir::Program program_;
+  const std::vector<ParamOverride>& overrides_;  // --param Node.Param=V, applied to node values
 
   std::unordered_map<std::string_view, const ast::InterfaceDecl*> interfaces_;
   std::vector<TypeInfo> types_;

@@ -209,6 +209,12 @@ bool Sema::node_params(const ast::Node& n, const TypeInfo& type, const std::stri
       params_ok = false;
       continue;
     }
+    for (const auto& o : overrides_) {
+      if (o.node == out.name && o.param == p.ir.name && v->kind != ir::ParamKind::Symbol) {
+        v->number = o.value;
+        v->numbers.clear();
+      }
+    }
     param_si[i] = v->number;
     if (!check_only_) out.params.push_back(std::move(*v));
   }

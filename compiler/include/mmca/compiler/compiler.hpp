@@ -12,14 +12,26 @@
 
 namespace mmca::compiler {
 
+/// A node parameter's value that replaces the one the spec gives (simulations and sweeps of a
+/// parameter: `mmca simulate --param Pull.Speed=0.2`). SI; numeric parameters only. The caller
+/// checks the name and the declared range (the compiler substitutes what matches).
+struct ParamOverride {
+  std::string node;
+  std::string param;
+  double value = 0.0;
+};
+
 struct Options {
   std::vector<std::string> lib_dirs;  // --lib DIR, searched first, in order
   bool use_mmca_path = true;          // then the colon-separated MMCA_PATH
   bool use_robot_lib = true;          // then the installed robot library (robots/lib)
+  std::string robot_lib_dir;  // the robot library's directory; empty: default_robot_lib_dir()
   /// Diagnostics only (`mmca check`): every check runs, but the nodes' models are not
   /// instantiated and CompileResult::program stays empty. Lowering reports nothing of its own,
   /// so the diagnostics are the same as a full compile's.
   bool check_only = false;
+  /// Parameter values to use instead of the spec's (and in the folded model expressions).
+  std::vector<ParamOverride> param_overrides;
 };
 
 struct CompileResult {
@@ -35,6 +47,12 @@ struct CompileResult {
 
   bool has_errors() const;
 };
+
+/// The robot library next to the running executable: `<exe dir>/../share/mmca/lib` (the
+/// install layout; the build tree mirrors it with a link to robots/lib), symlinks resolved.
+/// Found at run time from /proc/self/exe, so an installed binary holds no build-tree path.
+/// Empty when the executable's path cannot be read.
+std::string default_robot_lib_dir();
 
 /// Compiles the spec at `path`. Never throws for bad user input: problems are diagnostics.
 CompileResult compile_file(const std::string& path, const Options& options = {});
