@@ -112,7 +112,25 @@ std::string to_dot(const ir::Program& p, const dsl::SourceManager& sources,
   return d.str();
 }
 
-std::string render_svg(const std::string& dot) {
+namespace {
+// The layout for a graph of this size (RenderInfo), with the graph attributes it needs.
+RenderInfo choose_layout(Agraph_t* g) {
+  const int nodes = agnnodes(g), edges = agnedges(g);
+  RenderInfo info;
+  if (nodes <= kLayeredMaxNodes && edges <= kLayeredMaxEdges) return info;
+  info.engine = "sfdp";
+  info.note = std::to_string(nodes) + " nodes, " + std::to_string(edges) +
+              " edges: laid out with sfdp (straight edges) instead of dot's layers, which are "
+              "drawn up to " +
+              std::to_string(kLayeredMaxNodes) + " nodes and " + std::to_string(kLayeredMaxEdges) +
+              " edges";
+  agsafeset(g, const_cast<char*>("splines"), const_cast<char*>("false"), const_cast<char*>(""));
+  agsafeset(g, const_cast<char*>("overlap"), const_cast<char*>("false"), const_cast<char*>(""));
+  return info;
+}
+}  // namespace
+
+std::string render_svg(const std::string& dot, RenderInfo* info_out) {
   GVC_t* gvc = gvContext();
   if (!gvc) throw std::runtime_error("cannot initialize Graphviz");
   Agraph_t* g = agmemread(dot.c_str());
@@ -120,8 +138,17 @@ std::string render_svg(const std::string& dot) {
     gvFreeContext(gvc);
     throw std::runtime_error("Graphviz could not read the generated graph");
   }
+  if (const int nodes = agnnodes(g); nodes > kSvgMaxNodes) {
+    agclose(g);
+    gvFreeContext(gvc);
+    throw std::runtime_error("the graph has " + std::to_string(nodes) + " nodes: no SVG above " +
+                             std::to_string(kSvgMaxNodes) +
+                             " (write .dot and lay it out with sfdp)");
+  }
+  const RenderInfo info = choose_layout(g);
+  if (info_out) *info_out = info;
   std::string svg;
-  int rc = gvLayout(gvc, g, "dot");
+  int rc = gvLayout(gvc, g, info.engine.c_str());
   if (rc == 0) {
     char* data = nullptr;
     unsigned int length = 0;
@@ -133,8 +160,8 @@ std::string render_svg(const std::string& dot) {
   agclose(g);
   gvFreeContext(gvc);
   if (rc != 0 || svg.empty())
-    throw std::runtime_error(
-        "Graphviz could not render SVG (is the 'dot' layout plugin installed?)");
+    throw std::runtime_error("Graphviz could not render SVG (is the '" + info.engine +
+                             "' layout plugin installed?)");
   return svg;
 }
 

@@ -15,6 +15,9 @@ Session::Session(std::shared_ptr<const ir::Program> program, SessionOptions opti
   iface_ = interfaces.create(interface_name_, options_.backend, options_.interface_options);
   engine_ = std::make_unique<Engine>(*iface_, options_.engine);
   engine_->add(std::move(program), options_.automaton, primitives);
+  if (const auto unknown = unknown_event_names(*engine_->program(0), options_.injections);
+      !unknown.empty())
+    throw std::invalid_argument("no node declares the injected event '" + unknown.front() + "'");
   trace_ = TraceTable(engine_->trace_columns());
   engine_->set_trace_sink([this](const TraceRecord& r) { record(r); });
   std::stable_sort(options_.injections.begin(), options_.injections.end(),
@@ -35,6 +38,7 @@ void Session::record(const TraceRecord& r) {
   if (on_record_) on_record_(r);
   if (r.kind == TraceKind::Cycle) {
     trace_.push(r, options_.max_cycle_records);
+    pending_injection_.clear();  // the cycle that popped it is over
     return;
   }
   if (r.kind != TraceKind::Transition && r.kind != TraceKind::End && r.kind != TraceKind::Ignored)
@@ -50,8 +54,39 @@ void Session::record(const TraceRecord& r) {
   }
   row.to = r.kind == TraceKind::Ignored ? "" : p.node_name(r.target);
   row.kind = trace_kind_name(r.kind);
+  mark_injected(p, r, row);
   if (on_transition_) on_transition_(row);
   transitions_.push_back(std::move(row));
+}
+
+// An event record of the cycle that consumed an injection: an unknown-to-this-node injection
+// is traced with event -1 (its name is the injection's); a guarded event taken by injection
+// is marked forced.
+void Session::mark_injected(const ir::Program& p, const TraceRecord& r, TransitionRow& row) {
+  if (pending_injection_.empty()) return;
+  if (r.event < 0 && r.kind == TraceKind::Ignored) row.event = pending_injection_;
+  if (row.event != pending_injection_) return;
+  row.injected = true;
+  if (r.node >= 0 && r.event >= 0)
+    row.forced = p.nodes[static_cast<std::size_t>(r.node)]
+                     .events[static_cast<std::size_t>(r.event)]
+                     .guard.has_value();
+  pending_injection_.clear();
+}
+
+std::vector<std::string> unknown_event_names(const ir::Program& program,
+                                             const std::vector<EventInjection>& injections) {
+  std::vector<std::string> unknown;
+  for (const auto& inj : injections) {
+    const bool declared =
+        std::any_of(program.nodes.begin(), program.nodes.end(), [&](const auto& n) {
+          return std::any_of(n.events.begin(), n.events.end(),
+                             [&](const ir::Event& e) { return e.name == inj.event; });
+        });
+    if (!declared && std::find(unknown.begin(), unknown.end(), inj.event) == unknown.end())
+      unknown.push_back(inj.event);
+  }
+  return unknown;
 }
 
 std::string Session::node_name(const TraceRecord& r) const {
@@ -72,6 +107,7 @@ RunResult Session::run(double duration_s) {
     elapsed = inj.t_s;
     if (result.reason != StopReason::Duration) return result;
     engine_->inject_event(0, inj.event);
+    pending_injection_ = inj.event;
   }
   return engine_->run_for(duration_s - elapsed);
 }

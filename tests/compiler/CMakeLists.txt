@@ -7,6 +7,7 @@ mmca_add_test_suite(compiler_tests
     test_lookup.cpp
     test_e2e.cpp
     test_hardening.cpp
+    test_cli_options.cpp
   LIBS mmca::compiler mmca::ir)
 target_include_directories(compiler_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 if(TARGET mmca)

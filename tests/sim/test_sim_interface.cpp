@@ -195,8 +195,9 @@ TEST_CASE("sim: options are parsed and checked", "[sim]") {
   CHECK_THROWS_WITH(sim_config_from_options({{"odometry_dealy", "1"}}),
                     Catch::Contains("unknown sim option 'odometry_dealy'"));
   CHECK_THROWS_WITH(sim_config_from_options({{"odometry_rate", "fast"}}),
-                    Catch::Contains("not a number"));
-  CHECK_THROWS_WITH(sim_config_from_options({{"odometry_rate", "0"}}), Catch::Contains("> 0"));
+                    Catch::Contains("not a finite number"));
+  CHECK_THROWS_WITH(sim_config_from_options({{"odometry_rate", "0"}}),
+                    Catch::Contains("0 is outside [0.01, 100000] Hz"));
   CHECK_THROWS_WITH(sim_config_from_options({{"scenario", "spin"}}),
                     Catch::Contains("unknown scenario 'spin'"));
   CHECK_THROWS_WITH(sim_config_from_options({{"q0", "1,2"}}), Catch::Contains("six"));

@@ -8,6 +8,7 @@
 #include "mmca/ir/ir_json.hpp"
 #include "mmca/tools/command.hpp"
 #include "mmca/tools/frontend_options.hpp"
+#include "mmca/tools/option_checks.hpp"
 
 namespace mmca::tools {
 namespace {
@@ -23,7 +24,8 @@ CommandAction setup(CLI::App& app) {
   app.add_option("-o,--output", opts->output,
                  "the IR file to write (default: SPEC's name with .ir.json, in the current "
                  "directory)")
-      ->type_name("FILE");
+      ->type_name("FILE")
+      ->check(non_empty_path());
   app.footer(
       "Nothing is written when the spec has errors. Exit status: 0 written, 1 errors in "
       "the spec, 2 usage or I/O error.");

@@ -13,6 +13,7 @@
 #include "mmca/report/graph.hpp"
 #include "mmca/tools/command.hpp"
 #include "mmca/tools/frontend_options.hpp"
+#include "mmca/tools/option_checks.hpp"
 
 namespace mmca::tools {
 namespace {
@@ -28,7 +29,8 @@ CommandAction setup(CLI::App& app) {
   app.add_option("-o,--output", opts->output,
                  "the drawing: .svg (rendered with Graphviz) or .dot/.gv (Graphviz text); "
                  "without -o the .dot text goes to stdout")
-      ->type_name("FILE");
+      ->type_name("FILE")
+      ->check(non_empty_path());
   app.footer("Exit status: 0 drawn, 1 errors in the spec, 2 usage or I/O error.");
   return [opts] {
     const FrontendOptions& front = opts->front;
@@ -54,8 +56,11 @@ CommandAction setup(CLI::App& app) {
         else
           extra["dot"] = dot;
       } else {
-        write_file_atomically(opts->output, ext == ".svg" ? report::render_svg(dot) : dot);
+        report::RenderInfo layout;
+        write_file_atomically(opts->output, ext == ".svg" ? report::render_svg(dot, &layout) : dot);
         extra["output"] = opts->output;
+        if (ext == ".svg") extra["layout"] = layout.engine;
+        if (!layout.note.empty()) std::cerr << "mmca graph: note: " << layout.note << "\n";
       }
     } catch (const std::exception& e) {
       print_diagnostics(front, "graph", result.diagnostics, result.sources, extra);

@@ -8,8 +8,10 @@
 
 #include "mmca/analysis/guards.hpp"
 #include "mmca/analysis/verify.hpp"
+#include "mmca/ir/limits.hpp"
 #include "mmca/tools/command.hpp"
 #include "mmca/tools/frontend_options.hpp"
+#include "mmca/tools/option_checks.hpp"
 
 namespace mmca::tools {
 namespace {
@@ -65,6 +67,7 @@ CommandAction setup(CLI::App& app) {
   add_frontend_options(app, args->frontend);
   app.add_option("--rate", args->rate_hz,
                  "sample rate for sample_skip in Hz (default: the interface's fastest channel)")
+      ->check(in_range({ir::kMinRateHz, ir::kMaxRateHz, "Hz"}))
       ->type_name("HZ");
   app.footer(
       "Exit status: 0 no error finding (warnings allowed unless --werror), 1 errors, "

@@ -19,7 +19,9 @@
 #include "mmca/analysis/certificate.hpp"
 #include "mmca/hardware/drivers.hpp"
 #include "mmca/hardware/server.hpp"
+#include "mmca/ir/limits.hpp"
 #include "mmca/tools/command.hpp"
+#include "mmca/tools/option_checks.hpp"
 
 namespace mmca::tools {
 namespace {
@@ -147,7 +149,7 @@ CommandAction setup(CLI::App& app) {
   app.add_option("--keys", args->keys, "key directory (mmca keygen)")->required()->type_name("DIR");
   app.add_option("--watchdog", args->watchdog,
                  "cycles without a valid command before the driver is held (default 20)")
-      ->check(CLI::Range(1, 1000000));
+      ->check(in_range({1, 1000000, "cycles", false, true}));
   app.add_option("--option", args->options, "a driver option (repeatable)")->type_name("KEY=VALUE");
   app.add_option("--certificate", args->certificates,
                  "a certificate (mmca verify --certificate) this server accepts (repeatable)")
@@ -155,7 +157,7 @@ CommandAction setup(CLI::App& app) {
   app.add_flag("--require-certificate", args->require_certificate,
                "admit only clients presenting the IR hash of an accepted certificate");
   app.add_option("--duration", args->duration_s, "stop after S seconds (default: on a signal)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(in_range({0.0, 1e6, "s", true}))
       ->type_name("S");
   app.add_option("--format", args->format, "final counters: text (stderr) or json (stdout too)")
       ->check(CLI::IsMember({"text", "json"}));

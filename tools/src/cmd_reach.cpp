@@ -13,8 +13,10 @@
 #include "mmca/analysis/finding.hpp"
 #include "mmca/analysis/reach/reach.hpp"
 #include "mmca/analysis/reach/report.hpp"
+#include "mmca/ir/limits.hpp"
 #include "mmca/tools/command.hpp"
 #include "mmca/tools/frontend_options.hpp"
+#include "mmca/tools/option_checks.hpp"
 
 namespace mmca::tools {
 namespace {
@@ -141,18 +143,25 @@ CommandAction setup(CLI::App& app) {
   add_frontend_options(app, args->frontend, false);
   app.add_option("--format", args->format, "output format")->check(CLI::IsMember({"text", "json"}));
   app.add_option("--horizon", args->horizon, "time horizon in s (default: VERIFY HORIZON, else 10)")
+      ->check(in_range({0.0, 1e6, "s", true}))
       ->type_name("T");
   app.add_option("--step", args->step,
                  "flowpipe time step in s (default: min(horizon/1000, period/2))")
+      ->check(in_range({0.0, 1e3, "s", true}))
       ->type_name("D");
-  app.add_option("--order", args->order, "zonotope order kept after each step (default 20)");
-  app.add_option("--max-jumps", args->max_jumps, "bound on jumps per branch (default 50)");
+  app.add_option("--order", args->order, "zonotope order kept after each step (default 20)")
+      ->check(in_range({1, 1000, "", false, true}));
+  app.add_option("--max-jumps", args->max_jumps, "bound on jumps per branch (default 50)")
+      ->check(in_range({0, 100000, "", false, true}));
   app.add_option("--max-splits", args->max_splits,
-                 "initial-set parts tried for a SAFE not proved on the whole set (default 64)");
+                 "initial-set parts tried for a SAFE not proved on the whole set (default 64)")
+      ->check(in_range({0, 100000, "", false, true}));
   app.add_option("--rate", args->rate,
                  "cycle rate in Hz (default: the interface's fastest; 0 continuous)")
+      ->check(in_range({0.0, ir::kMaxRateHz, "Hz"}))
       ->type_name("HZ");
   app.add_option("--plot", args->plot, "write SVG projections of the flowpipe into DIR")
+      ->check(non_empty_path())
       ->type_name("DIR");
   app.footer(
       "Exit status: 0 no property violated, 1 a property unsafe or unreached (or spec errors), "

@@ -24,6 +24,7 @@
 #include "mmca/report/page.hpp"
 #include "mmca/tools/command.hpp"
 #include "mmca/tools/frontend_options.hpp"
+#include "mmca/tools/option_checks.hpp"
 
 extern char** environ;
 
@@ -206,7 +207,10 @@ int run(const ReportArgs& a) {
 CommandAction setup(CLI::App& app) {
   auto a = std::make_shared<ReportArgs>();
   add_frontend_options(app, a->front, false);
-  app.add_option("-o,--output", a->output, "the page (.html)")->required()->type_name("FILE");
+  app.add_option("-o,--output", a->output, "the page (.html)")
+      ->required()
+      ->type_name("FILE")
+      ->check(non_empty_path());
   app.add_option("--from", a->from,
                  "JSON of verify/run/reach/simulate/sweep (--format json) and trace CSVs, "
                  "comma-separated or repeated")

@@ -30,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "mmca/ir/bounds.hpp"
 #include "mmca/robots/robots.hpp"
 #include "mmca/tools/command.hpp"
 
@@ -53,9 +54,20 @@ std::string trim(const std::string& s) {
   return s.substr(b, e - b + 1);
 }
 
-// "a,b,c" -> exactly n finite numbers, or an error naming the argument and the offending item.
+// The admissible values of each argument's items: two turns of a joint, velocities and
+// accelerations well beyond the arm's, positions within a kilometre. Outside them the model's
+// results are meaningless (1e200 rad gives NaN torques), so they are refused like a NaN.
+mmca::ir::Bounds item_bounds(const std::string& what) {
+  if (what == "QD") return {-1e3, 1e3, "rad/s"};
+  if (what == "QDD") return {-1e5, 1e5, "rad/s^2"};
+  if (what == "--pose" || what == "BASE") return {-1e3, 1e3, what == "BASE" ? "m, rad" : "m"};
+  return {-4.0 * M_PI, 4.0 * M_PI, "rad"};  // Q, --near
+}
+
+// "a,b,c" -> exactly n admissible numbers, or an error naming the argument and the item.
 std::vector<double> parse_numbers(const std::string& text, std::size_t n, const std::string& what,
                                   const std::string& unit) {
+  const mmca::ir::Bounds bounds = item_bounds(what);
   std::vector<double> out;
   std::stringstream ss(text);
   std::string item;
@@ -63,17 +75,9 @@ std::vector<double> parse_numbers(const std::string& text, std::size_t n, const 
   while (std::getline(ss, item, ',')) {
     ++index;
     const std::string t = trim(item);
-    char* end = nullptr;
-    const double v = t.empty() ? 0.0 : std::strtod(t.c_str(), &end);
-    if (t.empty() || end == nullptr || *end != '\0') {
-      throw std::invalid_argument(what + ": item " + std::to_string(index) + " '" + t +
-                                  "' is not a number");
-    }
-    if (!std::isfinite(v)) {
-      throw std::invalid_argument(what + ": item " + std::to_string(index) + " '" + t +
-                                  "' is not finite");
-    }
-    out.push_back(v);
+    if (const std::string why = mmca::ir::bounds_error(t, bounds); !why.empty())
+      throw std::invalid_argument(what + ": item " + std::to_string(index) + ": " + why);
+    out.push_back(*mmca::ir::parse_finite(t));
   }
   if (!text.empty() && text.back() == ',') {
     throw std::invalid_argument(what + ": trailing comma");
@@ -156,6 +160,13 @@ bool json_format(const RobotArgs& a) {
 
 void emit(const json& j) {
   std::cout << j.dump(2) << "\n";
+}
+
+// A result printed as success is finite: anything else is an error (exit 1), never "nan".
+template <typename Derived>
+void require_finite(const Eigen::MatrixBase<Derived>& m, const std::string& what) {
+  if (!m.allFinite())
+    throw std::runtime_error("the result " + what + " is not finite for these inputs");
 }
 
 int run_fk(const RobotArgs& a) {
@@ -281,6 +292,7 @@ int run_rne(const RobotArgs& a) {
   DynamicsOptions opt;
   opt.friction = a.friction;
   const Vector6 tau = rne(m, d, q, qd, qdd, opt);
+  require_finite(tau, "tau");
   if (json_format(a)) {
     emit(json{{"robot", "puma560"},
               {"q", to_json_vector(q)},
@@ -300,6 +312,7 @@ int run_inertia(const RobotArgs& a) {
   ArmData d(m);
   const Vector6 q = parse_q(a.q, "Q", "rad");
   const Matrix6 mq = inertia(m, d, q);
+  require_finite(mq, "M");
   if (json_format(a)) {
     emit(json{{"robot", "puma560"}, {"q", to_json_vector(q)}, {"M", to_json_matrix(mq)}});
     return 0;
@@ -315,6 +328,7 @@ int run_gravity(const RobotArgs& a) {
   ArmData d(m);
   const Vector6 q = parse_q(a.q, "Q", "rad");
   const Vector6 g = gravity_torque(m, d, q);
+  require_finite(g, "tau");
   if (json_format(a)) {
     emit(json{{"robot", "puma560"}, {"q", to_json_vector(q)}, {"tau", to_json_vector(g)}});
     return 0;
@@ -330,6 +344,7 @@ int run_platform(const RobotArgs& a, bool want_jacobian) {
   const Vector6 q = parse_q(a.q, "Q", "rad");
   const Vector3 base = parse_base(a.base);
   const Matrix4 t = fk(p, d, base, q);
+  require_finite(t, "T");
   if (want_jacobian) jacobian(p, d, base, q);
   if (json_format(a)) {
     json j{{"robot", "puma560_xr4000"},

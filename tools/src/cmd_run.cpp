@@ -11,6 +11,9 @@
 // the reason is printed).
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -25,8 +28,10 @@
 #include <nlohmann/json.hpp>
 
 #include "mmca/analysis/certificate.hpp"
+#include "mmca/dsl/diagnostics.hpp"
 #include "mmca/hardware/client.hpp"
 #include "mmca/hardware/net_backend.hpp"
+#include "mmca/ir/limits.hpp"
 #include "mmca/report/graph.hpp"
 #include "mmca/report/monitor.hpp"
 #include "mmca/runtime/session.hpp"
@@ -37,7 +42,9 @@
 #include "mmca/tools/command.hpp"
 #include "mmca/tools/door_plot.hpp"
 #include "mmca/tools/frontend_options.hpp"
+#include "mmca/tools/option_checks.hpp"
 #include "mmca/tools/run_plots.hpp"
+#include "mmca/tools/signals.hpp"
 
 namespace mmca::tools {
 namespace {
@@ -150,14 +157,43 @@ bool session_options(const RunOptions& opts, runtime::SessionOptions& so) {
   return true;
 }
 
+/// --event and --init name what the program declares; else a usage error with "did you mean".
+bool check_names(const ir::Program& program, const runtime::SessionOptions& so) {
+  for (const std::string& name : runtime::unknown_event_names(program, so.injections)) {
+    std::vector<std::string> events;
+    for (const auto& n : program.nodes)
+      for (const auto& e : n.events) events.push_back(e.name);
+    usage_error("--event " + name + "@...: no node declares an event '" + name + "'" +
+                dsl::did_you_mean(name, events));
+    return false;
+  }
+  std::vector<std::string> vars;
+  for (const auto& v : program.variables)
+    if (!v.builtin) vars.push_back(v.name);
+  for (const auto& [name, value] : so.automaton.initial_values) {
+    if (std::find(vars.begin(), vars.end(), name) != vars.end()) continue;
+    usage_error("--init " + name + "=...: the program has no model variable '" + name + "'" +
+                dsl::did_you_mean(name, vars));
+    return false;
+  }
+  return true;
+}
+
 void print_transition(const runtime::TransitionRow& row) {
   if (row.kind == "ignored") {
     std::cout << "t=" << fmt(row.t_s) << " s  " << row.from << ": event " << row.event
-              << " has no transition (ignored)\n";
+              << (row.injected ? " (injected)" : "") << " has no transition (ignored)\n";
   } else {
     std::cout << "t=" << fmt(row.t_s) << " s  " << row.from << " -> " << row.to << "  ["
-              << row.event << "]\n";
+              << row.event << (row.injected ? ", injected" : "") << "]\n";
   }
+}
+
+// A forced transition is said on stderr in every output format.
+void warn_forced(const runtime::TransitionRow& row) {
+  if (row.forced)
+    std::cerr << "mmca run: warning: t=" << fmt(row.t_s) << " s: the injected event " << row.event
+              << " has a WHEN guard; the transition was forced whatever the guard's value\n";
 }
 
 // ---- outputs ----------------------------------------------------------------------------------
@@ -209,11 +245,38 @@ nlohmann::json percentiles(const runtime::Percentiles& p) {
   return {{"p50", p.p50}, {"p99", p.p99}, {"max", p.max}};
 }
 
+/// SIGINT/SIGTERM during the run: the engine is asked to stop (again every 10 ms, so a stop
+/// between two injection chunks is not lost); the command then takes the safe stop and still
+/// writes its outputs and summary (stop_reason "signal"). A second signal exits at once.
+class SignalWatch {
+ public:
+  explicit SignalWatch(runtime::Engine& engine) : thread_([this, &engine] { watch(engine); }) {
+    enable_safe_stop();
+  }
+  ~SignalWatch() {
+    done_.store(true);
+    thread_.join();
+  }
+  SignalWatch(const SignalWatch&) = delete;
+  SignalWatch& operator=(const SignalWatch&) = delete;
+
+ private:
+  void watch(runtime::Engine& engine) const {
+    while (!done_.load()) {
+      if (stop_signal() != 0) engine.request_stop();
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+  std::atomic<bool> done_{false};
+  std::thread thread_;
+};
+
 /// What a run did, for the summary.
 struct RunSummary {
   const RunOptions& opts;
   runtime::Session& session;
   const runtime::RunResult& result;
+  std::string stop_reason;  // stop_reason_name, or "signal"
   const sim::Deviation& dev;
   double duration_s;
   int warnings;
@@ -274,7 +337,7 @@ void print_json_summary(const RunSummary& s) {
   j["rate_hz"] = 1e6 / st.period_us;
   j["duration_s"] = s.duration_s;
   j["end_time_s"] = s.result.t_end_s;
-  j["stop_reason"] = runtime::stop_reason_name(s.result.reason);
+  j["stop_reason"] = s.stop_reason;
   j["final_node"] = engine.status(0).node_name;
   j["cycles"] = st.cycles;
   j["overruns"] = st.overruns;
@@ -291,7 +354,9 @@ void print_json_summary(const RunSummary& s) {
                   {"from", row.from},
                   {"event", row.event},
                   {"to", row.to},
-                  {"kind", row.kind}});
+                  {"kind", row.kind},
+                  {"injected", row.injected},
+                  {"forced", row.forced}});
   }
   j["transitions"] = tr;
   j["peak_deviation_mm"] = nullptr;
@@ -341,8 +406,8 @@ void print_text_summary(const RunSummary& s) {
     const auto rt = engine.realtime_report();
     if (!rt.note.empty()) std::cerr << "mmca run: note: " << rt.note << "\n";
   }
-  std::cout << "stopped: " << runtime::stop_reason_name(s.result.reason)
-            << " at t=" << fmt(s.result.t_end_s) << " s in " << engine.status(0).node_name << "\n";
+  std::cout << "stopped: " << s.stop_reason << " at t=" << fmt(s.result.t_end_s) << " s in "
+            << engine.status(0).node_name << "\n";
   std::cout << "cycles " << st.cycles << " at " << fmt(1e6 / st.period_us, 1) << " Hz, overruns "
             << st.overruns << ", jitter p50/p99/max " << fmt(st.jitter_us.p50, 1) << "/"
             << fmt(st.jitter_us.p99, 1) << "/" << fmt(st.jitter_us.max, 1) << " us"
@@ -461,7 +526,7 @@ int run(const RunOptions& given) {
   if (!program) return kExitErrors;
 
   runtime::SessionOptions so;
-  if (!session_options(opts, so)) return kExitUsage;
+  if (!session_options(opts, so) || !check_names(*program, so)) return kExitUsage;
   Verification verification;
   if (!check_verification(opts, *program, verification, so)) return kExitErrors;
   sim::register_sim(runtime::global_primitives(), runtime::global_interfaces());
@@ -501,13 +566,22 @@ int run(const RunOptions& given) {
     std::cerr << "mmca run: error: " << e.what() << "\n";
     return kExitUsage;
   }
-  if (!json) session->on_transition(print_transition);
+  session->on_transition([json](const runtime::TransitionRow& row) {
+    if (!json) print_transition(row);
+    warn_forced(row);
+  });
   std::unique_ptr<report::Monitor> monitor;
   if (monitoring && !(monitor = start_monitor(opts, *session, *program))) return kExitUsage;
   const double duration = opts.duration_s > 0.0
                               ? opts.duration_s
                               : sim::default_duration_s(session->interface(), opts.scenario);
-  const runtime::RunResult result = session->run(duration);
+  runtime::RunResult result;
+  {
+    const SignalWatch watch(session->engine());
+    result = session->run(duration);
+  }
+  const int signal = stop_signal();
+  if (signal != 0) session->interface().safe_stop(result.t_end_s, "stopped by a signal");
   if (monitor) {  // the viewers get the final state, then the server stops
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
     monitor->stop();
@@ -521,13 +595,23 @@ int run(const RunOptions& given) {
     std::cerr << "mmca run: error: " << e.what() << "\n";
     return kExitUsage;
   }
-  const RunSummary summary{opts, *session, result, dev, duration, warnings, written, verification};
+  const RunSummary summary{
+      opts,        *session,
+      result,      signal != 0 ? "signal" : runtime::stop_reason_name(result.reason),
+      dev,         duration,
+      warnings,    written,
+      verification};
   json ? print_json_summary(summary) : print_text_summary(summary);
   if (const auto& fault = result.fault) {
     std::cerr << "mmca run: fault at t=" << fmt(fault->t_s) << " s ("
               << runtime::fault_kind_name(fault->kind) << "): " << fault->message
               << "; safe stop taken (arm held, base velocity zero)\n";
     return kExitFault;
+  }
+  if (signal != 0) {
+    std::cerr << "mmca run: stopped by signal " << signal << " at t=" << fmt(result.t_end_s)
+              << " s; safe stop taken (arm held, base velocity zero)\n";
+    return exit_status_for_signal(signal);
   }
   return kExitOk;
 }
@@ -541,12 +625,12 @@ CommandAction setup(CLI::App& app) {
   app.add_option("--backend", opts->backend, "interface backend (default sim)")->type_name("NAME");
   app.add_option("--rate", opts->rate_hz,
                  "control rate in Hz (default: the spec's fastest channel)")
-      ->check(CLI::Range(0.001, 100000.0))
+      ->check(in_range({ir::kMinRateHz, ir::kMaxRateHz, "Hz"}))
       ->type_name("HZ");
   app.add_option(
          "--duration", opts->duration_s,
          "engine time to run, s (default: the scenario plus 0.5 s, else 120 s or until End)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(in_range({0.0, 1e6, "s", true}))
       ->type_name("S");
   app.add_option("--scenario", opts->scenario.scenario,
                  "scripted base disturbance: none, translate, rotate")
@@ -554,21 +638,24 @@ CommandAction setup(CLI::App& app) {
   app.add_option("--speed", opts->scenario.speed,
                  "base speed of the scenario: m/s for translate (default 0.2), rad/s for "
                  "rotate (0.4)")
-      ->check(CLI::PositiveNumber)
+      ->check(in_range({1e-6, 10.0, "m/s or rad/s"}))
       ->type_name("V");
   app.add_option("--odometry-delay", opts->scenario.odometry_delay_s,
                  "odometry latency, s (default 0.1)")
-      ->check(CLI::Range(0.0, 60.0))
+      ->check(in_range({0.0, 60.0, "s"}))
       ->type_name("S");
   app.add_option("--odometry-rate", opts->scenario.odometry_rate_hz,
                  "odometry rate, Hz (default 10)")
-      ->check(CLI::Range(0.01, 100000.0))
+      ->check(in_range({0.01, ir::kMaxRateHz, "Hz"}))
       ->type_name("HZ");
   app.add_option("--estimator", opts->scenario.estimator,
                  "base pose estimator of Stay: none, predict, kalman")
       ->check(CLI::IsMember({"none", "predict", "kalman"}));
-  app.add_option("--trace", opts->trace, "write a CSV row per cycle")->type_name("FILE");
+  app.add_option("--trace", opts->trace, "write a CSV row per cycle")
+      ->check(non_empty_path())
+      ->type_name("FILE");
   app.add_option("--plot", opts->plot, "write SVG plots (base.svg, ee.svg, figure.svg) into DIR")
+      ->check(non_empty_path())
       ->type_name("DIR");
   app.add_option("--world", opts->world,
                  "a JSON world file (the door world; default: world.json beside the spec), or "
@@ -583,7 +670,7 @@ CommandAction setup(CLI::App& app) {
           ->type_name("[HOST:PORT]");
   app.add_option("--monitor-wait", opts->monitor_wait_s,
                  "with --monitor: wait up to S seconds for a first viewer before starting")
-      ->check(CLI::Range(0.0, 600.0))
+      ->check(in_range({0.0, 600.0, "s"}))
       ->type_name("S");
   app.add_flag("--realtime", opts->realtime,
                "run against the wall clock (absolute-deadline sleeps, SCHED_FIFO when permitted)");
@@ -596,7 +683,7 @@ CommandAction setup(CLI::App& app) {
       ->type_name("KEY=VALUE");
   app.add_option("--substeps", opts->substeps,
                  "RK4 steps per cycle of model primitives (default 4)")
-      ->check(CLI::Range(1, 1000));
+      ->check(in_range({1, 1000, "", false, true}));
   app.add_option("--connect", opts->connect,
                  "backend net: the hw-server's endpoint (default tcp://127.0.0.1:7700)")
       ->type_name("ENDPOINT");

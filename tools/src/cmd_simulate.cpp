@@ -21,6 +21,7 @@
 #include "mmca/simulation/svg.hpp"
 #include "mmca/tools/command.hpp"
 #include "mmca/tools/frontend_options.hpp"
+#include "mmca/tools/option_checks.hpp"
 
 namespace mmca::tools {
 namespace {
@@ -194,24 +195,27 @@ CommandAction setup(CLI::App& app) {
   app.add_option("--event", o->events, "a sensor-driven event at a time (repeatable)")
       ->type_name("EVENT@S");
   app.add_option("--horizon", o->horizon, "simulated time, s (default: VERIFY HORIZON, else 10)")
-      ->check(CLI::PositiveNumber)
+      ->check(in_range({0.0, 1e6, "s", true}))
       ->type_name("S");
   app.add_option("--rtol", o->rtol, "relative tolerance (default 1e-8)")
-      ->check(CLI::Range(1e-15, 1.0));
+      ->check(in_range({1e-15, 1.0}));
   app.add_option("--atol", o->atol, "absolute tolerance (default 1e-10)")
-      ->check(CLI::Range(1e-300, 1e6));
+      ->check(in_range({1e-300, 1e6}));
   app.add_option("--method", o->method, "bdf (stiff, default) or adams")
       ->check(CLI::IsMember({"bdf", "adams"}));
   app.add_option("--zeno-jumps", o->zeno_jumps, "Zeno guard: more than N jumps ... (default 100)")
-      ->check(CLI::Range(1, 100000000));
+      ->check(in_range({1, 1e8, "", false, true}));
   app.add_option("--zeno-window", o->zeno_window, "... within this many seconds (default 1e-3)")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--trace", o->trace, "write the dense trace as CSV")->type_name("FILE");
+      ->check(in_range({0.0, 1e6, "s"}));
+  app.add_option("--trace", o->trace, "write the dense trace as CSV")
+      ->check(non_empty_path())
+      ->type_name("FILE");
   app.add_option("--trace-dt", o->trace_dt,
                  "trace grid, s (default 0: every solver step and event)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(in_range({0.0, 1e6, "s"}));
   app.add_option("--plot", o->plot, "write DIR/trace.svg (every variable over time)")
-      ->type_name("DIR");
+      ->type_name("DIR")
+      ->check(non_empty_path());
   app.footer(
       "Exit status: 0 simulated (any result), 1 errors in the spec, 2 usage or I/O error, 3 the "
       "solver failed.");

@@ -24,6 +24,7 @@
 #include "mmca/simulation/sweep.hpp"
 #include "mmca/tools/command.hpp"
 #include "mmca/tools/frontend_options.hpp"
+#include "mmca/tools/option_checks.hpp"
 
 namespace mmca::tools {
 namespace {
@@ -221,28 +222,33 @@ CommandAction setup(CLI::App& app) {
   app.add_option("--method", o->method, "sampling: grid (default), lhs or sobol")
       ->check(CLI::IsMember({"grid", "lhs", "sobol"}));
   app.add_option("--samples", o->samples, "points for lhs and sobol (default 64)")
-      ->check(CLI::Range(1, 10000000));
-  app.add_option("--seed", o->seed, "seed of the lhs sampler (default 1)");
-  app.add_option("--jobs,-j", o->jobs, "worker threads (default 1)")->check(CLI::Range(1, 1024));
+      ->check(in_range({1, 1e7, "", false, true}));
+  app.add_option("--seed", o->seed, "seed of the lhs sampler (default 1)")
+      ->check(in_range({0, 9007199254740992.0, "", false, true}));
+  app.add_option("--jobs,-j", o->jobs, "worker threads (default 1)")
+      ->check(in_range({1, 1024, "", false, true}));
   app.add_option("--init-steps", o->init_steps, "grid points of an INIT range axis (default 5)")
-      ->check(CLI::Range(1, 100000));
+      ->check(in_range({1, 100000, "", false, true}));
   app.add_option("--metric", o->metrics, "extra per-run metric (repeatable)")
       ->type_name("max:VAR|min:VAR|final:VAR");
   app.add_option("-o,--output", o->output, "write the JSON document (runs + summary)")
+      ->check(non_empty_path())
       ->type_name("FILE");
-  app.add_option("--plot", o->plot, "write DIR/stability.svg")->type_name("DIR");
+  app.add_option("--plot", o->plot, "write DIR/stability.svg")
+      ->type_name("DIR")
+      ->check(non_empty_path());
   app.add_option("--horizon", o->horizon, "simulated time per run, s (default: VERIFY HORIZON)")
-      ->check(CLI::PositiveNumber);
+      ->check(in_range({0.0, 1e6, "s", true}));
   app.add_option("--rtol", o->rtol, "relative tolerance (default 1e-8)")
-      ->check(CLI::Range(1e-15, 1.0));
+      ->check(in_range({1e-15, 1.0}));
   app.add_option("--atol", o->atol, "absolute tolerance (default 1e-10)")
-      ->check(CLI::Range(1e-300, 1e6));
+      ->check(in_range({1e-300, 1e6}));
   app.add_option("--integrator", o->integrator, "bdf (default) or adams")
       ->check(CLI::IsMember({"bdf", "adams"}));
   app.add_option("--zeno-jumps", o->zeno_jumps, "Zeno guard: jumps (default 100)")
-      ->check(CLI::Range(1, 100000000));
+      ->check(in_range({1, 1e8, "", false, true}));
   app.add_option("--zeno-window", o->zeno_window, "Zeno guard: window, s (default 1e-3)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(in_range({0.0, 1e6, "s"}));
   app.add_flag("--quiet,-q", o->quiet, "no progress bar on stderr");
   app.footer(
       "Under mpirun the runs are distributed over the ranks and gathered on rank 0, which alone "

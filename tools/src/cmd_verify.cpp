@@ -12,6 +12,7 @@
 #include "mmca/analysis/verify.hpp"
 #include "mmca/tools/command.hpp"
 #include "mmca/tools/frontend_options.hpp"
+#include "mmca/tools/option_checks.hpp"
 
 namespace mmca::tools {
 namespace {
@@ -162,11 +163,13 @@ CommandAction setup(CLI::App& app) {
   app.add_option("--junit", args->junit,
                  "write a JUnit XML report (a testcase per pass and per "
                  "VERIFY property)")
-      ->type_name("FILE");
+      ->type_name("FILE")
+      ->check(non_empty_path());
   app.add_option("--certificate", args->certificate,
                  "when the gate passes, write a certificate of the IR (for mmca run on a "
                  "non-sim backend and mmca hw-server)")
-      ->type_name("FILE");
+      ->type_name("FILE")
+      ->check(non_empty_path());
   app.add_option("--rate", args->rate_hz,
                  "sample rate for sample_skip in Hz (default: the interface's fastest channel)")
       ->type_name("HZ");

@@ -66,7 +66,12 @@ int run(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return checked_exit(app.exit(e), "");
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
+    // "mmca run: error: --duration: 1e+10 is outside (0, 1e+06] s", with the command's name.
+    std::string command;
+    for (CLI::App* sub : app.get_subcommands({}))
+      if (sub->parsed()) command = " " + sub->get_name();
+    std::cerr << "mmca" << command << ": error: " << e.what() << "\n"
+              << "Run 'mmca help" << command << "' for the options.\n";
     return mmca::tools::kExitUsage;
   }
 

@@ -5,6 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "mmca/ir/bounds.hpp"
+#include "mmca/ir/limits.hpp"
 #include "mmca/robots/dynamics.hpp"
 #include "mmca/robots/kinematics.hpp"
 
@@ -19,24 +21,135 @@ double wrap_angle(double a) {
   return std::remainder(a, 2.0 * M_PI);
 }
 
-double parse_number(const std::string& key, const std::string& value) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(value, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != value.size() || !std::isfinite(v)) {
-    throw std::invalid_argument("sim option " + key + "=" + value + ": not a number");
-  }
-  return v;
-}
-
 bool parse_bool(const std::string& key, const std::string& value) {
   if (value == "1" || value == "true" || value == "on") return true;
   if (value == "0" || value == "false" || value == "off") return false;
   throw std::invalid_argument("sim option " + key + "=" + value + ": expected 0 or 1");
+}
+
+// The number options of `--sim KEY=VALUE`: each finite and inside its documented range
+// (ir::Bounds), else an error naming the key, the value and the range. The ranges keep the
+// simulation meaningful and bounded in cost (servo_rate 1e9 would be 1e9 plant steps per s).
+struct NumberOption {
+  const char* key;
+  ir::Bounds bounds;
+  void (*set)(SimConfig&, ScenarioParams&, double);
+};
+
+constexpr double kMaxTime = 1e6;  // s
+const NumberOption kNumberOptions[] = {
+    {"servo_rate",
+     {1.0, ir::kMaxRateHz, "Hz"},
+     [](SimConfig& c, ScenarioParams&, double v) { c.servo_rate_hz = v; }},
+    {"servo_bandwidth",
+     {0.0, 1e4, "rad/s", true},
+     [](SimConfig& c, ScenarioParams&, double v) { c.servo_bandwidth_radps = v; }},
+    {"servo_damping",
+     {0.0, 100.0, "", true},
+     [](SimConfig& c, ScenarioParams&, double v) { c.servo_damping = v; }},
+    {"base_x",
+     {-1e3, 1e3, "m"},
+     [](SimConfig& c, ScenarioParams&, double v) { c.base_pose0.x() = v; }},
+    {"base_y",
+     {-1e3, 1e3, "m"},
+     [](SimConfig& c, ScenarioParams&, double v) { c.base_pose0.y() = v; }},
+    {"base_th",
+     {-1e3, 1e3, "rad"},
+     [](SimConfig& c, ScenarioParams&, double v) { c.base_pose0.z() = v; }},
+    {"odometry_rate",
+     {0.01, ir::kMaxRateHz, "Hz"},
+     [](SimConfig& c, ScenarioParams&, double v) { c.odometry_rate_hz = v; }},
+    {"odometry_delay",
+     {0.0, 60.0, "s"},
+     [](SimConfig& c, ScenarioParams&, double v) { c.odometry_delay_s = v; }},
+    {"odometry_noise_xy",
+     {0.0, 10.0, "m"},
+     [](SimConfig& c, ScenarioParams&, double v) { c.odometry_noise_xy_m = v; }},
+    {"odometry_noise_th",
+     {0.0, M_PI, "rad"},
+     [](SimConfig& c, ScenarioParams&, double v) { c.odometry_noise_th_rad = v; }},
+    {"seed",
+     {0.0, 9007199254740992.0, "", false, true},
+     [](SimConfig& c, ScenarioParams&, double v) { c.seed = static_cast<std::uint64_t>(v); }},
+    {"speed",
+     {1e-6, 10.0, "m/s or rad/s"},
+     [](SimConfig&, ScenarioParams& sp, double v) { sp.speed = v; }},
+    {"leg",
+     {0.0, 1e3, "m or rad", true},
+     [](SimConfig&, ScenarioParams& sp, double v) { sp.leg = v; }},
+    {"pause",
+     {0.0, kMaxTime, "s"},
+     [](SimConfig&, ScenarioParams& sp, double v) { sp.pause_s = v; }},
+    {"start",
+     {0.0, kMaxTime, "s"},
+     [](SimConfig&, ScenarioParams& sp, double v) { sp.start_s = v; }},
+    // A stall at 0 would fault before the automaton ran its first cycle.
+    {"stall_at",
+     {0.0, kMaxTime, "s", true},
+     [](SimConfig& c, ScenarioParams&, double v) { c.stall_at_s = v; }},
+    {"rtol", {1e-14, 1.0}, [](SimConfig& c, ScenarioParams&, double v) { c.plant.rtol = v; }},
+    {"atol", {1e-20, 1e3}, [](SimConfig& c, ScenarioParams&, double v) { c.plant.atol = v; }},
+};
+// The door world's sensors and contact (world.hpp): apply_world_option.
+const NumberOption kWorldNumberOptions[] = {
+    {"camera_rate",
+     {0.01, 1e4, "Hz"},
+     [](SimConfig& c, ScenarioParams&, double v) { c.door.camera_rate_hz = v; }},
+    {"camera_latency",
+     {0.0, 10.0, "s"},
+     [](SimConfig& c, ScenarioParams&, double v) { c.door.camera_latency_s = v; }},
+    {"camera_noise",
+     {0.0, 1.0, "m"},
+     [](SimConfig& c, ScenarioParams&, double v) { c.door.camera_noise_m = v; }},
+    {"camera_noise_rad",
+     {0.0, M_PI, "rad"},
+     [](SimConfig& c, ScenarioParams&, double v) { c.door.camera_noise_rad = v; }},
+    {"grasp_stiffness",
+     {0.0, 1e7, "N/m", true},
+     [](SimConfig& c, ScenarioParams&, double v) { c.door.grasp_stiffness = v; }},
+    {"pull_out_force",
+     {0.0, 1e5, "N", true},
+     [](SimConfig& c, ScenarioParams&, double v) { c.door.pull_out_force = v; }},
+    {"force_noise",
+     {0.0, 1e3, "N"},
+     [](SimConfig& c, ScenarioParams&, double v) { c.door.force_noise_n = v; }},
+    {"base_rate",
+     {0.01, ir::kMaxRateHz, "Hz"},
+     [](SimConfig& c, ScenarioParams&, double v) { c.base_rate_hz = v; }},
+};
+
+template <std::size_t N>
+bool apply_number_option(const NumberOption (&table)[N], SimConfig& c, ScenarioParams& sp,
+                         const std::string& k, const std::string& v) {
+  for (const NumberOption& o : table) {
+    if (k != o.key) continue;
+    o.set(c, sp, ir::parse_bounded("sim option " + k, v, o.bounds));
+    return true;
+  }
+  return false;
+}
+
+robots::Vector6 parse_q0(const std::string& v) {
+  robots::Vector6 q;
+  if (robots::puma560::named_configuration(v, q)) return q;
+  std::stringstream in(v);
+  std::string item;
+  int i = 0;
+  while (std::getline(in, item, ',')) {
+    if (i >= 6) throw std::invalid_argument("sim option q0: more than six values");
+    q[i++] = ir::parse_bounded("sim option q0", item, {-2.0 * M_PI, 2.0 * M_PI, "rad"});
+  }
+  if (i != 6)
+    throw std::invalid_argument(
+        "sim option q0: expected six comma-separated angles (rad) or qz/qr/qs/qn");
+  return q;
+}
+
+std::string known_options() {
+  std::string s = "world q0 scenario gravity_compensation extrapolation friction arbiter locked";
+  for (const NumberOption& o : kNumberOptions) s += std::string(" ") + o.key;
+  for (const NumberOption& o : kWorldNumberOptions) s += std::string(" ") + o.key;
+  return s;
 }
 }  // namespace
 
@@ -50,32 +163,9 @@ void apply_world(SimConfig& c, World world) {
 }
 
 bool apply_world_option(SimConfig& c, const std::string& k, const std::string& v) {
-  auto nonnegative = [&](double x) {
-    if (x < 0.0) throw std::invalid_argument("sim option " + k + ": must be >= 0");
-    return x;
-  };
-  auto positive = [&](double x) {
-    if (!(x > 0.0)) throw std::invalid_argument("sim option " + k + ": must be > 0");
-    return x;
-  };
-  DoorWorldOptions& d = c.door;
-  if (k == "camera_rate")
-    d.camera_rate_hz = positive(parse_number(k, v));
-  else if (k == "camera_latency")
-    d.camera_latency_s = std::min(nonnegative(parse_number(k, v)), 10.0);
-  else if (k == "camera_noise")
-    d.camera_noise_m = nonnegative(parse_number(k, v));
-  else if (k == "camera_noise_rad")
-    d.camera_noise_rad = nonnegative(parse_number(k, v));
-  else if (k == "grasp_stiffness")
-    d.grasp_stiffness = positive(parse_number(k, v));
-  else if (k == "pull_out_force")
-    d.pull_out_force = positive(parse_number(k, v));
-  else if (k == "force_noise")
-    d.force_noise_n = nonnegative(parse_number(k, v));
-  else if (k == "base_rate")
-    c.base_rate_hz = positive(parse_number(k, v));
-  else if (k == "arbiter") {
+  ScenarioParams unused;
+  if (apply_number_option(kWorldNumberOptions, c, unused, k, v)) return true;
+  if (k == "arbiter") {
     if (v == "sum")
       c.arbiter.kind = runtime::ArbiterKind::Sum;
     else if (v == "priority")
@@ -97,90 +187,26 @@ SimConfig sim_config_from_options(const runtime::InterfaceOptions& options) {
   SimConfig c;
   std::string scenario = "none";
   ScenarioParams sp;
-  auto positive = [](const std::string& k, double v) {
-    if (!(v > 0.0)) throw std::invalid_argument("sim option " + k + ": must be > 0");
-    return v;
-  };
-  auto nonnegative = [](const std::string& k, double v) {
-    if (v < 0.0) throw std::invalid_argument("sim option " + k + ": must be >= 0");
-    return v;
-  };
   // The world first: it sets the robot's start, which base_x/base_y/base_th/q0 then override.
   if (auto it = options.find("world"); it != options.end()) apply_world(c, load_world(it->second));
   for (const auto& [k, v] : options) {
-    if (k == "world") continue;
-    if (apply_world_option(c, k, v)) continue;
-    if (k == "servo_rate")
-      c.servo_rate_hz = positive(k, parse_number(k, v));
-    else if (k == "servo_bandwidth")
-      c.servo_bandwidth_radps = positive(k, parse_number(k, v));
-    else if (k == "servo_damping")
-      c.servo_damping = positive(k, parse_number(k, v));
-    else if (k == "gravity_compensation")
+    if (k == "world" || apply_world_option(c, k, v) ||
+        apply_number_option(kNumberOptions, c, sp, k, v))
+      continue;
+    if (k == "gravity_compensation")
       c.gravity_compensation = parse_bool(k, v);
     else if (k == "extrapolation")
       c.setpoint_extrapolation = parse_bool(k, v);
     else if (k == "friction")
       c.friction = parse_bool(k, v);
-    else if (k == "q0") {
-      robots::Vector6 q;
-      if (!robots::puma560::named_configuration(v, q)) {
-        std::stringstream in(v);
-        std::string item;
-        int i = 0;
-        while (std::getline(in, item, ',')) {
-          if (i >= 6) throw std::invalid_argument("sim option q0: more than six values");
-          q[i++] = parse_number(k, item);
-        }
-        if (i != 6)
-          throw std::invalid_argument(
-              "sim option q0: expected six comma-separated angles (rad) or qz/qr/qs/qn");
-      }
-      c.q0 = q;
-    } else if (k == "base_x")
-      c.base_pose0.x() = parse_number(k, v);
-    else if (k == "base_y")
-      c.base_pose0.y() = parse_number(k, v);
-    else if (k == "base_th")
-      c.base_pose0.z() = parse_number(k, v);
-    else if (k == "odometry_rate")
-      c.odometry_rate_hz = positive(k, parse_number(k, v));
-    else if (k == "odometry_delay")
-      c.odometry_delay_s = nonnegative(k, parse_number(k, v));
-    else if (k == "odometry_noise_xy")
-      c.odometry_noise_xy_m = nonnegative(k, parse_number(k, v));
-    else if (k == "odometry_noise_th")
-      c.odometry_noise_th_rad = nonnegative(k, parse_number(k, v));
-    else if (k == "seed")
-      c.seed = static_cast<std::uint64_t>(nonnegative(k, parse_number(k, v)));
+    else if (k == "q0")
+      c.q0 = parse_q0(v);
     else if (k == "scenario")
       scenario = v;
-    else if (k == "speed")
-      sp.speed = positive(k, parse_number(k, v));
-    else if (k == "leg")
-      sp.leg = positive(k, parse_number(k, v));
-    else if (k == "pause")
-      sp.pause_s = nonnegative(k, parse_number(k, v));
-    else if (k == "start")
-      sp.start_s = nonnegative(k, parse_number(k, v));
-    else if (k == "stall_at")
-      c.stall_at_s = nonnegative(k, parse_number(k, v));
-    else if (k == "rtol")
-      c.plant.rtol = positive(k, parse_number(k, v));
-    else if (k == "atol")
-      c.plant.atol = positive(k, parse_number(k, v));
-    else {
-      throw std::invalid_argument(
-          "unknown sim option '" + k +
-          "' (known: servo_rate servo_bandwidth servo_damping gravity_compensation extrapolation "
-          "friction q0 base_x base_y base_th odometry_rate odometry_delay odometry_noise_xy "
-          "odometry_noise_th seed scenario speed leg pause start stall_at rtol atol world "
-          "camera_rate camera_latency camera_noise camera_noise_rad grasp_stiffness "
-          "pull_out_force force_noise arbiter base_rate locked)");
-    }
+    else
+      throw std::invalid_argument("unknown sim option '" + k + "' (known: " + known_options() +
+                                  ")");
   }
-  if (c.odometry_delay_s > 60.0)
-    throw std::invalid_argument("sim option odometry_delay: at most 60 s");
   c.script = BaseScript::named(scenario, sp);
   return c;
 }

@@ -21,9 +21,24 @@ struct GraphStyle {
 std::string to_dot(const ir::Program& program, const dsl::SourceManager& sources,
                    const std::string& title, const GraphStyle& style = {});
 
-/// Lays out DOT text and renders it as SVG with libgvc (layout "dot"). Throws
-/// std::runtime_error when Graphviz cannot read or render it.
-std::string render_svg(const std::string& dot);
+/// The layout render_svg chose, and why (empty for the layered "dot" layout).
+struct RenderInfo {
+  std::string engine = "dot";
+  std::string note;  // e.g. "300 nodes, 900 edges: laid out with sfdp (straight edges)"
+};
+
+/// Graphs up to these sizes get dot's layered layout; its crossing minimisation grows far
+/// faster than the graph (60 nodes with 180 random back edges: seconds; 300 nodes: minutes).
+inline constexpr int kLayeredMaxNodes = 40;
+inline constexpr int kLayeredMaxEdges = 100;
+/// Above this many nodes no SVG is drawn (sfdp at 3,000 nodes: ~8 s and a 6 MB picture).
+inline constexpr int kSvgMaxNodes = 2000;
+
+/// Lays out DOT text and renders it as SVG with libgvc: layout "dot" within the layered
+/// limits, else "sfdp" with straight edges (near-linear time); `info` says which. Throws
+/// std::runtime_error when Graphviz cannot read or render it, or the graph is above
+/// kSvgMaxNodes.
+std::string render_svg(const std::string& dot, RenderInfo* info = nullptr);
 
 /// The <svg> element of an SVG document (the XML prolog, DOCTYPE and comments before it
 /// dropped), for inlining into HTML.

@@ -9,7 +9,9 @@
 //
 // The session records the engine's trace in memory: the cycle records (TraceTable) and the
 // transitions decoded to node and event names. Injected events (EVENT@S) split the run into
-// chunks at their times; an event the active node does not declare is traced as ignored.
+// chunks at their times; an event the active node does not declare is traced as ignored (with
+// its name), and an injected event that has a WHEN guard is taken whatever the guard's value:
+// the row says so (`forced`). Names that no node declares are refused up front.
 #pragma once
 
 #include <functional>
@@ -48,8 +50,15 @@ struct TransitionRow {
   double t_s = 0.0;
   int automaton = 0;
   std::string from, event, to;
-  std::string kind;  // trace_kind_name: "transition", "ignored", "end"
+  std::string kind;       // trace_kind_name: "transition", "ignored", "end"
+  bool injected = false;  // the event came from an injection (EVENT@S)
+  bool forced = false;    // injected, and the event has a WHEN guard the injection overrode
 };
+
+/// The injections' event names that no node of `program` declares ("did you mean" is the
+/// caller's): Session refuses them with std::invalid_argument.
+std::vector<std::string> unknown_event_names(const ir::Program& program,
+                                             const std::vector<EventInjection>& injections);
 
 class Session {
  public:
@@ -85,6 +94,7 @@ class Session {
 
  private:
   void record(const TraceRecord& r);
+  void mark_injected(const ir::Program& p, const TraceRecord& r, TransitionRow& row);
 
   SessionOptions options_;
   std::string interface_name_;
@@ -94,6 +104,7 @@ class Session {
   std::vector<TransitionRow> transitions_;
   std::function<void(const TransitionRow&)> on_transition_;
   std::function<void(const TraceRecord&)> on_record_;
+  std::string pending_injection_;  // injected, not yet consumed by a cycle
 };
 
 }  // namespace mmca::runtime
