@@ -26,13 +26,10 @@ set(MMCA_ROBOT_LIB_DIR ${PROJECT_SOURCE_DIR}/robots/lib)
 
 include(cmake/Dependencies.cmake)
 
-# One component, one folder, one target. Components are added in dependency order; a folder
-# that does not yet hold a CMakeLists.txt is skipped so that the tree builds at every step.
+# One component, one folder, one target, added in dependency order.
 foreach(component dsl compiler robots runtime robots/sim plot analysis simulation hardware report
                   tools lsp python)
-  if(EXISTS ${PROJECT_SOURCE_DIR}/${component}/CMakeLists.txt)
-    add_subdirectory(${component})
-  endif()
+  add_subdirectory(${component})
 endforeach()
 
 if(MMCA_BUILD_TESTS)
@@ -41,7 +38,7 @@ if(MMCA_BUILD_TESTS)
 elseif(MMCA_FUZZ)
   add_subdirectory(tests/fuzz)  # the libFuzzer targets (preset `fuzz` builds no test suites)
 endif()
-if(MMCA_BUILD_BENCH AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
+if(MMCA_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 

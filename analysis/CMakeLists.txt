@@ -13,10 +13,7 @@ find_library(MMCA_GMP_LIBRARY gmp REQUIRED)
 target_link_libraries(mmca_analysis
   PUBLIC mmca_ir mmca_dsl nlohmann_json::nlohmann_json Eigen3::Eigen ${MMCA_GMPXX_LIBRARY} ${MMCA_GMP_LIBRARY}
   PRIVATE CGAL::CGAL PkgConfig::IPOPT)
-if(TARGET mmca_compiler)
-  target_link_libraries(mmca_analysis PUBLIC mmca_compiler)
-  target_compile_definitions(mmca_analysis PUBLIC MMCA_HAVE_COMPILER=1)
-endif()
+target_link_libraries(mmca_analysis PUBLIC mmca_compiler)
 # CGAL's headers trip -Wshadow etc.; keep them out of our warnings (the flags stay on our code).
 set_source_files_properties(src/exact_lp.cpp PROPERTIES COMPILE_OPTIONS "-Wno-shadow")
 # The certificate's SHA-256 (src/certificate.cpp) is libsodium's.

@@ -79,20 +79,16 @@ foreach(d IN LISTS _mmca_header_dirs)
 endforeach()
 
 # ---- the driver, the robot library, docs, examples --------------------------------------------------
-if(TARGET mmca)
-  install(TARGETS mmca EXPORT mmcaTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
-          COMPONENT runtime)
-endif()
+install(TARGETS mmca EXPORT mmcaTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+        COMPONENT runtime)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/robots/lib/ DESTINATION ${CMAKE_INSTALL_DATADIR}/mmca/lib
         COMPONENT runtime FILES_MATCHING PATTERN "*.mmca")
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT runtime)
 install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT runtime)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/examples/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples
         COMPONENT runtime)
-if(EXISTS ${PROJECT_SOURCE_DIR}/editors)
-  install(DIRECTORY ${PROJECT_SOURCE_DIR}/editors/ DESTINATION ${CMAKE_INSTALL_DATADIR}/mmca/editors
-          COMPONENT runtime)
-endif()
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/editors/ DESTINATION ${CMAKE_INSTALL_DATADIR}/mmca/editors
+        COMPONENT runtime)
 
 # ---- dependencies of the exported targets: find_dependency lines, pkg-config terms ---------------
 # Walks the link interfaces (static libraries carry their PRIVATE dependencies as LINK_ONLY) and

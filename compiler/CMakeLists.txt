@@ -5,7 +5,7 @@ file(GLOB MMCA_IR_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/ir/*
 add_library(mmca_ir ${MMCA_IR_SOURCES})
 add_library(mmca::ir ALIAS mmca_ir)
 target_include_directories(mmca_ir PUBLIC include)
-target_link_libraries(mmca_ir PUBLIC nlohmann_json::nlohmann_json PRIVATE Boost::headers)
+target_link_libraries(mmca_ir PUBLIC nlohmann_json::nlohmann_json)
 
 file(GLOB MMCA_COMPILER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/compiler/*.cpp)
 if(MMCA_COMPILER_SOURCES)

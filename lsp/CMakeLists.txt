@@ -5,7 +5,3 @@ add_library(mmca_lsp ${MMCA_LSP_SOURCES})
 add_library(mmca::lsp ALIAS mmca_lsp)
 target_include_directories(mmca_lsp PUBLIC include)
 target_link_libraries(mmca_lsp PUBLIC mmca_compiler nlohmann_json::nlohmann_json)
-# `mmca lsp` (tools/src/cmd_lsp.cpp): tools/ is added before this folder, so link it from here.
-if(TARGET mmca)
-  target_link_libraries(mmca PRIVATE mmca_lsp)
-endif()

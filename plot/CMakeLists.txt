@@ -3,3 +3,4 @@
 add_library(mmca_plot src/plot.cpp)
 add_library(mmca::plot ALIAS mmca_plot)
 target_include_directories(mmca_plot PUBLIC include)
+target_link_libraries(mmca_plot PRIVATE mmca_ir)

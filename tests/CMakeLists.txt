@@ -1,6 +1,9 @@
 # Catch2 v2 is one large header: its main is compiled once, here, and linked into every suite.
 add_library(mmca_catch_main OBJECT common/catch_main.cpp)
 target_link_libraries(mmca_catch_main PUBLIC Catch2::Catch2)
+# The counting operator new of the no-allocation tests (common/alloc_counter.hpp): a suite that
+# checks a hot path lists $<TARGET_OBJECTS:mmca_alloc_counter> among its sources.
+add_library(mmca_alloc_counter OBJECT common/alloc_counter.cpp)
 
 # mmca_add_test_suite(NAME SOURCES... LIBS ...): one Catch2 executable per component,
 # every TEST_CASE discovered as its own ctest.
@@ -16,8 +19,6 @@ function(mmca_add_test_suite name)
 endfunction()
 
 foreach(component dsl ir compiler robots runtime sim analysis reach simulation hardware plot
-                  report lsp python install tools fuzz)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)
-    add_subdirectory(${component})
-  endif()
+                  report lsp python install fuzz)
+  add_subdirectory(${component})
 endforeach()

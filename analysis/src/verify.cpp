@@ -1,6 +1,8 @@
 // The verify gate and its JUnit report (see verify.hpp).
 #include "mmca/analysis/verify.hpp"
 
+#include "mmca/ir/text.hpp"
+
 #include <chrono>
 #include <cstdio>
 #include <sstream>
@@ -50,36 +52,6 @@ std::string not_checked_reason(PropertyKind kind) {
       return "a stability sweep needs a simulation analysis over the sweep axis";
   }
   return "";
-}
-
-std::string xml_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&apos;";
-        break;
-      default:
-        // XML 1.0 forbids most control characters
-        if (static_cast<unsigned char>(c) < 0x20 && c != '\n' && c != '\t' && c != '\r')
-          out += ' ';
-        else
-          out += c;
-    }
-  }
-  return out;
 }
 
 std::string where(const ir::SourceLoc& loc, const LocationMap* locations) {
@@ -285,23 +257,24 @@ std::string render_junit(const std::string& spec, const std::vector<std::string>
   x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
   x << "<testsuites name=\"mmca verify\" tests=\"" << cases.size() << "\" failures=\"" << failures
     << "\" errors=\"0\" skipped=\"" << skipped << "\" time=\"" << time_buf << "\">\n";
-  x << "  <testsuite name=\"" << xml_escape("mmca verify " + spec) << "\" tests=\"" << cases.size()
-    << "\" failures=\"" << failures << "\" errors=\"0\" skipped=\"" << skipped << "\" time=\""
-    << time_buf << "\">\n";
+  x << "  <testsuite name=\"" << ir::xml_escape("mmca verify " + spec) << "\" tests=\""
+    << cases.size() << "\" failures=\"" << failures << "\" errors=\"0\" skipped=\"" << skipped
+    << "\" time=\"" << time_buf << "\">\n";
   for (const Case& c : cases) {
     std::snprintf(time_buf, sizeof time_buf, "%.6f", c.seconds);
-    x << "    <testcase classname=\"" << xml_escape(c.classname) << "\" name=\""
-      << xml_escape(c.name) << "\" time=\"" << time_buf << "\"";
+    x << "    <testcase classname=\"" << ir::xml_escape(c.classname) << "\" name=\""
+      << ir::xml_escape(c.name) << "\" time=\"" << time_buf << "\"";
     if (c.failure.empty() && c.skipped.empty() && c.out.empty()) {
       x << "/>\n";
       continue;
     }
     x << ">\n";
     if (!c.failure.empty())
-      x << "      <failure message=\"" << xml_escape(c.failure) << "\" type=\"mmca\">"
-        << xml_escape(c.failure_text) << "</failure>\n";
-    if (!c.skipped.empty()) x << "      <skipped message=\"" << xml_escape(c.skipped) << "\"/>\n";
-    if (!c.out.empty()) x << "      <system-out>" << xml_escape(c.out) << "</system-out>\n";
+      x << "      <failure message=\"" << ir::xml_escape(c.failure) << "\" type=\"mmca\">"
+        << ir::xml_escape(c.failure_text) << "</failure>\n";
+    if (!c.skipped.empty())
+      x << "      <skipped message=\"" << ir::xml_escape(c.skipped) << "\"/>\n";
+    if (!c.out.empty()) x << "      <system-out>" << ir::xml_escape(c.out) << "</system-out>\n";
     x << "    </testcase>\n";
   }
   x << "  </testsuite>\n</testsuites>\n";

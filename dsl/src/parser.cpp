@@ -1,5 +1,6 @@
 #include "mmca/dsl/parser.hpp"
 
+#include <cctype>
 #include <charconv>
 #include <iterator>
 #include <string>
@@ -173,8 +174,16 @@ class Parser {
     switch (t.kind) {
       case TK::Eof:
         return "end of file";
-      case TK::Identifier:
-        return "identifier '" + std::string(text(t)) + "'";
+      case TK::Identifier: {
+        // "begin", "End" where BEGIN or END was meant: keywords are upper case.
+        std::string upper(text(t));
+        for (char& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+        TK kw{};
+        const std::string hint = upper != text(t) && keyword_kind(upper, kw)
+                                     ? " (keywords are upper case: '" + upper + "')"
+                                     : "";
+        return "identifier '" + std::string(text(t)) + "'" + hint;
+      }
       case TK::Number:
         return "number '" + std::string(text(t)) + "'";
       case TK::String:
@@ -245,8 +254,14 @@ class Parser {
       return true;
     }
     std::string found = describe(cur());
-    if (is_keyword(kind())) found += " (a reserved keyword)";
+    const bool end_for_target =
+        kind() == TK::KwEnd && std::string_view(what) == "the target node's name";
+    if (end_for_target)
+      found += " (a reserved keyword; the terminal node is spelled 'End')";
+    else if (is_keyword(kind()))
+      found += " (a reserved keyword)";
     error_here(std::string("expected ") + what + ", found " + found);
+    if (end_for_target) advance();  // read as End: the node's own END still closes it
     out = {{}, SourceRange{file_, cur().offset, cur().offset}};
     return false;
   }
@@ -283,6 +298,12 @@ class Parser {
     std::string_view s = text(t);
     std::int64_t v = 0;
     auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (ec == std::errc::result_out_of_range) {
+      error(DiagKind::InvalidInteger, where,
+            std::string(what) + " is an integer too large to represent: '" + std::string(s) +
+                "' (at most 9223372036854775807)");
+      return false;
+    }
     if (ec != std::errc() || p != s.data() + s.size()) {
       error(DiagKind::InvalidInteger, where,
             std::string(what) + " must be an integer, found '" + std::string(s) + "'");

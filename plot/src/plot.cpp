@@ -3,6 +3,8 @@
 // legend and the colour bar. Data coordinates map linearly onto the plot area (y upwards).
 #include "mmca/plot/plot.hpp"
 
+#include "mmca/ir/text.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -179,7 +181,7 @@ void draw_axes(std::ostream& o, const Chart& c, const Frame& f) {
     o << "<g class=\"tick x-tick\" data-value=\"" << sig(t.value) << "\"><line x1=\"" << num(x)
       << "\" y1=\"" << num(f.top + f.h) << "\" x2=\"" << num(x) << "\" y2=\""
       << num(f.top + f.h + 4) << "\" stroke=\"#333\"/><text x=\"" << num(x) << "\" y=\""
-      << num(f.top + f.h + 16) << "\" text-anchor=\"middle\">" << escape_xml(t.label)
+      << num(f.top + f.h + 16) << "\" text-anchor=\"middle\">" << ir::xml_escape(t.label)
       << "</text></g>\n";
   }
   for (const auto& t : ticks_of(c.y, f.yr, y_target(f))) {
@@ -187,12 +189,12 @@ void draw_axes(std::ostream& o, const Chart& c, const Frame& f) {
     o << "<g class=\"tick y-tick\" data-value=\"" << sig(t.value) << "\"><line x1=\""
       << num(f.left - 4) << "\" y1=\"" << num(y) << "\" x2=\"" << num(f.left) << "\" y2=\""
       << num(y) << "\" stroke=\"#333\"/><text x=\"" << num(f.left - 6) << "\" y=\"" << num(y + 4)
-      << "\" text-anchor=\"end\">" << escape_xml(t.label) << "</text></g>\n";
+      << "\" text-anchor=\"end\">" << ir::xml_escape(t.label) << "</text></g>\n";
   }
   o << "<text class=\"x-title\" x=\"" << num(f.left + f.w / 2) << "\" y=\"" << num(f.top + f.h + 34)
-    << "\" text-anchor=\"middle\">" << escape_xml(axis_title(c.x))
+    << "\" text-anchor=\"middle\">" << ir::xml_escape(axis_title(c.x))
     << "</text>\n<text class=\"y-title\" transform=\"translate(16," << num(f.top + f.h / 2)
-    << ") rotate(-90)\" text-anchor=\"middle\">" << escape_xml(axis_title(c.y)) << "</text>\n";
+    << ") rotate(-90)\" text-anchor=\"middle\">" << ir::xml_escape(axis_title(c.y)) << "</text>\n";
 }
 
 std::string category_color(const HeatMap& m, std::size_t k) {
@@ -237,7 +239,7 @@ void draw_heatmap(std::ostream& o, const HeatMap& m, const Frame& f) {
         << "\" x=\"" << num(x0) << "\" y=\"" << num(y0) << "\" width=\"" << num(x1 - x0)
         << "\" height=\"" << num(y1 - y0) << "\" fill=\"" << (color.empty() ? "#f4f4f4" : color)
         << "\" stroke=\"" << (color.empty() ? "#ccc" : "none") << "\"><title>" << sig(m.x[i])
-        << ", " << sig(m.y[j]) << ": " << escape_xml(shown) << "</title></rect>\n";
+        << ", " << sig(m.y[j]) << ": " << ir::xml_escape(shown) << "</title></rect>\n";
     }
   }
   o << "</g>\n";
@@ -260,7 +262,7 @@ void draw_colorbar(std::ostream& o, const HeatMap& m, const Frame& f) {
       << tick_label(v, step) << "</text>\n";
   }
   o << "<text transform=\"translate(" << num(x + w + 58) << "," << num(f.top + f.h / 2)
-    << ") rotate(-90)\" text-anchor=\"middle\">" << escape_xml(m.label) << "</text>\n</g>\n";
+    << ") rotate(-90)\" text-anchor=\"middle\">" << ir::xml_escape(m.label) << "</text>\n</g>\n";
 }
 
 void draw_polygons(std::ostream& o, const Chart& c, const Frame& f) {
@@ -269,7 +271,7 @@ void draw_polygons(std::ostream& o, const Chart& c, const Frame& f) {
     if (p.points.size() < 3) continue;
     const std::string fill = p.fill.empty() ? palette(k) : p.fill;
     const std::string tip = p.tooltip.empty() ? p.name : p.tooltip;
-    o << "<polygon class=\"polygon\" data-name=\"" << escape_xml(p.name) << "\" fill=\"" << fill
+    o << "<polygon class=\"polygon\" data-name=\"" << ir::xml_escape(p.name) << "\" fill=\"" << fill
       << "\" fill-opacity=\"" << num(p.opacity, 3) << "\" stroke=\""
       << (p.stroke.empty() ? fill : p.stroke) << "\" points=\"";
     double cx = 0, cy = 0;
@@ -279,19 +281,19 @@ void draw_polygons(std::ostream& o, const Chart& c, const Frame& f) {
       cy += q.y;
     }
     o << "\">";
-    if (!tip.empty()) o << "<title>" << escape_xml(tip) << "</title>";
+    if (!tip.empty()) o << "<title>" << ir::xml_escape(tip) << "</title>";
     o << "</polygon>\n";
     if (!p.label.empty()) {
       const double n = static_cast<double>(p.points.size());
       o << "<text class=\"polygon-label\" x=\"" << num(f.sx(cx / n)) << "\" y=\""
         << num(f.sy(cy / n) + 4) << "\" text-anchor=\"middle\" font-size=\"11\">"
-        << escape_xml(p.label) << "</text>\n";
+        << ir::xml_escape(p.label) << "</text>\n";
     }
   }
 }
 
 void draw_series(std::ostream& o, const Series& s, const std::string& color, const Frame& f) {
-  o << "<g class=\"series\" data-name=\"" << escape_xml(s.name) << "\">\n";
+  o << "<g class=\"series\" data-name=\"" << ir::xml_escape(s.name) << "\">\n";
   const std::size_t n = std::min(s.x.size(), s.y.size());
   if (s.line) {
     bool open = false;
@@ -314,7 +316,7 @@ void draw_series(std::ostream& o, const Series& s, const std::string& color, con
     for (std::size_t i = 0; i < n; ++i) {
       if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
       o << "<circle cx=\"" << num(f.sx(s.x[i])) << "\" cy=\"" << num(f.sy(s.y[i])) << "\" r=\""
-        << num(s.marker) << "\" fill=\"" << color << "\"><title>" << escape_xml(s.name)
+        << num(s.marker) << "\" fill=\"" << color << "\"><title>" << ir::xml_escape(s.name)
         << (s.name.empty() ? "" : ": ") << sig(s.x[i]) << ", " << sig(s.y[i])
         << "</title></circle>\n";
     }
@@ -337,7 +339,7 @@ void legend_entry(std::ostream& o, double x, double y, const std::string& name,
     o << "<line x1=\"" << num(x) << "\" y1=\"" << num(y - 4) << "\" x2=\"" << num(x + 22)
       << "\" y2=\"" << num(y - 4) << "\" stroke=\"" << color << "\" stroke-width=\"2\"/>";
   }
-  o << "<text x=\"" << num(x + 28) << "\" y=\"" << num(y) << "\">" << escape_xml(name)
+  o << "<text x=\"" << num(x + 28) << "\" y=\"" << num(y) << "\">" << ir::xml_escape(name)
     << "</text>\n";
 }
 
@@ -372,10 +374,10 @@ void draw_legend(std::ostream& o, const Chart& c, const Frame& f) {
 void draw_chart(std::ostream& o, const Chart& c, double dy) {
   const Frame f = frame_of(c);
   o << "<g class=\"chart\" transform=\"translate(0," << num(dy) << ")\""
-    << (c.id.empty() ? "" : " id=\"" + escape_xml(c.id) + "-chart\"") << ">\n";
+    << (c.id.empty() ? "" : " id=\"" + ir::xml_escape(c.id) + "-chart\"") << ">\n";
   if (!c.title.empty()) {
     o << "<text class=\"title\" x=\"" << num(f.left + f.w / 2) << "\" y=\"20\" "
-      << "text-anchor=\"middle\" font-size=\"14\">" << escape_xml(c.title) << "</text>\n";
+      << "text-anchor=\"middle\" font-size=\"14\">" << ir::xml_escape(c.title) << "</text>\n";
   }
   o << "<svg x=\"" << num(f.left) << "\" y=\"" << num(f.top) << "\" width=\"" << num(f.w)
     << "\" height=\"" << num(f.h) << "\" viewBox=\"" << num(f.left) << " " << num(f.top) << " "
@@ -396,7 +398,7 @@ void draw_chart(std::ostream& o, const Chart& c, double dy) {
 
 void svg_open(std::ostream& o, double w, double h, const std::string& id) {
   o << "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"mmca-plot\""
-    << (id.empty() ? "" : " id=\"" + escape_xml(id) + "\"") << " width=\"" << num(w, 0)
+    << (id.empty() ? "" : " id=\"" + ir::xml_escape(id) + "\"") << " width=\"" << num(w, 0)
     << "\" height=\"" << num(h, 0) << "\" viewBox=\"0 0 " << num(w, 0) << " " << num(h, 0)
     << "\" font-family=\"Helvetica, Arial, sans-serif\" font-size=\"12\">\n"
     << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
@@ -455,7 +457,7 @@ std::string to_svg(const Figure& figure) {
   double y = 0.0;
   if (!figure.title.empty()) {
     o << "<text class=\"figure-title\" x=\"" << num(std::max(w, 200.0) / 2)
-      << "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">" << escape_xml(figure.title)
+      << "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">" << ir::xml_escape(figure.title)
       << "</text>\n";
     y = 30.0;
   }
@@ -561,33 +563,6 @@ std::string viridis(double t) {
   }
   std::snprintf(buf.data(), buf.size(), "#%02x%02x%02x", rgb[0], rgb[1], rgb[2]);
   return buf.data();
-}
-
-std::string escape_xml(std::string_view s) {
-  std::string out;
-  out.reserve(s.size());
-  for (char c : s) {
-    switch (c) {
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '&':
-        out += "&amp;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&apos;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
 }
 
 }  // namespace mmca::plot

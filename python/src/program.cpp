@@ -11,20 +11,6 @@
 namespace mmca::python {
 namespace {
 
-const char* kind_name(ir::ParamKind k) {
-  switch (k) {
-    case ir::ParamKind::Quantity:
-      return "quantity";
-    case ir::ParamKind::Symbol:
-      return "symbol";
-    case ir::ParamKind::Int:
-      return "int";
-    case ir::ParamKind::Bool:
-      return "bool";
-  }
-  return "quantity";
-}
-
 py::object range_or_none(const std::optional<ir::Range>& r) {
   if (!r) return py::none();
   return py::make_tuple(r->lo, r->hi);
@@ -145,7 +131,8 @@ py::list channels(const ir::Interface& iface) {
 void bind_ir_types(py::module_& m) {
   py::class_<ir::ParamDecl>(m, "ParamDecl", "A declared PARAM of a primitive type (SI).")
       .def_readonly("name", &ir::ParamDecl::name)
-      .def_property_readonly("kind", [](const ir::ParamDecl& d) { return kind_name(d.kind); })
+      .def_property_readonly("kind",
+                             [](const ir::ParamDecl& d) { return ir::param_kind_name(d.kind); })
       .def_property_readonly("unit", [](const ir::ParamDecl& d) { return ir::to_string(d.dim); })
       .def_property_readonly("range", [](const ir::ParamDecl& d) { return range_or_none(d.range); })
       .def_readonly("has_default", &ir::ParamDecl::has_default)

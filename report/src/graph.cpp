@@ -8,32 +8,10 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "mmca/ir/text.hpp"
+
 namespace mmca::report {
 namespace {
-
-// Text for a Graphviz HTML-like label.
-std::string html(std::string_view s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
 
 // A quoted DOT ID.
 std::string dot_id(std::string_view s) {
@@ -89,9 +67,10 @@ std::string to_dot(const ir::Program& p, const dsl::SourceManager& sources,
     << "  __start [shape=point, width=0.12, label=\"\"];\n";
   for (std::size_t i = 0; i < p.nodes.size(); ++i) {
     const ir::Node& n = p.nodes[i];
-    d << "  n" << i << " [label=<<b>" << html(n.name) << "</b><br/><i>" << html(n.type) << "</i>";
+    d << "  n" << i << " [label=<<b>" << ir::xml_escape(n.name) << "</b><br/><i>"
+      << ir::xml_escape(n.type) << "</i>";
     for (const auto& param : n.params)
-      if (!param.is_default) d << "<br/>" << html(assignment_text(param, sources));
+      if (!param.is_default) d << "<br/>" << ir::xml_escape(assignment_text(param, sources));
     d << ">" << node_attrs(n, style) << "];\n";
   }
   d << "  End [shape=doublecircle, label=\"End\", fontsize=10"

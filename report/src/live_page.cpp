@@ -1,6 +1,7 @@
 // The live view's page: the graph (active node highlighted), the nodes seen so far, the last
 // events, the cycle statistics and rolling 10 s plots of the channels, drawn on canvases from
 // the snapshots that arrive over the WebSocket. Self-contained like the report.
+#include "mmca/ir/text.hpp"
 #include "mmca/plot/plot.hpp"
 #include "mmca/report/monitor.hpp"
 
@@ -75,7 +76,7 @@ connect();
 }  // namespace
 
 std::string live_page(const std::string& title, const std::string& graph_svg) {
-  const std::string t = plot::escape_xml(title);
+  const std::string t = ir::xml_escape(title);
   return std::string("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>") +
          t + " — MMCA live</title><style>" + kStyle + "</style></head><body>\n<header><h1>" + t +
          " — live</h1><span id=\"conn\">connecting…</span></header>\n<main>\n"

@@ -3,6 +3,7 @@
 // sections of the other commands (reach, sweep, run/simulate time lines).
 #include <sstream>
 
+#include "mmca/ir/text.hpp"
 #include "mmca/plot/plot.hpp"
 #include "mmca/report/page.hpp"
 #include "page_parts.hpp"
@@ -10,7 +11,7 @@
 namespace mmca::report {
 
 std::string esc(std::string_view s) {
-  return plot::escape_xml(s);
+  return ir::xml_escape(s);
 }
 
 std::string str(const nlohmann::json& j, const char* key, const std::string& fallback) {

@@ -50,19 +50,6 @@ std::vector<std::string> PrimitiveRegistry::types() const {
 }
 
 namespace {
-const char* kind_name(ir::ParamKind k) {
-  switch (k) {
-    case ir::ParamKind::Quantity:
-      return "quantity";
-    case ir::ParamKind::Symbol:
-      return "SYMBOL";
-    case ir::ParamKind::Int:
-      return "INT";
-    case ir::ParamKind::Bool:
-      return "BOOL";
-  }
-  return "?";
-}
 
 std::string join(const std::vector<std::string>& v) {
   std::string s = "(";
@@ -89,8 +76,9 @@ std::vector<std::string> check_contract(const PrimitiveSpec& spec, const ir::Pri
       continue;
     }
     if (impl->kind != decl.kind) {
-      problems.push_back("parameter '" + decl.name + "' is " + kind_name(decl.kind) +
-                         " in the declaration but " + kind_name(impl->kind) + " in C++");
+      problems.push_back("parameter '" + decl.name + "' is " + ir::param_kind_keyword(decl.kind) +
+                         " in the declaration but " + ir::param_kind_keyword(impl->kind) +
+                         " in C++");
     } else if (decl.kind == ir::ParamKind::Quantity && impl->dim != decl.dim) {
       problems.push_back("parameter '" + decl.name + "' has unit " + ir::to_string(decl.dim) +
                          " in the declaration but " + ir::to_string(impl->dim) + " in C++");

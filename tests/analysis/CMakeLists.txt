@@ -13,6 +13,4 @@ mmca_add_test_suite(analysis_tests
     test_render.cpp
     test_cli.cpp
   LIBS mmca::analysis mmca::compiler)
-if(TARGET mmca)
-  add_dependencies(analysis_tests mmca)
-endif()
+add_dependencies(analysis_tests mmca)

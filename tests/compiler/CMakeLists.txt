@@ -10,6 +10,4 @@ mmca_add_test_suite(compiler_tests
     test_cli_options.cpp
   LIBS mmca::compiler mmca::ir)
 target_include_directories(compiler_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-if(TARGET mmca)
-  add_dependencies(compiler_tests mmca)
-endif()
+add_dependencies(compiler_tests mmca)

@@ -6,11 +6,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -50,11 +52,11 @@ TEST_CASE("bounds: finite numbers in a documented range", "[options][bounds]") {
   const ir::Bounds rate{1e-3, 1e5, "Hz"};
   CHECK(ir::bounds_error("100", rate).empty());
   CHECK(ir::bounds_error("1e-3", rate).empty());
-  CHECK(ir::bounds_error("nan", rate) == "'nan' is not a finite number");
-  CHECK(ir::bounds_error("inf", rate) == "'inf' is not a finite number");
-  CHECK(ir::bounds_error("1e999", rate) == "'1e999' is not a finite number");
-  CHECK(ir::bounds_error("", rate) == "'' is not a finite number");
-  CHECK(ir::bounds_error("10 Hz", rate) == "'10 Hz' is not a finite number");
+  CHECK(ir::bounds_error("nan", rate) == "'nan' is not finite");
+  CHECK(ir::bounds_error("inf", rate) == "'inf' is not finite");
+  CHECK(ir::bounds_error("1e999", rate) == "'1e999' is not finite");
+  CHECK(ir::bounds_error("", rate) == "'' is not a number");
+  CHECK(ir::bounds_error("10 Hz", rate) == "'10 Hz' is not a number");
   CHECK(ir::bounds_error("1e-10", rate) == "1e-10 is outside [0.001, 100000] Hz");
   const ir::Bounds duration{0.0, 1e6, "s", true};
   CHECK(ir::bounds_error("0", duration) == "0 is outside (0, 1e+06] s");
@@ -75,7 +77,7 @@ TEST_CASE("options: non-finite, out-of-range and empty values are exit 2 naming 
     std::string args, says;
   };
   const Probe probes[] = {
-      {"run " + kDoor + " --duration nan", "--duration: 'nan' is not a finite number"},
+      {"run " + kDoor + " --duration nan", "--duration: 'nan' is not finite"},
       {"run " + kDoor + " --duration 1e10", "--duration: 1e10 is outside (0, 1e+06] s"},
       {"run " + kDoor + " --duration 0", "--duration: 0 is outside"},
       {"run " + kDoor + " --rate nan", "--rate: 'nan'"},
@@ -86,7 +88,7 @@ TEST_CASE("options: non-finite, out-of-range and empty values are exit 2 naming 
       {"run " + kDoor + " --sim servo_rate=1e9", "servo_rate=1e9: 1e9 is outside [1, 100000] Hz"},
       {"run " + kDoor + " --sim stall_at=0", "stall_at=0: 0 is outside (0, 1e+06] s"},
       {"run " + kDoor + " --sim camera_latency=nan", "camera_latency=nan: 'nan'"},
-      {"guards " + kDoor + " --rate inf", "--rate: 'inf' is not a finite number"},
+      {"guards " + kDoor + " --rate inf", "--rate: 'inf' is not finite"},
       {"reach " + kDoor + " --horizon -1", "--horizon: -1 is outside"},
       {"reach " + kDoor + " --order 0", "--order: 0 is outside [1, 1000]"},
       {"simulate " + kDoor + " --horizon nan", "--horizon: 'nan'"},
@@ -226,7 +228,7 @@ TEST_CASE("robot: non-finite or absurd inputs are errors naming the argument", "
   CHECK_THAT(o.out, !Catch::Contains("nan"));
   o = mmca_in(dir.path(), "robot puma560 rne qz nan,0,0,0,0,0 0,0,0,0,0,0");
   CHECK(o.status == 1);
-  CHECK_THAT(o.err, Catch::Contains("QD: item 1: 'nan' is not a finite number"));
+  CHECK_THAT(o.err, Catch::Contains("QD: item 1: 'nan' is not finite"));
   o = mmca_in(dir.path(),
               "robot puma560 ik --pose 1,0,0,0.5,0,1,0,0,0,0,1,0.3,0,0,0,1 --near 1e308,0,0,0,0,0");
   CHECK(o.status == 1);
@@ -235,4 +237,85 @@ TEST_CASE("robot: non-finite or absurd inputs are errors naming the argument", "
   o = mmca_in(dir.path(), "robot puma560 rne qr 1,1,1,1,1,1 0,0,0,0,0,0 --format json");
   REQUIRE(o.status == 0);
   for (const auto& t : nlohmann::json::parse(o.out)["tau"]) CHECK(std::isfinite(t.get<double>()));
+}
+
+namespace {
+// The section of docs/commands.md whose heading names `mmca CMD` (up to the next heading).
+std::string doc_section(const std::string& doc, const std::string& command) {
+  std::size_t at = 0;
+  while ((at = doc.find("\n## ", at)) != std::string::npos) {
+    const std::size_t eol = doc.find('\n', at + 1);
+    const std::string heading = doc.substr(at, eol - at);
+    at = eol;
+    const std::string name = "`mmca " + command;
+    const std::size_t k = heading.find(name);
+    if (k == std::string::npos) continue;
+    const char next = k + name.size() < heading.size() ? heading[k + name.size()] : ' ';
+    if (next != ' ' && next != '`') continue;  // `mmca run` is not `mmca runx`
+    return heading + doc.substr(eol, doc.find("\n## ", eol) - eol);
+  }
+  return {};
+}
+
+// Whether `text` names the option `name` as a whole word ("--run", not "--runs" or "x--run").
+bool mentions(const std::string& text, const std::string& name) {
+  auto word = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '-'; };
+  for (std::size_t at = text.find(name); at != std::string::npos; at = text.find(name, at + 1)) {
+    const std::size_t end = at + name.size();
+    if ((at == 0 || !word(text[at - 1])) && (end == text.size() || !word(text[end]))) return true;
+  }
+  return false;
+}
+
+// The commands `mmca help` lists, and the options `mmca help CMD` lists (each with its aliases).
+std::vector<std::string> listed_commands(const std::string& help) {
+  std::vector<std::string> out;
+  std::istringstream in(help.substr(help.find("Subcommands:")));
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line))
+    if (line.size() > 2 && line[0] == ' ' && line[2] != ' ')
+      out.push_back(line.substr(2, line.find(' ', 2) - 2));
+  return out;
+}
+std::vector<std::vector<std::string>> listed_options(const std::string& help) {
+  std::vector<std::vector<std::string>> out;
+  std::istringstream in(help);
+  std::string line;
+  while (std::getline(in, line)) {
+    const std::size_t b = line.find_first_not_of(' ');
+    if (b != 2 || line[b] != '-') continue;  // an option line starts at column 2
+    std::vector<std::string> names;
+    std::istringstream spec(line.substr(b, line.find(' ', b) - b));
+    for (std::string n; std::getline(spec, n, ',');) names.push_back(n);
+    out.push_back(names);
+  }
+  return out;
+}
+}  // namespace
+
+TEST_CASE("docs/commands.md documents every command and every option mmca help lists",
+          "[options][docs]") {
+  const mmca::test::TempDir dir("cli-docs");
+  const std::string doc = test::read_file(test::source_dir() / "docs/commands.md");
+  const Outcome all = mmca_in(dir.path(), "help");
+  REQUIRE(all.status == 0);
+  const auto commands = listed_commands(all.out);
+  REQUIRE(commands.size() >= 14);
+  // Documented once for all in "Options shared by the commands that read a spec".
+  const std::vector<std::string> shared{"-h", "--help", "--lib", "--werror", "--format"};
+  for (const std::string& command : commands) {
+    if (command == "help") continue;
+    INFO("mmca " << command);
+    const std::string section = doc_section(doc, command);
+    CHECK_FALSE(section.empty());
+    const Outcome help = mmca_in(dir.path(), "help " + command);
+    REQUIRE(help.status == 0);
+    for (const auto& names : listed_options(help.out)) {
+      if (std::find(shared.begin(), shared.end(), names.back()) != shared.end()) continue;
+      INFO("option " << names.back());
+      CHECK(std::any_of(names.begin(), names.end(),
+                        [&](const std::string& n) { return mentions(section, n); }));
+    }
+  }
 }

@@ -13,12 +13,18 @@ file(GLOB MMCA_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/compiler/src/compiler/*.cpp
      ${PROJECT_SOURCE_DIR}/compiler/src/ir/*.cpp)
 
+# mmca_fuzz_executable(TARGET MAIN [RUN_ONE]): MAIN is the libFuzzer entry or the replay
+# driver, RUN_ONE the target (default fuzz_target.cpp, the front end).
 function(mmca_fuzz_executable target main)
-  add_executable(${target} ${main} fuzz_target.cpp ${MMCA_FUZZ_LIB_SOURCES})
+  set(run_one fuzz_target.cpp)
+  if(ARGC GREATER 2)
+    set(run_one ${ARGV2})
+  endif()
+  add_executable(${target} ${main} ${run_one} ${MMCA_FUZZ_LIB_SOURCES})
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/dsl/include
                                                ${PROJECT_SOURCE_DIR}/compiler/include)
   target_compile_definitions(${target} PRIVATE MMCA_ROBOT_LIB_DIR="${MMCA_ROBOT_LIB_DIR}")
-  target_link_libraries(${target} PRIVATE nlohmann_json::nlohmann_json Boost::headers)
+  target_link_libraries(${target} PRIVATE nlohmann_json::nlohmann_json)
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     # gcc's flow analysis is noisy under sanitizers (false maybe-uninitialized in nlohmann-json).
     target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized)
@@ -74,4 +80,41 @@ if(MMCA_BUILD_TESTS)
   set_tests_properties(fuzz_wire_replay PROPERTIES
     TIMEOUT 120
     ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+endif()
+
+# The IR reader (compiler/src/ir: read_ir_text, validate, the expression library): fuzz_ir
+# (libFuzzer, preset `fuzz`) and fuzz_ir_replay (ctest, ASan + UBSan) over corpus_ir/ (the
+# examples compiled to IR) and seeded mutations of it.
+if(MMCA_FUZZ)
+  mmca_fuzz_executable(fuzz_ir fuzz_frontend.cpp fuzz_ir_target.cpp)
+  target_compile_options(fuzz_ir PRIVATE -fsanitize=fuzzer,address,undefined
+                                         -fno-sanitize-recover=all)
+  target_link_options(fuzz_ir PRIVATE -fsanitize=fuzzer,address,undefined)
+endif()
+if(MMCA_BUILD_TESTS)
+  mmca_fuzz_executable(fuzz_ir_replay replay_main.cpp fuzz_ir_target.cpp)
+  target_compile_options(fuzz_ir_replay PRIVATE -O1 -g -fno-omit-frame-pointer
+                                                -fsanitize=address,undefined
+                                                -fno-sanitize-recover=all)
+  target_link_options(fuzz_ir_replay PRIVATE -fsanitize=address,undefined)
+  add_test(NAME fuzz_ir_replay
+           COMMAND fuzz_ir_replay --mutations 3000 --seed 20261216 --timeout-ms 5000
+                   ${CMAKE_CURRENT_SOURCE_DIR}/corpus_ir)
+  set_tests_properties(fuzz_ir_replay PROPERTIES
+    TIMEOUT 300
+    ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+endif()
+
+# The command line (tools/: every registered command's options, the validators): fuzz_cli_replay
+# (ctest) parses fuzzed argv with the real driver in ParseOnly mode over corpus_cli/ (one
+# argument per line) and seeded mutations of it. It links the build's mmca_commands objects and
+# libraries as they are (not sanitized: instrumenting them would compile the whole tree twice).
+if(MMCA_BUILD_TESTS)
+  add_executable(fuzz_cli_replay replay_main.cpp fuzz_cli_target.cpp)
+  target_link_libraries(fuzz_cli_replay PRIVATE mmca_commands)
+  add_test(NAME fuzz_cli_replay
+           COMMAND fuzz_cli_replay --mutations 3000 --seed 20261216 --timeout-ms 5000
+                   ${CMAKE_CURRENT_SOURCE_DIR}/corpus_cli)
+  set_tests_properties(fuzz_cli_replay PROPERTIES TIMEOUT 300
+                       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endif()

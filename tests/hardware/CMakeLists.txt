@@ -11,9 +11,7 @@ mmca_add_test_suite(hardware_tests
        PkgConfig::ZMQ)
 target_include_directories(hardware_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
                                                   ${PROJECT_SOURCE_DIR}/tests/runtime)
-if(TARGET mmca)
-  add_dependencies(hardware_tests mmca test_driver_ok test_driver_bad_abi)
-endif()
+add_dependencies(hardware_tests mmca test_driver_ok test_driver_bad_abi)
 target_compile_definitions(hardware_tests PRIVATE
   MMCA_TEST_DRIVER_OK="$<TARGET_FILE:test_driver_ok>"
   MMCA_TEST_DRIVER_BAD_ABI="$<TARGET_FILE:test_driver_bad_abi>")

@@ -7,9 +7,7 @@ endif()
 mmca_add_test_suite(lsp_tests
   SOURCES test_protocol.cpp test_session.cpp test_stdio.cpp
   LIBS mmca::lsp)
-if(TARGET mmca)
-  add_dependencies(lsp_tests mmca)
-endif()
+add_dependencies(lsp_tests mmca)
 # The TextMate grammar (editors/vscode) on every shipped spec, in Python's unittest.
 add_test(NAME lsp:grammar COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_grammar.py
                                   ${PROJECT_SOURCE_DIR})

@@ -277,7 +277,6 @@ TEST_CASE("figures stack panels - explicit ticks label Gantt rows", "[plot]") {
       labels.push_back(r->all_text());
   CHECK(labels == std::vector<std::string>{"Approach", "Grasp"});
   CHECK(root->by_class("polygon-label").at(0)->all_text() == "Approach");
-  CHECK(mmca::plot::escape_xml("a<b>&\"'") == "a&lt;b&gt;&amp;&quot;&apos;");
 }
 
 TEST_CASE("degenerate input draws an empty but valid chart", "[plot]") {

@@ -5,12 +5,10 @@ if(NOT TARGET mmca_python)
   return()
 endif()
 foreach(name compile robot run)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.py)
-    add_test(NAME python:${name}
-             COMMAND ${MMCA_PYTHON_EXECUTABLE} -m unittest -v test_${name}
-             WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-    set_tests_properties(python:${name} PROPERTIES ENVIRONMENT
-      "PYTHONPATH=${PROJECT_BINARY_DIR}/python;MMCA_SOURCE_DIR=${PROJECT_SOURCE_DIR};MMCA_EXE=$<TARGET_FILE:mmca>;PYTHONDONTWRITEBYTECODE=1"
-      TIMEOUT 300)
-  endif()
+  add_test(NAME python:${name}
+           COMMAND ${MMCA_PYTHON_EXECUTABLE} -m unittest -v test_${name}
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(python:${name} PROPERTIES ENVIRONMENT
+    "PYTHONPATH=${PROJECT_BINARY_DIR}/python;MMCA_SOURCE_DIR=${PROJECT_SOURCE_DIR};MMCA_EXE=$<TARGET_FILE:mmca>;PYTHONDONTWRITEBYTECODE=1"
+    TIMEOUT 300)
 endforeach()

@@ -5,6 +5,4 @@ mmca_add_test_suite(report_tests
   SOURCES test_page.cpp test_cli.cpp test_live.cpp
   LIBS mmca::report Boost::headers)
 target_include_directories(report_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/plot)
-if(TARGET mmca)
-  add_dependencies(report_tests mmca)
-endif()
+add_dependencies(report_tests mmca)

@@ -18,6 +18,7 @@ mmca_add_test_suite(robots_tests
     test_platform.cpp
     test_no_malloc.cpp
     test_cli.cpp
+    $<TARGET_OBJECTS:mmca_alloc_counter>
     ${MMCA_ROBOTS_LIB_SOURCES}
   LIBS Eigen3::Eigen nlohmann_json::nlohmann_json ${orocos_kdl_LIBRARIES})
 target_include_directories(robots_tests PRIVATE ${PROJECT_SOURCE_DIR}/robots/include
@@ -26,6 +27,4 @@ target_include_directories(robots_tests PRIVATE ${PROJECT_SOURCE_DIR}/robots/inc
 target_compile_definitions(robots_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 target_compile_options(robots_tests PRIVATE
                        -include ${CMAKE_CURRENT_SOURCE_DIR}/eigen_check_config.hpp)
-if(TARGET mmca)
-  add_dependencies(robots_tests mmca)
-endif()
+add_dependencies(robots_tests mmca)

@@ -1,73 +1,33 @@
 // No algorithm allocates. Two independent checks run around every call:
 //  - Eigen's EIGEN_RUNTIME_NO_MALLOC (this suite compiles the robots sources itself with it, and
 //    eigen_check_config.hpp keeps the check alive under NDEBUG and counts violations);
-//  - a replacement of the global operator new that counts calls while a scope is active (catches
-//    std::string, std::vector and every other C++ allocation).
+//  - the counting global operator new (tests/common/alloc_counter.hpp), read before and after
+//    (catches std::string, std::vector and every other C++ allocation).
 // The first test shows that both checks really fire.
 #include <catch2/catch.hpp>
-#include <cstdlib>
 #include <memory>
-#include <new>
 #include <string>
 #include <vector>
 
+#include "alloc_counter.hpp"
 #include "mmca/robots/robots.hpp"
-
-namespace {
-thread_local bool g_counting = false;
-thread_local long g_news = 0;
-
-void* counted_alloc(std::size_t n) {
-  if (g_counting) ++g_news;
-  void* p = std::malloc(n == 0 ? 1 : n);
-  if (p == nullptr) throw std::bad_alloc();
-  return p;
-}
-}  // namespace
-
-void* operator new(std::size_t n) {
-  return counted_alloc(n);
-}
-void* operator new[](std::size_t n) {
-  return counted_alloc(n);
-}
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  if (g_counting) ++g_news;
-  return std::malloc(n == 0 ? 1 : n);
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  if (g_counting) ++g_news;
-  return std::malloc(n == 0 ? 1 : n);
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
 
 namespace {
 
 /// Counts heap allocations (Eigen's and operator new's) made while it lives.
 class HeapWatch {
  public:
-  HeapWatch() : eigen_before_(mmca_test::eigen_malloc_violations()) {
-    g_news = 0;
-    g_counting = true;
+  HeapWatch()
+      : eigen_before_(mmca_test::eigen_malloc_violations()),
+        news_before_(mmca::test::thread_allocation_count()) {
     Eigen::internal::set_is_malloc_allowed(false);
   }
   ~HeapWatch() { stop(); }
   void stop() {
-    if (!g_counting) return;
+    if (stopped_) return;
+    stopped_ = true;
     Eigen::internal::set_is_malloc_allowed(true);
-    g_counting = false;
-    news_ = g_news;
+    news_ = mmca::test::thread_allocation_count() - news_before_;
     eigen_ = mmca_test::eigen_malloc_violations() - eigen_before_;
   }
   long news() const { return news_; }
@@ -75,6 +35,8 @@ class HeapWatch {
 
  private:
   long eigen_before_;
+  long news_before_;
+  bool stopped_ = false;
   long news_ = 0;
   long eigen_ = 0;
 };

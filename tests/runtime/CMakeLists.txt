@@ -6,6 +6,6 @@ mmca_add_test_suite(runtime_tests
     test_faults.cpp
     test_realtime.cpp
     test_support.cpp
-    alloc_counter.cpp
+    $<TARGET_OBJECTS:mmca_alloc_counter>
   LIBS mmca::runtime)
 target_include_directories(runtime_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -56,7 +56,7 @@ TEST_CASE("registry: parameters must match by name, kind and unit", "[registry]"
     auto p = single_node_program("Hold", {"Stop"}, {v, sym});
     const std::string msg = bind_error(p, reg);
     CHECK_THAT(msg, Catch::Contains("declared parameter 'Object' is not read"));
-    CHECK_THAT(msg, Catch::Contains("parameter 'Value' is INT in the declaration but quantity"));
+    CHECK_THAT(msg, Catch::Contains("parameter 'Value' is INT in the declaration but a quantity"));
   }
   SECTION("matching") {
     auto p = single_node_program("Hold", {"Stop"}, {quantity_decl("Value", ir::Dim::angle())},

@@ -14,10 +14,8 @@
 #include "mmca/runtime/stats.hpp"
 #include "primitives.hpp"
 #include "programs.hpp"
+#include "alloc_counter.hpp"
 
-namespace mmca::runtime::test {
-long allocation_count();
-}
 
 using namespace mmca;
 using namespace mmca::runtime;
@@ -118,9 +116,9 @@ TEST_CASE("no allocation in running cycles (model primitives, C++ primitives, tr
   std::size_t n = 0;
   e.set_trace_sink([&](const TraceRecord& r) { last[n++ % last.size()] = r; });
   for (int i = 0; i < 10; ++i) e.step();  // warm up
-  const long before = allocation_count();
+  const long before = mmca::test::allocation_count();
   for (int i = 0; i < 1500; ++i) e.step();  // through every node of the door automaton
-  const long after = allocation_count();
+  const long after = mmca::test::allocation_count();
   CHECK(after - before == 0);
   CHECK(n > 1500);
   CHECK(e.status(0).node_name != "Approach");

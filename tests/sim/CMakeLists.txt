@@ -5,12 +5,10 @@ mmca_add_test_suite(sim_tests
     test_estimator.cpp
     test_stay.cpp
     test_run_e2e.cpp
-    alloc_counter.cpp
+    $<TARGET_OBJECTS:mmca_alloc_counter>
     door_fixture.cpp
     test_door.cpp
     test_world.cpp
     test_behavior.cpp
   LIBS mmca::sim mmca::runtime mmca::robots mmca::compiler nlohmann_json::nlohmann_json)
-if(TARGET mmca)
-  add_dependencies(sim_tests mmca)
-endif()
+add_dependencies(sim_tests mmca)

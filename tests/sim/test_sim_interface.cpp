@@ -9,13 +9,11 @@
 #include <vector>
 
 #include "mmca/sim/sim_interface.hpp"
+#include "alloc_counter.hpp"
 
 using namespace mmca;
 using namespace mmca::sim;
 
-namespace mmca::runtime::test {
-long allocation_count();
-}
 
 namespace {
 runtime::State sensors(const SimInterface& s) {
@@ -195,7 +193,7 @@ TEST_CASE("sim: options are parsed and checked", "[sim]") {
   CHECK_THROWS_WITH(sim_config_from_options({{"odometry_dealy", "1"}}),
                     Catch::Contains("unknown sim option 'odometry_dealy'"));
   CHECK_THROWS_WITH(sim_config_from_options({{"odometry_rate", "fast"}}),
-                    Catch::Contains("not a finite number"));
+                    Catch::Contains("not a number"));
   CHECK_THROWS_WITH(sim_config_from_options({{"odometry_rate", "0"}}),
                     Catch::Contains("0 is outside [0.01, 100000] Hz"));
   CHECK_THROWS_WITH(sim_config_from_options({{"scenario", "spin"}}),
@@ -220,8 +218,8 @@ TEST_CASE("sim: advancing, sampling and commanding do not allocate", "[sim]") {
     s.probe(probe);
   };
   for (int k = 0; k < 10; ++k) cycle(k);
-  const long before = runtime::test::allocation_count();
+  const long before = mmca::test::allocation_count();
   for (int k = 10; k < 400; ++k) cycle(k);
-  CHECK(runtime::test::allocation_count() - before == 0);
+  CHECK(mmca::test::allocation_count() - before == 0);
   CHECK(s.base_pose().x() > 0.1);
 }

@@ -10,13 +10,11 @@
 #include "mmca/sim/register.hpp"
 #include "mmca/sim/sim_interface.hpp"
 #include "mmca/sim/stay.hpp"
+#include "alloc_counter.hpp"
 
 using namespace mmca;
 using namespace mmca::sim;
 
-namespace mmca::runtime::test {
-long allocation_count();
-}
 
 namespace {
 /// The spec of examples/stay/stay.mmca, as the compiler lowers it.
@@ -183,8 +181,8 @@ TEST_CASE("stay: a Stay cycle on the simulated robot does not allocate", "[stay]
   o.primitive_options["estimator_latency"] = "0.1";
   e.add(stay_program(), o, reg);
   for (int i = 0; i < 20; ++i) e.step();
-  const long before = runtime::test::allocation_count();
+  const long before = mmca::test::allocation_count();
   for (int i = 0; i < 200; ++i) e.step();  // through the first leg of the translation
-  CHECK(runtime::test::allocation_count() - before == 0);
+  CHECK(mmca::test::allocation_count() - before == 0);
   CHECK(s.base_pose().x() > 0.1);
 }

@@ -4,7 +4,7 @@ mmca_add_test_suite(simulation_tests
     test_events.cpp
     test_cli.cpp
     test_sweep.cpp
-    ${CMAKE_CURRENT_SOURCE_DIR}/../runtime/alloc_counter.cpp
+    $<TARGET_OBJECTS:mmca_alloc_counter>
   LIBS mmca::simulation mmca::compiler)
 target_include_directories(simulation_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(simulation_tests PRIVATE nlohmann_json::nlohmann_json)

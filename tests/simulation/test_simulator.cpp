@@ -9,10 +9,8 @@
 #include "mmca/simulation/setup.hpp"
 #include "mmca/simulation/simulator.hpp"
 #include "models.hpp"
+#include "alloc_counter.hpp"
 
-namespace mmca::runtime::test {
-long allocation_count();
-}
 
 using namespace mmca;
 using namespace mmca::simulation;
@@ -144,9 +142,9 @@ TEST_CASE("no allocation per step: cost does not grow with the horizon", "[simul
     Simulator sim(p, o);
     // Same number of jumps (none after the first few) is not possible with a periodic model:
     // count allocations of a run minus those of its events.
-    const long before = mmca::runtime::test::allocation_count();
+    const long before = mmca::test::allocation_count();
     const Result r = sim.run(initial_state(p));
-    const long used = mmca::runtime::test::allocation_count() - before;
+    const long used = mmca::test::allocation_count() - before;
     return std::pair<long, Result>(used, r);
   };
   const auto [a_short, r_short] = allocations_for(1.0);  // no jump yet

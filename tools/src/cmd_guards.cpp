@@ -28,7 +28,7 @@ int run(GuardsArgs& args) {
     std::cerr << "mmca guards: error: --rate must be positive\n";
     return kExitUsage;
   }
-  compiler::CompileResult result = compiler::compile_file(opts.spec, opts.compiler_options());
+  compiler::CompileResult result = load_spec(opts);
   std::vector<dsl::Diagnostic> diagnostics;
   // Only the compiler's errors here: its warnings are `mmca check`'s business.
   for (dsl::Diagnostic& d : result.diagnostics)

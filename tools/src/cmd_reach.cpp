@@ -93,7 +93,7 @@ int run(ReachArgs& args) {
     return kExitUsage;
   }
   opts.format = args.format == "json" ? OutputFormat::Json : OutputFormat::Text;
-  compiler::CompileResult result = compiler::compile_file(opts.spec, opts.compiler_options());
+  compiler::CompileResult result = load_spec(opts);
   std::vector<dsl::Diagnostic> diagnostics;
   for (dsl::Diagnostic& d : result.diagnostics)
     if (d.severity == dsl::Severity::Error) diagnostics.push_back(std::move(d));

@@ -45,6 +45,7 @@ struct RobotArgs {
   bool friction = false;
   bool all = false;
   bool all_frames = false;
+  std::vector<std::string> unknown;  // "mmca robot kuka fk": a robot this command does not have
 };
 
 std::string trim(const std::string& s) {
@@ -375,7 +376,9 @@ void add_format(CLI::App* app, RobotArgs& a) {
 mmca::tools::CommandAction setup(CLI::App& robot) {
   auto args = std::make_shared<RobotArgs>();
   RobotArgs& a = *args;
-  robot.require_subcommand(1);
+  // Not require_subcommand: an unknown robot name is caught by ROBOT and named in the error.
+  robot.require_subcommand(0, 1);
+  robot.add_option("ROBOT", a.unknown, "puma560 or puma560_xr4000, then what to compute");
 
   CLI::App* puma = robot.add_subcommand("puma560", "the Puma 560 arm (Corke's p560, d1 = 0)");
   puma->require_subcommand(1);
@@ -433,6 +436,10 @@ mmca::tools::CommandAction setup(CLI::App& robot) {
     if (g_cmd->parsed()) return run_gravity(r);
     if (pfk->parsed()) return run_platform(r, false);
     if (pjac->parsed()) return run_platform(r, true);
+    std::cerr << "mmca robot: error: "
+              << (r.unknown.empty() ? std::string("a robot is required")
+                                    : "no robot named '" + r.unknown.front() + "'")
+              << " (known: puma560, puma560_xr4000; see 'mmca help robot')\n";
     return mmca::tools::kExitUsage;
   };
 }

@@ -44,6 +44,7 @@
 #include "mmca/tools/frontend_options.hpp"
 #include "mmca/tools/option_checks.hpp"
 #include "mmca/tools/run_plots.hpp"
+#include "mmca/tools/run_summary.hpp"
 #include "mmca/tools/signals.hpp"
 
 namespace mmca::tools {
@@ -77,14 +78,6 @@ struct RunOptions {
   bool invariant_monitors = false;  // --invariant-monitors (always on for net)
 };
 
-/// What `mmca run` knows of the program's verification (summary and trace).
-struct Verification {
-  bool required = false;  // a backend other than sim
-  std::string certificate;
-  std::string ir_sha256;
-  bool unverified = false;  // run under --allow-unverified
-};
-
 // ---- small helpers --------------------------------------------------------------------------
 
 bool split_pair(const std::string& s, char sep, std::string& key, std::string& value) {
@@ -103,12 +96,6 @@ bool parse_double(const std::string& s, double& out) {
     return false;
   }
   return used == s.size() && std::isfinite(out);
-}
-
-std::string fmt(double v, int precision = 3) {
-  std::ostringstream o;
-  o << std::fixed << std::setprecision(precision) << v;
-  return o.str();
 }
 
 void usage_error(const std::string& message) {
@@ -181,10 +168,10 @@ bool check_names(const ir::Program& program, const runtime::SessionOptions& so) 
 
 void print_transition(const runtime::TransitionRow& row) {
   if (row.kind == "ignored") {
-    std::cout << "t=" << fmt(row.t_s) << " s  " << row.from << ": event " << row.event
+    std::cout << "t=" << format_fixed(row.t_s) << " s  " << row.from << ": event " << row.event
               << (row.injected ? " (injected)" : "") << " has no transition (ignored)\n";
   } else {
-    std::cout << "t=" << fmt(row.t_s) << " s  " << row.from << " -> " << row.to << "  ["
+    std::cout << "t=" << format_fixed(row.t_s) << " s  " << row.from << " -> " << row.to << "  ["
               << row.event << (row.injected ? ", injected" : "") << "]\n";
   }
 }
@@ -192,7 +179,8 @@ void print_transition(const runtime::TransitionRow& row) {
 // A forced transition is said on stderr in every output format.
 void warn_forced(const runtime::TransitionRow& row) {
   if (row.forced)
-    std::cerr << "mmca run: warning: t=" << fmt(row.t_s) << " s: the injected event " << row.event
+    std::cerr << "mmca run: warning: t=" << format_fixed(row.t_s) << " s: the injected event "
+              << row.event
               << " has a WHEN guard; the transition was forced whatever the guard's value\n";
 }
 
@@ -200,7 +188,7 @@ void warn_forced(const runtime::TransitionRow& row) {
 
 /// The trace CSV and the figures; returns the files written. Throws on an I/O error.
 std::vector<std::string> write_outputs(const RunOptions& opts, const runtime::Session& session,
-                                       const sim::Deviation& dev, const Verification& ver) {
+                                       const sim::Deviation& dev, const RunVerification& ver) {
   std::vector<std::string> written;
   const runtime::TraceTable& trace = session.trace();
   if (!opts.trace.empty()) {
@@ -224,9 +212,9 @@ std::vector<std::string> write_outputs(const RunOptions& opts, const runtime::Se
   const sim::RunScenario& sc = opts.scenario;
   std::ostringstream title;
   title << std::filesystem::path(opts.front.spec).filename().string() << ": scenario "
-        << sc.scenario << ", odometry " << fmt(sc.odometry_rate_hz, 0) << " Hz / "
-        << fmt(sc.odometry_delay_s * 1e3, 0) << " ms, estimator " << sc.estimator << "; peak "
-        << fmt(dev.peak_mm, 1) << " mm";
+        << sc.scenario << ", odometry " << format_fixed(sc.odometry_rate_hz, 0) << " Hz / "
+        << format_fixed(sc.odometry_delay_s * 1e3, 0) << " ms, estimator " << sc.estimator
+        << "; peak " << format_fixed(dev.peak_mm, 1) << " mm";
   for (auto& f : write_run_plots(opts.plot, trace, dev, title.str(), sc.scenario == "rotate"))
     written.push_back(std::move(f));
   if (const auto* s = dynamic_cast<const sim::SimInterface*>(
@@ -239,10 +227,6 @@ std::vector<std::string> write_outputs(const RunOptions& opts, const runtime::Se
       written.push_back(std::move(f));
   }
   return written;
-}
-
-nlohmann::json percentiles(const runtime::Percentiles& p) {
-  return {{"p50", p.p50}, {"p99", p.p99}, {"max", p.max}};
 }
 
 /// SIGINT/SIGTERM during the run: the engine is asked to stop (again every 10 ms, so a stop
@@ -270,172 +254,6 @@ class SignalWatch {
   std::atomic<bool> done_{false};
   std::thread thread_;
 };
-
-/// What a run did, for the summary.
-struct RunSummary {
-  const RunOptions& opts;
-  runtime::Session& session;
-  const runtime::RunResult& result;
-  std::string stop_reason;  // stop_reason_name, or "signal"
-  const sim::Deviation& dev;
-  double duration_s;
-  int warnings;
-  const std::vector<std::string>& written;
-  const Verification& verification;
-};
-
-const sim::SimInterface* world_sim(runtime::Session& session) {
-  const auto* s = dynamic_cast<const sim::SimInterface*>(&session.interface());
-  return s != nullptr && s->door_world() != nullptr ? s : nullptr;
-}
-
-/// The world summary (null without a world): ground truth over the run.
-nlohmann::json world_json(runtime::Session& session) {
-  const sim::SimInterface* s = world_sim(session);
-  if (s == nullptr) return nullptr;
-  const sim::DoorWorld& d = *s->door_world();
-  const sim::WorldStats& w = s->world_stats();
-  return {{"file", s->config().world->source},
-          {"hinge", {d.world().door.hinge.x(), d.world().door.hinge.y()}},
-          {"door_angle_deg", d.angle() * 180.0 / M_PI},
-          {"latched", d.latched()},
-          {"grip", d.grip()},
-          {"max_handle_force_n", w.max_handle_force_n},
-          {"max_handle_force_t_s", w.max_handle_force_t_s},
-          {"min_base_clearance_m", w.min_clearance_m},
-          {"min_base_clearance_t_s", w.min_clearance_t_s},
-          {"collision", w.collided},
-          {"max_torque_ratio", w.max_torque_ratio},
-          {"torque_saturated_ticks", w.torque_saturated_ticks},
-          {"min_joint_margin_rad", w.min_joint_margin_rad},
-          {"grip_losses", d.grip_losses()}};
-}
-
-/// Round-trip statistics of the net backend (null for other backends).
-nlohmann::json round_trip_json(runtime::Session& session) {
-  auto* net = dynamic_cast<hardware::NetInterface*>(&session.interface());
-  if (net == nullptr) return nullptr;
-  const runtime::LatencyHistogram& h = net->round_trip();
-  return {{"count", h.count()},
-          {"p50_us", h.quantile_ns(0.5) * 1e-3},
-          {"p99_us", h.quantile_ns(0.99) * 1e-3},
-          {"max_us", static_cast<double>(h.max_ns()) * 1e-3},
-          {"late_replies", net->late_replies()},
-          {"server_dropped", net->server_dropped()},
-          {"driver", net->driver_name()}};
-}
-
-void print_json_summary(const RunSummary& s) {
-  runtime::Engine& engine = s.session.engine();
-  const runtime::CycleStats st = engine.stats(0);
-  nlohmann::json j;
-  j["command"] = "run";
-  j["file"] = s.opts.front.spec;
-  j["interface"] = s.session.interface_name();
-  j["backend"] = s.opts.backend;
-  j["mode"] = s.opts.realtime ? "realtime" : "simulated";
-  j["rate_hz"] = 1e6 / st.period_us;
-  j["duration_s"] = s.duration_s;
-  j["end_time_s"] = s.result.t_end_s;
-  j["stop_reason"] = s.stop_reason;
-  j["final_node"] = engine.status(0).node_name;
-  j["cycles"] = st.cycles;
-  j["overruns"] = st.overruns;
-  j["missed_deadlines"] = st.missed_deadlines;
-  j["jitter_us"] = percentiles(st.jitter_us);
-  j["exec_us"] = percentiles(st.exec_us);
-  j["period_us"] = {{"nominal", st.period_us},
-                    {"mean", st.period_mean_us},
-                    {"min", st.period_min_us},
-                    {"max", st.period_max_us}};
-  nlohmann::json tr = nlohmann::json::array();
-  for (const auto& row : s.session.transitions()) {
-    tr.push_back({{"t", row.t_s},
-                  {"from", row.from},
-                  {"event", row.event},
-                  {"to", row.to},
-                  {"kind", row.kind},
-                  {"injected", row.injected},
-                  {"forced", row.forced}});
-  }
-  j["transitions"] = tr;
-  j["peak_deviation_mm"] = nullptr;
-  j["rms_deviation_mm"] = nullptr;
-  if (s.dev.available) {
-    j["peak_deviation_mm"] = s.dev.peak_mm;
-    j["peak_deviation_t_s"] = s.dev.peak_t_s;
-    j["rms_deviation_mm"] = s.dev.rms_mm;
-    j["peak_deviation_axis_mm"] = {
-        {"x", s.dev.peak_axis_mm[0]}, {"y", s.dev.peak_axis_mm[1]}, {"z", s.dev.peak_axis_mm[2]}};
-  }
-  const sim::RunScenario& sc = s.opts.scenario;
-  j["scenario"] = sc.scenario;
-  j["estimator"] = sc.estimator;
-  j["odometry"] = {{"rate_hz", sc.odometry_rate_hz}, {"delay_s", sc.odometry_delay_s}};
-  const auto& fault = s.result.fault;
-  j["fault"] = fault ? nlohmann::json{{"kind", runtime::fault_kind_name(fault->kind)},
-                                      {"t", fault->t_s},
-                                      {"message", fault->message}}
-                     : nlohmann::json(nullptr);
-  if (s.opts.realtime) {
-    const auto rt = engine.realtime_report();
-    j["realtime"] = {{"fifo", rt.fifo},
-                     {"priority", rt.priority},
-                     {"memory_locked", rt.memory_locked},
-                     {"note", rt.note}};
-  }
-  j["world"] = world_json(s.session);
-  j["warnings"] = s.warnings;
-  j["written"] = s.written;
-  j["trace_dropped"] = engine.trace_dropped() + s.session.trace().dropped();
-  j["round_trip"] = round_trip_json(s.session);
-  const Verification& v = s.verification;
-  j["verification"] = {{"required", v.required},
-                       {"certificate", v.certificate.empty() ? nlohmann::json(nullptr)
-                                                             : nlohmann::json(v.certificate)},
-                       {"ir_sha256", v.ir_sha256},
-                       {"unverified", v.unverified}};
-  j["monitors"] = s.opts.invariant_monitors || s.opts.backend != "sim";
-  std::cout << j.dump(2) << "\n";
-}
-
-void print_text_summary(const RunSummary& s) {
-  runtime::Engine& engine = s.session.engine();
-  const runtime::CycleStats st = engine.stats(0);
-  if (s.opts.realtime) {
-    const auto rt = engine.realtime_report();
-    if (!rt.note.empty()) std::cerr << "mmca run: note: " << rt.note << "\n";
-  }
-  std::cout << "stopped: " << s.stop_reason << " at t=" << fmt(s.result.t_end_s) << " s in "
-            << engine.status(0).node_name << "\n";
-  std::cout << "cycles " << st.cycles << " at " << fmt(1e6 / st.period_us, 1) << " Hz, overruns "
-            << st.overruns << ", jitter p50/p99/max " << fmt(st.jitter_us.p50, 1) << "/"
-            << fmt(st.jitter_us.p99, 1) << "/" << fmt(st.jitter_us.max, 1) << " us"
-            << (s.opts.realtime ? "" : " (simulated time)") << ", cycle compute p50/p99 "
-            << fmt(st.exec_us.p50, 1) << "/" << fmt(st.exec_us.p99, 1) << " us\n";
-  if (s.dev.available) {
-    std::cout << "end-effector deviation: peak " << fmt(s.dev.peak_mm, 2)
-              << " mm (at t=" << fmt(s.dev.peak_t_s, 2) << " s), RMS " << fmt(s.dev.rms_mm, 2)
-              << " mm\n";
-  }
-  if (const sim::SimInterface* w = world_sim(s.session)) {
-    const auto& ws = w->world_stats();
-    std::cout << "world: door at " << fmt(w->door_world()->angle() * 180.0 / M_PI, 2)
-              << " deg, max handle force " << fmt(ws.max_handle_force_n, 1)
-              << " N, min base clearance " << fmt(ws.min_clearance_m, 3) << " m"
-              << (ws.collided ? " (COLLISION)" : "") << ", max torque "
-              << fmt(100.0 * ws.max_torque_ratio, 0) << " % of the limit, min joint margin "
-              << fmt(ws.min_joint_margin_rad, 3) << " rad\n";
-  }
-  if (const nlohmann::json rt = round_trip_json(s.session); !rt.is_null()) {
-    std::cout << "round trip p50/p99/max " << fmt(rt["p50_us"].get<double>(), 1) << "/"
-              << fmt(rt["p99_us"].get<double>(), 1) << "/" << fmt(rt["max_us"].get<double>(), 1)
-              << " us over " << rt["count"] << " cycles (driver " << rt["driver"].get<std::string>()
-              << "), " << rt["late_replies"] << " late replies, " << rt["server_dropped"]
-              << " messages dropped by the server\n";
-  }
-  for (const auto& f : s.written) std::cout << "wrote " << f << "\n";
-}
 
 // --monitor: the live view (report/include/mmca/report/monitor.hpp) on the session's engine,
 // fed with its trace records; waits up to --monitor-wait s for a first viewer.
@@ -475,7 +293,7 @@ std::unique_ptr<report::Monitor> start_monitor(const RunOptions& opts, runtime::
 
 /// Verified-only execution: every backend but sim needs a certificate that matches the IR,
 /// unless --allow-unverified (then said loudly and recorded). False after the message.
-bool check_verification(const RunOptions& opts, const ir::Program& program, Verification& v,
+bool check_verification(const RunOptions& opts, const ir::Program& program, RunVerification& v,
                         runtime::SessionOptions& so) {
   v.required = opts.backend != "sim";
   v.ir_sha256 = analysis::to_hex(analysis::ir_content_hash(program));
@@ -527,7 +345,7 @@ int run(const RunOptions& given) {
 
   runtime::SessionOptions so;
   if (!session_options(opts, so) || !check_names(*program, so)) return kExitUsage;
-  Verification verification;
+  RunVerification verification;
   if (!check_verification(opts, *program, verification, so)) return kExitErrors;
   sim::register_sim(runtime::global_primitives(), runtime::global_interfaces());
   // A world (--world, or world.json beside the spec): the door world, the behavior-based base
@@ -549,7 +367,7 @@ int run(const RunOptions& given) {
   if (opts.backend == "net") {
     if (opts.keys.empty()) return usage_error("--backend net needs --keys DIR"), kExitUsage;
     const double rate = opts.rate_hz > 0 ? opts.rate_hz : program->interface.max_rate_hz();
-    if (rate > 0) so.interface_options.emplace("rate", fmt(rate, 6));
+    if (rate > 0) so.interface_options.emplace("rate", format_fixed(rate, 6));
     hardware::register_net_backend(runtime::global_interfaces(), program->interface.name.empty()
                                                                      ? "Puma560_XR4000"
                                                                      : program->interface.name);
@@ -595,21 +413,24 @@ int run(const RunOptions& given) {
     std::cerr << "mmca run: error: " << e.what() << "\n";
     return kExitUsage;
   }
+  const RunFacts facts{opts.front.spec, opts.backend, opts.realtime,
+                       opts.invariant_monitors || opts.backend != "sim", opts.scenario};
   const RunSummary summary{
-      opts,        *session,
+      facts,       *session,
       result,      signal != 0 ? "signal" : runtime::stop_reason_name(result.reason),
       dev,         duration,
       warnings,    written,
       verification};
   json ? print_json_summary(summary) : print_text_summary(summary);
   if (const auto& fault = result.fault) {
-    std::cerr << "mmca run: fault at t=" << fmt(fault->t_s) << " s ("
+    std::cerr << "mmca run: fault at t=" << format_fixed(fault->t_s) << " s ("
               << runtime::fault_kind_name(fault->kind) << "): " << fault->message
               << "; safe stop taken (arm held, base velocity zero)\n";
     return kExitFault;
   }
   if (signal != 0) {
-    std::cerr << "mmca run: stopped by signal " << signal << " at t=" << fmt(result.t_end_s)
+    std::cerr << "mmca run: stopped by signal " << signal
+              << " at t=" << format_fixed(result.t_end_s)
               << " s; safe stop taken (arm held, base velocity zero)\n";
     return exit_status_for_signal(signal);
   }

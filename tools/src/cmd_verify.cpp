@@ -10,6 +10,7 @@
 
 #include "mmca/analysis/certificate.hpp"
 #include "mmca/analysis/verify.hpp"
+#include "mmca/ir/limits.hpp"
 #include "mmca/tools/command.hpp"
 #include "mmca/tools/frontend_options.hpp"
 #include "mmca/tools/option_checks.hpp"
@@ -52,7 +53,7 @@ int run(VerifyArgs& args) {
     std::cerr << "mmca verify: error: --rate must be positive\n";
     return kExitUsage;
   }
-  compiler::CompileResult result = compiler::compile_file(opts.spec, opts.compiler_options());
+  compiler::CompileResult result = load_spec(opts);
   std::vector<dsl::Diagnostic> diagnostics;
   for (dsl::Diagnostic& d : result.diagnostics)
     if (!(result.program && reported_by_discrete_pass(d))) diagnostics.push_back(std::move(d));
@@ -172,6 +173,7 @@ CommandAction setup(CLI::App& app) {
       ->check(non_empty_path());
   app.add_option("--rate", args->rate_hz,
                  "sample rate for sample_skip in Hz (default: the interface's fastest channel)")
+      ->check(in_range({ir::kMinRateHz, ir::kMaxRateHz, "Hz"}))
       ->type_name("HZ");
   app.footer(
       "Exit status: 0 every analysis and property passed, 1 an error finding or a failed "

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <sstream>
 #include <stdexcept>
 #include <string_view>
 
@@ -27,7 +28,7 @@ compiler::Options FrontendOptions::compiler_options() const {
 }
 
 void add_frontend_options(CLI::App& app, FrontendOptions& opts, bool with_format) {
-  app.add_option("spec", opts.spec, "the .mmca spec")->required();
+  app.add_option("spec", opts.spec, "the .mmca spec, or a compiled .ir.json")->required();
   app.add_option("--lib", opts.lib_dirs,
                  "directory searched for INTERFACE libraries (repeatable; before MMCA_PATH and "
                  "the robot library)")
@@ -62,10 +63,34 @@ bool spec_readable(const FrontendOptions& opts, const std::string& command) {
   return false;
 }
 
-compiler::CompileResult compile_spec(const FrontendOptions& opts, bool check_only) {
+namespace {
+// A compiled IR as a CompileResult: the program, and its source files (Program::files, in
+// order, so the IR's locations resolve) as they are on disk now, or empty if they are gone.
+compiler::CompileResult read_ir_result(const std::string& path) {
+  compiler::CompileResult result;
+  result.program = ir::read_ir_file(path);  // throws IrFormatError naming the file
+  for (const std::string& file : result.program->files) {
+    std::ifstream in(file, std::ios::binary);
+    std::ostringstream text;
+    if (in) text << in.rdbuf();
+    result.sources.add_buffer(file, text.str());
+  }
+  result.node_count = result.program->nodes.size();
+  result.variable_count = result.program->variables.size();
+  result.type_count = result.program->types.size();
+  return result;
+}
+}  // namespace
+
+compiler::CompileResult load_spec(const FrontendOptions& opts, bool check_only) {
+  if (is_ir_path(opts.spec)) return read_ir_result(opts.spec);
   compiler::Options options = opts.compiler_options();
   options.check_only = check_only;
-  compiler::CompileResult result = compiler::compile_file(opts.spec, options);
+  return compiler::compile_file(opts.spec, options);
+}
+
+compiler::CompileResult compile_spec(const FrontendOptions& opts, bool check_only) {
+  compiler::CompileResult result = load_spec(opts, check_only);
   if (opts.werror) {
     dsl::promote_warnings(result.diagnostics);
     if (dsl::has_errors(result.diagnostics)) result.program.reset();
@@ -82,15 +107,13 @@ bool is_ir_path(const std::string& path) {
 std::shared_ptr<const ir::Program> load_program(const FrontendOptions& opts,
                                                 const std::string& command, bool quiet,
                                                 int* warnings) {
-  if (is_ir_path(opts.spec)) {
-    try {
-      return std::make_shared<const ir::Program>(ir::read_ir_file(opts.spec));
-    } catch (const std::exception& e) {
-      std::cerr << "mmca " << command << ": error: " << e.what() << "\n";  // names the file
-      return nullptr;
-    }
+  compiler::CompileResult result;
+  try {
+    result = compile_spec(opts);
+  } catch (const ir::IrFormatError& e) {
+    std::cerr << "mmca " << command << ": error: " << e.what() << "\n";  // names the file
+    return nullptr;
   }
-  compiler::CompileResult result = compile_spec(opts);
   if (warnings != nullptr) {
     *warnings = 0;
     for (const auto& d : result.diagnostics) *warnings += d.severity != dsl::Severity::Error;

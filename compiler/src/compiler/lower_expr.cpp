@@ -595,7 +595,7 @@ std::string unit_text(const dsl::SourceManager& sources, const ast::Unit& unit) 
 }
 
 std::string dim_text(ir::Dim dim) {
-  if (dim.dimensionless()) return "1";
+  if (dim.dimensionless()) return "1 (dimensionless)";
   return ir::to_string(dim);
 }
 

@@ -55,8 +55,9 @@ std::optional<double> Sema::quantity_si(const ast::Quantity& q, const ir::Unit& 
   if (!u) return std::nullopt;  // unknown unit, reported by the parser
   if (u->dim != expected.dim) {
     report(DiagKind::UnitMismatch, q.range,
-           what + ": '" + str(sources_.text(q.range)) + "' is not convertible to " + expected_name +
-               " (" + dim_text(u->dim) + " vs " + dim_text(expected.dim) + ")");
+           what + ": '" + str(sources_.text(q.range)) + "' is not convertible to " +
+               (expected_name == "1" ? std::string("1 (dimensionless)") : expected_name) + " (" +
+               dim_text(u->dim) + " vs " + dim_text(expected.dim) + ")");
     return std::nullopt;
   }
   return finite(q.value * u->to_si);

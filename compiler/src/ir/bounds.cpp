@@ -7,13 +7,23 @@
 
 namespace mmca::ir {
 
-std::optional<double> parse_finite(std::string_view text) {
-  // from_chars: no locale, no leading whitespace, the whole text or nothing.
+namespace {
+enum class Parsed { Number, NotANumber, NotFinite };
+
+// from_chars: no locale, no leading whitespace, the whole text or nothing. "nan", "inf" and
+// numbers beyond a double (1e999) are numbers that are not finite.
+Parsed parse_number(std::string_view text, double& v) {
   if (!text.empty() && text.front() == '+') text.remove_prefix(1);
-  double v = 0.0;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (text.empty() || ec != std::errc() || end != text.data() + text.size() || !std::isfinite(v))
-    return std::nullopt;
+  if (text.empty() || end != text.data() + text.size()) return Parsed::NotANumber;
+  if (ec == std::errc::result_out_of_range || !std::isfinite(v)) return Parsed::NotFinite;
+  return ec == std::errc() ? Parsed::Number : Parsed::NotANumber;
+}
+}  // namespace
+
+std::optional<double> parse_finite(std::string_view text) {
+  double v = 0.0;
+  if (parse_number(text, v) != Parsed::Number) return std::nullopt;
   return v;
 }
 
@@ -33,8 +43,16 @@ std::string bounds_text(const Bounds& b) {
 }
 
 std::string bounds_error(std::string_view text, const Bounds& b) {
-  const std::optional<double> v = parse_finite(text);
-  if (!v) return "'" + std::string(text) + "' is not a finite number";
+  double value = 0.0;
+  switch (parse_number(text, value)) {
+    case Parsed::NotANumber:
+      return "'" + std::string(text) + "' is not a number";
+    case Parsed::NotFinite:
+      return "'" + std::string(text) + "' is not finite";
+    case Parsed::Number:
+      break;
+  }
+  const std::optional<double> v = value;
   if (b.integer && std::floor(*v) != *v) return std::string(text) + " is not an integer";
   const bool below = b.lo_open ? !(*v > b.lo) : *v < b.lo;
   if (!below && !(*v > b.hi)) return {};

@@ -2,9 +2,39 @@
 #include "mmca/ir/ir.hpp"
 
 #include <algorithm>
+#include <array>
 #include <stdexcept>
 
 namespace mmca::ir {
+
+namespace {
+struct ParamKindRow {
+  ParamKind kind;
+  const char* name;     // the IR's
+  const char* keyword;  // the language's
+};
+constexpr std::array<ParamKindRow, 4> kParamKinds{{
+    {ParamKind::Quantity, "quantity", "a quantity"},
+    {ParamKind::Symbol, "symbol", "SYMBOL"},
+    {ParamKind::Int, "int", "INT"},
+    {ParamKind::Bool, "bool", "BOOL"},
+}};
+const ParamKindRow& param_kind_row(ParamKind kind) {
+  return kParamKinds[static_cast<std::size_t>(kind)];
+}
+}  // namespace
+
+const char* param_kind_name(ParamKind kind) {
+  return param_kind_row(kind).name;
+}
+const char* param_kind_keyword(ParamKind kind) {
+  return param_kind_row(kind).keyword;
+}
+std::optional<ParamKind> param_kind_from_name(std::string_view name) {
+  for (const auto& row : kParamKinds)
+    if (name == row.name) return row.kind;
+  return std::nullopt;
+}
 
 double Interface::max_rate_hz() const {
   double rate = 0.0;

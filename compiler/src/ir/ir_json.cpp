@@ -26,7 +26,6 @@ using nlohmann::json;
 
 namespace {
 
-
 std::string escape_token(const std::string& key) {
   std::string out;
   for (char c : key) {
@@ -70,20 +69,6 @@ const char* type_name(const json& j) {
 }
 
 // ---- writer ---------------------------------------------------------------------------------
-
-const char* kind_name(ParamKind k) {
-  switch (k) {
-    case ParamKind::Quantity:
-      return "quantity";
-    case ParamKind::Symbol:
-      return "symbol";
-    case ParamKind::Int:
-      return "int";
-    case ParamKind::Bool:
-      return "bool";
-  }
-  return "quantity";
-}
 
 class Writer {
  public:
@@ -190,7 +175,7 @@ class Writer {
         const std::string ptr = child(child(tptr, "params"), k);
         json jd;
         jd["name"] = d.name;
-        jd["kind"] = kind_name(d.kind);
+        jd["kind"] = param_kind_name(d.kind);
         jd["dim"] = to_string(d.dim);
         jd["range"] = opt_range(d.range, child(ptr, "range"));
         jd["has_default"] = d.has_default;
@@ -237,7 +222,7 @@ class Writer {
       const std::string ptr = child(child(nptr, "params"), k);
       json jv;
       jv["name"] = v.name;
-      jv["kind"] = kind_name(v.kind);
+      jv["kind"] = param_kind_name(v.kind);
       jv["number"] = number(v.number, child(ptr, "number"));
       jv["numbers"] = json::array();
       for (std::size_t i = 0; i < v.numbers.size(); ++i)
@@ -475,10 +460,7 @@ std::optional<Range> get_opt_range(const json& j, const std::string& ptr) {
 
 ParamKind get_kind(const json& j, const std::string& ptr) {
   const std::string s = get_string(j, ptr);
-  if (s == "quantity") return ParamKind::Quantity;
-  if (s == "symbol") return ParamKind::Symbol;
-  if (s == "int") return ParamKind::Int;
-  if (s == "bool") return ParamKind::Bool;
+  if (const auto kind = param_kind_from_name(s)) return *kind;
   fail(ptr, "unknown parameter kind '" + s + "' (expected quantity, symbol, int or bool)");
 }
 
@@ -879,19 +861,23 @@ Program read_ir_file(const std::string& path) {
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw std::runtime_error("error reading '" + path + "'");
+  return read_ir_text(text.str(), path);
+}
+
+Program read_ir_text(const std::string& text, const std::string& name) {
   json doc;
   try {
-    doc = json::parse(text.str(), DuplicateKeyCheck{});
+    doc = json::parse(text, DuplicateKeyCheck{});
   } catch (const IrFormatError& e) {
-    throw IrFormatError(path + ": " + e.what());
+    throw IrFormatError(name + ": " + e.what());
   } catch (const json::exception& e) {
     // parse_error, and out_of_range for numbers that overflow a double (1e400)
-    throw IrFormatError(path + ": not valid JSON: " + e.what());
+    throw IrFormatError(name + ": not valid JSON: " + e.what());
   }
   try {
     return program_from_json(doc);
   } catch (const IrFormatError& e) {
-    throw IrFormatError(path + ": " + e.what());
+    throw IrFormatError(name + ": " + e.what());
   }
 }
 

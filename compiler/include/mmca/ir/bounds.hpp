@@ -27,8 +27,8 @@ std::optional<double> parse_finite(std::string_view text);
 /// "[0.001, 100000] Hz", "(0, 1e+06] s", "an integer in [1, 1000]".
 std::string bounds_text(const Bounds& b);
 
-/// Empty when `text` is an admissible value, else why not ("nan is not a finite number",
-/// "1e+10 is outside (0, 1e+06] s").
+/// Empty when `text` is an admissible value, else why not ("'nan' is not finite", "'3x' is not a
+/// number", "1e+10 is outside (0, 1e+06] s").
 std::string bounds_error(std::string_view text, const Bounds& b);
 
 /// The value of `text`; throws std::invalid_argument("NAME=TEXT: why") when it is not admissible.

@@ -14,6 +14,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "mmca/ir/expr.hpp"
@@ -55,6 +56,12 @@ struct Interface {
 // ---- primitive contracts ----------------------------------------------------------------------
 
 enum class ParamKind { Quantity, Symbol, Int, Bool };
+/// The IR's (and the Python module's) name of a kind: "quantity", "symbol", "int", "bool".
+const char* param_kind_name(ParamKind kind);
+/// How a PARAM declaration spells the kind: "a quantity", "SYMBOL", "INT", "BOOL".
+const char* param_kind_keyword(ParamKind kind);
+/// The kind named `name` (param_kind_name), if any.
+std::optional<ParamKind> param_kind_from_name(std::string_view name);
 
 /// A declared parameter of a primitive type (PARAM).
 struct ParamDecl {

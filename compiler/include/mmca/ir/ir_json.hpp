@@ -27,6 +27,9 @@ Expr expr_from_json(const nlohmann::json& j, const std::string& pointer = "");
 /// a failure never leaves a half-written IR behind, a device or FIFO is written in place. Both
 /// throw std::runtime_error on I/O (ir::OutputError when writing).
 Program read_ir_file(const std::string& path);
+/// The same reader over text in memory (`name` prefixes the errors): JSON with duplicate keys
+/// refused, the shape checks, then ir::validate. Throws IrFormatError.
+Program read_ir_text(const std::string& text, const std::string& name);
 void write_ir_file(const Program& program, const std::string& path);
 
 }  // namespace mmca::ir

@@ -127,7 +127,5 @@ std::string tick_label(double v, double step);
 std::string palette(std::size_t i);
 /// Matplotlib's viridis colour map at t in [0, 1] (clamped), as "#rrggbb".
 std::string viridis(double t);
-/// Text escaped for XML character data and attribute values.
-std::string escape_xml(std::string_view s);
 
 }  // namespace mmca::plot

@@ -49,8 +49,12 @@ void add_frontend_options(CLI::App& app, FrontendOptions& opts, bool with_format
 /// <reason>" to stderr and returns false: the command then exits with kExitUsage (2).
 bool spec_readable(const FrontendOptions& opts, const std::string& command);
 
-/// Compiles opts.spec with opts' library path; applies --werror to the diagnostics. With
-/// `check_only` only the diagnostics are produced (compiler::Options::check_only).
+/// Compiles opts.spec with opts' library path. With `check_only` only the diagnostics are
+/// produced (compiler::Options::check_only). A compiled `.ir.json` is read instead
+/// (ir::read_ir_file: throws ir::IrFormatError, which the driver reports with the file and the
+/// JSON pointer, exit 1), with its source files for locations. --werror is the caller's.
+compiler::CompileResult load_spec(const FrontendOptions& opts, bool check_only = false);
+/// load_spec with --werror applied to the diagnostics (a promoted warning drops the program).
 compiler::CompileResult compile_spec(const FrontendOptions& opts, bool check_only = false);
 
 /// The program of opts.spec: a compiled `.ir.json` is read as it is, a spec is compiled (its
