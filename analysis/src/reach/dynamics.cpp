@@ -162,7 +162,25 @@ std::vector<NodeDyn> build_dynamics(const ir::Program& program, const ProgramMod
       if (node.events[e].guard) ed.guard_expr = *node.events[e].guard;
       d.events.push_back(std::move(ed));
     }
+    Dnf stay;
+    stay.cells.emplace_back();  // TRUE
+    for (std::size_t e = 0; e < node.events.size(); ++e)
+      if (d.events[e].guarded && d.events[e].target != -2)
+        stay = conjoin(stay, nm.events[e].not_guard);
+    d.stay_known = stay.complete;
+    if (stay.complete) d.stay = cells_of(stay, n, d.m);
     build_resets(node, nm, d);
+    d.still.assign(static_cast<std::size_t>(n), false);
+    d.kept.assign(static_cast<std::size_t>(n), true);
+    for (int i = 0; i < n; ++i) {
+      d.still[static_cast<std::size_t>(i)] =
+          d.affine && d.a.row(i).isZero(0) && (d.m == 0 || d.b.row(i).isZero(0));
+      bool unit = d.reset.rad.row(i).isZero(0);
+      for (int j = 0; j < d.dim && unit; ++j) unit = d.reset.mid(i, j) == (i == j ? 1.0 : 0.0);
+      d.kept[static_cast<std::size_t>(i)] = unit;
+    }
+    for (int e : d.nonlinear_resets)
+      d.kept[static_cast<std::size_t>(node.entry[static_cast<std::size_t>(e)].var)] = false;
     out.push_back(std::move(d));
   }
   return out;

@@ -27,15 +27,75 @@ bool refuted_by_intervals(const Atom& a, const IBox& b) {
   return false;
 }
 
+double down(const Rational& q) {
+  double v = to_double(q);
+  if (to_rational(v) > q) v = std::nextafter(v, -std::numeric_limits<double>::infinity());
+  return v;
+}
+
+double up(const Rational& q) {
+  double v = to_double(q);
+  if (to_rational(v) < q) v = std::nextafter(v, std::numeric_limits<double>::infinity());
+  return v;
+}
+
+// The atoms `a`, and those of the one-variable bounds `b` on a variable that `a` mentions (the
+// others cannot make the LP infeasible; leaving them out keeps the LPs small).
+std::vector<LinAtom> concat(std::span<const LinAtom> a, std::span<const LinAtom> b) {
+  std::vector<LinAtom> out(a.begin(), a.end());
+  for (const LinAtom& x : b)
+    for (std::size_t j = 0; j < x.e.coeff.size(); ++j) {
+      if (x.e.coeff[j] == 0) continue;
+      if (std::any_of(a.begin(), a.end(), [&](const LinAtom& y) { return y.e.at(j) != 0; }))
+        out.push_back(x);
+      break;
+    }
+  return out;
+}
+
 }  // namespace
 
-bool cell_meets(const Zonotope& js, const Box& jbox, const LinCell& cell, const NodeDyn& d) {
+std::vector<LinAtom> still_atoms(const NodeDyn& d, const Box& exact) {
+  std::vector<LinAtom> out;
+  if (exact.dim() != d.dim) return out;
+  for (int i = 0; i < d.n; ++i) {
+    if (!d.still[static_cast<std::size_t>(i)]) continue;
+    const double lo = exact.lo()[i], hi = exact.hi()[i];
+    if (!std::isfinite(lo) || !std::isfinite(hi)) continue;
+    LinAtom a, b;  // lo - x_i <= 0, x_i - hi <= 0
+    a.e = lin_const(to_rational(lo)) - lin_var(static_cast<std::size_t>(i));
+    b.e = lin_var(static_cast<std::size_t>(i)) - lin_const(to_rational(hi));
+    out.push_back(std::move(a));
+    out.push_back(std::move(b));
+  }
+  return out;
+}
+
+void clamp(Box& box, std::span<const LinAtom> atoms, int n) {
+  for (const LinAtom& a : atoms) {
+    if (a.rel == Rel::Eq || a.e.support_size() != 1) continue;
+    int i = -1;
+    for (std::size_t j = 0; j < a.e.coeff.size(); ++j)
+      if (a.e.coeff[j] != 0) i = static_cast<int>(j);
+    if (i < 0 || i >= n) continue;
+    // c x_i + k <= 0 (or < 0): x_i <= -k / c for c > 0, x_i >= -k / c for c < 0
+    const Rational c = a.e.coeff[static_cast<std::size_t>(i)];
+    const Rational bound = -a.e.constant / c;
+    if (c > 0)
+      box.hi()[i] = std::min(box.hi()[i], up(bound));
+    else
+      box.lo()[i] = std::max(box.lo()[i], down(bound));
+  }
+}
+
+bool cell_meets(const Zonotope& js, const Box& jbox, const LinCell& cell, const NodeDyn& d,
+                std::span<const LinAtom> extra) {
   if (!cell.nonlinear.empty()) {
     const IBox ib = interval_box(jbox, d);
     for (const Atom& a : cell.nonlinear)
       if (refuted_by_intervals(a, ib)) return false;
   }
-  return intersects(js, cell.atoms);
+  return intersects(js, extra.empty() ? cell.atoms : concat(cell.atoms, extra));
 }
 
 bool cell_holds(const Zonotope& js, const LinCell& cell) {
@@ -60,7 +120,7 @@ bool Explorer::cycle_instant(double tau, double h) const {
 
 void Explorer::run(const Zonotope& x0) {
   std::deque<Branch> work;
-  work.push_back({p_.initial_node, x0, 0});
+  work.push_back({p_.initial_node, x0, 0, x0.interval_hull()});
   while (!work.empty()) {
     Branch b = std::move(work.front());
     work.pop_front();
@@ -74,6 +134,7 @@ void Explorer::flow(const Branch& b, std::deque<Branch>& work) {
   Zonotope x = b.x0;
   double tau = 0, inside_since = 0;
   std::vector<Box> pre(d.events.size(), Box::empty(d.dim));
+  const std::vector<LinAtom> still = still_atoms(d, b.exact);
   bool stopped = false;
   double last_t = -std::numeric_limits<double>::infinity();
   for (;;) {
@@ -95,7 +156,7 @@ void Explorer::flow(const Branch& b, std::deque<Branch>& work) {
       r = std::move(*o);
     }
     const Box hull = r.segment.interval_hull();
-    if (hull.lo()[n] > f_.horizon) {
+    if (hull.lo()[n] > f_.horizon + time_slack()) {
       horizon_cut_ = true;
       break;
     }
@@ -106,7 +167,7 @@ void Explorer::flow(const Branch& b, std::deque<Branch>& work) {
     // the questions to the exact LP on a reduced copy (a superset: sound, and small LPs)
     const Zonotope js = joint(r.segment.reduce(s_.check_order), d);
     const Box jbox = js.interval_hull();
-    on_segment(b.node, r.segment, hull, js, jbox);
+    on_segment(b.node, r.segment, hull, js, jbox, still);
     // a cycle instant strictly inside the run of segments that lie inside some mapped guard
     const double window_start = inside_since;
     const bool instant = cycle_instant(window_start, tau + h - window_start);
@@ -114,7 +175,13 @@ void Explorer::flow(const Branch& b, std::deque<Branch>& work) {
     for (std::size_t e = 0; e < d.events.size(); ++e) {
       const EventDyn& ev = d.events[e];
       if (!ev.guarded) {
-        if (ev.target != -2) pre[e] = pre[e].hull(hull);
+        if (ev.target != -2) {
+          Box hb = hull;
+          clamp(hb, still, n);
+          pre[e] = pre[e].hull(hb);
+        }
+        // an injected event without a transition is ignored: the node stays on that cycle
+        if (ev.target == -2) blocked = true;
         continue;
       }
       // the whole segment inside the guard, for every input: by intervals (a union of cells)
@@ -124,17 +191,30 @@ void Explorer::flow(const Branch& b, std::deque<Branch>& work) {
           inside_any = true;
       }
       for (const LinCell& cell : ev.guard) {
-        if (!cell_meets(js, jbox, cell, d)) continue;
+        if (!cell_meets(js, jbox, cell, d, still)) continue;
         if (ev.target == -2) {
           blocked = true;  // an unmapped earlier event may win: the node may stay
           continue;
         }
-        if (auto hb = intersection_hull(js, cell.atoms))
-          pre[e] = pre[e].hull(Box(hb->lo().head(d.dim), hb->hi().head(d.dim)));
+        const std::vector<LinAtom> atoms = concat(cell.atoms, still);
+        if (auto hb = intersection_hull(js, atoms)) {
+          Box cut(hb->lo().head(d.dim), hb->hi().head(d.dim));
+          clamp(cut, atoms, n);  // exact where the guard bounds one variable (g >= 1)
+          pre[e] = pre[e].hull(cut);
+        }
         if (!blocked && cell_holds(js, cell)) inside_any = true;
       }
     }
-    must = inside_any && instant;
+    // inside the union of the mapped guards (no cell of "none holds" meets the segment)
+    if (!inside_any && !blocked && d.stay_known) {
+      inside_any = true;
+      for (const LinCell& cell : d.stay)
+        if (cell_meets(js, jbox, cell, d, still)) {
+          inside_any = false;
+          break;
+        }
+    }
+    must = inside_any && instant && !blocked;
     x = std::move(r.next);
     tau += h;
     if (!inside_any) inside_since = tau;
@@ -156,39 +236,65 @@ void Explorer::flow(const Branch& b, std::deque<Branch>& work) {
       continue;
     }
     if (b.jumps + 1 > s_.max_jumps) {
+      jump_bound_hit_ = true;
       cut("the jump bound (--max-jumps " + std::to_string(s_.max_jumps) + ") was reached");
       continue;
     }
     const NodeDyn& td = dyn_[static_cast<std::size_t>(target)];
     Zonotope z0 = apply_reset(p_, td, target, pre[e]).reduce(s_.order);
     const Box zb = z0.interval_hull();
-    bool covered = false;
-    for (const Box& old : seen_[static_cast<std::size_t>(target)]) {
-      // Same states entered no earlier: their future is a time shift of one already explored.
-      Box o = old, c = zb;
-      o.lo()[n] = c.lo()[n] = 0;
-      o.hi()[n] = c.hi()[n] = 0;
-      if (o.contains(c) && zb.lo()[n] >= old.lo()[n]) covered = true;
-    }
-    if (covered) {
+    Box exact = zb;  // the pre-state's bounds where the target keeps the variable
+    for (int i = 0; i < n; ++i)
+      if (td.kept[static_cast<std::size_t>(i)]) {
+        exact.lo()[i] = pre[e].lo()[i];
+        exact.hi()[i] = pre[e].hi()[i];
+      }
+    if (covered_by_seen(target, zb)) {
       fixpoint_ = true;
       continue;
     }
     auto& seen = seen_[static_cast<std::size_t>(target)];
-    if (!seen.empty()) {
-      // Widening: a node entered again explores the hull of its entry states (a superset, so
-      // sound); a later entry inside that hull is then closed by the test above.
-      Box w = zb;
-      for (const Box& old : seen) w = w.hull(old);
-      w.lo()[n] = zb.lo()[n];
-      w.hi()[n] = zb.hi()[n];
+    if (!seen.empty() && f_.widen) {
+      const Box w = widen(target, zb);
       z0 = Zonotope::from_box(w);
+      exact = w;
       seen.push_back(w);
     } else {
       seen.push_back(zb);
     }
-    work.push_back({target, std::move(z0), b.jumps + 1});
+    work.push_back({target, std::move(z0), b.jumps + 1, std::move(exact)});
   }
+}
+
+bool Explorer::covered_by_seen(int target, const Box& zb) const {
+  const int n = dyn_[static_cast<std::size_t>(target)].n;
+  for (const Box& old : seen_[static_cast<std::size_t>(target)]) {
+    // Same states entered no earlier: their future is a time shift of one already explored.
+    // The constant coordinate is 1 in every true state; only its rounding error differs.
+    Box o = old, c = zb;
+    for (int i : {n, n + 1}) o.lo()[i] = c.lo()[i] = o.hi()[i] = c.hi()[i] = 0;
+    if (o.contains(c) && zb.lo()[n] >= old.lo()[n] - time_slack()) return true;
+  }
+  return false;
+}
+
+// A node entered again explores a little more than the hull of its entry states (a superset,
+// so sound); a later entry inside it is then closed by covered_by_seen. The margin absorbs the
+// rounding a turn of a contracting loop adds.
+Box Explorer::widen(int target, const Box& zb) const {
+  const int n = dyn_[static_cast<std::size_t>(target)].n;
+  Box w = zb;
+  for (const Box& old : seen_[static_cast<std::size_t>(target)]) w = w.hull(old);
+  for (int i = 0; i < n; ++i) {
+    const double margin = 1e-9 * std::max({1.0, std::abs(w.lo()[i]), std::abs(w.hi()[i])}) +
+                          1e-6 * (w.hi()[i] - w.lo()[i]);
+    w.lo()[i] = round_down(w.lo()[i] - margin);
+    w.hi()[i] = round_up(w.hi()[i] + margin);
+  }
+  w.lo()[n] = zb.lo()[n];
+  w.hi()[n] = zb.hi()[n];
+  w.lo()[n + 1] = w.hi()[n + 1] = 1.0;  // exact in every true state
+  return w;
 }
 
 void Explorer::cut(const std::string& why) {
@@ -198,7 +304,7 @@ void Explorer::cut(const std::string& why) {
 }
 
 void Explorer::on_segment(int node, const Zonotope& seg, const Box& hull, const Zonotope& js,
-                          const Box& jbox) {
+                          const Box& jbox, std::span<const LinAtom> still) {
   NodeBounds& nb = out_.nodes[static_cast<std::size_t>(node)];
   nb.box = nb.box.hull(hull);
   ++nb.segments;
@@ -211,7 +317,7 @@ void Explorer::on_segment(int node, const Zonotope& seg, const Box& hull, const 
     if (ir::eval_truth(bp.predicate, ir::IntervalBox{ib.x, ib.u, node}) == ir::Truth::True)
       continue;
     for (const LinCell& cell : bp.bad) {
-      if (!cell_meets(js, jbox, cell, dyn_[static_cast<std::size_t>(node)])) continue;
+      if (!cell_meets(js, jbox, cell, dyn_[static_cast<std::size_t>(node)], still)) continue;
       sc.possibly_violated = true;
       sc.node = node;
       sc.time = hull.lo()[dyn_[static_cast<std::size_t>(node)].n];

@@ -1,7 +1,9 @@
 // The exploration state of one reachability run (explore.cpp).
 #pragma once
 
+#include <algorithm>
 #include <deque>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -11,7 +13,8 @@ namespace mmca::analysis::reach::detail {
 
 struct Frame {
   double horizon = 10, step = 0.01, period = 0.01;
-  int sink = -3;  // REACH target: its entries are not explored (-3: none)
+  int sink = -3;       // REACH target: its entries are not explored (-3: none)
+  bool widen = false;  // a node entered again explores the hull of its entry sets
 };
 
 /// A SAFE property in set coordinates: per node, the predicate bound to the node and the cells
@@ -31,9 +34,19 @@ struct Branch {
   int node = 0;
   Zonotope x0;
   int jumps = 0;
+  // bounds valid for every true entry state, kept apart from the zonotope (whose rounding blurs
+  // a bound like g >= 1 that a guard made exact); used for the variables still in the node
+  Box exact;
 };
 
-bool cell_meets(const Zonotope& js, const Box& jbox, const LinCell& cell, const NodeDyn& d);
+/// Bounds of the variables that stay constant in node `d` as atoms in joint coordinates.
+std::vector<LinAtom> still_atoms(const NodeDyn& d, const Box& exact);
+/// Tightens `box` by the atoms of one variable (x_i <= c, x_i >= c), outward rounded.
+void clamp(Box& box, std::span<const LinAtom> atoms, int n);
+
+/// Whether the segment may meet the cell (and the extra atoms, true of every state).
+bool cell_meets(const Zonotope& js, const Box& jbox, const LinCell& cell, const NodeDyn& d,
+                std::span<const LinAtom> extra = {});
 bool cell_holds(const Zonotope& js, const LinCell& cell);
 
 class Explorer {
@@ -49,13 +62,19 @@ class Explorer {
   bool end_entered() const { return end_entered_; }
   bool horizon_cut() const { return horizon_cut_; }
   double latest() const { return latest_; }  // latest segment time outside the sink
+  bool jump_bound_hit() const { return jump_bound_hit_; }
 
  private:
   void flow(const Branch& b, std::deque<Branch>& work);
   void on_segment(int node, const Zonotope& seg, const Box& hull, const Zonotope& js,
-                  const Box& jbox);
+                  const Box& jbox, std::span<const LinAtom> still);
   bool cycle_instant(double tau, double h) const;
+  // Entry times are rounded: an entry up to this much earlier than an explored one is covered
+  // by it, and every flowpipe runs this much past the horizon (so the time shift stays sound).
+  double time_slack() const { return 1e-9 * std::max(1.0, f_.horizon); }
   void cut(const std::string& why);
+  bool covered_by_seen(int target, const Box& zb) const;
+  Box widen(int target, const Box& zb) const;
 
   const ir::Program& p_;
   const ReachSettings& s_;
@@ -66,6 +85,7 @@ class Explorer {
   std::vector<SafeCheck> safe_;
   std::vector<std::vector<Box>> seen_;
   bool all_must_ = true, fixpoint_ = false, end_entered_ = false, horizon_cut_ = false;
+  bool jump_bound_hit_ = false;
   double latest_ = 0;
 };
 

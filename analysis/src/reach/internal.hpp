@@ -42,6 +42,13 @@ struct NodeDyn {
   std::vector<std::vector<ir::Expr>> jac;
   std::vector<std::vector<std::vector<ir::Expr>>> hess;
   std::vector<EventDyn> events;
+  // where no mapped guard holds: the conjunction of the negated guards of the events with a
+  // WHEN and a TRANSITION (a segment that meets none of these cells lies in their union)
+  std::vector<LinCell> stay;
+  // per program variable: no flow in this node (its value stays what it was on entry), and not
+  // reset on entry to it (it keeps the pre-state's value)
+  std::vector<bool> still, kept;
+  bool stay_known = false;  // false: the DNF was cut off at its cell limit
   // entry resets of this node, applied to the pre-state when it is entered
   IntervalMatrix reset;               // dim x dim (affine resets; identity rows otherwise)
   std::vector<int> nonlinear_resets;  // indices into Node::entry evaluated by intervals

@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <random>
 #include <stdexcept>
 
@@ -283,6 +284,7 @@ void decide_reach(Context& c, const Box& init, ReachResult& r) {
     Frame f = c.frame;
     f.horizon = rp.within_s;
     f.sink = rp.node;
+    f.widen = false;  // the hull forgets how often a loop ran: unroll each entry (time bounds)
     Explorer ex(c.p, c.s, c.dyn, f, scratch);
     ex.run(start_set(c, init));
     const bool proved = scratch.complete && ex.all_must() && !ex.fixpoint() && !ex.horizon_cut() &&
@@ -345,20 +347,29 @@ ReachResult analyze(const ir::Program& program, const ReachSettings& settings, b
       }
     }
   const Box init = initial_box(program);
-  ReachResult r;
   const Eigen::Index dim = static_cast<Eigen::Index>(program.variables.size()) + 2;
-  r.nodes.resize(program.nodes.size(), NodeBounds{Box::empty(dim), 0, 0});
-  r.bounds = Box::empty(dim);
-  r.horizon_s = f.horizon;
-  r.step_s = f.step;
-  r.rate_hz = rate;
   Context c{program, settings, dyn, f};
-  Explorer ex(program, settings, dyn, f, r);
-  ex.keep_segments(keep_segments);
-  ex.safe() = safe_checks(program, dyn);
-  ex.run(start_set(c, init));
+  // First every entry explored as it is (a loop that a counter bounds unrolls exactly); when a
+  // branch runs into the jump bound, again with widening (re-entered nodes explore the hull of
+  // their entries, so a loop closes by containment).
+  ReachResult r;
+  std::optional<Explorer> ex;
+  for (const bool widen : {false, true}) {
+    r = ReachResult{};
+    r.nodes.resize(program.nodes.size(), NodeBounds{Box::empty(dim), 0, 0});
+    r.bounds = Box::empty(dim);
+    r.horizon_s = f.horizon;
+    r.step_s = f.step;
+    r.rate_hz = rate;
+    c.frame.widen = widen;
+    ex.emplace(program, settings, dyn, c.frame, r);
+    ex->keep_segments(keep_segments);
+    ex->safe() = safe_checks(program, dyn);
+    ex->run(start_set(c, init));
+    if (r.complete || !ex->jump_bound_hit()) break;
+  }
   if (program.verify) {
-    decide_safe(c, init, ex, r);
+    decide_safe(c, init, *ex, r);
     decide_reach(c, init, r);
   }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
