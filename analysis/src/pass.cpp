@@ -3,6 +3,7 @@
 
 #include "mmca/analysis/discrete.hpp"
 #include "mmca/analysis/guards.hpp"
+#include "mmca/analysis/reach_pass.hpp"
 
 namespace mmca::analysis {
 
@@ -34,6 +35,7 @@ std::vector<std::unique_ptr<Pass>> default_passes() {
   std::vector<std::unique_ptr<Pass>> passes;
   passes.push_back(std::make_unique<DiscretePass>());
   passes.push_back(std::make_unique<GuardPass>());
+  passes.push_back(std::make_unique<ReachPass>());
   return passes;
 }
 

@@ -141,8 +141,9 @@ VerifyReport run_verify(const ir::Program& program, const AnalysisOptions& optio
               p.decided_by = o.name;
               p.reason = v.reason;
             } else if (v.status == PropertyStatus::NotChecked &&
-                       p.status == PropertyStatus::NotChecked && p.reason.empty()) {
-              p.reason = v.reason;  // a pass that says why it could not decide
+                       p.status == PropertyStatus::NotChecked && !v.reason.empty()) {
+              // every pass that says why it could not decide
+              p.reason = p.reason.empty() ? v.reason : p.reason + "; " + o.name + ": " + v.reason;
             }
           }
         if (p.status == PropertyStatus::NotChecked && p.reason.empty())

@@ -74,11 +74,15 @@ TEST_CASE("reachability, paths to End and unmapped events", "[discrete]") {
   CHECK(format_path(p, reach.path[1]) == "A -[Done]-> B");
   CHECK(format_path(p, reach.end_path) == "A -[Extra]-> End");
 
-  // REACH C fails (no path), REACH End is a bounded-time question: not checked, not passed
+  // REACH C fails (no path). REACH End is a bounded-time question the graph cannot decide; the
+  // reach pass refutes it: every run takes Done at t = 1 s (Extra needs t >= 2 s) into B,
+  // which loops forever — its counterexample run is in B at the deadline.
   REQUIRE(r.properties.size() == 2);
   CHECK(r.properties[0].status == PropertyStatus::Failed);
   CHECK(r.properties[0].decided_by == "discrete");
-  CHECK(r.properties[1].status == PropertyStatus::NotChecked);
+  CHECK(r.properties[1].status == PropertyStatus::Failed);
+  CHECK(r.properties[1].decided_by == "reach");
+  CHECK(r.properties[1].node == "B");
 }
 
 TEST_CASE("a two-node zero-time loop is a Zeno candidate, a timed loop is not", "[discrete]") {

@@ -235,3 +235,74 @@ TEST_CASE(
   REQUIRE(r.properties[1].counterexample);
   CHECK(r.properties[1].counterexample->node == "Fall");
 }
+
+namespace {
+
+// Van der Pol, mu = 1 (ARCH-COMP): x' = y, y' = (1 - x^2) y - x.
+std::string vdp_spec(double x0, double x1, double y0, double y1) {
+  return "INTERFACE Sim\n  CHANNEL s[1] : 1 RATE 100 Hz;\nEND\nINTERFACE = Sim;\nINITNODE = A;\n"
+         "PRIMITIVE Osc\n  PARAM One : 1/s = 1;\n  VAR x : 1;  VAR y : 1;\n"
+         "  FLOW x' = One*y;  FLOW y' = One*((1 - x^2)*y - x);\nEND\n"
+         "BEGIN NAME = A; TYPE = Osc; END\nVERIFY INIT x IN [" +
+         std::to_string(x0) + ", " + std::to_string(x1) + "]; INIT y IN [" + std::to_string(y0) +
+         ", " + std::to_string(y1) + "]; HORIZON = 7 s; SAFE y < 2.75; END\n";
+}
+
+void vdp_rk4(double& x, double& y, double h) {
+  auto f = [](double a, double b, double& da, double& db) {
+    da = b;
+    db = (1 - a * a) * b - a;
+  };
+  double k1x, k1y, k2x, k2y, k3x, k3y, k4x, k4y;
+  f(x, y, k1x, k1y);
+  f(x + 0.5 * h * k1x, y + 0.5 * h * k1y, k2x, k2y);
+  f(x + 0.5 * h * k2x, y + 0.5 * h * k2y, k3x, k3y);
+  f(x + h * k3x, y + h * k3y, k4x, k4y);
+  x += h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
+  y += h / 6 * (k1y + 2 * k2y + 2 * k3y + k4y);
+}
+
+}  // namespace
+
+TEST_CASE("Van der Pol: y < 2.75 is proved safe over 7 s, every sampled run stays inside",
+          "[hybrid][harness][vdp]") {
+  ReachSettings s;
+  s.step_s = 0.005;
+  const ReachResult whole = analyze(compile(vdp_spec(1.25, 1.55, 2.35, 2.45)), s);
+  REQUIRE(whole.properties.size() == 1);
+  INFO(whole.properties[0].reason);
+  CHECK(whole.properties[0].verdict == Verdict::Safe);
+
+  // the harness on a 4 x 2 grid of the initial box (each part's flowpipe kept): RK4 at 1e-4 s
+  // (an independent integrator), sampled every 0.05 s
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> U(0, 1);
+  double ymax = -1e9, ybound = -1e9;
+  const int per = std::max(1, runs() / 8);
+  for (int a = 0; a < 4; ++a)
+    for (int b = 0; b < 2; ++b) {
+      const double x0 = 1.25 + 0.075 * a, y0 = 2.35 + 0.05 * b;
+      const ReachResult r = analyze(compile(vdp_spec(x0, x0 + 0.075, y0, y0 + 0.05)), s, true);
+      INFO("part x0 = " << x0 << ", y0 = " << y0);
+      REQUIRE(r.complete);
+      ybound = std::max(ybound, r.bounds.hi()[1]);
+      const Index idx(r, 2, 7.0);
+      for (int run = 0; run < per; ++run) {
+        const bool corner = run % 5 == 0;
+        double x = x0 + 0.075 * (corner ? std::round(U(rng)) : U(rng));
+        double y = y0 + 0.05 * (corner ? std::round(U(rng)) : U(rng));
+        for (int k = 0; k <= 70000; ++k) {
+          if (k % 500 == 0) {
+            const double t = 1e-4 * k;
+            ymax = std::max(ymax, y);
+            INFO("run " << run << " " << state_text(t, {x, y}));
+            REQUIRE(idx.covers(t, {x, y}));
+          }
+          vdp_rk4(x, y, 1e-4);
+        }
+      }
+    }
+  // tightness: the bound is above every sampled run and below the property's 2.75
+  CHECK(ybound >= ymax);
+  CHECK(ybound < 2.75);
+}

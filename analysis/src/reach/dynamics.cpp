@@ -209,31 +209,28 @@ IBox interval_box(const Box& jb, const NodeDyn& d) {
 namespace {
 
 struct Linearised {
-  Eigen::MatrixXd a;  // dim x dim
-  Eigen::MatrixXd b;  // dim x (m + n): inputs, then the remainder (identity rows)
-  Eigen::VectorXd r;  // radii of those inputs
+  Eigen::MatrixXd a;     // dim x dim: J(c) and the constant f(c) - J x_c in column n + 1
+  Eigen::MatrixXd b;     // dim x (m + n): inputs, then the linearisation error (identity rows)
+  Eigen::VectorXd r;     // radii of those inputs
+  Eigen::MatrixXd jrad;  // n x k: radius of the interval evaluation of J(c)
+  Eigen::VectorXd crad;  // n: rounding of f(c) and of the constant
 };
 
-// f(z) = f(c) + J(c) (z - c) + 1/2 (z - c)^T H(xi) (z - c), z = (x, u), c = (x_c, u_c),
-// xi in the enclosure. Every term not kept exactly goes into the remainder radius L.
-Linearised linearise(const NodeDyn& d, const Eigen::VectorXd& xc, const Box& enclosure) {
+// The linear model at c = (x_c, u_c): f(z) = f(c) + J(c) (z - c) + err(z), every rounding of the
+// model itself bounded in jrad / crad (added to the error bound).
+Linearised linear_model(const NodeDyn& d, const Eigen::VectorXd& xc) {
   const int n = d.n, m = d.m, k = n + m;
   std::vector<ir::Interval> px, pu;
   for (int i = 0; i < n; ++i) px.push_back({xc[i], xc[i]});
   for (int j = 0; j < m; ++j) pu.push_back({d.u_center[j], d.u_center[j]});
   const ir::IntervalBox at_c{px, pu};
-  const IBox eb = interval_box(enclosure, d);
-  const ir::IntervalBox over{eb.x, eb.u};
-  Eigen::VectorXd dev(k);  // sup |z_j - c_j|
-  for (int j = 0; j < n; ++j)
-    dev[j] = round_up(
-        std::max(round_up(enclosure.hi()[j] - xc[j]), round_up(xc[j] - enclosure.lo()[j])));
-  for (int j = 0; j < m; ++j) dev[n + j] = d.u_radius[j];
   Linearised lin;
   lin.a = Eigen::MatrixXd::Zero(d.dim, d.dim);
   lin.a(n, n + 1) = 1.0;
   lin.b = Eigen::MatrixXd::Zero(d.dim, m + n);
   lin.r = Eigen::VectorXd::Zero(m + n);
+  lin.jrad = Eigen::MatrixXd::Zero(n, k);
+  lin.crad = Eigen::VectorXd::Zero(n);
   for (int i = 0; i < n; ++i) {
     const ir::Interval fc = ir::eval_interval(d.f[static_cast<std::size_t>(i)], at_c);
     if (fc.empty() || !std::isfinite(fc.lo) || !std::isfinite(fc.hi))
@@ -246,7 +243,7 @@ Linearised linearise(const NodeDyn& d, const Eigen::VectorXd& xc, const Box& enc
       if (jv.empty() || !std::isfinite(jv.lo) || !std::isfinite(jv.hi))
         throw std::domain_error("Jacobian undefined at the linearisation point");
       const double mid = jv.mid();
-      rem += round_up(std::max(jv.hi - mid, mid - jv.lo)) * dev[j];
+      lin.jrad(i, j) = round_up(std::max(jv.hi - mid, mid - jv.lo));
       if (j < n) {
         lin.a(i, j) = mid;
         cst -= mid * xc[j];  // f(c) - J x_c
@@ -254,59 +251,124 @@ Linearised linearise(const NodeDyn& d, const Eigen::VectorXd& xc, const Box& enc
       } else {
         lin.b(i, j - n) = mid;
       }
-      for (int l = 0; l < k; ++l) {
-        const ir::Interval h =
-            ir::eval_interval(d.hess[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)]
-                                    [static_cast<std::size_t>(l)],
-                              over);
-        if (h.empty() || !std::isfinite(h.lo) || !std::isfinite(h.hi))
-          throw std::domain_error("second derivative unbounded over the enclosure");
-        rem += 0.5 * std::max(std::fabs(h.lo), std::fabs(h.hi)) * dev[j] * dev[l];
-      }
     }
-    rem += gamma(2 * k + 2) * mag;  // rounding of the constant f(c) - J x_c
+    lin.crad[i] = inflate(rem + gamma(2 * k + 2) * mag, 4);
     lin.a(i, n + 1) = cst;
     lin.b(i, m + i) = 1.0;
-    lin.r[m + i] = inflate(rem, 3 * k * k + 4 * k + 4);
   }
   for (int j = 0; j < m; ++j) lin.r[j] = d.u_radius[j];
   return lin;
 }
 
-Box head(const Box& b, int n) {
-  return Box(b.lo().head(n), b.hi().head(n));
+// Bounds of err(z) over the set `s` (a zonotope of states that contains c): the Lagrange form
+// 1/2 (z - c)^T H(xi) (z - c), H over the interval hull of s, evaluated on the zonotope itself
+// (z - c = G e, e in [-1, 1]^p: 1/2 e^T Q e with Q = G^T H G, e_j^2 in [0, 1], e_j e_l in
+// [-1, 1]), which is much tighter than the box bound when the set is thin and slanted.
+Box error_bound(const NodeDyn& d, const Eigen::VectorXd& xc, const Linearised& lin,
+                const Zonotope& s) {
+  const int n = d.n, m = d.m, k = n + m;
+  const Zonotope sr = s.reduce(2);
+  const Box hull = s.interval_hull();
+  const IBox eb = interval_box(hull, d);
+  const ir::IntervalBox over{eb.x, eb.u};
+  const Eigen::Index p = sr.num_generators();
+  Eigen::MatrixXd g = Eigen::MatrixXd::Zero(k, p + 1 + m);
+  g.topLeftCorner(n, p) = sr.generators().topRows(n);
+  g.block(0, p, n, 1) = sr.center().head(n) - xc;  // the offset of the centres, as e_0 in [-1, 1]
+  for (int j = 0; j < m; ++j) g(n + j, p + 1 + j) = d.u_radius[j];
+  // the rounding of the offset column is covered by widening its entries by one ulp each way
+  for (int i = 0; i < n; ++i)
+    g(i, p) = std::fabs(g(i, p)) == 0 ? 0 : inflate(std::fabs(g(i, p)), 2);
+  Eigen::VectorXd dev(k);
+  for (int j = 0; j < n; ++j)
+    dev[j] = round_up(std::max(round_up(hull.hi()[j] - xc[j]), round_up(xc[j] - hull.lo()[j])));
+  for (int j = 0; j < m; ++j) dev[n + j] = d.u_radius[j];
+  const IntervalMatrix gt = IntervalMatrix::point(g.transpose()), gm = IntervalMatrix::point(g);
+  const Eigen::Index q = g.cols();
+  Box e(Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n));
+  for (int i = 0; i < n; ++i) {
+    IntervalMatrix h{Eigen::MatrixXd::Zero(k, k), Eigen::MatrixXd::Zero(k, k)};
+    for (int j = 0; j < k; ++j)
+      for (int l = 0; l < k; ++l) {
+        const ir::Interval v =
+            ir::eval_interval(d.hess[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)]
+                                    [static_cast<std::size_t>(l)],
+                              over);
+        if (v.empty() || !std::isfinite(v.lo) || !std::isfinite(v.hi))
+          throw std::domain_error("second derivative unbounded over the enclosure");
+        h.mid(j, l) = v.mid();
+        h.rad(j, l) = round_up(std::max(v.hi - v.mid(), v.mid() - v.lo));
+      }
+    const IntervalMatrix qm = gt * h * gm;
+    double bias = 0, rad = 0, mag = 0;
+    for (Eigen::Index j = 0; j < q; ++j) {
+      bias += 0.25 * qm.mid(j, j);
+      mag += std::fabs(qm.mid(j, j));
+      rad += 0.25 * std::fabs(qm.mid(j, j)) + 0.5 * qm.rad(j, j);
+      for (Eigen::Index l = j + 1; l < q; ++l)
+        rad += 0.5 * (std::fabs(qm.mid(j, l) + qm.mid(l, j)) + qm.rad(j, l) + qm.rad(l, j));
+    }
+    const int terms = static_cast<int>(q * q + 2 * q + 4);
+    rad = inflate(rad + gamma(terms) * (mag + rad), terms);
+    for (int j = 0; j < k; ++j) rad += lin.jrad(i, j) * dev[j];
+    rad = inflate(rad + lin.crad[i], k + 2);
+    e.lo()[i] = round_down(bias - rad);
+    e.hi()[i] = round_up(bias + rad);
+  }
+  return e;
 }
 
 }  // namespace
 
+// Althoff's conservative linearisation (2008): guess a box E of the linearisation error, take
+// it as a bounded input of the linear model, and accept the step when the error over the
+// resulting segment lies strictly inside E (then no trajectory can leave the segment: a first
+// exit would need an error outside E). `hint` carries the last accepted E to the next step.
 std::optional<StepResult> nonlinear_step(const NodeDyn& d, const Zonotope& x, double delta,
-                                         int order, int terms, double& taken) {
-  const int n = d.n;
+                                         int order, int terms, double& taken, Box& hint) {
+  const int n = d.n, m = d.m;
   const Eigen::VectorXd xc = x.center().head(n);
+  Linearised lin;
+  try {
+    lin = linear_model(d, xc);
+  } catch (const std::domain_error&) {
+    return std::nullopt;
+  }
   for (int halvings = 0; halvings <= 6; ++halvings, delta *= 0.5) {
-    const Box start = head(x.interval_hull(), n);
-    Box enclosure = start.enlarged((0.05 * (start.hi() - start.lo())).array() + 1e-9);
-    for (int it = 0; it < 6; ++it) {
-      Linearised lin;
+    Box guess = hint.dim() == n ? hint : Box(Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n));
+    for (int it = 0; it < 8; ++it) {
+      Linearised model = lin;
+      for (int i = 0; i < n; ++i) {
+        // the guess as constant (its centre) + input (its radius); the sum's rounding widens it
+        const double c = 0.5 * (guess.lo()[i] + guess.hi()[i]);
+        const double sum = model.a(i, n + 1) + c;
+        model.a(i, n + 1) = sum;
+        const double slack = kUnitRoundoff * (std::fabs(sum) + std::fabs(c)) * 4;
+        model.r[m + i] = round_up(std::max(guess.hi()[i] - c, c - guess.lo()[i]) + slack);
+      }
       StepOperators ops;
+      Box err;
+      StepResult r;
       try {
-        lin = linearise(d, xc, enclosure);
-        ops = step_operators(lin.a, lin.b, lin.r, delta, terms);
+        ops = step_operators(model.a, model.b, model.r, delta, terms);
+        r = advance(ops, x, order);
+        err = error_bound(d, xc, lin, r.segment);
       } catch (const std::domain_error&) {
         break;
       }
-      StepResult r = advance(ops, x, order);
-      const Box seg = head(r.segment.interval_hull(), n);
       bool inside = true;
       for (int i = 0; i < n && inside; ++i)
-        inside = enclosure.lo()[i] < seg.lo()[i] && seg.hi()[i] < enclosure.hi()[i];
+        inside = guess.lo()[i] < err.lo()[i] && err.hi()[i] < guess.hi()[i];
       if (inside) {
         taken = delta;
+        // the next step starts from this step's error (not the guess: guesses only grow)
+        hint = err.enlarged((0.1 * (err.hi() - err.lo())).array() + 1e-12);
         return r;
       }
-      // enlarge: the new segment with a margin of a tenth of its width
-      enclosure = enclosure.hull(seg).enlarged((0.1 * (seg.hi() - seg.lo())).array() + 1e-9);
+      // grow: the hull of both, and a fifth of the error's width (plus a floor) on each side
+      guess = guess.hull(err).enlarged((0.2 * (err.hi() - err.lo())).array() + 1e-12);
     }
+    hint = Box(Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n));
   }
   return std::nullopt;
 }

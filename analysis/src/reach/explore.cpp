@@ -135,6 +135,7 @@ void Explorer::flow(const Branch& b, std::deque<Branch>& work) {
   double tau = 0, inside_since = 0;
   std::vector<Box> pre(d.events.size(), Box::empty(d.dim));
   const std::vector<LinAtom> still = still_atoms(d, b.exact);
+  Box err_hint{Eigen::VectorXd(), Eigen::VectorXd()};  // nonlinear nodes: the last error bound
   bool stopped = false;
   double last_t = -std::numeric_limits<double>::infinity();
   for (;;) {
@@ -147,7 +148,7 @@ void Explorer::flow(const Branch& b, std::deque<Branch>& work) {
     if (d.affine) {
       r = advance(*d.ops, x, s_.order);
     } else {
-      auto o = nonlinear_step(d, x, f_.step, s_.order, s_.taylor_terms, h);
+      auto o = nonlinear_step(d, x, f_.step, s_.order, s_.taylor_terms, h, err_hint);
       if (!o) {
         cut("node " + p_.nodes[static_cast<std::size_t>(b.node)].name +
             ": the linearisation remainder does not close (the set grows too fast)");

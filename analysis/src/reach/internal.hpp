@@ -69,9 +69,10 @@ struct IBox {
 IBox interval_box(const Box& joint_box, const NodeDyn& d);
 
 /// One nonlinear step from `x` of at most `delta` (halved until the remainder closes); nullopt
-/// when it does not close at delta / 64. Returns the step taken in `taken`.
+/// when it does not close at delta / 64. Returns the step taken in `taken`; `hint` is the
+/// linearisation error bound of the last step (in/out; an empty-dimension box at first).
 std::optional<StepResult> nonlinear_step(const NodeDyn& d, const Zonotope& x, double delta,
-                                         int order, int terms, double& taken);
+                                         int order, int terms, double& taken, Box& hint);
 
 /// Applies node `target`'s entry resets to a pre-state box (dimension dim).
 Zonotope apply_reset(const ir::Program& program, const NodeDyn& target, int target_index,

@@ -246,8 +246,8 @@ void decide_safe(const Context& c, const Box& init, Explorer& ex, ReachResult& r
       pr.counterexample = std::move(cex);
     } else {
       int budget = c.s.max_splits;
-      if (r.complete && c.s.max_splits > 0 &&
-          prove_by_splitting(c, init, static_cast<int>(i), budget)) {
+      // (also when the whole box was cut short: a part's flowpipe grows less)
+      if (c.s.max_splits > 0 && prove_by_splitting(c, init, static_cast<int>(i), budget)) {
         pr.verdict = Verdict::Safe;
         pr.reason = "the reach sets of " + std::to_string(c.s.max_splits - budget) +
                     " parts of the initial set lie inside it" + scope;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <iomanip>
 #include <set>
 #include <sstream>
 
@@ -39,6 +40,31 @@ nlohmann::json cex_json(const Counterexample& c, const ir::Program& p) {
           {"initial", state_json(c.initial, p)},
           {"state", state_json(c.state, p)},
           {"jumps", jumps}};
+}
+
+constexpr std::size_t kMaxShapes = 1200;
+
+// Andrew's monotone chain; the hull counter-clockwise (in screen coordinates), no repeats.
+std::vector<Eigen::Vector2d> convex_hull_2d(std::vector<Eigen::Vector2d> p) {
+  std::sort(p.begin(), p.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  if (p.size() < 3) return p;
+  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  std::vector<Eigen::Vector2d> h(2 * p.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, t = k + 1; i-- > 0;) {
+    while (k >= t && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  h.resize(k - 1);
+  return h;
 }
 
 }  // namespace
@@ -97,6 +123,8 @@ std::vector<std::pair<int, int>> plot_pairs(const ir::Program& p) {
       if (v.size() == 1) v.insert(v.begin(), n);  // against time
       if (v.size() >= 2) out.emplace_back(v[0], v[1]);
     }
+  // a REACH property: the first variable over time (each turn of a loop shows)
+  if (p.verify && !p.verify->reach.empty() && n >= 1) out.emplace_back(n, 0);
   if (out.empty() && n >= 2) out.emplace_back(0, 1);
   if (out.empty() && n == 1) out.emplace_back(n, 0);
   std::sort(out.begin(), out.end());
@@ -136,26 +164,45 @@ std::string render_svg(const ReachResult& r, const ir::Program& p, int i, int j,
       break;
     }
     for (int a = 0; a < g; ++a)
-      for (int b = 0; b < g; ++b) {
-        const double vx = x0 + (a + 0.5) / g * (x1 - x0), vy = y0 + (b + 0.5) / g * (y1 - y0);
-        if (i < n) x[static_cast<std::size_t>(i)] = vx;
-        if (j < n) x[static_cast<std::size_t>(j)] = vy;
+      for (int b = 0, run = 0; b <= g; ++b) {  // one rectangle per run of bad cells
         bool bad = false;
-        for (int node = 0; node < static_cast<int>(p.nodes.size()) && !bad; ++node)
-          bad = !pred.holds(ir::EvalPoint{x, {}, node});
-        if (bad)
-          o << "<rect x=\"" << sx(x0 + a * (x1 - x0) / g) << "\" y=\""
-            << sy(y0 + (b + 1) * (y1 - y0) / g) << "\" width=\"" << (W - 2 * M) / g + 0.5
-            << "\" height=\"" << (H - 2 * M) / g + 0.5 << "\" fill=\"#f4b6b6\"/>\n";
+        if (b < g) {
+          const double vx = x0 + (a + 0.5) / g * (x1 - x0), vy = y0 + (b + 0.5) / g * (y1 - y0);
+          if (i < n) x[static_cast<std::size_t>(i)] = vx;
+          if (j < n) x[static_cast<std::size_t>(j)] = vy;
+          for (int node = 0; node < static_cast<int>(p.nodes.size()) && !bad; ++node)
+            bad = !pred.holds(ir::EvalPoint{x, {}, node});
+        }
+        if (bad) {
+          ++run;
+          continue;
+        }
+        if (run > 0)
+          o << "<rect x=\"" << sx(x0 + a * (x1 - x0) / g) << "\" y=\"" << sy(y0 + b * (y1 - y0) / g)
+            << "\" width=\"" << (W - 2 * M) / g + 0.5 << "\" height=\""
+            << run * (H - 2 * M) / g + 0.5 << "\" fill=\"#f4b6b6\"/>\n";
+        run = 0;
       }
   }
-  for (const Segment& s : r.segments) {
-    const auto poly = s.zonotope.polygon(i, j);
+  // Decimated: runs of consecutive segments of one node drawn as the convex hull of their
+  // polygons (a superset of each, so the picture still covers the reach set), at most
+  // kMaxShapes shapes, coordinates to 0.1 px.
+  const std::size_t per =
+      std::max<std::size_t>(1, (r.segments.size() + kMaxShapes - 1) / kMaxShapes);
+  o << std::fixed << std::setprecision(1);
+  for (std::size_t a = 0; a < r.segments.size();) {
+    std::vector<Eigen::Vector2d> pts;
+    std::size_t b = a;
+    for (; b < r.segments.size() && b < a + per && r.segments[b].node == r.segments[a].node; ++b)
+      for (const auto& v : r.segments[b].zonotope.polygon(i, j))
+        pts.emplace_back(sx(v.x()), sy(v.y()));
+    a = b;
     o << "<polygon fill=\"#6a9fd8\" fill-opacity=\"0.35\" stroke=\"#2b5d99\" stroke-width=\"0.4\" "
          "points=\"";
-    for (const auto& v : poly) o << sx(v.x()) << "," << sy(v.y()) << " ";
+    for (const auto& v : convex_hull_2d(std::move(pts))) o << v.x() << "," << v.y() << " ";
     o << "\"/>\n";
   }
+  o << std::defaultfloat << std::setprecision(6);
   for (const PropertyResult& pr : r.properties)
     if (pr.counterexample && pr.kind == "SAFE" && pr.index == safe_index) {
       o << "<polyline fill=\"none\" stroke=\"#c0392b\" stroke-width=\"1.5\" points=\"";

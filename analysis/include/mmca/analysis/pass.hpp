@@ -75,7 +75,7 @@ class Pass {
   virtual PassResult run(const AnalysisContext& context) const = 0;
 };
 
-/// Every pass that exists, in run order: discrete, guards.
+/// Every pass that exists, in run order: discrete, guards, reach.
 std::vector<std::unique_ptr<Pass>> default_passes();
 
 }  // namespace mmca::analysis
