@@ -15,6 +15,7 @@
 #include <string_view>
 
 #include "mmca/ir/ir_json.hpp"
+#include "mmca/ir/output_file.hpp"
 #include "mmca/tools/command.hpp"
 
 namespace mmca::tools {
@@ -49,6 +50,8 @@ bool spec_readable(const FrontendOptions& opts, const std::string& command) {
     reason = "no such file";
   } else if (std::filesystem::is_directory(opts.spec, ec)) {
     reason = "is a directory";
+  } else if (!std::filesystem::is_regular_file(opts.spec, ec)) {
+    reason = "not a regular file";  // /dev/zero, a FIFO: an I/O error (exit 2), not a spec error
   } else {
     std::ifstream in(opts.spec, std::ios::binary);
     if (!in) reason = std::strerror(errno);
@@ -83,7 +86,7 @@ std::shared_ptr<const ir::Program> load_program(const FrontendOptions& opts,
     try {
       return std::make_shared<const ir::Program>(ir::read_ir_file(opts.spec));
     } catch (const std::exception& e) {
-      std::cerr << "mmca " << command << ": error: " << opts.spec << ": " << e.what() << "\n";
+      std::cerr << "mmca " << command << ": error: " << e.what() << "\n";  // names the file
       return nullptr;
     }
   }
@@ -141,29 +144,7 @@ int diagnostics_exit_code(const std::vector<dsl::Diagnostic>& diagnostics) {
 }
 
 void write_file_atomically(const std::string& path, const std::string& data) {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  fs::path tmp = target;
-  tmp += ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out)
-      throw std::runtime_error("cannot write '" + tmp.string() + "': " + std::strerror(errno));
-    out.write(data.data(), static_cast<std::streamsize>(data.size()));
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw std::runtime_error("cannot write '" + tmp.string() + "'");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    std::error_code ignored;
-    fs::remove(tmp, ignored);
-    throw std::runtime_error("cannot write '" + path + "': " + ec.message());
-  }
+  ir::write_output_file(path, data);
 }
 
 }  // namespace mmca::tools

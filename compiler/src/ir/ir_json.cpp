@@ -6,12 +6,16 @@
 // NaN or infinity), so that everything it writes the reader accepts.
 #include "mmca/ir/ir_json.hpp"
 
+#include "mmca/ir/limits.hpp"
+#include "mmca/ir/output_file.hpp"
+#include "mmca/ir/validate.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <random>
+#include <set>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -22,7 +26,6 @@ using nlohmann::json;
 
 namespace {
 
-constexpr int kMaxExprDepth = 1000;  // deeper trees are rejected (guards the recursion)
 
 std::string escape_token(const std::string& key) {
   std::string out;
@@ -820,8 +823,37 @@ Program read_program(const json& doc) {
     v.loc = get_loc(o.opt("loc"), o.at("loc"), ctx);
     p.verify = std::move(v);
   }
+  // The rules beyond the shape (the compiler's rules): one validator for both.
+  const auto problems = validate(p);
+  if (!problems.empty()) fail(problems.front().pointer, problems.front().message);
   return p;
 }
+
+// Duplicate keys would silently keep the last value: the parser's callback refuses them.
+class DuplicateKeyCheck {
+ public:
+  bool operator()(int depth, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+        keys_.emplace_back();
+        break;
+      case json::parse_event_t::object_end:
+        if (!keys_.empty()) keys_.pop_back();
+        break;
+      case json::parse_event_t::key:
+        if (!keys_.empty() && !keys_.back().insert(parsed.get<std::string>()).second)
+          throw IrFormatError("duplicate key '" + parsed.get<std::string>() +
+                              "' in an object at nesting depth " + std::to_string(depth));
+        break;
+      default:
+        break;
+    }
+    return true;
+  }
+
+ private:
+  std::vector<std::set<std::string>> keys_;
+};
 
 }  // namespace
 
@@ -849,7 +881,9 @@ Program read_ir_file(const std::string& path) {
   if (in.bad()) throw std::runtime_error("error reading '" + path + "'");
   json doc;
   try {
-    doc = json::parse(text.str());
+    doc = json::parse(text.str(), DuplicateKeyCheck{});
+  } catch (const IrFormatError& e) {
+    throw IrFormatError(path + ": " + e.what());
   } catch (const json::exception& e) {
     // parse_error, and out_of_range for numbers that overflow a double (1e400)
     throw IrFormatError(path + ": not valid JSON: " + e.what());
@@ -863,32 +897,7 @@ Program read_ir_file(const std::string& path) {
 
 void write_ir_file(const Program& program, const std::string& path) {
   // Serialize first: a Program the writer refuses leaves the file system untouched.
-  const std::string text = to_json(program).dump(2) + "\n";
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  std::random_device rd;
-  fs::path tmp = target;
-  tmp += ".tmp" + std::to_string(rd());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot create '" + tmp.string() + "' for writing");
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    out.flush();
-    if (!out) {
-      out.close();
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw std::runtime_error("error writing '" + tmp.string() + "'");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    std::error_code ignore;
-    fs::remove(tmp, ignore);
-    throw std::runtime_error("cannot rename '" + tmp.string() + "' to '" + path +
-                             "': " + ec.message());
-  }
+  write_output_file(path, to_json(program).dump(2) + "\n");
 }
 
 }  // namespace mmca::ir
