@@ -238,9 +238,12 @@ TEST_CASE("door with VERIFY: initial set, horizon, SAFE, REACH and SWEEP in SI",
   REQUIRE(r.diagnostics.empty());
   REQUIRE(r.program);
   const auto& v = *r.program->verify;
-  REQUIRE(v.init.size() == 3);
+  REQUIRE(v.init.size() == 4);
   CHECK(v.init[2].var == 2);  // ez
   CHECK(v.init[2].range == ir::Range{0.2, 0.5});
+  CHECK(r.program->variables.at(5).name == "retries");  // the Retry node's counter
+  CHECK(v.init[3].var == 5);
+  CHECK(v.init[3].range == ir::Range{0.0, 0.0});
   CHECK(*v.horizon_s == 30.0);
   REQUIRE(v.safe.size() == 1);
   CHECK(v.safe[0].label == "never pull before the grip");
