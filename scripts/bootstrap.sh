@@ -14,6 +14,7 @@ packages=(
   python3-dev pybind11-dev python3-numpy python3-scipy python3-matplotlib
   chromium libjs-d3 libjs-vega gcovr
   dpkg-dev file
+  libgsl-dev libglpk-dev bison flex   # bench/reach/flowstar.sh builds Flow* with them
 )
 missing=()
 for p in "${packages[@]}"; do
