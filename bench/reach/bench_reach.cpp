@@ -134,7 +134,7 @@ int main(int argc, char** argv) {
   const std::vector<Model> models = {{"ball", ball(), 0.0005},
                                      {"vanderpol", vanderpol(), 0.005},
                                      {"girard5", girard5(), 0.01},
-                                     {"linear20", linear20(), 0.01}};
+                                     {"linear20", linear20(), 0.005}};
   std::map<std::string, Row> fs;
   if (argc > 1) fs = run_flowstar(argv[1], argc > 2 ? argv[2] : "/tmp/mmca-flowstar");
   std::printf("%-10s | %9s %8s %11s %-8s | %9s %8s %11s %-10s | %7s\n", "model", "mmca s",
