@@ -293,8 +293,9 @@ void decide_reach(Context& c, const Box& init, ReachResult& r) {
     if (proved) {
       pr.verdict = Verdict::Reached;
       pr.time = ex.latest();
+      // an upper bound: rounded up to 0.1 ms
       pr.reason = "every flowpipe outside " + c.p.node_name(rp.node) +
-                  " ends in a must-jump by t = " + seconds_text(ex.latest());
+                  " ends in a must-jump by t = " + seconds_text(std::ceil(ex.latest() * 1e4) / 1e4);
     } else if (auto cex = find_unreached(c, init, rp.node, rp.within_s)) {
       pr.verdict = Verdict::Unreached;
       pr.reason =
