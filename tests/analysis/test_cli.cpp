@@ -129,7 +129,7 @@ TEST_CASE("mmca verify --format json lists findings with the documented keys", "
   CHECK(x + y <= 4.0);  // the witness satisfies both guards (by hand)
   CHECK(x - y >= 1.0);
   CHECK(f["location"]["line"] == 15);  // the TRANSITION[Left] line
-  CHECK(j["passes"].size() == 3);  // discrete, guards, reach
+  CHECK(j["passes"].size() == 3);      // discrete, guards, reach
 }
 
 TEST_CASE("mmca verify --format sarif prints a valid SARIF 2.1.0 log", "[cli][sarif]") {
@@ -165,7 +165,7 @@ TEST_CASE("mmca verify --junit writes a testcase per pass and per property", "[c
   CHECK(s.find("name=\"SAFE &quot;never pull before the grip&quot;: NOT (Pull AND g &lt; 1)\"") !=
         std::string::npos);
   CHECK(s.find("name=\"reach\"") != std::string::npos);
-  CHECK(s.find("passed (reach): ") != std::string::npos);  // REACH End WITHIN 30 s
+  CHECK(s.find("passed (reach): ") != std::string::npos);                  // REACH End WITHIN 30 s
   CHECK(s.find("<skipped message=\"not checked: ") != std::string::npos);  // SWEEP
   CHECK(s.find("tests=\"7\"") != std::string::npos);  // compile + 3 passes + 3 properties
   CHECK(s.find("failures=\"0\"") != std::string::npos);

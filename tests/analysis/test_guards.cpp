@@ -249,8 +249,8 @@ TEST_CASE("the door sample has exactly one finding", "[guards][door]") {
   REQUIRE(r.findings.size() == 1);
   CHECK(r.findings[0].kind == FindingKind::Zeno);
   REQUIRE(r.properties.size() == 3);
-  CHECK(r.properties[0].status == PropertyStatus::Passed);      // never pull before the grip
-  CHECK(r.properties[1].status == PropertyStatus::Passed);      // REACH End WITHIN 30 s
+  CHECK(r.properties[0].status == PropertyStatus::Passed);  // never pull before the grip
+  CHECK(r.properties[1].status == PropertyStatus::Passed);  // REACH End WITHIN 30 s
   CHECK(r.properties[1].decided_by == "reach");
   CHECK(r.properties[2].status == PropertyStatus::NotChecked);  // SWEEP
   CHECK_FALSE(gate_fails(r));
