@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <random>
 #include <stdexcept>
 
@@ -245,8 +246,8 @@ void decide_safe(const Context& c, const Box& init, Explorer& ex, ReachResult& r
       pr.counterexample = std::move(cex);
     } else {
       int budget = c.s.max_splits;
-      if (r.complete && c.s.max_splits > 0 &&
-          prove_by_splitting(c, init, static_cast<int>(i), budget)) {
+      // (also when the whole box was cut short: a part's flowpipe grows less)
+      if (c.s.max_splits > 0 && prove_by_splitting(c, init, static_cast<int>(i), budget)) {
         pr.verdict = Verdict::Safe;
         pr.reason = "the reach sets of " + std::to_string(c.s.max_splits - budget) +
                     " parts of the initial set lie inside it" + scope;
@@ -283,6 +284,7 @@ void decide_reach(Context& c, const Box& init, ReachResult& r) {
     Frame f = c.frame;
     f.horizon = rp.within_s;
     f.sink = rp.node;
+    f.widen = false;  // the hull forgets how often a loop ran: unroll each entry (time bounds)
     Explorer ex(c.p, c.s, c.dyn, f, scratch);
     ex.run(start_set(c, init));
     const bool proved = scratch.complete && ex.all_must() && !ex.fixpoint() && !ex.horizon_cut() &&
@@ -291,8 +293,9 @@ void decide_reach(Context& c, const Box& init, ReachResult& r) {
     if (proved) {
       pr.verdict = Verdict::Reached;
       pr.time = ex.latest();
+      // an upper bound: rounded up to 0.1 ms
       pr.reason = "every flowpipe outside " + c.p.node_name(rp.node) +
-                  " ends in a must-jump by t = " + seconds_text(ex.latest());
+                  " ends in a must-jump by t = " + seconds_text(std::ceil(ex.latest() * 1e4) / 1e4);
     } else if (auto cex = find_unreached(c, init, rp.node, rp.within_s)) {
       pr.verdict = Verdict::Unreached;
       pr.reason =
@@ -345,20 +348,29 @@ ReachResult analyze(const ir::Program& program, const ReachSettings& settings, b
       }
     }
   const Box init = initial_box(program);
-  ReachResult r;
   const Eigen::Index dim = static_cast<Eigen::Index>(program.variables.size()) + 2;
-  r.nodes.resize(program.nodes.size(), NodeBounds{Box::empty(dim), 0, 0});
-  r.bounds = Box::empty(dim);
-  r.horizon_s = f.horizon;
-  r.step_s = f.step;
-  r.rate_hz = rate;
   Context c{program, settings, dyn, f};
-  Explorer ex(program, settings, dyn, f, r);
-  ex.keep_segments(keep_segments);
-  ex.safe() = safe_checks(program, dyn);
-  ex.run(start_set(c, init));
+  // First every entry explored as it is (a loop that a counter bounds unrolls exactly); when a
+  // branch runs into the jump bound, again with widening (re-entered nodes explore the hull of
+  // their entries, so a loop closes by containment).
+  ReachResult r;
+  std::optional<Explorer> ex;
+  for (const bool widen : {false, true}) {
+    r = ReachResult{};
+    r.nodes.resize(program.nodes.size(), NodeBounds{Box::empty(dim), 0, 0});
+    r.bounds = Box::empty(dim);
+    r.horizon_s = f.horizon;
+    r.step_s = f.step;
+    r.rate_hz = rate;
+    c.frame.widen = widen;
+    ex.emplace(program, settings, dyn, c.frame, r);
+    ex->keep_segments(keep_segments);
+    ex->safe() = safe_checks(program, dyn);
+    ex->run(start_set(c, init));
+    if (r.complete || !ex->jump_bound_hit()) break;
+  }
   if (program.verify) {
-    decide_safe(c, init, ex, r);
+    decide_safe(c, init, *ex, r);
     decide_reach(c, init, r);
   }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
