@@ -54,14 +54,16 @@ double seconds_of(const std::string& cmd) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int repeats = argc > 1 ? std::atoi(argv[1]) : 200;
+  const int repeats = argc > 1 ? std::max(1, std::atoi(argv[1])) : 200;
+  // --sim-only: mmca's per-simulation loop alone (for a profiler), no scipy, no sweeps.
+  const bool sim_only = argc > 2 && std::string(argv[2]) == "--sim-only";
   const std::string src = MMCA_SOURCE_DIR;
   const std::vector<Model> models = {
       {"ball", "/examples/simulation/bouncing_ball.mmca", simulation::Method::Adams, {{"h", 1.0}}},
       {"door", "/examples/door_opening/door_verified.mmca", simulation::Method::Adams, {}},
       {"robertson", "/bench/sweep/robertson.mmca", simulation::Method::Bdf, {}},
   };
-  const std::string py =
+  const std::string py = sim_only ? std::string("{}") :
       run_capture("/usr/bin/python3 " + src + "/bench/sweep/scipy_models.py " + num(kRtol) + " " +
                   num(kAtol) + " " + std::to_string(std::max(3, repeats / 20)));
   nlohmann::json ref = nlohmann::json::object();
@@ -107,6 +109,7 @@ int main(int argc, char** argv) {
                 dx, dt);
   }
 
+  if (sim_only) return 0;
   // Sweep throughput: the oscillator's 560-run grid (SWEEP lines and INIT range).
   const std::string sweep = std::string(MMCA_EXE) + " sweep " + src +
                             "/examples/simulation/oscillator.mmca -q -o /dev/null > /dev/null";

@@ -38,6 +38,10 @@ struct SimState {
   SimState(const SimState&) = delete;
   SimState& operator=(const SimState&) = delete;
 
+  void load();        // the compiled expressions of the program (as it is now)
+  void init_roots();  // CVodeRootInit for nroots witnesses, with their directions
+  void reload();      // load() again, keeping the CVODE objects
+
   // CVODE callbacks: no allocation.
   int rhs(const double* x, double* dx) noexcept;
   int roots(const double* x, double* g) noexcept;

@@ -80,9 +80,15 @@ void err_fn(int code, const char* /*module*/, const char* function, char* msg, v
   std::snprintf(s->last_error, sizeof s->last_error, "%s: %s", function, msg);
 }
 
-SimState::SimState(const ir::Program& p, const Options& o) : program(p), options(o) {
+// The compiled expressions of every node (flows, resets, guard witnesses and their rates,
+// invariant conjuncts) and of the monitors; the number of root functions they need.
+void SimState::load() {
+  const ir::Program& p = program;
   nvars = static_cast<int>(p.variables.size());
   const int n = std::max(1, nvars);
+  nodes.clear();
+  monitors.clear();
+  max_events = max_inv = 0;
   for (const auto& pn : p.nodes) {
     NodeData d;
     d.u = held_inputs(pn);
@@ -117,12 +123,16 @@ SimState::SimState(const ir::Program& p, const Options& o) : program(p), options
     max_inv = std::max(max_inv, static_cast<int>(d.inv.size()));
     nodes.push_back(std::move(d));
   }
-  for (const auto& m : o.monitors) monitors.emplace_back(witness(m));
+  for (const auto& m : options.monitors) monitors.emplace_back(witness(m));
   nroots = max_events + max_inv + static_cast<int>(monitors.size());
   rootsfound.assign(static_cast<std::size_t>(std::max(1, nroots)), 0);
   scratch.assign(static_cast<std::size_t>(n), 0.0);
   reset_values.assign(static_cast<std::size_t>(n), 0.0);
+}
 
+SimState::SimState(const ir::Program& p, const Options& o) : program(p), options(o) {
+  load();
+  const int n = std::max(1, nvars);
   check(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
   y = N_VNew_Serial(n, ctx);
   ytmp = N_VNew_Serial(n, ctx);
@@ -146,13 +156,25 @@ SimState::SimState(const ir::Program& p, const Options& o) : program(p), options
     if (nls == nullptr) throw std::runtime_error("CVODE: SUNNonlinSol_FixedPoint failed");
     check(CVodeSetNonlinearSolver(mem, nls), "CVodeSetNonlinearSolver");
   }
-  if (nroots > 0) {
-    check(CVodeRootInit(mem, nroots, root_fn), "CVodeRootInit");
-    std::vector<int> dir(static_cast<std::size_t>(nroots), -1);
-    for (int k = 0; k < max_events; ++k) dir[static_cast<std::size_t>(k)] = 1;  // guard rises
-    check(CVodeSetRootDirection(mem, dir.data()), "CVodeSetRootDirection");
-    check(CVodeSetNoInactiveRootWarn(mem), "CVodeSetNoInactiveRootWarn");
-  }
+  init_roots();
+}
+
+// Guard witnesses rise into their guard; invariant conjuncts and monitors fall out of theirs.
+void SimState::init_roots() {
+  check(CVodeRootInit(mem, nroots, nroots > 0 ? root_fn : nullptr), "CVodeRootInit");
+  if (nroots == 0) return;
+  std::vector<int> dir(static_cast<std::size_t>(nroots), -1);
+  for (int k = 0; k < max_events; ++k) dir[static_cast<std::size_t>(k)] = 1;
+  check(CVodeSetRootDirection(mem, dir.data()), "CVodeSetRootDirection");
+  check(CVodeSetNoInactiveRootWarn(mem), "CVodeSetNoInactiveRootWarn");
+}
+
+void SimState::reload() {
+  const int old_vars = nvars, old_roots = nroots;
+  load();
+  if (nvars != old_vars)
+    throw std::invalid_argument("Simulator::reload: the program's variables changed");
+  if (nroots != old_roots) init_roots();
 }
 
 SimState::~SimState() {
@@ -270,5 +292,9 @@ Simulator::Simulator(const ir::Program& program, Options options)
 }
 
 Simulator::~Simulator() = default;
+
+void Simulator::reload() {
+  impl_->reload();
+}
 
 }  // namespace mmca::simulation

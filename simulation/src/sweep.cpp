@@ -2,12 +2,9 @@
 #include "mmca/simulation/sweep.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <limits>
-#include <mutex>
 #include <stdexcept>
-#include <thread>
 
 #include "mmca/simulation/report.hpp"
 #include "mmca/simulation/setup.hpp"
@@ -61,13 +58,18 @@ double metric(const Result& r, const std::string& kind, int var) {
 }
 }  // namespace
 
+// A thread's own copy of the program (its parameter slots rebound per run) and its Simulator,
+// created once: a run costs a rebind and a reload of the compiled expressions, no new CVODE
+// memory.
+struct SweepRunner::Worker {
+  std::unique_ptr<ir::Program> program;  // the Simulator refers to it: a stable address
+  std::unique_ptr<Simulator> sim;
+  std::vector<double> x0;
+};
+
 SweepRunner::SweepRunner(std::string spec, compiler::Options compile_options,
                          const ir::Program& program, std::vector<Axis> axes, SweepOptions options)
-    : spec_(std::move(spec)),
-      compile_options_(std::move(compile_options)),
-      program_(program),
-      axes_(std::move(axes)),
-      options_(std::move(options)) {
+    : program_(program), axes_(std::move(axes)), options_(std::move(options)) {
   auto [monitors, labels] = safe_monitors(program_);
   options_.sim.monitors = std::move(monitors);
   safe_labels_ = std::move(labels);
@@ -76,7 +78,6 @@ SweepRunner::SweepRunner(std::string spec, compiler::Options compile_options,
     options_.sim.horizon_s =
         program_.verify && program_.verify->horizon_s ? *program_.verify->horizon_s : 10.0;
   options_.sim.trace_dt_s = *options_.sim.horizon_s * options_.window_fraction / 50.0;
-  for (const auto& a : axes_) has_param_axis_ = has_param_axis_ || a.var < 0;
   for (const auto& m : options_.metrics) {
     const auto c = m.find(':');
     const std::string kind = c == std::string::npos ? "" : m.substr(0, c);
@@ -85,33 +86,59 @@ SweepRunner::SweepRunner(std::string spec, compiler::Options compile_options,
       throw std::invalid_argument("--metric '" + m + "': expected max:VAR, min:VAR or final:VAR");
   }
   if (options_.jobs < 1) throw std::invalid_argument("--jobs must be >= 1");
+  // Parameter axes: one more compile, with each swept parameter a slot at its low value.
+  for (const auto& a : axes_) {
+    if (a.var >= 0) continue;
+    compiler::ParamOverride o = check_param(program_, a.name, a.lo);
+    o.slot = true;
+    compile_options.param_overrides.push_back(std::move(o));
+  }
+  if (compile_options.param_overrides.empty()) return;
+  slotted_ =
+      std::make_unique<compiler::CompileResult>(compiler::compile_file(spec, compile_options));
+  if (!slotted_->program) throw std::runtime_error("the spec no longer compiles: " + spec);
+  const ir::Program& sp = *slotted_->program;
+  for (std::size_t a = 0; a < axes_.size(); ++a) {
+    if (axes_[a].var >= 0) continue;
+    const auto n = static_cast<std::size_t>(*sp.find_node(axes_[a].node));
+    const auto& params = sp.nodes[n].params;
+    const auto it = std::find_if(params.begin(), params.end(),
+                                 [&](const ir::ParamValue& v) { return v.name == axes_[a].param; });
+    if (it == params.end())
+      throw std::runtime_error("no parameter " + axes_[a].name + " in the compiled spec");
+    bindings_.push_back({a, n, static_cast<std::size_t>(it - params.begin())});
+  }
+}
+
+SweepRunner::~SweepRunner() = default;
+
+const ir::Program& SweepRunner::base_program() const {
+  return slotted_ ? *slotted_->program : program_;
+}
+
+void SweepRunner::instantiate(const std::vector<double>& point, ir::Program& program,
+                              std::vector<double>& x0) const {
+  for (const auto& b : bindings_) {
+    check_param(program, axes_[b.axis].name, point[b.axis]);  // INT and BOOL values
+    compiler::rebind_param(program.nodes[b.node], b.param, point[b.axis]);
+  }
+  x0 = initial_state(program);
+  for (std::size_t a = 0; a < axes_.size(); ++a)
+    if (axes_[a].var >= 0) x0[static_cast<std::size_t>(axes_[a].var)] = point[a];
 }
 
 nlohmann::json SweepRunner::run_one(std::size_t index, const std::vector<double>& point,
-                                    Simulator* cached) const {
+                                    Worker& w) const {
   nlohmann::json rec;
   rec["index"] = index;
   nlohmann::json pt = nlohmann::json::object();
   for (std::size_t a = 0; a < axes_.size(); ++a) pt[axes_[a].name] = point[a];
   rec["point"] = pt;
-  std::vector<std::pair<std::string, double>> params;
-  for (std::size_t a = 0; a < axes_.size(); ++a)
-    if (axes_[a].var < 0) params.emplace_back(axes_[a].name, point[a]);
-  compiler::CompileResult compiled;
-  const ir::Program* p = &program_;
-  std::unique_ptr<Simulator> own;
-  Simulator* sim = cached;
-  if (has_param_axis_) {
-    compiled = compile_with_params(spec_, compile_options_, params);
-    if (!compiled.program) throw std::runtime_error("the spec no longer compiles: " + spec_);
-    p = &*compiled.program;
-    own = std::make_unique<Simulator>(*p, options_.sim);
-    sim = own.get();
-  }
-  std::vector<double> x0 = initial_state(*p);
-  for (std::size_t a = 0; a < axes_.size(); ++a)
-    if (axes_[a].var >= 0) x0[static_cast<std::size_t>(axes_[a].var)] = point[a];
-  const Result r = sim->run(x0);
+  instantiate(point, *w.program, w.x0);
+  if (!bindings_.empty()) w.sim->reload();
+  const ir::Program* p = w.program.get();
+  Simulator* sim = w.sim.get();
+  const Result r = sim->run(w.x0);
   std::string cls;
   switch (r.outcome) {
     case Outcome::End:
@@ -178,34 +205,16 @@ nlohmann::json SweepRunner::run(const std::vector<std::vector<double>>& points, 
   for (std::size_t i = 0; i < points.size(); ++i)
     if (static_cast<int>(i % static_cast<std::size_t>(ranks)) == rank) mine.push_back(i);
   std::vector<nlohmann::json> records(mine.size());
-  std::atomic<std::size_t> next{0};
-  std::atomic<std::size_t> done{0};
-  std::mutex progress_mutex;
-  std::vector<std::string> errors(mine.size());
-  auto worker = [&] {
-    std::unique_ptr<Simulator> cached;
-    if (!has_param_axis_) cached = std::make_unique<Simulator>(program_, options_.sim);
-    for (std::size_t k; (k = next.fetch_add(1)) < mine.size();) {
-      try {
-        records[k] = run_one(mine[k], points[mine[k]], cached.get());
-      } catch (const std::exception& e) {
-        errors[k] = e.what();
-      }
-      const std::size_t d = done.fetch_add(1) + 1;
-      if (options_.progress) {
-        std::lock_guard<std::mutex> lock(progress_mutex);
-        options_.progress(d, mine.size());
-      }
-    }
-  };
-  const auto jobs = std::min<std::size_t>(static_cast<std::size_t>(options_.jobs),
-                                          std::max<std::size_t>(1, mine.size()));
-  std::vector<std::thread> pool;
-  for (std::size_t j = 1; j < jobs; ++j) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
-  for (const auto& e : errors)
-    if (!e.empty()) throw std::runtime_error(e);
+  parallel_for<Worker>(
+      mine.size(), options_.jobs,
+      [this] {
+        Worker w;
+        w.program = std::make_unique<ir::Program>(base_program());
+        w.sim = std::make_unique<Simulator>(*w.program, options_.sim);
+        return w;
+      },
+      [&](Worker& w, std::size_t k) { records[k] = run_one(mine[k], points[mine[k]], w); },
+      options_.progress);
   nlohmann::json out = nlohmann::json::array();
   for (auto& r : records) out.push_back(std::move(r));
   return out;

@@ -4,6 +4,7 @@ mmca_add_test_suite(simulation_tests
     test_events.cpp
     test_cli.cpp
     test_sweep.cpp
+    test_rebind.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/../runtime/alloc_counter.cpp
   LIBS mmca::simulation mmca::compiler)
 target_include_directories(simulation_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

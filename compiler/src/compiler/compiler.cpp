@@ -14,6 +14,31 @@ bool CompileResult::has_errors() const {
   return dsl::has_errors(diagnostics);
 }
 
+namespace {
+int rebind(ir::Expr& e, int param, double value) {
+  int n = 0;
+  if (e.op == ir::Op::Const && e.index == param) {
+    e.value = value;
+    return 1;
+  }
+  for (auto& a : e.args) n += rebind(a, param, value);
+  return n;
+}
+}  // namespace
+
+int rebind_param(ir::Node& node, std::size_t param, double value) {
+  if (param >= node.params.size()) return 0;
+  node.params[param].number = value;
+  const int p = static_cast<int>(param);
+  int n = 0;
+  for (auto& f : node.flows) n += rebind(f.rhs, p, value);
+  for (auto& r : node.entry) n += rebind(r.value, p, value);
+  if (node.invariant) n += rebind(*node.invariant, p, value);
+  for (auto& ev : node.events)
+    if (ev.guard) n += rebind(*ev.guard, p, value);
+  return n;
+}
+
 namespace detail {
 
 namespace fs = std::filesystem;

@@ -104,8 +104,9 @@ bool require_predicate(const Typed& t, const ast::Expr& where, const std::string
 
 /// Replaces parameter placeholders by constants (SI), maps type-local variable indices to
 /// program indices, and folds constant subtrees.
+/// `slots` (empty, or one flag per parameter): parameters kept as slots (ParamOverride::slot).
 ir::Expr instantiate(const ir::Expr& tmpl, const std::vector<double>& param_si,
-                     const std::vector<int>& var_map);
+                     const std::vector<int>& var_map, const std::vector<char>& slots = {});
 /// Folds constant subtrees of `e` in place (never placeholders; never to a non-finite value).
 void fold_constants(ir::Expr& e);
 

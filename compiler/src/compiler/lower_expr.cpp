@@ -521,7 +521,7 @@ void fold_constants(ir::Expr& e) {
 }
 
 ir::Expr instantiate(const ir::Expr& tmpl, const std::vector<double>& param_si,
-                     const std::vector<int>& var_map) {
+                     const std::vector<int>& var_map, const std::vector<char>& slots) {
   ir::Expr e;
   e.op = tmpl.op;
   e.value = tmpl.value;
@@ -530,14 +530,15 @@ ir::Expr instantiate(const ir::Expr& tmpl, const std::vector<double>& param_si,
   e.dim = tmpl.dim;
   e.loc = tmpl.loc;
   if (is_placeholder(tmpl)) {
-    e.value = param_si[static_cast<std::size_t>(tmpl.index)];
-    e.index = -1;
+    const auto i = static_cast<std::size_t>(tmpl.index);
+    e.value = param_si[i];
+    if (i >= slots.size() || slots[i] == 0) e.index = -1;  // a slot keeps its index: not folded
     return e;
   }
   if (tmpl.op == Op::Var) e.index = var_map[static_cast<std::size_t>(tmpl.index)];
   if (!tmpl.args.empty()) {
     e.args.reserve(tmpl.args.size());
-    for (const auto& a : tmpl.args) e.args.push_back(instantiate(a, param_si, var_map));
+    for (const auto& a : tmpl.args) e.args.push_back(instantiate(a, param_si, var_map, slots));
     fold_node(e);
   }
   return e;

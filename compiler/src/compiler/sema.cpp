@@ -872,6 +872,8 @@ class Analyzer {
     }
     auto& param_si = scratch_param_si_;
     param_si.assign(type->params.size(), 0.0);
+    auto& slots = scratch_slots_;
+    slots.assign(type->params.size(), 0);
     if (!check_only_) out.params.reserve(type->params.size());
     bool params_ok = true;
     for (std::size_t i = 0; i < type->params.size(); ++i) {
@@ -907,6 +909,7 @@ class Analyzer {
         if (o.node == out.name && o.param == p.ir.name && v->kind != ir::ParamKind::Symbol) {
           v->number = o.value;
           v->numbers.clear();
+          slots[i] = o.slot ? 1 : 0;
         }
       }
       param_si[i] = v->number;
@@ -935,17 +938,18 @@ class Analyzer {
     out.flows.reserve(type->flows.size());
     for (const auto& f : type->flows)
       out.flows.push_back({type->var_map[static_cast<std::size_t>(f.var)],
-                           instantiate(f.tmpl, param_si, type->var_map), f.loc});
+                           instantiate(f.tmpl, param_si, type->var_map, slots), f.loc});
     for (const auto& f : type->entries)
       out.entry.push_back({type->var_map[static_cast<std::size_t>(f.var)],
-                           instantiate(f.tmpl, param_si, type->var_map), f.loc});
-    if (type->invariant) out.invariant = instantiate(*type->invariant, param_si, type->var_map);
+                           instantiate(f.tmpl, param_si, type->var_map, slots), f.loc});
+    if (type->invariant)
+      out.invariant = instantiate(*type->invariant, param_si, type->var_map, slots);
     out.events.reserve(type->events.size());
     for (const auto& e : type->events) {
       ir::Event ev;
       ev.name = str(e.name);
       ev.loc = e.loc;
-      if (e.guard) ev.guard = instantiate(*e.guard, param_si, type->var_map);
+      if (e.guard) ev.guard = instantiate(*e.guard, param_si, type->var_map, slots);
       out.events.push_back(std::move(ev));
     }
     return out;
@@ -1260,6 +1264,7 @@ class Analyzer {
   std::unordered_map<std::string_view, int> var_index_;
   std::vector<const ast::ParamAssign*> scratch_given_;
   std::vector<double> scratch_param_si_;
+  std::vector<char> scratch_slots_;
   std::vector<char> scratch_mapped_;
 };
 

@@ -19,6 +19,11 @@ struct ParamOverride {
   std::string node;
   std::string param;
   double value = 0.0;
+  /// Keep the parameter a slot of the model expressions instead of folding it: every use is a
+  /// Const leaf whose `index` is the parameter's position in Node::params (holding `value`),
+  /// never folded into its neighbours, so rebind_param() can give the program another value
+  /// without compiling again (a sweep over the parameter compiles once).
+  bool slot = false;
 };
 
 struct Options {
@@ -53,6 +58,13 @@ struct CompileResult {
 /// Found at run time from /proc/self/exe, so an installed binary holds no build-tree path.
 /// Empty when the executable's path cannot be read.
 std::string default_robot_lib_dir();
+
+/// Sets parameter `param` (index into node.params) of a node compiled with it as a slot
+/// (ParamOverride::slot) to `value` (SI): node.params and every slot of it in the node's flows,
+/// entry resets, invariant and guards. The result is the program a compile with that value
+/// would give, except that constant subtrees holding the slot stay unfolded (they evaluate to
+/// the same numbers). Returns the number of slots set (0 when the model does not read it).
+int rebind_param(ir::Node& node, std::size_t param, double value);
 
 /// Compiles the spec at `path`. Never throws for bad user input: problems are diagnostics.
 CompileResult compile_file(const std::string& path, const Options& options = {});

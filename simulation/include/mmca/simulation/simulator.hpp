@@ -133,6 +133,11 @@ class Simulator {
   /// Simulates from x0 (one value per program variable) in the initial node at t = 0.
   Result run(std::span<const double> x0);
 
+  /// Reads the program's expressions again after the caller changed values in it (a sweep
+  /// gives a parameter a new value with compiler::rebind_param), keeping the CVODE objects: no
+  /// new solver memory, linear solver or context per run. The variables must stay the same.
+  void reload();
+
   const ir::Program& program() const { return program_; }
   const Options& options() const { return options_; }
 

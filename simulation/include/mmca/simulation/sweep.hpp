@@ -3,7 +3,7 @@
 //
 //   auto axes = spec_axes(program, 5);                // SWEEP lines and INIT ranges
 //   auto points = sample(axes, Sampling::Sobol, 64);  // deterministic
-//   SweepRunner runner(spec_path, compiler_options, program, axes, options);
+//   SweepRunner runner(spec_path, compiler_options, program, axes, options);  // compiles once
 //   nlohmann::json runs = runner.run(points, 0, 1);   // every run (this rank's share)
 //   nlohmann::json doc = sweep_document(...);         // runs + summary
 //
@@ -11,9 +11,14 @@
 // number of threads or ranks: runs are computed independently and kept in point order.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
+#include <exception>
 #include <functional>
+#include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -68,33 +73,56 @@ struct SweepOptions {
 inline const char* const kClasses[] = {"converged", "settled", "oscillating",         "drifting",
                                        "diverged",  "zeno",    "invariant_violation", "error"};
 
+/// Runs task(state, k) for every k in [0, n) on `jobs` threads (the calling thread is one);
+/// each thread makes its own state once with make_state() (a Simulator, a robot session) and
+/// reuses it for its tasks. progress(done, n) is called from one thread at a time. The first
+/// exception a task throws is rethrown after every thread stopped.
+template <typename State>
+void parallel_for(std::size_t n, int jobs, const std::function<State()>& make_state,
+                  const std::function<void(State&, std::size_t)>& task,
+                  const std::function<void(std::size_t, std::size_t)>& progress = {});
+
 class SweepRunner {
  public:
-  /// `program` is the spec compiled without overrides (the base for variable-only sweeps and the
-  /// IR the axes were checked against). Parameter axes recompile `spec` per run.
+  /// `program` is the spec compiled without overrides (the IR the axes were checked against).
+  /// With parameter axes the spec is compiled once more, with those parameters as slots
+  /// (compiler::ParamOverride::slot); each run binds its values on a copy of that IR
+  /// (compiler::rebind_param): no compile per run.
   SweepRunner(std::string spec, compiler::Options compile_options, const ir::Program& program,
               std::vector<Axis> axes, SweepOptions options);
+  ~SweepRunner();
 
   /// Runs the points with index ≡ rank (mod ranks), on options.jobs threads; returns their
   /// records (objects with "index") in index order.
   nlohmann::json run(const std::vector<std::vector<double>>& points, int rank = 0,
                      int ranks = 1) const;
 
-  /// One run's record: index, point, result, class, t_end, switches, safe margins, reach
-  /// times, metrics, message.
-  nlohmann::json run_one(std::size_t index, const std::vector<double>& point,
-                         Simulator* cached) const;
+  /// The program and the initial state of one point: the parameter axes bound in the IR, the
+  /// variable axes set in the initial state. Throws std::invalid_argument for a value its
+  /// parameter does not take (an INT parameter at a fraction).
+  void instantiate(const std::vector<double>& point, ir::Program& program,
+                   std::vector<double>& x0) const;
+  /// The program the runs bind their parameters in (the one given, without parameter axes).
+  const ir::Program& base_program() const;
+  /// The simulator options every run uses (SAFE monitors, dense trace, horizon filled in).
+  const Options& sim_options() const { return options_.sim; }
+  const std::vector<std::string>& safe_labels() const { return safe_labels_; }
 
   const std::vector<Axis>& axes() const { return axes_; }
 
  private:
-  std::string spec_;
-  compiler::Options compile_options_;
+  struct Worker;
+  nlohmann::json run_one(std::size_t index, const std::vector<double>& point, Worker& w) const;
+
   const ir::Program& program_;
   std::vector<Axis> axes_;
   SweepOptions options_;
   std::vector<std::string> safe_labels_;
-  bool has_param_axis_ = false;
+  std::unique_ptr<compiler::CompileResult> slotted_;  // with parameter axes
+  struct Binding {
+    std::size_t axis, node, param;
+  };
+  std::vector<Binding> bindings_;  // parameter axes: where their slots are
 };
 
 /// The summary of the runs: counts per class, the class boundary (neighbouring points of
@@ -104,5 +132,38 @@ nlohmann::json summarize(const std::vector<Axis>& axes, Sampling method,
                          const nlohmann::json& runs);
 
 const char* sampling_name(Sampling s);
+
+template <typename State>
+void parallel_for(std::size_t n, int jobs, const std::function<State()>& make_state,
+                  const std::function<void(State&, std::size_t)>& task,
+                  const std::function<void(std::size_t, std::size_t)>& progress) {
+  std::atomic<std::size_t> next{0}, done{0};
+  std::mutex mutex;
+  std::exception_ptr error;
+  auto worker = [&] {
+    try {
+      State state = make_state();
+      for (std::size_t k; (k = next.fetch_add(1)) < n;) {
+        task(state, k);
+        const std::size_t d = done.fetch_add(1) + 1;
+        if (progress) {
+          std::lock_guard<std::mutex> lock(mutex);
+          progress(d, n);
+        }
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!error) error = std::current_exception();
+      next = n;  // the others stop after their current task
+    }
+  };
+  const std::size_t threads = std::min<std::size_t>(static_cast<std::size_t>(std::max(1, jobs)),
+                                                    std::max<std::size_t>(1, n));
+  std::vector<std::thread> pool;
+  for (std::size_t j = 1; j < threads; ++j) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+}
 
 }  // namespace mmca::simulation
