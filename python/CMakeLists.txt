@@ -25,7 +25,7 @@ pybind11_add_module(mmca_python MODULE NO_EXTRAS
 set_target_properties(mmca_python PROPERTIES OUTPUT_NAME _mmca LIBRARY_OUTPUT_DIRECTORY
                       ${package_dir} CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_link_libraries(mmca_python PRIVATE mmca_compiler mmca_analysis mmca_robots mmca_runtime
-                                          mmca_sim nlohmann_json::nlohmann_json)
+                                          mmca_sim mmca_simulation nlohmann_json::nlohmann_json)
 
 # The pure-Python part, and where the robot library is relative to the package directory (both
 # relative: neither the build tree's nor the install's package holds an absolute path).

@@ -10,11 +10,12 @@ add_library(mmca_simulation
   src/sampling.cpp
   src/sweep.cpp
   src/summary.cpp
-  src/mpi.cpp)
+  src/mpi.cpp
+  src/verify_pass.cpp)
 add_library(mmca::simulation ALIAS mmca_simulation)
 target_include_directories(mmca_simulation PUBLIC include)
 target_link_libraries(mmca_simulation
-  PUBLIC mmca_ir mmca_compiler
+  PUBLIC mmca_ir mmca_compiler mmca_analysis
   PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunlinsoldense SUNDIALS::sunmatrixdense)
 find_package(Threads REQUIRED)
 target_link_libraries(mmca_simulation PRIVATE Threads::Threads)

@@ -13,5 +13,6 @@ foreach(dep mmca_dsl mmca_ir mmca_compiler mmca_robots mmca_runtime mmca_sim mmc
 endforeach()
 # Shared front-end driver helpers (format option, diagnostics printing) used by several commands;
 # `mmca graph` renders SVG in-process with Graphviz.
-target_sources(mmca PRIVATE src/frontend_options.cpp src/signals.cpp src/run_plots.cpp src/door_plot.cpp)
+target_sources(mmca PRIVATE src/frontend_options.cpp src/signals.cpp src/run_plots.cpp src/door_plot.cpp
+  src/robot_sweep.cpp)
 target_link_libraries(mmca PRIVATE PkgConfig::GVC)

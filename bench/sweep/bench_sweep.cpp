@@ -2,7 +2,8 @@
 //  1. Per simulation: mmca's Simulator (CVODE, one Simulator reused as a sweep does) against
 //     scipy.integrate.solve_ivp with terminal events (bench/sweep/scipy_models.py: the same
 //     models, tolerances rtol 1e-8, atol 1e-10), with the difference of the final states.
-//  2. Sweep throughput (runs/s) of `mmca sweep` over --jobs 1, 2 and mpirun -np 1, 2.
+//  2. Sweep throughput (runs/s) of `mmca sweep` over --jobs 1, 2 and mpirun -np 1, 2: a model
+//     sweep over two parameters (compiled once) and a robot sweep (closed-loop Stay runs).
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -10,6 +11,7 @@
 #include <cstdlib>
 #include <iostream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -63,9 +65,11 @@ int main(int argc, char** argv) {
       {"door", "/examples/door_opening/door_verified.mmca", simulation::Method::Adams, {}},
       {"robertson", "/bench/sweep/robertson.mmca", simulation::Method::Bdf, {}},
   };
-  const std::string py = sim_only ? std::string("{}") :
-      run_capture("/usr/bin/python3 " + src + "/bench/sweep/scipy_models.py " + num(kRtol) + " " +
-                  num(kAtol) + " " + std::to_string(std::max(3, repeats / 20)));
+  const std::string py =
+      sim_only
+          ? std::string("{}")
+          : run_capture("/usr/bin/python3 " + src + "/bench/sweep/scipy_models.py " + num(kRtol) +
+                        " " + num(kAtol) + " " + std::to_string(std::max(3, repeats / 20)));
   nlohmann::json ref = nlohmann::json::object();
   try {
     ref = nlohmann::json::parse(py);
@@ -110,25 +114,32 @@ int main(int argc, char** argv) {
   }
 
   if (sim_only) return 0;
-  // Sweep throughput: the oscillator's 560-run grid (SWEEP lines and INIT range).
-  const std::string sweep = std::string(MMCA_EXE) + " sweep " + src +
-                            "/examples/simulation/oscillator.mmca -q -o /dev/null > /dev/null";
-  const double runs = 560;
-  std::printf("\nsweep throughput, %s (560 runs, one compile per run: parameter axes)\n",
-              "examples/simulation/oscillator.mmca");
-  std::printf("%-22s %10s %10s %8s\n", "configuration", "seconds", "runs/s", "scaling");
-  double base = 0;
-  for (int j : {1, 2}) {
-    const double s = seconds_of(sweep + " --jobs " + std::to_string(j));
-    if (j == 1) base = s;
-    std::printf("--jobs %-15d %10.2f %10.1f %7.2fx\n", j, s, runs / s, base / s);
-  }
+  // Sweep throughput: the oscillator over a 50 x 40 grid of its two parameters (compiled once,
+  // the values rebound on the IR per run), and a robot sweep of 4 closed-loop Stay runs.
+  const std::string osc = std::string(MMCA_EXE) + " sweep " + src +
+                          "/examples/simulation/oscillator.mmca --axis Swing.C=-0.3:1:50 "
+                          "--axis Swing.K=0.5:4:40 -q -o /dev/null > /dev/null";
+  const std::string robot = std::string(MMCA_EXE) + " sweep " + src +
+                            "/examples/stay/stay.mmca --axis run.odometry_delay=0:0.3:2 "
+                            "--axis run.estimator=none,kalman -q -o /dev/null > /dev/null";
   const char* mpi_env =
       "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np ";
-  if (std::system("command -v mpirun >/dev/null 2>&1") == 0) {
-    for (int n : {1, 2}) {
-      const double s = seconds_of(std::string(mpi_env) + std::to_string(n) + " " + sweep);
-      std::printf("mpirun -np %-11d %10.2f %10.1f %7.2fx\n", n, s, runs / s, base / s);
+  const bool mpi = std::system("command -v mpirun >/dev/null 2>&1") == 0;
+  std::printf("\nsweep throughput (wall clock of the whole command, process start included)\n");
+  std::printf("%-44s %-16s %9s %9s %8s\n", "sweep", "configuration", "seconds", "runs/s",
+              "scaling");
+  for (const auto& [name, cmd, runs] :
+       {std::tuple{"oscillator.mmca, 2000 runs (C x K)", osc, 2000.0},
+        std::tuple{"stay.mmca, 4 robot runs (delay x estimator)", robot, 4.0}}) {
+    double base = 0;
+    for (int j : {1, 2}) {
+      const double s = seconds_of(cmd + " --jobs " + std::to_string(j));
+      if (j == 1) base = s;
+      std::printf("%-44s --jobs %-9d %9.2f %9.1f %7.2fx\n", name, j, s, runs / s, base / s);
+    }
+    for (int n : mpi ? std::vector<int>{1, 2} : std::vector<int>{}) {
+      const double s = seconds_of(std::string(mpi_env) + std::to_string(n) + " " + cmd);
+      std::printf("%-44s mpirun -np %-5d %9.2f %9.1f %7.2fx\n", name, n, s, runs / s, base / s);
     }
   }
   return 0;

@@ -5,11 +5,13 @@
 #include <pybind11/pybind11.h>
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "mmca/compiler/compiler.hpp"
 #include "mmca/dsl/diagnostics.hpp"
 #include "mmca/dsl/source_manager.hpp"
 #include "mmca/ir/ir.hpp"
@@ -47,6 +49,9 @@ struct Program {
   std::shared_ptr<dsl::SourceManager> sources;
   std::vector<Diagnostic> diagnostics;
   std::string name;  // the spec's file name, or the name given to in-memory text
+  /// Compiled from the file `name` with these options: verify simulates its SWEEP as
+  /// `mmca verify` does (the sweep compiles the spec once more, with parameter slots).
+  std::optional<compiler::Options> spec_options;
 };
 
 void bind_diagnostics(py::module_& m);

@@ -7,6 +7,7 @@
 #include "mmca/analysis/verify.hpp"
 #include "mmca/compiler/compiler.hpp"
 #include "mmca/ir/ir_json.hpp"
+#include "mmca/simulation/verify_pass.hpp"
 
 namespace mmca::python {
 namespace {
@@ -81,6 +82,7 @@ py::tuple compile(const std::string& name, const std::optional<std::string>& tex
   p.sources = std::move(sources);
   p.diagnostics = diagnostics;
   p.name = name;
+  if (!text) p.spec_options = compiler_options(o);
   return py::make_tuple(py::cast(std::move(p)), diagnostics);
 }
 
@@ -105,7 +107,10 @@ py::dict verify(const Program& p, std::optional<double> rate_hz) {
                  passes = nlohmann::json::array();
   {
     py::gil_scoped_release release;
-    report = analysis::run_verify(*p.ir, options);
+    auto all_passes = analysis::default_passes();  // as `mmca verify`: then the spec's SWEEP
+    if (p.spec_options)
+      all_passes.push_back(simulation::make_sweep_pass({p.name, *p.spec_options}));
+    report = analysis::run_verify(*p.ir, options, all_passes);
     const analysis::LocationMap locations(*p.ir, *p.sources);
     for (const auto& f : report.findings)
       findings.push_back(analysis::finding_to_json(f, locations));

@@ -129,7 +129,8 @@ TEST_CASE("mmca verify --format json lists findings with the documented keys", "
   CHECK(x + y <= 4.0);  // the witness satisfies both guards (by hand)
   CHECK(x - y >= 1.0);
   CHECK(f["location"]["line"] == 15);  // the TRANSITION[Left] line
-  CHECK(j["passes"].size() == 2);
+  CHECK(j["passes"].size() == 3);  // discrete, guards, and simulation (mmca verify appends it)
+  CHECK(j["passes"].back()["name"] == "simulation");
 }
 
 TEST_CASE("mmca verify --format sarif prints a valid SARIF 2.1.0 log", "[cli][sarif]") {
@@ -164,10 +165,11 @@ TEST_CASE("mmca verify --junit writes a testcase per pass and per property", "[c
   CHECK(s.find("name=\"guards\"") != std::string::npos);
   CHECK(s.find("name=\"SAFE &quot;never pull before the grip&quot;: NOT (Pull AND g &lt; 1)\"") !=
         std::string::npos);
-  CHECK(s.find("<skipped message=\"not checked: ") != std::string::npos);  // REACH, SWEEP
-  CHECK(s.find("tests=\"6\"") != std::string::npos);  // compile + 2 passes + 3 properties
+  CHECK(s.find("name=\"simulation\"") != std::string::npos);
+  CHECK(s.find("<skipped message=\"not checked: ") != std::string::npos);  // REACH
+  CHECK(s.find("tests=\"7\"") != std::string::npos);  // compile + 3 passes + 3 properties
   CHECK(s.find("failures=\"0\"") != std::string::npos);
-  CHECK(s.find("skipped=\"2\"") != std::string::npos);
+  CHECK(s.find("skipped=\"1\"") != std::string::npos);  // SWEEP passed by the simulation
 
   // a failing spec: the failing pass is a <failure>
   const std::string err = write_spec(dir, "err.mmca", std::string(kHeader) + kError);

@@ -5,8 +5,11 @@ mmca_add_test_suite(simulation_tests
     test_cli.cpp
     test_sweep.cpp
     test_rebind.cpp
+    test_verify_pass.cpp
+    test_robot_sweep.cpp
+    test_reach_crosscheck.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/../runtime/alloc_counter.cpp
-  LIBS mmca::simulation mmca::compiler)
+  LIBS mmca::simulation mmca::compiler mmca::analysis)
 target_include_directories(simulation_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(simulation_tests PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(simulation_tests mmca)

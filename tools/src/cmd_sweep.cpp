@@ -18,12 +18,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mmca/runtime/registry.hpp"
+#include "mmca/sim/register.hpp"
 #include "mmca/simulation/mpi.hpp"
 #include "mmca/simulation/report.hpp"
 #include "mmca/simulation/svg.hpp"
 #include "mmca/simulation/sweep.hpp"
 #include "mmca/tools/command.hpp"
 #include "mmca/tools/frontend_options.hpp"
+#include "mmca/tools/robot_sweep.hpp"
 
 namespace mmca::tools {
 namespace {
@@ -43,6 +46,7 @@ struct SweepCliOptions {
   int zeno_jumps = 100;
   double zeno_window = 1e-3;
   bool quiet = false;
+  std::string scenario = "translate";  // robot sweeps
 };
 
 const std::vector<std::string> kColors = {"#2ca02c", "#98df8a", "#ff7f0e", "#ffbb78",
@@ -123,6 +127,88 @@ void print_text(const nlohmann::json& doc) {
               << r["reached_runs"] << " reached, " << r["missed_runs"] << " missed\n";
 }
 
+void print_robot_text(const nlohmann::json& doc) {
+  const auto& s = doc["summary"];
+  std::cout << "sweep: " << s["runs"] << " robot runs (scenario "
+            << doc["scenario"].get<std::string>() << ") over";
+  for (const auto& a : doc["axes"]) std::cout << " " << a["name"].get<std::string>();
+  std::cout << "\n";
+  if (!s["worst"].is_null())
+    std::cout << "worst peak end-effector deviation: " << s["worst"]["peak_deviation_mm"]
+              << " mm at " << s["worst"]["point"].dump() << "\n";
+  for (const auto& [axis, levels] : s["levels"].items())
+    for (const auto& [level, v] : levels.items())
+      std::cout << axis << " = " << level << ": worst peak " << v["worst_peak_mm"]
+                << " mm, mean peak " << v["mean_peak_mm"] << " mm\n";
+}
+
+// A sweep of `mmca run` on the simulated robot (every --axis is run.*): robot_sweep.hpp.
+int run_robot(const SweepCliOptions& o, const simulation::mpi::World& world,
+              std::shared_ptr<const ir::Program> program) {
+  const bool root = world.rank == 0;
+  std::vector<RobotAxis> axes;
+  try {
+    for (const auto& a : o.axes) {
+      if (!is_robot_axis(a))
+        throw std::invalid_argument("--axis " + a + ": robot axes (run.*) and model axes " +
+                                    "cannot be mixed in one sweep");
+      axes.push_back(parse_robot_axis(a));
+    }
+  } catch (const std::exception& e) {
+    if (root) std::cerr << "mmca sweep: error: " << e.what() << "\n";
+    return kExitUsage;
+  }
+  sim::register_sim(runtime::global_primitives(), runtime::global_interfaces());
+  RobotSweepOptions ro;
+  ro.spec = o.front.spec;
+  ro.scenario = o.scenario;
+  ro.duration_s = o.horizon;
+  ro.jobs = o.jobs;
+  Progress progress(!o.quiet && root);
+  ro.progress = [&progress, n = world.size](std::size_t done, std::size_t mine) {
+    progress(done * static_cast<std::size_t>(n), mine * static_cast<std::size_t>(n));
+  };
+  nlohmann::json runs;
+  try {
+    runs = simulation::mpi::gather_runs(world,
+                                        run_robot_sweep(program, axes, ro, world.rank, world.size));
+  } catch (const std::exception& e) {
+    std::cerr << "mmca sweep: error: " << e.what() << "\n";
+    return kExitErrors;
+  }
+  if (!root) return kExitOk;
+  nlohmann::json ax = nlohmann::json::array();
+  for (const auto& a : axes)
+    ax.push_back(a.categorical()
+                     ? nlohmann::json{{"name", a.name}, {"kind", "levels"}, {"levels", a.levels}}
+                     : nlohmann::json{{"name", a.name}, {"kind", "run"}, {"values", a.values}});
+  nlohmann::json doc = {{"command", "sweep"},     {"kind", "robot"}, {"file", o.front.spec},
+                        {"scenario", o.scenario}, {"axes", ax},      {"runs", runs}};
+  doc["summary"] = robot_summary(axes, runs);
+  try {
+    if (!o.output.empty()) write_file_atomically(o.output, doc.dump(1) + "\n");
+    if (!o.plot.empty()) {
+      const std::string svg =
+          robot_map_svg(std::filesystem::path(o.front.spec).filename().string() +
+                            ": peak end-effector deviation, scenario " + o.scenario,
+                        axes, runs);
+      if (!svg.empty()) {
+        std::filesystem::create_directories(o.plot);
+        write_file_atomically((std::filesystem::path(o.plot) / "deviation.svg").string(),
+                              "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n" + svg);
+      }
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "mmca sweep: error: " << e.what() << "\n";
+    return kExitUsage;
+  }
+  if (o.format == "json")
+    std::cout << doc.dump(1) << "\n";
+  else
+    print_robot_text(doc);
+  return kExitOk;
+}
+
 int run(const SweepCliOptions& o) {
   const simulation::mpi::World world = simulation::mpi::world();
   const bool root = world.rank == 0;
@@ -132,6 +218,8 @@ int run(const SweepCliOptions& o) {
     if (root) print_diagnostics(o.front, "sweep", compiled.diagnostics, compiled.sources);
     return kExitErrors;
   }
+  if (std::any_of(o.axes.begin(), o.axes.end(), is_robot_axis))
+    return run_robot(o, world, std::make_shared<const ir::Program>(std::move(*compiled.program)));
   const ir::Program& p = *compiled.program;
   std::vector<simulation::Axis> axes;
   std::vector<std::vector<double>> points;
@@ -216,8 +304,11 @@ CommandAction setup(CLI::App& app) {
   add_frontend_options(app, o->front, false);
   app.add_option("--format", o->format, "output: text (default) or json (the whole document)")
       ->check(CLI::IsMember({"text", "json"}));
-  app.add_option("--axis", o->axes, "a sweep axis (repeatable; default: SWEEP lines, INIT ranges)")
-      ->type_name("VAR=lo:hi:n|NODE.PARAM=lo:hi:n");
+  app.add_option("--axis", o->axes,
+                 "a sweep axis (repeatable; default: SWEEP lines, INIT ranges); run.* axes sweep "
+                 "the closed-loop robot run (run.speed, run.odometry_delay, run.odometry_rate "
+                 "as lo:hi:n; run.estimator, run.scenario as comma-separated levels)")
+      ->type_name("VAR=lo:hi:n|NODE.PARAM=lo:hi:n|run.NAME=lo:hi:n|run.NAME=a,b");
   app.add_option("--method", o->method, "sampling: grid (default), lhs or sobol")
       ->check(CLI::IsMember({"grid", "lhs", "sobol"}));
   app.add_option("--samples", o->samples, "points for lhs and sobol (default 64)")
@@ -231,7 +322,9 @@ CommandAction setup(CLI::App& app) {
   app.add_option("-o,--output", o->output, "write the JSON document (runs + summary)")
       ->type_name("FILE");
   app.add_option("--plot", o->plot, "write DIR/stability.svg")->type_name("DIR");
-  app.add_option("--horizon", o->horizon, "simulated time per run, s (default: VERIFY HORIZON)")
+  app.add_option("--horizon", o->horizon,
+                 "simulated time per run, s (default: VERIFY HORIZON; robot sweeps: the scripted "
+                 "motion plus 0.5 s)")
       ->check(CLI::PositiveNumber);
   app.add_option("--rtol", o->rtol, "relative tolerance (default 1e-8)")
       ->check(CLI::Range(1e-15, 1.0));
@@ -244,6 +337,9 @@ CommandAction setup(CLI::App& app) {
   app.add_option("--zeno-window", o->zeno_window, "Zeno guard: window, s (default 1e-3)")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--quiet,-q", o->quiet, "no progress bar on stderr");
+  app.add_option("--scenario", o->scenario,
+                 "robot sweeps (run.* axes): the base motion, translate (default) or rotate")
+      ->check(CLI::IsMember({"translate", "rotate"}));
   app.footer(
       "Under mpirun the runs are distributed over the ranks and gathered on rank 0, which alone "
       "writes. Exit status: 0 the sweep ran, 1 errors in the spec, 2 usage or I/O error.");

@@ -10,6 +10,7 @@
 
 #include "mmca/analysis/certificate.hpp"
 #include "mmca/analysis/verify.hpp"
+#include "mmca/simulation/verify_pass.hpp"
 #include "mmca/tools/command.hpp"
 #include "mmca/tools/frontend_options.hpp"
 
@@ -84,7 +85,11 @@ int run(VerifyArgs& args) {
   const ir::Program& program = *result.program;
   analysis::AnalysisOptions options;
   if (args.rate_hz > 0) options.rate_hz = args.rate_hz;
-  analysis::VerifyReport report = analysis::run_verify(program, options);
+  // Every pass of the analysis library, then the simulation of the spec's SWEEP (its own
+  // library: mmca_analysis does not depend on mmca_simulation).
+  std::vector<std::unique_ptr<analysis::Pass>> all_passes = analysis::default_passes();
+  all_passes.push_back(simulation::make_sweep_pass({opts.spec, opts.compiler_options()}));
+  analysis::VerifyReport report = analysis::run_verify(program, options, all_passes);
   if (opts.werror) analysis::promote_warnings(report.findings);
   const analysis::LocationMap locations(program, result.sources);
 
