@@ -127,19 +127,48 @@ void print_text(const nlohmann::json& doc) {
               << r["reached_runs"] << " reached, " << r["missed_runs"] << " missed\n";
 }
 
+// Writes -o FILE and DIR/<svg_name> (with --plot, when there is a picture; an XML prolog added
+// to a bare <svg>), then prints the document (json) or its text form. Exit 0, or 2 on an I/O
+// error (nothing half-written).
+int finish(const SweepCliOptions& o, const nlohmann::json& doc, const std::string& svg_name,
+           const std::string& svg, void (*print)(const nlohmann::json&)) {
+  try {
+    if (!o.output.empty()) write_file_atomically(o.output, doc.dump(1) + "\n");
+    if (!o.plot.empty() && !svg.empty()) {
+      std::filesystem::create_directories(o.plot);
+      const char* prolog =
+          svg.rfind("<svg", 0) == 0 ? "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n" : "";
+      write_file_atomically((std::filesystem::path(o.plot) / svg_name).string(), prolog + svg);
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "mmca sweep: error: " << e.what() << "\n";
+    return kExitUsage;
+  }
+  if (o.format == "json")
+    std::cout << doc.dump(1) << "\n";
+  else
+    print(doc);
+  return kExitOk;
+}
+
 void print_robot_text(const nlohmann::json& doc) {
   const auto& s = doc["summary"];
+  auto mm = [](const nlohmann::json& v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.2f mm", v.get<double>());
+    return std::string(b);
+  };
   std::cout << "sweep: " << s["runs"] << " robot runs (scenario "
             << doc["scenario"].get<std::string>() << ") over";
   for (const auto& a : doc["axes"]) std::cout << " " << a["name"].get<std::string>();
   std::cout << "\n";
   if (!s["worst"].is_null())
-    std::cout << "worst peak end-effector deviation: " << s["worst"]["peak_deviation_mm"]
-              << " mm at " << s["worst"]["point"].dump() << "\n";
+    std::cout << "worst peak end-effector deviation: " << mm(s["worst"]["peak_deviation_mm"])
+              << " at " << s["worst"]["point"].dump() << "\n";
   for (const auto& [axis, levels] : s["levels"].items())
     for (const auto& [level, v] : levels.items())
-      std::cout << axis << " = " << level << ": worst peak " << v["worst_peak_mm"]
-                << " mm, mean peak " << v["mean_peak_mm"] << " mm\n";
+      std::cout << axis << " = " << level << ": worst peak " << mm(v["worst_peak_mm"])
+                << ", mean peak " << mm(v["mean_peak_mm"]) << "\n";
 }
 
 // A sweep of `mmca run` on the simulated robot (every --axis is run.*): robot_sweep.hpp.
@@ -153,6 +182,7 @@ int run_robot(const SweepCliOptions& o, const simulation::mpi::World& world,
         throw std::invalid_argument("--axis " + a + ": robot axes (run.*) and model axes " +
                                     "cannot be mixed in one sweep");
       axes.push_back(parse_robot_axis(a));
+      if (axes.back().name == "run.speed" && o.scenario == "rotate") axes.back().unit = "rad/s";
     }
   } catch (const std::exception& e) {
     if (root) std::cerr << "mmca sweep: error: " << e.what() << "\n";
@@ -185,28 +215,12 @@ int run_robot(const SweepCliOptions& o, const simulation::mpi::World& world,
   nlohmann::json doc = {{"command", "sweep"},     {"kind", "robot"}, {"file", o.front.spec},
                         {"scenario", o.scenario}, {"axes", ax},      {"runs", runs}};
   doc["summary"] = robot_summary(axes, runs);
-  try {
-    if (!o.output.empty()) write_file_atomically(o.output, doc.dump(1) + "\n");
-    if (!o.plot.empty()) {
-      const std::string svg =
-          robot_map_svg(std::filesystem::path(o.front.spec).filename().string() +
-                            ": peak end-effector deviation, scenario " + o.scenario,
-                        axes, runs);
-      if (!svg.empty()) {
-        std::filesystem::create_directories(o.plot);
-        write_file_atomically((std::filesystem::path(o.plot) / "deviation.svg").string(),
-                              "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n" + svg);
-      }
-    }
-  } catch (const std::exception& e) {
-    std::cerr << "mmca sweep: error: " << e.what() << "\n";
-    return kExitUsage;
-  }
-  if (o.format == "json")
-    std::cout << doc.dump(1) << "\n";
-  else
-    print_robot_text(doc);
-  return kExitOk;
+  const std::string svg =
+      o.plot.empty() ? std::string()
+                     : robot_map_svg(std::filesystem::path(o.front.spec).filename().string() +
+                                         ": peak end-effector deviation, scenario " + o.scenario,
+                                     axes, runs);
+  return finish(o, doc, "deviation.svg", svg, print_robot_text);
 }
 
 int run(const SweepCliOptions& o) {
@@ -281,22 +295,9 @@ int run(const SweepCliOptions& o) {
        {{"integrator", o.integrator}, {"rtol", o.rtol}, {"atol", o.atol}, {"horizon", horizon}}},
       {"runs", runs}};
   doc["summary"] = simulation::summarize(axes, sampling, runs);
-  try {
-    if (!o.output.empty()) write_file_atomically(o.output, doc.dump(1) + "\n");
-    if (!o.plot.empty()) {
-      std::filesystem::create_directories(o.plot);
-      write_file_atomically((std::filesystem::path(o.plot) / "stability.svg").string(),
-                            map_svg(o.front.spec, axes, runs, doc["summary"]));
-    }
-  } catch (const std::exception& e) {
-    std::cerr << "mmca sweep: error: " << e.what() << "\n";
-    return kExitUsage;
-  }
-  if (o.format == "json")
-    std::cout << doc.dump(1) << "\n";
-  else
-    print_text(doc);
-  return kExitOk;
+  const std::string svg =
+      o.plot.empty() ? std::string() : map_svg(o.front.spec, axes, runs, doc["summary"]);
+  return finish(o, doc, "stability.svg", svg, print_text);
 }
 
 CommandAction setup(CLI::App& app) {

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <stdexcept>
@@ -25,7 +26,7 @@ struct AxisInfo {
 
 const std::vector<AxisInfo>& known_axes() {
   static const std::vector<AxisInfo> axes = {
-      {"run.speed", "base speed", "m/s or rad/s", {}},
+      {"run.speed", "base speed", "m/s", {}},
       {"run.odometry_delay", "odometry delay", "s", {}},
       {"run.odometry_rate", "odometry rate", "Hz", {}},
       {"run.estimator", "estimator", "", {"none", "predict", "kalman"}},
@@ -138,6 +139,7 @@ RobotAxis parse_robot_axis(const std::string& text) {
   RobotAxis ax;
   ax.name = text.substr(0, eq);
   const AxisInfo& in = info(ax.name);
+  ax.unit = in.unit;
   const std::string spec = text.substr(eq + 1);
   if (!in.levels.empty()) {
     for (const auto& l : split(spec, ',')) {
@@ -226,14 +228,17 @@ std::string robot_map_svg(const std::string& title, const std::vector<RobotAxis>
   if (numeric.empty() || runs.empty()) return "";
   const RobotAxis& ax = axes[numeric[0]];
   const RobotAxis* ay = numeric.size() > 1 ? &axes[numeric[1]] : nullptr;
-  double lo = INFINITY, hi = -INFINITY;
   const nlohmann::json* worst = nullptr;
-  for (const auto& r : runs) {
-    const double v = r["peak_deviation_mm"].get<double>();
-    lo = std::min(lo, v);
-    hi = std::max(hi, v);
-    if (!worst || v > (*worst)["peak_deviation_mm"].get<double>()) worst = &r;
-  }
+  for (const auto& r : runs)
+    if (!worst ||
+        r["peak_deviation_mm"].get<double>() > (*worst)["peak_deviation_mm"].get<double>())
+      worst = &r;
+  // Fixed axis ranges: the cells' outer edges (the worst-case marker must not widen them).
+  auto edges = [](plot::Axis& a, const std::vector<double>& v) {
+    const double half = v.size() > 1 ? 0.5 * (v[1] - v[0]) : 0.5;
+    a.min = v.front() - half;
+    a.max = v.back() + half;
+  };
   // One panel per combination of the other axes' values, in grid order.
   std::map<std::string, plot::Chart> panels;
   std::vector<std::string> order;
@@ -253,17 +258,17 @@ std::string robot_map_svg(const std::string& title, const std::vector<RobotAxis>
       order.push_back(k);
       c.title = k.empty() ? "peak end-effector deviation" : k;
       const AxisInfo& ix = info(ax.name);
-      c.x = plot::axis(ix.label, ix.unit);
-      c.y = ay ? plot::axis(info(ay->name).label, info(ay->name).unit) : plot::axis("", "");
+      c.x = plot::axis(ix.label, ax.unit);
+      c.y = ay ? plot::axis(info(ay->name).label, ay->unit) : plot::axis("", "");
       plot::HeatMap h;
       h.x = ax.values;
       h.y = ay ? ay->values : std::vector<double>{0.0};
       h.values.assign(h.x.size() * h.y.size(), NAN);
       h.label = "peak deviation (mm)";
-      h.min = lo;
-      h.max = hi;
+      edges(c.x, h.x);
+      edges(c.y, h.y);
       c.heatmap = h;
-      c.width = 640;
+      c.width = 760;
       c.height = 300;
     }
     const double x = r["point"][ax.name].get<double>();
@@ -283,7 +288,16 @@ std::string robot_map_svg(const std::string& title, const std::vector<RobotAxis>
   }
   plot::Figure f;
   f.title = title;
-  for (const auto& k : order) f.panels.push_back(std::move(panels[k]));
+  for (const auto& k : order) {
+    plot::Chart& c = panels[k];
+    double lo = INFINITY, hi = -INFINITY;
+    for (double v : c.heatmap->values)
+      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+    char range[64];
+    std::snprintf(range, sizeof range, " (peak %.1f to %.1f mm)", lo, hi);
+    c.title += range;
+    f.panels.push_back(std::move(c));
+  }
   return plot::to_svg(f);
 }
 

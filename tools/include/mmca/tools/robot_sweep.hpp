@@ -23,6 +23,7 @@ struct RobotAxis {
   std::string name;                 // "run.speed"
   std::vector<double> values;       // numeric axes
   std::vector<std::string> levels;  // categorical axes
+  std::string unit;                 // numeric axes: "m/s" (set "rad/s" for run.speed when rotating)
   bool categorical() const { return !levels.empty(); }
   std::size_t size() const { return categorical() ? levels.size() : values.size(); }
 };
@@ -53,7 +54,8 @@ nlohmann::json run_robot_sweep(std::shared_ptr<const ir::Program> program,
 nlohmann::json robot_summary(const std::vector<RobotAxis>& axes, const nlohmann::json& runs);
 
 /// The map: one heat-map panel (peak deviation over the first two numeric axes) per combination
-/// of the categorical levels, a shared colour range, the worst run marked.
+/// of the other axes' values, each with its own colour range (the estimators' deviations are
+/// 1-2 % of the uncompensated ones) and the range in its title; the worst run marked.
 std::string robot_map_svg(const std::string& title, const std::vector<RobotAxis>& axes,
                           const nlohmann::json& runs);
 
