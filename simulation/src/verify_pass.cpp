@@ -250,7 +250,17 @@ analysis::PassResult SweepPass::run(const analysis::AnalysisContext& ctx) const 
   }
   SweepOptions so;
   so.jobs = s_.jobs;
-  std::vector<Axis> axes = spec_axes(p, s_.init_steps);
+  // The INIT ranges get fewer grid points when the grid would pass max_points (the SWEEP
+  // lines keep their STEPS: they are what the spec asks for).
+  int init_steps = s_.init_steps;
+  std::vector<Axis> axes = spec_axes(p, init_steps);
+  auto grid_size = [](const std::vector<Axis>& ax) {
+    double n = 1;
+    for (const auto& a : ax) n *= a.steps;
+    return n;
+  };
+  while (init_steps > 2 && grid_size(axes) > static_cast<double>(s_.max_points))
+    axes = spec_axes(p, --init_steps);
   const auto points = sample(axes, Sampling::Grid, 0);
   std::unique_ptr<SweepRunner> runner;
   nlohmann::json runs;
@@ -277,6 +287,7 @@ analysis::PassResult SweepPass::run(const analysis::AnalysisContext& ctx) const 
   std::ostringstream line;
   line << "simulation: " << runs.size() << " sweep runs over";
   for (const auto& a : axes) line << " " << a.name;
+  if (init_steps != s_.init_steps) line << " (" << init_steps << " points per INIT range)";
   line << ":";
   for (const auto& [cls, count] : details["summary"]["classes"].items())
     if (count.get<int>() > 0) line << " " << cls << "=" << count.get<int>();

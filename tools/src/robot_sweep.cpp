@@ -268,7 +268,8 @@ std::string robot_map_svg(const std::string& title, const std::vector<RobotAxis>
       edges(c.x, h.x);
       edges(c.y, h.y);
       c.heatmap = h;
-      c.width = 760;
+      c.width = 640;
+      c.legend = false;
       c.height = 300;
     }
     const double x = r["point"][ax.name].get<double>();
@@ -279,11 +280,12 @@ std::string robot_map_svg(const std::string& title, const std::vector<RobotAxis>
                                             c.heatmap->y.begin());
     if (i < c.heatmap->x.size() && j < c.heatmap->y.size())
       c.heatmap->values[j * c.heatmap->x.size() + i] = r["peak_deviation_mm"].get<double>();
-    if (&r == worst) {
+    if (&r == worst) {  // a red dot, named in the title (the panels need no legend)
+      c.series.push_back(plot::scatter("worst case", {x}, {y}, "#d62728", 7.0));
       char label[96];
-      std::snprintf(label, sizeof label, "worst case: %.1f mm",
+      std::snprintf(label, sizeof label, "; red dot: the worst case, %.1f mm",
                     r["peak_deviation_mm"].get<double>());
-      c.series.push_back(plot::scatter(label, {x}, {y}, "#d62728", 7.0));
+      c.title += label;
     }
   }
   plot::Figure f;
@@ -294,8 +296,10 @@ std::string robot_map_svg(const std::string& title, const std::vector<RobotAxis>
     for (double v : c.heatmap->values)
       if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
     char range[64];
-    std::snprintf(range, sizeof range, " (peak %.1f to %.1f mm)", lo, hi);
-    c.title += range;
+    std::snprintf(range, sizeof range, " (peak %.1f to %.1f mm", lo, hi);
+    const auto note = c.title.find("; red dot");
+    c.title.insert(note == std::string::npos ? c.title.size() : note, range);
+    c.title += ")";
     f.panels.push_back(std::move(c));
   }
   return plot::to_svg(f);

@@ -31,7 +31,8 @@ namespace mmca::simulation {
 struct SweepPassSettings {
   std::string spec;                  // the spec's path (parameter axes compile it once more)
   compiler::Options compile;         // the options it was compiled with
-  int init_steps = 5;                // grid points per INIT range axis (as `mmca sweep`)
+  int init_steps = 5;                // grid points per INIT range axis (as `mmca sweep`) ...
+  std::size_t max_points = 20000;    // ... fewer (down to 2) while the grid is larger
   int jobs = 1;                      // threads
   std::size_t max_trajectory = 200;  // rows of a counterexample trajectory in the details
 };
