@@ -4,6 +4,9 @@
 //     models, tolerances rtol 1e-8, atol 1e-10), with the difference of the final states.
 //  2. Sweep throughput (runs/s) of `mmca sweep` over --jobs 1, 2 and mpirun -np 1, 2: a model
 //     sweep over two parameters (compiled once) and a robot sweep (closed-loop Stay runs).
+#include <sys/resource.h>
+#include <sys/time.h>
+
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -48,10 +51,28 @@ std::string num(double v) {
   return b;
 }
 
-double seconds_of(const std::string& cmd) {
+// CPU seconds (user + system) of the children that have ended so far.
+double children_cpu_s() {
+  rusage u{};
+  getrusage(RUSAGE_CHILDREN, &u);
+  auto sec = [](const timeval& t) {
+    return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
+  };
+  return sec(u.ru_utime) + sec(u.ru_stime);
+}
+
+// Wall-clock and CPU seconds of a command. The CPU time tells what the wall clock cannot on a
+// loaded machine: with J threads and no parallel overhead it stays that of one thread.
+std::pair<double, double> seconds_of(const std::string& cmd) {
   const auto t0 = Clock::now();
-  if (std::system(cmd.c_str()) != 0) return std::nan("");
-  return std::chrono::duration<double>(Clock::now() - t0).count();
+  const double c0 = children_cpu_s();
+  if (std::system(cmd.c_str()) != 0) return {std::nan(""), std::nan("")};
+  return {std::chrono::duration<double>(Clock::now() - t0).count(), children_cpu_s() - c0};
+}
+
+double load_average() {
+  double l[1] = {0.0};
+  return getloadavg(l, 1) == 1 ? l[0] : std::nan("");
 }
 }  // namespace
 
@@ -125,22 +146,28 @@ int main(int argc, char** argv) {
   const char* mpi_env =
       "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np ";
   const bool mpi = std::system("command -v mpirun >/dev/null 2>&1") == 0;
-  std::printf("\nsweep throughput (wall clock of the whole command, process start included)\n");
-  std::printf("%-44s %-16s %9s %9s %8s\n", "sweep", "configuration", "seconds", "runs/s",
-              "scaling");
+  std::printf(
+      "\nsweep throughput (wall clock of the whole command, process start included; cpu = "
+      "user + system of all its threads and ranks; load average %.2f before)\n",
+      load_average());
+  std::printf("%-44s %-16s %9s %9s %8s %9s\n", "sweep", "configuration", "seconds", "runs/s",
+              "scaling", "cpu_s");
   for (const auto& [name, cmd, runs] :
        {std::tuple{"oscillator.mmca, 2000 runs (C x K)", osc, 2000.0},
         std::tuple{"stay.mmca, 4 robot runs (delay x estimator)", robot, 4.0}}) {
     double base = 0;
     for (int j : {1, 2}) {
-      const double s = seconds_of(cmd + " --jobs " + std::to_string(j));
+      const auto [s, cpu] = seconds_of(cmd + " --jobs " + std::to_string(j));
       if (j == 1) base = s;
-      std::printf("%-44s --jobs %-9d %9.2f %9.1f %7.2fx\n", name, j, s, runs / s, base / s);
+      std::printf("%-44s --jobs %-9d %9.2f %9.1f %7.2fx %9.2f\n", name, j, s, runs / s, base / s,
+                  cpu);
     }
     for (int n : mpi ? std::vector<int>{1, 2} : std::vector<int>{}) {
-      const double s = seconds_of(std::string(mpi_env) + std::to_string(n) + " " + cmd);
-      std::printf("%-44s mpirun -np %-5d %9.2f %9.1f %7.2fx\n", name, n, s, runs / s, base / s);
+      const auto [s, cpu] = seconds_of(std::string(mpi_env) + std::to_string(n) + " " + cmd);
+      std::printf("%-44s mpirun -np %-5d %9.2f %9.1f %7.2fx %9.2f\n", name, n, s, runs / s,
+                  base / s, cpu);
     }
   }
+  std::printf("load average %.2f after\n", load_average());
   return 0;
 }
