@@ -7,7 +7,6 @@
 
 namespace mmca::simulation {
 
-namespace {
 double parse_number(const std::string& s, const std::string& what) {
   errno = 0;
   char* end = nullptr;
@@ -16,6 +15,8 @@ double parse_number(const std::string& s, const std::string& what) {
     throw std::invalid_argument(what + ": '" + s + "' is not a finite number");
   return v;
 }
+
+namespace {
 
 const ir::ParamDecl* find_decl(const ir::Program& p, const ir::Node& n, const std::string& name) {
   if (n.type_index < 0 || n.type_index >= static_cast<int>(p.types.size())) return nullptr;

@@ -16,8 +16,10 @@ INTERFACE = Sim;
 )";
 
 /// Bouncing ball: h' = v, v' = -G; at h = 0 the ball re-enters Fall with v := -E v.
-/// From rest at h0: t1 = sqrt(2 h0 / G), each flight E times the one before.
-inline std::string ball_spec(double h0, double horizon, double e = 0.75) {
+/// From rest at h0: t1 = sqrt(2 h0 / G), each flight E times the one before. `init_h`: the
+/// INIT of h when not the point h0 (e.g. "IN [0.8, 1.2]").
+inline std::string ball_spec(double h0, double horizon, double e = 0.75,
+                             const std::string& init_h = "") {
   return std::string(kHeader) + R"(
 INITNODE = Fall;
 PRIMITIVE Ball
@@ -37,8 +39,8 @@ BEGIN
   TRANSITION[Bounce] = Fall;
 END
 VERIFY
-  INIT h = )" +
-         std::to_string(h0) + R"( m;
+  INIT h )" +
+         (init_h.empty() ? "= " + std::to_string(h0) + " m" : init_h) + R"(;
   INIT v = 0;
   HORIZON = )" +
          std::to_string(horizon) + R"( s;
@@ -47,12 +49,15 @@ END
 )";
 }
 
-/// x' = -K x from x0 = 2, K = 1.5 1/s; Done at x <= 0.1 (t = ln(20) / 1.5).
-inline std::string decay_spec() {
+/// x' = -K x from x0 = 2, K = 1.5 1/s; Done at x <= 0.1 (t = ln(20) / 1.5). `k_range`: a
+/// declared range of K (" IN [lo, hi]"); `verify`: more VERIFY lines (SAFE, REACH, SWEEP).
+inline std::string decay_spec(const std::string& k_range = "", const std::string& verify = "") {
   return std::string(kHeader) + R"(
 INITNODE = Decay;
 PRIMITIVE Relax
-  PARAM K : 1/s = 1.5;
+  PARAM K : 1/s)" +
+         k_range +
+         R"( = 1.5;
   VAR x : m;
   FLOW x' = -K * x;
   EVENT Done WHEN x <= 0.1;
@@ -65,6 +70,8 @@ END
 VERIFY
   INIT x = 2;
   HORIZON = 10 s;
+)" + verify +
+         R"(
 END
 )";
 }

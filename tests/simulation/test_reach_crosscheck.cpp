@@ -39,30 +39,6 @@ VERIFY
 END
 )";
 
-const char* kBallBox = R"(
-INITNODE = Fall;
-PRIMITIVE Ball
-  PARAM G : m/s^2 = 9.81;
-  PARAM E : 1 = 0.7;
-  VAR h : m;
-  VAR v : m/s;
-  FLOW h' = v;
-  FLOW v' = -G;
-  ENTRY v = -E * v;
-  EVENT Bounce WHEN h <= 0;
-END
-BEGIN
-  NAME = Fall;
-  TYPE = Ball;
-  TRANSITION[Bounce] = Fall;
-END
-VERIFY
-  INIT h IN [0.8, 1.2];
-  INIT v = 0;
-  HORIZON = 1.5 s;
-END
-)";
-
 // Every sample of every sweep run inside a segment of its node covering its time. Returns the
 // number of samples checked.
 std::size_t check_inside(const std::string& path) {
@@ -131,6 +107,7 @@ TEST_CASE("every simulated run of a sweep lies inside the reach set: linear deca
 TEST_CASE("every simulated run of a sweep lies inside the reach set: bouncing ball",
           "[simulation][reach]") {
   TempDir dir;
-  std::ofstream(dir / "ball.mmca") << simulation::test::kHeader << kBallBox;
+  // E = 0.7 from h in [0.8, 1.2]: two or three bounces within 1.5 s.
+  std::ofstream(dir / "ball.mmca") << simulation::test::ball_spec(1.0, 1.5, 0.7, "IN [0.8, 1.2]");
   CHECK(check_inside(dir / "ball.mmca") > 100);
 }

@@ -21,29 +21,6 @@ using simulation::test::TempDir;
 
 namespace {
 
-// x' = -K x from x0 = 2 until x <= 0.1 (End at ln(20)/K); K swept over [0.1, 1.5].
-const char* kDecay = R"(
-INITNODE = Decay;
-PRIMITIVE Relax
-  PARAM K : 1/s IN [0.05, 2] = 1;
-  VAR x : m;
-  FLOW x' = -K * x;
-  EVENT Done WHEN x <= 0.1;
-END
-BEGIN
-  NAME = Decay;
-  TYPE = Relax;
-  TRANSITION[Done] = End;
-END
-VERIFY
-  INIT x = 2;
-  HORIZON = 10 s;
-  SAFE "stays above half a metre": x >= 0.5 m;
-  REACH End WITHIN 5 s;
-  SWEEP Decay.K IN [0.1, 1.5] STEPS 3;
-END
-)";
-
 analysis::VerifyReport verify_with_sweep(const std::string& path) {
   auto c = compiler::compile_file(path);
   REQUIRE(c.program);
@@ -64,7 +41,11 @@ double witness(const analysis::PropertyOutcome& p, const std::string& name) {
 TEST_CASE("verify sweep: SAFE and REACH counterexamples agree with x0 exp(-K t)",
           "[simulation][verify]") {
   TempDir dir;
-  std::ofstream(dir / "decay.mmca") << simulation::test::kHeader << kDecay;
+  // x' = -K x from x0 = 2 until x <= 0.1 (End at ln(20)/K); K swept over [0.1, 1.5].
+  std::ofstream(dir / "decay.mmca") << simulation::test::decay_spec(
+      " IN [0.05, 2]",
+      "  SAFE \"stays above half a metre\": x >= 0.5 m;\n  REACH End WITHIN 5 s;\n"
+      "  SWEEP Decay.K IN [0.1, 1.5] STEPS 3;");
   const auto r = verify_with_sweep(dir / "decay.mmca");
   REQUIRE(r.properties.size() == 3);
   const auto& safe = r.properties[0];

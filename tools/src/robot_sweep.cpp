@@ -11,6 +11,7 @@
 #include "mmca/plot/plot.hpp"
 #include "mmca/runtime/session.hpp"
 #include "mmca/sim/run_setup.hpp"
+#include "mmca/simulation/setup.hpp"
 #include "mmca/simulation/sweep.hpp"
 
 namespace mmca::tools {
@@ -50,19 +51,6 @@ std::vector<std::string> split(const std::string& s, char sep) {
     out.push_back(s.substr(start, p - start));
   out.push_back(s.substr(start));
   return out;
-}
-
-double number(const std::string& s, const std::string& what) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(s, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != s.size() || s.empty() || !std::isfinite(v))
-    throw std::invalid_argument(what + ": '" + s + "' is not a finite number");
-  return v;
 }
 
 // The coordinates of grid point `index` (the last axis fastest).
@@ -156,8 +144,9 @@ RobotAxis parse_robot_axis(const std::string& text) {
   }
   const auto parts = split(spec, ':');
   if (parts.size() != 3) throw std::invalid_argument("--axis " + text + ": expected lo:hi:n");
-  const double lo = number(parts[0], "--axis " + text), hi = number(parts[1], "--axis " + text);
-  const double n = number(parts[2], "--axis " + text);
+  const double lo = simulation::parse_number(parts[0], "--axis " + text),
+               hi = simulation::parse_number(parts[1], "--axis " + text);
+  const double n = simulation::parse_number(parts[2], "--axis " + text);
   if (n < 1 || n > 10000 || std::nearbyint(n) != n)
     throw std::invalid_argument("--axis " + text + ": n must be an integer from 1 to 10000");
   if (hi < lo) throw std::invalid_argument("--axis " + text + ": hi < lo");

@@ -12,6 +12,10 @@
 
 namespace mmca::simulation {
 
+/// The whole of `s` as a finite number. Throws std::invalid_argument "WHAT: 'S' is not a finite
+/// number".
+double parse_number(const std::string& s, const std::string& what);
+
 /// "NAME=VALUE" with VALUE a finite number (SI). Throws std::invalid_argument with the reason.
 std::pair<std::string, double> parse_assignment(const std::string& text);
 
