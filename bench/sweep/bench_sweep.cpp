@@ -2,7 +2,11 @@
 //  1. Per simulation: mmca's Simulator (CVODE, one Simulator reused as a sweep does) against
 //     scipy.integrate.solve_ivp with terminal events (bench/sweep/scipy_models.py: the same
 //     models, tolerances rtol 1e-8, atol 1e-10), with the difference of the final states.
-//  2. Sweep throughput (runs/s) of `mmca sweep` over --jobs 1, 2 and mpirun -np 1, 2.
+//  2. Sweep throughput (runs/s) of `mmca sweep` over --jobs 1, 2 and mpirun -np 1, 2: a model
+//     sweep over two parameters (compiled once) and a robot sweep (closed-loop Stay runs).
+#include <sys/resource.h>
+#include <sys/time.h>
+
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -10,6 +14,7 @@
 #include <cstdlib>
 #include <iostream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -46,15 +51,35 @@ std::string num(double v) {
   return b;
 }
 
-double seconds_of(const std::string& cmd) {
+// CPU seconds (user + system) of the children that have ended so far.
+double children_cpu_s() {
+  rusage u{};
+  getrusage(RUSAGE_CHILDREN, &u);
+  auto sec = [](const timeval& t) {
+    return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
+  };
+  return sec(u.ru_utime) + sec(u.ru_stime);
+}
+
+// Wall-clock and CPU seconds of a command. The CPU time tells what the wall clock cannot on a
+// loaded machine: with J threads and no parallel overhead it stays that of one thread.
+std::pair<double, double> seconds_of(const std::string& cmd) {
   const auto t0 = Clock::now();
-  if (std::system(cmd.c_str()) != 0) return std::nan("");
-  return std::chrono::duration<double>(Clock::now() - t0).count();
+  const double c0 = children_cpu_s();
+  if (std::system(cmd.c_str()) != 0) return {std::nan(""), std::nan("")};
+  return {std::chrono::duration<double>(Clock::now() - t0).count(), children_cpu_s() - c0};
+}
+
+double load_average() {
+  double l[1] = {0.0};
+  return getloadavg(l, 1) == 1 ? l[0] : std::nan("");
 }
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int repeats = argc > 1 ? std::atoi(argv[1]) : 200;
+  const int repeats = argc > 1 ? std::max(1, std::atoi(argv[1])) : 200;
+  // --sim-only: mmca's per-simulation loop alone (for a profiler), no scipy, no sweeps.
+  const bool sim_only = argc > 2 && std::string(argv[2]) == "--sim-only";
   const std::string src = MMCA_SOURCE_DIR;
   const std::vector<Model> models = {
       {"ball", "/examples/simulation/bouncing_ball.mmca", simulation::Method::Adams, {{"h", 1.0}}},
@@ -62,8 +87,10 @@ int main(int argc, char** argv) {
       {"robertson", "/bench/sweep/robertson.mmca", simulation::Method::Bdf, {}},
   };
   const std::string py =
-      run_capture("/usr/bin/python3 " + src + "/bench/sweep/scipy_models.py " + num(kRtol) + " " +
-                  num(kAtol) + " " + std::to_string(std::max(3, repeats / 20)));
+      sim_only
+          ? std::string("{}")
+          : run_capture("/usr/bin/python3 " + src + "/bench/sweep/scipy_models.py " + num(kRtol) +
+                        " " + num(kAtol) + " " + std::to_string(std::max(3, repeats / 20)));
   nlohmann::json ref = nlohmann::json::object();
   try {
     ref = nlohmann::json::parse(py);
@@ -107,26 +134,40 @@ int main(int argc, char** argv) {
                 dx, dt);
   }
 
-  // Sweep throughput: the oscillator's 560-run grid (SWEEP lines and INIT range).
-  const std::string sweep = std::string(MMCA_EXE) + " sweep " + src +
-                            "/examples/simulation/oscillator.mmca -q -o /dev/null > /dev/null";
-  const double runs = 560;
-  std::printf("\nsweep throughput, %s (560 runs, one compile per run: parameter axes)\n",
-              "examples/simulation/oscillator.mmca");
-  std::printf("%-22s %10s %10s %8s\n", "configuration", "seconds", "runs/s", "scaling");
-  double base = 0;
-  for (int j : {1, 2}) {
-    const double s = seconds_of(sweep + " --jobs " + std::to_string(j));
-    if (j == 1) base = s;
-    std::printf("--jobs %-15d %10.2f %10.1f %7.2fx\n", j, s, runs / s, base / s);
-  }
+  if (sim_only) return 0;
+  // Sweep throughput: the oscillator over a 50 x 40 grid of its two parameters (compiled once,
+  // the values rebound on the IR per run), and a robot sweep of 4 closed-loop Stay runs.
+  const std::string osc = std::string(MMCA_EXE) + " sweep " + src +
+                          "/examples/simulation/oscillator.mmca --axis Swing.C=-0.3:1:50 "
+                          "--axis Swing.K=0.5:4:40 -q -o /dev/null > /dev/null";
+  const std::string robot = std::string(MMCA_EXE) + " sweep " + src +
+                            "/examples/stay/stay.mmca --axis run.odometry_delay=0:0.3:2 "
+                            "--axis run.estimator=none,kalman -q -o /dev/null > /dev/null";
   const char* mpi_env =
       "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np ";
-  if (std::system("command -v mpirun >/dev/null 2>&1") == 0) {
-    for (int n : {1, 2}) {
-      const double s = seconds_of(std::string(mpi_env) + std::to_string(n) + " " + sweep);
-      std::printf("mpirun -np %-11d %10.2f %10.1f %7.2fx\n", n, s, runs / s, base / s);
+  const bool mpi = std::system("command -v mpirun >/dev/null 2>&1") == 0;
+  std::printf(
+      "\nsweep throughput (wall clock of the whole command, process start included; cpu = "
+      "user + system of all its threads and ranks; load average %.2f before)\n",
+      load_average());
+  std::printf("%-44s %-16s %9s %9s %8s %9s\n", "sweep", "configuration", "seconds", "runs/s",
+              "scaling", "cpu_s");
+  for (const auto& [name, cmd, runs] :
+       {std::tuple{"oscillator.mmca, 2000 runs (C x K)", osc, 2000.0},
+        std::tuple{"stay.mmca, 4 robot runs (delay x estimator)", robot, 4.0}}) {
+    double base = 0;
+    for (int j : {1, 2}) {
+      const auto [s, cpu] = seconds_of(cmd + " --jobs " + std::to_string(j));
+      if (j == 1) base = s;
+      std::printf("%-44s --jobs %-9d %9.2f %9.1f %7.2fx %9.2f\n", name, j, s, runs / s, base / s,
+                  cpu);
+    }
+    for (int n : mpi ? std::vector<int>{1, 2} : std::vector<int>{}) {
+      const auto [s, cpu] = seconds_of(std::string(mpi_env) + std::to_string(n) + " " + cmd);
+      std::printf("%-44s mpirun -np %-5d %9.2f %9.1f %7.2fx %9.2f\n", name, n, s, runs / s,
+                  base / s, cpu);
     }
   }
+  std::printf("load average %.2f after\n", load_average());
   return 0;
 }

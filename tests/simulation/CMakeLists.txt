@@ -4,8 +4,12 @@ mmca_add_test_suite(simulation_tests
     test_events.cpp
     test_cli.cpp
     test_sweep.cpp
+    test_rebind.cpp
+    test_verify_pass.cpp
+    test_robot_sweep.cpp
+    test_reach_crosscheck.cpp
     $<TARGET_OBJECTS:mmca_alloc_counter>
-  LIBS mmca::simulation mmca::compiler)
+  LIBS mmca::simulation mmca::compiler mmca::analysis)
 target_include_directories(simulation_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(simulation_tests PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(simulation_tests mmca)

@@ -18,6 +18,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mmca/runtime/registry.hpp"
+#include "mmca/sim/register.hpp"
 #include "mmca/simulation/mpi.hpp"
 #include "mmca/simulation/report.hpp"
 #include "mmca/simulation/svg.hpp"
@@ -25,6 +27,7 @@
 #include "mmca/tools/command.hpp"
 #include "mmca/tools/frontend_options.hpp"
 #include "mmca/tools/option_checks.hpp"
+#include "mmca/tools/robot_sweep.hpp"
 
 namespace mmca::tools {
 namespace {
@@ -44,6 +47,7 @@ struct SweepCliOptions {
   int zeno_jumps = 100;
   double zeno_window = 1e-3;
   bool quiet = false;
+  std::string scenario = "translate";  // robot sweeps
 };
 
 const std::vector<std::string> kColors = {"#2ca02c", "#98df8a", "#ff7f0e", "#ffbb78",
@@ -124,6 +128,102 @@ void print_text(const nlohmann::json& doc) {
               << r["reached_runs"] << " reached, " << r["missed_runs"] << " missed\n";
 }
 
+// Writes -o FILE and DIR/<svg_name> (with --plot, when there is a picture; an XML prolog added
+// to a bare <svg>), then prints the document (json) or its text form. Exit 0, or 2 on an I/O
+// error (nothing half-written).
+int finish(const SweepCliOptions& o, const nlohmann::json& doc, const std::string& svg_name,
+           const std::string& svg, void (*print)(const nlohmann::json&)) {
+  try {
+    if (!o.output.empty()) write_file_atomically(o.output, doc.dump(1) + "\n");
+    if (!o.plot.empty() && !svg.empty()) {
+      std::filesystem::create_directories(o.plot);
+      const char* prolog =
+          svg.rfind("<svg", 0) == 0 ? "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n" : "";
+      write_file_atomically((std::filesystem::path(o.plot) / svg_name).string(), prolog + svg);
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "mmca sweep: error: " << e.what() << "\n";
+    return kExitUsage;
+  }
+  if (o.format == "json")
+    std::cout << doc.dump(1) << "\n";
+  else
+    print(doc);
+  return kExitOk;
+}
+
+void print_robot_text(const nlohmann::json& doc) {
+  const auto& s = doc["summary"];
+  auto mm = [](const nlohmann::json& v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.2f mm", v.get<double>());
+    return std::string(b);
+  };
+  std::cout << "sweep: " << s["runs"] << " robot runs (scenario "
+            << doc["scenario"].get<std::string>() << ") over";
+  for (const auto& a : doc["axes"]) std::cout << " " << a["name"].get<std::string>();
+  std::cout << "\n";
+  if (!s["worst"].is_null())
+    std::cout << "worst peak end-effector deviation: " << mm(s["worst"]["peak_deviation_mm"])
+              << " at " << s["worst"]["point"].dump() << "\n";
+  for (const auto& [axis, levels] : s["levels"].items())
+    for (const auto& [level, v] : levels.items())
+      std::cout << axis << " = " << level << ": worst peak " << mm(v["worst_peak_mm"])
+                << ", mean peak " << mm(v["mean_peak_mm"]) << "\n";
+}
+
+// A sweep of `mmca run` on the simulated robot (every --axis is run.*): robot_sweep.hpp.
+int run_robot(const SweepCliOptions& o, const simulation::mpi::World& world,
+              std::shared_ptr<const ir::Program> program) {
+  const bool root = world.rank == 0;
+  std::vector<RobotAxis> axes;
+  try {
+    for (const auto& a : o.axes) {
+      if (!is_robot_axis(a))
+        throw std::invalid_argument("--axis " + a + ": robot axes (run.*) and model axes " +
+                                    "cannot be mixed in one sweep");
+      axes.push_back(parse_robot_axis(a));
+      if (axes.back().name == "run.speed" && o.scenario == "rotate") axes.back().unit = "rad/s";
+    }
+  } catch (const std::exception& e) {
+    if (root) std::cerr << "mmca sweep: error: " << e.what() << "\n";
+    return kExitUsage;
+  }
+  sim::register_sim(runtime::global_primitives(), runtime::global_interfaces());
+  RobotSweepOptions ro;
+  ro.spec = o.front.spec;
+  ro.scenario = o.scenario;
+  ro.duration_s = o.horizon;
+  ro.jobs = o.jobs;
+  Progress progress(!o.quiet && root);
+  ro.progress = [&progress, n = world.size](std::size_t done, std::size_t mine) {
+    progress(done * static_cast<std::size_t>(n), mine * static_cast<std::size_t>(n));
+  };
+  nlohmann::json runs;
+  try {
+    runs = simulation::mpi::gather_runs(world,
+                                        run_robot_sweep(program, axes, ro, world.rank, world.size));
+  } catch (const std::exception& e) {
+    std::cerr << "mmca sweep: error: " << e.what() << "\n";
+    return kExitErrors;
+  }
+  if (!root) return kExitOk;
+  nlohmann::json ax = nlohmann::json::array();
+  for (const auto& a : axes)
+    ax.push_back(a.categorical()
+                     ? nlohmann::json{{"name", a.name}, {"kind", "levels"}, {"levels", a.levels}}
+                     : nlohmann::json{{"name", a.name}, {"kind", "run"}, {"values", a.values}});
+  nlohmann::json doc = {{"command", "sweep"},     {"kind", "robot"}, {"file", o.front.spec},
+                        {"scenario", o.scenario}, {"axes", ax},      {"runs", runs}};
+  doc["summary"] = robot_summary(axes, runs);
+  const std::string svg =
+      o.plot.empty() ? std::string()
+                     : robot_map_svg(std::filesystem::path(o.front.spec).filename().string() +
+                                         ": peak end-effector deviation, scenario " + o.scenario,
+                                     axes, runs);
+  return finish(o, doc, "deviation.svg", svg, print_robot_text);
+}
+
 int run(const SweepCliOptions& o) {
   const simulation::mpi::World world = simulation::mpi::world();
   const bool root = world.rank == 0;
@@ -133,6 +233,8 @@ int run(const SweepCliOptions& o) {
     if (root) print_diagnostics(o.front, "sweep", compiled.diagnostics, compiled.sources);
     return kExitErrors;
   }
+  if (std::any_of(o.axes.begin(), o.axes.end(), is_robot_axis))
+    return run_robot(o, world, std::make_shared<const ir::Program>(std::move(*compiled.program)));
   const ir::Program& p = *compiled.program;
   std::vector<simulation::Axis> axes;
   std::vector<std::vector<double>> points;
@@ -194,22 +296,9 @@ int run(const SweepCliOptions& o) {
        {{"integrator", o.integrator}, {"rtol", o.rtol}, {"atol", o.atol}, {"horizon", horizon}}},
       {"runs", runs}};
   doc["summary"] = simulation::summarize(axes, sampling, runs);
-  try {
-    if (!o.output.empty()) write_file_atomically(o.output, doc.dump(1) + "\n");
-    if (!o.plot.empty()) {
-      std::filesystem::create_directories(o.plot);
-      write_file_atomically((std::filesystem::path(o.plot) / "stability.svg").string(),
-                            map_svg(o.front.spec, axes, runs, doc["summary"]));
-    }
-  } catch (const std::exception& e) {
-    std::cerr << "mmca sweep: error: " << e.what() << "\n";
-    return kExitUsage;
-  }
-  if (o.format == "json")
-    std::cout << doc.dump(1) << "\n";
-  else
-    print_text(doc);
-  return kExitOk;
+  const std::string svg =
+      o.plot.empty() ? std::string() : map_svg(o.front.spec, axes, runs, doc["summary"]);
+  return finish(o, doc, "stability.svg", svg, print_text);
 }
 
 CommandAction setup(CLI::App& app) {
@@ -217,8 +306,11 @@ CommandAction setup(CLI::App& app) {
   add_frontend_options(app, o->front, false);
   app.add_option("--format", o->format, "output: text (default) or json (the whole document)")
       ->check(CLI::IsMember({"text", "json"}));
-  app.add_option("--axis", o->axes, "a sweep axis (repeatable; default: SWEEP lines, INIT ranges)")
-      ->type_name("VAR=lo:hi:n|NODE.PARAM=lo:hi:n");
+  app.add_option("--axis", o->axes,
+                 "a sweep axis (repeatable; default: SWEEP lines, INIT ranges); run.* axes sweep "
+                 "the closed-loop robot run (run.speed, run.odometry_delay, run.odometry_rate "
+                 "as lo:hi:n; run.estimator, run.scenario as comma-separated levels)")
+      ->type_name("VAR=lo:hi:n|NODE.PARAM=lo:hi:n|run.NAME=lo:hi:n|run.NAME=a,b");
   app.add_option("--method", o->method, "sampling: grid (default), lhs or sobol")
       ->check(CLI::IsMember({"grid", "lhs", "sobol"}));
   app.add_option("--samples", o->samples, "points for lhs and sobol (default 64)")
@@ -237,7 +329,9 @@ CommandAction setup(CLI::App& app) {
   app.add_option("--plot", o->plot, "write DIR/stability.svg")
       ->type_name("DIR")
       ->check(non_empty_path());
-  app.add_option("--horizon", o->horizon, "simulated time per run, s (default: VERIFY HORIZON)")
+  app.add_option("--horizon", o->horizon,
+                 "simulated time per run, s (default: VERIFY HORIZON; robot sweeps: the scripted "
+                 "motion plus 0.5 s)")
       ->check(in_range({0.0, 1e6, "s", true}));
   app.add_option("--rtol", o->rtol, "relative tolerance (default 1e-8)")
       ->check(in_range({1e-15, 1.0}));
@@ -250,6 +344,9 @@ CommandAction setup(CLI::App& app) {
   app.add_option("--zeno-window", o->zeno_window, "Zeno guard: window, s (default 1e-3)")
       ->check(in_range({0.0, 1e6, "s"}));
   app.add_flag("--quiet,-q", o->quiet, "no progress bar on stderr");
+  app.add_option("--scenario", o->scenario,
+                 "robot sweeps (run.* axes): the base motion, translate (default) or rotate")
+      ->check(CLI::IsMember({"translate", "rotate"}));
   app.footer(
       "Under mpirun the runs are distributed over the ranks and gathered on rank 0, which alone "
       "writes. Exit status: 0 the sweep ran, 1 errors in the spec, 2 usage or I/O error.");

@@ -201,6 +201,7 @@ class Sema {
   // Scratch buffers reused across nodes: no allocation per node on the common path.
   std::vector<const ast::ParamAssign*> scratch_given_;
   std::vector<double> scratch_param_si_;
+  std::vector<char> scratch_slots_;  // per parameter: kept as a slot (ParamOverride::slot)
   std::vector<char> scratch_mapped_;
 };
 

@@ -22,24 +22,26 @@ void Sema::map_type_vars(TypeInfo& type) {
   }
 }
 
-// The model, instantiated with this node's values (scratch_param_si_, from node_params).
+// The model, instantiated with this node's values (scratch_param_si_, from node_params; the
+// parameters in scratch_slots_ stay slots, ParamOverride::slot).
 void Sema::lower_node_model(const TypeInfo& type, ir::Node& out) {
   const auto& param_si = scratch_param_si_;
+  const auto& slots = scratch_slots_;
   out.inputs = type.inputs;
   out.flows.reserve(type.flows.size());
   for (const auto& f : type.flows)
     out.flows.push_back({type.var_map[static_cast<std::size_t>(f.var)],
-                         instantiate(f.tmpl, param_si, type.var_map), f.loc});
+                         instantiate(f.tmpl, param_si, type.var_map, slots), f.loc});
   for (const auto& f : type.entries)
     out.entry.push_back({type.var_map[static_cast<std::size_t>(f.var)],
-                         instantiate(f.tmpl, param_si, type.var_map), f.loc});
-  if (type.invariant) out.invariant = instantiate(*type.invariant, param_si, type.var_map);
+                         instantiate(f.tmpl, param_si, type.var_map, slots), f.loc});
+  if (type.invariant) out.invariant = instantiate(*type.invariant, param_si, type.var_map, slots);
   out.events.reserve(type.events.size());
   for (const auto& e : type.events) {
     ir::Event ev;
     ev.name = str(e.name);
     ev.loc = e.loc;
-    if (e.guard) ev.guard = instantiate(*e.guard, param_si, type.var_map);
+    if (e.guard) ev.guard = instantiate(*e.guard, param_si, type.var_map, slots);
     out.events.push_back(std::move(ev));
   }
 }

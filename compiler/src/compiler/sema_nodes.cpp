@@ -178,6 +178,7 @@ bool Sema::node_params(const ast::Node& n, const TypeInfo& type, const std::stri
   }
   auto& param_si = scratch_param_si_;
   param_si.assign(type.params.size(), 0.0);
+  scratch_slots_.assign(type.params.size(), 0);
   if (!check_only_) out.params.reserve(type.params.size());
   bool params_ok = true;
   for (std::size_t i = 0; i < type.params.size(); ++i) {
@@ -213,6 +214,7 @@ bool Sema::node_params(const ast::Node& n, const TypeInfo& type, const std::stri
       if (o.node == out.name && o.param == p.ir.name && v->kind != ir::ParamKind::Symbol) {
         v->number = o.value;
         v->numbers.clear();
+        scratch_slots_[i] = o.slot ? 1 : 0;
       }
     }
     param_si[i] = v->number;
