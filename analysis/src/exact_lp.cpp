@@ -43,11 +43,10 @@ MaxResult cgal_solve(int num_vars, std::span<const VarBound> bounds, std::span<c
   for (const LinAtom& atom : atoms) {
     if (atom.rel == Rel::Lt) throw std::invalid_argument("cgal_solve: strict constraint");
     bool any = false;
-    for (std::size_t j = 0; j < atom.e.coeff.size(); ++j) {
-      if (atom.e.coeff[j] == 0) continue;
-      if (static_cast<int>(j) >= num_vars)
+    for (const LinTerm& t : atom.e.terms) {
+      if (static_cast<int>(t.var) >= num_vars)
         throw std::out_of_range("cgal_solve: constraint on a variable past num_vars");
-      lp.set_a(static_cast<int>(j), row, to_gmpq(atom.e.coeff[j]));
+      lp.set_a(static_cast<int>(t.var), row, to_gmpq(t.c));
       any = true;
     }
     if (!any) {
@@ -62,8 +61,7 @@ MaxResult cgal_solve(int num_vars, std::span<const VarBound> bounds, std::span<c
   }
   if (objective) {
     // CGAL minimizes: minimize -objective.
-    for (std::size_t j = 0; j < objective->coeff.size(); ++j)
-      if (objective->coeff[j] != 0) lp.set_c(static_cast<int>(j), to_gmpq(-objective->coeff[j]));
+    for (const LinTerm& t : objective->terms) lp.set_c(static_cast<int>(t.var), to_gmpq(-t.c));
     lp.set_c0(to_gmpq(-objective->constant));
   }
   // A variable that appears in no row and has no objective still needs to exist for the solver:

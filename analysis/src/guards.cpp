@@ -51,9 +51,10 @@ void mark_used(const Expr& e, std::vector<bool>& used_x, std::vector<bool>& used
 // "x + 2*y" (rationals exact) for messages.
 std::string lin_text(const LinExpr& e, const ir::Program& program) {
   std::string s;
-  for (std::size_t i = 0; i < e.coeff.size() && i < program.variables.size(); ++i) {
-    const Rational& c = e.coeff[i];
-    if (c == 0) continue;
+  for (const LinTerm& t : e.terms) {
+    if (t.var >= program.variables.size()) break;
+    const std::size_t i = t.var;
+    const Rational& c = t.c;
     if (!s.empty())
       s += c > 0 ? " + " : " - ";
     else if (c < 0)
@@ -510,8 +511,8 @@ bool check_initial_assumed(const NodeView& v, Reporter& rep) {
       if (!atom.lin) continue;
       const LinExpr e = substitute(*atom.lin, map);
       bool free_of_assumption = true;
-      for (std::size_t j = 0; j < e.coeff.size(); ++j)
-        if (e.coeff[j] != 0 && (static_cast<int>(j) >= n || !v.model.init_covered[j]))
+      for (const LinTerm& t : e.terms)
+        if (static_cast<int>(t.var) >= n || !v.model.init_covered[t.var])
           free_of_assumption = false;
       if (!free_of_assumption) continue;
       // NOT (f <= 0) is -f < 0, NOT (f < 0) is -f <= 0, NOT (f == 0) is f < 0 or -f < 0
@@ -762,8 +763,7 @@ Extent parallel_extent(const Cell& cell, const std::vector<Rational>& d, int n) 
   if (k == d.size()) return e;
   for (const Atom& atom : cell.atoms) {
     const LinExpr& a = *atom.lin;
-    for (std::size_t j = static_cast<std::size_t>(n); j < a.coeff.size(); ++j)
-      if (a.coeff[j] != 0) return e;  // reads an input
+    if (a.width() > static_cast<std::size_t>(n)) return e;  // reads an input
     const Rational lambda = a.at(k) / d[k];
     for (int i = 0; i < n; ++i)
       if (a.at(static_cast<std::size_t>(i)) != lambda * d[static_cast<std::size_t>(i)]) return e;

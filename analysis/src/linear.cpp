@@ -57,62 +57,93 @@ std::string to_string(const Rational& q) {
 
 namespace {
 const Rational kZero = 0;
+
+bool by_var(const LinTerm& t, std::size_t j) {
+  return t.var < j;
+}
+
+// a += sign * b over sorted term lists (one merge, zero sums dropped).
+void merge_into(std::vector<LinTerm>& a, const std::vector<LinTerm>& b, bool subtract) {
+  if (b.empty()) return;
+  std::vector<LinTerm> out;
+  out.reserve(a.size() + b.size());
+  std::size_t i = 0, k = 0;
+  while (i < a.size() || k < b.size()) {
+    if (k == b.size() || (i < a.size() && a[i].var < b[k].var)) {
+      out.push_back(std::move(a[i++]));
+    } else if (i == a.size() || b[k].var < a[i].var) {
+      out.push_back({b[k].var, subtract ? Rational(-b[k].c) : b[k].c});
+      ++k;
+    } else {
+      if (subtract)
+        a[i].c -= b[k].c;
+      else
+        a[i].c += b[k].c;
+      if (a[i].c != 0) out.push_back(std::move(a[i]));
+      ++i;
+      ++k;
+    }
+  }
+  a = std::move(out);
+}
+}  // namespace
+
+LinExpr LinExpr::dense(std::span<const Rational> coeff, const Rational& constant) {
+  LinExpr e;
+  e.constant = constant;
+  for (std::size_t j = 0; j < coeff.size(); ++j)
+    if (coeff[j] != 0) e.terms.push_back({j, coeff[j]});
+  return e;
 }
 
 const Rational& LinExpr::at(std::size_t j) const {
-  return j < coeff.size() ? coeff[j] : kZero;
+  const auto it = std::lower_bound(terms.begin(), terms.end(), j, by_var);
+  return it != terms.end() && it->var == j ? it->c : kZero;
 }
 
 void LinExpr::add_term(std::size_t j, const Rational& c) {
   if (c == 0) return;
-  if (coeff.size() <= j) coeff.resize(j + 1);
-  coeff[j] += c;
-}
-
-bool LinExpr::is_constant() const {
-  for (const auto& c : coeff)
-    if (c != 0) return false;
-  return true;
+  const auto it = std::lower_bound(terms.begin(), terms.end(), j, by_var);
+  if (it == terms.end() || it->var != j) {
+    terms.insert(it, LinTerm{j, c});
+    return;
+  }
+  it->c += c;
+  if (it->c == 0) terms.erase(it);
 }
 
 Rational LinExpr::eval(std::span<const Rational> w) const {
   Rational s = constant;
-  for (std::size_t j = 0; j < coeff.size(); ++j)
-    if (coeff[j] != 0) s += coeff[j] * w[j];
+  for (const LinTerm& t : terms) s += t.c * w[t.var];
   return s;
 }
 
-int LinExpr::support_size() const {
-  int n = 0;
-  for (const auto& c : coeff) n += c != 0;
-  return n;
-}
-
 LinExpr& LinExpr::operator+=(const LinExpr& o) {
-  if (coeff.size() < o.coeff.size()) coeff.resize(o.coeff.size());
-  for (std::size_t j = 0; j < o.coeff.size(); ++j) coeff[j] += o.coeff[j];
+  merge_into(terms, o.terms, false);
   constant += o.constant;
   return *this;
 }
 
 LinExpr& LinExpr::operator-=(const LinExpr& o) {
-  if (coeff.size() < o.coeff.size()) coeff.resize(o.coeff.size());
-  for (std::size_t j = 0; j < o.coeff.size(); ++j) coeff[j] -= o.coeff[j];
+  merge_into(terms, o.terms, true);
   constant -= o.constant;
   return *this;
 }
 
 LinExpr& LinExpr::operator*=(const Rational& c) {
-  for (auto& a : coeff) a *= c;
+  if (c == 0) {
+    terms.clear();
+  } else {
+    for (LinTerm& t : terms) t.c *= c;
+  }
   constant *= c;
   return *this;
 }
 
 bool operator==(const LinExpr& a, const LinExpr& b) {
-  if (a.constant != b.constant) return false;
-  const std::size_t n = std::max(a.coeff.size(), b.coeff.size());
-  for (std::size_t j = 0; j < n; ++j)
-    if (a.at(j) != b.at(j)) return false;
+  if (a.constant != b.constant || a.terms.size() != b.terms.size()) return false;
+  for (std::size_t k = 0; k < a.terms.size(); ++k)
+    if (a.terms[k].var != b.terms[k].var || a.terms[k].c != b.terms[k].c) return false;
   return true;
 }
 
@@ -124,12 +155,15 @@ LinExpr lin_const(const Rational& c) {
 
 LinExpr lin_var(std::size_t j) {
   LinExpr e;
-  e.add_term(j, 1);
+  e.terms.push_back({j, 1});
   return e;
 }
 
 bool LinAtom::holds(std::span<const Rational> w) const {
-  const Rational v = e.eval(w);
+  return holds_value(e.eval(w), rel);
+}
+
+bool LinAtom::holds_value(const Rational& v, Rel rel) {
   switch (rel) {
     case Rel::Le:
       return v <= 0;
@@ -142,22 +176,41 @@ bool LinAtom::holds(std::span<const Rational> w) const {
 }
 
 LinExpr substitute(const LinExpr& e, std::span<const LinExpr> map) {
+  // r = constant + sum_j c_j * map[j], accumulated densely in a per-thread scratch row (its
+  // rationals keep their limbs between calls), then written back sparsely.
+  thread_local std::vector<Rational> acc;
+  thread_local std::vector<unsigned char> touched;
   LinExpr r = lin_const(e.constant);
   std::size_t width = 0;
-  for (std::size_t j = 0; j < e.coeff.size(); ++j)
-    if (e.coeff[j] != 0) {
-      if (j >= map.size()) throw std::out_of_range("substitute: variable without a mapping");
-      width = std::max(width, map[j].coeff.size());
+  for (const LinTerm& t : e.terms) {
+    if (t.var >= map.size()) throw std::out_of_range("substitute: variable without a mapping");
+    width = std::max(width, map[t.var].width());
+  }
+  if (acc.size() < width) {
+    acc.resize(width);
+    touched.resize(width, 0);
+  }
+  Rational prod;
+  for (const LinTerm& t : e.terms) {
+    const LinExpr& m = map[t.var];
+    for (const LinTerm& mt : m.terms) {
+      prod = t.c * mt.c;
+      if (touched[mt.var]) {
+        acc[mt.var] += prod;
+      } else {
+        acc[mt.var] = prod;
+        touched[mt.var] = 1;
+      }
     }
-  r.coeff.resize(width);
-  // r += c * map[j] in place (no temporary forms)
-  for (std::size_t j = 0; j < e.coeff.size(); ++j) {
-    const Rational& c = e.coeff[j];
-    if (c == 0) continue;
-    const LinExpr& m = map[j];
-    for (std::size_t k = 0; k < m.coeff.size(); ++k)
-      if (m.coeff[k] != 0) r.coeff[k] += c * m.coeff[k];
-    if (m.constant != 0) r.constant += c * m.constant;
+    if (m.constant != 0) {
+      prod = t.c * m.constant;
+      r.constant += prod;
+    }
+  }
+  for (std::size_t k = 0; k < width; ++k) {
+    if (!touched[k]) continue;
+    touched[k] = 0;
+    if (acc[k] != 0) r.terms.push_back({k, acc[k]});
   }
   return r;
 }
@@ -214,10 +267,9 @@ struct Span {
 
 Span range_over_box(const LinExpr& e, const std::vector<Bound>& box) {
   Span s{e.constant, e.constant};
-  for (std::size_t j = 0; j < e.coeff.size(); ++j) {
-    const Rational& a = e.coeff[j];
-    if (a == 0) continue;
-    const Bound& b = box[j];
+  for (const LinTerm& t : e.terms) {
+    const Rational& a = t.c;
+    const Bound& b = box[t.var];
     const bool pos = a > 0;
     // min of a*w_j: a*lo if a > 0 else a*hi; max the other way round
     const bool min_finite = pos ? b.has_lo : b.has_hi;
@@ -240,11 +292,27 @@ Span range_over_box(const LinExpr& e, const std::vector<Bound>& box) {
 
 enum class Presolve : std::uint8_t { Empty, Open };
 
+struct Row {
+  const LinExpr* e;
+  Rel rel;
+  bool holds(std::span<const Rational> w) const { return LinAtom::holds_value(e->eval(w), rel); }
+};
+
 struct Presolved {
   Presolve status = Presolve::Open;
   std::vector<Bound> box;
-  std::vector<LinAtom> rest;  // constraints on two or more variables that were not settled
+  // Constraints on two or more variables that were not settled: views of the caller's atoms
+  // (which outlive the decision), with the relation after relaxation.
+  std::vector<Row> rest;
 };
+
+// The unsettled rows as atoms (a copy: only for the CGAL layer).
+std::vector<LinAtom> atoms_of(const std::vector<Row>& rows) {
+  std::vector<LinAtom> atoms;
+  atoms.reserve(rows.size());
+  for (const Row& r : rows) atoms.push_back({*r.e, r.rel});
+  return atoms;
+}
 
 using Parts = std::span<const std::span<const LinAtom>>;
 
@@ -260,13 +328,8 @@ Presolved presolve(int num_vars, Parts parts, bool relax_strict) {
   for (const auto& part : parts)
     for (const LinAtom& atom : part) {
       const Rel rel = relax_strict && atom.rel == Rel::Lt ? Rel::Le : atom.rel;
-      int support = 0;
-      std::size_t var = 0;
-      for (std::size_t j = 0; j < atom.e.coeff.size(); ++j)
-        if (atom.e.coeff[j] != 0) {
-          ++support;
-          var = j;
-        }
+      const int support = atom.e.support_size();
+      const std::size_t var = support > 0 ? atom.e.terms.back().var : 0;
       if (var >= p.box.size() && support > 0)
         throw std::out_of_range("find_point: constraint on a variable past num_vars");
       if (support == 0) {
@@ -280,7 +343,7 @@ Presolved presolve(int num_vars, Parts parts, bool relax_strict) {
       }
       if (support == 1) {
         // a*w + c rel 0  <=>  w rel' -c/a, flipped when a < 0
-        const Rational& a = atom.e.coeff[var];
+        const Rational& a = atom.e.terms.front().c;
         const Rational v = -atom.e.constant / a;
         Bound& b = p.box[var];
         const bool strict = rel == Rel::Lt;
@@ -294,7 +357,7 @@ Presolved presolve(int num_vars, Parts parts, bool relax_strict) {
         }
         continue;
       }
-      p.rest.push_back(LinAtom{atom.e, rel});
+      p.rest.push_back(Row{&atom.e, rel});
     }
   for (const Bound& b : p.box)
     if (b.empty()) {
@@ -302,9 +365,9 @@ Presolved presolve(int num_vars, Parts parts, bool relax_strict) {
       return p;
     }
   // Constraints whose range over the closed box excludes or implies them.
-  std::vector<LinAtom> kept;
-  for (LinAtom& atom : p.rest) {
-    const Span s = range_over_box(atom.e, p.box);
+  std::vector<Row> kept;
+  for (const Row& atom : p.rest) {
+    const Span s = range_over_box(*atom.e, p.box);
     bool empty = false, implied = false;
     switch (atom.rel) {
       case Rel::Le:
@@ -324,7 +387,7 @@ Presolved presolve(int num_vars, Parts parts, bool relax_strict) {
       p.status = Presolve::Empty;
       return p;
     }
-    if (!implied) kept.push_back(std::move(atom));
+    if (!implied) kept.push_back(atom);
   }
   p.rest = std::move(kept);
   return p;
@@ -337,19 +400,19 @@ std::vector<Rational> box_point(const std::vector<Bound>& box) {
 }
 
 // Slack of every inequality at w is positive (the point is interior to all of them).
-bool strictly_inside(std::span<const LinAtom> atoms, std::span<const Rational> w) {
-  for (const LinAtom& a : atoms) {
+bool strictly_inside(std::span<const Row> atoms, std::span<const Rational> w) {
+  for (const Row& a : atoms) {
     if (a.rel == Rel::Eq) {
-      if (a.e.eval(w) != 0) return false;
-    } else if (!(a.e.eval(w) < 0)) {
+      if (a.e->eval(w) != 0) return false;
+    } else if (!(a.e->eval(w) < 0)) {
       return false;
     }
   }
   return true;
 }
 
-bool all_hold(std::span<const LinAtom> atoms, std::span<const Rational> w) {
-  for (const LinAtom& a : atoms)
+bool all_hold(std::span<const Row> atoms, std::span<const Rational> w) {
+  for (const Row& a : atoms)
     if (!a.holds(w)) return false;
   return true;
 }
@@ -374,8 +437,8 @@ MaxResult max_slack(int num_vars, const Presolved& p, bool all) {
   bounds[t].lo = 0;
   bounds[t].hi = 1;
   std::vector<LinAtom> atoms;
-  for (const LinAtom& a : p.rest) {
-    LinAtom c{a.e, a.rel == Rel::Eq ? Rel::Eq : Rel::Le};
+  for (const Row& a : p.rest) {
+    LinAtom c{*a.e, a.rel == Rel::Eq ? Rel::Eq : Rel::Le};
     if (a.rel == Rel::Lt || (all && a.rel == Rel::Le)) c.e.add_term(t, 1);
     atoms.push_back(std::move(c));
   }
@@ -401,7 +464,7 @@ MaxResult max_slack(int num_vars, const Presolved& p, bool all) {
 }
 
 bool has_strict(const Presolved& p) {
-  for (const LinAtom& a : p.rest)
+  for (const Row& a : p.rest)
     if (a.rel == Rel::Lt) return true;
   for (const Bound& b : p.box)
     if (b.lo_strict || b.hi_strict) return true;
@@ -425,17 +488,16 @@ Filtered float_filter(int num_vars, const Presolved& p, std::vector<Rational>& p
         {b.has_lo, b.has_hi, b.has_lo ? b.lo.get_d() : 0.0, b.has_hi ? b.hi.get_d() : 0.0});
   }
   std::vector<detail::FloatRow> rows;
-  for (const LinAtom& atom : p.rest) {
+  for (const Row& atom : p.rest) {
     if (atom.rel == Rel::Eq) return Filtered::Unsure;
     detail::FloatRow r;
     r.a.assign(static_cast<std::size_t>(n), 0.0);
-    Rational c = atom.e.constant;
-    for (std::size_t j = 0; j < atom.e.coeff.size(); ++j) {
-      if (atom.e.coeff[j] == 0) continue;
-      if (index[j] < 0)
-        c += atom.e.coeff[j] * p.box[j].lo;
+    Rational c = atom.e->constant;
+    for (const LinTerm& t : atom.e->terms) {
+      if (index[t.var] < 0)
+        c += t.c * p.box[t.var].lo;
       else
-        r.a[static_cast<std::size_t>(index[j])] = atom.e.coeff[j].get_d();
+        r.a[static_cast<std::size_t>(index[t.var])] = t.c.get_d();
     }
     r.b = Rational(-c).get_d();
     rows.push_back(std::move(r));
@@ -465,7 +527,7 @@ Filtered float_filter(int num_vars, const Presolved& p, std::vector<Rational>& p
     for (std::size_t i = 0; i < p.rest.size(); ++i) {
       const double y = f.y[i];
       if (!(y > 0) || !std::isfinite(y)) continue;
-      LinExpr t = p.rest[i].e;
+      LinExpr t = *p.rest[i].e;
       t *= to_rational(y);
       combo += t;
       strict |= p.rest[i].rel == Rel::Lt;
@@ -483,15 +545,13 @@ Filtered float_filter(int num_vars, const Presolved& p, std::vector<Rational>& p
 std::optional<std::pair<std::size_t, LinExpr>> pick_equality(std::span<const LinAtom> atoms) {
   for (const LinAtom& a : atoms) {
     if (a.rel != Rel::Eq || a.e.support_size() < 2) continue;
-    for (std::size_t k = 0; k < a.e.coeff.size(); ++k) {
-      if (a.e.coeff[k] == 0) continue;
-      // a_k w_k + rest = 0  =>  w_k = -(rest) / a_k
-      LinExpr rest = a.e;
-      const Rational ak = rest.coeff[k];
-      rest.coeff[k] = 0;
-      rest *= Rational(-1 / ak);
-      return std::make_pair(k, std::move(rest));
-    }
+    // a_k w_k + rest = 0  =>  w_k = -(rest) / a_k, for the first variable k of the atom
+    LinExpr rest = a.e;
+    const std::size_t k = rest.terms.front().var;
+    const Rational ak = rest.terms.front().c;
+    rest.terms.erase(rest.terms.begin());
+    rest *= Rational(-1 / ak);
+    return std::make_pair(k, std::move(rest));
   }
   return std::nullopt;
 }
@@ -575,7 +635,7 @@ FeasibleResult decide(int num_vars, Presolved p, PointKind kind) {
     result = {true, std::move(r.point)};
   } else {
     ++lp_stats().cgal_calls;
-    MaxResult r = cgal_solve(num_vars, closed_bounds(p.box, 0), p.rest, nullptr);
+    MaxResult r = cgal_solve(num_vars, closed_bounds(p.box, 0), atoms_of(p.rest), nullptr);
     if (r.status == MaxResult::Status::Infeasible) return {};
     result = {true, std::move(r.point)};
   }
@@ -640,7 +700,7 @@ MaxResult maximize(int num_vars, std::span<const std::span<const LinAtom>> parts
     return r;
   }
   ++lp_stats().cgal_calls;
-  MaxResult r = cgal_solve(num_vars, closed_bounds(p.box, 0), p.rest, &objective);
+  MaxResult r = cgal_solve(num_vars, closed_bounds(p.box, 0), atoms_of(p.rest), &objective);
   return r;
 }
 

@@ -10,10 +10,9 @@ ir::Expr atom_expr(const Atom& atom, int num_vars, int num_inputs) {
   if (!atom.lin) return atom.f;
   // Rebuilt with double coefficients: only for the search, never for a decision.
   ir::Expr e = ir::make_const(to_double(atom.lin->constant));
-  for (std::size_t j = 0; j < atom.lin->coeff.size(); ++j) {
-    const Rational& c = atom.lin->coeff[j];
-    if (c == 0) continue;
-    const int i = static_cast<int>(j);
+  for (const LinTerm& t : atom.lin->terms) {
+    const Rational& c = t.c;
+    const int i = static_cast<int>(t.var);
     ir::Expr leaf = i < num_vars ? ir::make_var(i, {}) : ir::make_input(i - num_vars, {});
     if (i >= num_vars + num_inputs) continue;
     e = ir::make_op(ir::Op::Add,

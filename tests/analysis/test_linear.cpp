@@ -12,7 +12,7 @@ namespace {
 
 LinAtom le(std::vector<Rational> a, Rational b) {  // a.w <= b
   LinExpr e;
-  e.coeff = std::move(a);
+  e = LinExpr::dense(a);
   e.constant = -b;
   return {e, Rel::Le};
 }
@@ -82,22 +82,22 @@ TEST_CASE("maximize matches a hand-solved LP", "[linear]") {
   // max x + y  s.t. x + 2y <= 4, 3x + y <= 6, x, y >= 0: optimum (8/5, 6/5), value 14/5
   std::vector<LinAtom> s{le({1, 2}, 4), le({3, 1}, 6), le({-1, 0}, 0), le({0, -1}, 0)};
   LinExpr obj;
-  obj.coeff = {1, 1};
+  obj = LinExpr::dense(std::vector<Rational>{1, 1});
   const MaxResult m = maximize(2, s, obj);
   REQUIRE(m.status == MaxResult::Status::Optimal);
   CHECK(m.value == Rational(14, 5));
   CHECK(m.point[0] == Rational(8, 5));
   CHECK(m.point[1] == Rational(6, 5));
   // max x - y over x, y >= 0 is unbounded (x grows); max -x - y is 0 at the origin
-  obj.coeff = {1, -1};
+  obj = LinExpr::dense(std::vector<Rational>{1, -1});
   CHECK(maximize(2, std::vector<LinAtom>{le({-1, 0}, 0), le({0, -1}, 0)}, obj).status ==
         MaxResult::Status::Unbounded);
-  obj.coeff = {-1, -1};
+  obj = LinExpr::dense(std::vector<Rational>{-1, -1});
   const MaxResult z =
       maximize(2, std::vector<LinAtom>{le({-1, 0}, 0), le({0, -1}, 0), le({1, 1}, 5)}, obj);
   REQUIRE(z.status == MaxResult::Status::Optimal);
   CHECK(z.value == 0);
-  obj.coeff = {1, 0};
+  obj = LinExpr::dense(std::vector<Rational>{1, 0});
   CHECK(maximize(2, std::vector<LinAtom>{le({-1, 0}, 0)}, obj).status ==
         MaxResult::Status::Unbounded);
 }
@@ -117,7 +117,7 @@ TEST_CASE("random 2-D programs agree with exact vertex enumeration", "[linear]")
       s.push_back(le({Rational(coef(rng)), Rational(coef(rng))}, rhs));
     }
     LinExpr obj;
-    obj.coeff = {Rational(coef(rng)), Rational(coef(rng))};
+    obj = LinExpr::dense(std::vector<Rational>{Rational(coef(rng)), Rational(coef(rng))});
 
     bool any = false;
     Rational best = 0;

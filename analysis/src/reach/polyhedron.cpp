@@ -71,13 +71,11 @@ enum class Side { Inside, Outside, Straddle };
 Side quick_side(const LinAtom& atom, const Zonotope& z) {
   const Eigen::Index n = z.dim();
   Eigen::VectorXd a = Eigen::VectorXd::Zero(n);
-  for (std::size_t j = 0; j < atom.e.coeff.size(); ++j) {
-    const Rational& q = atom.e.coeff[j];
-    if (q == 0) continue;
-    if (static_cast<Eigen::Index>(j) >= n) return Side::Straddle;
-    const double d = q.get_d();
-    if (to_rational(d) != q) return Side::Straddle;
-    a[static_cast<Eigen::Index>(j)] = d;
+  for (const LinTerm& t : atom.e.terms) {
+    if (static_cast<Eigen::Index>(t.var) >= n) return Side::Straddle;
+    const double d = t.c.get_d();
+    if (to_rational(d) != t.c) return Side::Straddle;
+    a[static_cast<Eigen::Index>(t.var)] = d;
   }
   const double c = atom.e.constant.get_d();
   if (to_rational(c) != atom.e.constant) return Side::Straddle;
@@ -145,7 +143,7 @@ bool Polyhedron::contains(const Eigen::VectorXd& x) const {
 Rational exact_sup(const LinExpr& e, const Zonotope& z) {
   const LinExpr g = in_generators(e, z);
   Rational s = g.constant;
-  for (const Rational& c : g.coeff) s += abs(c);
+  for (const LinTerm& t : g.terms) s += abs(t.c);
   return s;
 }
 

@@ -12,10 +12,12 @@
 
 #include <gmpxx.h>
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace mmca::analysis {
@@ -29,10 +31,24 @@ double to_double(const Rational& q);
 /// "3", "-1/3".
 std::string to_string(const Rational& q);
 
-/// sum_j coeff[j] * w_j + constant, over the variables w of one problem. `coeff` may be shorter
-/// than the number of variables: missing coefficients are 0.
+/// One term c * w_var of a LinExpr.
+struct LinTerm {
+  std::size_t var = 0;
+  Rational c;
+
+  LinTerm() = default;
+  LinTerm(std::size_t v, Rational q) : var(v), c(std::move(q)) {}
+  LinTerm(const LinTerm&) = default;
+  LinTerm& operator=(const LinTerm&) = default;
+  LinTerm(LinTerm&&) noexcept = default;  // see LinExpr's move
+  LinTerm& operator=(LinTerm&&) noexcept = default;
+};
+
+/// sum_j c_j * w_j + constant, over the variables w of one problem, stored sparsely: `terms`
+/// holds the nonzero coefficients, sorted by variable (the rows of the analyses read two or
+/// three of a dozen variables, and every stored rational costs GMP two allocations to copy).
 struct LinExpr {
-  std::vector<Rational> coeff;
+  std::vector<LinTerm> terms;  // sorted by var, no zero coefficient
   Rational constant = 0;
 
   LinExpr() = default;
@@ -43,13 +59,18 @@ struct LinExpr {
   LinExpr(LinExpr&&) noexcept = default;
   LinExpr& operator=(LinExpr&&) noexcept = default;
 
-  /// Coefficient of w_j (0 past the end).
+  /// sum_j coeff[j] * w_j + constant from a dense coefficient list.
+  static LinExpr dense(std::span<const Rational> coeff, const Rational& constant = 0);
+
+  /// Coefficient of w_j (0 when absent).
   const Rational& at(std::size_t j) const;
   void add_term(std::size_t j, const Rational& c);
-  bool is_constant() const;
+  bool is_constant() const { return terms.empty(); }
   Rational eval(std::span<const Rational> w) const;
   /// The number of variables with a nonzero coefficient.
-  int support_size() const;
+  int support_size() const { return static_cast<int>(terms.size()); }
+  /// One past the largest variable with a nonzero coefficient (0 for a constant).
+  std::size_t width() const { return terms.empty() ? 0 : terms.back().var + 1; }
 
   LinExpr& operator+=(const LinExpr& o);
   LinExpr& operator-=(const LinExpr& o);
@@ -73,6 +94,8 @@ struct LinAtom {
   LinExpr e;
   Rel rel = Rel::Le;
   bool holds(std::span<const Rational> w) const;
+  /// Whether `v rel 0`.
+  static bool holds_value(const Rational& v, Rel rel);
 };
 
 /// Substitutes w_j := map[j] (an affine form over other variables) into `e`.
