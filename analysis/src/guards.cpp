@@ -5,6 +5,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <map>
 #include <set>
 
 #include "mmca/analysis/discrete.hpp"
@@ -30,6 +31,62 @@ struct Answer {
   std::string method;
 };
 
+// A DNF's cells with their linear atoms bound into one domain cell: [dnf cell] -> atoms.
+using BoundDnf = std::vector<std::vector<LinAtom>>;
+
+BoundDnf bind_dnf(const Dnf& dnf, std::span<const LinExpr> map) {
+  BoundDnf out(dnf.cells.size());
+  for (std::size_t k = 0; k < dnf.cells.size(); ++k) add_atoms(out[k], dnf.cells[k], map);
+  return out;
+}
+
+// The node's domain with its inputs bound (one base variable per input) and the node's own
+// DNFs (guards, their negations, the invariant) bound into every cell: built once per node and
+// shared by its checks, which ask about the same guards again and again.
+class DomainCache {
+ public:
+  DomainCache(const ir::Node& node, const NodeModel& nm) : nm_(nm) {
+    for (const DomainCell& c : nm.domain) {
+      if (node.inputs.empty()) {
+        cells_.push_back(&c);
+        maps_.push_back(c.x);
+      } else {
+        bound_.push_back(c);
+        maps_.push_back(bound_.back().bind_space(node));
+      }
+    }
+    if (!node.inputs.empty())
+      for (const DomainCell& c : bound_) cells_.push_back(&c);
+  }
+  std::size_t size() const { return cells_.size(); }
+  const DomainCell& cell(std::size_t i) const { return *cells_[i]; }
+  const std::vector<LinExpr>& map(std::size_t i) const { return maps_[i]; }
+  /// Whether `dnf` is one of the node model's own (only those are cached: a caller's local DNF
+  /// may reuse an address).
+  bool owns(const Dnf* dnf) const {
+    if (dnf == &nm_.invariant || dnf == &nm_.not_invariant) return true;
+    for (const EventModel& em : nm_.events)
+      if (dnf == &em.guard || dnf == &em.not_guard) return true;
+    return false;
+  }
+  /// `dnf` (owned) bound into domain cell i.
+  const BoundDnf& bound(const Dnf* dnf, std::size_t i) {
+    auto& per_cell = subs_[dnf];
+    if (per_cell.empty()) {
+      per_cell.resize(size());
+      for (std::size_t c = 0; c < size(); ++c) per_cell[c] = bind_dnf(*dnf, maps_[c]);
+    }
+    return per_cell[i];
+  }
+
+ private:
+  const NodeModel& nm_;
+  std::vector<DomainCell> bound_;  // copies, only when the node has inputs
+  std::vector<const DomainCell*> cells_;
+  std::vector<std::vector<LinExpr>> maps_;
+  std::map<const Dnf*, std::vector<BoundDnf>> subs_;
+};
+
 struct NodeView {
   const ir::Program& program;
   const ProgramModel& model;
@@ -37,7 +94,9 @@ struct NodeView {
   int index;
   const ir::Node& node;
   const NodeModel& nm;
-  ir::ExprNames names() const { return program.names(index); }
+  DomainCache* cache = nullptr;                     // the node's domain, bound (set by the pass)
+  ir::ExprNames node_names = program.names(index);  // looked up once: names() is not free
+  const ir::ExprNames& names() const { return node_names; }
 };
 
 void mark_used(const Expr& e, std::vector<bool>& used_x, std::vector<bool>& used_u) {
@@ -131,26 +190,35 @@ Answer ask(const NodeView& v, std::span<const DomainCell> cells, std::span<const
 
   bool any_incomplete = false;
   for (const Dnf* d : dnfs) any_incomplete |= !d->complete || d->cells.empty();
-  for (const DomainCell& cell : cells) {
+  // the domain: bound once per node (the cache); other sets: bound here, once per cell
+  DomainCache* cache =
+      cells.data() == v.nm.domain.data() && cells.size() == v.nm.domain.size() ? v.cache : nullptr;
+  for (std::size_t ci = 0; ci < cells.size(); ++ci) {
     if (any_incomplete) break;
-    // bind the node's inputs once per cell, substitute every DNF cell once
+    const DomainCell& cell = cells[ci];
     DomainCell tmp;
     const DomainCell* use = &cell;
-    std::vector<LinExpr> map;
-    if (v.node.inputs.empty()) {
-      map = cell.x;
+    std::vector<LinExpr> local_map;
+    if (cache) {
+      use = &cache->cell(ci);
+    } else if (v.node.inputs.empty()) {
+      local_map = cell.x;
     } else {
       tmp = cell;
-      map = tmp.bind_space(v.node);
+      local_map = tmp.bind_space(v.node);
       use = &tmp;
     }
-    std::vector<std::vector<std::vector<LinAtom>>> subs(dnfs.size());
-    for (std::size_t j = 0; j < dnfs.size(); ++j)
-      for (const Cell& dc : dnfs[j]->cells) {
-        std::vector<LinAtom> out;
-        add_atoms(out, dc, map);
-        subs[j].push_back(std::move(out));
+    const std::vector<LinExpr>& map = cache ? cache->map(ci) : local_map;
+    std::vector<BoundDnf> local(dnfs.size());
+    std::vector<const BoundDnf*> subs(dnfs.size());
+    for (std::size_t j = 0; j < dnfs.size(); ++j) {
+      if (cache && cache->owns(dnfs[j])) {
+        subs[j] = &cache->bound(dnfs[j], ci);
+      } else {
+        local[j] = bind_dnf(*dnfs[j], map);
+        subs[j] = &local[j];
       }
+    }
     std::vector<std::span<const LinAtom>> parts(dnfs.size() + 1);
     parts[0] = use->constraints;
     // walk the product of the DNFs' cells
@@ -159,7 +227,7 @@ Answer ask(const NodeView& v, std::span<const DomainCell> cells, std::span<const
       bool linear = true;
       for (std::size_t j = 0; j < dnfs.size(); ++j) {
         linear &= dnfs[j]->cells[idx[j]].linear();
-        parts[j + 1] = subs[j][idx[j]];
+        parts[j + 1] = (*subs[j])[idx[j]];
       }
       FeasibleResult r = find_point(use->num_base, parts, kind);
       if (r.feasible) {
@@ -670,7 +738,9 @@ bool check_blocking(const NodeView& v, Reporter& rep) {
   std::vector<const Dnf*> negated;
   for (const Dnf& d : exits) negated.push_back(&d);
   bool reported = false;
-  std::set<std::vector<Rational>> faces_seen;
+  // the exits bound into each domain cell, once (lazily: most faces are empty in most cells)
+  DomainCache& cache = *v.cache;
+  std::vector<std::vector<BoundDnf>> exit_subs(cache.size());
   for (const Atom& atom : inv.cells[0].atoms) {
     const LinExpr& h = *atom.lin;
     bool on_state = false;
@@ -690,32 +760,29 @@ bool check_blocking(const NodeView& v, Reporter& rep) {
         return true;
       }
       bool found = false;
-      for (const DomainCell& cell : v.nm.domain) {
-        if (found) break;
-        DomainCell c = cell;
-        const std::vector<LinExpr> map = c.bind_space(v.node);
+      for (std::size_t ci = 0; ci < cache.size() && !found; ++ci) {
+        const DomainCell& cell = v.nm.domain[ci];
+        const DomainCell& bound = cache.cell(ci);
+        const std::vector<LinExpr>& map = cache.map(ci);
         std::vector<LinAtom> face{{substitute(h, map), Rel::Eq},       // on the face
                                   {-substitute(*lie, map), Rel::Lt}};  // flow outward
-        std::vector<std::span<const LinAtom>> parts{c.constraints, face};
-        if (!find_point(c.num_base, parts).feasible) continue;
-        // depth-first over one cell of each negated guard (substituted once)
-        std::vector<std::vector<std::vector<LinAtom>>> subs(negated.size());
-        for (std::size_t k = 0; k < negated.size(); ++k)
-          for (const Cell& nc : negated[k]->cells) {
-            std::vector<LinAtom> out;
-            add_atoms(out, nc, map);
-            subs[k].push_back(std::move(out));
-          }
+        std::vector<std::span<const LinAtom>> parts{bound.constraints, face};
+        if (!find_point(bound.num_base, parts).feasible) continue;
+        // depth-first over one cell of each negated guard
+        std::vector<BoundDnf>& subs = exit_subs[ci];
+        if (subs.empty())
+          for (const Dnf* d : negated) subs.push_back(bind_dnf(*d, map));
         std::function<bool(std::size_t)> dfs = [&](std::size_t k) -> bool {
           if (k == negated.size()) return true;
           for (const std::vector<LinAtom>& chosen : subs[k]) {
             parts.push_back(chosen);
-            if (find_point(c.num_base, parts).feasible && dfs(k + 1)) return true;
+            if (find_point(bound.num_base, parts).feasible && dfs(k + 1)) return true;
             parts.pop_back();
           }
           return false;
         };
         if (!dfs(0)) continue;
+        DomainCell c = bound;
         for (std::size_t k = 2; k < parts.size(); ++k)
           c.constraints.insert(c.constraints.end(), parts[k].begin(), parts[k].end());
         c.constraints.insert(c.constraints.end(), face.begin(), face.end());
@@ -797,13 +864,7 @@ void check_sample_skip(const NodeView& v, Reporter& rep, const std::vector<bool>
     return;  // nothing moves in this node: nothing can be stepped over
   const Rational period = Rational(1) / to_rational(rate_hz);
   const int n = v.model.num_vars;
-  // the node's domain cells with the inputs bound, once per node
-  std::vector<DomainCell> bound;
-  std::vector<std::vector<LinExpr>> bound_maps;
-  for (const DomainCell& cell : v.nm.domain) {
-    bound.push_back(cell);
-    bound_maps.push_back(bound.back().bind_space(v.node));
-  }
+  DomainCache& cache = *v.cache;  // the node's domain cells with the inputs bound
   for (std::size_t e = 0; e < v.node.events.size(); ++e) {
     const EventModel& em = v.nm.events[e];
     if (!em.guarded || !live[e]) continue;
@@ -825,16 +886,6 @@ void check_sample_skip(const NodeView& v, Reporter& rep, const std::vector<bool>
       region_maps.push_back(region.bind_space(v.node));
       add_atoms(region.constraints, gc, region_maps.back());
       regions.push_back(std::move(region));
-    }
-    // the guard's cells substituted into every (input-bound) domain cell, once per event
-    std::vector<std::vector<std::vector<LinAtom>>> guard_subs;
-    for (std::size_t ci = 0; ci < bound.size(); ++ci) {
-      guard_subs.emplace_back();
-      for (const Cell& gc : em.guard.cells) {
-        std::vector<LinAtom> out;
-        add_atoms(out, gc, bound_maps[ci]);
-        guard_subs.back().push_back(std::move(out));
-      }
     }
     // connected pieces: union-find over pairs of cells whose closures meet
     const std::size_t nc = regions.size();
@@ -922,13 +973,14 @@ void check_sample_skip(const NodeView& v, Reporter& rep, const std::vector<bool>
           // speed across it: sup |d . f| over the domain ∩ the piece. First a cheap exact upper
           // bound from the boxes: when even that cannot cross the band in one period, done.
           bool below = true;
-          for (std::size_t ci = 0; ci < bound.size() && below; ++ci)
+          for (std::size_t ci = 0; ci < cache.size() && below; ++ci)
             for (std::size_t m : members) {
-              const std::span<const LinAtom> parts[] = {bound[ci].constraints, guard_subs[ci][m]};
-              const LinExpr l = substitute(*lie, bound_maps[ci]);
+              const std::span<const LinAtom> parts[] = {cache.cell(ci).constraints,
+                                                        cache.bound(&em.guard, ci)[m]};
+              const LinExpr l = substitute(*lie, cache.map(ci));
               for (int sign : {1, -1}) {
                 const BoundResult b =
-                    box_upper_bound(bound[ci].num_base, parts, l * Rational(sign));
+                    box_upper_bound(cache.cell(ci).num_base, parts, l * Rational(sign));
                 if (b.empty) break;
                 if (!b.upper || *b.upper * period > width) below = false;
               }
@@ -938,12 +990,13 @@ void check_sample_skip(const NodeView& v, Reporter& rep, const std::vector<bool>
           Rational speed = 0;
           bool unbounded = false, any = false;
           Answer at;
-          for (std::size_t ci = 0; ci < bound.size() && !unbounded; ++ci)
+          for (std::size_t ci = 0; ci < cache.size() && !unbounded; ++ci)
             for (std::size_t m : members) {
-              const std::span<const LinAtom> parts[] = {bound[ci].constraints, guard_subs[ci][m]};
-              const LinExpr l = substitute(*lie, bound_maps[ci]);
+              const std::span<const LinAtom> parts[] = {cache.cell(ci).constraints,
+                                                        cache.bound(&em.guard, ci)[m]};
+              const LinExpr l = substitute(*lie, cache.map(ci));
               for (int sign : {1, -1}) {
-                const MaxResult sp = maximize(bound[ci].num_base, parts, l * Rational(sign));
+                const MaxResult sp = maximize(cache.cell(ci).num_base, parts, l * Rational(sign));
                 if (sp.status == MaxResult::Status::Infeasible) break;
                 if (sp.status == MaxResult::Status::Unbounded) {
                   unbounded = true;
@@ -952,9 +1005,9 @@ void check_sample_skip(const NodeView& v, Reporter& rep, const std::vector<bool>
                 if (!any || sp.value > speed) {
                   speed = sp.value;
                   at = Answer{};
-                  at.exact = bound[ci].exact;
-                  for (std::size_t i = 0; i < bound_maps[ci].size(); ++i) {
-                    const Rational q = bound_maps[ci][i].eval(sp.point);
+                  at.exact = cache.cell(ci).exact;
+                  for (std::size_t i = 0; i < cache.map(ci).size(); ++i) {
+                    const Rational q = cache.map(ci)[i].eval(sp.point);
                     (static_cast<int>(i) < n ? at.xq : at.uq).push_back(q);
                     (static_cast<int>(i) < n ? at.x : at.u).push_back(to_double(q));
                   }
@@ -1120,7 +1173,9 @@ PassResult GuardPass::run(const AnalysisContext& ctx) const {
   int checked = 0;
   for (std::size_t k = 0; k < program.nodes.size(); ++k) {
     const NodeModel& nm = ctx.model.nodes[k];
-    const NodeView v{program, ctx.model, ctx.options, static_cast<int>(k), program.nodes[k], nm};
+    DomainCache cache(program.nodes[k], nm);
+    const NodeView v{program,          ctx.model, ctx.options, static_cast<int>(k),
+                     program.nodes[k], nm,        &cache};
     Reporter rep(out, v);
     live[k].assign(program.nodes[k].events.size(), true);
     // an initial set entirely outside the invariant is reported here (the entry set is empty)

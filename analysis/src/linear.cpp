@@ -247,6 +247,11 @@ struct Bound {
       hi_strict = hi_strict || strict;
     }
   }
+  void reset() {
+    has_lo = has_hi = lo_strict = hi_strict = false;
+    lo = 0;
+    hi = 0;
+  }
   bool empty() const {
     if (!has_lo || !has_hi) return false;
     return lo > hi || (lo == hi && (lo_strict || hi_strict));
@@ -298,7 +303,32 @@ struct Row {
   bool holds(std::span<const Rational> w) const { return LinAtom::holds_value(e->eval(w), rel); }
 };
 
+// Boxes come from a per-thread pool: a Bound's rationals keep their limbs from one decision to
+// the next, so a warm presolve allocates nothing for its box.
+std::vector<std::vector<Bound>>& box_pool() {
+  thread_local std::vector<std::vector<Bound>> pool;
+  return pool;
+}
+
 struct Presolved {
+  explicit Presolved(std::size_t num_vars) {
+    auto& pool = box_pool();
+    if (!pool.empty()) {
+      box = std::move(pool.back());
+      pool.pop_back();
+    }
+    box.resize(num_vars);
+    for (Bound& b : box) b.reset();
+  }
+  ~Presolved() {
+    auto& pool = box_pool();
+    if (box.capacity() > 0 && pool.size() < 32) pool.push_back(std::move(box));
+  }
+  Presolved(Presolved&&) noexcept = default;  // the moved-from box is empty
+  Presolved& operator=(Presolved&&) = delete;
+  Presolved(const Presolved&) = delete;
+  Presolved& operator=(const Presolved&) = delete;
+
   Presolve status = Presolve::Open;
   std::vector<Bound> box;
   // Constraints on two or more variables that were not settled: views of the caller's atoms
@@ -316,15 +346,8 @@ std::vector<LinAtom> atoms_of(const std::vector<Row>& rows) {
 
 using Parts = std::span<const std::span<const LinAtom>>;
 
-Presolved presolve(int num_vars, Parts parts, bool relax_strict);
-Presolved presolve(int num_vars, std::span<const LinAtom> atoms, bool relax_strict) {
-  const std::span<const LinAtom> one[] = {atoms};
-  return presolve(num_vars, Parts(one), relax_strict);
-}
-
 Presolved presolve(int num_vars, Parts parts, bool relax_strict) {
-  Presolved p;
-  p.box.resize(static_cast<std::size_t>(num_vars));
+  Presolved p(static_cast<std::size_t>(num_vars));
   for (const auto& part : parts)
     for (const LinAtom& atom : part) {
       const Rel rel = relax_strict && atom.rel == Rel::Lt ? Rel::Le : atom.rel;
@@ -540,24 +563,8 @@ Filtered float_filter(int num_vars, const Presolved& p, std::vector<Rational>& p
   return Filtered::Unsure;
 }
 
-// Eliminates one equality on two or more variables by substitution (exact), if there is one:
-// returns the variable eliminated and its expression in the others.
-std::optional<std::pair<std::size_t, LinExpr>> pick_equality(std::span<const LinAtom> atoms) {
-  for (const LinAtom& a : atoms) {
-    if (a.rel != Rel::Eq || a.e.support_size() < 2) continue;
-    // a_k w_k + rest = 0  =>  w_k = -(rest) / a_k, for the first variable k of the atom
-    LinExpr rest = a.e;
-    const std::size_t k = rest.terms.front().var;
-    const Rational ak = rest.terms.front().c;
-    rest.terms.erase(rest.terms.begin());
-    rest *= Rational(-1 / ak);
-    return std::make_pair(k, std::move(rest));
-  }
-  return std::nullopt;
-}
-
 FeasibleResult decide(int num_vars, Presolved p, PointKind kind);
-FeasibleResult find_point_eq(int num_vars, std::span<const LinAtom> atoms, PointKind kind);
+FeasibleResult find_point_eq(int num_vars, Parts parts, const LinAtom& eq, PointKind kind);
 
 }  // namespace
 
@@ -568,15 +575,10 @@ FeasibleResult find_point(int num_vars, std::span<const LinAtom> atoms, PointKin
 
 FeasibleResult find_point(int num_vars, std::span<const std::span<const LinAtom>> parts,
                           PointKind kind) {
-  // Equalities on several variables: substitute one variable away (on a concatenated copy).
-  bool has_eq = false;
   for (const auto& part : parts)
-    for (const LinAtom& a : part) has_eq |= a.rel == Rel::Eq && a.e.support_size() >= 2;
-  if (has_eq) {
-    std::vector<LinAtom> all;
-    for (const auto& part : parts) all.insert(all.end(), part.begin(), part.end());
-    return find_point_eq(num_vars, all, kind);
-  }
+    for (const LinAtom& a : part)
+      if (a.rel == Rel::Eq && a.e.support_size() >= 2)
+        return find_point_eq(num_vars, parts, a, kind);
   ++lp_stats().systems;
   Presolved p = presolve(num_vars, parts, false);
   return decide(num_vars, std::move(p), kind);
@@ -584,22 +586,41 @@ FeasibleResult find_point(int num_vars, std::span<const std::span<const LinAtom>
 
 namespace {
 
-FeasibleResult find_point_eq(int num_vars, std::span<const LinAtom> atoms, PointKind kind) {
-  // Equalities on several variables: substitute one variable away, solve, then recover it.
-  if (auto eq = pick_equality(atoms)) {
-    const auto& [k, expr] = *eq;
-    std::vector<LinExpr> map;
-    for (int j = 0; j < num_vars; ++j)
-      map.push_back(static_cast<std::size_t>(j) == k ? expr : lin_var(static_cast<std::size_t>(j)));
-    std::vector<LinAtom> reduced;
-    reduced.reserve(atoms.size());
-    for (const LinAtom& a : atoms) reduced.push_back({substitute(a.e, map), a.rel});
-    FeasibleResult r = find_point(num_vars, reduced, kind);
-    if (r.feasible) r.point[k] = expr.eval(r.point);
-    return r;
+// An equality on two or more variables: a_k w_k + rest = 0 gives w_k = -rest / a_k (k its
+// first variable); w_k is substituted away in the atoms that read it (the others stay views of
+// the caller's atoms, in their order), the rest is solved, and w_k is recovered.
+FeasibleResult find_point_eq(int num_vars, Parts parts, const LinAtom& eq, PointKind kind) {
+  const std::size_t k = eq.e.terms.front().var;
+  LinExpr expr = eq.e;
+  const Rational ak = expr.terms.front().c;
+  expr.terms.erase(expr.terms.begin());
+  expr *= Rational(-1 / ak);
+  std::vector<LinAtom> rewritten;
+  for (const auto& part : parts)
+    for (const LinAtom& a : part) {
+      const Rational& c = a.e.at(k);
+      if (c == 0) continue;
+      LinAtom r{a.e, a.rel};
+      LinExpr add = expr * c;
+      r.e.add_term(k, Rational(-c));
+      r.e += add;
+      rewritten.push_back(std::move(r));
+    }
+  std::vector<std::span<const LinAtom>> runs;
+  std::size_t next = 0;
+  for (const auto& part : parts) {
+    std::size_t start = 0;
+    for (std::size_t i = 0; i < part.size(); ++i) {
+      if (part[i].e.at(k) == 0) continue;
+      if (i > start) runs.push_back(part.subspan(start, i - start));
+      runs.push_back(std::span<const LinAtom>(&rewritten[next++], 1));
+      start = i + 1;
+    }
+    if (start < part.size()) runs.push_back(part.subspan(start));
   }
-  ++lp_stats().systems;
-  return decide(num_vars, presolve(num_vars, atoms, false), kind);
+  FeasibleResult r = find_point(num_vars, runs, kind);
+  if (r.feasible) r.point[k] = expr.eval(r.point);
+  return r;
 }
 
 FeasibleResult decide(int num_vars, Presolved p, PointKind kind) {

@@ -70,9 +70,11 @@ std::vector<DomainCell> multiply(std::vector<DomainCell> cells, const Dnf& dnf, 
   }
   std::vector<DomainCell> out;
   out.reserve(cells.size() * dnf.cells.size());
-  for (const DomainCell& c : cells)
-    for (const Cell& d : dnf.cells) {
-      DomainCell n = c;
+  for (DomainCell& c : cells)
+    for (std::size_t k = 0; k < dnf.cells.size(); ++k) {
+      const Cell& d = dnf.cells[k];
+      // the last product of c takes c itself (most DNFs have one cell: no copy at all)
+      DomainCell n = k + 1 == dnf.cells.size() ? std::move(c) : c;
       const std::vector<LinExpr> map = map_for(n);
       if (!d.linear()) n.exact = false;
       add_atoms(n.constraints, d, map);
@@ -230,8 +232,10 @@ ProgramModel build_model(const ir::Program& program, const ModelOptions& options
         nm.initial_assumed = true;
         c.assumed_invariant = true;
         const ir::Node& init_node = program.nodes[k];
+        std::vector<DomainCell> start;
+        start.push_back(std::move(c));
         for (DomainCell& d : multiply(
-                 std::vector<DomainCell>{c}, nm.invariant,
+                 std::move(start), nm.invariant,
                  [&](DomainCell& cell) {
                    std::vector<LinExpr> map = cell.x;
                    for (const ir::Input& in : init_node.inputs)
@@ -253,7 +257,8 @@ ProgramModel build_model(const ir::Program& program, const ModelOptions& options
         c.source_node = static_cast<int>(m);
         c.source_event = tr.event;
         const std::vector<LinExpr> z = fresh_state(c);
-        std::vector<DomainCell> cells{c};
+        std::vector<DomainCell> cells;
+        cells.push_back(std::move(c));
         auto bind_src = [&](DomainCell& d) {
           std::vector<LinExpr> map = z;
           for (const ir::Input& in : src.inputs)

@@ -2,6 +2,7 @@
 // vertex enumeration in exact rationals for random 2-D programs.
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <random>
 
 #include "mmca/analysis/linear.hpp"
@@ -167,4 +168,123 @@ TEST_CASE("the presolve and CGAL are both exercised", "[linear]") {
   CHECK(after.presolved > before.presolved);
   CHECK(after.filtered > before.filtered);
   CHECK(after.cgal_calls > before.cgal_calls);
+}
+
+namespace {
+
+// det of the 3x3 matrix with rows r[0..2]
+Rational det3(const std::array<std::array<Rational, 3>, 3>& r) {
+  return r[0][0] * (r[1][1] * r[2][2] - r[1][2] * r[2][1]) -
+         r[0][1] * (r[1][0] * r[2][2] - r[1][2] * r[2][0]) +
+         r[0][2] * (r[1][0] * r[2][1] - r[1][1] * r[2][0]);
+}
+
+// The vertices of the closure of a bounded 3-D system (strict rows as <=), by Cramer's rule
+// over every triple of constraint planes, in exact rationals.
+std::vector<std::vector<Rational>> vertices3(const std::vector<LinAtom>& s) {
+  std::vector<std::vector<Rational>> out;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    for (std::size_t j = i + 1; j < s.size(); ++j)
+      for (std::size_t k = j + 1; k < s.size(); ++k) {
+        const LinAtom* rows[] = {&s[i], &s[j], &s[k]};
+        std::array<std::array<Rational, 3>, 3> a;
+        std::array<Rational, 3> b;
+        for (int r = 0; r < 3; ++r) {
+          for (int c = 0; c < 3; ++c) a[r][c] = rows[r]->e.at(static_cast<std::size_t>(c));
+          b[r] = -rows[r]->e.constant;
+        }
+        const Rational d = det3(a);
+        if (d == 0) continue;
+        std::vector<Rational> v(3);
+        for (int c = 0; c < 3; ++c) {
+          auto m = a;
+          for (int r = 0; r < 3; ++r) m[r][c] = b[r];
+          v[c] = det3(m) / d;
+        }
+        bool ok = true;
+        for (const LinAtom& atom : s) {
+          const Rational val = atom.e.eval(v);
+          ok = ok && (atom.rel == Rel::Eq ? val == 0 : val <= 0);
+        }
+        if (ok) out.push_back(std::move(v));
+      }
+  return out;
+}
+
+}  // namespace
+
+// The whole decision procedure (presolve, equality substitution, the verified float filter,
+// CGAL with a slack for strict rows) against an independent oracle: vertex enumeration of the
+// closure, and for strict rows the centroid of the vertices, which lies in the relative interior
+// (a strict row that holds somewhere in the closed polytope holds there).
+TEST_CASE("random 3-D systems with strict rows and equalities agree with vertex enumeration",
+          "[linear]") {
+  std::mt19937 rng(8012);
+  std::uniform_int_distribution<int> coef(-4, 4), pick(0, 9);
+  std::uniform_real_distribution<double> real(-3, 3);
+  int empty = 0, strict_only_empty = 0, nonempty = 0, with_eq = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    std::vector<LinAtom> s;
+    for (int j = 0; j < 3; ++j) {
+      std::vector<Rational> e(3, 0);
+      e[static_cast<std::size_t>(j)] = 1;
+      s.push_back(le(e, 4));
+      e[static_cast<std::size_t>(j)] = -1;
+      s.push_back(le(e, 4));
+    }
+    const int m = 2 + trial % 5;
+    for (int i = 0; i < m; ++i) {
+      std::vector<Rational> a{Rational(coef(rng)), Rational(coef(rng)), Rational(coef(rng))};
+      // a dyadic right-hand side from a double now and then (the IR's numbers are doubles)
+      Rational b = pick(rng) < 3 ? to_rational(real(rng)) : Rational(coef(rng));
+      const int kind = pick(rng);
+      if (kind < 2) {
+        s.push_back(lt(a, b));
+      } else if (kind == 2) {
+        s.push_back(eq(a, b));
+        ++with_eq;
+      } else if (kind == 3 && s.size() > 6) {
+        // the reverse of an earlier row: a face (closed) or nothing (strict)
+        LinAtom r = s[6 + static_cast<std::size_t>(pick(rng)) % (s.size() - 6)];
+        r.e *= Rational(-1);
+        r.rel = pick(rng) < 5 ? Rel::Le : Rel::Lt;
+        s.push_back(std::move(r));
+      } else {
+        s.push_back(le(a, b));
+      }
+    }
+    const auto verts = vertices3(s);
+    bool oracle = !verts.empty();
+    if (oracle) {
+      std::vector<Rational> c(3, 0);
+      for (const auto& v : verts)
+        for (int j = 0; j < 3; ++j) c[j] += v[j];
+      for (auto& x : c) x /= static_cast<int>(verts.size());
+      for (const LinAtom& atom : s)
+        if (atom.rel == Rel::Lt && !(atom.e.eval(c) < 0)) {
+          oracle = false;
+          ++strict_only_empty;
+          break;
+        }
+    }
+    INFO("trial " << trial);
+    const FeasibleResult any = find_point(3, s);
+    REQUIRE(any.feasible == oracle);
+    const FeasibleResult central = find_point(3, s, PointKind::Central);
+    REQUIRE(central.feasible == oracle);
+    if (!oracle) {
+      ++empty;
+      continue;
+    }
+    ++nonempty;
+    for (const LinAtom& atom : s) {
+      CHECK(atom.holds(any.point));
+      CHECK(atom.holds(central.point));
+    }
+  }
+  // both verdicts, the strict-only emptiness and the equalities were exercised
+  CHECK(empty > 40);
+  CHECK(nonempty > 40);
+  CHECK(strict_only_empty > 5);
+  CHECK(with_eq > 40);
 }
