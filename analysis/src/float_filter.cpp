@@ -34,48 +34,37 @@ FilterResult float_slack_lp(int n, const std::vector<FloatBound>& box,
   const int tau = nx;
   const int ns = nx + 1;  // structural columns
   // rows: the constraints, then the finite bounds (w - hi <= 0, lo - w <= 0), all with t
-  std::vector<std::vector<double>> A;
-  std::vector<double> rhs;
-  auto add_row = [&](const std::vector<double>& a, double b) {
-    std::vector<double> r(static_cast<std::size_t>(ns), 0.0);
+  int m = static_cast<int>(rows.size());
+  for (const FloatBound& b : box) m += static_cast<int>(b.has_hi) + static_cast<int>(b.has_lo);
+  if (m == 0) return {};
+  const int general = static_cast<int>(rows.size());
+  const int width = ns + m + 1;  // structural, slacks, rhs
+  // the tableau is a per-thread buffer (no allocation once warm)
+  thread_local std::vector<double> T;
+  T.assign(static_cast<std::size_t>((m + 1) * width), 0.0);
+  auto at = [&](int i, int j) -> double& { return T[static_cast<std::size_t>(i * width + j)]; };
+  std::vector<int> basis(static_cast<std::size_t>(m));
+  int row = 0;
+  // a.w <= b with w = shift + sum sign * x and t = 1 - tau:  a'.x - tau + slack = b - a.shift - 1
+  auto add_row = [&](auto&& coeff, double b) {
     double s = b;
     for (int c = 0; c < nx; ++c) {
       const int j = cols[static_cast<std::size_t>(c)].var;
-      r[static_cast<std::size_t>(c)] =
-          a[static_cast<std::size_t>(j)] * cols[static_cast<std::size_t>(c)].sign;
+      at(row, c) = coeff(j) * cols[static_cast<std::size_t>(c)].sign;
     }
-    for (int j = 0; j < n; ++j)
-      s -= a[static_cast<std::size_t>(j)] * shift[static_cast<std::size_t>(j)];
-    r[static_cast<std::size_t>(tau)] = -1.0;  // + t = 1 - tau
-    A.push_back(std::move(r));
-    rhs.push_back(s - 1.0);
+    for (int j = 0; j < n; ++j) s -= coeff(j) * shift[static_cast<std::size_t>(j)];
+    at(row, tau) = -1.0;
+    at(row, ns + row) = 1.0;
+    at(row, width - 1) = s - 1.0;
+    basis[static_cast<std::size_t>(row)] = ns + row;
+    ++row;
   };
-  for (const FloatRow& row : rows) add_row(row.a, row.b);
-  const int general = static_cast<int>(A.size());
+  for (const FloatRow& r : rows)
+    add_row([&](int j) { return r.a[static_cast<std::size_t>(j)]; }, r.b);
   for (int j = 0; j < n; ++j) {
     const FloatBound& b = box[static_cast<std::size_t>(j)];
-    std::vector<double> e(static_cast<std::size_t>(n), 0.0);
-    if (b.has_hi) {
-      e[static_cast<std::size_t>(j)] = 1.0;
-      add_row(e, b.hi);
-    }
-    if (b.has_lo) {
-      e[static_cast<std::size_t>(j)] = -1.0;
-      add_row(e, -b.lo);
-    }
-  }
-  const int m = static_cast<int>(A.size());
-  if (m == 0) return {};
-  const int width = ns + m + 1;  // structural, slacks, rhs
-  std::vector<double> T(static_cast<std::size_t>((m + 1) * width), 0.0);
-  auto at = [&](int i, int j) -> double& { return T[static_cast<std::size_t>(i * width + j)]; };
-  std::vector<int> basis(static_cast<std::size_t>(m));
-  for (int i = 0; i < m; ++i) {
-    for (int j = 0; j < ns; ++j)
-      at(i, j) = A[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
-    at(i, ns + i) = 1.0;
-    at(i, width - 1) = rhs[static_cast<std::size_t>(i)];
-    basis[static_cast<std::size_t>(i)] = ns + i;
+    if (b.has_hi) add_row([j](int i) { return i == j ? 1.0 : 0.0; }, b.hi);
+    if (b.has_lo) add_row([j](int i) { return i == j ? -1.0 : 0.0; }, -b.lo);
   }
   // objective row for max -tau: reduced costs -c, so +1 under tau
   at(m, tau) = 1.0;

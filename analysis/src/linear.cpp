@@ -265,34 +265,40 @@ struct Bound {
   }
 };
 
-// The range of e over the closed box: nullopt for an infinite end.
+// The range [lo, hi] of e over the closed box (has_lo/has_hi false for an infinite end).
+// Accumulated in place through GMP's C interface: no temporaries, and a Span reused across the
+// presolve's rows keeps its limbs.
 struct Span {
-  std::optional<Rational> lo, hi;
+  bool has_lo = true, has_hi = true;
+  Rational lo, hi, tmp;
 };
 
-Span range_over_box(const LinExpr& e, const std::vector<Bound>& box) {
-  Span s{e.constant, e.constant};
+void range_over_box(const LinExpr& e, const std::vector<Bound>& box, Span& s) {
+  s.has_lo = s.has_hi = true;
+  s.lo = e.constant;
+  s.hi = e.constant;
   for (const LinTerm& t : e.terms) {
     const Rational& a = t.c;
     const Bound& b = box[t.var];
     const bool pos = a > 0;
     // min of a*w_j: a*lo if a > 0 else a*hi; max the other way round
-    const bool min_finite = pos ? b.has_lo : b.has_hi;
-    const bool max_finite = pos ? b.has_hi : b.has_lo;
-    if (s.lo) {
-      if (min_finite)
-        *s.lo += a * (pos ? b.lo : b.hi);
-      else
-        s.lo.reset();
+    if (s.has_lo) {
+      if (pos ? b.has_lo : b.has_hi) {
+        mpq_mul(s.tmp.get_mpq_t(), a.get_mpq_t(), (pos ? b.lo : b.hi).get_mpq_t());
+        mpq_add(s.lo.get_mpq_t(), s.lo.get_mpq_t(), s.tmp.get_mpq_t());
+      } else {
+        s.has_lo = false;
+      }
     }
-    if (s.hi) {
-      if (max_finite)
-        *s.hi += a * (pos ? b.hi : b.lo);
-      else
-        s.hi.reset();
+    if (s.has_hi) {
+      if (pos ? b.has_hi : b.has_lo) {
+        mpq_mul(s.tmp.get_mpq_t(), a.get_mpq_t(), (pos ? b.hi : b.lo).get_mpq_t());
+        mpq_add(s.hi.get_mpq_t(), s.hi.get_mpq_t(), s.tmp.get_mpq_t());
+      } else {
+        s.has_hi = false;
+      }
     }
   }
-  return s;
 }
 
 enum class Presolve : std::uint8_t { Empty, Open };
@@ -367,7 +373,9 @@ Presolved presolve(int num_vars, Parts parts, bool relax_strict) {
       if (support == 1) {
         // a*w + c rel 0  <=>  w rel' -c/a, flipped when a < 0
         const Rational& a = atom.e.terms.front().c;
-        const Rational v = -atom.e.constant / a;
+        thread_local Rational v;
+        mpq_div(v.get_mpq_t(), atom.e.constant.get_mpq_t(), a.get_mpq_t());
+        mpq_neg(v.get_mpq_t(), v.get_mpq_t());
         Bound& b = p.box[var];
         const bool strict = rel == Rel::Lt;
         if (rel == Rel::Eq) {
@@ -389,21 +397,23 @@ Presolved presolve(int num_vars, Parts parts, bool relax_strict) {
     }
   // Constraints whose range over the closed box excludes or implies them.
   std::vector<Row> kept;
+  thread_local Span s;
   for (const Row& atom : p.rest) {
-    const Span s = range_over_box(*atom.e, p.box);
+    range_over_box(*atom.e, p.box, s);
     bool empty = false, implied = false;
+    const int lo = s.has_lo ? sgn(s.lo) : 0, hi = s.has_hi ? sgn(s.hi) : 0;
     switch (atom.rel) {
       case Rel::Le:
-        empty = s.lo && *s.lo > 0;
-        implied = s.hi && *s.hi <= 0;
+        empty = s.has_lo && lo > 0;
+        implied = s.has_hi && hi <= 0;
         break;
       case Rel::Lt:
-        empty = s.lo && *s.lo >= 0;
-        implied = s.hi && *s.hi < 0;
+        empty = s.has_lo && lo >= 0;
+        implied = s.has_hi && hi < 0;
         break;
       case Rel::Eq:
-        empty = (s.lo && *s.lo > 0) || (s.hi && *s.hi < 0);
-        implied = s.lo && s.hi && *s.lo == 0 && *s.hi == 0;
+        empty = (s.has_lo && lo > 0) || (s.has_hi && hi < 0);
+        implied = s.has_lo && s.has_hi && lo == 0 && hi == 0;
         break;
     }
     if (empty) {
@@ -557,8 +567,9 @@ Filtered float_filter(int num_vars, const Presolved& p, std::vector<Rational>& p
       any = true;
     }
     if (!any) return Filtered::Unsure;
-    const Span s = range_over_box(combo, p.box);
-    if (s.lo && (*s.lo > 0 || (strict && *s.lo >= 0))) return Filtered::Empty;
+    Span s;
+    range_over_box(combo, p.box, s);
+    if (s.has_lo && (s.lo > 0 || (strict && s.lo >= 0))) return Filtered::Empty;
   }
   return Filtered::Unsure;
 }
@@ -686,7 +697,9 @@ BoundResult box_upper_bound(int num_vars, std::span<const std::span<const LinAto
     r.empty = true;
     return r;
   }
-  r.upper = range_over_box(objective, p.box).hi;
+  Span s;
+  range_over_box(objective, p.box, s);
+  if (s.has_hi) r.upper = s.hi;
   return r;
 }
 
