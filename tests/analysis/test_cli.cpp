@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -189,4 +190,39 @@ TEST_CASE("the shipped example has the findings docs/analysis.md names", "[cli][
   for (const auto& f : j["findings"]) kinds.insert(f["kind"].get<std::string>());
   CHECK(kinds == std::set<std::string>{"blocking", "entry_invariant", "overlap", "dead_guard",
                                        "sample_skip"});
+}
+
+// The graph structure is computed once (ir::compute_structure) and reported once: `check` as the
+// compiler's W0801/W0803, `verify` as the discrete pass's findings, in the same words.
+TEST_CASE("structure findings: compiler warnings in check, discrete findings in verify, once",
+          "[cli][structure]") {
+  const mmca::test::TempDir dir("analysis-cli");
+  const std::string spec = write_spec(dir, "structure.mmca", std::string(kHeader) + R"(PRIMITIVE T
+  VAR x : m IN [0, 10];
+  FLOW x' = 1 m/s;
+  EVENT Done WHEN x >= 5 m;
+  EVENT Spare WHEN x >= 9 m;
+END
+BEGIN  NAME = A;  TYPE = T;  TRANSITION[Done] = End;  END
+BEGIN  NAME = B;  TYPE = T;  TRANSITION[Done] = End;  TRANSITION[Spare] = End;  END
+)");
+  const Run c = run("check --format json " + spec);
+  REQUIRE(c.code == 0);
+  std::map<std::string, std::string> warnings;  // code -> message
+  for (const auto& d : nlohmann::json::parse(c.out)["diagnostics"])
+    warnings[d["code"].get<std::string>()] = d["message"].get<std::string>();
+  CHECK(warnings.size() == 2);
+  REQUIRE(warnings.count("W0801"));  // B is not reachable
+  REQUIRE(warnings.count("W0803"));  // A maps no transition to Spare
+  CHECK(warnings["W0801"].find("'B'") != std::string::npos);
+
+  const Run v = run("verify --format json " + spec);
+  const nlohmann::json j = nlohmann::json::parse(v.out);
+  for (const auto& d : j["diagnostics"]) CHECK(d["code"].get<std::string>().rfind("W08", 0) != 0);
+  std::map<std::string, std::vector<std::string>> findings;  // kind -> messages
+  for (const auto& f : j["findings"])
+    findings[f["kind"].get<std::string>()].push_back(f["message"].get<std::string>());
+  CHECK(findings["unreachable"] == std::vector<std::string>{warnings["W0801"]});
+  CHECK(findings["unmapped_event"] == std::vector<std::string>{warnings["W0803"]});
+  CHECK(findings["no_path_to_end"].empty());
 }

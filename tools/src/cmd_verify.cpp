@@ -23,11 +23,6 @@ struct VerifyArgs {
   double rate_hz = 0;
 };
 
-// The compiler's structure warnings that the discrete pass reports itself, with more evidence.
-bool reported_by_discrete_pass(const dsl::Diagnostic& d) {
-  return d.code == "W0801" || d.code == "W0802" || d.code == "W0803";
-}
-
 std::vector<std::string> error_lines(const std::vector<dsl::Diagnostic>& diagnostics,
                                      const dsl::SourceManager& sources) {
   std::vector<std::string> lines;
@@ -51,10 +46,12 @@ int run(VerifyArgs& args) {
     std::cerr << "mmca verify: error: --rate must be positive\n";
     return kExitUsage;
   }
-  compiler::CompileResult result = compiler::compile_file(opts.spec, opts.compiler_options());
-  std::vector<dsl::Diagnostic> diagnostics;
-  for (dsl::Diagnostic& d : result.diagnostics)
-    if (!(result.program && reported_by_discrete_pass(d))) diagnostics.push_back(std::move(d));
+  // The graph structure (unreachable nodes, no path to End, unmapped events) is the discrete
+  // pass's to report here, with its evidence: the compiler does not warn about it too.
+  compiler::Options copts = opts.compiler_options();
+  copts.structure_warnings = false;
+  compiler::CompileResult result = compiler::compile_file(opts.spec, copts);
+  std::vector<dsl::Diagnostic> diagnostics = std::move(result.diagnostics);
   if (opts.werror) dsl::promote_warnings(diagnostics);
   // the compiler's own errors, for the JUnit "compile" testcase (findings are added below)
   const std::vector<std::string> compile_errors = error_lines(diagnostics, result.sources);

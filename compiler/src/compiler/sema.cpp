@@ -51,11 +51,12 @@ Symbol pi_symbol() {
 
 Sema::Sema(const dsl::SourceManager& sources, const Loaded& loaded,
            dsl::DiagnosticEngine& diagnostics, bool check_only,
-           const std::vector<ParamOverride>& overrides)
+           const std::vector<ParamOverride>& overrides, bool structure_warnings)
     : sources_(sources),
       loaded_(loaded),
       diag_(diagnostics),
       check_only_(check_only),
+      structure_warnings_(structure_warnings),
       loc_(sources),
       ctx_{sources, diagnostics, loc_},
       overrides_(overrides) {}
@@ -78,20 +79,22 @@ std::optional<ir::Program> Sema::run(CompileResult& counts) {
   counts.variable_count = program_.variables.size();
   counts.type_count = program_.types.size();
   if (diag_.has_errors()) return std::nullopt;
-  check_structure();
+  if (structure_warnings_) check_structure();
   if (check_only_) return std::nullopt;
   // The IR's rules, the same the reader applies: what the compiler writes, the reader accepts.
   for (const auto& problem : ir::validate(program_))
     report(DiagKind::ValueOutOfRange, file_start(spec),
-           "internal error: the compiled program breaks the IR rule at " + problem.pointer +
-               ": " + problem.message);
+           "internal error: the compiled program breaks the IR rule at " + problem.pointer + ": " +
+               problem.message);
   if (diag_.has_errors()) return std::nullopt;
   return std::move(program_);
 }
 
 void analyze(const dsl::SourceManager& sources, const Loaded& loaded,
              dsl::DiagnosticEngine& diagnostics, const Options& options, CompileResult& result) {
-  result.program = Sema(sources, loaded, diagnostics, options.check_only, options.param_overrides).run(result);
+  result.program = Sema(sources, loaded, diagnostics, options.check_only, options.param_overrides,
+                        options.structure_warnings)
+                       .run(result);
 }
 
 }  // namespace mmca::compiler::detail

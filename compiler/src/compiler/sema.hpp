@@ -107,7 +107,8 @@ Symbol pi_symbol();
 class Sema {
  public:
   Sema(const dsl::SourceManager& sources, const Loaded& loaded, dsl::DiagnosticEngine& diagnostics,
-       bool check_only, const std::vector<ParamOverride>& overrides);
+       bool check_only, const std::vector<ParamOverride>& overrides,
+       bool structure_warnings = true);
 
   /// The pipeline; nullopt with check_only or after an error.
   std::optional<ir::Program> run(CompileResult& counts);
@@ -177,12 +178,12 @@ class Sema {
 
   // ---- structure (sema_structure.cpp) -------------------------------------------------------
   void check_structure();
-  void check_unmapped_events(std::size_t node, SourceRange name_range);
 
   const dsl::SourceManager& sources_;
   const Loaded& loaded_;
   dsl::DiagnosticEngine& diag_;
   bool check_only_;
+  bool structure_warnings_;  // W0801-W0803 (Options::structure_warnings)
   LocResolver loc_;
   ExprContext ctx_;
   ir::Program program_;
@@ -201,7 +202,6 @@ class Sema {
   // Scratch buffers reused across nodes: no allocation per node on the common path.
   std::vector<const ast::ParamAssign*> scratch_given_;
   std::vector<double> scratch_param_si_;
-  std::vector<char> scratch_mapped_;
 };
 
 }  // namespace mmca::compiler::detail

@@ -32,6 +32,10 @@ struct Options {
   bool check_only = false;
   /// Parameter values to use instead of the spec's (and in the folded model expressions).
   std::vector<ParamOverride> param_overrides;
+  /// The graph-structure warnings W0801-W0803 (unreachable node, no path to End, unmapped
+  /// event), from ir::compute_structure. `mmca verify` turns them off: its discrete pass reports
+  /// the same findings from the same computation, with the reachability evidence.
+  bool structure_warnings = true;
 };
 
 struct CompileResult {
