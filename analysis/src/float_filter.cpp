@@ -3,136 +3,181 @@
 // slack t is written t = 1 - tau with tau >= 0, and tau is minimized.
 #include "float_filter.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace mmca::analysis::detail {
 
-FilterResult float_slack_lp(int n, const std::vector<FloatBound>& box,
-                            const std::vector<FloatRow>& rows) {
-  constexpr double kEps = 1e-9;
-  // columns: per variable one or two x columns, then tau
-  struct Col {
-    int var;
-    double sign;
-  };
-  std::vector<Col> cols;
-  std::vector<double> shift(static_cast<std::size_t>(n), 0.0);
-  for (int j = 0; j < n; ++j) {
-    const FloatBound& b = box[static_cast<std::size_t>(j)];
-    if (b.has_lo) {
-      shift[static_cast<std::size_t>(j)] = b.lo;
-      cols.push_back({j, 1.0});
-    } else if (b.has_hi) {
-      shift[static_cast<std::size_t>(j)] = b.hi;
-      cols.push_back({j, -1.0});
-    } else {
-      cols.push_back({j, 1.0});
-      cols.push_back({j, -1.0});
-    }
-  }
-  const int nx = static_cast<int>(cols.size());
-  const int tau = nx;
-  const int ns = nx + 1;  // structural columns
-  // rows: the constraints, then the finite bounds (w - hi <= 0, lo - w <= 0), all with t
-  int m = static_cast<int>(rows.size());
-  for (const FloatBound& b : box) m += static_cast<int>(b.has_hi) + static_cast<int>(b.has_lo);
-  if (m == 0) return {};
-  const int general = static_cast<int>(rows.size());
-  const int width = ns + m + 1;  // structural, slacks, rhs
-  // the tableau is a per-thread buffer (no allocation once warm)
-  thread_local std::vector<double> T;
-  T.assign(static_cast<std::size_t>((m + 1) * width), 0.0);
-  auto at = [&](int i, int j) -> double& { return T[static_cast<std::size_t>(i * width + j)]; };
-  std::vector<int> basis(static_cast<std::size_t>(m));
-  int row = 0;
-  // a.w <= b with w = shift + sum sign * x and t = 1 - tau:  a'.x - tau + slack = b - a.shift - 1
-  auto add_row = [&](auto&& coeff, double b) {
-    double s = b;
-    for (int c = 0; c < nx; ++c) {
-      const int j = cols[static_cast<std::size_t>(c)].var;
-      at(row, c) = coeff(j) * cols[static_cast<std::size_t>(c)].sign;
-    }
-    for (int j = 0; j < n; ++j) s -= coeff(j) * shift[static_cast<std::size_t>(j)];
-    at(row, tau) = -1.0;
-    at(row, ns + row) = 1.0;
-    at(row, width - 1) = s - 1.0;
-    basis[static_cast<std::size_t>(row)] = ns + row;
-    ++row;
-  };
-  for (const FloatRow& r : rows)
-    add_row([&](int j) { return r.a[static_cast<std::size_t>(j)]; }, r.b);
-  for (int j = 0; j < n; ++j) {
-    const FloatBound& b = box[static_cast<std::size_t>(j)];
-    if (b.has_hi) add_row([j](int i) { return i == j ? 1.0 : 0.0; }, b.hi);
-    if (b.has_lo) add_row([j](int i) { return i == j ? -1.0 : 0.0; }, -b.lo);
-  }
-  // objective row for max -tau: reduced costs -c, so +1 under tau
-  at(m, tau) = 1.0;
+namespace {
 
-  auto pivot = [&](int r, int c) {
-    const double p = at(r, c);
-    for (int j = 0; j < width; ++j) at(r, j) /= p;
-    for (int i = 0; i <= m; ++i) {
-      if (i == r) continue;
-      const double f = at(i, c);
-      if (f == 0.0) continue;
-      for (int j = 0; j < width; ++j) at(i, j) -= f * at(r, j);
-    }
-    basis[static_cast<std::size_t>(r)] = c;
-  };
+constexpr double kEps = 1e-9;
 
-  // Chvatal's start: tau enters in the row of the most negative right-hand side.
-  int worst = -1;
-  for (int i = 0; i < m; ++i)
-    if (at(i, width - 1) < 0 && (worst < 0 || at(i, width - 1) < at(worst, width - 1))) worst = i;
-  if (worst >= 0) pivot(worst, tau);
+// One x column: w_var = shift_var + sign * x.
+struct Col {
+  int var;
+  double sign;
+};
 
-  for (int iter = 0; iter < 1000; ++iter) {
-    int enter = -1;
-    for (int j = 0; j < ns + m; ++j)
-      if (at(m, j) < -kEps) {
-        enter = j;
-        break;
+// The tableau of  a'.x - tau + slack = b - a.shift - 1  per row, then the objective row (max
+// -tau: reduced costs -c, so +1 under tau). Columns: structural (x, then tau), slacks, rhs. The
+// storage is a per-thread buffer (no allocation once warm).
+class Tableau {
+ public:
+  Tableau(int n, const std::vector<FloatBound>& box, int rows) : n_(n), T_(buffer()), box_(box) {
+    shift_.assign(static_cast<std::size_t>(n), 0.0);
+    for (int j = 0; j < n; ++j) {
+      const FloatBound& b = box[static_cast<std::size_t>(j)];
+      if (b.has_lo) {
+        shift_[static_cast<std::size_t>(j)] = b.lo;
+        cols_.push_back({j, 1.0});
+      } else if (b.has_hi) {
+        shift_[static_cast<std::size_t>(j)] = b.hi;
+        cols_.push_back({j, -1.0});
+      } else {
+        cols_.push_back({j, 1.0});
+        cols_.push_back({j, -1.0});
       }
-    if (enter < 0) break;
+    }
+    nx_ = static_cast<int>(cols_.size());
+    tau_ = nx_;
+    ns_ = nx_ + 1;
+    // the constraints, then the finite bounds (w - hi <= 0, lo - w <= 0)
+    m_ = rows;
+    for (const FloatBound& b : box) m_ += static_cast<int>(b.has_hi) + static_cast<int>(b.has_lo);
+    width_ = ns_ + m_ + 1;
+    T_.assign(static_cast<std::size_t>((m_ + 1) * width_), 0.0);
+    basis_.assign(static_cast<std::size_t>(m_), 0);
+    if (m_ > 0) at(m_, tau_) = 1.0;
+  }
+
+  int rows() const { return m_; }
+
+  // a.w <= b, a given by coefficient(j)
+  template <class Coeff>
+  void add_row(Coeff&& coeff, double b) {
+    double s = b;
+    for (int c = 0; c < nx_; ++c) {
+      const int j = cols_[static_cast<std::size_t>(c)].var;
+      at(row_, c) = coeff(j) * cols_[static_cast<std::size_t>(c)].sign;
+    }
+    for (int j = 0; j < n_; ++j) s -= coeff(j) * shift_[static_cast<std::size_t>(j)];
+    at(row_, tau_) = -1.0;
+    at(row_, ns_ + row_) = 1.0;
+    at(row_, width_ - 1) = s - 1.0;
+    basis_[static_cast<std::size_t>(row_)] = ns_ + row_;
+    ++row_;
+  }
+
+  void add_bounds() {
+    for (int j = 0; j < n_; ++j) {
+      const FloatBound& b = box_[static_cast<std::size_t>(j)];
+      if (b.has_hi) add_row([j](int i) { return i == j ? 1.0 : 0.0; }, b.hi);
+      if (b.has_lo) add_row([j](int i) { return i == j ? -1.0 : 0.0; }, -b.lo);
+    }
+  }
+
+  // Chvatal's start (tau enters in the row of the most negative right-hand side), then Bland's
+  // rule. False on numerical trouble (no leaving row, or no convergence).
+  bool solve() {
+    int worst = -1;
+    for (int i = 0; i < m_; ++i)
+      if (rhs(i) < 0 && (worst < 0 || rhs(i) < rhs(worst))) worst = i;
+    if (worst >= 0) pivot(worst, tau_);
+    for (int iter = 0; iter < 1000; ++iter) {
+      int enter = -1;
+      for (int j = 0; j < ns_ + m_; ++j)
+        if (at(m_, j) < -kEps) {
+          enter = j;
+          break;
+        }
+      if (enter < 0) return true;
+      const int leave = leaving_row(enter);
+      if (leave < 0) return false;  // unbounded: impossible for min tau >= 0
+      pivot(leave, enter);
+      if (iter == 999) return false;
+    }
+    return true;
+  }
+
+  // t* > 0: a point; t* < 0: the multipliers of the first `general` rows; else unsure.
+  FilterResult result(int general) const {
+    std::vector<double> v(static_cast<std::size_t>(ns_ + m_), 0.0);
+    for (int i = 0; i < m_; ++i)
+      v[static_cast<std::size_t>(basis_[static_cast<std::size_t>(i)])] = rhs(i);
+    const double t = 1.0 - v[static_cast<std::size_t>(tau_)];
+    FilterResult r;
+    if (t > 1e-7) {
+      r.kind = FilterResult::Kind::Point;
+      r.w = shift_;
+      for (int c = 0; c < nx_; ++c)
+        r.w[static_cast<std::size_t>(cols_[static_cast<std::size_t>(c)].var)] +=
+            cols_[static_cast<std::size_t>(c)].sign * v[static_cast<std::size_t>(c)];
+    } else if (t < -1e-7) {
+      r.kind = FilterResult::Kind::Certificate;
+      r.y.resize(static_cast<std::size_t>(general));
+      for (int i = 0; i < general; ++i)
+        r.y[static_cast<std::size_t>(i)] = std::max(0.0, at(m_, ns_ + i));
+    }
+    return r;
+  }
+
+ private:
+  static std::vector<double>& buffer() {
+    thread_local std::vector<double> T;
+    return T;
+  }
+  double& at(int i, int j) { return T_[static_cast<std::size_t>(i * width_ + j)]; }
+  double at(int i, int j) const { return T_[static_cast<std::size_t>(i * width_ + j)]; }
+  double rhs(int i) const { return at(i, width_ - 1); }
+
+  int leaving_row(int enter) const {
     int leave = -1;
     double best = 0;
-    for (int i = 0; i < m; ++i) {
+    for (int i = 0; i < m_; ++i) {
       if (at(i, enter) <= kEps) continue;
-      const double ratio = at(i, width - 1) / at(i, enter);
+      const double ratio = rhs(i) / at(i, enter);
       if (leave < 0 || ratio < best - 1e-12 ||
           (ratio <= best + 1e-12 &&
-           basis[static_cast<std::size_t>(i)] < basis[static_cast<std::size_t>(leave)])) {
+           basis_[static_cast<std::size_t>(i)] < basis_[static_cast<std::size_t>(leave)])) {
         leave = i;
         best = ratio;
       }
     }
-    if (leave < 0) return {};  // unbounded: impossible for min tau >= 0; numerical trouble
-    pivot(leave, enter);
-    if (iter == 999) return {};
+    return leave;
   }
-  // values
-  std::vector<double> v(static_cast<std::size_t>(ns + m), 0.0);
-  for (int i = 0; i < m; ++i)
-    v[static_cast<std::size_t>(basis[static_cast<std::size_t>(i)])] = at(i, width - 1);
-  const double t = 1.0 - v[static_cast<std::size_t>(tau)];
-  FilterResult r;
-  if (t > 1e-7) {
-    r.kind = FilterResult::Kind::Point;
-    r.w = shift;
-    for (int c = 0; c < nx; ++c)
-      r.w[static_cast<std::size_t>(cols[static_cast<std::size_t>(c)].var)] +=
-          cols[static_cast<std::size_t>(c)].sign * v[static_cast<std::size_t>(c)];
-    return r;
+
+  void pivot(int r, int c) {
+    const double p = at(r, c);
+    for (int j = 0; j < width_; ++j) at(r, j) /= p;
+    for (int i = 0; i <= m_; ++i) {
+      if (i == r) continue;
+      const double f = at(i, c);
+      if (f == 0.0) continue;
+      for (int j = 0; j < width_; ++j) at(i, j) -= f * at(r, j);
+    }
+    basis_[static_cast<std::size_t>(r)] = c;
   }
-  if (t < -1e-7) {
-    r.kind = FilterResult::Kind::Certificate;
-    r.y.resize(static_cast<std::size_t>(general));
-    for (int i = 0; i < general; ++i)
-      r.y[static_cast<std::size_t>(i)] = std::max(0.0, at(m, ns + i));
-    return r;
-  }
-  return r;
+
+  int n_;
+  std::vector<double>& T_;
+  const std::vector<FloatBound>& box_;
+  std::vector<Col> cols_;
+  std::vector<double> shift_;
+  std::vector<int> basis_;
+  int nx_ = 0, tau_ = 0, ns_ = 0, m_ = 0, width_ = 0, row_ = 0;
+};
+
+}  // namespace
+
+FilterResult float_slack_lp(int n, const std::vector<FloatBound>& box,
+                            const std::vector<FloatRow>& rows) {
+  Tableau t(n, box, static_cast<int>(rows.size()));
+  if (t.rows() == 0) return {};
+  for (const FloatRow& r : rows)
+    t.add_row([&](int j) { return r.a[static_cast<std::size_t>(j)]; }, r.b);
+  t.add_bounds();
+  if (!t.solve()) return {};
+  return t.result(static_cast<int>(rows.size()));
 }
 
 }  // namespace mmca::analysis::detail

@@ -120,191 +120,223 @@ void prune(std::vector<DomainCell>& cells) {
 
 }  // namespace
 
+namespace {
+
+// The declared ranges as atoms over the variables (lo - x <= 0, x - hi <= 0).
+std::vector<LinAtom> range_atoms(const ir::Program& program) {
+  std::vector<LinAtom> ranges;
+  for (std::size_t i = 0; i < program.variables.size(); ++i) {
+    const auto& r = program.variables[i].range;
+    if (!r) continue;
+    LinExpr lo = lin_const(to_rational(r->lo));
+    lo.add_term(i, -1);
+    LinExpr hi = lin_const(-to_rational(r->hi));
+    hi.add_term(i, 1);
+    ranges.push_back({std::move(lo), Rel::Le});
+    ranges.push_back({std::move(hi), Rel::Le});
+  }
+  return ranges;
+}
+
+// A node's predicates in DNF, its flows and resets in exact affine form.
+NodeModel node_model(const ir::Node& node, int n, const ModelOptions& options) {
+  NodeModel nm;
+  nm.space = Space{n, static_cast<int>(node.inputs.size())};
+  nm.has_invariant = node.invariant.has_value();
+  const ir::Expr inv = node.invariant ? *node.invariant : ir::make_bool(true);
+  nm.invariant = to_dnf(inv, nm.space, false, options.max_cells);
+  nm.not_invariant = to_dnf(inv, nm.space, true, options.max_cells);
+  nm.events.resize(node.events.size());
+  for (std::size_t e = 0; e < node.events.size(); ++e) {
+    EventModel& em = nm.events[e];
+    em.guarded = node.events[e].guard.has_value();
+    const ir::Expr g = em.guarded ? *node.events[e].guard : ir::make_bool(true);
+    em.guard = to_dnf(g, nm.space, false, options.max_cells);
+    em.not_guard = to_dnf(g, nm.space, true, options.max_cells);
+  }
+  for (std::size_t t = 0; t < node.transitions.size(); ++t) {
+    const ir::Transition& tr = node.transitions[t];
+    if (tr.event < 0 || tr.event >= static_cast<int>(nm.events.size())) continue;
+    nm.events[static_cast<std::size_t>(tr.event)].transition = static_cast<int>(t);
+    nm.events[static_cast<std::size_t>(tr.event)].target = tr.target;
+  }
+  nm.flow.assign(static_cast<std::size_t>(n), LinExpr{});
+  nm.flowing.assign(static_cast<std::size_t>(n), false);
+  for (const ir::Flow& f : node.flows) {
+    if (f.var < 0 || f.var >= n) continue;
+    const auto v = static_cast<std::size_t>(f.var);
+    nm.flow[v] = exact_affine(f.rhs, nm.space);
+    nm.flowing[v] = !is_zero(f.rhs);
+  }
+  nm.reset.assign(static_cast<std::size_t>(n), std::nullopt);
+  nm.reset_nonlinear.assign(static_cast<std::size_t>(n), false);
+  const Space pre_space{n, 0};  // a reset reads the pre-state
+  for (const ir::Reset& r : node.entry) {
+    if (r.var < 0 || r.var >= n) continue;
+    const auto v = static_cast<std::size_t>(r.var);
+    nm.reset[v] = exact_affine(r.value, pre_space);
+    nm.reset_nonlinear[v] = !nm.reset[v].has_value();
+  }
+  return nm;
+}
+
+// The jump into `target` from the pre-state z: x_i := R_i(z) for a reset variable, a fresh base
+// variable for a nonlinear reset (inexact), x_i := z_i for the others.
+void entry_map(DomainCell& c, const NodeModel& target, const std::vector<LinExpr>& z) {
+  const std::size_t n = z.size();
+  c.pre = z;
+  c.x.assign(n, LinExpr{});
+  for (std::size_t i = 0; i < n; ++i) {
+    if (target.reset[i]) {
+      c.x[i] = substitute(*target.reset[i], z);
+    } else if (target.reset_nonlinear[i]) {
+      c.x[i] = lin_var(static_cast<std::size_t>(c.add_base(std::nullopt)));
+      c.exact = false;
+    } else {
+      c.x[i] = z[i];
+    }
+  }
+}
+
+// A fresh pre-state: one base variable per program variable, within the declared ranges.
+std::vector<LinExpr> fresh_state(DomainCell& c, const ProgramModel& model) {
+  std::vector<LinExpr> z;
+  for (int i = 0; i < model.num_vars; ++i)
+    z.push_back(lin_var(static_cast<std::size_t>(c.add_base({}))));
+  add_atoms(c.constraints, model.ranges, z);
+  return z;
+}
+
+// The inputs of `node` bound as fresh base variables after the state map `x`.
+std::vector<LinExpr> with_inputs(DomainCell& cell, const std::vector<LinExpr>& x,
+                                 const ir::Node& node) {
+  std::vector<LinExpr> map = x;
+  for (const ir::Input& in : node.inputs)
+    map.push_back(lin_var(static_cast<std::size_t>(cell.add_base(in.range))));
+  return map;
+}
+
+// The initial node's entry cells: the VERIFY INIT box within the ranges, through the entry
+// resets; kept before the invariant in nm.initial. A variable without an INIT range starts
+// anywhere in its range; if the invariant reads such a variable, the run is assumed to start
+// inside it (after the resets: a run is inside it once entered).
+void initial_entry(const ir::Program& program, ProgramModel& model, std::size_t k,
+                   const ModelOptions& options, std::vector<DomainCell>& entry) {
+  NodeModel& nm = model.nodes[k];
+  DomainCell c;
+  const std::vector<LinExpr> z = fresh_state(c, model);
+  if (program.verify)
+    for (const ir::InitRange& init : program.verify->init) {
+      if (init.var < 0 || init.var >= model.num_vars) continue;
+      const auto v = static_cast<std::size_t>(init.var);
+      LinExpr lo = z[v] * Rational(-1);  // lo - z <= 0
+      lo.constant += to_rational(init.range.lo);
+      LinExpr hi = z[v];  // z - hi <= 0
+      hi.constant -= to_rational(init.range.hi);
+      c.constraints.push_back({std::move(lo), Rel::Le});
+      c.constraints.push_back({std::move(hi), Rel::Le});
+    }
+  const bool covered = node_invariant_covered(program, static_cast<int>(k), model.init_covered);
+  entry_map(c, nm, z);
+  nm.initial.push_back(c);
+  prune(nm.initial);
+  if (covered) {
+    entry.push_back(std::move(c));
+    return;
+  }
+  nm.initial_assumed = true;
+  c.assumed_invariant = true;
+  const ir::Node& init_node = program.nodes[k];
+  std::vector<DomainCell> start;
+  start.push_back(std::move(c));
+  for (DomainCell& d : multiply(
+           std::move(start), nm.invariant,
+           [&](DomainCell& cell) { return with_inputs(cell, cell.x, init_node); },
+           options.max_domain_cells))
+    entry.push_back(std::move(d));
+}
+
+// The entry cells of node k from every transition M --e--> k: the states z in
+// ranges ∩ Inv_M ∩ guard_e, through k's entry resets.
+void transition_entries(const ir::Program& program, ProgramModel& model, std::size_t k,
+                        const ModelOptions& options, std::vector<DomainCell>& entry) {
+  const NodeModel& nm = model.nodes[k];
+  for (std::size_t m = 0; m < program.nodes.size(); ++m) {
+    const ir::Node& src = program.nodes[m];
+    const NodeModel& sm = model.nodes[m];
+    for (const ir::Transition& tr : src.transitions) {
+      if (tr.target != static_cast<int>(k) || tr.event < 0 ||
+          tr.event >= static_cast<int>(sm.events.size()))
+        continue;
+      DomainCell c;
+      c.source_node = static_cast<int>(m);
+      c.source_event = tr.event;
+      const std::vector<LinExpr> z = fresh_state(c, model);
+      std::vector<DomainCell> cells;
+      cells.push_back(std::move(c));
+      auto bind_src = [&](DomainCell& d) { return with_inputs(d, z, src); };
+      cells = multiply(std::move(cells), sm.invariant, bind_src, options.max_domain_cells);
+      cells = multiply(std::move(cells), sm.events[static_cast<std::size_t>(tr.event)].guard,
+                       bind_src, options.max_domain_cells);
+      for (DomainCell& d : cells) {
+        entry_map(d, nm, z);
+        entry.push_back(std::move(d));
+      }
+    }
+  }
+}
+
+// The domain of node k: the entry cells with every flowing variable freed, intersected with the
+// ranges (for the values that changed) and the invariant.
+std::vector<DomainCell> domain_of(const ir::Program& program, const NodeModel& nm,
+                                  const ir::Node& node, const std::vector<DomainCell>& entry,
+                                  const ModelOptions& options) {
+  std::vector<DomainCell> domain;
+  for (const DomainCell& e : entry) {
+    DomainCell d = e;
+    for (std::size_t v = 0; v < program.variables.size(); ++v) {
+      // a variable that flows is free (within its range); one that kept its pre-state value
+      // already carries the range on the pre-state: only new values get the range again
+      const bool moved = nm.flowing[v] || nm.reset[v] || nm.reset_nonlinear[v];
+      if (nm.flowing[v]) d.x[v] = lin_var(static_cast<std::size_t>(d.add_base({})));
+      const auto& r = program.variables[v].range;
+      if (!moved || !r) continue;
+      LinExpr lo = d.x[v] * Rational(-1);
+      lo.constant += to_rational(r->lo);
+      LinExpr hi = d.x[v];
+      hi.constant -= to_rational(r->hi);
+      d.constraints.push_back({std::move(lo), Rel::Le});
+      d.constraints.push_back({std::move(hi), Rel::Le});
+    }
+    domain.push_back(std::move(d));
+  }
+  domain = multiply(
+      std::move(domain), nm.invariant, [&](DomainCell& d) { return d.bind_space(node); },
+      options.max_domain_cells);
+  prune(domain);
+  return domain;
+}
+
+}  // namespace
+
 ProgramModel build_model(const ir::Program& program, const ModelOptions& options) {
   ProgramModel model;
   model.program = &program;
   const int n = static_cast<int>(program.variables.size());
   model.num_vars = n;
   model.init_covered = init_covered(program);
-  for (int i = 0; i < n; ++i) {
-    const auto& r = program.variables[static_cast<std::size_t>(i)].range;
-    if (!r) continue;
-    LinExpr lo = lin_const(to_rational(r->lo));
-    lo.add_term(static_cast<std::size_t>(i), -1);
-    LinExpr hi = lin_const(-to_rational(r->hi));
-    hi.add_term(static_cast<std::size_t>(i), 1);
-    model.ranges.push_back({std::move(lo), Rel::Le});
-    model.ranges.push_back({std::move(hi), Rel::Le});
-  }
-
-  // Per node: the predicates in DNF, flows and resets in exact affine form.
-  model.nodes.resize(program.nodes.size());
+  model.ranges = range_atoms(program);
+  for (const ir::Node& node : program.nodes) model.nodes.push_back(node_model(node, n, options));
   for (std::size_t k = 0; k < program.nodes.size(); ++k) {
-    const ir::Node& node = program.nodes[k];
-    NodeModel& nm = model.nodes[k];
-    nm.space = Space{n, static_cast<int>(node.inputs.size())};
-    nm.has_invariant = node.invariant.has_value();
-    const ir::Expr inv = node.invariant ? *node.invariant : ir::make_bool(true);
-    nm.invariant = to_dnf(inv, nm.space, false, options.max_cells);
-    nm.not_invariant = to_dnf(inv, nm.space, true, options.max_cells);
-    nm.events.resize(node.events.size());
-    for (std::size_t e = 0; e < node.events.size(); ++e) {
-      EventModel& em = nm.events[e];
-      em.guarded = node.events[e].guard.has_value();
-      const ir::Expr g = em.guarded ? *node.events[e].guard : ir::make_bool(true);
-      em.guard = to_dnf(g, nm.space, false, options.max_cells);
-      em.not_guard = to_dnf(g, nm.space, true, options.max_cells);
-    }
-    for (std::size_t t = 0; t < node.transitions.size(); ++t) {
-      const ir::Transition& tr = node.transitions[t];
-      if (tr.event < 0 || tr.event >= static_cast<int>(nm.events.size())) continue;
-      nm.events[static_cast<std::size_t>(tr.event)].transition = static_cast<int>(t);
-      nm.events[static_cast<std::size_t>(tr.event)].target = tr.target;
-    }
-    nm.flow.assign(static_cast<std::size_t>(n), LinExpr{});
-    nm.flowing.assign(static_cast<std::size_t>(n), false);
-    for (const ir::Flow& f : node.flows) {
-      if (f.var < 0 || f.var >= n) continue;
-      const auto v = static_cast<std::size_t>(f.var);
-      nm.flow[v] = exact_affine(f.rhs, nm.space);
-      nm.flowing[v] = !is_zero(f.rhs);
-    }
-    nm.reset.assign(static_cast<std::size_t>(n), std::nullopt);
-    nm.reset_nonlinear.assign(static_cast<std::size_t>(n), false);
-    const Space pre_space{n, 0};  // a reset reads the pre-state
-    for (const ir::Reset& r : node.entry) {
-      if (r.var < 0 || r.var >= n) continue;
-      const auto v = static_cast<std::size_t>(r.var);
-      nm.reset[v] = exact_affine(r.value, pre_space);
-      nm.reset_nonlinear[v] = !nm.reset[v].has_value();
-    }
-  }
-
-  // Entry sets.
-  auto entry_map = [&](DomainCell& c, const NodeModel& target, const std::vector<LinExpr>& z) {
-    c.pre = z;
-    c.x.assign(static_cast<std::size_t>(n), LinExpr{});
-    for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i) {
-      if (target.reset[i]) {
-        c.x[i] = substitute(*target.reset[i], z);
-      } else if (target.reset_nonlinear[i]) {
-        c.x[i] = lin_var(static_cast<std::size_t>(c.add_base(std::nullopt)));
-        c.exact = false;
-      } else {
-        c.x[i] = z[i];
-      }
-    }
-  };
-  auto fresh_state = [&](DomainCell& c) {
-    std::vector<LinExpr> z;
-    for (int i = 0; i < n; ++i) z.push_back(lin_var(static_cast<std::size_t>(c.add_base({}))));
-    add_atoms(c.constraints, model.ranges, z);
-    return z;
-  };
-
-  for (std::size_t k = 0; k < program.nodes.size(); ++k) {
-    NodeModel& nm = model.nodes[k];
     std::vector<DomainCell> entry;
-    if (static_cast<int>(k) == program.initial_node) {
-      DomainCell c;
-      const std::vector<LinExpr> z = fresh_state(c);
-      if (program.verify)
-        for (const ir::InitRange& init : program.verify->init) {
-          if (init.var < 0 || init.var >= n) continue;
-          const auto v = static_cast<std::size_t>(init.var);
-          LinExpr lo = z[v] * Rational(-1);  // lo - z <= 0
-          lo.constant += to_rational(init.range.lo);
-          LinExpr hi = z[v];  // z - hi <= 0
-          hi.constant -= to_rational(init.range.hi);
-          c.constraints.push_back({std::move(lo), Rel::Le});
-          c.constraints.push_back({std::move(hi), Rel::Le});
-        }
-      // A variable without an INIT range starts anywhere in its range; the entry resets are
-      // applied; if the initial node's invariant reads such a variable, the run is assumed to
-      // start inside the invariant (after the resets: a run is inside it once entered).
-      const bool covered = node_invariant_covered(program, static_cast<int>(k), model.init_covered);
-      entry_map(c, nm, z);
-      nm.initial.push_back(c);
-      prune(nm.initial);
-      if (covered) {
-        entry.push_back(std::move(c));
-      } else {
-        nm.initial_assumed = true;
-        c.assumed_invariant = true;
-        const ir::Node& init_node = program.nodes[k];
-        std::vector<DomainCell> start;
-        start.push_back(std::move(c));
-        for (DomainCell& d : multiply(
-                 std::move(start), nm.invariant,
-                 [&](DomainCell& cell) {
-                   std::vector<LinExpr> map = cell.x;
-                   for (const ir::Input& in : init_node.inputs)
-                     map.push_back(lin_var(static_cast<std::size_t>(cell.add_base(in.range))));
-                   return map;
-                 },
-                 options.max_domain_cells))
-          entry.push_back(std::move(d));
-      }
-    }
-    for (std::size_t m = 0; m < program.nodes.size(); ++m) {
-      const ir::Node& src = program.nodes[m];
-      const NodeModel& sm = model.nodes[m];
-      for (const ir::Transition& tr : src.transitions) {
-        if (tr.target != static_cast<int>(k) || tr.event < 0 ||
-            tr.event >= static_cast<int>(sm.events.size()))
-          continue;
-        DomainCell c;
-        c.source_node = static_cast<int>(m);
-        c.source_event = tr.event;
-        const std::vector<LinExpr> z = fresh_state(c);
-        std::vector<DomainCell> cells;
-        cells.push_back(std::move(c));
-        auto bind_src = [&](DomainCell& d) {
-          std::vector<LinExpr> map = z;
-          for (const ir::Input& in : src.inputs)
-            map.push_back(lin_var(static_cast<std::size_t>(d.add_base(in.range))));
-          return map;
-        };
-        cells = multiply(std::move(cells), sm.invariant, bind_src, options.max_domain_cells);
-        cells = multiply(std::move(cells), sm.events[static_cast<std::size_t>(tr.event)].guard,
-                         bind_src, options.max_domain_cells);
-        for (DomainCell& d : cells) {
-          entry_map(d, nm, z);
-          entry.push_back(std::move(d));
-        }
-      }
-    }
+    if (static_cast<int>(k) == program.initial_node)
+      initial_entry(program, model, k, options, entry);
+    transition_entries(program, model, k, options, entry);
     prune(entry);
+    NodeModel& nm = model.nodes[k];
     nm.entered = !entry.empty();
-
-    // Domain: free the flowing variables, intersect with ranges and the invariant.
-    std::vector<DomainCell> domain;
-    for (const DomainCell& e : entry) {
-      DomainCell d = e;
-      for (int i = 0; i < n; ++i) {
-        const auto v = static_cast<std::size_t>(i);
-        // a variable that flows is free (within its range); one that kept its pre-state value
-        // already carries the range on the pre-state: only new values get the range again
-        const bool moved = nm.flowing[v] || nm.reset[v] || nm.reset_nonlinear[v];
-        if (nm.flowing[v]) d.x[v] = lin_var(static_cast<std::size_t>(d.add_base({})));
-        const auto& r = program.variables[v].range;
-        if (!moved || !r) continue;
-        LinExpr lo = d.x[v] * Rational(-1);
-        lo.constant += to_rational(r->lo);
-        LinExpr hi = d.x[v];
-        hi.constant -= to_rational(r->hi);
-        d.constraints.push_back({std::move(lo), Rel::Le});
-        d.constraints.push_back({std::move(hi), Rel::Le});
-      }
-      domain.push_back(std::move(d));
-    }
-    const ir::Node& node = program.nodes[k];
-    domain = multiply(
-        std::move(domain), nm.invariant, [&](DomainCell& d) { return d.bind_space(node); },
-        options.max_domain_cells);
-    prune(domain);
+    nm.domain = domain_of(program, nm, program.nodes[k], entry, options);
     nm.entry = std::move(entry);
-    nm.domain = std::move(domain);
   }
   return model;
 }

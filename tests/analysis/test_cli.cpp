@@ -208,8 +208,9 @@ BEGIN  NAME = B;  TYPE = T;  TRANSITION[Done] = End;  TRANSITION[Spare] = End;  
 )");
   const Run c = run("check --format json " + spec);
   REQUIRE(c.code == 0);
-  std::map<std::string, std::string> warnings;  // code -> message
-  for (const auto& d : nlohmann::json::parse(c.out)["diagnostics"])
+  std::map<std::string, std::string> warnings;             // code -> message
+  const nlohmann::json cj = nlohmann::json::parse(c.out);  // kept: the loop reads into it
+  for (const auto& d : cj["diagnostics"])
     warnings[d["code"].get<std::string>()] = d["message"].get<std::string>();
   CHECK(warnings.size() == 2);
   REQUIRE(warnings.count("W0801"));  // B is not reachable

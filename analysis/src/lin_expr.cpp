@@ -1,0 +1,206 @@
+// Exact rationals from doubles and back, and the sparse affine forms (LinExpr) the analyses
+// build their constraint systems from (see linear.hpp).
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "mmca/analysis/linear.hpp"
+
+namespace mmca::analysis {
+
+Rational to_rational(double v) {
+  if (!std::isfinite(v)) throw std::invalid_argument("to_rational: value is not finite");
+  Rational q;
+  mpq_set_d(q.get_mpq_t(), v);  // exact: a finite double is a dyadic rational
+  return q;
+}
+
+double to_double(const Rational& q) {
+  double d = q.get_d();  // truncates toward zero; pick the nearest of d and its neighbours
+  double best = d;
+  Rational best_err = abs(Rational(to_rational(d) - q));
+  for (double c : {std::nextafter(d, std::numeric_limits<double>::infinity()),
+                   std::nextafter(d, -std::numeric_limits<double>::infinity())}) {
+    if (!std::isfinite(c)) continue;
+    Rational err = abs(Rational(to_rational(c) - q));
+    if (err < best_err) {
+      best_err = err;
+      best = c;
+    }
+  }
+  return best;
+}
+
+std::string to_string(const Rational& q) {
+  return q.get_str();
+}
+
+// ---- LinExpr ----------------------------------------------------------------------------------
+
+namespace {
+const Rational kZero = 0;
+
+bool by_var(const LinTerm& t, std::size_t j) {
+  return t.var < j;
+}
+
+// a += sign * b over sorted term lists (one merge, zero sums dropped).
+void merge_into(std::vector<LinTerm>& a, const std::vector<LinTerm>& b, bool subtract) {
+  if (b.empty()) return;
+  std::vector<LinTerm> out;
+  out.reserve(a.size() + b.size());
+  std::size_t i = 0, k = 0;
+  while (i < a.size() || k < b.size()) {
+    if (k == b.size() || (i < a.size() && a[i].var < b[k].var)) {
+      out.push_back(std::move(a[i++]));
+    } else if (i == a.size() || b[k].var < a[i].var) {
+      out.push_back({b[k].var, subtract ? Rational(-b[k].c) : b[k].c});
+      ++k;
+    } else {
+      if (subtract)
+        a[i].c -= b[k].c;
+      else
+        a[i].c += b[k].c;
+      if (a[i].c != 0) out.push_back(std::move(a[i]));
+      ++i;
+      ++k;
+    }
+  }
+  a = std::move(out);
+}
+}  // namespace
+
+LinExpr LinExpr::dense(std::span<const Rational> coeff, const Rational& constant) {
+  LinExpr e;
+  e.constant = constant;
+  for (std::size_t j = 0; j < coeff.size(); ++j)
+    if (coeff[j] != 0) e.terms.push_back({j, coeff[j]});
+  return e;
+}
+
+const Rational& LinExpr::at(std::size_t j) const {
+  const auto it = std::lower_bound(terms.begin(), terms.end(), j, by_var);
+  return it != terms.end() && it->var == j ? it->c : kZero;
+}
+
+void LinExpr::add_term(std::size_t j, const Rational& c) {
+  if (c == 0) return;
+  const auto it = std::lower_bound(terms.begin(), terms.end(), j, by_var);
+  if (it == terms.end() || it->var != j) {
+    terms.insert(it, LinTerm{j, c});
+    return;
+  }
+  it->c += c;
+  if (it->c == 0) terms.erase(it);
+}
+
+Rational LinExpr::eval(std::span<const Rational> w) const {
+  Rational s = constant;
+  for (const LinTerm& t : terms) s += t.c * w[t.var];
+  return s;
+}
+
+LinExpr& LinExpr::operator+=(const LinExpr& o) {
+  merge_into(terms, o.terms, false);
+  constant += o.constant;
+  return *this;
+}
+
+LinExpr& LinExpr::operator-=(const LinExpr& o) {
+  merge_into(terms, o.terms, true);
+  constant -= o.constant;
+  return *this;
+}
+
+LinExpr& LinExpr::operator*=(const Rational& c) {
+  if (c == 0) {
+    terms.clear();
+  } else {
+    for (LinTerm& t : terms) t.c *= c;
+  }
+  constant *= c;
+  return *this;
+}
+
+bool operator==(const LinExpr& a, const LinExpr& b) {
+  if (a.constant != b.constant || a.terms.size() != b.terms.size()) return false;
+  for (std::size_t k = 0; k < a.terms.size(); ++k)
+    if (a.terms[k].var != b.terms[k].var || a.terms[k].c != b.terms[k].c) return false;
+  return true;
+}
+
+LinExpr lin_const(const Rational& c) {
+  LinExpr e;
+  e.constant = c;
+  return e;
+}
+
+LinExpr lin_var(std::size_t j) {
+  LinExpr e;
+  e.terms.push_back({j, 1});
+  return e;
+}
+
+bool LinAtom::holds(std::span<const Rational> w) const {
+  return holds_value(e.eval(w), rel);
+}
+
+bool LinAtom::holds_value(const Rational& v, Rel rel) {
+  switch (rel) {
+    case Rel::Le:
+      return v <= 0;
+    case Rel::Lt:
+      return v < 0;
+    case Rel::Eq:
+      return v == 0;
+  }
+  return false;
+}
+
+LinExpr substitute(const LinExpr& e, std::span<const LinExpr> map) {
+  // r = constant + sum_j c_j * map[j], accumulated densely in a per-thread scratch row (its
+  // rationals keep their limbs between calls), then written back sparsely.
+  thread_local std::vector<Rational> acc;
+  thread_local std::vector<unsigned char> touched;
+  LinExpr r = lin_const(e.constant);
+  std::size_t width = 0;
+  for (const LinTerm& t : e.terms) {
+    if (t.var >= map.size()) throw std::out_of_range("substitute: variable without a mapping");
+    width = std::max(width, map[t.var].width());
+  }
+  if (acc.size() < width) {
+    acc.resize(width);
+    touched.resize(width, 0);
+  }
+  Rational prod;
+  for (const LinTerm& t : e.terms) {
+    const LinExpr& m = map[t.var];
+    for (const LinTerm& mt : m.terms) {
+      prod = t.c * mt.c;
+      if (touched[mt.var]) {
+        acc[mt.var] += prod;
+      } else {
+        acc[mt.var] = prod;
+        touched[mt.var] = 1;
+      }
+    }
+    if (m.constant != 0) {
+      prod = t.c * m.constant;
+      r.constant += prod;
+    }
+  }
+  for (std::size_t k = 0; k < width; ++k) {
+    if (!touched[k]) continue;
+    touched[k] = 0;
+    if (acc[k] != 0) r.terms.push_back({k, acc[k]});
+  }
+  return r;
+}
+
+LpStats& lp_stats() {
+  thread_local LpStats stats;
+  return stats;
+}
+
+}  // namespace mmca::analysis
