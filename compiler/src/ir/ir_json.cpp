@@ -26,7 +26,6 @@ using nlohmann::json;
 
 namespace {
 
-
 std::string escape_token(const std::string& key) {
   std::string out;
   for (char c : key) {
@@ -373,6 +372,11 @@ struct ExprContext {
   int num_files = -1;  // -1: file indices not checked
 };
 
+// The value of a JSON node as T (a failure names `ptr`): specialized below for double, int, bool,
+// std::string, Dim, ParamKind, Range and std::optional<Range>.
+template <class T>
+T read_value(const json& j, const std::string& ptr);
+
 // An object whose keys are checked against the allowed set.
 class Obj {
  public:
@@ -396,6 +400,13 @@ class Obj {
   }
   std::string at(const char* key) const { return child(ptr_, key); }
   const std::string& ptr() const { return ptr_; }
+  /// The required key's value as T (read_value).
+  template <class T>
+  T get(const char* key) const {
+    return read_value<T>(req(key), at(key));
+  }
+  /// The optional source location under `key` (empty when absent).
+  SourceLoc loc(const char* key, const ExprContext& ctx) const;
 
  private:
   const json& j_;
@@ -449,11 +460,11 @@ SourceLoc get_loc(const json* j, const std::string& ptr, const ExprContext& ctx)
   if (!j) return SourceLoc{};
   Obj o(*j, ptr, {"file", "line", "column", "end_line", "end_column"});
   SourceLoc loc;
-  loc.file = get_int(o.req("file"), o.at("file"));
-  loc.line = get_int(o.req("line"), o.at("line"));
-  loc.column = get_int(o.req("column"), o.at("column"));
-  loc.end_line = get_int(o.req("end_line"), o.at("end_line"));
-  loc.end_column = get_int(o.req("end_column"), o.at("end_column"));
+  loc.file = o.get<int>("file");
+  loc.line = o.get<int>("line");
+  loc.column = o.get<int>("column");
+  loc.end_line = o.get<int>("end_line");
+  loc.end_column = o.get<int>("end_column");
   if (loc.file < -1 || (ctx.num_files >= 0 && loc.file >= ctx.num_files))
     fail(o.at("file"), "file index " + std::to_string(loc.file) + " out of range (the files " +
                            "table has " + std::to_string(std::max(ctx.num_files, 0)) + " entries)");
@@ -463,8 +474,8 @@ SourceLoc get_loc(const json* j, const std::string& ptr, const ExprContext& ctx)
 Range get_range(const json& j, const std::string& ptr) {
   Obj o(j, ptr, {"lo", "hi"});
   Range r;
-  r.lo = get_double(o.req("lo"), o.at("lo"));
-  r.hi = get_double(o.req("hi"), o.at("hi"));
+  r.lo = o.get<double>("lo");
+  r.hi = o.get<double>("hi");
   return r;
 }
 
@@ -480,6 +491,43 @@ ParamKind get_kind(const json& j, const std::string& ptr) {
   if (s == "int") return ParamKind::Int;
   if (s == "bool") return ParamKind::Bool;
   fail(ptr, "unknown parameter kind '" + s + "' (expected quantity, symbol, int or bool)");
+}
+
+template <>
+double read_value<double>(const json& j, const std::string& ptr) {
+  return get_double(j, ptr);
+}
+template <>
+int read_value<int>(const json& j, const std::string& ptr) {
+  return get_int(j, ptr);
+}
+template <>
+bool read_value<bool>(const json& j, const std::string& ptr) {
+  return get_bool(j, ptr);
+}
+template <>
+std::string read_value<std::string>(const json& j, const std::string& ptr) {
+  return get_string(j, ptr);
+}
+template <>
+Dim read_value<Dim>(const json& j, const std::string& ptr) {
+  return get_dim(j, ptr);
+}
+template <>
+ParamKind read_value<ParamKind>(const json& j, const std::string& ptr) {
+  return get_kind(j, ptr);
+}
+template <>
+Range read_value<Range>(const json& j, const std::string& ptr) {
+  return get_range(j, ptr);
+}
+template <>
+std::optional<Range> read_value<std::optional<Range>>(const json& j, const std::string& ptr) {
+  return get_opt_range(j, ptr);
+}
+
+SourceLoc Obj::loc(const char* key, const ExprContext& ctx) const {
+  return get_loc(opt(key), at(key), ctx);
 }
 
 // index must lie in [lo, size); `what` names the table.
@@ -505,18 +553,18 @@ Expr read_expr(const json& j, const std::string& ptr, const ExprContext& ctx, in
     fail(ptr, "expression nested deeper than " + std::to_string(kMaxExprDepth) + " levels");
   Obj o(j, ptr, {"op", "value", "index", "name", "dim", "boolean", "loc", "args"});
   Expr e;
-  const std::string name = get_string(o.req("op"), o.at("op"));
+  const std::string name = o.get<std::string>("op");
   auto op = op_from_name(name);
   if (!op) fail(o.at("op"), "unknown operator '" + name + "'");
   e.op = *op;
   const int arity = op_arity(e.op);
   if (e.op == Op::Const)
-    e.value = get_double(o.req("value"), o.at("value"));
+    e.value = o.get<double>("value");
   else if (const json* v = o.opt("value"))
     e.value = get_double(*v, o.at("value"));
   const bool indexed = e.op == Op::Var || e.op == Op::Input || e.op == Op::InNode;
   if (indexed)
-    e.index = get_int(o.req("index"), o.at("index"));
+    e.index = o.get<int>("index");
   else if (const json* v = o.opt("index"))
     e.index = get_int(*v, o.at("index"));
   const json* jname = o.opt("name");
@@ -552,7 +600,7 @@ Expr read_expr(const json& j, const std::string& ptr, const ExprContext& ctx, in
   }
   if (const json* d = o.opt("dim")) e.dim = get_dim(*d, o.at("dim"));
   if (const json* b = o.opt("boolean")) e.boolean = get_bool(*b, o.at("boolean"));
-  e.loc = get_loc(o.opt("loc"), o.at("loc"), ctx);
+  e.loc = o.loc("loc", ctx);
   const json* args = o.opt("args");
   if (arity > 0 && !args) fail(ptr, "missing required key 'args' of operator '" + name + "'");
   if (args) {
@@ -574,10 +622,245 @@ void for_each(const Obj& o, const char* key, F f) {
   for (std::size_t i = 0; i < a.size(); ++i) f(a[i], child(o.at(key), i));
 }
 
-Program read_program(const json& doc) {
+// The names a document's indices refer to (checked where a readability name is given).
+struct Names {
+  const std::vector<std::string>& variables;
+  const std::vector<std::string>& nodes;
+};
+
+Interface read_interface(const Obj& top, const ExprContext& ctx) {
+  Interface iface;
+  Obj o(top.req("interface"), top.at("interface"), {"name", "channels", "loc"});
+  iface.name = o.get<std::string>("name");
+  for_each(o, "channels", [&](const json& j, const std::string& ptr) {
+    Obj c(j, ptr, {"name", "size", "units", "rate_hz", "loc"});
+    Channel ch;
+    ch.name = c.get<std::string>("name");
+    ch.size = c.get<int>("size");
+    for_each(c, "units",
+             [&](const json& u, const std::string& uptr) { ch.units.push_back(get_dim(u, uptr)); });
+    ch.rate_hz = c.get<double>("rate_hz");
+    ch.loc = c.loc("loc", ctx);
+    iface.channels.push_back(std::move(ch));
+  });
+  iface.loc = o.loc("loc", ctx);
+  return iface;
+}
+
+PrimitiveType read_type(const json& j, const std::string& ptr, const ExprContext& ctx) {
+  Obj o(j, ptr, {"name", "params", "events", "has_model", "loc"});
+  PrimitiveType t;
+  t.name = o.get<std::string>("name");
+  for_each(o, "params", [&](const json& jd, const std::string& dptr) {
+    Obj d(jd, dptr, {"name", "kind", "dim", "range", "has_default", "loc"});
+    ParamDecl pd;
+    pd.name = d.get<std::string>("name");
+    pd.kind = d.get<ParamKind>("kind");
+    pd.dim = d.get<Dim>("dim");
+    pd.range = d.get<std::optional<Range>>("range");
+    pd.has_default = d.get<bool>("has_default");
+    pd.loc = d.loc("loc", ctx);
+    t.params.push_back(std::move(pd));
+  });
+  for_each(o, "events", [&](const json& je, const std::string& eptr) {
+    t.events.push_back(get_string(je, eptr));
+  });
+  t.has_model = o.get<bool>("has_model");
+  t.loc = o.loc("loc", ctx);
+  return t;
+}
+
+Variable read_variable(const json& j, const std::string& ptr, const ExprContext& ctx) {
+  Obj o(j, ptr, {"name", "dim", "range", "loc", "builtin"});
+  Variable v;
+  v.name = o.get<std::string>("name");
+  v.dim = o.get<Dim>("dim");
+  v.range = o.get<std::optional<Range>>("range");
+  v.loc = o.loc("loc", ctx);
+  if (const json* b = o.opt("builtin")) v.builtin = get_bool(*b, o.at("builtin"));
+  return v;
+}
+
+// A node's parameter values and inputs (the inputs' names go to `input_names`).
+void read_node_params(const Obj& o, const ExprContext& ctx, Node& n,
+                      std::vector<std::string>& input_names) {
+  for_each(o, "params", [&](const json& jv, const std::string& vptr) {
+    Obj v(jv, vptr, {"name", "kind", "number", "numbers", "symbol", "dim", "is_default", "loc"});
+    ParamValue pv;
+    pv.name = v.get<std::string>("name");
+    pv.kind = v.get<ParamKind>("kind");
+    pv.number = v.get<double>("number");
+    for_each(v, "numbers", [&](const json& x, const std::string& xptr) {
+      pv.numbers.push_back(get_double(x, xptr));
+    });
+    pv.symbol = v.get<std::string>("symbol");
+    pv.dim = v.get<Dim>("dim");
+    pv.is_default = v.get<bool>("is_default");
+    pv.loc = v.loc("loc", ctx);
+    n.params.push_back(std::move(pv));
+  });
+  for_each(o, "inputs", [&](const json& ji, const std::string& iptr) {
+    Obj i(ji, iptr, {"name", "dim", "range", "loc"});
+    Input in;
+    in.name = i.get<std::string>("name");
+    in.dim = i.get<Dim>("dim");
+    in.range = i.get<Range>("range");
+    in.loc = i.loc("loc", ctx);
+    input_names.push_back(in.name);
+    n.inputs.push_back(std::move(in));
+  });
+}
+
+// A node's flows, entry resets, invariant, events and transitions (inputs already read).
+void read_node_dynamics(const Obj& o, const Program& p, const ExprContext& ctx, const Names& names,
+                        const std::vector<std::string>& input_names, Node& n) {
+  const std::vector<std::string>& var_names = names.variables;
+  const std::vector<std::string>& node_names = names.nodes;
+  const std::size_t num_nodes = node_names.size();
+  ExprContext nctx = ctx;
+  nctx.inputs = &input_names;
+  auto var_ref = [&](const Obj& r, int& var) {
+    var = r.get<int>("var");
+    check_index(var, 0, p.variables.size(), r.at("var"), "variable");
+    check_name(r.opt("var_name"), r.at("var_name"), var_names[std::size_t(var)]);
+  };
+  for_each(o, "flows", [&](const json& jf, const std::string& fptr) {
+    Obj f(jf, fptr, {"var", "var_name", "rhs", "loc"});
+    Flow fl;
+    var_ref(f, fl.var);
+    fl.rhs = read_expr(f.req("rhs"), f.at("rhs"), nctx, 0);
+    fl.loc = f.loc("loc", ctx);
+    n.flows.push_back(std::move(fl));
+  });
+  for_each(o, "entry", [&](const json& jr, const std::string& rptr) {
+    Obj r(jr, rptr, {"var", "var_name", "value", "loc"});
+    Reset rs;
+    var_ref(r, rs.var);
+    rs.value = read_expr(r.req("value"), r.at("value"), nctx, 0);
+    rs.loc = r.loc("loc", ctx);
+    n.entry.push_back(std::move(rs));
+  });
+  const json& inv = o.req("invariant");
+  if (!inv.is_null()) n.invariant = read_expr(inv, o.at("invariant"), nctx, 0);
+  for_each(o, "events", [&](const json& je, const std::string& eptr) {
+    Obj e(je, eptr, {"name", "guard", "loc"});
+    Event ev;
+    ev.name = e.get<std::string>("name");
+    const json& g = e.req("guard");
+    if (!g.is_null()) ev.guard = read_expr(g, e.at("guard"), nctx, 0);
+    ev.loc = e.loc("loc", ctx);
+    n.events.push_back(std::move(ev));
+  });
+  for_each(o, "transitions", [&](const json& jt, const std::string& tptr) {
+    Obj t(jt, tptr, {"event", "event_name", "target", "target_name", "loc"});
+    Transition tr;
+    tr.event = t.get<int>("event");
+    check_index(tr.event, 0, n.events.size(), t.at("event"), "event");
+    check_name(t.opt("event_name"), t.at("event_name"), n.events[std::size_t(tr.event)].name);
+    tr.target = t.get<int>("target");
+    check_index(tr.target, kEndNode, num_nodes, t.at("target"), "node");
+    check_name(t.opt("target_name"), t.at("target_name"),
+               tr.target == kEndNode ? kEndName : node_names[std::size_t(tr.target)]);
+    tr.loc = t.loc("loc", ctx);
+    n.transitions.push_back(std::move(tr));
+  });
+}
+
+Node read_node(const json& j, const std::string& ptr, const Program& p, const ExprContext& ctx,
+               const Names& names) {
+  Obj o(j, ptr,
+        {"name", "type", "type_index", "params", "inputs", "flows", "entry", "invariant", "events",
+         "transitions", "loc", "name_loc"});
+  Node n;
+  n.name = o.get<std::string>("name");
+  n.type = o.get<std::string>("type");
+  n.type_index = o.get<int>("type_index");
+  check_index(n.type_index, -1, p.types.size(), o.at("type_index"), "type");
+  if (n.type_index >= 0 && p.types[std::size_t(n.type_index)].name != n.type)
+    fail(o.at("type"), "type '" + n.type + "' does not match type_index " +
+                           std::to_string(n.type_index) + ", which is '" +
+                           p.types[std::size_t(n.type_index)].name + "'");
+  std::vector<std::string> input_names;
+  read_node_params(o, ctx, n, input_names);
+  read_node_dynamics(o, p, ctx, names, input_names, n);
+  n.loc = o.loc("loc", ctx);
+  n.name_loc = o.loc("name_loc", ctx);
+  return n;
+}
+
+SweepAxis read_sweep(const json& js, const std::string& sptr, const ExprContext& ctx,
+                     const Names& names, std::size_t num_variables) {
+  const std::vector<std::string>& var_names = names.variables;
+  const std::vector<std::string>& node_names = names.nodes;
+  const std::size_t num_nodes = node_names.size();
+  Obj s(js, sptr, {"var", "var_name", "node", "node_name", "param", "range", "steps", "loc"});
+  SweepAxis a;
+  a.var = s.get<int>("var");
+  check_index(a.var, -1, num_variables, s.at("var"), "variable");
+  if (a.var >= 0)
+    check_name(s.opt("var_name"), s.at("var_name"), var_names[std::size_t(a.var)]);
+  else if (s.opt("var_name"))
+    fail(s.at("var_name"), "var_name given but var is -1");
+  a.node = s.get<int>("node");
+  check_index(a.node, -1, num_nodes, s.at("node"), "node");
+  if (a.node >= 0)
+    check_name(s.opt("node_name"), s.at("node_name"), node_names[std::size_t(a.node)]);
+  else if (s.opt("node_name"))
+    fail(s.at("node_name"), "node_name given but node is -1");
+  a.param = s.get<std::string>("param");
+  a.range = s.get<Range>("range");
+  a.steps = s.get<int>("steps");
+  a.loc = s.loc("loc", ctx);
+  return a;
+}
+
+Verify read_verify(const Obj& o, const Program& p, const ExprContext& ctx, const Names& names) {
+  const std::vector<std::string>& var_names = names.variables;
+  const std::vector<std::string>& node_names = names.nodes;
+  const std::size_t num_nodes = node_names.size();
+  Verify v;
+  for_each(o, "init", [&](const json& ji, const std::string& iptr) {
+    Obj i(ji, iptr, {"var", "var_name", "range", "loc"});
+    InitRange r;
+    r.var = i.get<int>("var");
+    check_index(r.var, 0, p.variables.size(), i.at("var"), "variable");
+    check_name(i.opt("var_name"), i.at("var_name"), var_names[std::size_t(r.var)]);
+    r.range = i.get<Range>("range");
+    r.loc = i.loc("loc", ctx);
+    v.init.push_back(std::move(r));
+  });
+  const json& h = o.req("horizon_s");
+  if (!h.is_null()) v.horizon_s = get_double(h, o.at("horizon_s"));
+  for_each(o, "safe", [&](const json& js, const std::string& sptr) {
+    Obj s(js, sptr, {"label", "predicate", "loc"});
+    SafeProperty sp;
+    sp.label = s.get<std::string>("label");
+    sp.predicate = read_expr(s.req("predicate"), s.at("predicate"), ctx, 0);
+    sp.loc = s.loc("loc", ctx);
+    v.safe.push_back(std::move(sp));
+  });
+  for_each(o, "reach", [&](const json& jr, const std::string& rptr) {
+    Obj r(jr, rptr, {"node", "node_name", "within_s", "loc"});
+    ReachProperty rp;
+    rp.node = r.get<int>("node");
+    check_index(rp.node, kEndNode, num_nodes, r.at("node"), "node");
+    check_name(r.opt("node_name"), r.at("node_name"),
+               rp.node == kEndNode ? kEndName : node_names[std::size_t(rp.node)]);
+    rp.within_s = r.get<double>("within_s");
+    rp.loc = r.loc("loc", ctx);
+    v.reach.push_back(std::move(rp));
+  });
+  for_each(o, "sweeps", [&](const json& js, const std::string& sptr) {
+    v.sweeps.push_back(read_sweep(js, sptr, ctx, names, p.variables.size()));
+  });
+  v.loc = o.loc("loc", ctx);
+  return v;
+}
+
+// The version first: a document of another version may differ in anything else.
+void check_schema_version(const json& doc) {
   if (!doc.is_object())
     fail("", std::string("an IR document is a JSON object, found ") + type_name(doc));
-  // The version first: a document of another version may differ in anything else.
   auto sv = doc.find("schema_version");
   if (sv == doc.end())
     fail("", "missing 'schema_version' (this reader supports schema_version " +
@@ -588,7 +871,10 @@ Program read_program(const json& doc) {
     fail("/schema_version", "unsupported schema_version " + sv->dump() +
                                 " (this reader supports schema_version " +
                                 std::to_string(kSchemaVersion) + ")");
+}
 
+Program read_program(const json& doc) {
+  check_schema_version(doc);
   Obj top(doc, "",
           {"schema_version", "files", "interface", "types", "variables", "nodes", "initial_node",
            "initial_node_name", "initial_loc", "verify"});
@@ -599,229 +885,42 @@ Program read_program(const json& doc) {
   ExprContext ctx;
   ctx.num_files = static_cast<int>(p.files.size());
   ctx.check_inputs = true;
-
-  {
-    Obj o(top.req("interface"), top.at("interface"), {"name", "channels", "loc"});
-    p.interface.name = get_string(o.req("name"), o.at("name"));
-    for_each(o, "channels", [&](const json& j, const std::string& ptr) {
-      Obj c(j, ptr, {"name", "size", "units", "rate_hz", "loc"});
-      Channel ch;
-      ch.name = get_string(c.req("name"), c.at("name"));
-      ch.size = get_int(c.req("size"), c.at("size"));
-      for_each(c, "units", [&](const json& u, const std::string& uptr) {
-        ch.units.push_back(get_dim(u, uptr));
-      });
-      ch.rate_hz = get_double(c.req("rate_hz"), c.at("rate_hz"));
-      ch.loc = get_loc(c.opt("loc"), c.at("loc"), ctx);
-      p.interface.channels.push_back(std::move(ch));
-    });
-    p.interface.loc = get_loc(o.opt("loc"), o.at("loc"), ctx);
-  }
-
+  p.interface = read_interface(top, ctx);
   for_each(top, "types", [&](const json& j, const std::string& ptr) {
-    Obj o(j, ptr, {"name", "params", "events", "has_model", "loc"});
-    PrimitiveType t;
-    t.name = get_string(o.req("name"), o.at("name"));
-    for_each(o, "params", [&](const json& jd, const std::string& dptr) {
-      Obj d(jd, dptr, {"name", "kind", "dim", "range", "has_default", "loc"});
-      ParamDecl pd;
-      pd.name = get_string(d.req("name"), d.at("name"));
-      pd.kind = get_kind(d.req("kind"), d.at("kind"));
-      pd.dim = get_dim(d.req("dim"), d.at("dim"));
-      pd.range = get_opt_range(d.req("range"), d.at("range"));
-      pd.has_default = get_bool(d.req("has_default"), d.at("has_default"));
-      pd.loc = get_loc(d.opt("loc"), d.at("loc"), ctx);
-      t.params.push_back(std::move(pd));
-    });
-    for_each(o, "events", [&](const json& je, const std::string& eptr) {
-      t.events.push_back(get_string(je, eptr));
-    });
-    t.has_model = get_bool(o.req("has_model"), o.at("has_model"));
-    t.loc = get_loc(o.opt("loc"), o.at("loc"), ctx);
-    p.types.push_back(std::move(t));
+    p.types.push_back(read_type(j, ptr, ctx));
   });
-
   std::vector<std::string> var_names;
   for_each(top, "variables", [&](const json& j, const std::string& ptr) {
-    Obj o(j, ptr, {"name", "dim", "range", "loc", "builtin"});
-    Variable v;
-    v.name = get_string(o.req("name"), o.at("name"));
-    v.dim = get_dim(o.req("dim"), o.at("dim"));
-    v.range = get_opt_range(o.req("range"), o.at("range"));
-    v.loc = get_loc(o.opt("loc"), o.at("loc"), ctx);
-    if (const json* b = o.opt("builtin")) v.builtin = get_bool(*b, o.at("builtin"));
-    var_names.push_back(v.name);
-    p.variables.push_back(std::move(v));
+    p.variables.push_back(read_variable(j, ptr, ctx));
+    var_names.push_back(p.variables.back().name);
   });
   ctx.variables = &var_names;
-
   // Node names first: transitions and in_node leaves may refer to later nodes.
   std::vector<std::string> node_names;
   for_each(top, "nodes", [&](const json& j, const std::string& ptr) {
     Obj o(j, ptr,
           {"name", "type", "type_index", "params", "inputs", "flows", "entry", "invariant",
            "events", "transitions", "loc", "name_loc"});
-    node_names.push_back(get_string(o.req("name"), o.at("name")));
+    node_names.push_back(o.get<std::string>("name"));
   });
   ctx.nodes = &node_names;
+  const Names names{var_names, node_names};
   const std::size_t num_nodes = node_names.size();
-
   for_each(top, "nodes", [&](const json& j, const std::string& ptr) {
-    Obj o(j, ptr,
-          {"name", "type", "type_index", "params", "inputs", "flows", "entry", "invariant",
-           "events", "transitions", "loc", "name_loc"});
-    Node n;
-    n.name = get_string(o.req("name"), o.at("name"));
-    n.type = get_string(o.req("type"), o.at("type"));
-    n.type_index = get_int(o.req("type_index"), o.at("type_index"));
-    check_index(n.type_index, -1, p.types.size(), o.at("type_index"), "type");
-    if (n.type_index >= 0 && p.types[std::size_t(n.type_index)].name != n.type)
-      fail(o.at("type"), "type '" + n.type + "' does not match type_index " +
-                             std::to_string(n.type_index) + ", which is '" +
-                             p.types[std::size_t(n.type_index)].name + "'");
-    for_each(o, "params", [&](const json& jv, const std::string& vptr) {
-      Obj v(jv, vptr, {"name", "kind", "number", "numbers", "symbol", "dim", "is_default", "loc"});
-      ParamValue pv;
-      pv.name = get_string(v.req("name"), v.at("name"));
-      pv.kind = get_kind(v.req("kind"), v.at("kind"));
-      pv.number = get_double(v.req("number"), v.at("number"));
-      for_each(v, "numbers", [&](const json& x, const std::string& xptr) {
-        pv.numbers.push_back(get_double(x, xptr));
-      });
-      pv.symbol = get_string(v.req("symbol"), v.at("symbol"));
-      pv.dim = get_dim(v.req("dim"), v.at("dim"));
-      pv.is_default = get_bool(v.req("is_default"), v.at("is_default"));
-      pv.loc = get_loc(v.opt("loc"), v.at("loc"), ctx);
-      n.params.push_back(std::move(pv));
-    });
-    std::vector<std::string> input_names;
-    for_each(o, "inputs", [&](const json& ji, const std::string& iptr) {
-      Obj i(ji, iptr, {"name", "dim", "range", "loc"});
-      Input in;
-      in.name = get_string(i.req("name"), i.at("name"));
-      in.dim = get_dim(i.req("dim"), i.at("dim"));
-      in.range = get_range(i.req("range"), i.at("range"));
-      in.loc = get_loc(i.opt("loc"), i.at("loc"), ctx);
-      input_names.push_back(in.name);
-      n.inputs.push_back(std::move(in));
-    });
-    ExprContext nctx = ctx;
-    nctx.inputs = &input_names;
-    auto var_ref = [&](const Obj& r, int& var) {
-      var = get_int(r.req("var"), r.at("var"));
-      check_index(var, 0, p.variables.size(), r.at("var"), "variable");
-      check_name(r.opt("var_name"), r.at("var_name"), var_names[std::size_t(var)]);
-    };
-    for_each(o, "flows", [&](const json& jf, const std::string& fptr) {
-      Obj f(jf, fptr, {"var", "var_name", "rhs", "loc"});
-      Flow fl;
-      var_ref(f, fl.var);
-      fl.rhs = read_expr(f.req("rhs"), f.at("rhs"), nctx, 0);
-      fl.loc = get_loc(f.opt("loc"), f.at("loc"), ctx);
-      n.flows.push_back(std::move(fl));
-    });
-    for_each(o, "entry", [&](const json& jr, const std::string& rptr) {
-      Obj r(jr, rptr, {"var", "var_name", "value", "loc"});
-      Reset rs;
-      var_ref(r, rs.var);
-      rs.value = read_expr(r.req("value"), r.at("value"), nctx, 0);
-      rs.loc = get_loc(r.opt("loc"), r.at("loc"), ctx);
-      n.entry.push_back(std::move(rs));
-    });
-    const json& inv = o.req("invariant");
-    if (!inv.is_null()) n.invariant = read_expr(inv, o.at("invariant"), nctx, 0);
-    for_each(o, "events", [&](const json& je, const std::string& eptr) {
-      Obj e(je, eptr, {"name", "guard", "loc"});
-      Event ev;
-      ev.name = get_string(e.req("name"), e.at("name"));
-      const json& g = e.req("guard");
-      if (!g.is_null()) ev.guard = read_expr(g, e.at("guard"), nctx, 0);
-      ev.loc = get_loc(e.opt("loc"), e.at("loc"), ctx);
-      n.events.push_back(std::move(ev));
-    });
-    for_each(o, "transitions", [&](const json& jt, const std::string& tptr) {
-      Obj t(jt, tptr, {"event", "event_name", "target", "target_name", "loc"});
-      Transition tr;
-      tr.event = get_int(t.req("event"), t.at("event"));
-      check_index(tr.event, 0, n.events.size(), t.at("event"), "event");
-      check_name(t.opt("event_name"), t.at("event_name"), n.events[std::size_t(tr.event)].name);
-      tr.target = get_int(t.req("target"), t.at("target"));
-      check_index(tr.target, kEndNode, num_nodes, t.at("target"), "node");
-      check_name(t.opt("target_name"), t.at("target_name"),
-                 tr.target == kEndNode ? kEndName : node_names[std::size_t(tr.target)]);
-      tr.loc = get_loc(t.opt("loc"), t.at("loc"), ctx);
-      n.transitions.push_back(std::move(tr));
-    });
-    n.loc = get_loc(o.opt("loc"), o.at("loc"), ctx);
-    n.name_loc = get_loc(o.opt("name_loc"), o.at("name_loc"), ctx);
-    p.nodes.push_back(std::move(n));
+    p.nodes.push_back(read_node(j, ptr, p, ctx, names));
   });
 
   // -1 is both "End" and "not set" (a program under construction); anything else must exist.
-  p.initial_node = get_int(top.req("initial_node"), top.at("initial_node"));
+  p.initial_node = top.get<int>("initial_node");
   check_index(p.initial_node, -1, num_nodes, top.at("initial_node"), "node");
   check_name(top.opt("initial_node_name"), top.at("initial_node_name"),
              p.initial_node == kEndNode ? kEndName : node_names[std::size_t(p.initial_node)]);
-  p.initial_loc = get_loc(top.opt("initial_loc"), top.at("initial_loc"), ctx);
+  p.initial_loc = top.loc("initial_loc", ctx);
 
   const json& jv = top.req("verify");
   if (!jv.is_null()) {
     Obj o(jv, top.at("verify"), {"init", "horizon_s", "safe", "reach", "sweeps", "loc"});
-    Verify v;
-    for_each(o, "init", [&](const json& ji, const std::string& iptr) {
-      Obj i(ji, iptr, {"var", "var_name", "range", "loc"});
-      InitRange r;
-      r.var = get_int(i.req("var"), i.at("var"));
-      check_index(r.var, 0, p.variables.size(), i.at("var"), "variable");
-      check_name(i.opt("var_name"), i.at("var_name"), var_names[std::size_t(r.var)]);
-      r.range = get_range(i.req("range"), i.at("range"));
-      r.loc = get_loc(i.opt("loc"), i.at("loc"), ctx);
-      v.init.push_back(std::move(r));
-    });
-    const json& h = o.req("horizon_s");
-    if (!h.is_null()) v.horizon_s = get_double(h, o.at("horizon_s"));
-    for_each(o, "safe", [&](const json& js, const std::string& sptr) {
-      Obj s(js, sptr, {"label", "predicate", "loc"});
-      SafeProperty sp;
-      sp.label = get_string(s.req("label"), s.at("label"));
-      sp.predicate = read_expr(s.req("predicate"), s.at("predicate"), ctx, 0);
-      sp.loc = get_loc(s.opt("loc"), s.at("loc"), ctx);
-      v.safe.push_back(std::move(sp));
-    });
-    for_each(o, "reach", [&](const json& jr, const std::string& rptr) {
-      Obj r(jr, rptr, {"node", "node_name", "within_s", "loc"});
-      ReachProperty rp;
-      rp.node = get_int(r.req("node"), r.at("node"));
-      check_index(rp.node, kEndNode, num_nodes, r.at("node"), "node");
-      check_name(r.opt("node_name"), r.at("node_name"),
-                 rp.node == kEndNode ? kEndName : node_names[std::size_t(rp.node)]);
-      rp.within_s = get_double(r.req("within_s"), r.at("within_s"));
-      rp.loc = get_loc(r.opt("loc"), r.at("loc"), ctx);
-      v.reach.push_back(std::move(rp));
-    });
-    for_each(o, "sweeps", [&](const json& js, const std::string& sptr) {
-      Obj s(js, sptr, {"var", "var_name", "node", "node_name", "param", "range", "steps", "loc"});
-      SweepAxis a;
-      a.var = get_int(s.req("var"), s.at("var"));
-      check_index(a.var, -1, p.variables.size(), s.at("var"), "variable");
-      if (a.var >= 0)
-        check_name(s.opt("var_name"), s.at("var_name"), var_names[std::size_t(a.var)]);
-      else if (s.opt("var_name"))
-        fail(s.at("var_name"), "var_name given but var is -1");
-      a.node = get_int(s.req("node"), s.at("node"));
-      check_index(a.node, -1, num_nodes, s.at("node"), "node");
-      if (a.node >= 0)
-        check_name(s.opt("node_name"), s.at("node_name"), node_names[std::size_t(a.node)]);
-      else if (s.opt("node_name"))
-        fail(s.at("node_name"), "node_name given but node is -1");
-      a.param = get_string(s.req("param"), s.at("param"));
-      a.range = get_range(s.req("range"), s.at("range"));
-      a.steps = get_int(s.req("steps"), s.at("steps"));
-      a.loc = get_loc(s.opt("loc"), s.at("loc"), ctx);
-      v.sweeps.push_back(std::move(a));
-    });
-    v.loc = get_loc(o.opt("loc"), o.at("loc"), ctx);
-    p.verify = std::move(v);
+    p.verify = read_verify(o, p, ctx, names);
   }
   // The rules beyond the shape (the compiler's rules): one validator for both.
   const auto problems = validate(p);
