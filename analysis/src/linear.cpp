@@ -26,147 +26,6 @@
 
 namespace mmca::analysis {
 
-Rational to_rational(double v) {
-  if (!std::isfinite(v)) throw std::invalid_argument("to_rational: value is not finite");
-  Rational q;
-  mpq_set_d(q.get_mpq_t(), v);  // exact: a finite double is a dyadic rational
-  return q;
-}
-
-double to_double(const Rational& q) {
-  double d = q.get_d();  // truncates toward zero; pick the nearest of d and its neighbours
-  double best = d;
-  Rational best_err = abs(Rational(to_rational(d) - q));
-  for (double c : {std::nextafter(d, std::numeric_limits<double>::infinity()),
-                   std::nextafter(d, -std::numeric_limits<double>::infinity())}) {
-    if (!std::isfinite(c)) continue;
-    Rational err = abs(Rational(to_rational(c) - q));
-    if (err < best_err) {
-      best_err = err;
-      best = c;
-    }
-  }
-  return best;
-}
-
-std::string to_string(const Rational& q) {
-  return q.get_str();
-}
-
-// ---- LinExpr ----------------------------------------------------------------------------------
-
-namespace {
-const Rational kZero = 0;
-}
-
-const Rational& LinExpr::at(std::size_t j) const {
-  return j < coeff.size() ? coeff[j] : kZero;
-}
-
-void LinExpr::add_term(std::size_t j, const Rational& c) {
-  if (c == 0) return;
-  if (coeff.size() <= j) coeff.resize(j + 1);
-  coeff[j] += c;
-}
-
-bool LinExpr::is_constant() const {
-  for (const auto& c : coeff)
-    if (c != 0) return false;
-  return true;
-}
-
-Rational LinExpr::eval(std::span<const Rational> w) const {
-  Rational s = constant;
-  for (std::size_t j = 0; j < coeff.size(); ++j)
-    if (coeff[j] != 0) s += coeff[j] * w[j];
-  return s;
-}
-
-int LinExpr::support_size() const {
-  int n = 0;
-  for (const auto& c : coeff) n += c != 0;
-  return n;
-}
-
-LinExpr& LinExpr::operator+=(const LinExpr& o) {
-  if (coeff.size() < o.coeff.size()) coeff.resize(o.coeff.size());
-  for (std::size_t j = 0; j < o.coeff.size(); ++j) coeff[j] += o.coeff[j];
-  constant += o.constant;
-  return *this;
-}
-
-LinExpr& LinExpr::operator-=(const LinExpr& o) {
-  if (coeff.size() < o.coeff.size()) coeff.resize(o.coeff.size());
-  for (std::size_t j = 0; j < o.coeff.size(); ++j) coeff[j] -= o.coeff[j];
-  constant -= o.constant;
-  return *this;
-}
-
-LinExpr& LinExpr::operator*=(const Rational& c) {
-  for (auto& a : coeff) a *= c;
-  constant *= c;
-  return *this;
-}
-
-bool operator==(const LinExpr& a, const LinExpr& b) {
-  if (a.constant != b.constant) return false;
-  const std::size_t n = std::max(a.coeff.size(), b.coeff.size());
-  for (std::size_t j = 0; j < n; ++j)
-    if (a.at(j) != b.at(j)) return false;
-  return true;
-}
-
-LinExpr lin_const(const Rational& c) {
-  LinExpr e;
-  e.constant = c;
-  return e;
-}
-
-LinExpr lin_var(std::size_t j) {
-  LinExpr e;
-  e.add_term(j, 1);
-  return e;
-}
-
-bool LinAtom::holds(std::span<const Rational> w) const {
-  const Rational v = e.eval(w);
-  switch (rel) {
-    case Rel::Le:
-      return v <= 0;
-    case Rel::Lt:
-      return v < 0;
-    case Rel::Eq:
-      return v == 0;
-  }
-  return false;
-}
-
-LinExpr substitute(const LinExpr& e, std::span<const LinExpr> map) {
-  LinExpr r = lin_const(e.constant);
-  std::size_t width = 0;
-  for (std::size_t j = 0; j < e.coeff.size(); ++j)
-    if (e.coeff[j] != 0) {
-      if (j >= map.size()) throw std::out_of_range("substitute: variable without a mapping");
-      width = std::max(width, map[j].coeff.size());
-    }
-  r.coeff.resize(width);
-  // r += c * map[j] in place (no temporary forms)
-  for (std::size_t j = 0; j < e.coeff.size(); ++j) {
-    const Rational& c = e.coeff[j];
-    if (c == 0) continue;
-    const LinExpr& m = map[j];
-    for (std::size_t k = 0; k < m.coeff.size(); ++k)
-      if (m.coeff[k] != 0) r.coeff[k] += c * m.coeff[k];
-    if (m.constant != 0) r.constant += c * m.constant;
-  }
-  return r;
-}
-
-LpStats& lp_stats() {
-  thread_local LpStats stats;
-  return stats;
-}
-
 // ---- presolve ---------------------------------------------------------------------------------
 
 namespace {
@@ -194,6 +53,11 @@ struct Bound {
       hi_strict = hi_strict || strict;
     }
   }
+  void reset() {
+    has_lo = has_hi = lo_strict = hi_strict = false;
+    lo = 0;
+    hi = 0;
+  }
   bool empty() const {
     if (!has_lo || !has_hi) return false;
     return lo > hi || (lo == hi && (lo_strict || hi_strict));
@@ -207,66 +71,100 @@ struct Bound {
   }
 };
 
-// The range of e over the closed box: nullopt for an infinite end.
+// The range [lo, hi] of e over the closed box (has_lo/has_hi false for an infinite end).
+// Accumulated in place through GMP's C interface: no temporaries, and a Span reused across the
+// presolve's rows keeps its limbs.
 struct Span {
-  std::optional<Rational> lo, hi;
+  bool has_lo = true, has_hi = true;
+  Rational lo, hi, tmp;
 };
 
-Span range_over_box(const LinExpr& e, const std::vector<Bound>& box) {
-  Span s{e.constant, e.constant};
-  for (std::size_t j = 0; j < e.coeff.size(); ++j) {
-    const Rational& a = e.coeff[j];
-    if (a == 0) continue;
-    const Bound& b = box[j];
+void range_over_box(const LinExpr& e, const std::vector<Bound>& box, Span& s) {
+  s.has_lo = s.has_hi = true;
+  s.lo = e.constant;
+  s.hi = e.constant;
+  for (const LinTerm& t : e.terms) {
+    const Rational& a = t.c;
+    const Bound& b = box[t.var];
     const bool pos = a > 0;
     // min of a*w_j: a*lo if a > 0 else a*hi; max the other way round
-    const bool min_finite = pos ? b.has_lo : b.has_hi;
-    const bool max_finite = pos ? b.has_hi : b.has_lo;
-    if (s.lo) {
-      if (min_finite)
-        *s.lo += a * (pos ? b.lo : b.hi);
-      else
-        s.lo.reset();
+    if (s.has_lo) {
+      if (pos ? b.has_lo : b.has_hi) {
+        mpq_mul(s.tmp.get_mpq_t(), a.get_mpq_t(), (pos ? b.lo : b.hi).get_mpq_t());
+        mpq_add(s.lo.get_mpq_t(), s.lo.get_mpq_t(), s.tmp.get_mpq_t());
+      } else {
+        s.has_lo = false;
+      }
     }
-    if (s.hi) {
-      if (max_finite)
-        *s.hi += a * (pos ? b.hi : b.lo);
-      else
-        s.hi.reset();
+    if (s.has_hi) {
+      if (pos ? b.has_hi : b.has_lo) {
+        mpq_mul(s.tmp.get_mpq_t(), a.get_mpq_t(), (pos ? b.hi : b.lo).get_mpq_t());
+        mpq_add(s.hi.get_mpq_t(), s.hi.get_mpq_t(), s.tmp.get_mpq_t());
+      } else {
+        s.has_hi = false;
+      }
     }
   }
-  return s;
 }
 
 enum class Presolve : std::uint8_t { Empty, Open };
 
+struct Row {
+  const LinExpr* e;
+  Rel rel;
+  bool holds(std::span<const Rational> w) const { return LinAtom::holds_value(e->eval(w), rel); }
+};
+
+// Boxes come from a per-thread pool: a Bound's rationals keep their limbs from one decision to
+// the next, so a warm presolve allocates nothing for its box.
+std::vector<std::vector<Bound>>& box_pool() {
+  thread_local std::vector<std::vector<Bound>> pool;
+  return pool;
+}
+
 struct Presolved {
+  explicit Presolved(std::size_t num_vars) {
+    auto& pool = box_pool();
+    if (!pool.empty()) {
+      box = std::move(pool.back());
+      pool.pop_back();
+    }
+    box.resize(num_vars);
+    for (Bound& b : box) b.reset();
+  }
+  ~Presolved() {
+    auto& pool = box_pool();
+    if (box.capacity() > 0 && pool.size() < 32) pool.push_back(std::move(box));
+  }
+  Presolved(Presolved&&) noexcept = default;  // the moved-from box is empty
+  Presolved& operator=(Presolved&&) = delete;
+  Presolved(const Presolved&) = delete;
+  Presolved& operator=(const Presolved&) = delete;
+
   Presolve status = Presolve::Open;
   std::vector<Bound> box;
-  std::vector<LinAtom> rest;  // constraints on two or more variables that were not settled
+  // Constraints on two or more variables that were not settled: views of the caller's atoms
+  // (which outlive the decision), with the relation after relaxation.
+  std::vector<Row> rest;
 };
+
+// The unsettled rows as atoms (a copy: only for the CGAL layer).
+std::vector<LinAtom> atoms_of(const std::vector<Row>& rows) {
+  std::vector<LinAtom> atoms;
+  atoms.reserve(rows.size());
+  for (const Row& r : rows) atoms.push_back({*r.e, r.rel});
+  return atoms;
+}
 
 using Parts = std::span<const std::span<const LinAtom>>;
 
-Presolved presolve(int num_vars, Parts parts, bool relax_strict);
-Presolved presolve(int num_vars, std::span<const LinAtom> atoms, bool relax_strict) {
-  const std::span<const LinAtom> one[] = {atoms};
-  return presolve(num_vars, Parts(one), relax_strict);
-}
-
 Presolved presolve(int num_vars, Parts parts, bool relax_strict) {
-  Presolved p;
-  p.box.resize(static_cast<std::size_t>(num_vars));
+  Presolved p(static_cast<std::size_t>(num_vars));
   for (const auto& part : parts)
     for (const LinAtom& atom : part) {
       const Rel rel = relax_strict && atom.rel == Rel::Lt ? Rel::Le : atom.rel;
-      int support = 0;
-      std::size_t var = 0;
-      for (std::size_t j = 0; j < atom.e.coeff.size(); ++j)
-        if (atom.e.coeff[j] != 0) {
-          ++support;
-          var = j;
-        }
+      const int support = atom.e.support_size();
+      const std::size_t var = support > 0 ? atom.e.terms.back().var : 0;
       if (var >= p.box.size() && support > 0)
         throw std::out_of_range("find_point: constraint on a variable past num_vars");
       if (support == 0) {
@@ -280,8 +178,10 @@ Presolved presolve(int num_vars, Parts parts, bool relax_strict) {
       }
       if (support == 1) {
         // a*w + c rel 0  <=>  w rel' -c/a, flipped when a < 0
-        const Rational& a = atom.e.coeff[var];
-        const Rational v = -atom.e.constant / a;
+        const Rational& a = atom.e.terms.front().c;
+        thread_local Rational v;
+        mpq_div(v.get_mpq_t(), atom.e.constant.get_mpq_t(), a.get_mpq_t());
+        mpq_neg(v.get_mpq_t(), v.get_mpq_t());
         Bound& b = p.box[var];
         const bool strict = rel == Rel::Lt;
         if (rel == Rel::Eq) {
@@ -294,7 +194,7 @@ Presolved presolve(int num_vars, Parts parts, bool relax_strict) {
         }
         continue;
       }
-      p.rest.push_back(LinAtom{atom.e, rel});
+      p.rest.push_back(Row{&atom.e, rel});
     }
   for (const Bound& b : p.box)
     if (b.empty()) {
@@ -302,29 +202,31 @@ Presolved presolve(int num_vars, Parts parts, bool relax_strict) {
       return p;
     }
   // Constraints whose range over the closed box excludes or implies them.
-  std::vector<LinAtom> kept;
-  for (LinAtom& atom : p.rest) {
-    const Span s = range_over_box(atom.e, p.box);
+  std::vector<Row> kept;
+  thread_local Span s;
+  for (const Row& atom : p.rest) {
+    range_over_box(*atom.e, p.box, s);
     bool empty = false, implied = false;
+    const int lo = s.has_lo ? sgn(s.lo) : 0, hi = s.has_hi ? sgn(s.hi) : 0;
     switch (atom.rel) {
       case Rel::Le:
-        empty = s.lo && *s.lo > 0;
-        implied = s.hi && *s.hi <= 0;
+        empty = s.has_lo && lo > 0;
+        implied = s.has_hi && hi <= 0;
         break;
       case Rel::Lt:
-        empty = s.lo && *s.lo >= 0;
-        implied = s.hi && *s.hi < 0;
+        empty = s.has_lo && lo >= 0;
+        implied = s.has_hi && hi < 0;
         break;
       case Rel::Eq:
-        empty = (s.lo && *s.lo > 0) || (s.hi && *s.hi < 0);
-        implied = s.lo && s.hi && *s.lo == 0 && *s.hi == 0;
+        empty = (s.has_lo && lo > 0) || (s.has_hi && hi < 0);
+        implied = s.has_lo && s.has_hi && lo == 0 && hi == 0;
         break;
     }
     if (empty) {
       p.status = Presolve::Empty;
       return p;
     }
-    if (!implied) kept.push_back(std::move(atom));
+    if (!implied) kept.push_back(atom);
   }
   p.rest = std::move(kept);
   return p;
@@ -337,19 +239,19 @@ std::vector<Rational> box_point(const std::vector<Bound>& box) {
 }
 
 // Slack of every inequality at w is positive (the point is interior to all of them).
-bool strictly_inside(std::span<const LinAtom> atoms, std::span<const Rational> w) {
-  for (const LinAtom& a : atoms) {
+bool strictly_inside(std::span<const Row> atoms, std::span<const Rational> w) {
+  for (const Row& a : atoms) {
     if (a.rel == Rel::Eq) {
-      if (a.e.eval(w) != 0) return false;
-    } else if (!(a.e.eval(w) < 0)) {
+      if (a.e->eval(w) != 0) return false;
+    } else if (!(a.e->eval(w) < 0)) {
       return false;
     }
   }
   return true;
 }
 
-bool all_hold(std::span<const LinAtom> atoms, std::span<const Rational> w) {
-  for (const LinAtom& a : atoms)
+bool all_hold(std::span<const Row> atoms, std::span<const Rational> w) {
+  for (const Row& a : atoms)
     if (!a.holds(w)) return false;
   return true;
 }
@@ -374,8 +276,8 @@ MaxResult max_slack(int num_vars, const Presolved& p, bool all) {
   bounds[t].lo = 0;
   bounds[t].hi = 1;
   std::vector<LinAtom> atoms;
-  for (const LinAtom& a : p.rest) {
-    LinAtom c{a.e, a.rel == Rel::Eq ? Rel::Eq : Rel::Le};
+  for (const Row& a : p.rest) {
+    LinAtom c{*a.e, a.rel == Rel::Eq ? Rel::Eq : Rel::Le};
     if (a.rel == Rel::Lt || (all && a.rel == Rel::Le)) c.e.add_term(t, 1);
     atoms.push_back(std::move(c));
   }
@@ -401,7 +303,7 @@ MaxResult max_slack(int num_vars, const Presolved& p, bool all) {
 }
 
 bool has_strict(const Presolved& p) {
-  for (const LinAtom& a : p.rest)
+  for (const Row& a : p.rest)
     if (a.rel == Rel::Lt) return true;
   for (const Bound& b : p.box)
     if (b.lo_strict || b.hi_strict) return true;
@@ -425,17 +327,16 @@ Filtered float_filter(int num_vars, const Presolved& p, std::vector<Rational>& p
         {b.has_lo, b.has_hi, b.has_lo ? b.lo.get_d() : 0.0, b.has_hi ? b.hi.get_d() : 0.0});
   }
   std::vector<detail::FloatRow> rows;
-  for (const LinAtom& atom : p.rest) {
+  for (const Row& atom : p.rest) {
     if (atom.rel == Rel::Eq) return Filtered::Unsure;
     detail::FloatRow r;
     r.a.assign(static_cast<std::size_t>(n), 0.0);
-    Rational c = atom.e.constant;
-    for (std::size_t j = 0; j < atom.e.coeff.size(); ++j) {
-      if (atom.e.coeff[j] == 0) continue;
-      if (index[j] < 0)
-        c += atom.e.coeff[j] * p.box[j].lo;
+    Rational c = atom.e->constant;
+    for (const LinTerm& t : atom.e->terms) {
+      if (index[t.var] < 0)
+        c += t.c * p.box[t.var].lo;
       else
-        r.a[static_cast<std::size_t>(index[j])] = atom.e.coeff[j].get_d();
+        r.a[static_cast<std::size_t>(index[t.var])] = t.c.get_d();
     }
     r.b = Rational(-c).get_d();
     rows.push_back(std::move(r));
@@ -465,39 +366,22 @@ Filtered float_filter(int num_vars, const Presolved& p, std::vector<Rational>& p
     for (std::size_t i = 0; i < p.rest.size(); ++i) {
       const double y = f.y[i];
       if (!(y > 0) || !std::isfinite(y)) continue;
-      LinExpr t = p.rest[i].e;
+      LinExpr t = *p.rest[i].e;
       t *= to_rational(y);
       combo += t;
       strict |= p.rest[i].rel == Rel::Lt;
       any = true;
     }
     if (!any) return Filtered::Unsure;
-    const Span s = range_over_box(combo, p.box);
-    if (s.lo && (*s.lo > 0 || (strict && *s.lo >= 0))) return Filtered::Empty;
+    Span s;
+    range_over_box(combo, p.box, s);
+    if (s.has_lo && (s.lo > 0 || (strict && s.lo >= 0))) return Filtered::Empty;
   }
   return Filtered::Unsure;
 }
 
-// Eliminates one equality on two or more variables by substitution (exact), if there is one:
-// returns the variable eliminated and its expression in the others.
-std::optional<std::pair<std::size_t, LinExpr>> pick_equality(std::span<const LinAtom> atoms) {
-  for (const LinAtom& a : atoms) {
-    if (a.rel != Rel::Eq || a.e.support_size() < 2) continue;
-    for (std::size_t k = 0; k < a.e.coeff.size(); ++k) {
-      if (a.e.coeff[k] == 0) continue;
-      // a_k w_k + rest = 0  =>  w_k = -(rest) / a_k
-      LinExpr rest = a.e;
-      const Rational ak = rest.coeff[k];
-      rest.coeff[k] = 0;
-      rest *= Rational(-1 / ak);
-      return std::make_pair(k, std::move(rest));
-    }
-  }
-  return std::nullopt;
-}
-
 FeasibleResult decide(int num_vars, Presolved p, PointKind kind);
-FeasibleResult find_point_eq(int num_vars, std::span<const LinAtom> atoms, PointKind kind);
+FeasibleResult find_point_eq(int num_vars, Parts parts, const LinAtom& eq, PointKind kind);
 
 }  // namespace
 
@@ -508,15 +392,10 @@ FeasibleResult find_point(int num_vars, std::span<const LinAtom> atoms, PointKin
 
 FeasibleResult find_point(int num_vars, std::span<const std::span<const LinAtom>> parts,
                           PointKind kind) {
-  // Equalities on several variables: substitute one variable away (on a concatenated copy).
-  bool has_eq = false;
   for (const auto& part : parts)
-    for (const LinAtom& a : part) has_eq |= a.rel == Rel::Eq && a.e.support_size() >= 2;
-  if (has_eq) {
-    std::vector<LinAtom> all;
-    for (const auto& part : parts) all.insert(all.end(), part.begin(), part.end());
-    return find_point_eq(num_vars, all, kind);
-  }
+    for (const LinAtom& a : part)
+      if (a.rel == Rel::Eq && a.e.support_size() >= 2)
+        return find_point_eq(num_vars, parts, a, kind);
   ++lp_stats().systems;
   Presolved p = presolve(num_vars, parts, false);
   return decide(num_vars, std::move(p), kind);
@@ -524,22 +403,41 @@ FeasibleResult find_point(int num_vars, std::span<const std::span<const LinAtom>
 
 namespace {
 
-FeasibleResult find_point_eq(int num_vars, std::span<const LinAtom> atoms, PointKind kind) {
-  // Equalities on several variables: substitute one variable away, solve, then recover it.
-  if (auto eq = pick_equality(atoms)) {
-    const auto& [k, expr] = *eq;
-    std::vector<LinExpr> map;
-    for (int j = 0; j < num_vars; ++j)
-      map.push_back(static_cast<std::size_t>(j) == k ? expr : lin_var(static_cast<std::size_t>(j)));
-    std::vector<LinAtom> reduced;
-    reduced.reserve(atoms.size());
-    for (const LinAtom& a : atoms) reduced.push_back({substitute(a.e, map), a.rel});
-    FeasibleResult r = find_point(num_vars, reduced, kind);
-    if (r.feasible) r.point[k] = expr.eval(r.point);
-    return r;
+// An equality on two or more variables: a_k w_k + rest = 0 gives w_k = -rest / a_k (k its
+// first variable); w_k is substituted away in the atoms that read it (the others stay views of
+// the caller's atoms, in their order), the rest is solved, and w_k is recovered.
+FeasibleResult find_point_eq(int num_vars, Parts parts, const LinAtom& eq, PointKind kind) {
+  const std::size_t k = eq.e.terms.front().var;
+  LinExpr expr = eq.e;
+  const Rational ak = expr.terms.front().c;
+  expr.terms.erase(expr.terms.begin());
+  expr *= Rational(-1 / ak);
+  std::vector<LinAtom> rewritten;
+  for (const auto& part : parts)
+    for (const LinAtom& a : part) {
+      const Rational& c = a.e.at(k);
+      if (c == 0) continue;
+      LinAtom r{a.e, a.rel};
+      LinExpr add = expr * c;
+      r.e.add_term(k, Rational(-c));
+      r.e += add;
+      rewritten.push_back(std::move(r));
+    }
+  std::vector<std::span<const LinAtom>> runs;
+  std::size_t next = 0;
+  for (const auto& part : parts) {
+    std::size_t start = 0;
+    for (std::size_t i = 0; i < part.size(); ++i) {
+      if (part[i].e.at(k) == 0) continue;
+      if (i > start) runs.push_back(part.subspan(start, i - start));
+      runs.push_back(std::span<const LinAtom>(&rewritten[next++], 1));
+      start = i + 1;
+    }
+    if (start < part.size()) runs.push_back(part.subspan(start));
   }
-  ++lp_stats().systems;
-  return decide(num_vars, presolve(num_vars, atoms, false), kind);
+  FeasibleResult r = find_point(num_vars, runs, kind);
+  if (r.feasible) r.point[k] = expr.eval(r.point);
+  return r;
 }
 
 FeasibleResult decide(int num_vars, Presolved p, PointKind kind) {
@@ -575,7 +473,7 @@ FeasibleResult decide(int num_vars, Presolved p, PointKind kind) {
     result = {true, std::move(r.point)};
   } else {
     ++lp_stats().cgal_calls;
-    MaxResult r = cgal_solve(num_vars, closed_bounds(p.box, 0), p.rest, nullptr);
+    MaxResult r = cgal_solve(num_vars, closed_bounds(p.box, 0), atoms_of(p.rest), nullptr);
     if (r.status == MaxResult::Status::Infeasible) return {};
     result = {true, std::move(r.point)};
   }
@@ -605,7 +503,9 @@ BoundResult box_upper_bound(int num_vars, std::span<const std::span<const LinAto
     r.empty = true;
     return r;
   }
-  r.upper = range_over_box(objective, p.box).hi;
+  Span s;
+  range_over_box(objective, p.box, s);
+  if (s.has_hi) r.upper = s.hi;
   return r;
 }
 
@@ -640,7 +540,7 @@ MaxResult maximize(int num_vars, std::span<const std::span<const LinAtom>> parts
     return r;
   }
   ++lp_stats().cgal_calls;
-  MaxResult r = cgal_solve(num_vars, closed_bounds(p.box, 0), p.rest, &objective);
+  MaxResult r = cgal_solve(num_vars, closed_bounds(p.box, 0), atoms_of(p.rest), &objective);
   return r;
 }
 

@@ -82,11 +82,15 @@ compiler::CompileResult read_ir_result(const std::string& path) {
 }
 }  // namespace
 
-compiler::CompileResult load_spec(const FrontendOptions& opts, bool check_only) {
+compiler::CompileResult load_spec(const FrontendOptions& opts, const compiler::Options& options) {
   if (is_ir_path(opts.spec)) return read_ir_result(opts.spec);
+  return compiler::compile_file(opts.spec, options);
+}
+
+compiler::CompileResult load_spec(const FrontendOptions& opts, bool check_only) {
   compiler::Options options = opts.compiler_options();
   options.check_only = check_only;
-  return compiler::compile_file(opts.spec, options);
+  return load_spec(opts, options);
 }
 
 compiler::CompileResult compile_spec(const FrontendOptions& opts, bool check_only) {

@@ -54,6 +54,8 @@ bool spec_readable(const FrontendOptions& opts, const std::string& command);
 /// (ir::read_ir_file: throws ir::IrFormatError, which the driver reports with the file and the
 /// JSON pointer, exit 1), with its source files for locations. --werror is the caller's.
 compiler::CompileResult load_spec(const FrontendOptions& opts, bool check_only = false);
+/// The same with explicit compiler options (e.g. Options::structure_warnings off).
+compiler::CompileResult load_spec(const FrontendOptions& opts, const compiler::Options& options);
 /// load_spec with --werror applied to the diagnostics (a promoted warning drops the program).
 compiler::CompileResult compile_spec(const FrontendOptions& opts, bool check_only = false);
 
