@@ -6,6 +6,8 @@
 #include <limits>
 #include <sstream>
 
+#include "mmca/ir/text.hpp"
+
 namespace mmca::simulation::svg {
 
 namespace {
@@ -46,7 +48,8 @@ void header(std::ostringstream& o, double w, double h, const std::string& title)
     << "width=\"" << w << "\" height=\"" << h << "\" viewBox=\"0 0 " << w << " " << h
     << "\" font-family=\"Helvetica, Arial, sans-serif\" font-size=\"12\">\n"
     << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"" << w / 2
-    << "\" y=\"24\" text-anchor=\"middle\" font-size=\"15\">" << escape(title) << "</text>\n";
+    << "\" y=\"24\" text-anchor=\"middle\" font-size=\"15\">" << ir::xml_escape(title)
+    << "</text>\n";
 }
 
 // Ticks and labels of one axis; `horizontal` along x at y = pos, else along y at x = pos.
@@ -66,23 +69,6 @@ void axis_ticks(std::ostringstream& o, Span s, bool horizontal, double pos, doub
   }
 }
 }  // namespace
-
-std::string escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '<')
-      out += "&lt;";
-    else if (c == '>')
-      out += "&gt;";
-    else if (c == '&')
-      out += "&amp;";
-    else if (c == '"')
-      out += "&quot;";
-    else
-      out += c;
-  }
-  return out;
-}
 
 std::string time_series(const std::string& title, const std::string& x_label,
                         const std::vector<Panel>& panels, const std::vector<double>& markers) {
@@ -107,7 +93,7 @@ std::string time_series(const std::string& title, const std::string& x_label,
     ys.hi += pad;
     auto sx = [&](double x) { return left + (x - xs.lo) / (xs.hi - xs.lo) * pw; };
     auto sy = [&](double v) { return y0 + ph - (v - ys.lo) / (ys.hi - ys.lo) * ph; };
-    o << "<text x=\"" << left << "\" y=\"" << y0 - 8 << "\">" << escape(panels[k].title)
+    o << "<text x=\"" << left << "\" y=\"" << y0 - 8 << "\">" << ir::xml_escape(panels[k].title)
       << "</text>\n<rect x=\"" << left << "\" y=\"" << y0 << "\" width=\"" << pw << "\" height=\""
       << ph << "\" fill=\"none\" stroke=\"#333\"/>\n";
     for (double m : markers)
@@ -121,11 +107,11 @@ std::string time_series(const std::string& title, const std::string& x_label,
       for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i)
         if (std::isfinite(s.y[i])) o << num(sx(s.x[i])) << "," << num(sy(s.y[i])) << " ";
       o << "\"/>\n<text x=\"" << left + pw + 10 << "\" y=\"" << y0 + 16 + 16 * si << "\" fill=\""
-        << s.color << "\">" << escape(s.name) << "</text>\n";
+        << s.color << "\">" << ir::xml_escape(s.name) << "</text>\n";
     }
   }
   o << "<text x=\"" << left + pw / 2 << "\" y=\"" << h - 12 << "\" text-anchor=\"middle\">"
-    << escape(x_label) << "</text>\n</svg>\n";
+    << ir::xml_escape(x_label) << "</text>\n</svg>\n";
   return o.str();
 }
 
@@ -166,19 +152,19 @@ std::string stability_map(const Map& m) {
       o << "<rect x=\"" << num(cx) << "\" y=\"" << num(cy) << "\" width=\"" << num(cw)
         << "\" height=\"" << num(ch) << "\" fill=\"" << color(p.cls) << "\"";
       if (static_cast<int>(i) == m.worst) o << " stroke=\"black\" stroke-width=\"3\"";
-      o << "><title>" << escape(p.label) << "</title></rect>\n";
+      o << "><title>" << ir::xml_escape(p.label) << "</title></rect>\n";
     }
     Span sx{vals[0].front(), vals[0].back()};
     sx.widen();
     axis_ticks(o, sx, true, top + ph, left + cw / 2, left + pw - cw / 2);
     o << "<text x=\"" << left + pw / 2 << "\" y=\"" << top + ph + 40 << "\" text-anchor=\"middle\">"
-      << escape(m.axes[0]) << "</text>\n";
+      << ir::xml_escape(m.axes[0]) << "</text>\n";
     if (na == 2) {
       Span sy{vals[1].front(), vals[1].back()};
       sy.widen();
       axis_ticks(o, sy, false, left, top + ch / 2, top + ph - ch / 2);
       o << "<text x=\"20\" y=\"" << top + ph / 2 << "\" transform=\"rotate(-90 20 " << top + ph / 2
-        << ")\" text-anchor=\"middle\">" << escape(m.axes[1]) << "</text>\n";
+        << ")\" text-anchor=\"middle\">" << ir::xml_escape(m.axes[1]) << "</text>\n";
     }
   } else {
     // Parallel coordinates: one vertical axis per sweep axis, one polyline per point.
@@ -186,8 +172,8 @@ std::string stability_map(const Map& m) {
     for (std::size_t a = 0; a < na; ++a) {
       o << "<line x1=\"" << ax(a) << "\" y1=\"" << top << "\" x2=\"" << ax(a) << "\" y2=\""
         << top + ph << "\" stroke=\"#333\"/>\n<text x=\"" << ax(a) << "\" y=\"" << top + ph + 20
-        << "\" text-anchor=\"middle\">" << escape(m.axes[a]) << "</text>\n<text x=\"" << ax(a)
-        << "\" y=\"" << top - 6 << "\" text-anchor=\"middle\">" << num(spans[a].hi)
+        << "\" text-anchor=\"middle\">" << ir::xml_escape(m.axes[a]) << "</text>\n<text x=\""
+        << ax(a) << "\" y=\"" << top - 6 << "\" text-anchor=\"middle\">" << num(spans[a].hi)
         << "</text>\n<text x=\"" << ax(a) << "\" y=\"" << top + ph + 36
         << "\" text-anchor=\"middle\">" << num(spans[a].lo) << "</text>\n";
     }
@@ -201,13 +187,13 @@ std::string stability_map(const Map& m) {
         const double f = (p.coords[a] - spans[a].lo) / (spans[a].hi - spans[a].lo);
         o << num(ax(a)) << "," << num(top + ph - f * ph) << " ";
       }
-      o << "\"><title>" << escape(p.label) << "</title></polyline>\n";
+      o << "\"><title>" << ir::xml_escape(p.label) << "</title></polyline>\n";
     }
   }
   for (std::size_t c = 0; c < m.class_names.size(); ++c)
     o << "<rect x=\"" << left + pw + 20 << "\" y=\"" << top + 20 * c << "\" width=\"14\" "
       << "height=\"14\" fill=\"" << color(static_cast<int>(c)) << "\"/><text x=\"" << left + pw + 40
-      << "\" y=\"" << top + 20 * c + 12 << "\">" << escape(m.class_names[c]) << "</text>\n";
+      << "\" y=\"" << top + 20 * c + 12 << "\">" << ir::xml_escape(m.class_names[c]) << "</text>\n";
   if (m.worst >= 0)
     o << "<text x=\"" << left + pw + 20 << "\" y=\"" << top + 20 * m.class_names.size() + 20
       << "\">bold outline: worst case</text>\n";

@@ -13,6 +13,21 @@ file(GLOB MMCA_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/compiler/src/compiler/*.cpp
      ${PROJECT_SOURCE_DIR}/compiler/src/ir/*.cpp)
 
+# The flags of a libFuzzer executable (preset `fuzz`) and of a replay executable under ASan +
+# UBSan (ctest), and the sanitizers' environment for the replay's test.
+function(mmca_libfuzzer target)
+  target_compile_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined
+                                           -fno-sanitize-recover=all)
+  target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+endfunction()
+function(mmca_sanitize_replay target)
+  target_compile_options(${target} PRIVATE -O1 -g -fno-omit-frame-pointer
+                                           -fsanitize=address,undefined -fno-sanitize-recover=all)
+  target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+endfunction()
+set(MMCA_REPLAY_ENV
+    "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+
 # mmca_fuzz_executable(TARGET MAIN [RUN_ONE]): MAIN is the libFuzzer entry or the replay
 # driver, RUN_ONE the target (default fuzz_target.cpp, the front end).
 function(mmca_fuzz_executable target main)
@@ -36,23 +51,19 @@ if(MMCA_FUZZ)
     message(FATAL_ERROR "MMCA_FUZZ needs clang (libFuzzer): use the 'fuzz' preset")
   endif()
   mmca_fuzz_executable(fuzz_frontend fuzz_frontend.cpp)
-  target_compile_options(fuzz_frontend PRIVATE -fsanitize=fuzzer,address,undefined
-                                               -fno-sanitize-recover=all)
-  target_link_options(fuzz_frontend PRIVATE -fsanitize=fuzzer,address,undefined)
+  mmca_libfuzzer(fuzz_frontend)
 endif()
 
 if(MMCA_BUILD_TESTS)
   mmca_fuzz_executable(fuzz_replay replay_main.cpp)
-  target_compile_options(fuzz_replay PRIVATE -O1 -g -fno-omit-frame-pointer
-                                             -fsanitize=address,undefined -fno-sanitize-recover=all)
-  target_link_options(fuzz_replay PRIVATE -fsanitize=address,undefined)
+  mmca_sanitize_replay(fuzz_replay)
   add_test(NAME fuzz_replay
            COMMAND fuzz_replay --mutations 3000 --seed 20240601 --timeout-ms 5000
                    ${CMAKE_CURRENT_SOURCE_DIR}/corpus ${PROJECT_SOURCE_DIR}/examples
                    ${PROJECT_SOURCE_DIR}/robots/lib ${PROJECT_SOURCE_DIR}/tests/compiler/golden)
   set_tests_properties(fuzz_replay PROPERTIES
     TIMEOUT 300
-    ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+    ENVIRONMENT "${MMCA_REPLAY_ENV}")
 endif()
 
 # The hardware protocol's message decoder (hardware/src/wire.cpp, standard library only), with
@@ -64,22 +75,17 @@ function(mmca_wire_fuzz_executable target main)
 endfunction()
 if(MMCA_FUZZ)
   mmca_wire_fuzz_executable(fuzz_wire fuzz_frontend.cpp)
-  target_compile_options(fuzz_wire PRIVATE -fsanitize=fuzzer,address,undefined
-                                           -fno-sanitize-recover=all)
-  target_link_options(fuzz_wire PRIVATE -fsanitize=fuzzer,address,undefined)
+  mmca_libfuzzer(fuzz_wire)
 endif()
 if(MMCA_BUILD_TESTS)
   mmca_wire_fuzz_executable(fuzz_wire_replay replay_main.cpp)
-  target_compile_options(fuzz_wire_replay PRIVATE -O1 -g -fno-omit-frame-pointer
-                                                  -fsanitize=address,undefined
-                                                  -fno-sanitize-recover=all)
-  target_link_options(fuzz_wire_replay PRIVATE -fsanitize=address,undefined)
+  mmca_sanitize_replay(fuzz_wire_replay)
   add_test(NAME fuzz_wire_replay
            COMMAND fuzz_wire_replay --mutations 20000 --seed 20261216 --timeout-ms 2000
                    ${CMAKE_CURRENT_SOURCE_DIR}/corpus_wire)
   set_tests_properties(fuzz_wire_replay PROPERTIES
     TIMEOUT 120
-    ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+    ENVIRONMENT "${MMCA_REPLAY_ENV}")
 endif()
 
 # The IR reader (compiler/src/ir: read_ir_text, validate, the expression library): fuzz_ir
@@ -87,22 +93,17 @@ endif()
 # examples compiled to IR) and seeded mutations of it.
 if(MMCA_FUZZ)
   mmca_fuzz_executable(fuzz_ir fuzz_frontend.cpp fuzz_ir_target.cpp)
-  target_compile_options(fuzz_ir PRIVATE -fsanitize=fuzzer,address,undefined
-                                         -fno-sanitize-recover=all)
-  target_link_options(fuzz_ir PRIVATE -fsanitize=fuzzer,address,undefined)
+  mmca_libfuzzer(fuzz_ir)
 endif()
 if(MMCA_BUILD_TESTS)
   mmca_fuzz_executable(fuzz_ir_replay replay_main.cpp fuzz_ir_target.cpp)
-  target_compile_options(fuzz_ir_replay PRIVATE -O1 -g -fno-omit-frame-pointer
-                                                -fsanitize=address,undefined
-                                                -fno-sanitize-recover=all)
-  target_link_options(fuzz_ir_replay PRIVATE -fsanitize=address,undefined)
+  mmca_sanitize_replay(fuzz_ir_replay)
   add_test(NAME fuzz_ir_replay
            COMMAND fuzz_ir_replay --mutations 3000 --seed 20261216 --timeout-ms 5000
                    ${CMAKE_CURRENT_SOURCE_DIR}/corpus_ir)
   set_tests_properties(fuzz_ir_replay PROPERTIES
     TIMEOUT 300
-    ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+    ENVIRONMENT "${MMCA_REPLAY_ENV}")
 endif()
 
 # The command line (tools/: every registered command's options, the validators): fuzz_cli_replay

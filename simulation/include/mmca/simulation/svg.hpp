@@ -39,6 +39,4 @@ struct Map {
 /// more: parallel coordinates, one polyline per point.
 std::string stability_map(const Map& map);
 
-std::string escape(const std::string& s);
-
 }  // namespace mmca::simulation::svg
