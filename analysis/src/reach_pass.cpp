@@ -53,6 +53,10 @@ PassResult ReachPass::run(const AnalysisContext& ctx) const {
   if (!p.verify || (p.verify->safe.empty() && p.verify->reach.empty())) return out;
   reach::ReachSettings settings;
   settings.rate_hz = ctx.options.rate_hz;
+  // The gate's budget (deterministic, not a clock): a CI gate must end in seconds. Beyond it the
+  // properties are not checked, with the reason; `mmca reach` has the full budgets.
+  settings.max_segments = kGateMaxSegments;
+  settings.max_splits = kGateMaxSplits;
   try {
     const reach::ReachResult r = reach::analyze(p, settings);
     for (const reach::PropertyResult& pr : r.properties)

@@ -14,6 +14,11 @@
 
 namespace mmca::analysis {
 
+/// The gate's budgets: at most this many flowpipe segments per analysis and this many parts of
+/// the initial set (the door sample needs 3,820 segments; `mmca reach` allows 2,000,000 and 64).
+inline constexpr long kGateMaxSegments = 50'000;
+inline constexpr int kGateMaxSplits = 8;
+
 class ReachPass : public Pass {
  public:
   std::string_view name() const override { return "reach"; }
