@@ -27,6 +27,12 @@ function(mmca_sanitize_replay target)
 endfunction()
 set(MMCA_REPLAY_ENV
     "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+# mmca_replay_test(TARGET TIMEOUT ARGS...): the sanitized replay executable TARGET as a ctest.
+function(mmca_replay_test target timeout)
+  mmca_sanitize_replay(${target})
+  add_test(NAME ${target} COMMAND ${target} ${ARGN})
+  set_tests_properties(${target} PROPERTIES TIMEOUT ${timeout} ENVIRONMENT "${MMCA_REPLAY_ENV}")
+endfunction()
 
 # mmca_fuzz_executable(TARGET MAIN [RUN_ONE]): MAIN is the libFuzzer entry or the replay
 # driver, RUN_ONE the target (default fuzz_target.cpp, the front end).
@@ -56,14 +62,9 @@ endif()
 
 if(MMCA_BUILD_TESTS)
   mmca_fuzz_executable(fuzz_replay replay_main.cpp)
-  mmca_sanitize_replay(fuzz_replay)
-  add_test(NAME fuzz_replay
-           COMMAND fuzz_replay --mutations 3000 --seed 20240601 --timeout-ms 5000
+  mmca_replay_test(fuzz_replay 300 --mutations 3000 --seed 20240601 --timeout-ms 5000
                    ${CMAKE_CURRENT_SOURCE_DIR}/corpus ${PROJECT_SOURCE_DIR}/examples
                    ${PROJECT_SOURCE_DIR}/robots/lib ${PROJECT_SOURCE_DIR}/tests/compiler/golden)
-  set_tests_properties(fuzz_replay PROPERTIES
-    TIMEOUT 300
-    ENVIRONMENT "${MMCA_REPLAY_ENV}")
 endif()
 
 # The hardware protocol's message decoder (hardware/src/wire.cpp, standard library only), with
@@ -79,13 +80,8 @@ if(MMCA_FUZZ)
 endif()
 if(MMCA_BUILD_TESTS)
   mmca_wire_fuzz_executable(fuzz_wire_replay replay_main.cpp)
-  mmca_sanitize_replay(fuzz_wire_replay)
-  add_test(NAME fuzz_wire_replay
-           COMMAND fuzz_wire_replay --mutations 20000 --seed 20261216 --timeout-ms 2000
+  mmca_replay_test(fuzz_wire_replay 120 --mutations 20000 --seed 20261216 --timeout-ms 2000
                    ${CMAKE_CURRENT_SOURCE_DIR}/corpus_wire)
-  set_tests_properties(fuzz_wire_replay PROPERTIES
-    TIMEOUT 120
-    ENVIRONMENT "${MMCA_REPLAY_ENV}")
 endif()
 
 # The IR reader (compiler/src/ir: read_ir_text, validate, the expression library): fuzz_ir
@@ -97,13 +93,8 @@ if(MMCA_FUZZ)
 endif()
 if(MMCA_BUILD_TESTS)
   mmca_fuzz_executable(fuzz_ir_replay replay_main.cpp fuzz_ir_target.cpp)
-  mmca_sanitize_replay(fuzz_ir_replay)
-  add_test(NAME fuzz_ir_replay
-           COMMAND fuzz_ir_replay --mutations 3000 --seed 20261216 --timeout-ms 5000
+  mmca_replay_test(fuzz_ir_replay 300 --mutations 3000 --seed 20261216 --timeout-ms 5000
                    ${CMAKE_CURRENT_SOURCE_DIR}/corpus_ir)
-  set_tests_properties(fuzz_ir_replay PROPERTIES
-    TIMEOUT 300
-    ENVIRONMENT "${MMCA_REPLAY_ENV}")
 endif()
 
 # The command line (tools/: every registered command's options, the validators): fuzz_cli_replay
