@@ -21,7 +21,8 @@ set(MMCA_PYTHON_VERSION ${Python_VERSION_MAJOR}.${Python_VERSION_MINOR} CACHE IN
 set(package_dir ${PROJECT_BINARY_DIR}/python/mmca)
 
 pybind11_add_module(mmca_python MODULE NO_EXTRAS
-                    src/module.cpp src/convert.cpp src/program.cpp src/robot.cpp src/run.cpp)
+                    src/module.cpp src/convert.cpp src/program.cpp src/robot.cpp src/run.cpp
+                    src/analyses.cpp)
 set_target_properties(mmca_python PROPERTIES OUTPUT_NAME _mmca LIBRARY_OUTPUT_DIRECTORY
                       ${package_dir} CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_link_libraries(mmca_python PRIVATE mmca_compiler mmca_analysis mmca_robots mmca_runtime

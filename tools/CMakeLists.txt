@@ -6,7 +6,7 @@
 file(GLOB MMCA_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cmd_*.cpp)
 add_library(mmca_commands OBJECT
   src/driver.cpp src/command.cpp ${MMCA_COMMAND_SOURCES}
-  src/frontend_options.cpp src/option_checks.cpp src/signals.cpp src/run_plots.cpp src/run_summary.cpp
+  src/frontend_options.cpp src/option_checks.cpp src/signals.cpp src/run_plots.cpp src/run_summary.cpp src/run_verification.cpp
   src/door_plot.cpp src/robot_sweep.cpp)
 target_include_directories(mmca_commands PUBLIC include)
 target_compile_definitions(mmca_commands PRIVATE MMCA_VERSION="${PROJECT_VERSION}")

@@ -50,6 +50,33 @@ std::array<std::uint8_t, 32> sha256_from_hex(const std::string& hex) {
   return out;
 }
 
+namespace {
+
+// The reach pass' "nodes" details (reach/report.hpp nodes_json), present only when its analysis
+// was complete, as the certificate's bounds over the program's variables.
+std::optional<Certificate::ReachBounds> reach_bounds_of(const ir::Program& program,
+                                                        const VerifyReport& report) {
+  for (const PassOutcome& p : report.passes) {
+    const nlohmann::json& d = p.result.details;
+    if (p.name != "reach" || !d.is_object() || !d.contains("nodes")) continue;
+    Certificate::ReachBounds rb;
+    rb.horizon_s = d.at("horizon_s").get<double>();
+    rb.rate_hz = d.at("rate_hz").get<double>();
+    for (const ir::Node& node : program.nodes) {
+      const nlohmann::json& b = d.at("nodes").at(node.name).at("bounds");
+      Certificate::NodeBounds nb{node.name, !b.empty(), {}};
+      for (const ir::Variable& v : program.variables)
+        if (b.contains(v.name))
+          nb.bounds.push_back({v.name, b[v.name].get<std::array<double, 2>>()});
+      rb.nodes.push_back(std::move(nb));
+    }
+    return rb;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
 Certificate make_certificate(const ir::Program& program, const VerifyReport& report,
                              const std::string& tool_version, const std::string& spec) {
   if (gate_fails(report)) throw std::logic_error("make_certificate: the gate failed");
@@ -61,6 +88,7 @@ Certificate make_certificate(const ir::Program& program, const VerifyReport& rep
   for (const PassOutcome& p : report.passes) c.passes.push_back(p.name);
   for (const PropertyOutcome& p : report.properties)
     c.properties.push_back({p.text, property_status_name(p.status), p.decided_by});
+  c.reach_bounds = reach_bounds_of(program, report);
   return c;
 }
 
@@ -68,15 +96,27 @@ nlohmann::json certificate_to_json(const Certificate& c) {
   nlohmann::json props = nlohmann::json::array();
   for (const auto& p : c.properties)
     props.push_back({{"text", p.text}, {"status", p.status}, {"decided_by", p.decided_by}});
-  return {{"format", "mmca-certificate"},
-          {"version", kCertificateVersion},
-          {"ir_sha256", c.ir_sha256},
-          {"tool", "mmca"},
-          {"tool_version", c.tool_version},
-          {"spec", c.spec},
-          {"gate", c.gate},
-          {"passes", c.passes},
-          {"properties", props}};
+  nlohmann::json j = {{"format", "mmca-certificate"},
+                      {"version", kCertificateVersion},
+                      {"ir_sha256", c.ir_sha256},
+                      {"tool", "mmca"},
+                      {"tool_version", c.tool_version},
+                      {"spec", c.spec},
+                      {"gate", c.gate},
+                      {"passes", c.passes},
+                      {"properties", props}};
+  if (c.reach_bounds) {
+    nlohmann::json nodes = nlohmann::json::array();
+    for (const auto& n : c.reach_bounds->nodes) {
+      nlohmann::json b = nlohmann::json::object();
+      for (const auto& [var, lohi] : n.bounds) b[var] = lohi;
+      nodes.push_back({{"node", n.node}, {"reached", n.reached}, {"bounds", b}});
+    }
+    j["reach_bounds"] = {{"horizon_s", c.reach_bounds->horizon_s},
+                         {"rate_hz", c.reach_bounds->rate_hz},
+                         {"nodes", nodes}};
+  }
+  return j;
 }
 
 namespace {
@@ -84,6 +124,38 @@ std::string field(const nlohmann::json& j, const char* key) {
   if (!j.contains(key) || !j[key].is_string())
     throw CertificateError(std::string("missing or non-string field '") + key + "'");
   return j[key].get<std::string>();
+}
+
+double number(const nlohmann::json& j, const char* key) {
+  if (!j.contains(key) || !j[key].is_number())
+    throw CertificateError(std::string("missing or non-numeric field '") + key + "'");
+  return j[key].get<double>();
+}
+
+Certificate::ReachBounds reach_bounds_from_json(const nlohmann::json& j) {
+  if (!j.is_object()) throw CertificateError("'reach_bounds' is not an object");
+  Certificate::ReachBounds rb;
+  rb.horizon_s = number(j, "horizon_s");
+  rb.rate_hz = number(j, "rate_hz");
+  if (!(rb.horizon_s >= 0) || !(rb.rate_hz >= 0))
+    throw CertificateError("'reach_bounds': horizon_s and rate_hz must be >= 0");
+  if (!j.contains("nodes") || !j["nodes"].is_array())
+    throw CertificateError("'reach_bounds': missing array 'nodes'");
+  for (const auto& n : j["nodes"]) {
+    if (!n.is_object() || !n.contains("reached") || !n["reached"].is_boolean() ||
+        !n.contains("bounds") || !n["bounds"].is_object())
+      throw CertificateError("'reach_bounds': a node needs 'node', 'reached' and 'bounds'");
+    Certificate::NodeBounds nb{field(n, "node"), n["reached"].get<bool>(), {}};
+    for (const auto& [var, lohi] : n["bounds"].items()) {
+      if (!lohi.is_array() || lohi.size() != 2 || !lohi[0].is_number() || !lohi[1].is_number() ||
+          !(lohi[0].get<double>() <= lohi[1].get<double>()))
+        throw CertificateError("'reach_bounds' of node " + nb.node + ", variable " + var +
+                               ": expected [lo, hi] with lo <= hi");
+      nb.bounds.push_back({var, {lohi[0].get<double>(), lohi[1].get<double>()}});
+    }
+    rb.nodes.push_back(std::move(nb));
+  }
+  return rb;
 }
 }  // namespace
 
@@ -111,6 +183,7 @@ Certificate certificate_from_json(const nlohmann::json& j) {
     throw CertificateError("missing array 'properties'");
   for (const auto& p : j["properties"])
     c.properties.push_back({field(p, "text"), field(p, "status"), field(p, "decided_by")});
+  if (j.contains("reach_bounds")) c.reach_bounds = reach_bounds_from_json(j["reach_bounds"]);
   return c;
 }
 

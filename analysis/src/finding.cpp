@@ -41,7 +41,7 @@ constexpr std::array<KindRow, kFindingKindCount> kKinds{{
      "A state in which the node can be entered violates the node's invariant."},
     {FindingKind::SampleSkip, "sample_skip", dsl::Severity::Warning,
      "A guard region thinner than the largest speed through it times the sample period."},
-    {FindingKind::Unknown, "unknown", dsl::Severity::Warning,
+    {FindingKind::Unknown, "undecided", dsl::Severity::Warning,
      "A check that neither the exact nor the nonlinear procedures could decide."},
 }};
 

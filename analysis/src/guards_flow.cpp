@@ -286,22 +286,45 @@ std::optional<Rational> piece_width(const Dnf& guard, const GuardRegions& g,
   return Rational(hi - lo);
 }
 
-// A cheap exact upper bound of |lie| over the domain ∩ the piece, from the boxes: true when even
-// that cannot cross `width` in one period.
-bool surely_slower(DomainCache& cache, const Dnf& guard, const std::vector<std::size_t>& members,
-                   const LinExpr& lie, const Rational& period, const Rational& width) {
+// What a visitor of for_each_signed_lie wants next.
+enum class Visit { Next, SkipPiece, Stop };
+
+// Calls f(cell, parts, ±lie) for every cell of the domain, piece of the guard (members) and
+// sign: `parts` are the cell's constraints and the piece's bounds, `lie` is substituted into the
+// cell's coordinates. SkipPiece skips the other sign of that piece; Stop ends the walk.
+template <typename F>
+void for_each_signed_lie(DomainCache& cache, const Dnf& guard,
+                         const std::vector<std::size_t>& members, const LinExpr& lie, F&& f) {
   for (std::size_t ci = 0; ci < cache.size(); ++ci)
     for (std::size_t m : members) {
       const std::span<const LinAtom> parts[] = {cache.cell(ci).constraints,
                                                 cache.bound(&guard, ci)[m]};
       const LinExpr l = substitute(lie, cache.map(ci));
       for (int sign : {1, -1}) {
-        const BoundResult b = box_upper_bound(cache.cell(ci).num_base, parts, l * Rational(sign));
-        if (b.empty) break;
-        if (!b.upper || *b.upper * period > width) return false;
+        const Visit next =
+            f(ci, std::span<const std::span<const LinAtom>>(parts), l * Rational(sign));
+        if (next == Visit::Stop) return;
+        if (next == Visit::SkipPiece) break;
       }
     }
-  return true;
+}
+
+// A cheap exact upper bound of |lie| over the domain ∩ the piece, from the boxes: true when even
+// that cannot cross `width` in one period.
+bool surely_slower(DomainCache& cache, const Dnf& guard, const std::vector<std::size_t>& members,
+                   const LinExpr& lie, const Rational& period, const Rational& width) {
+  bool slower = true;
+  for_each_signed_lie(cache, guard, members, lie,
+                      [&](std::size_t ci, auto parts, const LinExpr& l) {
+                        const BoundResult b = box_upper_bound(cache.cell(ci).num_base, parts, l);
+                        if (b.empty) return Visit::SkipPiece;
+                        if (!b.upper || *b.upper * period > width) {
+                          slower = false;
+                          return Visit::Stop;
+                        }
+                        return Visit::Next;
+                      });
+  return slower;
 }
 
 // sup |lie| over the domain ∩ the piece (exact LPs), with the state where it is reached.
@@ -316,31 +339,27 @@ Speed max_speed(const NodeView& v, const Dnf& guard, const std::vector<std::size
   DomainCache& cache = *v.cache;
   const int n = v.model.num_vars;
   Speed s;
-  for (std::size_t ci = 0; ci < cache.size(); ++ci)
-    for (std::size_t m : members) {
-      const std::span<const LinAtom> parts[] = {cache.cell(ci).constraints,
-                                                cache.bound(&guard, ci)[m]};
-      const LinExpr l = substitute(lie, cache.map(ci));
-      for (int sign : {1, -1}) {
-        const MaxResult sp = maximize(cache.cell(ci).num_base, parts, l * Rational(sign));
-        if (sp.status == MaxResult::Status::Infeasible) break;
-        if (sp.status == MaxResult::Status::Unbounded) {
-          s.unbounded = true;
-          return s;
-        }
-        if (!s.any || sp.value > s.value) {
-          s.value = sp.value;
-          s.at = Answer{};
-          s.at.exact = cache.cell(ci).exact;
-          for (std::size_t i = 0; i < cache.map(ci).size(); ++i) {
-            const Rational q = cache.map(ci)[i].eval(sp.point);
-            (static_cast<int>(i) < n ? s.at.xq : s.at.uq).push_back(q);
-            (static_cast<int>(i) < n ? s.at.x : s.at.u).push_back(to_double(q));
-          }
-        }
-        s.any = true;
-      }
-    }
+  for_each_signed_lie(cache, guard, members, lie,
+                      [&](std::size_t ci, auto parts, const LinExpr& l) {
+                        const MaxResult sp = maximize(cache.cell(ci).num_base, parts, l);
+                        if (sp.status == MaxResult::Status::Infeasible) return Visit::SkipPiece;
+                        if (sp.status == MaxResult::Status::Unbounded) {
+                          s.unbounded = true;
+                          return Visit::Stop;
+                        }
+                        if (!s.any || sp.value > s.value) {
+                          s.value = sp.value;
+                          s.at = Answer{};
+                          s.at.exact = cache.cell(ci).exact;
+                          for (std::size_t i = 0; i < cache.map(ci).size(); ++i) {
+                            const Rational q = cache.map(ci)[i].eval(sp.point);
+                            (static_cast<int>(i) < n ? s.at.xq : s.at.uq).push_back(q);
+                            (static_cast<int>(i) < n ? s.at.x : s.at.u).push_back(to_double(q));
+                          }
+                        }
+                        s.any = true;
+                        return Visit::Next;
+                      });
   return s;
 }
 

@@ -5,6 +5,7 @@
 
 #include "mmca/analysis/finding.hpp"
 #include "mmca/analysis/reach/reach.hpp"
+#include "mmca/analysis/reach/report.hpp"
 
 namespace mmca::analysis {
 
@@ -67,7 +68,11 @@ PassResult ReachPass::run(const AnalysisContext& ctx) const {
                           (r.complete ? "" : " (cut short: " + r.notes.front() + ")"));
     out.details = {{"horizon_s", r.horizon_s},     {"step_s", r.step_s},
                    {"segments", r.total_segments}, {"jumps", r.total_jumps},
-                   {"complete", r.complete},       {"notes", r.notes}};
+                   {"complete", r.complete},       {"notes", r.notes},
+                   {"rate_hz", r.rate_hz}};
+    // The per-node bounds prove something only when no branch was cut before the horizon: then
+    // they go into the certificate and the runtime monitors them (runtime/monitor.hpp).
+    if (r.complete) out.details["nodes"] = reach::nodes_json(r, p);
   } catch (const std::exception& e) {
     // the analysis cannot take this program: every property stays not checked, with why
     const std::string why = std::string("the reachability analysis cannot run: ") + e.what();

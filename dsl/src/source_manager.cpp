@@ -74,6 +74,14 @@ std::optional<FileId> SourceManager::find_file(const std::string& path) const {
 
 std::optional<FileId> SourceManager::load_file(const std::string& path, std::string& error) {
   if (auto id = find_file(path)) return id;
+  if (!unsaved_.empty()) {
+    const std::string canon = canonical_path(path);
+    if (auto it = unsaved_.find(canon); it != unsaved_.end()) {
+      const FileId id = add_buffer(path, it->second);
+      files_[static_cast<std::size_t>(id)]->canonical = canon;
+      return id;
+    }
+  }
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
     error = "cannot read '" + path + "': is a directory";

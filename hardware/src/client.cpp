@@ -9,6 +9,8 @@
 
 #include "mmca/hardware/keys.hpp"
 #include "mmca/hardware/wire.hpp"
+#include "mmca/ir/bounds.hpp"
+#include "mmca/ir/limits.hpp"
 
 namespace mmca::hardware {
 namespace {
@@ -52,16 +54,7 @@ NetOptions net_options_from(const runtime::InterfaceOptions& options) {
     } else if (k == "keys") {
       o.keys_dir = v;
     } else if (k == "rate") {
-      std::size_t used = 0;
-      double r = 0;
-      try {
-        r = std::stod(v, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used != v.size() || !(r > 0.0) || !std::isfinite(r))
-        throw std::invalid_argument("net option rate=" + v + ": expected a positive number (Hz)");
-      o.rate_hz = r;
+      o.rate_hz = ir::parse_bounded("net option rate", v, {ir::kMinRateHz, ir::kMaxRateHz, "Hz"});
     } else if (k == "watchdog") {
       o.watchdog_cycles = parse_int(k, v, 0, 1000000);
     } else if (k == "connect_timeout_ms") {

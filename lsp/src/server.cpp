@@ -74,16 +74,25 @@ struct Server::State {
   bool utf8 = false;
   struct Document {
     std::string path;
+    std::string canonical;  // its identity among the files a compile loads
     std::string text;
     detail::Analysis analysis;
   };
   std::map<std::string, Document> docs;  // by URI
 
-  compiler::Options compiler_options() const {
+  // The compiler options for document `self`: every other open document's text (saved or not)
+  // stands in for its file, so a spec is checked against the libraries as the user sees them.
+  compiler::Options compiler_options(const std::string& self) const {
     compiler::Options o;
     o.lib_dirs = options.lib_dirs;
     o.robot_lib_dir = options.robot_lib_dir;
+    for (const auto& [uri, d] : docs)
+      if (uri != self && !d.canonical.empty()) o.unsaved_files[d.canonical] = d.text;
     return o;
+  }
+
+  void analyze(const std::string& uri, Document& d) const {
+    d.analysis = detail::analyze(d.path, d.text, compiler_options(uri));
   }
 
   Document& doc(const nlohmann::json& params) {
@@ -108,18 +117,22 @@ struct Server::State {
             {"params", {{"uri", uri}, {"diagnostics", detail::diagnostics(env(uri, d))}}}};
   }
 
+  // Re-checks every open document other than `uri` that loaded the file `canonical`.
+  void recheck_dependents(const std::string& uri, const std::string& canonical,
+                          std::vector<nlohmann::json>& out) {
+    for (auto& [other_uri, other] : docs) {
+      if (other_uri == uri || !other.analysis.dependencies.count(canonical)) continue;
+      analyze(other_uri, other);
+      out.push_back(publish(other_uri, other));
+    }
+  }
+
   // Re-checks `uri` and every open document that loaded it; one publish per document checked.
   void recheck(const std::string& uri, std::vector<nlohmann::json>& out) {
     Document& changed = docs.at(uri);
-    changed.analysis = detail::analyze(changed.path, changed.text, compiler_options());
+    analyze(uri, changed);
     out.push_back(publish(uri, changed));
-    std::error_code ec;
-    const std::string canonical = std::filesystem::weakly_canonical(changed.path, ec).string();
-    for (auto& [other_uri, other] : docs) {
-      if (other_uri == uri || !other.analysis.dependencies.count(canonical)) continue;
-      other.analysis = detail::analyze(other.path, other.text, compiler_options());
-      out.push_back(publish(other_uri, other));
-    }
+    recheck_dependents(uri, changed.canonical, out);
   }
 
   nlohmann::json initialize(const nlohmann::json& params) {
@@ -148,6 +161,8 @@ struct Server::State {
     const auto path = uri_to_path(uri);
     Document d;
     d.path = path ? *path : uri;
+    std::error_code ec;
+    if (path) d.canonical = std::filesystem::weakly_canonical(*path, ec).string();
     d.text = string_member(td, "text");
     docs[uri] = std::move(d);
     recheck(uri, out);
@@ -199,10 +214,14 @@ struct Server::State {
       if (docs.count(uri)) recheck(uri, out);
     } else if (method == "textDocument/didClose") {
       const std::string uri = string_member(member(params, "textDocument"), "uri");
+      const auto it = docs.find(uri);
+      const std::string canonical = it != docs.end() ? it->second.canonical : std::string();
       docs.erase(uri);
       out.push_back({{"jsonrpc", "2.0"},
                      {"method", "textDocument/publishDiagnostics"},
                      {"params", {{"uri", uri}, {"diagnostics", nlohmann::json::array()}}}});
+      // its dependents read the file on disk again (the unsaved text is gone)
+      if (!canonical.empty()) recheck_dependents(uri, canonical, out);
     }
     // initialized, $/cancelRequest, workspace/* and the rest: nothing to do.
   }

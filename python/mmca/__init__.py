@@ -7,6 +7,9 @@
     result = mmca.run(door, duration=10)
     result["trace"]["t"], result["trace"]["ee_x"]   # numpy structured array, one row a cycle
     mmca.robot.fk(mmca.robot.configurations["qn"])  # 4x4 numpy array
+    mmca.reach(door)["properties"]          # SAFE/REACH verdicts; ["segments"]: numpy boxes
+    mmca.simulate(door)["trace"]["ex"]      # the model's dense trace (SUNDIALS CVODE)
+    mmca.sweep(door)["summary"]["classes"]  # the stability sweep of the spec's SWEEP lines
 
 Errors in a spec raise CompileError, whose .diagnostics are the compiler's Diagnostic objects
 (the same codes and locations as `mmca check --format json`). See docs/python.md.
@@ -19,7 +22,7 @@ from ._mmca import BindError, Diagnostic, IrFormatError, Node, Note, Program, lo
 from ._paths import ROBOT_LIB_RELDIR as _ROBOT_LIB_RELDIR
 
 __all__ = ["BindError", "CompileError", "Diagnostic", "IrFormatError", "Node", "Note", "Program", "check",
-           "compile", "load_ir", "robot", "robot_lib_dir", "run", "verify"]
+           "compile", "load_ir", "reach", "robot", "robot_lib_dir", "run", "simulate", "sweep", "verify"]
 
 #: The installed robot library (the one `INTERFACE = Puma560_XR4000;` loads), found next to this
 #: package: relative paths only, so an installed or relocated package finds its own.
@@ -120,8 +123,6 @@ def run(program, *, duration=0.0, backend="sim", scenario="none", speed=0.0,
     column (sensor channels "arm[0]".., commands "desired.arm[0]".., the sim's probes
     "ee_x".., latency_us, exec_us, and dev_x_mm/dev_y_mm/dev_z_mm on the sim).
     Raises BindError when the program does not fit the interface or a primitive."""
-    import numpy as np
-
     if scenario not in ("none", "translate", "rotate"):
         raise ValueError(f"run: scenario must be none, translate or rotate, not {scenario!r}")
     if estimator not in ("none", "predict", "kalman"):
@@ -141,6 +142,15 @@ def run(program, *, duration=0.0, backend="sim", scenario="none", speed=0.0,
     a.substeps = int(substeps)
     result = _mmca._run(_program(program, lib), a)
     cols = result.pop("trace")
+    result["columns"] = ["t", "node"] + list(cols["names"])
+    result["trace"] = _trace_array(cols)
+    return result
+
+
+def _trace_array(cols):
+    """A numpy structured array (t, node, then the named columns) from the module's columns."""
+    import numpy as np
+
     names, values = cols["names"], cols["values"]
     width = max([len(n) for n in cols["node"]] + [3])
     dtype = [("t", "f8"), ("node", f"U{width}")] + [(n, "f8") for n in names]
@@ -149,6 +159,70 @@ def run(program, *, duration=0.0, backend="sim", scenario="none", speed=0.0,
     trace["node"] = cols["node"]
     for j, n in enumerate(names):
         trace[n] = values[:, j]
-    result["columns"] = ["t", "node"] + list(names)
-    result["trace"] = trace
+    return trace
+
+
+def reach(program, *, horizon=None, step=None, rate=None, max_segments=2_000_000, max_splits=64,
+          max_jumps=50, lib=()):
+    """Sound reachability (`mmca reach`): the dict of `mmca reach --format json` (properties
+    with verdicts safe/unsafe/reached/unreached/unknown and counterexamples, per-node bounds,
+    settings, statistics; docs/analysis.md) plus `segments`: every flowpipe segment's interval
+    hull as numpy arrays `lo` and `hi` (segments x columns; `columns` the variables then "t"),
+    `node` (index into `node_names`).
+
+    horizon, step: s (default: VERIFY HORIZON, else 10 s; horizon/1000). rate: the cycle rate
+    in Hz the sampled semantics uses (default: the interface's; 0: continuous time)."""
+    a = _mmca._ReachArgs()
+    a.horizon = None if horizon is None else float(horizon)
+    a.step = None if step is None else float(step)
+    a.rate = None if rate is None else float(rate)
+    a.max_segments = int(max_segments)
+    a.max_splits = int(max_splits)
+    a.max_jumps = int(max_jumps)
+    return _mmca._reach(_program(program, lib), a)
+
+
+def simulate(program, *, init=None, params=None, events=(), horizon=None, method="bdf", rtol=1e-8,
+             atol=1e-10, trace_dt=0.0, lib=()):
+    """One simulation of the model (`mmca simulate`, SUNDIALS CVODE with event location): the
+    dict of `mmca simulate --format json` (result, t_end, events, final, stats, safe margins;
+    docs/simulation.md) with `trace` a numpy structured array (t, node, then every variable).
+
+    init: {VAR: value (SI)}; params: {"Node.Param": value (SI)} (a spec compiled from a file);
+    events: [(EVENT, t_s)] sensor-driven events; trace_dt: s between trace points (0: every
+    solver step)."""
+    a = _mmca._SimulateArgs()
+    a.init = {str(k): float(v) for k, v in (init or {}).items()}
+    a.params = {str(k): float(v) for k, v in (params or {}).items()}
+    a.events = [(str(e), float(t)) for e, t in events]
+    a.horizon = None if horizon is None else float(horizon)
+    a.method = method
+    a.rtol = float(rtol)
+    a.atol = float(atol)
+    a.trace_dt = float(trace_dt)
+    result = _mmca._simulate(_program(program, lib), a)
+    result["trace"] = _trace_array(result["trace"])
     return result
+
+
+def sweep(program, *, axes=(), sampling="grid", samples=64, seed=1, init_steps=5, jobs=1,
+          horizon=None, method="bdf", rtol=1e-8, atol=1e-10, metrics=(), lib=()):
+    """A stability sweep (`mmca sweep`): the dict of `mmca sweep --format json` (axes, runs,
+    summary with the counts per class, the class boundary, SAFE worst cases; docs/simulation.md)
+    plus `points` (runs x axes numpy array, in axis units) and `classes` (one per run).
+
+    axes: ["VAR=lo:hi:n", "Node.Param=lo:hi:n"] (default: the spec's SWEEP lines and INIT
+    ranges); sampling: grid, lhs or sobol (`samples` points)."""
+    a = _mmca._SweepArgs()
+    a.axes = [str(x) for x in axes]
+    a.sampling = sampling
+    a.samples = int(samples)
+    a.seed = int(seed)
+    a.init_steps = int(init_steps)
+    a.jobs = int(jobs)
+    a.horizon = None if horizon is None else float(horizon)
+    a.method = method
+    a.rtol = float(rtol)
+    a.atol = float(atol)
+    a.metrics = [str(m) for m in metrics]
+    return _mmca._sweep(_program(program, lib), a)

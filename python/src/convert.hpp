@@ -58,5 +58,6 @@ void bind_diagnostics(py::module_& m);
 void bind_program(py::module_& m);
 void bind_robot(py::module_& m);
 void bind_run(py::module_& m);
+void bind_analyses(py::module_& m);
 
 }  // namespace mmca::python

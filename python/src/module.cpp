@@ -9,6 +9,7 @@ PYBIND11_MODULE(_mmca, m) {
   mmca::python::bind_diagnostics(m);
   mmca::python::bind_program(m);
   mmca::python::bind_run(m);
+  mmca::python::bind_analyses(m);
   py::module_ robot = m.def_submodule("robot", "The Puma 560 arm (numpy arrays, SI units).");
   mmca::python::bind_robot(robot);
 }

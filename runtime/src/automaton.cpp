@@ -9,6 +9,7 @@
 
 #include "mmca/ir/limits.hpp"
 #include "mmca/runtime/model_primitive.hpp"
+#include "mmca/runtime/monitor.hpp"
 
 namespace mmca::runtime {
 
@@ -53,9 +54,7 @@ Automaton::Automaton(std::shared_ptr<const ir::Program> program, AutomatonOption
     for (std::size_t c = 0; c < iface.command.size(); ++c) declared.push_back(static_cast<int>(c));
   }
 
-  rate_hz_ = options_.rate_hz > 0.0            ? options_.rate_hz
-             : p.interface.max_rate_hz() > 0.0 ? p.interface.max_rate_hz()
-                                               : 100.0;
+  rate_hz_ = cycle_rate_hz(p, options_);
   if (!(rate_hz_ >= ir::kMinRateHz && rate_hz_ <= ir::kMaxRateHz)) {
     throw BindError("automaton '" + options_.name + "': rate " + std::to_string(rate_hz_) +
                     " Hz is outside [0.001, 100000] (the representable periods)");
@@ -135,6 +134,16 @@ Automaton::Automaton(std::shared_ptr<const ir::Program> program, AutomatonOption
 }
 
 Automaton::~Automaton() = default;
+
+double Automaton::cycle_rate_hz(const ir::Program& program, const AutomatonOptions& options) {
+  return options.rate_hz > 0.0                   ? options.rate_hz
+         : program.interface.max_rate_hz() > 0.0 ? program.interface.max_rate_hz()
+                                                 : kDefaultRateHz;
+}
+
+void Automaton::attach_monitor(std::unique_ptr<Monitor> monitor) {
+  monitor_ = std::move(monitor);
+}
 
 std::unique_ptr<Primitive> Automaton::bind_node(const ir::Program& p, int n) const {
   if (n < 0 || n >= static_cast<int>(p.nodes.size()))
@@ -236,6 +245,7 @@ CycleOutcome Automaton::cycle(std::int64_t t_ns, const State& measured, int inje
       started_ = true;
       node_ = p.initial_node;
       entry_ns_ = t_ns;
+      start_ns_ = t_ns;
       primitives_[static_cast<std::size_t>(node_)]->enter(ctx);
     } else if (reenter_) {
       reenter_ = false;

@@ -99,8 +99,6 @@ struct Engine::Slot {
   int last_event_node = -1;
   std::int64_t last_event_ns = 0;
   ProgramSwap deferred;
-  Monitor monitor;                          // EngineOptions::monitors
-  const ir::Program* monitored = nullptr;  // the program the monitor was compiled for
 
   // statistics (written by the control thread, read anywhere)
   LatencyHistogram latency;
@@ -175,6 +173,7 @@ int Engine::add(std::shared_ptr<const ir::Program> program, AutomatonOptions opt
                 const PrimitiveRegistry& registry) {
   check_running_for_add();
   auto automaton = std::make_unique<Automaton>(program, options, registry, iface_.info());
+  attach_monitor(*automaton);
   if (slots_.size() >= 255) throw BindError("Engine::add: at most 255 automata");
   for (std::size_t a = 0; a < slots_.size(); ++a) {
     for (int c = 0; c < write_.channel_count(); ++c) {
@@ -189,18 +188,27 @@ int Engine::add(std::shared_ptr<const ir::Program> program, AutomatonOptions opt
   auto slot = std::make_unique<Slot>();
   slot->registry = &registry;
   slot->options = automaton->options();
+  slot->options.verified_bounds = nullptr;  // the bounds belong to this program only
   slot->period_ns = automaton->period_ns();
   slot->programs.push_back(program);
   slot->current = std::move(automaton);
   slot->latest = slot->current.get();
-  if (options_.monitors) {
-    slot->monitor = Monitor(*program, iface_.info().sensors);
-    slot->monitored = program.get();
-  }
   std::lock_guard<std::mutex> lock(mutex_);
   slots_.push_back(std::move(slot));
   due_.assign(slots_.size(), 0);
   return static_cast<int>(slots_.size()) - 1;
+}
+
+// EngineOptions::monitors: the program's invariants and verified bounds, compiled here (off the
+// control thread). A Monitor that does not fit the program is a BindError.
+void Engine::attach_monitor(Automaton& automaton) const {
+  if (!options_.monitors) return;
+  try {
+    automaton.attach_monitor(std::make_unique<Monitor>(automaton.program(), iface_.info().sensors,
+                                                       automaton.options().verified_bounds.get()));
+  } catch (const std::invalid_argument& e) {
+    throw BindError("automaton '" + automaton.options().name + "': " + e.what());
+  }
 }
 
 void Engine::set_trace_sink(TraceSink sink) {
@@ -521,9 +529,13 @@ bool Engine::run_cycle(std::size_t a, std::int64_t now_ns, bool answered, std::i
                 s.current->fault_message());
     return false;
   }
-  if (answered && s.monitored == &s.current->program()) {
+  if (const Monitor* monitor = s.current->monitor(); answered && monitor != nullptr) {
     char msg[384];
-    if (!s.monitor.check(s.current->current_node(), s.current->model_state(), measured_, msg)) {
+    // the model state after this cycle is the state at deadline + period (model_primitive.hpp)
+    const double elapsed_s =
+        static_cast<double>(deadline - s.current->start_ns() + s.period_ns) * 1e-9;
+    if (!monitor->check(s.current->current_node(), s.current->model_state(), measured_, msg,
+                        elapsed_s)) {
       raise_fault(FaultKind::MonitorViolation, static_cast<int>(a), s.current->current_node(),
                   deadline, msg);
       return false;
@@ -783,11 +795,15 @@ void Engine::reclaim(Slot& s) {
   while (s.prim_retired.try_pop(p)) p.reset();
 }
 
-void Engine::swap_program(int a, std::shared_ptr<const ir::Program> program) {
+void Engine::swap_program(int a, std::shared_ptr<const ir::Program> program,
+                          std::shared_ptr<const VerifiedBounds> bounds) {
   std::lock_guard<std::mutex> lock(mutex_);
   Slot& s = *slots_.at(static_cast<std::size_t>(a));
   reclaim(s);
-  auto automaton = std::make_unique<Automaton>(program, s.options, *s.registry, iface_.info());
+  AutomatonOptions options = s.options;
+  options.verified_bounds = std::move(bounds);
+  auto automaton = std::make_unique<Automaton>(program, options, *s.registry, iface_.info());
+  attach_monitor(*automaton);
   for (std::size_t b = 0; b < slots_.size(); ++b) {
     if (static_cast<int>(b) == a) continue;
     for (int c = 0; c < write_.channel_count(); ++c) {

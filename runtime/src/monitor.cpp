@@ -1,6 +1,8 @@
 #include "mmca/runtime/monitor.hpp"
 
+#include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 namespace mmca::runtime {
 namespace {
@@ -27,8 +29,30 @@ bool uses_input(const ir::Expr& e) {
 
 }  // namespace
 
-Monitor::Monitor(const ir::Program& program, std::span<const ChannelSpec> sensors) {
+Monitor::Monitor(const ir::Program& program, std::span<const ChannelSpec> sensors,
+                 const VerifiedBounds* bounds) {
   x_.assign(program.variables.size(), 0.0);
+  for (const auto& v : program.variables) var_names_.push_back(v.name);
+  if (bounds != nullptr) {
+    if (bounds->nodes.size() != program.nodes.size())
+      throw std::invalid_argument("verified bounds: " + std::to_string(bounds->nodes.size()) +
+                                  " nodes, the program has " +
+                                  std::to_string(program.nodes.size()));
+    if (!(bounds->horizon_s >= 0.0) || !std::isfinite(bounds->horizon_s))
+      throw std::invalid_argument("verified bounds: the horizon is not a finite time >= 0");
+    for (const auto& n : bounds->nodes) {
+      for (const auto& b : n.bounds) {
+        if (b.var < 0 || b.var >= static_cast<int>(program.variables.size()))
+          throw std::invalid_argument("verified bounds: variable index out of range");
+        if (!(b.lo <= b.hi) || !std::isfinite(b.lo) || !std::isfinite(b.hi))
+          throw std::invalid_argument("verified bounds of " + var_names_[b.var] +
+                                      ": not a finite interval lo <= hi");
+        ++bounded_;
+      }
+    }
+    bounds_ = *bounds;
+    has_bounds_ = true;
+  }
   // `<channel>_<i>` binds a VAR to a measured element.
   for (std::size_t v = 0; v < program.variables.size(); ++v) {
     const std::string& name = program.variables[v].name;
@@ -72,10 +96,11 @@ Monitor::Monitor(const ir::Program& program, std::span<const ChannelSpec> sensor
 }
 
 bool Monitor::check(int node, std::span<const double> model_state, const State& measured,
-                    std::span<char> message) const {
+                    std::span<char> message, double elapsed_s) const {
   if (node < 0 || static_cast<std::size_t>(node) >= nodes_.size()) return true;
   const auto& atoms = nodes_[static_cast<std::size_t>(node)];
-  if (atoms.empty()) return true;
+  const bool bounds_apply = has_bounds_ && elapsed_s <= bounds_.horizon_s;
+  if (atoms.empty() && !bounds_apply) return true;
   for (std::size_t v = 0; v < x_.size() && v < model_state.size(); ++v) x_[v] = model_state[v];
   for (const Binding& b : bindings_) x_[b.var] = measured.at(b.channel, b.element);
   const ir::EvalPoint at{x_, {}, node};
@@ -92,6 +117,33 @@ bool Monitor::check(int node, std::span<const double> model_state, const State& 
                       node_names_[static_cast<std::size_t>(node)].c_str(), a.text.c_str());
       }
     }
+    return false;
+  }
+  return !bounds_apply || check_bounds(node, elapsed_s, message);
+}
+
+bool Monitor::check_bounds(int node, double elapsed_s, std::span<char> message) const {
+  const VerifiedBounds::NodeBounds& nb = bounds_.nodes[static_cast<std::size_t>(node)];
+  const char* name = node_names_[static_cast<std::size_t>(node)].c_str();
+  if (!nb.reached) {
+    if (!message.empty())
+      std::snprintf(message.data(), message.size(),
+                    "monitor: node %s at t = %.9g s, which reachability proved unreachable "
+                    "before %.9g s",
+                    name, elapsed_s, bounds_.horizon_s);
+    return false;
+  }
+  for (const VerifiedBounds::Bound& b : nb.bounds) {
+    const double x = x_[static_cast<std::size_t>(b.var)];
+    const double lo = b.lo - kBoundSlack * (1.0 + std::fabs(b.lo));
+    const double hi = b.hi + kBoundSlack * (1.0 + std::fabs(b.hi));
+    if (x >= lo && x <= hi) continue;  // NaN fails both
+    if (!message.empty())
+      std::snprintf(message.data(), message.size(),
+                    "monitor: node %s left its verified bounds at t = %.9g s: %s = %.9g, "
+                    "bound [%.9g, %.9g]",
+                    name, elapsed_s, var_names_[static_cast<std::size_t>(b.var)].c_str(), x, b.lo,
+                    b.hi);
     return false;
   }
   return true;

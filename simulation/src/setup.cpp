@@ -5,15 +5,14 @@
 #include <cstdlib>
 #include <stdexcept>
 
+#include "mmca/ir/bounds.hpp"
+
 namespace mmca::simulation {
 
 double parse_number(const std::string& s, const std::string& what) {
-  errno = 0;
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (s.empty() || end != s.c_str() + s.size() || errno == ERANGE || !std::isfinite(v))
-    throw std::invalid_argument(what + ": '" + s + "' is not a finite number");
-  return v;
+  const auto v = ir::parse_finite(s);
+  if (!v) throw std::invalid_argument(what + ": '" + s + "' is not a finite number");
+  return *v;
 }
 
 namespace {

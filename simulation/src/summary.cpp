@@ -142,4 +142,33 @@ nlohmann::json summarize(const std::vector<Axis>& axes, Sampling method,
   return s;
 }
 
+nlohmann::json sweep_document(const ir::Program& p, const std::string& file,
+                              const std::vector<Axis>& axes, Sampling sampling, std::size_t samples,
+                              std::uint64_t seed, const SweepOptions& o, nlohmann::json runs) {
+  nlohmann::json ax = nlohmann::json::array();
+  for (const auto& a : axes)
+    ax.push_back({{"name", a.name},
+                  {"kind", a.var >= 0 ? "variable" : "parameter"},
+                  {"lo", a.lo},
+                  {"hi", a.hi},
+                  {"steps", a.steps}});
+  const double horizon = o.sim.horizon_s                   ? *o.sim.horizon_s
+                         : p.verify && p.verify->horizon_s ? *p.verify->horizon_s
+                                                           : 10.0;
+  nlohmann::json doc = {{"command", "sweep"},
+                        {"file", file},
+                        {"sampling", sampling_name(sampling)},
+                        {"samples", samples},
+                        {"seed", seed},
+                        {"axes", ax},
+                        {"options",
+                         {{"integrator", o.sim.method == Method::Adams ? "adams" : "bdf"},
+                          {"rtol", o.sim.rtol},
+                          {"atol", o.sim.atol},
+                          {"horizon", horizon}}}};
+  doc["summary"] = summarize(axes, sampling, runs);
+  doc["runs"] = std::move(runs);
+  return doc;
+}
+
 }  // namespace mmca::simulation

@@ -73,6 +73,9 @@ TEST_CASE("what neither procedure decides is unknown", "[nonlinear][unknown]") {
   const auto u = of_kind(r, FindingKind::Unknown);
   REQUIRE_FALSE(u.empty());
   CHECK(u[0].check == "dead_guard");
+  // Its code says what happened, not that the code is unknown (`warning: ... [undecided]`).
+  CHECK(std::string(kind_name(FindingKind::Unknown)) == "undecided");
+  CHECK(kind_from_name("undecided") == FindingKind::Unknown);
   CHECK(of_kind(r, FindingKind::DeadGuard).size() == 1);  // B: x <= -3 is outside [-2, 2]
   // Near case: x*x == 1 holds at x = -1 exactly: decided (alive), nothing unknown
   const VerifyReport s = guards_only(compile(spec("x*x == 1", "x <= -3")));

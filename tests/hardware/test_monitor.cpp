@@ -1,9 +1,12 @@
 // Runtime monitors: a node invariant left at the analytically known time, a measured binding,
-// and atoms with inputs left out.
+// atoms with inputs left out; verified reach bounds (a real reachability analysis' bounds contain
+// the run, narrowed bounds are left at the analytic time, the horizon ends them, an unreachable
+// node); swapped-in programs monitored with their own invariants and bounds.
 #include <catch2/catch.hpp>
 
 #include <cmath>
 
+#include "mmca/analysis/reach/reach.hpp"
 #include "mmca/runtime/engine.hpp"
 #include "mmca/runtime/monitor.hpp"
 #include "programs.hpp"
@@ -85,4 +88,131 @@ TEST_CASE("monitor: atoms over node inputs are not monitored, and say so", "[mon
   CHECK_FALSE(m.check(0, y, measured, msg));
   CHECK_THAT(std::string(msg.data()), Catch::Contains("ex <= 1"));
   CHECK(m.check(ir::kEndNode, y, measured, msg));  // End has no invariant
+}
+
+namespace {
+
+// ex in [lo, hi] in node Servo, valid up to `horizon` s, at 100 Hz (the engine's default rate).
+std::shared_ptr<const VerifiedBounds> servo_bounds(double lo, double hi, double horizon) {
+  auto b = std::make_shared<VerifiedBounds>();
+  b->horizon_s = horizon;
+  b->rate_hz = 100.0;
+  b->nodes.push_back({true, {{0, lo, hi}}});
+  return b;
+}
+
+RunResult run_monitored(std::shared_ptr<const ir::Program> p,
+                        std::shared_ptr<const VerifiedBounds> bounds, double duration = 5.0) {
+  FakeInterface iface;
+  EngineOptions eo;
+  eo.monitors = true;
+  Engine engine(iface, eo);
+  AutomatonOptions ao;
+  ao.verified_bounds = std::move(bounds);
+  engine.add(std::move(p), ao);
+  return engine.run_for(duration);
+}
+
+}  // namespace
+
+TEST_CASE("monitor: the bounds of a real reach analysis contain the sampled run", "[monitor]") {
+  // Reachability (zonotopes, sampled cycle at 100 Hz) and the engine (RK4 per cycle) are two
+  // independent computations of the same semantics: the run must stay inside the flowpipe's
+  // node bounds, and it ends at the first cycle where |ex| <= 0.005, i.e. after ln 60 = 4.094 s.
+  auto p = decay_program(1.0, 0.3, 0.005);
+  analysis::reach::ReachSettings rs;
+  rs.rate_hz = 100.0;
+  rs.horizon_s = 6.0;
+  const auto r = analysis::reach::analyze(*p, rs);
+  REQUIRE(r.complete);
+  auto b = std::make_shared<VerifiedBounds>();
+  b->horizon_s = r.horizon_s;
+  b->rate_hz = r.rate_hz;
+  const auto& box = r.nodes[0].box;
+  REQUIRE_FALSE(box.is_empty());
+  b->nodes.push_back({true, {{0, box.lo()[0], box.hi()[0]}}});
+  CHECK(box.hi()[0] >= 0.3);
+  CHECK(box.lo()[0] < 0.005);
+  const RunResult run = run_monitored(p, b, 6.0);
+  CHECK_FALSE(run.fault.has_value());
+  CHECK(run.reason == StopReason::AllEnded);
+  CHECK(run.t_end_s == Approx(std::log(60.0)).margin(0.011));
+}
+
+TEST_CASE("monitor: narrowed bounds are left at the analytic time and end at the horizon",
+          "[monitor]") {
+  auto p = decay_program(1.0, 0.3, 0.005);
+  // ex(t) = 0.3 e^{-t} leaves [0.1, 0.3] after ln 3 = 1.0986 s
+  const RunResult r = run_monitored(p, servo_bounds(0.1, 0.3, 5.0));
+  REQUIRE(r.fault.has_value());
+  CHECK(r.fault->kind == FaultKind::MonitorViolation);
+  CHECK(r.fault->t_s == Approx(std::log(3.0)).margin(0.011));
+  CHECK_THAT(r.fault->message, Catch::Contains("node Servo left its verified bounds") &&
+                                   Catch::Contains("ex = 0.09") &&
+                                   Catch::Contains("bound [0.1, 0.3]"));
+  // Bounds proved only up to 1 s prove nothing at ln 3: the run goes on to End.
+  const RunResult short_horizon = run_monitored(p, servo_bounds(0.1, 0.3, 1.0));
+  CHECK_FALSE(short_horizon.fault.has_value());
+  CHECK(short_horizon.reason == StopReason::AllEnded);
+}
+
+TEST_CASE("monitor: a node proved unreachable is a violation when entered", "[monitor]") {
+  auto p = decay_program(1.0, 0.3, 0.005);
+  auto b = std::make_shared<VerifiedBounds>();
+  b->horizon_s = 5.0;
+  b->rate_hz = 100.0;
+  b->nodes.push_back({false, {}});
+  const RunResult r = run_monitored(p, b);
+  REQUIRE(r.fault.has_value());
+  CHECK(r.fault->t_s == 0.0);
+  CHECK_THAT(r.fault->message, Catch::Contains("proved unreachable"));
+}
+
+TEST_CASE("monitor: bounds that do not fit the program are refused", "[monitor]") {
+  auto p = decay_program(1.0, 0.3, 0.005);
+  FakeInterface iface;
+  EngineOptions eo;
+  eo.monitors = true;
+  Engine engine(iface, eo);
+  AutomatonOptions ao;
+  auto b = std::make_shared<VerifiedBounds>(*servo_bounds(0.1, 0.3, 5.0));
+  b->nodes.push_back({true, {}});  // two nodes for a one-node program
+  ao.verified_bounds = b;
+  CHECK_THROWS_AS(engine.add(p, ao), BindError);
+  b->nodes.pop_back();
+  b->nodes[0].bounds[0] = {0, 0.3, 0.1};  // lo > hi
+  CHECK_THROWS_WITH(engine.add(p, ao), Catch::Contains("lo <= hi"));
+}
+
+TEST_CASE("monitor: a swapped-in program is monitored with its own invariant and bounds",
+          "[monitor]") {
+  auto first = decay_program(1.0, 0.3, 0.005);  // no invariant: never a violation
+  auto second = decay_program(1.0, 0.3, 0.005);
+  FakeInterface iface;
+  EngineOptions eo;
+  eo.monitors = true;
+  Engine engine(iface, eo);
+  AutomatonOptions ao;
+  ao.verified_bounds = servo_bounds(0.0, 0.3, 10.0);  // the first program's: they hold
+  engine.add(first, ao);
+  REQUIRE_FALSE(engine.run_for(0.5).fault.has_value());
+  // The second program's bounds: ex leaves [0.2, 0.3] ln 1.5 = 0.405 s after it starts.
+  engine.swap_program(0, second, servo_bounds(0.2, 0.3, 10.0));
+  const RunResult r = engine.run_for(2.0);
+  REQUIRE(r.fault.has_value());
+  CHECK(r.fault->kind == FaultKind::MonitorViolation);
+  CHECK(r.fault->t_s == Approx(0.5 + std::log(1.5)).margin(0.021));
+  CHECK_THAT(r.fault->message, Catch::Contains("bound [0.2, 0.3]"));
+
+  // Swapped in without bounds, its invariant still is checked (x <= 0.25 fails at once).
+  auto third = decay_program(1.0, 0.3, 0.005);
+  third->nodes[0].invariant = op(Op::Le, {var(0), num(0.25, Dim::length())});
+  FakeInterface iface2;
+  Engine engine2(iface2, eo);
+  engine2.add(first);
+  REQUIRE_FALSE(engine2.run_for(0.5).fault.has_value());
+  engine2.swap_program(0, third);
+  const RunResult r2 = engine2.run_for(1.0);
+  REQUIRE(r2.fault.has_value());
+  CHECK_THAT(r2.fault->message, Catch::Contains("ex <= 0.25"));
 }

@@ -6,7 +6,9 @@
 #include <sys/wait.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <sstream>
 #include <thread>
 
@@ -196,4 +198,56 @@ TEST_CASE("e2e: killing the client makes hw-server hold within its watchdog wind
   }
   REQUIRE(held);
   CHECK(std::chrono::steady_clock::now() - t0 < 200ms + 400ms);
+}
+
+TEST_CASE("e2e: the certificate's reach bounds are monitored and narrowed ones stop the run",
+          "[e2e][monitor]") {
+  const auto dir = test::scratch("e2e_bounds");
+  const std::string cert = (dir / "door.cert.json").string();
+  REQUIRE(
+      run_mmca("verify examples/door_opening/door_verified.mmca --certificate " + cert, dir).code ==
+      0);
+  nlohmann::json c = nlohmann::json::parse(test::slurp(cert));
+  REQUIRE(c.contains("reach_bounds"));
+  CHECK(c["reach_bounds"]["rate_hz"] == 100.0);
+  const std::string base =
+      "run examples/door_opening/door_verified.mmca --world none --invariant-monitors "
+      "--format json --certificate ";
+
+  // The model run (RK4 in the engine) stays inside the zonotope analysis' bounds to the End.
+  Result r = run_mmca(base + cert, dir);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  CHECK(j["verification"]["bounds_monitored"] == true);
+  CHECK(j["verification"]["bounds_horizon_s"] == 30.0);
+  CHECK(j["final_node"] == "End");
+
+  // Approach's ez narrowed to [0.3, 0.5]: ez(t) = 0.35 e^{-2t} (the INIT midpoint, Gain 2)
+  // leaves it at ln(0.35 / 0.3) / 2 = 0.0771 s: exit 3 naming node, variable and bound.
+  for (auto& n : c["reach_bounds"]["nodes"])
+    if (n["node"] == "Approach") n["bounds"]["ez"] = {0.3, 0.5};
+  const std::string narrow = (dir / "narrow.cert.json").string();
+  std::ofstream(narrow) << c.dump();
+  r = run_mmca(base + narrow, dir);
+  CHECK(r.code == 3);
+  CHECK_THAT(r.err, Catch::Contains("monitor_violation") &&
+                        Catch::Contains("node Approach left its verified bounds") &&
+                        Catch::Contains("ez = 0.29") && Catch::Contains("bound [0.3, 0.5]"));
+  j = nlohmann::json::parse(r.out);
+  CHECK(j["fault"]["t"].get<double>() == Approx(std::log(0.35 / 0.3) / 2).margin(0.011));
+
+  // At another rate the bounds prove nothing about the run: not used, and said so.
+  r = run_mmca(base + cert + " --rate 50", dir);
+  CHECK(r.code == 0);
+  CHECK_THAT(r.err, Catch::Contains("reach bounds not monitored: proved for 100.000 Hz"));
+  CHECK(nlohmann::json::parse(r.out)["verification"]["bounds_monitored"] == false);
+
+  // Bounds naming a node the program lacks: a clear error, nothing run.
+  c["reach_bounds"]["nodes"][0]["node"] = "Nowhere";
+  const std::string bad = (dir / "bad.cert.json").string();
+  std::ofstream(bad) << c.dump();
+  r = run_mmca(base + bad, dir);
+  CHECK(r.code == 1);
+  CHECK_THAT(r.err, Catch::Contains("no node 'Nowhere'"));
 }

@@ -275,3 +275,32 @@ TEST_CASE("a change re-checks the document's open dependents", "[session][depend
   CHECK(d[0]["range"]["start"]["line"] == 3);
   CHECK(d[0]["severity"] == 1);
 }
+
+TEST_CASE("dependents are checked against the libraries' unsaved text", "[session][dependents]") {
+  // The library on disk never changes: only the editor's text does. The spec follows the
+  // unsaved text while the library is open, and the disk again once it is closed.
+  const fs::path dir = scratch("unsaved");
+  const std::string lib_disk = "PRIMITIVE Wait\n  EVENT Done;\nEND\n";
+  const std::string spec =
+      "IMPORT \"lib.mmca\";\nINTERFACE Here CHANNEL a[1] : m RATE 10 Hz; END\n"
+      "INTERFACE = Here; INITNODE = A;\nBEGIN NAME = A; TYPE = Wait; TRANSITION[Done] = End; END\n";
+  write(dir / "lib.mmca", lib_disk);
+  write(dir / "spec.mmca", spec);
+  const std::string lib_uri = mmca::lsp::path_to_uri((dir / "lib.mmca").string());
+  const std::string spec_uri = mmca::lsp::path_to_uri((dir / "spec.mmca").string());
+  Client c;
+  c.open(lib_uri, lib_disk);
+  c.open(spec_uri, spec);
+  REQUIRE(c.diagnostics(spec_uri).empty());
+  c.change(lib_uri, "PRIMITIVE Wait\n  EVENT Finished;\nEND\n", 2);  // not saved
+  const json d = c.diagnostics(spec_uri);
+  REQUIRE(d.size() >= 1);
+  CHECK(d[0]["range"]["start"]["line"] == 3);
+  CHECK(d[0]["severity"] == 1);
+  // Opening the spec again now also reads the unsaved library.
+  c.open(spec_uri, spec);
+  CHECK(c.diagnostics(spec_uri).size() >= 1);
+  // Closed without saving: the spec is checked against the file on disk, which is fine.
+  c.notify("textDocument/didClose", {{"textDocument", {{"uri", lib_uri}}}});
+  CHECK(c.diagnostics(spec_uri).empty());
+}

@@ -4,7 +4,7 @@
 if(NOT TARGET mmca_python)
   return()
 endif()
-foreach(name compile robot run)
+foreach(name compile robot run analyses)
   add_test(NAME python:${name}
            COMMAND ${MMCA_PYTHON_EXECUTABLE} -m unittest -v test_${name}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})

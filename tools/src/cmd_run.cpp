@@ -31,6 +31,7 @@
 #include "mmca/dsl/diagnostics.hpp"
 #include "mmca/hardware/client.hpp"
 #include "mmca/hardware/net_backend.hpp"
+#include "mmca/ir/bounds.hpp"
 #include "mmca/ir/limits.hpp"
 #include "mmca/report/graph.hpp"
 #include "mmca/report/monitor.hpp"
@@ -45,6 +46,7 @@
 #include "mmca/tools/option_checks.hpp"
 #include "mmca/tools/run_plots.hpp"
 #include "mmca/tools/run_summary.hpp"
+#include "mmca/tools/run_verification.hpp"
 #include "mmca/tools/signals.hpp"
 
 namespace mmca::tools {
@@ -89,13 +91,9 @@ bool split_pair(const std::string& s, char sep, std::string& key, std::string& v
 }
 
 bool parse_double(const std::string& s, double& out) {
-  std::size_t used = 0;
-  try {
-    out = std::stod(s, &used);
-  } catch (const std::exception&) {
-    return false;
-  }
-  return used == s.size() && std::isfinite(out);
+  const auto v = ir::parse_finite(s);
+  if (v) out = *v;
+  return v.has_value();
 }
 
 void usage_error(const std::string& message) {
@@ -291,40 +289,6 @@ std::unique_ptr<report::Monitor> start_monitor(const RunOptions& opts, runtime::
   return m;
 }
 
-/// Verified-only execution: every backend but sim needs a certificate that matches the IR,
-/// unless --allow-unverified (then said loudly and recorded). False after the message.
-bool check_verification(const RunOptions& opts, const ir::Program& program, RunVerification& v,
-                        runtime::SessionOptions& so) {
-  v.required = opts.backend != "sim";
-  v.ir_sha256 = analysis::to_hex(analysis::ir_content_hash(program));
-  if (!opts.certificate.empty()) {
-    v.certificate = opts.certificate;
-    try {
-      const analysis::Certificate c = analysis::read_certificate(opts.certificate);
-      if (const std::string why = analysis::certificate_mismatch(c, program); !why.empty()) {
-        std::cerr << "mmca run: error: " << opts.certificate << ": " << why << "\n";
-        return false;
-      }
-    } catch (const analysis::CertificateError& e) {
-      std::cerr << "mmca run: error: " << e.what() << "\n";
-      return false;
-    }
-    so.interface_options["ir_sha256"] = v.ir_sha256;
-    return true;
-  }
-  if (!v.required) return true;
-  if (!opts.allow_unverified) {
-    std::cerr << "mmca run: error: backend " << opts.backend
-              << " runs only verified programs: give --certificate FILE (written by mmca verify "
-                 "SPEC --certificate FILE), or --allow-unverified\n";
-    return false;
-  }
-  v.unverified = true;
-  std::cerr << "mmca run: warning: running an UNVERIFIED program on backend " << opts.backend
-            << " (--allow-unverified); recorded in the summary and the trace\n";
-  return true;
-}
-
 // ---- the command
 // ------------------------------------------------------------------------------
 
@@ -346,7 +310,9 @@ int run(const RunOptions& given) {
   runtime::SessionOptions so;
   if (!session_options(opts, so) || !check_names(*program, so)) return kExitUsage;
   RunVerification verification;
-  if (!check_verification(opts, *program, verification, so)) return kExitErrors;
+  if (!check_verification({opts.backend, opts.certificate, opts.allow_unverified}, *program,
+                          verification, so))
+    return kExitErrors;
   sim::register_sim(runtime::global_primitives(), runtime::global_interfaces());
   // A world (--world, or world.json beside the spec): the door world, the behavior-based base
   // and the C++ door primitives, from registries of this run.

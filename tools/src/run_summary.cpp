@@ -137,7 +137,11 @@ void print_json_summary(const RunSummary& s) {
                        {"certificate", v.certificate.empty() ? nlohmann::json(nullptr)
                                                              : nlohmann::json(v.certificate)},
                        {"ir_sha256", v.ir_sha256},
-                       {"unverified", v.unverified}};
+                       {"unverified", v.unverified},
+                       {"bounds_monitored", v.bounds_monitored},
+                       {"bounds_horizon_s", v.bounds_monitored ? nlohmann::json(v.bounds_horizon_s)
+                                                               : nlohmann::json(nullptr)},
+                       {"bounds_note", v.bounds_note}};
   j["monitors"] = s.facts.monitors;
   std::cout << j.dump(2) << "\n";
 }
@@ -179,6 +183,12 @@ void print_text_summary(const RunSummary& s) {
               << " cycles (driver " << rt["driver"].get<std::string>() << "), "
               << rt["late_replies"] << " late replies, " << rt["server_dropped"]
               << " messages dropped by the server\n";
+  }
+  if (const RunVerification& v = s.verification; v.bounds_monitored) {
+    std::cout << "verified reach bounds monitored up to t=" << format_fixed(v.bounds_horizon_s)
+              << " s\n";
+  } else if (!v.bounds_note.empty()) {
+    std::cout << "note: " << v.bounds_note << "\n";
   }
   for (const auto& f : s.written) std::cout << "wrote " << f << "\n";
 }

@@ -69,6 +69,15 @@ std::vector<Eigen::Vector2d> convex_hull_2d(std::vector<Eigen::Vector2d> p) {
 
 }  // namespace
 
+nlohmann::json nodes_json(const ReachResult& r, const ir::Program& p) {
+  nlohmann::json nodes = nlohmann::json::object();
+  for (std::size_t k = 0; k < p.nodes.size() && k < r.nodes.size(); ++k)
+    nodes[p.nodes[k].name] = {{"bounds", bounds_json(r.nodes[k].box, p)},
+                              {"segments", r.nodes[k].segments},
+                              {"jumps", r.nodes[k].jumps}};
+  return nodes;
+}
+
 nlohmann::json to_json(const ReachResult& r, const ir::Program& p, const ReachSettings& s) {
   nlohmann::json props = nlohmann::json::array();
   for (const PropertyResult& pr : r.properties) {
@@ -86,13 +95,8 @@ nlohmann::json to_json(const ReachResult& r, const ir::Program& p, const ReachSe
         pr.counterexample ? cex_json(*pr.counterexample, p) : nlohmann::json(nullptr);
     props.push_back(std::move(j));
   }
-  nlohmann::json nodes = nlohmann::json::object();
-  for (std::size_t k = 0; k < p.nodes.size(); ++k)
-    nodes[p.nodes[k].name] = {{"bounds", bounds_json(r.nodes[k].box, p)},
-                              {"segments", r.nodes[k].segments},
-                              {"jumps", r.nodes[k].jumps}};
   return {{"properties", props},
-          {"nodes", nodes},
+          {"nodes", nodes_json(r, p)},
           {"bounds", bounds_json(r.bounds, p)},
           {"settings",
            {{"horizon", r.horizon_s},

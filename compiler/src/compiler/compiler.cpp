@@ -213,6 +213,7 @@ CompileResult compile_loaded(CompileResult result, dsl::FileId spec, const Optio
 
 CompileResult compile_file(const std::string& path, const Options& options) {
   CompileResult result;
+  result.sources.set_unsaved(options.unsaved_files);
   std::string error;
   auto id = result.sources.load_file(path, error);
   if (!id) {
@@ -229,6 +230,7 @@ CompileResult compile_file(const std::string& path, const Options& options) {
 CompileResult compile_source(const std::string& name, const std::string& text,
                              const Options& options) {
   CompileResult result;
+  result.sources.set_unsaved(options.unsaved_files);
   const dsl::FileId id = result.sources.add_buffer(name, text);
   return compile_loaded(std::move(result), id, options);
 }

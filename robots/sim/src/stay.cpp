@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "mmca/ir/bounds.hpp"
 #include "mmca/robots/kinematics.hpp"
 #include "mmca/runtime/registry.hpp"
 
@@ -88,11 +89,9 @@ runtime::PrimitiveSpec stay_spec() {
     auto number = [&](const std::string& key, double fallback) {
       const std::string v = b.option(key, "");
       if (v.empty()) return fallback;
-      try {
-        return std::stod(v);
-      } catch (const std::exception&) {
-        throw runtime::BindError("Stay: option " + key + "=" + v + " is not a number");
-      }
+      const auto x = ir::parse_finite(v);
+      if (!x) throw runtime::BindError("Stay: option " + key + "=" + v + " is not a finite number");
+      return *x;
     };
     EstimatorConfig e;
     try {

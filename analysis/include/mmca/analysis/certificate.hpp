@@ -7,10 +7,15 @@
 // with sorted keys, with the `files` list reduced to file names: the same spec compiled in
 // another checkout has the same hash; any change to the automaton, a parameter, a contract or a
 // source line changes it.
+//
+// When the gate's reach pass was complete (no branch cut before the horizon), the certificate
+// also carries its per-node state bounds (`reach_bounds`), which the runtime monitors check on
+// the running robot (runtime/monitor.hpp, docs/hardware.md).
 #pragma once
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -47,6 +52,17 @@ struct Certificate {
     std::string decided_by;
   };
   std::vector<Property> properties;
+  /// The reach pass' bounds, per node (absent: no complete reach analysis in the gate).
+  struct NodeBounds {
+    std::string node;
+    bool reached = false;
+    std::vector<std::pair<std::string, std::array<double, 2>>> bounds;  // variable, [lo, hi]
+  };
+  struct ReachBounds {
+    double horizon_s = 0, rate_hz = 0;
+    std::vector<NodeBounds> nodes;
+  };
+  std::optional<ReachBounds> reach_bounds;
 };
 
 /// The certificate of a passed gate (throws std::logic_error when gate_fails(report)).

@@ -2,6 +2,7 @@
 // reference) and lowers it to the IR. Analyses and the runtime call this to compile in-process.
 #pragma once
 
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -41,6 +42,9 @@ struct Options {
   /// event), from ir::compute_structure. `mmca verify` turns them off: its discrete pass reports
   /// the same findings from the same computation, with the reachability evidence.
   bool structure_warnings = true;
+  /// Files read from these texts instead of the disk, by canonical path (the language server's
+  /// open, unsaved documents: dsl::SourceManager::set_unsaved).
+  std::map<std::string, std::string> unsaved_files;
 };
 
 struct CompileResult {

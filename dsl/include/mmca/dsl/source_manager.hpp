@@ -12,6 +12,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -72,6 +73,11 @@ class SourceManager {
   /// A file already loaded (same canonical path) is not read again: its id is returned.
   std::optional<FileId> load_file(const std::string& path, std::string& error);
 
+  /// Texts that load_file uses instead of reading the file, by canonical path: an editor's
+  /// unsaved buffers (the language server), so a spec is checked against the libraries as the
+  /// user sees them.
+  void set_unsaved(std::map<std::string, std::string> texts) { unsaved_ = std::move(texts); }
+
   /// The id of an already loaded file with the same canonical path as `path`, if any.
   std::optional<FileId> find_file(const std::string& path) const;
 
@@ -106,7 +112,8 @@ class SourceManager {
  private:
   struct File;
   const File& file(FileId id) const;
-  std::vector<std::unique_ptr<File>> files_;  // stable addresses: text views stay valid
+  std::vector<std::unique_ptr<File>> files_;    // stable addresses: text views stay valid
+  std::map<std::string, std::string> unsaved_;  // canonical path -> text
 };
 
 }  // namespace mmca::dsl

@@ -6,8 +6,10 @@
 //
 // Documents are synchronized in full (TextDocumentSyncKind.Full). Every open or change compiles
 // the document with the same front end as `mmca check` and re-checks the open documents that
-// depend on it (they import it or load it as their INTERFACE library; a dependent reads the
-// other files from disk, so it sees a library's edits once they are saved).
+// depend on it (they import it or load it as their INTERFACE library). A compile reads every
+// other open document from its editor text, saved or not (compiler::Options::unsaved_files),
+// and the files that are not open from disk; closing a document re-checks its dependents
+// against the file on disk.
 #pragma once
 
 #include <iosfwd>

@@ -20,6 +20,9 @@
 
 namespace mmca::runtime {
 
+struct VerifiedBounds;  // monitor.hpp
+class Monitor;
+
 struct AutomatonOptions {
   std::string name;      // for messages; defaults to the spec's file name
   double rate_hz = 0.0;  // 0: the fastest declared channel rate of the spec, or 100 Hz
@@ -31,6 +34,10 @@ struct AutomatonOptions {
   std::map<std::string, double> initial_values;
   /// Free-form options handed to C++ primitive factories (BindContext::option).
   std::map<std::string, std::string> primitive_options;
+  /// Reachability bounds from the program's certificate, checked by the runtime monitor
+  /// (EngineOptions::monitors) with the invariants; null: invariants only. They belong to one
+  /// program: Engine::swap_program does not carry them over to the next.
+  std::shared_ptr<const VerifiedBounds> verified_bounds;
 };
 
 /// Transition-table entry for an event with no TRANSITION in the node.
@@ -54,6 +61,10 @@ class Automaton {
             const PrimitiveRegistry& registry, const InterfaceInfo& iface);
   ~Automaton();
   Automaton(const Automaton&) = delete;
+  /// The rate a program runs at: options.rate_hz, else the spec's fastest channel, else
+  /// kDefaultRateHz.
+  static constexpr double kDefaultRateHz = 100.0;
+  static double cycle_rate_hz(const ir::Program& program, const AutomatonOptions& options);
   Automaton& operator=(const Automaton&) = delete;
 
   /// Builds the primitive of node `node` as it appears in `program` (same layout as this
@@ -93,6 +104,12 @@ class Automaton {
   std::span<const double> model_state() const { return x_; }
   /// The transition target of (node, event): a node index, ir::kEndNode or kUnmapped.
   int target(int node, int event) const;
+  /// Engine time of the first cycle (valid once started()).
+  std::int64_t start_ns() const { return start_ns_; }
+  /// The runtime monitor of this program (null: not monitored). Attached before the automaton
+  /// is handed to the control thread, so it travels and retires with its program.
+  void attach_monitor(std::unique_ptr<Monitor> monitor);
+  const Monitor* monitor() const { return monitor_.get(); }
   FaultKind fault_kind() const { return fault_kind_; }
   const char* fault_message() const { return fault_message_.data(); }
 
@@ -116,6 +133,8 @@ class Automaton {
   State desired_;
   int node_ = -1;
   std::int64_t entry_ns_ = 0;
+  std::int64_t start_ns_ = 0;
+  std::unique_ptr<Monitor> monitor_;
   std::uint64_t cycles_ = 0;
   bool started_ = false;
   bool reenter_ = false;

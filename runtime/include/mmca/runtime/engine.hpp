@@ -56,7 +56,9 @@ struct EngineOptions {
   std::size_t trace_capacity = 1u << 15;  // records in the ring (RealTime drains it every 5 ms)
   bool trace_cycles = true;               // a record per cycle (transitions always)
   /// Check every node's invariant on the measured state each cycle (monitor.hpp); leaving it
-  /// is a MonitorViolation fault. `mmca run` turns this on for every backend but sim.
+  /// is a MonitorViolation fault; with AutomatonOptions::verified_bounds also the reachability
+  /// bounds. Swapped-in programs are monitored too. `mmca run` turns this on for every backend
+  /// but sim.
   bool monitors = false;
 };
 
@@ -137,8 +139,11 @@ class Engine {
 
   // ---- reconfiguration (any non-control thread; applied at the next cycle boundary) ---------
   /// Replaces automaton `a` by `program`, entered at its initial node; the commanded values are
-  /// carried over so the robot holds. Throws BindError (nothing changes then).
-  void swap_program(int a, std::shared_ptr<const ir::Program> program);
+  /// carried over so the robot holds. With EngineOptions::monitors the new program is
+  /// monitored too: its own invariants and `bounds` (its certificate's; null: invariants only).
+  /// Throws BindError (nothing changes then).
+  void swap_program(int a, std::shared_ptr<const ir::Program> program,
+                    std::shared_ptr<const VerifiedBounds> bounds = nullptr);
   /// Replaces the node with replacement.name (same type, events and transitions; new
   /// parameters, e.g. from a recompiled spec). An active node is re-entered. Throws BindError.
   void swap_node(int a, const ir::Node& replacement);
@@ -149,6 +154,7 @@ class Engine {
  private:
   struct Slot;
   struct FaultCell;
+  void attach_monitor(Automaton& automaton) const;
   void begin(double duration_s);
   void wake(std::int64_t now_ns, std::int64_t wall_ns);
   // the steps of a wake-up (each returns false when it raised a fault)

@@ -5,7 +5,7 @@
 //   auto points = sample(axes, Sampling::Sobol, 64);  // deterministic
 //   SweepRunner runner(spec_path, compiler_options, program, axes, options);  // compiles once
 //   nlohmann::json runs = runner.run(points, 0, 1);   // every run (this rank's share)
-//   nlohmann::json doc = sweep_document(...);         // runs + summary
+//   nlohmann::json doc = sweep_document(...);         // axes, options, runs + summary
 //
 // The output depends only on the spec, the axes, the points and the options — never on the
 // number of threads or ranks: runs are computed independently and kept in point order.
@@ -132,6 +132,12 @@ nlohmann::json summarize(const std::vector<Axis>& axes, Sampling method,
                          const nlohmann::json& runs);
 
 const char* sampling_name(Sampling s);
+
+/// The document of `mmca sweep --format json` (docs/simulation.md): command, file, sampling,
+/// samples, seed, axes, options (integrator, tolerances, the horizon used), runs and summary.
+nlohmann::json sweep_document(const ir::Program& program, const std::string& file,
+                              const std::vector<Axis>& axes, Sampling sampling, std::size_t samples,
+                              std::uint64_t seed, const SweepOptions& options, nlohmann::json runs);
 
 template <typename State>
 void parallel_for(std::size_t n, int jobs, const std::function<State()>& make_state,

@@ -25,7 +25,10 @@ struct RunVerification {
   bool required = false;  // a backend other than sim
   std::string certificate;
   std::string ir_sha256;
-  bool unverified = false;  // run under --allow-unverified
+  bool unverified = false;        // run under --allow-unverified
+  bool bounds_monitored = false;  // the certificate's reach bounds are checked every cycle
+  double bounds_horizon_s = 0.0;
+  std::string bounds_note;  // why not, when a certificate was given
 };
 
 /// What a run did, for the summary.

@@ -13,6 +13,9 @@ namespace mmca::analysis::reach {
 
 nlohmann::json to_json(const ReachResult& r, const ir::Program& program,
                        const ReachSettings& settings);
+/// The "nodes" member of to_json: per node name {"bounds": {var: [lo, hi], ..., "t": [lo, hi]}
+/// ({} when not reached), "segments", "jumps"}.
+nlohmann::json nodes_json(const ReachResult& r, const ir::Program& program);
 
 /// An SVG of the projection of every segment on (variable i, variable j) (indices into
 /// Program::variables, or n for the global time), the violating region of SAFE property
