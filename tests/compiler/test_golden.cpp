@@ -2,8 +2,11 @@
 // diagnostics it must produce, exactly:
 //   % expect: [FILE:]LINE:COL: error|warning [CODE] optional message text
 //   % expect-note: [LINE:COL: ]optional note text          (a note of the preceding expect)
-// FILE (for diagnostics in a library) matches the end of the diagnostic's file name. One test
-// reads them all; others check that every code of the table has a sample and is documented.
+// FILE (for diagnostics in a library) matches the end of the diagnostic's file name. LINE is a
+// number or @+N / @-N, relative to the expectation's own line (as lit's [[@LINE-1]]), so an
+// expectation can sit beside the code it is about. scripts/update_golden.py regenerates them
+// (the update mode). One test reads them all; others check that every code of the table has a
+// sample and is documented.
 #include <catch2/catch.hpp>
 
 #include <map>
@@ -32,8 +35,12 @@ struct Expected {
 
 std::vector<Expected> read_expectations(const fs::path& path) {
   static const std::regex expect(
-      R"(^% expect: (?:(\S+\.mmca):)?(\d+):(\d+): (error|warning) \[(\w+)\]\s*(.*?)\s*$)");
-  static const std::regex note(R"(^% expect-note: (?:(\d+):(\d+): )?(.*?)\s*$)");
+      R"(^% expect: (?:(\S+\.mmca):)?(@?[+-]?\d+):(\d+): (error|warning) \[(\w+)\]\s*(.*?)\s*$)");
+  static const std::regex note(R"(^% expect-note: (?:(@?[+-]?\d+):(\d+): )?(.*?)\s*$)");
+  // LINE, or @+N / @-N relative to line `at`
+  const auto line_of = [](const std::string& ref, int at) {
+    return ref[0] == '@' ? at + std::stoi(ref.substr(1)) : std::stoi(ref);
+  };
   std::vector<Expected> out;
   std::istringstream in(test::read_file(path));
   std::string line;
@@ -45,7 +52,7 @@ std::vector<Expected> read_expectations(const fs::path& path) {
     if (std::regex_match(line, m, expect)) {
       Expected e;
       e.file = m[1];
-      e.line = std::stoi(m[2]);
+      e.line = line_of(m[2], n);
       e.column = std::stoi(m[3]);
       e.severity = m[4];
       e.code = m[5];
@@ -56,7 +63,7 @@ std::vector<Expected> read_expectations(const fs::path& path) {
       REQUIRE_FALSE(out.empty());
       ExpectedNote en;
       if (m[1].matched) {
-        en.line = std::stoi(m[1]);
+        en.line = line_of(m[1], n);
         en.column = std::stoi(m[2]);
       }
       en.text = m[3];
