@@ -7,10 +7,12 @@ mmca_add_test_suite(hardware_tests
     test_certificate.cpp
     test_monitor.cpp
     test_run_e2e.cpp
+    $<TARGET_OBJECTS:mmca_alloc_counter>
   LIBS mmca::hardware mmca::sim mmca::runtime mmca::analysis nlohmann_json::nlohmann_json
        PkgConfig::ZMQ)
 target_include_directories(hardware_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
-                                                  ${PROJECT_SOURCE_DIR}/tests/runtime)
+                                                  ${PROJECT_SOURCE_DIR}/tests/runtime
+                                                  ${PROJECT_SOURCE_DIR}/tests/common)
 add_dependencies(hardware_tests mmca test_driver_ok test_driver_bad_abi)
 target_compile_definitions(hardware_tests PRIVATE
   MMCA_TEST_DRIVER_OK="$<TARGET_FILE:test_driver_ok>"

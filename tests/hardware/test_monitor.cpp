@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "alloc_counter.hpp"
 #include "mmca/analysis/reach/reach.hpp"
 #include "mmca/runtime/engine.hpp"
 #include "mmca/runtime/monitor.hpp"
@@ -101,16 +102,26 @@ std::shared_ptr<const VerifiedBounds> servo_bounds(double lo, double hi, double 
   return b;
 }
 
+// An engine with the runtime monitors on, over a fake interface.
+struct MonitoredEngine {
+  FakeInterface iface;
+  Engine engine{iface, [] {
+                  EngineOptions eo;
+                  eo.monitors = true;
+                  return eo;
+                }()};
+  void add(std::shared_ptr<const ir::Program> p, std::shared_ptr<const VerifiedBounds> bounds) {
+    AutomatonOptions ao;
+    ao.verified_bounds = std::move(bounds);
+    engine.add(std::move(p), ao);
+  }
+};
+
 RunResult run_monitored(std::shared_ptr<const ir::Program> p,
                         std::shared_ptr<const VerifiedBounds> bounds, double duration = 5.0) {
-  FakeInterface iface;
-  EngineOptions eo;
-  eo.monitors = true;
-  Engine engine(iface, eo);
-  AutomatonOptions ao;
-  ao.verified_bounds = std::move(bounds);
-  engine.add(std::move(p), ao);
-  return engine.run_for(duration);
+  MonitoredEngine m;
+  m.add(std::move(p), std::move(bounds));
+  return m.engine.run_for(duration);
 }
 
 }  // namespace
@@ -170,35 +181,25 @@ TEST_CASE("monitor: a node proved unreachable is a violation when entered", "[mo
 
 TEST_CASE("monitor: bounds that do not fit the program are refused", "[monitor]") {
   auto p = decay_program(1.0, 0.3, 0.005);
-  FakeInterface iface;
-  EngineOptions eo;
-  eo.monitors = true;
-  Engine engine(iface, eo);
-  AutomatonOptions ao;
+  MonitoredEngine m;
   auto b = std::make_shared<VerifiedBounds>(*servo_bounds(0.1, 0.3, 5.0));
   b->nodes.push_back({true, {}});  // two nodes for a one-node program
-  ao.verified_bounds = b;
-  CHECK_THROWS_AS(engine.add(p, ao), BindError);
+  CHECK_THROWS_AS(m.add(p, b), BindError);
   b->nodes.pop_back();
   b->nodes[0].bounds[0] = {0, 0.3, 0.1};  // lo > hi
-  CHECK_THROWS_WITH(engine.add(p, ao), Catch::Contains("lo <= hi"));
+  CHECK_THROWS_WITH(m.add(p, b), Catch::Contains("lo <= hi"));
 }
 
 TEST_CASE("monitor: a swapped-in program is monitored with its own invariant and bounds",
           "[monitor]") {
   auto first = decay_program(1.0, 0.3, 0.005);  // no invariant: never a violation
   auto second = decay_program(1.0, 0.3, 0.005);
-  FakeInterface iface;
-  EngineOptions eo;
-  eo.monitors = true;
-  Engine engine(iface, eo);
-  AutomatonOptions ao;
-  ao.verified_bounds = servo_bounds(0.0, 0.3, 10.0);  // the first program's: they hold
-  engine.add(first, ao);
-  REQUIRE_FALSE(engine.run_for(0.5).fault.has_value());
+  MonitoredEngine m;
+  m.add(first, servo_bounds(0.0, 0.3, 10.0));  // the first program's bounds: they hold
+  REQUIRE_FALSE(m.engine.run_for(0.5).fault.has_value());
   // The second program's bounds: ex leaves [0.2, 0.3] ln 1.5 = 0.405 s after it starts.
-  engine.swap_program(0, second, servo_bounds(0.2, 0.3, 10.0));
-  const RunResult r = engine.run_for(2.0);
+  m.engine.swap_program(0, second, servo_bounds(0.2, 0.3, 10.0));
+  const RunResult r = m.engine.run_for(2.0);
   REQUIRE(r.fault.has_value());
   CHECK(r.fault->kind == FaultKind::MonitorViolation);
   CHECK(r.fault->t_s == Approx(0.5 + std::log(1.5)).margin(0.021));
@@ -207,12 +208,31 @@ TEST_CASE("monitor: a swapped-in program is monitored with its own invariant and
   // Swapped in without bounds, its invariant still is checked (x <= 0.25 fails at once).
   auto third = decay_program(1.0, 0.3, 0.005);
   third->nodes[0].invariant = op(Op::Le, {var(0), num(0.25, Dim::length())});
-  FakeInterface iface2;
-  Engine engine2(iface2, eo);
-  engine2.add(first);
-  REQUIRE_FALSE(engine2.run_for(0.5).fault.has_value());
-  engine2.swap_program(0, third);
-  const RunResult r2 = engine2.run_for(1.0);
+  MonitoredEngine m2;
+  m2.add(first, nullptr);
+  REQUIRE_FALSE(m2.engine.run_for(0.5).fault.has_value());
+  m2.engine.swap_program(0, third);
+  const RunResult r2 = m2.engine.run_for(1.0);
   REQUIRE(r2.fault.has_value());
   CHECK_THAT(r2.fault->message, Catch::Contains("ex <= 0.25"));
+}
+
+TEST_CASE("monitor: checking invariants and verified bounds does not allocate", "[monitor]") {
+  auto p = decay_program(1.0, 0.3, 0.005);
+  p->nodes[0].invariant = op(Op::Le, {var(0), num(0.5, Dim::length())});
+  FakeInterface iface;
+  const auto bounds = servo_bounds(0.1, 0.3, 5.0);
+  const Monitor m(*p, iface.info().sensors, bounds.get());
+  CHECK(m.bounded_variables() == 1);
+  State measured(iface.info().sensors);
+  std::array<char, 256> msg{};
+  std::array<double, 1> x{0.2};
+  int held = 0;
+  const long before = mmca::test::thread_allocation_count();
+  for (int k = 0; k < 1000; ++k) {
+    x[0] = 0.05 + 0.3 * (k % 10) / 10.0;  // in and out of [0.1, 0.3]
+    held += m.check(0, x, measured, msg, 0.001 * k) ? 1 : 0;
+  }
+  CHECK(mmca::test::thread_allocation_count() - before == 0);
+  CHECK(held == 700);  // x = 0.05, 0.08 and 0.32 leave [0.1, 0.3]
 }

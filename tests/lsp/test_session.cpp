@@ -250,16 +250,27 @@ TEST_CASE("document symbols: nodes with their types and transitions, primitives"
   CHECK(std::count(names.begin(), names.end(), "Puma560_XR4000") == 1);
 }
 
-TEST_CASE("a change re-checks the document's open dependents", "[session][dependents]") {
-  const fs::path dir = scratch("dependents");
-  const std::string lib_v1 = "PRIMITIVE Wait\n  EVENT Done;\nEND\n";
-  const std::string spec =
+namespace {
+// A spec that imports lib.mmca (its primitive Wait with event Done), both written to `dir`.
+struct Dependents {
+  fs::path dir;
+  std::string lib_v1 = "PRIMITIVE Wait\n  EVENT Done;\nEND\n";
+  std::string spec =
       "IMPORT \"lib.mmca\";\nINTERFACE Here CHANNEL a[1] : m RATE 10 Hz; END\n"
       "INTERFACE = Here; INITNODE = A;\nBEGIN NAME = A; TYPE = Wait; TRANSITION[Done] = End; END\n";
-  write(dir / "lib.mmca", lib_v1);
-  write(dir / "spec.mmca", spec);
-  const std::string lib_uri = mmca::lsp::path_to_uri((dir / "lib.mmca").string());
-  const std::string spec_uri = mmca::lsp::path_to_uri((dir / "spec.mmca").string());
+  std::string lib_uri, spec_uri;
+  explicit Dependents(const std::string& name) : dir(scratch(name)) {
+    write(dir / "lib.mmca", lib_v1);
+    write(dir / "spec.mmca", spec);
+    lib_uri = mmca::lsp::path_to_uri((dir / "lib.mmca").string());
+    spec_uri = mmca::lsp::path_to_uri((dir / "spec.mmca").string());
+  }
+};
+}  // namespace
+
+TEST_CASE("a change re-checks the document's open dependents", "[session][dependents]") {
+  const Dependents f("dependents");
+  const auto& [dir, lib_v1, spec, lib_uri, spec_uri] = f;
   Client c;
   c.open(spec_uri, spec);
   c.open(lib_uri, lib_v1);
@@ -279,15 +290,8 @@ TEST_CASE("a change re-checks the document's open dependents", "[session][depend
 TEST_CASE("dependents are checked against the libraries' unsaved text", "[session][dependents]") {
   // The library on disk never changes: only the editor's text does. The spec follows the
   // unsaved text while the library is open, and the disk again once it is closed.
-  const fs::path dir = scratch("unsaved");
-  const std::string lib_disk = "PRIMITIVE Wait\n  EVENT Done;\nEND\n";
-  const std::string spec =
-      "IMPORT \"lib.mmca\";\nINTERFACE Here CHANNEL a[1] : m RATE 10 Hz; END\n"
-      "INTERFACE = Here; INITNODE = A;\nBEGIN NAME = A; TYPE = Wait; TRANSITION[Done] = End; END\n";
-  write(dir / "lib.mmca", lib_disk);
-  write(dir / "spec.mmca", spec);
-  const std::string lib_uri = mmca::lsp::path_to_uri((dir / "lib.mmca").string());
-  const std::string spec_uri = mmca::lsp::path_to_uri((dir / "spec.mmca").string());
+  const Dependents f("unsaved");
+  const auto& [dir, lib_disk, spec, lib_uri, spec_uri] = f;
   Client c;
   c.open(lib_uri, lib_disk);
   c.open(spec_uri, spec);
