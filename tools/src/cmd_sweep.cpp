@@ -208,6 +208,73 @@ int run_robot(const SweepCliOptions& o, const simulation::mpi::World& world,
     return kExitErrors;
   }
   if (!root) return kExitOk;
+  nlohmann::json ax = nlohmann::json::array();
+  for (const auto& a : axes)
+    ax.push_back(a.categorical()
+                     ? nlohmann::json{{"name", a.name}, {"kind", "levels"}, {"levels", a.levels}}
+                     : nlohmann::json{{"name", a.name}, {"kind", "run"}, {"values", a.values}});
+  nlohmann::json doc = {{"command", "sweep"},     {"kind", "robot"}, {"file", o.front.spec},
+                        {"scenario", o.scenario}, {"axes", ax},      {"runs", runs}};
+  doc["summary"] = robot_summary(axes, runs);
+  const std::string svg =
+      o.plot.empty() ? std::string()
+                     : robot_map_svg(std::filesystem::path(o.front.spec).filename().string() +
+                                         ": peak end-effector deviation, scenario " + o.scenario,
+                                     axes, runs);
+  return finish(o, doc, "deviation.svg", svg, print_robot_text);
+}
+
+int run(const SweepCliOptions& o) {
+  const simulation::mpi::World world = simulation::mpi::world();
+  const bool root = world.rank == 0;
+  if (!spec_readable(o.front, "sweep")) return kExitUsage;
+  auto compiled = compile_spec(o.front);
+  if (!compiled.program) {
+    if (root) print_diagnostics(o.front, "sweep", compiled.diagnostics, compiled.sources);
+    return kExitErrors;
+  }
+  if (std::any_of(o.axes.begin(), o.axes.end(), is_robot_axis))
+    return run_robot(o, world, std::make_shared<const ir::Program>(std::move(*compiled.program)));
+  const ir::Program& p = *compiled.program;
+  std::vector<simulation::Axis> axes;
+  std::vector<std::vector<double>> points;
+  simulation::Sampling sampling = o.method == "lhs"     ? simulation::Sampling::Lhs
+                                  : o.method == "sobol" ? simulation::Sampling::Sobol
+                                                        : simulation::Sampling::Grid;
+  simulation::SweepOptions so;
+  try {
+    for (const auto& a : o.axes) axes.push_back(simulation::parse_axis(p, a));
+    if (o.axes.empty()) axes = simulation::spec_axes(p, o.init_steps);
+    if (axes.empty())
+      throw std::invalid_argument("nothing to sweep: give --axis, or SWEEP lines / INIT ranges");
+    points = simulation::sample(axes, sampling, o.samples, o.seed);
+    so.sim.method = o.integrator == "adams" ? simulation::Method::Adams : simulation::Method::Bdf;
+    so.sim.rtol = o.rtol;
+    so.sim.atol = o.atol;
+    if (o.horizon > 0) so.sim.horizon_s = o.horizon;
+    so.sim.zeno_jumps = o.zeno_jumps;
+    so.sim.zeno_window_s = o.zeno_window;
+    so.metrics = o.metrics;
+    so.jobs = o.jobs;
+  } catch (const std::exception& e) {
+    if (root) std::cerr << "mmca sweep: error: " << e.what() << "\n";
+    return kExitUsage;
+  }
+  Progress progress(!o.quiet && root);
+  so.progress = [&progress, &world, n = points.size()](std::size_t done, std::size_t mine) {
+    // Rank 0 reports its own share, scaled to the whole sweep.
+    progress(done * n / std::max<std::size_t>(1, mine), n);
+    (void)world;
+  };
+  nlohmann::json runs;
+  try {
+    simulation::SweepRunner runner(o.front.spec, o.front.compiler_options(), p, axes, so);
+    runs = simulation::mpi::gather_runs(world, runner.run(points, world.rank, world.size));
+  } catch (const std::exception& e) {
+    std::cerr << "mmca sweep: error: " << e.what() << "\n";
+    return kExitUsage;
+  }
+  if (!root) return kExitOk;
   const nlohmann::json doc = simulation::sweep_document(p, o.front.spec, axes, sampling,
                                                         points.size(), o.seed, so, std::move(runs));
   const std::string svg =
