@@ -46,7 +46,8 @@ class SimulateTest(unittest.TestCase):
             mmca.simulate(THERMOSTAT, horizon=float("nan"))
         with self.assertRaises(ValueError):
             mmca.simulate(THERMOSTAT, params={"Heat.K": 99.0})  # outside K's declared range
-        text = open(THERMOSTAT, encoding="utf-8").read()
+        with open(THERMOSTAT, encoding="utf-8") as f:
+            text = f.read()
         with self.assertRaises(ValueError):  # params need the spec file
             mmca.simulate(mmca.compile(text), params={"Heat.K": 0.4})
 
@@ -75,14 +76,16 @@ class ReachTest(unittest.TestCase):
             self.assertAlmostEqual(seg["hi"][mine, 0].max(), bounds["T"][1], places=12)
 
     def test_simulated_trace_lies_in_the_flowpipe(self):
+        # Every simulated state lies in a segment of its node. The state only, not (t, state):
+        # a loop whose entry set is contained in an earlier one is closed by that containment
+        # (docs/analysis.md), so later turns have no segments of their own.
         sim = mmca.simulate(THERMOSTAT, horizon=10, trace_dt=0.05)["trace"]
         seg = self.r["segments"]
         names = seg["node_names"]
+        self.assertEqual(set(sim["node"]), {"Heat", "Cool"})
         for row in sim:
-            k = names.index(row["node"])
-            mine = seg["node"] == k
-            inside = ((seg["lo"][mine, 0] <= row["T"] + 1e-9) & (row["T"] - 1e-9 <= seg["hi"][mine, 0])
-                      & (seg["lo"][mine, 1] <= row["t"] + 1e-9) & (row["t"] - 1e-9 <= seg["hi"][mine, 1]))
+            mine = seg["node"] == names.index(row["node"])
+            inside = (seg["lo"][mine, 0] <= row["T"] + 1e-9) & (row["T"] - 1e-9 <= seg["hi"][mine, 0])
             self.assertTrue(inside.any(), f"T={row['T']} at t={row['t']} in {row['node']}")
 
     def test_bad_arguments(self):
@@ -109,7 +112,8 @@ class SweepTest(unittest.TestCase):
             mmca.sweep(THERMOSTAT, sampling="random")
         with self.assertRaises(ValueError):
             mmca.sweep(THERMOSTAT, axes=["Nope.K=0:1:2"])
-        text = open(THERMOSTAT, encoding="utf-8").read()
+        with open(THERMOSTAT, encoding="utf-8") as f:
+            text = f.read()
         with self.assertRaises(ValueError):
             mmca.sweep(mmca.compile(text), axes=["Heat.K=0.1:0.4:4"])
 
