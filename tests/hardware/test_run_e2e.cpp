@@ -202,17 +202,21 @@ TEST_CASE("e2e: killing the client makes hw-server hold within its watchdog wind
 
 TEST_CASE("e2e: the certificate's reach bounds are monitored and narrowed ones stop the run",
           "[e2e][monitor]") {
+  // One servo node of the robot library (ez' = -Gain ez, Gain 2, no invariant): the model run.
   const auto dir = test::scratch("e2e_bounds");
-  const std::string cert = (dir / "door.cert.json").string();
-  REQUIRE(
-      run_mmca("verify examples/door_opening/door_verified.mmca --certificate " + cert, dir).code ==
-      0);
+  const std::string spec = (dir / "servo.mmca").string();
+  std::ofstream(spec) << "INTERFACE = Puma560_XR4000;\nINITNODE = Approach;\n"
+                         "BEGIN NAME = Approach; TYPE = Visual_Servo; Object = Door_Handle;\n"
+                         "  TRANSITION[End_Position] = End; END\n"
+                         "VERIFY INIT ex IN [-0.3, 0.3]; INIT ey IN [-0.3, 0.3];\n"
+                         "  INIT ez IN [0.2, 0.5]; HORIZON = 10 s;\n"
+                         "  SAFE \"bounded\": ez <= 0.6; REACH End WITHIN 10 s; END\n";
+  const std::string cert = (dir / "servo.cert.json").string();
+  REQUIRE(run_mmca("verify " + spec + " --certificate " + cert, dir).code == 0);
   nlohmann::json c = nlohmann::json::parse(test::slurp(cert));
   REQUIRE(c.contains("reach_bounds"));
   CHECK(c["reach_bounds"]["rate_hz"] == 100.0);
-  const std::string base =
-      "run examples/door_opening/door_verified.mmca --world none --invariant-monitors "
-      "--format json --certificate ";
+  const std::string base = "run " + spec + " --invariant-monitors --format json --certificate ";
 
   // The model run (RK4 in the engine) stays inside the zonotope analysis' bounds to the End.
   Result r = run_mmca(base + cert, dir);
@@ -220,11 +224,11 @@ TEST_CASE("e2e: the certificate's reach bounds are monitored and narrowed ones s
   REQUIRE(r.code == 0);
   nlohmann::json j = nlohmann::json::parse(r.out);
   CHECK(j["verification"]["bounds_monitored"] == true);
-  CHECK(j["verification"]["bounds_horizon_s"] == 30.0);
+  CHECK(j["verification"]["bounds_horizon_s"] == 10.0);
   CHECK(j["final_node"] == "End");
 
-  // Approach's ez narrowed to [0.3, 0.5]: ez(t) = 0.35 e^{-2t} (the INIT midpoint, Gain 2)
-  // leaves it at ln(0.35 / 0.3) / 2 = 0.0771 s: exit 3 naming node, variable and bound.
+  // Approach's ez narrowed to [0.3, 0.5]: ez(t) = 0.35 e^{-2t} (the INIT midpoint) leaves it
+  // at ln(0.35 / 0.3) / 2 = 0.0771 s: exit 3 naming node, variable and bound.
   for (auto& n : c["reach_bounds"]["nodes"])
     if (n["node"] == "Approach") n["bounds"]["ez"] = {0.3, 0.5};
   const std::string narrow = (dir / "narrow.cert.json").string();

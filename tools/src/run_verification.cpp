@@ -92,7 +92,8 @@ bool check_verification(const VerificationRequest& request, const ir::Program& p
       std::cerr << "mmca run: error: " << request.certificate << ": " << e.what() << "\n";
       return false;
     }
-    so.interface_options["ir_sha256"] = v.ir_sha256;
+    // the network backend presents the hash in its handshake; the in-process sim has no use
+    if (request.backend != "sim") so.interface_options["ir_sha256"] = v.ir_sha256;
     return true;
   }
   if (!v.required) return true;
