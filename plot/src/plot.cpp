@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <iomanip>
 #include <limits>
 #include <set>
 #include <sstream>
@@ -273,7 +274,10 @@ void draw_polygons(std::ostream& o, const Chart& c, const Frame& f) {
     const std::string tip = p.tooltip.empty() ? p.name : p.tooltip;
     o << "<polygon class=\"polygon\" data-name=\"" << ir::xml_escape(p.name) << "\" fill=\"" << fill
       << "\" fill-opacity=\"" << num(p.opacity, 3) << "\" stroke=\""
-      << (p.stroke.empty() ? fill : p.stroke) << "\" points=\"";
+      << (p.stroke.empty() ? fill : p.stroke) << "\"";
+    for (const auto& [key, value] : p.data)
+      o << " data-" << ir::xml_escape(key) << "=\"" << ir::xml_escape(value) << "\"";
+    o << " points=\"";
     double cx = 0, cy = 0;
     for (const auto& q : p.points) {
       o << num(f.sx(q.x)) << "," << num(f.sy(q.y)) << " ";
@@ -436,6 +440,34 @@ Polygon polygon(std::string name, std::vector<Point> points, std::string fill) {
   p.points = std::move(points);
   p.fill = std::move(fill);
   return p;
+}
+
+Chart gantt(const std::string& title, const std::vector<Span>& spans,
+            const std::vector<std::string>& rows) {
+  Chart c;
+  c.title = title;
+  c.x = axis("time", "s");
+  c.height = 60.0 + 34.0 * static_cast<double>(rows.size());
+  for (std::size_t r = 0; r < rows.size(); ++r)
+    c.y.ticks.push_back({static_cast<double>(rows.size() - 1 - r), rows[r]});
+  c.legend = false;
+  for (const Span& s : spans) {
+    const auto it = std::find(rows.begin(), rows.end(), s.row);
+    if (it == rows.end()) continue;
+    const auto r = static_cast<std::size_t>(it - rows.begin());
+    const double y = static_cast<double>(rows.size() - 1 - r);
+    const double t1 = std::max(s.t1, s.t0 + 1e-6);  // a zero-length stay stays visible
+    Polygon p = polygon(s.row, {{s.t0, y - 0.35}, {t1, y - 0.35}, {t1, y + 0.35}, {s.t0, y + 0.35}},
+                        palette(r));
+    p.opacity = 0.7;
+    std::ostringstream t0, t1s;
+    t0 << std::setprecision(9) << s.t0;
+    t1s << std::setprecision(9) << s.t1;
+    p.tooltip = s.row + ": " + t0.str() + " s to " + t1s.str() + " s";
+    p.data = {{"t0", t0.str()}, {"t1", t1s.str()}};
+    c.polygons.push_back(std::move(p));
+  }
+  return c;
 }
 
 std::string to_svg(const Chart& chart) {

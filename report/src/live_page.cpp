@@ -21,11 +21,12 @@ fill:#ffe082;stroke:#e65100;stroke-width:3}
 )css";
 
 // Keeps 10 s of samples per plotted value, groups channels by name ("arm[0]".."arm[5]" ->
-// "arm"), redraws at most once per animation frame.
+// "arm"; every "model.NAME" into "model variables"), redraws at most once per animation frame.
 const char* kScript = R"js(
 var groups={}, order=[], hist=[], last=null, dirty=false, frames=0;
 var colors=['#1f77b4','#ff7f0e','#2ca02c','#d62728','#9467bd','#8c564b','#e377c2','#7f7f7f'];
-function group(name){var i=name.indexOf('['); if(i>0) return name.substring(0,i);
+function group(name){if(name.indexOf('model.')==0) return 'model variables';
+  var i=name.indexOf('['); if(i>0) return name.substring(0,i);
   i=name.indexOf('_'); return i>0?name.substring(0,i):name;}
 function ensure(name){var g=group(name); if(!groups[g]){var c=document.createElement('canvas');
   c.width=420;c.height=150;c.id='plot-'+g;c.className='live-plot';

@@ -177,18 +177,19 @@ std::string Monitor::Impl::snapshot() const {
   auto pct = [](const runtime::Percentiles& p) {
     return nlohmann::json{{"p50", p.p50}, {"p99", p.p99}, {"max", p.max}};
   };
-  nlohmann::json j = {{"t", st.t_s},
-                      {"node", st.cycles == 0 ? std::string() : st.node_name},  // "" before the first cycle
-                      {"time_in_node", st.time_in_node_s},
-                      {"ended", st.ended},
-                      {"cycles", st.cycles},
-                      {"last_event", st.last_event_name},
-                      {"last_event_t", st.last_event_t_s},
-                      {"stats",
-                       {{"jitter_us", pct(cs.jitter_us)},
-                        {"exec_us", pct(cs.exec_us)},
-                        {"overruns", cs.overruns},
-                        {"period_us", cs.period_us}}}};
+  nlohmann::json j = {
+      {"t", st.t_s},
+      {"node", st.cycles == 0 ? std::string() : st.node_name},  // "" before the first cycle
+      {"time_in_node", st.time_in_node_s},
+      {"ended", st.ended},
+      {"cycles", st.cycles},
+      {"last_event", st.last_event_name},
+      {"last_event_t", st.last_event_t_s},
+      {"stats",
+       {{"jitter_us", pct(cs.jitter_us)},
+        {"exec_us", pct(cs.exec_us)},
+        {"overruns", cs.overruns},
+        {"period_us", cs.period_us}}}};
   {
     std::lock_guard<std::mutex> lock(data_mutex);
     nlohmann::json values = nlohmann::json::object();
@@ -258,12 +259,20 @@ bool parse_listen_address(const std::string& text, MonitorOptions& options) {
 Monitor::Monitor(const runtime::Engine& engine, MonitorOptions options)
     : impl_(std::make_unique<Impl>(engine, std::move(options))) {
   impl_->page = live_page(impl_->options.title, impl_->options.graph_svg);
-  // The plotted values: the sensor channels and probe columns (not the desired commands).
+  // The plotted values: the sensor channels, the probe columns (not the desired commands) and
+  // the automaton's model variables ("model.NAME", after the interface's columns).
   const auto cols = engine.trace_columns();
-  for (std::size_t k = 0; k < cols.size(); ++k) {
-    if (cols[k].rfind("desired.", 0) == 0) continue;
-    impl_->columns.push_back(cols[k]);
-    impl_->column_index.push_back(static_cast<int>(k));
+  auto show = [this](const std::string& name, std::size_t index) {
+    impl_->columns.push_back(name);
+    impl_->column_index.push_back(static_cast<int>(index));
+  };
+  for (std::size_t k = 0; k < cols.size(); ++k)
+    if (cols[k].rfind("desired.", 0) != 0) show(cols[k], k);
+  if (impl_->options.automaton < engine.automaton_count()) {
+    const auto program = engine.program(impl_->options.automaton);
+    const auto model = engine.model_columns(impl_->options.automaton);
+    for (std::size_t v = 0; v < model.size(); ++v)  // t_node is the snapshot's time in node
+      if (!program->variables[v].builtin) show(model[v], cols.size() + v);
   }
 }
 

@@ -104,7 +104,7 @@ std::string reach_boxes(const nlohmann::json& nodes, const std::string& vx, cons
 // Projections the reach JSON may carry: [{"x", "y", "polygons": [{"node", "points": [[x,y]..]}]}].
 std::string reach_projection(const nlohmann::json& pr) {
   plot::Chart c;
-  c.title = "Flowpipe projection: " + str(pr, "x", "x") + " vs " + str(pr, "y", "y");
+  c.title = "Flowpipe projection: " + str(pr, "y", "y") + " over " + str(pr, "x", "x");
   c.x = plot::axis(str(pr, "x", "x"), str(pr, "x_unit", ""));
   c.y = plot::axis(str(pr, "y", "y"), str(pr, "y_unit", ""));
   std::map<std::string, std::string> colors;
@@ -117,7 +117,12 @@ std::string reach_projection(const nlohmann::json& pr) {
     if (!colors.count(node)) colors[node] = plot::palette(colors.size());
     c.polygons.push_back(plot::polygon(node, std::move(pts), colors[node]));
   }
-  return figure(plot::to_svg(c));
+  return figure(plot::to_svg(c)) +
+         "<p class=\"caption\">Each polygon is the convex hull of the projections of a run of "
+         "consecutive flowpipe segments of one node: together they contain every state the "
+         "automaton can reach (an over-approximation; a point inside is not necessarily "
+         "reachable). Where the analysis stopped at a set it had already explored (a fixpoint), "
+         "a time axis shows only the explored stretch of time.</p>\n";
 }
 
 }  // namespace
@@ -143,8 +148,10 @@ std::string section_reach(const PageInput& in) {
     for (const auto& [v, range] : object_of(n, "bounds").items())
       if (v != "t" && std::find(vars.begin(), vars.end(), v) == vars.end()) vars.push_back(v);
   }
-  for (std::size_t k = 0; k + 1 < vars.size() && k < 6; k += 2)
-    o << reach_boxes(nodes, vars[k], vars[k + 1]);
+  if (array_of(r, "projections").empty()) {  // a reach document without segments: boxes
+    for (std::size_t k = 0; k + 1 < vars.size() && k < 6; k += 2)
+      o << reach_boxes(nodes, vars[k], vars[k + 1]);
+  }
   if (!nodes.empty()) {
     o << "<table><tr><th>node</th><th>segments</th><th>bounds</th></tr>";
     for (const auto& [name, n] : nodes.items()) {
@@ -157,11 +164,65 @@ std::string section_reach(const PageInput& in) {
   return o.str();
 }
 
+namespace {
+
+// The run classes of a simulation sweep (docs/simulation.md) in the order and colours of
+// `mmca sweep --plot`'s stability map.
+const std::vector<std::string> kClasses = {
+    "converged", "settled", "oscillating",         "drifting",
+    "diverged",  "zeno",    "invariant_violation", "error"};
+const std::vector<std::string> kClassColors = {"#2ca02c", "#98df8a", "#ff7f0e", "#ffbb78",
+                                               "#d62728", "#9467bd", "#8c564b", "#7f7f7f"};
+
+// One plotted sweep axis: numbers as they are, levels (strings) as their index with named ticks.
+struct SweepAxis {
+  std::string name;
+  std::vector<double> at;     // per run
+  std::vector<double> cells;  // distinct values, ascending
+  std::vector<std::string> levels;
+};
+
+SweepAxis sweep_axis(const nlohmann::json& runs, const std::string& name) {
+  SweepAxis a;
+  a.name = name;
+  for (const auto& r : runs) {
+    const auto& v = object_of(r, "point").value(name, nlohmann::json());
+    double x = NAN;
+    if (v.is_number()) {
+      x = v.get<double>();
+    } else if (v.is_string()) {
+      auto it = std::find(a.levels.begin(), a.levels.end(), v.get<std::string>());
+      if (it == a.levels.end()) it = a.levels.insert(a.levels.end(), v.get<std::string>());
+      x = static_cast<double>(it - a.levels.begin());
+    }
+    a.at.push_back(x);
+    if (std::isfinite(x) && std::find(a.cells.begin(), a.cells.end(), x) == a.cells.end())
+      a.cells.push_back(x);
+  }
+  std::sort(a.cells.begin(), a.cells.end());
+  return a;
+}
+
+plot::Axis chart_axis(const SweepAxis& a) {
+  plot::Axis ax = plot::axis(a.name);
+  for (std::size_t k = 0; k < a.levels.size(); ++k)
+    ax.ticks.push_back({static_cast<double>(k), a.levels[k]});
+  return ax;
+}
+
+}  // namespace
+
+// The map of a `mmca sweep --format json` document (schema: docs/simulation.md): every run at
+// its point in the first two axes (one axis: a single row), coloured by its class (a
+// simulation sweep) or by its peak end-effector deviation (a robot sweep, "kind": "robot").
+// A full grid is drawn as cells, any other sampling as dots.
 std::string section_sweep(const PageInput& in) {
   std::ostringstream o;
   o << "<section id=\"sweep\"><h2>Stability map</h2>\n";
   const auto* doc = in.sweep ? &*in.sweep : nullptr;
-  if (!doc || !doc->contains("map")) {
+  const auto& runs = doc ? array_of(*doc, "runs") : array_of(nlohmann::json(), "runs");
+  const auto& axes = doc ? array_of(*doc, "axes") : runs;
+  if (!doc || runs.empty() || axes.empty()) {
     o << missing("the sweep's stability map.",
                  "Run " + code("mmca sweep " + in.spec + " --format json > sweep.json") +
                      " and pass " + code("--from sweep.json") + ", or " +
@@ -169,28 +230,78 @@ std::string section_sweep(const PageInput& in) {
     o << "</section>\n";
     return o.str();
   }
-  // "map": {"x": {"name", "unit", "values"}, "y": {...} (optional), "values": [ny*nx],
-  //         "label", "categories": [...] (optional), "colors": [...] (optional)}
-  const auto& m = (*doc)["map"];
-  plot::HeatMap h;
-  auto axis_of = [&](const char* k, plot::Axis& a, std::vector<double>& centres) {
-    const auto& ax = m.value(k, nlohmann::json::object());
-    a = plot::axis(str(ax, "name", ""), str(ax, "unit", ""));
-    for (const auto& v : array_of(ax, "values"))
-      if (v.is_number()) centres.push_back(v.get<double>());
-  };
+  const bool robot = str(*doc, "kind", "") == "robot";
+  const SweepAxis ax = sweep_axis(runs, str(axes[0], "name", ""));
+  const SweepAxis ay =
+      axes.size() > 1 ? sweep_axis(runs, str(axes[1], "name", "")) : SweepAxis{"", {}, {0.0}, {}};
+  std::vector<double> value;  // per run: class index or peak deviation (mm)
+  for (const auto& r : runs) {
+    if (robot) {
+      value.push_back(r.value("peak_deviation_mm", NAN));
+    } else {
+      const auto it = std::find(kClasses.begin(), kClasses.end(), str(r, "class", ""));
+      value.push_back(it == kClasses.end() ? NAN : static_cast<double>(it - kClasses.begin()));
+    }
+  }
   plot::Chart c;
-  c.title = "Stability map";
-  axis_of("x", c.x, h.x);
-  axis_of("y", c.y, h.y);
-  if (h.y.empty()) h.y = {0.0};
-  for (const auto& v : array_of(m, "values"))
-    h.values.push_back(v.is_number() ? v.get<double>() : NAN);
-  h.label = str(m, "label", "");
-  for (const auto& s : array_of(m, "categories")) h.categories.push_back(s);
-  for (const auto& s : array_of(m, "colors")) h.colors.push_back(s);
-  c.heatmap = h;
-  o << figure(plot::to_svg(c)) << "</section>\n";
+  c.title = (robot ? "Peak end-effector deviation, " : "Run class, ") +
+            std::to_string(runs.size()) + " runs (" + str(*doc, "sampling", "grid") + ")";
+  c.x = chart_axis(ax);
+  c.y = axes.size() > 1 ? chart_axis(ay) : plot::axis("");
+  const std::size_t nx = ax.cells.size(), ny = ay.cells.size();
+  // A grid over the first two axes: every cell has the same number of runs (the other axes'
+  // product). A cell shows the class its runs share, else "mixed" (a robot sweep: the worst
+  // peak over the cell's runs).
+  std::vector<std::vector<double>> cell(nx * ny);
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const auto i = std::find(ax.cells.begin(), ax.cells.end(), ax.at[k]) - ax.cells.begin();
+    const double yk = axes.size() > 1 ? ay.at[k] : 0.0;
+    const auto j = std::find(ay.cells.begin(), ay.cells.end(), yk) - ay.cells.begin();
+    if (i < static_cast<long>(nx) && j < static_cast<long>(ny))
+      cell[static_cast<std::size_t>(j) * nx + static_cast<std::size_t>(i)].push_back(value[k]);
+  }
+  const bool grid = nx * ny > 0 && runs.size() % (nx * ny) == 0 &&
+                    std::all_of(cell.begin(), cell.end(),
+                                [&](const auto& v) { return v.size() == runs.size() / (nx * ny); });
+  if (grid) {
+    plot::HeatMap h;
+    h.x = ax.cells;
+    h.y = ay.cells;
+    for (const auto& v : cell) {
+      const bool same = std::all_of(v.begin(), v.end(), [&](double w) { return w == v[0]; });
+      h.values.push_back(robot  ? *std::max_element(v.begin(), v.end())
+                         : same ? v[0]
+                                : static_cast<double>(kClasses.size()));
+    }
+    h.label = robot ? "peak deviation (mm)" : "";
+    if (!robot) {
+      h.categories = kClasses, h.colors = kClassColors;
+      h.categories.push_back("mixed");
+      h.colors.push_back("#c7c7c7");
+    }
+    c.heatmap = h;
+  } else {  // scattered samples: one dot series per class (or per run for robot sweeps)
+    for (std::size_t cls = 0; cls < (robot ? 1 : kClasses.size()); ++cls) {
+      std::vector<double> x, y;
+      for (std::size_t k = 0; k < runs.size(); ++k) {
+        if (!robot && value[k] != static_cast<double>(cls)) continue;
+        x.push_back(ax.at[k]);
+        y.push_back(axes.size() > 1 ? ay.at[k] : 0.0);
+      }
+      if (!x.empty())
+        c.series.push_back(plot::scatter(robot ? "runs" : kClasses[cls], std::move(x), std::move(y),
+                                         robot ? "" : kClassColors[cls]));
+    }
+  }
+  o << figure(plot::to_svg(c));
+  if (axes.size() > 2)
+    o << "<p class=\"caption\">The sweep has " << axes.size()
+      << " axes; the map shows the first two. "
+      << (robot ? "A cell shows the worst peak over the other axes."
+                : "A cell shows the class all its runs share over the other axes, else "
+                  "\"mixed\".")
+      << "</p>\n";
+  o << "</section>\n";
   return o.str();
 }
 

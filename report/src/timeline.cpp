@@ -73,10 +73,7 @@ Trace parse_trace_csv(const std::string& text) {
 
 namespace {
 
-struct Interval {
-  std::string node;
-  double t0, t1;
-};
+using Interval = plot::Span;  // row = the node
 
 // Node intervals from a run's transitions or a simulation's events (each names its `from`).
 std::vector<Interval> intervals(const nlohmann::json& list, const char* time_key, double t_end) {
@@ -98,7 +95,7 @@ std::vector<Interval> intervals_of_trace(const Trace& tr) {
   const int ct = tr.column("t");
   for (std::size_t i = 0; i < tr.values.size(); ++i) {
     const double t = tr.values[i][static_cast<std::size_t>(ct)];
-    if (out.empty() || out.back().node != tr.node[i])
+    if (out.empty() || out.back().row != tr.node[i])
       out.push_back({tr.node[i], t, t});
     else
       out.back().t1 = t;
@@ -108,31 +105,9 @@ std::vector<Interval> intervals_of_trace(const Trace& tr) {
 }
 
 std::string gantt(const std::vector<Interval>& iv, const std::vector<std::string>& nodes) {
-  plot::Chart c;
-  c.title = "Active node";
-  c.x = plot::axis("time", "s");
-  c.height = 60.0 + 34.0 * static_cast<double>(nodes.size() + 1);
   std::vector<std::string> rows = nodes;
   rows.push_back("End");
-  for (std::size_t r = 0; r < rows.size(); ++r)
-    c.y.ticks.push_back({static_cast<double>(rows.size() - 1 - r), rows[r]});
-  c.legend = false;
-  for (const auto& i : iv) {
-    auto it = std::find(rows.begin(), rows.end(), i.node);
-    if (it == rows.end()) continue;
-    const auto r = static_cast<std::size_t>(it - rows.begin());
-    const double y = static_cast<double>(rows.size() - 1 - r);
-    const double t1 = std::max(i.t1, i.t0 + 1e-6);
-    auto p =
-        plot::polygon(i.node, {{i.t0, y - 0.35}, {t1, y - 0.35}, {t1, y + 0.35}, {i.t0, y + 0.35}},
-                      plot::palette(r));
-    p.opacity = 0.7;
-    std::ostringstream tip;
-    tip << i.node << ": " << i.t0 << " s to " << i.t1 << " s";
-    p.tooltip = tip.str();
-    c.polygons.push_back(std::move(p));
-  }
-  return figure(plot::to_svg(c));
+  return figure(plot::to_svg(plot::gantt("Active node", iv, rows)));
 }
 
 // One chart of trace columns against t (every `stride`-th row: at most ~2000 points).
@@ -159,11 +134,15 @@ std::string trace_chart(const Trace& tr, const std::string& title, const std::st
 }
 
 std::string trace_plots(const Trace& tr) {
-  if (tr.column("q1") >= 0) {  // an `mmca run --trace` file
+  if (tr.column("q1") >= 0) {  // an `mmca run --trace` file: robot columns, model.* variables
+    std::vector<std::string> model;
+    for (const auto& c : tr.columns)
+      if (c.rfind("model.", 0) == 0) model.push_back(c);
     return trace_chart(tr, "Joint angles", "rad", {"q1", "q2", "q3", "q4", "q5", "q6"}) +
            trace_chart(tr, "Base pose", "m, rad", {"base_x", "base_y", "base_th"}) +
            trace_chart(tr, "End-effector deviation from its start", "mm",
-                       {"dev_x_mm", "dev_y_mm", "dev_z_mm"});
+                       {"dev_x_mm", "dev_y_mm", "dev_z_mm"}) +
+           trace_chart(tr, "Model variables (at the end of each cycle's step)", "SI", model);
   }
   std::vector<std::string> vars;  // an `mmca simulate --trace` file: the model variables
   for (const auto& c : tr.columns)

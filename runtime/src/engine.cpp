@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
+#include <utility>
 
 namespace mmca::runtime {
 
@@ -99,7 +100,7 @@ struct Engine::Slot {
   int last_event_node = -1;
   std::int64_t last_event_ns = 0;
   ProgramSwap deferred;
-  Monitor monitor;                          // EngineOptions::monitors
+  Monitor monitor;                         // EngineOptions::monitors
   const ir::Program* monitored = nullptr;  // the program the monitor was compiled for
 
   // statistics (written by the control thread, read anywhere)
@@ -210,6 +211,15 @@ void Engine::set_trace_sink(TraceSink sink) {
 
 std::vector<std::string> Engine::trace_columns() const {
   return columns_;
+}
+
+std::vector<std::string> Engine::model_columns(int a, int generation) const {
+  std::vector<std::string> out;
+  const auto p = program(a, generation);
+  const std::size_t room = static_cast<std::size_t>(kTraceValues) - columns_.size();
+  for (std::size_t v = 0; p && v < p->variables.size() && v < room; ++v)
+    out.push_back("model." + p->variables[v].name);
+  return out;
 }
 
 // ---- the loop ----------------------------------------------------------------------------
@@ -623,9 +633,15 @@ std::int64_t Engine::trace_cycle(std::size_t a, std::int64_t now_ns, std::int64_
       iface_.probe(std::span<double>(
           r.values.data() + k,
           std::min<std::size_t>(probes, static_cast<std::size_t>(kTraceValues - k))));
-      k += static_cast<int>(probes);
+      k = std::min(k + static_cast<int>(probes), kTraceValues);
     }
-    r.value_count = static_cast<std::uint16_t>(std::min(k, kTraceValues));
+    // The model variables as the cycle left them (model primitives integrate them, C++
+    // primitives expose theirs there): a copy from the automaton's fixed vector.
+    const std::span<const double> x = std::as_const(*s.current).model_state();
+    const int m = std::min(static_cast<int>(x.size()), kTraceValues - k);
+    std::copy_n(x.data(), m, r.values.data() + k);
+    r.model_count = static_cast<std::uint16_t>(m);
+    r.value_count = static_cast<std::uint16_t>(k + m);
     cycle_end_wall = monotonic_ns();
     r.exec_ns = static_cast<std::int32_t>(std::min<std::int64_t>(cycle_end_wall - wall, INT32_MAX));
   });

@@ -18,7 +18,9 @@ Session::Session(std::shared_ptr<const ir::Program> program, SessionOptions opti
   if (const auto unknown = unknown_event_names(*engine_->program(0), options_.injections);
       !unknown.empty())
     throw std::invalid_argument("no node declares the injected event '" + unknown.front() + "'");
-  trace_ = TraceTable(engine_->trace_columns());
+  std::vector<std::string> columns = engine_->trace_columns();
+  for (auto& c : engine_->model_columns(0)) columns.push_back(std::move(c));
+  trace_ = TraceTable(std::move(columns));
   engine_->set_trace_sink([this](const TraceRecord& r) { record(r); });
   std::stable_sort(options_.injections.begin(), options_.injections.end(),
                    [](const EventInjection& a, const EventInjection& b) { return a.t_s < b.t_s; });

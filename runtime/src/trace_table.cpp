@@ -12,7 +12,8 @@ int TraceTable::column(const std::string& name) const {
 }
 
 double TraceTable::value(std::size_t i, int c, int k) const {
-  if (c < 0 || c + k >= static_cast<int>(columns_.size()))
+  if (c < 0 || c + k >= static_cast<int>(columns_.size()) ||
+      c + k >= static_cast<int>(records_[i].value_count))
     return std::numeric_limits<double>::quiet_NaN();
   return records_[i].values[static_cast<std::size_t>(c + k)];
 }
@@ -46,6 +47,20 @@ void add_channel_columns(std::vector<CsvColumn>& out, const TraceTable& table,
     out.push_back({headers[k], [&table, c, k](std::size_t i) {
                      return table.value(i, c, static_cast<int>(k));
                    }});
+  }
+}
+
+}  // namespace mmca::runtime
+
+namespace mmca::runtime {
+
+void add_model_columns(std::vector<CsvColumn>& out, const TraceTable& table,
+                       const ir::Program& program) {
+  for (const auto& v : program.variables) {
+    if (v.builtin) continue;  // t_node: the runtime's Context::t_node, not a traced state
+    const int c = table.column("model." + v.name);
+    if (c < 0) continue;
+    out.push_back({"model." + v.name, [&table, c](std::size_t i) { return table.value(i, c); }});
   }
 }
 

@@ -15,6 +15,8 @@
 #include <algorithm>
 #include <chrono>
 #include <fstream>
+#include <set>
+#include <string>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -73,6 +75,7 @@ struct Frames {
   std::vector<std::string> nodes;  // distinct consecutive active nodes
   std::size_t count = 0;
   double first_s = 0, last_s = 0;  // wall time of the first and last frame
+  std::set<std::string> values;    // the value names the frames carried
 };
 
 void read_frames(unsigned short port, Frames& out) {
@@ -95,6 +98,8 @@ void read_frames(unsigned short port, Frames& out) {
     out.last_s = now;
     const std::string node = j.value("node", "");
     if (!node.empty() && (out.nodes.empty() || out.nodes.back() != node)) out.nodes.push_back(node);
+    if (j.is_object() && j.contains("values") && j["values"].is_object())
+      for (const auto& [name, v] : j["values"].items()) out.values.insert(name);
   }
 }
 
@@ -146,6 +151,10 @@ TEST_CASE("mmca run --monitor: viewers see the active node change at >= 10 Hz - 
   CHECK(summary["mode"] == "realtime");
   for (const Frames* f : {&a, &b}) {
     CHECK(f->nodes == std::vector<std::string>{"Approach", "Grasp", "Pull", "End"});
+    // the spec's model variable (Count_Retries' VAR retries) beside the channels
+    CHECK(f->values.count("model.retries") == 1);
+    CHECK(f->values.count("arm[0]") == 1);
+    CHECK(f->values.count("model.t_node") == 0);  // the built-in clock is the time in node
     const double rate = static_cast<double>(f->count - 1) / (f->last_s - f->first_s);
     INFO("frames " << f->count << " over " << f->last_s - f->first_s << " s");
     CHECK(rate >= 10.0);

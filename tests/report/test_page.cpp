@@ -157,14 +157,41 @@ TEST_CASE("the trace reader: columns - nodes - numbers - malformed rows by line"
 
 TEST_CASE("a sweep map is drawn cell by cell with its categories", "[report]") {
   PageInput in = door_input();
-  in.sweep = json::parse(R"J({"command": "sweep", "map": {
-      "x": {"name": "Pull.Speed", "unit": "rad/s", "values": [0.2, 0.6, 1.0]},
-      "values": [0, 0, 1], "categories": ["stable", "unstable"], "label": "outcome"}})J");
-  const std::string html = mmca::report::render_page(in);
-  const auto figs = plots(html);
+  // The schema of `mmca sweep --format json` (docs/simulation.md), cut to what the map reads.
+  in.sweep = json::parse(R"J({"command": "sweep", "sampling": "grid",
+      "axes": [{"name": "Pull.Speed", "kind": "parameter", "lo": 0.2, "hi": 1.0, "steps": 3}],
+      "runs": [{"index": 0, "point": {"Pull.Speed": 0.2}, "class": "converged"},
+               {"index": 1, "point": {"Pull.Speed": 0.6}, "class": "converged"},
+               {"index": 2, "point": {"Pull.Speed": 1.0}, "class": "diverged"}]})J");
+  std::string html = mmca::report::render_page(in);
+  auto figs = plots(html);
   REQUIRE(figs.size() == 1);
   const auto cells = figs[0]->by_class("heat-cell");
   REQUIRE(cells.size() == 3);
-  CHECK(cells[2]->by_name("title").at(0)->text == "1, 0: unstable");
-  CHECK(figs[0]->by_class("x-title").at(0)->all_text() == "Pull.Speed (rad/s)");
+  CHECK(cells[2]->by_name("title").at(0)->text == "1, 0: diverged");
+  CHECK(cells[0]->by_name("title").at(0)->text == "0.2, 0: converged");
+  CHECK(figs[0]->by_class("x-title").at(0)->all_text() == "Pull.Speed");
+  // Not a grid (a repeated point, as sampled sweeps may give): dots, one series per class.
+  in.sweep->at("runs")[1]["point"]["Pull.Speed"] = 0.2;
+  html = mmca::report::render_page(in);
+  figs = plots(html);
+  REQUIRE(figs.size() == 1);
+  CHECK(figs[0]->by_class("heat-cell").empty());
+  CHECK(figs[0]->by_class("series").size() == 2);
+  // A robot sweep: levels as named ticks, the worst peak per cell.
+  in.sweep = json::parse(R"J({"command": "sweep", "kind": "robot",
+      "axes": [{"name": "run.estimator", "kind": "levels", "levels": ["none", "kalman"]},
+               {"name": "run.speed", "kind": "run", "values": [0.1, 0.2]}],
+      "runs": [{"point": {"run.estimator": "none", "run.speed": 0.1}, "peak_deviation_mm": 4},
+               {"point": {"run.estimator": "none", "run.speed": 0.2}, "peak_deviation_mm": 9},
+               {"point": {"run.estimator": "kalman", "run.speed": 0.1}, "peak_deviation_mm": 1},
+               {"point": {"run.estimator": "kalman", "run.speed": 0.2}, "peak_deviation_mm": 2}]})J");
+  html = mmca::report::render_page(in);
+  figs = plots(html);
+  REQUIRE(figs.size() == 1);
+  const auto robot = figs[0]->by_class("heat-cell");
+  REQUIRE(robot.size() == 4);
+  CHECK(robot[1]->attr("data-value") == "1");  // (kalman, 0.1): row 0, column 1
+  CHECK(robot[3]->attr("data-value") == "2");
+  CHECK(figs[0]->by_class("x-tick").at(1)->all_text() == "kalman");
 }

@@ -116,7 +116,7 @@ int run(ReachArgs& args) {
   };
   analysis::reach::ReachResult r;
   try {
-    r = analysis::reach::analyze(program, s, !args.plot.empty());
+    r = analysis::reach::analyze(program, s, !args.plot.empty() || args.format == "json");
   } catch (const std::exception& e) {
     std::cerr << "\nmmca reach: error: " << opts.spec << ": " << e.what() << "\n";
     return kExitErrors;

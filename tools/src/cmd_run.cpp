@@ -3,8 +3,9 @@
 //
 // Prints every transition with its time, the cycle statistics and, when the interface reports
 // the end-effector (the sim's probe columns), its peak and RMS deviation from where it was at the
-// first cycle: the seed paper's Figures 6 and 7. --trace writes a CSV of every cycle, --plot an
-// SVG figure of the base motion and the end-effector deviation.
+// first cycle: the seed paper's Figures 6 and 7. --trace writes a CSV of every cycle (with the
+// model variables), --plot the node time line, the model variables and an SVG figure of the
+// base motion and the end-effector deviation.
 //
 // Exit status: 0 the run ended (End reached or the duration elapsed), 1 errors in the spec or in
 // binding it to the interface, 2 usage or I/O errors, 3 a runtime fault (the safe stop was taken:
@@ -198,15 +199,20 @@ std::vector<std::string> write_outputs(const RunOptions& opts, const runtime::Se
           << " (--allow-unverified), IR sha256 " << ver.ir_sha256 << "\n";
     auto columns = sim::trace_csv_columns(trace, dev);
     for (auto& c : sim::world_csv_columns(trace)) columns.push_back(std::move(c));
+    runtime::add_model_columns(columns, trace, *session.engine().program(0));
     runtime::write_csv(csv, trace, columns,
                        [&](const runtime::TraceRecord& r) { return session.node_name(r); });
     write_file_atomically(opts.trace, csv.str());
     written.push_back(opts.trace);
   }
   if (opts.plot.empty()) return written;
+  for (auto& f :
+       write_timeline_plots(opts.plot, trace, *session.engine().program(0), session.transitions(),
+                            std::filesystem::path(opts.front.spec).filename().string()))
+    written.push_back(std::move(f));
   if (!run_plots_available(trace)) {
-    std::cerr << "mmca run: warning: --plot needs an interface that reports the base pose and "
-                 "the end-effector (backend sim); no plot written\n";
+    std::cerr << "mmca run: note: base.svg, ee.svg and figure.svg need an interface that reports "
+                 "the base pose and the end-effector (backend sim)\n";
     return written;
   }
   const sim::RunScenario& sc = opts.scenario;
@@ -475,7 +481,8 @@ CommandAction setup(CLI::App& app) {
   app.add_option("--trace", opts->trace, "write a CSV row per cycle")
       ->check(non_empty_path())
       ->type_name("FILE");
-  app.add_option("--plot", opts->plot, "write SVG plots (base.svg, ee.svg, figure.svg) into DIR")
+  app.add_option("--plot", opts->plot,
+                 "write SVG plots (nodes.svg, model.svg, base.svg, ee.svg, figure.svg) into DIR")
       ->check(non_empty_path())
       ->type_name("DIR");
   app.add_option("--world", opts->world,

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "mmca/ir/units.hpp"
 #include "mmca/plot/plot.hpp"
 #include "mmca/tools/frontend_options.hpp"
 
@@ -68,6 +69,64 @@ std::vector<std::string> write_run_plots(const std::string& dir, const runtime::
   write_file_atomically((d / "figure.svg").string(),
                         kProlog + plot::to_svg(plot::Figure{title, {base, ee}, ""}));
   for (const char* f : {"base.svg", "ee.svg", "figure.svg"}) written.push_back((d / f).string());
+  return written;
+}
+
+std::vector<plot::Span> node_spans(const runtime::TraceTable& trace, const ir::Program& program,
+                                   const std::vector<runtime::TransitionRow>& rows) {
+  std::vector<plot::Span> spans;
+  if (trace.empty()) return spans;
+  const double t_end = trace.time_s(trace.size() - 1);
+  std::string node = program.node_name(program.initial_node);
+  double t0 = trace.time_s(0);
+  for (const auto& r : rows) {
+    if (r.kind == "ignored" || r.automaton != 0) continue;
+    spans.push_back({r.from, t0, r.t_s});
+    node = r.to;
+    t0 = r.t_s;
+  }
+  if (node != "End") spans.push_back({node, t0, std::max(t0, t_end)});
+  return spans;
+}
+
+std::vector<std::string> write_timeline_plots(const std::string& dir,
+                                              const runtime::TraceTable& trace,
+                                              const ir::Program& program,
+                                              const std::vector<runtime::TransitionRow>& rows,
+                                              const std::string& title) {
+  std::filesystem::create_directories(dir);
+  const auto d = std::filesystem::path(dir);
+  std::vector<std::string> rows_names;
+  for (const auto& n : program.nodes) rows_names.push_back(n.name);
+  rows_names.push_back("End");
+  std::vector<std::string> written;
+  const std::string nodes = (d / "nodes.svg").string();
+  write_file_atomically(
+      nodes,
+      kProlog + plot::to_svg(plot::Figure{
+                    title,
+                    {plot::gantt("Active node", node_spans(trace, program, rows), rows_names)},
+                    ""}));
+  written.push_back(nodes);
+  plot::Chart model;
+  model.title = "Model variables (the state at the end of each cycle's step)";
+  model.x = plot::axis("time", "s");
+  model.y = plot::axis("value", "SI");
+  model.height = 340;
+  std::vector<double> t;
+  for (std::size_t i = 0; i < trace.size(); ++i) t.push_back(trace.time_s(i));
+  for (const auto& v : program.variables) {
+    const int c = trace.column("model." + v.name);
+    if (v.builtin || c < 0) continue;
+    std::vector<double> y;
+    for (std::size_t i = 0; i < trace.size(); ++i) y.push_back(trace.value(i, c));
+    model.series.push_back(plot::line(v.name + " (" + ir::to_string(v.dim) + ")", t, y));
+  }
+  if (!model.series.empty()) {
+    const std::string f = (d / "model.svg").string();
+    write_file_atomically(f, kProlog + plot::to_svg(plot::Figure{title, {model}, ""}));
+    written.push_back(f);
+  }
   return written;
 }
 

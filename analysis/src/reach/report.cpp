@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "mmca/analysis/finding.hpp"
+#include "mmca/ir/units.hpp"
 
 namespace mmca::analysis::reach {
 
@@ -67,7 +68,55 @@ std::vector<Eigen::Vector2d> convex_hull_2d(std::vector<Eigen::Vector2d> p) {
   return h;
 }
 
+// Decimated projections on (i, j): runs of consecutive segments of one node, each drawn as
+// the convex hull of their zonotopes' projections (a superset of each projection, so the
+// union still covers the reach set), at most kMaxShapes shapes. (node, hull) in data units.
+std::vector<std::pair<int, std::vector<Eigen::Vector2d>>> projection_hulls(const ReachResult& r,
+                                                                           int i, int j) {
+  std::vector<std::pair<int, std::vector<Eigen::Vector2d>>> out;
+  const std::size_t per =
+      std::max<std::size_t>(1, (r.segments.size() + kMaxShapes - 1) / kMaxShapes);
+  for (std::size_t a = 0; a < r.segments.size();) {
+    std::vector<Eigen::Vector2d> pts;
+    std::size_t b = a;
+    for (; b < r.segments.size() && b < a + per && r.segments[b].node == r.segments[a].node; ++b)
+      for (const auto& v : r.segments[b].zonotope.polygon(i, j)) pts.push_back(v);
+    out.emplace_back(r.segments[a].node, convex_hull_2d(std::move(pts)));
+    a = b;
+  }
+  return out;
+}
+
+std::string axis_name(const ir::Program& p, int k) {
+  return k == static_cast<int>(p.variables.size()) ? std::string("t")
+                                                   : p.variables[static_cast<std::size_t>(k)].name;
+}
+
+std::string axis_unit(const ir::Program& p, int k) {
+  return k == static_cast<int>(p.variables.size())
+             ? std::string("s")
+             : ir::to_string(p.variables[static_cast<std::size_t>(k)].dim);
+}
+
 }  // namespace
+
+nlohmann::json projections_json(const ReachResult& r, const ir::Program& p) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& [i, j] : plot_pairs(p)) {
+    nlohmann::json polys = nlohmann::json::array();
+    for (const auto& [node, hull] : projection_hulls(r, i, j)) {
+      nlohmann::json pts = nlohmann::json::array();
+      for (const auto& v : hull) pts.push_back({v.x(), v.y()});
+      polys.push_back({{"node", p.node_name(node)}, {"points", std::move(pts)}});
+    }
+    out.push_back({{"x", axis_name(p, i)},
+                   {"y", axis_name(p, j)},
+                   {"x_unit", axis_unit(p, i)},
+                   {"y_unit", axis_unit(p, j)},
+                   {"polygons", std::move(polys)}});
+  }
+  return out;
+}
 
 nlohmann::json to_json(const ReachResult& r, const ir::Program& p, const ReachSettings& s) {
   nlohmann::json props = nlohmann::json::array();
@@ -91,21 +140,23 @@ nlohmann::json to_json(const ReachResult& r, const ir::Program& p, const ReachSe
     nodes[p.nodes[k].name] = {{"bounds", bounds_json(r.nodes[k].box, p)},
                               {"segments", r.nodes[k].segments},
                               {"jumps", r.nodes[k].jumps}};
-  return {{"properties", props},
-          {"nodes", nodes},
-          {"bounds", bounds_json(r.bounds, p)},
-          {"settings",
-           {{"horizon", r.horizon_s},
-            {"step", r.step_s},
-            {"order", s.order},
-            {"max_jumps", s.max_jumps},
-            {"rate", r.rate_hz}}},
-          {"stats",
-           {{"segments", r.total_segments},
-            {"jumps", r.total_jumps},
-            {"seconds", r.seconds},
-            {"complete", r.complete},
-            {"notes", r.notes}}}};
+  nlohmann::json j = {{"properties", props},
+                      {"nodes", nodes},
+                      {"bounds", bounds_json(r.bounds, p)},
+                      {"settings",
+                       {{"horizon", r.horizon_s},
+                        {"step", r.step_s},
+                        {"order", s.order},
+                        {"max_jumps", s.max_jumps},
+                        {"rate", r.rate_hz}}},
+                      {"stats",
+                       {{"segments", r.total_segments},
+                        {"jumps", r.total_jumps},
+                        {"seconds", r.seconds},
+                        {"complete", r.complete},
+                        {"notes", r.notes}}}};
+  if (!r.segments.empty()) j["projections"] = projections_json(r, p);
+  return j;
 }
 
 std::vector<std::pair<int, int>> plot_pairs(const ir::Program& p) {
@@ -184,22 +235,12 @@ std::string render_svg(const ReachResult& r, const ir::Program& p, int i, int j,
         run = 0;
       }
   }
-  // Decimated: runs of consecutive segments of one node drawn as the convex hull of their
-  // polygons (a superset of each, so the picture still covers the reach set), at most
-  // kMaxShapes shapes, coordinates to 0.1 px.
-  const std::size_t per =
-      std::max<std::size_t>(1, (r.segments.size() + kMaxShapes - 1) / kMaxShapes);
+  // The decimated hulls (projection_hulls), coordinates to 0.1 px.
   o << std::fixed << std::setprecision(1);
-  for (std::size_t a = 0; a < r.segments.size();) {
-    std::vector<Eigen::Vector2d> pts;
-    std::size_t b = a;
-    for (; b < r.segments.size() && b < a + per && r.segments[b].node == r.segments[a].node; ++b)
-      for (const auto& v : r.segments[b].zonotope.polygon(i, j))
-        pts.emplace_back(sx(v.x()), sy(v.y()));
-    a = b;
+  for (const auto& [node, hull] : projection_hulls(r, i, j)) {
     o << "<polygon fill=\"#6a9fd8\" fill-opacity=\"0.35\" stroke=\"#2b5d99\" stroke-width=\"0.4\" "
          "points=\"";
-    for (const auto& v : convex_hull_2d(std::move(pts))) o << v.x() << "," << v.y() << " ";
+    for (const auto& v : hull) o << sx(v.x()) << "," << sy(v.y()) << " ";
     o << "\"/>\n";
   }
   o << std::defaultfloat << std::setprecision(6);

@@ -28,6 +28,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace mmca::plot {
@@ -67,6 +68,7 @@ struct Polygon {
   double opacity = 0.35;      // of the fill
   std::string tooltip;        // hover text; empty: the name
   std::string label;          // text drawn at the centroid (e.g. a Gantt bar's node)
+  std::vector<std::pair<std::string, std::string>> data;  // written as data-KEY="VALUE"
 };
 
 /// A grid of cells coloured by value. Cell (i, j) is centred at (x[i], y[j]); its edges lie
@@ -109,6 +111,18 @@ Series line(std::string name, std::vector<double> x, std::vector<double> y, std:
 Series scatter(std::string name, std::vector<double> x, std::vector<double> y,
                std::string color = "", double radius = 3.0);
 Polygon polygon(std::string name, std::vector<Point> points, std::string fill = "");
+
+/// One bar of a Gantt chart: `row` was active from t0 to t1.
+struct Span {
+  std::string row;
+  double t0 = 0.0, t1 = 0.0;
+};
+
+/// A Gantt chart ("which node was active when"): one named row per entry of `rows` (top
+/// down), a bar per span (spans of rows not listed are skipped), time on x in s. Bars carry
+/// data-t0/data-t1 (s) and the tooltip "ROW: T0 s to T1 s".
+Chart gantt(const std::string& title, const std::vector<Span>& spans,
+            const std::vector<std::string>& rows);
 
 std::string to_svg(const Chart& chart);
 std::string to_svg(const Figure& figure);

@@ -107,6 +107,10 @@ class Engine {
   /// ("arm[0]"...), the automaton's desired command channels ("desired.arm[0]"...), then the
   /// interface's probe columns.
   std::vector<std::string> trace_columns() const;
+  /// Names of the model-variable values that follow them in the cycle records of automaton `a`
+  /// running program `generation` (-1: the latest): "model.NAME" per Program::variables, as
+  /// many as fit in kTraceValues.
+  std::vector<std::string> model_columns(int a, int generation = -1) const;
 
   // ---- running -----------------------------------------------------------------------------
   /// Runs for `duration_s` of engine time (from where the last run stopped) or until every

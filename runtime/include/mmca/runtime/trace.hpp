@@ -12,10 +12,14 @@
 
 namespace mmca::runtime {
 
-inline constexpr int kTraceValues = 48;
+// Values per cycle record: the interface's columns (measured channels, desired channels, probe
+// columns: 48 for the door world run) followed by the automaton's model variables. Sized for the
+// door world plus 48 model variables; what does not fit is cut (Engine::trace_columns).
+inline constexpr int kTraceValues = 96;
 
 enum class TraceKind : std::uint8_t {
-  Cycle,       // one automaton cycle: values = measured, desired, probe (see trace_columns())
+  Cycle,       // one automaton cycle: values = measured, desired, probe (trace_columns()), then
+               // the model variables (Program::variables) after the cycle, model_count of them
   Transition,  // node -> target on event
   Ignored,     // event reported with no TRANSITION in the node (logged and ignored)
   End,         // the automaton reached End
@@ -28,14 +32,15 @@ const char* trace_kind_name(TraceKind kind);
 struct TraceRecord {
   TraceKind kind = TraceKind::Cycle;
   std::uint8_t automaton = 0;
-  std::int16_t node = -1;       // the node the cycle ran in (for Transition: the source)
-  std::int16_t event = -1;      // event index in the node's type (Transition, Ignored)
-  std::int16_t target = -1;     // target node (Transition; -1 = End)
-  std::int32_t generation = 0;  // program generation of the automaton (swaps count up)
-  std::int64_t t_ns = 0;        // the cycle's deadline, engine clock
-  std::int32_t latency_ns = 0;  // wake-up after the deadline
-  std::int32_t exec_ns = 0;     // wake-up to end of this automaton's cycle
-  std::uint16_t value_count = 0;
+  std::int16_t node = -1;         // the node the cycle ran in (for Transition: the source)
+  std::int16_t event = -1;        // event index in the node's type (Transition, Ignored)
+  std::int16_t target = -1;       // target node (Transition; -1 = End)
+  std::int32_t generation = 0;    // program generation of the automaton (swaps count up)
+  std::int64_t t_ns = 0;          // the cycle's deadline, engine clock
+  std::int32_t latency_ns = 0;    // wake-up after the deadline
+  std::int32_t exec_ns = 0;       // wake-up to end of this automaton's cycle
+  std::uint16_t value_count = 0;  // values in use (interface columns + model variables)
+  std::uint16_t model_count = 0;  // the last model_count values are the model variables
   std::array<double, kTraceValues> values{};
 };
 

@@ -30,7 +30,8 @@ class TraceTable {
   const TraceRecord& record(std::size_t i) const { return records_[i]; }
   const std::vector<TraceRecord>& records() const { return records_; }
   double time_s(std::size_t i) const { return static_cast<double>(records_[i].t_ns) * 1e-9; }
-  /// Value `k` places after column `c` in record i; NaN when the column is missing (c < 0).
+  /// Value `k` places after column `c` in record i; NaN when the column is missing (c < 0) or
+  /// the record has fewer values.
   double value(std::size_t i, int c, int k = 0) const;
 
   void reserve(std::size_t n) { records_.reserve(n); }
@@ -59,5 +60,10 @@ void write_csv(std::ostream& out, const TraceTable& table, const std::vector<Csv
 /// prefix1..prefixN (or with the names given).
 void add_channel_columns(std::vector<CsvColumn>& out, const TraceTable& table,
                          const std::string& first, const std::vector<std::string>& headers);
+
+/// The program's model variables (Session's "model.NAME" columns; the built-in t_node left
+/// out) as CSV columns of the same names.
+void add_model_columns(std::vector<CsvColumn>& out, const TraceTable& table,
+                       const ir::Program& program);
 
 }  // namespace mmca::runtime

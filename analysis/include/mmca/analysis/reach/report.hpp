@@ -11,8 +11,16 @@
 
 namespace mmca::analysis::reach {
 
+/// With r.segments kept (analyze(..., true)) the document has `projections`
+/// (projections_json).
 nlohmann::json to_json(const ReachResult& r, const ir::Program& program,
                        const ReachSettings& settings);
+
+/// The flowpipe's 2-D projections on plot_pairs(program): [{"x", "y", "x_unit", "y_unit",
+/// "polygons": [{"node", "points": [[x, y], ...]}]}], each polygon the convex hull of the
+/// projected zonotopes of a run of consecutive segments of one node (at most 1200 polygons per
+/// pair): an over-approximation of the reach set's projection, never an under-approximation.
+nlohmann::json projections_json(const ReachResult& r, const ir::Program& program);
 
 /// An SVG of the projection of every segment on (variable i, variable j) (indices into
 /// Program::variables, or n for the global time), the violating region of SAFE property
