@@ -122,4 +122,12 @@ TEST_CASE("no allocation in running cycles (model primitives, C++ primitives, tr
   CHECK(after - before == 0);
   CHECK(n > 1500);
   CHECK(e.status(0).node_name != "Approach");
+  // The door automaton's cycle records end with its model variables (model_columns).
+  const auto vars = e.program(0)->variables.size();
+  REQUIRE(vars > 0);
+  CHECK(e.model_columns(0).size() == vars);
+  CHECK(std::any_of(last.begin(), last.end(), [&](const TraceRecord& r) {
+    return r.kind == TraceKind::Cycle && r.automaton == 0 && r.model_count == vars &&
+           r.value_count == e.trace_columns().size() + vars;
+  }));
 }
