@@ -21,17 +21,19 @@ fill:#ffe082;stroke:#e65100;stroke-width:3}
 )css";
 
 // Keeps 10 s of samples per plotted value, groups channels by name ("arm[0]".."arm[5]" ->
-// "arm"; every "model.NAME" into "model variables"), redraws at most once per animation frame.
+// "arm"; every "model.NAME" into "model", drawn first), redraws at most once per animation frame.
 const char* kScript = R"js(
 var groups={}, order=[], hist=[], last=null, dirty=false, frames=0;
 var colors=['#1f77b4','#ff7f0e','#2ca02c','#d62728','#9467bd','#8c564b','#e377c2','#7f7f7f'];
-function group(name){if(name.indexOf('model.')==0) return 'model variables';
+function group(name){if(name.indexOf('model.')==0) return 'model';
   var i=name.indexOf('['); if(i>0) return name.substring(0,i);
   i=name.indexOf('_'); return i>0?name.substring(0,i):name;}
 function ensure(name){var g=group(name); if(!groups[g]){var c=document.createElement('canvas');
   c.width=420;c.height=150;c.id='plot-'+g;c.className='live-plot';
-  var h=document.createElement('h2');h.textContent=g;
-  document.getElementById('plots').appendChild(h);document.getElementById('plots').appendChild(c);
+  var h=document.createElement('h2');h.textContent=g=='model'?'model variables':g;
+  var P=document.getElementById('plots');
+  if(g=='model'){P.insertBefore(c,P.firstChild);P.insertBefore(h,c);}
+  else{P.appendChild(h);P.appendChild(c);}
   groups[g]={canvas:c,names:[]};order.push(g);}
   if(groups[g].names.indexOf(name)<0) groups[g].names.push(name);}
 function draw(){dirty=false; if(!hist.length) return; var t1=hist[hist.length-1].t, t0=t1-10;

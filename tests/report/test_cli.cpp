@@ -35,8 +35,8 @@ TEST_CASE("mmca report on the door sample: graph linked to the source - findings
 TEST_CASE("mmca report --from a run's JSON and trace: the time line", "[report][cli]") {
   const auto dir = rt::temp_dir("from");
   const auto run = dir / "run.json", trace = dir / "trace.csv", page = dir / "r.html";
-  REQUIRE(rt::sh(rt::mmca("run " + kDoor + " --world none --format json --trace " + trace.string() + " > " +
-                          run.string()))
+  REQUIRE(rt::sh(rt::mmca("run " + kDoor + " --world none --format json --trace " + trace.string() +
+                          " > " + run.string()))
               .code == 0);
   const auto r = rt::sh(rt::mmca("report " + kDoor + " -o " + page.string() + " --from " +
                                  run.string() + "," + trace.string()));
@@ -97,13 +97,15 @@ TEST_CASE("headless Chromium renders the report: graph nodes - findings - plots"
   CHECK(dom.out.find("class=\"finding note\" data-kind=\"zeno\"") != std::string::npos);
   CHECK(dom.out.find("class=\"zoomable mmca-plot\"") != std::string::npos);
   CHECK(dom.out.find(">Active node<") != std::string::npos);
+  // The screenshot through the docs' script (scripts/report_screenshots.sh shot).
   const auto shot = dir / "report.png";
   const auto s =
-      rt::sh(rt::chromium(dir / "profile2", 60) +
-             "--window-size=1200,1800 --screenshot=" + shot.string() + " file://" + page.string());
+      rt::sh(std::string(MMCA_SOURCE_DIR) + "/scripts/report_screenshots.sh shot file://" +
+             page.string() + " " + shot.string() + " 1200,1800");
   REQUIRE(s.code == 0);
   CHECK(rt::fs::file_size(shot) > 20000);
-  // Kept for docs/img (scripts/report_screenshots.sh copies it there).
+  CHECK(rt::slurp(shot).substr(1, 3) == "PNG");
+  // Kept for docs/img (scripts/report_screenshots.sh docs copies it there).
   rt::fs::copy_file(shot, rt::fs::path(MMCA_BINARY_DIR) / "report.png",
                     rt::fs::copy_options::overwrite_existing);
 }

@@ -268,14 +268,20 @@ TEST_CASE("headless Chromium on the live page sees the active node change", "[re
   // The highlighted box is the active node's.
   const std::string active =
       browser.eval("(document.querySelector('#graph g.node.active') || {id: ''}).id");
+  // The model variables have their plot (first), beside the channels'.
+  const std::string model_plot = browser.eval(
+      "(document.getElementById('plot-model') ? 'model ' : '') + "
+      "(document.getElementById('plot-arm') ? 'arm' : '')");
   const auto shot = browser.call("Page.captureScreenshot", {{"format", "png"}});
   run.finish();
   REQUIRE(seen.size() >= 3);
   CHECK(std::vector<std::string>(seen.begin(), seen.begin() + 3) ==
         std::vector<std::string>{"Approach", "Grasp", "Pull"});
   CHECK(active.rfind("node-", 0) == 0);
+  CHECK(model_plot == "model arm");
   const std::string png = base64_decode(shot.value("data", ""));
   REQUIRE(png.size() > 10000);
   CHECK(png.substr(1, 3) == "PNG");
+  // Kept for docs/img (scripts/report_screenshots.sh docs copies it there).
   std::ofstream(rt::fs::path(MMCA_BINARY_DIR) / "live.png", std::ios::binary) << png;
 }
