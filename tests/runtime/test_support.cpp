@@ -9,13 +9,12 @@
 #include <random>
 #include <thread>
 
+#include "alloc_counter.hpp"
 #include "mmca/runtime/engine.hpp"
 #include "mmca/runtime/spsc.hpp"
 #include "mmca/runtime/stats.hpp"
 #include "primitives.hpp"
 #include "programs.hpp"
-#include "alloc_counter.hpp"
-
 
 using namespace mmca;
 using namespace mmca::runtime;
@@ -114,7 +113,12 @@ TEST_CASE("no allocation in running cycles (model primitives, C++ primitives, tr
         arm, reg);
   std::array<TraceRecord, 64> last{};
   std::size_t n = 0;
-  e.set_trace_sink([&](const TraceRecord& r) { last[n++ % last.size()] = r; });
+  std::uint16_t door_values = 0, door_model = 0;  // of the door automaton's cycle records
+  e.set_trace_sink([&](const TraceRecord& r) {
+    last[n++ % last.size()] = r;
+    if (r.kind == TraceKind::Cycle && r.automaton == 0)
+      door_values = r.value_count, door_model = r.model_count;
+  });
   for (int i = 0; i < 10; ++i) e.step();  // warm up
   const long before = mmca::test::allocation_count();
   for (int i = 0; i < 1500; ++i) e.step();  // through every node of the door automaton
@@ -126,8 +130,6 @@ TEST_CASE("no allocation in running cycles (model primitives, C++ primitives, tr
   const auto vars = e.program(0)->variables.size();
   REQUIRE(vars > 0);
   CHECK(e.model_columns(0).size() == vars);
-  CHECK(std::any_of(last.begin(), last.end(), [&](const TraceRecord& r) {
-    return r.kind == TraceKind::Cycle && r.automaton == 0 && r.model_count == vars &&
-           r.value_count == e.trace_columns().size() + vars;
-  }));
+  CHECK(door_model == vars);
+  CHECK(door_values == e.trace_columns().size() + vars);
 }
