@@ -117,12 +117,7 @@ std::string reach_projection(const nlohmann::json& pr) {
     if (!colors.count(node)) colors[node] = plot::palette(colors.size());
     c.polygons.push_back(plot::polygon(node, std::move(pts), colors[node]));
   }
-  return figure(plot::to_svg(c)) +
-         "<p class=\"caption\">Each polygon is the convex hull of the projections of a run of "
-         "consecutive flowpipe segments of one node: together they contain every state the "
-         "automaton can reach (an over-approximation; a point inside is not necessarily "
-         "reachable). Where the analysis stopped at a set it had already explored (a fixpoint), "
-         "a time axis shows only the explored stretch of time.</p>\n";
+  return figure(plot::to_svg(c));
 }
 
 }  // namespace
@@ -142,6 +137,12 @@ std::string section_reach(const PageInput& in) {
       << " s; complete: " << esc(str(s, "complete", "?")) << ".</p>\n";
   }
   for (const auto& pr : array_of(r, "projections")) o << reach_projection(pr);
+  if (!array_of(r, "projections").empty())
+    o << "<p class=\"caption\">Each polygon is the convex hull of the projections of a run of "
+         "consecutive flowpipe segments of one node: together they contain every state the "
+         "automaton can reach (an over-approximation; a point inside is not necessarily "
+         "reachable). Where the analysis stopped at a set it had already explored (a fixpoint), "
+         "a time axis shows only the explored stretch of time.</p>\n";
   const auto& nodes = object_of(r, "nodes");
   std::vector<std::string> vars;
   for (const auto& [name, n] : nodes.items()) {
@@ -296,10 +297,11 @@ std::string section_sweep(const PageInput& in) {
   o << figure(plot::to_svg(c));
   if (axes.size() > 2)
     o << "<p class=\"caption\">The sweep has " << axes.size()
-      << " axes; the map shows the first two. "
-      << (robot ? "A cell shows the worst peak over the other axes."
-                : "A cell shows the class all its runs share over the other axes, else "
-                  "\"mixed\".")
+      << " axes; the map shows the first two"
+      << (!grid   ? "."
+          : robot ? "; a cell shows the worst peak over the other axes."
+                  : "; a cell shows the class all its runs share over the other "
+                    "axes, else \"mixed\".")
       << "</p>\n";
   o << "</section>\n";
   return o.str();
