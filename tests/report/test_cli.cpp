@@ -27,6 +27,12 @@ TEST_CASE("mmca report on the door sample: graph linked to the source - findings
   CHECK(html.find("data-kind=\"zeno\"") != std::string::npos);
   CHECK(html.find("<span class=\"verdict passed\">passed</span>") != std::string::npos);
   CHECK(html.find("verify computed by `mmca verify` (exit 0)") != std::string::npos);
+  // The plain command runs the spec too (simulated time): the node time line and the model
+  // variables the door primitives expose, beside the robot's plots.
+  CHECK(html.find("run computed by `mmca run` (exit 0)") != std::string::npos);
+  CHECK(html.find(">Active node<") != std::string::npos);
+  CHECK(html.find("data-name=\"model.g\"") != std::string::npos);
+  CHECK(html.find(">Joint angles<") != std::string::npos);
   CHECK(html.find("mmca reach " + kDoor + " --format json") != std::string::npos);
   CHECK(html.find(" src=") == std::string::npos);
   CHECK(html.find("href=\"http") == std::string::npos);

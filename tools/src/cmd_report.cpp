@@ -1,10 +1,11 @@
 // mmca report SPEC -o report.html: one self-contained HTML page (report/, docs/report.md) with
 // the automaton graph, the verify findings and verdicts, and — where computed — the reach
 // sets, the stability map and the run's time line. It reads the other commands' JSON (and
-// trace CSV) given with --from, runs `mmca verify` itself when no verify document is given,
-// and with --run/--reach/--simulate/--sweep runs those commands (this same executable) for
-// their JSON. Exit status: 0 written, 1 errors in the spec or a malformed --from document, 2
-// usage or I/O (an unreadable --from file, -o not .html or not writable).
+// trace CSV) given with --from, runs `mmca verify` and `mmca run` (simulated time; not with
+// --no-run) itself when their documents are not given, and with --reach/--simulate/--sweep
+// runs those commands (this same executable) for their JSON. Exit status: 0 written, 1 errors in
+// the spec or a malformed --from document, 2 usage or I/O (an unreadable --from file, -o not .html
+// or not writable).
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -37,7 +38,7 @@ struct ReportArgs {
   FrontendOptions front;
   std::string output;
   std::vector<std::string> from;
-  bool run = false, reach = false, simulate = false, sweep = false;
+  bool run = false, no_run = false, reach = false, simulate = false, sweep = false;
 };
 
 bool read_text(const std::string& path, std::string& out) {
@@ -179,7 +180,7 @@ int run(const ReportArgs& a) {
   }
   const fs::path dir(tmpl);
   if (!in.verify) compute("verify", a, dir, {}, in);
-  if (a.run && !in.run) {
+  if (!a.no_run && !in.run && result.program) {
     compute("run", a, dir, {"--trace", (dir / "trace.csv").string()}, in);
     std::string csv;
     if (!in.trace && read_text((dir / "trace.csv").string(), csv)) {
@@ -216,7 +217,11 @@ CommandAction setup(CLI::App& app) {
                  "comma-separated or repeated")
       ->delimiter(',')
       ->type_name("FILE,...");
-  app.add_flag("--run", a->run, "run the spec (mmca run, simulated time) for the time line");
+  auto* run_flag = app.add_flag("--run", a->run,
+                                "run the spec (mmca run, simulated time) for the time line (the "
+                                "default when no run document is given)");
+  app.add_flag("--no-run", a->no_run, "do not run the spec: the time line only from --from")
+      ->excludes(run_flag);
   app.add_flag("--reach", a->reach, "compute the reach sets (mmca reach)");
   app.add_flag("--simulate", a->simulate, "simulate the spec (mmca simulate)");
   app.add_flag("--sweep", a->sweep, "compute the stability sweep (mmca sweep)");
