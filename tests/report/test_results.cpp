@@ -131,6 +131,9 @@ TEST_CASE("mmca report --from a real mmca sweep: one cell per grid point in its 
                           " --from " + json.string()))
               .code == 0);
   const std::string html = rt::slurp(page);
+  // The default run fails on this spec's interface (Sim has no runtime backend): a note.
+  CHECK(html.find("run not computed: `mmca run` exit 1: mmca run: error: no interface") !=
+        std::string::npos);
   // Every run is one cell whose hover names the run's point (4 digits) and class.
   const std::regex cell("<rect class=\"heat-cell\"[^>]*><title>([^<]*)</title>");
   std::vector<std::string> titles;

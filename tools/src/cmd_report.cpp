@@ -50,9 +50,10 @@ bool read_text(const std::string& path, std::string& out) {
   return true;
 }
 
-// Runs this executable with `args`, its stdout into a file of `dir`; the exit code (-1 when it
-// could not be run or died on a signal). stderr passes through (progress lines).
-int run_self(const std::vector<std::string>& args, const fs::path& out, std::string& text) {
+// Runs this executable with `args`, its stdout into `out`; the exit code (-1 when it could not
+// be run or died on a signal). stderr passes through (progress lines), or into `err`.
+int run_self(const std::vector<std::string>& args, const fs::path& out, std::string& text,
+             const fs::path& err = {}) {
   std::vector<std::string> argv{"/proc/self/exe"};
   argv.insert(argv.end(), args.begin(), args.end());
   std::vector<char*> cargs;
@@ -62,6 +63,9 @@ int run_self(const std::vector<std::string>& args, const fs::path& out, std::str
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
                                    0600);
+  if (!err.empty())
+    posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                     0600);
   pid_t pid = 0;
   const int rc = posix_spawn(&pid, "/proc/self/exe", &fa, nullptr, cargs.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
@@ -141,14 +145,25 @@ int add_document(const std::string& path, report::PageInput& in) {
 }
 
 // Runs `mmca CMD SPEC --format json [extra]` for a missing document. False on failure.
+// A command computed by default (not asked for) that fails is a note with its first error
+// line, its stderr kept out of the user's way.
 bool compute(const std::string& cmd, const ReportArgs& a, const fs::path& dir,
-             std::vector<std::string> extra, report::PageInput& in) {
+             std::vector<std::string> extra, report::PageInput& in, bool by_default = false) {
   std::vector<std::string> args{cmd, a.front.spec, "--format", "json"};
   for (const auto& l : a.front.lib_dirs) args.insert(args.end(), {"--lib", l});
   args.insert(args.end(), extra.begin(), extra.end());
-  std::string text;
-  const int code = run_self(args, dir / (cmd + ".json"), text);
+  std::string text, err;
+  const fs::path err_file = by_default ? dir / (cmd + ".err") : fs::path();
+  const int code = run_self(args, dir / (cmd + ".json"), text, err_file);
   if (code < 0 || code == kExitUsage || text.empty()) {
+    if (by_default && read_text(err_file.string(), err)) {
+      const std::string first = err.substr(0, err.find('\n'));
+      std::cerr << "mmca report: note: `mmca " << cmd << "` did not run the spec (exit " << code
+                << (first.empty() ? "" : ": " + first) << "); its section says so\n";
+      in.notes.push_back(cmd + " not computed: `mmca " + cmd + "` exit " + std::to_string(code) +
+                         (first.empty() ? "" : ": " + first));
+      return false;
+    }
     std::cerr << "mmca report: error: `mmca " << cmd << "` failed (exit " << code
               << "); its section says how to get it\n";
     return false;
@@ -181,7 +196,7 @@ int run(const ReportArgs& a) {
   const fs::path dir(tmpl);
   if (!in.verify) compute("verify", a, dir, {}, in);
   if (!a.no_run && !in.run && result.program) {
-    compute("run", a, dir, {"--trace", (dir / "trace.csv").string()}, in);
+    compute("run", a, dir, {"--trace", (dir / "trace.csv").string()}, in, !a.run);
     std::string csv;
     if (!in.trace && read_text((dir / "trace.csv").string(), csv)) {
       try {
