@@ -2,15 +2,16 @@
 # Screenshots of `mmca report` and of the live view (`mmca run --monitor`) in headless Chromium.
 #
 #   scripts/report_screenshots.sh shot URL OUT.png [WIDTH,HEIGHT] [WAIT_MS]
-#       one screenshot of a page (a file:// or http:// URL); WAIT_MS of virtual time lets the
-#       page's script run first (the live view draws from its WebSocket frames). The browser
-#       tests (tests/report) call this.
+#       one screenshot of a page (a file:// or http:// URL); WAIT_MS of virtual time
+#       (--virtual-time-budget) lets the page's timers run first. It does not wait for network
+#       frames, so it cannot show the live view running (see docs). The report's browser test
+#       (tests/report/test_cli.cpp) calls this.
 #   scripts/report_screenshots.sh docs [BUILD_DIR]
 #       regenerates docs/img/report.png (the door sample's report, with a run) and
 #       docs/img/live.png (the door sample running with --monitor, after Pull was entered) by
 #       running BUILD_DIR/bin/report_tests "[browser]" (default build/), which takes them.
 #
-# Exit status: 0 written, 1 Chromium or mmca failed (the message says which), 2 usage.
+# Exit status: 0 written, 1 Chromium or the tests failed (the message says which), 2 usage.
 # Chromium runs with the flags a root container needs, bounded by `timeout`, with a profile
 # of its own in a temporary directory (removed on exit).
 set -eu
@@ -19,7 +20,7 @@ CHROMIUM=${CHROMIUM:-/usr/bin/chromium}
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 
 usage() {
-  sed -n '2,14p' "$0" >&2
+  sed -n '2,15p' "$0" >&2
   exit 2
 }
 
