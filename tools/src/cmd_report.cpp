@@ -1,10 +1,11 @@
 // mmca report SPEC -o report.html: one self-contained HTML page (report/, docs/report.md) with
 // the automaton graph, the verify findings and verdicts, and — where computed — the reach
 // sets, the stability map and the run's time line. It reads the other commands' JSON (and
-// trace CSV) given with --from, runs `mmca verify` itself when no verify document is given,
-// and with --run/--reach/--simulate/--sweep runs those commands (this same executable) for
-// their JSON. Exit status: 0 written, 1 errors in the spec or a malformed --from document, 2
-// usage or I/O (an unreadable --from file, -o not .html or not writable).
+// trace CSV) given with --from, runs `mmca verify` and `mmca run` (simulated time; not with
+// --no-run) itself when their documents are not given, and with --reach/--simulate/--sweep
+// runs those commands (this same executable) for their JSON. Exit status: 0 written, 1 errors in
+// the spec or a malformed --from document, 2 usage or I/O (an unreadable --from file, -o not .html
+// or not writable).
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -37,7 +38,7 @@ struct ReportArgs {
   FrontendOptions front;
   std::string output;
   std::vector<std::string> from;
-  bool run = false, reach = false, simulate = false, sweep = false;
+  bool run = false, no_run = false, reach = false, simulate = false, sweep = false;
 };
 
 bool read_text(const std::string& path, std::string& out) {
@@ -49,9 +50,10 @@ bool read_text(const std::string& path, std::string& out) {
   return true;
 }
 
-// Runs this executable with `args`, its stdout into a file of `dir`; the exit code (-1 when it
-// could not be run or died on a signal). stderr passes through (progress lines).
-int run_self(const std::vector<std::string>& args, const fs::path& out, std::string& text) {
+// Runs this executable with `args`, its stdout into `out`; the exit code (-1 when it could not
+// be run or died on a signal). stderr passes through (progress lines), or into `err`.
+int run_self(const std::vector<std::string>& args, const fs::path& out, std::string& text,
+             const fs::path& err = {}) {
   std::vector<std::string> argv{"/proc/self/exe"};
   argv.insert(argv.end(), args.begin(), args.end());
   std::vector<char*> cargs;
@@ -61,6 +63,9 @@ int run_self(const std::vector<std::string>& args, const fs::path& out, std::str
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
                                    0600);
+  if (!err.empty())
+    posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                     0600);
   pid_t pid = 0;
   const int rc = posix_spawn(&pid, "/proc/self/exe", &fa, nullptr, cargs.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
@@ -140,14 +145,25 @@ int add_document(const std::string& path, report::PageInput& in) {
 }
 
 // Runs `mmca CMD SPEC --format json [extra]` for a missing document. False on failure.
+// A command computed by default (not asked for) that fails is a note with its first error
+// line, its stderr kept out of the user's way.
 bool compute(const std::string& cmd, const ReportArgs& a, const fs::path& dir,
-             std::vector<std::string> extra, report::PageInput& in) {
+             std::vector<std::string> extra, report::PageInput& in, bool by_default = false) {
   std::vector<std::string> args{cmd, a.front.spec, "--format", "json"};
   for (const auto& l : a.front.lib_dirs) args.insert(args.end(), {"--lib", l});
   args.insert(args.end(), extra.begin(), extra.end());
-  std::string text;
-  const int code = run_self(args, dir / (cmd + ".json"), text);
+  std::string text, err;
+  const fs::path err_file = by_default ? dir / (cmd + ".err") : fs::path();
+  const int code = run_self(args, dir / (cmd + ".json"), text, err_file);
   if (code < 0 || code == kExitUsage || text.empty()) {
+    if (by_default && read_text(err_file.string(), err)) {
+      const std::string first = err.substr(0, err.find('\n'));
+      std::cerr << "mmca report: note: `mmca " << cmd << "` did not run the spec (exit " << code
+                << (first.empty() ? "" : ": " + first) << "); its section says so\n";
+      in.notes.push_back(cmd + " not computed: `mmca " + cmd + "` exit " + std::to_string(code) +
+                         (first.empty() ? "" : ": " + first));
+      return false;
+    }
     std::cerr << "mmca report: error: `mmca " << cmd << "` failed (exit " << code
               << "); its section says how to get it\n";
     return false;
@@ -179,8 +195,8 @@ int run(const ReportArgs& a) {
   }
   const fs::path dir(tmpl);
   if (!in.verify) compute("verify", a, dir, {}, in);
-  if (a.run && !in.run) {
-    compute("run", a, dir, {"--trace", (dir / "trace.csv").string()}, in);
+  if (!a.no_run && !in.run && result.program) {
+    compute("run", a, dir, {"--trace", (dir / "trace.csv").string()}, in, !a.run);
     std::string csv;
     if (!in.trace && read_text((dir / "trace.csv").string(), csv)) {
       try {
@@ -216,7 +232,11 @@ CommandAction setup(CLI::App& app) {
                  "comma-separated or repeated")
       ->delimiter(',')
       ->type_name("FILE,...");
-  app.add_flag("--run", a->run, "run the spec (mmca run, simulated time) for the time line");
+  auto* run_flag = app.add_flag("--run", a->run,
+                                "run the spec (mmca run, simulated time) for the time line (the "
+                                "default when no run document is given)");
+  app.add_flag("--no-run", a->no_run, "do not run the spec: the time line only from --from")
+      ->excludes(run_flag);
   app.add_flag("--reach", a->reach, "compute the reach sets (mmca reach)");
   app.add_flag("--simulate", a->simulate, "simulate the spec (mmca simulate)");
   app.add_flag("--sweep", a->sweep, "compute the stability sweep (mmca sweep)");
