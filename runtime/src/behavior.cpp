@@ -43,7 +43,8 @@ ArbiterConfig parse_arbiter_config(const std::string& json_text, const std::stri
               fail(key + ".gain", "expected a finite number >= 0");
             w.gain = bv.get<double>();
           } else if (bk == "priority") {
-            if (!bv.is_number_integer()) fail(key + ".priority", "expected an integer");
+            if (!bv.is_number_integer() || bv.get<double>() < -1e6 || bv.get<double>() > 1e6)
+              fail(key + ".priority", "expected an integer in [-1000000, 1000000]");
             w.priority = bv.get<int>();
           } else if (bk == "enabled") {
             if (!bv.is_boolean()) fail(key + ".enabled", "expected true or false");

@@ -9,6 +9,34 @@
 
 namespace mmca::sim::test {
 
+namespace {
+// Forwards to Follow_Arc and records its exposed phi (the automaton's model variable) and t_node.
+class Recorder final : public runtime::Primitive {
+ public:
+  Recorder(std::unique_ptr<runtime::Primitive> inner, const runtime::BindContext& b,
+           DoorRun& out)
+      : inner_(std::move(inner)), x_(b.model_state), out_(out) {
+    for (std::size_t v = 0; v < b.program.variables.size(); ++v)
+      if (b.program.variables[v].name == "phi") phi_ = v;
+    out.pull_speed = b.param("Speed").number;
+    out.pull_min_speed = b.param("Min_Speed").number;
+    out.pull_grace = b.param("Grace").number;
+  }
+  void enter(const runtime::Context& ctx) override { inner_->enter(ctx); }
+  void desired_state(const runtime::Context& ctx, runtime::State& desired) override {
+    inner_->desired_state(ctx, desired);
+    out_.pull_phi.push_back({ctx.t_node, x_[phi_]});
+  }
+  int jump(const runtime::Context& ctx) override { return inner_->jump(ctx); }
+
+ private:
+  std::unique_ptr<runtime::Primitive> inner_;
+  std::span<const double> x_;
+  std::size_t phi_ = 0;
+  DoorRun& out_;
+};
+}  // namespace
+
 std::string source_dir() {
   return MMCA_SOURCE_DIR;
 }
@@ -18,7 +46,8 @@ World default_world() {
 }
 
 DoorRun run_door(const World& world, const runtime::InterfaceOptions& sim_options,
-                 double duration_s, const std::string& spec_file) {
+                 double duration_s, const std::string& spec_file,
+                 const runtime::AutomatonOptions& automaton) {
   const std::string spec =
       spec_file.empty() ? source_dir() + "/examples/door_opening/door.mmca" : spec_file;
   compiler::Options co;
@@ -31,10 +60,20 @@ DoorRun run_door(const World& world, const runtime::InterfaceOptions& sim_option
   apply_world(c, world);
   for (const auto& [k, v] : sim_options) apply_world_option(c, k, v);
   SimInterface sim(c);
-  runtime::PrimitiveRegistry reg;
-  register_door_primitives(reg, sim);
-  runtime::Engine engine(sim);
+  runtime::PrimitiveRegistry inner;
+  register_door_primitives(inner, sim);
   DoorRun out;
+  runtime::PrimitiveRegistry reg;
+  for (const std::string& type : inner.types()) {
+    runtime::PrimitiveSpec ps = *inner.find(type);
+    if (type == "Follow_Arc") {
+      ps.make = [make = ps.make, &out](const runtime::BindContext& b) {
+        return std::unique_ptr<runtime::Primitive>(std::make_unique<Recorder>(make(b), b, out));
+      };
+    }
+    reg.add(std::move(ps));
+  }
+  runtime::Engine engine(sim);
   engine.set_trace_sink([&](const runtime::TraceRecord& r) {
     if (r.kind == runtime::TraceKind::Transition || r.kind == runtime::TraceKind::End) {
       const ir::Program& p = *engine.program(r.automaton, r.generation);
@@ -42,7 +81,7 @@ DoorRun run_door(const World& world, const runtime::InterfaceOptions& sim_option
       out.times.push_back(static_cast<double>(r.t_ns) * 1e-9);
     }
   });
-  engine.add(program, {}, reg);
+  engine.add(program, automaton, reg);
   out.path.push_back(program->node_name(program->initial_node));
   Vector3 last = sim.base_pose();
   double travel = 0.0;
@@ -62,6 +101,7 @@ DoorRun run_door(const World& world, const runtime::InterfaceOptions& sim_option
   out.grip_losses = sim.door_world()->grip_losses();
   out.base_travel_m = travel;
   out.final_node = engine.status(0).node_name;
+  out.last_event = engine.status(0).last_event_name;
   return out;
 }
 

@@ -3,6 +3,7 @@
 // primitives, runs the engine in simulated time and collects what the tests check.
 #pragma once
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -22,6 +23,13 @@ struct DoorRun {
   double max_radial_force = 0.0;
   double base_travel_m = 0.0;
   std::string final_node;
+  std::string last_event;  // the last event the automaton reported
+  /// Follow_Arc's exposed model state after each of its cycles: (t_node, phi), read from the
+  /// automaton's model variables by a recording wrapper around the primitive.
+  std::vector<std::array<double, 2>> pull_phi;
+  double pull_speed = 0.0;  // the Pull node's Speed, Min_Speed and Grace (SI)
+  double pull_min_speed = 0.0;
+  double pull_grace = 0.0;
 };
 
 /// The source tree (MMCA_SOURCE_DIR).
@@ -30,6 +38,7 @@ std::string source_dir();
 World default_world();
 /// Runs `spec_text` (default: door.mmca as shipped) on `world` for at most `duration_s`.
 DoorRun run_door(const World& world, const runtime::InterfaceOptions& sim_options = {},
-                 double duration_s = 40.0, const std::string& spec_file = "");
+                 double duration_s = 40.0, const std::string& spec_file = "",
+                 const runtime::AutomatonOptions& automaton = {});
 
 }  // namespace mmca::sim::test

@@ -3,6 +3,8 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
 
 #include "door_fixture.hpp"
 #include "mmca/robots/kinematics.hpp"
@@ -152,4 +154,111 @@ TEST_CASE("null space: the end-effector stays fixed to 1e-6 while the base moves
   CHECK(e.head<3>().norm() < 1e-6);
   CHECK(e.tail<3>().norm() < 1e-6);
   CHECK((xi.head<2>() - base.head<2>()).norm() > 0.2);
+}
+
+namespace {
+// A file in a directory of its own (ctest runs cases in parallel).
+std::string write_temp(const char* name, const std::string& text) {
+  char tmpl[] = "/tmp/mmca_behaviors_XXXXXX";
+  const char* dir = mkdtemp(tmpl);
+  REQUIRE(dir != nullptr);
+  const std::string path = std::string(dir) + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+}  // namespace
+
+TEST_CASE("arbiter: sums and priorities from a behaviors file", "[behavior]") {
+  const std::string path = write_temp("sum.json", R"({
+    "arbiter": "sum",
+    "behaviors": {"automaton": {"gain": 0.5}, "avoid_obstacles": {"gain": 3},
+                  "teleop": {"enabled": false}}
+  })");
+  bool on = true;
+  auto build = [&](const runtime::ArbiterConfig& c) {
+    auto arb = std::make_unique<runtime::Arbiter>(c, Vector3d(1, 1, 1));
+    arb->add(std::make_unique<Fixed>("automaton", Vector3d(0.2, 0.0, 0.1), &on));
+    arb->add(std::make_unique<Fixed>("avoid_obstacles", Vector3d(0.0, 0.05, 0.0), &on));
+    arb->add(std::make_unique<Fixed>("teleop", Vector3d(0.3, 0.3, 0.3), &on));  // disabled
+    arb->add(std::make_unique<Fixed>("move_to_goal", Vector3d(0.01, 0, 0), &on));  // default 1
+    return arb;
+  };
+  auto sum = build(load_behaviors_file(path));
+  // 0.5 (0.2, 0, 0.1) + 3 (0, 0.05, 0) + 1 (0.01, 0, 0), teleop left out.
+  CHECK((sum->tick(0.0) - Vector3d(0.11, 0.15, 0.05)).norm() < 1e-15);
+  CHECK(sum->output(2).twist.isZero());
+  const std::string prio_path = write_temp("priority.json", R"({
+    "arbiter": "priority",
+    "behaviors": {"automaton": {"priority": 1, "gain": 2}, "avoid_obstacles": {"priority": 9},
+                  "teleop": {"priority": 5}, "move_to_goal": {"priority": -1}}
+  })");
+  auto prio = build(load_behaviors_file(prio_path));
+  CHECK((prio->tick(0.0) - Vector3d(0.0, 0.05, 0.0)).norm() < 1e-15);  // avoid (9) wins
+  CHECK(prio->winner() == 1);
+  // Through the simulator's option: the file replaces the world's "base" object.
+  const SimConfig c = sim_config_from_options(
+      {{"world", test::source_dir() + "/examples/door_opening/world.json"}, {"behaviors", prio_path}});
+  CHECK(c.arbiter.kind == runtime::ArbiterKind::Priority);
+  CHECK(c.arbiter.weights.at("avoid_obstacles").priority == 9);
+  CHECK(c.arbiter.weights.at("automaton").gain == 2.0);
+}
+
+TEST_CASE("arbiter: a bad behaviors file is an error that names the place", "[behavior]") {
+  const auto error_of = [](const char* text) {
+    const std::string p = write_temp("bad.json", text);
+    try {
+      (void)load_behaviors_file(p);
+    } catch (const std::invalid_argument& e) {
+      const std::string m = e.what();
+      CHECK(m.rfind(p + ": ", 0) == 0);  // the file first
+      return m.substr(p.size() + 2);
+    }
+    FAIL("no error for " << text);
+    return std::string();
+  };
+  CHECK(error_of(R"({"behaviors": {"wander": {"gain": 1}}})") ==
+        "behaviors.wander: unknown behavior (known: automaton avoid_obstacles move_to_goal "
+        "teleop)");
+  CHECK(error_of(R"({"behaviors": {"teleop": {"gain": -0.5}}})") ==
+        "behaviors.teleop.gain: expected a finite number >= 0");
+  CHECK(error_of(R"({"behaviors": {"teleop": {"priority": 1.5}}})") ==
+        "behaviors.teleop.priority: expected an integer in [-1000000, 1000000]");
+  // JSON has no NaN: the parser's message gives the line and column.
+  const std::string nan = error_of("{\"behaviors\": {\n  \"teleop\": {\"gain\": NaN}}}");
+  CHECK(nan.find("line 2, column") != std::string::npos);
+  CHECK_THROWS_AS(load_behaviors_file("/nonexistent/behaviors.json"), std::runtime_error);
+}
+
+TEST_CASE("weighted resolution: the task is met and the weights share it", "[behavior]") {
+  const robots::PlatformModel& model = default_platform_model();
+  robots::PlatformData data(model);
+  const Vector3 base(0.3, -0.2, 0.4);
+  const robots::Vector6 q = (robots::Vector6() << 0.1, 0.6, -2.6, 0.2, -0.8, 0.3).finished();
+  robots::Vector6 task;
+  task << 0.1, -0.05, 0.02, 0.0, 0.0, 0.1;
+  robots::Vector9 preferred = robots::Vector9::Zero();
+  preferred[2] = 0.3;  // a heading the base would like: must not disturb the task
+  auto twist_of = [&](const robots::Vector9& rates) {
+    // The end-effector twist by central differences of FK (the oracle, not J).
+    const double h = 1e-6;
+    const robots::Matrix4 p =
+        robots::fk(model, data, base + h * rates.head<3>(), q + h * rates.tail<6>());
+    const robots::Matrix4 m =
+        robots::fk(model, data, base - h * rates.head<3>(), q - h * rates.tail<6>());
+    return robots::Vector6(pose_error(p, m) / (2 * h));
+  };
+  robots::Vector9 mobile = robots::Vector9::Ones(), still = robots::Vector9::Ones();
+  still.head<3>().setConstant(0.02);
+  robots::Vector9 a, b;
+  weighted_rates(model, data, base, q, task, mobile, 0.0, preferred, a);
+  weighted_rates(model, data, base, q, task, still, 0.0, preferred, b);
+  CHECK((twist_of(a) - task).norm() < 1e-6);
+  CHECK((twist_of(b) - task).norm() < 1e-6);
+  // Less base mobility: the base's share of the task shrinks (the preferred heading aside).
+  robots::Vector9 a0, b0;
+  weighted_rates(model, data, base, q, task, mobile, 0.0, robots::Vector9::Zero(), a0);
+  weighted_rates(model, data, base, q, task, still, 0.0, robots::Vector9::Zero(), b0);
+  std::printf("weighted resolution: base share |xy'| %.4f (mobile) vs %.4f (still)\n",
+              a0.head<2>().norm(), b0.head<2>().norm());
+  CHECK(b0.head<2>().norm() < 0.3 * a0.head<2>().norm());
 }

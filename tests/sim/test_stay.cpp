@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "mmca/runtime/engine.hpp"
 #include "mmca/sim/register.hpp"
@@ -51,9 +52,12 @@ struct Outcome {
   double rms_mm = 0.0;
   runtime::RunResult result;
   double max_joint_step = 0.0;  // largest change of a desired joint between cycles (rad)
+  double joint_path = 0.0;      // sum over cycles of |q(k) - q(k-1)|_1 of the true joints (rad)
+  double base_travel = 0.0;     // m
 };
 
-Outcome run_stay(SimConfig c, const std::string& estimator, double duration) {
+Outcome run_stay(SimConfig c, const std::string& estimator, double duration,
+                 const std::string& compensation = "ik") {
   runtime::PrimitiveRegistry reg;
   runtime::InterfaceRegistry ifaces;
   register_sim(reg, ifaces);
@@ -62,9 +66,12 @@ Outcome run_stay(SimConfig c, const std::string& estimator, double duration) {
   runtime::AutomatonOptions o;
   o.primitive_options["estimator"] = estimator;
   o.primitive_options["estimator_latency"] = std::to_string(s.config().odometry_delay_s);
+  o.primitive_options["compensation"] = compensation;
   e.add(stay_program(), o, reg);
   const Vector3 ee0 = s.end_effector();
   Outcome out;
+  Vector6 q_true = s.q();
+  Vector3 base = s.base_pose();
   double sum2 = 0.0;
   int n = 0;
   Vector6 prev = s.q();
@@ -82,6 +89,10 @@ Outcome run_stay(SimConfig c, const std::string& estimator, double duration) {
     for (int i = 0; i < 6; ++i) q[i] = r.values[c_desired + static_cast<std::size_t>(i)];
     out.max_joint_step = std::max(out.max_joint_step, (q - prev).cwiseAbs().maxCoeff());
     prev = q;
+    out.joint_path += (s.q() - q_true).cwiseAbs().sum();
+    q_true = s.q();
+    out.base_travel += (s.base_pose().head<2>() - base.head<2>()).norm();
+    base = s.base_pose();
   });
   out.result = e.run_for(duration);
   out.rms_mm = std::sqrt(sum2 / std::max(n, 1));
@@ -185,4 +196,59 @@ TEST_CASE("stay: a Stay cycle on the simulated robot does not allocate", "[stay]
   for (int i = 0; i < 200; ++i) e.step();  // through the first leg of the translation
   CHECK(mmca::test::allocation_count() - before == 0);
   CHECK(s.base_pose().x() > 0.1);
+}
+
+TEST_CASE("stay: null-space compensation beside the IK Stay in one run", "[stay][null_space]") {
+  // The same base motions (the translate and rotate scripts, fresh and delayed odometry) under
+  // both modes; the table is the comparison of issue 12 (peak and RMS end-effector deviation,
+  // the joints' travel). Eq. (1) keeps the end-effector in the kinematic limit to 1e-6
+  // ([behavior]); here the real servo, the odometry and the base's own motion add to it.
+  SimConfig rot;
+  rot.odometry_delay_s = 0.0;
+  rot.odometry_rate_hz = 100.0;
+  ScenarioParams sp;
+  sp.start_s = 0.3;
+  rot.script = BaseScript::rotate(sp);
+  struct Case {
+    const char* name;
+    SimConfig config;
+    const char* estimator;
+    double duration;
+  };
+  // With `none` there is no model of the base's velocity and the null-space mode takes the
+  // commanded twist for it (it leads the acceleration-limited base); the others model it.
+  const Case cases[] = {{"translate, fresh, none", translate(0.0, 100.0), "none", 3.5},
+                        {"translate, fresh, predict", translate(0.0, 100.0), "predict", 3.5},
+                        {"translate, 100 ms, predict", translate(0.1, 10.0), "predict", 3.5},
+                        {"rotate, fresh, predict", rot, "predict", 2.5}};
+  std::printf("%-28s %-11s %9s %9s %12s %12s %9s\n", "base motion", "mode", "peak mm",
+              "rms mm", "joints rad", "max step", "base m");
+  for (const Case& c : cases) {
+    const Outcome ik = run_stay(c.config, c.estimator, c.duration, "ik");
+    const Outcome ns = run_stay(c.config, c.estimator, c.duration, "null_space");
+    for (const auto* o : {&ik, &ns}) {
+      std::printf("%-28s %-11s %9.2f %9.2f %12.4f %12.5f %9.3f\n", c.name,
+                  o == &ik ? "ik" : "null_space", o->peak_mm, o->rms_mm, o->joint_path,
+                  o->max_joint_step, o->base_travel);
+    }
+    CHECK(ns.result.reason == runtime::StopReason::Duration);  // never Unreachable
+    CHECK(ns.base_travel == Approx(ik.base_travel).margin(1e-3));  // the same base motion
+    // The null-space arm follows the base like the IK one: the joints travel about as far
+    // (the same compensating motion, found differently) and the end-effector stays put.
+    CHECK(ns.joint_path == Approx(ik.joint_path).epsilon(0.25));
+    CHECK(ns.max_joint_step < 0.01);
+    CHECK(ns.peak_mm < ik.peak_mm + 10.0);
+  }
+}
+
+TEST_CASE("stay: the compensation option is checked", "[stay][null_space]") {
+  runtime::PrimitiveRegistry reg;
+  runtime::InterfaceRegistry ifaces;
+  register_sim(reg, ifaces);
+  SimInterface s;
+  runtime::Engine e(s);
+  runtime::AutomatonOptions o;
+  o.primitive_options["compensation"] = "magic";
+  CHECK_THROWS_WITH(e.add(stay_program(), o, reg),
+                    Catch::Contains("compensation 'magic': expected ik or null_space"));
 }

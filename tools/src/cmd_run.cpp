@@ -35,6 +35,7 @@
 #include "mmca/report/graph.hpp"
 #include "mmca/report/monitor.hpp"
 #include "mmca/runtime/session.hpp"
+#include "mmca/sim/base_behaviors.hpp"
 #include "mmca/sim/door_primitives.hpp"
 #include "mmca/sim/register.hpp"
 #include "mmca/sim/run_setup.hpp"
@@ -62,6 +63,7 @@ struct RunOptions {
   std::string trace;
   std::string plot;
   std::string world;  // --world FILE|none
+  std::string behaviors;  // --behaviors FILE: the arbiter's configuration
   bool realtime = false;
   std::vector<std::string> init;
   std::vector<std::string> sim;
@@ -364,6 +366,21 @@ int run(const RunOptions& given) {
     so.interface_options["world"] = world_path;
     world = sim::make_world_registries();
   }
+  if (!opts.behaviors.empty()) {
+    if (world_path.empty())
+      return usage_error("--behaviors needs a world (--world FILE, or world.json beside the spec)"),
+             kExitUsage;
+    try {
+      (void)sim::load_behaviors_file(opts.behaviors);
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "mmca run: error: " << e.what() << "\n";
+      return kExitErrors;
+    } catch (const std::runtime_error& e) {
+      std::cerr << "mmca run: error: " << e.what() << "\n";
+      return kExitUsage;
+    }
+    so.interface_options["behaviors"] = opts.behaviors;
+  }
   if (opts.backend == "net") {
     if (opts.keys.empty()) return usage_error("--backend net needs --keys DIR"), kExitUsage;
     const double rate = opts.rate_hz > 0 ? opts.rate_hz : program->interface.max_rate_hz();
@@ -472,12 +489,20 @@ CommandAction setup(CLI::App& app) {
   app.add_option("--estimator", opts->scenario.estimator,
                  "base pose estimator of Stay: none, predict, kalman")
       ->check(CLI::IsMember({"none", "predict", "kalman"}));
+  app.add_option("--compensation", opts->scenario.compensation,
+                 "how Stay and the door primitives keep the end-effector while the base moves: "
+                 "ik (closed-form IK, default) or null_space (eq. (1): Jbar and the projector)")
+      ->check(CLI::IsMember({"ik", "null_space"}));
   app.add_option("--trace", opts->trace, "write a CSV row per cycle")
       ->check(non_empty_path())
       ->type_name("FILE");
   app.add_option("--plot", opts->plot, "write SVG plots (base.svg, ee.svg, figure.svg) into DIR")
       ->check(non_empty_path())
       ->type_name("DIR");
+  app.add_option("--behaviors", opts->behaviors,
+                 "the base arbiter's JSON file (arbiter, gains, priorities, enabled behaviors); "
+                 "replaces the world's \"base\" object")
+      ->type_name("FILE");
   app.add_option("--world", opts->world,
                  "a JSON world file (the door world; default: world.json beside the spec), or "
                  "none")

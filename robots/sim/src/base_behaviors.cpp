@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
 
 #include "mmca/robots/xr4000.hpp"
 
@@ -122,6 +125,36 @@ bool avoid_repulsion(const World& w, double door_angle, const Vector2& c, double
     push(nearest_point(o, c), d - radius, d < 0.0);
   }
   return any;
+}
+
+std::span<const char* const> behavior_names() {
+  static constexpr const char* kNames[] = {"automaton", "avoid_obstacles", "move_to_goal",
+                                           "teleop"};
+  return kNames;
+}
+
+void check_behavior_names(const runtime::ArbiterConfig& config, const std::string& where) {
+  for (const auto& [name, weight] : config.weights) {
+    bool known = false;
+    std::string list;
+    for (const char* n : behavior_names()) {
+      known = known || name == n;
+      list += (list.empty() ? "" : " ") + std::string(n);
+    }
+    if (!known)
+      throw std::invalid_argument(where + ": behaviors." + name + ": unknown behavior (known: " +
+                                  list + ")");
+  }
+}
+
+runtime::ArbiterConfig load_behaviors_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot read the behaviors file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  runtime::ArbiterConfig c = runtime::parse_arbiter_config(text.str(), path);
+  check_behavior_names(c, path);
+  return c;
 }
 
 std::unique_ptr<runtime::Behavior> make_automaton_behavior(const BaseSensing& s,

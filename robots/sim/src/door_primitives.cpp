@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <stdexcept>
 
 #include "mmca/robots/ik.hpp"
@@ -26,6 +27,8 @@ constexpr double kDeg = M_PI / 180.0;
 constexpr double kServoSpeed = 0.25;    // m/s, the grasp reference's speed limit
 constexpr double kForceLimit = 60.0;    // N: Follow_Arc holds its reference above this force
 constexpr double kRadialDamping = 300;  // N s/m: the radial admittance of Follow_Arc
+constexpr double kMaxJointStep = 0.3;  // rad: the largest IK step from the measured joints
+constexpr double kRateSlack = 10.0;     // rad/s: |phi' - Speed| in Follow_Arc's library model
 
 Matrix3 rot_z(double a) {
   return Eigen::AngleAxisd(a, robots::Vector3::UnitZ()).toRotationMatrix();
@@ -35,7 +38,15 @@ Matrix3 rot_z(double a) {
 class DoorRobot {
  public:
   DoorRobot(SimInterface& sim, const BindContext& b)
-      : sim_(sim), model_(default_platform_model()), data_(model_.arm()) {
+      : sim_(sim),
+        model_(default_platform_model()),
+        data_(model_.arm()),
+        keeper_(model_) {
+    try {
+      compensation_ = compensation_kind(b.option("compensation", "ik"));
+    } catch (const std::invalid_argument& e) {
+      throw runtime::BindError(std::string("the door primitives: ") + e.what());
+    }
     s_arm_ = runtime::find_channel(b.sensor_channels, "arm");
     s_platform_ = runtime::find_channel(b.sensor_channels, "platform");
     s_cmd_ = runtime::find_channel(b.sensor_channels, "base_cmd");
@@ -67,6 +78,7 @@ class DoorRobot {
     }
     if (ctx.cycle != last_cycle_ || ctx.t != last_t_) {
       const robots::Vector3 cmd(m.at(s_cmd_, 0), m.at(s_cmd_, 1), m.at(s_cmd_, 2));
+      dt_ = ctx.dt;
       estimator_.update(ctx.t, cmd, m.stamp(s_cmd_), m.updated(s_platform_), odom,
                         m.stamp(s_platform_));
       last_cycle_ = ctx.cycle;
@@ -115,10 +127,34 @@ class DoorRobot {
 
   // Arm joints for a world-frame grasp target; false (desired untouched) without a solution.
   bool solve_arm(const Matrix4& target, State& desired) {
+    if (compensation_ == Compensation::NullSpace) return null_space_arm(target, desired);
     const Matrix4 t3 = robots::inverse_transform(world_arm_) * target;
     if (robots::ik_nearest(model_.arm(), t3, q_, work_, result_) != robots::IkStatus::kOk)
       return false;
+    // A solution far from the measured joints is another branch (the target crossed the
+    // workspace boundary or a singularity): not a motion for one cycle.
+    if ((result_.q - q_).cwiseAbs().maxCoeff() > kMaxJointStep) return false;
     for (int i = 0; i < 6; ++i) desired.at(c_arm_, i) = result_.q[i];
+    desired.set_updated(c_arm_);
+    return true;
+  }
+
+  // The null-space mode (eq. (1), null_space.hpp): the nine coordinates' rates
+  // Jbar K e + (I - Jbar J) [v_base; 0] towards the target at the estimated base pose, the arm's
+  // part integrated from the last command (the keeper's state, started at the measured joints).
+  bool null_space_arm(const Matrix4& target, State& desired) {
+    const robots::Vector3 pose = estimator_.pose();
+    if (!keeper_started_) {
+      keeper_.reset(pose, q_);
+      keeper_started_ = true;
+    }
+    keeper_.set_base(pose);
+    keeper_.set_target(target);
+    // The modelled base velocity (the command through the acceleration limits).
+    if (!keeper_.try_step(robots::Xr4000Model::base_to_world_velocity(pose, estimator_.velocity()),
+                          dt_))
+      return false;
+    for (int i = 0; i < 6; ++i) desired.at(c_arm_, i) = keeper_.coordinates()[3 + i];
     desired.set_updated(c_arm_);
     return true;
   }
@@ -165,6 +201,10 @@ class DoorRobot {
   std::size_t head_ = 0;
   robots::IkSolutions work_;
   robots::IkResult result_;
+  Compensation compensation_ = Compensation::Ik;
+  NullSpaceKeeper keeper_;
+  bool keeper_started_ = false;
+  double dt_ = 0.01;
 };
 
 // Indices of the model variables a primitive exposes (-1: not in the program).
@@ -242,12 +282,26 @@ class VisualServo final : public runtime::Primitive {
     r_->world().command_gripper(0.0);
     servo_.enter(*r_);
     fresh_ = false;
+    best_ = std::numeric_limits<double>::infinity();
+    best_t_ = ctx.t;
   }
   void desired_state(const Context& ctx, State& desired) override {
     r_->update(ctx);
     const double before = servo_.sample_t();
     fresh_ = servo_.cycle(*r_, ctx, desired, gain_) && servo_.sample_t() != before;
     for (int i = 0; i < 3; ++i) x_.set(static_cast<std::size_t>(i), servo_.error()[i]);
+    // Progress: the servo error must shrink by kProgress within kNoProgress, else the handle
+    // is out of reach of arm and base (too high, behind an obstacle): a fault, never a success.
+    constexpr double kProgress = 0.005, kNoProgress = 4.0;
+    const double e = servo_.error().norm();
+    if (fresh_ && e < best_ - kProgress) {
+      best_ = e;
+      best_t_ = ctx.t;
+    } else if (ctx.t - best_t_ > kNoProgress) {
+      fault("Visual_Servo: the handle is out of reach (servo error %.3f m, no progress for 4 s "
+            "at t=%.2f s)",
+            e, ctx.t);
+    }
   }
   int jump(const Context& /*ctx*/) override {
     const auto& e = servo_.error();
@@ -261,6 +315,7 @@ class VisualServo final : public runtime::Primitive {
   double gain_, tol_;
   Servo servo_;
   bool fresh_ = false;
+  double best_ = 0.0, best_t_ = 0.0;
 };
 
 class GraspObject final : public runtime::Primitive {
@@ -307,7 +362,9 @@ class FollowArc final : public runtime::Primitive {
         x_(b, {"phi"}),
         radius_(b.param("Radius").number),
         angle_(b.param("Angle").number),
-        speed_(b.param("Speed").number) {}
+        speed_(b.param("Speed").number),
+        min_speed_(b.param("Min_Speed").number),
+        grace_(b.param("Grace").number) {}
 
   void enter(const Context& ctx) override {
     r_->update(ctx);
@@ -325,6 +382,7 @@ class FollowArc final : public runtime::Primitive {
     phi_ = 0.0;
     progress_t_ = ctx.t;
     progress_phi_ = 0.0;
+    stalled_ = false;
     x_.set(0, 0.0);
   }
 
@@ -333,11 +391,23 @@ class FollowArc final : public runtime::Primitive {
     if (!r_->world().grip())
       fault("Follow_Arc: the handle slipped out of the gripper at t=%.2f s (door at %.1f deg)",
             ctx.t, phi_ / kDeg);
+    if (stalled_)  // Stalled was raised and the node stayed: no TRANSITION for it
+      fault(
+          "Follow_Arc: the door does not open as fast as the model guarantees (Stalled at "
+          "door %.1f deg, t_node %.2f s) and the node has no TRANSITION for Stalled",
+          phi_ / kDeg, ctx.t_node);
     robots::Vector3 h;
     Vector2 l;
+    const double before = phi_;
     if (r_->handle(ctx.t, h, l)) {
       phi_ = sigma_ * std::atan2(l0_.x() * l.y() - l0_.y() * l.x(), l0_.dot(l));
     }
+    // The model's rate interval phi' = Speed + w, |w| <= kRateSlack: outside it the model does
+    // not describe this run, so it stops here.
+    if (std::abs((phi_ - before) / ctx.dt - speed_) > kRateSlack)
+      fault("Follow_Arc: the measured door angle moved at %.2f rad/s, outside its model's rate "
+            "interval Speed +- 10 rad/s (t=%.2f s)",
+            (phi_ - before) / ctx.dt, ctx.t);
     const robots::Vector3 f = r_->wrist_force_world();
     // The reference angle: at Speed, slower near the goal, held while the force is too high.
     double rate = 0.0;
@@ -379,12 +449,22 @@ class FollowArc final : public runtime::Primitive {
     x_.set(0, phi_);
   }
 
-  int jump(const Context& /*ctx*/) override { return phi_ >= angle_ ? 0 : runtime::kNoEvent; }
+  // Ready, then Stalled (the model's guard: phi below the progress bound Min_Speed (t_node -
+  // Grace)), in the declared order.
+  int jump(const Context& ctx) override {
+    if (phi_ >= angle_) return 0;
+    if (phi_ < min_speed_ * (ctx.t_node - grace_)) {
+      stalled_ = true;
+      return 1;
+    }
+    return runtime::kNoEvent;
+  }
 
  private:
   std::shared_ptr<DoorRobot> r_;
   Exposed x_;
-  double radius_, angle_, speed_;
+  double radius_, angle_, speed_, min_speed_, grace_;
+  bool stalled_ = false;
   Matrix4 entry_ = Matrix4::Identity();
   Vector2 l0_ = Vector2::UnitX(), n0_ = Vector2::UnitY(), hinge_ = Vector2::Zero();
   double sigma_ = 1.0, z_ = 0.0, phi_ref_ = 0.0, delta_ = 0.0, phi_ = 0.0;
@@ -460,8 +540,9 @@ void register_door_primitives(runtime::PrimitiveRegistry& registry,
   runtime::PrimitiveSpec fa;
   fa.type = "Follow_Arc";
   fa.params = {quantity("Radius", ir::Dim::length()), quantity("Angle", ir::Dim::angle()),
-               quantity("Speed", ir::Dim{{0, 0, -1, 1}})};
-  fa.events = {"Ready"};
+               quantity("Speed", ir::Dim{{0, 0, -1, 1}}),
+               quantity("Min_Speed", ir::Dim{{0, 0, -1, 1}}), quantity("Grace", ir::Dim::time())};
+  fa.events = {"Ready", "Stalled"};
   fa.make = [robot](const BindContext& b) -> std::unique_ptr<runtime::Primitive> {
     return std::make_unique<FollowArc>(robot(b), b);
   };

@@ -1,6 +1,8 @@
 #include "mmca/sim/null_space.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
+#include <stdexcept>
 
 namespace mmca::sim {
 
@@ -10,6 +12,22 @@ const Vector9& null_space_rates(const robots::PlatformModel& model, robots::Plat
   robots::dynamically_consistent_inverse(model, data, base_pose, q);
   out.noalias() = data.jbar * task;
   out.noalias() += data.null_projector * preferred;
+  return out;
+}
+
+const Vector9& weighted_rates(const robots::PlatformModel& model, robots::PlatformData& data,
+                             const Vector3& base_pose, const Vector6& q, const Vector6& task,
+                             const Vector9& mobility, double damping, const Vector9& preferred,
+                             Vector9& out) {
+  const robots::Matrix69& j = robots::jacobian(model, data, base_pose, q);
+  const robots::Matrix96 wjt = mobility.asDiagonal() * j.transpose();
+  robots::Matrix6 a = j * wjt;
+  a.diagonal().array() += damping * damping;
+  const Eigen::LDLT<robots::Matrix6> ldlt(a);
+  const robots::Matrix96 jsharp = wjt * ldlt.solve(robots::Matrix6::Identity());
+  out.noalias() = jsharp * task;
+  const Vector9 jp = preferred - jsharp * (j * preferred);
+  out += jp;
   return out;
 }
 
@@ -49,6 +67,19 @@ const Vector9& NullSpaceKeeper::step(const Vector3& base_twist_world, double dt)
   rates_ = k2;
   xi_ += dt * k2;
   return xi_;
+}
+
+bool NullSpaceKeeper::try_step(const Vector3& base_twist_world, double dt) {
+  const Vector9 before = xi_;
+  try {
+    step(base_twist_world, dt);
+  } catch (const std::runtime_error&) {  // a singular J M^-1 J^T: nothing was changed
+    return false;
+  }
+  const Vector6 q = xi_.tail<6>();
+  if (xi_.allFinite() && model_.arm().within_limits(q)) return true;
+  xi_ = before;
+  return false;
 }
 
 }  // namespace mmca::sim

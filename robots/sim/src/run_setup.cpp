@@ -31,6 +31,7 @@ runtime::InterfaceOptions interface_options(const RunScenario& s,
 void add_estimator_options(runtime::AutomatonOptions& automaton, const RunScenario& s,
                            const runtime::InterfaceOptions& iface_options) {
   automaton.primitive_options["estimator"] = s.estimator;
+  automaton.primitive_options["compensation"] = s.compensation;
   automaton.primitive_options["estimator_latency"] = exact(s.odometry_delay_s);
   if (auto it = iface_options.find("odometry_noise_xy"); it != iface_options.end())
     automaton.primitive_options["kalman_odometry_xy"] = it->second;

@@ -146,7 +146,7 @@ robots::Vector6 parse_q0(const std::string& v) {
 }
 
 std::string known_options() {
-  std::string s = "world q0 scenario gravity_compensation extrapolation friction arbiter locked";
+  std::string s = "world behaviors q0 scenario gravity_compensation extrapolation friction arbiter locked";
   for (const NumberOption& o : kNumberOptions) s += std::string(" ") + o.key;
   for (const NumberOption& o : kWorldNumberOptions) s += std::string(" ") + o.key;
   return s;
@@ -158,6 +158,7 @@ void apply_world(SimConfig& c, World world) {
   if (world.has_q0) c.q0 = world.q0;
   if (!world.base_json.empty()) {
     c.arbiter = runtime::parse_arbiter_config(world.base_json, world.source + ": base");
+    check_behavior_names(c.arbiter, world.source + ": base");
   }
   c.world = std::make_shared<const World>(std::move(world));
 }
@@ -189,8 +190,16 @@ SimConfig sim_config_from_options(const runtime::InterfaceOptions& options) {
   ScenarioParams sp;
   // The world first: it sets the robot's start, which base_x/base_y/base_th/q0 then override.
   if (auto it = options.find("world"); it != options.end()) apply_world(c, load_world(it->second));
+  // The arbiter's own file replaces the world's "base" object (sim option arbiter= still wins).
+  if (auto it = options.find("behaviors"); it != options.end()) {
+    try {
+      c.arbiter = load_behaviors_file(it->second);
+    } catch (const std::runtime_error& e) {
+      throw std::invalid_argument(e.what());
+    }
+  }
   for (const auto& [k, v] : options) {
-    if (k == "world" || apply_world_option(c, k, v) ||
+    if (k == "world" || k == "behaviors" || apply_world_option(c, k, v) ||
         apply_number_option(kNumberOptions, c, sp, k, v))
       continue;
     if (k == "gravity_compensation")

@@ -8,11 +8,6 @@
 
 namespace mmca::sim {
 
-namespace {
-// The behaviors in the order of their probe columns.
-constexpr const char* kBehaviors[] = {"automaton", "avoid_obstacles", "move_to_goal", "teleop"};
-}  // namespace
-
 void SimInterface::setup_world() {
   const World& w = *config_.world;
   door_ = std::make_unique<DoorWorld>(w, config_.door);
@@ -24,7 +19,7 @@ void SimInterface::setup_world() {
   arbiter_->add(make_move_to_goal(*this, w.goal, config_.behaviors));
   arbiter_->add(make_teleop(config_.script));
   info_.probe_columns.insert(info_.probe_columns.end(), {"door_angle", "gripper", "handle_force"});
-  for (const char* b : kBehaviors) {
+  for (const char* b : behavior_names()) {
     for (const char* a : {".vx", ".vy", ".wz"}) info_.probe_columns.push_back(std::string(b) + a);
   }
 }

@@ -21,20 +21,32 @@ robots::Vector3 vec3_of(const runtime::State& s, int c) {
 }
 }  // namespace
 
+Compensation compensation_kind(const std::string& name) {
+  if (name == "ik") return Compensation::Ik;
+  if (name == "null_space") return Compensation::NullSpace;
+  throw std::invalid_argument("compensation '" + name + "': expected ik or null_space");
+}
+const char* compensation_name(Compensation c) {
+  return c == Compensation::Ik ? "ik" : "null_space";
+}
+
 const robots::PlatformModel& default_platform_model() {
   static const robots::PlatformModel model = robots::make_puma560_xr4000();
   return model;
 }
 
 Stay::Stay(const robots::PlatformModel& model, const EstimatorConfig& estimator, int sensor_arm,
-           int sensor_platform, int sensor_base_cmd, int command_arm)
+           int sensor_platform, int sensor_base_cmd, int command_arm,
+           Compensation compensation)
     : model_(model),
       estimator_(estimator),
       s_arm_(sensor_arm),
       s_platform_(sensor_platform),
       s_cmd_(sensor_base_cmd),
       c_arm_(command_arm),
-      data_(model.arm()) {
+      data_(model.arm()),
+      compensation_(compensation),
+      keeper_(model) {
   if (estimator.kind != EstimatorKind::None && sensor_base_cmd < 0) {
     throw std::invalid_argument(std::string("Stay: estimator '") + estimator_name(estimator.kind) +
                                 "' needs the commanded base twist (sensor channel base_cmd)");
@@ -57,10 +69,32 @@ void Stay::enter(const runtime::Context& ctx) {
   const robots::Matrix4& t3 = robots::fk(model_.arm(), data_, arm_of(m, s_arm_));
   t0_ = t1 * model_.base().mount() * t3;
   unreachable_ = false;
+  keeper_.reset(estimator_.pose(), arm_of(m, s_arm_));
+}
+
+bool Stay::null_space_cycle(const runtime::Context& ctx, runtime::State& desired) {
+  const runtime::State& m = *ctx.measured;
+  const robots::Vector3 pose = estimator_.pose();
+  // The base's twist (base frame): the estimator's modelled velocity (the command through the
+  // acceleration limits), or without a model the command itself.
+  const robots::Vector3 cmd = s_cmd_ >= 0 ? vec3_of(m, s_cmd_) : robots::Vector3::Zero();
+  const robots::Vector3 v =
+      estimator_.config().kind == EstimatorKind::None ? cmd : estimator_.velocity();
+  keeper_.set_base(pose);
+  if (!keeper_.try_step(robots::Xr4000Model::base_to_world_velocity(pose, v), ctx.dt))
+    return false;
+  const auto& xi = keeper_.coordinates();
+  for (int i = 0; i < 6; ++i) desired.at(c_arm_, i) = xi[3 + i];
+  desired.set_updated(c_arm_);
+  return true;
 }
 
 void Stay::desired_state(const runtime::Context& ctx, runtime::State& desired) {
   estimate(ctx);
+  if (compensation_ == Compensation::NullSpace) {
+    unreachable_ = unreachable_ || !null_space_cycle(ctx, desired);
+    return;
+  }
   // T3 = (T1 T2)^-1 T0
   const robots::Matrix4 t12 =
       robots::Xr4000Model::base_transform(estimator_.pose()) * model_.base().mount();
@@ -95,8 +129,10 @@ runtime::PrimitiveSpec stay_spec() {
       }
     };
     EstimatorConfig e;
+    Compensation compensation = Compensation::Ik;
     try {
       e.kind = estimator_kind(b.option("estimator", "none"));
+      compensation = compensation_kind(b.option("compensation", "ik"));
     } catch (const std::invalid_argument& err) {
       throw runtime::BindError(std::string("Stay: ") + err.what());
     }
@@ -117,7 +153,7 @@ runtime::PrimitiveSpec stay_spec() {
           "Stay needs the sensor channels arm[6] and platform[3] and the command channel arm[6]");
     }
     try {
-      return std::make_unique<Stay>(model, e, s_arm, s_platform, s_cmd, c_arm);
+      return std::make_unique<Stay>(model, e, s_arm, s_platform, s_cmd, c_arm, compensation);
     } catch (const std::invalid_argument& err) {
       throw runtime::BindError(err.what());
     }

@@ -15,6 +15,8 @@
 #pragma once
 
 #include <memory>
+#include <span>
+#include <string>
 
 #include "mmca/runtime/behavior.hpp"
 #include "mmca/sim/base_script.hpp"
@@ -50,6 +52,18 @@ std::unique_ptr<runtime::Behavior> make_avoid_obstacles(const BaseSensing& s, co
 std::unique_ptr<runtime::Behavior> make_move_to_goal(const BaseSensing& s, const Vector3& goal,
                                                      const BehaviorParams& p);
 std::unique_ptr<runtime::Behavior> make_teleop(const BaseScript& script);
+
+/// The XR4000's behaviors by name, in the order the simulator adds them (and of their probe
+/// columns): automaton, avoid_obstacles, move_to_goal, teleop.
+std::span<const char* const> behavior_names();
+/// Throws std::invalid_argument "where: behaviors.NAME: unknown behavior (known: ...)" for a
+/// configured behavior the XR4000 does not have.
+void check_behavior_names(const runtime::ArbiterConfig& config, const std::string& where);
+/// The arbiter's own configuration file (mmca run --behaviors FILE, sim option behaviors=FILE):
+/// the JSON object of runtime::parse_arbiter_config, behavior names checked. A file that cannot
+/// be read throws std::runtime_error; bad content std::invalid_argument "FILE: key: reason"
+/// (JSON syntax errors with their line and column).
+runtime::ArbiterConfig load_behaviors_file(const std::string& path);
 
 /// The avoid_obstacles repulsion at base centre c (world-frame velocity, m/s) and whether any
 /// obstacle is in range: exposed for tests.

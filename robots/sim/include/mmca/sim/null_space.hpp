@@ -31,6 +31,16 @@ const Vector9& null_space_rates(const robots::PlatformModel& model, robots::Plat
                                 const Vector3& base_pose, const Vector6& q, const Vector6& task,
                                 const Vector9& preferred, Vector9& out);
 
+/// Weighted redundancy resolution of the nine coordinates (Visual_Servo's base help):
+///   xi' = J# task + (I - J# J) preferred,  J# = W^-1 J^T (J W^-1 J^T + damping^2 I)^-1,
+/// with W^-1 = diag(mobility) (large: that coordinate moves readily; the base's entries raised
+/// when the target is out of the arm's reach) and damped least squares near singularities. With
+/// damping 0 and J of full rank, J xi' = task whatever `preferred` is. Does not allocate.
+const Vector9& weighted_rates(const robots::PlatformModel& model, robots::PlatformData& data,
+                             const Vector3& base_pose, const Vector6& q, const Vector6& task,
+                             const Vector9& mobility, double damping, const Vector9& preferred,
+                             Vector9& out);
+
 /// The twist (v, w) that takes `current` to `target` in unit time: position difference and the
 /// rotation vector of R_target R_current^T (world frame).
 Vector6 pose_error(const Matrix4& target, const Matrix4& current);
@@ -45,6 +55,11 @@ class NullSpaceKeeper {
   const Vector9& step(const Vector3& base_twist_world, double dt);
   /// Sets the base part of the state (a measured or estimated pose replaces the integrated one).
   void set_base(const Vector3& base_pose) { xi_.head<3>() = base_pose; }
+  /// Moves the end-effector task: the pose to keep (or to servo onto, at the keeper's gain).
+  void set_target(const Matrix4& target) { t0_ = target; }
+  /// step(), kept only when the arm's part stays within the joint limits and J M^-1 J^T is
+  /// regular; otherwise the coordinates are left as they were and the result is false.
+  bool try_step(const Vector3& base_twist_world, double dt);
   const Vector9& coordinates() const { return xi_; }
   const Matrix4& target() const { return t0_; }
   const Vector9& rates() const { return rates_; }

@@ -22,6 +22,7 @@ struct RunScenario {
   double odometry_delay_s = 0.1;
   double odometry_rate_hz = 10.0;
   std::string estimator = "none";  // Stay's base-pose estimator: none, predict, kalman
+  std::string compensation = "ik";  // Stay's and the door primitives': ik, null_space
 };
 
 /// Interface options of backend `sim` for the scenario (merged under `extra`, the user's
@@ -29,7 +30,7 @@ struct RunScenario {
 runtime::InterfaceOptions interface_options(const RunScenario& s,
                                             const runtime::InterfaceOptions& extra);
 
-/// Stay's options: the estimator, its latency (the odometry delay) and, when the simulated
+/// Stay's options: the compensation (ik or null_space, also the door primitives'), the estimator, its latency (the odometry delay) and, when the simulated
 /// odometry is noisy, the noise the Kalman filter is told (both properties of the sensor).
 void add_estimator_options(runtime::AutomatonOptions& automaton, const RunScenario& s,
                            const runtime::InterfaceOptions& iface_options);

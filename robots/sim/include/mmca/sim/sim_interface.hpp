@@ -103,7 +103,8 @@ struct WorldStats {
 /// (none/translate/rotate), speed, leg, pause, start, stall_at (s), rtol, atol.
 /// World keys: world (a JSON world file: the door world, the behavior-based base), camera_rate
 /// (Hz), camera_latency (s), camera_noise (m), camera_noise_rad (rad), grasp_stiffness (N/m),
-/// pull_out_force (N), force_noise (N), base_rate (Hz), arbiter (sum/priority), locked (0/1).
+/// pull_out_force (N), force_noise (N), base_rate (Hz), arbiter (sum/priority), locked (0/1),
+/// behaviors (the arbiter's own JSON file, base_behaviors.hpp: replaces the world's "base").
 SimConfig sim_config_from_options(const runtime::InterfaceOptions& options);
 /// Puts `world` into c: its robot start, arm start and arbiter configuration.
 void apply_world(SimConfig& c, World world);
