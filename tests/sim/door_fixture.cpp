@@ -13,8 +13,7 @@ namespace {
 // Forwards to Follow_Arc and records its exposed phi (the automaton's model variable) and t_node.
 class Recorder final : public runtime::Primitive {
  public:
-  Recorder(std::unique_ptr<runtime::Primitive> inner, const runtime::BindContext& b,
-           DoorRun& out)
+  Recorder(std::unique_ptr<runtime::Primitive> inner, const runtime::BindContext& b, DoorRun& out)
       : inner_(std::move(inner)), x_(b.model_state), out_(out) {
     for (std::size_t v = 0; v < b.program.variables.size(); ++v)
       if (b.program.variables[v].name == "phi") phi_ = v;

@@ -179,7 +179,7 @@ TEST_CASE("arbiter: sums and priorities from a behaviors file", "[behavior]") {
     auto arb = std::make_unique<runtime::Arbiter>(c, Vector3d(1, 1, 1));
     arb->add(std::make_unique<Fixed>("automaton", Vector3d(0.2, 0.0, 0.1), &on));
     arb->add(std::make_unique<Fixed>("avoid_obstacles", Vector3d(0.0, 0.05, 0.0), &on));
-    arb->add(std::make_unique<Fixed>("teleop", Vector3d(0.3, 0.3, 0.3), &on));  // disabled
+    arb->add(std::make_unique<Fixed>("teleop", Vector3d(0.3, 0.3, 0.3), &on));     // disabled
     arb->add(std::make_unique<Fixed>("move_to_goal", Vector3d(0.01, 0, 0), &on));  // default 1
     return arb;
   };
@@ -196,8 +196,9 @@ TEST_CASE("arbiter: sums and priorities from a behaviors file", "[behavior]") {
   CHECK((prio->tick(0.0) - Vector3d(0.0, 0.05, 0.0)).norm() < 1e-15);  // avoid (9) wins
   CHECK(prio->winner() == 1);
   // Through the simulator's option: the file replaces the world's "base" object.
-  const SimConfig c = sim_config_from_options(
-      {{"world", test::source_dir() + "/examples/door_opening/world.json"}, {"behaviors", prio_path}});
+  const SimConfig c =
+      sim_config_from_options({{"world", test::source_dir() + "/examples/door_opening/world.json"},
+                               {"behaviors", prio_path}});
   CHECK(c.arbiter.kind == runtime::ArbiterKind::Priority);
   CHECK(c.arbiter.weights.at("avoid_obstacles").priority == 9);
   CHECK(c.arbiter.weights.at("automaton").gain == 2.0);

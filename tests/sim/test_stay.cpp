@@ -7,15 +7,14 @@
 #include <cmath>
 #include <cstdio>
 
+#include "alloc_counter.hpp"
 #include "mmca/runtime/engine.hpp"
 #include "mmca/sim/register.hpp"
 #include "mmca/sim/sim_interface.hpp"
 #include "mmca/sim/stay.hpp"
-#include "alloc_counter.hpp"
 
 using namespace mmca;
 using namespace mmca::sim;
-
 
 namespace {
 /// The spec of examples/stay/stay.mmca, as the compiler lowers it.
@@ -221,8 +220,8 @@ TEST_CASE("stay: null-space compensation beside the IK Stay in one run", "[stay]
                         {"translate, fresh, predict", translate(0.0, 100.0), "predict", 3.5},
                         {"translate, 100 ms, predict", translate(0.1, 10.0), "predict", 3.5},
                         {"rotate, fresh, predict", rot, "predict", 2.5}};
-  std::printf("%-28s %-11s %9s %9s %12s %12s %9s\n", "base motion", "mode", "peak mm",
-              "rms mm", "joints rad", "max step", "base m");
+  std::printf("%-28s %-11s %9s %9s %12s %12s %9s\n", "base motion", "mode", "peak mm", "rms mm",
+              "joints rad", "max step", "base m");
   for (const Case& c : cases) {
     const Outcome ik = run_stay(c.config, c.estimator, c.duration, "ik");
     const Outcome ns = run_stay(c.config, c.estimator, c.duration, "null_space");
@@ -231,7 +230,7 @@ TEST_CASE("stay: null-space compensation beside the IK Stay in one run", "[stay]
                   o == &ik ? "ik" : "null_space", o->peak_mm, o->rms_mm, o->joint_path,
                   o->max_joint_step, o->base_travel);
     }
-    CHECK(ns.result.reason == runtime::StopReason::Duration);  // never Unreachable
+    CHECK(ns.result.reason == runtime::StopReason::Duration);      // never Unreachable
     CHECK(ns.base_travel == Approx(ik.base_travel).margin(1e-3));  // the same base motion
     // The null-space arm follows the base like the IK one: the joints travel about as far
     // (the same compensating motion, found differently) and the end-effector stays put.

@@ -62,7 +62,7 @@ struct RunOptions {
   sim::RunScenario scenario;
   std::string trace;
   std::string plot;
-  std::string world;  // --world FILE|none
+  std::string world;      // --world FILE|none
   std::string behaviors;  // --behaviors FILE: the arbiter's configuration
   bool realtime = false;
   std::vector<std::string> init;

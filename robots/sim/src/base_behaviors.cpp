@@ -142,8 +142,8 @@ void check_behavior_names(const runtime::ArbiterConfig& config, const std::strin
       list += (list.empty() ? "" : " ") + std::string(n);
     }
     if (!known)
-      throw std::invalid_argument(where + ": behaviors." + name + ": unknown behavior (known: " +
-                                  list + ")");
+      throw std::invalid_argument(where + ": behaviors." + name +
+                                  ": unknown behavior (known: " + list + ")");
   }
 }
 

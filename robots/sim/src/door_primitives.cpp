@@ -27,7 +27,7 @@ constexpr double kDeg = M_PI / 180.0;
 constexpr double kServoSpeed = 0.25;    // m/s, the grasp reference's speed limit
 constexpr double kForceLimit = 60.0;    // N: Follow_Arc holds its reference above this force
 constexpr double kRadialDamping = 300;  // N s/m: the radial admittance of Follow_Arc
-constexpr double kMaxJointStep = 0.3;  // rad: the largest IK step from the measured joints
+constexpr double kMaxJointStep = 0.3;   // rad: the largest IK step from the measured joints
 
 Matrix3 rot_z(double a) {
   return Eigen::AngleAxisd(a, robots::Vector3::UnitZ()).toRotationMatrix();
@@ -37,10 +37,7 @@ Matrix3 rot_z(double a) {
 class DoorRobot {
  public:
   DoorRobot(SimInterface& sim, const BindContext& b)
-      : sim_(sim),
-        model_(default_platform_model()),
-        data_(model_.arm()),
-        keeper_(model_) {
+      : sim_(sim), model_(default_platform_model()), data_(model_.arm()), keeper_(model_) {
     try {
       compensation_ = compensation_kind(b.option("compensation", "ik"));
     } catch (const std::invalid_argument& e) {
@@ -297,9 +294,10 @@ class VisualServo final : public runtime::Primitive {
       best_ = e;
       best_t_ = ctx.t;
     } else if (ctx.t - best_t_ > kNoProgress) {
-      fault("Visual_Servo: the handle is out of reach (servo error %.3f m, no progress for 4 s "
-            "at t=%.2f s)",
-            e, ctx.t);
+      fault(
+          "Visual_Servo: the handle is out of reach (servo error %.3f m, no progress for 4 s "
+          "at t=%.2f s)",
+          e, ctx.t);
     }
   }
   int jump(const Context& /*ctx*/) override {

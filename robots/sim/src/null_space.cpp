@@ -16,9 +16,9 @@ const Vector9& null_space_rates(const robots::PlatformModel& model, robots::Plat
 }
 
 const Vector9& weighted_rates(const robots::PlatformModel& model, robots::PlatformData& data,
-                             const Vector3& base_pose, const Vector6& q, const Vector6& task,
-                             const Vector9& mobility, double damping, const Vector9& preferred,
-                             Vector9& out) {
+                              const Vector3& base_pose, const Vector6& q, const Vector6& task,
+                              const Vector9& mobility, double damping, const Vector9& preferred,
+                              Vector9& out) {
   const robots::Matrix69& j = robots::jacobian(model, data, base_pose, q);
   const robots::Matrix96 wjt = mobility.asDiagonal() * j.transpose();
   robots::Matrix6 a = j * wjt;

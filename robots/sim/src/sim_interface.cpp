@@ -146,7 +146,8 @@ robots::Vector6 parse_q0(const std::string& v) {
 }
 
 std::string known_options() {
-  std::string s = "world behaviors q0 scenario gravity_compensation extrapolation friction arbiter locked";
+  std::string s =
+      "world behaviors q0 scenario gravity_compensation extrapolation friction arbiter locked";
   for (const NumberOption& o : kNumberOptions) s += std::string(" ") + o.key;
   for (const NumberOption& o : kWorldNumberOptions) s += std::string(" ") + o.key;
   return s;

@@ -36,8 +36,7 @@ const robots::PlatformModel& default_platform_model() {
 }
 
 Stay::Stay(const robots::PlatformModel& model, const EstimatorConfig& estimator, int sensor_arm,
-           int sensor_platform, int sensor_base_cmd, int command_arm,
-           Compensation compensation)
+           int sensor_platform, int sensor_base_cmd, int command_arm, Compensation compensation)
     : model_(model),
       estimator_(estimator),
       s_arm_(sensor_arm),
@@ -81,8 +80,7 @@ bool Stay::null_space_cycle(const runtime::Context& ctx, runtime::State& desired
   const robots::Vector3 v =
       estimator_.config().kind == EstimatorKind::None ? cmd : estimator_.velocity();
   keeper_.set_base(pose);
-  if (!keeper_.try_step(robots::Xr4000Model::base_to_world_velocity(pose, v), ctx.dt))
-    return false;
+  if (!keeper_.try_step(robots::Xr4000Model::base_to_world_velocity(pose, v), ctx.dt)) return false;
   const auto& xi = keeper_.coordinates();
   for (int i = 0; i < 6; ++i) desired.at(c_arm_, i) = xi[3 + i];
   desired.set_updated(c_arm_);

@@ -37,9 +37,9 @@ const Vector9& null_space_rates(const robots::PlatformModel& model, robots::Plat
 /// when the target is out of the arm's reach) and damped least squares near singularities. With
 /// damping 0 and J of full rank, J xi' = task whatever `preferred` is. Does not allocate.
 const Vector9& weighted_rates(const robots::PlatformModel& model, robots::PlatformData& data,
-                             const Vector3& base_pose, const Vector6& q, const Vector6& task,
-                             const Vector9& mobility, double damping, const Vector9& preferred,
-                             Vector9& out);
+                              const Vector3& base_pose, const Vector6& q, const Vector6& task,
+                              const Vector9& mobility, double damping, const Vector9& preferred,
+                              Vector9& out);
 
 /// The twist (v, w) that takes `current` to `target` in unit time: position difference and the
 /// rotation vector of R_target R_current^T (world frame).

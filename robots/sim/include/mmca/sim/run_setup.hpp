@@ -21,7 +21,7 @@ struct RunScenario {
   double speed = 0.0;             // m/s (translate) or rad/s (rotate); 0: the script's default
   double odometry_delay_s = 0.1;
   double odometry_rate_hz = 10.0;
-  std::string estimator = "none";  // Stay's base-pose estimator: none, predict, kalman
+  std::string estimator = "none";   // Stay's base-pose estimator: none, predict, kalman
   std::string compensation = "ik";  // Stay's and the door primitives': ik, null_space
 };
 
@@ -30,8 +30,9 @@ struct RunScenario {
 runtime::InterfaceOptions interface_options(const RunScenario& s,
                                             const runtime::InterfaceOptions& extra);
 
-/// Stay's options: the compensation (ik or null_space, also the door primitives'), the estimator, its latency (the odometry delay) and, when the simulated
-/// odometry is noisy, the noise the Kalman filter is told (both properties of the sensor).
+/// Stay's options: the compensation (ik or null_space, also the door primitives'), the estimator,
+/// its latency (the odometry delay) and, when the simulated odometry is noisy, the noise the Kalman
+/// filter is told (both properties of the sensor).
 void add_estimator_options(runtime::AutomatonOptions& automaton, const RunScenario& s,
                            const runtime::InterfaceOptions& iface_options);
 

@@ -17,9 +17,9 @@
 // Contract (declared in examples/stay/stay_lib.mmca): no parameters; one event, Unreachable
 // (sensor-driven: T3 has no inverse-kinematics solution within the joint limits; null_space:
 // J M^-1 J^T singular or a joint limit). Primitive options
-// (AutomatonOptions::primitive_options): compensation = ik|null_space, estimator = none|predict|kalman,
-// estimator_latency (s, the known odometry latency), kalman_process_xy, kalman_process_th,
-// kalman_odometry_xy, kalman_odometry_th.
+// (AutomatonOptions::primitive_options): compensation = ik|null_space, estimator =
+// none|predict|kalman, estimator_latency (s, the known odometry latency), kalman_process_xy,
+// kalman_process_th, kalman_odometry_xy, kalman_odometry_th.
 #pragma once
 
 #include <memory>
