@@ -221,3 +221,41 @@ TEST_CASE("e2e: mmca run --realtime paces the run by the wall clock", "[e2e]") {
   CHECK(j["cycles"].get<int>() + j["missed_deadlines"].get<int>() == 51);
   CHECK(wall >= 0.5);
 }
+
+TEST_CASE("e2e: --compensation and --behaviors on mmca run", "[e2e][null_space]") {
+  const auto dir = scratch("compensation");
+  const auto err = (dir / "err.txt").string();
+  double peak[2] = {0.0, 0.0};
+  int k = 0;
+  for (const char* mode : {"ik", "null_space"}) {
+    const Result r = mmca(std::string("run examples/stay/stay.mmca --scenario translate "
+                                      "--estimator predict --format json --compensation ") +
+                              mode,
+                          err);
+    REQUIRE(r.code == 0);
+    const auto j = nlohmann::json::parse(r.out);
+    CHECK(j["stop_reason"] == "duration");
+    peak[k++] = j["peak_deviation_mm"].get<double>();
+  }
+  std::printf(
+      "mmca run stay.mmca --scenario translate: peak deviation ik %.2f mm, null_space %.2f mm\n",
+      peak[0], peak[1]);
+  CHECK(peak[0] < 5.0);
+  CHECK(peak[1] < 5.0);
+  CHECK(mmca("run examples/stay/stay.mmca --compensation magic", err).code == 2);
+  // The arbiter's own file: a good one runs, bad content is 1 naming the key, missing is 2.
+  const auto good = (dir / "good.json").string();
+  std::ofstream(good)
+      << R"({"arbiter": "priority", "behaviors": {"avoid_obstacles": {"priority": 9}}})";
+  CHECK(mmca("run examples/door_opening/door.mmca --duration 1 --behaviors " + good, err).code ==
+        0);
+  const auto bad = (dir / "bad.json").string();
+  std::ofstream(bad) << R"({"behaviors": {"teleop": {"gain": -2}}})";
+  CHECK(mmca("run examples/door_opening/door.mmca --behaviors " + bad, err).code == 1);
+  CHECK(slurp(err).find(bad + ": behaviors.teleop.gain: expected a finite number >= 0") !=
+        std::string::npos);
+  CHECK(mmca("run examples/door_opening/door.mmca --behaviors " + (dir / "no.json").string(), err)
+            .code == 2);
+  CHECK(mmca("run examples/door_opening/door.mmca --world none --behaviors " + good, err).code ==
+        2);
+}
