@@ -127,6 +127,7 @@ TEST_CASE("door: an unreachable handle is a fault, never a success", "[door]") {
   REQUIRE(r.result.fault);
   CHECK(r.result.fault->message.find("out of reach") != std::string::npos);
   CHECK(r.path == std::vector<std::string>{"Approach"});
+  CHECK_FALSE(r.stats.collided);  // the base approaches the wall, not into it
 }
 
 TEST_CASE("door: the door also opens in the null-space mode", "[door][null_space]") {

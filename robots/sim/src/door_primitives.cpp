@@ -27,6 +27,7 @@ constexpr double kDeg = M_PI / 180.0;
 constexpr double kServoSpeed = 0.25;    // m/s, the grasp reference's speed limit
 constexpr double kForceLimit = 60.0;    // N: Follow_Arc holds its reference above this force
 constexpr double kRadialDamping = 300;  // N s/m: the radial admittance of Follow_Arc
+constexpr double kLead = 0.15;          // m: how far the servo reference may lead the tool
 constexpr double kMaxJointStep = 0.3;   // rad: the largest IK step from the measured joints
 
 Matrix3 rot_z(double a) {
@@ -37,7 +38,11 @@ Matrix3 rot_z(double a) {
 class DoorRobot {
  public:
   DoorRobot(SimInterface& sim, const BindContext& b)
-      : sim_(sim), model_(default_platform_model()), data_(model_.arm()), keeper_(model_) {
+      : sim_(sim),
+        model_(default_platform_model()),
+        data_(model_.arm()),
+        pdata_(model_),
+        keeper_(model_) {
     try {
       compensation_ = compensation_kind(b.option("compensation", "ik"));
     } catch (const std::invalid_argument& e) {
@@ -169,6 +174,34 @@ class DoorRobot {
     desired.set_updated(c_platform_);
   }
 
+  // The base's part of a weighted redundancy resolution of the nine coordinates towards the
+  // world-frame `target` (weighted_rates, null_space.hpp) as a platform pose suggestion: the
+  // automaton behavior's proportional controller turns (pose - estimate) into a twist, so the
+  // suggestion is the estimate plus rates / gain. The base's x, y mobility rises from kStill to 1
+  // (its heading's to kTurn) as the target's horizontal distance from the shoulder leaves the
+  // arm's comfortable radius by up to kReachBand: within reach the arm does the work, out of it
+  // the base. The task is K (target - tool), at most kServoSpeed; while the arm cannot follow
+  // (`arm_follows` false: no IK solution) only its horizontal part, which the base can serve.
+  void help_with_base(const Context& ctx, State& desired, const Matrix4& target, bool arm_follows) {
+    if (!ctx.channel_due(c_platform_)) return;
+    constexpr double kStill = 0.02, kTurn = 0.1, kReachBand = 0.15, kTaskGain = 1.5;
+    const robots::Vector3 pose = estimator_.pose();
+    const double rho = (target.topRightCorner<2, 1>() - world_arm_.topRightCorner<2, 1>()).norm();
+    const double out = std::clamp(std::abs(rho - offset_.head<2>().norm()) / kReachBand, 0.0, 1.0);
+    robots::Vector9 mobility = robots::Vector9::Ones();
+    mobility.head<2>().setConstant(kStill + (1.0 - kStill) * out);
+    mobility[2] = kStill + (kTurn - kStill) * out;
+    Vector6 task = kTaskGain * pose_error(target, tool_);
+    task.tail<3>().setZero();  // position only: the orientation is the arm's
+    if (!arm_follows) task[2] = 0.0;
+    const double v = task.head<3>().norm();
+    if (v > kServoSpeed) task.head<3>() *= kServoSpeed / v;
+    weighted_rates(model_, pdata_, pose, q_, task, mobility, 0.05, robots::Vector9::Zero(), rates_);
+    const double gain = BehaviorParams{}.automaton_gain;
+    for (int i = 0; i < 3; ++i) desired.at(c_platform_, i) = pose[i] + rates_[i] / gain;
+    desired.set_updated(c_platform_);
+  }
+
   robots::Vector3 wrist_force_world() const {
     return tool_.topLeftCorner<3, 3>() * sim_.door_world()->wrist_force();
   }
@@ -184,6 +217,8 @@ class DoorRobot {
   SimInterface& sim_;
   const robots::PlatformModel& model_;
   robots::ArmData data_;
+  robots::PlatformData pdata_;
+  robots::Vector9 rates_ = robots::Vector9::Zero();
   BaseEstimator estimator_;
   int s_arm_ = -1, s_platform_ = -1, s_cmd_ = -1, c_arm_ = -1, c_platform_ = -1;
   bool started_ = false;
@@ -251,9 +286,14 @@ class Servo {
     robots::Vector3 v = gain * (handle_ - ref_.topRightCorner<3, 1>());
     if (v.norm() > kServoSpeed) v *= kServoSpeed / v.norm();
     ref_.topRightCorner<3, 1>() += v * ctx.dt;
-    r.solve_arm(ref_, desired);  // out of reach: hold, the base brings the handle closer
-    const Vector2 n = r.normal_towards_robot(leaf_, handle_);
-    r.suggest_base(ctx, desired, handle_, -n);
+    // The reference leads the tool by at most kLead: out of reach it waits for the base.
+    const robots::Vector3 lead = ref_.topRightCorner<3, 1>() - r.tool().topRightCorner<3, 1>();
+    if (lead.norm() > kLead)
+      ref_.topRightCorner<3, 1>() = r.tool().topRightCorner<3, 1>() + lead * (kLead / lead.norm());
+    const bool arm_ok = r.solve_arm(ref_, desired);  // else hold: the base brings it closer
+    Matrix4 at_handle = ref_;
+    at_handle.topRightCorner<3, 1>() = handle_;
+    r.help_with_base(ctx, desired, at_handle, arm_ok);
     return true;
   }
   const robots::Vector3& error() const { return error_; }

@@ -7,14 +7,18 @@
 // with the commanded twist, base_estimator.hpp), the tool's estimated world pose
 // T1(est) T2 T3(q), a short history of it (to place a camera sample taken `latency` ago), and the
 // arm's joints from the closed-form IK of a world-frame grasp target (the nearest branch), so
-// that the arm compensates the base's motion as Stay does. The base suggestion puts the base where
-// the grasp point sits at the arm's comfortable offset (the start configuration's grasp point in
-// the base frame), facing the leaf.
+// that the arm compensates the base's motion as Stay does (or, with the primitive option
+// compensation=null_space, the null-space resolution of eq. (1), null_space.hpp). Follow_Arc's
+// base suggestion puts the base where the grasp point sits at the arm's comfortable offset (the
+// start configuration's grasp point in the base frame), facing the leaf.
 //
 //   Visual_Servo (Object, Gain, Tolerance): position-based visual servoing of the grasp point onto
-//     the handle; the reference moves as p' = sat(Gain (p_handle - p), 0.25 m/s); exposes the
-//     camera's servo error (ex, ey, ez) in world axes; End_Position when every |e_i| <=
-//     Tolerance in a fresh camera sample. The handle not visible for 1 s is a fault.
+//     the handle; the reference moves as p' = sat(Gain (p_handle - p), 0.25 m/s), at most 0.15 m
+//     ahead of the tool; the base helps with the base part of a weighted redundancy resolution
+//     of the nine coordinates (weighted_rates), its weight rising as the handle leaves the arm's
+//     comfortable radius; exposes the camera's servo error (ex, ey, ez) in world axes;
+//     End_Position when every |e_i| <= Tolerance in a fresh camera sample. Faults: the handle not
+//     visible for 1 s; the servo error not shrinking by 5 mm in 4 s (out of reach).
 //   Grasp_Object (Object, Close_Rate): keeps servoing onto the handle and closes the gripper with
 //     g' = Close_Rate (exposes g); Got_Grip when g >= 1 and the grip detector reports a firm
 //     grip; Lost_Grip when g >= 1 and no grip 0.3 s later, or a grip lost.
