@@ -180,21 +180,25 @@ TEST_CASE("stay: the contract and its options", "[stay]") {
 }
 
 TEST_CASE("stay: a Stay cycle on the simulated robot does not allocate", "[stay]") {
-  runtime::PrimitiveRegistry reg;
-  runtime::InterfaceRegistry ifaces;
-  register_sim(reg, ifaces);
-  SimConfig c = translate(0.1, 10.0);
-  SimInterface s(c);
-  runtime::Engine e(s);
-  runtime::AutomatonOptions o;
-  o.primitive_options["estimator"] = "kalman";
-  o.primitive_options["estimator_latency"] = "0.1";
-  e.add(stay_program(), o, reg);
-  for (int i = 0; i < 20; ++i) e.step();
-  const long before = mmca::test::allocation_count();
-  for (int i = 0; i < 200; ++i) e.step();  // through the first leg of the translation
-  CHECK(mmca::test::allocation_count() - before == 0);
-  CHECK(s.base_pose().x() > 0.1);
+  for (const char* mode : {"ik", "null_space"}) {
+    INFO("compensation " << mode);
+    runtime::PrimitiveRegistry reg;
+    runtime::InterfaceRegistry ifaces;
+    register_sim(reg, ifaces);
+    SimConfig c = translate(0.1, 10.0);
+    SimInterface s(c);
+    runtime::Engine e(s);
+    runtime::AutomatonOptions o;
+    o.primitive_options["estimator"] = "kalman";
+    o.primitive_options["estimator_latency"] = "0.1";
+    o.primitive_options["compensation"] = mode;
+    e.add(stay_program(), o, reg);
+    for (int i = 0; i < 20; ++i) e.step();
+    const long before = mmca::test::allocation_count();
+    for (int i = 0; i < 200; ++i) e.step();  // through the first leg of the translation
+    CHECK(mmca::test::allocation_count() - before == 0);
+    CHECK(s.base_pose().x() > 0.1);
+  }
 }
 
 TEST_CASE("stay: null-space compensation beside the IK Stay in one run", "[stay][null_space]") {
