@@ -100,3 +100,44 @@ TEST_CASE("door: a locked door is a fault, never a success", "[door]") {
   CHECK(r.path.back() == "Pull");
   CHECK(r.door_angle_deg == 0.0);
 }
+
+TEST_CASE("door: a handle out of the arm's reach is reached with the base's help", "[door]") {
+  World w = default_world();
+  w.robot_start = Vector3(-0.3, 0.2, 0.0);
+  // The handle is beyond the arm's reach from the start: farther from the shoulder axis than
+  // the Puma's longest stretch (a2 + the forearm, about 0.87 m, plus the tool).
+  const Vector3 handle = handle_position(w.door, 0.0);
+  const double reach = (handle.head<2>() - w.robot_start.head<2>()).norm();
+  std::printf("handle %.2f m from the base centre at the start\n", reach);
+  REQUIRE(reach > 1.5);
+  const DoorRun r = run_door(w);
+  print("far start", r);
+  REQUIRE_FALSE(r.result.fault);
+  CHECK(r.path == std::vector<std::string>{"Approach", "Grasp", "Pull", "End"});
+  CHECK(std::abs(r.door_angle_deg - 90.0) <= 2.0);
+  CHECK_FALSE(r.stats.collided);
+  CHECK(r.base_travel_m > 1.0);
+}
+
+TEST_CASE("door: an unreachable handle is a fault, never a success", "[door]") {
+  World w = default_world();
+  w.door.handle_height = 2.6;  // above anything the arm on the base can reach
+  const DoorRun r = run_door(w);
+  print("handle at 2.6 m", r);
+  REQUIRE(r.result.fault);
+  CHECK(r.result.fault->message.find("out of reach") != std::string::npos);
+  CHECK(r.path == std::vector<std::string>{"Approach"});
+  CHECK_FALSE(r.stats.collided);  // the base approaches the wall, not into it
+}
+
+TEST_CASE("door: the door also opens in the null-space mode", "[door][null_space]") {
+  runtime::AutomatonOptions o;
+  o.primitive_options["compensation"] = "null_space";
+  const DoorRun r = run_door(default_world(), {}, 40.0, "", o);
+  print("null_space", r);
+  REQUIRE_FALSE(r.result.fault);
+  CHECK(r.path == std::vector<std::string>{"Approach", "Grasp", "Pull", "End"});
+  CHECK(std::abs(r.door_angle_deg - 90.0) <= 2.0);
+  CHECK_FALSE(r.stats.collided);
+  CHECK(r.stats.max_handle_force_n < 60.0);
+}

@@ -37,6 +37,7 @@
 #include "mmca/report/graph.hpp"
 #include "mmca/report/monitor.hpp"
 #include "mmca/runtime/session.hpp"
+#include "mmca/sim/base_behaviors.hpp"
 #include "mmca/sim/door_primitives.hpp"
 #include "mmca/sim/register.hpp"
 #include "mmca/sim/run_setup.hpp"
@@ -64,7 +65,8 @@ struct RunOptions {
   sim::RunScenario scenario;
   std::string trace;
   std::string plot;
-  std::string world;  // --world FILE|none
+  std::string world;      // --world FILE|none
+  std::string behaviors;  // --behaviors FILE: the arbiter's configuration
   bool realtime = false;
   std::vector<std::string> init;
   std::vector<std::string> sim;
@@ -336,6 +338,21 @@ int run(const RunOptions& given) {
     so.interface_options["world"] = world_path;
     world = sim::make_world_registries();
   }
+  if (!opts.behaviors.empty()) {
+    if (world_path.empty())
+      return usage_error("--behaviors needs a world (--world FILE, or world.json beside the spec)"),
+             kExitUsage;
+    try {
+      (void)sim::load_behaviors_file(opts.behaviors);
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "mmca run: error: " << e.what() << "\n";
+      return kExitErrors;
+    } catch (const std::runtime_error& e) {
+      std::cerr << "mmca run: error: " << e.what() << "\n";
+      return kExitUsage;
+    }
+    so.interface_options["behaviors"] = opts.behaviors;
+  }
   if (opts.backend == "net") {
     if (opts.keys.empty()) return usage_error("--backend net needs --keys DIR"), kExitUsage;
     const double rate = opts.rate_hz > 0 ? opts.rate_hz : program->interface.max_rate_hz();
@@ -444,6 +461,10 @@ CommandAction setup(CLI::App& app) {
   app.add_option("--estimator", opts->scenario.estimator,
                  "base pose estimator of Stay: none, predict, kalman")
       ->check(CLI::IsMember({"none", "predict", "kalman"}));
+  app.add_option("--compensation", opts->scenario.compensation,
+                 "how Stay and the door primitives keep the end-effector while the base moves: "
+                 "ik (closed-form IK, default) or null_space (eq. (1): Jbar and the projector)")
+      ->check(CLI::IsMember({"ik", "null_space"}));
   app.add_option("--trace", opts->trace, "write a CSV row per cycle")
       ->check(non_empty_path())
       ->type_name("FILE");
@@ -451,6 +472,10 @@ CommandAction setup(CLI::App& app) {
                  "write SVG plots (nodes.svg, model.svg, base.svg, ee.svg, figure.svg) into DIR")
       ->check(non_empty_path())
       ->type_name("DIR");
+  app.add_option("--behaviors", opts->behaviors,
+                 "the base arbiter's JSON file (arbiter, gains, priorities, enabled behaviors); "
+                 "replaces the world's \"base\" object")
+      ->type_name("FILE");
   app.add_option("--world", opts->world,
                  "a JSON world file (the door world; default: world.json beside the spec), or "
                  "none")

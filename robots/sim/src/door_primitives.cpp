@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <stdexcept>
 
 #include "mmca/robots/ik.hpp"
@@ -26,6 +27,8 @@ constexpr double kDeg = M_PI / 180.0;
 constexpr double kServoSpeed = 0.25;    // m/s, the grasp reference's speed limit
 constexpr double kForceLimit = 60.0;    // N: Follow_Arc holds its reference above this force
 constexpr double kRadialDamping = 300;  // N s/m: the radial admittance of Follow_Arc
+constexpr double kLead = 0.15;          // m: how far the servo reference may lead the tool
+constexpr double kMaxJointStep = 0.3;   // rad: the largest IK step from the measured joints
 
 Matrix3 rot_z(double a) {
   return Eigen::AngleAxisd(a, robots::Vector3::UnitZ()).toRotationMatrix();
@@ -35,7 +38,16 @@ Matrix3 rot_z(double a) {
 class DoorRobot {
  public:
   DoorRobot(SimInterface& sim, const BindContext& b)
-      : sim_(sim), model_(default_platform_model()), data_(model_.arm()) {
+      : sim_(sim),
+        model_(default_platform_model()),
+        data_(model_.arm()),
+        pdata_(model_),
+        keeper_(model_) {
+    try {
+      compensation_ = compensation_kind(b.option("compensation", "ik"));
+    } catch (const std::invalid_argument& e) {
+      throw runtime::BindError(std::string("the door primitives: ") + e.what());
+    }
     s_arm_ = runtime::find_channel(b.sensor_channels, "arm");
     s_platform_ = runtime::find_channel(b.sensor_channels, "platform");
     s_cmd_ = runtime::find_channel(b.sensor_channels, "base_cmd");
@@ -67,6 +79,7 @@ class DoorRobot {
     }
     if (ctx.cycle != last_cycle_ || ctx.t != last_t_) {
       const robots::Vector3 cmd(m.at(s_cmd_, 0), m.at(s_cmd_, 1), m.at(s_cmd_, 2));
+      dt_ = ctx.dt;
       estimator_.update(ctx.t, cmd, m.stamp(s_cmd_), m.updated(s_platform_), odom,
                         m.stamp(s_platform_));
       last_cycle_ = ctx.cycle;
@@ -115,10 +128,34 @@ class DoorRobot {
 
   // Arm joints for a world-frame grasp target; false (desired untouched) without a solution.
   bool solve_arm(const Matrix4& target, State& desired) {
+    if (compensation_ == Compensation::NullSpace) return null_space_arm(target, desired);
     const Matrix4 t3 = robots::inverse_transform(world_arm_) * target;
     if (robots::ik_nearest(model_.arm(), t3, q_, work_, result_) != robots::IkStatus::kOk)
       return false;
+    // A solution far from the measured joints is another branch (the target crossed the
+    // workspace boundary or a singularity): not a motion for one cycle.
+    if ((result_.q - q_).cwiseAbs().maxCoeff() > kMaxJointStep) return false;
     for (int i = 0; i < 6; ++i) desired.at(c_arm_, i) = result_.q[i];
+    desired.set_updated(c_arm_);
+    return true;
+  }
+
+  // The null-space mode (eq. (1), null_space.hpp): the nine coordinates' rates
+  // Jbar K e + (I - Jbar J) [v_base; 0] towards the target at the estimated base pose, the arm's
+  // part integrated from the last command (the keeper's state, started at the measured joints).
+  bool null_space_arm(const Matrix4& target, State& desired) {
+    const robots::Vector3 pose = estimator_.pose();
+    if (!keeper_started_) {
+      keeper_.reset(pose, q_);
+      keeper_started_ = true;
+    }
+    keeper_.set_base(pose);
+    keeper_.set_target(target);
+    // The modelled base velocity (the command through the acceleration limits).
+    if (!keeper_.try_step(robots::Xr4000Model::base_to_world_velocity(pose, estimator_.velocity()),
+                          dt_))
+      return false;
+    for (int i = 0; i < 6; ++i) desired.at(c_arm_, i) = keeper_.coordinates()[3 + i];
     desired.set_updated(c_arm_);
     return true;
   }
@@ -137,6 +174,34 @@ class DoorRobot {
     desired.set_updated(c_platform_);
   }
 
+  // The base's part of a weighted redundancy resolution of the nine coordinates towards the
+  // world-frame `target` (weighted_rates, null_space.hpp) as a platform pose suggestion: the
+  // automaton behavior's proportional controller turns (pose - estimate) into a twist, so the
+  // suggestion is the estimate plus rates / gain. The base's x, y mobility rises from kStill to 1
+  // (its heading's to kTurn) as the target's horizontal distance from the shoulder leaves the
+  // arm's comfortable radius by up to kReachBand: within reach the arm does the work, out of it
+  // the base. The task is K (target - tool), at most kServoSpeed; while the arm cannot follow
+  // (`arm_follows` false: no IK solution) only its horizontal part, which the base can serve.
+  void help_with_base(const Context& ctx, State& desired, const Matrix4& target, bool arm_follows) {
+    if (!ctx.channel_due(c_platform_)) return;
+    constexpr double kStill = 0.02, kTurn = 0.1, kReachBand = 0.15, kTaskGain = 1.5;
+    const robots::Vector3 pose = estimator_.pose();
+    const double rho = (target.topRightCorner<2, 1>() - world_arm_.topRightCorner<2, 1>()).norm();
+    const double out = std::clamp(std::abs(rho - offset_.head<2>().norm()) / kReachBand, 0.0, 1.0);
+    robots::Vector9 mobility = robots::Vector9::Ones();
+    mobility.head<2>().setConstant(kStill + (1.0 - kStill) * out);
+    mobility[2] = kStill + (kTurn - kStill) * out;
+    Vector6 task = kTaskGain * pose_error(target, tool_);
+    task.tail<3>().setZero();  // position only: the orientation is the arm's
+    if (!arm_follows) task[2] = 0.0;
+    const double v = task.head<3>().norm();
+    if (v > kServoSpeed) task.head<3>() *= kServoSpeed / v;
+    weighted_rates(model_, pdata_, pose, q_, task, mobility, 0.05, robots::Vector9::Zero(), rates_);
+    const double gain = BehaviorParams{}.automaton_gain;
+    for (int i = 0; i < 3; ++i) desired.at(c_platform_, i) = pose[i] + rates_[i] / gain;
+    desired.set_updated(c_platform_);
+  }
+
   robots::Vector3 wrist_force_world() const {
     return tool_.topLeftCorner<3, 3>() * sim_.door_world()->wrist_force();
   }
@@ -152,6 +217,8 @@ class DoorRobot {
   SimInterface& sim_;
   const robots::PlatformModel& model_;
   robots::ArmData data_;
+  robots::PlatformData pdata_;
+  robots::Vector9 rates_ = robots::Vector9::Zero();
   BaseEstimator estimator_;
   int s_arm_ = -1, s_platform_ = -1, s_cmd_ = -1, c_arm_ = -1, c_platform_ = -1;
   bool started_ = false;
@@ -165,6 +232,10 @@ class DoorRobot {
   std::size_t head_ = 0;
   robots::IkSolutions work_;
   robots::IkResult result_;
+  Compensation compensation_ = Compensation::Ik;
+  NullSpaceKeeper keeper_;
+  bool keeper_started_ = false;
+  double dt_ = 0.01;
 };
 
 // Indices of the model variables a primitive exposes (-1: not in the program).
@@ -215,9 +286,14 @@ class Servo {
     robots::Vector3 v = gain * (handle_ - ref_.topRightCorner<3, 1>());
     if (v.norm() > kServoSpeed) v *= kServoSpeed / v.norm();
     ref_.topRightCorner<3, 1>() += v * ctx.dt;
-    r.solve_arm(ref_, desired);  // out of reach: hold, the base brings the handle closer
-    const Vector2 n = r.normal_towards_robot(leaf_, handle_);
-    r.suggest_base(ctx, desired, handle_, -n);
+    // The reference leads the tool by at most kLead: out of reach it waits for the base.
+    const robots::Vector3 lead = ref_.topRightCorner<3, 1>() - r.tool().topRightCorner<3, 1>();
+    if (lead.norm() > kLead)
+      ref_.topRightCorner<3, 1>() = r.tool().topRightCorner<3, 1>() + lead * (kLead / lead.norm());
+    const bool arm_ok = r.solve_arm(ref_, desired);  // else hold: the base brings it closer
+    Matrix4 at_handle = ref_;
+    at_handle.topRightCorner<3, 1>() = handle_;
+    r.help_with_base(ctx, desired, at_handle, arm_ok);
     return true;
   }
   const robots::Vector3& error() const { return error_; }
@@ -242,12 +318,27 @@ class VisualServo final : public runtime::Primitive {
     r_->world().command_gripper(0.0);
     servo_.enter(*r_);
     fresh_ = false;
+    best_ = std::numeric_limits<double>::infinity();
+    best_t_ = ctx.t;
   }
   void desired_state(const Context& ctx, State& desired) override {
     r_->update(ctx);
     const double before = servo_.sample_t();
     fresh_ = servo_.cycle(*r_, ctx, desired, gain_) && servo_.sample_t() != before;
     for (int i = 0; i < 3; ++i) x_.set(static_cast<std::size_t>(i), servo_.error()[i]);
+    // Progress: the servo error must shrink by kProgress within kNoProgress, else the handle
+    // is out of reach of arm and base (too high, behind an obstacle): a fault, never a success.
+    constexpr double kProgress = 0.005, kNoProgress = 4.0;
+    const double e = servo_.error().norm();
+    if (fresh_ && e < best_ - kProgress) {
+      best_ = e;
+      best_t_ = ctx.t;
+    } else if (ctx.t - best_t_ > kNoProgress) {
+      fault(
+          "Visual_Servo: the handle is out of reach (servo error %.3f m, no progress for 4 s "
+          "at t=%.2f s)",
+          e, ctx.t);
+    }
   }
   int jump(const Context& /*ctx*/) override {
     const auto& e = servo_.error();
@@ -261,6 +352,7 @@ class VisualServo final : public runtime::Primitive {
   double gain_, tol_;
   Servo servo_;
   bool fresh_ = false;
+  double best_ = 0.0, best_t_ = 0.0;
 };
 
 class GraspObject final : public runtime::Primitive {
