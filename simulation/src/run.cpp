@@ -1,7 +1,8 @@
 // Simulator::run: the hybrid loop around CVODE in one-step mode. Between events CVODE integrates
 // the active node's flows and watches the witnesses; at a located root (or a scheduled sensor
 // event, or the horizon) the loop decides what happens: a jump, an invariant violation, a
-// monitor's crossing, the end.
+// monitor's crossing, the end. In the sampled cycle (Options::cycle_s > 0) the decisions are
+// taken at the cycle instants instead, on CVODE's dense output (run_sampled).
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 
@@ -25,6 +26,11 @@ class Runner {
   void run(std::span<const double> x0);
 
  private:
+  void run_continuous(double horizon);
+  void run_sampled(double horizon);
+  bool instant(long k, double t_k);
+  bool solver_step(double t, double t_stop, double& tret, int& flag);
+  void record_row(double t, const double* v);
   double* x() { return N_VGetArrayPointer(s_.y); }
   const detail::NodeData& nd() const { return s_.nodes[static_cast<std::size_t>(s_.node)]; }
 
@@ -46,6 +52,7 @@ class Runner {
   const Options& o_;
   double next_trace_ = 0.0;
   std::vector<double> jump_times_;
+  std::size_t next_sched_ = 0;
   bool done_ = false;
 };
 
@@ -56,11 +63,15 @@ void Runner::finish(Outcome o, double t, std::string message) {
   done_ = true;
 }
 
-void Runner::record(double t) {
+void Runner::record_row(double t, const double* v) {
   if (!o_.trace) return;
   r_.trace.time.push_back(t);
   r_.trace.node.push_back(s_.node);
-  r_.trace.x.insert(r_.trace.x.end(), x(), x() + s_.nvars);
+  r_.trace.x.insert(r_.trace.x.end(), v, v + s_.nvars);
+}
+
+void Runner::record(double t) {
+  record_row(t, x());
 }
 
 // Dense output: the grid points in (t0, t1] interpolated by CVODE; every step when trace_dt = 0.
@@ -71,12 +82,8 @@ void Runner::record_dense(double t0, double t1) {
     return;
   }
   while (next_trace_ <= t1) {
-    if (next_trace_ > t0 && CVodeGetDky(s_.mem, next_trace_, 0, s_.ytmp) == CV_SUCCESS) {
-      const double* v = N_VGetArrayPointer(s_.ytmp);
-      r_.trace.time.push_back(next_trace_);
-      r_.trace.node.push_back(s_.node);
-      r_.trace.x.insert(r_.trace.x.end(), v, v + s_.nvars);
-    }
+    if (next_trace_ > t0 && CVodeGetDky(s_.mem, next_trace_, 0, s_.ytmp) == CV_SUCCESS)
+      record_row(next_trace_, N_VGetArrayPointer(s_.ytmp));
     next_trace_ += o_.trace_dt_s;
   }
 }
@@ -225,21 +232,37 @@ void Runner::run(std::span<const double> x0) {
   s_.total = {};
   N_VConst(0.0, s_.y);
   std::copy(x0.begin(), x0.end(), x());
-  double t = 0.0;
-  std::size_t next_sched = 0;
-  const auto& sched = o_.schedule;
-
-  CVodeReInit(s_.mem, t, s_.y);  // the counters start from zero for this run
+  s_.node = p.initial_node;
+  CVodeReInit(s_.mem, 0.0, s_.y);  // the counters start from zero for this run
   s_.read_stats(s_.base);
-  if (enter(p.initial_node, t)) settle(t);
+  if (o_.cycle_s > 0.0)
+    run_sampled(horizon);
+  else
+    run_continuous(horizon);
+  r_.stats = [&] {
+    Stats st = s_.stats();
+    st.jumps = r_.stats.jumps;
+    return st;
+  }();
+  r_.node = r_.outcome == Outcome::End ? ir::kEndNode : s_.node;
+  r_.x.assign(x(), x() + s_.nvars);
+  if (r_.outcome != Outcome::End) record(r_.time_s);
+}
+
+// Continuous time: events located by root finding, zero-time jumps on entry.
+void Runner::run_continuous(double horizon) {
+  const auto& sched = o_.schedule;
+  double t = 0.0;
+
+  if (enter(s_.program.initial_node, t)) settle(t);
   while (!done_) {
     // Scheduled sensor events due now, in order; each sees the node active at that moment.
-    while (!done_ && next_sched < sched.size() && sched[next_sched].time_s <= t) {
-      const auto& evs = p.nodes[static_cast<std::size_t>(s_.node)].events;
+    while (!done_ && next_sched_ < sched.size() && sched[next_sched_].time_s <= t) {
+      const auto& evs = s_.program.nodes[static_cast<std::size_t>(s_.node)].events;
       const auto it = std::find_if(evs.begin(), evs.end(), [&](const ir::Event& e) {
-        return e.name == sched[next_sched].event;
+        return e.name == sched[next_sched_].event;
       });
-      ++next_sched;
+      ++next_sched_;
       if (it == evs.end()) {
         r_.events.push_back({t, s_.node, -1, -1, true, true});
         continue;
@@ -253,22 +276,13 @@ void Runner::run(std::span<const double> x0) {
     }
     s_.reinit(t);
     const double t_stop =
-        next_sched < sched.size() ? std::min(horizon, sched[next_sched].time_s) : horizon;
+        next_sched_ < sched.size() ? std::min(horizon, sched[next_sched_].time_s) : horizon;
     CVodeSetStopTime(s_.mem, t_stop);
     bool restart = false;
     while (!done_ && !restart) {
-      if (s_.stats().steps >= o_.max_steps) {
-        finish(Outcome::Error, t, "more than " + std::to_string(o_.max_steps) + " solver steps");
-        break;
-      }
       double tret = t;
-      const int flag = CVode(s_.mem, t_stop, s_.y, &tret, CV_ONE_STEP);
-      if (flag < 0) {
-        finish(Outcome::Error, t,
-               "CVODE failed at t = " + std::to_string(tret) + " s in node '" +
-                   p.nodes[static_cast<std::size_t>(s_.node)].name + "': " + s_.last_error);
-        break;
-      }
+      int flag = 0;
+      if (!solver_step(t, t_stop, tret, flag)) break;
       record_dense(t, tret);
       t = tret;
       watch(t);
@@ -279,14 +293,112 @@ void Runner::run(std::span<const double> x0) {
       }
     }
   }
-  r_.stats = [&] {
-    Stats st = s_.stats();
-    st.jumps = r_.stats.jumps;
-    return st;
-  }();
-  r_.node = r_.outcome == Outcome::End ? ir::kEndNode : s_.node;
-  r_.x.assign(x(), x() + s_.nvars);
-  if (r_.outcome != Outcome::End) record(r_.time_s);
+}
+
+// One CVODE step towards t_stop. False (the run finished with Error) when the step budget is
+// spent or the solver failed.
+bool Runner::solver_step(double t, double t_stop, double& tret, int& flag) {
+  if (s_.stats().steps >= o_.max_steps) {
+    finish(Outcome::Error, t, "more than " + std::to_string(o_.max_steps) + " solver steps");
+    return false;
+  }
+  flag = CVode(s_.mem, t_stop, s_.y, &tret, CV_ONE_STEP);
+  if (flag >= 0) return true;
+  finish(Outcome::Error, t,
+         "CVODE failed at t = " + std::to_string(tret) + " s in node '" +
+             s_.program.nodes[static_cast<std::size_t>(s_.node)].name + "': " + s_.last_error);
+  return false;
+}
+
+// The sampled cycle (language.md 5.6): the decisions of cycle k at t_k = k·T on the state there
+// (s_.yinst, CVODE's dense output). Returns true when the node was left (a jump: CVODE must
+// restart at t_k) or the run finished.
+bool Runner::instant(long k, double t_k) {
+  const ir::EvalPoint p = s_.at(N_VGetArrayPointer(s_.yinst));
+  const auto& d = nd();
+  const auto& events = s_.program.nodes[static_cast<std::size_t>(s_.node)].events;
+  int event = -1;
+  bool injected = false;
+  // One injection per cycle, consumed by the first instant after its time (the runtime compares
+  // nanoseconds); an event this node does not declare is logged and the guards decide.
+  const auto& sched = o_.schedule;
+  const auto period_ns = std::llround(o_.cycle_s * 1e9);
+  if (next_sched_ < sched.size() && std::llround(sched[next_sched_].time_s * 1e9) < k * period_ns) {
+    const auto& name = sched[next_sched_++].event;
+    const auto it = std::find_if(events.begin(), events.end(),
+                                 [&](const ir::Event& e) { return e.name == name; });
+    if (it == events.end()) {
+      r_.events.push_back({t_k, s_.node, -1, -1, true, true});
+    } else {
+      event = static_cast<int>(it - events.begin());
+      injected = true;
+    }
+  }
+  for (std::size_t e = 0; event < 0 && e < d.guard.size(); ++e)
+    if (!d.guard[e].empty() && d.guard[e].eval(p) >= 0.0) event = static_cast<int>(e);
+  const bool leaves =
+      event >= 0 && d.target[static_cast<std::size_t>(event)] != detail::kNoTransition;
+  if (leaves) {
+    record_row(t_k, N_VGetArrayPointer(s_.yinst));  // the pre-jump state
+    N_VScale(1.0, s_.yinst, s_.y);
+    watch(t_k);
+    jump(event, t_k, injected);  // enter() checks the target's invariant
+    return true;
+  }
+  if (event >= 0) jump(event, t_k, injected);  // logged and ignored: the node stays
+  for (std::size_t c = 0; c < d.inv.size(); ++c) {
+    if (d.inv[c].eval(p) < -o_.event_tol) {
+      N_VScale(1.0, s_.yinst, s_.y);
+      violation(c, t_k);
+      return true;
+    }
+  }
+  return false;
+}
+
+// The sampled cycle: CVODE integrates freely inside a node; after every step the cycle instants
+// it passed are decided in order on its dense output; a jump restarts CVODE at its instant.
+void Runner::run_sampled(double horizon) {
+  const double T = o_.cycle_s;
+  double t = 0.0;
+  long k = 1;  // the next instant; none on the cycle of entry (k = 0)
+  if (!enter(s_.program.initial_node, t)) return;
+  s_.reinit(t);
+  CVodeSetStopTime(s_.mem, horizon);
+  while (!done_) {
+    if (t >= horizon) {
+      finish(Outcome::Horizon, t);
+      break;
+    }
+    double tret = t;
+    int flag = 0;
+    if (!solver_step(t, horizon, tret, flag)) break;
+    bool restarted = false;
+    // Instants in (t, tret]; k·T within a rounding of tret counts as reached.
+    while (!done_ && !restarted && static_cast<double>(k) * T <= tret + 1e-9 * T) {
+      const double t_k = std::min(static_cast<double>(k) * T, tret);
+      if (CVodeGetDky(s_.mem, t_k, 0, s_.yinst) != CV_SUCCESS) N_VScale(1.0, s_.y, s_.yinst);
+      if (o_.trace_dt_s > 0.0) record_dense(t, t_k);
+      restarted = instant(k++, t_k);
+      if (!restarted) continue;
+      t = t_k;
+      if (!done_) {
+        s_.reinit(t);
+        CVodeSetStopTime(s_.mem, horizon);
+      }
+    }
+    if (done_ || restarted) continue;
+    record_dense(t, tret);
+    t = tret;
+    watch(t);
+    if (flag == CV_ROOT_RETURN) {
+      CVodeGetRootInfo(s_.mem, s_.rootsfound.data());
+      const auto base = static_cast<std::size_t>(s_.ev_roots + s_.inv_roots);
+      for (std::size_t m = 0; m < s_.monitors.size(); ++m)
+        if (s_.rootsfound[base + m] != 0 && !r_.monitors[m].first_violation_s)
+          r_.monitors[m].first_violation_s = t;
+    }
+  }
 }
 
 // A located root: an event whose guard rose (or holds), else a left invariant conjunct, else
@@ -295,7 +407,7 @@ bool Runner::on_root(double t) {
   CVodeGetRootInfo(s_.mem, s_.rootsfound.data());
   const auto& d = nd();
   const ir::EvalPoint p = s_.at(x());
-  const int base = s_.max_events + s_.max_inv;
+  const int base = s_.ev_roots + s_.inv_roots;
   for (std::size_t m = 0; m < s_.monitors.size(); ++m) {
     auto& mr = r_.monitors[m];
     if (s_.rootsfound[static_cast<std::size_t>(base) + m] != 0 && !mr.first_violation_s)
@@ -311,7 +423,7 @@ bool Runner::on_root(double t) {
     return true;
   }
   for (std::size_t c = 0; c < d.inv.size(); ++c) {
-    if (s_.rootsfound[static_cast<std::size_t>(s_.max_events) + c] != 0 ||
+    if (s_.rootsfound[static_cast<std::size_t>(s_.ev_roots) + c] != 0 ||
         d.inv[c].eval(p) < -o_.event_tol) {
       violation(c, t);
       return true;

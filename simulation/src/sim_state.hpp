@@ -59,6 +59,10 @@ struct SimState {
   std::vector<ir::CompiledExpr> monitors;  // witnesses
   int max_events = 0;
   int max_inv = 0;
+  // Root functions: guard witnesses [0, ev_roots), invariant conjuncts [ev_roots, +inv_roots),
+  // then the monitors. The sampled cycle evaluates guards and invariants at the instants only.
+  int ev_roots = 0;
+  int inv_roots = 0;
   int nroots = 0;
   std::vector<int> rootsfound;
   std::vector<double> scratch, reset_values;
@@ -68,6 +72,7 @@ struct SimState {
   SUNContext ctx = nullptr;
   N_Vector y = nullptr;
   N_Vector ytmp = nullptr;
+  N_Vector yinst = nullptr;  // the state at a cycle instant (dense output)
   void* mem = nullptr;
   SUNMatrix A = nullptr;
   SUNLinearSolver ls = nullptr;

@@ -35,6 +35,12 @@ const char* outcome_name(Outcome o) {
   return "error";
 }
 
+double runtime_period_s(const ir::Program& p) {
+  const double hz = p.interface.max_rate_hz();
+  if (!(hz > 0.0) || !std::isfinite(hz)) return 0.0;
+  return static_cast<double>(std::llround(1e9 / hz)) * 1e-9;  // the runtime's period_ns
+}
+
 std::vector<double> initial_state(const ir::Program& p) {
   std::vector<double> x(p.variables.size(), 0.0);
   for (std::size_t v = 0; v < x.size(); ++v) {
@@ -124,7 +130,10 @@ void SimState::load() {
     nodes.push_back(std::move(d));
   }
   for (const auto& m : options.monitors) monitors.emplace_back(witness(m));
-  nroots = max_events + max_inv + static_cast<int>(monitors.size());
+  const bool sampled = options.cycle_s > 0.0;
+  ev_roots = sampled ? 0 : max_events;
+  inv_roots = sampled ? 0 : max_inv;
+  nroots = ev_roots + inv_roots + static_cast<int>(monitors.size());
   rootsfound.assign(static_cast<std::size_t>(std::max(1, nroots)), 0);
   scratch.assign(static_cast<std::size_t>(n), 0.0);
   reset_values.assign(static_cast<std::size_t>(n), 0.0);
@@ -136,7 +145,9 @@ SimState::SimState(const ir::Program& p, const Options& o) : program(p), options
   check(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
   y = N_VNew_Serial(n, ctx);
   ytmp = N_VNew_Serial(n, ctx);
-  if (y == nullptr || ytmp == nullptr) throw std::runtime_error("CVODE: N_VNew_Serial failed");
+  yinst = N_VNew_Serial(n, ctx);
+  if (y == nullptr || ytmp == nullptr || yinst == nullptr)
+    throw std::runtime_error("CVODE: N_VNew_Serial failed");
   N_VConst(0.0, y);
   const bool bdf = o.method == Method::Bdf;
   mem = CVodeCreate(bdf ? CV_BDF : CV_ADAMS, ctx);
@@ -164,7 +175,7 @@ void SimState::init_roots() {
   check(CVodeRootInit(mem, nroots, nroots > 0 ? root_fn : nullptr), "CVodeRootInit");
   if (nroots == 0) return;
   std::vector<int> dir(static_cast<std::size_t>(nroots), -1);
-  for (int k = 0; k < max_events; ++k) dir[static_cast<std::size_t>(k)] = 1;
+  for (int k = 0; k < ev_roots; ++k) dir[static_cast<std::size_t>(k)] = 1;
   check(CVodeSetRootDirection(mem, dir.data()), "CVodeSetRootDirection");
   check(CVodeSetNoInactiveRootWarn(mem), "CVodeSetNoInactiveRootWarn");
 }
@@ -183,6 +194,7 @@ SimState::~SimState() {
   if (A != nullptr) SUNMatDestroy(A);
   if (nls != nullptr) SUNNonlinSolFree(nls);
   if (ytmp != nullptr) N_VDestroy(ytmp);
+  if (yinst != nullptr) N_VDestroy(yinst);
   if (y != nullptr) N_VDestroy(y);
   if (ctx != nullptr) SUNContext_Free(&ctx);
 }
@@ -213,16 +225,16 @@ int SimState::roots(const double* x, double* g) noexcept {
   const NodeData& d = nodes[static_cast<std::size_t>(node)];
   try {
     const ir::EvalPoint p = at(x);
-    for (int k = 0; k < max_events; ++k) {
+    for (int k = 0; k < ev_roots; ++k) {
       const auto ks = static_cast<std::size_t>(k);
       g[k] = ks < d.guard.size() && !d.guard[ks].empty() ? d.guard[ks].eval(p) : 1.0;
     }
-    for (int k = 0; k < max_inv; ++k) {
+    for (int k = 0; k < inv_roots; ++k) {
       const auto ks = static_cast<std::size_t>(k);
-      g[max_events + k] = ks < d.inv.size() ? d.inv[ks].eval(p) : 1.0;
+      g[ev_roots + k] = ks < d.inv.size() ? d.inv[ks].eval(p) : 1.0;
     }
     for (std::size_t m = 0; m < monitors.size(); ++m)
-      g[max_events + max_inv + static_cast<int>(m)] = monitors[m].eval(p);
+      g[ev_roots + inv_roots + static_cast<int>(m)] = monitors[m].eval(p);
   } catch (...) {
     return -1;
   }
@@ -280,6 +292,8 @@ Simulator::Simulator(const ir::Program& program, Options options)
     throw std::invalid_argument("the horizon must be positive and finite");
   if (options_.zeno_jumps < 1 || !(options_.zeno_window_s >= 0.0))
     throw std::invalid_argument("bad Zeno guard (zeno_jumps >= 1, zeno_window_s >= 0)");
+  if (!(options_.cycle_s == 0.0 || (options_.cycle_s >= 1e-5 && options_.cycle_s <= 1e3)))
+    throw std::invalid_argument("cycle_s must be 0 (continuous time) or in [1e-5, 1000] s");
   if (options_.trace_dt_s < 0.0 || !std::isfinite(options_.trace_dt_s))
     throw std::invalid_argument("trace_dt_s must be >= 0");
   for (const auto& s : options_.schedule)

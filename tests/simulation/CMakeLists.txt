@@ -8,8 +8,9 @@ mmca_add_test_suite(simulation_tests
     test_verify_pass.cpp
     test_robot_sweep.cpp
     test_reach_crosscheck.cpp
+    test_sampled.cpp
     $<TARGET_OBJECTS:mmca_alloc_counter>
-  LIBS mmca::simulation mmca::compiler mmca::analysis)
+  LIBS mmca::simulation mmca::compiler mmca::analysis mmca::runtime)
 target_include_directories(simulation_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(simulation_tests PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(simulation_tests mmca)

@@ -1,12 +1,23 @@
-// The hybrid simulator: runs one compiled IR program (a hybrid automaton) from an initial state,
-// in continuous time, with SUNDIALS CVODE.
+// The hybrid simulator: runs one compiled IR program (a hybrid automaton) from an initial state
+// with SUNDIALS CVODE, either in the runtime's sampled cycle (Options::cycle_s > 0) or in the
+// continuous-time idealization (cycle_s = 0).
 //
 //   auto compiled = mmca::compiler::compile_file("ball.mmca");
 //   mmca::simulation::Simulator sim(*compiled.program, {.horizon_s = 5.0});
 //   mmca::simulation::Result r = sim.run(mmca::simulation::initial_state(*compiled.program));
 //   for (const auto& e : r.events) ...;  // located jumps: time, from, event, to
 //
-// Semantics (docs/language.md section 5, docs/simulation.md):
+// Sampled cycle (cycle_s = T > 0; docs/language.md 5.6, the runtime's semantics): events are
+// looked for only at the cycle instants k·T, never on the cycle a node is entered; at an instant
+// an injected event (Options::schedule, consumed one per cycle by the first instant after its
+// time, as mmca run's) comes first, else the first guarded event in declaration order whose
+// guard holds; at most one transition per instant. Between instants CVODE integrates freely
+// (the instant's state is its dense output); a jump re-initialises it at the instant. At an
+// instant where the node stays, a state outside its invariant stops the run
+// (InvariantViolation): the runtime does not enforce invariants, but the model is then used
+// outside its declared domain. Monitors are watched in continuous time.
+//
+// Continuous time (cycle_s = 0; docs/simulation.md):
 //  - In a node the flows x' = f(x, u) are integrated (BDF with Newton and a dense linear solver
 //    for stiff models, or Adams with fixed-point iteration); a variable without a flow keeps its
 //    value; a node's inputs are held at 0 (at the midpoint of their range when 0 is outside it),
@@ -47,6 +58,9 @@ struct ScheduledEvent {
 
 struct Options {
   Method method = Method::Bdf;
+  /// The control period T in s: > 0 the runtime's sampled cycle, 0 continuous time (see above).
+  /// runtime_period_s(program) is the runtime's period.
+  double cycle_s = 0.0;
   double rtol = 1e-8;
   double atol = 1e-10;
   /// End of the simulated time; unset: the spec's VERIFY HORIZON, else 10 s.
@@ -116,6 +130,10 @@ struct Result {
   Trace trace;
   Stats stats;
 };
+
+/// The runtime's control period for the program: 1 / the interface's fastest channel rate, in
+/// whole nanoseconds as the runtime's clock has it; 0 when the interface declares no rate.
+double runtime_period_s(const ir::Program& program);
 
 /// The initial state of the runtime: each variable 0 clamped into its declared range, then the
 /// VERIFY INIT value (the midpoint of an INIT range).
