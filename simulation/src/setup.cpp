@@ -1,5 +1,7 @@
 #include "mmca/simulation/setup.hpp"
 
+#include "mmca/simulation/simulator.hpp"
+
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -14,6 +16,15 @@ double parse_number(const std::string& s, const std::string& what) {
   if (s.empty() || end != s.c_str() + s.size() || errno == ERANGE || !std::isfinite(v))
     throw std::invalid_argument(what + ": '" + s + "' is not a finite number");
   return v;
+}
+
+double cycle_for_rate(const ir::Program& program, double rate_hz) {
+  if (rate_hz < 0.0) return runtime_period_s(program);
+  if (rate_hz == 0.0) return 0.0;
+  if (!(rate_hz >= 1e-3 && rate_hz <= 1e5))
+    throw std::invalid_argument("--rate " + std::to_string(rate_hz) +
+                                " Hz is outside [0.001, 100000] (0: continuous time)");
+  return static_cast<double>(std::llround(1e9 / rate_hz)) * 1e-9;
 }
 
 namespace {

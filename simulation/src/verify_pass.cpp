@@ -250,6 +250,7 @@ analysis::PassResult SweepPass::run(const analysis::AnalysisContext& ctx) const 
   }
   SweepOptions so;
   so.jobs = s_.jobs;
+  so.sim.cycle_s = runtime_period_s(p);  // the runtime's cycle: a failure is a run of it
   // The INIT ranges get fewer grid points when the grid would pass max_points (the SWEEP
   // lines keep their STEPS: they are what the spec asks for).
   int init_steps = s_.init_steps;
@@ -273,6 +274,7 @@ analysis::PassResult SweepPass::run(const analysis::AnalysisContext& ctx) const 
   }
   const Sweep sw{*runner, points, runs};
   nlohmann::json details = {{"runs", runs.size()},
+                            {"cycle", so.sim.cycle_s},
                             {"summary", summarize(axes, Sampling::Grid, runs)},
                             {"counterexamples", nlohmann::json::array()}};
   for (std::size_t k = 0; k < p.verify->safe.size(); ++k)
@@ -288,6 +290,10 @@ analysis::PassResult SweepPass::run(const analysis::AnalysisContext& ctx) const 
   line << "simulation: " << runs.size() << " sweep runs over";
   for (const auto& a : axes) line << " " << a.name;
   if (init_steps != s_.init_steps) line << " (" << init_steps << " points per INIT range)";
+  if (so.sim.cycle_s > 0.0)
+    line << ", sampled at " << 1.0 / so.sim.cycle_s << " Hz";
+  else
+    line << ", continuous time";
   line << ":";
   for (const auto& [cls, count] : details["summary"]["classes"].items())
     if (count.get<int>() > 0) line << " " << cls << "=" << count.get<int>();

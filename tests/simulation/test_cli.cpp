@@ -16,8 +16,8 @@ using nlohmann::json;
 TEST_CASE("mmca simulate: the ball's bounces and End in JSON", "[simulation][cli]") {
   TempDir dir;
   const auto r = run_mmca(dir,
-                          "simulate examples/simulation/bouncing_ball.mmca --format json --rtol "
-                          "1e-10 --atol 1e-12 --init h=2 --trace '" +
+                          "simulate examples/simulation/bouncing_ball.mmca --rate 0 --format json "
+                          "--rtol 1e-10 --atol 1e-12 --init h=2 --trace '" +
                               dir / "t.csv" + "'");
   REQUIRE(r.exit_code == 0);
   const json j = json::parse(r.out);
@@ -50,10 +50,11 @@ TEST_CASE("mmca simulate: the ball's bounces and End in JSON", "[simulation][cli
 
 TEST_CASE("mmca simulate: the thermostat's period with a changed parameter", "[simulation][cli]") {
   TempDir dir;
-  const auto r = run_mmca(dir,
-                          "simulate examples/simulation/thermostat.mmca --format json --init "
-                          "T=18 --param Heat.K=0.4 --param Cool.K=0.1 --horizon 40 --plot '" +
-                              dir / "plot" + "'");
+  const auto r =
+      run_mmca(dir,
+               "simulate examples/simulation/thermostat.mmca --rate 0 --format json "
+               "--init T=18 --param Heat.K=0.4 --param Cool.K=0.1 --horizon 40 --plot '" +
+                   dir / "plot" + "'");
   REQUIRE(r.exit_code == 0);
   const json j = json::parse(r.out);
   const double heat = std::log(12.0 / 8.0) / 0.4, cool = std::log(12.0 / 8.0) / 0.1;
@@ -65,6 +66,32 @@ TEST_CASE("mmca simulate: the thermostat's period with a changed parameter", "[s
         Approx(heat + cool).margin(1e-6));
   CHECK(j["result"] == "horizon");
   CHECK(std::filesystem::exists(dir / "plot/trace.svg"));
+}
+
+TEST_CASE("mmca simulate: the runtime's cycle by default at the analytic instants",
+          "[simulation][cli][sampled]") {
+  // T' = 0.2 (30 - T) from 18 reaches 22 at ln(12 / 8) / 0.2 = 2.027 s, seen at the next
+  // instant; cooling T' = -0.2 (T - 10) from there reaches 18 after ln((T1 - 10) / 8) / 0.2.
+  for (const double rate : {100.0, 50.0}) {
+    TempDir dir;
+    const std::string opt = rate == 100.0 ? "" : " --rate 50";
+    const auto r = run_mmca(
+        dir, "simulate examples/simulation/thermostat.mmca --format json --horizon 8" + opt);
+    REQUIRE(r.exit_code == 0);
+    const json j = json::parse(r.out);
+    const double T = 1.0 / rate;
+    CHECK(j["options"]["cycle"].get<double>() == Approx(T).margin(1e-15));
+    const auto& ev = j["events"];
+    REQUIRE(ev.size() >= 2);
+    const double t1 = std::ceil(std::log(1.5) / 0.2 / T) * T;
+    const double T1 = 30.0 - 12.0 * std::exp(-0.2 * t1);
+    const double t2 = t1 + std::ceil(std::log((T1 - 10.0) / 8.0) / 0.2 / T) * T;
+    CHECK(ev[0]["time"].get<double>() == Approx(t1).margin(1e-9));
+    CHECK(ev[1]["time"].get<double>() == Approx(t2).margin(1e-9));
+  }
+  TempDir dir;
+  CHECK(run_mmca(dir, "simulate examples/simulation/thermostat.mmca --rate 0.0001").exit_code == 2);
+  CHECK(run_mmca(dir, "simulate examples/simulation/thermostat.mmca --rate -3").exit_code == 2);
 }
 
 TEST_CASE("mmca simulate: bad input is reported with exit 1 or 2", "[simulation][cli]") {

@@ -6,11 +6,10 @@
 #include <cmath>
 #include <string>
 
+#include "alloc_counter.hpp"
 #include "mmca/simulation/setup.hpp"
 #include "mmca/simulation/simulator.hpp"
 #include "models.hpp"
-#include "alloc_counter.hpp"
-
 
 using namespace mmca;
 using namespace mmca::simulation;

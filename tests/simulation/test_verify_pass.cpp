@@ -80,15 +80,22 @@ TEST_CASE("verify sweep: SAFE and REACH counterexamples agree with x0 exp(-K t)"
   CHECK(cx["trajectory"].back()["state"]["x"].get<double>() == x);
 }
 
-TEST_CASE("verify sweep: the ball's SWEEP passes, its SAFE and REACH stay undecided",
+TEST_CASE("verify sweep: the sampled ball falls through the floor tolerance and its SWEEP passes",
           "[simulation][verify]") {
+  // Sampled at 100 Hz (the interface's rate) the ball is seen at the floor only at the first
+  // instant after the impact at sqrt(2 h0 / G): up to 10 ms later, when it is already up to
+  // G t 0.01 s (4 cm for h0 = 1 m) below h = 0, past the 1 mm of SAFE. The reach analysis reports
+  // the same (analysis.md, "Reachability").
   const auto r =
       verify_with_sweep(std::string(MMCA_SOURCE_DIR) + "/examples/simulation/bouncing_ball.mmca");
   REQUIRE(r.properties.size() == 3);
   for (const auto& p : r.properties) INFO(p.text << ": " << p.reason);
-  CHECK(r.properties[0].status == PropertyStatus::NotChecked);  // SAFE: a sweep proves nothing
-  CHECK(r.properties[0].reason.find("none of the 25 sweep runs") != std::string::npos);
-  CHECK(r.properties[1].status == PropertyStatus::NotChecked);  // REACH: reached in every run
+  const auto& safe = r.properties[0];
+  CHECK(safe.status == PropertyStatus::Failed);
+  const double h = witness(safe, "h");
+  CHECK(h < -0.001);
+  CHECK(h > -9.81 * std::sqrt(2.0 * 1.5 / 9.81) * 0.01 - 1e-6);  // one cycle of the fastest fall
+  CHECK(r.properties[1].status == PropertyStatus::NotChecked);   // REACH: reached in every run
   CHECK(r.properties[2].kind == PropertyKind::Sweep);
   CHECK(r.properties[2].status == PropertyStatus::Passed);
   CHECK(r.properties[2].decided_by == "simulation");

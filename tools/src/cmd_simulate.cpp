@@ -1,7 +1,9 @@
-// mmca simulate SPEC: one continuous-time run of the spec's hybrid automaton with CVODE, events
-// located by root finding (docs/simulation.md). Prints the events, the final state, the solver
-// statistics and the result (end, horizon, zeno, invariant_violation, error); --trace writes
-// the dense trace as CSV, --plot an SVG of every variable over time.
+// mmca simulate SPEC: one run of the spec's hybrid automaton with CVODE, in the runtime's sampled
+// cycle at the interface's rate (events at the cycle instants, docs/language.md 5.6), or with
+// --rate 0 in continuous time (events located by root finding, docs/simulation.md). Prints the
+// events, the final state, the solver statistics and the result (end, horizon, zeno,
+// invariant_violation, error); --trace writes the dense trace as CSV, --plot an SVG of every
+// variable over time.
 //
 // Exit status: 0 the simulation ran (whatever its result), 1 errors in the spec, 2 usage or I/O
 // errors (bad --init/--param/--event values included), 3 the solver failed (result `error`).
@@ -33,6 +35,7 @@ struct SimulateOptions {
   std::string format = "text";
   std::vector<std::string> init, params, events;
   double horizon = 0.0;
+  double rate = -1.0;  // < 0: the interface's rate
   double rtol = 1e-8, atol = 1e-10;
   std::string method = "bdf";
   int zeno_jumps = 100;
@@ -115,6 +118,12 @@ int run(const SimulateOptions& o) {
   so.zeno_jumps = o.zeno_jumps;
   so.zeno_window_s = o.zeno_window;
   so.trace = !o.trace.empty() || !o.plot.empty();
+  try {
+    so.cycle_s = simulation::cycle_for_rate(p, o.rate);
+  } catch (const std::exception& e) {
+    std::cerr << "mmca simulate: error: " << e.what() << "\n";
+    return kExitUsage;
+  }
   so.trace_dt_s = o.trace_dt;
   auto [monitors, labels] = simulation::safe_monitors(p);
   so.monitors = std::move(monitors);
@@ -153,6 +162,7 @@ int run(const SimulateOptions& o) {
          {{"method", o.method},
           {"rtol", so.rtol},
           {"atol", so.atol},
+          {"cycle", so.cycle_s},
           {"horizon", so.horizon_s ? nlohmann::json(*so.horizon_s) : nlohmann::json(nullptr)}}}};
     doc.update(j);
     doc["written"] = written;
@@ -162,6 +172,9 @@ int run(const SimulateOptions& o) {
       std::cout << "t=" << e["time"].get<double>() << " s  " << e["from"].get<std::string>()
                 << " --" << (e["event"].is_null() ? "?" : e["event"].get<std::string>()) << "--> "
                 << (e["ignored"].get<bool>() ? "(ignored)" : e["to"].get<std::string>()) << "\n";
+    std::cout << (so.cycle_s > 0.0 ? "sampled cycle, T = " + std::to_string(so.cycle_s) + " s"
+                                   : std::string("continuous time"))
+              << "\n";
     std::cout << "result: " << simulation::outcome_name(r.outcome) << " at t=" << r.time_s
               << " s in " << p.node_name(r.node) << "\n";
     if (!r.message.empty()) std::cout << "  " << r.message << "\n";
@@ -197,6 +210,11 @@ CommandAction setup(CLI::App& app) {
   app.add_option("--horizon", o->horizon, "simulated time, s (default: VERIFY HORIZON, else 10)")
       ->check(in_range({0.0, 1e6, "s", true}))
       ->type_name("S");
+  app.add_option("--rate", o->rate,
+                 "control rate, Hz (default: the interface's fastest channel, as the runtime; 0: "
+                 "continuous time, events located by root finding)")
+      ->check(in_range({0.0, 1e5, "Hz"}))
+      ->type_name("HZ");
   app.add_option("--rtol", o->rtol, "relative tolerance (default 1e-8)")
       ->check(in_range({1e-15, 1.0}));
   app.add_option("--atol", o->atol, "absolute tolerance (default 1e-10)")
@@ -223,7 +241,9 @@ CommandAction setup(CLI::App& app) {
 }
 
 const bool registered = register_command(
-    {"simulate", "Simulate the spec's hybrid automaton in continuous time (CVODE, located events)",
+    {"simulate",
+     "Simulate the spec's hybrid automaton (CVODE; the runtime's sampled cycle, or continuous "
+     "time)",
      setup});
 
 }  // namespace

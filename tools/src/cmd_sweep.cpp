@@ -22,6 +22,7 @@
 #include "mmca/sim/register.hpp"
 #include "mmca/simulation/mpi.hpp"
 #include "mmca/simulation/report.hpp"
+#include "mmca/simulation/setup.hpp"
 #include "mmca/simulation/svg.hpp"
 #include "mmca/simulation/sweep.hpp"
 #include "mmca/tools/command.hpp"
@@ -43,6 +44,7 @@ struct SweepCliOptions {
   int init_steps = 5;
   std::string output, plot;
   double horizon = 0.0, rtol = 1e-8, atol = 1e-10;
+  double rate = -1.0;  // < 0: the interface's rate
   std::string integrator = "bdf";
   int zeno_jumps = 100;
   double zeno_window = 1e-3;
@@ -254,6 +256,7 @@ int run(const SweepCliOptions& o) {
     if (o.horizon > 0) so.sim.horizon_s = o.horizon;
     so.sim.zeno_jumps = o.zeno_jumps;
     so.sim.zeno_window_s = o.zeno_window;
+    so.sim.cycle_s = simulation::cycle_for_rate(p, o.rate);
     so.metrics = o.metrics;
     so.jobs = o.jobs;
   } catch (const std::exception& e) {
@@ -285,16 +288,19 @@ int run(const SweepCliOptions& o) {
   const double horizon = so.sim.horizon_s                  ? *so.sim.horizon_s
                          : p.verify && p.verify->horizon_s ? *p.verify->horizon_s
                                                            : 10.0;
-  nlohmann::json doc = {
-      {"command", "sweep"},
-      {"file", o.front.spec},
-      {"sampling", simulation::sampling_name(sampling)},
-      {"samples", points.size()},
-      {"seed", o.seed},
-      {"axes", ax},
-      {"options",
-       {{"integrator", o.integrator}, {"rtol", o.rtol}, {"atol", o.atol}, {"horizon", horizon}}},
-      {"runs", runs}};
+  nlohmann::json doc = {{"command", "sweep"},
+                        {"file", o.front.spec},
+                        {"sampling", simulation::sampling_name(sampling)},
+                        {"samples", points.size()},
+                        {"seed", o.seed},
+                        {"axes", ax},
+                        {"options",
+                         {{"integrator", o.integrator},
+                          {"rtol", o.rtol},
+                          {"atol", o.atol},
+                          {"cycle", so.sim.cycle_s},
+                          {"horizon", horizon}}},
+                        {"runs", runs}};
   doc["summary"] = simulation::summarize(axes, sampling, runs);
   const std::string svg =
       o.plot.empty() ? std::string() : map_svg(o.front.spec, axes, runs, doc["summary"]);
@@ -333,6 +339,11 @@ CommandAction setup(CLI::App& app) {
                  "simulated time per run, s (default: VERIFY HORIZON; robot sweeps: the scripted "
                  "motion plus 0.5 s)")
       ->check(in_range({0.0, 1e6, "s", true}));
+  app.add_option("--rate", o->rate,
+                 "control rate of model runs, Hz (default: the interface's fastest channel, as the "
+                 "runtime; 0: continuous time)")
+      ->check(in_range({0.0, 1e5, "Hz"}))
+      ->type_name("HZ");
   app.add_option("--rtol", o->rtol, "relative tolerance (default 1e-8)")
       ->check(in_range({1e-15, 1.0}));
   app.add_option("--atol", o->atol, "absolute tolerance (default 1e-10)")
