@@ -1,7 +1,8 @@
 // Cross-check of the two analyses that read the same hybrid automaton: every state of every
 // simulated run of a sweep lies inside the reachable set that analysis::reach computes from the
-// same initial box (continuous-time events on both sides: rate 0), in the same node, in a
-// flowpipe segment whose time interval covers the sample's time.
+// same initial box, in the same node, in a flowpipe segment whose time interval covers the
+// sample's time. Both sides use one semantics: continuous-time events (rate 0), or the runtime's
+// sampled cycle at the interface's rate (the simulator's Options::cycle_s, reach's rate_hz).
 #include <catch2/catch.hpp>
 
 #include <fstream>
@@ -41,15 +42,16 @@ END
 
 // Every sample of every sweep run inside a segment of its node covering its time. Returns the
 // number of samples checked.
-std::size_t check_inside(const std::string& path) {
+std::size_t check_inside(const std::string& path, bool sampled) {
   auto c = compiler::compile_file(path);
   REQUIRE(c.program);
   const ir::Program& p = *c.program;
   analysis::reach::ReachSettings rs;
-  rs.rate_hz = 0.0;  // events located in continuous time, as the simulator does
+  rs.rate_hz = sampled ? p.interface.max_rate_hz() : 0.0;
   const auto reach = analysis::reach::analyze(p, rs, true);
   REQUIRE(!reach.segments.empty());
   simulation::SweepOptions so;
+  so.sim.cycle_s = sampled ? simulation::runtime_period_s(p) : 0.0;
   const simulation::SweepRunner runner(path, {}, p, simulation::spec_axes(p, 5), so);
   const auto points = simulation::sample(runner.axes(), simulation::Sampling::Grid, 0);
   const auto nv = static_cast<Eigen::Index>(p.variables.size());
@@ -101,7 +103,8 @@ TEST_CASE("every simulated run of a sweep lies inside the reach set: linear deca
           "[simulation][reach]") {
   TempDir dir;
   std::ofstream(dir / "decay.mmca") << simulation::test::kHeader << kDecayBox;
-  CHECK(check_inside(dir / "decay.mmca") > 100);
+  CHECK(check_inside(dir / "decay.mmca", false) > 100);
+  CHECK(check_inside(dir / "decay.mmca", true) > 100);  // 100 Hz
 }
 
 TEST_CASE("every simulated run of a sweep lies inside the reach set: bouncing ball",
@@ -109,5 +112,14 @@ TEST_CASE("every simulated run of a sweep lies inside the reach set: bouncing ba
   TempDir dir;
   // E = 0.7 from h in [0.8, 1.2]: two or three bounces within 1.5 s.
   std::ofstream(dir / "ball.mmca") << simulation::test::ball_spec(1.0, 1.5, 0.7, "IN [0.8, 1.2]");
-  CHECK(check_inside(dir / "ball.mmca") > 100);
+  CHECK(check_inside(dir / "ball.mmca", false) > 100);
+}
+
+TEST_CASE("every simulated run of a sweep lies inside the reach set: the sampled ball",
+          "[simulation][reach][sampled]") {
+  TempDir dir;
+  // At 100 Hz the floor is seen at the first instant below it; the reach set models that cycle.
+  // One bounce (at 0.40 to 0.50 s) within 0.8 s.
+  std::ofstream(dir / "ball.mmca") << simulation::test::ball_spec(1.0, 0.8, 0.7, "IN [0.8, 1.2]");
+  CHECK(check_inside(dir / "ball.mmca", true) > 100);
 }
