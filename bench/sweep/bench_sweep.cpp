@@ -6,6 +6,7 @@
 //     sweep over two parameters (compiled once) and a robot sweep (closed-loop Stay runs).
 #include <sys/resource.h>
 #include <sys/time.h>
+#include <time.h>
 
 #include <array>
 #include <chrono>
@@ -70,6 +71,13 @@ std::pair<double, double> seconds_of(const std::string& cmd) {
   return {std::chrono::duration<double>(Clock::now() - t0).count(), children_cpu_s() - c0};
 }
 
+// CPU seconds of this process: on a loaded machine it counts only the time it ran.
+double process_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 double load_average() {
   double l[1] = {0.0};
   return getloadavg(l, 1) == 1 ? l[0] : std::nan("");
@@ -97,10 +105,12 @@ int main(int argc, char** argv) {
   } catch (const std::exception&) {
     std::cerr << "bench_sweep: scipy reference failed (is /usr/bin/python3 with scipy there?)\n";
   }
-  std::printf("per simulation, rtol %g atol %g (mmca: %d runs of one Simulator; scipy solve_ivp)\n",
-              kRtol, kAtol, repeats);
-  std::printf("%-10s %6s %12s %12s %9s %12s %12s\n", "model", "method", "mmca_us", "scipy_us",
-              "speedup", "max|dx|", "|dt_end|");
+  std::printf(
+      "per simulation, rtol %g atol %g, continuous-time events (mmca: %d runs of one Simulator; "
+      "scipy solve_ivp; wall and CPU microseconds; load average %.2f)\n",
+      kRtol, kAtol, repeats, load_average());
+  std::printf("%-10s %6s %9s %9s %10s %10s %8s %8s %10s %10s\n", "model", "method", "mmca_us",
+              "mmca_cpu", "scipy_us", "scipy_cpu", "speedup", "cpu_x", "max|dx|", "|dt_end|");
   for (const auto& m : models) {
     auto c = compiler::compile_file(src + m.spec);
     if (!c.program) {
@@ -117,21 +127,24 @@ int main(int argc, char** argv) {
     for (const auto& [k, v] : m.init) x0[static_cast<std::size_t>(*p.find_variable(k))] = v;
     simulation::Result r = sim.run(x0);
     const auto t0 = Clock::now();
+    const double c0 = process_cpu_s();
     for (int i = 0; i < repeats; ++i) r = sim.run(x0);
     const double us =
         std::chrono::duration<double, std::micro>(Clock::now() - t0).count() / repeats;
-    double scipy_us = std::nan(""), dx = std::nan(""), dt = std::nan("");
+    const double cpu_us = (process_cpu_s() - c0) * 1e6 / repeats;
+    double scipy_us = std::nan(""), scipy_cpu = std::nan(""), dx = std::nan(""), dt = std::nan("");
     if (ref.contains(m.name)) {
       const auto& s = ref[m.name];
       scipy_us = s["seconds"].get<double>() * 1e6;
+      scipy_cpu = s["cpu_seconds"].get<double>() * 1e6;
       dt = std::abs(s["t"].get<double>() - r.time_s);
       dx = 0.0;
       for (std::size_t k = 0; k < r.x.size() && k < s["state"].size(); ++k)
         dx = std::max(dx, std::abs(s["state"][k].get<double>() - r.x[k]));
     }
-    std::printf("%-10s %6s %12.1f %12.1f %8.0fx %12.2e %12.2e\n", m.name,
-                m.method == simulation::Method::Bdf ? "bdf" : "adams", us, scipy_us, scipy_us / us,
-                dx, dt);
+    std::printf("%-10s %6s %9.1f %9.1f %10.1f %10.1f %7.0fx %7.0fx %10.2e %10.2e\n", m.name,
+                m.method == simulation::Method::Bdf ? "bdf" : "adams", us, cpu_us, scipy_us,
+                scipy_cpu, scipy_us / us, scipy_cpu / cpu_us, dx, dt);
   }
 
   if (sim_only) return 0;

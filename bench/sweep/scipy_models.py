@@ -3,7 +3,7 @@
 
 Same hybrid semantics as mmca's simulator: integrate a node's flow until the first terminal
 event (guard witness crossing upward), apply the target's entry reset, restart. Prints one JSON
-object: per model the mean wall time of one simulation (s), the final time and state.
+object: per model the mean wall and CPU time of one simulation (s), the final time and state.
 Usage: scipy_models.py RTOL ATOL REPEATS
 """
 import json
@@ -76,8 +76,9 @@ def robertson():
 
 out = {}
 for name, model in (("ball", ball), ("door", door), ("robertson", robertson)):
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     for _ in range(REPEATS):
         t, y = model()
-    out[name] = {"seconds": (time.perf_counter() - start) / REPEATS, "t": t, "state": y}
+    out[name] = {"seconds": (time.perf_counter() - start) / REPEATS,
+                 "cpu_seconds": (time.process_time() - cpu) / REPEATS, "t": t, "state": y}
 print(json.dumps(out))

@@ -20,6 +20,12 @@ struct Assign {
   ir::CompiledExpr expr;
 };
 
+// One nonzero entry of the flow's Jacobian, d f_row / d x_col (symbolic, ir::derivative).
+struct JacEntry {
+  int row = -1, col = -1;
+  ir::CompiledExpr expr;
+};
+
 struct NodeData {
   std::vector<double> u;  // held inputs
   std::vector<Assign> flows;
@@ -30,6 +36,8 @@ struct NodeData {
   std::vector<ir::CompiledExpr> inv;    // per invariant conjunct, witness
   std::vector<std::vector<int>> inv_vars;
   std::vector<std::string> inv_text;
+  std::vector<JacEntry> jac;  // BDF: the analytic Jacobian's nonzero entries
+  bool analytic_jac = false;  // false: CVODE's difference quotients
 };
 
 struct SimState {
@@ -45,6 +53,7 @@ struct SimState {
   // CVODE callbacks: no allocation.
   int rhs(const double* x, double* dx) noexcept;
   int roots(const double* x, double* g) noexcept;
+  int jacobian(const double* x, SUNMatrix J) noexcept;
   ir::EvalPoint at(const double* x) const;
 
   void reinit(double t);  // after a jump; keeps the statistics

@@ -80,10 +80,31 @@ int rhs_fn(realtype /*t*/, N_Vector y, N_Vector ydot, void* user) {
 int root_fn(realtype /*t*/, N_Vector y, realtype* g, void* user) {
   return static_cast<SimState*>(user)->roots(N_VGetArrayPointer(y), g);
 }
+int jac_fn(realtype /*t*/, N_Vector y, N_Vector /*fy*/, SUNMatrix J, void* user, N_Vector, N_Vector,
+           N_Vector) {
+  return static_cast<SimState*>(user)->jacobian(N_VGetArrayPointer(y), J);
+}
 void err_fn(int code, const char* /*module*/, const char* function, char* msg, void* user) {
   if (code == CV_WARNING) return;
   auto* s = static_cast<SimState*>(user);
   std::snprintf(s->last_error, sizeof s->last_error, "%s: %s", function, msg);
+}
+
+// d f_i / d x_j of a node's flows, symbolically (ir::derivative: piecewise for abs, min, max),
+// nonzero entries only. A flow without a derivative leaves the node to difference quotients.
+void analytic_jacobian(const ir::Node& pn, NodeData& d) {
+  try {
+    for (const auto& f : pn.flows) {
+      for (const int j : variables_of(f.rhs)) {
+        const ir::Expr e = ir::derivative(f.rhs, ir::LeafKind::Var, j);
+        if (e.op == ir::Op::Const && e.value == 0.0) continue;
+        d.jac.push_back({f.var, j, ir::CompiledExpr(e)});
+      }
+    }
+    d.analytic_jac = true;
+  } catch (const std::exception&) {
+    d.jac.clear();
+  }
 }
 
 // The compiled expressions of every node (flows, resets, guard witnesses and their rates,
@@ -125,6 +146,7 @@ void SimState::load() {
         d.inv_text.push_back(ir::to_string(*c, p.names(static_cast<int>(&pn - p.nodes.data()))));
       }
     }
+    if (options.method == Method::Bdf && options.analytic_jacobian) analytic_jacobian(pn, d);
     max_events = std::max(max_events, static_cast<int>(d.guard.size()));
     max_inv = std::max(max_inv, static_cast<int>(d.inv.size()));
     nodes.push_back(std::move(d));
@@ -221,6 +243,22 @@ int SimState::rhs(const double* x, double* dx) noexcept {
   return 0;
 }
 
+int SimState::jacobian(const double* x, SUNMatrix J) noexcept {
+  SUNMatZero(J);
+  const NodeData& d = nodes[static_cast<std::size_t>(node)];
+  try {
+    const ir::EvalPoint p = at(x);
+    for (const auto& e : d.jac) {
+      const double v = e.expr.eval(p);
+      if (!std::isfinite(v)) return 1;
+      SM_ELEMENT_D(J, e.row, e.col) = v;
+    }
+  } catch (...) {
+    return -1;
+  }
+  return 0;
+}
+
 int SimState::roots(const double* x, double* g) noexcept {
   const NodeData& d = nodes[static_cast<std::size_t>(node)];
   try {
@@ -266,6 +304,9 @@ void SimState::reinit(double t) {
   total.root_evals += now.root_evals - base.root_evals;
   total.jac_evals += now.jac_evals - base.jac_evals;
   check(CVodeReInit(mem, t, y), "CVodeReInit");
+  if (ls != nullptr)
+    check(CVodeSetJacFn(mem, nodes[static_cast<std::size_t>(node)].analytic_jac ? jac_fn : nullptr),
+          "CVodeSetJacFn");
   read_stats(base);
 }
 

@@ -153,3 +153,24 @@ TEST_CASE("no allocation per step: cost does not grow with the horizon", "[simul
   CHECK(r_long.stats.rhs_evals > r_short.stats.rhs_evals);
   CHECK(a_long == a_short);
 }
+
+TEST_CASE("BDF with the analytic Jacobian: Robertson's kinetics at t = 40 s", "[simulation]") {
+  // Reference (Hairer & Wanner's stiff test problem; Radau IIA at rtol 1e-12): y1 = 0.715827069,
+  // y2 = 9.18553476e-6, y3 = 0.284163746; y1 + y2 + y3 = 1 is conserved.
+  auto c = compiler::compile_file(std::string(MMCA_SOURCE_DIR) + "/bench/sweep/robertson.mmca");
+  REQUIRE(c.program);
+  const ir::Program& p = *c.program;
+  for (const bool analytic : {true, false}) {
+    Options o;
+    o.analytic_jacobian = analytic;
+    Simulator sim(p, o);
+    const Result r = sim.run(initial_state(p));
+    INFO("analytic Jacobian " << analytic);
+    REQUIRE(r.outcome == Outcome::Horizon);
+    CHECK(r.x[0] == Approx(0.715827069).epsilon(1e-6));
+    CHECK(r.x[1] == Approx(9.18553476e-6).epsilon(1e-5));
+    CHECK(r.x[2] == Approx(0.284163746).epsilon(1e-6));
+    CHECK(r.x[0] + r.x[1] + r.x[2] == Approx(1.0).margin(1e-9));
+    CHECK(r.stats.jac_evals > 0);
+  }
+}

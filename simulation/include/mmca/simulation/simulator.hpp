@@ -63,6 +63,9 @@ struct Options {
   double cycle_s = 0.0;
   double rtol = 1e-8;
   double atol = 1e-10;
+  /// BDF: the Newton iteration's Jacobian from the flows' symbolic derivatives (compiled like
+  /// the flows); false, or a flow without a derivative: CVODE's difference quotients.
+  bool analytic_jacobian = true;
   /// End of the simulated time; unset: the spec's VERIFY HORIZON, else 10 s.
   std::optional<double> horizon_s;
   int zeno_jumps = 100;         // more than this many jumps ...
