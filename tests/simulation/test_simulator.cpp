@@ -135,23 +135,29 @@ TEST_CASE("thermostat: switching times give the analytic period", "[simulation]"
 
 TEST_CASE("no allocation per step: cost does not grow with the horizon", "[simulation]") {
   const ir::Program p = compile(simulation::test::thermostat_spec());
-  auto allocations_for = [&](double horizon) {
-    Options o = tight();
-    o.horizon_s = horizon;
-    Simulator sim(p, o);
-    // Same number of jumps (none after the first few) is not possible with a periodic model:
-    // count allocations of a run minus those of its events.
-    const long before = mmca::test::allocation_count();
-    const Result r = sim.run(initial_state(p));
-    const long used = mmca::test::allocation_count() - before;
-    return std::pair<long, Result>(used, r);
-  };
-  const auto [a_short, r_short] = allocations_for(1.0);  // no jump yet
-  const auto [a_long, r_long] = allocations_for(2.0);
-  REQUIRE(r_short.events.empty());
-  REQUIRE(r_long.events.empty());
-  CHECK(r_long.stats.rhs_evals > r_short.stats.rhs_evals);
-  CHECK(a_long == a_short);
+  // Continuous time, and the sampled cycle (100 and 200 instants, each deciding on the dense
+  // output), with the analytic Jacobian of BDF.
+  for (const double cycle : {0.0, 0.01}) {
+    auto allocations_for = [&](double horizon) {
+      Options o = tight();
+      o.horizon_s = horizon;
+      o.cycle_s = cycle;
+      Simulator sim(p, o);
+      // Same number of jumps (none after the first few) is not possible with a periodic model:
+      // count allocations of a run minus those of its events.
+      const long before = mmca::test::allocation_count();
+      const Result r = sim.run(initial_state(p));
+      const long used = mmca::test::allocation_count() - before;
+      return std::pair<long, Result>(used, r);
+    };
+    INFO("cycle " << cycle);
+    const auto [a_short, r_short] = allocations_for(1.0);  // no jump yet
+    const auto [a_long, r_long] = allocations_for(2.0);
+    REQUIRE(r_short.events.empty());
+    REQUIRE(r_long.events.empty());
+    CHECK(r_long.stats.rhs_evals > r_short.stats.rhs_evals);
+    CHECK(a_long == a_short);
+  }
 }
 
 TEST_CASE("BDF with the analytic Jacobian: Robertson's kinetics at t = 40 s", "[simulation]") {
