@@ -183,14 +183,15 @@ def reach(program, *, horizon=None, step=None, rate=None, max_segments=2_000_000
 
 
 def simulate(program, *, init=None, params=None, events=(), horizon=None, method="bdf", rtol=1e-8,
-             atol=1e-10, trace_dt=0.0, lib=()):
+             atol=1e-10, trace_dt=0.0, rate=None, lib=()):
     """One simulation of the model (`mmca simulate`, SUNDIALS CVODE with event location): the
     dict of `mmca simulate --format json` (result, t_end, events, final, stats, safe margins;
     docs/simulation.md) with `trace` a numpy structured array (t, node, then every variable).
 
     init: {VAR: value (SI)}; params: {"Node.Param": value (SI)} (a spec compiled from a file);
     events: [(EVENT, t_s)] sensor-driven events; trace_dt: s between trace points (0: every
-    solver step)."""
+    solver step); rate: the cycle rate in Hz (default: the interface's, the runtime's sampled
+    cycle; 0: continuous time)."""
     a = _mmca._SimulateArgs()
     a.init = {str(k): float(v) for k, v in (init or {}).items()}
     a.params = {str(k): float(v) for k, v in (params or {}).items()}
@@ -200,19 +201,20 @@ def simulate(program, *, init=None, params=None, events=(), horizon=None, method
     a.rtol = float(rtol)
     a.atol = float(atol)
     a.trace_dt = float(trace_dt)
+    a.rate = -1.0 if rate is None else float(rate)
     result = _mmca._simulate(_program(program, lib), a)
     result["trace"] = _trace_array(result["trace"])
     return result
 
 
 def sweep(program, *, axes=(), sampling="grid", samples=64, seed=1, init_steps=5, jobs=1,
-          horizon=None, method="bdf", rtol=1e-8, atol=1e-10, metrics=(), lib=()):
+          horizon=None, method="bdf", rtol=1e-8, atol=1e-10, metrics=(), rate=None, lib=()):
     """A stability sweep (`mmca sweep`): the dict of `mmca sweep --format json` (axes, runs,
     summary with the counts per class, the class boundary, SAFE worst cases; docs/simulation.md)
     plus `points` (runs x axes numpy array, in axis units) and `classes` (one per run).
 
     axes: ["VAR=lo:hi:n", "Node.Param=lo:hi:n"] (default: the spec's SWEEP lines and INIT
-    ranges); sampling: grid, lhs or sobol (`samples` points)."""
+    ranges); sampling: grid, lhs or sobol (`samples` points); rate: as simulate()."""
     a = _mmca._SweepArgs()
     a.axes = [str(x) for x in axes]
     a.sampling = sampling
@@ -225,4 +227,5 @@ def sweep(program, *, axes=(), sampling="grid", samples=64, seed=1, init_steps=5
     a.rtol = float(rtol)
     a.atol = float(atol)
     a.metrics = [str(m) for m in metrics]
+    a.rate = -1.0 if rate is None else float(rate)
     return _mmca._sweep(_program(program, lib), a)

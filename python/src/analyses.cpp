@@ -5,6 +5,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <map>
 #include <optional>
 #include <string>
@@ -99,6 +100,16 @@ py::dict reach_program(const Program& p, const ReachArgs& a) {
 
 // ---- simulate ---------------------------------------------------------------------------------
 
+// The simulator's cycle for `rate` as `mmca simulate --rate` (simulation::cycle_for_rate).
+double cycle(const ir::Program& p, double rate, const char* what) {
+  if (std::isnan(rate)) throw py::value_error(std::string(what) + ": rate must be a number");
+  try {
+    return simulation::cycle_for_rate(p, rate);
+  } catch (const std::invalid_argument& e) {
+    throw py::value_error(std::string(what) + ": " + e.what());
+  }
+}
+
 struct SimulateArgs {
   std::map<std::string, double> init;
   std::map<std::string, double> params;  // "Node.Param" -> SI value
@@ -107,6 +118,7 @@ struct SimulateArgs {
   std::string method = "bdf";
   double rtol = 1e-8, atol = 1e-10;
   double trace_dt = 0.0;
+  double rate = -1.0;  // Hz; < 0: the interface's (the runtime's cycle), 0: continuous time
 };
 
 // The program to simulate: `p` itself, or (with params) its spec compiled again with them.
@@ -151,6 +163,7 @@ py::dict simulate_program(const Program& p, const SimulateArgs& a) {
   so.horizon_s = a.horizon;
   so.trace = true;
   so.trace_dt_s = a.trace_dt;
+  so.cycle_s = cycle(*prog, a.rate, "simulate");
   auto [monitors, labels] = simulation::safe_monitors(*prog);
   so.monitors = std::move(monitors);
   simulation::Result r;
@@ -196,6 +209,7 @@ struct SweepArgs {
   std::string method = "bdf";
   double rtol = 1e-8, atol = 1e-10;
   std::vector<std::string> metrics;
+  double rate = -1.0;  // as SimulateArgs::rate
 };
 
 simulation::Sampling sampling_of(const std::string& s) {
@@ -232,6 +246,7 @@ py::dict sweep_program(const Program& p, const SweepArgs& a) {
   so.sim.rtol = a.rtol;
   so.sim.atol = a.atol;
   so.sim.horizon_s = a.horizon;
+  so.sim.cycle_s = cycle(*p.ir, a.rate, "sweep");
   so.metrics = a.metrics;
   so.jobs = a.jobs;
   nlohmann::json doc;
@@ -279,7 +294,8 @@ void bind_analyses(py::module_& m) {
       .def_readwrite("method", &SimulateArgs::method)
       .def_readwrite("rtol", &SimulateArgs::rtol)
       .def_readwrite("atol", &SimulateArgs::atol)
-      .def_readwrite("trace_dt", &SimulateArgs::trace_dt);
+      .def_readwrite("trace_dt", &SimulateArgs::trace_dt)
+      .def_readwrite("rate", &SimulateArgs::rate);
   py::class_<SweepArgs>(m, "_SweepArgs")
       .def(py::init<>())
       .def_readwrite("axes", &SweepArgs::axes)
@@ -292,7 +308,8 @@ void bind_analyses(py::module_& m) {
       .def_readwrite("method", &SweepArgs::method)
       .def_readwrite("rtol", &SweepArgs::rtol)
       .def_readwrite("atol", &SweepArgs::atol)
-      .def_readwrite("metrics", &SweepArgs::metrics);
+      .def_readwrite("metrics", &SweepArgs::metrics)
+      .def_readwrite("rate", &SweepArgs::rate);
   m.def("_reach", &reach_program, py::arg("program"), py::arg("args"));
   m.def("_simulate", &simulate_program, py::arg("program"), py::arg("args"));
   m.def("_sweep", &sweep_program, py::arg("program"), py::arg("args"));

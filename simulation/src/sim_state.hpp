@@ -20,6 +20,12 @@ struct Assign {
   ir::CompiledExpr expr;
 };
 
+// One nonzero entry of the flow's Jacobian, d f_row / d x_col (symbolic, ir::derivative).
+struct JacEntry {
+  int row = -1, col = -1;
+  ir::CompiledExpr expr;
+};
+
 struct NodeData {
   std::vector<double> u;  // held inputs
   std::vector<Assign> flows;
@@ -30,6 +36,8 @@ struct NodeData {
   std::vector<ir::CompiledExpr> inv;    // per invariant conjunct, witness
   std::vector<std::vector<int>> inv_vars;
   std::vector<std::string> inv_text;
+  std::vector<JacEntry> jac;  // BDF: the analytic Jacobian's nonzero entries
+  bool analytic_jac = false;  // false: CVODE's difference quotients
 };
 
 struct SimState {
@@ -45,6 +53,7 @@ struct SimState {
   // CVODE callbacks: no allocation.
   int rhs(const double* x, double* dx) noexcept;
   int roots(const double* x, double* g) noexcept;
+  int jacobian(const double* x, SUNMatrix J) noexcept;
   ir::EvalPoint at(const double* x) const;
 
   void reinit(double t);  // after a jump; keeps the statistics
@@ -59,6 +68,10 @@ struct SimState {
   std::vector<ir::CompiledExpr> monitors;  // witnesses
   int max_events = 0;
   int max_inv = 0;
+  // Root functions: guard witnesses [0, ev_roots), invariant conjuncts [ev_roots, +inv_roots),
+  // then the monitors. The sampled cycle evaluates guards and invariants at the instants only.
+  int ev_roots = 0;
+  int inv_roots = 0;
   int nroots = 0;
   std::vector<int> rootsfound;
   std::vector<double> scratch, reset_values;
@@ -68,6 +81,7 @@ struct SimState {
   SUNContext ctx = nullptr;
   N_Vector y = nullptr;
   N_Vector ytmp = nullptr;
+  N_Vector yinst = nullptr;  // the state at a cycle instant (dense output)
   void* mem = nullptr;
   SUNMatrix A = nullptr;
   SUNLinearSolver ls = nullptr;

@@ -35,6 +35,12 @@ const char* outcome_name(Outcome o) {
   return "error";
 }
 
+double runtime_period_s(const ir::Program& p) {
+  const double hz = p.interface.max_rate_hz();
+  if (!(hz > 0.0) || !std::isfinite(hz)) return 0.0;
+  return static_cast<double>(std::llround(1e9 / hz)) * 1e-9;  // the runtime's period_ns
+}
+
 std::vector<double> initial_state(const ir::Program& p) {
   std::vector<double> x(p.variables.size(), 0.0);
   for (std::size_t v = 0; v < x.size(); ++v) {
@@ -74,10 +80,31 @@ int rhs_fn(realtype /*t*/, N_Vector y, N_Vector ydot, void* user) {
 int root_fn(realtype /*t*/, N_Vector y, realtype* g, void* user) {
   return static_cast<SimState*>(user)->roots(N_VGetArrayPointer(y), g);
 }
+int jac_fn(realtype /*t*/, N_Vector y, N_Vector /*fy*/, SUNMatrix J, void* user, N_Vector, N_Vector,
+           N_Vector) {
+  return static_cast<SimState*>(user)->jacobian(N_VGetArrayPointer(y), J);
+}
 void err_fn(int code, const char* /*module*/, const char* function, char* msg, void* user) {
   if (code == CV_WARNING) return;
   auto* s = static_cast<SimState*>(user);
   std::snprintf(s->last_error, sizeof s->last_error, "%s: %s", function, msg);
+}
+
+// d f_i / d x_j of a node's flows, symbolically (ir::derivative: piecewise for abs, min, max),
+// nonzero entries only. A flow without a derivative leaves the node to difference quotients.
+void analytic_jacobian(const ir::Node& pn, NodeData& d) {
+  try {
+    for (const auto& f : pn.flows) {
+      for (const int j : variables_of(f.rhs)) {
+        const ir::Expr e = ir::derivative(f.rhs, ir::LeafKind::Var, j);
+        if (e.op == ir::Op::Const && e.value == 0.0) continue;
+        d.jac.push_back({f.var, j, ir::CompiledExpr(e)});
+      }
+    }
+    d.analytic_jac = true;
+  } catch (const std::exception&) {
+    d.jac.clear();
+  }
 }
 
 // The compiled expressions of every node (flows, resets, guard witnesses and their rates,
@@ -119,12 +146,16 @@ void SimState::load() {
         d.inv_text.push_back(ir::to_string(*c, p.names(static_cast<int>(&pn - p.nodes.data()))));
       }
     }
+    if (options.method == Method::Bdf && options.analytic_jacobian) analytic_jacobian(pn, d);
     max_events = std::max(max_events, static_cast<int>(d.guard.size()));
     max_inv = std::max(max_inv, static_cast<int>(d.inv.size()));
     nodes.push_back(std::move(d));
   }
   for (const auto& m : options.monitors) monitors.emplace_back(witness(m));
-  nroots = max_events + max_inv + static_cast<int>(monitors.size());
+  const bool sampled = options.cycle_s > 0.0;
+  ev_roots = sampled ? 0 : max_events;
+  inv_roots = sampled ? 0 : max_inv;
+  nroots = ev_roots + inv_roots + static_cast<int>(monitors.size());
   rootsfound.assign(static_cast<std::size_t>(std::max(1, nroots)), 0);
   scratch.assign(static_cast<std::size_t>(n), 0.0);
   reset_values.assign(static_cast<std::size_t>(n), 0.0);
@@ -136,7 +167,9 @@ SimState::SimState(const ir::Program& p, const Options& o) : program(p), options
   check(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
   y = N_VNew_Serial(n, ctx);
   ytmp = N_VNew_Serial(n, ctx);
-  if (y == nullptr || ytmp == nullptr) throw std::runtime_error("CVODE: N_VNew_Serial failed");
+  yinst = N_VNew_Serial(n, ctx);
+  if (y == nullptr || ytmp == nullptr || yinst == nullptr)
+    throw std::runtime_error("CVODE: N_VNew_Serial failed");
   N_VConst(0.0, y);
   const bool bdf = o.method == Method::Bdf;
   mem = CVodeCreate(bdf ? CV_BDF : CV_ADAMS, ctx);
@@ -164,7 +197,7 @@ void SimState::init_roots() {
   check(CVodeRootInit(mem, nroots, nroots > 0 ? root_fn : nullptr), "CVodeRootInit");
   if (nroots == 0) return;
   std::vector<int> dir(static_cast<std::size_t>(nroots), -1);
-  for (int k = 0; k < max_events; ++k) dir[static_cast<std::size_t>(k)] = 1;
+  for (int k = 0; k < ev_roots; ++k) dir[static_cast<std::size_t>(k)] = 1;
   check(CVodeSetRootDirection(mem, dir.data()), "CVodeSetRootDirection");
   check(CVodeSetNoInactiveRootWarn(mem), "CVodeSetNoInactiveRootWarn");
 }
@@ -183,6 +216,7 @@ SimState::~SimState() {
   if (A != nullptr) SUNMatDestroy(A);
   if (nls != nullptr) SUNNonlinSolFree(nls);
   if (ytmp != nullptr) N_VDestroy(ytmp);
+  if (yinst != nullptr) N_VDestroy(yinst);
   if (y != nullptr) N_VDestroy(y);
   if (ctx != nullptr) SUNContext_Free(&ctx);
 }
@@ -209,20 +243,36 @@ int SimState::rhs(const double* x, double* dx) noexcept {
   return 0;
 }
 
+int SimState::jacobian(const double* x, SUNMatrix J) noexcept {
+  SUNMatZero(J);
+  const NodeData& d = nodes[static_cast<std::size_t>(node)];
+  try {
+    const ir::EvalPoint p = at(x);
+    for (const auto& e : d.jac) {
+      const double v = e.expr.eval(p);
+      if (!std::isfinite(v)) return 1;
+      SM_ELEMENT_D(J, e.row, e.col) = v;
+    }
+  } catch (...) {
+    return -1;
+  }
+  return 0;
+}
+
 int SimState::roots(const double* x, double* g) noexcept {
   const NodeData& d = nodes[static_cast<std::size_t>(node)];
   try {
     const ir::EvalPoint p = at(x);
-    for (int k = 0; k < max_events; ++k) {
+    for (int k = 0; k < ev_roots; ++k) {
       const auto ks = static_cast<std::size_t>(k);
       g[k] = ks < d.guard.size() && !d.guard[ks].empty() ? d.guard[ks].eval(p) : 1.0;
     }
-    for (int k = 0; k < max_inv; ++k) {
+    for (int k = 0; k < inv_roots; ++k) {
       const auto ks = static_cast<std::size_t>(k);
-      g[max_events + k] = ks < d.inv.size() ? d.inv[ks].eval(p) : 1.0;
+      g[ev_roots + k] = ks < d.inv.size() ? d.inv[ks].eval(p) : 1.0;
     }
     for (std::size_t m = 0; m < monitors.size(); ++m)
-      g[max_events + max_inv + static_cast<int>(m)] = monitors[m].eval(p);
+      g[ev_roots + inv_roots + static_cast<int>(m)] = monitors[m].eval(p);
   } catch (...) {
     return -1;
   }
@@ -254,6 +304,9 @@ void SimState::reinit(double t) {
   total.root_evals += now.root_evals - base.root_evals;
   total.jac_evals += now.jac_evals - base.jac_evals;
   check(CVodeReInit(mem, t, y), "CVodeReInit");
+  if (ls != nullptr)
+    check(CVodeSetJacFn(mem, nodes[static_cast<std::size_t>(node)].analytic_jac ? jac_fn : nullptr),
+          "CVodeSetJacFn");
   read_stats(base);
 }
 
@@ -280,6 +333,8 @@ Simulator::Simulator(const ir::Program& program, Options options)
     throw std::invalid_argument("the horizon must be positive and finite");
   if (options_.zeno_jumps < 1 || !(options_.zeno_window_s >= 0.0))
     throw std::invalid_argument("bad Zeno guard (zeno_jumps >= 1, zeno_window_s >= 0)");
+  if (!(options_.cycle_s == 0.0 || (options_.cycle_s >= 1e-5 && options_.cycle_s <= 1e3)))
+    throw std::invalid_argument("cycle_s must be 0 (continuous time) or in [1e-5, 1000] s");
   if (options_.trace_dt_s < 0.0 || !std::isfinite(options_.trace_dt_s))
     throw std::invalid_argument("trace_dt_s must be >= 0");
   for (const auto& s : options_.schedule)

@@ -31,6 +31,10 @@ class SimulateTest(unittest.TestCase):
         np.testing.assert_allclose(trace["T"][heat], 30 - 12 * np.exp(-0.2 * trace["t"][heat]),
                                    rtol=1e-6)
 
+    def test_continuous_time_switches_at_the_crossing(self):
+        r = mmca.simulate(THERMOSTAT, horizon=5, rate=0)
+        self.assertAlmostEqual(r["events"][0]["time"], T_HOT, places=6)
+
     def test_params_rebind_the_spec(self):
         r = mmca.simulate(THERMOSTAT, params={"Heat.K": 0.4}, horizon=5)
         t = r["events"][0]["time"]
@@ -44,6 +48,8 @@ class SimulateTest(unittest.TestCase):
             mmca.simulate(THERMOSTAT, method="rk4")
         with self.assertRaises(ValueError):
             mmca.simulate(THERMOSTAT, horizon=float("nan"))
+        with self.assertRaises(ValueError):
+            mmca.simulate(THERMOSTAT, rate=1e9)
         with self.assertRaises(ValueError):
             mmca.simulate(THERMOSTAT, params={"Heat.K": 99.0})  # outside K's declared range
         with open(THERMOSTAT, encoding="utf-8") as f:

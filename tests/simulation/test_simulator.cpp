@@ -6,11 +6,10 @@
 #include <cmath>
 #include <string>
 
+#include "alloc_counter.hpp"
 #include "mmca/simulation/setup.hpp"
 #include "mmca/simulation/simulator.hpp"
 #include "models.hpp"
-#include "alloc_counter.hpp"
-
 
 using namespace mmca;
 using namespace mmca::simulation;
@@ -136,21 +135,48 @@ TEST_CASE("thermostat: switching times give the analytic period", "[simulation]"
 
 TEST_CASE("no allocation per step: cost does not grow with the horizon", "[simulation]") {
   const ir::Program p = compile(simulation::test::thermostat_spec());
-  auto allocations_for = [&](double horizon) {
-    Options o = tight();
-    o.horizon_s = horizon;
+  // Continuous time, and the sampled cycle (100 and 200 instants, each deciding on the dense
+  // output), with the analytic Jacobian of BDF.
+  for (const double cycle : {0.0, 0.01}) {
+    auto allocations_for = [&](double horizon) {
+      Options o = tight();
+      o.horizon_s = horizon;
+      o.cycle_s = cycle;
+      Simulator sim(p, o);
+      // Same number of jumps (none after the first few) is not possible with a periodic model:
+      // count allocations of a run minus those of its events.
+      const long before = mmca::test::allocation_count();
+      const Result r = sim.run(initial_state(p));
+      const long used = mmca::test::allocation_count() - before;
+      return std::pair<long, Result>(used, r);
+    };
+    INFO("cycle " << cycle);
+    const auto [a_short, r_short] = allocations_for(1.0);  // no jump yet
+    const auto [a_long, r_long] = allocations_for(2.0);
+    REQUIRE(r_short.events.empty());
+    REQUIRE(r_long.events.empty());
+    CHECK(r_long.stats.rhs_evals > r_short.stats.rhs_evals);
+    CHECK(a_long == a_short);
+  }
+}
+
+TEST_CASE("BDF with the analytic Jacobian: Robertson's kinetics at t = 40 s", "[simulation]") {
+  // Reference (Hairer & Wanner's stiff test problem; Radau IIA at rtol 1e-12): y1 = 0.715827069,
+  // y2 = 9.18553476e-6, y3 = 0.284163746; y1 + y2 + y3 = 1 is conserved.
+  auto c = compiler::compile_file(std::string(MMCA_SOURCE_DIR) + "/bench/sweep/robertson.mmca");
+  REQUIRE(c.program);
+  const ir::Program& p = *c.program;
+  for (const bool analytic : {true, false}) {
+    Options o;
+    o.analytic_jacobian = analytic;
     Simulator sim(p, o);
-    // Same number of jumps (none after the first few) is not possible with a periodic model:
-    // count allocations of a run minus those of its events.
-    const long before = mmca::test::allocation_count();
     const Result r = sim.run(initial_state(p));
-    const long used = mmca::test::allocation_count() - before;
-    return std::pair<long, Result>(used, r);
-  };
-  const auto [a_short, r_short] = allocations_for(1.0);  // no jump yet
-  const auto [a_long, r_long] = allocations_for(2.0);
-  REQUIRE(r_short.events.empty());
-  REQUIRE(r_long.events.empty());
-  CHECK(r_long.stats.rhs_evals > r_short.stats.rhs_evals);
-  CHECK(a_long == a_short);
+    INFO("analytic Jacobian " << analytic);
+    REQUIRE(r.outcome == Outcome::Horizon);
+    CHECK(r.x[0] == Approx(0.715827069).epsilon(1e-6));
+    CHECK(r.x[1] == Approx(9.18553476e-6).epsilon(1e-5));
+    CHECK(r.x[2] == Approx(0.284163746).epsilon(1e-6));
+    CHECK(r.x[0] + r.x[1] + r.x[2] == Approx(1.0).margin(1e-9));
+    CHECK(r.stats.jac_evals > 0);
+  }
 }
