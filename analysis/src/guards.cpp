@@ -52,7 +52,8 @@ void note_end_entries(const ir::Program& program, const ProgramModel& model,
 // SAFE p passes only over every state a run can be in: every node's entry states (also those
 // outside its invariant), its domain, and the states in which End is entered — and only when
 // every entered node is known to stay inside its invariant (no entry_invariant or blocking
-// finding, decided or not), since the domains assume it. A violation in the initial set (after
+// finding, decided or not, and, sampled, no outward flow on its boundary), since the domains
+// assume it. A violation in the initial set (after
 // the entry resets) found by an exact LP is a real counterexample at time 0.
 void decide_safe(const ir::Program& program, const ProgramModel& model,
                  const AnalysisOptions& options, const std::vector<bool>& trusted,
@@ -117,7 +118,8 @@ void decide_safe(const ir::Program& program, const ProgramModel& model,
           !untrusted.empty()
               ? (count == 1 ? "node " + untrusted + " may be outside its invariant"
                             : "nodes " + untrusted + " may be outside their invariants") +
-                    " (an entry_invariant, blocking or unknown finding), and the "
+                    " (an entry_invariant, blocking or unknown finding, or a flow that crosses "
+                    "the invariant between two cycle instants), and the "
                     "over-approximation of the reachable states assumes every invariant holds; "
                     "it needs a reachability analysis"
               : "";  // the generic reason
@@ -176,6 +178,10 @@ PassResult GuardPass::run(const AnalysisContext& ctx) const {
     live[k] = check_dead(v, rep);
     check_shadowed(v, rep, live[k], check_overlap(v, rep, live[k]));
     if (check_blocking(v, rep)) trusted[k] = false;
+    // Sampled, an outward flow on the invariant's boundary runs past it until the next instant
+    // (however the guards exit): the domain does not hold every state, so neither SAFE nor the
+    // dead guards are decided over it (reach, which does not cut at invariants, decides them).
+    if (rate > 0 && leaves_between_instants(v)) trusted[k] = false;
     check_sample_skip(v, rep, live[k], rate);
   }
   const int not_checked = static_cast<int>(program.nodes.size()) - checked;

@@ -43,6 +43,13 @@ std::optional<std::vector<Dnf>> negated_exits(const NodeView& v) {
   return exits;
 }
 
+// The face h = 0 of domain cell ci where the flow points outward (lie > 0), in its coordinates.
+std::vector<LinAtom> outward_face(const NodeView& v, std::size_t ci, const LinExpr& h,
+                                  const LinExpr& lie) {
+  const std::vector<LinExpr>& map = v.cache->map(ci);
+  return {{substitute(h, map), Rel::Eq}, {-substitute(lie, map), Rel::Lt}};
+}
+
 // A point of domain cell ci on the face h = 0 where the flow points outward (lie > 0) and no exit
 // is taken (one cell of each negated exit holds: depth first), central in that set; the exits
 // are bound into the cell once, in `subs`.
@@ -51,13 +58,11 @@ std::optional<std::vector<Rational>> blocking_point(const NodeView& v, std::size
                                                     const std::vector<Dnf>& negated,
                                                     std::vector<BoundDnf>& subs) {
   const DomainCell& bound = v.cache->cell(ci);
-  const std::vector<LinExpr>& map = v.cache->map(ci);
-  std::vector<LinAtom> face{{substitute(h, map), Rel::Eq},      // on the face
-                            {-substitute(lie, map), Rel::Lt}};  // flow outward
+  const std::vector<LinAtom> face = outward_face(v, ci, h, lie);
   std::vector<std::span<const LinAtom>> parts{bound.constraints, face};
   if (!find_point(bound.num_base, parts).feasible) return std::nullopt;
   if (subs.empty())
-    for (const Dnf& d : negated) subs.push_back(bind_dnf(d, map));
+    for (const Dnf& d : negated) subs.push_back(bind_dnf(d, v.cache->map(ci)));
   std::function<bool(std::size_t)> dfs = [&](std::size_t k) -> bool {
     if (k == negated.size()) return true;
     for (const std::vector<LinAtom>& chosen : subs[k]) {
@@ -156,6 +161,34 @@ bool check_blocking(const NodeView& v, Reporter& rep) {
     }
   }
   return reported;
+}
+
+// Sampled cycle (language.md 5.6): guards are seen only at the cycle instants, so wherever the
+// flow points outward on the invariant's boundary the state leaves the invariant before a guard
+// can take the node out (by up to one period's motion), whatever the guards. True when such a
+// point exists in the domain, or cannot be excluded (a nonlinear or non-convex invariant, a
+// flow that is not affine in its variables).
+bool leaves_between_instants(const NodeView& v) {
+  if (!v.node.invariant) return false;
+  const Dnf& inv = v.nm.invariant;
+  if (inv.cells.empty()) return false;  // FALSE: the node has no domain
+  if (!inv.linear() || inv.cells.size() != 1) return true;
+  for (const Atom& atom : inv.cells[0].atoms) {
+    const LinExpr& h = *atom.lin;
+    bool on_state = false;
+    for (int i = 0; i < v.model.num_vars; ++i) on_state |= h.at(static_cast<std::size_t>(i)) != 0;
+    if (!on_state) continue;
+    for (int sign : atom.rel == Rel::Eq ? std::vector<int>{1, -1} : std::vector<int>{1}) {
+      const auto lie = lie_derivative(v, h * Rational(sign));
+      if (!lie) return true;
+      for (std::size_t ci = 0; ci < v.cache->size(); ++ci) {
+        const std::vector<LinAtom> face = outward_face(v, ci, h, *lie);
+        const std::span<const LinAtom> parts[] = {v.cache->cell(ci).constraints, face};
+        if (find_point(v.cache->cell(ci).num_base, parts).feasible) return true;
+      }
+    }
+  }
+  return false;
 }
 
 // The extent of a cell along d when every atom's state part is parallel to d (and no atom reads

@@ -164,6 +164,9 @@ void check_shadowed(const NodeView& v, Reporter& rep, std::vector<bool>& live,
 bool check_entry(const NodeView& v, Reporter& rep);
 /// blocking; returns whether a blocking point (or an undecided check) was reported.
 bool check_blocking(const NodeView& v, Reporter& rep);
+/// Sampled cycle: whether the flow can cross the invariant's boundary outward between two
+/// cycle instants (guards_flow.cpp); such a node's states are not all inside its invariant.
+bool leaves_between_instants(const NodeView& v);
 /// sample_skip.
 void check_sample_skip(const NodeView& v, Reporter& rep, const std::vector<bool>& live,
                        double rate_hz);

@@ -289,6 +289,20 @@ CycleOutcome Automaton::cycle(std::int64_t t_ns, const State& measured, int inje
         }
       }
     }
+    // The monitor (monitor.hpp) at the cycle instant, after the event decision: the node the
+    // automaton stays in or has just entered, on the state at this instant (language.md 5.6:
+    // an invariant holds at the instants a node is in; the overshoot before a guard is seen
+    // ends in the jump and is not a violation).
+    if (monitor_) {
+      char msg[384];
+      const double elapsed_s = static_cast<double>(t_ns - start_ns_) * 1e-9;
+      if (!monitor_->check(node_, x_, measured, msg, elapsed_s)) {
+        set_fault(FaultKind::MonitorViolation, "%s", msg);
+        out.result = CycleResult::Fault;
+        out.from = node_;
+        return out;
+      }
+    }
     phase = "desired_state";
     primitives_[static_cast<std::size_t>(node_)]->desired_state(ctx, desired_);
   } catch (const std::exception& e) {

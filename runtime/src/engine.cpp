@@ -539,18 +539,6 @@ bool Engine::run_cycle(std::size_t a, std::int64_t now_ns, bool answered, std::i
                 s.current->fault_message());
     return false;
   }
-  if (const Monitor* monitor = s.current->monitor(); answered && monitor != nullptr) {
-    char msg[384];
-    // the model state after this cycle is the state at deadline + period (model_primitive.hpp)
-    const double elapsed_s =
-        static_cast<double>(deadline - s.current->start_ns() + s.period_ns) * 1e-9;
-    if (!monitor->check(s.current->current_node(), s.current->model_state(), measured_, msg,
-                        elapsed_s)) {
-      raise_fault(FaultKind::MonitorViolation, static_cast<int>(a), s.current->current_node(),
-                  deadline, msg);
-      return false;
-    }
-  }
   any_write = merge_commands(s, static_cast<double>(now_ns) * 1e-9) || any_write;
   if (out.result != CycleResult::Continue) {
     s.last_event = out.event;

@@ -213,7 +213,10 @@ BEGIN  NAME = A;  TYPE = Sweep;  TRANSITION[Hit] = End;  END
   CHECK(of_kind(guards_only(compile(spec(1000)), slow), FindingKind::SampleSkip).size() == 1);
 }
 
-TEST_CASE("SAFE decided by the domain; a counterexample in the initial set", "[guards][verify]") {
+TEST_CASE("SAFE in the sampled cycle: the overshoot past the invariant, a counterexample at t = 0",
+          "[guards][verify]") {
+  // x' = 1 m/s until the guard x >= 4 m is seen, at 100 Hz: every run passes the invariant
+  // x <= 4 m by up to one period's motion (1 m/s x 0.01 s) before it jumps (language.md 5.6).
   const std::string base = header(100) + R"(
 PRIMITIVE Go
   VAR x : m IN [0, 10];
@@ -225,19 +228,29 @@ BEGIN  NAME = A;  TYPE = Go;  TRANSITION[Next] = End;  END
 VERIFY
   INIT x IN [0, 1];
 )";
-  const VerifyReport ok = analyze(compile(base + "  SAFE x <= 4 m;\nEND\n"));
+  const ir::Program at_bound = compile(base + "  SAFE x <= 4 m;\nEND\n");
+  // The guard pass alone no longer passes it over the domain: the domain assumes the invariant.
+  const VerifyReport domain = guards_only(at_bound);
+  REQUIRE(domain.properties.size() == 1);
+  CHECK(domain.properties[0].status == PropertyStatus::NotChecked);
+  CHECK_THAT(domain.properties[0].reason,
+             Catch::Contains("crosses the invariant between two cycle instants"));
+  // Reachability finds the overshoot, with a checked counterexample in (4, 4.01] m.
+  const VerifyReport ok = analyze(at_bound);
   REQUIRE(ok.properties.size() == 1);
-  CHECK(ok.properties[0].status == PropertyStatus::Passed);
+  CHECK(ok.properties[0].status == PropertyStatus::Failed);
+  REQUIRE(ok.properties[0].witness.size() == 1);
+  CHECK(ok.properties[0].witness[0].value > 4.0);
+  CHECK(ok.properties[0].witness[0].value <= 4.01 + 1e-9);
   const VerifyReport bad = analyze(compile(base + "  SAFE \"small\": x <= 0.5 m;\nEND\n"));
   REQUIRE(bad.properties.size() == 1);
   CHECK(bad.properties[0].status == PropertyStatus::Failed);
   REQUIRE(bad.properties[0].witness.size() == 1);
   CHECK(bad.properties[0].witness[0].value > 0.5);
-  CHECK(bad.properties[0].witness[0].value <= 1.0);
   CHECK(gate_fails(bad));
-  // reachable but the domain admits a violation later in time: not checked (not "passed")
+  // Violated later in time: failed too, never "passed".
   const VerifyReport later = analyze(compile(base + "  SAFE x <= 2 m;\nEND\n"));
-  CHECK(later.properties[0].status == PropertyStatus::NotChecked);
+  CHECK(later.properties[0].status == PropertyStatus::Failed);
 }
 
 TEST_CASE("the door sample has exactly one finding", "[guards][door]") {

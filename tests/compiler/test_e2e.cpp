@@ -125,7 +125,7 @@ TEST_CASE("mmca compile -o writes an IR that reads back equal to the in-process 
     CHECK(e.path().filename() == "door.ir.json");  // no temporary left behind
 }
 
-TEST_CASE("mmca compile: errors write nothing (exit 1); unwritable output exits 2", "[e2e]") {
+TEST_CASE("mmca compile: errors write nothing (exit 1), unwritable output exits 2", "[e2e]") {
   const fs::path dir = test::scratch("compile_err");
   const fs::path out = dir / "bad.ir.json";
   auto r = run_mmca("compile " + kGolden + "model_errors.mmca -o '" + out.string() + "'");

@@ -84,7 +84,7 @@ TEST_CASE("a missing interface library lists every place searched", "[lookup]") 
   CHECK(notes_with_paths == 4);
 }
 
-TEST_CASE("IMPORT is relative to the importing file; each file is loaded once", "[lookup]") {
+TEST_CASE("IMPORT is relative to the importing file, each file is loaded once", "[lookup]") {
   const fs::path root = test::scratch("import");
   test::write_file(root / "spec" / "main.mmca",
                    "IMPORT \"../libs/a.mmca\";\nIMPORT \"../libs/b.mmca\";\n"

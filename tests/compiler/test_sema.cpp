@@ -262,7 +262,7 @@ TEST_CASE("door with VERIFY: initial set, horizon, SAFE, REACH and SWEEP in SI",
   CHECK(v.sweeps[0].steps == 9);
 }
 
-TEST_CASE("a bare number takes the parameter's declared unit; written units convert", "[units]") {
+TEST_CASE("a bare number takes the parameter's declared unit, written units convert", "[units]") {
   const double pi = std::acos(-1.0);
   SECTION("degrees") {
     auto r = pull_with("Angle = 45;");
@@ -364,7 +364,7 @@ TEST_CASE("parameter kinds: SYMBOL, INT, BOOL, lists", "[sema]") {
         std::vector<ir::Dim>{ir::Dim::angle(), ir::Dim::length()});
 }
 
-TEST_CASE("warnings do not stop compilation; --werror-style promotion does", "[sema]") {
+TEST_CASE("warnings do not stop compilation, --werror-style promotion does", "[sema]") {
   auto path = test::source_dir() / "tests/compiler/golden/structure_warnings.mmca";
   auto r = compiler::compile_file(path.string(), opts());
   CHECK(r.program);

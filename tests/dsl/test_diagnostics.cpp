@@ -101,7 +101,7 @@ TEST_CASE("text rendering: location, message, code, source line, caret, notes", 
   CHECK(text == expected);
 }
 
-TEST_CASE("werror promotes warnings; counts", "[diagnostics]") {
+TEST_CASE("werror promotes warnings, counts", "[diagnostics]") {
   auto s = sample();
   CHECK(count(s->diags, Severity::Warning) == 1);
   promote_warnings(s->diags);

@@ -25,7 +25,7 @@ std::vector<TokenKind> kinds(const TokenBuffer& tb) {
 }
 }  // namespace
 
-TEST_CASE("tokens are kind, offset and length; comments and white space are skipped", "[lexer]") {
+TEST_CASE("tokens are kind, offset and length: comments and white space are skipped", "[lexer]") {
   auto l = lex_text("NAME = Approach; % a comment\r\n\tTRANSITION[Ready] = End;");
   using K = TokenKind;
   CHECK(kinds(l->tb) == std::vector<K>{K::KwName, K::Assign, K::Identifier, K::Semicolon,
@@ -46,7 +46,7 @@ TEST_CASE("keywords are upper case and case-sensitive", "[lexer]") {
                                        K::Eof});
 }
 
-TEST_CASE("numbers: integers, fractions, exponents; the sign is a separate token", "[lexer]") {
+TEST_CASE("numbers: integers, fractions, exponents, the sign a separate token", "[lexer]") {
   auto l = lex_text("12 0.8 1e-3 2.5E+2 -4");
   REQUIRE(l->tb.tokens.size() == 7);
   CHECK(l->tb.spelling(l->tb.tokens[0]) == "12");

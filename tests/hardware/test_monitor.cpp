@@ -17,8 +17,8 @@ using namespace mmca::runtime;
 using namespace mmca::runtime::test;
 
 TEST_CASE("monitor: ex' = -ex from 0.3 leaves `ex >= 0.1` at t = ln 3", "[monitor]") {
-  // ex(t) = 0.3 e^{-t} < 0.1  <=>  t > ln 3 = 1.0986 s: at 100 Hz the first cycle that sees it
-  // is the one at 1.10 s (the model state after the cycle at 1.09 s is ex(1.10)).
+  // ex(t) = 0.3 e^{-t} < 0.1  <=>  t > ln 3 = 1.0986 s: at 100 Hz the first instant that sees it
+  // is 1.10 s (the monitor checks the state at each instant, language.md 5.6).
   auto p = decay_program(1.0, 0.3, 0.005);
   p->nodes[0].invariant = op(Op::And, {op(Op::Le, {var(0), num(0.5, Dim::length())}),
                                        op(Op::Ge, {var(0), num(0.1, Dim::length())})});

@@ -40,7 +40,7 @@ std::vector<std::string> labels(const json& completion) {
 
 }  // namespace
 
-TEST_CASE("initialize announces the features; requests before it are refused", "[session]") {
+TEST_CASE("initialize announces the features, requests before it are refused", "[session]") {
   mmca::lsp::Server raw;
   auto early = raw.handle({{"jsonrpc", "2.0"},
                            {"id", 1},

@@ -213,7 +213,7 @@ TEST_CASE("bouncing ball: v < 10.7 is proved safe, every sampled run stays insid
 }
 
 TEST_CASE(
-    "bouncing ball: a violated bound is unsafe with a checked counterexample; an early "
+    "bouncing ball: a violated bound is unsafe with a checked counterexample, an early "
     "deadline is unreached",
     "[hybrid][ball]") {
   const ir::Program p = compile(kBall + R"(VERIFY INIT x IN [10, 10.2]; INIT v = 0; HORIZON = 3 s;

@@ -121,7 +121,7 @@ TEST_CASE("model primitive: rate and substeps change the sampling, not the solut
   CHECK(tr[2].t - tr[1].t == Approx(sampled_crossing(d.angle / d.speed, 0.001)).margin(1e-9));
 }
 
-TEST_CASE("model primitive: ENTRY resets see the pre-state; inputs are held", "[model]") {
+TEST_CASE("model primitive: ENTRY resets see the pre-state, inputs are held", "[model]") {
   auto p = std::make_shared<ir::Program>(skeleton());
   const int t = add_type(*p, "Twin", {}, true);
   const int a = add_var(*p, "a", ir::Dim::length());
