@@ -16,9 +16,21 @@ function(mmca_add_test_suite name)
     MMCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MMCA_BINARY_DIR="${PROJECT_BINARY_DIR}"
     MMCA_EXE="${PROJECT_BINARY_DIR}/bin/mmca")
   catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT 600)
+  set_property(GLOBAL APPEND PROPERTY MMCA_TEST_SUITES ${name})
 endfunction()
 
 foreach(component dsl ir compiler robots runtime sim analysis reach simulation hardware plot
                   report lsp python install fuzz)
   add_subdirectory(${component})
 endforeach()
+
+# ctest registers every test case by its name, and a ';' in a name splits it as a CMake list:
+# the halves match no case and "pass" without running anything. This test lists every suite's
+# cases and fails on such a name.
+get_property(suites GLOBAL PROPERTY MMCA_TEST_SUITES)
+set(suite_files)
+foreach(suite ${suites})
+  list(APPEND suite_files "$<TARGET_FILE:${suite}>")
+endforeach()
+add_test(NAME tests:case_names_without_semicolons
+         COMMAND /bin/sh ${CMAKE_CURRENT_SOURCE_DIR}/common/check_case_names.sh ${suite_files})
