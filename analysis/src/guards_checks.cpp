@@ -126,6 +126,15 @@ void check_shadowed(const NodeView& v, Reporter& rep, std::vector<bool>& live,
   }
 }
 
+// The notes of an entry_invariant finding: the node's invariant and each of its entry resets.
+static void add_entry_notes(const NodeView& v, Finding& f) {
+  f.notes.push_back({"invariant of '" + v.node.name + "'", v.node.invariant->loc});
+  for (const ir::Reset& r : v.node.entry)
+    f.notes.push_back({"entry reset " + v.program.variables[static_cast<std::size_t>(r.var)].name +
+                           " = " + ir::to_string(r.value, v.names()),
+                       r.loc});
+}
+
 // The initial node whose invariant reads a variable without VERIFY INIT: its entry set from the
 // initial set is assumed inside the invariant, and that assumption must not hide a violation.
 // Every initial state (after the entry resets) violates the invariant when the assumed set is
@@ -184,12 +193,7 @@ bool check_initial_assumed(const NodeView& v, Reporter& rep) {
     Finding& f =
         rep.add(FindingKind::EntryInvariant, how + witness_text(v, a, {*v.node.invariant}), site);
     f.witness = witness_of(v, a, false);
-    f.notes.push_back({"invariant of '" + v.node.name + "'", v.node.invariant->loc});
-    for (const ir::Reset& r : v.node.entry)
-      f.notes.push_back({"entry reset " +
-                             v.program.variables[static_cast<std::size_t>(r.var)].name + " = " +
-                             ir::to_string(r.value, v.names()),
-                         r.loc});
+    add_entry_notes(v, f);
     return true;
   }
   if (a.status == Status::Unknown || !any_entry) {
@@ -249,12 +253,7 @@ bool check_entry(const NodeView& v, Reporter& rep) {
           const Rational q = a.cell->pre[i].eval(a.w);
           f.witness.push_back({"pre." + v.program.variables[i].name, to_double(q), to_string(q)});
         }
-      f.notes.push_back({"invariant of '" + v.node.name + "'", v.node.invariant->loc});
-      for (const ir::Reset& r : v.node.entry)
-        f.notes.push_back({"entry reset " +
-                               v.program.variables[static_cast<std::size_t>(r.var)].name + " = " +
-                               ir::to_string(r.value, v.names()),
-                           r.loc});
+      add_entry_notes(v, f);
       flagged = true;
     } else if (a.status == Status::Unknown) {
       rep.unknown("entry_invariant",
