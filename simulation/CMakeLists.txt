@@ -1,8 +1,11 @@
-# mmca_simulation: the hybrid simulator of the IR (SUNDIALS CVODE with root finding on guard
+# mmca_simulation: the hybrid simulator of the IR (CVODE or Dormand–Prince; root finding on guard
 # witness functions) and the sweep engine built on it (threads; MPI ranks when built with MPI).
 add_library(mmca_simulation
   src/witness.cpp
   src/simulator.cpp
+  src/cvode.cpp
+  src/dopri5.cpp
+  src/auto_switch.cpp
   src/run.cpp
   src/setup.cpp
   src/report.cpp

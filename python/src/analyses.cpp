@@ -139,8 +139,8 @@ std::shared_ptr<const ir::Program> with_params(const Program& p,
 }
 
 py::dict simulate_program(const Program& p, const SimulateArgs& a) {
-  if (a.method != "bdf" && a.method != "adams")
-    throw py::value_error("simulate: method must be 'bdf' or 'adams'");
+  if (!simulation::parse_method(a.method))
+    throw py::value_error("simulate: method must be 'bdf', 'adams', 'dopri5' or 'auto'");
   check_positive(a.horizon, "simulate: horizon");
   if (!(a.rtol > 0) || !(a.atol > 0) || !(a.trace_dt >= 0) || !std::isfinite(a.trace_dt))
     throw py::value_error("simulate: rtol and atol must be > 0, trace_dt >= 0");
@@ -157,7 +157,7 @@ py::dict simulate_program(const Program& p, const SimulateArgs& a) {
       throw py::value_error("simulate: event '" + event + "' needs a time >= 0 s");
     so.schedule.push_back({t, event});
   }
-  so.method = a.method == "adams" ? simulation::Method::Adams : simulation::Method::Bdf;
+  so.method = *simulation::parse_method(a.method);
   so.rtol = a.rtol;
   so.atol = a.atol;
   so.horizon_s = a.horizon;
@@ -221,8 +221,8 @@ simulation::Sampling sampling_of(const std::string& s) {
 
 py::dict sweep_program(const Program& p, const SweepArgs& a) {
   const simulation::Sampling sampling = sampling_of(a.sampling);
-  if (a.method != "bdf" && a.method != "adams")
-    throw py::value_error("sweep: method must be 'bdf' or 'adams'");
+  if (!simulation::parse_method(a.method))
+    throw py::value_error("sweep: method must be 'bdf', 'adams', 'dopri5' or 'auto'");
   if (a.samples < 1 || a.init_steps < 1 || a.jobs < 1 || a.jobs > 1024)
     throw py::value_error("sweep: samples, init_steps >= 1 and jobs in [1, 1024]");
   check_positive(a.horizon, "sweep: horizon");
@@ -242,7 +242,7 @@ py::dict sweep_program(const Program& p, const SweepArgs& a) {
       std::any_of(axes.begin(), axes.end(), [](const auto& ax) { return ax.var < 0; });
   if (param_axes && !p.spec_options)
     throw py::value_error("sweep: parameter axes need a program compiled from a spec file");
-  so.sim.method = a.method == "adams" ? simulation::Method::Adams : simulation::Method::Bdf;
+  so.sim.method = *simulation::parse_method(a.method);
   so.sim.rtol = a.rtol;
   so.sim.atol = a.atol;
   so.sim.horizon_s = a.horizon;

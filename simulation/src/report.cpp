@@ -42,7 +42,8 @@ nlohmann::json to_json(const ir::Program& p, const Result& r,
                 {"rhs_evals", r.stats.rhs_evals},
                 {"root_evals", r.stats.root_evals},
                 {"jac_evals", r.stats.jac_evals},
-                {"jumps", r.stats.jumps}};
+                {"jumps", r.stats.jumps},
+                {"stiff_switch", r.stiff_switch_s ? nlohmann::json(*r.stiff_switch_s) : nullptr}};
   nlohmann::json cycle = nlohmann::json::array();
   for (int n : r.zeno_cycle) cycle.push_back(p.node_name(n));
   j["zeno_cycle"] = cycle;

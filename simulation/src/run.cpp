@@ -1,11 +1,9 @@
-// Simulator::run: the hybrid loop around CVODE in one-step mode. Between events CVODE integrates
-// the active node's flows and watches the witnesses; at a located root (or a scheduled sensor
-// event, or the horizon) the loop decides what happens: a jump, an invariant violation, a
-// monitor's crossing, the end. In the sampled cycle (Options::cycle_s > 0) the decisions are
-// taken at the cycle instants instead, on CVODE's dense output (run_sampled).
-#include <cvode/cvode.h>
-#include <nvector/nvector_serial.h>
-
+// Simulator::run: the hybrid loop around an integrator (integrator.hpp: CVODE, Dormand–Prince or
+// auto) in one-step mode. Between events the integrator advances the active node's flows and
+// watches the witnesses; at a located root (or a scheduled sensor event, or the horizon) the loop
+// decides what happens: a jump, an invariant violation, a monitor's crossing, the end. In the
+// sampled cycle (Options::cycle_s > 0) the decisions are taken at the cycle instants instead,
+// on the integrator's dense output (run_sampled). One event logic for every integrator.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -29,9 +27,9 @@ class Runner {
   void run_continuous(double horizon);
   void run_sampled(double horizon);
   bool instant(long k, double t_k);
-  bool solver_step(double t, double t_stop, double& tret, int& flag);
+  bool solver_step(double t, double t_stop, double& tret, detail::StepResult& flag);
   void record_row(double t, const double* v);
-  double* x() { return N_VGetArrayPointer(s_.y); }
+  double* x() { return s_.integ->x(); }
   const detail::NodeData& nd() const { return s_.nodes[static_cast<std::size_t>(s_.node)]; }
 
   bool enter(int target, double t);
@@ -74,7 +72,8 @@ void Runner::record(double t) {
   record_row(t, x());
 }
 
-// Dense output: the grid points in (t0, t1] interpolated by CVODE; every step when trace_dt = 0.
+// Dense output: the grid points in (t0, t1] interpolated by the integrator; every step when
+// trace_dt = 0.
 void Runner::record_dense(double t0, double t1) {
   if (!o_.trace) return;
   if (o_.trace_dt_s <= 0.0) {
@@ -82,8 +81,8 @@ void Runner::record_dense(double t0, double t1) {
     return;
   }
   while (next_trace_ <= t1) {
-    if (next_trace_ > t0 && CVodeGetDky(s_.mem, next_trace_, 0, s_.ytmp) == CV_SUCCESS)
-      record_row(next_trace_, N_VGetArrayPointer(s_.ytmp));
+    if (next_trace_ > t0 && s_.integ->dense(next_trace_, s_.xtmp.data()))
+      record_row(next_trace_, s_.xtmp.data());
     next_trace_ += o_.trace_dt_s;
   }
 }
@@ -229,21 +228,20 @@ void Runner::run(std::span<const double> x0) {
   r_.monitors.assign(s_.monitors.size(), {std::numeric_limits<double>::infinity(), 0.0, {}});
   r_.first_entry_s.assign(p.nodes.size(), std::numeric_limits<double>::quiet_NaN());
   r_.trace.nvars = s_.nvars;
-  s_.total = {};
-  N_VConst(0.0, s_.y);
+  s_.integ->begin_run();  // the counters start from zero for this run
+  std::fill(x(), x() + std::max(1, s_.nvars), 0.0);
   std::copy(x0.begin(), x0.end(), x());
   s_.node = p.initial_node;
-  CVodeReInit(s_.mem, 0.0, s_.y);  // the counters start from zero for this run
-  s_.read_stats(s_.base);
   if (o_.cycle_s > 0.0)
     run_sampled(horizon);
   else
     run_continuous(horizon);
   r_.stats = [&] {
-    Stats st = s_.stats();
+    Stats st = s_.integ->stats();
     st.jumps = r_.stats.jumps;
     return st;
   }();
+  if (const double ts = s_.integ->stiff_switch_s(); !std::isnan(ts)) r_.stiff_switch_s = ts;
   r_.node = r_.outcome == Outcome::End ? ir::kEndNode : s_.node;
   r_.x.assign(x(), x() + s_.nvars);
   if (r_.outcome != Outcome::End) record(r_.time_s);
@@ -274,47 +272,48 @@ void Runner::run_continuous(double horizon) {
       finish(Outcome::Horizon, t);
       break;
     }
-    s_.reinit(t);
+    s_.integ->restart(t);
     const double t_stop =
         next_sched_ < sched.size() ? std::min(horizon, sched[next_sched_].time_s) : horizon;
-    CVodeSetStopTime(s_.mem, t_stop);
     bool restart = false;
     while (!done_ && !restart) {
       double tret = t;
-      int flag = 0;
+      detail::StepResult flag{};
       if (!solver_step(t, t_stop, tret, flag)) break;
       record_dense(t, tret);
       t = tret;
       watch(t);
-      if (flag == CV_TSTOP_RETURN) {
+      if (flag == detail::StepResult::StopTime) {
         restart = true;
-      } else if (flag == CV_ROOT_RETURN) {
+      } else if (flag == detail::StepResult::Root) {
         restart = on_root(t);
       }
     }
   }
 }
 
-// One CVODE step towards t_stop. False (the run finished with Error) when the step budget is
-// spent or the solver failed.
-bool Runner::solver_step(double t, double t_stop, double& tret, int& flag) {
-  if (s_.stats().steps >= o_.max_steps) {
+// One integrator step towards t_stop. False (the run finished with Error) when the step budget
+// is spent or the integrator failed.
+bool Runner::solver_step(double t, double t_stop, double& tret, detail::StepResult& flag) {
+  if (s_.integ->stats().steps >= o_.max_steps) {
     finish(Outcome::Error, t, "more than " + std::to_string(o_.max_steps) + " solver steps");
     return false;
   }
-  flag = CVode(s_.mem, t_stop, s_.y, &tret, CV_ONE_STEP);
-  if (flag >= 0) return true;
+  flag = s_.integ->step(t_stop, tret);
+  if (flag != detail::StepResult::Failed) return true;
   finish(Outcome::Error, t,
-         "CVODE failed at t = " + std::to_string(tret) + " s in node '" +
-             s_.program.nodes[static_cast<std::size_t>(s_.node)].name + "': " + s_.last_error);
+         std::string("the integrator (") + method_name(o_.method) +
+             ") failed at t = " + std::to_string(tret) + " s in node '" +
+             s_.program.nodes[static_cast<std::size_t>(s_.node)].name + "': " + s_.integ->error());
   return false;
 }
 
 // The sampled cycle (language.md 5.6): the decisions of cycle k at t_k = k·T on the state there
-// (s_.yinst, CVODE's dense output). Returns true when the node was left (a jump: CVODE must
-// restart at t_k) or the run finished.
+// (s_.xinst, the integrator's dense output). Returns true when the node was left (a jump: the
+// integrator restarts at t_k) or the run finished.
 bool Runner::instant(long k, double t_k) {
-  const ir::EvalPoint p = s_.at(N_VGetArrayPointer(s_.yinst));
+  double* xi = s_.xinst.data();
+  const ir::EvalPoint p = s_.at(xi);
   const auto& d = nd();
   const auto& events = s_.program.nodes[static_cast<std::size_t>(s_.node)].events;
   int event = -1;
@@ -339,8 +338,8 @@ bool Runner::instant(long k, double t_k) {
   const bool leaves =
       event >= 0 && d.target[static_cast<std::size_t>(event)] != detail::kNoTransition;
   if (leaves) {
-    record_row(t_k, N_VGetArrayPointer(s_.yinst));  // the pre-jump state
-    N_VScale(1.0, s_.yinst, s_.y);
+    record_row(t_k, xi);  // the pre-jump state
+    std::copy(xi, xi + s_.nvars, x());
     watch(t_k);
     jump(event, t_k, injected);  // enter() checks the target's invariant
     return true;
@@ -348,7 +347,7 @@ bool Runner::instant(long k, double t_k) {
   if (event >= 0) jump(event, t_k, injected);  // logged and ignored: the node stays
   for (std::size_t c = 0; c < d.inv.size(); ++c) {
     if (d.inv[c].eval(p) < -o_.event_tol) {
-      N_VScale(1.0, s_.yinst, s_.y);
+      std::copy(xi, xi + s_.nvars, x());
       violation(c, t_k);
       return true;
     }
@@ -356,75 +355,70 @@ bool Runner::instant(long k, double t_k) {
   return false;
 }
 
-// The sampled cycle: CVODE integrates freely inside a node; after every step the cycle instants
-// it passed are decided in order on its dense output; a jump restarts CVODE at its instant.
+// The sampled cycle: the integrator runs freely inside a node; after every step the cycle
+// instants it passed are decided in order on its dense output; a jump restarts it at its instant.
 void Runner::run_sampled(double horizon) {
   const double T = o_.cycle_s;
   double t = 0.0;
   long k = 1;  // the next instant; none on the cycle of entry (k = 0)
   if (!enter(s_.program.initial_node, t)) return;
-  s_.reinit(t);
-  CVodeSetStopTime(s_.mem, horizon);
+  s_.integ->restart(t);
   while (!done_) {
     if (t >= horizon) {
       finish(Outcome::Horizon, t);
       break;
     }
     double tret = t;
-    int flag = 0;
+    detail::StepResult flag{};
     if (!solver_step(t, horizon, tret, flag)) break;
     bool restarted = false;
     // Instants in (t, tret]; k·T within a rounding of tret counts as reached.
     while (!done_ && !restarted && static_cast<double>(k) * T <= tret + 1e-9 * T) {
       const double t_k = std::min(static_cast<double>(k) * T, tret);
-      if (CVodeGetDky(s_.mem, t_k, 0, s_.yinst) != CV_SUCCESS) N_VScale(1.0, s_.y, s_.yinst);
+      if (!s_.integ->dense(t_k, s_.xinst.data())) std::copy(x(), x() + s_.nvars, s_.xinst.data());
       if (o_.trace_dt_s > 0.0) record_dense(t, t_k);
       restarted = instant(k++, t_k);
       if (!restarted) continue;
       t = t_k;
-      if (!done_) {
-        s_.reinit(t);
-        CVodeSetStopTime(s_.mem, horizon);
-      }
+      if (!done_) s_.integ->restart(t);
     }
     if (done_ || restarted) continue;
     record_dense(t, tret);
     t = tret;
     watch(t);
-    if (flag == CV_ROOT_RETURN) {
-      CVodeGetRootInfo(s_.mem, s_.rootsfound.data());
+    if (flag == detail::StepResult::Root) {
+      const int* found = s_.integ->roots_found();
       const auto base = static_cast<std::size_t>(s_.ev_roots + s_.inv_roots);
       for (std::size_t m = 0; m < s_.monitors.size(); ++m)
-        if (s_.rootsfound[base + m] != 0 && !r_.monitors[m].first_violation_s)
+        if (found[base + m] != 0 && !r_.monitors[m].first_violation_s)
           r_.monitors[m].first_violation_s = t;
     }
   }
 }
 
 // A located root: an event whose guard rose (or holds), else a left invariant conjunct, else
-// only a monitor crossed. Returns true when CVODE must restart (a jump happened).
+// only a monitor crossed. Returns true when the integrator must restart (a jump happened).
 bool Runner::on_root(double t) {
-  CVodeGetRootInfo(s_.mem, s_.rootsfound.data());
+  const int* found = s_.integ->roots_found();
   const auto& d = nd();
   const ir::EvalPoint p = s_.at(x());
   const int base = s_.ev_roots + s_.inv_roots;
   for (std::size_t m = 0; m < s_.monitors.size(); ++m) {
     auto& mr = r_.monitors[m];
-    if (s_.rootsfound[static_cast<std::size_t>(base) + m] != 0 && !mr.first_violation_s)
+    if (found[static_cast<std::size_t>(base) + m] != 0 && !mr.first_violation_s)
       mr.first_violation_s = t;
   }
   // Events: the first in declaration order that crossed or holds now.
   for (std::size_t e = 0; e < d.guard.size(); ++e) {
     if (d.guard[e].empty()) continue;
-    if (s_.rootsfound[e] == 0 && d.guard[e].eval(p) < 0.0) continue;
-    if (d.target[e] == detail::kNoTransition && s_.rootsfound[e] == 0) continue;
+    if (found[e] == 0 && d.guard[e].eval(p) < 0.0) continue;
+    if (d.target[e] == detail::kNoTransition && found[e] == 0) continue;
     if (o_.trace_dt_s > 0.0) record(t);  // the pre-jump state (with dt = 0 the step has it)
     if (jump(static_cast<int>(e), t, false)) settle(t);
     return true;
   }
   for (std::size_t c = 0; c < d.inv.size(); ++c) {
-    if (s_.rootsfound[static_cast<std::size_t>(s_.ev_roots) + c] != 0 ||
-        d.inv[c].eval(p) < -o_.event_tol) {
+    if (found[static_cast<std::size_t>(s_.ev_roots) + c] != 0 || d.inv[c].eval(p) < -o_.event_tol) {
       violation(c, t);
       return true;
     }

@@ -1,12 +1,10 @@
-// Internal state of a Simulator: the compiled expressions per node and the CVODE objects.
+// Internal state of a Simulator: the compiled expressions per node and the integrator.
 #pragma once
 
-#include <cvode/cvode.h>
-#include <sundials/sundials_linearsolver.h>
-#include <sundials/sundials_matrix.h>
-#include <sundials/sundials_nonlinearsolver.h>
-
+#include <memory>
 #include <vector>
+
+#include "integrator.hpp"
 
 #include "mmca/ir/expr.hpp"
 #include "mmca/simulation/simulator.hpp"
@@ -36,7 +34,7 @@ struct NodeData {
   std::vector<ir::CompiledExpr> inv;    // per invariant conjunct, witness
   std::vector<std::vector<int>> inv_vars;
   std::vector<std::string> inv_text;
-  std::vector<JacEntry> jac;  // BDF: the analytic Jacobian's nonzero entries
+  std::vector<JacEntry> jac;  // BDF (and auto): the analytic Jacobian's nonzero entries
   bool analytic_jac = false;  // false: CVODE's difference quotients
 };
 
@@ -46,19 +44,14 @@ struct SimState {
   SimState(const SimState&) = delete;
   SimState& operator=(const SimState&) = delete;
 
-  void load();        // the compiled expressions of the program (as it is now)
-  void init_roots();  // CVodeRootInit for nroots witnesses, with their directions
-  void reload();      // load() again, keeping the CVODE objects
+  void load();    // the compiled expressions of the program (as it is now)
+  void reload();  // load() again, keeping the integrator
 
-  // CVODE callbacks: no allocation.
+  // The active node's flow and root functions (the integrators' callbacks): no allocation.
+  // rhs: 0, 1 when a value is not finite (recoverable: a smaller step), -1 on an exception.
   int rhs(const double* x, double* dx) noexcept;
   int roots(const double* x, double* g) noexcept;
-  int jacobian(const double* x, SUNMatrix J) noexcept;
   ir::EvalPoint at(const double* x) const;
-
-  void reinit(double t);  // after a jump; keeps the statistics
-  void read_stats(Stats& into) const;
-  Stats stats() const;
 
   const ir::Program& program;
   const Options& options;
@@ -73,19 +66,10 @@ struct SimState {
   int ev_roots = 0;
   int inv_roots = 0;
   int nroots = 0;
-  std::vector<int> rootsfound;
   std::vector<double> scratch, reset_values;
-  Stats total, base;
-  char last_error[512] = {0};
-
-  SUNContext ctx = nullptr;
-  N_Vector y = nullptr;
-  N_Vector ytmp = nullptr;
-  N_Vector yinst = nullptr;  // the state at a cycle instant (dense output)
-  void* mem = nullptr;
-  SUNMatrix A = nullptr;
-  SUNLinearSolver ls = nullptr;
-  SUNNonlinearSolver nls = nullptr;
+  std::vector<double> xinst;  // the state at a cycle instant (dense output)
+  std::vector<double> xtmp;   // a trace row (dense output)
+  std::unique_ptr<Integrator> integ;
 };
 
 }  // namespace mmca::simulation::detail

@@ -1,12 +1,5 @@
 #include "mmca/simulation/simulator.hpp"
 
-#include <cvode/cvode.h>
-#include <nvector/nvector_serial.h>
-#include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_dense.h>
-#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -35,6 +28,26 @@ const char* outcome_name(Outcome o) {
   return "error";
 }
 
+const char* method_name(Method m) {
+  switch (m) {
+    case Method::Bdf:
+      return "bdf";
+    case Method::Adams:
+      return "adams";
+    case Method::Dopri5:
+      return "dopri5";
+    case Method::Auto:
+      return "auto";
+  }
+  return "bdf";
+}
+
+std::optional<Method> parse_method(std::string_view name) {
+  for (const Method m : {Method::Bdf, Method::Adams, Method::Dopri5, Method::Auto})
+    if (name == method_name(m)) return m;
+  return std::nullopt;
+}
+
 double runtime_period_s(const ir::Program& p) {
   const double hz = p.interface.max_rate_hz();
   if (!(hz > 0.0) || !std::isfinite(hz)) return 0.0;
@@ -59,12 +72,6 @@ std::vector<double> initial_state(const ir::Program& p) {
 namespace detail {
 
 namespace {
-void check(int flag, const char* what) {
-  if (flag < 0)
-    throw std::runtime_error(std::string("CVODE: ") + what + " failed (flag " +
-                             std::to_string(flag) + ")");
-}
-
 // The inputs a node's flows see: 0, or the midpoint of the range when 0 is outside (runtime rule).
 std::vector<double> held_inputs(const ir::Node& n) {
   std::vector<double> u;
@@ -73,22 +80,6 @@ std::vector<double> held_inputs(const ir::Node& n) {
   return u;
 }
 }  // namespace
-
-int rhs_fn(realtype /*t*/, N_Vector y, N_Vector ydot, void* user) {
-  return static_cast<SimState*>(user)->rhs(N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
-}
-int root_fn(realtype /*t*/, N_Vector y, realtype* g, void* user) {
-  return static_cast<SimState*>(user)->roots(N_VGetArrayPointer(y), g);
-}
-int jac_fn(realtype /*t*/, N_Vector y, N_Vector /*fy*/, SUNMatrix J, void* user, N_Vector, N_Vector,
-           N_Vector) {
-  return static_cast<SimState*>(user)->jacobian(N_VGetArrayPointer(y), J);
-}
-void err_fn(int code, const char* /*module*/, const char* function, char* msg, void* user) {
-  if (code == CV_WARNING) return;
-  auto* s = static_cast<SimState*>(user);
-  std::snprintf(s->last_error, sizeof s->last_error, "%s: %s", function, msg);
-}
 
 // d f_i / d x_j of a node's flows, symbolically (ir::derivative: piecewise for abs, min, max),
 // nonzero entries only. A flow without a derivative leaves the node to difference quotients.
@@ -146,7 +137,9 @@ void SimState::load() {
         d.inv_text.push_back(ir::to_string(*c, p.names(static_cast<int>(&pn - p.nodes.data()))));
       }
     }
-    if (options.method == Method::Bdf && options.analytic_jacobian) analytic_jacobian(pn, d);
+    if (options.method != Method::Adams && options.method != Method::Dopri5 &&
+        options.analytic_jacobian)
+      analytic_jacobian(pn, d);
     max_events = std::max(max_events, static_cast<int>(d.guard.size()));
     max_inv = std::max(max_inv, static_cast<int>(d.inv.size()));
     nodes.push_back(std::move(d));
@@ -156,69 +149,36 @@ void SimState::load() {
   ev_roots = sampled ? 0 : max_events;
   inv_roots = sampled ? 0 : max_inv;
   nroots = ev_roots + inv_roots + static_cast<int>(monitors.size());
-  rootsfound.assign(static_cast<std::size_t>(std::max(1, nroots)), 0);
   scratch.assign(static_cast<std::size_t>(n), 0.0);
   reset_values.assign(static_cast<std::size_t>(n), 0.0);
+  xinst.assign(static_cast<std::size_t>(n), 0.0);
+  xtmp.assign(static_cast<std::size_t>(n), 0.0);
 }
 
 SimState::SimState(const ir::Program& p, const Options& o) : program(p), options(o) {
   load();
-  const int n = std::max(1, nvars);
-  check(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
-  y = N_VNew_Serial(n, ctx);
-  ytmp = N_VNew_Serial(n, ctx);
-  yinst = N_VNew_Serial(n, ctx);
-  if (y == nullptr || ytmp == nullptr || yinst == nullptr)
-    throw std::runtime_error("CVODE: N_VNew_Serial failed");
-  N_VConst(0.0, y);
-  const bool bdf = o.method == Method::Bdf;
-  mem = CVodeCreate(bdf ? CV_BDF : CV_ADAMS, ctx);
-  if (mem == nullptr) throw std::runtime_error("CVODE: CVodeCreate failed");
-  check(CVodeInit(mem, rhs_fn, 0.0, y), "CVodeInit");
-  check(CVodeSetErrHandlerFn(mem, err_fn, this), "CVodeSetErrHandlerFn");
-  check(CVodeSStolerances(mem, o.rtol, o.atol), "CVodeSStolerances");
-  check(CVodeSetUserData(mem, this), "CVodeSetUserData");
-  check(CVodeSetMaxNumSteps(mem, -1), "CVodeSetMaxNumSteps");  // bounded by Options::max_steps
-  if (bdf) {
-    A = SUNDenseMatrix(n, n, ctx);
-    ls = SUNLinSol_Dense(y, A, ctx);
-    if (A == nullptr || ls == nullptr) throw std::runtime_error("CVODE: dense solver failed");
-    check(CVodeSetLinearSolver(mem, ls, A), "CVodeSetLinearSolver");
-  } else {
-    nls = SUNNonlinSol_FixedPoint(y, 0, ctx);
-    if (nls == nullptr) throw std::runtime_error("CVODE: SUNNonlinSol_FixedPoint failed");
-    check(CVodeSetNonlinearSolver(mem, nls), "CVodeSetNonlinearSolver");
+  switch (o.method) {
+    case Method::Bdf:
+    case Method::Adams:
+      integ = make_cvode(*this, o.method == Method::Bdf);
+      break;
+    case Method::Dopri5:
+      integ = make_dopri5(*this, false);
+      break;
+    case Method::Auto:
+      integ = make_auto(*this);
+      break;
   }
-  init_roots();
 }
 
-// Guard witnesses rise into their guard; invariant conjuncts and monitors fall out of theirs.
-void SimState::init_roots() {
-  check(CVodeRootInit(mem, nroots, nroots > 0 ? root_fn : nullptr), "CVodeRootInit");
-  if (nroots == 0) return;
-  std::vector<int> dir(static_cast<std::size_t>(nroots), -1);
-  for (int k = 0; k < ev_roots; ++k) dir[static_cast<std::size_t>(k)] = 1;
-  check(CVodeSetRootDirection(mem, dir.data()), "CVodeSetRootDirection");
-  check(CVodeSetNoInactiveRootWarn(mem), "CVodeSetNoInactiveRootWarn");
-}
+SimState::~SimState() = default;
 
 void SimState::reload() {
   const int old_vars = nvars, old_roots = nroots;
   load();
   if (nvars != old_vars)
     throw std::invalid_argument("Simulator::reload: the program's variables changed");
-  if (nroots != old_roots) init_roots();
-}
-
-SimState::~SimState() {
-  if (mem != nullptr) CVodeFree(&mem);
-  if (ls != nullptr) SUNLinSolFree(ls);
-  if (A != nullptr) SUNMatDestroy(A);
-  if (nls != nullptr) SUNNonlinSolFree(nls);
-  if (ytmp != nullptr) N_VDestroy(ytmp);
-  if (yinst != nullptr) N_VDestroy(yinst);
-  if (y != nullptr) N_VDestroy(y);
-  if (ctx != nullptr) SUNContext_Free(&ctx);
+  if (nroots != old_roots) integ->roots_changed();
 }
 
 ir::EvalPoint SimState::at(const double* x) const {
@@ -236,22 +196,6 @@ int SimState::rhs(const double* x, double* dx) noexcept {
       const double v = f.expr.eval(p);
       if (!std::isfinite(v)) return 1;  // recoverable: CVODE retries with a smaller step
       dx[f.var] = v;
-    }
-  } catch (...) {
-    return -1;
-  }
-  return 0;
-}
-
-int SimState::jacobian(const double* x, SUNMatrix J) noexcept {
-  SUNMatZero(J);
-  const NodeData& d = nodes[static_cast<std::size_t>(node)];
-  try {
-    const ir::EvalPoint p = at(x);
-    for (const auto& e : d.jac) {
-      const double v = e.expr.eval(p);
-      if (!std::isfinite(v)) return 1;
-      SM_ELEMENT_D(J, e.row, e.col) = v;
     }
   } catch (...) {
     return -1;
@@ -277,48 +221,6 @@ int SimState::roots(const double* x, double* g) noexcept {
     return -1;
   }
   return 0;
-}
-
-void SimState::read_stats(Stats& into) const {
-  long v = 0;
-  CVodeGetNumSteps(mem, &v);
-  into.steps = v;
-  CVodeGetNumRhsEvals(mem, &v);
-  into.rhs_evals = v;
-  CVodeGetNumGEvals(mem, &v);
-  into.root_evals = v;
-  into.jac_evals = 0;
-  if (ls != nullptr) {
-    CVodeGetNumJacEvals(mem, &v);
-    into.jac_evals = v;
-    CVodeGetNumLinRhsEvals(mem, &v);
-    into.rhs_evals += v;
-  }
-}
-
-void SimState::reinit(double t) {
-  Stats now;
-  read_stats(now);
-  total.steps += now.steps - base.steps;
-  total.rhs_evals += now.rhs_evals - base.rhs_evals;
-  total.root_evals += now.root_evals - base.root_evals;
-  total.jac_evals += now.jac_evals - base.jac_evals;
-  check(CVodeReInit(mem, t, y), "CVodeReInit");
-  if (ls != nullptr)
-    check(CVodeSetJacFn(mem, nodes[static_cast<std::size_t>(node)].analytic_jac ? jac_fn : nullptr),
-          "CVodeSetJacFn");
-  read_stats(base);
-}
-
-Stats SimState::stats() const {
-  Stats now;
-  read_stats(now);
-  Stats s = total;
-  s.steps += now.steps - base.steps;
-  s.rhs_evals += now.rhs_evals - base.rhs_evals;
-  s.root_evals += now.root_evals - base.root_evals;
-  s.jac_evals += now.jac_evals - base.jac_evals;
-  return s;
 }
 
 }  // namespace detail

@@ -162,7 +162,7 @@ nlohmann::json sweep_document(const ir::Program& p, const std::string& file,
                         {"seed", seed},
                         {"axes", ax},
                         {"options",
-                         {{"integrator", o.sim.method == Method::Adams ? "adams" : "bdf"},
+                         {{"integrator", method_name(o.sim.method)},
                           {"rtol", o.sim.rtol},
                           {"atol", o.sim.atol},
                           {"horizon", horizon}}}};

@@ -14,6 +14,16 @@ using namespace mmca::simulation;
 using simulation::test::compile;
 
 namespace {
+// The event rules are the loop's, whatever the integrator: each case runs with CVODE's BDF,
+// the explicit Dormand–Prince pair and auto.
+Options with_method() {
+  Options o;
+  o.method = GENERATE(Method::Bdf, Method::Dopri5, Method::Auto);
+  return o;
+}
+}  // namespace
+
+namespace {
 // x' = 1; First and Second become true together at x = 1; Lost is sensor-driven.
 std::string race_spec(const char* first_target) {
   return std::string(simulation::test::kHeader) + R"(
@@ -57,7 +67,7 @@ END
 
 TEST_CASE("simultaneous events: the first in declaration order is taken", "[simulation]") {
   const ir::Program p = compile(race_spec("A"));
-  Simulator sim(p, {});
+  Simulator sim(p, with_method());
   const Result r = sim.run(initial_state(p));
   REQUIRE(r.events.size() == 1);
   CHECK(r.events[0].time_s == Approx(1.0).margin(1e-7));
@@ -68,7 +78,7 @@ TEST_CASE("simultaneous events: the first in declaration order is taken", "[simu
 
 TEST_CASE("sensor-driven events come from the schedule", "[simulation]") {
   const ir::Program p = compile(race_spec("A"));
-  Options o;
+  Options o = with_method();
   o.schedule = {{0.25, "Lost"}, {0.5, "Lost"}};  // the second finds node B: ignored
   Simulator sim(p, o);
   const Result r = sim.run(initial_state(p));
@@ -97,7 +107,7 @@ BEGIN
   TRANSITION[Late] = End;
 END
 )");
-  Simulator sim(p, {});
+  Simulator sim(p, with_method());
   const Result r = sim.run(initial_state(p));
   REQUIRE(r.outcome == Outcome::InvariantViolation);
   CHECK(r.time_s == Approx(3.0).margin(1e-6));
@@ -108,7 +118,7 @@ END
 TEST_CASE("a guard that keeps holding across a self-loop is zero-time Zeno", "[simulation]") {
   // Run -> Run at x = 1: on re-entry First's guard holds and the flow does not leave it.
   const ir::Program p = compile(race_spec("Run"));
-  Options o;
+  Options o = with_method();
   o.zeno_jumps = 10;
   Simulator sim(p, o);
   const Result r = sim.run(initial_state(p));

@@ -31,7 +31,7 @@ TEST_CASE("bouncing ball: bounce times and speeds match the analytic ones", "[si
   const double h0 = 1.0;
   const double e = 0.75;
   const ir::Program p = compile(simulation::test::ball_spec(h0, 3.0, e));
-  for (Method m : {Method::Bdf, Method::Adams}) {
+  for (Method m : {Method::Bdf, Method::Adams, Method::Dopri5, Method::Auto}) {
     Options o = tight(m);
     o.monitors = {p.verify->safe.at(0).predicate};  // h >= -0.001 m
     Simulator sim(p, o);
@@ -43,7 +43,7 @@ TEST_CASE("bouncing ball: bounce times and speeds match the analytic ones", "[si
     double t = t1;
     double flight = 2.0 * e * t1;
     for (std::size_t k = 0; k < 8; ++k) {
-      INFO("bounce " << k + 1 << " method " << (m == Method::Bdf ? "bdf" : "adams"));
+      INFO("bounce " << k + 1 << " method " << method_name(m));
       CHECK(r.events[k].time_s == Approx(t).margin(1e-6));
       CHECK(r.events[k].from == 0);
       CHECK(r.events[k].to == 0);
@@ -59,7 +59,7 @@ TEST_CASE("bouncing ball: bounce times and speeds match the analytic ones", "[si
 
 TEST_CASE("bouncing ball: impact speeds follow v_k = g t1 e^(k-1)", "[simulation]") {
   const ir::Program p = compile(simulation::test::ball_spec(2.0, 2.5));
-  Options o = tight();
+  Options o = tight(GENERATE(Method::Bdf, Method::Dopri5));
   o.trace = true;  // pre- and post-jump states are in the trace
   Simulator sim(p, o);
   const Result r = sim.run(initial_state(p));
@@ -83,6 +83,7 @@ TEST_CASE("bouncing ball: impact speeds follow v_k = g t1 e^(k-1)", "[simulation
 TEST_CASE("bouncing ball: the Zeno guard stops the run and names the cycle", "[simulation]") {
   const ir::Program p = compile(simulation::test::ball_spec(1.0, 10.0));
   Options o;  // default tolerances
+  o.method = GENERATE(Method::Bdf, Method::Dopri5, Method::Auto);
   o.zeno_jumps = 20;
   o.zeno_window_s = 0.05;
   Simulator sim(p, o);
@@ -97,7 +98,8 @@ TEST_CASE("bouncing ball: the Zeno guard stops the run and names the cycle", "[s
 
 TEST_CASE("x' = -k x decays as x0 exp(-k t) and End is reached at ln(20)/k", "[simulation]") {
   const ir::Program p = compile(simulation::test::decay_spec());
-  for (Method m : {Method::Bdf, Method::Adams}) {
+  for (Method m : {Method::Bdf, Method::Adams, Method::Dopri5, Method::Auto}) {
+    INFO("method " << method_name(m));
     Options o = tight(m);
     o.trace = true;
     o.trace_dt_s = 0.1;
@@ -119,7 +121,9 @@ TEST_CASE("x' = -k x decays as x0 exp(-k t) and End is reached at ln(20)/k", "[s
 
 TEST_CASE("thermostat: switching times give the analytic period", "[simulation]") {
   const ir::Program p = compile(simulation::test::thermostat_spec());
-  Simulator sim(p, tight());
+  const Method m = GENERATE(Method::Bdf, Method::Dopri5, Method::Auto);
+  INFO("method " << method_name(m));
+  Simulator sim(p, tight(m));
   const Result r = sim.run(initial_state(p));
   REQUIRE(r.outcome == Outcome::Horizon);
   const double heat = std::log((30.0 - 18.0) / (30.0 - 22.0)) / 0.2;
@@ -137,9 +141,10 @@ TEST_CASE("no allocation per step: cost does not grow with the horizon", "[simul
   const ir::Program p = compile(simulation::test::thermostat_spec());
   // Continuous time, and the sampled cycle (100 and 200 instants, each deciding on the dense
   // output), with the analytic Jacobian of BDF.
+  const Method m = GENERATE(Method::Bdf, Method::Dopri5, Method::Auto);
   for (const double cycle : {0.0, 0.01}) {
     auto allocations_for = [&](double horizon) {
-      Options o = tight();
+      Options o = tight(m);
       o.horizon_s = horizon;
       o.cycle_s = cycle;
       Simulator sim(p, o);
@@ -150,7 +155,7 @@ TEST_CASE("no allocation per step: cost does not grow with the horizon", "[simul
       const long used = mmca::test::allocation_count() - before;
       return std::pair<long, Result>(used, r);
     };
-    INFO("cycle " << cycle);
+    INFO("cycle " << cycle << " method " << method_name(m));
     const auto [a_short, r_short] = allocations_for(1.0);  // no jump yet
     const auto [a_long, r_long] = allocations_for(2.0);
     REQUIRE(r_short.events.empty());

@@ -111,7 +111,7 @@ int run(const SimulateOptions& o) {
     std::cerr << "mmca simulate: error: --init: " << e.what() << "\n";
     return kExitUsage;
   }
-  so.method = o.method == "adams" ? simulation::Method::Adams : simulation::Method::Bdf;
+  so.method = *simulation::parse_method(o.method);
   so.rtol = o.rtol;
   so.atol = o.atol;
   if (o.horizon > 0.0) so.horizon_s = o.horizon;
@@ -182,7 +182,9 @@ int run(const SimulateOptions& o) {
     for (const auto& [k, v] : j["final"]["state"].items()) std::cout << " " << k << "=" << v;
     std::cout << "\nsolver: " << r.stats.steps << " steps, " << r.stats.rhs_evals
               << " RHS evaluations, " << r.stats.root_evals << " root evaluations, "
-              << r.stats.jumps << " jumps\n";
+              << r.stats.jumps << " jumps";
+    if (r.stiff_switch_s) std::cout << "; stiff from t=" << *r.stiff_switch_s << " s: BDF";
+    std::cout << "\n";
     for (const auto& s : j["safe"])
       std::cout << "SAFE " << s["label"].get<std::string>() << ": worst margin "
                 << s["worst_margin"] << " at t=" << s["worst_time"]
@@ -219,8 +221,10 @@ CommandAction setup(CLI::App& app) {
       ->check(in_range({1e-15, 1.0}));
   app.add_option("--atol", o->atol, "absolute tolerance (default 1e-10)")
       ->check(in_range({1e-300, 1e6}));
-  app.add_option("--method", o->method, "bdf (stiff, default) or adams")
-      ->check(CLI::IsMember({"bdf", "adams"}));
+  app.add_option("--method", o->method,
+                 "bdf (stiff, default), adams, dopri5 (explicit Dormand-Prince 5(4)) or auto "
+                 "(dopri5, BDF once stiffness is detected)")
+      ->check(CLI::IsMember({"bdf", "adams", "dopri5", "auto"}));
   app.add_option("--zeno-jumps", o->zeno_jumps, "Zeno guard: more than N jumps ... (default 100)")
       ->check(in_range({1, 1e8, "", false, true}));
   app.add_option("--zeno-window", o->zeno_window, "... within this many seconds (default 1e-3)")

@@ -250,7 +250,7 @@ int run(const SweepCliOptions& o) {
     if (axes.empty())
       throw std::invalid_argument("nothing to sweep: give --axis, or SWEEP lines / INIT ranges");
     points = simulation::sample(axes, sampling, o.samples, o.seed);
-    so.sim.method = o.integrator == "adams" ? simulation::Method::Adams : simulation::Method::Bdf;
+    so.sim.method = *simulation::parse_method(o.integrator);
     so.sim.rtol = o.rtol;
     so.sim.atol = o.atol;
     if (o.horizon > 0) so.sim.horizon_s = o.horizon;
@@ -326,8 +326,8 @@ CommandAction setup(CLI::App& app) {
       ->check(in_range({1e-15, 1.0}));
   app.add_option("--atol", o->atol, "absolute tolerance (default 1e-10)")
       ->check(in_range({1e-300, 1e6}));
-  app.add_option("--integrator", o->integrator, "bdf (default) or adams")
-      ->check(CLI::IsMember({"bdf", "adams"}));
+  app.add_option("--integrator", o->integrator, "bdf (default), adams, dopri5 or auto")
+      ->check(CLI::IsMember({"bdf", "adams", "dopri5", "auto"}));
   app.add_option("--zeno-jumps", o->zeno_jumps, "Zeno guard: jumps (default 100)")
       ->check(in_range({1, 1e8, "", false, true}));
   app.add_option("--zeno-window", o->zeno_window, "Zeno guard: window, s (default 1e-3)")

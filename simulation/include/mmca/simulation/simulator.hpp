@@ -41,13 +41,21 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "mmca/ir/ir.hpp"
 
 namespace mmca::simulation {
 
-enum class Method { Bdf, Adams };
+/// The integrator (docs/simulation.md, "Integrators"): CVODE's BDF (stiff) or Adams, the
+/// explicit Dormand–Prince 5(4) pair with its dense output and event location, or Auto: the
+/// explicit pair until Hairer's stiffness test fires, then BDF for the rest of the run.
+enum class Method { Bdf, Adams, Dopri5, Auto };
+/// "bdf", "adams", "dopri5", "auto".
+const char* method_name(Method m);
+/// The Method of a name (method_name's), or nullopt.
+std::optional<Method> parse_method(std::string_view name);
 
 /// A sensor-driven event injected at a time (`mmca simulate --event Lost_Grip@0.5`). Taken if the
 /// node active at that time declares the event; otherwise recorded as ignored.
@@ -132,6 +140,8 @@ struct Result {
   std::vector<double> first_entry_s;    // per node: first time entered (NaN: never)
   Trace trace;
   Stats stats;
+  /// Method::Auto: when stiffness was detected and BDF took over (unset: explicit throughout).
+  std::optional<double> stiff_switch_s;
 };
 
 /// The runtime's control period for the program: 1 / the interface's fastest channel rate, in
