@@ -6,9 +6,11 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <map>
 #include <string>
 
 #include "mmca/compiler/compiler.hpp"
+#include "mmca/simulation/report.hpp"
 #include "mmca/simulation/simulator.hpp"
 #include "models.hpp"
 
@@ -52,8 +54,9 @@ Options with(Method m, double rtol = 1e-10, double atol = 1e-12) {
   return o;
 }
 
-ir::Program load(const std::string& path) {
-  auto c = compiler::compile_file(std::string(MMCA_SOURCE_DIR) + path);
+ir::Program load(const std::string& path,
+                 const std::vector<std::pair<std::string, double>>& params = {}) {
+  auto c = compile_with_params(std::string(MMCA_SOURCE_DIR) + path, {}, params);
   if (!c.program) throw std::runtime_error(path + " does not compile");
   return std::move(*c.program);
 }
@@ -70,9 +73,9 @@ TEST_CASE("dopri5: a harmonic oscillator keeps its closed form and its energy", 
     Simulator sim(p, o);
     const Result r = sim.run(initial_state(p));
     REQUIRE(r.outcome == Outcome::Horizon);
-    CHECK(r.time_s == Approx(horizon).margin(1e-12));
-    CHECK(r.x[0] == Approx(std::cos(w * horizon)).margin(1e-7));
-    CHECK(r.x[1] == Approx(-w * std::sin(w * horizon)).margin(1e-7));
+    CHECK(r.time_s == Approx(horizon).margin(1e-6));  // the spec's horizon has 6 decimals
+    CHECK(r.x[0] == Approx(std::cos(w * r.time_s)).margin(1e-7));
+    CHECK(r.x[1] == Approx(-w * std::sin(w * r.time_s)).margin(1e-7));
     REQUIRE(r.trace.time.size() > 600);
     double worst = 0.0;
     for (std::size_t k = 0; k < r.trace.time.size(); ++k) {
@@ -89,7 +92,9 @@ TEST_CASE("dopri5: a harmonic oscillator keeps its closed form and its energy", 
 TEST_CASE("dopri5 and CVODE agree on the door models", "[integrators]") {
   for (const char* spec :
        {"/examples/door_opening/door_verified.mmca", "/examples/door_opening/door.mmca"}) {
-    const ir::Program p = load(spec);
+    // Close_Rate 0.7/s: the grip closes between two instants of the sampled cycle (at 1/s it
+    // closes exactly on one, and the last bit of either integrator decides the cycle).
+    const ir::Program p = load(spec, {{"Grasp.Close_Rate", 0.7}});
     for (const bool sampled : {false, true}) {
       INFO(spec << (sampled ? " sampled" : " continuous"));
       Options ref = with(Method::Bdf);
@@ -145,8 +150,9 @@ TEST_CASE("dopri5: a finite-time blow-up ends the run with an error", "[integrat
   const ir::Program p = compile(std::string(simulation::test::kHeader) + R"(
 INITNODE = Grow;
 PRIMITIVE Blow
-  VAR x : m;
-  FLOW x' = x * x;
+  PARAM A : 1/s = 1;
+  VAR x : 1;
+  FLOW x' = A * x * x;
   EVENT Never WHEN x <= -1;
 END
 BEGIN
@@ -162,7 +168,7 @@ END
   Simulator sim(p, with(Method::Dopri5, 1e-8, 1e-10));
   const Result r = sim.run(initial_state(p));
   REQUIRE(r.outcome == Outcome::Error);
-  CHECK(r.time_s < 1.0);  // x = 1 / (1 - t)
-  CHECK(r.time_s > 0.99);
+  CHECK(r.time_s == Approx(1.0).margin(1e-6));  // x = 1 / (1 - t): the step size collapses
+  CHECK(r.x[0] > 1e6);
   CHECK(r.message.find("dopri5") != std::string::npos);
 }
