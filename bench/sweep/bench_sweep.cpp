@@ -90,8 +90,8 @@ int main(int argc, char** argv) {
   const bool sim_only = argc > 2 && std::string(argv[2]) == "--sim-only";
   const std::string src = MMCA_SOURCE_DIR;
   const std::vector<Model> models = {
-      {"ball", "/examples/simulation/bouncing_ball.mmca", simulation::Method::Adams, {{"h", 1.0}}},
-      {"door", "/examples/door_opening/door_verified.mmca", simulation::Method::Adams, {}},
+      {"ball", "/examples/simulation/bouncing_ball.mmca", simulation::Method::Dopri5, {{"h", 1.0}}},
+      {"door", "/examples/door_opening/door_verified.mmca", simulation::Method::Dopri5, {}},
       {"robertson", "/bench/sweep/robertson.mmca", simulation::Method::Bdf, {}},
   };
   const std::string py =
@@ -143,7 +143,7 @@ int main(int argc, char** argv) {
         dx = std::max(dx, std::abs(s["state"][k].get<double>() - r.x[k]));
     }
     std::printf("%-10s %6s %9.1f %9.1f %10.1f %10.1f %7.0fx %7.0fx %10.2e %10.2e\n", m.name,
-                m.method == simulation::Method::Bdf ? "bdf" : "adams", us, cpu_us, scipy_us,
+                simulation::method_name(m.method), us, cpu_us, scipy_us,
                 scipy_cpu, scipy_us / us, scipy_cpu / cpu_us, dx, dt);
   }
 
