@@ -7,6 +7,7 @@
 
 #include "guards_internal.hpp"
 #include "mmca/analysis/discrete.hpp"
+#include "mmca/ir/cycle.hpp"
 
 namespace mmca::analysis {
 
@@ -146,7 +147,8 @@ PassResult GuardPass::run(const AnalysisContext& ctx) const {
   PassResult out;
   out.pass = std::string(name());
   const ir::Program& program = ctx.program;
-  const double rate = ctx.options.rate_hz ? *ctx.options.rate_hz : program.interface.max_rate_hz();
+  // The runtime's cycle (ir::cycle_rate_hz); an explicit rate 0 asks for continuous time.
+  const double rate = ctx.options.rate_hz ? *ctx.options.rate_hz : ir::cycle_rate_hz(program);
   const Reachability graph = compute_reachability(program);
   std::vector<std::vector<bool>> live(program.nodes.size());
   // trusted[k]: node k is known to stay inside its invariant while active (or is never entered)
@@ -191,7 +193,7 @@ PassResult GuardPass::run(const AnalysisContext& ctx) const {
       (not_checked > 0 ? " (" + std::to_string(not_checked) + " not checked: see the findings)"
                        : "") +
       (rate > 0 ? ", sampled at " + format_number(rate) + " Hz"
-                : ", no interface rate: sample_skip not checked"));
+                : ", continuous time (rate 0): sample_skip not checked"));
   out.details = {{"nodes_checked", checked}, {"nodes_not_checked", not_checked}, {"rate_hz", rate}};
 
   // REACH through live transitions only (a dead guard never fires); the dead guards are decided

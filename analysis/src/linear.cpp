@@ -23,8 +23,15 @@
 #include "mmca/analysis/linear.hpp"
 
 #include "float_filter.hpp"
+#include "gmp_pool.hpp"
 
 namespace mmca::analysis {
+
+namespace {
+// Every program that decides linear systems gets GMP's pooled allocation (gmp_pool.cpp) before
+// main; rationals created earlier by other static initializers are compatible with it.
+[[maybe_unused]] const bool kGmpPoolInstalled = (detail::install_gmp_pool(), true);
+}  // namespace
 
 // ---- presolve ---------------------------------------------------------------------------------
 

@@ -7,17 +7,12 @@
 #include <cstring>
 #include <exception>
 
+#include "mmca/ir/cycle.hpp"
 #include "mmca/ir/limits.hpp"
 #include "mmca/runtime/model_primitive.hpp"
 #include "mmca/runtime/monitor.hpp"
 
 namespace mmca::runtime {
-
-namespace {
-std::int64_t period_of(double rate_hz) {
-  return std::llround(1e9 / rate_hz);
-}
-}  // namespace
 
 Automaton::Automaton(std::shared_ptr<const ir::Program> program, AutomatonOptions options,
                      const PrimitiveRegistry& registry, const InterfaceInfo& iface)
@@ -59,7 +54,7 @@ Automaton::Automaton(std::shared_ptr<const ir::Program> program, AutomatonOption
     throw BindError("automaton '" + options_.name + "': rate " + std::to_string(rate_hz_) +
                     " Hz is outside [0.001, 100000] (the representable periods)");
   }
-  period_ns_ = period_of(rate_hz_);
+  period_ns_ = ir::cycle_period_ns(rate_hz_);
 
   if (options_.channels.empty()) {
     for (int c : declared) owned_[static_cast<std::size_t>(c)] = true;
@@ -81,7 +76,8 @@ Automaton::Automaton(std::shared_ptr<const ir::Program> program, AutomatonOption
       throw BindError("channel '" + ch.name + "': rate " + std::to_string(ch.rate_hz) +
                       " Hz is outside [0.001, 100000] (the representable periods)");
     const auto c = static_cast<std::size_t>(find_channel(iface.command, ch.name));
-    channel_period_ns_[c] = ch.rate_hz > 0.0 && ch.rate_hz < rate_hz_ ? period_of(ch.rate_hz) : 0;
+    channel_period_ns_[c] =
+        ch.rate_hz > 0.0 && ch.rate_hz < rate_hz_ ? ir::cycle_period_ns(ch.rate_hz) : 0;
   }
   desired_ = State(iface.command);
 
@@ -136,9 +132,7 @@ Automaton::Automaton(std::shared_ptr<const ir::Program> program, AutomatonOption
 Automaton::~Automaton() = default;
 
 double Automaton::cycle_rate_hz(const ir::Program& program, const AutomatonOptions& options) {
-  return options.rate_hz > 0.0                   ? options.rate_hz
-         : program.interface.max_rate_hz() > 0.0 ? program.interface.max_rate_hz()
-                                                 : kDefaultRateHz;
+  return ir::cycle_rate_hz(program, options.rate_hz);
 }
 
 void Automaton::attach_monitor(std::unique_ptr<Monitor> monitor) {

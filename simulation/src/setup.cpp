@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "mmca/ir/bounds.hpp"
+#include "mmca/ir/cycle.hpp"
 
 namespace mmca::simulation {
 
@@ -23,7 +24,7 @@ double cycle_for_rate(const ir::Program& program, double rate_hz) {
   if (!(rate_hz >= 1e-3 && rate_hz <= 1e5))
     throw std::invalid_argument("--rate " + std::to_string(rate_hz) +
                                 " Hz is outside [0.001, 100000] (0: continuous time)");
-  return static_cast<double>(std::llround(1e9 / rate_hz)) * 1e-9;
+  return ir::cycle_period_s(rate_hz);
 }
 
 namespace {

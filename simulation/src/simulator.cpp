@@ -14,6 +14,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "mmca/ir/cycle.hpp"
 #include "mmca/simulation/witness.hpp"
 #include "sim_state.hpp"
 
@@ -36,9 +37,7 @@ const char* outcome_name(Outcome o) {
 }
 
 double runtime_period_s(const ir::Program& p) {
-  const double hz = p.interface.max_rate_hz();
-  if (!(hz > 0.0) || !std::isfinite(hz)) return 0.0;
-  return static_cast<double>(std::llround(1e9 / hz)) * 1e-9;  // the runtime's period_ns
+  return ir::cycle_period_s(ir::cycle_rate_hz(p));
 }
 
 std::vector<double> initial_state(const ir::Program& p) {

@@ -5,6 +5,7 @@
 mmca_add_test_suite(analysis_tests
   SOURCES
     test_linear.cpp
+    test_gmp_pool.cpp
     test_predicate.cpp
     test_discrete.cpp
     test_guards.cpp

@@ -2,6 +2,7 @@
 // and a near one that must not. Witnesses are checked by evaluating the IR's own guards.
 #include <cmath>
 
+#include "mmca/ir/cycle.hpp"
 #include "specs.hpp"
 
 using namespace mmca;
@@ -251,6 +252,48 @@ VERIFY
   // Violated later in time: failed too, never "passed".
   const VerifyReport later = analyze(compile(base + "  SAFE x <= 2 m;\nEND\n"));
   CHECK(later.properties[0].status == PropertyStatus::Failed);
+}
+
+TEST_CASE("a spec without a channel rate is decided at the runtime's 100 Hz", "[guards][verify]") {
+  // An interface without channels: the runtime cycles at ir::kDefaultCycleRateHz, so the analyses see the same
+  // instants (language.md 5.6). x' = 1 m/s passes x <= 4 m by up to 1 m/s x 0.01 s = 0.01 m.
+  CHECK(ir::cycle_rate_hz(ir::Program{}) == 100.0);
+  CHECK(ir::cycle_rate_hz(ir::Program{}, 250.0) == 250.0);
+  CHECK(ir::cycle_period_s(30.0) == 33333333e-9);  // whole nanoseconds, as the runtime counts
+  const ir::Program p = compile(R"(INTERFACE Sim
+END
+INTERFACE = Sim;
+INITNODE = A;
+PRIMITIVE Go
+  VAR x : m IN [0, 10];
+  FLOW x' = 1 m/s;
+  INVARIANT x <= 4 m;
+  EVENT Next WHEN x >= 4 m;
+END
+BEGIN  NAME = A;  TYPE = Go;  TRANSITION[Next] = End;  END
+VERIFY
+  INIT x IN [0, 1];
+  SAFE x <= 4 m;
+END
+)");
+  REQUIRE(p.interface.max_rate_hz() == 0.0);
+  const VerifyReport sampled = analyze(p);
+  INFO(dump(sampled));
+  REQUIRE(sampled.properties.size() == 1);
+  CHECK(sampled.properties[0].status == PropertyStatus::Failed);
+  REQUIRE(sampled.properties[0].witness.size() == 1);
+  CHECK(sampled.properties[0].witness[0].value > 4.0);
+  CHECK(sampled.properties[0].witness[0].value <= 4.01 + 1e-9);
+  // Asked for continuous time explicitly (rate 0), there is no overshoot: the guard is taken
+  // on the boundary, so no "failed" — and a sampled simulation is not a counterexample there.
+  AnalysisOptions continuous;
+  continuous.rate_hz = 0.0;
+  const VerifyReport ideal = analyze(p, continuous);
+  INFO(dump(ideal));
+  REQUIRE(ideal.properties.size() == 1);
+  CHECK(ideal.properties[0].status != PropertyStatus::Failed);
+  if (ideal.properties[0].status == PropertyStatus::NotChecked)
+    CHECK_THAT(ideal.properties[0].reason, Catch::Contains("in continuous time no simulated run"));
 }
 
 TEST_CASE("the door sample has exactly one finding", "[guards][door]") {

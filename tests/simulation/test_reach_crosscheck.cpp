@@ -48,6 +48,7 @@ std::size_t check_inside(const std::string& path, bool sampled) {
   const ir::Program& p = *c.program;
   analysis::reach::ReachSettings rs;
   rs.rate_hz = sampled ? p.interface.max_rate_hz() : 0.0;
+  rs.max_splits = 0;  // the segments are what is compared; no property needs proving here
   const auto reach = analysis::reach::analyze(p, rs, true);
   REQUIRE(!reach.segments.empty());
   simulation::SweepOptions so;

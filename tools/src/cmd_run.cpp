@@ -33,6 +33,7 @@
 #include "mmca/hardware/client.hpp"
 #include "mmca/hardware/net_backend.hpp"
 #include "mmca/ir/bounds.hpp"
+#include "mmca/ir/cycle.hpp"
 #include "mmca/ir/limits.hpp"
 #include "mmca/report/graph.hpp"
 #include "mmca/report/monitor.hpp"
@@ -355,8 +356,8 @@ int run(const RunOptions& given) {
   }
   if (opts.backend == "net") {
     if (opts.keys.empty()) return usage_error("--backend net needs --keys DIR"), kExitUsage;
-    const double rate = opts.rate_hz > 0 ? opts.rate_hz : program->interface.max_rate_hz();
-    if (rate > 0) so.interface_options.emplace("rate", format_fixed(rate, 6));
+    so.interface_options.emplace("rate",
+                                 format_fixed(ir::cycle_rate_hz(*program, opts.rate_hz), 6));
     hardware::register_net_backend(runtime::global_interfaces(), program->interface.name.empty()
                                                                      ? "Puma560_XR4000"
                                                                      : program->interface.name);

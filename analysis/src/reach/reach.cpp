@@ -10,6 +10,7 @@
 #include "explore.hpp"
 #include "mmca/analysis/finding.hpp"
 #include "mmca/analysis/predicate.hpp"
+#include "mmca/ir/cycle.hpp"
 
 namespace mmca::analysis::reach {
 
@@ -146,12 +147,22 @@ Counterexample to_counterexample(const ir::Program& p, const detail::SimTrace& t
 
 detail::SimOptions sim_options(const Context& c, double horizon) {
   detail::SimOptions o;
-  o.period = c.frame.period > 0 ? c.frame.period : c.frame.step;
+  o.period = c.frame.period;  // > 0: can_search_counterexamples
   o.horizon = horizon;
   return o;
 }
 
+// Counterexamples are runs of the sampled cycle (simulate.cpp). In the continuous-time
+// idealization (rate 0) such a run is not a run of the semantics asked for (it sees guards only
+// at its instants), so no counterexample is claimed there.
+bool can_search_counterexamples(const Context& c) {
+  return c.frame.period > 0;
+}
+const char* const kNoContinuousSearch =
+    " (in continuous time no simulated run is a counterexample: they sample the guards)";
+
 std::optional<Counterexample> find_unsafe(const Context& c, const Box& init, int index) {
+  if (!can_search_counterexamples(c)) return std::nullopt;
   const ir::CompiledExpr pred(c.p.verify->safe[static_cast<std::size_t>(index)].predicate);
   const int n = static_cast<int>(c.p.variables.size());
   std::mt19937 rng(c.s.seed);
@@ -173,6 +184,7 @@ std::optional<Counterexample> find_unsafe(const Context& c, const Box& init, int
 
 std::optional<Counterexample> find_unreached(const Context& c, const Box& init, int target,
                                              double within) {
+  if (!can_search_counterexamples(c)) return std::nullopt;
   const int n = static_cast<int>(c.p.variables.size());
   std::mt19937 rng(c.s.seed);
   const auto pts = sample_points(init, n, c.s.simulations, c.s.seed);
@@ -256,7 +268,8 @@ void decide_safe(const Context& c, const Box& init, Explorer& ex, ReachResult& r
                         ? "the analysis was cut short: " + r.notes.front()
                         : "the over-approximation meets the violating set (first in " +
                               c.p.node_name(sc.node) + " near t = " + seconds_text(sc.time) +
-                              ") and no simulated run violates it";
+                              ") and no simulated run violates it" +
+                              (can_search_counterexamples(c) ? "" : kNoContinuousSearch);
       }
     }
     r.properties.push_back(std::move(pr));
@@ -331,8 +344,9 @@ ReachResult analyze(const ir::Program& program, const ReachSettings& settings, b
   double reach_max = f.horizon;
   if (program.verify)
     for (const auto& rp : program.verify->reach) reach_max = std::max(reach_max, rp.within_s);
-  const double rate = settings.rate_hz.value_or(program.interface.max_rate_hz());
-  f.period = rate > 0 ? 1.0 / rate : 0.0;
+  // The runtime's instants k·T (ir::cycle_period_s, whole nanoseconds); rate 0 = continuous time.
+  const double rate = settings.rate_hz.value_or(ir::cycle_rate_hz(program));
+  f.period = rate > 0 ? ir::cycle_period_s(rate) : 0.0;
   f.step =
       settings.step_s.value_or(std::min(reach_max / 1000.0, f.period > 0 ? f.period / 2 : 1e300));
   if (!(f.step > 0) || !(f.horizon > 0))

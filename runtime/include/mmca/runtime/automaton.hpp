@@ -62,8 +62,7 @@ class Automaton {
   ~Automaton();
   Automaton(const Automaton&) = delete;
   /// The rate a program runs at: options.rate_hz, else the spec's fastest channel, else
-  /// kDefaultRateHz.
-  static constexpr double kDefaultRateHz = 100.0;
+  /// ir::kDefaultCycleRateHz (ir::cycle_rate_hz, the rule the analyses use too).
   static double cycle_rate_hz(const ir::Program& program, const AutomatonOptions& options);
   Automaton& operator=(const Automaton&) = delete;
 

@@ -134,8 +134,8 @@ struct Result {
   Stats stats;
 };
 
-/// The runtime's control period for the program: 1 / the interface's fastest channel rate, in
-/// whole nanoseconds as the runtime's clock has it; 0 when the interface declares no rate.
+/// The runtime's control period for the program, s: ir::cycle_period_s(ir::cycle_rate_hz) — the
+/// fastest channel rate, or ir::kDefaultCycleRateHz without one — in whole nanoseconds.
 double runtime_period_s(const ir::Program& program);
 
 /// The initial state of the runtime: each variable 0 clamped into its declared range, then the

@@ -17,8 +17,8 @@
 //    leaves an invariant (the point named), `passed` when every run converged to End or settled,
 //    else no verdict (runs still oscillating or drifting at the horizon, or solver errors).
 // The runs use the runtime's sampled cycle (docs/language.md 5.6: events at the instants k·T of
-// the interface's rate, runtime_period_s), so a `failed` names a run of the runtime (up to the
-// integration error); a spec whose interface has no rate is simulated in continuous time.
+// the program's cycle rate, runtime_period_s), so a `failed` names a run of the runtime (up to
+// the integration error); a spec whose interface has no rate cycles at the runtime's 100 Hz.
 #pragma once
 
 #include <memory>
