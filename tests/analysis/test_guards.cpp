@@ -255,8 +255,9 @@ VERIFY
 }
 
 TEST_CASE("a spec without a channel rate is decided at the runtime's 100 Hz", "[guards][verify]") {
-  // An interface without channels: the runtime cycles at ir::kDefaultCycleRateHz, so the analyses see the same
-  // instants (language.md 5.6). x' = 1 m/s passes x <= 4 m by up to 1 m/s x 0.01 s = 0.01 m.
+  // An interface without channels: the runtime cycles at ir::kDefaultCycleRateHz, so the analyses
+  // see the same instants (language.md 5.6). x' = 1 m/s passes x <= 4 m by up to 1 m/s x 0.01 s =
+  // 0.01 m.
   CHECK(ir::cycle_rate_hz(ir::Program{}) == 100.0);
   CHECK(ir::cycle_rate_hz(ir::Program{}, 250.0) == 250.0);
   CHECK(ir::cycle_period_s(30.0) == 33333333e-9);  // whole nanoseconds, as the runtime counts

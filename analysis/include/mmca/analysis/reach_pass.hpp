@@ -23,7 +23,7 @@ class ReachPass : public Pass {
  public:
   std::string_view name() const override { return "reach"; }
   std::string_view description() const override {
-    return "SAFE and REACH over every run: zonotope flowpipes, guards at the cycle instants, resets";
+    return "SAFE and REACH over every run: flowpipes, guards at the cycle instants, resets";
   }
   PassResult run(const AnalysisContext& context) const override;
 };

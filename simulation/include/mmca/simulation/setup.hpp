@@ -17,9 +17,8 @@ namespace mmca::simulation {
 double parse_number(const std::string& s, const std::string& what);
 
 /// The cycle period a `--rate HZ` option asks for: a negative rate (the option's default) the
-/// runtime's (runtime_period_s: the interface's fastest channel, else the default 100 Hz), 0 continuous
-/// time, else 1 / rate in whole nanoseconds. Throws std::invalid_argument outside
-/// [0.001, 100000] Hz.
+/// runtime's (runtime_period_s: the fastest channel, else the default 100 Hz), 0 continuous time,
+/// else 1 / rate in whole nanoseconds. Throws std::invalid_argument outside [0.001, 100000] Hz.
 double cycle_for_rate(const ir::Program& program, double rate_hz);
 
 /// "NAME=VALUE" with VALUE a finite number (SI). Throws std::invalid_argument with the reason.
