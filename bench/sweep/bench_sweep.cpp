@@ -1,7 +1,8 @@
 // bench_sweep [REPEATS]: one table, one run.
-//  1. Per simulation: mmca's Simulator (CVODE, one Simulator reused as a sweep does) against
+//  1. Per simulation: mmca's Simulator (one Simulator reused as a sweep does) against
 //     scipy.integrate.solve_ivp with terminal events (bench/sweep/scipy_models.py: the same
-//     models, tolerances rtol 1e-8, atol 1e-10), with the difference of the final states.
+//     models, tolerances rtol 1e-8, atol 1e-10), like with like (dopri5 against RK45, bdf
+//     against BDF and Radau, auto against LSODA), with the difference of the final states.
 //  2. Sweep throughput (runs/s) of `mmca sweep` over --jobs 1, 2 and mpirun -np 1, 2: a model
 //     sweep over two parameters (compiled once) and a robot sweep (closed-loop Stay runs).
 #include <sys/resource.h>
@@ -32,8 +33,16 @@ constexpr double kRtol = 1e-8, kAtol = 1e-10;
 struct Model {
   const char* name;
   const char* spec;
-  simulation::Method method;
   std::vector<std::pair<std::string, double>> init;
+};
+
+// One row: an mmca method against its peer in solve_ivp: the explicit Dormand-Prince pair
+// against RK45 (the same pair), BDF against BDF and Radau (implicit), auto against LSODA (both
+// switch to BDF when they detect stiffness).
+struct Row {
+  int model;
+  simulation::Method method;
+  const char* scipy;
 };
 
 std::string run_capture(const std::string& cmd) {
@@ -90,15 +99,23 @@ int main(int argc, char** argv) {
   const bool sim_only = argc > 2 && std::string(argv[2]) == "--sim-only";
   const std::string src = MMCA_SOURCE_DIR;
   const std::vector<Model> models = {
-      {"ball", "/examples/simulation/bouncing_ball.mmca", simulation::Method::Dopri5, {{"h", 1.0}}},
-      {"door", "/examples/door_opening/door_verified.mmca", simulation::Method::Dopri5, {}},
-      {"robertson", "/bench/sweep/robertson.mmca", simulation::Method::Bdf, {}},
+      {"ball", "/examples/simulation/bouncing_ball.mmca", {{"h", 1.0}}},
+      {"door", "/examples/door_opening/door_verified.mmca", {}},
+      {"robertson", "/bench/sweep/robertson.mmca", {}},
   };
+  using M = simulation::Method;
+  const std::vector<Row> rows = {{0, M::Dopri5, "RK45"}, {0, M::Auto, "LSODA"},
+                                 {1, M::Dopri5, "RK45"}, {1, M::Auto, "LSODA"},
+                                 {2, M::Bdf, "BDF"},     {2, M::Bdf, "Radau"},
+                                 {2, M::Auto, "LSODA"}};
+  auto key = [&](const Row& r) { return std::string(models[r.model].name) + ":" + r.scipy; };
+  std::string keys;
+  for (const auto& r : rows) keys += " " + key(r);
   const std::string py =
-      sim_only
-          ? std::string("{}")
-          : run_capture("/usr/bin/python3 " + src + "/bench/sweep/scipy_models.py " + num(kRtol) +
-                        " " + num(kAtol) + " " + std::to_string(std::max(3, repeats / 20)));
+      sim_only ? std::string("{}")
+               : run_capture("/usr/bin/python3 " + src + "/bench/sweep/scipy_models.py " +
+                             num(kRtol) + " " + num(kAtol) + " " +
+                             std::to_string(std::max(3, repeats / 20)) + keys);
   nlohmann::json ref = nlohmann::json::object();
   try {
     ref = nlohmann::json::parse(py);
@@ -109,9 +126,11 @@ int main(int argc, char** argv) {
       "per simulation, rtol %g atol %g, continuous-time events (mmca: %d runs of one Simulator; "
       "scipy solve_ivp; wall and CPU microseconds; load average %.2f)\n",
       kRtol, kAtol, repeats, load_average());
-  std::printf("%-10s %6s %9s %9s %10s %10s %8s %8s %10s %10s\n", "model", "method", "mmca_us",
-              "mmca_cpu", "scipy_us", "scipy_cpu", "speedup", "cpu_x", "max|dx|", "|dt_end|");
-  for (const auto& m : models) {
+  std::printf("%-10s %6s %6s %9s %9s %10s %10s %8s %8s %10s %10s\n", "model", "mmca", "scipy",
+              "mmca_us", "mmca_cpu", "scipy_us", "scipy_cpu", "speedup", "cpu_x", "max|dx|",
+              "|dt_end|");
+  for (const auto& row : rows) {
+    const Model& m = models[static_cast<std::size_t>(row.model)];
     auto c = compiler::compile_file(src + m.spec);
     if (!c.program) {
       std::cerr << "bench_sweep: " << m.spec << " does not compile\n";
@@ -119,7 +138,7 @@ int main(int argc, char** argv) {
     }
     const ir::Program& p = *c.program;
     simulation::Options o;
-    o.method = m.method;
+    o.method = row.method;
     o.rtol = kRtol;
     o.atol = kAtol;
     simulation::Simulator sim(p, o);
@@ -133,8 +152,8 @@ int main(int argc, char** argv) {
         std::chrono::duration<double, std::micro>(Clock::now() - t0).count() / repeats;
     const double cpu_us = (process_cpu_s() - c0) * 1e6 / repeats;
     double scipy_us = std::nan(""), scipy_cpu = std::nan(""), dx = std::nan(""), dt = std::nan("");
-    if (ref.contains(m.name)) {
-      const auto& s = ref[m.name];
+    if (ref.contains(key(row))) {
+      const auto& s = ref[key(row)];
       scipy_us = s["seconds"].get<double>() * 1e6;
       scipy_cpu = s["cpu_seconds"].get<double>() * 1e6;
       dt = std::abs(s["t"].get<double>() - r.time_s);
@@ -142,9 +161,9 @@ int main(int argc, char** argv) {
       for (std::size_t k = 0; k < r.x.size() && k < s["state"].size(); ++k)
         dx = std::max(dx, std::abs(s["state"][k].get<double>() - r.x[k]));
     }
-    std::printf("%-10s %6s %9.1f %9.1f %10.1f %10.1f %7.0fx %7.0fx %10.2e %10.2e\n", m.name,
-                simulation::method_name(m.method), us, cpu_us, scipy_us,
-                scipy_cpu, scipy_us / us, scipy_cpu / cpu_us, dx, dt);
+    std::printf("%-10s %6s %6s %9.1f %9.1f %10.1f %10.1f %7.0fx %7.0fx %10.2e %10.2e\n", m.name,
+                simulation::method_name(row.method), row.scipy, us, cpu_us, scipy_us, scipy_cpu,
+                scipy_us / us, scipy_cpu / cpu_us, dx, dt);
   }
 
   if (sim_only) return 0;

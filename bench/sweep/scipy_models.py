@@ -3,8 +3,11 @@
 
 Same hybrid semantics as mmca's simulator: integrate a node's flow until the first terminal
 event (guard witness crossing upward), apply the target's entry reset, restart. Prints one JSON
-object: per model the mean wall and CPU time of one simulation (s), the final time and state.
-Usage: scipy_models.py RTOL ATOL REPEATS
+object: per MODEL:METHOD the mean wall and CPU time of one simulation (s), the final time and
+state. METHOD is solve_ivp's: RK45 (Dormand-Prince 5(4), the peer of mmca's dopri5), BDF or Radau
+(implicit, the peers of mmca's bdf), LSODA (Adams/BDF with automatic stiffness switching, the
+peer of mmca's auto).
+Usage: scipy_models.py RTOL ATOL REPEATS MODEL:METHOD...   (MODEL: ball, door, robertson)
 """
 import json
 import math
@@ -26,13 +29,13 @@ def event(fun):
     return fun
 
 
-def ball():
+def ball(method):
     """examples/simulation/bouncing_ball.mmca from h = 1 m: Stop (first) or Bounce at h <= 0."""
     g, e, rest = 9.81, 0.75, 0.5
     t, y = 0.0, [1.0, 0.0]
     while t < 20.0:
         floor = event(lambda _t, s: -s[0])
-        sol = solve_ivp(lambda _t, s: [s[1], -g], (t, 20.0), y, method="LSODA", rtol=RTOL,
+        sol = solve_ivp(lambda _t, s: [s[1], -g], (t, 20.0), y, method=method, rtol=RTOL,
                         atol=ATOL, events=floor)
         t, y = sol.t[-1], list(sol.y[:, -1])
         if sol.status != 1:
@@ -43,42 +46,45 @@ def ball():
     return t, y
 
 
-def door():
+def door(method):
     """examples/door_opening/door_verified.mmca: Approach, Grasp, Pull, End."""
     gain, tol, close_rate, speed, angle = 2.0, 0.005, 1.0, 0.5, math.pi / 2
     x = [0.0, 0.0, 0.35, 0.0, 0.0]  # ex ey ez g phi
     ep = event(lambda _t, s: min(tol - abs(s[0]), tol - abs(s[1]), tol - abs(s[2])))
     sol = solve_ivp(lambda _t, s: [-gain * s[0], -gain * s[1], -gain * s[2], 0, 0], (0, 30), x,
-                    method="LSODA", rtol=RTOL, atol=ATOL, events=ep)
+                    method=method, rtol=RTOL, atol=ATOL, events=ep)
     t, x = sol.t[-1], list(sol.y[:, -1])
     x[3] = 0.0
     grip = event(lambda _t, s: s[3] - 1.0)
-    sol = solve_ivp(lambda _t, s: [0, 0, 0, close_rate, 0], (t, 30), x, method="LSODA",
+    sol = solve_ivp(lambda _t, s: [0, 0, 0, close_rate, 0], (t, 30), x, method=method,
                     rtol=RTOL, atol=ATOL, events=grip)
     t, x = sol.t[-1], list(sol.y[:, -1])
     x[4] = 0.0
     ready = event(lambda _t, s: s[4] - angle)
-    sol = solve_ivp(lambda _t, s: [0, 0, 0, 0, speed], (t, 30), x, method="LSODA", rtol=RTOL,
+    sol = solve_ivp(lambda _t, s: [0, 0, 0, 0, speed], (t, 30), x, method=method, rtol=RTOL,
                     atol=ATOL, events=ready)
     return sol.t[-1], list(sol.y[:, -1])
 
 
-def robertson():
-    """bench/sweep/robertson.mmca over 40 s, BDF."""
+def robertson(method):
+    """bench/sweep/robertson.mmca over 40 s."""
     def f(_t, y):
         return [-0.04 * y[0] + 1e4 * y[1] * y[2],
                 0.04 * y[0] - 1e4 * y[1] * y[2] - 3e7 * y[1] ** 2, 3e7 * y[1] ** 2]
     never = event(lambda _t, y: y[2] - 2.0)
-    sol = solve_ivp(f, (0, 40), [1.0, 0.0, 0.0], method="BDF", rtol=RTOL, atol=ATOL,
+    sol = solve_ivp(f, (0, 40), [1.0, 0.0, 0.0], method=method, rtol=RTOL, atol=ATOL,
                     events=never)
     return sol.t[-1], list(sol.y[:, -1])
 
 
+MODELS = {"ball": ball, "door": door, "robertson": robertson}
 out = {}
-for name, model in (("ball", ball), ("door", door), ("robertson", robertson)):
+for key in sys.argv[4:]:
+    name, method = key.split(":")
+    model = MODELS[name]
     start, cpu = time.perf_counter(), time.process_time()
     for _ in range(REPEATS):
-        t, y = model()
-    out[name] = {"seconds": (time.perf_counter() - start) / REPEATS,
-                 "cpu_seconds": (time.process_time() - cpu) / REPEATS, "t": t, "state": y}
+        t, y = model(method)
+    out[key] = {"seconds": (time.perf_counter() - start) / REPEATS,
+                "cpu_seconds": (time.process_time() - cpu) / REPEATS, "t": t, "state": y}
 print(json.dumps(out))

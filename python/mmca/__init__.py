@@ -8,7 +8,7 @@
     result["trace"]["t"], result["trace"]["ee_x"]   # numpy structured array, one row a cycle
     mmca.robot.fk(mmca.robot.configurations["qn"])  # 4x4 numpy array
     mmca.reach(door)["properties"]          # SAFE/REACH verdicts; ["segments"]: numpy boxes
-    mmca.simulate(door)["trace"]["ex"]      # the model's dense trace (SUNDIALS CVODE)
+    mmca.simulate(door)["trace"]["ex"]      # the model's dense trace
     mmca.sweep(door)["summary"]["classes"]  # the stability sweep of the spec's SWEEP lines
 
 Errors in a spec raise CompileError, whose .diagnostics are the compiler's Diagnostic objects
@@ -182,16 +182,17 @@ def reach(program, *, horizon=None, step=None, rate=None, max_segments=2_000_000
     return _mmca._reach(_program(program, lib), a)
 
 
-def simulate(program, *, init=None, params=None, events=(), horizon=None, method="bdf", rtol=1e-8,
+def simulate(program, *, init=None, params=None, events=(), horizon=None, method="auto", rtol=1e-8,
              atol=1e-10, trace_dt=0.0, rate=None, lib=()):
-    """One simulation of the model (`mmca simulate`, SUNDIALS CVODE with event location): the
+    """One simulation of the model (`mmca simulate`, with event location): the
     dict of `mmca simulate --format json` (result, t_end, events, final, stats, safe margins;
     docs/simulation.md) with `trace` a numpy structured array (t, node, then every variable).
 
     init: {VAR: value (SI)}; params: {"Node.Param": value (SI)} (a spec compiled from a file);
     events: [(EVENT, t_s)] sensor-driven events; trace_dt: s between trace points (0: every
     solver step); rate: the cycle rate in Hz (default: the interface's, the runtime's sampled
-    cycle; 0: continuous time)."""
+    cycle; 0: continuous time); method: "auto" (the explicit Dormand-Prince pair, CVODE's BDF
+    once stiffness is detected), "bdf", "adams" (CVODE) or "dopri5" (docs/simulation.md)."""
     a = _mmca._SimulateArgs()
     a.init = {str(k): float(v) for k, v in (init or {}).items()}
     a.params = {str(k): float(v) for k, v in (params or {}).items()}
@@ -208,7 +209,7 @@ def simulate(program, *, init=None, params=None, events=(), horizon=None, method
 
 
 def sweep(program, *, axes=(), sampling="grid", samples=64, seed=1, init_steps=5, jobs=1,
-          horizon=None, method="bdf", rtol=1e-8, atol=1e-10, metrics=(), rate=None, lib=()):
+          horizon=None, method="auto", rtol=1e-8, atol=1e-10, metrics=(), rate=None, lib=()):
     """A stability sweep (`mmca sweep`): the dict of `mmca sweep --format json` (axes, runs,
     summary with the counts per class, the class boundary, SAFE worst cases; docs/simulation.md)
     plus `points` (runs x axes numpy array, in axis units) and `classes` (one per run).

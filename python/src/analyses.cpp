@@ -115,7 +115,7 @@ struct SimulateArgs {
   std::map<std::string, double> params;  // "Node.Param" -> SI value
   std::vector<std::pair<std::string, double>> events;
   std::optional<double> horizon;
-  std::string method = "bdf";
+  std::string method = "auto";
   double rtol = 1e-8, atol = 1e-10;
   double trace_dt = 0.0;
   double rate = -1.0;  // Hz; < 0: the interface's (the runtime's cycle), 0: continuous time
@@ -206,7 +206,7 @@ struct SweepArgs {
   int init_steps = 5;
   int jobs = 1;
   std::optional<double> horizon;
-  std::string method = "bdf";
+  std::string method = "auto";
   double rtol = 1e-8, atol = 1e-10;
   std::vector<std::string> metrics;
   double rate = -1.0;  // as SimulateArgs::rate

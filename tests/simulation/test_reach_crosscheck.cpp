@@ -64,7 +64,7 @@ std::size_t check_inside(const std::string& path, bool sampled) {
     runner.instantiate(point, q, x0);
     simulation::Options o = runner.sim_options();
     o.trace = true;
-    o.trace_dt_s = 0.0;
+    o.trace_dt_s = 0.05;  // the dense output on a grid (whatever the integrator's steps)
     simulation::Simulator sim(q, o);
     const auto r = sim.run(x0);
     const auto& tr = r.trace;

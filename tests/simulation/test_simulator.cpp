@@ -173,6 +173,7 @@ TEST_CASE("BDF with the analytic Jacobian: Robertson's kinetics at t = 40 s", "[
   const ir::Program& p = *c.program;
   for (const bool analytic : {true, false}) {
     Options o;
+    o.method = Method::Bdf;
     o.analytic_jacobian = analytic;
     Simulator sim(p, o);
     const Result r = sim.run(initial_state(p));

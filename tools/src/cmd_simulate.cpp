@@ -37,7 +37,7 @@ struct SimulateOptions {
   double horizon = 0.0;
   double rate = -1.0;  // < 0: the interface's rate
   double rtol = 1e-8, atol = 1e-10;
-  std::string method = "bdf";
+  std::string method = "auto";
   int zeno_jumps = 100;
   double zeno_window = 1e-3;
   std::string trace, plot;
@@ -222,8 +222,8 @@ CommandAction setup(CLI::App& app) {
   app.add_option("--atol", o->atol, "absolute tolerance (default 1e-10)")
       ->check(in_range({1e-300, 1e6}));
   app.add_option("--method", o->method,
-                 "bdf (stiff, default), adams, dopri5 (explicit Dormand-Prince 5(4)) or auto "
-                 "(dopri5, BDF once stiffness is detected)")
+                 "auto (default: dopri5, BDF once stiffness is detected), bdf (stiff), adams or "
+                 "dopri5 (explicit Dormand-Prince 5(4))")
       ->check(CLI::IsMember({"bdf", "adams", "dopri5", "auto"}));
   app.add_option("--zeno-jumps", o->zeno_jumps, "Zeno guard: more than N jumps ... (default 100)")
       ->check(in_range({1, 1e8, "", false, true}));

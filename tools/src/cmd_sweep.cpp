@@ -45,7 +45,7 @@ struct SweepCliOptions {
   std::string output, plot;
   double horizon = 0.0, rtol = 1e-8, atol = 1e-10;
   double rate = -1.0;  // < 0: the interface's rate
-  std::string integrator = "bdf";
+  std::string integrator = "auto";
   int zeno_jumps = 100;
   double zeno_window = 1e-3;
   bool quiet = false;
@@ -326,7 +326,7 @@ CommandAction setup(CLI::App& app) {
       ->check(in_range({1e-15, 1.0}));
   app.add_option("--atol", o->atol, "absolute tolerance (default 1e-10)")
       ->check(in_range({1e-300, 1e6}));
-  app.add_option("--integrator", o->integrator, "bdf (default), adams, dopri5 or auto")
+  app.add_option("--integrator", o->integrator, "auto (default), bdf, adams or dopri5")
       ->check(CLI::IsMember({"bdf", "adams", "dopri5", "auto"}));
   app.add_option("--zeno-jumps", o->zeno_jumps, "Zeno guard: jumps (default 100)")
       ->check(in_range({1, 1e8, "", false, true}));

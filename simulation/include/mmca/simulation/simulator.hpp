@@ -65,7 +65,7 @@ struct ScheduledEvent {
 };
 
 struct Options {
-  Method method = Method::Bdf;
+  Method method = Method::Auto;  // measured: docs/simulation.md, "Integrators"
   /// The control period T in s: > 0 the runtime's sampled cycle, 0 continuous time (see above).
   /// runtime_period_s(program) is the runtime's period.
   double cycle_s = 0.0;
