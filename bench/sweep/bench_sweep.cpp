@@ -104,18 +104,17 @@ int main(int argc, char** argv) {
       {"robertson", "/bench/sweep/robertson.mmca", {}},
   };
   using M = simulation::Method;
-  const std::vector<Row> rows = {{0, M::Dopri5, "RK45"}, {0, M::Auto, "LSODA"},
-                                 {1, M::Dopri5, "RK45"}, {1, M::Auto, "LSODA"},
-                                 {2, M::Bdf, "BDF"},     {2, M::Bdf, "Radau"},
-                                 {2, M::Auto, "LSODA"}};
+  const std::vector<Row> rows = {
+      {0, M::Dopri5, "RK45"}, {0, M::Auto, "LSODA"}, {1, M::Dopri5, "RK45"}, {1, M::Auto, "LSODA"},
+      {2, M::Bdf, "BDF"},     {2, M::Bdf, "Radau"},  {2, M::Auto, "LSODA"}};
   auto key = [&](const Row& r) { return std::string(models[r.model].name) + ":" + r.scipy; };
   std::string keys;
   for (const auto& r : rows) keys += " " + key(r);
   const std::string py =
-      sim_only ? std::string("{}")
-               : run_capture("/usr/bin/python3 " + src + "/bench/sweep/scipy_models.py " +
-                             num(kRtol) + " " + num(kAtol) + " " +
-                             std::to_string(std::max(3, repeats / 20)) + keys);
+      sim_only
+          ? std::string("{}")
+          : run_capture("/usr/bin/python3 " + src + "/bench/sweep/scipy_models.py " + num(kRtol) +
+                        " " + num(kAtol) + " " + std::to_string(std::max(3, repeats / 20)) + keys);
   nlohmann::json ref = nlohmann::json::object();
   try {
     ref = nlohmann::json::parse(py);

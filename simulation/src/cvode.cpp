@@ -140,8 +140,8 @@ void Cvode::roots_changed() {
   found_.assign(static_cast<std::size_t>(std::max(1, nr)), 0);
   check(CVodeRootInit(mem_, nr, nr > 0 ? root_fn : nullptr), "CVodeRootInit");
   if (nr == 0) return;
-  std::vector<int> dir(static_cast<std::size_t>(nr), -1);
-  for (int k = 0; k < s_.ev_roots; ++k) dir[static_cast<std::size_t>(k)] = 1;
+  std::vector<int> dir(static_cast<std::size_t>(nr));
+  for (int k = 0; k < nr; ++k) dir[static_cast<std::size_t>(k)] = s_.direction(k);
   check(CVodeSetRootDirection(mem_, dir.data()), "CVodeSetRootDirection");
   check(CVodeSetNoInactiveRootWarn(mem_), "CVodeSetNoInactiveRootWarn");
 }

@@ -60,8 +60,8 @@ void Dopri5::roots_changed() {
   const auto nr = static_cast<std::size_t>(std::max(1, s_.nroots));
   for (auto* g : {&g_lo_, &g_hi_, &g_mid_}) g->assign(nr, 0.0);
   found_.assign(nr, 0);
-  dir_.assign(nr, -1);  // invariant conjuncts and monitors fall out of theirs
-  for (int k = 0; k < s_.ev_roots; ++k) dir_[static_cast<std::size_t>(k)] = 1;  // guards rise
+  dir_.assign(nr, -1);
+  for (int k = 0; k < s_.nroots; ++k) dir_[static_cast<std::size_t>(k)] = s_.direction(k);
 }
 
 void Dopri5::begin_run() {

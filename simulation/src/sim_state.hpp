@@ -66,6 +66,9 @@ struct SimState {
   int ev_roots = 0;
   int inv_roots = 0;
   int nroots = 0;
+  /// The crossing direction of root function k: +1 a guard rising into it, −1 an invariant
+  /// conjunct or monitor falling out of it.
+  int direction(int k) const { return k < ev_roots ? 1 : -1; }
   std::vector<double> scratch, reset_values;
   std::vector<double> xinst;  // the state at a cycle instant (dense output)
   std::vector<double> xtmp;   // a trace row (dense output)
