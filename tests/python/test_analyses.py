@@ -32,8 +32,10 @@ class SimulateTest(unittest.TestCase):
                                    rtol=1e-6)
 
     def test_continuous_time_switches_at_the_crossing(self):
-        r = mmca.simulate(THERMOSTAT, horizon=5, rate=0)
-        self.assertAlmostEqual(r["events"][0]["time"], T_HOT, places=6)
+        for method in ("auto", "dopri5", "bdf", "adams"):
+            r = mmca.simulate(THERMOSTAT, horizon=5, rate=0, method=method)
+            self.assertAlmostEqual(r["events"][0]["time"], T_HOT, places=6, msg=method)
+            self.assertIsNone(r["stats"]["stiff_switch"])  # not stiff: auto stays explicit
 
     def test_params_rebind_the_spec(self):
         r = mmca.simulate(THERMOSTAT, params={"Heat.K": 0.4}, horizon=5)

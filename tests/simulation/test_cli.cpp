@@ -118,4 +118,22 @@ TEST_CASE("mmca simulate: bad input is reported with exit 1 or 2", "[simulation]
   CHECK_FALSE(std::filesystem::exists(dir / "t.csv"));
   r = run_mmca(dir, "simulate " + ball + " --trace /nonexistent/dir/t.csv");
   CHECK(r.exit_code == 2);
+  r = run_mmca(dir, "simulate " + ball + " --method rk4");
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("--method") != std::string::npos);
+}
+
+TEST_CASE("mmca simulate: every --method gives the analytic first bounce", "[simulation][cli]") {
+  TempDir dir;
+  const double t1 = std::sqrt(2.0 / 9.81);  // from h = 1 m
+  for (const char* m : {"auto", "dopri5", "bdf", "adams"}) {
+    const auto r = run_mmca(dir, std::string("simulate examples/simulation/bouncing_ball.mmca ") +
+                                     "--rate 0 --init h=1 --format json --method " + m);
+    INFO("method " << m);
+    REQUIRE(r.exit_code == 0);
+    const json j = json::parse(r.out);
+    CHECK(j["options"]["method"] == m);
+    CHECK(j["events"][0]["time"].get<double>() == Approx(t1).margin(1e-6));
+    CHECK(j["stats"]["stiff_switch"].is_null());
+  }
 }
