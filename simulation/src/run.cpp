@@ -36,7 +36,7 @@ class Runner {
   bool jump(int event, double t, bool scheduled);
   bool settle(double t);
   int enabled_at_entry();
-  bool check_invariant_at_entry(double t);
+  bool check_invariant(double t);
   void violation(std::size_t conjunct, double t);
   void record(double t);
   void record_dense(double t0, double t1);
@@ -113,7 +113,7 @@ void Runner::violation(std::size_t c, double t) {
              "' violated at t = " + std::to_string(t) + " s (variables: " + vars + ")");
 }
 
-bool Runner::check_invariant_at_entry(double t) {
+bool Runner::check_invariant(double t) {
   const ir::EvalPoint p = s_.at(x());
   for (std::size_t c = 0; c < nd().inv.size(); ++c) {
     if (nd().inv[c].eval(p) < -o_.event_tol) {
@@ -178,7 +178,7 @@ bool Runner::enter(int target, double t) {
   if (std::isnan(first)) first = t;
   record(t);
   watch(t);
-  return check_invariant_at_entry(t);
+  return check_invariant(t);
 }
 
 // Takes event `event` of the active node at time t. Returns false when the run stops.
@@ -283,10 +283,15 @@ void Runner::run_continuous(double horizon) {
       record_dense(t, tret);
       t = tret;
       watch(t);
-      if (flag == detail::StepResult::StopTime) {
-        restart = true;
-      } else if (flag == detail::StepResult::Root) {
+      if (flag == detail::StepResult::Root) {
         restart = on_root(t);
+      } else if (!check_invariant(t)) {
+        // Left without a located crossing: CVODE keeps a root function that is exactly 0 at a
+        // restart inactive, so a node entered on its invariant's boundary is caught here, at
+        // the end of the step.
+        break;
+      } else if (flag == detail::StepResult::StopTime) {
+        restart = true;
       }
     }
   }

@@ -115,6 +115,38 @@ END
   CHECK(r.message.find("x <= 3") != std::string::npos);
 }
 
+TEST_CASE("an invariant left from its boundary at entry stops the run", "[simulation]") {
+  // x = 1 on x <= 1 at t = 0, x' = 1: outside at once (CVODE's root finding keeps a function
+  // that is exactly 0 at a restart inactive; the loop catches it after the first step).
+  const ir::Program p = compile(std::string(simulation::test::kHeader) + R"(
+INITNODE = Go;
+PRIMITIVE Walk
+  VAR x : m;
+  FLOW x' = 1;
+  INVARIANT x <= 1;
+  EVENT Late WHEN x >= 10;
+END
+BEGIN
+  NAME = Go;
+  TYPE = Walk;
+  TRANSITION[Late] = End;
+END
+VERIFY
+  INIT x = 1;
+  HORIZON = 5 s;
+END
+)");
+  Options o = with_method();
+  o.rtol = 1e-10;
+  o.atol = 1e-12;
+  Simulator sim(p, o);
+  const Result r = sim.run(initial_state(p));
+  INFO("method " << method_name(o.method));
+  REQUIRE(r.outcome == Outcome::InvariantViolation);
+  CHECK(r.time_s < 0.01);
+  CHECK(r.x[0] == Approx(1.0 + r.time_s).margin(1e-9));
+}
+
 TEST_CASE("a guard that keeps holding across a self-loop is zero-time Zeno", "[simulation]") {
   // Run -> Run at x = 1: on re-entry First's guard holds and the flow does not leave it.
   const ir::Program p = compile(race_spec("Run"));
