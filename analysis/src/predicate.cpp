@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <iterator>
 #include <stdexcept>
 #include <string>
 
@@ -87,6 +88,18 @@ Pieces single(LinExpr v) {
   return Pieces{Piece{{}, std::move(v)}};
 }
 
+// An n-ary (or binary) node as the left fold of combine() over its arguments.
+template <class Arg, class F>
+std::optional<Pieces> fold(const Expr& e, Arg&& arg, std::size_t max_pieces, F&& f) {
+  std::optional<Pieces> acc = arg(0);
+  for (std::size_t i = 1; acc && i < e.args.size(); ++i) {
+    auto b = arg(i);
+    if (!b) return std::nullopt;
+    acc = combine(*acc, *b, max_pieces, f);
+  }
+  return acc;
+}
+
 std::optional<Pieces> pieces_of(const Expr& e, const Space& space, std::size_t max_pieces) {
   auto arg = [&](std::size_t i) { return pieces_of(e.args[i], space, max_pieces); };
   switch (e.op) {
@@ -107,23 +120,18 @@ std::optional<Pieces> pieces_of(const Expr& e, const Space& space, std::size_t m
     }
     case Op::Add:
     case Op::Sub: {
-      auto a = arg(0), b = arg(1);
-      if (!a || !b) return std::nullopt;
       const bool add = e.op == Op::Add;
-      return combine(*a, *b, max_pieces, [add](const LinExpr& x, const LinExpr& y) {
+      return fold(e, arg, max_pieces, [add](const LinExpr& x, const LinExpr& y) {
         return std::optional<Pieces>(single(add ? x + y : x - y));
       });
     }
-    case Op::Mul: {
-      auto a = arg(0), b = arg(1);
-      if (!a || !b) return std::nullopt;
-      return combine(*a, *b, max_pieces,
-                     [](const LinExpr& x, const LinExpr& y) -> std::optional<Pieces> {
-                       if (is_zero_const(x)) return single(y * x.constant);
-                       if (is_zero_const(y)) return single(x * y.constant);
-                       return std::nullopt;  // product of two non-constant factors
-                     });
-    }
+    case Op::Mul:
+      return fold(e, arg, max_pieces,
+                  [](const LinExpr& x, const LinExpr& y) -> std::optional<Pieces> {
+                    if (is_zero_const(x)) return single(y * x.constant);
+                    if (is_zero_const(y)) return single(x * y.constant);
+                    return std::nullopt;  // product of two non-constant factors
+                  });
     case Op::Div: {
       auto a = arg(0), b = arg(1);
       if (!a || !b) return std::nullopt;
@@ -174,10 +182,8 @@ std::optional<Pieces> pieces_of(const Expr& e, const Space& space, std::size_t m
     }
     case Op::Min:
     case Op::Max: {
-      auto a = arg(0), b = arg(1);
-      if (!a || !b) return std::nullopt;
       const bool is_min = e.op == Op::Min;
-      return combine(*a, *b, max_pieces,
+      return fold(e, arg, max_pieces,
                      [is_min](const LinExpr& x, const LinExpr& y) -> std::optional<Pieces> {
                        const LinExpr d = x - y;
                        if (is_zero_const(d)) return single(is_min == (d.constant <= 0) ? x : y);
@@ -230,6 +236,35 @@ Dnf comparison(const Expr& lhs, const Expr& rhs, Rel rel, const Space& space,
   return Dnf{{Cell{{std::move(atom)}}}, true};
 }
 
+// acc = acc AND b; a one-cell b is appended to every cell of acc (no copy of acc).
+void conjoin_into(Dnf& acc, Dnf b, std::size_t max_cells) {
+  if (!acc.complete || !b.complete) {
+    acc = dnf_incomplete();
+  } else if (b.cells.size() == 1) {
+    auto& atoms = b.cells[0].atoms;
+    for (std::size_t k = 0; k < acc.cells.size(); ++k) {
+      auto& dst = acc.cells[k].atoms;
+      if (k + 1 == acc.cells.size())
+        dst.insert(dst.end(), std::make_move_iterator(atoms.begin()),
+                   std::make_move_iterator(atoms.end()));
+      else
+        dst.insert(dst.end(), atoms.begin(), atoms.end());
+    }
+  } else {
+    acc = conjoin(acc, b, max_cells);
+  }
+}
+
+// acc = acc OR b, in place.
+void disjoin_into(Dnf& acc, Dnf b, std::size_t max_cells) {
+  if (!acc.complete || !b.complete || acc.cells.size() + b.cells.size() > max_cells) {
+    acc = dnf_incomplete();
+    return;
+  }
+  acc.cells.insert(acc.cells.end(), std::make_move_iterator(b.cells.begin()),
+                   std::make_move_iterator(b.cells.end()));
+}
+
 Dnf dnf_of(const Expr& e, const Space& space, bool negate, std::size_t max_cells) {
   switch (e.op) {
     case Op::Const:
@@ -239,11 +274,16 @@ Dnf dnf_of(const Expr& e, const Space& space, bool negate, std::size_t max_cells
       return dnf_of(e.args[0], space, !negate, max_cells);
     case Op::And:
     case Op::Or: {
-      Dnf a = dnf_of(e.args[0], space, negate, max_cells);
-      Dnf b = dnf_of(e.args[1], space, negate, max_cells);
-      // De Morgan: under negation AND becomes OR and vice versa
+      // De Morgan: under negation AND becomes OR and vice versa. A left fold, in place: an
+      // n-ary node costs its operands' atoms once, not once per step.
       const bool conj = (e.op == Op::And) != negate;
-      return conj ? conjoin(a, b, max_cells) : disjoin(a, b, max_cells);
+      Dnf acc = dnf_of(e.args[0], space, negate, max_cells);
+      for (std::size_t i = 1; i < e.args.size(); ++i) {
+        Dnf b = dnf_of(e.args[i], space, negate, max_cells);
+        conj ? conjoin_into(acc, std::move(b), max_cells)
+             : disjoin_into(acc, std::move(b), max_cells);
+      }
+      return acc;
     }
     case Op::Lt:
     case Op::Le:

@@ -31,12 +31,16 @@ double tree_eval(const Expr& e, const double* x, const double* u) {
       return -tree_eval(e.args[0], x, u);
     case Op::Le:
       return tree_eval(e.args[0], x, u) <= tree_eval(e.args[1], x, u) ? 1.0 : 0.0;
-    case Op::And:
-      return (tree_eval(e.args[0], x, u) != 0.0 && tree_eval(e.args[1], x, u) != 0.0) ? 1.0 : 0.0;
+    case Op::And:  // n-ary nodes (make_op folds the door's two ANDs into one): a left fold
     case Op::Add:
-      return tree_eval(e.args[0], x, u) + tree_eval(e.args[1], x, u);
-    case Op::Mul:
-      return tree_eval(e.args[0], x, u) * tree_eval(e.args[1], x, u);
+    case Op::Mul: {
+      double v = tree_eval(e.args[0], x, u);
+      for (std::size_t i = 1; i < e.args.size(); ++i) {
+        const double w = tree_eval(e.args[i], x, u);
+        v = e.op == Op::Add ? v + w : e.op == Op::Mul ? v * w : (v != 0.0 && w != 0.0 ? 1.0 : 0.0);
+      }
+      return v;
+    }
     default:
       return NAN;  // not used by these benchmarks
   }

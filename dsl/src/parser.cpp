@@ -3,9 +3,11 @@
 #include <cctype>
 #include <charconv>
 #include <iterator>
+#include <optional>
 #include <string>
 
 #include "mmca/dsl/lexer.hpp"
+#include "mmca/ir/limits.hpp"
 
 namespace mmca::dsl {
 
@@ -46,7 +48,7 @@ const char* op_spelling(BinaryOp op) {
 namespace {
 
 using TK = TokenKind;
-constexpr int kMaxDepth = 200;
+constexpr int kMaxDepth = ir::kMaxExprDepth;  // one limit: parser, compiler, IR reader
 
 // Which block a statement belongs to: decides where error recovery stops.
 enum class Block { Top, Node, Interface, Primitive, Verify };
@@ -480,6 +482,7 @@ class Parser {
     e.args.reserve(2);
     e.args.push_back(std::move(lhs));
     e.args.push_back(std::move(rhs));
+    e.ops.push_back(op);
     return e;
   }
   ast::Expr make_unary(ast::UnaryOp op, ast::Expr arg, std::uint32_t begin) {
@@ -495,9 +498,9 @@ class Parser {
     explicit DepthGuard(int& depth) : d(depth) { ++d; }
     ~DepthGuard() { --d; }
   };
-  // A chain `a + b + c` is a left-leaning tree one level deeper per operator: each operator of
-  // a chain counts as one level of nesting, so that 30,000 `+` are bounded like parentheses
-  // and every later recursive pass (lowering, JSON, intervals) stays within the limit.
+  // A chain `a + b - c` (or `p AND q AND r`) is one n-ary node: one level of nesting however
+  // long, so that 30,000 `+` are one level, like the IR's n-ary node they become. A `/` in a
+  // product is one more level (division is binary: it nests the product so far).
   struct ChainGuard {
     int& d;
     int n = 0;
@@ -507,22 +510,43 @@ class Parser {
       ++d;
       ++n;
     }
+    void reset() {
+      d -= n;
+      n = 0;
+    }
   };
-  // The next operand of a chain, or false after the chain went too deep: then the rest of the
-  // chain is consumed (each operand parsed at the chain's own depth) and lhs is an error.
-  bool chain_step(ChainGuard& chain, ast::Expr& lhs) {
+  // One more level for the chain; false (reported, and the rest of the chain parsed at its own
+  // depth) when no room is left for the next operand's own level.
+  bool chain_level(ChainGuard& chain) {
     chain.add();
-    if (depth_ < kMaxDepth) return true;  // room for the next operand's own level
+    if (depth_ < kMaxDepth) return true;
     error(DiagKind::NestingTooDeep, range(cur()),
-          "expression nested more than " + std::to_string(kMaxDepth) +
-              " levels deep (each operator of a chain counts as one level)");
-    d_reset(chain);
-    lhs = make_error(lhs.range.begin);
+          "expression nested more than " + std::to_string(kMaxDepth) + " levels deep");
+    chain.reset();
     return false;
   }
-  void d_reset(ChainGuard& chain) {
-    chain.d -= chain.n;
-    chain.n = 0;
+  // first { op operand }: `to_op` maps the current token to the chain's operator (or nothing).
+  template <class ToOp, class Operand>
+  ast::Expr parse_chain(ast::Expr first, ToOp to_op, Operand operand) {
+    std::optional<ast::BinaryOp> op = to_op(kind());
+    if (!op) return first;
+    const std::uint32_t begin = first.range.begin;
+    ast::Expr chain;
+    chain.kind = ast::Expr::Kind::Binary;
+    chain.binary = *op;
+    chain.args.push_back(std::move(first));
+    ChainGuard guard(depth_);
+    bool ok = chain_level(guard);
+    for (; op; op = to_op(kind())) {
+      advance();
+      if (ok && *op == ast::BinaryOp::Div) ok = chain_level(guard);
+      ast::Expr rhs = operand();
+      chain.ops.push_back(*op);
+      chain.args.push_back(std::move(rhs));
+    }
+    if (!ok) return make_error(begin);
+    chain.range = chain.args.front().range.to(chain.args.back().range);
+    return chain;
   }
   bool too_deep() {
     if (depth_ <= kMaxDepth) return false;
@@ -533,30 +557,16 @@ class Parser {
 
   ast::Expr parse_expr() { return parse_or(); }
   ast::Expr parse_or() {
-    ast::Expr lhs = parse_and();
-    ChainGuard chain(depth_);
-    bool ok = true;
-    while (at(TK::KwOr)) {
-      const auto op = ast::BinaryOp::Or;
-      advance();
-      if (ok && !chain_step(chain, lhs)) ok = false;
-      ast::Expr rhs = parse_and();
-      if (ok) lhs = make_binary(op, std::move(lhs), std::move(rhs));
-    }
-    return lhs;
+    return parse_chain(
+        parse_and(),
+        [](TK k) { return k == TK::KwOr ? std::optional(ast::BinaryOp::Or) : std::nullopt; },
+        [this] { return parse_and(); });
   }
   ast::Expr parse_and() {
-    ast::Expr lhs = parse_not();
-    ChainGuard chain(depth_);
-    bool ok = true;
-    while (at(TK::KwAnd)) {
-      const auto op = ast::BinaryOp::And;
-      advance();
-      if (ok && !chain_step(chain, lhs)) ok = false;
-      ast::Expr rhs = parse_not();
-      if (ok) lhs = make_binary(op, std::move(lhs), std::move(rhs));
-    }
-    return lhs;
+    return parse_chain(
+        parse_not(),
+        [](TK k) { return k == TK::KwAnd ? std::optional(ast::BinaryOp::And) : std::nullopt; },
+        [this] { return parse_not(); });
   }
   ast::Expr parse_not() {
     if (at(TK::KwNot)) {
@@ -609,30 +619,24 @@ class Parser {
     return e;
   }
   ast::Expr parse_sum() {
-    ast::Expr lhs = parse_prod();
-    ChainGuard chain(depth_);
-    bool ok = true;
-    while (at(TK::Plus) || at(TK::Minus)) {
-      const auto op = at(TK::Plus) ? ast::BinaryOp::Add : ast::BinaryOp::Sub;
-      advance();
-      if (ok && !chain_step(chain, lhs)) ok = false;
-      ast::Expr rhs = parse_prod();
-      if (ok) lhs = make_binary(op, std::move(lhs), std::move(rhs));
-    }
-    return lhs;
+    return parse_chain(
+        parse_prod(),
+        [](TK k) -> std::optional<ast::BinaryOp> {
+          if (k == TK::Plus) return ast::BinaryOp::Add;
+          if (k == TK::Minus) return ast::BinaryOp::Sub;
+          return std::nullopt;
+        },
+        [this] { return parse_prod(); });
   }
   ast::Expr parse_prod() {
-    ast::Expr lhs = parse_unary();
-    ChainGuard chain(depth_);
-    bool ok = true;
-    while (at(TK::Star) || at(TK::Slash)) {
-      const auto op = at(TK::Star) ? ast::BinaryOp::Mul : ast::BinaryOp::Div;
-      advance();
-      if (ok && !chain_step(chain, lhs)) ok = false;
-      ast::Expr rhs = parse_unary();
-      if (ok) lhs = make_binary(op, std::move(lhs), std::move(rhs));
-    }
-    return lhs;
+    return parse_chain(
+        parse_unary(),
+        [](TK k) -> std::optional<ast::BinaryOp> {
+          if (k == TK::Star) return ast::BinaryOp::Mul;
+          if (k == TK::Slash) return ast::BinaryOp::Div;
+          return std::nullopt;
+        },
+        [this] { return parse_unary(); });
   }
   ast::Expr parse_unary() {
     if (at(TK::Minus)) {

@@ -36,6 +36,31 @@ struct SourceManager::File {
     });
     return line_starts;
   }
+
+  // Code points before every kBlock-th byte, built on the first column query in a long line, so
+  // that a column costs at most kBlock bytes of counting, not the line's length (a 30,000-term
+  // expression on one line has 200,000 columns to resolve).
+  static constexpr std::size_t kBlock = 256;
+  mutable std::once_flag blocks_once;
+  mutable std::vector<std::uint32_t> block_points;
+
+  // Code points in text[0, offset).
+  std::uint32_t points_before(std::uint32_t offset) const {
+    std::call_once(blocks_once, [this] {
+      block_points.reserve(text.size() / kBlock + 1);
+      std::uint32_t n = 0;
+      for (std::size_t i = 0; i < text.size(); ++i) {
+        if (i % kBlock == 0) block_points.push_back(n);
+        if ((static_cast<unsigned char>(text[i]) & 0xC0) != 0x80) ++n;
+      }
+      if (text.size() % kBlock == 0) block_points.push_back(n);
+    });
+    const std::size_t block = offset / kBlock;
+    std::uint32_t n = block_points[block];
+    for (std::size_t i = block * kBlock; i < offset; ++i)
+      if ((static_cast<unsigned char>(text[i]) & 0xC0) != 0x80) ++n;
+    return n;
+  }
 };
 
 SourceManager::SourceManager() = default;
@@ -184,7 +209,10 @@ LineCol SourceManager::line_col(FileId id, std::uint32_t offset, std::size_t& hi
   }
   hint = line_index;
   const std::uint32_t start = starts[line_index];
-  const int column = 1 + count_code_points(std::string_view(f.text).substr(start, offset - start));
+  const int column =
+      offset - start <= 4 * File::kBlock
+          ? 1 + count_code_points(std::string_view(f.text).substr(start, offset - start))
+          : 1 + static_cast<int>(f.points_before(offset) - f.points_before(start));
   return {static_cast<int>(line_index) + 1, column};
 }
 

@@ -40,10 +40,13 @@ Expr witness(const Expr& p) {
     case Op::Eq:
       return ir::make_op(Op::Neg, {ir::make_op(Op::Abs, {difference(a[0], a[1], p)}, p.loc)},
                          p.loc);
-    case Op::And:
-      return ir::make_op(Op::Min, {witness(a[0]), witness(a[1])}, p.loc);
-    case Op::Or:
-      return ir::make_op(Op::Max, {witness(a[0]), witness(a[1])}, p.loc);
+    case Op::And:  // an n-ary AND is one n-ary min (one level, however many conjuncts)
+    case Op::Or: {
+      std::vector<Expr> w;
+      w.reserve(a.size());
+      for (const auto& x : a) w.push_back(witness(x));
+      return ir::make_op(p.op == Op::And ? Op::Min : Op::Max, std::move(w), p.loc);
+    }
     case Op::Not:
       return ir::make_op(Op::Neg, {witness(a[0])}, p.loc);
     default:
@@ -59,8 +62,8 @@ std::vector<const Expr*> conjuncts(const Expr& p) {
     const Expr* e = stack.back();
     stack.pop_back();
     if (e->op == Op::And) {
-      stack.push_back(&e->args[1]);  // popped after args[0]: declaration order
-      stack.push_back(&e->args[0]);
+      for (auto it = e->args.rbegin(); it != e->args.rend(); ++it)
+        stack.push_back(&*it);  // popped first to last: declaration order
     } else {
       out.push_back(e);
     }

@@ -157,21 +157,82 @@ TEST_CASE("signals: SIGTERM and SIGINT exit 143 and 130 and leave no temporary f
     CHECK(e.path().filename().string().find(".tmp.") == std::string::npos);
 }
 
-TEST_CASE("long operator chains are a nesting error, not a stack overflow", "[harden][chain]") {
+// The guard of the spec's one event.
+const ir::Expr& guard_of(const ir::Program& p) {
+  return *p.nodes.at(0).events.at(0).guard;
+}
+
+TEST_CASE("long operator chains are one level: 30000 terms compile flat", "[harden][chain]") {
+  // x - x + x - ...: one n-ary + whose odd terms are neg; 30000 comparisons: one AND.
+  std::string sum = "x";
+  for (int i = 1; i < 30000; ++i) sum += i % 2 ? " - x" : " + x";
   for (const std::string& guard :
-       {chain("x", "+", 30000) + " > 0 m", chain("x > 0 m", "AND", 30000),
-        chain("x", "*", 30000) + " > 0"}) {
+       {sum + " > 0 m", chain("x > 0 m", "AND", 30000), chain("x < 0 m", "OR", 30000),
+        chain("(x / 1 m)", "*", 30000) + " > 0"}) {
     const auto r = compile(spec_with("  VAR x : m;\n  EVENT Done WHEN " + guard + ";\n"));
-    CHECK(r.has_errors());
-    CHECK(has_message(r, "E0205", "each operator of a chain counts as one level"));
-    CHECK(r.diagnostics.size() < 5);
+    INFO(all_messages(r));
+    REQUIRE(r.program);
+    const ir::Expr& g = guard_of(*r.program);
+    CHECK(ir::expr_depth(g) <= 5);
+    const ir::Expr& chain_node = g.op == ir::Op::And || g.op == ir::Op::Or ? g : g.args.at(0);
+    CHECK(chain_node.args.size() == 30000);
+    CHECK(ir::program_from_json(ir::to_json(*r.program)) == *r.program);
+    // the guard's value against the tree walk of test_util.hpp
+    for (double x : {-0.5, 0.0, 0.25}) {
+      const std::vector<double> at{x};
+      CHECK(ir::CompiledExpr(g).eval({at, {}}) == test::eval(g, at));
+    }
   }
-  // Within the limit: a 150-term sum compiles, and its IR is read back.
+  // The sum's value at x = 0.25: 0.25 - 0.25 + 0.25 ... (30000 terms) = 0: the guard is false.
+  const auto r = compile(spec_with("  VAR x : m;\n  EVENT Done WHEN " + sum + " > 0 m;\n"));
+  REQUIRE(r.program);
+  CHECK(ir::CompiledExpr(guard_of(*r.program)).eval({std::vector<double>{0.25}, {}}) == 0.0);
+  // Products multiply units: 30000 factors of m are an exponent error, not a crash.
+  const auto units =
+      compile(spec_with("  VAR x : m;\n  EVENT Done WHEN " + chain("x", "*", 30000) + " > 0;\n"));
+  CHECK(has_message(units, "E0606", "powers beyond 32"));
+}
+
+TEST_CASE("depth is still bounded: deep nesting and long divisions are E0205", "[harden][chain]") {
+  // each / nests the product so far: 300 of them are 300 levels
+  const auto div =
+      compile(spec_with("  VAR x : 1;\n  EVENT Done WHEN " + chain("x", "/", 300) + " > 0;\n"));
+  CHECK(has_message(div, "E0205", "nested more than 200 levels"));
+  CHECK(div.diagnostics.size() < 5);
+  // 150 divisions: within the limit, and the IR reader accepts what the compiler wrote
   const auto ok =
-      compile(spec_with("  VAR x : m;\n  EVENT Done WHEN " + chain("x", "+", 150) + " > 0 m;\n"));
+      compile(spec_with("  VAR x : 1;\n  EVENT Done WHEN " + chain("x", "/", 150) + " > 0;\n"));
   INFO(all_messages(ok));
   REQUIRE(ok.program);
   CHECK(ir::program_from_json(ir::to_json(*ok.program)) == *ok.program);
+  // Nested differences: two levels each, in the source (parenthesis, chain) and in the IR (+,
+  // neg). 90 fit; 130 are refused by the parser.
+  auto nested = [](int levels) {
+    std::string e = "x";
+    for (int i = 0; i < levels; ++i) e = "(1 - " + e + ")";
+    return compile(spec_with("  VAR x : 1;\n  EVENT Done WHEN " + e + " > 0;\n"));
+  };
+  const auto fits = nested(90);
+  INFO(all_messages(fits));
+  REQUIRE(fits.program);
+  CHECK(ir::expr_depth(guard_of(*fits.program)) == 90 * 2 + 2);
+  CHECK(has_message(nested(130), "E0205", "nested more than 200 levels"));
+}
+
+TEST_CASE("the IR is linear in the length of a chain", "[harden][chain]") {
+  auto ir_bytes = [](int n) {
+    std::string sum = "0.001 * x";
+    for (int i = 1; i < n; ++i) sum += i % 2 ? " - 0.001 * x" : " + 0.001 * x";
+    const auto r = compile(spec_with("  VAR x : m;\n  EVENT Done WHEN " + sum + " > 0 m;\n"));
+    REQUIRE(r.program);
+    return static_cast<double>(ir::to_json(*r.program).dump(2).size());
+  };
+  const double s100 = ir_bytes(100), s1k = ir_bytes(1000), s10k = ir_bytes(10000);
+  // bytes per added term: the same from 100 to 1000 as from 1000 to 10000 (quadratic growth
+  // would make the second ten times the first)
+  const double first = (s1k - s100) / 900, second = (s10k - s1k) / 9000;
+  INFO("bytes per term: " << first << " then " << second);
+  CHECK(second == Approx(first).epsilon(0.05));
 }
 
 TEST_CASE("unit exponents beyond 32 are errors wherever units combine", "[harden][units]") {

@@ -46,6 +46,12 @@ inline double eval(const mmca::ir::Expr& e, const std::vector<double>& x,
                    const std::vector<double>& u = {}, int node = -1) {
   using mmca::ir::Op;
   auto a = [&](std::size_t i) { return eval(e.args.at(i), x, u, node); };
+  // n-ary + * AND OR min max: the left fold over all arguments
+  auto fold = [&](auto step) {
+    double v = a(0);
+    for (std::size_t i = 1; i < e.args.size(); ++i) v = step(v, a(i));
+    return v;
+  };
   switch (e.op) {
     case Op::Const:
       return e.value;
@@ -60,11 +66,11 @@ inline double eval(const mmca::ir::Expr& e, const std::vector<double>& x,
     case Op::Not:
       return a(0) == 0.0;
     case Op::Add:
-      return a(0) + a(1);
+      return fold([](double p, double q) { return p + q; });
     case Op::Sub:
       return a(0) - a(1);
     case Op::Mul:
-      return a(0) * a(1);
+      return fold([](double p, double q) { return p * q; });
     case Op::Div:
       return a(0) / a(1);
     case Op::Pow:
@@ -82,9 +88,9 @@ inline double eval(const mmca::ir::Expr& e, const std::vector<double>& x,
     case Op::Ne:
       return a(0) != a(1);
     case Op::And:
-      return a(0) != 0.0 && a(1) != 0.0;
+      return fold([](double p, double q) { return p != 0.0 && q != 0.0 ? 1.0 : 0.0; });
     case Op::Or:
-      return a(0) != 0.0 || a(1) != 0.0;
+      return fold([](double p, double q) { return p != 0.0 || q != 0.0 ? 1.0 : 0.0; });
     case Op::Sin:
       return std::sin(a(0));
     case Op::Cos:
@@ -108,9 +114,9 @@ inline double eval(const mmca::ir::Expr& e, const std::vector<double>& x,
     case Op::Abs:
       return std::abs(a(0));
     case Op::Min:
-      return std::min(a(0), a(1));
+      return fold([](double p, double q) { return std::min(p, q); });
     case Op::Max:
-      return std::max(a(0), a(1));
+      return fold([](double p, double q) { return std::max(p, q); });
   }
   throw std::logic_error("unknown op");
 }

@@ -195,9 +195,13 @@ TEST_CASE("expression precedence and associativity", "[parser]") {
         }
         case ast::Expr::Kind::Unary:
           return std::string(x.unary == ast::UnaryOp::Neg ? "(-" : "(NOT ") + show(x.args[0]) + ")";
-        case ast::Expr::Kind::Binary:
-          return "(" + show(x.args[0]) + " " + ast::op_spelling(x.binary) + " " + show(x.args[1]) +
-                 ")";
+        case ast::Expr::Kind::Binary: {  // a chain is one node: shown as its left fold
+          REQUIRE(x.ops.size() + 1 == x.args.size());
+          std::string r = show(x.args[0]);
+          for (std::size_t i = 1; i < x.args.size(); ++i)
+            r = "(" + r + " " + ast::op_spelling(x.ops[i - 1]) + " " + show(x.args[i]) + ")";
+          return r;
+        }
         default:
           return "<error>";
       }
@@ -300,6 +304,28 @@ TEST_CASE("deep nesting is an error, not a stack overflow", "[parser]") {
                       " > 0; END\n");
   CHECK(p->codes() == std::vector<std::string>{"E0205", "E0205", "E0205"});
   CHECK(p->file.primitives.size() == 2);
+}
+
+TEST_CASE("a chain is one node one level deep however long", "[parser]") {
+  std::string sum = "x", conj = "x > 0", quot = "x";
+  for (int i = 1; i < 100000; ++i) sum += i % 3 ? " + x" : " - x";
+  for (int i = 1; i < 50000; ++i) conj += " AND x > 0";
+  for (int i = 1; i < 300; ++i) quot += " / x";
+  auto p = parse_text("PRIMITIVE P INVARIANT " + sum + " > 0; INVARIANT " + conj + "; END\n" +
+                      "PRIMITIVE Q INVARIANT " + quot + " > 0; END\n");
+  // each / is one more level: 300 of them are E0205; the sum and the conjunction are fine
+  CHECK(p->codes() == std::vector<std::string>{"E0205"});
+  REQUIRE(p->file.primitives.size() == 2);
+  const auto& inv = p->file.primitives[0].invariants;
+  REQUIRE(inv.size() == 2);
+  const ast::Expr& s = inv[0].predicate.args.at(0);
+  CHECK(s.kind == ast::Expr::Kind::Binary);
+  CHECK(s.args.size() == 100000);
+  REQUIRE(s.ops.size() == 99999);
+  CHECK(s.ops[2] == ast::BinaryOp::Sub);  // before the operand i = 3
+  CHECK(s.ops[0] == ast::BinaryOp::Add);
+  CHECK(inv[1].predicate.args.size() == 50000);
+  CHECK(inv[1].predicate.binary == ast::BinaryOp::And);
 }
 
 TEST_CASE("parsing from the lexer directly equals parsing a token buffer", "[parser]") {

@@ -27,12 +27,8 @@ inline double tree_eval(const Expr& e, const std::vector<double>& x, const std::
       return -a(0);
     case Op::Not:
       return a(0) == 0.0 ? 1.0 : 0.0;
-    case Op::Add:
-      return a(0) + a(1);
     case Op::Sub:
       return a(0) - a(1);
-    case Op::Mul:
-      return a(0) * a(1);
     case Op::Div:
       return a(0) / a(1);
     case Op::Pow:
@@ -49,15 +45,26 @@ inline double tree_eval(const Expr& e, const std::vector<double>& x, const std::
       return a(0) == a(1) ? 1.0 : 0.0;
     case Op::Ne:
       return a(0) != a(1) ? 1.0 : 0.0;
+    // n-ary: the left fold over every argument, written out step by step
+    case Op::Add: {
+      double v = a(0);
+      for (std::size_t i = 1; i < e.args.size(); ++i) v = v + a(i);
+      return v;
+    }
+    case Op::Mul: {
+      double v = a(0);
+      for (std::size_t i = 1; i < e.args.size(); ++i) v = v * a(i);
+      return v;
+    }
     case Op::And: {
-      const bool l = a(0) != 0.0;
-      const bool r = a(1) != 0.0;
-      return l && r ? 1.0 : 0.0;
+      bool all = true;
+      for (std::size_t i = 0; i < e.args.size(); ++i) all = (a(i) != 0.0) && all;
+      return all ? 1.0 : 0.0;
     }
     case Op::Or: {
-      const bool l = a(0) != 0.0;
-      const bool r = a(1) != 0.0;
-      return l || r ? 1.0 : 0.0;
+      bool any = false;
+      for (std::size_t i = 0; i < e.args.size(); ++i) any = (a(i) != 0.0) || any;
+      return any ? 1.0 : 0.0;
     }
     case Op::Sin:
       return std::sin(a(0));
@@ -81,17 +88,18 @@ inline double tree_eval(const Expr& e, const std::vector<double>& x, const std::
       return std::sqrt(a(0));
     case Op::Abs:
       return std::fabs(a(0));
-    case Op::Min: {
-      const double l = a(0), r = a(1);
-      if (std::isnan(l)) return r;
-      if (std::isnan(r)) return l;
-      return r < l ? r : l;  // ties: the first operand
-    }
+    case Op::Min:
     case Op::Max: {
-      const double l = a(0), r = a(1);
-      if (std::isnan(l)) return r;
-      if (std::isnan(r)) return l;
-      return r > l ? r : l;
+      double l = a(0);
+      for (std::size_t i = 1; i < e.args.size(); ++i) {
+        const double r = a(i);
+        if (std::isnan(l)) {
+          l = r;
+        } else if (!std::isnan(r) && (e.op == Op::Min ? r < l : r > l)) {
+          l = r;  // ties: the first operand
+        }
+      }
+      return l;
     }
   }
   return NAN;
@@ -133,13 +141,32 @@ class ExprGen {
       // integer exponents are the common case in specs
       return make_op(o, {arith(depth + 1), make_const(static_cast<double>(pick(-3, 4)))});
     }
+    if (op_is_nary(o) && pick(0, 2) == 0) return nary(o, depth);
     return make_op(o, {arith(depth + 1), arith(depth + 1)});
+  }
+
+  // An n-ary node with 3 to 6 arguments; in a sum some are negated (as the compiler writes a - b).
+  Expr nary(Op o, int depth) {
+    std::vector<Expr> args;
+    const int n = pick(3, 6);
+    for (int i = 0; i < n; ++i) {
+      Expr x = arith(depth + 1);
+      if (o == Op::Add && i > 0 && pick(0, 2) == 0) x = make_op(Op::Neg, {std::move(x)});
+      args.push_back(std::move(x));
+    }
+    Expr e;
+    e.op = o;
+    e.args = std::move(args);  // built directly: a first argument of the same op stays nested
+    return e;
   }
 
   Expr predicate(int depth) {
     const int k = pick(0, 9);
-    if (depth < 2 && k < 2)
-      return make_op(k == 0 ? Op::And : Op::Or, {predicate(depth + 1), predicate(depth + 1)});
+    if (depth < 2 && k < 2) {
+      std::vector<Expr> args;
+      for (int i = pick(2, 4); i > 0; --i) args.push_back(predicate(depth + 1));
+      return make_op(k == 0 ? Op::And : Op::Or, std::move(args));
+    }
     if (depth < 2 && k == 2) return make_op(Op::Not, {predicate(depth + 1)});
     static const Op cmps[] = {Op::Lt, Op::Le, Op::Gt, Op::Ge, Op::Eq, Op::Ne};
     Op c = cmps[pick(0, 9) < 8 ? pick(0, 3) : pick(4, 5)];

@@ -261,7 +261,7 @@ TEST_CASE("write_ir_file / read_ir_file round-trip and leave no temporary behind
 TEST_CASE("schema_version: missing, wrong type or unsupported is a clear error", "[json]") {
   CHECK_THAT(
       error_after([](json& d) { d.erase("schema_version"); }),
-      Catch::Contains("missing 'schema_version'") && Catch::Contains("supports schema_version 1"));
+      Catch::Contains("missing 'schema_version'") && Catch::Contains("supports schema_version 2"));
   CHECK_THAT(error_after([](json& d) { d["schema_version"] = 7; }),
              Catch::Contains("/schema_version: unsupported schema_version 7"));
   CHECK_THAT(error_after([](json& d) { d["schema_version"] = "1"; }),
@@ -298,7 +298,7 @@ TEST_CASE("malformed documents name the JSON pointer of the offending value", "[
       {"bad kind", [](json& d) { d["types"][0]["params"][0]["kind"] = "string"; },
        "/types/0/params/0/kind: unknown parameter kind 'string'"},
       {"arity", [](json& d) { d["nodes"][0]["flows"][0]["rhs"]["args"].erase(1); },
-       "/nodes/0/flows/0/rhs/args: operator '+' takes 2 arguments, found 1"},
+       "/nodes/0/flows/0/rhs/args: operator '+' takes at least 2 arguments, found 1"},
       {"var index",
        [](json& d) { d["nodes"][0]["flows"][0]["rhs"]["args"][0]["args"][1]["index"] = 3; },
        "/nodes/0/flows/0/rhs/args/0/args/1/index: variable index 3 out of range (there are 3 "

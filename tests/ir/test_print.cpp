@@ -168,12 +168,20 @@ class Parser {
   std::size_t p_ = 0;
 };
 
-// "-2" prints the same for Neg(2) and the constant -2: compare modulo that.
+// "-2" prints the same for Neg(2) and the constant -2, "a - b" for Sub(a, b) and +(a, neg(b)),
+// "a + b + c" for +(+(a, b), c) and +(a, b, c): compare modulo that (a - b is a + -b and an n-ary
+// node its left fold, bit for bit).
 Expr fold_neg(const Expr& e) {
   Expr r = e;
   for (auto& a : r.args) a = fold_neg(a);
   if (r.op == Op::Neg && r.args[0].op == Op::Const && !r.args[0].boolean)
     return c(-r.args[0].value);
+  if (r.op == Op::Sub) r = fold_neg(make_op(Op::Add, {r.args[0], op(Op::Neg, r.args[1])}));
+  if (op_is_nary(r.op) && r.args[0].op == r.op) {
+    std::vector<Expr> flat = r.args[0].args;
+    flat.insert(flat.end(), r.args.begin() + 1, r.args.end());
+    r.args = std::move(flat);
+  }
   return r;
 }
 
@@ -214,7 +222,7 @@ TEST_CASE("to_string puts parentheses exactly where the grammar needs them", "[p
   CHECK(to_string(op(Op::Neg, op(Op::Neg, x(0))), kNames) == "-(-ex)");
   CHECK(to_string(op(Op::Neg, op(Op::Pow, c(2), x(0))), kNames) == "-(2^ex)");
   CHECK(to_string(op(Op::Mul, x(0), op(Op::Neg, x(1))), kNames) == "ex * -ey");
-  CHECK(to_string(op(Op::Add, x(0), c(-0.5)), kNames) == "ex + -0.5");
+  CHECK(to_string(op(Op::Add, x(0), c(-0.5)), kNames) == "ex - 0.5");  // a - b is a + -b
   CHECK(to_string(op(Op::Not, op(Op::And, make_bool(true), make_bool(false))), kNames) ==
         "NOT (TRUE AND FALSE)");
   CHECK(to_string(op(Op::Or, op(Op::And, make_bool(true), make_bool(false)), make_bool(true)),

@@ -5,6 +5,7 @@
 
 #include "internal.hpp"
 #include "mmca/dsl/lexer.hpp"
+#include "mmca/ir/limits.hpp"
 
 namespace mmca::compiler::detail {
 
@@ -47,9 +48,10 @@ bool is_plain_const(const ir::Expr& e) {
   return e.op == Op::Const && e.index < 0;
 }
 
-// The value of `op` applied to constant arguments.
-double apply_op(Op op, const std::vector<ir::Expr>& a) {
-  auto v = [&](std::size_t i) { return a[i].value; };
+// The value of `op` applied to constant arguments (the first two; `first`, if given, replaces
+// the first argument's value: one step of an n-ary left fold).
+double apply_op(Op op, const std::vector<ir::Expr>& a, std::optional<double> first = {}) {
+  auto v = [&](std::size_t i) { return i == 0 && first ? *first : a[i].value; };
   switch (op) {
     case Op::Neg:
       return -v(0);
@@ -112,12 +114,30 @@ double apply_op(Op op, const std::vector<ir::Expr>& a) {
   }
 }
 
+// An n-ary node's leading run of constants is the first steps of its left fold: folded into
+// one constant (1 + 2 + x is 3 + x; x + 1 + 2 stays, as (x + 1) + 2 always did).
+void fold_leading(ir::Expr& e) {
+  std::size_t lead = 0;
+  while (lead < e.args.size() && is_plain_const(e.args[lead])) ++lead;
+  if (lead < 2 || lead == e.args.size()) return;
+  double value = e.args[0].value;
+  for (std::size_t i = 1; i < lead; ++i) value = apply_op(e.op, {e.args[0], e.args[i]}, value);
+  if (!std::isfinite(value)) return;
+  ir::Dim dim = e.args[0].dim;
+  for (std::size_t i = 1; i < lead && e.op == Op::Mul; ++i) dim = dim * e.args[i].dim;
+  e.args.erase(e.args.begin() + 1, e.args.begin() + static_cast<std::ptrdiff_t>(lead));
+  e.args[0].value = value;
+  e.args[0].dim = dim;
+}
+
 // Folds one node whose arguments are already folded.
 void fold_node(ir::Expr& e) {
   if (e.args.empty()) return;
   for (const auto& a : e.args)
-    if (!is_plain_const(a)) return;
-  const double value = apply_op(e.op, e.args);
+    if (!is_plain_const(a)) return fold_leading(e);
+  double value = apply_op(e.op, e.args);
+  for (std::size_t i = 2; i < e.args.size(); ++i)  // the rest of an n-ary left fold
+    value = apply_op(e.op, {e.args[0], e.args[i]}, value);
   if (!std::isfinite(value)) return;  // 1/0 stays as written: the analyses report it
   e.op = Op::Const;
   e.value = value;
@@ -159,7 +179,7 @@ class Lowerer {
       case ast::Expr::Kind::Unary:
         return unary(e, loc);
       case ast::Expr::Kind::Binary:
-        return binary(e, loc);
+        return is_chain(e.binary) ? chain(e, loc) : binary(e, loc);
     }
     return fail();
   }
@@ -261,9 +281,12 @@ class Lowerer {
       for (const auto& a : e.args) lower(a);  // report errors inside the arguments too
       return fail();
     }
-    if (static_cast<int>(e.args.size()) != f->arity) {
+    const bool variadic = ir::op_is_nary(f->op);  // min(a, b, c, ...), max(...)
+    if (variadic ? static_cast<int>(e.args.size()) < f->arity
+                 : static_cast<int>(e.args.size()) != f->arity) {
       ctx_.diagnostics.report(DiagKind::WrongArity, e.range,
-                              "'" + std::string(f->name) + "' takes " + std::to_string(f->arity) +
+                              "'" + std::string(f->name) + "' takes " +
+                                  (variadic ? "at least " : "") + std::to_string(f->arity) +
                                   (f->arity == 1 ? " argument" : " arguments") + ", found " +
                                   std::to_string(e.args.size()));
       for (const auto& a : e.args) lower(a);
@@ -320,14 +343,18 @@ class Lowerer {
         break;
       case Op::Min:
       case Op::Max:
-        if (!unify(args[0], args[1], e, "the arguments of '" + fname + "'")) return fail();
-        result = args[0].e.dim;
+        if (const std::size_t bad = unify_all(args, result); bad < args.size()) {
+          ctx_.diagnostics.report(DiagKind::UnitMismatch, e.range,
+                                  "the arguments of '" + fname + "' have different units: " +
+                                      dim_text(result) + " and " + dim_text(args[bad].e.dim));
+          return fail();
+        }
         break;
       default:
         break;
     }
-    const bool literal = args.size() == 1 ? args[0].unitless_literal
-                                          : args[0].unitless_literal && args[1].unitless_literal;
+    bool literal = true;
+    for (const auto& a : args) literal = literal && a.unitless_literal;
     std::vector<ir::Expr> irargs;
     for (auto& a : args) irargs.push_back(std::move(a.e));
     Typed t;
@@ -358,6 +385,118 @@ class Lowerer {
     return t;
   }
 
+  static bool is_chain(ast::BinaryOp op) {
+    using B = ast::BinaryOp;
+    return op == B::Add || op == B::Sub || op == B::Mul || op == B::Div || op == B::And ||
+           op == B::Or;
+  }
+
+  // A chain of one precedence level (ops[i - 1] stands before args[i]) becomes one n-ary node:
+  // a sum +(a, neg(b), ...), a product *(...) in which each `/` divides the product so far, a
+  // conjunction, a disjunction. Units and messages are those of the left fold of binary steps;
+  // the first failing step is reported, over the range from the chain's start to its operand.
+  Typed chain(const ast::Expr& e, const ir::SourceLoc& loc) {
+    std::vector<Typed> v;
+    v.reserve(e.args.size());
+    bool ok = true;
+    for (const auto& a : e.args) {
+      v.push_back(lower(a));
+      ok = ok && v.back().ok;
+    }
+    if (!ok) return fail();
+    auto opname = [&](std::size_t i) {
+      return std::string("'") + ast::op_spelling(op_before(e, i == 0 ? 1 : i)) + "'";
+    };
+    auto side = [&](std::size_t i) {
+      return (i == 0 ? "the left operand of " : "the right operand of ") + opname(i);
+    };
+    const ast::BinaryOp kind = op_before(e, 1);
+    if (kind == ast::BinaryOp::And || kind == ast::BinaryOp::Or) {
+      std::vector<ir::Expr> args;
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        if (!require_predicate(v[i], e.args[i], side(i), ctx_)) return fail();
+        args.push_back(std::move(v[i].e));
+      }
+      Typed t;
+      t.e = node(kind == ast::BinaryOp::And ? Op::And : Op::Or, std::move(args), Dim::none(), true,
+                 loc);
+      return t;
+    }
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (!numeric(v[i], e.args[i], side(i))) return fail();
+    bool literal = true;
+    for (const auto& t : v) literal = literal && t.unitless_literal;
+    auto r = kind == ast::BinaryOp::Add || kind == ast::BinaryOp::Sub ? sum(e, v, loc)
+                                                                      : product(e, v, loc);
+    if (!r) return fail();  // reported
+    Typed t;
+    t.e = std::move(*r);
+    t.unitless_literal = literal && is_plain_const(t.e);
+    return t;
+  }
+
+  // The operator before operand i >= 1 (an AST built without `ops` is binary: e.binary).
+  static ast::BinaryOp op_before(const ast::Expr& e, std::size_t i) {
+    return i - 1 < e.ops.size() ? e.ops[i - 1] : e.binary;
+  }
+  dsl::SourceRange step_range(const ast::Expr& e, std::size_t i) const {
+    return e.args.front().range.to(e.args[i].range);
+  }
+
+  std::optional<ir::Expr> sum(const ast::Expr& e, std::vector<Typed>& v, const ir::SourceLoc& loc) {
+    Dim dim;
+    if (const std::size_t bad = unify_all(v, dim); bad < v.size()) {
+      ctx_.diagnostics.report(DiagKind::UnitMismatch, step_range(e, bad),
+                              "the operands of '" + std::string(ast::op_spelling(op_before(e, bad))) +
+                                  "' have different units: " + dim_text(dim) + " and " +
+                                  dim_text(v[bad].e.dim));
+      return std::nullopt;
+    }
+    std::vector<ir::Expr> args;
+    args.reserve(v.size());
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (i > 0 && op_before(e, i) == ast::BinaryOp::Sub) {
+        std::vector<ir::Expr> one;
+        one.push_back(std::move(v[i].e));
+        args.push_back(node(Op::Neg, std::move(one), dim, false, ctx_.loc(e.args[i].range)));
+      } else {
+        args.push_back(std::move(v[i].e));
+      }
+    }
+    return node(Op::Add, std::move(args), dim, false, loc);
+  }
+
+  std::optional<ir::Expr> product(const ast::Expr& e, std::vector<Typed>& v,
+                                  const ir::SourceLoc& loc) {
+    Dim dim = v[0].e.dim;
+    std::vector<ir::Expr> factors;
+    factors.push_back(std::move(v[0].e));
+    for (std::size_t i = 1; i < v.size(); ++i) {
+      const bool divide = op_before(e, i) == ast::BinaryOp::Div;
+      const auto d = checked_product(dim, v[i].e.dim, divide);
+      if (!d) {
+        ctx_.diagnostics.report(DiagKind::InvalidExponent, step_range(e, i),
+                                "the unit of this product has powers beyond 32");
+        return std::nullopt;
+      }
+      if (!divide) {
+        factors.push_back(std::move(v[i].e));
+      } else {
+        ir::Expr left = factors.size() == 1 ? std::move(factors[0])
+                                            : node(Op::Mul, std::move(factors), dim, false,
+                                                   ctx_.loc(step_range(e, i - 1)));
+        std::vector<ir::Expr> two;
+        two.push_back(std::move(left));
+        two.push_back(std::move(v[i].e));
+        factors.clear();
+        factors.push_back(node(Op::Div, std::move(two), *d, false, ctx_.loc(step_range(e, i))));
+      }
+      dim = *d;
+    }
+    if (factors.size() == 1) return std::move(factors[0]);
+    return node(Op::Mul, std::move(factors), dim, false, loc);
+  }
+
   Typed binary(const ast::Expr& e, const ir::SourceLoc& loc) {
     Typed a = lower(e.args[0]);
     Typed b = lower(e.args[1]);
@@ -368,14 +507,6 @@ class Lowerer {
     Dim dim;
     bool boolean = false;
     switch (e.binary) {
-      case ast::BinaryOp::And:
-      case ast::BinaryOp::Or:
-        if (!require_predicate(a, e.args[0], "the left operand of " + opname, ctx_) ||
-            !require_predicate(b, e.args[1], "the right operand of " + opname, ctx_))
-          return fail();
-        op = e.binary == ast::BinaryOp::And ? Op::And : Op::Or;
-        boolean = true;
-        break;
       case ast::BinaryOp::Lt:
       case ast::BinaryOp::Le:
       case ast::BinaryOp::Gt:
@@ -393,31 +524,6 @@ class Lowerer {
              : e.binary == ast::BinaryOp::Eq ? Op::Eq
                                              : Op::Ne;
         boolean = true;
-        break;
-      case ast::BinaryOp::Add:
-      case ast::BinaryOp::Sub:
-        if (!numeric(a, e.args[0], "the left operand of " + opname) ||
-            !numeric(b, e.args[1], "the right operand of " + opname) ||
-            !unify(a, b, e, "the operands of " + opname))
-          return fail();
-        op = e.binary == ast::BinaryOp::Add ? Op::Add : Op::Sub;
-        dim = a.e.dim;
-        t.unitless_literal = a.unitless_literal && b.unitless_literal;
-        break;
-      case ast::BinaryOp::Mul:
-      case ast::BinaryOp::Div:
-        if (!numeric(a, e.args[0], "the left operand of " + opname) ||
-            !numeric(b, e.args[1], "the right operand of " + opname))
-          return fail();
-        op = e.binary == ast::BinaryOp::Mul ? Op::Mul : Op::Div;
-        if (auto d = checked_product(a.e.dim, b.e.dim, op == Op::Div)) {
-          dim = *d;
-        } else {
-          ctx_.diagnostics.report(DiagKind::InvalidExponent, e.range,
-                                  "the unit of this product has powers beyond 32");
-          return fail();
-        }
-        t.unitless_literal = a.unitless_literal && b.unitless_literal;
         break;
       case ast::BinaryOp::Pow: {
         if (!numeric(a, e.args[0], "the base of '^'") ||
@@ -450,6 +556,8 @@ class Lowerer {
         t.unitless_literal = a.unitless_literal && b.unitless_literal;
         break;
       }
+      default:  // + - * / AND OR: chain()
+        return fail();
     }
     std::vector<ir::Expr> args;
     args.reserve(2);
@@ -465,6 +573,25 @@ class Lowerer {
     ctx_.diagnostics.report(DiagKind::PredicateExpected, where.range,
                             what + " must be a number, found a condition");
     return false;
+  }
+
+  // Operands that must share a unit, as a left fold of unify(): the first with a unit fixes
+  // it (`dim`), unitless literals take it. Returns the first operand whose unit differs, or
+  // v.size().
+  static std::size_t unify_all(std::vector<Typed>& v, Dim& dim) {
+    std::optional<Dim> d;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (v[i].unitless_literal) continue;
+      if (!d) d = v[i].e.dim;
+      if (v[i].e.dim != *d) {
+        dim = *d;
+        return i;
+      }
+    }
+    for (auto& t : v)
+      if (d && t.unitless_literal) t.e.dim = *d;
+    dim = d.value_or(v[0].e.dim);
+    return v.size();
   }
 
   // Operands that must share a unit; a unitless literal takes the other side's.
@@ -491,8 +618,17 @@ class Lowerer {
 
 }  // namespace
 
+// The one nesting limit holds for the lowered tree too (a `-` operand is a `neg` level more
+// than the source counted): what the compiler writes the reader accepts.
 Typed lower_expr(const ast::Expr& e, const Scope& scope, ExprContext& ctx) {
-  return Lowerer(scope, ctx).lower(e);
+  Typed t = Lowerer(scope, ctx).lower(e);
+  if (t.ok && ir::expr_depth(t.e) > ir::kMaxExprDepth) {
+    ctx.diagnostics.report(DiagKind::NestingTooDeep, e.range,
+                           "expression nested more than " + std::to_string(ir::kMaxExprDepth) +
+                               " levels deep");
+    t.ok = false;
+  }
+  return t;
 }
 
 bool require_dim(Typed& t, ir::Dim dim, const ast::Expr& where, const std::string& what,

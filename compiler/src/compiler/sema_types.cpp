@@ -262,14 +262,9 @@ void Sema::check_type_model(TypeInfo& t) {
     if (!require_predicate(v, d.predicate, "the invariant", ctx_)) continue;
     if (!t.invariant) {
       t.invariant = std::move(v.e);
-    } else {
-      ir::Expr both;
-      both.op = ir::Op::And;
-      both.boolean = true;
-      both.loc = t.invariant->loc;
-      both.args.push_back(std::move(*t.invariant));
-      both.args.push_back(std::move(v.e));
-      t.invariant = std::move(both);
+    } else {  // one flat AND however many invariants (make_op splices the first argument)
+      const ir::SourceLoc loc = t.invariant->loc;
+      t.invariant = ir::make_op(ir::Op::And, {std::move(*t.invariant), std::move(v.e)}, loc);
     }
   }
   check_type_events(t, scope);

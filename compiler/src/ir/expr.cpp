@@ -1,7 +1,9 @@
 // Operator table, construction helpers, printing and the flat (postfix) evaluator.
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <iterator>
 #include <stdexcept>
 #include <string>
 
@@ -68,6 +70,22 @@ int op_arity(Op op) {
   return info(op).arity;
 }
 
+bool op_is_nary(Op op) {
+  return op == Op::Add || op == Op::Mul || op == Op::And || op == Op::Or || op == Op::Min ||
+         op == Op::Max;
+}
+
+bool arity_fits(Op op, std::size_t n) {
+  const auto arity = static_cast<std::size_t>(op_arity(op));
+  return op_is_nary(op) ? n >= arity : n == arity;
+}
+
+int expr_depth(const Expr& e) {
+  int deepest = 0;
+  for (const auto& a : e.args) deepest = std::max(deepest, expr_depth(a));
+  return deepest + 1;
+}
+
 // ---- construction ---------------------------------------------------------------------------
 
 Expr make_const(double value, Dim dim, SourceLoc loc) {
@@ -101,14 +119,21 @@ Expr make_input(int index, Dim dim, SourceLoc loc) {
 }
 
 // The result's dimension follows from the arguments where it can (the caller may overwrite it):
-// products and quotients combine, Pow with a constant integer exponent multiplies, sums and
+// products (of all arguments) and quotients combine, Pow with a constant integer exponent multiplies, sums and
 // min/max take the first argument's, predicates and transcendental functions are dimensionless
 // (sqrt halves even exponents).
 Expr make_op(Op op, std::vector<Expr> args, SourceLoc loc) {
-  if (static_cast<int>(args.size()) != op_arity(op))
+  if (!arity_fits(op, args.size()))
     throw std::invalid_argument(std::string("operator '") + op_name(op) + "' takes " +
+                                (op_is_nary(op) ? "at least " : "") +
                                 std::to_string(op_arity(op)) + " arguments, got " +
                                 std::to_string(args.size()));
+  if (op_is_nary(op) && args[0].op == op) {  // (a op b) op c = op(a, b, c): a left fold
+    std::vector<Expr> flat = std::move(args[0].args);
+    flat.insert(flat.end(), std::make_move_iterator(args.begin() + 1),
+                std::make_move_iterator(args.end()));
+    args = std::move(flat);
+  }
   Expr e;
   e.op = op;
   e.loc = loc;
@@ -122,7 +147,7 @@ Expr make_op(Op op, std::vector<Expr> args, SourceLoc loc) {
       e.dim = args[0].dim;
       break;
     case Op::Mul:
-      e.dim = args[0].dim * args[1].dim;
+      for (const auto& a : args) e.dim = e.dim * a.dim;
       break;
     case Op::Div:
       e.dim = args[0].dim / args[1].dim;
@@ -215,6 +240,21 @@ void print_child(std::string& out, const Expr& e, const ExprNames& names, int mi
   print(out, e, names, min_prec);
 }
 
+// A later argument of a sum that reads as a subtraction: a negation (the parser's `a - b` is
+// +(a, neg(b))) or a negative number.
+bool subtracted(const Expr& arg) {
+  return (arg.op == Op::Neg && arg.args.size() == 1) ||
+         (arg.op == Op::Const && !arg.boolean && std::signbit(arg.value) && !std::isnan(arg.value));
+}
+
+void print_subtracted(std::string& out, const Expr& arg, const ExprNames& names, int min_prec) {
+  out += " - ";
+  if (arg.op == Op::Neg)
+    print_child(out, arg.args[0], names, min_prec);
+  else
+    append_number(out, -arg.value);
+}
+
 void print(std::string& out, const Expr& e, const ExprNames& names, int min_prec) {
   const int prec = precedence(e);
   const bool parens = prec < min_prec;
@@ -278,14 +318,20 @@ void print(std::string& out, const Expr& e, const ExprNames& names, int min_prec
         right = 6;
       }
       print_child(out, e.args.at(0), names, left);
-      if (e.op == Op::Pow) {
-        out += '^';
-      } else {
-        out += ' ';
-        out += op_name(e.op);
-        out += ' ';
+      for (std::size_t i = 1; i < std::max<std::size_t>(2, e.args.size()); ++i) {
+        const Expr& arg = e.args.at(i);
+        if (e.op == Op::Pow) {
+          out += '^';
+        } else if (e.op == Op::Add && subtracted(arg)) {
+          print_subtracted(out, arg, names, right);
+          continue;
+        } else {
+          out += ' ';
+          out += op_name(e.op);
+          out += ' ';
+        }
+        print_child(out, arg, names, right);
       }
-      print_child(out, e.args.at(1), names, right);
       break;
     }
   }
@@ -311,15 +357,17 @@ constexpr unsigned kImmRight = 64;
 constexpr unsigned kImmLeft = 128;
 static_assert(static_cast<unsigned>(Op::Max) < kImmRight);
 
-// Emits the postfix code of `e`; `depth` is the stack height before `e` is evaluated.
+// Emits the postfix code of `e`; `depth` is the stack height before `e` is evaluated. Only the
+// leaves push, so the deepest stack is the deepest leaf's height + 1. An n-ary node is its left
+// fold: a0, a1, op, a2, op, ... (two stack slots whatever its length; recursion over depth only).
 template <class Instr>
 void emit(const Expr& e, std::vector<Instr>& code, std::size_t depth, std::size_t& max_depth,
           int& num_vars, int& num_inputs) {
-  const int arity = op_arity(e.op);
-  if (static_cast<int>(e.args.size()) != arity)
+  if (!arity_fits(e.op, e.args.size()))
     throw std::invalid_argument(std::string("CompiledExpr: operator '") + op_name(e.op) + "' has " +
                                 std::to_string(e.args.size()) + " arguments, expected " +
-                                std::to_string(arity));
+                                (op_is_nary(e.op) ? "at least " : "") +
+                                std::to_string(op_arity(e.op)));
   if (e.op == Op::Var || e.op == Op::Input) {
     if (e.index < 0)
       throw std::invalid_argument(std::string("CompiledExpr: ") + op_name(e.op) +
@@ -327,20 +375,38 @@ void emit(const Expr& e, std::vector<Instr>& code, std::size_t depth, std::size_
     int& n = e.op == Op::Var ? num_vars : num_inputs;
     n = std::max(n, e.index + 1);
   }
-  if (arity == 2 && (e.args[1].op == Op::Const || e.args[0].op == Op::Const)) {
-    const bool right = e.args[1].op == Op::Const;
-    const Expr& other = e.args[right ? 0 : 1];
-    emit(other, code, depth, max_depth, num_vars, num_inputs);
-    const unsigned opcode = (right ? kImmRight : kImmLeft) + static_cast<unsigned>(e.op);
-    code.push_back(Instr{static_cast<Op>(opcode), e.index, e.args[right ? 1 : 0].value});
-    max_depth = std::max(max_depth, depth + 1);
-    return;
+  const auto imm = [&](unsigned base, double value) {
+    code.push_back(Instr{static_cast<Op>(base + static_cast<unsigned>(e.op)), e.index, value});
+  };
+  switch (e.args.size()) {
+    case 0:
+      code.push_back(Instr{e.op, e.index, e.value});
+      max_depth = std::max(max_depth, depth + 1);
+      return;
+    case 1:
+      emit(e.args[0], code, depth, max_depth, num_vars, num_inputs);
+      code.push_back(Instr{e.op, e.index, e.value});
+      return;
+    default:
+      break;
   }
-  for (std::size_t i = 0; i < e.args.size(); ++i)
-    emit(e.args[i], code, depth + i, max_depth, num_vars, num_inputs);
-  code.push_back(Instr{e.op, e.index, e.value});
-  // after the operator the stack holds depth + 1 values; during it, depth + arity
-  max_depth = std::max(max_depth, depth + std::max<std::size_t>(1, e.args.size()));
+  // A constant operand rides along as an immediate, saving a push and a dispatch.
+  std::size_t next = 1;
+  if (e.args[0].op == Op::Const && e.args[1].op != Op::Const) {
+    emit(e.args[1], code, depth, max_depth, num_vars, num_inputs);
+    imm(kImmLeft, e.args[0].value);
+    next = 2;
+  } else {
+    emit(e.args[0], code, depth, max_depth, num_vars, num_inputs);
+  }
+  for (std::size_t i = next; i < e.args.size(); ++i) {
+    if (e.args[i].op == Op::Const) {
+      imm(kImmRight, e.args[i].value);
+    } else {
+      emit(e.args[i], code, depth + 1, max_depth, num_vars, num_inputs);
+      code.push_back(Instr{e.op, e.index, e.value});
+    }
+  }
 }
 
 }  // namespace

@@ -59,7 +59,7 @@ struct Builder {
   }
 
   bool build(const Expr& e, AffineForm& out) {
-    if (static_cast<int>(e.args.size()) != op_arity(e.op))
+    if (!arity_fits(e.op, e.args.size()))
       throw std::invalid_argument(std::string("affine_form: operator '") + op_name(e.op) +
                                   "' has " + std::to_string(e.args.size()) + " arguments");
     out = zero();
@@ -101,20 +101,22 @@ struct Builder {
       case Op::Add:
       case Op::Sub:
         out = a[0];
-        add_to(out, a[1], e.op == Op::Add ? 1.0 : -1.0);
+        for (std::size_t i = 1; i < a.size(); ++i) add_to(out, a[i], e.op == Op::Add ? 1.0 : -1.0);
         return true;
-      case Op::Mul:
-        if (is_constant(a[0])) {
-          out = a[1];
-          scale(out, a[0].constant);
-          return true;
+      case Op::Mul:  // a left fold: at most one factor may be non-constant
+        out = a[0];
+        for (std::size_t i = 1; i < a.size(); ++i) {
+          if (is_constant(out)) {
+            const double k = out.constant;
+            out = a[i];
+            scale(out, k);
+          } else if (is_constant(a[i])) {
+            scale(out, a[i].constant);
+          } else {
+            return fail(e, "product of two non-constant factors");
+          }
         }
-        if (is_constant(a[1])) {
-          out = a[0];
-          scale(out, a[1].constant);
-          return true;
-        }
-        return fail(e, "product of two non-constant factors");
+        return true;
       case Op::Div:
         if (!is_constant(a[1])) return fail(e, "division by a non-constant expression");
         if (a[1].constant == 0.0) return fail(e, "division by zero");

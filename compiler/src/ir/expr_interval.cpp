@@ -453,10 +453,21 @@ Truth kleene_or(Truth a, Truth b) {
 // ---- the evaluator -----------------------------------------------------------------------------
 
 IV eval(const Expr& e, const IntervalBox& box) {
-  if (static_cast<int>(e.args.size()) != op_arity(e.op))
+  if (!arity_fits(e.op, e.args.size()))
     throw std::invalid_argument(std::string("eval_interval: operator '") + op_name(e.op) +
                                 "' has " + std::to_string(e.args.size()) + " arguments");
   auto A = [&](std::size_t i) { return eval(e.args[i], box); };
+  // An n-ary node is its left fold (each step rounds outward, so the fold is sound).
+  auto fold = [&](auto step) {
+    IV r = A(0);
+    for (std::size_t i = 1; i < e.args.size(); ++i) r = step(r, A(i));
+    return r;
+  };
+  auto fold_truth = [&](auto step) {
+    Truth t = nonzero(A(0));
+    for (std::size_t i = 1; i < e.args.size(); ++i) t = step(t, nonzero(A(i)));
+    return from_truth(t);
+  };
   switch (e.op) {
     case Op::Const:
       return point(e.value);
@@ -477,11 +488,11 @@ IV eval(const Expr& e, const IntervalBox& box) {
     case Op::Not:
       return from_truth(negate(nonzero(A(0))));
     case Op::Add:
-      return add(A(0), A(1));
+      return fold([](const IV& a, const IV& b) { return add(a, b); });
     case Op::Sub:
       return add(A(0), neg(A(1)));
     case Op::Mul:
-      return mul(A(0), A(1));
+      return fold([](const IV& a, const IV& b) { return mul(a, b); });
     case Op::Div:
       return div(A(0), A(1));
     case Op::Pow:
@@ -494,9 +505,9 @@ IV eval(const Expr& e, const IntervalBox& box) {
     case Op::Ne:
       return from_truth(compare(e.op, A(0), A(1)));
     case Op::And:
-      return from_truth(kleene_and(nonzero(A(0)), nonzero(A(1))));
+      return fold_truth(kleene_and);
     case Op::Or:
-      return from_truth(kleene_or(nonzero(A(0)), nonzero(A(1))));
+      return fold_truth(kleene_or);
     case Op::Sin:
       return sin_cos(A(0), false);
     case Op::Cos:
@@ -529,9 +540,9 @@ IV eval(const Expr& e, const IntervalBox& box) {
     case Op::Abs:
       return abs_iv(A(0));
     case Op::Min:
-      return min_max(A(0), A(1), false);
+      return fold([](const IV& a, const IV& b) { return min_max(a, b, false); });
     case Op::Max:
-      return min_max(A(0), A(1), true);
+      return fold([](const IV& a, const IV& b) { return min_max(a, b, true); });
   }
   throw std::logic_error("eval_interval: unknown operator");
 }

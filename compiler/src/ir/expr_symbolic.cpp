@@ -36,11 +36,58 @@ bool same_dim(const Expr& a, const Expr& b) {
   return a.dim == b.dim;
 }
 
+// The identities of an n-ary node with more than two arguments: a leading run of constants
+// folded (the left fold's first steps), neutral elements dropped, an absorbing one returned.
+Expr simplify_nary(Expr e) {
+  auto& a = e.args;
+  std::size_t lead = 0;
+  while (lead < a.size() && is_const(a[lead])) ++lead;
+  if (lead >= 2) {
+    Expr head = e;
+    head.args.assign(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(lead));
+    Expr c = constant_like(a[0], fold(head));
+    c.dim = a[0].dim;
+    for (std::size_t i = 1; i < lead; ++i)
+      if (e.op == Op::Mul) c.dim = c.dim * a[i].dim;
+    a.erase(a.begin() + 1, a.begin() + static_cast<std::ptrdiff_t>(lead));
+    a[0] = std::move(c);
+  }
+  bool absorbed = false;
+  std::erase_if(a, [&](const Expr& x) {
+    if (!is_const(x)) return false;
+    switch (e.op) {
+      case Op::Add:
+        return is_const(x, 0.0);
+      case Op::Mul:
+        absorbed = absorbed || is_const(x, 0.0);  // 0*x = 0 for finite x (the IR's are)
+        return is_const(x, 1.0) && x.dim.dimensionless();
+      case Op::And:
+        absorbed = absorbed || x.value == 0.0;
+        return x.value != 0.0;
+      case Op::Or:
+        absorbed = absorbed || x.value != 0.0;
+        return x.value == 0.0;
+      default:
+        return false;
+    }
+  });
+  if (absorbed) return constant_like(e, e.op == Op::Or ? 1.0 : 0.0);
+  if (a.empty()) return constant_like(e, e.op == Op::Mul || e.op == Op::And ? 1.0 : 0.0);
+  if (a.size() == 1 && same_dim(a[0], e)) return std::move(a[0]);
+  if (a.size() == 1) {  // keep the dimension: x * 1[s] stays a product
+    Expr neutral = constant_like(a[0], e.op == Op::Add ? 0.0 : 1.0);
+    if (e.op == Op::Mul) neutral.dim = e.dim / a[0].dim;
+    a.push_back(std::move(neutral));
+  }
+  return e;
+}
+
 Expr simplify_node(Expr e) {
   // children are simplified already
   bool all_const = e.op != Op::Var && e.op != Op::Input && e.op != Op::InNode;
   for (const auto& a : e.args) all_const = all_const && is_const(a);
   if (e.op != Op::Const && all_const) return constant_like(e, fold(e));
+  if (e.args.size() > 2) return simplify_nary(std::move(e));
 
   auto& a = e.args;
   switch (e.op) {
@@ -79,10 +126,11 @@ Expr simplify_node(Expr e) {
         n.dim = e.dim;
         return simplify_node(std::move(n));
       }
-      // c1 * (c2 * x) = (c1*c2) * x
+      // c1 * (c2 * x * ...) = (c1*c2) * x * ...
       if (is_const(a[0]) && a[1].op == Op::Mul && is_const(a[1].args[0])) {
-        Expr c = make_const(a[0].value * a[1].args[0].value, a[0].dim * a[1].args[0].dim, a[0].loc);
-        Expr n = make_op(Op::Mul, {c, a[1].args[1]}, e.loc);
+        std::vector<Expr> rest = a[1].args;
+        rest[0] = make_const(a[0].value * a[1].args[0].value, a[0].dim * a[1].args[0].dim, a[0].loc);
+        Expr n = make_op(Op::Mul, std::move(rest), e.loc);
         n.dim = e.dim;
         return n;
       }
@@ -130,6 +178,58 @@ struct Diff {
   }
   static Expr num(double v, const Expr& at, Dim dim = {}) { return make_const(v, dim, at.loc); }
 
+  // An n-ary node. (a0 + ... + an)' is the sum of the ai'. A product, min or max is split in
+  // halves, L op R, and differentiated by the binary rule: (LR)' = L'R + LR', min(L, R)' =
+  // [L <= R] L' + [L > R] R' (ties take the first, as min() does). The result has O(n log n)
+  // nodes and O(log n) more levels, where the rule applied factor by factor would be O(n^2).
+  Expr d_nary(const Expr& e, Dim dd) const {
+    if (e.op != Op::Add) return d_range(e, 0, e.args.size());
+    std::vector<Expr> terms;
+    for (const auto& a : e.args) {
+      Expr di = simplify(d(a));
+      if (!is_const(di, 0.0)) terms.push_back(std::move(di));
+    }
+    if (terms.empty()) return num(0.0, e, dd);
+    if (terms.size() == 1) return std::move(terms[0]);
+    return node(Op::Add, std::move(terms), e, dd);
+  }
+  // The node `e.op` over e.args[lo, hi) (the argument itself when hi = lo + 1).
+  static Expr part(const Expr& e, std::size_t lo, std::size_t hi) {
+    if (hi - lo == 1) return e.args[lo];
+    std::vector<Expr> args(e.args.begin() + static_cast<std::ptrdiff_t>(lo),
+                           e.args.begin() + static_cast<std::ptrdiff_t>(hi));
+    Dim dim = args[0].dim;
+    for (std::size_t i = 1; i < args.size() && e.op == Op::Mul; ++i) dim = dim * args[i].dim;
+    return node(e.op, std::move(args), e, dim);
+  }
+  Expr d_range(const Expr& e, std::size_t lo, std::size_t hi) const {
+    if (hi - lo == 1) return simplify(d(e.args[lo]));
+    const std::size_t mid = lo + (hi - lo) / 2;
+    Expr dl = d_range(e, lo, mid);
+    Expr dr = d_range(e, mid, hi);
+    const Expr whole = part(e, lo, hi);
+    const Dim dd = whole.dim / leaf_dim;
+    const bool zl = is_const(dl, 0.0), zr = is_const(dr, 0.0);
+    if (zl && zr) return num(0.0, e, dd);
+    std::vector<Expr> terms;
+    auto times = [&](Expr x, Expr y) {
+      const Dim dim = x.dim * y.dim;
+      terms.push_back(node(Op::Mul, {std::move(x), std::move(y)}, e, dim));
+    };
+    if (e.op == Op::Mul) {
+      if (!zl) times(std::move(dl), part(e, mid, hi));
+      if (!zr) times(part(e, lo, mid), std::move(dr));
+    } else {  // Min, Max
+      const bool is_min = e.op == Op::Min;
+      Expr l = part(e, lo, mid), r = part(e, mid, hi);
+      if (!zl) times(make_op(is_min ? Op::Le : Op::Ge, {l, r}, e.loc), std::move(dl));
+      if (!zr) times(make_op(is_min ? Op::Gt : Op::Lt, {l, r}, e.loc), std::move(dr));
+    }
+    Expr r = terms.size() == 1 ? std::move(terms[0]) : node(Op::Add, std::move(terms), e, dd);
+    r.dim = dd;
+    return simplify(r);
+  }
+
   // d e / d leaf, with dimension e.dim / leaf_dim throughout.
   Expr d(const Expr& e) const {
     const Dim dd = e.dim / leaf_dim;
@@ -170,6 +270,11 @@ struct Diff {
       return p;
     };
     Expr r;
+    if (a.size() > 2) {
+      r = d_nary(e, dd);
+      r.dim = dd;
+      return simplify(r);
+    }
     switch (e.op) {
       case Op::Neg:
         r = neg(D(0));
@@ -278,7 +383,7 @@ bool find_leaf_dim(const Expr& e, LeafKind kind, int index, Dim& out) {
 }  // namespace
 
 Expr simplify(const Expr& e) {
-  if (static_cast<int>(e.args.size()) != op_arity(e.op))
+  if (!arity_fits(e.op, e.args.size()))
     throw std::invalid_argument(std::string("simplify: operator '") + op_name(e.op) + "' has " +
                                 std::to_string(e.args.size()) + " arguments");
   Expr r = e;

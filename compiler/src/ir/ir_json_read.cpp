@@ -214,6 +214,7 @@ void check_name(const json* name, const std::string& ptr, const std::string& exp
 
 const std::string kEndName = "End";
 
+// `depth` is the level of `j` (the root is level 1, as expr_depth counts).
 Expr read_expr(const json& j, const std::string& ptr, const ExprContext& ctx, int depth) {
   if (depth > kMaxExprDepth)
     fail(ptr, "expression nested deeper than " + std::to_string(kMaxExprDepth) + " levels");
@@ -272,9 +273,10 @@ Expr read_expr(const json& j, const std::string& ptr, const ExprContext& ctx, in
   if (args) {
     const std::string aptr = o.at("args");
     get_array(*args, aptr);
-    if (static_cast<int>(args->size()) != arity)
-      fail(aptr, "operator '" + name + "' takes " + std::to_string(arity) + " argument" +
-                     (arity == 1 ? "" : "s") + ", found " + std::to_string(args->size()));
+    if (!arity_fits(e.op, args->size()))
+      fail(aptr, "operator '" + name + "' takes " + (op_is_nary(e.op) ? "at least " : "") +
+                     std::to_string(arity) + " argument" + (arity == 1 ? "" : "s") + ", found " +
+                     std::to_string(args->size()));
     e.args.reserve(args->size());
     for (std::size_t i = 0; i < args->size(); ++i)
       e.args.push_back(read_expr((*args)[i], child(aptr, i), ctx, depth + 1));
@@ -394,7 +396,7 @@ void read_node_dynamics(const Obj& o, const Program& p, const ExprContext& ctx, 
     Obj f(jf, fptr, {"var", "var_name", "rhs", "loc"});
     Flow fl;
     var_ref(f, fl.var);
-    fl.rhs = read_expr(f.req("rhs"), f.at("rhs"), nctx, 0);
+    fl.rhs = read_expr(f.req("rhs"), f.at("rhs"), nctx, 1);
     fl.loc = f.loc("loc", ctx);
     n.flows.push_back(std::move(fl));
   });
@@ -402,18 +404,18 @@ void read_node_dynamics(const Obj& o, const Program& p, const ExprContext& ctx, 
     Obj r(jr, rptr, {"var", "var_name", "value", "loc"});
     Reset rs;
     var_ref(r, rs.var);
-    rs.value = read_expr(r.req("value"), r.at("value"), nctx, 0);
+    rs.value = read_expr(r.req("value"), r.at("value"), nctx, 1);
     rs.loc = r.loc("loc", ctx);
     n.entry.push_back(std::move(rs));
   });
   const json& inv = o.req("invariant");
-  if (!inv.is_null()) n.invariant = read_expr(inv, o.at("invariant"), nctx, 0);
+  if (!inv.is_null()) n.invariant = read_expr(inv, o.at("invariant"), nctx, 1);
   for_each(o, "events", [&](const json& je, const std::string& eptr) {
     Obj e(je, eptr, {"name", "guard", "loc"});
     Event ev;
     ev.name = e.get<std::string>("name");
     const json& g = e.req("guard");
-    if (!g.is_null()) ev.guard = read_expr(g, e.at("guard"), nctx, 0);
+    if (!g.is_null()) ev.guard = read_expr(g, e.at("guard"), nctx, 1);
     ev.loc = e.loc("loc", ctx);
     n.events.push_back(std::move(ev));
   });
@@ -501,7 +503,7 @@ Verify read_verify(const Obj& o, const Program& p, const ExprContext& ctx, const
     Obj s(js, sptr, {"label", "predicate", "loc"});
     SafeProperty sp;
     sp.label = s.get<std::string>("label");
-    sp.predicate = read_expr(s.req("predicate"), s.at("predicate"), ctx, 0);
+    sp.predicate = read_expr(s.req("predicate"), s.at("predicate"), ctx, 1);
     sp.loc = s.loc("loc", ctx);
     v.safe.push_back(std::move(sp));
   });
@@ -627,7 +629,7 @@ Program program_from_json(const json& document) {
 }
 
 Expr expr_from_json(const json& j, const std::string& pointer) {
-  return read_expr(j, pointer, ExprContext{}, 0);
+  return read_expr(j, pointer, ExprContext{}, 1);
 }
 
 Program read_ir_file(const std::string& path) {

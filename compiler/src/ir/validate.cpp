@@ -65,13 +65,25 @@ class Validator {
     if (want_condition != e.boolean)
       problem(ptr, want_condition ? "a condition expected, found a number"
                                   : "a number expected, found a condition");
-    walk(e, ptr, in_node_allowed, 0);
+    walk(e, ptr, in_node_allowed, 1);
   }
+  // `depth` is the level of `e` (the root is level 1, as expr_depth counts): the recursion is
+  // over depth only, an n-ary node's arguments are a loop.
   void walk(const Expr& e, const std::string& ptr, bool in_node_allowed, int depth) {
     if (depth > kMaxExprDepth) {
       problem(ptr, "expression nested deeper than " + std::to_string(kMaxExprDepth) + " levels");
       return;
     }
+    if (!arity_fits(e.op, e.args.size()))
+      problem(ptr + "/args", std::string("operator '") + op_name(e.op) + "' takes " +
+                                 (op_is_nary(e.op) ? "at least " : "") +
+                                 std::to_string(op_arity(e.op)) + " arguments, found " +
+                                 std::to_string(e.args.size()));
+    const bool logic = e.op == Op::And || e.op == Op::Or || e.op == Op::Not;
+    for (std::size_t i = 0; logic && i < e.args.size(); ++i)
+      if (!e.args[i].boolean)
+        problem(at(ptr + "/args", i), std::string("an argument of '") + op_name(e.op) +
+                                          "' must be a condition, found a number");
     if (e.op == Op::InNode && !in_node_allowed)
       problem(ptr, "in_node belongs to VERIFY properties, not to a node's model");
     for (std::size_t i = 0; i < e.args.size(); ++i)

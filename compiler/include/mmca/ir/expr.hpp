@@ -66,8 +66,15 @@ enum class Op : std::uint8_t {
 /// Spelling used in the IR JSON and in printed expressions ("+", "<=", "sin", "AND", ...).
 const char* op_name(Op op);
 std::optional<Op> op_from_name(const std::string& name);
-/// Number of arguments an operator takes (0 for leaves).
+/// Number of arguments an operator takes (0 for leaves); for an n-ary operator the least, 2.
 int op_arity(Op op);
+/// The n-ary operators + * AND OR min max take any number n >= 2 of arguments, applied left to
+/// right: +(a, b, c) = (a + b) + c bit for bit, so a chain of the source is one node, not a
+/// left-leaning tree one level deeper per operator. Subtraction in a sum is a `neg` argument
+/// (a - b = a + (-b) exactly in IEEE 754); `-` and `/` remain binary.
+bool op_is_nary(Op op);
+/// True if operator `op` takes `n` arguments.
+bool arity_fits(Op op, std::size_t n);
 
 struct Expr {
   Op op = Op::Const;
@@ -81,11 +88,19 @@ struct Expr {
   friend bool operator==(const Expr&, const Expr&) = default;
 };
 
+/// Levels of the tree: a leaf is 1, a node 1 + its deepest argument's (an n-ary node is one
+/// level whatever its number of arguments). Bounded by kMaxExprDepth (limits.hpp) in every valid
+/// program; recursive over depth only.
+int expr_depth(const Expr& e);
+
 // ---- construction helpers (dimension bookkeeping is the caller's business) -----------------
 Expr make_const(double value, Dim dim = {}, SourceLoc loc = {});
 Expr make_bool(bool value, SourceLoc loc = {});
 Expr make_var(int index, Dim dim, SourceLoc loc = {});
 Expr make_input(int index, Dim dim, SourceLoc loc = {});
+/// An operator node. For an n-ary operator a first argument of the same operator is spliced in,
+/// so that a left fold stays flat: make_op(Add, {+(a, b), c}) is +(a, b, c) (the same value bit
+/// for bit; a later argument is never spliced: a + (b + c) is not (a + b) + c in floating point).
 Expr make_op(Op op, std::vector<Expr> args, SourceLoc loc = {});
 
 /// Names used when printing an expression.

@@ -23,7 +23,7 @@
 
 namespace mmca::ir {
 
-inline constexpr int kSchemaVersion = 1;
+inline constexpr int kSchemaVersion = 2;
 /// Transition target index of the reserved terminal node `End`.
 inline constexpr int kEndNode = -1;
 

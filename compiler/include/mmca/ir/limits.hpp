@@ -9,9 +9,10 @@ namespace mmca::ir {
 inline constexpr double kMinRateHz = 1e-3;
 inline constexpr double kMaxRateHz = 1e5;
 
-/// The deepest expression tree: the front end bounds nesting and operator chains to fewer
-/// levels, so everything the compiler writes the reader accepts.
-inline constexpr int kMaxExprDepth = 1000;
+/// The deepest expression, in levels (expr_depth: an n-ary chain is one level), one limit for
+/// the parser (source nesting, E0205), the compiler's lowered trees and the IR reader: every pass
+/// that recurses over an expression recurses over its depth only, never over a chain's length.
+inline constexpr int kMaxExprDepth = 200;
 
 /// SWEEP axes: 2 to this many steps.
 inline constexpr int kMaxSweepSteps = 100000;

@@ -73,7 +73,10 @@ struct Expr {
   Quantity number;         // Number
   Ident name;              // Name, Call (the function)
   bool boolean = false;    // Bool
-  std::vector<Expr> args;  // Unary: 1, Binary: 2, Call: the arguments
+  std::vector<Expr> args;  // Unary: 1, Binary: 2 or more (a chain), Call: the arguments
+  // Binary: the operator before args[i] is ops[i - 1] (ops[0] == binary). A chain of one
+  // precedence level, `a + b - c` or `p AND q AND r`, is one node with all its operands.
+  std::vector<BinaryOp> ops;
   SourceRange range;
 };
 
