@@ -231,13 +231,14 @@ Rational dual_bound(const DualProblem& d, const std::vector<Rational>& e, const 
   std::vector<double> y(kk, 0.0);
   std::vector<double> w(static_cast<std::size_t>(d.p));
   std::vector<std::pair<double, double>> br;  // (breakpoint, |S_kj|)
+  // (S^T y)_j kept up to date as y changes: each step is O(p), not O(K p) (a guard of K atoms
+  // would otherwise cost K^2 p per sweep).
+  std::vector<double> sty(static_cast<std::size_t>(d.p), 0.0);
   for (int sweep = 0; sweep < 8; ++sweep) {
     for (std::size_t k = 0; k < kk; ++k) {
       for (int j = 0; j < d.p; ++j) {
-        double v = e[static_cast<std::size_t>(j)].get_d();
-        for (std::size_t l = 0; l < kk; ++l)
-          if (l != k) v -= y[l] * d.s[l][static_cast<std::size_t>(j)];
-        w[static_cast<std::size_t>(j)] = v;
+        const auto jj = static_cast<std::size_t>(j);
+        w[jj] = e[jj].get_d() - (sty[jj] - y[k] * d.s[k][jj]);
       }
       // slope of y_k r_k + sum_j |w_j - y_k s_kj| at 0+, then +2|s_kj| at each breakpoint
       double slope = d.r[k];
@@ -262,6 +263,8 @@ Rational dual_bound(const DualProblem& d, const std::vector<Rational>& e, const 
           if (slope >= 0) break;
         }
       }
+      for (int j = 0; j < d.p; ++j)
+        sty[static_cast<std::size_t>(j)] += (best - y[k]) * d.s[k][static_cast<std::size_t>(j)];
       y[k] = best;
     }
   }
