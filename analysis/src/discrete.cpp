@@ -224,12 +224,20 @@ PassResult DiscretePass::run(const AnalysisContext& ctx) const {
         if (t.target == ki && reach.reachable[m])
           incoming.push_back({{"from", program.nodes[m].name},
                               {"event", ir::event_name(program, static_cast<int>(m), t.event)}});
+    // Unmapped fault events: terminals that are not End (a safe stop), not findings.
+    nlohmann::json fault_stops = nlohmann::json::array();
+    for (const ir::UnmappedEvent& u : reach.fault_stops)
+      if (u.node == ki) fault_stops.push_back(ir::event_name(program, ki, u.event));
     nodes.push_back({{"name", node.name},
                      {"reachable", static_cast<bool>(reach.reachable[k])},
                      {"path", steps_json(program, reach.path[k])},
                      {"incoming", incoming},
-                     {"reaches_end", static_cast<bool>(reach.reaches_end[k])}});
+                     {"reaches_end", static_cast<bool>(reach.reaches_end[k])},
+                     {"fault_stops", fault_stops}});
   }
+  for (const ir::UnmappedEvent& u : reach.fault_stops)
+    if (reach.reachable[static_cast<std::size_t>(u.node)])
+      out.summary.push_back("  fault stop: " + ir::fault_stop_message(program, u));
   // Declared events with no transition.
   for (const ir::UnmappedEvent& u : reach.unmapped) {
     const auto k = static_cast<std::size_t>(u.node);

@@ -23,8 +23,9 @@ std::optional<LinExpr> lie_derivative(const NodeView& v, const LinExpr& h) {
 
 namespace {
 
-// Guards that take the automaton out: the modeled events with a TRANSITION (a sensor event is
-// not relied on; an unmapped event is ignored and the node stays). By priority (language.md 5.6)
+// Guards that take the automaton out: the modeled events with a TRANSITION and the unmapped fault
+// events (their fault stop ends the node too; a sensor event is not relied on; an unmapped
+// ordinary event is ignored and the node stays). By priority (language.md 5.6)
 // a mapped event is not taken where an earlier unmapped one holds: its exit is
 // g AND NOT (earlier unmapped guards), and a point blocks where every exit fails. Returned
 // negated (the DNFs of "this exit is not taken"); nullopt when one is not linear.
@@ -33,7 +34,7 @@ std::optional<std::vector<Dnf>> negated_exits(const NodeView& v) {
   Dnf earlier_unmapped{{}, true};  // FALSE
   for (const EventModel& em : v.nm.events) {
     if (!em.guarded) continue;
-    if (em.transition < 0) {
+    if (em.transition < 0 && !em.fault_stop) {
       earlier_unmapped = disjoin(earlier_unmapped, em.guard);
       continue;
     }

@@ -153,12 +153,14 @@ NodeModel node_model(const ir::Node& node, int n, const ModelOptions& options) {
     const ir::Expr g = em.guarded ? *node.events[e].guard : ir::make_bool(true);
     em.guard = to_dnf(g, nm.space, false, options.max_cells);
     em.not_guard = to_dnf(g, nm.space, true, options.max_cells);
+    em.fault_stop = node.events[e].fault;  // cleared below when a TRANSITION maps it
   }
   for (std::size_t t = 0; t < node.transitions.size(); ++t) {
     const ir::Transition& tr = node.transitions[t];
     if (tr.event < 0 || tr.event >= static_cast<int>(nm.events.size())) continue;
     nm.events[static_cast<std::size_t>(tr.event)].transition = static_cast<int>(t);
     nm.events[static_cast<std::size_t>(tr.event)].target = tr.target;
+    nm.events[static_cast<std::size_t>(tr.event)].fault_stop = false;
   }
   nm.flow.assign(static_cast<std::size_t>(n), LinExpr{});
   nm.flowing.assign(static_cast<std::size_t>(n), false);

@@ -47,6 +47,7 @@ constexpr Keyword kKeywords[] = {
     {"SYMBOL", TokenKind::KwSymbol},
     {"INT", TokenKind::KwInt},
     {"BOOL", TokenKind::KwBool},
+    {"FAULT", TokenKind::KwFault},
 };
 
 bool is_ident_start(char c) {

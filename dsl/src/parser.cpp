@@ -66,7 +66,7 @@ bool is_statement_start(Block b, TK k) {
       return k == TK::KwChannel;
     case Block::Primitive:
       return k == TK::KwParam || k == TK::KwVar || k == TK::KwInput || k == TK::KwEntry ||
-             k == TK::KwFlow || k == TK::KwInvariant || k == TK::KwEvent;
+             k == TK::KwFlow || k == TK::KwInvariant || k == TK::KwEvent || k == TK::KwFault;
     case Block::Verify:
       return k == TK::KwInit || k == TK::KwHorizon || k == TK::KwSafe || k == TK::KwReach ||
              k == TK::KwSweep;
@@ -1002,10 +1002,13 @@ class Parser {
           end_statement(Block::Primitive, "after the invariant");
           break;
         }
+        case TK::KwFault:
         case TK::KwEvent: {
-          advance();
           ast::EventDecl d;
-          bool ok = parse_ident(d.name, "the event name");
+          d.fault = at(TK::KwFault);
+          advance();
+          bool ok = !d.fault || expect(TK::KwEvent, "after 'FAULT' (write FAULT EVENT name)");
+          ok = ok && parse_ident(d.name, "the event name");
           if (ok && at(TK::KwWhen)) {
             advance();
             d.when = parse_expr();
@@ -1020,7 +1023,8 @@ class Parser {
         }
         default:
           error_here(
-              "expected 'PARAM', 'VAR', 'INPUT', 'ENTRY', 'FLOW', 'INVARIANT', 'EVENT' or 'END', "
+              "expected 'PARAM', 'VAR', 'INPUT', 'ENTRY', 'FLOW', 'INVARIANT', 'EVENT', 'FAULT' or "
+              "'END', "
               "found " +
               describe(cur()));
           advance();

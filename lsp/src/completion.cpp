@@ -90,7 +90,8 @@ void statement_start(const Analysis& a, Block block, std::uint32_t offset, json&
       keywords({"INTERFACE", "INITNODE", "IMPORT", "BEGIN", "PRIMITIVE", "VERIFY"}, out);
       return;
     case Block::Primitive:
-      keywords({"PARAM", "VAR", "INPUT", "ENTRY", "FLOW", "INVARIANT", "EVENT", "END"}, out);
+      keywords({"PARAM", "VAR", "INPUT", "ENTRY", "FLOW", "INVARIANT", "EVENT", "FAULT", "END"},
+               out);
       return;
     case Block::Interface:
       keywords({"CHANNEL", "END"}, out);

@@ -170,10 +170,11 @@ namespace {
 // The run classes of a simulation sweep (docs/simulation.md) in the order and colours of
 // `mmca sweep --plot`'s stability map.
 const std::vector<std::string> kClasses = {
-    "converged", "settled", "oscillating",         "drifting",
-    "diverged",  "zeno",    "invariant_violation", "error"};
-const std::vector<std::string> kClassColors = {"#2ca02c", "#98df8a", "#ff7f0e", "#ffbb78",
-                                               "#d62728", "#9467bd", "#8c564b", "#7f7f7f"};
+    "converged",           "settled", "oscillating", "drifting", "diverged", "zeno",
+    "invariant_violation", "error",   "fault"};
+const std::vector<std::string> kClassColors = {"#2ca02c", "#98df8a", "#ff7f0e",
+                                               "#ffbb78", "#d62728", "#9467bd",
+                                               "#8c564b", "#7f7f7f", "#e377c2"};
 
 // One plotted sweep axis: numbers as they are, levels (strings) as their index with named ticks.
 struct SweepAxis {

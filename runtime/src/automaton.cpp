@@ -116,6 +116,8 @@ Automaton::Automaton(std::shared_ptr<const ir::Program> program, AutomatonOption
   for (std::size_t n = 0; n < p.nodes.size(); ++n) {
     const ir::Node& node = p.nodes[n];
     table_[n].assign(node.events.size(), kUnmapped);
+    for (std::size_t e = 0; e < node.events.size(); ++e)
+      if (node.events[e].fault) table_[n][e] = kFaultStop;
     for (const auto& t : node.transitions) {
       if (t.event < 0 || t.event >= static_cast<int>(node.events.size()) ||
           (t.target != ir::kEndNode &&
@@ -273,6 +275,15 @@ CycleOutcome Automaton::cycle(std::int64_t t_ns, const State& measured, int inje
         const int to = row[static_cast<std::size_t>(event)];
         if (to == kUnmapped) {
           out.result = CycleResult::Ignored;
+        } else if (to == kFaultStop) {
+          // An unmapped fault event: the safe stop, never "logged and ignored" (language.md 5.6).
+          const ir::Node& n = p.nodes[static_cast<std::size_t>(node_)];
+          set_fault(FaultKind::FaultEvent,
+                    "node '%s' (type %s): fault event '%s' has no TRANSITION: safe stop",
+                    n.name.c_str(), n.type.c_str(),
+                    n.events[static_cast<std::size_t>(event)].name.c_str());
+          out.result = CycleResult::Fault;
+          return out;
         } else if (to == ir::kEndNode) {
           out.result = CycleResult::End;
           out.to = ir::kEndNode;

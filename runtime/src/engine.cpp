@@ -61,6 +61,8 @@ const char* fault_kind_name(FaultKind kind) {
       return "interface_threw";
     case FaultKind::MonitorViolation:
       return "monitor_violation";
+    case FaultKind::FaultEvent:
+      return "fault_event";
   }
   return "?";
 }

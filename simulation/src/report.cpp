@@ -26,12 +26,13 @@ nlohmann::json to_json(const ir::Program& p, const Result& r,
     events.push_back(
         {{"time", e.time_s},
          {"from", from.name},
-         {"to", e.ignored ? nlohmann::json(nullptr) : nlohmann::json(p.node_name(e.to))},
+         {"to", e.ignored || e.fault ? nlohmann::json(nullptr) : nlohmann::json(p.node_name(e.to))},
          {"event", e.event >= 0
                        ? nlohmann::json(from.events[static_cast<std::size_t>(e.event)].name)
                        : nlohmann::json(nullptr)},
          {"scheduled", e.scheduled},
-         {"ignored", e.ignored}});
+         {"ignored", e.ignored},
+         {"fault", e.fault}});
   }
   j["events"] = events;
   nlohmann::json state = nlohmann::json::object();

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "mmca/ir/structure.hpp"
 #include "mmca/simulation/simulator.hpp"
 #include "sim_state.hpp"
 
@@ -193,6 +194,13 @@ bool Runner::jump(int event, double t, bool scheduled) {
     rec.ignored = true;
     r_.events.push_back(rec);
     return true;
+  }
+  if (to == detail::kFaultStop) {  // the runtime's safe stop, in the runtime's words
+    rec.to = -1;
+    rec.fault = true;
+    r_.events.push_back(rec);
+    finish(Outcome::Fault, t, ir::fault_stop_message(s_.program, {from, event}));
+    return false;
   }
   rec.to = to;
   r_.events.push_back(rec);

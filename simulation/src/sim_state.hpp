@@ -14,6 +14,8 @@
 namespace mmca::simulation::detail {
 
 inline constexpr int kNoTransition = -2;
+/// NodeData::target of a fault event without a TRANSITION: the run ends in Outcome::Fault.
+inline constexpr int kFaultStop = -3;
 
 struct Assign {
   int var = -1;
@@ -32,8 +34,8 @@ struct NodeData {
   std::vector<Assign> resets;
   std::vector<ir::CompiledExpr> guard;  // per event, witness; empty(): sensor-driven
   std::vector<ir::CompiledExpr> rate;   // per event, d(witness)/dt along the flows
-  std::vector<int> target;              // per event: node, ir::kEndNode or kNoTransition
-  std::vector<ir::CompiledExpr> inv;    // per invariant conjunct, witness
+  std::vector<int> target;            // per event: node, ir::kEndNode, kNoTransition or kFaultStop
+  std::vector<ir::CompiledExpr> inv;  // per invariant conjunct, witness
   std::vector<std::vector<int>> inv_vars;
   std::vector<std::string> inv_text;
   std::vector<JacEntry> jac;  // BDF: the analytic Jacobian's nonzero entries

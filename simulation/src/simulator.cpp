@@ -29,6 +29,8 @@ const char* outcome_name(Outcome o) {
       return "zeno";
     case Outcome::InvariantViolation:
       return "invariant_violation";
+    case Outcome::Fault:
+      return "fault";
     case Outcome::Error:
       return "error";
   }
@@ -122,6 +124,8 @@ void SimState::load() {
     for (const auto& f : pn.flows) d.flows.push_back({f.var, ir::CompiledExpr(f.rhs)});
     for (const auto& r : pn.entry) d.resets.push_back({r.var, ir::CompiledExpr(r.value)});
     d.target.assign(pn.events.size(), kNoTransition);
+    for (std::size_t e = 0; e < pn.events.size(); ++e)
+      if (pn.events[e].fault) d.target[e] = kFaultStop;  // unmapped: the fault stop
     for (const auto& t : pn.transitions) d.target[static_cast<std::size_t>(t.event)] = t.target;
     for (const auto& ev : pn.events) {
       if (!ev.guard) {

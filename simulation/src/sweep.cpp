@@ -150,6 +150,9 @@ nlohmann::json SweepRunner::run_one(std::size_t index, const std::vector<double>
     case Outcome::InvariantViolation:
       cls = "invariant_violation";
       break;
+    case Outcome::Fault:
+      cls = "fault";
+      break;
     case Outcome::Error: {
       bool finite = true;
       for (double v : r.x)

@@ -215,7 +215,7 @@ PropertyVerdict SweepPass::sweep_lines(const Sweep& sw) const {
       ++good;
       continue;
     }
-    if (cls == "diverged" || cls == "zeno" || cls == "invariant_violation") {
+    if (cls == "diverged" || cls == "zeno" || cls == "invariant_violation" || cls == "fault") {
       const auto& point = sw.points[r["index"].get<std::size_t>()];
       v.status = PropertyStatus::Failed;
       v.reason =

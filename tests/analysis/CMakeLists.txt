@@ -12,5 +12,6 @@ mmca_add_test_suite(analysis_tests
     test_nonlinear.cpp
     test_render.cpp
     test_cli.cpp
+    test_fault_events.cpp
   LIBS mmca::analysis mmca::compiler)
 add_dependencies(analysis_tests mmca)

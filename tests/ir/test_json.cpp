@@ -44,6 +44,7 @@ Program full_program() {
                   {"Count", ParamKind::Int, Dim::none(), Range{1, 5}, true, L(1, 10, 9)},
                   {"Flag", ParamKind::Bool, Dim::none(), std::nullopt, true, L(1, 11, 9)}};
   servo.events = {"End_Position", "Lost"};
+  servo.fault_events = {"Lost"};  // FAULT EVENT Lost
   servo.has_model = true;
   servo.loc = L(1, 6, 1);
   PrimitiveType grasp;
@@ -91,7 +92,7 @@ Program full_program() {
                                           make_const(M_PI)})})},
       L(1, 16, 25, 40));
   guard.args[0].args[0].loc = L(1, 16, 26, 7);
-  a.events = {{"End_Position", guard, L(1, 16, 3)}, {"Lost", std::nullopt, L(1, 17, 3)}};
+  a.events = {{"End_Position", guard, L(1, 16, 3)}, {"Lost", std::nullopt, L(1, 17, 3), true}};
   a.transitions = {{0, 1, L(0, 8, 3)}, {1, kEndNode, L(0, 9, 3)}};
   a.loc = {0, 3, 1, 10, 3};
   a.name_loc = L(0, 4, 10, 5);
@@ -267,6 +268,61 @@ TEST_CASE("schema_version: missing, wrong type or unsupported is a clear error",
   CHECK_THAT(error_after([](json& d) { d["schema_version"] = "1"; }),
              Catch::Contains("/schema_version: expected an integer, found a string"));
   CHECK_THAT(error_of(json::array()), Catch::Contains("an IR document is a JSON object"));
+}
+
+TEST_CASE("fault events: written only when present and read back", "[json][fault_event]") {
+  const json doc = to_json(full_program());
+  CHECK(doc["schema_version"] == 2);
+  CHECK(doc["types"][0]["fault_events"] == json::array({"Lost"}));
+  CHECK_FALSE(doc["types"][1].contains("fault_events"));  // none: the key is omitted
+  CHECK(doc["nodes"][0]["events"][1]["fault"] == true);
+  CHECK_FALSE(doc["nodes"][0]["events"][0].contains("fault"));
+  const Program back = program_from_json(doc);
+  CHECK(back.types[0].is_fault_event(1));
+  CHECK_FALSE(back.types[0].is_fault_event(0));
+  CHECK_FALSE(back.types[0].is_fault_event(7));  // out of range: not a fault event
+  CHECK(back.nodes[0].events[1].fault);
+  // a version-1 document (no fault events) is still read
+  json v1 = doc;
+  v1["schema_version"] = 1;
+  v1["types"][0].erase("fault_events");
+  v1["nodes"][0]["events"][1].erase("fault");
+  const Program old = program_from_json(v1);
+  CHECK(old.types[0].fault_events.empty());
+  CHECK_FALSE(old.nodes[0].events[1].fault);
+  CHECK(old.schema_version == kSchemaVersion);
+}
+
+TEST_CASE("fault events: bad flags are rejected at their pointer", "[json][fault_event]") {
+  CHECK_THAT(error_after([](json& d) { d["types"][0]["fault_events"] = {"Gone"}; }),
+             Catch::Contains("/types/0/fault_events/0") &&
+                 Catch::Contains("'Gone' is not one of the type's events"));
+  CHECK_THAT(error_after([](json& d) {
+               d["types"][0]["fault_events"] = {"Lost", "Lost"};
+             }),
+             Catch::Contains("/types/0/fault_events/1"));
+  CHECK_THAT(error_after([](json& d) {
+               d["types"][0]["fault_events"] = {"Lost", "End_Position"};
+             }),
+             Catch::Contains("/types/0/fault_events/1"));  // out of the declaration order
+  CHECK_THAT(error_after([](json& d) { d["types"][0]["fault_events"] = 3; }),
+             Catch::Contains("/types/0/fault_events"));
+  CHECK_THAT(error_after([](json& d) { d["nodes"][0]["events"][0]["fault"] = true; }),
+             Catch::Contains("/nodes/0/events/0/fault") &&
+                 Catch::Contains("differs from its type's fault_events"));
+  CHECK_THAT(error_after([](json& d) { d["nodes"][0]["events"][1].erase("fault"); }),
+             Catch::Contains("/nodes/0/events/1/fault"));
+  CHECK_THAT(error_after([](json& d) { d["nodes"][0]["events"][1]["fault"] = "yes"; }),
+             Catch::Contains("/nodes/0/events/1/fault"));
+  CHECK_THAT(error_after([](json& d) { d["schema_version"] = 1; }),
+             Catch::Contains("/types/0/fault_events") &&
+                 Catch::Contains("fault events need schema_version 2"));
+  CHECK_THAT(error_after([](json& d) {
+               d["schema_version"] = 1;
+               d["types"][0].erase("fault_events");
+             }),
+             Catch::Contains("/nodes/0/events/1/fault") &&
+                 Catch::Contains("fault events need schema_version 2"));
 }
 
 TEST_CASE("malformed documents name the JSON pointer of the offending value", "[json]") {

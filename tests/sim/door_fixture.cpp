@@ -18,6 +18,8 @@ class Recorder final : public runtime::Primitive {
     for (std::size_t v = 0; v < b.program.variables.size(); ++v)
       if (b.program.variables[v].name == "phi") phi_ = v;
     out.pull_speed = b.param("Speed").number;
+    out.pull_min_speed = b.param("Min_Speed").number;
+    out.pull_grace = b.param("Grace").number;
   }
   void enter(const runtime::Context& ctx) override { inner_->enter(ctx); }
   void desired_state(const runtime::Context& ctx, runtime::State& desired) override {

@@ -27,7 +27,9 @@ struct DoorRun {
   /// Follow_Arc's exposed model state after each of its cycles: (t_node, phi), read from the
   /// automaton's model variables by a recording wrapper around the primitive.
   std::vector<std::array<double, 2>> pull_phi;
-  double pull_speed = 0.0;  // the Pull node's Speed (SI)
+  double pull_speed = 0.0;  // the Pull node's Speed, Min_Speed and Grace (SI)
+  double pull_min_speed = 0.0;
+  double pull_grace = 0.0;
 };
 
 /// The source tree (MMCA_SOURCE_DIR).

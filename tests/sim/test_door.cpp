@@ -95,10 +95,66 @@ TEST_CASE("door: a locked door is a fault, never a success", "[door]") {
   w.door.locked = true;
   const DoorRun r = run_door(w);
   print("locked", r);
+  // The paper's door.mmca maps no Stalled: the fault event is the runtime's safe stop.
   REQUIRE(r.result.fault);
-  CHECK(r.result.fault->message.find("does not open") != std::string::npos);
+  CHECK(r.result.fault->kind == runtime::FaultKind::FaultEvent);
+  CHECK(r.result.fault->message ==
+        "node 'Pull' (type Follow_Arc): fault event 'Stalled' has no TRANSITION: safe stop");
   CHECK(r.path.back() == "Pull");
   CHECK(r.door_angle_deg == 0.0);
+  // Raised at the first cycle with phi < Min_Speed (t_node - Grace), phi = 0: t_node ~ Grace.
+  REQUIRE(r.times.size() == 2);
+  CHECK(r.result.fault->t_s - r.times[1] == Approx(r.pull_grace).margin(0.05));
+}
+
+TEST_CASE("door: the run's phi lies inside Follow_Arc's model bounds", "[door][model]") {
+  // The library's model of Follow_Arc: phi' = Speed + w, |w| <= 10 rad/s, and Stalled when
+  // phi < Min_Speed (t_node - Grace). So in Pull, at every cycle instant, the model allows
+  // exactly Min_Speed (t_node - Grace) <= phi <= (Speed + 10) t_node, with every one-cycle step
+  // inside [(Speed - 10) dt, (Speed + 10) dt]. The run's exposed phi is checked against those
+  // analytic bounds, sample by sample.
+  const DoorRun r = run_door(default_world());
+  print("door (model bounds)", r);
+  REQUIRE_FALSE(r.result.fault);
+  REQUIRE(r.pull_phi.size() > 100);
+  const double dt = 0.01, slack = 10.0;
+  double lo_margin = 1e9, hi_margin = 1e9, rate_margin = 1e9;
+  for (std::size_t k = 0; k < r.pull_phi.size(); ++k) {
+    const auto [t, phi] = r.pull_phi[k];
+    // Checked by the next cycle's guard, at t_node = t + dt.
+    lo_margin = std::min(lo_margin, phi - r.pull_min_speed * (t + dt - r.pull_grace));
+    hi_margin = std::min(hi_margin, (r.pull_speed + slack) * t - phi);
+    const double prev = k == 0 ? 0.0 : r.pull_phi[k - 1][1];
+    rate_margin = std::min(rate_margin, slack - std::abs((phi - prev) / dt - r.pull_speed));
+  }
+  const double t_pull = r.pull_phi.back()[0];
+  std::printf(
+      "Follow_Arc: Pull took %.2f s (model: nominal pi/2 / Speed = %.2f s, bound Grace + "
+      "Angle / Min_Speed = %.2f s); margins: above the progress bound %.3f rad, below the "
+      "upper bound %.3f rad, rate inside Speed +- 10 by %.2f rad/s\n",
+      t_pull, M_PI / 2 / r.pull_speed, r.pull_grace + M_PI / 2 / r.pull_min_speed, lo_margin,
+      hi_margin, rate_margin);
+  CHECK(lo_margin > 0.0);
+  CHECK(hi_margin >= 0.0);  // closed bounds: at t_node = 0, phi = 0 = the bound
+  CHECK(rate_margin > 0.0);
+  CHECK(t_pull <= r.pull_grace + M_PI / 2 / r.pull_min_speed);
+  // The measured door angle is not the nominal counter: Pull takes longer than pi/2 / Speed.
+  CHECK(t_pull > M_PI / 2 / r.pull_speed);
+}
+
+TEST_CASE("door: a locked door takes the spec's Stalled path in door_verified.mmca", "[door]") {
+  World w = default_world();
+  w.door.locked = true;
+  const DoorRun r =
+      run_door(w, {}, 40.0, source_dir() + "/examples/door_opening/door_verified.mmca");
+  print("locked, door_verified", r);
+  REQUIRE_FALSE(r.result.fault);
+  CHECK(r.path == std::vector<std::string>{"Approach", "Grasp", "Pull", "End"});
+  CHECK(r.last_event == "Stalled");
+  CHECK(r.door_angle_deg < 1.0);
+  // Stalled at the first cycle with phi < Min_Speed (t_node - Grace), phi ~ 0: t_node ~ Grace.
+  REQUIRE(r.times.size() == 3);
+  CHECK(r.times[2] - r.times[1] == Approx(r.pull_grace).margin(0.05));
 }
 
 TEST_CASE("door: a handle out of the arm's reach is reached with the base's help", "[door]") {

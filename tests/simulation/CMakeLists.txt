@@ -9,6 +9,7 @@ mmca_add_test_suite(simulation_tests
     test_robot_sweep.cpp
     test_reach_crosscheck.cpp
     test_sampled.cpp
+    test_fault_event.cpp
     $<TARGET_OBJECTS:mmca_alloc_counter>
   LIBS mmca::simulation mmca::compiler mmca::analysis mmca::runtime)
 target_include_directories(simulation_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

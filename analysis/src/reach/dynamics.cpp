@@ -157,7 +157,10 @@ std::vector<NodeDyn> build_dynamics(const ir::Program& program, const ProgramMod
       ed.event = static_cast<int>(e);
       const EventModel& em = nm.events[e];
       ed.guarded = em.guarded;
-      if (em.transition >= 0) ed.target = em.target;
+      if (em.transition >= 0)
+        ed.target = em.target;
+      else if (node.events[e].fault)
+        ed.target = kFaultStopTarget;  // a terminal, not ignored
       if (em.guarded) ed.guard = cells_of(em.guard, n, d.m);
       if (node.events[e].guard) ed.guard_expr = *node.events[e].guard;
       d.events.push_back(std::move(ed));

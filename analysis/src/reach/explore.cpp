@@ -229,6 +229,13 @@ void Explorer::flow(const Branch& b, std::deque<Branch>& work) {
     ++out_.nodes[static_cast<std::size_t>(b.node)].jumps;
     ++out_.total_jumps;
     if (target == f_.sink) continue;
+    if (target == kFaultStopTarget) {  // the fault stop: a terminal that is not End
+      const std::string& name =
+          p_.nodes[static_cast<std::size_t>(b.node)].events[static_cast<std::size_t>(e)].name;
+      const std::string stop = p_.nodes[static_cast<std::size_t>(b.node)].name + "." + name;
+      if (std::find(faults_.begin(), faults_.end(), stop) == faults_.end()) faults_.push_back(stop);
+      continue;
+    }
     if (target == ir::kEndNode) {
       end_entered_ = true;
       continue;

@@ -63,6 +63,8 @@ class Explorer {
   bool horizon_cut() const { return horizon_cut_; }
   double latest() const { return latest_; }  // latest segment time outside the sink
   bool jump_bound_hit() const { return jump_bound_hit_; }
+  /// The fault stops (unmapped fault events) whose guard the reach set meets, "Node.Event".
+  const std::vector<std::string>& faults() const { return faults_; }
 
  private:
   void flow(const Branch& b, std::deque<Branch>& work);
@@ -87,6 +89,7 @@ class Explorer {
   bool all_must_ = true, fixpoint_ = false, end_entered_ = false, horizon_cut_ = false;
   bool jump_bound_hit_ = false;
   double latest_ = 0;
+  std::vector<std::string> faults_;
 };
 
 }  // namespace mmca::analysis::reach::detail

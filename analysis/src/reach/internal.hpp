@@ -21,9 +21,13 @@ struct LinCell {
   bool exact = true;
 };
 
+/// EventDyn::target of a fault event without a TRANSITION: the fault stop, a terminal that is
+/// not End (language.md 5.6). (-2: an ordinary unmapped event; -3 is Frame::sink's "none".)
+inline constexpr int kFaultStopTarget = -4;
+
 struct EventDyn {
   int event = -1;   // index into Node::events
-  int target = -2;  // node index, ir::kEndNode, or -2 when the event has no transition
+  int target = -2;  // node index, ir::kEndNode, kFaultStopTarget, or -2 (no transition)
   bool guarded = false;
   std::vector<LinCell> guard;  // empty with guarded: the guard is FALSE
   ir::Expr guard_expr;         // the WHEN predicate (for the interval containment test)
@@ -95,6 +99,7 @@ struct SimTrace {
   std::vector<std::pair<double, std::string>> jumps;
   bool ended = false;  // reached End
   double end_time = 0;
+  std::string fault;  // the fault event whose stop ended the run (empty: none)
 };
 
 /// Simulates the automaton from `x0`; `stop(t, node, x)` ends the run early when it returns

@@ -138,6 +138,7 @@ Counterexample to_counterexample(const ir::Program& p, const detail::SimTrace& t
   c.initial = x0;
   c.state = tr.x.back();
   c.jumps = tr.jumps;
+  c.fault = tr.fault;
   const std::size_t stride = std::max<std::size_t>(1, tr.t.size() / 400);
   for (std::size_t k = 0; k < tr.t.size(); k += stride) c.samples.emplace_back(tr.t[k], tr.x[k]);
   c.samples.emplace_back(tr.t.back(), tr.x.back());
@@ -222,6 +223,12 @@ bool prove_by_splitting(const Context& c, const Box& init, int index, int& budge
   return prove_by_splitting(c, lo, index, budget) && prove_by_splitting(c, hi, index, budget);
 }
 
+std::string join_names(const std::vector<std::string>& names) {
+  std::string s;
+  for (const std::string& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
+
 std::string seconds_text(double s) {
   return format_number(s) + " s";
 }
@@ -288,7 +295,7 @@ void decide_reach(Context& c, const Box& init, ReachResult& r) {
     Explorer ex(c.p, c.s, c.dyn, f, scratch);
     ex.run(start_set(c, init));
     const bool proved = scratch.complete && ex.all_must() && !ex.fixpoint() && !ex.horizon_cut() &&
-                        !(rp.node != ir::kEndNode && ex.end_entered()) &&
+                        !(rp.node != ir::kEndNode && ex.end_entered()) && ex.faults().empty() &&
                         ex.latest() <= rp.within_s;
     if (proved) {
       pr.verdict = Verdict::Reached;
@@ -302,13 +309,18 @@ void decide_reach(Context& c, const Box& init, ReachResult& r) {
           "a simulated run from a point of the initial set " +
           std::string(cex->jumps.empty() ? ""
                                          : "(" + std::to_string(cex->jumps.size()) + " jumps) ") +
-          "is in " + cex->node + " at t = " + seconds_text(cex->time) + " without having entered " +
-          c.p.node_name(rp.node);
+          (cex->fault.empty() ? "is in " + cex->node + " at t = " + seconds_text(cex->time)
+                              : "takes the fault stop " + cex->node + "." + cex->fault +
+                                    " at t = " + seconds_text(cex->time)) +
+          " without having entered " + c.p.node_name(rp.node);
       pr.counterexample = std::move(cex);
     } else {
-      pr.reason = !scratch.complete  ? "the analysis was cut short: " + scratch.notes.front()
-                  : ex.fixpoint()    ? "a cycle of jumps may repeat (closed by containment), "
-                                       "so a bound on the time to reach it is not proved"
+      pr.reason = !scratch.complete ? "the analysis was cut short: " + scratch.notes.front()
+                  : ex.fixpoint()   ? "a cycle of jumps may repeat (closed by containment), "
+                                      "so a bound on the time to reach it is not proved"
+                  : !ex.faults().empty()
+                      ? "the fault stop " + join_names(ex.faults()) +
+                            " (a fault event without a TRANSITION) may be taken first"
                   : ex.end_entered() ? "End may be entered first"
                   : !ex.all_must()   ? "some trajectories may stay in a node up to the deadline"
                                      : "the latest time is not below the deadline";

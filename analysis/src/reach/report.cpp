@@ -40,7 +40,8 @@ nlohmann::json cex_json(const Counterexample& c, const ir::Program& p) {
           {"node", c.node},
           {"initial", state_json(c.initial, p)},
           {"state", state_json(c.state, p)},
-          {"jumps", jumps}};
+          {"jumps", jumps},
+          {"fault", c.fault.empty() ? nlohmann::json(nullptr) : nlohmann::json(c.fault)}};
 }
 
 constexpr std::size_t kMaxShapes = 1200;

@@ -1,6 +1,7 @@
 // The counterexample simulator: the runtime's semantics (docs/language.md §5.6) on the IR —
 // cycles of period T, entry resets read the pre-state, no event on the cycle of entry, then the
-// first guarded event in declaration order whose guard holds (an unmapped one keeps the node),
+// first guarded event in declaration order whose guard holds (an unmapped one keeps the node; an
+// unmapped fault event stops the run, SimTrace::fault),
 // the flow integrated by RK4 with `substeps` steps per cycle (as the model primitive does).
 // A sensor-driven event is injected only when asked (then at every cycle where it can be).
 #include <cmath>
@@ -16,7 +17,7 @@ struct CompiledNode {
   std::vector<int> var;  // flow variable per compiled flow
   std::vector<ir::CompiledExpr> rhs;
   std::vector<ir::CompiledExpr> guard;  // per event (empty: sensor-driven)
-  std::vector<int> target;              // per event: -2 unmapped
+  std::vector<int> target;              // per event: -2 unmapped, kFaultStopTarget
   std::vector<int> reset_var;
   std::vector<ir::CompiledExpr> reset;
   std::vector<double> u;
@@ -34,7 +35,7 @@ std::vector<CompiledNode> compile_nodes(const ir::Program& p, const SimOptions& 
     for (std::size_t e = 0; e < node.events.size(); ++e) {
       c.guard.push_back(node.events[e].guard ? ir::CompiledExpr(*node.events[e].guard)
                                              : ir::CompiledExpr());
-      int target = -2;
+      int target = node.events[e].fault ? kFaultStopTarget : -2;
       for (const ir::Transition& t : node.transitions)
         if (t.event == static_cast<int>(e)) target = t.target;
       c.target.push_back(target);
@@ -112,6 +113,12 @@ SimTrace simulate(const ir::Program& program, const std::vector<double>& x0, con
           chosen = static_cast<int>(e);
       if (chosen >= 0 && c.target[static_cast<std::size_t>(chosen)] != -2) {
         const int target = c.target[static_cast<std::size_t>(chosen)];
+        if (target == kFaultStopTarget) {
+          tr.fault = program.nodes[static_cast<std::size_t>(node)]
+                         .events[static_cast<std::size_t>(chosen)]
+                         .name;
+          return tr;
+        }
         tr.jumps.emplace_back(t, program.node_name(target));
         if (target == ir::kEndNode) {
           tr.ended = true;

@@ -48,6 +48,7 @@ struct VarInfo {
 struct EventInfo {
   std::string_view name;
   std::optional<ir::Expr> guard;  // template
+  bool fault = false;             // FAULT EVENT
   SourceRange declared;
   ir::SourceLoc loc;
 };

@@ -40,6 +40,7 @@ void Sema::lower_node_model(const TypeInfo& type, ir::Node& out) {
   for (const auto& e : type.events) {
     ir::Event ev;
     ev.name = str(e.name);
+    ev.fault = e.fault;
     ev.loc = e.loc;
     if (e.guard) ev.guard = instantiate(*e.guard, param_si, type.var_map, slots);
     out.events.push_back(std::move(ev));

@@ -281,6 +281,7 @@ void Sema::check_type_events(TypeInfo& t, TypeScope& scope) {
     if (!declare(t, d.name.text, d.name.range, "event")) continue;
     EventInfo ev;
     ev.name = d.name.text;
+    ev.fault = d.fault;
     ev.declared = d.range;
     ev.loc = loc_(d.range);
     if (d.when) {
@@ -290,6 +291,7 @@ void Sema::check_type_events(TypeInfo& t, TypeScope& scope) {
     }
     t.event_index.emplace(d.name.text, static_cast<int>(t.events.size()));
     t.ir.events.push_back(str(d.name.text));
+    if (d.fault) t.ir.fault_events.push_back(str(d.name.text));
     t.events.push_back(std::move(ev));
   }
 }

@@ -36,6 +36,12 @@ std::optional<ParamKind> param_kind_from_name(std::string_view name) {
   return std::nullopt;
 }
 
+bool PrimitiveType::is_fault_event(int e) const {
+  if (e < 0 || static_cast<std::size_t>(e) >= events.size()) return false;
+  const std::string& event = events[static_cast<std::size_t>(e)];
+  return std::find(fault_events.begin(), fault_events.end(), event) != fault_events.end();
+}
+
 double Interface::max_rate_hz() const {
   double rate = 0.0;
   for (const auto& c : channels) rate = std::max(rate, c.rate_hz);

@@ -32,7 +32,6 @@ using namespace json_detail;
 
 // ---- writer ---------------------------------------------------------------------------------
 
-
 class Writer {
  public:
   explicit Writer(const Program* program) : program_(program) {}
@@ -146,6 +145,7 @@ class Writer {
         jt["params"].push_back(std::move(jd));
       }
       jt["events"] = type.events;
+      if (!type.fault_events.empty()) jt["fault_events"] = type.fault_events;
       jt["has_model"] = type.has_model;
       put_loc(jt, "loc", type.loc);
       doc["types"].push_back(std::move(jt));
@@ -235,6 +235,7 @@ class Writer {
       je["name"] = ev.name;
       je["guard"] =
           ev.guard ? expr(*ev.guard, child(child(child(nptr, "events"), k), "guard"), &n) : json();
+      if (ev.fault) je["fault"] = true;
       put_loc(je, "loc", ev.loc);
       jn["events"].push_back(std::move(je));
     }

@@ -314,7 +314,7 @@ Interface read_interface(const Obj& top, const ExprContext& ctx) {
 }
 
 PrimitiveType read_type(const json& j, const std::string& ptr, const ExprContext& ctx) {
-  Obj o(j, ptr, {"name", "params", "events", "has_model", "loc"});
+  Obj o(j, ptr, {"name", "params", "events", "fault_events", "has_model", "loc"});
   PrimitiveType t;
   t.name = o.get<std::string>("name");
   for_each(o, "params", [&](const json& jd, const std::string& dptr) {
@@ -331,6 +331,10 @@ PrimitiveType read_type(const json& j, const std::string& ptr, const ExprContext
   for_each(o, "events", [&](const json& je, const std::string& eptr) {
     t.events.push_back(get_string(je, eptr));
   });
+  if (o.opt("fault_events"))
+    for_each(o, "fault_events", [&](const json& je, const std::string& eptr) {
+      t.fault_events.push_back(get_string(je, eptr));
+    });
   t.has_model = o.get<bool>("has_model");
   t.loc = o.loc("loc", ctx);
   return t;
@@ -409,11 +413,12 @@ void read_node_dynamics(const Obj& o, const Program& p, const ExprContext& ctx, 
   const json& inv = o.req("invariant");
   if (!inv.is_null()) n.invariant = read_expr(inv, o.at("invariant"), nctx, 0);
   for_each(o, "events", [&](const json& je, const std::string& eptr) {
-    Obj e(je, eptr, {"name", "guard", "loc"});
+    Obj e(je, eptr, {"name", "guard", "fault", "loc"});
     Event ev;
     ev.name = e.get<std::string>("name");
     const json& g = e.req("guard");
     if (!g.is_null()) ev.guard = read_expr(g, e.at("guard"), nctx, 0);
+    if (const json* f = e.opt("fault")) ev.fault = get_bool(*f, e.at("fault"));
     ev.loc = e.loc("loc", ctx);
     n.events.push_back(std::move(ev));
   });
@@ -528,15 +533,29 @@ void check_schema_version(const json& doc) {
   if (!doc.is_object())
     fail("", std::string("an IR document is a JSON object, found ") + type_name(doc));
   auto sv = doc.find("schema_version");
-  if (sv == doc.end())
-    fail("", "missing 'schema_version' (this reader supports schema_version " +
-                 std::to_string(kSchemaVersion) + ")");
+  const std::string supported = "this reader supports schema_version " +
+                                std::to_string(kMinSchemaVersion) + " to " +
+                                std::to_string(kSchemaVersion);
+  if (sv == doc.end()) fail("", "missing 'schema_version' (" + supported + ")");
   if (!sv->is_number_integer())
     fail("/schema_version", std::string("expected an integer, found ") + type_name(*sv));
-  if (*sv != kSchemaVersion)
-    fail("/schema_version", "unsupported schema_version " + sv->dump() +
-                                " (this reader supports schema_version " +
-                                std::to_string(kSchemaVersion) + ")");
+  if (*sv < kMinSchemaVersion || *sv > kSchemaVersion)
+    fail("/schema_version", "unsupported schema_version " + sv->dump() + " (" + supported + ")");
+}
+
+// Fault events came with schema_version 2: a version-1 document that names one is not what its
+// version says.
+void check_version_features(const json& doc, const Program& p) {
+  if (doc["schema_version"].get<int>() >= 2) return;
+  for (std::size_t t = 0; t < p.types.size(); ++t)
+    if (!p.types[t].fault_events.empty())
+      fail("/types/" + std::to_string(t) + "/fault_events",
+           "fault events need schema_version 2 (the document says 1)");
+  for (std::size_t n = 0; n < p.nodes.size(); ++n)
+    for (std::size_t e = 0; e < p.nodes[n].events.size(); ++e)
+      if (p.nodes[n].events[e].fault)
+        fail("/nodes/" + std::to_string(n) + "/events/" + std::to_string(e) + "/fault",
+             "fault events need schema_version 2 (the document says 1)");
 }
 
 Program read_program(const json& doc) {
@@ -588,6 +607,7 @@ Program read_program(const json& doc) {
     Obj o(jv, top.at("verify"), {"init", "horizon_s", "safe", "reach", "sweeps", "loc"});
     p.verify = read_verify(o, p, ctx, names);
   }
+  check_version_features(doc, p);
   // The rules beyond the shape (the compiler's rules): one validator for both.
   const auto problems = validate(p);
   if (!problems.empty()) fail(problems.front().pointer, problems.front().message);

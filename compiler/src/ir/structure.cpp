@@ -30,6 +30,16 @@ std::string event_name(const Program& program, int node, int event) {
   return "?";
 }
 
+bool is_fault_event(const Program& program, int node, int event) {
+  if (!valid_node(program, node) || event < 0) return false;
+  const Node& n = program.nodes[static_cast<std::size_t>(node)];
+  const auto e = static_cast<std::size_t>(event);
+  if (e < n.events.size()) return n.events[e].fault;
+  if (n.type_index >= 0 && static_cast<std::size_t>(n.type_index) < program.types.size())
+    return program.types[static_cast<std::size_t>(n.type_index)].is_fault_event(event);
+  return false;
+}
+
 Structure compute_structure(const Program& program, const TransitionFilter& usable) {
   const std::size_t n = program.nodes.size();
   auto ok = [&](int m, int t) { return !usable || usable(m, t); };
@@ -90,8 +100,11 @@ Structure compute_structure(const Program& program, const TransitionFilter& usab
     std::vector<bool> mapped(static_cast<std::size_t>(events), false);
     for (const Transition& t : node.transitions)
       if (t.event >= 0 && t.event < events) mapped[static_cast<std::size_t>(t.event)] = true;
-    for (int e = 0; e < events; ++e)
-      if (!mapped[static_cast<std::size_t>(e)]) r.unmapped.push_back({static_cast<int>(m), e});
+    for (int e = 0; e < events; ++e) {
+      if (mapped[static_cast<std::size_t>(e)]) continue;
+      const UnmappedEvent u{static_cast<int>(m), e};
+      (is_fault_event(program, u.node, e) ? r.fault_stops : r.unmapped).push_back(u);
+    }
   }
   return r;
 }
@@ -112,6 +125,18 @@ std::string unreachable_message(const Program& program, int node) {
 }
 
 std::string no_path_to_end_message(const Program& program, int node) {
+  // A fault event without a TRANSITION in the node stops it, on the fault path (not End).
+  std::string faults;
+  const Node& n = program.nodes[static_cast<std::size_t>(node)];
+  for (int e = 0; e < event_count(program, n); ++e) {
+    bool has = false;
+    for (const Transition& t : n.transitions) has = has || t.event == e;
+    if (!has && is_fault_event(program, node, e))
+      faults += (faults.empty() ? "'" : ", '") + event_name(program, node, e) + "'";
+  }
+  if (!faults.empty())
+    return "End cannot be reached from node '" + program.node_name(node) +
+           "': once it is there the automaton stops only on a fault (" + faults + ")";
   return "End cannot be reached from node '" + program.node_name(node) +
          "': the automaton never stops once it is there";
 }
@@ -120,6 +145,12 @@ std::string unmapped_event_message(const Program& program, const UnmappedEvent& 
   const Node& node = program.nodes[static_cast<std::size_t>(u.node)];
   return "event '" + event_name(program, u.node, u.event) + "' of type '" + node.type +
          "' has no TRANSITION in node '" + node.name + "': the runtime logs it and ignores it";
+}
+
+std::string fault_stop_message(const Program& program, const UnmappedEvent& u) {
+  const Node& node = program.nodes[static_cast<std::size_t>(u.node)];
+  return "node '" + node.name + "' (type " + node.type + "): fault event '" +
+         event_name(program, u.node, u.event) + "' has no TRANSITION: safe stop";
 }
 
 }  // namespace mmca::ir

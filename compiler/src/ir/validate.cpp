@@ -58,6 +58,18 @@ class Validator {
     }
     std::set<std::string> events(t.events.begin(), t.events.end());
     if (events.size() != t.events.size()) problem(ptr + "/events", "an event declared twice");
+    // fault_events: a subset of events, in their declaration order, each once
+    std::size_t next = 0;
+    for (std::size_t k = 0; k < t.fault_events.size(); ++k) {
+      while (next < t.events.size() && t.events[next] != t.fault_events[k]) ++next;
+      if (next == t.events.size()) {
+        problem(at(ptr + "/fault_events", k),
+                "'" + t.fault_events[k] +
+                    "' is not one of the type's events (or is out of their order or twice)");
+        break;
+      }
+      ++next;
+    }
   }
 
   // An expression: its depth, in_node only where allowed, and whether it is a condition.
@@ -84,6 +96,11 @@ class Validator {
       bool same = events.size() == n.events.size();
       for (std::size_t e = 0; same && e < events.size(); ++e) same = events[e] == n.events[e].name;
       if (!same) problem(ptr + "/events", "the node's events are not its type's events");
+      const auto& type = p_.types[static_cast<std::size_t>(n.type_index)];
+      for (std::size_t e = 0; same && e < events.size(); ++e)
+        if (n.events[e].fault != type.is_fault_event(static_cast<int>(e)))
+          problem(at(ptr + "/events", e) + "/fault",
+                  "the event's fault flag differs from its type's fault_events");
     }
     for (std::size_t k = 0; k < n.inputs.size(); ++k)
       range(n.inputs[k].range, at(ptr + "/inputs", k) + "/range");

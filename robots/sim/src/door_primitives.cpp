@@ -28,6 +28,7 @@ constexpr double kServoSpeed = 0.25;    // m/s, the grasp reference's speed limi
 constexpr double kForceLimit = 60.0;    // N: Follow_Arc holds its reference above this force
 constexpr double kRadialDamping = 300;  // N s/m: the radial admittance of Follow_Arc
 constexpr double kLead = 0.15;          // m: how far the servo reference may lead the tool
+constexpr double kRateSlack = 10.0;     // rad/s: |phi' - Speed| in Follow_Arc's library model
 constexpr double kMaxJointStep = 0.3;   // rad: the largest IK step from the measured joints
 
 Matrix3 rot_z(double a) {
@@ -399,7 +400,9 @@ class FollowArc final : public runtime::Primitive {
         x_(b, {"phi"}),
         radius_(b.param("Radius").number),
         angle_(b.param("Angle").number),
-        speed_(b.param("Speed").number) {}
+        speed_(b.param("Speed").number),
+        min_speed_(b.param("Min_Speed").number),
+        grace_(b.param("Grace").number) {}
 
   void enter(const Context& ctx) override {
     r_->update(ctx);
@@ -427,9 +430,17 @@ class FollowArc final : public runtime::Primitive {
             ctx.t, phi_ / kDeg);
     robots::Vector3 h;
     Vector2 l;
+    const double before = phi_;
     if (r_->handle(ctx.t, h, l)) {
       phi_ = sigma_ * std::atan2(l0_.x() * l.y() - l0_.y() * l.x(), l0_.dot(l));
     }
+    // The model's rate interval phi' = Speed + w, |w| <= kRateSlack: outside it the model does
+    // not describe this run, so it stops here.
+    if (std::abs((phi_ - before) / ctx.dt - speed_) > kRateSlack)
+      fault(
+          "Follow_Arc: the measured door angle moved at %.2f rad/s, outside its model's rate "
+          "interval Speed +- 10 rad/s (t=%.2f s)",
+          (phi_ - before) / ctx.dt, ctx.t);
     const robots::Vector3 f = r_->wrist_force_world();
     // The reference angle: at Speed, slower near the goal, held while the force is too high.
     double rate = 0.0;
@@ -471,12 +482,18 @@ class FollowArc final : public runtime::Primitive {
     x_.set(0, phi_);
   }
 
-  int jump(const Context& /*ctx*/) override { return phi_ >= angle_ ? 0 : runtime::kNoEvent; }
+  // Ready, then Stalled (the model's guard: phi below the progress bound Min_Speed (t_node -
+  // Grace)), in the declared order. Stalled is a fault event: unmapped, the runtime stops.
+  int jump(const Context& ctx) override {
+    if (phi_ >= angle_) return 0;
+    if (phi_ < min_speed_ * (ctx.t_node - grace_)) return 1;
+    return runtime::kNoEvent;
+  }
 
  private:
   std::shared_ptr<DoorRobot> r_;
   Exposed x_;
-  double radius_, angle_, speed_;
+  double radius_, angle_, speed_, min_speed_, grace_;
   Matrix4 entry_ = Matrix4::Identity();
   Vector2 l0_ = Vector2::UnitX(), n0_ = Vector2::UnitY(), hinge_ = Vector2::Zero();
   double sigma_ = 1.0, z_ = 0.0, phi_ref_ = 0.0, delta_ = 0.0, phi_ = 0.0;
@@ -552,8 +569,9 @@ void register_door_primitives(runtime::PrimitiveRegistry& registry,
   runtime::PrimitiveSpec fa;
   fa.type = "Follow_Arc";
   fa.params = {quantity("Radius", ir::Dim::length()), quantity("Angle", ir::Dim::angle()),
-               quantity("Speed", ir::Dim{{0, 0, -1, 1}})};
-  fa.events = {"Ready"};
+               quantity("Speed", ir::Dim{{0, 0, -1, 1}}),
+               quantity("Min_Speed", ir::Dim{{0, 0, -1, 1}}), quantity("Grace", ir::Dim::time())};
+  fa.events = {"Ready", "Stalled"};
   fa.make = [robot](const BindContext& b) -> std::unique_ptr<runtime::Primitive> {
     return std::make_unique<FollowArc>(robot(b), b);
   };

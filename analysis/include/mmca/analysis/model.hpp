@@ -54,6 +54,9 @@ struct EventModel {
   Dnf not_guard;
   int transition = -1;  // index into Node::transitions, -1 when unmapped
   int target = ir::kEndNode;
+  /// An unmapped fault event (FAULT EVENT without a TRANSITION): where it is taken the automaton
+  /// stops on the fault path, a terminal that is not End (language.md 5.6); not ignored.
+  bool fault_stop = false;
 };
 
 struct NodeModel {

@@ -23,7 +23,11 @@
 
 namespace mmca::ir {
 
-inline constexpr int kSchemaVersion = 1;
+/// The version the writer produces. Version 2 added fault events (`fault_events` of a type,
+/// `fault` of a node's event); the reader also accepts version 1 (which has none).
+inline constexpr int kSchemaVersion = 2;
+/// The oldest version the reader accepts.
+inline constexpr int kMinSchemaVersion = 1;
 /// Transition target index of the reserved terminal node `End`.
 inline constexpr int kEndNode = -1;
 
@@ -81,6 +85,11 @@ struct PrimitiveType {
   std::vector<std::string> events;  // declaration order = the integer jumpTo() returns
   bool has_model = false;           // declares VAR/FLOW/EVENT WHEN...: a model primitive can run it
   SourceLoc loc;
+  /// The events declared `FAULT EVENT`, a subset of `events` in their order: unmapped in a node,
+  /// such an event stops the automaton on the fault path (language.md 5.6), not ignored.
+  std::vector<std::string> fault_events;
+  /// Whether event `e` (an index into `events`) is a fault event.
+  bool is_fault_event(int e) const;
   friend bool operator==(const PrimitiveType&, const PrimitiveType&) = default;
 };
 
@@ -140,6 +149,8 @@ struct Event {
   std::string name;
   std::optional<Expr> guard;  // absent: sensor-driven (may fire at any time in analysis)
   SourceLoc loc;              // the EVENT declaration
+  /// Declared `FAULT EVENT`: without a TRANSITION in the node it is a fault stop, not ignored.
+  bool fault = false;
   friend bool operator==(const Event&, const Event&) = default;
 };
 

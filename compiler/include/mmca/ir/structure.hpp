@@ -1,7 +1,9 @@
 // The automaton's graph structure, computed once on the IR: the nodes INITNODE reaches (with a
 // shortest event path to each), the nodes from which End can be reached, and the declared events
-// without a TRANSITION. The compiler's structure warnings (W0801-W0803) and the analysis'
-// discrete pass both report from this one computation, in the words of the functions below.
+// without a TRANSITION (ordinary ones, which the runtime ignores, and fault events, which stop it:
+// a fault stop is a terminal that is not End, language.md 5.6). The compiler's structure warnings
+// (W0801-W0803) and the analysis' discrete pass both report from this one computation, in the words
+// of the functions below.
 #pragma once
 
 #include <functional>
@@ -30,7 +32,10 @@ struct Structure {
   std::vector<bool> reaches_end;        // per node: End is reachable from it
   bool end_reachable = false;
   std::vector<Step> end_path;           // a shortest path from INITNODE to End
-  std::vector<UnmappedEvent> unmapped;  // in node order, then declaration order
+  std::vector<UnmappedEvent> unmapped;  // ordinary events only: node order, then declaration
+  /// Unmapped fault events (FAULT EVENT without a TRANSITION): where one is raised the automaton
+  /// takes the fault stop. Node order, then declaration order.
+  std::vector<UnmappedEvent> fault_stops;
 };
 
 /// Whether transition `transition` of node `node` may be taken (default: every one).
@@ -43,6 +48,9 @@ Structure compute_structure(const Program& program, const TransitionFilter& usab
 /// The event's name: the node's own list, else its type's (a check-only compile has no list).
 std::string event_name(const Program& program, int node, int event);
 
+/// Whether the event is declared FAULT EVENT: the node's flag, else its type's list.
+bool is_fault_event(const Program& program, int node, int event);
+
 /// "Approach -[End_Position]-> Grasp -[Lost_Grip]-> Approach"
 std::string format_path(const Program& program, const std::vector<Step>& steps);
 
@@ -50,5 +58,8 @@ std::string format_path(const Program& program, const std::vector<Step>& steps);
 std::string unreachable_message(const Program& program, int node);
 std::string no_path_to_end_message(const Program& program, int node);
 std::string unmapped_event_message(const Program& program, const UnmappedEvent& u);
+/// "node 'Pull' (type Follow_Arc): fault event 'Stalled' has no TRANSITION: safe stop" (the
+/// runtime's fault message and the analyses' wording of a fault stop).
+std::string fault_stop_message(const Program& program, const UnmappedEvent& u);
 
 }  // namespace mmca::ir

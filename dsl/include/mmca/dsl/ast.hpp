@@ -177,9 +177,10 @@ struct InvariantDecl {  // INVARIANT expr;
   Expr predicate;
   SourceRange range;
 };
-struct EventDecl {  // EVENT name [WHEN expr];
+struct EventDecl {  // [FAULT] EVENT name [WHEN expr];
   Ident name;
   std::optional<Expr> when;
+  bool fault = false;  // FAULT EVENT: unmapped, it stops the automaton (a fault), not ignored
   SourceRange range;
 };
 struct Primitive {

@@ -74,6 +74,7 @@ enum class TokenKind : std::uint8_t {
   KwSymbol,
   KwInt,
   KwBool,
+  KwFault,
 };
 
 /// How a kind is spelled in messages: "';'", "'BEGIN'", "identifier", "end of file".

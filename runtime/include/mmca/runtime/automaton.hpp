@@ -42,6 +42,9 @@ struct AutomatonOptions {
 
 /// Transition-table entry for an event with no TRANSITION in the node.
 inline constexpr int kUnmapped = -2;
+/// Transition-table entry for a fault event (FAULT EVENT) with no TRANSITION in the node: when
+/// it is raised the automaton takes the fault stop (FaultKind::FaultEvent, language.md 5.6).
+inline constexpr int kFaultStop = -3;
 
 enum class CycleResult : std::uint8_t { Continue, Transition, Ignored, End, Fault };
 
@@ -102,7 +105,8 @@ class Automaton {
   bool ended() const { return ended_; }
   std::span<double> model_state() { return x_; }
   std::span<const double> model_state() const { return x_; }
-  /// The transition target of (node, event): a node index, ir::kEndNode or kUnmapped.
+  /// The transition target of (node, event): a node index, ir::kEndNode, kUnmapped or
+  /// kFaultStop.
   int target(int node, int event) const;
   /// Engine time of the first cycle (valid once started()).
   std::int64_t start_ns() const { return start_ns_; }

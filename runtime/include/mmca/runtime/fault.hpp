@@ -16,6 +16,7 @@ enum class FaultKind : std::uint8_t {
   OverrunStreak,     // too many consecutive cycles finished after their next deadline
   InterfaceThrew,    // the interface threw while reading, writing or advancing
   MonitorViolation,  // a runtime monitor saw the state leave the node's verified invariant
+  FaultEvent,        // a FAULT EVENT without a TRANSITION in the node was raised
 };
 
 const char* fault_kind_name(FaultKind kind);

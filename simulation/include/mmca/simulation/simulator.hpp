@@ -81,8 +81,10 @@ struct Options {
   double trace_dt_s = 0.0;
 };
 
-enum class Outcome { End, Horizon, Zeno, InvariantViolation, Error };
-/// "end", "horizon", "zeno", "invariant_violation", "error".
+/// Fault: an unmapped fault event was taken (language.md 5.6): the runtime's safe stop; the
+/// message names the node and the event, Result::node is the node it stopped in.
+enum class Outcome { End, Horizon, Zeno, InvariantViolation, Fault, Error };
+/// "end", "horizon", "zeno", "invariant_violation", "fault", "error".
 const char* outcome_name(Outcome o);
 
 struct EventRecord {
@@ -92,6 +94,7 @@ struct EventRecord {
   int event = -1;          // index into the from-node's events
   bool scheduled = false;  // from Options::schedule (sensor-driven)
   bool ignored = false;    // no TRANSITION for it in the node (or not an event of the node)
+  bool fault = false;      // an unmapped fault event: the run stopped (Outcome::Fault)
 };
 
 /// Dense trace: row k is (time[k], node[k], x[k*nvars ... (k+1)*nvars)).
@@ -119,7 +122,7 @@ struct MonitorResult {
 
 struct Result {
   Outcome outcome = Outcome::Horizon;
-  std::string message;  // for zeno, invariant_violation, error
+  std::string message;  // for zeno, invariant_violation, fault, error
   double time_s = 0.0;  // final time
   int node = -1;        // final node (ir::kEndNode after End)
   std::vector<double> x;

@@ -71,7 +71,8 @@ struct SweepOptions {
 
 /// The stability classes, in the order of the summary's counts.
 inline const char* const kClasses[] = {"converged", "settled", "oscillating",         "drifting",
-                                       "diverged",  "zeno",    "invariant_violation", "error"};
+                                       "diverged",  "zeno",    "invariant_violation", "error",
+                                       "fault"};
 
 /// Runs task(state, k) for every k in [0, n) on `jobs` threads (the calling thread is one);
 /// each thread makes its own state once with make_state() (a Simulator, a robot session) and

@@ -56,6 +56,7 @@ struct Counterexample {
   std::vector<double> state;    // the state at `time`
   std::vector<std::pair<double, std::string>> jumps;            // (time, node entered)
   std::vector<std::pair<double, std::vector<double>>> samples;  // the simulated trajectory
+  std::string fault;  // the run ended in the fault stop of this event of `node` (empty: no)
 };
 
 struct PropertyResult {
