@@ -146,6 +146,7 @@ void bind_ir_types(py::module_& m) {
       .def_readonly("name", &ir::PrimitiveType::name)
       .def_readonly("params", &ir::PrimitiveType::params)
       .def_readonly("events", &ir::PrimitiveType::events)
+      .def_readonly("fault_events", &ir::PrimitiveType::fault_events)
       .def_readonly("has_model", &ir::PrimitiveType::has_model)
       .def("__repr__",
            [](const ir::PrimitiveType& t) { return "<mmca.PrimitiveType " + t.name + ">"; });
