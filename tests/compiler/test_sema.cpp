@@ -33,6 +33,10 @@ compiler::CompileResult pull_with(const std::string& params) {
                                       params + "\n  TRANSITION[Ready] = End;\nEND\n",
                                   opts());
 }
+// The fault events of the node's type.
+std::vector<std::string> p_types_fault(const ir::Program& p, const ir::Node& n) {
+  return p.types[static_cast<std::size_t>(n.type_index)].fault_events;
+}
 const ir::ParamValue& param(const ir::Node& n, const std::string& name) {
   for (const auto& p : n.params)
     if (p.name == name) return p;
@@ -108,7 +112,8 @@ TEST_CASE("the door sample compiles clean, with the library found by the interfa
   // Variables: the union of the types' VARs.
   std::vector<std::string> vars;
   for (const auto& v : p.variables) vars.push_back(v.name);
-  CHECK(vars == std::vector<std::string>{"ex", "ey", "ez", "g", "phi"});
+  // (t_node: Follow_Arc's fault event Stalled reads the clock, so it is a variable, after them)
+  CHECK(vars == std::vector<std::string>{"ex", "ey", "ez", "g", "phi", "t_node"});
   CHECK(p.variables[4].dim == ir::Dim::angle());
   CHECK(p.variables[3].range->hi == 1.0);
 }
@@ -132,11 +137,22 @@ TEST_CASE("door: parameters folded in SI — Angle = 90 (deg) is pi/2 rad, Radiu
   CHECK(param(approach, "Tolerance").number == 0.005);
 
   // The invariant phi <= Angle and the guard phi >= Angle hold the folded constant.
-  const int phi = 4;
-  std::vector<double> x(5, 0.0);
+  const int phi = 4, t_node = 5;
+  std::vector<double> x(6, 0.0);
   REQUIRE(pull.invariant);
-  REQUIRE(pull.events.size() == 1);
+  REQUIRE(pull.events.size() == 2);
   REQUIRE(pull.events[0].guard);
+  CHECK_FALSE(pull.events[0].fault);
+  // FAULT EVENT Stalled WHEN phi < Min_Speed*(t_node - Grace), Min_Speed = 0.15 rad/s, Grace = 2 s
+  REQUIRE(pull.events[1].guard);
+  CHECK(pull.events[1].fault);
+  CHECK(p_types_fault(*r.program, pull) == std::vector<std::string>{"Stalled"});
+  x[t_node] = 3.0;  // the bound is 0.15 rad
+  x[phi] = 0.149;
+  CHECK(test::eval(*pull.events[1].guard, x) == 1.0);
+  x[phi] = 0.151;
+  CHECK(test::eval(*pull.events[1].guard, x) == 0.0);
+  x[t_node] = 0.0;
   x[phi] = half_pi - 1e-9;
   CHECK(test::eval(*pull.invariant, x) == 1.0);
   CHECK(test::eval(*pull.events[0].guard, x) == 0.0);
@@ -158,9 +174,14 @@ TEST_CASE("door: parameters folded in SI — Angle = 90 (deg) is pi/2 rad, Radiu
   // phi' = Speed = 0.5 rad/s; entry phi := 0.
   REQUIRE(pull.flows.size() == 1);
   CHECK(pull.flows[0].var == phi);
-  CHECK(test::eval(pull.flows[0].rhs, x) == 0.5);
+  // phi' = Speed + w, |w| <= 10 rad/s (the door's rate about the nominal Speed)
+  REQUIRE(pull.inputs.size() == 1);
+  CHECK(pull.inputs[0].range.lo == -10.0);
+  CHECK(pull.inputs[0].range.hi == 10.0);
+  CHECK(test::eval(pull.flows[0].rhs, x, {0.0}) == 0.5);
+  CHECK(test::eval(pull.flows[0].rhs, x, {-0.2}) == Approx(0.3));
   CHECK(pull.flows[0].rhs.dim == ir::Dim::angle() / ir::Dim::time());
-  REQUIRE(pull.entry.size() == 1);
+  REQUIRE(pull.entry.size() == 2);  // phi := 0 and the clock's t_node := 0
   CHECK(test::eval(pull.entry[0].value, x) == 0.0);
 
   // Approach: ex' = -Gain*ex + w with Gain = 2 1/s folded; the guard uses Tolerance = 0.005 m.
@@ -286,7 +307,7 @@ TEST_CASE("a bare number takes the parameter's declared unit, written units conv
     auto r = pull_with("Angle = 10; Speed = 30 deg/s;");
     REQUIRE(r.program);
     CHECK(param(r.program->nodes[0], "Speed").number == Approx(pi / 6));
-    CHECK(test::eval(r.program->nodes[0].flows[0].rhs, {0}) == Approx(pi / 6));
+    CHECK(test::eval(r.program->nodes[0].flows[0].rhs, {0, 0}, {0}) == Approx(pi / 6));
   }
   SECTION("negative values and the range check after conversion") {
     auto r = pull_with("Angle = -1;");

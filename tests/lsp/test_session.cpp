@@ -215,8 +215,9 @@ TEST_CASE("completion: events in [ ], nodes after =, types, parameters, keywords
   text.insert(text.find("  Radius = 0.8;"), "  \n");
   c.change(door_uri(), text, 4);
   pos = find_pos(text, "  \n  Radius");
-  CHECK(labels(c.at("textDocument/completion", door_uri(), {pos.first, 2})) ==
-        std::vector<std::string>{"END", "NAME", "Speed", "TRANSITION", "TYPE"});
+  CHECK(
+      labels(c.at("textDocument/completion", door_uri(), {pos.first, 2})) ==
+      std::vector<std::string>{"END", "Grace", "Min_Speed", "NAME", "Speed", "TRANSITION", "TYPE"});
   // At the top level: the file-level keywords.
   CHECK(
       labels(c.at("textDocument/completion", door_uri(), {0, 0})) ==
