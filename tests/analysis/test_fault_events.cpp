@@ -114,16 +114,16 @@ BEGIN  NAME = Wait;  TYPE = Hold;  TRANSITION[Done] = End;  END
 
 TEST_CASE("reach: SAFE holds before a fault stop and REACH End fails with the run that takes it",
           "[reach][fault_event]") {
-  // Give_Up at x >= 1 s (at t = 1 s, the first instant), Done at x >= 2 s is never reached: the
-  // automaton stops at t = 1 s with x = 1 s. So x <= 1.5 s holds on every reachable state, and
-  // End is never entered — a simulated run (the runtime's semantics) shows it.
+  // Give_Up at x >= 0.995 s (at t = 1 s, the first instant after), Done at x >= 2 s is never
+  // reached: the automaton stops at t = 1 s with x = 1 s. So x <= 1.5 s holds on every reachable
+  // state, and End is never entered — a simulated run (the runtime's semantics) shows it.
   const ir::Program p = compile(std::string(kHeader) + R"(
 PRIMITIVE Wait_Or_Give_Up
   VAR x : s;
   ENTRY x = 0;
   FLOW x' = 1;
   EVENT Done WHEN x >= 2 s;
-  FAULT EVENT Give_Up WHEN x >= 1 s;
+  FAULT EVENT Give_Up WHEN x >= 0.995 s;
 END
 BEGIN  NAME = Wait;  TYPE = Wait_Or_Give_Up;  TRANSITION[Done] = End;  END
 VERIFY

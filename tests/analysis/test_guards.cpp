@@ -253,14 +253,25 @@ VERIFY
   CHECK(later.properties[0].status == PropertyStatus::Failed);
 }
 
-TEST_CASE("the door sample has exactly one finding", "[guards][door]") {
+TEST_CASE("the door sample has exactly two findings: notes", "[guards][door]") {
   compiler::CompileResult c = compiler::compile_file(std::string(MMCA_SOURCE_DIR) +
                                                      "/examples/door_opening/door_verified.mmca");
   REQUIRE(c.program);
   const VerifyReport r = analyze(*c.program);
   INFO(dump(r));
-  REQUIRE(r.findings.size() == 1);
-  CHECK(r.findings[0].kind == FindingKind::Zeno);
+  REQUIRE(r.findings.size() == 2);
+  CHECK(of_kind(r, FindingKind::Zeno).size() == 1);
+  // Follow_Arc's Ready (phi >= Angle) and its fault event Stalled (phi < Min_Speed (t_node -
+  // Grace)) overlap late in Pull: Ready wins (declared first). Both hold at the witness.
+  const auto overlap = of_kind(r, FindingKind::Overlap);
+  REQUIRE(overlap.size() == 1);
+  CHECK(overlap[0].node == "Pull");
+  std::vector<double> x(c.program->variables.size(), 0.0);  // the witness names phi and t_node
+  for (const WitnessValue& w : overlap[0].witness)
+    if (auto v = c.program->find_variable(w.name)) x[static_cast<std::size_t>(*v)] = w.value;
+  CHECK(x[static_cast<std::size_t>(*c.program->find_variable("t_node"))] > 2.0);
+  CHECK(holds(*event(*c.program, "Pull", "Ready").guard, x));
+  CHECK(holds(*event(*c.program, "Pull", "Stalled").guard, x));
   REQUIRE(r.properties.size() == 3);
   CHECK(r.properties[0].status == PropertyStatus::Passed);  // never pull before the grip
   CHECK(r.properties[1].status == PropertyStatus::Passed);  // REACH End WITHIN 30 s

@@ -171,8 +171,8 @@ TEST_CASE("door: parameters folded in SI — Angle = 90 (deg) is pi/2 rad, Radiu
     }
   });
   CHECK(found_constant);
-  // phi' = Speed = 0.5 rad/s; entry phi := 0.
-  REQUIRE(pull.flows.size() == 1);
+  // phi' = Speed + w with Speed = 0.5 rad/s; entry phi := 0.
+  REQUIRE(pull.flows.size() == 2);  // phi and the clock t_node
   CHECK(pull.flows[0].var == phi);
   // phi' = Speed + w, |w| <= 10 rad/s (the door's rate about the nominal Speed)
   REQUIRE(pull.inputs.size() == 1);
@@ -185,7 +185,7 @@ TEST_CASE("door: parameters folded in SI — Angle = 90 (deg) is pi/2 rad, Radiu
   CHECK(test::eval(pull.entry[0].value, x) == 0.0);
 
   // Approach: ex' = -Gain*ex + w with Gain = 2 1/s folded; the guard uses Tolerance = 0.005 m.
-  REQUIRE(approach.flows.size() == 3);
+  REQUIRE(approach.flows.size() == 4);  // ex, ey, ez and the clock t_node
   REQUIRE(approach.inputs.size() == 1);
   CHECK(approach.inputs[0].range.lo == -0.002);
   std::vector<double> xs = {0.1, -0.2, 0.3, 0, 0};

@@ -159,8 +159,10 @@ TEST_CASE("e2e: a locked door ends in a fault, a bad world file is an error", "[
       mmca("run examples/door_opening/door.mmca --sim locked=1 --format json", err);
   CHECK(locked.code == 3);
   const auto j = nlohmann::json::parse(locked.out);
-  CHECK(j["fault"]["kind"] == "primitive_threw");
-  CHECK(j["fault"]["message"].get<std::string>().find("does not open") != std::string::npos);
+  // Follow_Arc's fault event Stalled, which the paper's door.mmca does not map: the fault stop
+  CHECK(j["fault"]["kind"] == "fault_event");
+  CHECK(j["fault"]["message"] ==
+        "node 'Pull' (type Follow_Arc): fault event 'Stalled' has no TRANSITION: safe stop");
   CHECK(j["world"]["door_angle_deg"].get<double>() < 1.0);
   const auto bad = (dir / "bad.json").string();
   std::ofstream(bad) << "{\"door\": {\"leaf_width\": -1}}";
