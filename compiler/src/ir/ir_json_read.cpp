@@ -316,7 +316,7 @@ Interface read_interface(const Obj& top, const ExprContext& ctx) {
 }
 
 PrimitiveType read_type(const json& j, const std::string& ptr, const ExprContext& ctx) {
-  Obj o(j, ptr, {"name", "params", "events", "has_model", "loc"});
+  Obj o(j, ptr, {"name", "params", "events", "fault_events", "has_model", "loc"});
   PrimitiveType t;
   t.name = o.get<std::string>("name");
   for_each(o, "params", [&](const json& jd, const std::string& dptr) {
@@ -333,6 +333,10 @@ PrimitiveType read_type(const json& j, const std::string& ptr, const ExprContext
   for_each(o, "events", [&](const json& je, const std::string& eptr) {
     t.events.push_back(get_string(je, eptr));
   });
+  if (o.opt("fault_events"))
+    for_each(o, "fault_events", [&](const json& je, const std::string& eptr) {
+      t.fault_events.push_back(get_string(je, eptr));
+    });
   t.has_model = o.get<bool>("has_model");
   t.loc = o.loc("loc", ctx);
   return t;
@@ -411,11 +415,12 @@ void read_node_dynamics(const Obj& o, const Program& p, const ExprContext& ctx, 
   const json& inv = o.req("invariant");
   if (!inv.is_null()) n.invariant = read_expr(inv, o.at("invariant"), nctx, 1);
   for_each(o, "events", [&](const json& je, const std::string& eptr) {
-    Obj e(je, eptr, {"name", "guard", "loc"});
+    Obj e(je, eptr, {"name", "guard", "fault", "loc"});
     Event ev;
     ev.name = e.get<std::string>("name");
     const json& g = e.req("guard");
     if (!g.is_null()) ev.guard = read_expr(g, e.at("guard"), nctx, 1);
+    if (const json* f = e.opt("fault")) ev.fault = get_bool(*f, e.at("fault"));
     ev.loc = e.loc("loc", ctx);
     n.events.push_back(std::move(ev));
   });
@@ -530,15 +535,13 @@ void check_schema_version(const json& doc) {
   if (!doc.is_object())
     fail("", std::string("an IR document is a JSON object, found ") + type_name(doc));
   auto sv = doc.find("schema_version");
-  if (sv == doc.end())
-    fail("", "missing 'schema_version' (this reader supports schema_version " +
-                 std::to_string(kSchemaVersion) + ")");
+  const std::string supported = "this reader supports schema_version " +
+                                std::to_string(kSchemaVersion) + ": recompile the spec";
+  if (sv == doc.end()) fail("", "missing 'schema_version' (" + supported + ")");
   if (!sv->is_number_integer())
     fail("/schema_version", std::string("expected an integer, found ") + type_name(*sv));
   if (*sv != kSchemaVersion)
-    fail("/schema_version", "unsupported schema_version " + sv->dump() +
-                                " (this reader supports schema_version " +
-                                std::to_string(kSchemaVersion) + ")");
+    fail("/schema_version", "unsupported schema_version " + sv->dump() + " (" + supported + ")");
 }
 
 Program read_program(const json& doc) {
