@@ -14,6 +14,16 @@ using namespace mmca::simulation;
 using simulation::test::compile;
 
 namespace {
+// The event rules are the loop's, whatever the integrator: each case runs with CVODE's BDF,
+// the explicit Dormand–Prince pair and auto.
+Options with_method() {
+  Options o;
+  o.method = GENERATE(Method::Bdf, Method::Dopri5, Method::Auto);
+  return o;
+}
+}  // namespace
+
+namespace {
 // x' = 1; First and Second become true together at x = 1; Lost is sensor-driven.
 std::string race_spec(const char* first_target) {
   return std::string(simulation::test::kHeader) + R"(
@@ -57,7 +67,7 @@ END
 
 TEST_CASE("simultaneous events: the first in declaration order is taken", "[simulation]") {
   const ir::Program p = compile(race_spec("A"));
-  Simulator sim(p, {});
+  Simulator sim(p, with_method());
   const Result r = sim.run(initial_state(p));
   REQUIRE(r.events.size() == 1);
   CHECK(r.events[0].time_s == Approx(1.0).margin(1e-7));
@@ -68,7 +78,7 @@ TEST_CASE("simultaneous events: the first in declaration order is taken", "[simu
 
 TEST_CASE("sensor-driven events come from the schedule", "[simulation]") {
   const ir::Program p = compile(race_spec("A"));
-  Options o;
+  Options o = with_method();
   o.schedule = {{0.25, "Lost"}, {0.5, "Lost"}};  // the second finds node B: ignored
   Simulator sim(p, o);
   const Result r = sim.run(initial_state(p));
@@ -97,7 +107,7 @@ BEGIN
   TRANSITION[Late] = End;
 END
 )");
-  Simulator sim(p, {});
+  Simulator sim(p, with_method());
   const Result r = sim.run(initial_state(p));
   REQUIRE(r.outcome == Outcome::InvariantViolation);
   CHECK(r.time_s == Approx(3.0).margin(1e-6));
@@ -105,10 +115,42 @@ END
   CHECK(r.message.find("x <= 3") != std::string::npos);
 }
 
+TEST_CASE("an invariant left from its boundary at entry stops the run", "[simulation]") {
+  // x = 1 on x <= 1 at t = 0, x' = 1: outside at once (CVODE's root finding keeps a function
+  // that is exactly 0 at a restart inactive; the loop catches it after the first step).
+  const ir::Program p = compile(std::string(simulation::test::kHeader) + R"(
+INITNODE = Go;
+PRIMITIVE Walk
+  VAR x : m;
+  FLOW x' = 1;
+  INVARIANT x <= 1;
+  EVENT Late WHEN x >= 10;
+END
+BEGIN
+  NAME = Go;
+  TYPE = Walk;
+  TRANSITION[Late] = End;
+END
+VERIFY
+  INIT x = 1;
+  HORIZON = 5 s;
+END
+)");
+  Options o = with_method();
+  o.rtol = 1e-10;
+  o.atol = 1e-12;
+  Simulator sim(p, o);
+  const Result r = sim.run(initial_state(p));
+  INFO("method " << method_name(o.method));
+  REQUIRE(r.outcome == Outcome::InvariantViolation);
+  CHECK(r.time_s < 0.01);
+  CHECK(r.x[0] == Approx(1.0 + r.time_s).margin(1e-9));
+}
+
 TEST_CASE("a guard that keeps holding across a self-loop is zero-time Zeno", "[simulation]") {
   // Run -> Run at x = 1: on re-entry First's guard holds and the flow does not leave it.
   const ir::Program p = compile(race_spec("Run"));
-  Options o;
+  Options o = with_method();
   o.zeno_jumps = 10;
   Simulator sim(p, o);
   const Result r = sim.run(initial_state(p));
