@@ -184,17 +184,17 @@ std::optional<Pieces> pieces_of(const Expr& e, const Space& space, std::size_t m
     case Op::Max: {
       const bool is_min = e.op == Op::Min;
       return fold(e, arg, max_pieces,
-                     [is_min](const LinExpr& x, const LinExpr& y) -> std::optional<Pieces> {
-                       const LinExpr d = x - y;
-                       if (is_zero_const(d)) return single(is_min == (d.constant <= 0) ? x : y);
-                       // min: x where x <= y, y where y <= x; max the other way round
-                       Pieces two(2);
-                       two[0].conditions.push_back({is_min ? d : -d, Rel::Le});
-                       two[0].value = x;
-                       two[1].conditions.push_back({is_min ? -d : d, Rel::Le});
-                       two[1].value = y;
-                       return two;
-                     });
+                  [is_min](const LinExpr& x, const LinExpr& y) -> std::optional<Pieces> {
+                    const LinExpr d = x - y;
+                    if (is_zero_const(d)) return single(is_min == (d.constant <= 0) ? x : y);
+                    // min: x where x <= y, y where y <= x; max the other way round
+                    Pieces two(2);
+                    two[0].conditions.push_back({is_min ? d : -d, Rel::Le});
+                    two[0].value = x;
+                    two[1].conditions.push_back({is_min ? -d : d, Rel::Le});
+                    two[1].value = y;
+                    return two;
+                  });
     }
     default:
       return std::nullopt;  // transcendental functions, predicates

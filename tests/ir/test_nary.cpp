@@ -205,8 +205,8 @@ TEST_CASE("make_op splices a first argument of the same operator only", "[nary]"
   CHECK(left.args.size() == 3);
   const Expr right = make_op(Op::Add, {x(2), ab});  // x2 + (x0 + x1): another rounding
   CHECK(right.args.size() == 2);
-  const Expr prod = make_op(Op::Mul, {make_op(Op::Mul, {make_var(0, Dim::length()), x(1)}),
-                                      make_var(2, Dim::time())});
+  const Expr prod = make_op(
+      Op::Mul, {make_op(Op::Mul, {make_var(0, Dim::length()), x(1)}), make_var(2, Dim::time())});
   CHECK(prod.args.size() == 3);
   CHECK(prod.dim == Dim::length() * Dim::time());
   CHECK_THROWS_AS(make_op(Op::And, {make_bool(true)}), std::invalid_argument);

@@ -446,10 +446,10 @@ class Lowerer {
   std::optional<ir::Expr> sum(const ast::Expr& e, std::vector<Typed>& v, const ir::SourceLoc& loc) {
     Dim dim;
     if (const std::size_t bad = unify_all(v, dim); bad < v.size()) {
-      ctx_.diagnostics.report(DiagKind::UnitMismatch, step_range(e, bad),
-                              "the operands of '" + std::string(ast::op_spelling(op_before(e, bad))) +
-                                  "' have different units: " + dim_text(dim) + " and " +
-                                  dim_text(v[bad].e.dim));
+      ctx_.diagnostics.report(
+          DiagKind::UnitMismatch, step_range(e, bad),
+          "the operands of '" + std::string(ast::op_spelling(op_before(e, bad))) +
+              "' have different units: " + dim_text(dim) + " and " + dim_text(v[bad].e.dim));
       return std::nullopt;
     }
     std::vector<ir::Expr> args;
@@ -623,9 +623,9 @@ class Lowerer {
 Typed lower_expr(const ast::Expr& e, const Scope& scope, ExprContext& ctx) {
   Typed t = Lowerer(scope, ctx).lower(e);
   if (t.ok && ir::expr_depth(t.e) > ir::kMaxExprDepth) {
-    ctx.diagnostics.report(DiagKind::NestingTooDeep, e.range,
-                           "expression nested more than " + std::to_string(ir::kMaxExprDepth) +
-                               " levels deep");
+    ctx.diagnostics.report(
+        DiagKind::NestingTooDeep, e.range,
+        "expression nested more than " + std::to_string(ir::kMaxExprDepth) + " levels deep");
     t.ok = false;
   }
   return t;

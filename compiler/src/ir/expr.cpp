@@ -119,15 +119,14 @@ Expr make_input(int index, Dim dim, SourceLoc loc) {
 }
 
 // The result's dimension follows from the arguments where it can (the caller may overwrite it):
-// products (of all arguments) and quotients combine, Pow with a constant integer exponent multiplies, sums and
-// min/max take the first argument's, predicates and transcendental functions are dimensionless
-// (sqrt halves even exponents).
+// products (of all arguments) and quotients combine, Pow with a constant integer exponent
+// multiplies, sums and min/max take the first argument's, predicates and transcendental functions
+// are dimensionless (sqrt halves even exponents).
 Expr make_op(Op op, std::vector<Expr> args, SourceLoc loc) {
   if (!arity_fits(op, args.size()))
     throw std::invalid_argument(std::string("operator '") + op_name(op) + "' takes " +
-                                (op_is_nary(op) ? "at least " : "") +
-                                std::to_string(op_arity(op)) + " arguments, got " +
-                                std::to_string(args.size()));
+                                (op_is_nary(op) ? "at least " : "") + std::to_string(op_arity(op)) +
+                                " arguments, got " + std::to_string(args.size()));
   if (op_is_nary(op) && args[0].op == op) {  // (a op b) op c = op(a, b, c): a left fold
     std::vector<Expr> flat = std::move(args[0].args);
     flat.insert(flat.end(), std::make_move_iterator(args.begin() + 1),

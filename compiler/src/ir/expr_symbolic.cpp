@@ -129,7 +129,8 @@ Expr simplify_node(Expr e) {
       // c1 * (c2 * x * ...) = (c1*c2) * x * ...
       if (is_const(a[0]) && a[1].op == Op::Mul && is_const(a[1].args[0])) {
         std::vector<Expr> rest = a[1].args;
-        rest[0] = make_const(a[0].value * a[1].args[0].value, a[0].dim * a[1].args[0].dim, a[0].loc);
+        rest[0] =
+            make_const(a[0].value * a[1].args[0].value, a[0].dim * a[1].args[0].dim, a[0].loc);
         Expr n = make_op(Op::Mul, std::move(rest), e.loc);
         n.dim = e.dim;
         return n;
