@@ -48,6 +48,7 @@ std::size_t check_inside(const std::string& path, bool sampled) {
   const ir::Program& p = *c.program;
   analysis::reach::ReachSettings rs;
   rs.rate_hz = sampled ? p.interface.max_rate_hz() : 0.0;
+  rs.max_splits = 0;  // the segments are what is compared; no property needs proving here
   const auto reach = analysis::reach::analyze(p, rs, true);
   REQUIRE(!reach.segments.empty());
   simulation::SweepOptions so;
@@ -64,7 +65,7 @@ std::size_t check_inside(const std::string& path, bool sampled) {
     runner.instantiate(point, q, x0);
     simulation::Options o = runner.sim_options();
     o.trace = true;
-    o.trace_dt_s = 0.0;
+    o.trace_dt_s = 0.05;  // the dense output on a grid (whatever the integrator's steps)
     simulation::Simulator sim(q, o);
     const auto r = sim.run(x0);
     const auto& tr = r.trace;

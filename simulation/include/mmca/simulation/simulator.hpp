@@ -41,13 +41,21 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "mmca/ir/ir.hpp"
 
 namespace mmca::simulation {
 
-enum class Method { Bdf, Adams };
+/// The integrator (docs/simulation.md, "Integrators"): CVODE's BDF (stiff) or Adams, the
+/// explicit Dormand–Prince 5(4) pair with its dense output and event location, or Auto: the
+/// explicit pair until Hairer's stiffness test fires, then BDF for the rest of the run.
+enum class Method { Bdf, Adams, Dopri5, Auto };
+/// "bdf", "adams", "dopri5", "auto".
+const char* method_name(Method m);
+/// The Method of a name (method_name's), or nullopt.
+std::optional<Method> parse_method(std::string_view name);
 
 /// A sensor-driven event injected at a time (`mmca simulate --event Lost_Grip@0.5`). Taken if the
 /// node active at that time declares the event; otherwise recorded as ignored.
@@ -57,7 +65,7 @@ struct ScheduledEvent {
 };
 
 struct Options {
-  Method method = Method::Bdf;
+  Method method = Method::Auto;  // measured: docs/simulation.md, "Integrators"
   /// The control period T in s: > 0 the runtime's sampled cycle, 0 continuous time (see above).
   /// runtime_period_s(program) is the runtime's period.
   double cycle_s = 0.0;
@@ -135,10 +143,12 @@ struct Result {
   std::vector<double> first_entry_s;    // per node: first time entered (NaN: never)
   Trace trace;
   Stats stats;
+  /// Method::Auto: when stiffness was detected and BDF took over (unset: explicit throughout).
+  std::optional<double> stiff_switch_s;
 };
 
-/// The runtime's control period for the program: 1 / the interface's fastest channel rate, in
-/// whole nanoseconds as the runtime's clock has it; 0 when the interface declares no rate.
+/// The runtime's control period for the program, s: ir::cycle_period_s(ir::cycle_rate_hz) — the
+/// fastest channel rate, or ir::kDefaultCycleRateHz without one — in whole nanoseconds.
 double runtime_period_s(const ir::Program& program);
 
 /// The initial state of the runtime: each variable 0 clamped into its declared range, then the
