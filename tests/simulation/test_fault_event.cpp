@@ -10,10 +10,12 @@
 #include "mmca/runtime/engine.hpp"
 #include "mmca/simulation/simulator.hpp"
 #include "models.hpp"
+#include "spec_interface.hpp"
 
 using namespace mmca;
 using namespace mmca::simulation;
 using simulation::test::compile;
+using simulation::test::SpecInterface;
 
 namespace {
 
@@ -34,23 +36,6 @@ BEGIN
 )" + (map_give_up ? "  TRANSITION[Give_Up] = End;\n" : "") +
          "END\n";
 }
-
-class NullInterface : public runtime::Interface {
- public:
-  explicit NullInterface(const ir::Program& p) {
-    info_.name = p.interface.name;
-    info_.backend = "test";
-    for (const auto& c : p.interface.channels) info_.command.push_back({c.name, c.size, c.rate_hz});
-    info_.sensors = info_.command;
-  }
-  const runtime::InterfaceInfo& info() const override { return info_; }
-  bool read(double, runtime::State&) override { return true; }
-  void write(double, const runtime::State&) override {}
-  void safe_stop(double, std::string_view) noexcept override {}
-
- private:
-  runtime::InterfaceInfo info_;
-};
 
 }  // namespace
 
@@ -77,7 +62,7 @@ TEST_CASE("simulate: an unmapped fault event ends the run in the fault result",
     CHECK(r.events.back().event == 1);
   }
   // the runtime stops at the same instant with the same words
-  NullInterface iface(p);
+  SpecInterface iface(p);
   runtime::Engine engine(iface);
   runtime::PrimitiveRegistry models_only;
   engine.add(std::make_shared<const ir::Program>(p), {}, models_only);

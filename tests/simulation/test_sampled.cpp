@@ -14,10 +14,12 @@
 #include "mmca/simulation/report.hpp"
 #include "mmca/simulation/simulator.hpp"
 #include "models.hpp"
+#include "spec_interface.hpp"
 
 using namespace mmca;
 using namespace mmca::simulation;
 using simulation::test::compile;
+using simulation::test::SpecInterface;
 
 namespace {
 
@@ -29,24 +31,6 @@ Options sampled(double period, Method m = Method::Bdf) {
   o.atol = 1e-12;
   return o;
 }
-
-/// A robot that answers every read: the spec's own interface, channel by channel.
-class SpecInterface : public runtime::Interface {
- public:
-  explicit SpecInterface(const ir::Program& p) {
-    info_.name = p.interface.name;
-    info_.backend = "test";
-    for (const auto& c : p.interface.channels) info_.command.push_back({c.name, c.size, c.rate_hz});
-    info_.sensors = info_.command;
-  }
-  const runtime::InterfaceInfo& info() const override { return info_; }
-  bool read(double, runtime::State&) override { return true; }
-  void write(double, const runtime::State&) override {}
-  void safe_stop(double, std::string_view) noexcept override {}
-
- private:
-  runtime::InterfaceInfo info_;
-};
 
 struct Switch {
   int from, event, to;
