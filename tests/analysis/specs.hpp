@@ -15,6 +15,15 @@
 
 namespace mmca::analysis::test {
 
+/// The one-channel 100 Hz interface most of the suite's specs run on (the header before
+/// INITNODE).
+inline constexpr const char* kSimInterface = R"(
+INTERFACE Sim
+  CHANNEL s[1] : m RATE 100 Hz;
+END
+INTERFACE = Sim;
+)";
+
 inline ir::Program compile(const std::string& text) {
   compiler::CompileResult r = compiler::compile_source("test.mmca", text);
   if (!r.program) {

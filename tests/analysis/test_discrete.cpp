@@ -7,12 +7,7 @@ using namespace mmca::analysis::test;
 
 namespace {
 
-const char* kHeader = R"(
-INTERFACE Sim
-  CHANNEL s[1] : m RATE 100 Hz;
-END
-INTERFACE = Sim;
-)";
+const char* const kHeader = kSimInterface;
 
 // A reaches B and End; B loops on itself (no path to End) and never maps Extra; C is unreachable.
 // Extra is declared first: where both guards hold (t >= 2) it is taken, so neither shadows the

@@ -11,13 +11,7 @@ using namespace mmca::analysis::test;
 
 namespace {
 
-const char* kHeader = R"(
-INTERFACE Sim
-  CHANNEL s[1] : m RATE 100 Hz;
-END
-INTERFACE = Sim;
-INITNODE = Wait;
-)";
+const std::string kHeader = std::string(kSimInterface) + "INITNODE = Wait;\n";
 
 const PropertyOutcome& property(const VerifyReport& r, PropertyKind kind) {
   for (const PropertyOutcome& p : r.properties)
