@@ -16,7 +16,20 @@ Rational to_rational(double v) {
   return q;
 }
 
+std::optional<double> exact_double(const Rational& q) {
+  if constexpr (GMP_NUMB_BITS < 64) return std::nullopt;
+  const mpz_srcptr num = mpq_numref(q.get_mpq_t()), den = mpq_denref(q.get_mpq_t());
+  if (mpz_size(num) > 1 || mpz_size(den) != 1) return std::nullopt;
+  const mp_limb_t n = mpz_getlimbn(num, 0), m = mpz_getlimbn(den, 0);
+  constexpr mp_limb_t kMantissa = mp_limb_t{1} << 53, kMaxDen = mp_limb_t{1} << 62;
+  if (n >= kMantissa || (m & (m - 1)) != 0 || m > kMaxDen) return std::nullopt;
+  // n and m are doubles exactly, and dividing by a power of two (no underflow here) is exact
+  const double d = static_cast<double>(n) / static_cast<double>(m);
+  return mpz_sgn(num) < 0 ? -d : d;
+}
+
 double to_double(const Rational& q) {
+  if (const auto e = exact_double(q)) return *e;
   double d = q.get_d();  // truncates toward zero; pick the nearest of d and its neighbours
   double best = d;
   Rational best_err = abs(Rational(to_rational(d) - q));

@@ -37,14 +37,35 @@ namespace {
 
 namespace {
 
+// Outward-rounded double images of a rational: down(v) <= v <= up(v). mpq_get_d truncates
+// toward zero within one ulp, so one step away from zero on the truncated side contains v; a
+// value too large for a double becomes an infinity (and the interval filter then abstains).
+// v as a double within one ulp (exact when exact_double can tell cheaply).
+double near(const Rational& v) {
+  if (const auto e = exact_double(v)) return *e;
+  return v.get_d();
+}
+double down(const Rational& v) {
+  if (const auto e = exact_double(v)) return *e;
+  const double d = v.get_d();
+  return sgn(v) < 0 ? std::nextafter(d, -std::numeric_limits<double>::infinity()) : d;
+}
+double up(const Rational& v) {
+  if (const auto e = exact_double(v)) return *e;
+  const double d = v.get_d();
+  return sgn(v) > 0 ? std::nextafter(d, std::numeric_limits<double>::infinity()) : d;
+}
+
 struct Bound {
   bool has_lo = false, has_hi = false;
   bool lo_strict = false, hi_strict = false;
   Rational lo = 0, hi = 0;
+  double lo_d = 0, hi_d = 0;  // lo_d <= lo and hi_d >= hi (the interval filter's box)
 
   void tighten_lo(const Rational& v, bool strict) {
     if (!has_lo || v > lo) {
       lo = v;
+      lo_d = down(v);
       lo_strict = strict;
       has_lo = true;
     } else if (v == lo) {
@@ -54,6 +75,7 @@ struct Bound {
   void tighten_hi(const Rational& v, bool strict) {
     if (!has_hi || v < hi) {
       hi = v;
+      hi_d = up(v);
       hi_strict = strict;
       has_hi = true;
     } else if (v == hi) {
@@ -114,12 +136,107 @@ void range_over_box(const LinExpr& e, const std::vector<Bound>& box, Span& s) {
   }
 }
 
+// The signs of the ends of e's range over the box, decided in double precision with a rigorous
+// error bound, so most rows of the presolve never touch a rational. With u = 2^-53, the computed
+// sum c~ + sum fl(a~_j b_j) of n terms differs from c + sum a_j b_j (b_j the outward-rounded box
+// ends, themselves on the safe side) by at most about (n + 3) u S, S = |c~| + sum |a~_j b_j|
+// (Higham, Accuracy and Stability, 3.1: gamma_n for the sum, u per product, 2u per converted
+// coefficient); the margin used is 4 (n + 4) u S plus an absolute 2^-1000 for underflow. A sign is
+// +1 or -1 only when the computed end is farther from 0 than the margin, else 0 (undecided).
+// The sign of a computed sum of n + 1 terms whose magnitudes add to mag, when it is certain:
+// +1 or -1 only when v is farther from 0 than 4 (n + 4) u mag + 2^-1000, else 0 (undecided).
+int certain_sign(double v, double mag, std::size_t n) {
+  if (!std::isfinite(v) || !std::isfinite(mag)) return 0;
+  const double margin = 4.0 * (static_cast<double>(n) + 4.0) * 0x1p-53 * mag + 0x1p-1000;
+  return v > margin ? 1 : v < -margin ? -1 : 0;
+}
+
+struct SpanSigns {
+  bool has_lo = true, has_hi = true;
+  int lo = 0, hi = 0;  // 0: undecided (a default SpanSigns decides nothing)
+};
+
+SpanSigns range_signs(const LinExpr& e, const std::vector<Bound>& box) {
+  SpanSigns s;
+  const double c = near(e.constant);
+  double lo = c, hi = c, mag_lo = std::abs(c), mag_hi = std::abs(c);
+  for (const LinTerm& t : e.terms) {
+    const double a = near(t.c);
+    // a coefficient below the normal range has no relative error bound: abstain
+    if (!(std::abs(a) >= std::numeric_limits<double>::min())) return {};
+    const Bound& b = box[t.var];
+    const bool pos = a > 0;
+    if (s.has_lo) {
+      if (pos ? b.has_lo : b.has_hi) {
+        const double p = a * (pos ? b.lo_d : b.hi_d);
+        lo += p;
+        mag_lo += std::abs(p);
+      } else {
+        s.has_lo = false;
+      }
+    }
+    if (s.has_hi) {
+      if (pos ? b.has_hi : b.has_lo) {
+        const double p = a * (pos ? b.hi_d : b.lo_d);
+        hi += p;
+        mag_hi += std::abs(p);
+      } else {
+        s.has_hi = false;
+      }
+    }
+  }
+  s.lo = certain_sign(lo, mag_lo, e.terms.size());
+  s.hi = certain_sign(hi, mag_hi, e.terms.size());
+  return s;
+}
+
+// The sign of e(w) decided in double precision (w_d: the point's coordinates within one ulp),
+// with the margin of certain_sign; 0 when too close to call.
+int sign_at(const LinExpr& e, std::span<const double> w_d) {
+  const double c = near(e.constant);
+  double v = c, mag = std::abs(c);
+  for (const LinTerm& t : e.terms) {
+    const double a = near(t.c);
+    if (!(std::abs(a) >= std::numeric_limits<double>::min())) return 0;
+    const double p = a * w_d[t.var];
+    v += p;
+    mag += std::abs(p);
+  }
+  return certain_sign(v, mag, e.terms.size());
+}
+
+// A row's fate over the closed box: empty (it excludes the box), implied (it holds on all of
+// it), kept, or undecided by the interval filter (then the exact range decides).
+enum class RowFate : std::uint8_t { Empty, Implied, Kept, Undecided };
+
+// The fate from the signs of the range's ends (sgn of lo and hi, has_lo/has_hi false for an
+// infinite end); `exact` says a zero sign is a true zero, not an undecided one.
+RowFate row_fate(Rel rel, bool has_lo, int lo, bool has_hi, int hi, bool exact) {
+  const auto known = [exact](int v) { return exact || v != 0; };
+  switch (rel) {
+    case Rel::Le:  // empty: lo > 0; implied: hi <= 0
+      if (has_lo && known(lo) && lo > 0) return RowFate::Empty;
+      if (has_lo && !known(lo)) return RowFate::Undecided;
+      if (has_hi && known(hi)) return hi <= 0 ? RowFate::Implied : RowFate::Kept;
+      return has_hi ? RowFate::Undecided : RowFate::Kept;
+    case Rel::Lt:  // empty: lo >= 0; implied: hi < 0
+      if (has_lo && known(lo) && lo >= 0) return RowFate::Empty;
+      if (has_lo && !known(lo)) return RowFate::Undecided;
+      if (has_hi && known(hi)) return hi < 0 ? RowFate::Implied : RowFate::Kept;
+      return has_hi ? RowFate::Undecided : RowFate::Kept;
+    case Rel::Eq:  // empty: lo > 0 or hi < 0; implied: lo == hi == 0
+      if ((has_lo && known(lo) && lo > 0) || (has_hi && known(hi) && hi < 0)) return RowFate::Empty;
+      if ((has_lo && !known(lo)) || (has_hi && !known(hi))) return RowFate::Undecided;
+      return has_lo && has_hi && lo == 0 && hi == 0 ? RowFate::Implied : RowFate::Kept;
+  }
+  return RowFate::Undecided;
+}
+
 enum class Presolve : std::uint8_t { Empty, Open };
 
 struct Row {
   const LinExpr* e;
   Rel rel;
-  bool holds(std::span<const Rational> w) const { return LinAtom::holds_value(e->eval(w), rel); }
 };
 
 // Boxes come from a per-thread pool: a Bound's rationals keep their limbs from one decision to
@@ -187,8 +304,17 @@ Presolved presolve(int num_vars, Parts parts, bool relax_strict) {
         // a*w + c rel 0  <=>  w rel' -c/a, flipped when a < 0
         const Rational& a = atom.e.terms.front().c;
         thread_local Rational v;
-        mpq_div(v.get_mpq_t(), atom.e.constant.get_mpq_t(), a.get_mpq_t());
-        mpq_neg(v.get_mpq_t(), v.get_mpq_t());
+        if (mpz_cmp_ui(mpq_denref(a.get_mpq_t()), 1) == 0 &&
+            mpz_cmpabs_ui(mpq_numref(a.get_mpq_t()), 1) == 0) {
+          // a = +-1 (most bounds): -c/a is -c or c, no division and no gcd
+          if (sgn(a) > 0)
+            mpq_neg(v.get_mpq_t(), atom.e.constant.get_mpq_t());
+          else
+            mpq_set(v.get_mpq_t(), atom.e.constant.get_mpq_t());
+        } else {
+          mpq_div(v.get_mpq_t(), atom.e.constant.get_mpq_t(), a.get_mpq_t());
+          mpq_neg(v.get_mpq_t(), v.get_mpq_t());
+        }
         Bound& b = p.box[var];
         const bool strict = rel == Rel::Lt;
         if (rel == Rel::Eq) {
@@ -212,28 +338,18 @@ Presolved presolve(int num_vars, Parts parts, bool relax_strict) {
   std::vector<Row> kept;
   thread_local Span s;
   for (const Row& atom : p.rest) {
-    range_over_box(*atom.e, p.box, s);
-    bool empty = false, implied = false;
-    const int lo = s.has_lo ? sgn(s.lo) : 0, hi = s.has_hi ? sgn(s.hi) : 0;
-    switch (atom.rel) {
-      case Rel::Le:
-        empty = s.has_lo && lo > 0;
-        implied = s.has_hi && hi <= 0;
-        break;
-      case Rel::Lt:
-        empty = s.has_lo && lo >= 0;
-        implied = s.has_hi && hi < 0;
-        break;
-      case Rel::Eq:
-        empty = (s.has_lo && lo > 0) || (s.has_hi && hi < 0);
-        implied = s.has_lo && s.has_hi && lo == 0 && hi == 0;
-        break;
+    const SpanSigns f = range_signs(*atom.e, p.box);
+    RowFate fate = row_fate(atom.rel, f.has_lo, f.lo, f.has_hi, f.hi, false);
+    if (fate == RowFate::Undecided) {
+      range_over_box(*atom.e, p.box, s);
+      fate = row_fate(atom.rel, s.has_lo, s.has_lo ? sgn(s.lo) : 0, s.has_hi,
+                      s.has_hi ? sgn(s.hi) : 0, true);
     }
-    if (empty) {
+    if (fate == RowFate::Empty) {
       p.status = Presolve::Empty;
       return p;
     }
-    if (!implied) kept.push_back(atom);
+    if (fate != RowFate::Implied) kept.push_back(atom);
   }
   p.rest = std::move(kept);
   return p;
@@ -245,21 +361,36 @@ std::vector<Rational> box_point(const std::vector<Bound>& box) {
   return w;
 }
 
+// The point's coordinates as doubles within one ulp (for sign_at), in a per-thread buffer.
+std::span<const double> near_point(std::span<const Rational> w) {
+  thread_local std::vector<double> w_d;
+  w_d.resize(w.size());
+  for (std::size_t j = 0; j < w.size(); ++j) w_d[j] = near(w[j]);
+  return w_d;
+}
+
+// Whether atom `a` holds at w (strictly, for an inequality, when `strict`): decided by sign_at
+// where that is certain, exactly otherwise.
+bool holds_at(const Row& a, std::span<const Rational> w, std::span<const double> w_d, bool strict) {
+  const int s = sign_at(*a.e, w_d);
+  if (a.rel == Rel::Eq) return s == 0 && a.e->eval(w) == 0;
+  if (s != 0) return s < 0;
+  const Rational v = a.e->eval(w);
+  return strict || a.rel == Rel::Lt ? v < 0 : v <= 0;
+}
+
 // Slack of every inequality at w is positive (the point is interior to all of them).
 bool strictly_inside(std::span<const Row> atoms, std::span<const Rational> w) {
-  for (const Row& a : atoms) {
-    if (a.rel == Rel::Eq) {
-      if (a.e->eval(w) != 0) return false;
-    } else if (!(a.e->eval(w) < 0)) {
-      return false;
-    }
-  }
+  const std::span<const double> w_d = near_point(w);
+  for (const Row& a : atoms)
+    if (!holds_at(a, w, w_d, true)) return false;
   return true;
 }
 
 bool all_hold(std::span<const Row> atoms, std::span<const Rational> w) {
+  const std::span<const double> w_d = near_point(w);
   for (const Row& a : atoms)
-    if (!a.holds(w)) return false;
+    if (!holds_at(a, w, w_d, false)) return false;
   return true;
 }
 

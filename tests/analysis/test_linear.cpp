@@ -288,3 +288,82 @@ TEST_CASE("random 3-D systems with strict rows and equalities agree with vertex 
   CHECK(strict_only_empty > 5);
   CHECK(with_eq > 40);
 }
+
+namespace {
+Rational pow10(unsigned k) {  // 10^k exactly
+  mpz_class p;
+  mpz_ui_pow_ui(p.get_mpz_t(), 10, k);
+  return Rational(p);
+}
+}  // namespace
+
+TEST_CASE("exact_double converts dyadic rationals and declines the rest", "[linear]") {
+  CHECK(exact_double(to_rational(0.1)) == 0.1);
+  CHECK(exact_double(to_rational(-2.75)) == -2.75);
+  CHECK(exact_double(Rational(0)) == 0.0);
+  CHECK_FALSE(exact_double(Rational(1, 3)).has_value());
+  CHECK_FALSE(exact_double(Rational("9007199254740993")).has_value());  // 2^53 + 1
+  CHECK_FALSE(exact_double(to_rational(1e300)).has_value());            // a many-limb numerator
+  CHECK(to_double(to_rational(1e300)) == 1e300);  // still converted (the slow way)
+}
+
+// The presolve decides most rows by a double-precision range with an error bound; these rows
+// sit exactly on (or one rational hair from) the box's corner, where a double sum is wrong
+// (0.1 + 0.2 rounds to 0.30000000000000004, above the exact sum of the two dyadics), and the
+// answers are the hand-derived exact ones.
+TEST_CASE("the presolve's double-precision range filter decides only what is certain", "[linear]") {
+  const Rational a = to_rational(0.1), b = to_rational(0.2), sum = a + b;
+  REQUIRE(to_rational(0.1 + 0.2) != sum);
+  // box 0 <= x <= 0.1, 0 <= y <= 0.2
+  const std::vector<LinAtom> box{le({1, 0}, a), le({0, 1}, b), le({-1, 0}, 0), le({0, -1}, 0)};
+  const auto with = [&](std::vector<LinAtom> rows) {
+    std::vector<LinAtom> s = box;
+    s.insert(s.end(), rows.begin(), rows.end());
+    return find_point(2, s);
+  };
+  // x + y >= sum touches the box at its corner only: feasible at (0.1, 0.2); > sum is empty
+  const FeasibleResult corner = with({le({-1, -1}, -sum)});
+  REQUIRE(corner.feasible);
+  CHECK(corner.point[0] == a);
+  CHECK(corner.point[1] == b);
+  CHECK_FALSE(with({lt({-1, -1}, -sum)}).feasible);
+  // one part in 10^30 beyond the corner: empty
+  CHECK_FALSE(with({le({-1, -1}, -(sum + 1 / pow10(30)))}).feasible);
+  // x + y < sum (the open corner cut away) and x + y <= sum (implied) are both feasible
+  for (const LinAtom& r : {lt({1, 1}, sum), le({1, 1}, sum)}) {
+    const FeasibleResult p = with({r});
+    REQUIRE(p.feasible);
+    CHECK(r.holds(p.point));
+  }
+  // a coefficient below the normal double range: the filter abstains, the exact answer stands
+  // (1e-320 x >= y with 10^-30 <= y, x <= 10^300: feasible only for x >= 10^290)
+  const Rational tiny = to_rational(1e-320), big = to_rational(1e300);
+  const std::vector<LinAtom> s{le({-tiny, 1}, 0), le({0, -1}, -1 / pow10(30)), le({1, 0}, big),
+                               le({0, 1}, 1)};
+  const FeasibleResult t = find_point(2, s);
+  REQUIRE(t.feasible);
+  for (const LinAtom& r : s) CHECK(r.holds(t.point));
+  CHECK(t.point[0] >= 1 / (pow10(30) * tiny));
+  // A row whose range over the box ends 10^-30 below zero, where the plain double sum of its
+  // terms (constant first, as the filter adds them) is +5.6e-17: without the error bound the
+  // filter would call the row empty. 2 x + 0.1 y + 0.1 z + k <= 0 over the box [v, v + 1]^3
+  // (v the corner below), k = -(2 v_x + 0.1 v_y + 0.1 v_z) - 10^-30: the corner is a solution.
+  const Rational vx = to_rational(0.6356649940707744), vy = to_rational(0.6408104018450276),
+                 vz = to_rational(0.48722410267201877), c1 = to_rational(0.1);
+  const Rational k = -(2 * vx + c1 * vy + c1 * vz) - 1 / pow10(30);
+  const std::vector<Rational> coefs{Rational(2), c1, c1};
+  LinExpr row = LinExpr::dense(coefs);
+  row.constant = k;
+  std::vector<LinAtom> cube{{row, Rel::Le}};
+  const Rational lows[] = {vx, vy, vz};
+  for (std::size_t j = 0; j < 3; ++j) {
+    std::vector<Rational> unit(3, Rational(0));
+    unit[j] = 1;
+    cube.push_back(le(unit, lows[j] + 1));
+    unit[j] = -1;
+    cube.push_back(le(unit, -lows[j]));
+  }
+  const FeasibleResult near_zero = find_point(3, cube);
+  REQUIRE(near_zero.feasible);
+  for (const LinAtom& r : cube) CHECK(r.holds(near_zero.point));
+}

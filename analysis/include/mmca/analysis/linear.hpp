@@ -28,6 +28,10 @@ using Rational = mpq_class;
 Rational to_rational(double v);
 /// Nearest double (ties to even, through GMP's mpq -> double, which truncates; we round).
 double to_double(const Rational& q);
+/// q as a double when the conversion is exact, cheaply: a numerator below 2^53 over a power of
+/// two up to 2^62 (the form of every rational to_rational makes, unless huge or tiny); nullopt
+/// otherwise (q may still be a double: ask to_double).
+std::optional<double> exact_double(const Rational& q);
 /// "3", "-1/3".
 std::string to_string(const Rational& q);
 
