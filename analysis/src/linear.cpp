@@ -91,9 +91,24 @@ struct Bound {
     if (!has_lo || !has_hi) return false;
     return lo > hi || (lo == hi && (lo_strict || hi_strict));
   }
+  // (lo + hi) / 2 as a double when that is exact: both ends dyadic doubles whose sum rounds
+  // exactly (Knuth's two-sum error is zero) and halves without underflow.
+  std::optional<double> exact_mid() const {
+    const auto l = exact_double(lo), h = exact_double(hi);
+    if (!l || !h) return std::nullopt;
+    const double sum = *l + *h, back = sum - *l;
+    const double err = (*l - (sum - back)) + (*h - back);
+    if (!std::isfinite(sum) || err != 0 ||
+        !(sum == 0 || std::abs(sum) >= 2 * std::numeric_limits<double>::min()))
+      return std::nullopt;
+    return sum / 2;
+  }
   // A point of the (nonempty) bound: the centre, or one unit inside a one-sided bound.
   Rational pick() const {
-    if (has_lo && has_hi) return (lo + hi) / 2;
+    if (has_lo && has_hi) {
+      if (const auto mid = exact_mid()) return to_rational(*mid);
+      return (lo + hi) / 2;
+    }
     if (has_lo) return lo_strict ? Rational(lo + 1) : lo;
     if (has_hi) return hi_strict ? Rational(hi - 1) : hi;
     return 0;

@@ -314,6 +314,10 @@ TEST_CASE("exact_double converts dyadic rationals and declines the rest", "[line
 TEST_CASE("the presolve's double-precision range filter decides only what is certain", "[linear]") {
   const Rational a = to_rational(0.1), b = to_rational(0.2), sum = a + b;
   REQUIRE(to_rational(0.1 + 0.2) != sum);
+  // the centre of a box is exact whether or not the double sum of its ends is
+  CHECK(find_point(1, std::vector<LinAtom>{le({1}, b), le({-1}, -a)}).point[0] == sum / 2);
+  const Rational q = to_rational(0.25), h = to_rational(0.5);
+  CHECK(find_point(1, std::vector<LinAtom>{le({1}, h), le({-1}, -q)}).point[0] == (q + h) / 2);
   // box 0 <= x <= 0.1, 0 <= y <= 0.2
   const std::vector<LinAtom> box{le({1, 0}, a), le({0, 1}, b), le({-1, 0}, 0), le({0, -1}, 0)};
   const auto with = [&](std::vector<LinAtom> rows) {
