@@ -171,6 +171,29 @@ bool LinAtom::holds_value(const Rational& v, Rel rel) {
   return false;
 }
 
+namespace {
+
+bool is_unit(const Rational& q) {  // q = 1 or q = -1
+  return mpz_cmp_ui(mpq_denref(q.get_mpq_t()), 1) == 0 &&
+         mpz_cmpabs_ui(mpq_numref(q.get_mpq_t()), 1) == 0;
+}
+
+// out = a * b, a copy or a negation when either factor is +-1 (substitution maps are mostly
+// unit coefficients: GMP's product would still take two gcds).
+void mul_into(Rational& out, const Rational& a, const Rational& b) {
+  if (is_unit(a)) {
+    mpq_set(out.get_mpq_t(), b.get_mpq_t());
+    if (sgn(a) < 0) mpq_neg(out.get_mpq_t(), out.get_mpq_t());
+  } else if (is_unit(b)) {
+    mpq_set(out.get_mpq_t(), a.get_mpq_t());
+    if (sgn(b) < 0) mpq_neg(out.get_mpq_t(), out.get_mpq_t());
+  } else {
+    mpq_mul(out.get_mpq_t(), a.get_mpq_t(), b.get_mpq_t());
+  }
+}
+
+}  // namespace
+
 LinExpr substitute(const LinExpr& e, std::span<const LinExpr> map) {
   // r = constant + sum_j c_j * map[j], accumulated densely in a per-thread scratch row (its
   // rationals keep their limbs between calls), then written back sparsely.
@@ -186,21 +209,21 @@ LinExpr substitute(const LinExpr& e, std::span<const LinExpr> map) {
     acc.resize(width);
     touched.resize(width, 0);
   }
-  Rational prod;
+  thread_local Rational prod;
   for (const LinTerm& t : e.terms) {
     const LinExpr& m = map[t.var];
     for (const LinTerm& mt : m.terms) {
-      prod = t.c * mt.c;
       if (touched[mt.var]) {
-        acc[mt.var] += prod;
+        mul_into(prod, t.c, mt.c);
+        mpq_add(acc[mt.var].get_mpq_t(), acc[mt.var].get_mpq_t(), prod.get_mpq_t());
       } else {
-        acc[mt.var] = prod;
+        mul_into(acc[mt.var], t.c, mt.c);
         touched[mt.var] = 1;
       }
     }
     if (m.constant != 0) {
-      prod = t.c * m.constant;
-      r.constant += prod;
+      mul_into(prod, t.c, m.constant);
+      mpq_add(r.constant.get_mpq_t(), r.constant.get_mpq_t(), prod.get_mpq_t());
     }
   }
   for (std::size_t k = 0; k < width; ++k) {
