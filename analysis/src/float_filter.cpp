@@ -126,6 +126,10 @@ class Tableau {
     thread_local std::vector<double> T;
     return T;
   }
+  static std::vector<int>& nonzeros() {
+    thread_local std::vector<int> nz;
+    return nz;
+  }
   double& at(int i, int j) { return T_[static_cast<std::size_t>(i * width_ + j)]; }
   double at(int i, int j) const { return T_[static_cast<std::size_t>(i * width_ + j)]; }
   double rhs(int i) const { return at(i, width_ - 1); }
@@ -146,14 +150,22 @@ class Tableau {
     return leave;
   }
 
+  // The elimination runs over the pivot row's nonzero columns only: most of a row is the slack
+  // identity's zeros (a 5-variable system with 10 bound rows has ~8 nonzeros in 24 columns).
   void pivot(int r, int c) {
     const double p = at(r, c);
-    for (int j = 0; j < width_; ++j) at(r, j) /= p;
+    std::vector<int>& nz = nonzeros();
+    nz.clear();
+    for (int j = 0; j < width_; ++j)
+      if (at(r, j) != 0.0) {
+        at(r, j) /= p;
+        nz.push_back(j);
+      }
     for (int i = 0; i <= m_; ++i) {
       if (i == r) continue;
       const double f = at(i, c);
       if (f == 0.0) continue;
-      for (int j = 0; j < width_; ++j) at(i, j) -= f * at(r, j);
+      for (const int j : nz) at(i, j) -= f * at(r, j);
     }
     basis_[static_cast<std::size_t>(r)] = c;
   }

@@ -261,6 +261,12 @@ std::vector<std::vector<Bound>>& box_pool() {
   return pool;
 }
 
+// The unsettled rows' vectors come from a per-thread pool as well (no allocation once warm).
+std::vector<std::vector<Row>>& row_pool() {
+  thread_local std::vector<std::vector<Row>> pool;
+  return pool;
+}
+
 struct Presolved {
   explicit Presolved(std::size_t num_vars) {
     auto& pool = box_pool();
@@ -270,10 +276,18 @@ struct Presolved {
     }
     box.resize(num_vars);
     for (Bound& b : box) b.reset();
+    auto& rows = row_pool();
+    if (!rows.empty()) {
+      rest = std::move(rows.back());
+      rows.pop_back();
+      rest.clear();
+    }
   }
   ~Presolved() {
     auto& pool = box_pool();
     if (box.capacity() > 0 && pool.size() < 32) pool.push_back(std::move(box));
+    auto& rows = row_pool();
+    if (rest.capacity() > 0 && rows.size() < 32) rows.push_back(std::move(rest));
   }
   Presolved(Presolved&&) noexcept = default;  // the moved-from box is empty
   Presolved& operator=(Presolved&&) = delete;
@@ -350,7 +364,7 @@ Presolved presolve(int num_vars, Parts parts, bool relax_strict) {
       return p;
     }
   // Constraints whose range over the closed box excludes or implies them.
-  std::vector<Row> kept;
+  std::size_t kept = 0;  // the rows kept are compacted to the front of p.rest
   thread_local Span s;
   for (const Row& atom : p.rest) {
     const SpanSigns f = range_signs(*atom.e, p.box);
@@ -364,9 +378,9 @@ Presolved presolve(int num_vars, Parts parts, bool relax_strict) {
       p.status = Presolve::Empty;
       return p;
     }
-    if (fate != RowFate::Implied) kept.push_back(atom);
+    if (fate != RowFate::Implied) p.rest[kept++] = atom;
   }
-  p.rest = std::move(kept);
+  p.rest.resize(kept);
   return p;
 }
 
