@@ -4,7 +4,9 @@
 // find_point() decides a conjunction of linear constraints over the rationals:
 //   1. constraints on one variable become bounds (b/a, with their strictness);
 //   2. an empty box, or a constraint whose range over the box excludes it, proves emptiness;
-//      a constraint that holds on the whole box is dropped;
+//      a constraint that holds on the whole box is dropped (the range's signs are first taken
+//      in double precision with a rigorous error bound, and in rationals only when too close
+//      to call: range_signs);
 //   3. with nothing left the box's centre is a point; else the centre is tried exactly;
 //   4. a floating-point simplex (float_filter.cpp) proposes a point or an emptiness certificate,
 //      and either is VERIFIED in rationals (the point against every constraint; the certificate
