@@ -182,25 +182,20 @@ SpanSigns range_signs(const LinExpr& e, const std::vector<Bound>& box) {
     // a coefficient below the normal range has no relative error bound: abstain
     if (!(std::abs(a) >= std::numeric_limits<double>::min())) return {};
     const Bound& b = box[t.var];
-    const bool pos = a > 0;
-    if (s.has_lo) {
-      if (pos ? b.has_lo : b.has_hi) {
-        const double p = a * (pos ? b.lo_d : b.hi_d);
-        lo += p;
-        mag_lo += std::abs(p);
-      } else {
-        s.has_lo = false;
+    // the min of a*w takes w's low end when a > 0 and its high end otherwise; the max the
+    // other way round
+    const auto add = [&](bool& has, bool low_end, double& sum, double& mag) {
+      if (!has) return;
+      if (!(low_end ? b.has_lo : b.has_hi)) {
+        has = false;
+        return;
       }
-    }
-    if (s.has_hi) {
-      if (pos ? b.has_hi : b.has_lo) {
-        const double p = a * (pos ? b.hi_d : b.lo_d);
-        hi += p;
-        mag_hi += std::abs(p);
-      } else {
-        s.has_hi = false;
-      }
-    }
+      const double p = a * (low_end ? b.lo_d : b.hi_d);
+      sum += p;
+      mag += std::abs(p);
+    };
+    add(s.has_lo, a > 0, lo, mag_lo);
+    add(s.has_hi, a < 0, hi, mag_hi);
   }
   s.lo = certain_sign(lo, mag_lo, e.terms.size());
   s.hi = certain_sign(hi, mag_hi, e.terms.size());
