@@ -4,7 +4,9 @@ add_library(mmca_simulation
   src/witness.cpp
   src/simulator.cpp
   src/cvode.cpp
+  src/one_step.cpp
   src/dopri5.cpp
+  src/rodas.cpp
   src/auto_switch.cpp
   src/run.cpp
   src/setup.cpp

@@ -1,8 +1,8 @@
 // bench_sweep [REPEATS]: one table, one run.
 //  1. Per simulation: mmca's Simulator (one Simulator reused as a sweep does) against
 //     scipy.integrate.solve_ivp with terminal events (bench/sweep/scipy_models.py: the same
-//     models, tolerances rtol 1e-8, atol 1e-10), like with like (dopri5 against RK45, bdf
-//     against BDF and Radau, auto against LSODA), with the difference of the final states.
+//     models, tolerances rtol 1e-8, atol 1e-10), like with like (dopri5 against RK45, bdf and
+//     rodas against BDF and Radau, auto against LSODA), with the difference of the final states.
 //  2. Sweep throughput (runs/s) of `mmca sweep` over --jobs 1, 2 and mpirun -np 1, 2: a model
 //     sweep over two parameters (compiled once) and a robot sweep (closed-loop Stay runs).
 #include <sys/resource.h>
@@ -87,6 +87,66 @@ double process_cpu_s() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
+// A stiff chain of n cells, x_i' = K·(x_{i−1} − 2x_i + x_{i+1}) (x_0 = x_{n+1} = 0, K = 1e4/s)
+// from x_1 = 1 over 10 s: eigenvalues from ≈ −Kπ²/(n+1)² to ≈ −4K, a tridiagonal Jacobian.
+std::string chain_spec(int n) {
+  std::string s =
+      "INTERFACE Sim\n  CHANNEL s[1] : m RATE 100 Hz;\nEND\nINTERFACE = Sim;\nINITNODE = "
+      "Diffuse;\nPRIMITIVE Chain\n  PARAM K : 1/s = 10000;\n";
+  auto x = [](int i) { return "x" + std::to_string(i); };
+  for (int i = 1; i <= n; ++i) s += "  VAR " + x(i) + " : 1;\n";
+  for (int i = 1; i <= n; ++i) {
+    std::string rhs = "-2 * " + x(i);
+    if (i > 1) rhs += " + " + x(i - 1);
+    if (i < n) rhs += " + " + x(i + 1);
+    s += "  FLOW " + x(i) + "' = K * (" + rhs + ");\n";
+  }
+  s += "  EVENT Never WHEN x1 >= 2;\nEND\nBEGIN\n  NAME = Diffuse;\n  TYPE = Chain;\nEND\n"
+       "VERIFY\n  INIT x1 = 1;\n  HORIZON = 10 s;\nEND\n";
+  return s;
+}
+
+// CPU microseconds per run of one Simulator (the first run excluded), and its last result.
+std::pair<double, simulation::Result> cpu_us_per_run(const ir::Program& p,
+                                                     const simulation::Options& o,
+                                                     const std::vector<double>& x0, int repeats) {
+  simulation::Simulator sim(p, o);
+  simulation::Result r = sim.run(x0);
+  const double c0 = process_cpu_s();
+  for (int i = 0; i < repeats; ++i) r = sim.run(x0);
+  return {(process_cpu_s() - c0) * 1e6 / repeats, r};
+}
+
+// Rodas4 against CVODE's BDF on stiff chains of growing size: the numbers behind
+// Options::auto_rodas_max_vars (Rodas4 factors its matrix on every step, BDF rarely).
+void dimension_table(int repeats) {
+  std::printf("\nstiff chain of n cells (rtol %g atol %g): rodas against bdf, CPU us per run\n",
+              kRtol, kAtol);
+  std::printf("%5s %10s %10s %8s %7s %7s %10s\n", "n", "rodas_cpu", "bdf_cpu", "bdf/rodas",
+              "r_steps", "b_steps", "max|dx|");
+  for (const int n : {2, 4, 8, 16, 32, 64}) {
+    auto c = compiler::compile_source("chain.mmca", chain_spec(n));
+    if (!c.program) {
+      std::fprintf(stderr, "bench_sweep: the chain of %d does not compile\n", n);
+      return;
+    }
+    const ir::Program& p = *c.program;
+    const auto x0 = simulation::initial_state(p);
+    simulation::Options o;
+    o.rtol = kRtol;
+    o.atol = kAtol;
+    o.method = simulation::Method::Rodas;
+    const int reps = std::max(3, repeats * 4 / (n + 4));
+    const auto [ur, rr] = cpu_us_per_run(p, o, x0, reps);
+    o.method = simulation::Method::Bdf;
+    const auto [ub, rb] = cpu_us_per_run(p, o, x0, reps);
+    double dx = 0.0;
+    for (std::size_t k = 0; k < rr.x.size(); ++k) dx = std::max(dx, std::abs(rr.x[k] - rb.x[k]));
+    std::printf("%5d %10.1f %10.1f %7.2fx %7ld %7ld %10.2e\n", n, ur, ub, ub / ur, rr.stats.steps,
+                rb.stats.steps, dx);
+  }
+}
+
 double load_average() {
   double l[1] = {0.0};
   return getloadavg(l, 1) == 1 ? l[0] : std::nan("");
@@ -95,8 +155,10 @@ double load_average() {
 
 int main(int argc, char** argv) {
   const int repeats = argc > 1 ? std::max(1, std::atoi(argv[1])) : 200;
-  // --sim-only: mmca's per-simulation loop alone (for a profiler), no scipy, no sweeps.
+  // --sim-only [MODEL]: mmca's per-simulation loop alone (for a profiler; only MODEL's rows when
+  // given), no scipy, no sweeps.
   const bool sim_only = argc > 2 && std::string(argv[2]) == "--sim-only";
+  const std::string only = sim_only && argc > 3 ? argv[3] : "";
   const std::string src = MMCA_SOURCE_DIR;
   const std::vector<Model> models = {
       {"ball", "/examples/simulation/bouncing_ball.mmca", {{"h", 1.0}}},
@@ -105,11 +167,14 @@ int main(int argc, char** argv) {
   };
   using M = simulation::Method;
   const std::vector<Row> rows = {
-      {0, M::Dopri5, "RK45"}, {0, M::Auto, "LSODA"}, {1, M::Dopri5, "RK45"}, {1, M::Auto, "LSODA"},
-      {2, M::Bdf, "BDF"},     {2, M::Bdf, "Radau"},  {2, M::Auto, "LSODA"}};
+      {0, M::Dopri5, "RK45"}, {0, M::Auto, "LSODA"},  {1, M::Dopri5, "RK45"},
+      {1, M::Auto, "LSODA"},  {2, M::Bdf, "BDF"},     {2, M::Bdf, "Radau"},
+      {2, M::Rodas, "BDF"},   {2, M::Rodas, "Radau"}, {2, M::Auto, "LSODA"}};
   auto key = [&](const Row& r) { return std::string(models[r.model].name) + ":" + r.scipy; };
   std::string keys;
-  for (const auto& r : rows) keys += " " + key(r);
+  for (const auto& r : rows)
+    if (keys.find(" " + key(r) + " ") == std::string::npos && !keys.ends_with(" " + key(r)))
+      keys += " " + key(r);
   const std::string py =
       sim_only
           ? std::string("{}")
@@ -125,11 +190,12 @@ int main(int argc, char** argv) {
       "per simulation, rtol %g atol %g, continuous-time events (mmca: %d runs of one Simulator; "
       "scipy solve_ivp; wall and CPU microseconds; load average %.2f)\n",
       kRtol, kAtol, repeats, load_average());
-  std::printf("%-10s %6s %6s %9s %9s %10s %10s %8s %8s %10s %10s\n", "model", "mmca", "scipy",
-              "mmca_us", "mmca_cpu", "scipy_us", "scipy_cpu", "speedup", "cpu_x", "max|dx|",
-              "|dt_end|");
+  std::printf("%-10s %6s %6s %9s %9s %10s %10s %8s %8s %10s %10s %6s %6s\n", "model", "mmca",
+              "scipy", "mmca_us", "mmca_cpu", "scipy_us", "scipy_cpu", "speedup", "cpu_x",
+              "max|dx|", "|dt_end|", "steps", "rhs");
   for (const auto& row : rows) {
     const Model& m = models[static_cast<std::size_t>(row.model)];
+    if (!only.empty() && only != m.name) continue;
     auto c = compiler::compile_file(src + m.spec);
     if (!c.program) {
       std::cerr << "bench_sweep: " << m.spec << " does not compile\n";
@@ -160,11 +226,13 @@ int main(int argc, char** argv) {
       for (std::size_t k = 0; k < r.x.size() && k < s["state"].size(); ++k)
         dx = std::max(dx, std::abs(s["state"][k].get<double>() - r.x[k]));
     }
-    std::printf("%-10s %6s %6s %9.1f %9.1f %10.1f %10.1f %7.0fx %7.0fx %10.2e %10.2e\n", m.name,
-                simulation::method_name(row.method), row.scipy, us, cpu_us, scipy_us, scipy_cpu,
-                scipy_us / us, scipy_cpu / cpu_us, dx, dt);
+    std::printf("%-10s %6s %6s %9.1f %9.1f %10.1f %10.1f %7.0fx %7.0fx %10.2e %10.2e %6ld %6ld\n",
+                m.name, simulation::method_name(row.method), row.scipy, us, cpu_us, scipy_us,
+                scipy_cpu, scipy_us / us, scipy_cpu / cpu_us, dx, dt, r.stats.steps,
+                r.stats.rhs_evals);
   }
 
+  if (only.empty()) dimension_table(repeats);
   if (sim_only) return 0;
   // Sweep throughput: the oscillator over a 50 x 40 grid of its two parameters (compiled once,
   // the values rebound on the IR per run), and a robot sweep of 4 closed-loop Stay runs.

@@ -9,10 +9,7 @@
 //  - Step size: Hairer's PI controller (HNW I, II.4; β = 0.04, exponent 0.2 − 0.75β, safety
 //    0.9, the new step within [h/5, 10h], no growth right after a rejection); the first step of
 //    a node by HNW's "hinit" (one extra right-hand side).
-//  - Events: after each step the root functions at its end are compared with those at its start;
-//    a crossing (rising into a guard, falling out of an invariant or monitor) is located on the
-//    dense output by Anderson–Björck's regula falsi to CVODE's time tolerance
-//    100·ε·(|t| + |h|); the earliest crossing is returned and the rest of the step follows.
+//  - Events: located on the dense output by OneStep (one_step.cpp), as for Rodas4.
 // Nothing here allocates after construction.
 #include "dopri5.hpp"
 
@@ -47,78 +44,17 @@ constexpr int kMaxRejects = 100;
 }  // namespace
 
 Dopri5::Dopri5(SimState& s, bool detect_stiffness)
-    : s_(s),
-      detect_stiffness_(detect_stiffness),
-      n_(static_cast<std::size_t>(std::max(1, s.nvars))) {
-  for (auto* v : {&y_, &y0_, &y1_, &ysti_, &tmp_, &err_w_}) v->assign(n_, 0.0);
+    : OneStep(s), detect_stiffness_(detect_stiffness) {
+  for (auto* v : {&y0_, &ysti_, &tmp_}) v->assign(n_, 0.0);
   for (auto& k : k_) k.assign(n_, 0.0);
   for (auto& r : rcont_) r.assign(n_, 0.0);
-  roots_changed();
 }
 
-void Dopri5::roots_changed() {
-  const auto nr = static_cast<std::size_t>(std::max(1, s_.nroots));
-  for (auto* g : {&g_lo_, &g_hi_, &g_mid_}) g->assign(nr, 0.0);
-  found_.assign(nr, 0);
-  dir_.assign(nr, -1);
-  for (int k = 0; k < s_.nroots; ++k) dir_[static_cast<std::size_t>(k)] = s_.direction(k);
-}
-
-void Dopri5::begin_run() {
-  stats_ = {};
-}
-
-void Dopri5::restart(double t) {
-  t0_ = t1_ = t_lo_ = t;
+void Dopri5::forget() {
   h_ = 0.0;
   facold_ = 1e-4;
-  pending_ = reject_ = stiff_ = k1_valid_ = false;
+  reject_ = stiff_ = k1_valid_ = false;
   iasti_ = nonsti_ = 0;
-  error_.clear();
-  std::copy(y_.begin(), y_.end(), y1_.begin());
-  if (!eval_roots(y_.data(), g_lo_.data())) error_ = "a root function could not be evaluated";
-}
-
-int Dopri5::eval_rhs(double /*t*/, const double* x, double* dx) {
-  ++stats_.rhs_evals;
-  return s_.rhs(x, dx);
-}
-
-bool Dopri5::eval_roots(const double* x, double* g) {
-  if (s_.nroots == 0) return true;
-  ++stats_.root_evals;
-  return s_.roots(x, g) == 0;
-}
-
-// "after" a crossing: inside the guard (w ≥ 0) for a rising witness, outside (w < 0) for a
-// falling one. A crossing is a change from not-after to after.
-bool Dopri5::after(int k, double g) const {
-  return dir_[static_cast<std::size_t>(k)] > 0 ? g >= 0.0 : g < 0.0;
-}
-
-// HNW I, II.4: h from ‖y‖/‖f‖, then from an estimate of the second derivative (order 5).
-double Dopri5::initial_step(double hmax) {
-  const double* y = y0_.data();
-  const double* f0 = k_[0].data();
-  double dnf = 0.0, dny = 0.0;
-  for (std::size_t i = 0; i < n_; ++i) {
-    const double sk = s_.options.atol + s_.options.rtol * std::abs(y[i]);
-    dnf += (f0[i] / sk) * (f0[i] / sk);
-    dny += (y[i] / sk) * (y[i] / sk);
-  }
-  double h = dnf <= 1e-10 || dny <= 1e-10 ? 1e-6 : std::sqrt(dny / dnf) * 0.01;
-  h = std::min(h, hmax);
-  for (std::size_t i = 0; i < n_; ++i) tmp_[i] = y[i] + h * f0[i];
-  if (eval_rhs(t1_ + h, tmp_.data(), k_[1].data()) != 0) return std::min(1e-6, hmax);
-  double der2 = 0.0;
-  for (std::size_t i = 0; i < n_; ++i) {
-    const double sk = s_.options.atol + s_.options.rtol * std::abs(y[i]);
-    der2 += ((k_[1][i] - f0[i]) / sk) * ((k_[1][i] - f0[i]) / sk);
-  }
-  der2 = std::sqrt(der2) / h;
-  const double der12 = std::max(der2, std::sqrt(dnf));
-  const double h1 = der12 <= 1e-15 ? std::max(1e-6, h * 1e-3) : std::pow(0.01 / der12, 0.2);
-  return std::min({100.0 * h, h1, hmax});
 }
 
 // Hairer's stiffness test on the accepted step (k_[5] = f at the 6th stage's argument ysti_,
@@ -146,12 +82,12 @@ bool Dopri5::take_step(double t_stop) {
          *k5 = k_[4].data(), *k6 = k_[5].data(), *k7 = k_[6].data();
   const double* y0 = y0_.data();
   double *y1 = y1_.data(), *w = tmp_.data(), *ys = ysti_.data();
-  if (!k1_valid_ && eval_rhs(t, y0, k1) != 0) {
+  if (!k1_valid_ && eval_rhs(y0, k1) != 0) {
     error_ = "the flow is not finite at t = " + std::to_string(t) + " s";
     return false;
   }
   k1_valid_ = true;
-  double h = h_ > 0.0 ? h_ : initial_step(t_stop - t);
+  double h = h_ > 0.0 ? h_ : initial_step(y0, k1, t_stop - t, 5, w, k2);
   for (int tries = 0;; ++tries) {
     if (tries > kMaxRejects || !(h > 16.0 * kUround * std::max(std::abs(t), 1e-3))) {
       error_ = "step size too small at t = " + std::to_string(t) + " s (h = " + std::to_string(h) +
@@ -163,21 +99,21 @@ bool Dopri5::take_step(double t_stop) {
     const std::size_t n = n_;
     int bad = 0;
     for (std::size_t i = 0; i < n; ++i) w[i] = y0[i] + h * a21 * k1[i];
-    bad |= eval_rhs(t + c2 * h, w, k2);
+    bad |= eval_rhs(w, k2);
     for (std::size_t i = 0; i < n; ++i) w[i] = y0[i] + h * (a31 * k1[i] + a32 * k2[i]);
-    bad |= eval_rhs(t + c3 * h, w, k3);
+    bad |= eval_rhs(w, k3);
     for (std::size_t i = 0; i < n; ++i)
       w[i] = y0[i] + h * (a41 * k1[i] + a42 * k2[i] + a43 * k3[i]);
-    bad |= eval_rhs(t + c4 * h, w, k4);
+    bad |= eval_rhs(w, k4);
     for (std::size_t i = 0; i < n; ++i)
       w[i] = y0[i] + h * (a51 * k1[i] + a52 * k2[i] + a53 * k3[i] + a54 * k4[i]);
-    bad |= eval_rhs(t + c5 * h, w, k5);
+    bad |= eval_rhs(w, k5);
     for (std::size_t i = 0; i < n; ++i)
       ys[i] = y0[i] + h * (a61 * k1[i] + a62 * k2[i] + a63 * k3[i] + a64 * k4[i] + a65 * k5[i]);
-    bad |= eval_rhs(t + h, ys, k6);
+    bad |= eval_rhs(ys, k6);
     for (std::size_t i = 0; i < n; ++i)
       y1[i] = y0[i] + h * (a71 * k1[i] + a73 * k3[i] + a74 * k4[i] + a75 * k5[i] + a76 * k6[i]);
-    bad |= eval_rhs(t + h, y1, k7);
+    bad |= eval_rhs(y1, k7);
     if (bad < 0) {
       error_ = "the flow could not be evaluated at t = " + std::to_string(t) + " s";
       return false;
@@ -187,14 +123,9 @@ bool Dopri5::take_step(double t_stop) {
       reject_ = true;
       continue;
     }
-    double sum = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double e =
-          h * (e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i]);
-      const double sk = s_.options.rtol * std::abs(y0[i]) + s_.options.atol;
-      sum += (e / sk) * (e / sk);
-    }
-    const double err = std::sqrt(sum / static_cast<double>(n));
+    for (std::size_t i = 0; i < n; ++i)
+      w[i] = h * (e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i]);
+    const double err = wrms(w, y0);
     const double fac11 = std::pow(err, kExpo);
     if (!(err <= 1.0)) {  // rejected (a NaN error too)
       h /= std::isfinite(fac11) ? std::min(kFacHi, fac11 / kSafe) : kFacHi;
@@ -206,7 +137,6 @@ bool Dopri5::take_step(double t_stop) {
     if (reject_) hnew = std::min(hnew, h);
     facold_ = std::max(err, 1e-4);
     reject_ = false;
-    ++stats_.steps;
     if (detect_stiffness_) detect_stiffness(h);
     for (std::size_t i = 0; i < n; ++i) {
       const double ydiff = y1[i] - y0[i], bspl = h * k1[i] - ydiff;
@@ -225,116 +155,11 @@ bool Dopri5::take_step(double t_stop) {
   }
 }
 
-bool Dopri5::dense(double t, double* out) {
-  const double h = t1_ - t0_;
-  const double tol = 100.0 * kUround * (std::abs(t1_) + std::abs(h));
-  if (t < t0_ - tol || t > t1_ + tol) return false;
-  if (h == 0.0) {
-    std::copy(y1_.begin(), y1_.end(), out);
-    return true;
-  }
-  const double th = (t - t0_) / h, th1 = 1.0 - th;
+void Dopri5::interpolate(double th, double* out) const {
+  const double th1 = 1.0 - th;
   for (std::size_t i = 0; i < n_; ++i)
     out[i] = rcont_[0][i] +
              th * (rcont_[1][i] + th1 * (rcont_[2][i] + th * (rcont_[3][i] + th1 * rcont_[4][i])));
-  return true;
-}
-
-// The crossing time of root function k in (lo, hi], where it is not-after at lo and after at
-// hi, on the dense output: Anderson–Björck's regula falsi on F = dir·g (F ≤ 0 before, ≥ 0
-// after), the new point kept ε·tol inside the bracket, a bisection when the bracket stalls.
-// Returns the first point known to be after the crossing (as CVODE returns its root).
-double Dopri5::solve_root(int k, double lo, double glo, double hi, double ghi) {
-  const auto ks = static_cast<std::size_t>(k);
-  const double sgn = static_cast<double>(dir_[ks]);
-  const double ttol = 100.0 * kUround * (std::abs(t1_) + std::abs(t1_ - t0_));
-  double a = lo, fa = sgn * glo, b = hi, fb = sgn * ghi;
-  int last_side = 0;  // +1: b was replaced last, -1: a
-  double width = b - a;
-  for (int it = 0; it < 200 && b - a > ttol; ++it) {
-    double c = fb != fa ? b - fb * (b - a) / (fb - fa) : 0.5 * (a + b);
-    if (it % 4 == 3) {  // the bracket must halve every 4 iterations
-      if (b - a > 0.5 * width) c = 0.5 * (a + b);
-      width = b - a;
-    }
-    c = std::clamp(c, a + 0.5 * ttol, b - 0.5 * ttol);
-    if (!(c > a && c < b)) c = 0.5 * (a + b);
-    dense(c, tmp_.data());
-    if (!eval_roots(tmp_.data(), g_mid_.data())) return b;
-    const double fc = sgn * g_mid_[ks];
-    if (after(k, g_mid_[ks])) {
-      if (last_side == 1) {  // b replaced twice in a row: scale the retained end a
-        const double m = 1.0 - fc / fb;
-        fa *= m > 0.0 ? m : 0.5;
-      }
-      b = c;
-      fb = fc;
-      last_side = 1;
-    } else {
-      if (last_side == -1) {
-        const double m = 1.0 - fc / fa;
-        fb *= m > 0.0 ? m : 0.5;
-      }
-      a = c;
-      fa = fc;
-      last_side = -1;
-    }
-  }
-  return b;
-}
-
-// The earliest crossing in (t_lo_, t1_]: x() becomes the state there and found_ flags every
-// function that crossed by then. False when none crossed.
-bool Dopri5::locate(StepResult& r, double& tret) {
-  const int nr = s_.nroots;
-  double tmin = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < nr; ++k) {
-    const auto ks = static_cast<std::size_t>(k);
-    if (after(k, g_lo_[ks]) || !after(k, g_hi_[ks])) continue;
-    tmin = std::min(tmin, solve_root(k, t_lo_, g_lo_[ks], t1_, g_hi_[ks]));
-  }
-  if (!std::isfinite(tmin)) return false;
-  const double ttol = 100.0 * kUround * (std::abs(t1_) + std::abs(t1_ - t0_));
-  const bool at_end = tmin >= t1_ - ttol;  // the end of the step: its exact state
-  if (at_end) {
-    tmin = t1_;
-    std::copy(y1_.begin(), y1_.end(), y_.begin());
-    std::copy(g_hi_.begin(), g_hi_.end(), g_mid_.begin());
-  } else {
-    dense(tmin, y_.data());
-    if (!eval_roots(y_.data(), g_mid_.data())) return false;
-  }
-  for (int k = 0; k < nr; ++k) {
-    const auto ks = static_cast<std::size_t>(k);
-    found_[ks] = !after(k, g_lo_[ks]) && after(k, g_mid_[ks]) ? 1 : 0;
-  }
-  std::swap(g_lo_, g_mid_);
-  t_lo_ = tmin;
-  pending_ = !at_end;
-  tret = tmin;
-  r = StepResult::Root;
-  return true;
-}
-
-StepResult Dopri5::step(double t_stop, double& tret) {
-  tret = t_lo_;
-  if (!error_.empty()) return StepResult::Failed;
-  if (!pending_) {
-    if (t1_ >= t_stop) return StepResult::StopTime;
-    if (!take_step(t_stop)) return StepResult::Failed;
-    if (!eval_roots(y1_.data(), g_hi_.data())) {
-      error_ = "a root function could not be evaluated";
-      return StepResult::Failed;
-    }
-    pending_ = true;
-  }
-  StepResult r = StepResult::Ok;
-  if (locate(r, tret)) return r;
-  pending_ = false;
-  std::copy(y1_.begin(), y1_.end(), y_.begin());
-  std::swap(g_lo_, g_hi_);
-  t_lo_ = tret = t1_;
-  return t1_ >= t_stop ? StepResult::StopTime : StepResult::Ok;
 }
 
 std::unique_ptr<Integrator> make_dopri5(SimState& s, bool detect_stiffness) {

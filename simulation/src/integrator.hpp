@@ -1,6 +1,8 @@
 // The integrators behind the hybrid loop (run.cpp): CVODE (BDF or Adams; cvode.cpp), an
 // embedded explicit Runge–Kutta pair with its own event location (Dormand–Prince 5(4);
-// dopri5.cpp), and `auto` (the explicit pair, switching to BDF when it detects stiffness).
+// dopri5.cpp), the Rosenbrock method Rodas4 (rodas.cpp; both one-step methods share their event
+// location, one_step.cpp), and `auto` (the explicit pair, switching to an implicit method when
+// it detects stiffness).
 // The loop owns the semantics (events, resets, invariants, Zeno, the sampled cycle); an
 // integrator only advances the active node's flow and locates the root functions' crossings.
 //
@@ -52,5 +54,6 @@ class Integrator {
 std::unique_ptr<Integrator> make_cvode(SimState& s, bool bdf);
 std::unique_ptr<Integrator> make_dopri5(SimState& s, bool detect_stiffness);
 std::unique_ptr<Integrator> make_auto(SimState& s);
+std::unique_ptr<Integrator> make_rodas(SimState& s);
 
 }  // namespace mmca::simulation::detail

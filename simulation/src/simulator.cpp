@@ -41,14 +41,20 @@ const char* method_name(Method m) {
       return "dopri5";
     case Method::Auto:
       return "auto";
+    case Method::Rodas:
+      return "rodas";
   }
   return "bdf";
 }
 
 std::optional<Method> parse_method(std::string_view name) {
-  for (const Method m : {Method::Bdf, Method::Adams, Method::Dopri5, Method::Auto})
+  for (const Method m : {Method::Bdf, Method::Adams, Method::Dopri5, Method::Auto, Method::Rodas})
     if (name == method_name(m)) return m;
   return std::nullopt;
+}
+
+Method auto_stiff_method(const Options& o, int nvars) {
+  return nvars <= o.auto_rodas_max_vars ? Method::Rodas : Method::Bdf;
 }
 
 double runtime_period_s(const ir::Program& p) {
@@ -170,6 +176,9 @@ SimState::SimState(const ir::Program& p, const Options& o) : program(p), options
       break;
     case Method::Auto:
       integ = make_auto(*this);
+      break;
+    case Method::Rodas:
+      integ = make_rodas(*this);
       break;
   }
 }

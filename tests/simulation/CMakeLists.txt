@@ -10,6 +10,7 @@ mmca_add_test_suite(simulation_tests
     test_reach_crosscheck.cpp
     test_sampled.cpp
     test_integrators.cpp
+    test_rodas.cpp
     test_fault_event.cpp
     $<TARGET_OBJECTS:mmca_alloc_counter>
   LIBS mmca::simulation mmca::compiler mmca::analysis mmca::runtime)

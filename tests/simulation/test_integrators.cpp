@@ -1,8 +1,9 @@
-// The explicit Dormand–Prince integrator and `auto` against independent oracles: a harmonic
-// oscillator's closed form and energy, CVODE (a second algorithm) on the door models in
-// continuous time and in the sampled cycle, Robertson's reference values (auto must go to BDF),
-// and a finite-time blow-up reported as an error. The analytic event tests (ball, decay,
-// thermostat) and the event rules run every method in test_simulator.cpp / test_events.cpp.
+// The explicit Dormand–Prince integrator, Rodas4 and `auto` against independent oracles: a
+// harmonic oscillator's closed form and energy, CVODE (a second algorithm) on the door models in
+// continuous time and in the sampled cycle, Robertson's reference values (auto must go stiff),
+// and a finite-time blow-up reported as an error. The stiff cases of Rodas4: test_rodas.cpp. The
+// analytic event tests (ball, decay, thermostat) and the event rules run every method in
+// test_simulator.cpp / test_events.cpp.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -62,10 +63,11 @@ ir::Program load(const std::string& path,
 }
 }  // namespace
 
-TEST_CASE("dopri5: a harmonic oscillator keeps its closed form and its energy", "[integrators]") {
+TEST_CASE("dopri5 and rodas: a harmonic oscillator keeps its closed form and its energy",
+          "[integrators]") {
   const double w = 2.0, horizon = 10.0 * M_PI;  // ten periods
   const ir::Program p = compile(oscillator_spec(horizon));
-  for (const Method m : {Method::Dopri5, Method::Auto}) {
+  for (const Method m : {Method::Dopri5, Method::Auto, Method::Rodas}) {
     INFO("method " << method_name(m));
     Options o = with(m);
     o.trace = true;
@@ -85,11 +87,11 @@ TEST_CASE("dopri5: a harmonic oscillator keeps its closed form and its energy", 
     }
     CHECK(worst < 1e-7);
     CHECK_FALSE(r.stiff_switch_s);  // imaginary eigenvalues, accuracy-limited steps
-    CHECK(r.stats.jac_evals == 0);
+    CHECK((r.stats.jac_evals > 0) == (m == Method::Rodas));  // Rodas: one Jacobian per step
   }
 }
 
-TEST_CASE("dopri5 and CVODE agree on the door models", "[integrators]") {
+TEST_CASE("dopri5 and rodas agree with CVODE on the door models", "[integrators]") {
   for (const char* spec :
        {"/examples/door_opening/door_verified.mmca", "/examples/door_opening/door.mmca"}) {
     // Close_Rate 0.7/s: the grip closes between two instants of the sampled cycle (at 1/s it
@@ -102,7 +104,7 @@ TEST_CASE("dopri5 and CVODE agree on the door models", "[integrators]") {
       ref.schedule = {{3.0, "Lost_Grip"}};  // exercised where the model declares it
       Simulator cvode(p, ref);
       const Result a = cvode.run(initial_state(p));
-      for (const Method m : {Method::Dopri5, Method::Auto}) {
+      for (const Method m : {Method::Dopri5, Method::Auto, Method::Rodas}) {
         Options o = ref;
         o.method = m;
         Simulator rk(p, o);
@@ -125,7 +127,8 @@ TEST_CASE("dopri5 and CVODE agree on the door models", "[integrators]") {
   }
 }
 
-TEST_CASE("auto: Robertson's kinetics are detected stiff and finished by BDF", "[integrators]") {
+TEST_CASE("auto: Robertson's kinetics are detected stiff and finished implicitly",
+          "[integrators]") {
   // Reference (Hairer & Wanner's stiff test problem; Radau IIA at rtol 1e-12): y1 = 0.715827069,
   // y2 = 9.18553476e-6, y3 = 0.284163746 at t = 40 s.
   const ir::Program p = load("/bench/sweep/robertson.mmca");
@@ -138,7 +141,7 @@ TEST_CASE("auto: Robertson's kinetics are detected stiff and finished by BDF", "
   CHECK(r.x[1] == Approx(9.18553476e-6).epsilon(1e-5));
   CHECK(r.x[2] == Approx(0.284163746).epsilon(1e-6));
   CHECK(r.x[0] + r.x[1] + r.x[2] == Approx(1.0).margin(1e-9));
-  CHECK(r.stats.jac_evals > 0);  // BDF's Newton iteration ran
+  CHECK(r.stats.jac_evals > 0);  // the implicit method (Rodas4 for 3 variables) ran
   // The same run without the switch needs the explicit method's stability-limited steps.
   Simulator explicit_only(p, with(Method::Dopri5, 1e-8, 1e-10));
   const Result e = explicit_only.run(initial_state(p));
@@ -146,7 +149,7 @@ TEST_CASE("auto: Robertson's kinetics are detected stiff and finished by BDF", "
   CHECK(e.stats.steps > 10 * r.stats.steps);
 }
 
-TEST_CASE("dopri5: a finite-time blow-up ends the run with an error", "[integrators]") {
+TEST_CASE("dopri5 and rodas: a finite-time blow-up ends the run with an error", "[integrators]") {
   const ir::Program p = compile(std::string(simulation::test::kHeader) + R"(
 INITNODE = Grow;
 PRIMITIVE Blow
@@ -165,10 +168,13 @@ VERIFY
   HORIZON = 2 s;
 END
 )");
-  Simulator sim(p, with(Method::Dopri5, 1e-8, 1e-10));
-  const Result r = sim.run(initial_state(p));
-  REQUIRE(r.outcome == Outcome::Error);
-  CHECK(r.time_s == Approx(1.0).margin(1e-6));  // x = 1 / (1 - t): the step size collapses
-  CHECK(r.x[0] > 1e6);
-  CHECK(r.message.find("dopri5") != std::string::npos);
+  for (const Method m : {Method::Dopri5, Method::Rodas}) {
+    INFO("method " << method_name(m));
+    Simulator sim(p, with(m, 1e-8, 1e-10));
+    const Result r = sim.run(initial_state(p));
+    REQUIRE(r.outcome == Outcome::Error);
+    CHECK(r.time_s == Approx(1.0).margin(1e-6));  // x = 1 / (1 - t): the step size collapses
+    CHECK(r.x[0] > 1e6);
+    CHECK(r.message.find(method_name(m)) != std::string::npos);
+  }
 }

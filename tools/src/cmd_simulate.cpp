@@ -183,7 +183,10 @@ int run(const SimulateOptions& o) {
     std::cout << "\nsolver: " << r.stats.steps << " steps, " << r.stats.rhs_evals
               << " RHS evaluations, " << r.stats.root_evals << " root evaluations, "
               << r.stats.jumps << " jumps";
-    if (r.stiff_switch_s) std::cout << "; stiff from t=" << *r.stiff_switch_s << " s: BDF";
+    if (r.stiff_switch_s)
+      std::cout << "; stiff from t=" << *r.stiff_switch_s << " s: "
+                << simulation::method_name(
+                       simulation::auto_stiff_method(so, static_cast<int>(p.variables.size())));
     std::cout << "\n";
     for (const auto& s : j["safe"])
       std::cout << "SAFE " << s["label"].get<std::string>() << ": worst margin "
@@ -222,9 +225,9 @@ CommandAction setup(CLI::App& app) {
   app.add_option("--atol", o->atol, "absolute tolerance (default 1e-10)")
       ->check(in_range({1e-300, 1e6}));
   app.add_option("--method", o->method,
-                 "auto (default: dopri5, BDF once stiffness is detected), bdf (stiff), adams or "
-                 "dopri5 (explicit Dormand-Prince 5(4))")
-      ->check(CLI::IsMember({"bdf", "adams", "dopri5", "auto"}));
+                 "auto (default: dopri5, rodas or bdf once stiffness is detected), bdf (stiff), "
+                 "rodas (stiff, Rosenbrock Rodas4), adams or dopri5 (explicit Dormand-Prince 5(4))")
+      ->check(CLI::IsMember({"bdf", "adams", "dopri5", "auto", "rodas"}));
   app.add_option("--zeno-jumps", o->zeno_jumps, "Zeno guard: more than N jumps ... (default 100)")
       ->check(in_range({1, 1e8, "", false, true}));
   app.add_option("--zeno-window", o->zeno_window, "... within this many seconds (default 1e-3)")

@@ -49,13 +49,17 @@
 namespace mmca::simulation {
 
 /// The integrator (docs/simulation.md, "Integrators"): CVODE's BDF (stiff) or Adams, the
-/// explicit Dormand–Prince 5(4) pair with its dense output and event location, or Auto: the
-/// explicit pair until Hairer's stiffness test fires, then BDF for the rest of the run.
-enum class Method { Bdf, Adams, Dopri5, Auto };
-/// "bdf", "adams", "dopri5", "auto".
+/// explicit Dormand–Prince 5(4) pair with its dense output and event location, the Rosenbrock
+/// method Rodas4 (stiff, small systems), or Auto: the explicit pair until Hairer's stiffness
+/// test fires, then an implicit method for the rest of the run (auto_stiff_method).
+enum class Method { Bdf, Adams, Dopri5, Auto, Rodas };
+/// "bdf", "adams", "dopri5", "auto", "rodas".
 const char* method_name(Method m);
 /// The Method of a name (method_name's), or nullopt.
 std::optional<Method> parse_method(std::string_view name);
+struct Options;
+/// The implicit method Method::Auto switches to once stiff, for a program of nvars variables.
+Method auto_stiff_method(const Options& o, int nvars);
 
 /// A sensor-driven event injected at a time (`mmca simulate --event Lost_Grip@0.5`). Taken if the
 /// node active at that time declares the event; otherwise recorded as ignored.
@@ -74,6 +78,9 @@ struct Options {
   /// BDF: the Newton iteration's Jacobian from the flows' symbolic derivatives (compiled like
   /// the flows); false, or a flow without a derivative: CVODE's difference quotients.
   bool analytic_jacobian = true;
+  /// Method::Auto, once stiff: Rodas4 for programs of at most this many variables, CVODE's BDF
+  /// above (measured: docs/simulation.md, "Integrators"; 0: always BDF).
+  int auto_rodas_max_vars = 16;
   /// End of the simulated time; unset: the spec's VERIFY HORIZON, else 10 s.
   std::optional<double> horizon_s;
   int zeno_jumps = 100;         // more than this many jumps ...
@@ -143,7 +150,8 @@ struct Result {
   std::vector<double> first_entry_s;    // per node: first time entered (NaN: never)
   Trace trace;
   Stats stats;
-  /// Method::Auto: when stiffness was detected and BDF took over (unset: explicit throughout).
+  /// Method::Auto: when stiffness was detected and the implicit method (auto_stiff_method) took
+  /// over (unset: explicit throughout).
   std::optional<double> stiff_switch_s;
 };
 

@@ -1,0 +1,288 @@
+// Rodas4: the L-stable Rosenbrock method of order 4 with an embedded method of order 3 and a
+// continuous extension of order 3, E. Hairer, G. Wanner, Solving Ordinary Differential Equations
+// II (2nd ed., 1996), §IV.7 (the method RODAS and its dense output); the coefficients are those
+// of Hairer's rodas.f (subroutine RODCOE, METH = 1), compared digit by digit with an f2c
+// translation of rodas.f and with the constants of Numerical Recipes' (3rd ed.) StepperRoss.
+//  - The stages, for the autonomous flows of the IR (no flow reads the time: t_node is a state
+//    variable with the flow 1, so ∂f/∂t = 0 and the γ_i·h·f_t terms vanish), with
+//    E = I/(γh) − J and J = ∂f/∂x at the step's start:
+//      E k_i = f(y0 + Σ_{j<i} a_ij k_j) + Σ_{j<i} c_ij k_j / h,   i = 1..6,
+//    y1 = y0 + Σ a_6j k_j + k_6 (a_6j = a_5j, a_65 = 1: the method is stiffly accurate); the
+//    embedded solution is y1 − k_6, so the error estimate is k_6.
+//  - J: the flows' symbolic Jacobian (SimState::NodeData::jac, ir::derivative), or forward
+//    differences with rodas.f's increment sqrt(ε·max(1e-5, |y_j|)) where a flow has none; E is
+//    factored by a dense LU with partial pivoting on a preallocated matrix (one per step size
+//    tried; J once per step).
+//  - Error: ‖k_6‖ in CVODE's weighted RMS norm at the start of the step (OneStep::wrms).
+//  - Step size as in rodas.f: fac = err^(1/4)/0.9 within [1/6, 5], h_new = h/fac, with
+//    Gustafsson's predictive controller after the first accepted step (HNW II, §IV.8), no
+//    growth right after a rejection, h/2 when E is singular, h/4 when a stage is not finite;
+//    the first step of a node by Hairer's "hinit" for order 4.
+//  - Dense output: y(θ) = (1−θ)·y0 + θ·(y1 + (1−θ)·(Σ d_2j k_j + θ·Σ d_3j k_j)); the events
+//    are located on it by OneStep (one_step.cpp), as for dopri5.
+// Nothing here allocates after construction.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "one_step.hpp"
+#include "sim_state.hpp"
+
+namespace mmca::simulation::detail {
+
+namespace {
+constexpr double kGamma = 0.25;
+constexpr double a21 = 0.1544000000000000e+01;
+constexpr double a31 = 0.9466785280815826e+00, a32 = 0.2557011698983284e+00;
+constexpr double a41 = 0.3314825187068521e+01, a42 = 0.2896124015972201e+01,
+                 a43 = 0.9986419139977817e+00;
+constexpr double a51 = 0.1221224509226641e+01, a52 = 0.6019134481288629e+01,
+                 a53 = 0.1253708332932087e+02, a54 = -0.6878860361058950e+00;
+constexpr double c21 = -0.5668800000000000e+01;
+constexpr double c31 = -0.2430093356833875e+01, c32 = -0.2063599157091915e+00;
+constexpr double c41 = -0.1073529058151375e+00, c42 = -0.9594562251023355e+01,
+                 c43 = -0.2047028614809616e+02;
+constexpr double c51 = 0.7496443313967647e+01, c52 = -0.1024680431464352e+02,
+                 c53 = -0.3399990352819905e+02, c54 = 0.1170890893206160e+02;
+constexpr double c61 = 0.8083246795921522e+01, c62 = -0.7981132988064893e+01,
+                 c63 = -0.3152159432874371e+02, c64 = 0.1631930543123136e+02,
+                 c65 = -0.6058818238834054e+01;
+constexpr double d21 = 0.1012623508344586e+02, d22 = -0.7487995877610167e+01,
+                 d23 = -0.3480091861555747e+02, d24 = -0.7992771707568823e+01,
+                 d25 = 0.1025137723295662e+01;
+constexpr double d31 = -0.6762803392801253e+00, d32 = 0.6087714651680015e+01,
+                 d33 = 0.1643084320892478e+02, d34 = 0.2476722511418386e+02,
+                 d35 = -0.6594389125716872e+01;
+constexpr double kSafe = 0.9, kFacLo = 1.0 / 6.0, kFacHi = 5.0;  // h_new = h / fac
+constexpr double kUround = std::numeric_limits<double>::epsilon();
+constexpr int kMaxRejects = 100;
+
+double root4(double v) {  // v^(1/4), without pow's cost
+  return std::sqrt(std::sqrt(v));
+}
+
+class Rodas4 final : public OneStep {
+ public:
+  explicit Rodas4(SimState& s) : OneStep(s) {
+    for (auto* v : {&y0_, &f0_, &fy_, &ytmp_, &cont3_, &cont4_}) v->assign(n_, 0.0);
+    for (auto& k : k_) k.assign(n_, 0.0);
+    jac_.assign(n_ * n_, 0.0);
+    lu_.assign(n_ * n_, 0.0);
+    piv_.assign(n_, 0);
+  }
+
+ private:
+  bool take_step(double t_stop) override;
+  void interpolate(double theta, double* out) const override;
+  void forget() override {
+    h_ = 0.0;
+    reject_ = f0_valid_ = false;
+    naccpt_ = 0;
+  }
+  bool jacobian();              // jac_ at y0_ (f0_ = f(y0_))
+  bool decompose(double h);     // lu_ = LU of I/(γh) − jac_; false: singular
+  void solve(double* b) const;  // b := E⁻¹ b
+  int stages(double h);         // k_1..k_6 and y1_ (SimState::rhs's codes)
+  bool accept(double h, double err, bool last, double t, double t_stop);
+
+  std::vector<double> y0_, f0_, fy_, ytmp_, cont3_, cont4_;
+  std::array<std::vector<double>, 6> k_;
+  std::vector<double> jac_, lu_;  // n×n, row-major
+  std::vector<int> piv_;
+  double h_ = 0.0, hacc_ = 0.0, erracc_ = 0.0;
+  bool reject_ = false, f0_valid_ = false;
+  long naccpt_ = 0;
+};
+
+bool Rodas4::jacobian() {
+  ++stats_.jac_evals;
+  const NodeData& d = s_.nodes[static_cast<std::size_t>(s_.node)];
+  const std::size_t n = n_;
+  if (d.analytic_jac) {
+    std::fill(jac_.begin(), jac_.end(), 0.0);
+    try {
+      const ir::EvalPoint p = s_.at(y0_.data());
+      for (const auto& e : d.jac) {
+        const double v = e.expr.eval(p);
+        if (!std::isfinite(v)) return false;
+        jac_[static_cast<std::size_t>(e.row) * n + static_cast<std::size_t>(e.col)] = v;
+      }
+    } catch (...) {
+      return false;
+    }
+    return true;
+  }
+  std::copy(y0_.begin(), y0_.end(), ytmp_.begin());
+  for (std::size_t j = 0; j < n; ++j) {
+    const double delt = std::sqrt(kUround * std::max(1e-5, std::abs(y0_[j])));
+    ytmp_[j] = y0_[j] + delt;
+    if (eval_rhs(ytmp_.data(), fy_.data()) != 0) return false;
+    for (std::size_t i = 0; i < n; ++i) jac_[i * n + j] = (fy_[i] - f0_[i]) / delt;
+    ytmp_[j] = y0_[j];
+  }
+  return true;
+}
+
+// Doolittle with row exchanges (LAPACK's getrf order): P·E = L·U, L unit lower, in place.
+bool Rodas4::decompose(double h) {
+  const std::size_t n = n_;
+  const double diag = 1.0 / (kGamma * h);
+  for (std::size_t i = 0; i < n * n; ++i) lu_[i] = -jac_[i];
+  for (std::size_t i = 0; i < n; ++i) lu_[i * n + i] += diag;
+  for (std::size_t k = 0; k < n; ++k) {
+    std::size_t p = k;
+    for (std::size_t i = k + 1; i < n; ++i)
+      if (std::abs(lu_[i * n + k]) > std::abs(lu_[p * n + k])) p = i;
+    const double pivot = lu_[p * n + k];
+    if (pivot == 0.0 || !std::isfinite(pivot)) return false;
+    piv_[k] = static_cast<int>(p);
+    if (p != k)
+      for (std::size_t j = 0; j < n; ++j) std::swap(lu_[k * n + j], lu_[p * n + j]);
+    for (std::size_t i = k + 1; i < n; ++i) {
+      const double l = lu_[i * n + k] / pivot;
+      lu_[i * n + k] = l;
+      if (l != 0.0)
+        for (std::size_t j = k + 1; j < n; ++j) lu_[i * n + j] -= l * lu_[k * n + j];
+    }
+  }
+  return true;
+}
+
+void Rodas4::solve(double* b) const {
+  const std::size_t n = n_;
+  for (std::size_t k = 0; k < n; ++k) std::swap(b[k], b[static_cast<std::size_t>(piv_[k])]);
+  for (std::size_t i = 1; i < n; ++i) {
+    double s = b[i];
+    for (std::size_t j = 0; j < i; ++j) s -= lu_[i * n + j] * b[j];
+    b[i] = s;
+  }
+  for (std::size_t i = n; i-- > 0;) {
+    double s = b[i];
+    for (std::size_t j = i + 1; j < n; ++j) s -= lu_[i * n + j] * b[j];
+    b[i] = s / lu_[i * n + i];
+  }
+}
+
+// The six stages of one step of size h from y0_ (f0_ = f(y0_)); y1_ the 4th-order solution.
+int Rodas4::stages(double h) {
+  const std::size_t n = n_;
+  const double ih = 1.0 / h;
+  const double* y0 = y0_.data();
+  double *k1 = k_[0].data(), *k2 = k_[1].data(), *k3 = k_[2].data(), *k4 = k_[3].data(),
+         *k5 = k_[4].data(), *k6 = k_[5].data(), *y = ytmp_.data(), *f = fy_.data();
+  int bad = 0;
+  std::copy(f0_.begin(), f0_.end(), k1);
+  solve(k1);
+  for (std::size_t i = 0; i < n; ++i) y[i] = y0[i] + a21 * k1[i];
+  bad |= eval_rhs(y, f);
+  for (std::size_t i = 0; i < n; ++i) k2[i] = f[i] + c21 * k1[i] * ih;
+  solve(k2);
+  for (std::size_t i = 0; i < n; ++i) y[i] = y0[i] + a31 * k1[i] + a32 * k2[i];
+  bad |= eval_rhs(y, f);
+  for (std::size_t i = 0; i < n; ++i) k3[i] = f[i] + (c31 * k1[i] + c32 * k2[i]) * ih;
+  solve(k3);
+  for (std::size_t i = 0; i < n; ++i) y[i] = y0[i] + a41 * k1[i] + a42 * k2[i] + a43 * k3[i];
+  bad |= eval_rhs(y, f);
+  for (std::size_t i = 0; i < n; ++i) k4[i] = f[i] + (c41 * k1[i] + c42 * k2[i] + c43 * k3[i]) * ih;
+  solve(k4);
+  for (std::size_t i = 0; i < n; ++i)
+    y[i] = y0[i] + a51 * k1[i] + a52 * k2[i] + a53 * k3[i] + a54 * k4[i];
+  bad |= eval_rhs(y, f);
+  for (std::size_t i = 0; i < n; ++i)
+    k5[i] = f[i] + (c51 * k1[i] + c52 * k2[i] + c53 * k3[i] + c54 * k4[i]) * ih;
+  solve(k5);
+  for (std::size_t i = 0; i < n; ++i) y[i] += k5[i];  // the embedded 3rd-order solution
+  bad |= eval_rhs(y, f);
+  for (std::size_t i = 0; i < n; ++i)
+    k6[i] = f[i] + (c61 * k1[i] + c62 * k2[i] + c63 * k3[i] + c64 * k4[i] + c65 * k5[i]) * ih;
+  solve(k6);
+  for (std::size_t i = 0; i < n; ++i) y1_[i] = y[i] + k6[i];
+  return bad;
+}
+
+// An accepted step: the next step size (rodas.f's controller), the dense output, the times.
+bool Rodas4::accept(double h, double err, bool last, double t, double t_stop) {
+  double fac = std::clamp(root4(err) / kSafe, kFacLo, kFacHi);
+  if (naccpt_ > 0) {  // Gustafsson's predictive controller
+    const double facgus =
+        std::clamp(hacc_ / h * root4(err * err / erracc_) / kSafe, kFacLo, kFacHi);
+    fac = std::max(fac, facgus);
+  }
+  ++naccpt_;
+  hacc_ = h;
+  erracc_ = std::max(1e-2, err);
+  double hnew = h / fac;
+  if (reject_) hnew = std::min(hnew, h);
+  reject_ = false;
+  const std::size_t n = n_;
+  for (std::size_t i = 0; i < n; ++i) {
+    cont3_[i] = d21 * k_[0][i] + d22 * k_[1][i] + d23 * k_[2][i] + d24 * k_[3][i] + d25 * k_[4][i];
+    cont4_[i] = d31 * k_[0][i] + d32 * k_[1][i] + d33 * k_[2][i] + d34 * k_[3][i] + d35 * k_[4][i];
+  }
+  t0_ = t;
+  t1_ = last ? t_stop : t + h;
+  h_ = hnew;
+  f0_valid_ = false;  // y1_ is not a stage: the next step evaluates f there
+  return true;
+}
+
+// One accepted step from t1_ (its state y1_) towards t_stop, never past it.
+bool Rodas4::take_step(double t_stop) {
+  const double t = t1_;
+  std::copy(y1_.begin(), y1_.end(), y0_.begin());
+  if (!f0_valid_ && eval_rhs(y0_.data(), f0_.data()) != 0) {
+    error_ = "the flow is not finite at t = " + std::to_string(t) + " s";
+    return false;
+  }
+  f0_valid_ = true;
+  if (!jacobian()) {
+    error_ = "the flow's Jacobian is not finite at t = " + std::to_string(t) + " s";
+    return false;
+  }
+  double h =
+      h_ > 0.0 ? h_ : initial_step(y0_.data(), f0_.data(), t_stop - t, 4, ytmp_.data(), fy_.data());
+  for (int tries = 0;; ++tries) {
+    if (tries > kMaxRejects || !(h > 16.0 * kUround * std::max(std::abs(t), 1e-3))) {
+      error_ = "step size too small at t = " + std::to_string(t) + " s (h = " + std::to_string(h) +
+               " s)";
+      return false;
+    }
+    const bool last = t + 1.01 * h >= t_stop;
+    if (last) h = t_stop - t;
+    if (!decompose(h)) {  // I/(γh) − J singular: a smaller step moves the diagonal
+      h *= 0.5;
+      reject_ = true;
+      continue;
+    }
+    const int bad = stages(h);
+    if (bad < 0) {
+      error_ = "the flow could not be evaluated at t = " + std::to_string(t) + " s";
+      return false;
+    }
+    const double err =
+        bad != 0 ? std::numeric_limits<double>::quiet_NaN() : wrms(k_[5].data(), y0_.data());
+    if (!(err <= 1.0)) {  // rejected (not finite: a quarter of the step)
+      const double fac = root4(err) / kSafe;
+      h /= std::isfinite(fac) ? std::clamp(fac, kFacLo, kFacHi) : 4.0;
+      reject_ = true;
+      continue;
+    }
+    return accept(h, err, last, t, t_stop);
+  }
+}
+
+void Rodas4::interpolate(double th, double* out) const {
+  const double th1 = 1.0 - th;
+  for (std::size_t i = 0; i < n_; ++i)
+    out[i] = th1 * y0_[i] + th * (y1_[i] + th1 * (cont3_[i] + th * cont4_[i]));
+}
+}  // namespace
+
+std::unique_ptr<Integrator> make_rodas(SimState& s) {
+  return std::make_unique<Rodas4>(s);
+}
+
+}  // namespace mmca::simulation::detail

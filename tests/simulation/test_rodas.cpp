@@ -1,0 +1,186 @@
+// Rodas4 (simulation/src/rodas.cpp) on stiff problems, against independent oracles: Robertson's
+// kinetics against the Radau IIA reference values with the sum y1 + y2 + y3 conserved, a linear
+// system with the eigenvalues −1 and −1e4 against its closed form (steps, dense output and an
+// event at a known time), Van der Pol at μ = 1000 against CVODE's BDF at a tight tolerance (a
+// second algorithm), and the difference-quotient Jacobian against the symbolic one.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <string>
+
+#include "mmca/compiler/compiler.hpp"
+#include "mmca/simulation/simulator.hpp"
+#include "models.hpp"
+
+using namespace mmca;
+using namespace mmca::simulation;
+using simulation::test::compile;
+
+namespace {
+Options with(Method m, double rtol, double atol) {
+  Options o;
+  o.method = m;
+  o.rtol = rtol;
+  o.atol = atol;
+  return o;
+}
+
+// y1' = −y1, y2' = −L·(y2 − y1) from (1, 0): the eigenvalues −1 and −L (L = 1e4), and
+// y1 = e^(−t), y2 = A·(e^(−t) − e^(−L t)) with A = L/(L − 1). `Half` is taken at y1 = 1/2,
+// t = ln 2, when `stop` is set.
+std::string linear_spec(bool stop) {
+  return std::string(simulation::test::kHeader) + R"(
+INITNODE = Decay;
+PRIMITIVE Stiff
+  PARAM K : 1/s = 1;
+  PARAM L : 1/s = 10000;
+  VAR y1 : 1;
+  VAR y2 : 1;
+  FLOW y1' = -K * y1;
+  FLOW y2' = -L * (y2 - y1);
+  EVENT Half WHEN y1 <= )" +
+         std::string(stop ? "0.5" : "-1") + R"(;
+END
+BEGIN
+  NAME = Decay;
+  TYPE = Stiff;
+  TRANSITION[Half] = End;
+END
+VERIFY
+  INIT y1 = 1;
+  INIT y2 = 0;
+  HORIZON = 5 s;
+END
+)";
+}
+
+double y2_exact(double t) {
+  const double l = 1e4;
+  return l / (l - 1.0) * (std::exp(-t) - std::exp(-l * t));
+}
+
+// x'' − μ(1 − x²)x' + x = 0 (μ = 1000) from (2, 0): relaxation oscillations, the first fast
+// drop through x = 0 near t ≈ (3/2 − ln 2)·μ ≈ 807 s (HNW II, §IV.1).
+std::string van_der_pol_spec(bool stop) {
+  return std::string(simulation::test::kHeader) + R"(
+INITNODE = Relax;
+PRIMITIVE Vdp
+  PARAM Mu : 1/s = 1000;
+  PARAM W : 1/s = 1;
+  VAR x : 1;
+  VAR v : 1/s;
+  FLOW x' = v;
+  FLOW v' = Mu * (1 - x * x) * v - W * W * x;
+  EVENT Cross WHEN x <= )" +
+         std::string(stop ? "0" : "-5") + R"(;
+END
+BEGIN
+  NAME = Relax;
+  TYPE = Vdp;
+  TRANSITION[Cross] = End;
+END
+VERIFY
+  INIT x = 2;
+  INIT v = 0;
+  HORIZON = 1200 s;
+END
+)";
+}
+}  // namespace
+
+TEST_CASE("rodas: Robertson's kinetics match the Radau reference with the sum conserved",
+          "[integrators][rodas]") {
+  // Reference (Hairer & Wanner's stiff test problem; Radau IIA at rtol 1e-12): y1 = 0.715827069,
+  // y2 = 9.18553476e-6, y3 = 0.284163746 at t = 40 s.
+  auto c = compiler::compile_file(std::string(MMCA_SOURCE_DIR) + "/bench/sweep/robertson.mmca");
+  REQUIRE(c.program);
+  const ir::Program& p = *c.program;
+  for (const bool analytic : {true, false}) {
+    INFO((analytic ? "symbolic Jacobian" : "difference quotients"));
+    Options o = with(Method::Rodas, 1e-8, 1e-10);
+    o.analytic_jacobian = analytic;
+    Simulator sim(p, o);
+    const Result r = sim.run(initial_state(p));
+    REQUIRE(r.outcome == Outcome::Horizon);
+    CHECK(r.time_s == 40.0);
+    CHECK(r.x[0] == Approx(0.715827069).epsilon(1e-6));
+    CHECK(r.x[1] == Approx(9.18553476e-6).epsilon(1e-5));
+    CHECK(r.x[2] == Approx(0.284163746).epsilon(1e-6));
+    CHECK(r.x[0] + r.x[1] + r.x[2] == Approx(1.0).margin(1e-9));  // a linear invariant
+    CHECK(r.stats.jac_evals == r.stats.steps);  // rejected tries reuse the step's Jacobian
+    CHECK(r.stats.steps < 2000);
+  }
+}
+
+TEST_CASE("rodas: a linear system with eigenvalues -1 and -1e4 follows its closed form",
+          "[integrators][rodas]") {
+  const ir::Program p = compile(linear_spec(false));
+  Options o = with(Method::Rodas, 1e-8, 1e-10);
+  o.trace = true;
+  o.trace_dt_s = 0.01;  // the dense output between the steps
+  Simulator sim(p, o);
+  const Result r = sim.run(initial_state(p));
+  REQUIRE(r.outcome == Outcome::Horizon);
+  CHECK(r.x[0] == Approx(std::exp(-5.0)).epsilon(1e-6));
+  CHECK(r.x[1] == Approx(y2_exact(5.0)).epsilon(1e-6));
+  REQUIRE(r.trace.time.size() > 400);
+  for (std::size_t k = 0; k < r.trace.time.size(); ++k) {
+    const double t = r.trace.time[k];
+    CHECK(r.trace.x[2 * k] == Approx(std::exp(-t)).margin(1e-7));
+    CHECK(r.trace.x[2 * k + 1] == Approx(y2_exact(t)).margin(1e-7));
+  }
+  // Stability, not accuracy, limits an explicit method here (h·1e4 ≤ 3.3): Rodas4 is L-stable.
+  Simulator explicit_only(p, with(Method::Dopri5, 1e-8, 1e-10));
+  const Result e = explicit_only.run(initial_state(p));
+  CHECK(e.x[1] == Approx(y2_exact(5.0)).epsilon(1e-6));
+  CHECK(e.stats.steps > 20 * r.stats.steps);
+  // auto detects it and finishes with Rodas4 (2 variables).
+  Simulator automatic(p, with(Method::Auto, 1e-8, 1e-10));
+  const Result a = automatic.run(initial_state(p));
+  REQUIRE(a.stiff_switch_s);
+  CHECK(a.x[1] == Approx(y2_exact(5.0)).epsilon(1e-6));
+  CHECK(a.stats.jac_evals > 0);
+  CHECK(a.stats.steps < e.stats.steps / 10);
+}
+
+TEST_CASE("rodas: an event is located on the dense output at its analytic time",
+          "[integrators][rodas]") {
+  const ir::Program p = compile(linear_spec(true));
+  for (const double rtol : {1e-6, 1e-10}) {
+    INFO("rtol " << rtol);
+    Simulator sim(p, with(Method::Rodas, rtol, rtol * 1e-2));
+    const Result r = sim.run(initial_state(p));
+    REQUIRE(r.outcome == Outcome::End);
+    REQUIRE(r.t_end);
+    // The crossing of y1 = 1/2 at ln 2: the time error is the state error over |y1'| = 1/2.
+    CHECK(*r.t_end == Approx(std::log(2.0)).margin(20.0 * rtol));
+    CHECK(r.x[0] == Approx(0.5).margin(1e-12));  // the guard's root, to the time tolerance
+    CHECK(r.x[1] == Approx(y2_exact(std::log(2.0))).margin(20.0 * rtol));
+  }
+}
+
+TEST_CASE("rodas: Van der Pol at mu 1000 agrees with CVODE's BDF", "[integrators][rodas]") {
+  for (const bool stop : {false, true}) {
+    const ir::Program p = compile(van_der_pol_spec(stop));
+    INFO((stop ? "the first crossing of x = 0" : "the state at t = 1200 s"));
+    Simulator bdf(p, with(Method::Bdf, 1e-11, 1e-13));
+    const Result ref = bdf.run(initial_state(p));
+    for (const Method m : {Method::Rodas, Method::Auto}) {
+      INFO("method " << method_name(m));
+      Simulator sim(p, with(m, 1e-9, 1e-11));
+      const Result r = sim.run(initial_state(p));
+      REQUIRE(r.outcome == ref.outcome);
+      if (stop) {
+        REQUIRE(r.t_end);
+        CHECK(*ref.t_end == Approx(807.0).epsilon(0.01));  // the asymptotic estimate
+        CHECK(*r.t_end == Approx(*ref.t_end).epsilon(1e-6));
+        // The root to the time tolerance 100·ε·(|t| + |h|), h ≤ t, on the steep drop (x' = v).
+        CHECK(std::abs(r.x[0]) <= std::abs(r.x[1]) * 200.0 * 2.3e-16 * *r.t_end);
+      } else {
+        CHECK(r.x[0] == Approx(ref.x[0]).epsilon(1e-5));
+        CHECK(r.x[1] == Approx(ref.x[1]).epsilon(1e-4).margin(1e-6));
+      }
+      if (m == Method::Auto) CHECK(r.stiff_switch_s);
+    }
+  }
+}
