@@ -155,8 +155,8 @@ double load_average() {
 
 int main(int argc, char** argv) {
   const int repeats = argc > 1 ? std::max(1, std::atoi(argv[1])) : 200;
-  // --sim-only [MODEL]: mmca's per-simulation loop alone (for a profiler; only MODEL's rows when
-  // given), no scipy, no sweeps.
+  // --sim-only [MODEL[:METHOD]]: mmca's per-simulation loop alone (for a profiler; only the
+  // rows of MODEL, and of mmca's METHOD, when given), no scipy, no sweeps.
   const bool sim_only = argc > 2 && std::string(argv[2]) == "--sim-only";
   const std::string only = sim_only && argc > 3 ? argv[3] : "";
   const std::string src = MMCA_SOURCE_DIR;
@@ -195,7 +195,9 @@ int main(int argc, char** argv) {
               "max|dx|", "|dt_end|", "steps", "rhs");
   for (const auto& row : rows) {
     const Model& m = models[static_cast<std::size_t>(row.model)];
-    if (!only.empty() && only != m.name) continue;
+    if (!only.empty() && only != m.name &&
+        only != std::string(m.name) + ":" + simulation::method_name(row.method))
+      continue;
     auto c = compiler::compile_file(src + m.spec);
     if (!c.program) {
       std::cerr << "bench_sweep: " << m.spec << " does not compile\n";

@@ -71,6 +71,7 @@ class Rodas4 final : public OneStep {
     for (auto& k : k_) k.assign(n_, 0.0);
     jac_.assign(n_ * n_, 0.0);
     lu_.assign(n_ * n_, 0.0);
+    inv_diag_.assign(n_, 0.0);
     piv_.assign(n_, 0);
   }
 
@@ -91,7 +92,9 @@ class Rodas4 final : public OneStep {
   std::vector<double> y0_, f0_, fy_, ytmp_, cont3_, cont4_;
   std::array<std::vector<double>, 6> k_;
   std::vector<double> jac_, lu_;  // n×n, row-major
+  std::vector<double> inv_diag_;  // 1/U_kk: six solves per factorization multiply, not divide
   std::vector<int> piv_;
+  bool permuted_ = false;  // some row exchange in piv_
   double h_ = 0.0, hacc_ = 0.0, erracc_ = 0.0;
   bool reject_ = false, f0_valid_ = false;
   long naccpt_ = 0;
@@ -132,6 +135,7 @@ bool Rodas4::decompose(double h) {
   const double diag = 1.0 / (kGamma * h);
   for (std::size_t i = 0; i < n * n; ++i) lu_[i] = -jac_[i];
   for (std::size_t i = 0; i < n; ++i) lu_[i * n + i] += diag;
+  permuted_ = false;
   for (std::size_t k = 0; k < n; ++k) {
     std::size_t p = k;
     for (std::size_t i = k + 1; i < n; ++i)
@@ -139,10 +143,13 @@ bool Rodas4::decompose(double h) {
     const double pivot = lu_[p * n + k];
     if (pivot == 0.0 || !std::isfinite(pivot)) return false;
     piv_[k] = static_cast<int>(p);
-    if (p != k)
+    if (p != k) {
+      permuted_ = true;
       for (std::size_t j = 0; j < n; ++j) std::swap(lu_[k * n + j], lu_[p * n + j]);
+    }
+    inv_diag_[k] = 1.0 / pivot;
     for (std::size_t i = k + 1; i < n; ++i) {
-      const double l = lu_[i * n + k] / pivot;
+      const double l = lu_[i * n + k] * inv_diag_[k];
       lu_[i * n + k] = l;
       if (l != 0.0)
         for (std::size_t j = k + 1; j < n; ++j) lu_[i * n + j] -= l * lu_[k * n + j];
@@ -153,7 +160,8 @@ bool Rodas4::decompose(double h) {
 
 void Rodas4::solve(double* b) const {
   const std::size_t n = n_;
-  for (std::size_t k = 0; k < n; ++k) std::swap(b[k], b[static_cast<std::size_t>(piv_[k])]);
+  if (permuted_)
+    for (std::size_t k = 0; k < n; ++k) std::swap(b[k], b[static_cast<std::size_t>(piv_[k])]);
   for (std::size_t i = 1; i < n; ++i) {
     double s = b[i];
     for (std::size_t j = 0; j < i; ++j) s -= lu_[i * n + j] * b[j];
@@ -162,7 +170,7 @@ void Rodas4::solve(double* b) const {
   for (std::size_t i = n; i-- > 0;) {
     double s = b[i];
     for (std::size_t j = i + 1; j < n; ++j) s -= lu_[i * n + j] * b[j];
-    b[i] = s / lu_[i * n + i];
+    b[i] = s * inv_diag_[i];
   }
 }
 
