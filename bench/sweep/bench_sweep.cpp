@@ -3,8 +3,10 @@
 //     scipy.integrate.solve_ivp with terminal events (bench/sweep/scipy_models.py: the same
 //     models, tolerances rtol 1e-8, atol 1e-10), like with like (dopri5 against RK45, bdf and
 //     rodas against BDF and Radau, auto against LSODA), with the difference of the final states.
-//  2. Sweep throughput (runs/s) of `mmca sweep` over --jobs 1, 2 and mpirun -np 1, 2: a model
-//     sweep over two parameters (compiled once) and a robot sweep (closed-loop Stay runs).
+//  2. Rodas4 against CVODE's BDF on stiff chains of growing size (Options::auto_rodas_max_vars).
+//  3. Sweep throughput (runs/s) of `mmca sweep` over --jobs 1, 2 and mpirun -np 1, 2, with the
+//     outputs compared byte for byte: a model sweep over two parameters (compiled once; long
+//     enough to amortize mpirun's launch), its fixed cost, and a robot sweep (Stay runs).
 #include <sys/resource.h>
 #include <sys/time.h>
 #include <time.h>
@@ -14,7 +16,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <iterator>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -151,6 +156,69 @@ double load_average() {
   double l[1] = {0.0};
   return getloadavg(l, 1) == 1 ? l[0] : std::nan("");
 }
+
+// Whether two files hold the same bytes (a sweep's output over --jobs and ranks).
+bool same_bytes(const std::string& a, const std::string& b) {
+  std::ifstream fa(a, std::ios::binary), fb(b, std::ios::binary);
+  if (!fa || !fb) return false;
+  return std::string(std::istreambuf_iterator<char>(fa), {}) ==
+         std::string(std::istreambuf_iterator<char>(fb), {});
+}
+
+// Sweep throughput over --jobs 1, 2 and mpirun -np 1, 2, each output compared byte for byte with
+// the --jobs 1 one: the oscillator over a 250 x 240 grid of its two parameters (60000 runs,
+// compiled once, the values rebound on the IR per run: ~20 s of work, so that the launch of
+// mpirun is amortized), the same sweep with 2 runs (the fixed cost: process start, MPI launch,
+// compile), and a robot sweep of 4 closed-loop Stay runs.
+void sweep_table(const std::string& src) {
+  const std::string exe = std::string(MMCA_EXE) + " sweep " + src;
+  const std::string osc = exe +
+                          "/examples/simulation/oscillator.mmca --axis Swing.C=-0.3:1:250 "
+                          "--axis Swing.K=0.5:4:240 -q";
+  const std::string tiny = exe +
+                           "/examples/simulation/oscillator.mmca --axis Swing.C=-0.3:1:2 "
+                           "--axis Swing.K=0.5:4:1 -q";
+  const std::string robot = exe +
+                            "/examples/stay/stay.mmca --axis run.odometry_delay=0:0.3:2 "
+                            "--axis run.estimator=none,kalman -q";
+  const char* mpi_env =
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np ";
+  const bool mpi = std::system("command -v mpirun >/dev/null 2>&1") == 0;
+  char dir_template[] = "/tmp/bench_sweep_XXXXXX";
+  const char* dir = mkdtemp(dir_template);
+  if (dir == nullptr) return;
+  std::printf(
+      "\nsweep throughput (wall clock of the whole command, process start included; cpu = "
+      "user + system of all its threads and ranks; same = the output's bytes equal --jobs 1's; "
+      "load average %.2f before)\n",
+      load_average());
+  std::printf("%-44s %-16s %9s %9s %8s %9s %5s\n", "sweep", "configuration", "seconds", "runs/s",
+              "scaling", "cpu_s", "same");
+  int k = 0;
+  for (const auto& [name, cmd, runs] :
+       {std::tuple{"oscillator.mmca, 60000 runs (C x K)", osc, 60000.0},
+        std::tuple{"oscillator.mmca, 2 runs (the fixed cost)", tiny, 2.0},
+        std::tuple{"stay.mmca, 4 robot runs (delay x estimator)", robot, 4.0}}) {
+    const std::string base_out = std::string(dir) + "/" + std::to_string(k) + "_jobs1.json";
+    double base = 0;
+    std::vector<std::pair<std::string, std::string>> configs = {
+        {"--jobs 1", cmd + " --jobs 1 -o " + base_out},
+        {"--jobs 2", cmd + " --jobs 2 -o " + std::string(dir) + "/" + std::to_string(k) + "_j2"}};
+    for (int n : mpi ? std::vector<int>{1, 2} : std::vector<int>{})
+      configs.emplace_back("mpirun -np " + std::to_string(n),
+                           std::string(mpi_env) + std::to_string(n) + " " + cmd + " -o " + dir +
+                               "/" + std::to_string(k) + "_np" + std::to_string(n));
+    for (const auto& [label, c] : configs) {
+      const auto [sec, cpu] = seconds_of(c + " > /dev/null");
+      if (base == 0) base = sec;
+      const std::string out = c.substr(c.rfind(" -o ") + 4);
+      std::printf("%-44s %-16s %9.2f %9.1f %7.2fx %9.2f %5s\n", name, label.c_str(), sec,
+                  runs / sec, base / sec, cpu, same_bytes(base_out, out) ? "yes" : "NO");
+    }
+    ++k;
+  }
+  std::filesystem::remove_all(dir);
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -167,9 +235,9 @@ int main(int argc, char** argv) {
   };
   using M = simulation::Method;
   const std::vector<Row> rows = {
-      {0, M::Dopri5, "RK45"}, {0, M::Auto, "LSODA"},  {1, M::Dopri5, "RK45"},
-      {1, M::Auto, "LSODA"},  {2, M::Bdf, "BDF"},     {2, M::Bdf, "Radau"},
-      {2, M::Rodas, "BDF"},   {2, M::Rodas, "Radau"}, {2, M::Auto, "LSODA"}};
+      {0, M::Dopri5, "RK45"}, {0, M::Auto, "LSODA"}, {1, M::Dopri5, "RK45"}, {1, M::Auto, "LSODA"},
+      {2, M::Bdf, "BDF"},     {2, M::Bdf, "Radau"},  {2, M::Rodas, "BDF"},   {2, M::Rodas, "Radau"},
+      {2, M::Rodas, "LSODA"}, {2, M::Auto, "LSODA"}};
   auto key = [&](const Row& r) { return std::string(models[r.model].name) + ":" + r.scipy; };
   std::string keys;
   for (const auto& r : rows)
@@ -236,39 +304,7 @@ int main(int argc, char** argv) {
 
   if (only.empty()) dimension_table(repeats);
   if (sim_only) return 0;
-  // Sweep throughput: the oscillator over a 50 x 40 grid of its two parameters (compiled once,
-  // the values rebound on the IR per run), and a robot sweep of 4 closed-loop Stay runs.
-  const std::string osc = std::string(MMCA_EXE) + " sweep " + src +
-                          "/examples/simulation/oscillator.mmca --axis Swing.C=-0.3:1:50 "
-                          "--axis Swing.K=0.5:4:40 -q -o /dev/null > /dev/null";
-  const std::string robot = std::string(MMCA_EXE) + " sweep " + src +
-                            "/examples/stay/stay.mmca --axis run.odometry_delay=0:0.3:2 "
-                            "--axis run.estimator=none,kalman -q -o /dev/null > /dev/null";
-  const char* mpi_env =
-      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np ";
-  const bool mpi = std::system("command -v mpirun >/dev/null 2>&1") == 0;
-  std::printf(
-      "\nsweep throughput (wall clock of the whole command, process start included; cpu = "
-      "user + system of all its threads and ranks; load average %.2f before)\n",
-      load_average());
-  std::printf("%-44s %-16s %9s %9s %8s %9s\n", "sweep", "configuration", "seconds", "runs/s",
-              "scaling", "cpu_s");
-  for (const auto& [name, cmd, runs] :
-       {std::tuple{"oscillator.mmca, 2000 runs (C x K)", osc, 2000.0},
-        std::tuple{"stay.mmca, 4 robot runs (delay x estimator)", robot, 4.0}}) {
-    double base = 0;
-    for (int j : {1, 2}) {
-      const auto [s, cpu] = seconds_of(cmd + " --jobs " + std::to_string(j));
-      if (j == 1) base = s;
-      std::printf("%-44s --jobs %-9d %9.2f %9.1f %7.2fx %9.2f\n", name, j, s, runs / s, base / s,
-                  cpu);
-    }
-    for (int n : mpi ? std::vector<int>{1, 2} : std::vector<int>{}) {
-      const auto [s, cpu] = seconds_of(std::string(mpi_env) + std::to_string(n) + " " + cmd);
-      std::printf("%-44s mpirun -np %-5d %9.2f %9.1f %7.2fx %9.2f\n", name, n, s, runs / s,
-                  base / s, cpu);
-    }
-  }
+  sweep_table(src);
   std::printf("load average %.2f after\n", load_average());
   return 0;
 }
