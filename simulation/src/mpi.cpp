@@ -21,12 +21,20 @@ bool launched_by_mpi() {
   return false;
 }
 
-nlohmann::json sorted(nlohmann::json runs) {
-  std::vector<nlohmann::json> v(runs.begin(), runs.end());
-  std::stable_sort(v.begin(), v.end(), [](const nlohmann::json& a, const nlohmann::json& b) {
+// The records in index order, moved rather than copied (10^5 runs are ~40 MB of JSON); the
+// threaded run already has them in order.
+nlohmann::json sorted(std::vector<nlohmann::json> v) {
+  const auto by_index = [](const nlohmann::json& a, const nlohmann::json& b) {
     return a["index"].get<std::size_t>() < b["index"].get<std::size_t>();
-  });
-  return nlohmann::json(v);
+  };
+  if (!std::is_sorted(v.begin(), v.end(), by_index)) std::stable_sort(v.begin(), v.end(), by_index);
+  nlohmann::json out = nlohmann::json::array();
+  for (auto& r : v) out.push_back(std::move(r));
+  return out;
+}
+
+void move_into(std::vector<nlohmann::json>& v, nlohmann::json&& runs) {
+  for (auto& r : runs) v.push_back(std::move(r));
 }
 }  // namespace
 
@@ -59,10 +67,14 @@ World world() {
 }
 
 nlohmann::json gather_runs(const World& w, nlohmann::json mine) {
-  if (!w.active || w.size == 1) return sorted(std::move(mine));
+  std::vector<nlohmann::json> all_runs;
+  all_runs.reserve(mine.size() * static_cast<std::size_t>(std::max(1, w.size)));
+  if (!w.active || w.size == 1 || w.rank == 0) move_into(all_runs, std::move(mine));
+  if (!w.active || w.size == 1) return sorted(std::move(all_runs));
 #ifdef MMCA_HAVE_MPI
   // JSON text round-trips doubles exactly, so rank 0 sees the very values the ranks computed.
-  const std::string text = mine.dump();
+  // Rank 0 keeps its own records as they are (no text, no parse).
+  const std::string text = w.rank == 0 ? std::string() : mine.dump();
   int len = static_cast<int>(text.size());
   std::vector<int> lens(static_cast<std::size_t>(w.size)), offs(static_cast<std::size_t>(w.size));
   PMPI_Gather(&len, 1, MPI_INT, lens.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
@@ -78,16 +90,13 @@ nlohmann::json gather_runs(const World& w, nlohmann::json mine) {
   PMPI_Gatherv(text.data(), len, MPI_CHAR, all.data(), lens.data(), offs.data(), MPI_CHAR, 0,
                MPI_COMM_WORLD);
   if (w.rank != 0) return nlohmann::json::array();
-  nlohmann::json merged = nlohmann::json::array();
-  for (int r = 0; r < w.size; ++r) {
-    const auto part = nlohmann::json::parse(
-        all.substr(static_cast<std::size_t>(offs[static_cast<std::size_t>(r)]),
-                   static_cast<std::size_t>(lens[static_cast<std::size_t>(r)])));
-    for (const auto& rec : part) merged.push_back(rec);
+  for (int r = 1; r < w.size; ++r) {
+    const auto* first = all.data() + offs[static_cast<std::size_t>(r)];
+    move_into(all_runs, nlohmann::json::parse(first, first + lens[static_cast<std::size_t>(r)]));
   }
-  return sorted(std::move(merged));
+  return sorted(std::move(all_runs));
 #else
-  return sorted(std::move(mine));
+  return sorted(std::move(all_runs));
 #endif
 }
 
