@@ -39,8 +39,6 @@ constexpr double d1 = -12715105075.0 / 11282082432.0, d3 = 87487479700.0 / 32700
                  d6 = -1453857185.0 / 822651844.0, d7 = 69997945.0 / 29380423.0;
 constexpr double kSafe = 0.9, kBeta = 0.04, kExpo = 0.2 - 0.75 * kBeta;
 constexpr double kFacLo = 1.0 / 10, kFacHi = 1.0 / 0.2;  // h_new = h / fac, fac in [0.1, 5]
-constexpr double kUround = std::numeric_limits<double>::epsilon();
-constexpr int kMaxRejects = 100;
 }  // namespace
 
 Dopri5::Dopri5(SimState& s, bool detect_stiffness)
@@ -89,13 +87,8 @@ bool Dopri5::take_step(double t_stop) {
   k1_valid_ = true;
   double h = h_ > 0.0 ? h_ : initial_step(y0, k1, t_stop - t, 5, w, k2);
   for (int tries = 0;; ++tries) {
-    if (tries > kMaxRejects || !(h > 16.0 * kUround * std::max(std::abs(t), 1e-3))) {
-      error_ = "step size too small at t = " + std::to_string(t) + " s (h = " + std::to_string(h) +
-               " s)";
-      return false;
-    }
-    const bool last = t + 1.01 * h >= t_stop;
-    if (last) h = t_stop - t;
+    bool last = false;
+    if (!try_size(t, t_stop, tries, h, last)) return false;
     const std::size_t n = n_;
     int bad = 0;
     for (std::size_t i = 0; i < n; ++i) w[i] = y0[i] + h * a21 * k1[i];

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "sim_state.hpp"
 
@@ -85,6 +86,17 @@ double OneStep::initial_step(const double* y0, const double* f0, double hmax, in
   const double h1 = der12 <= 1e-15 ? std::max(1e-6, h * 1e-3)
                                    : std::pow(0.01 / der12, 1.0 / static_cast<double>(order));
   return std::min({100.0 * h, h1, hmax});
+}
+
+bool OneStep::try_size(double t, double t_stop, int tries, double& h, bool& last) {
+  if (tries > 100 || !(h > 16.0 * kUround * std::max(std::abs(t), 1e-3))) {
+    error_ =
+        "step size too small at t = " + std::to_string(t) + " s (h = " + std::to_string(h) + " s)";
+    return false;
+  }
+  last = t + 1.01 * h >= t_stop;
+  if (last) h = t_stop - t;
+  return true;
 }
 
 // "after" a crossing: inside the guard (w ≥ 0) for a rising witness, outside (w < 0) for a

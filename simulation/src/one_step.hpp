@@ -52,6 +52,10 @@ class OneStep : public Integrator {
   /// one right-hand side (scratch ytmp, f1).
   double initial_step(const double* y0, const double* f0, double hmax, int order, double* ytmp,
                       double* f1);
+  /// The size of try number `tries` of a step from t: false (error_ set) when it has collapsed
+  /// (below 16·ε·|t|, or more than 100 rejections); cut to end exactly on t_stop when within 1 %
+  /// of it (last).
+  bool try_size(double t, double t_stop, int tries, double& h, bool& last);
 
   SimState& s_;
   std::size_t n_;

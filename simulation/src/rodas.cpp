@@ -58,7 +58,6 @@ constexpr double d31 = -0.6762803392801253e+00, d32 = 0.6087714651680015e+01,
                  d35 = -0.6594389125716872e+01;
 constexpr double kSafe = 0.9, kFacLo = 1.0 / 6.0, kFacHi = 5.0;  // h_new = h / fac
 constexpr double kUround = std::numeric_limits<double>::epsilon();
-constexpr int kMaxRejects = 100;
 
 double root4(double v) {  // v^(1/4), without pow's cost
   return std::sqrt(std::sqrt(v));
@@ -253,13 +252,8 @@ bool Rodas4::take_step(double t_stop) {
   double h =
       h_ > 0.0 ? h_ : initial_step(y0_.data(), f0_.data(), t_stop - t, 4, ytmp_.data(), fy_.data());
   for (int tries = 0;; ++tries) {
-    if (tries > kMaxRejects || !(h > 16.0 * kUround * std::max(std::abs(t), 1e-3))) {
-      error_ = "step size too small at t = " + std::to_string(t) + " s (h = " + std::to_string(h) +
-               " s)";
-      return false;
-    }
-    const bool last = t + 1.01 * h >= t_stop;
-    if (last) h = t_stop - t;
+    bool last = false;
+    if (!try_size(t, t_stop, tries, h, last)) return false;
     if (!decompose(h)) {  // I/(γh) − J singular: a smaller step moves the diagonal
       h *= 0.5;
       reject_ = true;

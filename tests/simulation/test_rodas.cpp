@@ -25,33 +25,26 @@ Options with(Method m, double rtol, double atol) {
   return o;
 }
 
+// A spec of one node `Run` of the primitive `P` whose only event `Stop` ends the run.
+std::string one_node(const std::string& primitive, const std::string& verify) {
+  return std::string(simulation::test::kHeader) + "INITNODE = Run;\nPRIMITIVE P\n" + primitive +
+         "END\nBEGIN\n  NAME = Run;\n  TYPE = P;\n  TRANSITION[Stop] = End;\nEND\nVERIFY\n" +
+         verify + "END\n";
+}
+
 // y1' = −y1, y2' = −L·(y2 − y1) from (1, 0): the eigenvalues −1 and −L (L = 1e4), and
-// y1 = e^(−t), y2 = A·(e^(−t) − e^(−L t)) with A = L/(L − 1). `Half` is taken at y1 = 1/2,
+// y1 = e^(−t), y2 = A·(e^(−t) − e^(−L t)) with A = L/(L − 1). `Stop` is taken at y1 = 1/2,
 // t = ln 2, when `stop` is set.
 std::string linear_spec(bool stop) {
-  return std::string(simulation::test::kHeader) + R"(
-INITNODE = Decay;
-PRIMITIVE Stiff
-  PARAM K : 1/s = 1;
+  return one_node(R"(  PARAM K : 1/s = 1;
   PARAM L : 1/s = 10000;
   VAR y1 : 1;
   VAR y2 : 1;
   FLOW y1' = -K * y1;
   FLOW y2' = -L * (y2 - y1);
-  EVENT Half WHEN y1 <= )" +
-         std::string(stop ? "0.5" : "-1") + R"(;
-END
-BEGIN
-  NAME = Decay;
-  TYPE = Stiff;
-  TRANSITION[Half] = End;
-END
-VERIFY
-  INIT y1 = 1;
-  INIT y2 = 0;
-  HORIZON = 5 s;
-END
-)";
+  EVENT Stop WHEN y1 <= )" +
+                      std::string(stop ? "0.5" : "-1") + ";\n",
+                  "  INIT y1 = 1;\n  INIT y2 = 0;\n  HORIZON = 5 s;\n");
 }
 
 double y2_exact(double t) {
@@ -62,29 +55,15 @@ double y2_exact(double t) {
 // x'' − μ(1 − x²)x' + x = 0 (μ = 1000) from (2, 0): relaxation oscillations, the first fast
 // drop through x = 0 near t ≈ (3/2 − ln 2)·μ ≈ 807 s (HNW II, §IV.1).
 std::string van_der_pol_spec(bool stop) {
-  return std::string(simulation::test::kHeader) + R"(
-INITNODE = Relax;
-PRIMITIVE Vdp
-  PARAM Mu : 1/s = 1000;
+  return one_node(R"(  PARAM Mu : 1/s = 1000;
   PARAM W : 1/s = 1;
   VAR x : 1;
   VAR v : 1/s;
   FLOW x' = v;
   FLOW v' = Mu * (1 - x * x) * v - W * W * x;
-  EVENT Cross WHEN x <= )" +
-         std::string(stop ? "0" : "-5") + R"(;
-END
-BEGIN
-  NAME = Relax;
-  TYPE = Vdp;
-  TRANSITION[Cross] = End;
-END
-VERIFY
-  INIT x = 2;
-  INIT v = 0;
-  HORIZON = 1200 s;
-END
-)";
+  EVENT Stop WHEN x <= )" +
+                      std::string(stop ? "0" : "-5") + ";\n",
+                  "  INIT x = 2;\n  INIT v = 0;\n  HORIZON = 1200 s;\n");
 }
 }  // namespace
 
