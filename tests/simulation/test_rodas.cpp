@@ -2,11 +2,14 @@
 // kinetics against the Radau IIA reference values with the sum y1 + y2 + y3 conserved, a linear
 // system with the eigenvalues −1 and −1e4 against its closed form (steps, dense output and an
 // event at a known time), Van der Pol at μ = 1000 against CVODE's BDF at a tight tolerance (a
-// second algorithm), and the difference-quotient Jacobian against the symbolic one.
+// second algorithm), the difference-quotient Jacobian against the symbolic one, and the order
+// (the error's fall under step halving with fixed steps, dopri5 too).
 #include <catch2/catch.hpp>
 
 #include <cmath>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "mmca/compiler/compiler.hpp"
 #include "mmca/simulation/simulator.hpp"
@@ -162,4 +165,40 @@ TEST_CASE("rodas: Van der Pol at mu 1000 agrees with CVODE's BDF", "[integrators
       if (m == Method::Auto) CHECK(r.stiff_switch_s);
     }
   }
+}
+
+TEST_CASE("rodas and dopri5: the global error falls with the order under step halving",
+          "[integrators][rodas]") {
+  // x' = -K x^2 from 1: x = 1/(1 + t) (nonlinear, so the Jacobian's use is tested). A stop time
+  // every h (an injected event the node does not declare: recorded as ignored, the integrator
+  // restarts there) with loose tolerances makes every step exactly h; the error at t = 1 then
+  // falls as h^p: by 2^4 = 16 per halving for Rodas4 (13, 16.5, 16.8, 16.6 from h = 1/4 on),
+  // 2^5 = 32 for Dormand–Prince.
+  const ir::Program p = compile(one_node(R"(  PARAM K : 1/s = 1;
+  VAR x : 1;
+  FLOW x' = -K * x * x;
+  EVENT Stop WHEN x <= -1;
+)",
+                                         "  INIT x = 1;\n  HORIZON = 1 s;\n"));
+  const auto errors = [&](Method m) {
+    std::vector<double> err;
+    for (const int steps : {8, 16, 32, 64}) {
+      Options o = with(m, 1.0, 1.0);
+      for (int k = 1; k < steps; ++k)
+        o.schedule.push_back({k / static_cast<double>(steps), "Tick"});
+      Simulator sim(p, o);
+      const Result r = sim.run(initial_state(p));
+      REQUIRE(r.outcome == Outcome::Horizon);
+      REQUIRE(r.stats.steps == steps);  // one step per interval: fixed steps
+      err.push_back(std::abs(r.x[0] - 0.5));
+    }
+    return err;
+  };
+  const std::vector<double> rodas = errors(Method::Rodas);  // 1.5e-7 at h = 1/8
+  for (std::size_t k = 0; k + 1 < rodas.size(); ++k)
+    CHECK(rodas[k] / rodas[k + 1] == Approx(16.0).epsilon(0.15));
+  // Dormand–Prince: 93, 65, 50, 42 from h = 1/4 on (the h^6 term still counts): at least h^5.
+  const std::vector<double> rk = errors(Method::Dopri5);
+  CHECK(rk[2] / rk[3] > 0.9 * 32.0);
+  CHECK(rk[2] / rk[3] < 2.0 * 32.0);
 }
