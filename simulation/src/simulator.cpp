@@ -86,6 +86,25 @@ std::vector<double> held_inputs(const ir::Node& n) {
     u.push_back(in.range.lo <= 0.0 && 0.0 <= in.range.hi ? 0.0 : 0.5 * (in.range.lo + in.range.hi));
   return u;
 }
+
+// b^2 as b·b for a base b of at most two levels (a leaf, or an operation on leaves): the
+// correctly rounded square for the cost of a multiply. libm's pow costs ~50 ns a call — 15 % of
+// the instructions of Robertson's run, 27 % of the oscillator sweep (its guard's squares) — and
+// glibc's pow(b, 2) is within an ulp of b·b. Only the simulator's compiled copies change.
+ir::Expr squares_as_products(ir::Expr e) {
+  for (auto& a : e.args) a = squares_as_products(std::move(a));
+  if (e.op == ir::Op::Pow && e.args.size() == 2 && e.args[1].op == ir::Op::Const &&
+      e.args[1].value == 2.0 && ir::expr_depth(e.args[0]) <= 2) {
+    ir::Expr base = std::move(e.args[0]);
+    e.op = ir::Op::Mul;
+    e.args = {base, base};
+  }
+  return e;
+}
+
+ir::CompiledExpr compiled(const ir::Expr& e) {
+  return ir::CompiledExpr(squares_as_products(e));
+}
 }  // namespace
 
 // d f_i / d x_j of a node's flows, symbolically (ir::derivative: piecewise for abs, min, max),
@@ -96,7 +115,7 @@ void analytic_jacobian(const ir::Node& pn, NodeData& d) {
       for (const int j : variables_of(f.rhs)) {
         const ir::Expr e = ir::derivative(f.rhs, ir::LeafKind::Var, j);
         if (e.op == ir::Op::Const && e.value == 0.0) continue;
-        d.jac.push_back({f.var, j, ir::CompiledExpr(e)});
+        d.jac.push_back({f.var, j, compiled(e)});
       }
     }
     d.analytic_jac = true;
@@ -117,8 +136,8 @@ void SimState::load() {
   for (const auto& pn : p.nodes) {
     NodeData d;
     d.u = held_inputs(pn);
-    for (const auto& f : pn.flows) d.flows.push_back({f.var, ir::CompiledExpr(f.rhs)});
-    for (const auto& r : pn.entry) d.resets.push_back({r.var, ir::CompiledExpr(r.value)});
+    for (const auto& f : pn.flows) d.flows.push_back({f.var, compiled(f.rhs)});
+    for (const auto& r : pn.entry) d.resets.push_back({r.var, compiled(r.value)});
     d.target.assign(pn.events.size(), kNoTransition);
     for (std::size_t e = 0; e < pn.events.size(); ++e)
       if (pn.events[e].fault) d.target[e] = kFaultStop;  // unmapped: the fault stop
@@ -130,18 +149,18 @@ void SimState::load() {
         continue;
       }
       const ir::Expr w = witness(*ev.guard);
-      d.guard.emplace_back(w);
+      d.guard.push_back(compiled(w));
       ir::Expr rate = ir::make_const(0.0);
       try {
         rate = lie_derivative(w, pn.flows);
       } catch (const std::exception&) {
         // no derivative (e.g. a predicate inside): treat as not leaving at entry
       }
-      d.rate.emplace_back(rate);
+      d.rate.push_back(compiled(rate));
     }
     if (pn.invariant) {
       for (const ir::Expr* c : conjuncts(*pn.invariant)) {
-        d.inv.emplace_back(witness(*c));
+        d.inv.push_back(compiled(witness(*c)));
         d.inv_vars.push_back(variables_of(*c));
         d.inv_text.push_back(ir::to_string(*c, p.names(static_cast<int>(&pn - p.nodes.data()))));
       }
@@ -153,7 +172,7 @@ void SimState::load() {
     max_inv = std::max(max_inv, static_cast<int>(d.inv.size()));
     nodes.push_back(std::move(d));
   }
-  for (const auto& m : options.monitors) monitors.emplace_back(witness(m));
+  for (const auto& m : options.monitors) monitors.push_back(compiled(witness(m)));
   const bool sampled = options.cycle_s > 0.0;
   ev_roots = sampled ? 0 : max_events;
   inv_roots = sampled ? 0 : max_inv;
