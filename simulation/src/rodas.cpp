@@ -10,7 +10,8 @@
 //    y1 = y0 + Σ a_6j k_j + k_6 (a_6j = a_5j, a_65 = 1: the method is stiffly accurate); the
 //    embedded solution is y1 − k_6, so the error estimate is k_6.
 //  - J: the flows' symbolic Jacobian (SimState::NodeData::jac, ir::derivative), or forward
-//    differences with rodas.f's increment sqrt(ε·max(1e-5, |y_j|)) where a flow has none; E is
+//    differences with rodas.f's increment sqrt(ε·max(1e-5, |y_j|)) where a flow has none or it
+//    is not finite at the point (sqrt's slope at 0); E is
 //    factored by a dense LU with partial pivoting on a preallocated matrix (one per step size
 //    tried; J once per step).
 //  - Error: ‖k_6‖ in CVODE's weighted RMS norm at the start of the step (OneStep::wrms).
@@ -83,6 +84,7 @@ class Rodas4 final : public OneStep {
     naccpt_ = 0;
   }
   bool jacobian();              // jac_ at y0_ (f0_ = f(y0_))
+  bool symbolic_jacobian();     // false: none, or not finite there
   bool decompose(double h);     // lu_ = LU of I/(γh) − jac_; false: singular
   void solve(double* b) const;  // b := E⁻¹ b
   int stages(double h);         // k_1..k_6 and y1_ (SimState::rhs's codes)
@@ -99,24 +101,29 @@ class Rodas4 final : public OneStep {
   long naccpt_ = 0;
 };
 
+bool Rodas4::symbolic_jacobian() {
+  const NodeData& d = s_.nodes[static_cast<std::size_t>(s_.node)];
+  if (!d.analytic_jac) return false;
+  std::fill(jac_.begin(), jac_.end(), 0.0);
+  try {
+    const ir::EvalPoint p = s_.at(y0_.data());
+    for (const auto& e : d.jac) {
+      const double v = e.expr.eval(p);
+      if (!std::isfinite(v)) return false;
+      jac_[static_cast<std::size_t>(e.row) * n_ + static_cast<std::size_t>(e.col)] = v;
+    }
+  } catch (...) {
+    return false;
+  }
+  return true;
+}
+
+// The symbolic Jacobian where it is finite; else (no derivative, or an infinite slope such as
+// sqrt's at 0) forward differences.
 bool Rodas4::jacobian() {
   ++stats_.jac_evals;
-  const NodeData& d = s_.nodes[static_cast<std::size_t>(s_.node)];
+  if (symbolic_jacobian()) return true;
   const std::size_t n = n_;
-  if (d.analytic_jac) {
-    std::fill(jac_.begin(), jac_.end(), 0.0);
-    try {
-      const ir::EvalPoint p = s_.at(y0_.data());
-      for (const auto& e : d.jac) {
-        const double v = e.expr.eval(p);
-        if (!std::isfinite(v)) return false;
-        jac_[static_cast<std::size_t>(e.row) * n + static_cast<std::size_t>(e.col)] = v;
-      }
-    } catch (...) {
-      return false;
-    }
-    return true;
-  }
   std::copy(y0_.begin(), y0_.end(), ytmp_.begin());
   for (std::size_t j = 0; j < n; ++j) {
     const double delt = std::sqrt(kUround * std::max(1e-5, std::abs(y0_[j])));

@@ -202,3 +202,20 @@ TEST_CASE("rodas and dopri5: the global error falls with the order under step ha
   CHECK(rk[2] / rk[3] > 0.9 * 32.0);
   CHECK(rk[2] / rk[3] < 2.0 * 32.0);
 }
+
+TEST_CASE("rodas: an infinite slope at the start falls back to difference quotients",
+          "[integrators][rodas]") {
+  // x' = 1 - sqrt(x) from 0: ∂f/∂x = -1/(2 sqrt(x)) is -inf at the start. Separating the
+  // variables, t = -2 sqrt(x) - 2 ln(1 - sqrt(x)); x = 1/4 at t = 2 ln 2 - 1.
+  const ir::Program p = compile(one_node(R"(  PARAM R : 1/s = 1;
+  VAR x : 1;
+  FLOW x' = R * (1 - sqrt(x));
+  EVENT Stop WHEN x >= 0.25;
+)",
+                                         "  INIT x = 0;\n  HORIZON = 2 s;\n"));
+  Simulator sim(p, with(Method::Rodas, 1e-10, 1e-12));
+  const Result r = sim.run(initial_state(p));
+  INFO(r.message);
+  REQUIRE(r.outcome == Outcome::End);
+  CHECK(*r.t_end == Approx(2.0 * std::log(2.0) - 1.0).margin(1e-8));
+}
