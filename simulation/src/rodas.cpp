@@ -164,19 +164,44 @@ bool Rodas4::decompose(double h) {
   return true;
 }
 
-void Rodas4::solve(double* b) const {
-  const std::size_t n = n_;
-  if (permuted_)
-    for (std::size_t k = 0; k < n; ++k) std::swap(b[k], b[static_cast<std::size_t>(piv_[k])]);
+// The forward and back substitutions on the factored E (n = N when N > 0: unrolled by the
+// compiler, a small system's solves being a fifth of a step).
+template <std::size_t N>
+void substitute(std::size_t n_run, const double* lu, const double* inv_diag, double* b) {
+  const std::size_t n = N > 0 ? N : n_run;
   for (std::size_t i = 1; i < n; ++i) {
     double s = b[i];
-    for (std::size_t j = 0; j < i; ++j) s -= lu_[i * n + j] * b[j];
+    for (std::size_t j = 0; j < i; ++j) s -= lu[i * n + j] * b[j];
     b[i] = s;
   }
   for (std::size_t i = n; i-- > 0;) {
     double s = b[i];
-    for (std::size_t j = i + 1; j < n; ++j) s -= lu_[i * n + j] * b[j];
-    b[i] = s * inv_diag_[i];
+    for (std::size_t j = i + 1; j < n; ++j) s -= lu[i * n + j] * b[j];
+    b[i] = s * inv_diag[i];
+  }
+}
+
+void Rodas4::solve(double* b) const {
+  const std::size_t n = n_;
+  if (permuted_)
+    for (std::size_t k = 0; k < n; ++k) std::swap(b[k], b[static_cast<std::size_t>(piv_[k])]);
+  const double *lu = lu_.data(), *d = inv_diag_.data();
+  switch (n) {
+    case 1:
+      b[0] *= d[0];
+      return;
+    case 2:
+      return substitute<2>(n, lu, d, b);
+    case 3:
+      return substitute<3>(n, lu, d, b);
+    case 4:
+      return substitute<4>(n, lu, d, b);
+    case 5:
+      return substitute<5>(n, lu, d, b);
+    case 6:
+      return substitute<6>(n, lu, d, b);
+    default:
+      return substitute<0>(n, lu, d, b);
   }
 }
 
