@@ -155,13 +155,19 @@ END
 
 TEST_CASE("sweep output is byte-identical with 1 or 2 jobs", "[simulation][sweep]") {
   TempDir dir;
-  const std::string base =
-      "sweep examples/simulation/oscillator.mmca -q --method sobol --samples 24 -o ";
-  REQUIRE(run_mmca(dir, base + "'" + dir / "j1.json" + "' --jobs 1").exit_code == 0);
-  REQUIRE(run_mmca(dir, base + "'" + dir / "j2.json" + "' --jobs 2").exit_code == 0);
-  const std::string a = slurp(dir / "j1.json");
-  CHECK(a.size() > 1000);
-  CHECK(a == slurp(dir / "j2.json"));
+  for (const std::string integrator : {"auto", "rodas"}) {
+    INFO("--integrator " << integrator);
+    const std::string base =
+        "sweep examples/simulation/oscillator.mmca -q --method sobol "
+        "--samples 24 --integrator " +
+        integrator + " -o ";
+    REQUIRE(run_mmca(dir, base + "'" + dir / "j1.json" + "' --jobs 1").exit_code == 0);
+    REQUIRE(run_mmca(dir, base + "'" + dir / "j2.json" + "' --jobs 2").exit_code == 0);
+    const std::string a = slurp(dir / "j1.json");
+    CHECK(a.size() > 1000);
+    CHECK(nlohmann::json::parse(a)["options"]["integrator"] == integrator);
+    CHECK(a == slurp(dir / "j2.json"));
+  }
 }
 
 TEST_CASE("sweep output is byte-identical under mpirun -np 2", "[simulation][sweep][mpi]") {
