@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "mmca/ir/structure.hpp"
 #include "mmca/ir/text.hpp"
 
 namespace mmca::report {
@@ -75,6 +76,13 @@ std::string to_dot(const ir::Program& p, const dsl::SourceManager& sources,
   }
   d << "  End [shape=doublecircle, label=\"End\", fontsize=10"
     << (style.ids ? ", id=\"node-End\"" : "") << "];\n";
+  // The fault stop (language.md 5.6): a terminal that is not End, drawn apart from it (a red
+  // octagon, dashed red edges labelled with the fault event), only when a node has one.
+  const ir::Structure structure = ir::compute_structure(p);
+  if (!structure.fault_stops.empty())
+    d << "  Fault [shape=octagon, label=\"fault\\nstop\", fontsize=10, color=\"#c0392b\", "
+         "fontcolor=\"#c0392b\""
+      << (style.ids ? ", id=\"node-Fault\"" : "") << "];\n";
   if (p.initial_node >= 0) d << "  __start -> n" << p.initial_node << ";\n";
   for (std::size_t i = 0; i < p.nodes.size(); ++i) {
     const ir::Node& n = p.nodes[i];
@@ -87,6 +95,10 @@ std::string to_dot(const ir::Program& p, const dsl::SourceManager& sources,
       d << " [label=" << dot_id(n.events[static_cast<std::size_t>(t.event)].name) << "];\n";
     }
   }
+  for (const ir::UnmappedEvent& u : structure.fault_stops)
+    d << "  n" << u.node << " -> Fault [label=" << dot_id(ir::event_name(p, u.node, u.event))
+      << ", style=dashed, color=\"#c0392b\", fontcolor=\"#c0392b\", tooltip="
+      << dot_id(ir::fault_stop_message(p, u)) << "];\n";
   d << "}\n";
   return d.str();
 }

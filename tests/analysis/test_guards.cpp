@@ -297,25 +297,31 @@ END
     CHECK_THAT(ideal.properties[0].reason, Catch::Contains("in continuous time no simulated run"));
 }
 
-TEST_CASE("the door sample has exactly two findings: notes", "[guards][door]") {
+TEST_CASE("the door sample has exactly three findings: notes", "[guards][door]") {
   compiler::CompileResult c = compiler::compile_file(std::string(MMCA_SOURCE_DIR) +
                                                      "/examples/door_opening/door_verified.mmca");
   REQUIRE(c.program);
   const VerifyReport r = analyze(*c.program);
   INFO(dump(r));
-  REQUIRE(r.findings.size() == 2);
+  REQUIRE(r.findings.size() == 3);
   CHECK(of_kind(r, FindingKind::Zeno).size() == 1);
-  // Follow_Arc's Ready (phi >= Angle) and its fault event Stalled (phi < Min_Speed (t_node -
-  // Grace)) overlap late in Pull: Ready wins (declared first). Both hold at the witness.
+  // Each primitive's first event and its fault event overlap late in the node, the first one
+  // wins (declared first): Visual_Servo's End_Position (every ex, ey, ez <= Tolerance) and
+  // Out_Of_Reach (ex + ey + ez > e0 - Min_Approach (t_node - Grace)) in Approach, Follow_Arc's
+  // Ready (phi >= Angle) and Stalled (phi < Min_Speed (t_node - Grace)) in Pull. Both guards
+  // hold at each witness.
   const auto overlap = of_kind(r, FindingKind::Overlap);
-  REQUIRE(overlap.size() == 1);
-  CHECK(overlap[0].node == "Pull");
-  std::vector<double> x(c.program->variables.size(), 0.0);  // the witness names phi and t_node
-  for (const WitnessValue& w : overlap[0].witness)
-    if (auto v = c.program->find_variable(w.name)) x[static_cast<std::size_t>(*v)] = w.value;
-  CHECK(x[static_cast<std::size_t>(*c.program->find_variable("t_node"))] > 2.0);
-  CHECK(holds(*event(*c.program, "Pull", "Ready").guard, x));
-  CHECK(holds(*event(*c.program, "Pull", "Stalled").guard, x));
+  REQUIRE(overlap.size() == 2);
+  const std::pair<const char*, const char*> events[] = {{"End_Position", "Out_Of_Reach"},
+                                                        {"Ready", "Stalled"}};
+  for (std::size_t k = 0; k < 2; ++k) {
+    CHECK(overlap[k].node == (k == 0 ? "Approach" : "Pull"));
+    std::vector<double> x(c.program->variables.size(), 0.0);
+    for (const WitnessValue& w : overlap[k].witness)
+      if (auto v = c.program->find_variable(w.name)) x[static_cast<std::size_t>(*v)] = w.value;
+    CHECK(holds(*event(*c.program, overlap[k].node, events[k].first).guard, x));
+    CHECK(holds(*event(*c.program, overlap[k].node, events[k].second).guard, x));
+  }
   REQUIRE(r.properties.size() == 3);
   CHECK(r.properties[0].status == PropertyStatus::Passed);  // never pull before the grip
   CHECK(r.properties[1].status == PropertyStatus::Passed);  // REACH End WITHIN 30 s

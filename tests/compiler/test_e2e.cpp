@@ -140,6 +140,41 @@ TEST_CASE("mmca compile: errors write nothing (exit 1), unwritable output exits 
   CHECK(nlohmann::json::parse(j.out)["output"] == (dir / "d.ir.json").string());
 }
 
+TEST_CASE("mmca graph: an unmapped fault event is an edge to the fault stop", "[e2e]") {
+  // The oracle is the spec text: door.mmca maps neither of the library's fault events (Visual_Servo's
+  // Out_Of_Reach, Follow_Arc's Stalled); door_verified.mmca maps both, so it has no fault stop.
+  auto d = run_mmca("graph " + kDoor);
+  INFO(d.err);
+  REQUIRE(d.exit_code == 0);
+  CHECK(d.out.find("Fault [shape=octagon, label=\"fault\\nstop\"") != std::string::npos);
+  CHECK(d.out.find("n0 -> Fault [label=\"Out_Of_Reach\", style=dashed") != std::string::npos);
+  CHECK(d.out.find("n2 -> Fault [label=\"Stalled\", style=dashed") != std::string::npos);
+  CHECK(d.out.find("n1 -> Fault") == std::string::npos);  // Grasp_Object has no fault event
+  CHECK(d.out.find("End [shape=doublecircle") != std::string::npos);
+  auto j = run_mmca("graph --format json " + kDoor);
+  REQUIRE(j.exit_code == 0);
+  const auto doc = nlohmann::json::parse(j.out);
+  REQUIRE(doc["fault_stops"].size() == 2);
+  CHECK(doc["fault_stops"][0]["node"] == "Approach");
+  CHECK(doc["fault_stops"][0]["event"] == "Out_Of_Reach");
+  CHECK(doc["fault_stops"][1]["message"] ==
+        "node 'Pull' (type Follow_Arc): fault event 'Stalled' has no TRANSITION: safe stop");
+  CHECK(doc["dot"].get<std::string>().find("-> Fault") != std::string::npos);
+
+  const fs::path dir = test::scratch("graph_fault");
+  auto s = run_mmca("graph " + kDoor + " -o '" + (dir / "door.svg").string() + "'");
+  REQUIRE(s.exit_code == 0);
+  const std::string svg = test::read_file(dir / "door.svg");
+  CHECK(svg.find("Out_Of_Reach") != std::string::npos);
+  CHECK(svg.find("#c0392b") != std::string::npos);
+
+  auto v = run_mmca("graph --format json examples/door_opening/door_verified.mmca");
+  REQUIRE(v.exit_code == 0);
+  const auto vdoc = nlohmann::json::parse(v.out);
+  CHECK(vdoc["fault_stops"].empty());
+  CHECK(vdoc["dot"].get<std::string>().find("Fault") == std::string::npos);
+}
+
 TEST_CASE("mmca graph: Figure 5 as DOT and SVG", "[e2e]") {
   const fs::path dir = test::scratch("graph");
   auto d = run_mmca("graph " + kDoor + " -o '" + (dir / "door.dot").string() + "'");

@@ -112,10 +112,11 @@ TEST_CASE("the door sample compiles clean, with the library found by the interfa
   // Variables: the union of the types' VARs.
   std::vector<std::string> vars;
   for (const auto& v : p.variables) vars.push_back(v.name);
-  // (t_node: Follow_Arc's fault event Stalled reads the clock, so it is a variable, after them)
-  CHECK(vars == std::vector<std::string>{"ex", "ey", "ez", "g", "phi", "t_node"});
-  CHECK(p.variables[4].dim == ir::Dim::angle());
-  CHECK(p.variables[3].range->hi == 1.0);
+  // (t_node: the fault events Out_Of_Reach and Stalled read the clock, so it is a variable,
+  // after them)
+  CHECK(vars == std::vector<std::string>{"ex", "ey", "ez", "e0", "g", "phi", "t_node"});
+  CHECK(p.variables[5].dim == ir::Dim::angle());
+  CHECK(p.variables[4].range->hi == 1.0);
 }
 
 TEST_CASE("door: parameters folded in SI — Angle = 90 (deg) is pi/2 rad, Radius = 0.8 m",
@@ -137,8 +138,8 @@ TEST_CASE("door: parameters folded in SI — Angle = 90 (deg) is pi/2 rad, Radiu
   CHECK(param(approach, "Tolerance").number == 0.005);
 
   // The invariant phi <= Angle and the guard phi >= Angle hold the folded constant.
-  const int phi = 4, t_node = 5;
-  std::vector<double> x(6, 0.0);
+  const int phi = 5, t_node = 6;
+  std::vector<double> x(7, 0.0);
   REQUIRE(pull.invariant);
   REQUIRE(pull.events.size() == 2);
   REQUIRE(pull.events[0].guard);
@@ -184,18 +185,32 @@ TEST_CASE("door: parameters folded in SI — Angle = 90 (deg) is pi/2 rad, Radiu
   REQUIRE(pull.entry.size() == 2);  // phi := 0 and the clock's t_node := 0
   CHECK(test::eval(pull.entry[0].value, x) == 0.0);
 
-  // Approach: ex' = -Gain*ex + w with Gain = 2 1/s folded; the guard uses Tolerance = 0.005 m.
-  REQUIRE(approach.flows.size() == 4);  // ex, ey, ez and the clock t_node
-  REQUIRE(approach.inputs.size() == 1);
-  CHECK(approach.inputs[0].range.lo == -0.002);
-  std::vector<double> xs = {0.1, -0.2, 0.3, 0, 0};
-  CHECK(test::eval(approach.flows[0].rhs, xs, {0.001}) == Approx(-2 * 0.1 + 0.001));
-  CHECK(test::eval(approach.flows[1].rhs, xs, {0.001}) == Approx(-2 * -0.2 + 0.001));
-  CHECK(test::eval(approach.flows[2].rhs, xs, {0.001}) == Approx(-2 * 0.3));
+  // Approach: a rate interval per axis, ex' = vx with |vx| <= 0.75 m/s (no contraction); the
+  // entry e0 = ex + ey + ez; End_Position uses Tolerance = 0.005 m; the fault event Out_Of_Reach
+  // when one of ex, ey, ez > e0 - Min_Approach (t_node - Grace), Min_Approach = 0.2 m/s, Grace
+  // = 1 s.
+  REQUIRE(approach.flows.size() == 4);  // ex, ey, ez and the clock t_node (e0 has none)
+  REQUIRE(approach.inputs.size() == 3);
+  for (const auto& in : approach.inputs) {
+    CHECK(in.range.lo == -0.75);
+    CHECK(in.range.hi == 0.75);
+  }
+  std::vector<double> xs = {0.1, 0.2, 0.3, 0, 0, 0, 0};
+  CHECK(test::eval(approach.flows[0].rhs, xs, {0.3, -0.2, 0.1}) == 0.3);
+  CHECK(test::eval(approach.flows[1].rhs, xs, {0.3, -0.2, 0.1}) == -0.2);
+  CHECK(test::eval(approach.flows[2].rhs, xs, {0.3, -0.2, 0.1}) == 0.1);
   CHECK(approach.flows[0].rhs.dim == ir::Dim::length() / ir::Dim::time());
+  REQUIRE(approach.entry.size() == 2);  // e0 and the clock
+  CHECK(test::eval(approach.entry[0].value, xs) == Approx(0.6));
   const auto& guard = *approach.events[0].guard;
-  CHECK(test::eval(guard, {0.004, -0.004, 0.0049, 0, 0}) == 1.0);
-  CHECK(test::eval(guard, {0.004, -0.006, 0.0, 0, 0}) == 0.0);
+  CHECK(test::eval(guard, {0.004, 0.004, 0.0049, 0, 0, 0, 0}) == 1.0);
+  CHECK(test::eval(guard, {0.004, 0.006, 0.0, 0, 0, 0, 0}) == 0.0);
+  REQUIRE(approach.events.size() == 2);
+  CHECK(approach.events[1].fault);
+  const auto& reach = *approach.events[1].guard;  // at t_node = 2 s the bound is e0 - 0.2 m
+  CHECK(test::eval(reach, {0.3, 0.29, 0.3, 0.5, 0, 0, 2.0}) == 0.0);
+  CHECK(test::eval(reach, {0.1, 0.31, 0.1, 0.5, 0, 0, 2.0}) == 1.0);
+  CHECK(test::eval(reach, {0.59, 0.0, 0.0, 0.5, 0, 0, 0.5}) == 0.0);  // inside Grace: e0 + 0.1 m
 }
 
 TEST_CASE("door: every IR object has a source location", "[door]") {
@@ -236,12 +251,12 @@ TEST_CASE("door: every IR object has a source location", "[door]") {
   REQUIRE(p.verify);
   CHECK(p.verify->loc.valid());
   for (const auto& s : p.verify->safe) all_locs(s.predicate);
-  // Positions are exact: "Pull" in "  NAME = Pull;" is line 19, columns 10..13 of the spec.
+  // Positions are exact: "Pull" in "  NAME = Pull;" is line 20, columns 10..13 of the spec.
   const auto& nl = p.nodes[2].name_loc;
   CHECK(p.files[static_cast<std::size_t>(nl.file)] == kDoorVerified);
-  CHECK(nl.line == 19);
+  CHECK(nl.line == 20);
   CHECK(nl.column == 10);
-  CHECK(nl.end_line == 19);
+  CHECK(nl.end_line == 20);
   CHECK(nl.end_column == 13);
   // The guard of Ready is in the library: "phi >= Angle" in its EVENT line.
   const auto& gl = p.nodes[2].events[0].guard->loc;
@@ -262,17 +277,17 @@ TEST_CASE("door with VERIFY: initial set, horizon, SAFE, REACH and SWEEP in SI",
   REQUIRE(v.init.size() == 4);
   CHECK(v.init[2].var == 2);  // ez
   CHECK(v.init[2].range == ir::Range{0.2, 0.5});
-  CHECK(r.program->variables.at(5).name == "retries");  // the Retry node's counter
-  CHECK(v.init[3].var == 5);
+  CHECK(r.program->variables.at(6).name == "retries");  // the Retry node's counter
+  CHECK(v.init[3].var == 6);
   CHECK(v.init[3].range == ir::Range{0.0, 0.0});
   CHECK(*v.horizon_s == 30.0);
   REQUIRE(v.safe.size() == 1);
   CHECK(v.safe[0].label == "never pull before the grip");
   // NOT (Pull AND g < 1): false only in Pull (node 2) with g < 1.
   const auto& pred = v.safe[0].predicate;
-  CHECK(test::eval(pred, {0, 0, 0, 0.5, 0}, {}, 2) == 0.0);
-  CHECK(test::eval(pred, {0, 0, 0, 1.0, 0}, {}, 2) == 1.0);
-  CHECK(test::eval(pred, {0, 0, 0, 0.5, 0}, {}, 1) == 1.0);
+  CHECK(test::eval(pred, {0, 0, 0, 0, 0.5, 0}, {}, 2) == 0.0);  // g is variable 4
+  CHECK(test::eval(pred, {0, 0, 0, 0, 1.0, 0}, {}, 2) == 1.0);
+  CHECK(test::eval(pred, {0, 0, 0, 0, 0.5, 0}, {}, 1) == 1.0);
   REQUIRE(v.reach.size() == 1);
   CHECK(v.reach[0].node == ir::kEndNode);
   CHECK(v.reach[0].within_s == 30.0);

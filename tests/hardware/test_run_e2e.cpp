@@ -202,12 +202,18 @@ TEST_CASE("e2e: killing the client makes hw-server hold within its watchdog wind
 
 TEST_CASE("e2e: the certificate's reach bounds are monitored and narrowed ones stop the run",
           "[e2e][monitor]") {
-  // One servo node of the robot library (ez' = -Gain ez, Gain 2, no invariant): the model run.
+  // One servo node with a contracting model declared in the spec (e' = -Gain e, Gain 2, no
+  // invariant; the library's Visual_Servo is a rate interval, whose model run does not move):
+  // the model run.
   const auto dir = test::scratch("e2e_bounds");
   const std::string spec = (dir / "servo.mmca").string();
   std::ofstream(spec) << "INTERFACE = Puma560_XR4000;\nINITNODE = Approach;\n"
-                         "BEGIN NAME = Approach; TYPE = Visual_Servo; Object = Door_Handle;\n"
+                         "BEGIN NAME = Approach; TYPE = Decay;\n"
                          "  TRANSITION[End_Position] = End; END\n"
+                         "PRIMITIVE Decay PARAM Gain : 1/s = 2; VAR ex : m; VAR ey : m; VAR ez : m;\n"
+                         "  FLOW ex' = -Gain*ex; FLOW ey' = -Gain*ey; FLOW ez' = -Gain*ez;\n"
+                         "  EVENT End_Position WHEN abs(ex) <= 0.005 AND abs(ey) <= 0.005 AND\n"
+                         "    abs(ez) <= 0.005; END\n"
                          "VERIFY INIT ex IN [-0.3, 0.3]; INIT ey IN [-0.3, 0.3];\n"
                          "  INIT ez IN [0.2, 0.5]; HORIZON = 10 s;\n"
                          "  SAFE \"bounded\": ez <= 0.6; REACH End WITHIN 10 s; END\n";

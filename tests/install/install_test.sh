@@ -78,7 +78,7 @@ fi
 cd "$tmp"
 "$moved/bin/mmca" check door.mmca
 "$moved/bin/mmca" verify door.mmca --format json >verify.json
-"$moved/bin/mmca" run door.mmca --init ex=0.3 --format json >run.json
+"$moved/bin/mmca" run door.mmca --init ex=0.004 --format json >run.json
 if [ -n "$pydir" ]; then
   PYTHONPATH="$pydir" "$python" -c "
 import mmca
@@ -100,10 +100,11 @@ import json, sys, os
 d = sys.argv[1]
 run = json.load(open(os.path.join(d, "run.json")))
 ver = json.load(open(os.path.join(d, "verify.json")))
-# The same door run as tests/sim: servo ln(0.3/0.005)/2 s, grasp 1 s, pull (pi/2)/0.5 s.
+# The same door run as tests/sim: the servo error starts inside Tolerance (End_Position at the
+# first jump, 10 ms in), grasp 1 s, pull (pi/2)/0.5 s.
 assert run["final_node"] == "End", run["final_node"]
 assert [t["to"] for t in run["transitions"]] == ["Grasp", "Pull", "End"], run["transitions"]
-assert abs(run["transitions"][0]["t"] - 2.05) < 1e-9, run["transitions"][0]
+assert abs(run["transitions"][0]["t"] - 0.01) < 1e-9, run["transitions"][0]
 assert ver["gate"] == "passed", ver["gate"]
 PY
 if [[ -n $pydir ]]; then grep -q "python ok" "$tmp/hidden.log" || fail "python: $(cat "$tmp/hidden.log")"; fi

@@ -17,16 +17,23 @@ STAY = os.path.join(SRC, "examples", "stay", "stay.mmca")
 
 class RunTest(unittest.TestCase):
     def test_door_times_are_the_models(self):
-        r = mmca.run(DOOR, init={"ex": 0.3})
+        r = mmca.run(DOOR, init={"ex": 0.004})
         self.assertEqual(r["stop_reason"], "all_ended")
         self.assertEqual(r["final_node"], "End")
         t = [x["t"] for x in r["transitions"]]
         self.assertEqual([x["to"] for x in r["transitions"]], ["Grasp", "Pull", "End"])
-        # Servoing ex from 0.3 m to 5 mm at gain 2: ln(0.3/0.005)/2 s, seen at the next 10 ms
-        # cycle; grasping at rate 1 takes 1 s; pulling 90 deg at 0.5 rad/s takes pi s.
-        self.assertAlmostEqual(t[0], math.ceil(math.log(0.3 / 0.005) / 2 / 0.01) * 0.01, places=9)
+        # The servo error starts inside the 5 mm Tolerance: End_Position at the first jump,
+        # 10 ms in; grasping at rate 1 takes 1 s; pulling 90 deg at 0.5 rad/s takes pi s, seen
+        # at the next 10 ms cycle.
+        self.assertAlmostEqual(t[0], 0.01, places=9)
         self.assertAlmostEqual(t[1], t[0] + 1.0, places=9)
         self.assertAlmostEqual(t[2], t[1] + math.ceil((math.pi / 2) / 0.5 / 0.01) * 0.01, places=9)
+        # 0.3 m off, Visual_Servo's model (rates held at 0) keeps the error at e0: its fault
+        # event Out_Of_Reach, unmapped in door.mmca, first holds after t_node = Grace = 1 s.
+        f = mmca.run(DOOR, init={"ex": 0.3})
+        self.assertEqual(f["stop_reason"], "fault")
+        self.assertEqual(f["fault"]["kind"], "fault_event")
+        self.assertAlmostEqual(f["end_time_s"], 1.01, places=9)
         trace = r["trace"]
         self.assertEqual(trace.dtype.names[:2], ("t", "node"))
         self.assertEqual(len(trace), r["cycles"])

@@ -49,7 +49,9 @@ TEST_CASE("mmca report --from a run's JSON and trace: the time line", "[report][
   REQUIRE(r.code == 0);
   const std::string html = rt::slurp(page);
   CHECK(html.find("run read from " + run.string()) != std::string::npos);
-  CHECK(html.find("Approach: 0 s to 2.13 s") != std::string::npos);  // the model run's first switch
+  // The model run's first switch: Visual_Servo's model holds its rates at 0, so from the INIT
+  // midpoint (ez = 0.35 m) Out_Of_Reach (mapped to End) holds at the cycle after t_node = Grace.
+  CHECK(html.find("Approach: 0 s to 1.01 s") != std::string::npos);
   CHECK(html.find("data-name=\"q1\"") != std::string::npos);
   CHECK(html.find(">Joint angles<") != std::string::npos);
 }

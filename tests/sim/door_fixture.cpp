@@ -10,29 +10,32 @@
 namespace mmca::sim::test {
 
 namespace {
-// Forwards to Follow_Arc and records its exposed phi (the automaton's model variable) and t_node.
+// Forwards to a primitive and records its exposed model variables `names` (the automaton's model
+// state) with t_node after each of its cycles.
+template <std::size_t N>
 class Recorder final : public runtime::Primitive {
  public:
-  Recorder(std::unique_ptr<runtime::Primitive> inner, const runtime::BindContext& b, DoorRun& out)
+  Recorder(std::unique_ptr<runtime::Primitive> inner, const runtime::BindContext& b,
+           const std::array<const char*, N>& names, std::vector<std::array<double, N + 1>>& out)
       : inner_(std::move(inner)), x_(b.model_state), out_(out) {
-    for (std::size_t v = 0; v < b.program.variables.size(); ++v)
-      if (b.program.variables[v].name == "phi") phi_ = v;
-    out.pull_speed = b.param("Speed").number;
-    out.pull_min_speed = b.param("Min_Speed").number;
-    out.pull_grace = b.param("Grace").number;
+    for (std::size_t k = 0; k < N; ++k)
+      for (std::size_t v = 0; v < b.program.variables.size(); ++v)
+        if (b.program.variables[v].name == names[k]) idx_[k] = v;
   }
   void enter(const runtime::Context& ctx) override { inner_->enter(ctx); }
   void desired_state(const runtime::Context& ctx, runtime::State& desired) override {
     inner_->desired_state(ctx, desired);
-    out_.pull_phi.push_back({ctx.t_node, x_[phi_]});
+    std::array<double, N + 1> row{ctx.t_node};
+    for (std::size_t k = 0; k < N; ++k) row[k + 1] = x_[idx_[k]];
+    out_.push_back(row);
   }
   int jump(const runtime::Context& ctx) override { return inner_->jump(ctx); }
 
  private:
   std::unique_ptr<runtime::Primitive> inner_;
   std::span<const double> x_;
-  std::size_t phi_ = 0;
-  DoorRun& out_;
+  std::array<std::size_t, N> idx_{};
+  std::vector<std::array<double, N + 1>>& out_;
 };
 }  // namespace
 
@@ -67,7 +70,19 @@ DoorRun run_door(const World& world, const runtime::InterfaceOptions& sim_option
     runtime::PrimitiveSpec ps = *inner.find(type);
     if (type == "Follow_Arc") {
       ps.make = [make = ps.make, &out](const runtime::BindContext& b) {
-        return std::unique_ptr<runtime::Primitive>(std::make_unique<Recorder>(make(b), b, out));
+        out.pull_speed = b.param("Speed").number;
+        out.pull_min_speed = b.param("Min_Speed").number;
+        out.pull_grace = b.param("Grace").number;
+        return std::unique_ptr<runtime::Primitive>(std::make_unique<Recorder<1>>(
+            make(b), b, std::array<const char*, 1>{"phi"}, out.pull_phi));
+      };
+    } else if (type == "Visual_Servo") {
+      ps.make = [make = ps.make, &out](const runtime::BindContext& b) {
+        out.servo_min_approach = b.param("Min_Approach").number;
+        out.servo_grace = b.param("Grace").number;
+        out.servo_tolerance = b.param("Tolerance").number;
+        return std::unique_ptr<runtime::Primitive>(std::make_unique<Recorder<4>>(
+            make(b), b, std::array<const char*, 4>{"ex", "ey", "ez", "e0"}, out.approach));
       };
     }
     reg.add(std::move(ps));

@@ -30,6 +30,12 @@ struct DoorRun {
   double pull_speed = 0.0;  // the Pull node's Speed, Min_Speed and Grace (SI)
   double pull_min_speed = 0.0;
   double pull_grace = 0.0;
+  /// Visual_Servo's exposed model state after each of its cycles, every Approach entry in turn:
+  /// (t_node, ex, ey, ez, e0), recorded the same way (ex, ey, ez: the error's magnitudes).
+  std::vector<std::array<double, 5>> approach;
+  double servo_min_approach = 0.0;  // the Approach node's Min_Approach, Grace, Tolerance (SI)
+  double servo_grace = 0.0;
+  double servo_tolerance = 0.0;
 };
 
 /// The source tree (MMCA_SOURCE_DIR).

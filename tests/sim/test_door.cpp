@@ -175,15 +175,154 @@ TEST_CASE("door: a handle out of the arm's reach is reached with the base's help
   CHECK(r.base_travel_m > 1.0);
 }
 
+namespace {
+// Visual_Servo's library model over a run's recorded Approach states (every entry; ex, ey, ez
+// the error's magnitudes): each one-cycle step |de_i| <= 0.75 m/s * dt; ex, ey, ez >= 0;
+// e0 = ex + ey + ez at each entry (the ENTRY reset) and constant in the node; and the progress
+// bound max(ex, ey, ez) <= e0 - Min_Approach (t_node - Grace) at the next cycle's guard (t_node =
+// t + dt). Returns the margins (rate m/s, progress m); `first_break` is the first row that breaks
+// the progress bound (-1: none).
+struct ServoMargins {
+  double rate = 1e9, progress = 1e9, entry = 0.0;
+  long first_break = -1;
+  double duration = 0.0, e0 = 0.0;  // of the first Approach
+  double fastest = 1e9;  // the largest Min_Approach the run would still meet (after Grace)
+  bool negative = false;  // a magnitude below 0
+};
+ServoMargins servo_margins(const DoorRun& r) {
+  const double dt = 0.01, slack = 0.75;
+  ServoMargins m;
+  for (std::size_t k = 0; k < r.approach.size(); ++k) {
+    const auto& row = r.approach[k];
+    const double norm1 = row[1] + row[2] + row[3];
+    const double largest = std::max({row[1], row[2], row[3]});
+    const double e0 = row[4];
+    for (int i = 1; i <= 3; ++i) m.negative = m.negative || row[i] < 0.0;
+    if (row[0] == 0.0) {
+      m.entry = std::max(m.entry, std::abs(e0 - norm1));
+    } else {
+      const auto& prev = r.approach[k - 1];
+      for (int i = 1; i <= 3; ++i) m.rate = std::min(m.rate, slack - std::abs(row[i] - prev[i]) / dt);
+      m.entry = std::max(m.entry, std::abs(e0 - prev[4]));  // e0 constant
+      if (m.duration == 0.0 && k + 1 < r.approach.size() && r.approach[k + 1][0] == 0.0)
+        m.duration = row[0];
+    }
+    const double bound = e0 - r.servo_min_approach * (row[0] + dt - r.servo_grace);
+    if (largest > bound && m.first_break < 0) m.first_break = static_cast<long>(k);
+    if (row[0] + dt > r.servo_grace)
+      m.fastest = std::min(m.fastest, (e0 - largest) / (row[0] + dt - r.servo_grace));
+    m.progress = std::min(m.progress, bound - largest);
+  }
+  if (m.duration == 0.0 && !r.approach.empty()) m.duration = r.approach.back()[0];
+  if (!r.approach.empty()) m.e0 = r.approach[0][4];
+  return m;
+}
+}  // namespace
+
+TEST_CASE("door: the run's servo error lies inside Visual_Servo's model bounds", "[door][model]") {
+  // The library's model of Visual_Servo (on the error's magnitudes): e_i' = v_i, |v_i| <= 0.75
+  // m/s per axis, ENTRY e0 = ex + ey + ez, Out_Of_Reach when one of ex, ey, ez > e0 -
+  // Min_Approach (t_node - Grace). The run's exposed
+  // (ex, ey, ez, e0) are checked against those analytic bounds, sample by sample, in the default
+  // world, from the far start (the base carries the arm) and with camera noise.
+  struct Case {
+    const char* what;
+    World world;
+    runtime::InterfaceOptions options;
+  };
+  World far = default_world();
+  far.robot_start = Vector3(-0.3, 0.2, 0.0);
+  const Case cases[] = {{"default", default_world(), {}},
+                        {"far start", far, {}},
+                        {"camera noise", default_world(), {{"camera_noise", "0.002"}}}};
+  for (const Case& c : cases) {
+    const DoorRun r = run_door(c.world, c.options);
+    print(c.what, r);
+    REQUIRE_FALSE(r.result.fault);
+    REQUIRE(r.approach.size() > 100);
+    const ServoMargins m = servo_margins(r);
+    const auto& last = r.approach.back();
+    std::printf(
+        "Visual_Servo (%s): Approach took %.2f s from e0 = %.3f m (model bound Grace + e0 "
+        "/ Min_Approach = %.2f s); margins: below the progress bound %.3f m, rate inside +- 0.75 "
+        "m/s by %.3f m/s; e0 = ex + ey + ez at entry (and constant) to %.1e m; last error (%.4f, %.4f, %.4f) m; the "
+        "run meets Min_Approach up to %.3f m/s (model: %.3f)\n",
+        c.what, m.duration, m.e0, r.servo_grace + m.e0 / r.servo_min_approach, m.progress, m.rate,
+        m.entry, last[1], last[2], last[3], m.fastest, r.servo_min_approach);
+    CHECK(m.first_break == -1);
+    CHECK(m.progress > 0.0);
+    CHECK(m.rate > 0.0);
+    CHECK(m.entry <= 1e-12);
+    CHECK_FALSE(m.negative);
+    CHECK(m.duration <= r.servo_grace + m.e0 / r.servo_min_approach);
+    // End_Position was taken on the last state: every axis within Tolerance.
+    for (int i = 1; i <= 3; ++i) CHECK(last[i] <= r.servo_tolerance);
+  }
+}
+
 TEST_CASE("door: an unreachable handle is a fault, never a success", "[door]") {
   World w = default_world();
   w.door.handle_height = 2.6;  // above anything the arm on the base can reach
   const DoorRun r = run_door(w);
   print("handle at 2.6 m", r);
+  // Reaching up into the shoulder's singular stretch the arm swings faster than Visual_Servo's
+  // model allows (|e_i'| <= 0.75 m/s), or its progress bound breaks first (Out_Of_Reach): either
+  // way a fault in Approach, never a grasp.
   REQUIRE(r.result.fault);
-  CHECK(r.result.fault->message.find("out of reach") != std::string::npos);
   CHECK(r.path == std::vector<std::string>{"Approach"});
+  CHECK(r.result.fault->message.find("Visual_Servo") != std::string::npos);
   CHECK_FALSE(r.stats.collided);  // the base approaches the wall, not into it
+}
+
+namespace {
+// The far start with a barrier across the room between the robot and the door: the base stops
+// in front of it, 1.5 m or more from the handle, beyond the arm's reach.
+World blocked_world() {
+  World w = default_world();
+  w.robot_start = Vector3(-0.3, 0.2, 0.0);
+  w.obstacles.push_back({"barrier", {{0.3, -1.7}, {0.4, -1.7}, {0.4, 3.0}, {0.3, 3.0}}});
+  return w;
+}
+}  // namespace
+
+TEST_CASE("door: a blocked base ends in Out_Of_Reach where the model's guard first holds",
+          "[door][model]") {
+  const DoorRun r = run_door(blocked_world());
+  print("blocked base", r);
+  // Visual_Servo's fault event Out_Of_Reach, which the paper's door.mmca does not map: the
+  // runtime's safe stop, in Approach.
+  REQUIRE(r.result.fault);
+  CHECK(r.result.fault->kind == runtime::FaultKind::FaultEvent);
+  CHECK(r.result.fault->message ==
+        "node 'Approach' (type Visual_Servo): fault event 'Out_Of_Reach' has no TRANSITION: "
+        "safe stop");
+  CHECK(r.path == std::vector<std::string>{"Approach"});
+  CHECK_FALSE(r.stats.collided);
+  // Raised exactly where the model's guard first holds: the last recorded state (the one the
+  // fault was decided on, at t_node = its t + dt) is the first that breaks the progress bound.
+  const ServoMargins m = servo_margins(r);
+  REQUIRE(m.first_break >= 0);
+  CHECK(static_cast<std::size_t>(m.first_break) == r.approach.size() - 1);
+  CHECK(r.result.fault->t_s == Approx(r.approach.back()[0] + 0.01).margin(1e-9));
+  CHECK(m.rate > 0.0);
+  const auto& last = r.approach.back();
+  std::printf(
+      "blocked base: Out_Of_Reach at t = %.2f s, e0 = %.3f m, last max(ex, ey, ez) = %.3f m, "
+      "bound "
+      "%.3f m; rate inside +- 0.75 m/s by %.3f m/s\n",
+      r.result.fault->t_s, m.e0, std::max({last[1], last[2], last[3]}),
+      m.e0 - r.servo_min_approach * (last[0] + 0.01 - r.servo_grace), m.rate);
+}
+
+TEST_CASE("door: a blocked base takes the spec's Out_Of_Reach path in door_verified.mmca",
+          "[door]") {
+  const DoorRun r =
+      run_door(blocked_world(), {}, 40.0, source_dir() + "/examples/door_opening/door_verified.mmca");
+  print("blocked base, door_verified", r);
+  REQUIRE_FALSE(r.result.fault);
+  CHECK(r.path == std::vector<std::string>{"Approach", "End"});
+  CHECK(r.last_event == "Out_Of_Reach");
+  CHECK(r.door_angle_deg < 1.0);
 }
 
 TEST_CASE("door: the door also opens in the null-space mode", "[door][null_space]") {

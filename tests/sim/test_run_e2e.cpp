@@ -94,10 +94,10 @@ TEST_CASE("e2e: mmca run door.mmca --world none runs the model primitives to End
   REQUIRE(text.code == 0);
   CHECK(text.out.find("Approach -> Grasp  [End_Position]") != std::string::npos);
   CHECK(text.out.find("Pull -> End  [Ready]") != std::string::npos);
-  // ex starts 0.3 m off: ln(0.3 / 0.005) / 2 s of servoing, 1 s of grasping, (pi/2) / 0.5 s of
-  // pulling, each seen at the next 10 ms cycle.
+  // The servo error starts 4 mm off, inside the 5 mm Tolerance: End_Position at the first
+  // jump, 10 ms in; 1 s of grasping; (pi/2) / 0.5 s of pulling, seen at the next 10 ms cycle.
   const Result r =
-      mmca("run examples/door_opening/door.mmca --world none --init ex=0.3 --format json");
+      mmca("run examples/door_opening/door.mmca --world none --init ex=0.004 --format json");
   REQUIRE(r.code == 0);
   const auto j = nlohmann::json::parse(r.out);
   CHECK(j["stop_reason"] == "all_ended");
@@ -106,12 +106,21 @@ TEST_CASE("e2e: mmca run door.mmca --world none runs the model primitives to End
   REQUIRE(tr.size() == 3);
   CHECK(tr[0]["from"] == "Approach");
   CHECK(tr[0]["to"] == "Grasp");
-  CHECK(tr[0]["t"].get<double>() == Approx(2.05).margin(1e-9));
+  CHECK(tr[0]["t"].get<double>() == Approx(0.01).margin(1e-9));
   CHECK(tr[1]["to"] == "Pull");
-  CHECK(tr[1]["t"].get<double>() == Approx(3.05).margin(1e-9));
+  CHECK(tr[1]["t"].get<double>() == Approx(1.01).margin(1e-9));
   CHECK(tr[2]["to"] == "End");
   CHECK(tr[2]["event"] == "Ready");
-  CHECK(tr[2]["t"].get<double>() == Approx(3.05 + 3.15).margin(1e-9));
+  CHECK(tr[2]["t"].get<double>() == Approx(1.01 + 3.15).margin(1e-9));
+  // 0.3 m off: Visual_Servo's model holds its inputs (the error's rates) at 0, so the error
+  // stays at e0 = 0.3 m and Out_Of_Reach (|e|_1 > e0 - Min_Approach (t_node - Grace)) first
+  // holds at the cycle after t_node = Grace = 1 s: the fault stop at 1.01 s, exit 3.
+  const Result f =
+      mmca("run examples/door_opening/door.mmca --world none --init ex=0.3 --format json");
+  CHECK(f.code == 3);
+  const auto jf = nlohmann::json::parse(f.out);
+  CHECK(jf["fault"]["kind"] == "fault_event");
+  CHECK(jf["end_time_s"].get<double>() == Approx(1.01).margin(1e-9));
 }
 
 TEST_CASE("e2e: a sensor-driven event injected into the door run", "[e2e]") {
@@ -171,6 +180,37 @@ TEST_CASE("e2e: a locked door ends in a fault, a bad world file is an error", "[
             .code == 2);
 }
 
+TEST_CASE("e2e: a blocked base ends in Visual_Servo's fault stop or the spec's path",
+          "[e2e][door]") {
+  const auto dir = scratch("door_blocked");
+  const auto err = (dir / "err.txt").string();
+  // The default world, the robot farther back and a barrier across the room: the base stops in
+  // front of it, beyond the arm's reach of the handle.
+  auto world = nlohmann::json::parse(slurp(std::string(MMCA_SOURCE_DIR) +
+                                           "/examples/door_opening/world.json"));
+  world["robot"]["start"] = {-0.3, 0.2, 0};
+  world["obstacles"].push_back(
+      {{"name", "barrier"}, {"polygon", {{0.3, -1.7}, {0.4, -1.7}, {0.4, 3.0}, {0.3, 3.0}}}});
+  const auto path = (dir / "blocked.json").string();
+  std::ofstream(path) << world.dump();
+  const Result r = mmca("run examples/door_opening/door.mmca --world " + path + " --format json", err);
+  CHECK(r.code == 3);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["fault"]["kind"] == "fault_event");
+  CHECK(j["fault"]["message"] ==
+        "node 'Approach' (type Visual_Servo): fault event 'Out_Of_Reach' has no TRANSITION: "
+        "safe stop");
+  CHECK(j["final_node"] == "Approach");
+  const Result v =
+      mmca("run examples/door_opening/door_verified.mmca --world " + path + " --format json", err);
+  CHECK(v.code == 0);
+  const auto jv = nlohmann::json::parse(v.out);
+  REQUIRE(jv["transitions"].size() == 1);
+  CHECK(jv["transitions"][0]["event"] == "Out_Of_Reach");
+  CHECK(jv["transitions"][0]["to"] == "End");
+  CHECK(jv["final_node"] == "End");
+}
+
 TEST_CASE("e2e: a stalled interface ends in the safe stop with exit status 3", "[e2e]") {
   const auto dir = scratch("stall");
   const auto err = (dir / "err.txt").string();
@@ -205,11 +245,12 @@ TEST_CASE("e2e: mmca run reads a compiled .ir.json as well", "[e2e]") {
   const auto dir = scratch("ir");
   const auto ir = (dir / "door.ir.json").string();
   REQUIRE(mmca("compile examples/door_opening/door.mmca -o " + ir).code == 0);
-  const Result r = mmca("run " + ir + " --init ex=0.3 --format json");
+  const Result r = mmca("run " + ir + " --init ex=0.004 --format json");
   REQUIRE(r.code == 0);
   const auto tr = nlohmann::json::parse(r.out)["transitions"];
   REQUIRE(tr.size() == 3);
-  CHECK(tr[0]["t"].get<double>() == Approx(2.05).margin(1e-9));
+  CHECK(tr[0]["t"].get<double>() == Approx(0.01).margin(1e-9));
+  CHECK(tr[2]["t"].get<double>() == Approx(1.01 + 3.15).margin(1e-9));
 }
 
 TEST_CASE("e2e: mmca run --realtime paces the run by the wall clock", "[e2e]") {

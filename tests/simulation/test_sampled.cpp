@@ -233,8 +233,15 @@ TEST_CASE("sampled cycle: the node switches of the runtime engine on the same cy
         std::string(MMCA_SOURCE_DIR) + "/examples/door_opening/door_verified.mmca", {},
         {{"Grasp.Close_Rate", 0.7}});
     REQUIRE(c.program);
+    // The servo error starts inside Tolerance (ez = 4 mm; ex, ey at the INIT midpoint 0): the
+    // library's Visual_Servo is a rate interval whose inputs both runs hold at 0, so from the
+    // INIT midpoint ez = 0.35 m both would take Out_Of_Reach at once and never grasp.
+    for (ir::InitRange& i : c.program->verify->init)
+      if (c.program->variables[static_cast<std::size_t>(i.var)].name == "ez")
+        i.range = {0.004, 0.004};
     const ir::Program& p = *c.program;
-    // 1.0 s: Approach does not declare Lost_Grip (logged, the guards decide); 3.0 s: in Grasp.
+    // 1.0 s: in Grasp (End_Position at 10 ms, the grip closes at 1.44 s); 3.0 s: in Pull, which
+    // does not declare Lost_Grip (logged, the guards decide).
     const std::vector<ScheduledEvent> schedule{{1.0, "Lost_Grip"}, {3.0, "Lost_Grip"}};
     const auto rt = runtime_switches(p, 30.0, schedule);
     REQUIRE(rt.size() >= 6);

@@ -1,6 +1,7 @@
 // mmca graph SPEC -o OUT.svg|OUT.dot: the automaton drawn as in the seed paper's Figure 5 — each
 // node a box with its name, its type and the parameters the spec sets, the events on the edges,
-// an arrow into the initial node and End as the terminal (a double circle). The drawing is
+// an arrow into the initial node, End as the terminal (a double circle) and, when a node has an
+// unmapped fault event, the fault stop as a second terminal (a red octagon). The drawing is
 // mmca::report's (report/include/mmca/report/graph.hpp), shared with `mmca report` and the live
 // view; SVG is laid out and rendered in-process with Graphviz (libgvc, layout "dot").
 #include <CLI/CLI.hpp>
@@ -10,6 +11,7 @@
 #include <memory>
 #include <sstream>
 
+#include "mmca/ir/structure.hpp"
 #include "mmca/report/graph.hpp"
 #include "mmca/tools/command.hpp"
 #include "mmca/tools/frontend_options.hpp"
@@ -47,6 +49,13 @@ CommandAction setup(CLI::App& app) {
       print_diagnostics(front, "graph", result.diagnostics, result.sources, extra);
       return diagnostics_exit_code(result.diagnostics);
     }
+    // The fault stops the drawing has (edges to the "fault stop" terminal), as data.
+    extra["fault_stops"] = nlohmann::json::array();
+    for (const ir::UnmappedEvent& u : ir::compute_structure(*result.program).fault_stops)
+      extra["fault_stops"].push_back(
+          {{"node", result.program->nodes[static_cast<std::size_t>(u.node)].name},
+           {"event", ir::event_name(*result.program, u.node, u.event)},
+           {"message", ir::fault_stop_message(*result.program, u)}});
     const std::string dot = report::to_dot(*result.program, result.sources,
                                            std::filesystem::path(front.spec).stem().string());
     try {

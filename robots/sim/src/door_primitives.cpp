@@ -29,6 +29,8 @@ constexpr double kForceLimit = 60.0;    // N: Follow_Arc holds its reference abo
 constexpr double kRadialDamping = 300;  // N s/m: the radial admittance of Follow_Arc
 constexpr double kLead = 0.15;          // m: how far the servo reference may lead the tool
 constexpr double kRateSlack = 10.0;     // rad/s: |phi' - Speed| in Follow_Arc's library model
+constexpr double kErrorRate = 0.75;     // m/s: |e_i'| in Visual_Servo's library model
+constexpr double kHandleFilter = 0.25;  // the servo's handle estimate: weight of a new sample
 constexpr double kMaxJointStep = 0.3;   // rad: the largest IK step from the measured joints
 
 Matrix3 rot_z(double a) {
@@ -107,7 +109,7 @@ class DoorRobot {
   bool handle(double t, robots::Vector3& p, Vector2& leaf, robots::Vector3* error = nullptr,
               double* sample_t = nullptr) {
     const CameraSample& s = sim_.door_world()->camera(t);
-    if (!s.visible || s.t_meas < 0.0) return false;
+    if (!s.visible || s.t_deliver < 0.0) return false;  // none delivered yet
     const Matrix4& tool = tool_at(s.t_meas);
     const robots::Vector3 e = tool.topLeftCorner<3, 3>() * s.handle_tool;
     p = tool.topRightCorner<3, 1>() + e;
@@ -261,9 +263,9 @@ class Exposed {
   std::vector<int> idx_;
 };
 
-[[noreturn]] void fault(const char* fmt, double a, double b = 0.0) {
+[[noreturn]] void fault(const char* fmt, double a, double b = 0.0, double c = 0.0) {
   char msg[256];
-  std::snprintf(msg, sizeof msg, fmt, a, b);
+  std::snprintf(msg, sizeof msg, fmt, a, b, c);
   throw std::runtime_error(msg);
 }
 
@@ -273,10 +275,25 @@ class Servo {
   void enter(DoorRobot& r) {
     ref_ = r.tool();
     lost_since_ = -1.0;
+    sensed_ = false;
+  }
+  // Reads the latest camera sample into the handle's world estimate; false when there is none
+  // or the handle is not visible (the estimate keeps the last one). The handle does not move
+  // while the door is closed, so each new sample is low-pass filtered into the estimate (the
+  // first one after entry taken as it is): camera noise then moves the servo error by
+  // kHandleFilter of a sample's error, not all of it, in the cycle the sample arrives.
+  bool sense(DoorRobot& r, double t) {
+    robots::Vector3 h;
+    double st = -1.0;
+    if (!r.handle(t, h, leaf_, nullptr, &st)) return false;
+    if (!sensed_ || st != sample_t_) handle_ = sensed_ ? handle_ + kHandleFilter * (h - handle_) : h;
+    sample_t_ = st;
+    sensed_ = true;
+    return true;
   }
   // Returns false while the handle is not visible.
   bool cycle(DoorRobot& r, const Context& ctx, State& desired, double gain) {
-    if (!r.handle(ctx.t, handle_, leaf_, &error_, &sample_t_)) {
+    if (!sense(r, ctx.t)) {
       if (lost_since_ < 0.0) lost_since_ = ctx.t;
       if (ctx.t - lost_since_ > 1.0)
         fault("the handle is not visible to the camera (for %.1f s at t=%.2f s)",
@@ -297,63 +314,80 @@ class Servo {
     r.help_with_base(ctx, desired, at_handle, arm_ok);
     return true;
   }
-  const robots::Vector3& error() const { return error_; }
-  double sample_t() const { return sample_t_; }
+  // The servo error now (world axes, m): the handle's estimate minus the tool's current position
+  // (the camera's latency compensated by the tool's motion since the sample).
+  robots::Vector3 error_now(const DoorRobot& r) const {
+    return handle_ - r.tool().topRightCorner<3, 1>();
+  }
 
  private:
   Matrix4 ref_ = Matrix4::Identity();
-  robots::Vector3 handle_ = robots::Vector3::Zero(), error_ = robots::Vector3::Zero();
+  robots::Vector3 handle_ = robots::Vector3::Zero();
   Vector2 leaf_ = Vector2::UnitX();
   double lost_since_ = -1.0, sample_t_ = -1.0;
+  bool sensed_ = false;  // a sample since entry
 };
 
+// The library's model (robots/lib/Puma560_XR4000.mmca): the exposed state is the servo error's
+// magnitudes along the world axes (ex, ey, ez) = |e| and e0 = ex + ey + ez at entry; each moves at
+// most kErrorRate (else a fault: the run left the model), End_Position when every one is within
+// Tolerance, then Out_Of_Reach when one of them is above e0 - Min_Approach (t_node - Grace), in
+// that order, on the state the guards see.
 class VisualServo final : public runtime::Primitive {
  public:
   VisualServo(std::shared_ptr<DoorRobot> r, const BindContext& b)
       : r_(std::move(r)),
-        x_(b, {"ex", "ey", "ez"}),
+        x_(b, {"ex", "ey", "ez", "e0"}),
         gain_(b.param("Gain").number),
-        tol_(b.param("Tolerance").number) {}
+        tol_(b.param("Tolerance").number),
+        min_approach_(b.param("Min_Approach").number),
+        grace_(b.param("Grace").number) {}
   void enter(const Context& ctx) override {
     r_->update(ctx);
     r_->world().command_gripper(0.0);
     servo_.enter(*r_);
-    fresh_ = false;
-    best_ = std::numeric_limits<double>::infinity();
-    best_t_ = ctx.t;
+    if (!servo_.sense(*r_, ctx.t))
+      fault("Visual_Servo: the camera does not see the handle at entry (t=%.2f s)", ctx.t);
+    e_ = servo_.error_now(*r_).cwiseAbs();
+    e0_ = e_.sum();  // the model's ENTRY e0 = ex + ey + ez
+    expose();
   }
   void desired_state(const Context& ctx, State& desired) override {
     r_->update(ctx);
-    const double before = servo_.sample_t();
-    fresh_ = servo_.cycle(*r_, ctx, desired, gain_) && servo_.sample_t() != before;
-    for (int i = 0; i < 3; ++i) x_.set(static_cast<std::size_t>(i), servo_.error()[i]);
-    // Progress: the servo error must shrink by kProgress within kNoProgress, else the handle
-    // is out of reach of arm and base (too high, behind an obstacle): a fault, never a success.
-    constexpr double kProgress = 0.005, kNoProgress = 4.0;
-    const double e = servo_.error().norm();
-    if (fresh_ && e < best_ - kProgress) {
-      best_ = e;
-      best_t_ = ctx.t;
-    } else if (ctx.t - best_t_ > kNoProgress) {
+    servo_.cycle(*r_, ctx, desired, gain_);
+    const robots::Vector3 before = e_;
+    e_ = servo_.error_now(*r_).cwiseAbs();
+    // The model's rate interval |e_i'| <= kErrorRate over this cycle: outside it the model does
+    // not describe this run, so it stops here.
+    const robots::Vector3 rate = (e_ - before) / ctx.dt;
+    Eigen::Index axis = 0;
+    if (rate.cwiseAbs().maxCoeff(&axis) > kErrorRate)
       fault(
-          "Visual_Servo: the handle is out of reach (servo error %.3f m, no progress for 4 s "
-          "at t=%.2f s)",
-          e, ctx.t);
-    }
+          "Visual_Servo: the servo error's magnitude moved at %.2f m/s along axis %.0f (0 x, 1 y, 2 z), "
+          "outside its model's rate interval +- 0.75 m/s (t=%.2f s)",
+          rate[axis], static_cast<double>(axis), ctx.t);
+    expose();
   }
-  int jump(const Context& /*ctx*/) override {
-    const auto& e = servo_.error();
-    const bool in = std::abs(e.x()) <= tol_ && std::abs(e.y()) <= tol_ && std::abs(e.z()) <= tol_;
-    return fresh_ && in ? 0 : runtime::kNoEvent;
+  // End_Position, then Out_Of_Reach (the model's guard: one magnitude above the progress bound
+  // e0 - Min_Approach (t_node - Grace)), in the declared order. Out_Of_Reach is a
+  // fault event: unmapped, the runtime stops.
+  int jump(const Context& ctx) override {
+    if (e_.x() <= tol_ && e_.y() <= tol_ && e_.z() <= tol_) return 0;
+    if (e_.maxCoeff() > e0_ - min_approach_ * (ctx.t_node - grace_)) return 1;
+    return runtime::kNoEvent;
   }
 
  private:
+  void expose() {
+    for (int i = 0; i < 3; ++i) x_.set(static_cast<std::size_t>(i), e_[i]);
+    x_.set(3, e0_);
+  }
   std::shared_ptr<DoorRobot> r_;
   Exposed x_;
-  double gain_, tol_;
+  double gain_, tol_, min_approach_, grace_;
   Servo servo_;
-  bool fresh_ = false;
-  double best_ = 0.0, best_t_ = 0.0;
+  robots::Vector3 e_ = robots::Vector3::Zero();  // |servo error| per world axis, m
+  double e0_ = 0.0;
 };
 
 class GraspObject final : public runtime::Primitive {
@@ -552,8 +586,9 @@ void register_door_primitives(runtime::PrimitiveRegistry& registry,
   vs.type = "Visual_Servo";
   vs.params = {{"Object", ir::ParamKind::Symbol, {}},
                quantity("Gain", per_s),
-               quantity("Tolerance", ir::Dim::length())};
-  vs.events = {"End_Position"};
+               quantity("Tolerance", ir::Dim::length()),
+               quantity("Min_Approach", ir::Dim{{1, 0, -1, 0}}), quantity("Grace", ir::Dim::time())};
+  vs.events = {"End_Position", "Out_Of_Reach"};
   vs.make = [robot](const BindContext& b) -> std::unique_ptr<runtime::Primitive> {
     return std::make_unique<VisualServo>(robot(b), b);
   };

@@ -262,6 +262,10 @@ SimInterface::SimInterface(SimConfig config)
   ring_.resize(
       static_cast<std::size_t>(std::ceil(config_.odometry_delay_s * config_.odometry_rate_hz)) + 8);
   delivered_.pose = pose_;
+  if (door_) {
+    const robots::Matrix4 ee = robots::fk(model_, pdata_, pose_, config_.q0);
+    door_->prime_camera(0.0, ee.topRightCorner<3, 1>(), ee.topLeftCorner<3, 3>());
+  }
 }
 
 Vector3 SimInterface::base_command(double t_s) const {

@@ -69,6 +69,13 @@ class DoorWorld {
   const robots::Vector3& step(double t_s, double h, const robots::Vector3& grasp_p,
                               const robots::Vector3& grasp_v, const robots::Matrix3& world_tool);
 
+  /// The camera streams before the run starts: the sample it took `latency` before t_s, with
+  /// the robot at rest at the given grasp pose, delivered at t_s (so a primitive entered at the
+  /// first cycle sees the handle, as on the robot).
+  void prime_camera(double t_s, const robots::Vector3& grasp_p, const robots::Matrix3& world_tool) {
+    camera_sample(t_s - options_.camera_latency_s, grasp_p, world_tool);
+  }
+
   // ---- device and sensor access (the primitives' view) ------------------------------------
   /// Gripper command: target closure in [0, 1].
   void command_gripper(double closure) { gripper_cmd_ = std::clamp(closure, 0.0, 1.0); }
