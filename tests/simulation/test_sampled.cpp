@@ -233,11 +233,11 @@ TEST_CASE("sampled cycle: the node switches of the runtime engine on the same cy
         std::string(MMCA_SOURCE_DIR) + "/examples/door_opening/door_verified.mmca", {},
         {{"Grasp.Close_Rate", 0.7}});
     REQUIRE(c.program);
-    // The servo error starts inside Tolerance (ez = 4 mm; ex, ey at the INIT midpoint 0): the
-    // library's Visual_Servo is a rate interval whose inputs both runs hold at 0, so from the
-    // INIT midpoint ez = 0.35 m both would take Out_Of_Reach at once and never grasp.
+    // The servo error starts inside Tolerance (4 mm on each axis): the library's Visual_Servo is
+    // a rate interval whose inputs both runs hold at 0, so from the INIT midpoint (0.15, 0.15,
+    // 0.35) m both would take Out_Of_Reach after Grace and never grasp.
     for (ir::InitRange& i : c.program->verify->init)
-      if (c.program->variables[static_cast<std::size_t>(i.var)].name == "ez")
+      if (c.program->variables[static_cast<std::size_t>(i.var)].name != "retries")
         i.range = {0.004, 0.004};
     const ir::Program& p = *c.program;
     // 1.0 s: in Grasp (End_Position at 10 ms, the grip closes at 1.44 s); 3.0 s: in Pull, which
