@@ -127,12 +127,13 @@ TEST_CASE("hover: the primitive's contract on TYPE, a parameter's declaration",
   const std::string lib = read(kLib);
   for (const char* decl :
        {"PARAM Gain : 1/s IN [0.1, 20] = 2;", "PARAM Tolerance : m IN [0.0001, 0.1] = 0.005;",
-        "PARAM Object : SYMBOL;", "FLOW ex' = -Gain*ex + w;",
-        "INPUT w : m/s IN [-0.002, 0.002];"}) {
+        "PARAM Object : SYMBOL;", "FLOW ex' = vx;", "INPUT vx : m/s IN [-0.75, 0.75];",
+        "ENTRY e0 = ex + ey + ez;"}) {
     REQUIRE(lib.find(decl) != std::string::npos);
     CHECK(md.find(decl) != std::string::npos);
   }
   CHECK(md.find("EVENT End_Position WHEN") != std::string::npos);
+  CHECK(md.find("FAULT EVENT Out_Of_Reach WHEN") != std::string::npos);
   CHECK(h["result"]["range"]["start"] == json{{"line", pos.first}, {"character", pos.second}});
   CHECK(h["result"]["range"]["end"] == json{{"line", pos.first}, {"character", pos.second + 12}});
 
