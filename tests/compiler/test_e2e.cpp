@@ -141,8 +141,9 @@ TEST_CASE("mmca compile: errors write nothing (exit 1), unwritable output exits 
 }
 
 TEST_CASE("mmca graph: an unmapped fault event is an edge to the fault stop", "[e2e]") {
-  // The oracle is the spec text: door.mmca maps neither of the library's fault events (Visual_Servo's
-  // Out_Of_Reach, Follow_Arc's Stalled); door_verified.mmca maps both, so it has no fault stop.
+  // The oracle is the spec text: door.mmca maps neither of the library's fault events
+  // (Visual_Servo's Out_Of_Reach, Follow_Arc's Stalled); door_verified.mmca maps both, so it has no
+  // fault stop.
   auto d = run_mmca("graph " + kDoor);
   INFO(d.err);
   REQUIRE(d.exit_code == 0);

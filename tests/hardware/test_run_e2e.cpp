@@ -207,16 +207,17 @@ TEST_CASE("e2e: the certificate's reach bounds are monitored and narrowed ones s
   // the model run.
   const auto dir = test::scratch("e2e_bounds");
   const std::string spec = (dir / "servo.mmca").string();
-  std::ofstream(spec) << "INTERFACE = Puma560_XR4000;\nINITNODE = Approach;\n"
-                         "BEGIN NAME = Approach; TYPE = Decay;\n"
-                         "  TRANSITION[End_Position] = End; END\n"
-                         "PRIMITIVE Decay PARAM Gain : 1/s = 2; VAR ex : m; VAR ey : m; VAR ez : m;\n"
-                         "  FLOW ex' = -Gain*ex; FLOW ey' = -Gain*ey; FLOW ez' = -Gain*ez;\n"
-                         "  EVENT End_Position WHEN abs(ex) <= 0.005 AND abs(ey) <= 0.005 AND\n"
-                         "    abs(ez) <= 0.005; END\n"
-                         "VERIFY INIT ex IN [-0.3, 0.3]; INIT ey IN [-0.3, 0.3];\n"
-                         "  INIT ez IN [0.2, 0.5]; HORIZON = 10 s;\n"
-                         "  SAFE \"bounded\": ez <= 0.6; REACH End WITHIN 10 s; END\n";
+  std::ofstream(spec)
+      << "INTERFACE = Puma560_XR4000;\nINITNODE = Approach;\n"
+         "BEGIN NAME = Approach; TYPE = Decay;\n"
+         "  TRANSITION[End_Position] = End; END\n"
+         "PRIMITIVE Decay PARAM Gain : 1/s = 2; VAR ex : m; VAR ey : m; VAR ez : m;\n"
+         "  FLOW ex' = -Gain*ex; FLOW ey' = -Gain*ey; FLOW ez' = -Gain*ez;\n"
+         "  EVENT End_Position WHEN abs(ex) <= 0.005 AND abs(ey) <= 0.005 AND\n"
+         "    abs(ez) <= 0.005; END\n"
+         "VERIFY INIT ex IN [-0.3, 0.3]; INIT ey IN [-0.3, 0.3];\n"
+         "  INIT ez IN [0.2, 0.5]; HORIZON = 10 s;\n"
+         "  SAFE \"bounded\": ez <= 0.6; REACH End WITHIN 10 s; END\n";
   const std::string cert = (dir / "servo.cert.json").string();
   REQUIRE(run_mmca("verify " + spec + " --certificate " + cert, dir).code == 0);
   nlohmann::json c = nlohmann::json::parse(test::slurp(cert));

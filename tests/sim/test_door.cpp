@@ -186,7 +186,7 @@ struct ServoMargins {
   double rate = 1e9, progress = 1e9, entry = 0.0;
   long first_break = -1;
   double duration = 0.0, e0 = 0.0;  // of the first Approach
-  double fastest = 1e9;  // the largest Min_Approach the run would still meet (after Grace)
+  double fastest = 1e9;   // the largest Min_Approach the run would still meet (after Grace)
   bool negative = false;  // a magnitude below 0
 };
 ServoMargins servo_margins(const DoorRun& r) {
@@ -202,7 +202,8 @@ ServoMargins servo_margins(const DoorRun& r) {
       m.entry = std::max(m.entry, std::abs(e0 - norm1));
     } else {
       const auto& prev = r.approach[k - 1];
-      for (int i = 1; i <= 3; ++i) m.rate = std::min(m.rate, slack - std::abs(row[i] - prev[i]) / dt);
+      for (int i = 1; i <= 3; ++i)
+        m.rate = std::min(m.rate, slack - std::abs(row[i] - prev[i]) / dt);
       m.entry = std::max(m.entry, std::abs(e0 - prev[4]));  // e0 constant
       if (m.duration == 0.0 && k + 1 < r.approach.size() && r.approach[k + 1][0] == 0.0)
         m.duration = row[0];
@@ -245,7 +246,8 @@ TEST_CASE("door: the run's servo error lies inside Visual_Servo's model bounds",
     std::printf(
         "Visual_Servo (%s): Approach took %.2f s from e0 = %.3f m (model bound Grace + e0 "
         "/ Min_Approach = %.2f s); margins: below the progress bound %.3f m, rate inside +- 0.75 "
-        "m/s by %.3f m/s; e0 = ex + ey + ez at entry (and constant) to %.1e m; last error (%.4f, %.4f, %.4f) m; the "
+        "m/s by %.3f m/s; e0 = ex + ey + ez at entry (and constant) to %.1e m; last error (%.4f, "
+        "%.4f, %.4f) m; the "
         "run meets Min_Approach up to %.3f m/s (model: %.3f)\n",
         c.what, m.duration, m.e0, r.servo_grace + m.e0 / r.servo_min_approach, m.progress, m.rate,
         m.entry, last[1], last[2], last[3], m.fastest, r.servo_min_approach);
@@ -316,8 +318,8 @@ TEST_CASE("door: a blocked base ends in Out_Of_Reach where the model's guard fir
 
 TEST_CASE("door: a blocked base takes the spec's Out_Of_Reach path in door_verified.mmca",
           "[door]") {
-  const DoorRun r =
-      run_door(blocked_world(), {}, 40.0, source_dir() + "/examples/door_opening/door_verified.mmca");
+  const DoorRun r = run_door(blocked_world(), {}, 40.0,
+                             source_dir() + "/examples/door_opening/door_verified.mmca");
   print("blocked base, door_verified", r);
   REQUIRE_FALSE(r.result.fault);
   CHECK(r.path == std::vector<std::string>{"Approach", "End"});

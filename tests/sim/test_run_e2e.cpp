@@ -186,14 +186,15 @@ TEST_CASE("e2e: a blocked base ends in Visual_Servo's fault stop or the spec's p
   const auto err = (dir / "err.txt").string();
   // The default world, the robot farther back and a barrier across the room: the base stops in
   // front of it, beyond the arm's reach of the handle.
-  auto world = nlohmann::json::parse(slurp(std::string(MMCA_SOURCE_DIR) +
-                                           "/examples/door_opening/world.json"));
+  auto world = nlohmann::json::parse(
+      slurp(std::string(MMCA_SOURCE_DIR) + "/examples/door_opening/world.json"));
   world["robot"]["start"] = {-0.3, 0.2, 0};
   world["obstacles"].push_back(
       {{"name", "barrier"}, {"polygon", {{0.3, -1.7}, {0.4, -1.7}, {0.4, 3.0}, {0.3, 3.0}}}});
   const auto path = (dir / "blocked.json").string();
   std::ofstream(path) << world.dump();
-  const Result r = mmca("run examples/door_opening/door.mmca --world " + path + " --format json", err);
+  const Result r =
+      mmca("run examples/door_opening/door.mmca --world " + path + " --format json", err);
   CHECK(r.code == 3);
   const auto j = nlohmann::json::parse(r.out);
   CHECK(j["fault"]["kind"] == "fault_event");

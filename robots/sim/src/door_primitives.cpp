@@ -286,7 +286,8 @@ class Servo {
     robots::Vector3 h;
     double st = -1.0;
     if (!r.handle(t, h, leaf_, nullptr, &st)) return false;
-    if (!sensed_ || st != sample_t_) handle_ = sensed_ ? handle_ + kHandleFilter * (h - handle_) : h;
+    if (!sensed_ || st != sample_t_)
+      handle_ = sensed_ ? handle_ + kHandleFilter * (h - handle_) : h;
     sample_t_ = st;
     sensed_ = true;
     return true;
@@ -363,8 +364,8 @@ class VisualServo final : public runtime::Primitive {
     Eigen::Index axis = 0;
     if (rate.cwiseAbs().maxCoeff(&axis) > kErrorRate)
       fault(
-          "Visual_Servo: the servo error's magnitude moved at %.2f m/s along axis %.0f (0 x, 1 y, 2 z), "
-          "outside its model's rate interval +- 0.75 m/s (t=%.2f s)",
+          "Visual_Servo: the servo error's magnitude moved at %.2f m/s along axis %.0f (0 x, "
+          "1 y, 2 z), outside its model's rate interval +- 0.75 m/s (t=%.2f s)",
           rate[axis], static_cast<double>(axis), ctx.t);
     expose();
   }
@@ -587,7 +588,8 @@ void register_door_primitives(runtime::PrimitiveRegistry& registry,
   vs.params = {{"Object", ir::ParamKind::Symbol, {}},
                quantity("Gain", per_s),
                quantity("Tolerance", ir::Dim::length()),
-               quantity("Min_Approach", ir::Dim{{1, 0, -1, 0}}), quantity("Grace", ir::Dim::time())};
+               quantity("Min_Approach", ir::Dim{{1, 0, -1, 0}}),
+               quantity("Grace", ir::Dim::time())};
   vs.events = {"End_Position", "Out_Of_Reach"};
   vs.make = [robot](const BindContext& b) -> std::unique_ptr<runtime::Primitive> {
     return std::make_unique<VisualServo>(robot(b), b);

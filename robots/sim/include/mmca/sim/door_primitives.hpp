@@ -12,13 +12,17 @@
 // base suggestion puts the base where the grasp point sits at the arm's comfortable offset (the
 // start configuration's grasp point in the base frame), facing the leaf.
 //
-//   Visual_Servo (Object, Gain, Tolerance): position-based visual servoing of the grasp point onto
-//     the handle; the reference moves as p' = sat(Gain (p_handle - p), 0.25 m/s), at most 0.15 m
+//   Visual_Servo (Object, Gain, Tolerance, Min_Approach, Grace): position-based visual servoing
+//     of the grasp point onto the handle (its world position from the camera samples, low-pass
+//     filtered); the reference moves as p' = sat(Gain (p_handle - p), 0.25 m/s), at most 0.15 m
 //     ahead of the tool; the base helps with the base part of a weighted redundancy resolution
 //     of the nine coordinates (weighted_rates), its weight rising as the handle leaves the arm's
-//     comfortable radius; exposes the camera's servo error (ex, ey, ez) in world axes;
-//     End_Position when every |e_i| <= Tolerance in a fresh camera sample. Faults: the handle not
-//     visible for 1 s; the servo error not shrinking by 5 mm in 4 s (out of reach).
+//     comfortable radius; exposes the library model's state: the servo error's magnitudes
+//     (ex, ey, ez) = |p_handle - p_tool| along the world axes and e0 = ex + ey + ez at entry;
+//     End_Position when every one is within Tolerance, then the fault event Out_Of_Reach when one
+//     is above e0 - Min_Approach (t_node - Grace) (the model's guards, in their order). Faults:
+//     the handle not visible at entry or for 1 s; one of ex, ey, ez moving faster than 0.75 m/s
+//     over a cycle (outside the model's rate interval).
 //   Grasp_Object (Object, Close_Rate): keeps servoing onto the handle and closes the gripper with
 //     g' = Close_Rate (exposes g); Got_Grip when g >= 1 and the grip detector reports a firm
 //     grip; Lost_Grip when g >= 1 and no grip 0.3 s later, or a grip lost.
