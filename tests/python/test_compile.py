@@ -28,7 +28,8 @@ class CompileTest(unittest.TestCase):
         servo = next(t for t in p.types if t.name == "Visual_Servo")
         gain = next(d for d in servo.params if d.name == "Gain")
         self.assertEqual((gain.unit, gain.range, gain.has_default), ("1/s", (0.1, 20.0), True))
-        self.assertEqual(servo.events, ["End_Position"])
+        self.assertEqual(servo.events, ["End_Position", "Out_Of_Reach"])
+        self.assertEqual(servo.fault_events, ["Out_Of_Reach"])
         self.assertEqual({c["name"]: c["rate_hz"] for c in p.channels}, {"arm": 100.0, "platform": 10.0})
         self.assertTrue(mmca.robot_lib_dir.endswith(os.path.join("share", "mmca", "lib")) or
                         os.path.isfile(os.path.join(mmca.robot_lib_dir, "Puma560_XR4000.mmca")))
