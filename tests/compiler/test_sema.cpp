@@ -187,7 +187,7 @@ TEST_CASE("door: parameters folded in SI — Angle = 90 (deg) is pi/2 rad, Radiu
 
   // Approach: a rate interval per axis, ex' = vx with |vx| <= 0.75 m/s (no contraction); the
   // entry e0 = ex + ey + ez; End_Position uses Tolerance = 0.005 m; the fault event Out_Of_Reach
-  // when one of ex, ey, ez > e0 - Min_Approach (t_node - Grace), Min_Approach = 0.2 m/s, Grace
+  // when one of ex, ey, ez > e0 - Min_Approach (t_node - Grace), Min_Approach = 0.18 m/s, Grace
   // = 1 s.
   REQUIRE(approach.flows.size() == 4);  // ex, ey, ez and the clock t_node (e0 has none)
   REQUIRE(approach.inputs.size() == 3);
@@ -207,10 +207,10 @@ TEST_CASE("door: parameters folded in SI — Angle = 90 (deg) is pi/2 rad, Radiu
   CHECK(test::eval(guard, {0.004, 0.006, 0.0, 0, 0, 0, 0}) == 0.0);
   REQUIRE(approach.events.size() == 2);
   CHECK(approach.events[1].fault);
-  const auto& reach = *approach.events[1].guard;  // at t_node = 2 s the bound is e0 - 0.2 m
-  CHECK(test::eval(reach, {0.3, 0.29, 0.3, 0.5, 0, 0, 2.0}) == 0.0);
-  CHECK(test::eval(reach, {0.1, 0.31, 0.1, 0.5, 0, 0, 2.0}) == 1.0);
-  CHECK(test::eval(reach, {0.59, 0.0, 0.0, 0.5, 0, 0, 0.5}) == 0.0);  // inside Grace: e0 + 0.1 m
+  const auto& reach = *approach.events[1].guard;  // at t_node = 2 s the bound is e0 - 0.18 m
+  CHECK(test::eval(reach, {0.31, 0.3, 0.31, 0.5, 0, 0, 2.0}) == 0.0);
+  CHECK(test::eval(reach, {0.1, 0.33, 0.1, 0.5, 0, 0, 2.0}) == 1.0);
+  CHECK(test::eval(reach, {0.58, 0.0, 0.0, 0.5, 0, 0, 0.5}) == 0.0);  // inside Grace: e0 + 0.09 m
 }
 
 TEST_CASE("door: every IR object has a source location", "[door]") {

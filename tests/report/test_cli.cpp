@@ -51,11 +51,8 @@ TEST_CASE("mmca report --from a run's JSON and trace: the time line", "[report][
   CHECK(html.find("run read from " + run.string()) != std::string::npos);
   // The model run's first switch: Visual_Servo's model holds its rates at 0, so from the INIT
   // midpoint (0.15, 0.15, 0.35) m, e0 = 0.65 m, Out_Of_Reach (mapped to End) holds once
-  // 0.35 > 0.65 - 0.2 (t_node - 1): at t_node = 2.5 s (a tie in exact arithmetic, so 2.5 or
-  // 2.51 s by the rounding of the bound).
-  const auto at = html.find("Approach: 0 s to ");
-  REQUIRE(at != std::string::npos);
-  CHECK(std::stod(html.substr(at + 17, 8)) == Approx(2.505).margin(0.0051));
+  // 0.35 > 0.65 - 0.18 (t_node - 1), t_node > 2.667 s: at the cycle instant 2.67 s.
+  CHECK(html.find("Approach: 0 s to 2.67 s") != std::string::npos);
   CHECK(html.find("data-name=\"q1\"") != std::string::npos);
   CHECK(html.find(">Joint angles<") != std::string::npos);
 }
