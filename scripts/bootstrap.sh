@@ -12,7 +12,7 @@ packages=(
   graphviz libgraphviz-dev liborocos-kdl-dev libbenchmark-dev
   libzmq3-dev cppzmq-dev libsodium-dev libopenmpi-dev openmpi-bin
   python3-dev pybind11-dev python3-numpy python3-scipy python3-matplotlib
-  chromium libjs-d3 libjs-vega gcovr
+  chromium libjs-d3 libjs-vega gcovr clang-tidy-14   # gcovr: scripts/coverage.sh; clang-tidy-14: preset tidy
   dpkg-dev file
   libgsl-dev libglpk-dev bison flex   # bench/reach/flowstar.sh builds Flow* with them
 )

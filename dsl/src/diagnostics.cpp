@@ -168,7 +168,7 @@ std::string valid_utf8(std::string_view text) {
   const std::size_t n = text.size();
   std::size_t i = 0;
   while (i < n) {
-    const unsigned char c = static_cast<unsigned char>(text[i]);
+    const auto c = static_cast<unsigned char>(text[i]);
     // Length of the sequence c starts, and the valid range of its second byte (RFC 3629): no
     // overlong forms, no surrogates, nothing above U+10FFFF.
     std::size_t len = 0;
@@ -179,11 +179,9 @@ std::string valid_utf8(std::string_view text) {
       len = 2;
     else if (c == 0xE0)
       len = 3, lo = 0xA0;
-    else if (c >= 0xE1 && c <= 0xEC)
-      len = 3;
     else if (c == 0xED)
       len = 3, hi = 0x9F;
-    else if (c >= 0xEE && c <= 0xEF)
+    else if (c >= 0xE1 && c <= 0xEF)  // E1..EC and EE..EF (ED above)
       len = 3;
     else if (c == 0xF0)
       len = 4, lo = 0x90;
@@ -193,7 +191,7 @@ std::string valid_utf8(std::string_view text) {
       len = 4, hi = 0x8F;
     bool ok = len > 0 && i + len <= n;
     for (std::size_t k = 1; ok && k < len; ++k) {
-      const unsigned char b = static_cast<unsigned char>(text[i + k]);
+      const auto b = static_cast<unsigned char>(text[i + k]);
       ok = k == 1 ? (b >= lo && b <= hi) : (b >= 0x80 && b <= 0xBF);
     }
     if (ok) {
@@ -266,7 +264,7 @@ void print_excerpt(std::ostream& out, const SourceRange& range, const SourceMana
   out << (from > 0 ? "..." : "") << line << (to < full.size() ? "..." : "") << '\n';
   std::string marks = from > 0 ? "   " : "";
   for (std::size_t i = 0; i < col_bytes; ++i) {
-    const unsigned char c = static_cast<unsigned char>(line[i]);
+    const auto c = static_cast<unsigned char>(line[i]);
     if ((c & 0xC0) == 0x80) continue;  // one mark per code point
     marks += c == '\t' ? '\t' : ' ';
   }
@@ -278,7 +276,7 @@ void print_excerpt(std::ostream& out, const SourceRange& range, const SourceMana
       line.size());
   bool first = true;
   for (std::size_t i = col_bytes; i < end_bytes; ++i) {
-    const unsigned char c = static_cast<unsigned char>(line[i]);
+    const auto c = static_cast<unsigned char>(line[i]);
     if ((c & 0xC0) == 0x80) continue;
     if (first) {
       first = false;

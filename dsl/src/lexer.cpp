@@ -202,7 +202,7 @@ Lexer::Lexer(const SourceManager& sources, FileId file, DiagnosticEngine& diagno
 
 Token Lexer::next() {
   const std::string_view t = text_;
-  const std::uint32_t n = static_cast<std::uint32_t>(t.size());
+  const auto n = static_cast<std::uint32_t>(t.size());
   auto range = [&](std::uint32_t b, std::uint32_t e) { return SourceRange{file_, b, e}; };
   DiagnosticEngine& diagnostics = diag_;
   std::uint32_t& i = pos_;
@@ -258,7 +258,7 @@ Token Lexer::next() {
           }
           const std::uint32_t e = i + 1 < n && t[i + 1] != '\n' && t[i + 1] != '\r' ? i + 2 : i + 1;
           diagnostics.report(DiagKind::InvalidEscape, range(i, e),
-                             "unknown escape sequence in string (only \\\" and \\\\ are allowed)");
+                             R"(unknown escape sequence in string (only \" and \\ are allowed))");
           ++i;
           continue;
         }
@@ -355,7 +355,7 @@ Token Lexer::next() {
     ++i;
     while (i < n && !starts_token(t[i])) ++i;
     std::string shown(t.substr(start, std::min<std::uint32_t>(i - start, 16)));
-    const unsigned char first = static_cast<unsigned char>(c);
+    const auto first = static_cast<unsigned char>(c);
     std::string message;
     if (first < 0x20 || first == 0x7F) {
       static const char* hex = "0123456789ABCDEF";

@@ -2,13 +2,13 @@
 // (#9.7), end to end through the `mmca` binary.
 #include <catch2/catch.hpp>
 
-#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <csignal>  // kill, SIGINT (POSIX, through glibc's signal.h)
 #include <cstdio>
 #include <filesystem>
 #include <fstream>

@@ -2,13 +2,13 @@
 // gives a clear error (exit 1 or 2) or a clean stop, and touches nothing outside its output.
 #include <catch2/catch.hpp>
 
-#include <signal.h>
 #include <sys/stat.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <csignal>  // kill, SIGINT (POSIX, through glibc's signal.h)
 #include <filesystem>
 #include <thread>
 

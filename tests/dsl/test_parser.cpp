@@ -198,8 +198,11 @@ TEST_CASE("expression precedence and associativity", "[parser]") {
         case ast::Expr::Kind::Binary: {  // a chain is one node: shown as its left fold
           REQUIRE(x.ops.size() + 1 == x.args.size());
           std::string r = show(x.args[0]);
-          for (std::size_t i = 1; i < x.args.size(); ++i)
-            r = "(" + r + " " + ast::op_spelling(x.ops[i - 1]) + " " + show(x.args[i]) + ")";
+          for (std::size_t i = 1; i < x.args.size(); ++i) {
+            r.insert(0, "(");
+            r.append(" ").append(ast::op_spelling(x.ops[i - 1])).append(" ");
+            r.append(show(x.args[i])).append(")");
+          }
           return r;
         }
         default:

@@ -163,9 +163,9 @@ void load_dependencies(dsl::SourceManager& sources, dsl::DiagnosticEngine& diagn
     if (!already_loaded(out, *id)) add_file(sources, diagnostics, *id, true, out);
     load_imports(sources, diagnostics, first_new, out);
     if (!declares_interface(out, name)) {
-      diagnostics
-          .report(DiagKind::InterfaceNotDeclared, out.interface_header->name.range,
-                  "library '" + candidate + "' does not declare 'INTERFACE " + name + "'")
+      std::string message = "library '" + candidate;
+      message += "' does not declare 'INTERFACE " + name + "'";
+      diagnostics.report(DiagKind::InterfaceNotDeclared, out.interface_header->name.range, message)
           .note("loaded because of this header");
     }
     return;

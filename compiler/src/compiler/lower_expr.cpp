@@ -356,6 +356,7 @@ class Lowerer {
     bool literal = true;
     for (const auto& a : args) literal = literal && a.unitless_literal;
     std::vector<ir::Expr> irargs;
+    irargs.reserve(args.size());
     for (auto& a : args) irargs.push_back(std::move(a.e));
     Typed t;
     t.e = node(f->op, std::move(irargs), result, false, loc);

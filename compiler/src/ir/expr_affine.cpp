@@ -141,6 +141,7 @@ struct Builder {
         break;
     }
     std::vector<double> values;
+    values.reserve(a.size());
     for (const auto& f : a) values.push_back(f.constant);
     out.constant = fold(e, values);
     return true;

@@ -121,7 +121,7 @@ const json& get_array(const json& j, const std::string& ptr) {
 Dim get_dim(const json& j, const std::string& ptr) {
   const std::string s = get_string(j, ptr);
   auto d = parse_dim(s);
-  if (!d) fail(ptr, "invalid dimension '" + s + "' (expected e.g. \"m\", \"rad/s\", \"1\")");
+  if (!d) fail(ptr, "invalid dimension '" + s + R"(' (expected e.g. "m", "rad/s", "1"))");
   return *d;
 }
 
@@ -220,7 +220,7 @@ Expr read_expr(const json& j, const std::string& ptr, const ExprContext& ctx, in
     fail(ptr, "expression nested deeper than " + std::to_string(kMaxExprDepth) + " levels");
   Obj o(j, ptr, {"op", "value", "index", "name", "dim", "boolean", "loc", "args"});
   Expr e;
-  const std::string name = o.get<std::string>("op");
+  const auto name = o.get<std::string>("op");
   auto op = op_from_name(name);
   if (!op) fail(o.at("op"), "unknown operator '" + name + "'");
   e.op = *op;
@@ -435,7 +435,7 @@ void read_node_dynamics(const Obj& o, const Program& p, const ExprContext& ctx, 
     check_name(t.opt("target_name"), t.at("target_name"),
                tr.target == kEndNode ? kEndName : node_names[std::size_t(tr.target)]);
     tr.loc = t.loc("loc", ctx);
-    n.transitions.push_back(std::move(tr));
+    n.transitions.push_back(tr);
   });
 }
 
@@ -500,7 +500,7 @@ Verify read_verify(const Obj& o, const Program& p, const ExprContext& ctx, const
     check_name(i.opt("var_name"), i.at("var_name"), var_names[std::size_t(r.var)]);
     r.range = i.get<Range>("range");
     r.loc = i.loc("loc", ctx);
-    v.init.push_back(std::move(r));
+    v.init.push_back(r);
   });
   const json& h = o.req("horizon_s");
   if (!h.is_null()) v.horizon_s = get_double(h, o.at("horizon_s"));
@@ -521,7 +521,7 @@ Verify read_verify(const Obj& o, const Program& p, const ExprContext& ctx, const
                rp.node == kEndNode ? kEndName : node_names[std::size_t(rp.node)]);
     rp.within_s = r.get<double>("within_s");
     rp.loc = r.loc("loc", ctx);
-    v.reach.push_back(std::move(rp));
+    v.reach.push_back(rp);
   });
   for_each(o, "sweeps", [&](const json& js, const std::string& sptr) {
     v.sweeps.push_back(read_sweep(js, sptr, ctx, names, p.variables.size()));

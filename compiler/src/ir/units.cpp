@@ -30,6 +30,7 @@ std::string to_string(Dim dim) {
   std::string num;
   std::string den;
   for (const auto& b : kPrintOrder) {
+    // NOLINTNEXTLINE(bugprone-signed-char-misuse): the exponents are small signed integers
     const int e = dim.exp[static_cast<std::size_t>(b.slot)];
     if (e > 0) {
       if (!num.empty()) num += '*';
