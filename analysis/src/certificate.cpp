@@ -67,7 +67,7 @@ std::optional<Certificate::ReachBounds> reach_bounds_of(const ir::Program& progr
       Certificate::NodeBounds nb{node.name, !b.empty(), {}};
       for (const ir::Variable& v : program.variables)
         if (b.contains(v.name))
-          nb.bounds.push_back({v.name, b[v.name].get<std::array<double, 2>>()});
+          nb.bounds.emplace_back(v.name, b[v.name].get<std::array<double, 2>>());
       rb.nodes.push_back(std::move(nb));
     }
     return rb;

@@ -130,6 +130,7 @@ std::vector<ZeroTimeCycle> find_zero_time_cycles(const ir::Program& program,
           return;
         }
         std::vector<Step> steps;
+        steps.reserve(stack.size());
         for (std::size_t s : stack) steps.push_back(edges[s]);
         // The full round: fire every step at zero time and return to an enabled first guard.
         ChainResult r = chain(program, model, steps, steps.front());

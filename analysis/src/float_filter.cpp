@@ -45,7 +45,7 @@ class Tableau {
     m_ = rows;
     for (const FloatBound& b : box) m_ += static_cast<int>(b.has_hi) + static_cast<int>(b.has_lo);
     width_ = ns_ + m_ + 1;
-    T_.assign(static_cast<std::size_t>((m_ + 1) * width_), 0.0);
+    T_.assign(static_cast<std::size_t>(m_ + 1) * static_cast<std::size_t>(width_), 0.0);
     basis_.assign(static_cast<std::size_t>(m_), 0);
     if (m_ > 0) at(m_, tau_) = 1.0;
   }
@@ -126,8 +126,13 @@ class Tableau {
     thread_local std::vector<double> T;
     return T;
   }
-  double& at(int i, int j) { return T_[static_cast<std::size_t>(i * width_ + j)]; }
-  double at(int i, int j) const { return T_[static_cast<std::size_t>(i * width_ + j)]; }
+  // row-major tableau cell (i, j), in size_t so the product cannot overflow int
+  std::size_t index(int i, int j) const {
+    return static_cast<std::size_t>(i) * static_cast<std::size_t>(width_) +
+           static_cast<std::size_t>(j);
+  }
+  double& at(int i, int j) { return T_[index(i, j)]; }
+  double at(int i, int j) const { return T_[index(i, j)]; }
   double rhs(int i) const { return at(i, width_ - 1); }
 
   int leaving_row(int enter) const {

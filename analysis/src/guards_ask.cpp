@@ -240,6 +240,7 @@ Answer ask_nonlinear(const NodeView& v, std::span<const DomainCell> cells,
   const DomainCell* base_cell = nullptr;
   q.accept = [&](std::span<const double> x, std::span<const double> u) {
     std::vector<std::optional<double>> fixed;
+    fixed.reserve(static_cast<std::size_t>(n));
     for (int i = 0; i < n; ++i)
       fixed.push_back(used_x[static_cast<std::size_t>(i)] ? std::optional<double>(x[i])
                                                           : std::nullopt);

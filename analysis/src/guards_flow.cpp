@@ -67,7 +67,7 @@ std::optional<std::vector<Rational>> blocking_point(const NodeView& v, std::size
   std::function<bool(std::size_t)> dfs = [&](std::size_t k) -> bool {
     if (k == negated.size()) return true;
     for (const std::vector<LinAtom>& chosen : subs[k]) {
-      parts.push_back(chosen);
+      parts.emplace_back(chosen);
       if (find_point(bound.num_base, parts).feasible && dfs(k + 1)) return true;
       parts.pop_back();
     }

@@ -131,7 +131,7 @@ class Reporter {
     out_.findings.push_back(std::move(f));
     return out_.findings.back();
   }
-  Finding& unknown(std::string check, std::string message, ir::SourceLoc loc,
+  Finding& unknown(std::string check, const std::string& message, ir::SourceLoc loc,
                    const std::string& method) {
     Finding& f = add(FindingKind::Unknown,
                      check + " not decided in node '" + v_.node.name + "': " + message +

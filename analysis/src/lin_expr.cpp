@@ -55,7 +55,7 @@ void merge_into(std::vector<LinTerm>& a, const std::vector<LinTerm>& b, bool sub
     if (k == b.size() || (i < a.size() && a[i].var < b[k].var)) {
       out.push_back(std::move(a[i++]));
     } else if (i == a.size() || b[k].var < a[i].var) {
-      out.push_back({b[k].var, subtract ? Rational(-b[k].c) : b[k].c});
+      out.emplace_back(b[k].var, subtract ? Rational(-b[k].c) : b[k].c);
       ++k;
     } else {
       if (subtract)
@@ -75,7 +75,7 @@ LinExpr LinExpr::dense(std::span<const Rational> coeff, const Rational& constant
   LinExpr e;
   e.constant = constant;
   for (std::size_t j = 0; j < coeff.size(); ++j)
-    if (coeff[j] != 0) e.terms.push_back({j, coeff[j]});
+    if (coeff[j] != 0) e.terms.emplace_back(j, coeff[j]);
   return e;
 }
 
@@ -138,7 +138,7 @@ LinExpr lin_const(const Rational& c) {
 
 LinExpr lin_var(std::size_t j) {
   LinExpr e;
-  e.terms.push_back({j, 1});
+  e.terms.emplace_back(j, 1);
   return e;
 }
 
@@ -193,7 +193,7 @@ LinExpr substitute(const LinExpr& e, std::span<const LinExpr> map) {
   for (std::size_t k = 0; k < width; ++k) {
     if (!touched[k]) continue;
     touched[k] = 0;
-    if (acc[k] != 0) r.terms.push_back({k, acc[k]});
+    if (acc[k] != 0) r.terms.emplace_back(k, acc[k]);
   }
   return r;
 }

@@ -277,7 +277,7 @@ std::vector<VarBound> closed_bounds(const std::vector<Bound>& box, std::size_t e
 // Maximizes a slack t in [0, 1] added to the chosen inequalities (`all`: every inequality and
 // every finite bound; else only the strict ones). Returns the CGAL result over (w, t).
 MaxResult max_slack(int num_vars, const Presolved& p, bool all) {
-  const std::size_t t = static_cast<std::size_t>(num_vars);
+  const auto t = static_cast<std::size_t>(num_vars);
   std::vector<VarBound> bounds = closed_bounds(p.box, 1);
   bounds[t].has_lo = bounds[t].has_hi = true;
   bounds[t].lo = 0;
@@ -437,7 +437,7 @@ FeasibleResult find_point_eq(int num_vars, Parts parts, const LinAtom& eq, Point
     for (std::size_t i = 0; i < part.size(); ++i) {
       if (part[i].e.at(k) == 0) continue;
       if (i > start) runs.push_back(part.subspan(start, i - start));
-      runs.push_back(std::span<const LinAtom>(&rewritten[next++], 1));
+      runs.emplace_back(&rewritten[next++], 1);
       start = i + 1;
     }
     if (start < part.size()) runs.push_back(part.subspan(start));

@@ -74,6 +74,7 @@ std::vector<DomainCell> multiply(std::vector<DomainCell> cells, const Dnf& dnf, 
     for (std::size_t k = 0; k < dnf.cells.size(); ++k) {
       const Cell& d = dnf.cells[k];
       // the last product of c takes c itself (most DNFs have one cell: no copy at all)
+      // NOLINTNEXTLINE(bugprone-use-after-move): moved only at the last k, then c is not read
       DomainCell n = k + 1 == dnf.cells.size() ? std::move(c) : c;
       const std::vector<LinExpr> map = map_for(n);
       if (!d.linear()) n.exact = false;
@@ -203,6 +204,7 @@ void entry_map(DomainCell& c, const NodeModel& target, const std::vector<LinExpr
 // A fresh pre-state: one base variable per program variable, within the declared ranges.
 std::vector<LinExpr> fresh_state(DomainCell& c, const ProgramModel& model) {
   std::vector<LinExpr> z;
+  z.reserve(static_cast<std::size_t>(model.num_vars));
   for (int i = 0; i < model.num_vars; ++i)
     z.push_back(lin_var(static_cast<std::size_t>(c.add_base({}))));
   add_atoms(c.constraints, model.ranges, z);

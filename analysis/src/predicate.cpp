@@ -111,7 +111,8 @@ std::optional<Pieces> pieces_of(const Expr& e, const Space& space, std::size_t m
       return single(lin_var(static_cast<std::size_t>(e.index)));
     case Op::Input:
       if (e.index < 0 || e.index >= space.num_inputs) return std::nullopt;
-      return single(lin_var(static_cast<std::size_t>(space.num_vars + e.index)));
+      return single(
+          lin_var(static_cast<std::size_t>(space.num_vars) + static_cast<std::size_t>(e.index)));
     case Op::Neg: {
       auto a = arg(0);
       if (!a) return std::nullopt;

@@ -256,10 +256,10 @@ std::string render_junit(const std::string& spec, const std::vector<std::string>
   char time_buf[32];
   std::snprintf(time_buf, sizeof time_buf, "%.6f", total);
   x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-  x << "<testsuites name=\"mmca verify\" tests=\"" << cases.size() << "\" failures=\"" << failures
-    << "\" errors=\"0\" skipped=\"" << skipped << "\" time=\"" << time_buf << "\">\n";
+  x << R"(<testsuites name="mmca verify" tests=")" << cases.size() << "\" failures=\"" << failures
+    << R"(" errors="0" skipped=")" << skipped << "\" time=\"" << time_buf << "\">\n";
   x << "  <testsuite name=\"" << ir::xml_escape("mmca verify " + spec) << "\" tests=\""
-    << cases.size() << "\" failures=\"" << failures << "\" errors=\"0\" skipped=\"" << skipped
+    << cases.size() << "\" failures=\"" << failures << R"(" errors="0" skipped=")" << skipped
     << "\" time=\"" << time_buf << "\">\n";
   for (const Case& c : cases) {
     std::snprintf(time_buf, sizeof time_buf, "%.6f", c.seconds);
@@ -271,7 +271,7 @@ std::string render_junit(const std::string& spec, const std::vector<std::string>
     }
     x << ">\n";
     if (!c.failure.empty())
-      x << "      <failure message=\"" << ir::xml_escape(c.failure) << "\" type=\"mmca\">"
+      x << "      <failure message=\"" << ir::xml_escape(c.failure) << R"(" type="mmca">)"
         << ir::xml_escape(c.failure_text) << "</failure>\n";
     if (!c.skipped.empty())
       x << "      <skipped message=\"" << ir::xml_escape(c.skipped) << "\"/>\n";

@@ -1,9 +1,8 @@
 #include "mmca/hardware/client.hpp"
 
-#include <time.h>
-
 #include <cmath>
 #include <cstring>
+#include <ctime>  // clock_gettime, CLOCK_MONOTONIC (POSIX, through glibc's time.h)
 #include <vector>
 #include <zmq.hpp>
 

@@ -28,7 +28,7 @@ std::string read_text(const fs::path& p) {
 }
 
 std::string read_key_file(const fs::path& p) {
-  const std::string key = trim(read_text(p));
+  std::string key = trim(read_text(p));
   (void)decode_z85_key(key, p.string());
   return key;
 }

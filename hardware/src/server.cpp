@@ -1,9 +1,8 @@
 #include "mmca/hardware/server.hpp"
 
-#include <time.h>
-
 #include <algorithm>
 #include <cstring>
+#include <ctime>  // clock_gettime, CLOCK_MONOTONIC (POSIX, through glibc's time.h)
 #include <random>
 #include <stdexcept>
 #include <zmq.hpp>

@@ -256,8 +256,8 @@ json diagnostics(const Env& env) {
       j["range"] = env.range({env.a.doc, 0, 0});
       if (d.range.valid()) {
         const auto lc = sources.line_col(d.range.file, d.range.begin);
-        message = sources.name(d.range.file) + ":" + std::to_string(lc.line) + ":" +
-                  std::to_string(lc.column) + ": " + message;
+        message.insert(0, sources.name(d.range.file) + ":" + std::to_string(lc.line) + ":" +
+                              std::to_string(lc.column) + ": ");
       }
     }
     j["severity"] = d.severity == dsl::Severity::Error     ? 1

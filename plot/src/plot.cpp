@@ -175,25 +175,25 @@ void draw_grid(std::ostream& o, const Chart& c, const Frame& f) {
 }
 
 void draw_axes(std::ostream& o, const Chart& c, const Frame& f) {
-  o << "<rect class=\"plot-area\" x=\"" << num(f.left) << "\" y=\"" << num(f.top) << "\" width=\""
+  o << R"(<rect class="plot-area" x=")" << num(f.left) << "\" y=\"" << num(f.top) << "\" width=\""
     << num(f.w) << "\" height=\"" << num(f.h) << "\" fill=\"none\" stroke=\"#333\"/>\n";
   for (const auto& t : ticks_of(c.x, f.xr, x_target(f))) {
     const double x = f.sx(t.value);
-    o << "<g class=\"tick x-tick\" data-value=\"" << sig(t.value) << "\"><line x1=\"" << num(x)
+    o << R"(<g class="tick x-tick" data-value=")" << sig(t.value) << "\"><line x1=\"" << num(x)
       << "\" y1=\"" << num(f.top + f.h) << "\" x2=\"" << num(x) << "\" y2=\""
-      << num(f.top + f.h + 4) << "\" stroke=\"#333\"/><text x=\"" << num(x) << "\" y=\""
-      << num(f.top + f.h + 16) << "\" text-anchor=\"middle\">" << ir::xml_escape(t.label)
+      << num(f.top + f.h + 4) << R"(" stroke="#333"/><text x=")" << num(x) << "\" y=\""
+      << num(f.top + f.h + 16) << R"(" text-anchor="middle">)" << ir::xml_escape(t.label)
       << "</text></g>\n";
   }
   for (const auto& t : ticks_of(c.y, f.yr, y_target(f))) {
     const double y = f.sy(t.value);
-    o << "<g class=\"tick y-tick\" data-value=\"" << sig(t.value) << "\"><line x1=\""
+    o << R"(<g class="tick y-tick" data-value=")" << sig(t.value) << "\"><line x1=\""
       << num(f.left - 4) << "\" y1=\"" << num(y) << "\" x2=\"" << num(f.left) << "\" y2=\""
-      << num(y) << "\" stroke=\"#333\"/><text x=\"" << num(f.left - 6) << "\" y=\"" << num(y + 4)
-      << "\" text-anchor=\"end\">" << ir::xml_escape(t.label) << "</text></g>\n";
+      << num(y) << R"(" stroke="#333"/><text x=")" << num(f.left - 6) << "\" y=\"" << num(y + 4)
+      << R"(" text-anchor="end">)" << ir::xml_escape(t.label) << "</text></g>\n";
   }
-  o << "<text class=\"x-title\" x=\"" << num(f.left + f.w / 2) << "\" y=\"" << num(f.top + f.h + 34)
-    << "\" text-anchor=\"middle\">" << ir::xml_escape(axis_title(c.x))
+  o << R"(<text class="x-title" x=")" << num(f.left + f.w / 2) << "\" y=\"" << num(f.top + f.h + 34)
+    << R"(" text-anchor="middle">)" << ir::xml_escape(axis_title(c.x))
     << "</text>\n<text class=\"y-title\" transform=\"translate(16," << num(f.top + f.h / 2)
     << ") rotate(-90)\" text-anchor=\"middle\">" << ir::xml_escape(axis_title(c.y)) << "</text>\n";
 }
@@ -236,7 +236,7 @@ void draw_heatmap(std::ostream& o, const HeatMap& m, const Frame& f) {
                           : m.categories.empty()
                               ? sig(v)
                               : (color.empty() ? sig(v) : m.categories[std::lround(v)]);
-      o << "<rect class=\"heat-cell\" data-value=\"" << (std::isfinite(v) ? sig(v) : "nan")
+      o << R"(<rect class="heat-cell" data-value=")" << (std::isfinite(v) ? sig(v) : "nan")
         << "\" x=\"" << num(x0) << "\" y=\"" << num(y0) << "\" width=\"" << num(x1 - x0)
         << "\" height=\"" << num(y1 - y0) << "\" fill=\"" << (color.empty() ? "#f4f4f4" : color)
         << "\" stroke=\"" << (color.empty() ? "#ccc" : "none") << "\"><title>" << sig(m.x[i])
@@ -259,7 +259,7 @@ void draw_colorbar(std::ostream& o, const HeatMap& m, const Frame& f) {
   const double step = nice_step(vr.span(), 5);
   for (double v : nice_ticks(vr.lo, vr.hi, 5)) {
     const double y = f.top + f.h * (1.0 - (v - vr.lo) / vr.span());
-    o << "<text class=\"tick\" x=\"" << num(x + w + 4) << "\" y=\"" << num(y + 4) << "\">"
+    o << R"(<text class="tick" x=")" << num(x + w + 4) << "\" y=\"" << num(y + 4) << "\">"
       << tick_label(v, step) << "</text>\n";
   }
   o << "<text transform=\"translate(" << num(x + w + 58) << "," << num(f.top + f.h / 2)
@@ -272,7 +272,7 @@ void draw_polygons(std::ostream& o, const Chart& c, const Frame& f) {
     if (p.points.size() < 3) continue;
     const std::string fill = p.fill.empty() ? palette(k) : p.fill;
     const std::string tip = p.tooltip.empty() ? p.name : p.tooltip;
-    o << "<polygon class=\"polygon\" data-name=\"" << ir::xml_escape(p.name) << "\" fill=\"" << fill
+    o << R"(<polygon class="polygon" data-name=")" << ir::xml_escape(p.name) << "\" fill=\"" << fill
       << "\" fill-opacity=\"" << num(p.opacity, 3) << "\" stroke=\""
       << (p.stroke.empty() ? fill : p.stroke) << "\"";
     for (const auto& [key, value] : p.data)
@@ -288,16 +288,16 @@ void draw_polygons(std::ostream& o, const Chart& c, const Frame& f) {
     if (!tip.empty()) o << "<title>" << ir::xml_escape(tip) << "</title>";
     o << "</polygon>\n";
     if (!p.label.empty()) {
-      const double n = static_cast<double>(p.points.size());
-      o << "<text class=\"polygon-label\" x=\"" << num(f.sx(cx / n)) << "\" y=\""
-        << num(f.sy(cy / n) + 4) << "\" text-anchor=\"middle\" font-size=\"11\">"
+      const auto n = static_cast<double>(p.points.size());
+      o << R"(<text class="polygon-label" x=")" << num(f.sx(cx / n)) << "\" y=\""
+        << num(f.sy(cy / n) + 4) << R"(" text-anchor="middle" font-size="11">)"
         << ir::xml_escape(p.label) << "</text>\n";
     }
   }
 }
 
 void draw_series(std::ostream& o, const Series& s, const std::string& color, const Frame& f) {
-  o << "<g class=\"series\" data-name=\"" << ir::xml_escape(s.name) << "\">\n";
+  o << R"(<g class="series" data-name=")" << ir::xml_escape(s.name) << "\">\n";
   const std::size_t n = std::min(s.x.size(), s.y.size());
   if (s.line) {
     bool open = false;
@@ -308,7 +308,7 @@ void draw_series(std::ostream& o, const Series& s, const std::string& color, con
         continue;
       }
       if (!open) {
-        o << "<polyline fill=\"none\" stroke=\"" << color << "\" stroke-width=\"" << num(s.width)
+        o << R"(<polyline fill="none" stroke=")" << color << "\" stroke-width=\"" << num(s.width)
           << "\"" << (s.dashed ? " stroke-dasharray=\"6 4\"" : "") << " points=\"";
         open = true;
       }
@@ -333,15 +333,14 @@ enum class Swatch { Line, Box, Dot };
 void legend_entry(std::ostream& o, double x, double y, const std::string& name,
                   const std::string& color, Swatch kind) {
   if (kind == Swatch::Dot) {
-    o << "<circle cx=\"" << num(x + 11) << "\" cy=\"" << num(y - 4) << "\" r=\"3\" fill=\"" << color
+    o << "<circle cx=\"" << num(x + 11) << "\" cy=\"" << num(y - 4) << R"(" r="3" fill=")" << color
       << "\"/>";
   } else if (kind == Swatch::Box) {
-    o << "<rect x=\"" << num(x) << "\" y=\"" << num(y - 9)
-      << "\" width=\"22\" height=\"10\" fill=\"" << color << "\" fill-opacity=\"0.6\" stroke=\""
-      << color << "\"/>";
+    o << "<rect x=\"" << num(x) << "\" y=\"" << num(y - 9) << R"(" width="22" height="10" fill=")"
+      << color << R"(" fill-opacity="0.6" stroke=")" << color << "\"/>";
   } else {
     o << "<line x1=\"" << num(x) << "\" y1=\"" << num(y - 4) << "\" x2=\"" << num(x + 22)
-      << "\" y2=\"" << num(y - 4) << "\" stroke=\"" << color << "\" stroke-width=\"2\"/>";
+      << "\" y2=\"" << num(y - 4) << "\" stroke=\"" << color << R"(" stroke-width="2"/>)";
   }
   o << "<text x=\"" << num(x + 28) << "\" y=\"" << num(y) << "\">" << ir::xml_escape(name)
     << "</text>\n";
@@ -377,11 +376,11 @@ void draw_legend(std::ostream& o, const Chart& c, const Frame& f) {
 // One chart as a group translated to (0, dy) of the enclosing <svg>.
 void draw_chart(std::ostream& o, const Chart& c, double dy) {
   const Frame f = frame_of(c);
-  o << "<g class=\"chart\" transform=\"translate(0," << num(dy) << ")\""
+  o << R"(<g class="chart" transform="translate(0,)" << num(dy) << ")\""
     << (c.id.empty() ? "" : " id=\"" + ir::xml_escape(c.id) + "-chart\"") << ">\n";
   if (!c.title.empty()) {
-    o << "<text class=\"title\" x=\"" << num(f.left + f.w / 2) << "\" y=\"20\" "
-      << "text-anchor=\"middle\" font-size=\"14\">" << ir::xml_escape(c.title) << "</text>\n";
+    o << R"(<text class="title" x=")" << num(f.left + f.w / 2) << R"(" y="20" )"
+      << R"(text-anchor="middle" font-size="14">)" << ir::xml_escape(c.title) << "</text>\n";
   }
   o << "<svg x=\"" << num(f.left) << "\" y=\"" << num(f.top) << "\" width=\"" << num(f.w)
     << "\" height=\"" << num(f.h) << "\" viewBox=\"" << num(f.left) << " " << num(f.top) << " "
@@ -401,7 +400,7 @@ void draw_chart(std::ostream& o, const Chart& c, double dy) {
 }
 
 void svg_open(std::ostream& o, double w, double h, const std::string& id) {
-  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"mmca-plot\""
+  o << R"(<svg xmlns="http://www.w3.org/2000/svg" class="mmca-plot")"
     << (id.empty() ? "" : " id=\"" + ir::xml_escape(id) + "\"") << " width=\"" << num(w, 0)
     << "\" height=\"" << num(h, 0) << "\" viewBox=\"0 0 " << num(w, 0) << " " << num(h, 0)
     << "\" font-family=\"Helvetica, Arial, sans-serif\" font-size=\"12\">\n"
@@ -455,7 +454,7 @@ Chart gantt(const std::string& title, const std::vector<Span>& spans,
     const auto it = std::find(rows.begin(), rows.end(), s.row);
     if (it == rows.end()) continue;
     const auto r = static_cast<std::size_t>(it - rows.begin());
-    const double y = static_cast<double>(rows.size() - 1 - r);
+    const auto y = static_cast<double>(rows.size() - 1 - r);
     const double t1 = std::max(s.t1, s.t0 + 1e-6);  // a zero-length stay stays visible
     Polygon p = polygon(s.row, {{s.t0, y - 0.35}, {t1, y - 0.35}, {t1, y + 0.35}, {s.t0, y + 0.35}},
                         palette(r));
@@ -488,8 +487,8 @@ std::string to_svg(const Figure& figure) {
   svg_open(o, std::max(w, 200.0), std::max(h, 40.0), figure.id);
   double y = 0.0;
   if (!figure.title.empty()) {
-    o << "<text class=\"figure-title\" x=\"" << num(std::max(w, 200.0) / 2)
-      << "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">" << ir::xml_escape(figure.title)
+    o << R"(<text class="figure-title" x=")" << num(std::max(w, 200.0) / 2)
+      << R"(" y="22" text-anchor="middle" font-size="15">)" << ir::xml_escape(figure.title)
       << "</text>\n";
     y = 30.0;
   }

@@ -85,7 +85,7 @@ py::dict reach_program(const Program& p, const ReachArgs& a) {
   }
   py::dict out = to_python(doc);
   std::vector<std::string> columns = variable_names(*p.ir);
-  columns.push_back("t");
+  columns.emplace_back("t");
   py::dict segments;
   segments["columns"] = columns;
   segments["node"] = node;

@@ -86,11 +86,11 @@ std::string live_page(const std::string& title, const std::string& graph_svg) {
          "<section id=\"graph\"><h2>Automaton</h2>" +
          graph_svg +
          "</section>\n<section><h2>Status</h2><table>"
-         "<tr><td>node</td><td id=\"node\"></td></tr><tr><td>engine time</td><td id=\"t\"></td>"
+         R"(<tr><td>node</td><td id="node"></td></tr><tr><td>engine time</td><td id="t"></td>)"
          "</tr><tr><td>time in node</td><td id=\"tin\"></td></tr><tr><td>cycles</td><td "
-         "id=\"cycles\"></td></tr><tr><td>jitter p50/p99/max</td><td id=\"jitter\"></td></tr>"
+         R"(id="cycles"></td></tr><tr><td>jitter p50/p99/max</td><td id="jitter"></td></tr>)"
          "<tr><td>overruns</td><td id=\"overruns\"></td></tr><tr><td>viewers</td><td "
-         "id=\"viewers\"></td></tr><tr><td>frames received</td><td id=\"frames\">0</td></tr>"
+         R"(id="viewers"></td></tr><tr><td>frames received</td><td id="frames">0</td></tr>)"
          "</table><h2>Nodes seen</h2><ol id=\"seen\"></ol><h2>Last events</h2><ul "
          "id=\"events\"></ul></section>\n<section id=\"plots\"></section>\n</main>\n<script>" +
          kScript + "</script></body></html>\n";

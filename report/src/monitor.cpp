@@ -62,15 +62,16 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   void write(std::shared_ptr<const std::string> frame) {
     writing_ = true;
     ws_.text(true);
-    ws_.async_write(net::buffer(*frame),
-                    [self = shared_from_this(), frame](beast::error_code ec, std::size_t) {
-                      self->writing_ = false;
-                      if (ec) {
-                        self->closed_ = true;
-                        return;
-                      }
-                      if (self->waiting_) self->write(std::move(self->waiting_));
-                    });
+    const auto bytes = net::buffer(*frame);  // taken before `frame` moves into the handler
+    ws_.async_write(bytes, [self = shared_from_this(), frame = std::move(frame)](
+                               beast::error_code ec, std::size_t) {
+      self->writing_ = false;
+      if (ec) {
+        self->closed_ = true;
+        return;
+      }
+      if (self->waiting_) self->write(std::move(self->waiting_));
+    });
   }
   // Read-only view: whatever a page sends is dropped; reading keeps close frames handled.
   void read() {
@@ -116,7 +117,7 @@ struct Monitor::Impl {
   void accept();
   void tick(std::atomic<std::uint64_t>& frames);
   std::string snapshot() const;
-  void serve_http(std::shared_ptr<beast::tcp_stream> stream);
+  void serve_http(const std::shared_ptr<beast::tcp_stream>& stream);
 };
 
 void Monitor::Impl::accept() {
@@ -127,7 +128,7 @@ void Monitor::Impl::accept() {
   });
 }
 
-void Monitor::Impl::serve_http(std::shared_ptr<beast::tcp_stream> stream) {
+void Monitor::Impl::serve_http(const std::shared_ptr<beast::tcp_stream>& stream) {
   auto buffer = std::make_shared<beast::flat_buffer>();
   auto req = std::make_shared<http::request<http::string_body>>();
   stream->expires_after(std::chrono::seconds(10));

@@ -93,8 +93,9 @@ std::string reach_boxes(const nlohmann::json& nodes, const std::string& vx, cons
     if (!b.contains(vx) || !b.contains(vy)) continue;
     const double x0 = b[vx][0], x1 = b[vx][1], y0 = b[vy][0], y1 = b[vy][1];
     auto p = plot::polygon(name, {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}});
-    p.tooltip = name + ": " + vx + " in [" + std::to_string(x0) + ", " + std::to_string(x1) +
-                "], " + vy + " in [" + std::to_string(y0) + ", " + std::to_string(y1) + "]";
+    p.tooltip = name + ": ";
+    p.tooltip.append(vx).append(" in [" + std::to_string(x0) + ", " + std::to_string(x1) + "], ");
+    p.tooltip.append(vy).append(" in [" + std::to_string(y0) + ", " + std::to_string(y1) + "]");
     p.opacity = 0.25;
     c.polygons.push_back(std::move(p));
   }
@@ -278,8 +279,8 @@ std::string section_sweep(const PageInput& in) {
     h.label = robot ? "peak deviation (mm)" : "";
     if (!robot) {
       h.categories = kClasses, h.colors = kClassColors;
-      h.categories.push_back("mixed");
-      h.colors.push_back("#c7c7c7");
+      h.categories.emplace_back("mixed");
+      h.colors.emplace_back("#c7c7c7");
     }
     c.heatmap = h;
   } else {  // scattered samples: one dot series per class (or per run for robot sweeps)

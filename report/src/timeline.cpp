@@ -106,7 +106,7 @@ std::vector<Interval> intervals_of_trace(const Trace& tr) {
 
 std::string gantt(const std::vector<Interval>& iv, const std::vector<std::string>& nodes) {
   std::vector<std::string> rows = nodes;
-  rows.push_back("End");
+  rows.emplace_back("End");
   return figure(plot::to_svg(plot::gantt("Active node", iv, rows)));
 }
 

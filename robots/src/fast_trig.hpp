@@ -31,7 +31,7 @@ inline void sincos_pack(Pack x, Pack& s, Pack& c) {
   // t = 1.5 * 2^52 + n: n = round(x 2/pi) sits in the low bits of t's mantissa.
   const Pack t = x * kTwoOverPi + kRoundMagic;
   const Pack n = t - kRoundMagic;
-  const PackBits quadrant = std::bit_cast<PackBits>(t);
+  const auto quadrant = std::bit_cast<PackBits>(t);
   const Pack r = ((x - n * kPio2Part1) - n * kPio2Part2) - n * kPio2Part3;
   const Pack z = r * r;
   // Minimax polynomials on |r| <= pi/4 (the coefficients of fdlibm's __kernel_sin and
@@ -49,8 +49,8 @@ inline void sincos_pack(Pack x, Pack& s, Pack& c) {
   const Pack cr = (1.0 - 0.5 * z) + z2 * cos_poly;
   // Odd quadrants swap sin and cos; quadrants 2, 3 negate sin, quadrants 1, 2 negate cos.
   const PackBits odd = -(quadrant & 1);
-  const PackBits sr_bits = std::bit_cast<PackBits>(sr);
-  const PackBits cr_bits = std::bit_cast<PackBits>(cr);
+  const auto sr_bits = std::bit_cast<PackBits>(sr);
+  const auto cr_bits = std::bit_cast<PackBits>(cr);
   const PackBits sin_bits = ((cr_bits & odd) | (sr_bits & ~odd)) ^ ((quadrant & 2) << 62);
   const PackBits cos_bits = ((sr_bits & odd) | (cr_bits & ~odd)) ^ (((quadrant + 1) & 2) << 62);
   s = std::bit_cast<Pack>(sin_bits);

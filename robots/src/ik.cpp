@@ -270,7 +270,8 @@ const IkSolutions& ik(const ArmModel& model, const Matrix4& target, IkSolutions&
                                       wrist == 0 ? w4 : w4 + kPi,
                                       wrist == 0 ? w5 : -w5,
                                       wrist == 0 ? w6 : (singular ? w6 - kPi : w6 + kPi)};
-      IkSolution& sol = out.solutions[static_cast<std::size_t>(k * 2 + wrist)];
+      IkSolution& sol =
+          out.solutions[2 * static_cast<std::size_t>(k) + static_cast<std::size_t>(wrist)];
       sol.branch =
           IkBranch{right ? ArmSide::kRight : ArmSide::kLeft, up ? Elbow::kUp : Elbow::kDown,
                    wrist == 0 ? Wrist::kNoFlip : Wrist::kFlip};

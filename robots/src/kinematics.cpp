@@ -77,7 +77,7 @@ const Matrix4& fk_impl(const ArmModel& model, ArmData& data, const Vector6& q,
         break;
       }
     }
-    Matrix4& f = data.frame[static_cast<std::size_t>(i + 1)];
+    Matrix4& f = data.frame[static_cast<std::size_t>(i) + 1];
     f.block<3, 1>(0, 0) = x;
     f.block<3, 1>(0, 1) = y;
     f.block<3, 1>(0, 2) = z;

@@ -22,9 +22,9 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr double kDeg = kPi / 180.0;
 
-ArmLink link(double d, double a, double alpha, double mass, Vector3 com, Vector3 principal,
-             double jm, double g, double b, double tc_pos, double tc_neg, double lo_deg,
-             double hi_deg) {
+ArmLink link(double d, double a, double alpha, double mass, const Vector3& com,
+             const Vector3& principal, double jm, double g, double b, double tc_pos, double tc_neg,
+             double lo_deg, double hi_deg) {
   ArmLink l;
   l.dh = DhLink{a, alpha, d, 0.0};
   l.inertia.mass_kg = mass;

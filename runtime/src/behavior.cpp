@@ -30,7 +30,7 @@ ArbiterConfig parse_arbiter_config(const std::string& json_text, const std::stri
       else if (v == "priority")
         c.kind = ArbiterKind::Priority;
       else
-        fail("arbiter", "expected \"sum\" or \"priority\"");
+        fail("arbiter", R"(expected "sum" or "priority")");
     } else if (k == "behaviors") {
       if (!v.is_object()) fail("behaviors", "expected an object of behavior names");
       for (const auto& [name, b] : v.items()) {
@@ -50,7 +50,8 @@ ArbiterConfig parse_arbiter_config(const std::string& json_text, const std::stri
             if (!bv.is_boolean()) fail(key + ".enabled", "expected true or false");
             w.enabled = bv.get<bool>();
           } else {
-            fail(key + "." + bk, "unknown key (known: gain priority enabled)");
+            fail(std::string(key).append(".").append(bk),
+                 "unknown key (known: gain priority enabled)");
           }
         }
         c.weights[name] = w;

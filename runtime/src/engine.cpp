@@ -144,7 +144,7 @@ struct Engine::Slot {
 };
 
 Engine::Engine(Interface& iface, EngineOptions options)
-    : iface_(iface), options_(std::move(options)), fault_(std::make_unique<FaultCell>()) {
+    : iface_(iface), options_(options), fault_(std::make_unique<FaultCell>()) {
   const InterfaceInfo& info = iface_.info();
   measured_ = State(info.sensors);
   write_ = State(info.command);
@@ -175,14 +175,15 @@ void Engine::check_running_for_add() const {
 int Engine::add(std::shared_ptr<const ir::Program> program, AutomatonOptions options,
                 const PrimitiveRegistry& registry) {
   check_running_for_add();
-  auto automaton = std::make_unique<Automaton>(program, options, registry, iface_.info());
+  auto automaton =
+      std::make_unique<Automaton>(program, std::move(options), registry, iface_.info());
   attach_monitor(*automaton);
   if (slots_.size() >= 255) throw BindError("Engine::add: at most 255 automata");
-  for (std::size_t a = 0; a < slots_.size(); ++a) {
+  for (const auto& other : slots_) {
     for (int c = 0; c < write_.channel_count(); ++c) {
-      if (automaton->owns(c) && slots_[a]->current->owns(c)) {
+      if (automaton->owns(c) && other->current->owns(c)) {
         throw BindError("automaton '" + automaton->options().name + "' and automaton '" +
-                        slots_[a]->current->options().name + "' both drive channel '" +
+                        other->current->options().name + "' both drive channel '" +
                         iface_.info().command[static_cast<std::size_t>(c)].name +
                         "'; give each its own channels (AutomatonOptions::channels)");
       }
@@ -193,7 +194,7 @@ int Engine::add(std::shared_ptr<const ir::Program> program, AutomatonOptions opt
   slot->options = automaton->options();
   slot->options.verified_bounds = nullptr;  // the bounds belong to this program only
   slot->period_ns = automaton->period_ns();
-  slot->programs.push_back(program);
+  slot->programs.push_back(std::move(program));
   slot->current = std::move(automaton);
   slot->latest = slot->current.get();
   std::lock_guard<std::mutex> lock(mutex_);

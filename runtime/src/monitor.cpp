@@ -64,7 +64,9 @@ Monitor::Monitor(const ir::Program& program, std::span<const ChannelSpec> sensor
       const int i = std::stoi(idx);
       if (i >= sensors[c].size) continue;
       bindings_.push_back({static_cast<int>(v), static_cast<int>(c), i});
-      binding_names_.push_back(name + " <- " + sensors[c].name + "[" + idx + "]");
+      std::string label = name + " <- ";
+      label.append(sensors[c].name).append("[").append(idx).append("]");
+      binding_names_.push_back(std::move(label));
     }
   }
   nodes_.resize(program.nodes.size());

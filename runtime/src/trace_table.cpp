@@ -15,7 +15,7 @@ double TraceTable::value(std::size_t i, int c, int k) const {
   if (c < 0 || c + k >= static_cast<int>(columns_.size()) ||
       c + k >= static_cast<int>(records_[i].value_count))
     return std::numeric_limits<double>::quiet_NaN();
-  return records_[i].values[static_cast<std::size_t>(c + k)];
+  return records_[i].values[static_cast<std::size_t>(c) + static_cast<std::size_t>(k)];
 }
 
 void TraceTable::push(const TraceRecord& r, std::size_t capacity) {

@@ -246,7 +246,7 @@ bool Dopri5::dense(double t, double* out) {
 // Returns the first point known to be after the crossing (as CVODE returns its root).
 double Dopri5::solve_root(int k, double lo, double glo, double hi, double ghi) {
   const auto ks = static_cast<std::size_t>(k);
-  const double sgn = static_cast<double>(dir_[ks]);
+  const auto sgn = static_cast<double>(dir_[ks]);
   const double ttol = 100.0 * kUround * (std::abs(t1_) + std::abs(t1_ - t0_));
   double a = lo, fa = sgn * glo, b = hi, fb = sgn * ghi;
   int last_side = 0;  // +1: b was replaced last, -1: a

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <ranges>
 #include <sstream>
 #include <stdexcept>
 
@@ -150,14 +151,14 @@ bool Runner::zeno(double t) {
   const int cur = r_.events.back().to;
   std::vector<int> cycle{cur};
   std::string names;
-  for (auto it = r_.events.rbegin(); it != r_.events.rend(); ++it) {
-    if (it->ignored) continue;
-    cycle.push_back(it->from);
-    const auto& ev = s_.program.nodes[static_cast<std::size_t>(it->from)].events;
-    names = s_.program.nodes[static_cast<std::size_t>(it->from)].name + " -(" +
-            ev[static_cast<std::size_t>(it->event)].name + ")-> " +
+  for (const auto& jump : std::ranges::reverse_view(r_.events)) {
+    if (jump.ignored) continue;
+    cycle.push_back(jump.from);
+    const auto& ev = s_.program.nodes[static_cast<std::size_t>(jump.from)].events;
+    names = s_.program.nodes[static_cast<std::size_t>(jump.from)].name + " -(" +
+            ev[static_cast<std::size_t>(jump.event)].name + ")-> " +
             (names.empty() ? s_.program.node_name(cur) : names);
-    if (it->from == cur) break;
+    if (jump.from == cur) break;
   }
   std::reverse(cycle.begin(), cycle.end());
   r_.zeno_cycle = cycle;
@@ -401,7 +402,8 @@ void Runner::run_sampled(double horizon) {
     watch(t);
     if (flag == detail::StepResult::Root) {
       const int* found = s_.integ->roots_found();
-      const auto base = static_cast<std::size_t>(s_.ev_roots + s_.inv_roots);
+      const auto base =
+          static_cast<std::size_t>(s_.ev_roots) + static_cast<std::size_t>(s_.inv_roots);
       for (std::size_t m = 0; m < s_.monitors.size(); ++m)
         if (found[base + m] != 0 && !r_.monitors[m].first_violation_s)
           r_.monitors[m].first_violation_s = t;

@@ -136,7 +136,7 @@ std::vector<std::vector<double>> sobol_points(int n, int d) {
     out.push_back(std::move(row));
     // Gray code: flip the direction of the lowest zero bit of i.
     int c = 1;
-    for (unsigned b = static_cast<unsigned>(i); b & 1u; b >>= 1) ++c;
+    for (auto b = static_cast<unsigned>(i); b & 1u; b >>= 1) ++c;
     for (int j = 0; j < d; ++j)
       x[static_cast<std::size_t>(j)] ^= v[static_cast<std::size_t>(j)][static_cast<std::size_t>(c)];
   }

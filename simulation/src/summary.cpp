@@ -13,6 +13,7 @@ constexpr std::size_t kMaxBoundary = 200;
 
 std::vector<double> coords(const std::vector<Axis>& axes, const nlohmann::json& run) {
   std::vector<double> c;
+  c.reserve(axes.size());
   for (const auto& a : axes) c.push_back(run["point"][a.name].get<double>());
   return c;
 }

@@ -48,8 +48,7 @@ void header(std::ostringstream& o, double w, double h, const std::string& title)
     << "width=\"" << w << "\" height=\"" << h << "\" viewBox=\"0 0 " << w << " " << h
     << "\" font-family=\"Helvetica, Arial, sans-serif\" font-size=\"12\">\n"
     << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"" << w / 2
-    << "\" y=\"24\" text-anchor=\"middle\" font-size=\"15\">" << ir::xml_escape(title)
-    << "</text>\n";
+    << R"(" y="24" text-anchor="middle" font-size="15">)" << ir::xml_escape(title) << "</text>\n";
 }
 
 // Ticks and labels of one axis; `horizontal` along x at y = pos, else along y at x = pos.
@@ -61,10 +60,10 @@ void axis_ticks(std::ostringstream& o, Span s, bool horizontal, double pos, doub
     const double c = horizontal ? from + f * (to - from) : to - f * (to - from);
     const std::string label = num(std::abs(v) < step * 1e-9 ? 0.0 : v);
     if (horizontal)
-      o << "<text x=\"" << c << "\" y=\"" << pos + 16 << "\" text-anchor=\"middle\">" << label
+      o << "<text x=\"" << c << "\" y=\"" << pos + 16 << R"(" text-anchor="middle">)" << label
         << "</text>\n";
     else
-      o << "<text x=\"" << pos - 6 << "\" y=\"" << c + 4 << "\" text-anchor=\"end\">" << label
+      o << "<text x=\"" << pos - 6 << "\" y=\"" << c + 4 << R"(" text-anchor="end">)" << label
         << "</text>\n";
   }
 }
@@ -103,14 +102,14 @@ std::string time_series(const std::string& title, const std::string& x_label,
     if (k + 1 == panels.size()) axis_ticks(o, xs, true, y0 + ph, left, left + pw);
     for (std::size_t si = 0; si < panels[k].series.size(); ++si) {
       const auto& s = panels[k].series[si];
-      o << "<polyline fill=\"none\" stroke=\"" << s.color << "\" stroke-width=\"1.5\" points=\"";
+      o << R"(<polyline fill="none" stroke=")" << s.color << R"(" stroke-width="1.5" points=")";
       for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i)
         if (std::isfinite(s.y[i])) o << num(sx(s.x[i])) << "," << num(sy(s.y[i])) << " ";
       o << "\"/>\n<text x=\"" << left + pw + 10 << "\" y=\"" << y0 + 16 + 16 * si << "\" fill=\""
         << s.color << "\">" << ir::xml_escape(s.name) << "</text>\n";
     }
   }
-  o << "<text x=\"" << left + pw / 2 << "\" y=\"" << h - 12 << "\" text-anchor=\"middle\">"
+  o << "<text x=\"" << left + pw / 2 << "\" y=\"" << h - 12 << R"(" text-anchor="middle">)"
     << ir::xml_escape(x_label) << "</text>\n</svg>\n";
   return o.str();
 }
@@ -151,19 +150,19 @@ std::string stability_map(const Map& m) {
       const double cy = top + ph - (na == 1 ? ch : (index(vals[1], p.coords[1]) + 1) * ch);
       o << "<rect x=\"" << num(cx) << "\" y=\"" << num(cy) << "\" width=\"" << num(cw)
         << "\" height=\"" << num(ch) << "\" fill=\"" << color(p.cls) << "\"";
-      if (static_cast<int>(i) == m.worst) o << " stroke=\"black\" stroke-width=\"3\"";
+      if (static_cast<int>(i) == m.worst) o << R"( stroke="black" stroke-width="3")";
       o << "><title>" << ir::xml_escape(p.label) << "</title></rect>\n";
     }
     Span sx{vals[0].front(), vals[0].back()};
     sx.widen();
     axis_ticks(o, sx, true, top + ph, left + cw / 2, left + pw - cw / 2);
-    o << "<text x=\"" << left + pw / 2 << "\" y=\"" << top + ph + 40 << "\" text-anchor=\"middle\">"
+    o << "<text x=\"" << left + pw / 2 << "\" y=\"" << top + ph + 40 << R"(" text-anchor="middle">)"
       << ir::xml_escape(m.axes[0]) << "</text>\n";
     if (na == 2) {
       Span sy{vals[1].front(), vals[1].back()};
       sy.widen();
       axis_ticks(o, sy, false, left, top + ch / 2, top + ph - ch / 2);
-      o << "<text x=\"20\" y=\"" << top + ph / 2 << "\" transform=\"rotate(-90 20 " << top + ph / 2
+      o << R"(<text x="20" y=")" << top + ph / 2 << "\" transform=\"rotate(-90 20 " << top + ph / 2
         << ")\" text-anchor=\"middle\">" << ir::xml_escape(m.axes[1]) << "</text>\n";
     }
   } else {
@@ -172,15 +171,15 @@ std::string stability_map(const Map& m) {
     for (std::size_t a = 0; a < na; ++a) {
       o << "<line x1=\"" << ax(a) << "\" y1=\"" << top << "\" x2=\"" << ax(a) << "\" y2=\""
         << top + ph << "\" stroke=\"#333\"/>\n<text x=\"" << ax(a) << "\" y=\"" << top + ph + 20
-        << "\" text-anchor=\"middle\">" << ir::xml_escape(m.axes[a]) << "</text>\n<text x=\""
-        << ax(a) << "\" y=\"" << top - 6 << "\" text-anchor=\"middle\">" << num(spans[a].hi)
+        << R"(" text-anchor="middle">)" << ir::xml_escape(m.axes[a]) << "</text>\n<text x=\""
+        << ax(a) << "\" y=\"" << top - 6 << R"(" text-anchor="middle">)" << num(spans[a].hi)
         << "</text>\n<text x=\"" << ax(a) << "\" y=\"" << top + ph + 36
-        << "\" text-anchor=\"middle\">" << num(spans[a].lo) << "</text>\n";
+        << R"(" text-anchor="middle">)" << num(spans[a].lo) << "</text>\n";
     }
     for (std::size_t i = 0; i < m.points.size(); ++i) {
       const auto& p = m.points[i];
       const bool worst = static_cast<int>(i) == m.worst;
-      o << "<polyline fill=\"none\" stroke=\"" << (worst ? "black" : color(p.cls))
+      o << R"(<polyline fill="none" stroke=")" << (worst ? "black" : color(p.cls))
         << "\" stroke-width=\"" << (worst ? 3 : 1) << "\" opacity=\"" << (worst ? 1 : 0.6)
         << "\" points=\"";
       for (std::size_t a = 0; a < na; ++a) {
@@ -191,8 +190,8 @@ std::string stability_map(const Map& m) {
     }
   }
   for (std::size_t c = 0; c < m.class_names.size(); ++c)
-    o << "<rect x=\"" << left + pw + 20 << "\" y=\"" << top + 20 * c << "\" width=\"14\" "
-      << "height=\"14\" fill=\"" << color(static_cast<int>(c)) << "\"/><text x=\"" << left + pw + 40
+    o << "<rect x=\"" << left + pw + 20 << "\" y=\"" << top + 20 * c << R"(" width="14" )"
+      << R"(height="14" fill=")" << color(static_cast<int>(c)) << "\"/><text x=\"" << left + pw + 40
       << "\" y=\"" << top + 20 * c + 12 << "\">" << ir::xml_escape(m.class_names[c]) << "</text>\n";
   if (m.worst >= 0)
     o << "<text x=\"" << left + pw + 20 << "\" y=\"" << top + 20 * m.class_names.size() + 20

@@ -67,7 +67,7 @@ struct SweepRunner::Worker {
   std::vector<double> x0;
 };
 
-SweepRunner::SweepRunner(std::string spec, compiler::Options compile_options,
+SweepRunner::SweepRunner(const std::string& spec, compiler::Options compile_options,
                          const ir::Program& program, std::vector<Axis> axes, SweepOptions options)
     : program_(program), axes_(std::move(axes)), options_(std::move(options)) {
   auto [monitors, labels] = safe_monitors(program_);

@@ -245,7 +245,7 @@ analysis::PassResult SweepPass::run(const analysis::AnalysisContext& ctx) const 
   out.pass = "simulation";
   const ir::Program& p = ctx.program;
   if (!p.verify || p.verify->sweeps.empty()) {
-    out.summary.push_back("simulation: no SWEEP lines, nothing simulated");
+    out.summary.emplace_back("simulation: no SWEEP lines, nothing simulated");
     return out;
   }
   SweepOptions so;

@@ -1,6 +1,7 @@
 #include "mmca/simulation/witness.hpp"
 
 #include <algorithm>
+#include <ranges>
 #include <stdexcept>
 
 namespace mmca::simulation {
@@ -62,8 +63,8 @@ std::vector<const Expr*> conjuncts(const Expr& p) {
     const Expr* e = stack.back();
     stack.pop_back();
     if (e->op == Op::And) {
-      for (auto it = e->args.rbegin(); it != e->args.rend(); ++it)
-        stack.push_back(&*it);  // popped first to last: declaration order
+      for (const Expr& a : std::ranges::reverse_view(e->args))
+        stack.push_back(&a);  // popped first to last: declaration order
     } else {
       out.push_back(e);
     }

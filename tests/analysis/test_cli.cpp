@@ -159,7 +159,7 @@ TEST_CASE("mmca verify --junit writes a testcase per pass and per property", "[c
   ss << in.rdbuf();
   const std::string s = ss.str();
   INFO(s);
-  CHECK(s.rfind("<?xml version=\"1.0\" encoding=\"UTF-8\"?>", 0) == 0);
+  CHECK(s.rfind(R"(<?xml version="1.0" encoding="UTF-8"?>)", 0) == 0);
   CHECK(s.find("<testsuites") != std::string::npos);
   CHECK(s.find("name=\"compile\"") != std::string::npos);
   CHECK(s.find("name=\"discrete\"") != std::string::npos);

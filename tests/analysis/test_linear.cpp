@@ -11,19 +11,19 @@ using namespace mmca::analysis;
 
 namespace {
 
-LinAtom le(std::vector<Rational> a, Rational b) {  // a.w <= b
+LinAtom le(const std::vector<Rational>& a, const Rational& b) {  // a.w <= b
   LinExpr e;
   e = LinExpr::dense(a);
   e.constant = -b;
   return {e, Rel::Le};
 }
-LinAtom lt(std::vector<Rational> a, Rational b) {
-  LinAtom x = le(std::move(a), b);
+LinAtom lt(const std::vector<Rational>& a, const Rational& b) {
+  LinAtom x = le(a, b);
   x.rel = Rel::Lt;
   return x;
 }
-LinAtom eq(std::vector<Rational> a, Rational b) {
-  LinAtom x = le(std::move(a), b);
+LinAtom eq(const std::vector<Rational>& a, const Rational& b) {
+  LinAtom x = le(a, b);
   x.rel = Rel::Eq;
   return x;
 }

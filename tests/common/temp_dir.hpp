@@ -4,8 +4,7 @@
 // it when the test case ends.
 #pragma once
 
-#include <stdlib.h>
-
+#include <cstdlib>  // mkdtemp (POSIX, through glibc's stdlib.h)
 #include <filesystem>
 #include <stdexcept>
 #include <string>

@@ -7,7 +7,6 @@
 // PATHs are files or directories (every regular file inside, recursively). Mutations are drawn
 // from the files named as seeds: byte flips, insertions (random bytes or language tokens),
 // deletions and token splices (a token-aligned slice of one seed pasted into another).
-#include <signal.h>
 #include <unistd.h>
 
 #include <sys/time.h>
@@ -15,6 +14,7 @@
 #include <algorithm>
 #include <cctype>
 #include <chrono>
+#include <csignal>  // kill, SIGINT (POSIX, through glibc's signal.h)
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>

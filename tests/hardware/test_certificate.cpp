@@ -90,7 +90,7 @@ TEST_CASE("certificate: JSON round trip, mismatch reasons and malformed files", 
   failed.gate = "failed";
   CHECK_THAT(analysis::certificate_mismatch(failed, p), Catch::Contains("not passed"));
 
-  std::ofstream(dir / "bad.json") << "{\"format\": \"mmca-certificate\", \"version\": 1}";
+  std::ofstream(dir / "bad.json") << R"({"format": "mmca-certificate", "version": 1})";
   CHECK_THROWS_WITH(analysis::read_certificate((dir / "bad.json").string()),
                     Catch::Contains("bad.json") && Catch::Contains("ir_sha256"));
   std::ofstream(dir / "notjson.json") << "{";

@@ -62,8 +62,8 @@ TEST_CASE("mmca report: bad input is an error and writes nothing", "[report][cli
                         (dir / "none.json").string()))
             .code == 2);
   {
-    std::ofstream(dir / "bad.json") << "{\"command\": \"verify\", ";
-    std::ofstream(dir / "other.json") << "{\"command\": \"check\"}";
+    std::ofstream(dir / "bad.json") << R"({"command": "verify", )";
+    std::ofstream(dir / "other.json") << R"({"command": "check"})";
     std::ofstream(dir / "bad.csv") << "t,node\n0\n";
   }
   const auto err = dir / "err.txt";
@@ -100,7 +100,7 @@ TEST_CASE("headless Chromium renders the report: graph nodes - findings - plots"
   for (const char* n : {"node-Approach", "node-Grasp", "node-Pull", "node-End"})
     CHECK(dom.out.find(std::string("id=\"") + n + "\"") != std::string::npos);
   // A Zeno cycle through a sensor-driven event is a note (docs/language.md, section 5.6).
-  CHECK(dom.out.find("class=\"finding note\" data-kind=\"zeno\"") != std::string::npos);
+  CHECK(dom.out.find(R"(class="finding note" data-kind="zeno")") != std::string::npos);
   CHECK(dom.out.find("class=\"zoomable mmca-plot\"") != std::string::npos);
   CHECK(dom.out.find(">Active node<") != std::string::npos);
   // The screenshot through the docs' script (scripts/report_screenshots.sh shot).

@@ -97,7 +97,7 @@ TEST_CASE("findings show their excerpt and witness - properties their verdicts",
                   "<span class=\"ln\">4</span>  NAME = A;\n") != std::string::npos);
   CHECK(html.find("<td>ex</td><td>0.0025</td>") != std::string::npos);
   CHECK(html.find("note: A -[e]-&gt; B") != std::string::npos);
-  CHECK(html.find("class=\"line flagged\" id=\"src-0-3\"") != std::string::npos);
+  CHECK(html.find(R"(class="line flagged" id="src-0-3")") != std::string::npos);
   CHECK(html.find("<span class=\"verdict passed\">passed</span> holds in every state") !=
         std::string::npos);
   CHECK(html.find("<span class=\"verdict reached\">reached</span>  (t = 6.3 s)") !=

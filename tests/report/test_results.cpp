@@ -49,7 +49,7 @@ struct Bar {
 };
 std::vector<Bar> bars(const std::string& svg) {
   std::vector<Bar> out;
-  const std::regex re("data-name=\"([^\"]*)\"[^>]*data-t0=\"([^\"]*)\" data-t1=\"([^\"]*)\"");
+  const std::regex re(R"lit(data-name="([^"]*)"[^>]*data-t0="([^"]*)" data-t1="([^"]*)")lit");
   for (auto it = std::sregex_iterator(svg.begin(), svg.end(), re); it != std::sregex_iterator();
        ++it)
     out.push_back({(*it)[1], std::stod((*it)[2]), std::stod((*it)[3])});
@@ -198,7 +198,7 @@ TEST_CASE("mmca reach projections: filled polygons that contain a simulated run"
   REQUIRE(rt::sh(rt::mmca("report " + spec + " -o " + page.string() + " --from " + json.string()))
               .code == 0);
   const std::string html = rt::slurp(page);
-  const std::regex poly("<polygon class=\"polygon\" data-name=\"Swing\"");
+  const std::regex poly(R"(<polygon class="polygon" data-name="Swing")");
   const auto drawn = static_cast<std::size_t>(
       std::distance(std::sregex_iterator(html.begin(), html.end(), poly), std::sregex_iterator()));
   CHECK(drawn == polys.size());

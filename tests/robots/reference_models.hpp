@@ -37,7 +37,7 @@ inline std::array<Matrix4, 7> reference_frames(const ArmModel& m, const Vector6&
   f[0] = m.base();
   for (int i = 0; i < 6; ++i) {
     const DhLink& l = m.link(i).dh;
-    f[static_cast<std::size_t>(i + 1)] =
+    f[static_cast<std::size_t>(i) + 1] =
         f[static_cast<std::size_t>(i)] * dh_matrix(l.a_m, l.alpha_rad, l.d_m, q(i) + l.offset_rad);
   }
   return f;

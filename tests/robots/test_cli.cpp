@@ -62,8 +62,8 @@ Run run_mmca(const std::vector<std::string>& args) {
 
 json run_json(const std::vector<std::string>& args) {
   std::vector<std::string> full = args;
-  full.push_back("--format");
-  full.push_back("json");
+  full.emplace_back("--format");
+  full.emplace_back("json");
   const Run r = run_mmca(full);
   INFO("stderr: " << r.err);
   REQUIRE(r.code == 0);
@@ -298,8 +298,8 @@ TEST_CASE("bad input: clear error, exit 1, nothing on stdout", "[robots][cli]") 
     for (const bool as_json : {false, true}) {
       std::vector<std::string> args = c.args;
       if (as_json) {
-        args.push_back("--format");
-        args.push_back("json");
+        args.emplace_back("--format");
+        args.emplace_back("json");
       }
       const Run r = run_mmca(args);
       INFO("args: " << args[2] << " " << args[3] << " ... stderr: " << r.err);

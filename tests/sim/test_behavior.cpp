@@ -21,7 +21,8 @@ using Eigen::Vector3d;
 namespace {
 class Fixed final : public runtime::Behavior {
  public:
-  Fixed(const char* name, Vector3d v, const bool* active) : name_(name), v_(v), active_(active) {}
+  Fixed(const char* name, const Vector3d& v, const bool* active)
+      : name_(name), v_(v), active_(active) {}
   std::string_view name() const override { return name_; }
   runtime::Suggestion suggest(double) override { return {v_, *active_}; }
 
@@ -73,7 +74,7 @@ TEST_CASE("arbiter: configuration from JSON, errors name the key", "[behavior]")
   CHECK(c.weights.at("teleop").gain == 0.5);
   CHECK(c.weights.at("teleop").priority == 3);
   CHECK_THROWS_WITH(runtime::parse_arbiter_config(R"({"arbiter": "vote"})", "x"),
-                    "x: arbiter: expected \"sum\" or \"priority\"");
+                    R"(x: arbiter: expected "sum" or "priority")");
   CHECK_THROWS_WITH(runtime::parse_arbiter_config(R"({"behaviors": {"a": {"gain": -1}}})", "x"),
                     "x: behaviors.a.gain: expected a finite number >= 0");
 }
@@ -162,7 +163,7 @@ std::string write_temp(const char* name, const std::string& text) {
   char tmpl[] = "/tmp/mmca_behaviors_XXXXXX";
   const char* dir = mkdtemp(tmpl);
   REQUIRE(dir != nullptr);
-  const std::string path = std::string(dir) + "/" + name;
+  std::string path = std::string(dir) + "/" + name;
   std::ofstream(path) << text;
   return path;
 }

@@ -60,7 +60,7 @@ std::string spec_with_radius(const std::string& radius) {
   const auto at = s.find("Radius = 0.8;");
   REQUIRE(at != std::string::npos);
   s.replace(at, 13, "Radius = " + radius + ";");
-  const std::string path = std::string(dir) + "/door.mmca";
+  std::string path = std::string(dir) + "/door.mmca";
   std::ofstream(path) << s;
   return path;
 }

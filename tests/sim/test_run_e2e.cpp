@@ -165,7 +165,7 @@ TEST_CASE("e2e: a locked door ends in a fault, a bad world file is an error", "[
         "node 'Pull' (type Follow_Arc): fault event 'Stalled' has no TRANSITION: safe stop");
   CHECK(j["world"]["door_angle_deg"].get<double>() < 1.0);
   const auto bad = (dir / "bad.json").string();
-  std::ofstream(bad) << "{\"door\": {\"leaf_width\": -1}}";
+  std::ofstream(bad) << R"({"door": {"leaf_width": -1}})";
   CHECK(mmca("run examples/door_opening/door.mmca --world " + bad, err).code == 1);
   CHECK(mmca("run examples/door_opening/door.mmca --world " + (dir / "missing.json").string(), err)
             .code == 2);

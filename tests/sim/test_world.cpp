@@ -65,15 +65,16 @@ TEST_CASE("world: malformed world files name the key", "[world]") {
     }
     return std::string("accepted");
   };
-  CHECK(message("{\"door\": {\"leaf_width\": -1}}") == "w.json: door.leaf_width: must be > 0");
-  CHECK(message("{\"door\": {\"colour\": 1}}").find("w.json: door.colour: unknown key") == 0);
-  CHECK(message("{\"robot\": {\"start\": [0, 1]}}") ==
+  CHECK(message(R"({"door": {"leaf_width": -1}})") == "w.json: door.leaf_width: must be > 0");
+  CHECK(message(R"({"door": {"colour": 1}})").find("w.json: door.colour: unknown key") == 0);
+  CHECK(message(R"({"robot": {"start": [0, 1]}})") ==
         "w.json: robot.start: expected an array of 3 numbers");
   CHECK(message("{\"door\": ").find("w.json: not valid JSON") == 0);
-  CHECK(message("{\"robot\": {\"start\": [2.0, 0.5, 0]}}").find("robot.start: the base") !=
+  CHECK(message(R"({"robot": {"start": [2.0, 0.5, 0]}})").find("robot.start: the base") !=
         std::string::npos);
-  CHECK(message("{\"obstacles\": [{\"polygon\": [[0,0],[1,1],[1,0],[0,1]]}]}")
-            .find("is not simple") != std::string::npos);
+  CHECK(
+      message(R"({"obstacles": [{"polygon": [[0,0],[1,1],[1,0],[0,1]]}]})").find("is not simple") !=
+      std::string::npos);
 }
 
 namespace {

@@ -110,7 +110,7 @@ END
 )";
 }
 
-inline ir::Program compile(const std::string& text, compiler::Options options = {}) {
+inline ir::Program compile(const std::string& text, const compiler::Options& options = {}) {
   auto r = compiler::compile_source("test.mmca", text, options);
   if (!r.program) {
     std::string msg = "test spec does not compile:";

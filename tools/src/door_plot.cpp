@@ -38,12 +38,12 @@ std::string top_view(const runtime::TraceTable& tr, const sim::World& w, double 
   o << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" "
     << "width=\"" << width << "\" height=\"" << v.height << "\" font-family=\"Helvetica, Arial, "
     << "sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-    << "<text x=\"20\" y=\"16\" font-size=\"14\">" << title << "</text>\n";
+    << R"(<text x="20" y="16" font-size="14">)" << title << "</text>\n";
   // Obstacles, clipped to the view.
-  o << "<defs><clipPath id=\"c\"><rect x=\"0\" y=\"24\" width=\"" << width << "\" height=\""
+  o << R"(<defs><clipPath id="c"><rect x="0" y="24" width=")" << width << "\" height=\""
     << v.height - 24 << "\"/></clipPath></defs>\n<g clip-path=\"url(#c)\">\n";
   for (const auto& p : w.obstacles) {
-    o << "<polygon fill=\"#bbb\" stroke=\"#555\" points=\"";
+    o << R"(<polygon fill="#bbb" stroke="#555" points=")";
     for (const auto& q : p.vertices) o << v.px(q.x()) << "," << v.py(q.y()) << " ";
     o << "\"/>\n";
   }
@@ -57,7 +57,7 @@ std::string top_view(const runtime::TraceTable& tr, const sim::World& w, double 
     Vector2 p0, p1;
     sim::leaf_segment(w.door, a, p0, p1);
     o << "<line x1=\"" << v.px(p0.x()) << "\" y1=\"" << v.py(p0.y()) << "\" x2=\"" << v.px(p1.x())
-      << "\" y2=\"" << v.py(p1.y()) << "\" stroke=\"#8c564b\" stroke-width=\""
+      << "\" y2=\"" << v.py(p1.y()) << R"(" stroke="#8c564b" stroke-width=")"
       << std::max(2.0, w.door.leaf_thickness * scale) << "\" stroke-opacity=\"0.5\"/>\n";
     const double bx = tr.value(i, cb, 0), by = tr.value(i, cb, 1), th = tr.value(i, cb, 2);
     o << "<circle cx=\"" << v.px(bx) << "\" cy=\"" << v.py(by) << "\" r=\"" << radius * scale
@@ -70,7 +70,7 @@ std::string top_view(const runtime::TraceTable& tr, const sim::World& w, double 
       << "\" stroke=\"#2ca02c\" stroke-width=\"2\" stroke-opacity=\"0.7\"/>\n";
   }
   // The handle's path (from the door angle) and the grasp point's path.
-  o << "<polyline fill=\"none\" stroke=\"#d62728\" stroke-width=\"2\" points=\"";
+  o << R"(<polyline fill="none" stroke="#d62728" stroke-width="2" points=")";
   for (std::size_t i = 0; i < tr.size(); i += 5) {
     const auto h = sim::handle_position(w.door, tr.value(i, cd));
     o << v.px(h.x()) << "," << v.py(h.y()) << " ";
@@ -80,8 +80,8 @@ std::string top_view(const runtime::TraceTable& tr, const sim::World& w, double 
     o << v.px(tr.value(i, ce, 0)) << "," << v.py(tr.value(i, ce, 1)) << " ";
   o << "\"/>\n</g>\n";
   const double ly = v.height - 6;
-  o << "<text x=\"20\" y=\"" << ly << "\"><tspan fill=\"#1f77b4\">base footprint (1 s)</tspan>"
-    << "  <tspan fill=\"#2ca02c\">arm projection, grasp path</tspan>  <tspan fill=\"#8c564b\">"
+  o << R"(<text x="20" y=")" << ly << R"("><tspan fill="#1f77b4">base footprint (1 s)</tspan>)"
+    << R"(  <tspan fill="#2ca02c">arm projection, grasp path</tspan>  <tspan fill="#8c564b">)"
     << "door leaf</tspan>  <tspan fill=\"#d62728\">handle path</tspan>  grid: 1 m = "
     << std::lround(scale) << " px</text>\n</svg>\n";
   return o.str();
@@ -96,20 +96,19 @@ std::string door_series(const runtime::TraceTable& tr, const std::string& title)
   for (std::size_t i = 0; i < tr.size(); ++i) y_max = std::max(y_max, tr.value(i, cd, 2));
   std::ostringstream o;
   o << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" "
-    << "width=\"" << w << "\" height=\"" << h << "\" font-family=\"Helvetica, Arial, sans-serif\" "
+    << "width=\"" << w << "\" height=\"" << h << R"(" font-family="Helvetica, Arial, sans-serif" )"
     << "font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\""
-    << left << "\" y=\"20\" font-size=\"14\">" << title << "</text>\n<rect x=\"" << left
-    << "\" y=\"" << top << "\" width=\"" << pw << "\" height=\"" << ph
-    << "\" fill=\"none\" stroke=\"#333\"/>\n";
+    << left << R"(" y="20" font-size="14">)" << title << "</text>\n<rect x=\"" << left << "\" y=\""
+    << top << "\" width=\"" << pw << "\" height=\"" << ph << "\" fill=\"none\" stroke=\"#333\"/>\n";
   auto sx = [&](double t) { return left + t / t_max * pw; };
   auto sy = [&](double y) { return top + ph - y / y_max * ph; };
   for (double y = 0; y <= y_max + 1e-9; y += 20) {
     o << "<line x1=\"" << left << "\" y1=\"" << sy(y) << "\" x2=\"" << left + pw << "\" y2=\""
-      << sy(y) << "\" stroke=\"#ddd\"/><text x=\"" << left - 6 << "\" y=\"" << sy(y) + 4
-      << "\" text-anchor=\"end\">" << y << "</text>\n";
+      << sy(y) << R"(" stroke="#ddd"/><text x=")" << left - 6 << "\" y=\"" << sy(y) + 4
+      << R"(" text-anchor="end">)" << y << "</text>\n";
   }
   for (double t = 0; t <= t_max + 1e-9; t += 1) {
-    o << "<text x=\"" << sx(t) << "\" y=\"" << top + ph + 16 << "\" text-anchor=\"middle\">" << t
+    o << "<text x=\"" << sx(t) << "\" y=\"" << top + ph + 16 << R"(" text-anchor="middle">)" << t
       << "</text>\n";
   }
   o << "<text x=\"" << left + pw / 2 << "\" y=\"" << top + ph + 34
@@ -118,7 +117,7 @@ std::string door_series(const runtime::TraceTable& tr, const std::string& title)
   const char* colors[3] = {"#8c564b", "#9467bd", "#d62728"};
   const double factor[3] = {180.0 / M_PI, 100.0, 1.0};
   for (int k = 0; k < 3; ++k) {
-    o << "<polyline fill=\"none\" stroke=\"" << colors[k] << "\" stroke-width=\"1.5\" points=\"";
+    o << R"(<polyline fill="none" stroke=")" << colors[k] << R"(" stroke-width="1.5" points=")";
     for (std::size_t i = 0; i < tr.size(); i += 2)
       o << sx(tr.time_s(i)) << "," << sy(factor[k] * tr.value(i, cd, k)) << " ";
     o << "\"/>\n<text x=\"" << left + pw + 12 << "\" y=\"" << top + 16 + 18 * k << "\" fill=\""

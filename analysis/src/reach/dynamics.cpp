@@ -382,6 +382,7 @@ Zonotope apply_reset(const ir::Program& program, const NodeDyn& target, int targ
   if (target.nonlinear_resets.empty()) return z;
   const ir::Node& node = program.nodes[static_cast<std::size_t>(target_index)];
   std::vector<ir::Interval> xs;
+  xs.reserve(static_cast<std::size_t>(target.n));
   for (int i = 0; i < target.n; ++i) xs.push_back({pre.lo()[i], pre.hi()[i]});
   Eigen::VectorXd c = z.center();
   Eigen::MatrixXd g = z.generators();

@@ -210,7 +210,7 @@ DualProblem dual_problem(const std::vector<LinAtom>& rows, int p) {
     }
     d.s_exact.push_back(std::move(se));
     d.s.push_back(std::move(sd));
-    d.r_exact.push_back(-a.e.constant);
+    d.r_exact.emplace_back(-a.e.constant);
     d.r.push_back(d.r_exact.back().get_d());
     if (a.rel == Rel::Eq) {  // both directions
       std::vector<Rational> neg = d.s_exact.back();

@@ -57,9 +57,9 @@ std::vector<Eigen::Vector2d> convex_hull_2d(std::vector<Eigen::Vector2d> p) {
   };
   std::vector<Eigen::Vector2d> h(2 * p.size());
   std::size_t k = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
-    h[k++] = p[i];
+  for (const Eigen::Vector2d& q : p) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], q) <= 0) --k;
+    h[k++] = q;
   }
   for (std::size_t i = p.size() - 1, t = k + 1; i-- > 0;) {
     while (k >= t && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
@@ -207,7 +207,7 @@ std::string render_svg(const ReachResult& r, const ir::Program& p, int i, int j,
   auto sx = [&](double v) { return M + (v - x0) / (x1 - x0) * (W - 2 * M); };
   auto sy = [&](double v) { return H - M - (v - y0) / (y1 - y0) * (H - 2 * M); };
   std::ostringstream o;
-  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H
+  o << R"(<svg xmlns="http://www.w3.org/2000/svg" width=")" << W << "\" height=\"" << H
     << "\" viewBox=\"0 0 " << W << " " << H
     << "\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   // the violating region of the property, sampled on a grid of cells over the plot
@@ -243,7 +243,7 @@ std::string render_svg(const ReachResult& r, const ir::Program& p, int i, int j,
   // The decimated hulls (projection_hulls), coordinates to 0.1 px.
   o << std::fixed << std::setprecision(1);
   for (const auto& [node, hull] : projection_hulls(r, i, j)) {
-    o << "<polygon fill=\"#6a9fd8\" fill-opacity=\"0.35\" stroke=\"#2b5d99\" stroke-width=\"0.4\" "
+    o << R"(<polygon fill="#6a9fd8" fill-opacity="0.35" stroke="#2b5d99" stroke-width="0.4" )"
          "points=\"";
     for (const auto& v : hull) o << sx(v.x()) << "," << sy(v.y()) << " ";
     o << "\"/>\n";
@@ -251,7 +251,7 @@ std::string render_svg(const ReachResult& r, const ir::Program& p, int i, int j,
   o << std::defaultfloat << std::setprecision(6);
   for (const PropertyResult& pr : r.properties)
     if (pr.counterexample && pr.kind == "SAFE" && pr.index == safe_index) {
-      o << "<polyline fill=\"none\" stroke=\"#c0392b\" stroke-width=\"1.5\" points=\"";
+      o << R"(<polyline fill="none" stroke="#c0392b" stroke-width="1.5" points=")";
       for (const auto& [t, x] : pr.counterexample->samples)
         o << sx(i == n ? t : x[static_cast<std::size_t>(i)]) << ","
           << sy(j == n ? t : x[static_cast<std::size_t>(j)]) << " ";
@@ -260,10 +260,10 @@ std::string render_svg(const ReachResult& r, const ir::Program& p, int i, int j,
   o << "<rect x=\"" << M << "\" y=\"" << M << "\" width=\"" << W - 2 * M << "\" height=\""
     << H - 2 * M << "\" fill=\"none\" stroke=\"black\"/>\n";
   o << "<text x=\"" << W / 2 << "\" y=\"" << H - 15
-    << "\" text-anchor=\"middle\" font-family=\"sans-serif\" font-size=\"14\">" << name(i) << " ["
+    << R"(" text-anchor="middle" font-family="sans-serif" font-size="14">)" << name(i) << " ["
     << format_number(x0) << ", " << format_number(x1) << "]</text>\n";
-  o << "<text x=\"18\" y=\"" << H / 2
-    << "\" text-anchor=\"middle\" font-family=\"sans-serif\" font-size=\"14\" "
+  o << R"(<text x="18" y=")" << H / 2
+    << R"(" text-anchor="middle" font-family="sans-serif" font-size="14" )"
        "transform=\"rotate(-90 18 "
     << H / 2 << ")\">" << name(j) << " [" << format_number(y0) << ", " << format_number(y1)
     << "]</text>\n";

@@ -48,7 +48,7 @@ IntervalMatrix scale(const IntervalMatrix& a, double s) {
 
 IntervalMatrix divide(const IntervalMatrix& a, int k) {
   IntervalMatrix r;
-  const double dk = static_cast<double>(k);
+  const auto dk = static_cast<double>(k);
   r.mid = a.mid / dk;
   Eigen::MatrixXd rad = a.rad / dk + kUnitRoundoff * r.mid.cwiseAbs();
   for (Eigen::Index i = 0; i < rad.size(); ++i) rad.data()[i] = inflate(rad.data()[i], 3);

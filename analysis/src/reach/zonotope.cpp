@@ -186,9 +186,10 @@ std::vector<Eigen::Vector2d> Zonotope::polygon(Eigen::Index i, Eigen::Index j) c
   Eigen::Vector2d p(c_[i], c_[j]);
   for (const auto& g : gens) p -= g;  // the lowest vertex
   std::vector<Eigen::Vector2d> out;
+  out.reserve(2 * gens.size() + 1);
   out.push_back(p);
-  for (const auto& g : gens) out.push_back(out.back() + 2 * g);
-  for (const auto& g : gens) out.push_back(out.back() - 2 * g);
+  for (const auto& g : gens) out.push_back(p += 2 * g);
+  for (const auto& g : gens) out.push_back(p -= 2 * g);
   out.pop_back();  // back at the start
   return out;
 }

@@ -126,7 +126,7 @@ double ArmPlant::potential_energy() {
   double v = 0.0;
   for (int i = 0; i < robots::kArmDof; ++i) {
     const auto& link = model_.link(i).inertia;
-    const robots::Matrix4& frame = probe_.frame[static_cast<std::size_t>(i + 1)];
+    const robots::Matrix4& frame = probe_.frame[static_cast<std::size_t>(i) + 1];
     const robots::Vector3 com =
         frame.topLeftCorner<3, 3>() * link.com_m + frame.topRightCorner<3, 1>();
     v -= link.mass_kg * model_.gravity().dot(com);

@@ -133,18 +133,20 @@ std::span<const char* const> behavior_names() {
   return kNames;
 }
 
+namespace {
+[[noreturn]] void throw_unknown_behavior(const std::string& where, const std::string& name) {
+  std::string list;
+  for (const char* n : behavior_names()) list += (list.empty() ? "" : " ") + std::string(n);
+  throw std::invalid_argument(where + ": behaviors." + name + ": unknown behavior (known: " + list +
+                              ")");
+}
+}  // namespace
+
 void check_behavior_names(const runtime::ArbiterConfig& config, const std::string& where) {
-  for (const auto& [name, weight] : config.weights) {
-    bool known = false;
-    std::string list;
-    for (const char* n : behavior_names()) {
-      known = known || name == n;
-      list += (list.empty() ? "" : " ") + std::string(n);
-    }
-    if (!known)
-      throw std::invalid_argument(where + ": behaviors." + name +
-                                  ": unknown behavior (known: " + list + ")");
-  }
+  const auto names = behavior_names();
+  for (const auto& [name, weight] : config.weights)
+    if (std::find(names.begin(), names.end(), name) == names.end())
+      throw_unknown_behavior(where, name);
 }
 
 runtime::ArbiterConfig load_behaviors_file(const std::string& path) {

@@ -538,7 +538,7 @@ void register_door_primitives(runtime::PrimitiveRegistry& registry,
     std::shared_ptr<DoorRobot> robot;
   };
   auto shared = std::make_shared<Shared>();
-  auto robot = [shared, sim](const BindContext& b) {
+  auto robot = [shared, sim = std::move(sim)](const BindContext& b) {
     SimInterface* s = sim();
     if (s == nullptr) throw runtime::BindError("the door primitives need the simulated interface");
     if (!shared->robot || shared->sim != s) {

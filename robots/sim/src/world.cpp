@@ -53,16 +53,19 @@ double number(const Json& j, const std::string& source, const std::string& key) 
   return v;
 }
 
+[[noreturn]] void unknown_key(const std::string& source, const std::string& where,
+                              const std::string& k, const std::set<std::string>& keys) {
+  std::string list;
+  for (const auto& key : keys) list += " " + key;
+  fail(source, where.empty() ? k : where + "." + k, "unknown key (known:" + list + ")");
+}
+
 void known_keys(const Json& obj, const std::string& source, const std::string& where,
                 const std::set<std::string>& keys) {
   if (!obj.is_object()) fail(source, where, "expected an object");
   for (const auto& [k, v] : obj.items()) {
     (void)v;
-    if (keys.count(k) == 0) {
-      std::string list;
-      for (const auto& key : keys) list += " " + key;
-      fail(source, where.empty() ? k : where + "." + k, "unknown key (known:" + list + ")");
-    }
+    if (keys.count(k) == 0) unknown_key(source, where, k, keys);
   }
 }
 
@@ -100,7 +103,7 @@ void parse_door(const Json& d, const std::string& src, DoorParams& door) {
     else if (o == "cw")
       door.opening_sign = -1;
     else
-      fail(src, "door.opening", "expected \"ccw\" or \"cw\"");
+      fail(src, "door.opening", R"(expected "ccw" or "cw")");
   }
   get("leaf_width", door.leaf_width);
   get("leaf_thickness", door.leaf_thickness);

@@ -89,8 +89,8 @@ class SweepRunner {
   /// With parameter axes the spec is compiled once more, with those parameters as slots
   /// (compiler::ParamOverride::slot); each run binds its values on a copy of that IR
   /// (compiler::rebind_param): no compile per run.
-  SweepRunner(std::string spec, compiler::Options compile_options, const ir::Program& program,
-              std::vector<Axis> axes, SweepOptions options);
+  SweepRunner(const std::string& spec, compiler::Options compile_options,
+              const ir::Program& program, std::vector<Axis> axes, SweepOptions options);
   ~SweepRunner();
 
   /// Runs the points with index ≡ rank (mod ranks), on options.jobs threads; returns their
