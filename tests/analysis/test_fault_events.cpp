@@ -20,6 +20,17 @@ const PropertyOutcome& property(const VerifyReport& r, PropertyKind kind) {
   return r.properties.front();
 }
 
+// One node waiting on a clock x: Done (mapped to End) at x >= done_at, the unmapped fault event
+// Give_Up at x >= give_up_at, declared after it; `safe` is an extra VERIFY line (or empty).
+std::string wait_or_give_up(const std::string& done_at, const std::string& give_up_at,
+                            const std::string& safe) {
+  return std::string(kHeader) + "PRIMITIVE Wait_Or_Give_Up\n  VAR x : s;\n  ENTRY x = 0;\n" +
+         "  FLOW x' = 1;\n  EVENT Done WHEN x >= " + done_at + ";\n" +
+         "  FAULT EVENT Give_Up WHEN x >= " + give_up_at + ";\nEND\n" +
+         "BEGIN  NAME = Wait;  TYPE = Wait_Or_Give_Up;  TRANSITION[Done] = End;  END\n" +
+         "VERIFY\n  INIT x = 0;\n  HORIZON = 5 s;\n  " + safe + "\n  REACH End WITHIN 5 s;\nEND\n";
+}
+
 }  // namespace
 
 TEST_CASE("discrete: an unmapped fault event is a fault stop and no unmapped_event",
@@ -111,22 +122,7 @@ TEST_CASE("reach: SAFE holds before a fault stop and REACH End fails with the ru
   // Give_Up at x >= 0.995 s (at t = 1 s, the first instant after), Done at x >= 2 s is never
   // reached: the automaton stops at t = 1 s with x = 1 s. So x <= 1.5 s holds on every reachable
   // state, and End is never entered — a simulated run (the runtime's semantics) shows it.
-  const ir::Program p = compile(std::string(kHeader) + R"(
-PRIMITIVE Wait_Or_Give_Up
-  VAR x : s;
-  ENTRY x = 0;
-  FLOW x' = 1;
-  EVENT Done WHEN x >= 2 s;
-  FAULT EVENT Give_Up WHEN x >= 0.995 s;
-END
-BEGIN  NAME = Wait;  TYPE = Wait_Or_Give_Up;  TRANSITION[Done] = End;  END
-VERIFY
-  INIT x = 0;
-  HORIZON = 5 s;
-  SAFE x <= 1.5 s;
-  REACH End WITHIN 5 s;
-END
-)");
+  const ir::Program p = compile(wait_or_give_up("2 s", "0.995 s", "SAFE x <= 1.5 s;"));
   const VerifyReport r = analyze(p);
   INFO(dump(r));
   const PropertyOutcome& safe = property(r, PropertyKind::Safe);
@@ -142,21 +138,7 @@ TEST_CASE("reach: a fault stop the over-approximation cannot exclude leaves REAC
   // Done (declared first) and Give_Up hold from x >= 1 s on: the runtime always takes Done, so
   // End is reached at t = 1 s and no run faults. Reach ignores priority (may-semantics), so it
   // cannot exclude the fault stop: not proved, and no counterexample — unknown, with the reason.
-  const ir::Program p = compile(std::string(kHeader) + R"(
-PRIMITIVE Wait_Or_Give_Up
-  VAR x : s;
-  ENTRY x = 0;
-  FLOW x' = 1;
-  EVENT Done WHEN x >= 1 s;
-  FAULT EVENT Give_Up WHEN x >= 1 s;
-END
-BEGIN  NAME = Wait;  TYPE = Wait_Or_Give_Up;  TRANSITION[Done] = End;  END
-VERIFY
-  INIT x = 0;
-  HORIZON = 5 s;
-  REACH End WITHIN 5 s;
-END
-)");
+  const ir::Program p = compile(wait_or_give_up("1 s", "1 s", ""));
   const VerifyReport r = analyze(p);
   INFO(dump(r));
   const PropertyOutcome& reach = property(r, PropertyKind::Reach);
