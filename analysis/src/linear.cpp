@@ -39,14 +39,14 @@ namespace {
 
 namespace {
 
-// Outward-rounded double images of a rational: down(v) <= v <= up(v). mpq_get_d truncates
-// toward zero within one ulp, so one step away from zero on the truncated side contains v; a
-// value too large for a double becomes an infinity (and the interval filter then abstains).
 // v as a double within one ulp (exact when exact_double can tell cheaply).
 double near(const Rational& v) {
   if (const auto e = exact_double(v)) return *e;
   return v.get_d();
 }
+// Outward-rounded double images of a rational: down(v) <= v <= up(v). mpq_get_d truncates
+// toward zero within one ulp, so one step away from zero on the truncated side contains v; a
+// value too large for a double becomes an infinity (and the interval filter then abstains).
 double down(const Rational& v) {
   if (const auto e = exact_double(v)) return *e;
   const double d = v.get_d();
@@ -153,13 +153,6 @@ void range_over_box(const LinExpr& e, const std::vector<Bound>& box, Span& s) {
   }
 }
 
-// The signs of the ends of e's range over the box, decided in double precision with a rigorous
-// error bound, so most rows of the presolve never touch a rational. With u = 2^-53, the computed
-// sum c~ + sum fl(a~_j b_j) of n terms differs from c + sum a_j b_j (b_j the outward-rounded box
-// ends, themselves on the safe side) by at most about (n + 3) u S, S = |c~| + sum |a~_j b_j|
-// (Higham, Accuracy and Stability, 3.1: gamma_n for the sum, u per product, 2u per converted
-// coefficient); the margin used is 4 (n + 4) u S plus an absolute 2^-1000 for underflow. A sign is
-// +1 or -1 only when the computed end is farther from 0 than the margin, else 0 (undecided).
 // The sign of a computed sum of n + 1 terms whose magnitudes add to mag, when it is certain:
 // +1 or -1 only when v is farther from 0 than 4 (n + 4) u mag + 2^-1000, else 0 (undecided).
 int certain_sign(double v, double mag, std::size_t n) {
@@ -173,6 +166,13 @@ struct SpanSigns {
   int lo = 0, hi = 0;  // 0: undecided (a default SpanSigns decides nothing)
 };
 
+// The signs of the ends of e's range over the box, decided in double precision with a rigorous
+// error bound, so most rows of the presolve never touch a rational. With u = 2^-53, the computed
+// sum c~ + sum fl(a~_j b_j) of n terms differs from c + sum a_j b_j (b_j the outward-rounded box
+// ends, themselves on the safe side) by at most about (n + 3) u S, S = |c~| + sum |a~_j b_j|
+// (Higham, Accuracy and Stability, 3.1: gamma_n for the sum, u per product, 2u per converted
+// coefficient); the margin used is 4 (n + 4) u S plus an absolute 2^-1000 for underflow. A sign is
+// +1 or -1 only when the computed end is farther from 0 than the margin, else 0 (undecided).
 SpanSigns range_signs(const LinExpr& e, const std::vector<Bound>& box) {
   SpanSigns s;
   const double c = near(e.constant);
