@@ -11,6 +11,20 @@ using namespace mmca::analysis::test;
 
 namespace {
 
+// One node moving x at 1 m/s until the guard x >= 4 m, the bound of its invariant, up to the
+// open VERIFY block (INIT x IN [0, 1]); the cases add their property and END.
+constexpr const char* kGoToFourMetres = R"(
+PRIMITIVE Go
+  VAR x : m IN [0, 10];
+  FLOW x' = 1 m/s;
+  INVARIANT x <= 4 m;
+  EVENT Next WHEN x >= 4 m;
+END
+BEGIN  NAME = A;  TYPE = Go;  TRANSITION[Next] = End;  END
+VERIFY
+  INIT x IN [0, 1];
+)";
+
 std::string header(double rate_hz) {
   return "INTERFACE Sim\n  CHANNEL s[1] : m RATE " + std::to_string(rate_hz) +
          " Hz;\nEND\nINTERFACE = Sim;\nINITNODE = A;\n";
@@ -218,17 +232,7 @@ TEST_CASE("SAFE in the sampled cycle: the overshoot past the invariant, a counte
           "[guards][verify]") {
   // x' = 1 m/s until the guard x >= 4 m is seen, at 100 Hz: every run passes the invariant
   // x <= 4 m by up to one period's motion (1 m/s x 0.01 s) before it jumps (language.md 5.6).
-  const std::string base = header(100) + R"(
-PRIMITIVE Go
-  VAR x : m IN [0, 10];
-  FLOW x' = 1 m/s;
-  INVARIANT x <= 4 m;
-  EVENT Next WHEN x >= 4 m;
-END
-BEGIN  NAME = A;  TYPE = Go;  TRANSITION[Next] = End;  END
-VERIFY
-  INIT x IN [0, 1];
-)";
+  const std::string base = header(100) + kGoToFourMetres;
   const ir::Program at_bound = compile(base + "  SAFE x <= 4 m;\nEND\n");
   // The guard pass alone no longer passes it over the domain: the domain assumes the invariant.
   const VerifyReport domain = guards_only(at_bound);
@@ -261,22 +265,9 @@ TEST_CASE("a spec without a channel rate is decided at the runtime's 100 Hz", "[
   CHECK(ir::cycle_rate_hz(ir::Program{}) == 100.0);
   CHECK(ir::cycle_rate_hz(ir::Program{}, 250.0) == 250.0);
   CHECK(ir::cycle_period_s(30.0) == 33333333e-9);  // whole nanoseconds, as the runtime counts
-  const ir::Program p = compile(R"(INTERFACE Sim
-END
-INTERFACE = Sim;
-INITNODE = A;
-PRIMITIVE Go
-  VAR x : m IN [0, 10];
-  FLOW x' = 1 m/s;
-  INVARIANT x <= 4 m;
-  EVENT Next WHEN x >= 4 m;
-END
-BEGIN  NAME = A;  TYPE = Go;  TRANSITION[Next] = End;  END
-VERIFY
-  INIT x IN [0, 1];
-  SAFE x <= 4 m;
-END
-)");
+  const ir::Program p =
+      compile(std::string("INTERFACE Sim\nEND\nINTERFACE = Sim;\nINITNODE = A;\n") +
+              kGoToFourMetres + "  SAFE x <= 4 m;\nEND\n");
   REQUIRE(p.interface.max_rate_hz() == 0.0);
   const VerifyReport sampled = analyze(p);
   INFO(dump(sampled));
