@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <cstring>
-#include <ctime>  // clock_gettime, CLOCK_MONOTONIC (POSIX, through glibc's time.h)
 #include <vector>
 #include <zmq.hpp>
 
@@ -10,15 +9,10 @@
 #include "mmca/hardware/wire.hpp"
 #include "mmca/ir/bounds.hpp"
 #include "mmca/ir/limits.hpp"
+#include "mmca/runtime/realtime.hpp"
 
 namespace mmca::hardware {
 namespace {
-
-std::int64_t mono_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
 
 std::string text_of(const wire::Ack& a) {
   return {a.text.data(), wire::name_length(a.text)};
@@ -100,9 +94,10 @@ struct NetInterface::Impl {
   // Waits up to timeout_ms for the reply to request `want`; replies to older requests (late
   // ones) and undecodable ones are discarded. False on timeout.
   bool await(std::uint64_t want, int timeout_ms) {
-    const std::int64_t deadline = mono_ns() + static_cast<std::int64_t>(timeout_ms) * 1000000;
+    const std::int64_t deadline =
+        runtime::monotonic_ns() + static_cast<std::int64_t>(timeout_ms) * 1000000;
     while (true) {
-      const std::int64_t left = deadline - mono_ns();
+      const std::int64_t left = deadline - runtime::monotonic_ns();
       if (left <= 0) return false;
       zmq::pollitem_t item{sock.handle(), 0, ZMQ_POLLIN, 0};
       zmq::poll(&item, 1, std::chrono::milliseconds(std::max<std::int64_t>(1, left / 1000000)));
@@ -210,11 +205,11 @@ bool NetInterface::read(double t_s, runtime::State& measured) {
   m.cycle.t_ns = std::llround(t_s * 1e9);
   if (m.cycle.cmd_mask == 0) m.cycle.t_cmd_ns = m.cycle.t_ns;
   wire::Header h = m.next_header();
-  const std::int64_t t0 = mono_ns();
+  const std::int64_t t0 = runtime::monotonic_ns();
   m.send(wire::encode(h, m.cycle, m.out));
   m.cycle.cmd_mask = 0;  // sent (a lost request's command is superseded by the next one)
   if (!m.await(h.seq, m.options.reply_timeout_ms)) return false;
-  m.rtt.record(mono_ns() - t0);
+  m.rtt.record(runtime::monotonic_ns() - t0);
   if (m.in.header.type == wire::Type::Error) throw NetError("hw-server: " + text_of(m.in.ack));
   if (m.in.header.type != wire::Type::Sample) return false;
   const wire::Sample& s = m.in.sample;

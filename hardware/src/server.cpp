@@ -2,22 +2,16 @@
 
 #include <algorithm>
 #include <cstring>
-#include <ctime>  // clock_gettime, CLOCK_MONOTONIC (POSIX, through glibc's time.h)
 #include <random>
 #include <stdexcept>
 #include <zmq.hpp>
 
 #include "mmca/hardware/wire.hpp"
+#include "mmca/runtime/realtime.hpp"
 #include "mmca/runtime/state.hpp"
 
 namespace mmca::hardware {
 namespace {
-
-std::int64_t mono_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
 
 constexpr const char* kZapEndpoint = "inproc://zeromq.zap.01";  // fixed by the ZAP RFC (27)
 
@@ -122,7 +116,7 @@ void Server::set_log(std::function<void(const std::string&)> log) {
 void Server::serve(const std::atomic<bool>& stop) {
   Impl& m = *impl_;
   while (!stop.load(std::memory_order_relaxed)) {
-    const std::int64_t now = mono_ns();
+    const std::int64_t now = runtime::monotonic_ns();
     long timeout_ms = 50;
     if (m.open && m.state == wire::SessionState::Active) {
       const std::int64_t left = m.last_valid_ns + m.window_ns - now;
@@ -133,7 +127,7 @@ void Server::serve(const std::atomic<bool>& stop) {
     zmq::poll(items, 2, std::chrono::milliseconds(timeout_ms));
     if ((items[0].revents & ZMQ_POLLIN) != 0) m.handle_zap();
     if ((items[1].revents & ZMQ_POLLIN) != 0) m.handle_router();
-    m.check_watchdog(mono_ns());
+    m.check_watchdog(runtime::monotonic_ns());
   }
 }
 
@@ -243,7 +237,7 @@ void Server::Impl::handle(const zmq::message_t& id, std::span<const std::uint8_t
 void Server::Impl::on_hello(const zmq::message_t& id) {
   const wire::Hello& h = in.hello;
   const runtime::DriverInfo& di = driver->info();
-  const std::int64_t now = mono_ns();
+  const std::int64_t now = runtime::monotonic_ns();
   const bool busy = open && !is_peer(id) && state == wire::SessionState::Active &&
                     now - last_valid_ns <= window_ns;
   std::string iface(h.interface.data(), wire::name_length(h.interface));
@@ -327,7 +321,7 @@ void Server::Impl::on_cycle(const zmq::message_t& id) {
   s.state = state;
   if (state == wire::SessionState::Active) {
     last_t_ns = c.t_ns;
-    last_valid_ns = mono_ns();
+    last_valid_ns = runtime::monotonic_ns();
     try {
       if (c.cmd_mask != 0) {
         desired.clear_updated();
@@ -373,7 +367,7 @@ void Server::Impl::on_control(const zmq::message_t& id) {
         state = wire::SessionState::Active;
         note("session " + std::to_string(session) + ": driver activated");
       }
-      last_valid_ns = mono_ns();
+      last_valid_ns = runtime::monotonic_ns();
       break;
     case wire::Type::Hold:
       if (state == wire::SessionState::Active) {

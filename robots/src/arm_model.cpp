@@ -5,6 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "internal.hpp"
+
 namespace mmca::robots {
 
 namespace {
@@ -18,15 +20,6 @@ std::string num(double v) {
   s.precision(17);
   s << v;
   return s.str();
-}
-
-// A rigid transform: finite, orthonormal rotation with det +1, last row (0 0 0 1).
-bool is_rigid(const Matrix4& t, double tol) {
-  if (!t.allFinite()) return false;
-  if ((t.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > tol) return false;
-  const Matrix3 r = t.topLeftCorner<3, 3>();
-  if ((r.transpose() * r - Matrix3::Identity()).cwiseAbs().maxCoeff() > tol) return false;
-  return std::abs(r.determinant() - 1.0) <= tol;
 }
 
 }  // namespace
@@ -99,8 +92,8 @@ void ArmModel::validate_and_precompute() {
         l.drive.gear_ratio * l.drive.gear_ratio * l.drive.motor_inertia_kgm2;
   }
   if (!gravity_.allFinite()) fail(name_, "gravity is not finite");
-  if (!is_rigid(base_, 1e-9)) fail(name_, "base transform is not a rigid transform");
-  if (!is_rigid(tool_, 1e-9)) fail(name_, "tool transform is not a rigid transform");
+  if (!(detail::rigid_error(base_) <= 1e-9)) fail(name_, "base transform is not a rigid transform");
+  if (!(detail::rigid_error(tool_) <= 1e-9)) fail(name_, "tool transform is not a rigid transform");
   tool_is_identity_ = tool_.isIdentity(0);
   base_is_identity_ = base_.isIdentity(0);
 }

@@ -19,14 +19,13 @@
 #include <string>
 
 #include "fast_trig.hpp"
+#include "internal.hpp"
 
 namespace mmca::robots {
 
-namespace {
+using detail::check_finite;
 
-void check_finite(const Vector6& v, const char* what) {
-  if (!v.allFinite()) throw std::invalid_argument(std::string(what) + " must be 6 finite numbers");
-}
+namespace {
 
 // R^T v with R = Rz(theta) Rx(alpha).
 inline Vector3 rot_t(double c, double s, double ca, double sa, const Vector3& v) {

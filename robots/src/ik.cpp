@@ -8,12 +8,13 @@
 #include <sstream>
 
 #include "fast_trig.hpp"
+#include "internal.hpp"
 
 namespace mmca::robots {
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
+using detail::kPi;
 constexpr double kTwoPi = 2 * std::numbers::pi;
 constexpr double kLimitTolerance = 1e-9;   // rad: a solution this close to a limit is on it
 constexpr double kReachTolerance = 1e-12;  // relative slack on the law of cosines
@@ -72,18 +73,6 @@ bool has_puma_structure(const ArmModel& m, std::string& why) {
   return true;
 }
 
-bool is_rigid(const Matrix4& t, double& error) {
-  if (!t.allFinite()) {
-    error = std::numeric_limits<double>::infinity();
-    return false;
-  }
-  const Matrix3 r = t.topLeftCorner<3, 3>();
-  error = (r.transpose() * r - Matrix3::Identity()).cwiseAbs().maxCoeff();
-  error = std::max(error, (t.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff());
-  error = std::max(error, std::abs(r.determinant() - 1));
-  return error <= kRigidTolerance;
-}
-
 std::string fmt(double v) {
   std::ostringstream s;
   s.precision(6);
@@ -139,8 +128,8 @@ const IkSolutions& ik(const ArmModel& model, const Matrix4& target, IkSolutions&
     out.message = "closed-form IK needs the Puma's structure: " + why;
     return out;
   }
-  double rigid_error = 0;
-  if (!is_rigid(target, rigid_error)) {
+  const double rigid_error = detail::rigid_error(target);
+  if (!(rigid_error <= kRigidTolerance)) {
     out.status = IkStatus::kInvalidPose;
     out.message =
         "the target is not a rigid transform (finite, orthonormal rotation with det 1, "

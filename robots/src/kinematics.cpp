@@ -8,18 +8,11 @@
 #include <string>
 
 #include "fast_trig.hpp"
+#include "internal.hpp"
 
 namespace mmca::robots {
 
-namespace {
-
-void check_finite(const Vector6& q, const char* what) {
-  if (!q.allFinite()) {
-    throw std::invalid_argument(std::string(what) + " must be 6 finite numbers");
-  }
-}
-
-}  // namespace
+using detail::check_finite;
 
 // Each link post-multiplies the running frame T = [x y z p] by A = Rz(theta) Tz(d) Tx(a) Rx(alpha).
 // Written column by column it needs no 4x4 product:

@@ -13,13 +13,14 @@
 // about the centre of mass in link frame i, diagonal (the toolbox gives no products of inertia).
 #include <numbers>
 
+#include "internal.hpp"
 #include "mmca/robots/arm_model.hpp"
 
 namespace mmca::robots {
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
+using detail::kPi;
 constexpr double kDeg = kPi / 180.0;
 
 ArmLink link(double d, double a, double alpha, double mass, const Vector3& com,

@@ -20,6 +20,7 @@
 #include "mmca/ir/bounds.hpp"
 #include "temp_dir.hpp"
 #include "test_util.hpp"
+#include "wait_for.hpp"
 
 namespace ir = mmca::ir;
 namespace fs = std::filesystem;
@@ -146,18 +147,22 @@ TEST_CASE("events: injecting a guarded event is a forced transition, said as a w
 TEST_CASE("run: SIGINT takes the safe stop, writes the outputs and exits 130",
           "[options][signal]") {
   const mmca::test::TempDir dir("cli-signal");
-  const fs::path trace = dir / "trace.csv", out = dir / "out.json";
+  const fs::path trace = dir / "trace.csv", out = dir / "out.json", err = dir / "err.txt";
   const pid_t pid = ::fork();
   REQUIRE(pid >= 0);
   if (pid == 0) {
-    // Real time, so the run is surely in progress when the signal comes.
+    // Real time for 20 s, so the run is surely in progress when the signal comes.
     const std::string spec = (test::source_dir() / kStay).string();
     if (!std::freopen(out.c_str(), "w", stdout)) ::_exit(126);
+    if (!std::freopen(err.c_str(), "w", stderr)) ::_exit(126);
     ::execl(MMCA_EXE, "mmca", "run", spec.c_str(), "--realtime", "--duration", "20", "--trace",
             trace.c_str(), "--format", "json", static_cast<char*>(nullptr));
     ::_exit(127);
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  // The signal goes once the run says its safe stop is armed (before that it would exit at once).
+  REQUIRE(mmca::test::wait_for([&] {
+    return test::read_file(err).find("SIGINT or SIGTERM takes the safe stop") != std::string::npos;
+  }));
   ::kill(pid, SIGINT);
   int status = 0;
   REQUIRE(::waitpid(pid, &status, 0) == pid);

@@ -16,6 +16,7 @@
 #include "mmca/ir/ir_json.hpp"
 #include "mmca/ir/output_file.hpp"
 #include "test_util.hpp"
+#include "wait_for.hpp"
 
 using namespace mmca;
 namespace fs = std::filesystem;
@@ -56,7 +57,7 @@ std::string all_messages(const compiler::CompileResult& r) {
 
 // Runs shell text in the source directory; the exit status (-1 if killed).
 int shell(const std::string& cmd) {
-  const int status = std::system(("cd '" + test::source_dir().string() + "' && " + cmd).c_str());
+  const int status = std::system(("cd '" + ::test::source_dir().string() + "' && " + cmd).c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 const std::string kMmca = std::string("'") + MMCA_EXE + "'";
@@ -84,7 +85,7 @@ TEST_CASE("outputs: a device is written in place, other non-regular targets refu
   REQUIRE(::stat("/dev/full", &after) == 0);
   CHECK(S_ISCHR(after.st_mode));
   // The library call: a directory is refused, a missing directory named as such.
-  const fs::path dir = test::scratch("harden_output");
+  const fs::path dir = ::test::scratch("harden_output");
   CHECK_THROWS_WITH(ir::write_output_file(dir.string(), "x"), Catch::Contains("is a directory"));
   CHECK_THROWS_WITH(ir::write_output_file((dir / "nope" / "x.json").string(), "x"),
                     Catch::Contains("does not exist"));
@@ -93,7 +94,7 @@ TEST_CASE("outputs: a device is written in place, other non-regular targets refu
   const fs::path fifo = dir / "pipe";
   REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
   std::string got;
-  std::thread reader([&] { got = test::read_file(fifo); });
+  std::thread reader([&] { got = ::test::read_file(fifo); });
   ir::write_output_file(fifo.string(), "through the pipe");
   reader.join();
   CHECK(got == "through the pipe");
@@ -103,7 +104,7 @@ TEST_CASE("outputs: a device is written in place, other non-regular targets refu
   // A regular file is replaced whole, and no temporary file is left beside it.
   ir::write_output_file((dir / "a.txt").string(), "one");
   ir::write_output_file((dir / "a.txt").string(), "two");
-  CHECK(test::read_file(dir / "a.txt") == "two");
+  CHECK(::test::read_file(dir / "a.txt") == "two");
   int entries = 0;
   for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++entries;
   CHECK(entries == 2);  // pipe, a.txt
@@ -118,21 +119,24 @@ TEST_CASE("stdout: a write error is exit 2, never a silent success", "[harden][s
 
 TEST_CASE("signals: SIGTERM and SIGINT exit 143 and 130 and leave no temporary file",
           "[harden][signal]") {
-  const fs::path dir = test::scratch("harden_signal");
-  // A FIFO without a reader blocks the writer in open(): the command is surely running when
-  // the signal arrives.
+  const fs::path dir = ::test::scratch("harden_signal");
+  // A FIFO without a reader blocks the writer in open(), so the command cannot end before the
+  // signal; the signal is sent once mmca runs with its handlers installed (the first thing main
+  // does).
   const fs::path fifo = dir / "out.ir.json";
   REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
   for (int sig : {SIGTERM, SIGINT}) {
     const pid_t pid = ::fork();
     REQUIRE(pid >= 0);
     if (pid == 0) {
-      const std::string spec = (test::source_dir() / kDoor).string();
+      const std::string spec = (::test::source_dir() / kDoor).string();
       ::execl(MMCA_EXE, "mmca", "compile", spec.c_str(), "-o", fifo.c_str(), "--format", "json",
               static_cast<char*>(nullptr));
       ::_exit(127);
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    REQUIRE(mmca::test::wait_for([&] {
+      return mmca::test::runs_with_handlers(pid, MMCA_EXE, {SIGINT, SIGTERM});
+    }));
     ::kill(pid, sig);
     int status = 0;
     REQUIRE(::waitpid(pid, &status, 0) == pid);
@@ -180,7 +184,7 @@ TEST_CASE("long operator chains are one level: 30000 terms compile flat", "[hard
     // the guard's value against the tree walk of test_util.hpp
     for (double x : {-0.5, 0.0, 0.25}) {
       const std::vector<double> at{x};
-      CHECK(ir::CompiledExpr(g).eval({at, {}}) == test::eval(g, at));
+      CHECK(ir::CompiledExpr(g).eval({at, {}}) == ::test::eval(g, at));
     }
   }
   // The sum's value at x = 0.25: 0.25 - 0.25 + 0.25 ... (30000 terms) = 0: the guard is false.
@@ -280,7 +284,7 @@ TEST_CASE("numbers that overflow in SI are errors with their location", "[harden
 
 TEST_CASE("the IR reader applies the compiler's rules", "[harden][ir]") {
   const auto ok = compiler::compile_file(
-      (test::source_dir() / "examples/door_opening/door_verified.mmca").string(), opts());
+      (::test::source_dir() / "examples/door_opening/door_verified.mmca").string(), opts());
   INFO(all_messages(ok));
   REQUIRE(ok.program);
   const nlohmann::json good = ir::to_json(*ok.program);
@@ -331,16 +335,16 @@ TEST_CASE("the IR reader applies the compiler's rules", "[harden][ir]") {
       },
       "not its type's events");
   // Duplicate keys in the text: refused, never "last wins".
-  const fs::path dir = test::scratch("harden_ir");
+  const fs::path dir = ::test::scratch("harden_ir");
   std::string text = good.dump();
   text.insert(1, "\"initial_node\": 5, ");
-  test::write_file(dir / "dup.ir.json", text);
+  ::test::write_file(dir / "dup.ir.json", text);
   CHECK_THROWS_WITH(ir::read_ir_file((dir / "dup.ir.json").string()),
                     Catch::Contains("duplicate key 'initial_node'"));
 }
 
 TEST_CASE("messages say what is wrong", "[harden][messages]") {
-  const fs::path dir = test::scratch("harden_messages");
+  const fs::path dir = ::test::scratch("harden_messages");
   // IMPORT of a device or a directory is not "no such file".
   for (const std::string& target : {std::string("/dev/zero"), dir.string()}) {
     const auto r = compile("IMPORT \"" + target + "\";\n");
@@ -351,16 +355,16 @@ TEST_CASE("messages say what is wrong", "[harden][messages]") {
   // A spec that is a device is an I/O error (exit 2).
   CHECK(shell(kMmca + " check /dev/zero > /dev/null 2>&1") == 2);
   // An IR error names the file once.
-  test::write_file(dir / "bad.ir.json", "{\"schema_version\": 1}");
-  const auto run = test::run_mmca("run '" + (dir / "bad.ir.json").string() + "'");
+  ::test::write_file(dir / "bad.ir.json", "{\"schema_version\": 1}");
+  const auto run = ::test::run_mmca("run '" + (dir / "bad.ir.json").string() + "'");
   const std::string name = (dir / "bad.ir.json").string();
   const auto first = run.err.find(name);
   REQUIRE(first != std::string::npos);
   CHECK(run.err.find(name, first + 1) == std::string::npos);
   // A long line is clipped around the caret in the echo.
   std::string line = "INITNODE = A;" + std::string(100000, ' ') + "@";
-  test::write_file(dir / "long.mmca", line + "\n");
-  const auto clipped = test::run_mmca("check '" + (dir / "long.mmca").string() + "'");
+  ::test::write_file(dir / "long.mmca", line + "\n");
+  const auto clipped = ::test::run_mmca("check '" + (dir / "long.mmca").string() + "'");
   CHECK(clipped.exit_code == 1);
   CHECK(clipped.err.size() < 4000);
   CHECK(clipped.err.find("...") != std::string::npos);

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "support.hpp"
+#include "wait_for.hpp"
 
 using namespace mmca::hardware;
 using namespace std::chrono_literals;
@@ -77,12 +78,8 @@ std::vector<std::string> rows_without_timing(const std::string& csv) {
 }
 
 bool eventually_log(const std::filesystem::path& log, const std::string& text) {
-  const auto end = std::chrono::steady_clock::now() + 10s;
-  while (std::chrono::steady_clock::now() < end) {
-    if (test::slurp(log).find(text) != std::string::npos) return true;
-    std::this_thread::sleep_for(5ms);
-  }
-  return false;
+  return mmca::test::wait_for([&] { return test::slurp(log).find(text) != std::string::npos; },
+                              10s);
 }
 
 std::filesystem::path setup(const std::string& name) {

@@ -386,6 +386,11 @@ int run(const RunOptions& given) {
   runtime::RunResult result;
   {
     const SignalWatch watch(session->engine());
+    // Said once the safe stop is armed, so a person (or a test) knows when a signal is taken
+    // as a stop rather than as an exit.
+    if (opts.realtime)
+      std::cerr << "mmca run: running against the wall clock for " << format_fixed(duration)
+                << " s; SIGINT or SIGTERM takes the safe stop\n";
     result = session->run(duration);
   }
   const int signal = stop_signal();

@@ -41,7 +41,7 @@ void unregister_temp(std::size_t slot) {
   if (slot < kSlots) g_slots[slot].state.store(0);
 }
 
-[[noreturn]] void fail(const std::string& path, const std::string& reason) {
+[[noreturn]] void cannot_write(const std::string& path, const std::string& reason) {
   throw OutputError("cannot write '" + path + "': " + reason);
 }
 
@@ -61,11 +61,11 @@ bool write_all(int fd, std::string_view data) {
 // A character device or FIFO: written in place, opened without creating or truncating it.
 void write_in_place(const std::string& path, std::string_view data) {
   const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC | O_NOCTTY);
-  if (fd < 0) fail(path, std::strerror(errno));
+  if (fd < 0) cannot_write(path, std::strerror(errno));
   const bool ok = write_all(fd, data);
   const int err = errno;
-  if (::close(fd) != 0 && ok) fail(path, std::strerror(errno));
-  if (!ok) fail(path, std::strerror(err));
+  if (::close(fd) != 0 && ok) cannot_write(path, std::strerror(errno));
+  if (!ok) cannot_write(path, std::strerror(err));
 }
 
 void write_replacing(const std::string& path, std::string_view data) {
@@ -74,15 +74,15 @@ void write_replacing(const std::string& path, std::string_view data) {
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
   std::error_code ec;
   if (!fs::is_directory(dir, ec))
-    fail(path, fs::exists(dir, ec) ? "'" + dir.string() + "' is not a directory"
-                                   : "the directory '" + dir.string() + "' does not exist");
+    cannot_write(path, fs::exists(dir, ec) ? "'" + dir.string() + "' is not a directory"
+                                           : "the directory '" + dir.string() + "' does not exist");
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   const std::size_t slot = register_temp(tmp);
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
   if (fd < 0) {
     const int err = errno;
     unregister_temp(slot);
-    fail(path, std::strerror(err));
+    cannot_write(path, std::strerror(err));
   }
   bool ok = write_all(fd, data);
   int err = errno;
@@ -96,7 +96,7 @@ void write_replacing(const std::string& path, std::string_view data) {
   }
   if (!ok) ::unlink(tmp.c_str());
   unregister_temp(slot);
-  if (!ok) fail(path, std::strerror(err));
+  if (!ok) cannot_write(path, std::strerror(err));
 }
 
 }  // namespace
@@ -106,9 +106,9 @@ void write_output_file(const std::string& path, std::string_view data) {
   struct stat st {};
   if (::stat(path.c_str(), &st) == 0) {
     if (S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode)) return write_in_place(path, data);
-    if (S_ISDIR(st.st_mode)) fail(path, "it is a directory");
+    if (S_ISDIR(st.st_mode)) cannot_write(path, "it is a directory");
     if (!S_ISREG(st.st_mode))
-      fail(path, "it is neither a regular file nor a character device or FIFO");
+      cannot_write(path, "it is neither a regular file nor a character device or FIFO");
   }
   write_replacing(path, data);
 }
