@@ -92,6 +92,12 @@ nlohmann::json summarize(const std::vector<Axis>& axes, Sampling method,
     counts[r["class"].get<std::string>()] = counts[r["class"].get<std::string>()].get<int>() + 1;
   s["runs"] = runs.size();
   s["classes"] = counts;
+  // How many runs took each path through the automaton (which nodes a sweep exercises).
+  nlohmann::json paths = nlohmann::json::object();
+  for (const auto& r : runs)
+    if (r.contains("path"))
+      paths[r["path"].get<std::string>()] = paths.value(r["path"].get<std::string>(), 0) + 1;
+  s["paths"] = paths;
   s["boundary"] = axes.empty()               ? nlohmann::json::array()
                   : method == Sampling::Grid ? grid_boundary(axes, runs)
                                              : nearest_boundary(axes, runs);

@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "mmca/ir/structure.hpp"
 #include "mmca/simulation/report.hpp"
 #include "mmca/simulation/setup.hpp"
 
@@ -14,6 +15,27 @@ namespace mmca::simulation {
 namespace {
 nlohmann::json num(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
+// The run's path through the automaton, "Approach -[End_Position]-> Grasp -[Got_Grip]-> Pull",
+// ending "-[Stalled]-> fault stop" on an unmapped fault event; ignored events are left out and
+// a long one (a Zeno cycle) is cut after kMaxPathSteps transitions (" ...").
+std::string run_path(const ir::Program& p, const Result& r) {
+  constexpr std::size_t kMaxPathSteps = 12;
+  std::vector<ir::Step> steps;
+  std::size_t taken = 0;
+  std::string tail;
+  for (const auto& e : r.events) {
+    if (e.ignored) continue;
+    ++taken;
+    if (e.fault)
+      tail = " -[" + ir::event_name(p, e.from, e.event) + "]-> fault stop";
+    else if (steps.size() < kMaxPathSteps)
+      steps.push_back({e.from, e.event, e.to});
+  }
+  std::string s = steps.empty() ? p.node_name(p.initial_node) : ir::format_path(p, steps);
+  if (taken > steps.size() + (tail.empty() ? 0 : 1)) return s + " ..." + tail;
+  return s + tail;
 }
 
 // Classification of a run that reached the horizon, from the dense trace of the last window.
@@ -168,6 +190,7 @@ nlohmann::json SweepRunner::run_one(std::size_t index, const std::vector<double>
   rec["class"] = cls;
   rec["t_end"] = r.t_end ? nlohmann::json(*r.t_end) : nlohmann::json(nullptr);
   rec["switches"] = r.stats.jumps;
+  rec["path"] = run_path(*p, r);
   nlohmann::json safe = nlohmann::json::array();
   for (std::size_t m = 0; m < r.monitors.size(); ++m) {
     const auto& mr = r.monitors[m];

@@ -72,6 +72,23 @@ nlohmann::json trajectory(const ir::Program& p, const Trace& tr, std::size_t las
   return rows;
 }
 
+// "simulation: 1125 of 1125 runs take Approach -[End_Position]-> ... -> End": the most frequent
+// path through the automaton, so that a sweep whose runs never reach a swept node shows it.
+std::string path_line(const nlohmann::json& paths, std::size_t runs) {
+  std::string best;
+  int most = 0;
+  for (const auto& [path, n] : paths.items())
+    if (n.get<int>() > most) {
+      most = n.get<int>();
+      best = path;
+    }
+  if (most == 0) return "simulation: no run took a path";
+  std::string s =
+      "simulation: " + std::to_string(most) + " of " + std::to_string(runs) + " runs take " + best;
+  if (paths.size() > 1) s += " (" + std::to_string(paths.size() - 1) + " other paths)";
+  return s;
+}
+
 class SweepPass final : public analysis::Pass {
  public:
   explicit SweepPass(SweepPassSettings s) : s_(std::move(s)) {}
@@ -298,6 +315,7 @@ analysis::PassResult SweepPass::run(const analysis::AnalysisContext& ctx) const 
   for (const auto& [cls, count] : details["summary"]["classes"].items())
     if (count.get<int>() > 0) line << " " << cls << "=" << count.get<int>();
   out.summary.push_back(line.str());
+  out.summary.push_back(path_line(details["summary"]["paths"], runs.size()));
   out.details = std::move(details);
   return out;
 }

@@ -185,20 +185,24 @@ TEST_CASE("door: parameters folded in SI — Angle = 90 (deg) is pi/2 rad, Radiu
   REQUIRE(pull.entry.size() == 2);  // phi := 0 and the clock's t_node := 0
   CHECK(test::eval(pull.entry[0].value, x) == 0.0);
 
-  // Approach: a rate interval per axis, ex' = vx with |vx| <= 0.75 m/s (no contraction); the
-  // entry e0 = ex + ey + ez; End_Position uses Tolerance = 0.005 m; the fault event Out_Of_Reach
-  // when one of ex, ey, ez > e0 - Min_Approach (t_node - Grace), Min_Approach = 0.18 m/s, Grace
+  // Approach: a rate interval per axis about the nominal approach, ex' = -Min_Approach + wx
+  // with wx in [-0.57, 0.93] m/s (no contraction; at Min_Approach = 0.18 m/s the rate set is
+  // [-0.75, 0.75] m/s); the entry e0 = ex + ey + ez; End_Position uses Tolerance = 0.005 m; the
+  // fault event Out_Of_Reach when one of ex, ey, ez > e0 - Min_Approach (t_node - Grace), Grace
   // = 1 s.
   REQUIRE(approach.flows.size() == 4);  // ex, ey, ez and the clock t_node (e0 has none)
   REQUIRE(approach.inputs.size() == 3);
   for (const auto& in : approach.inputs) {
-    CHECK(in.range.lo == -0.75);
-    CHECK(in.range.hi == 0.75);
+    CHECK(in.range.lo == -0.57);
+    CHECK(in.range.hi == 0.93);
+    CHECK(in.range.lo - 0.18 == Approx(-0.75));  // the rate set's ends at the default
+    CHECK(in.range.hi - 0.18 == Approx(0.75));
   }
   std::vector<double> xs = {0.1, 0.2, 0.3, 0, 0, 0, 0};
-  CHECK(test::eval(approach.flows[0].rhs, xs, {0.3, -0.2, 0.1}) == 0.3);
-  CHECK(test::eval(approach.flows[1].rhs, xs, {0.3, -0.2, 0.1}) == -0.2);
-  CHECK(test::eval(approach.flows[2].rhs, xs, {0.3, -0.2, 0.1}) == 0.1);
+  CHECK(test::eval(approach.flows[0].rhs, xs, {0.3, -0.2, 0.1}) == Approx(0.3 - 0.18));
+  CHECK(test::eval(approach.flows[1].rhs, xs, {0.3, -0.2, 0.1}) == Approx(-0.2 - 0.18));
+  CHECK(test::eval(approach.flows[2].rhs, xs, {0.3, -0.2, 0.1}) == Approx(0.1 - 0.18));
+  CHECK(test::eval(approach.flows[0].rhs, xs, {0.0, 0.0, 0.0}) == Approx(-0.18));  // nominal
   CHECK(approach.flows[0].rhs.dim == ir::Dim::length() / ir::Dim::time());
   REQUIRE(approach.entry.size() == 2);  // e0 and the clock
   CHECK(test::eval(approach.entry[0].value, xs) == Approx(0.6));

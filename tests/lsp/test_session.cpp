@@ -127,8 +127,8 @@ TEST_CASE("hover: the primitive's contract on TYPE, a parameter's declaration",
   const std::string lib = read(kLib);
   for (const char* decl :
        {"PARAM Gain : 1/s IN [0.1, 20] = 2;", "PARAM Tolerance : m IN [0.0001, 0.1] = 0.005;",
-        "PARAM Object : SYMBOL;", "FLOW ex' = vx;", "INPUT vx : m/s IN [-0.75, 0.75];",
-        "ENTRY e0 = ex + ey + ez;"}) {
+        "PARAM Object : SYMBOL;", "FLOW ex' = -Min_Approach + wx;",
+        "INPUT wx : m/s IN [-0.57, 0.93];", "ENTRY e0 = ex + ey + ez;"}) {
     REQUIRE(lib.find(decl) != std::string::npos);
     CHECK(md.find(decl) != std::string::npos);
   }

@@ -28,12 +28,13 @@ class RunTest(unittest.TestCase):
         self.assertAlmostEqual(t[0], 0.01, places=9)
         self.assertAlmostEqual(t[1], t[0] + 1.0, places=9)
         self.assertAlmostEqual(t[2], t[1] + math.ceil((math.pi / 2) / 0.5 / 0.01) * 0.01, places=9)
-        # 0.3 m off, Visual_Servo's model (rates held at 0) keeps the error at e0: its fault
-        # event Out_Of_Reach, unmapped in door.mmca, first holds after t_node = Grace = 1 s.
+        # 0.3 m off, Visual_Servo's model run (inputs at 0) approaches at the nominal
+        # ex' = -Min_Approach = -0.18 m/s: End_Position from (0.3 - 0.005) / 0.18 s, seen at the
+        # next 10 ms cycle.
         f = mmca.run(DOOR, init={"ex": 0.3})
-        self.assertEqual(f["stop_reason"], "fault")
-        self.assertEqual(f["fault"]["kind"], "fault_event")
-        self.assertAlmostEqual(f["end_time_s"], 1.01, places=9)
+        self.assertEqual(f["stop_reason"], "all_ended")
+        self.assertAlmostEqual(f["transitions"][0]["t"],
+                               math.ceil((0.3 - 0.005) / 0.18 / 0.01) * 0.01, places=9)
         trace = r["trace"]
         self.assertEqual(trace.dtype.names[:2], ("t", "node"))
         self.assertEqual(len(trace), r["cycles"])

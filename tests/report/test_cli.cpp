@@ -49,10 +49,10 @@ TEST_CASE("mmca report --from a run's JSON and trace: the time line", "[report][
   REQUIRE(r.code == 0);
   const std::string html = rt::slurp(page);
   CHECK(html.find("run read from " + run.string()) != std::string::npos);
-  // The model run's first switch: Visual_Servo's model holds its rates at 0, so from the INIT
-  // midpoint (0.15, 0.15, 0.35) m, e0 = 0.65 m, Out_Of_Reach (mapped to End) holds once
-  // 0.35 > 0.65 - 0.18 (t_node - 1), t_node > 2.667 s: at the cycle instant 2.67 s.
-  CHECK(html.find("Approach: 0 s to 2.67 s") != std::string::npos);
+  // The model run's first switch: Visual_Servo's model run (inputs at 0) approaches at
+  // ex' = -Min_Approach = -0.18 m/s per axis, so from the INIT midpoint (0.15, 0.15, 0.35) m
+  // End_Position holds once 0.35 - 0.18 t <= 0.005, t >= 1.917 s: at the cycle instant 1.92 s.
+  CHECK(html.find("Approach: 0 s to 1.92 s") != std::string::npos);
   CHECK(html.find("data-name=\"q1\"") != std::string::npos);
   CHECK(html.find(">Joint angles<") != std::string::npos);
 }

@@ -157,6 +157,52 @@ TEST_CASE("door: a locked door takes the spec's Stalled path in door_verified.mm
   CHECK(r.times[2] - r.times[1] == Approx(r.pull_grace).margin(0.05));
 }
 
+TEST_CASE("door: a door stuck at 45 degrees is Stalled where the model's guard first holds",
+          "[door][model]") {
+  // The door stop at 45 degrees: the leaf turns to 45 deg and no further. Follow_Arc's model
+  // says Stalled at the first cycle with phi < Min_Speed (t_node - Grace): with phi held at
+  // pi/4, t_node = Grace + (pi/4) / Min_Speed = 2 + 5.24 = 7.24 s after Pull's entry. The
+  // primitive has no other progress fault, so nothing stops the run earlier (a "no progress for
+  // 3 s" fault of its own did: at t_node 7.0 s, before the model's event).
+  World w = default_world();
+  w.door.max_angle = 45.0 * M_PI / 180.0;
+  for (const bool verified : {false, true}) {
+    const DoorRun r =
+        verified ? run_door(w, {}, 40.0, source_dir() + "/examples/door_opening/door_verified.mmca")
+                 : run_door(w);
+    print(verified ? "stuck at 45 deg, door_verified" : "stuck at 45 deg", r);
+    REQUIRE(r.pull_phi.size() > 100);
+    if (verified) {  // TRANSITION[Stalled] = End
+      REQUIRE_FALSE(r.result.fault);
+      CHECK(r.path == std::vector<std::string>{"Approach", "Grasp", "Pull", "End"});
+      CHECK(r.last_event == "Stalled");
+    } else {  // door.mmca maps no Stalled: the runtime's safe stop
+      REQUIRE(r.result.fault);
+      CHECK(r.result.fault->kind == runtime::FaultKind::FaultEvent);
+      CHECK(r.result.fault->message ==
+            "node 'Pull' (type Follow_Arc): fault event 'Stalled' has no TRANSITION: safe stop");
+      CHECK(r.path == std::vector<std::string>{"Approach", "Grasp", "Pull"});
+    }
+    CHECK(std::abs(r.door_angle_deg - 45.0) < 1.0);
+    // The last recorded state (decided by the next cycle's guard, at t_node = t + dt) is the
+    // first below the progress bound, and every one before it is above.
+    const double dt = 0.01;
+    long first_below = -1;
+    for (std::size_t k = 0; k < r.pull_phi.size() && first_below < 0; ++k)
+      if (r.pull_phi[k][1] < r.pull_min_speed * (r.pull_phi[k][0] + dt - r.pull_grace))
+        first_below = static_cast<long>(k);
+    CHECK(first_below == static_cast<long>(r.pull_phi.size()) - 1);
+    const auto& last = r.pull_phi.back();
+    CHECK(last[1] == Approx(M_PI / 4).margin(1.0 * M_PI / 180.0));
+    // Where the analytic bound says, for the phi the door holds.
+    CHECK(last[0] + dt == Approx(r.pull_grace + last[1] / r.pull_min_speed).margin(dt + 1e-9));
+    CHECK(last[0] + dt == Approx(2.0 + (M_PI / 4) / 0.15).margin(0.15));
+    std::printf("stuck at 45 deg%s: Stalled at t_node %.2f s (phi %.2f deg; analytic %.2f s)\n",
+                verified ? " (door_verified)" : "", last[0] + dt, last[1] * 180.0 / M_PI,
+                r.pull_grace + last[1] / r.pull_min_speed);
+  }
+}
+
 TEST_CASE("door: a handle out of the arm's reach is reached with the base's help", "[door]") {
   World w = default_world();
   w.robot_start = Vector3(-0.3, 0.2, 0.0);
@@ -177,8 +223,9 @@ TEST_CASE("door: a handle out of the arm's reach is reached with the base's help
 
 namespace {
 // Visual_Servo's library model over a run's recorded Approach states (every entry; ex, ey, ez
-// the error's magnitudes): each one-cycle step |de_i| <= 0.75 m/s * dt; ex, ey, ez >= 0;
-// e0 = ex + ey + ez at each entry (the ENTRY reset) and constant in the node; and the progress
+// the error's magnitudes): each one-cycle rate de_i/dt = -Min_Approach + w_i with w_i in
+// [-0.57, 0.93] m/s (the model's INPUT range; |de_i/dt| <= 0.75 m/s at the default); ex, ey, ez >=
+// 0; e0 = ex + ey + ez at each entry (the ENTRY reset) and constant in the node; and the progress
 // bound max(ex, ey, ez) <= e0 - Min_Approach (t_node - Grace) at the next cycle's guard (t_node =
 // t + dt). Returns the margins (rate m/s, progress m); `first_break` is the first row that breaks
 // the progress bound (-1: none).
@@ -190,7 +237,7 @@ struct ServoMargins {
   bool negative = false;  // a magnitude below 0
 };
 ServoMargins servo_margins(const DoorRun& r) {
-  const double dt = 0.01, slack = 0.75;
+  const double dt = 0.01, w_lo = -0.57, w_hi = 0.93;
   ServoMargins m;
   for (std::size_t k = 0; k < r.approach.size(); ++k) {
     const auto& row = r.approach[k];
@@ -202,8 +249,10 @@ ServoMargins servo_margins(const DoorRun& r) {
       m.entry = std::max(m.entry, std::abs(e0 - norm1));
     } else {
       const auto& prev = r.approach[k - 1];
-      for (int i = 1; i <= 3; ++i)
-        m.rate = std::min(m.rate, slack - std::abs(row[i] - prev[i]) / dt);
+      for (int i = 1; i <= 3; ++i) {
+        const double w = (row[i] - prev[i]) / dt + r.servo_min_approach;
+        m.rate = std::min({m.rate, w - w_lo, w_hi - w});
+      }
       m.entry = std::max(m.entry, std::abs(e0 - prev[4]));  // e0 constant
       if (m.duration == 0.0 && k + 1 < r.approach.size() && r.approach[k + 1][0] == 0.0)
         m.duration = row[0];
@@ -221,11 +270,11 @@ ServoMargins servo_margins(const DoorRun& r) {
 }  // namespace
 
 TEST_CASE("door: the run's servo error lies inside Visual_Servo's model bounds", "[door][model]") {
-  // The library's model of Visual_Servo (on the error's magnitudes): e_i' = v_i, |v_i| <= 0.75
-  // m/s per axis, ENTRY e0 = ex + ey + ez, Out_Of_Reach when one of ex, ey, ez > e0 -
-  // Min_Approach (t_node - Grace). The run's exposed
-  // (ex, ey, ez, e0) are checked against those analytic bounds, sample by sample, in the default
-  // world, from the far start (the base carries the arm) and with camera noise.
+  // The library's model of Visual_Servo (on the error's magnitudes): e_i' = -Min_Approach + w_i,
+  // w_i in [-0.57, 0.93] m/s per axis, ENTRY e0 = ex + ey + ez, Out_Of_Reach when one of ex, ey, ez
+  // > e0 - Min_Approach (t_node - Grace). The run's exposed (ex, ey, ez, e0) are checked against
+  // those analytic bounds, sample by sample, in the default world, from the far start (the base
+  // carries the arm) and with camera noise.
   struct Case {
     const char* what;
     World world;
@@ -245,8 +294,9 @@ TEST_CASE("door: the run's servo error lies inside Visual_Servo's model bounds",
     const auto& last = r.approach.back();
     std::printf(
         "Visual_Servo (%s): Approach took %.2f s from e0 = %.3f m (model bound Grace + e0 "
-        "/ Min_Approach = %.2f s); margins: below the progress bound %.3f m, rate inside +- 0.75 "
-        "m/s by %.3f m/s; e0 = ex + ey + ez at entry (and constant) to %.1e m; last error (%.4f, "
+        "/ Min_Approach = %.2f s); margins: below the progress bound %.3f m, rate inside the "
+        "model's rate set by %.3f m/s; e0 = ex + ey + ez at entry (and constant) to %.1e m; last "
+        "error (%.4f, "
         "%.4f, %.4f) m; the "
         "run meets Min_Approach up to %.3f m/s (model: %.3f)\n",
         c.what, m.duration, m.e0, r.servo_grace + m.e0 / r.servo_min_approach, m.progress, m.rate,
@@ -268,8 +318,8 @@ TEST_CASE("door: an unreachable handle is a fault, never a success", "[door]") {
   const DoorRun r = run_door(w);
   print("handle at 2.6 m", r);
   // Reaching up into the shoulder's singular stretch the arm swings faster than Visual_Servo's
-  // model allows (|e_i'| <= 0.75 m/s), or its progress bound breaks first (Out_Of_Reach): either
-  // way a fault in Approach, never a grasp.
+  // model allows (|e_i'| <= 0.75 m/s at the default Min_Approach), or its progress bound breaks
+  // first (Out_Of_Reach): either way a fault in Approach, never a grasp.
   REQUIRE(r.result.fault);
   CHECK(r.path == std::vector<std::string>{"Approach"});
   CHECK(r.result.fault->message.find("Visual_Servo") != std::string::npos);
@@ -311,7 +361,7 @@ TEST_CASE("door: a blocked base ends in Out_Of_Reach where the model's guard fir
   std::printf(
       "blocked base: Out_Of_Reach at t = %.2f s, e0 = %.3f m, last max(ex, ey, ez) = %.3f m, "
       "bound "
-      "%.3f m; rate inside +- 0.75 m/s by %.3f m/s\n",
+      "%.3f m; rate inside the model's rate set by %.3f m/s\n",
       r.result.fault->t_s, m.e0, std::max({last[1], last[2], last[3]}),
       m.e0 - r.servo_min_approach * (last[0] + 0.01 - r.servo_grace), m.rate);
 }

@@ -112,15 +112,27 @@ TEST_CASE("e2e: mmca run door.mmca --world none runs the model primitives to End
   CHECK(tr[2]["to"] == "End");
   CHECK(tr[2]["event"] == "Ready");
   CHECK(tr[2]["t"].get<double>() == Approx(1.01 + 3.15).margin(1e-9));
-  // 0.3 m off: Visual_Servo's model holds its inputs (the error's rates) at 0, so the error
-  // stays at e0 = 0.3 m and Out_Of_Reach (|e|_1 > e0 - Min_Approach (t_node - Grace)) first
-  // holds at the cycle after t_node = Grace = 1 s: the fault stop at 1.01 s, exit 3.
-  const Result f =
+  // 0.3 m off: Visual_Servo's model run (its inputs at 0) approaches at the nominal
+  // ex' = -Min_Approach = -0.18 m/s, so End_Position holds from (0.3 - 0.005) / 0.18 = 1.639 s,
+  // seen at the 1.64 s cycle; then the same 1 s of grasping and 3.15 s of pulling.
+  const Result a =
       mmca("run examples/door_opening/door.mmca --world none --init ex=0.3 --format json");
+  REQUIRE(a.code == 0);
+  const auto ja = nlohmann::json::parse(a.out);
+  const auto& ta = ja["transitions"];
+  REQUIRE(ta.size() == 3);
+  CHECK(ta[0]["event"] == "End_Position");
+  CHECK(ta[0]["t"].get<double>() == Approx(std::ceil((0.3 - 0.005) / 0.18 / 0.01) * 0.01));
+  CHECK(ta[2]["t"].get<double>() == Approx(ta[0]["t"].get<double>() + 1.0 + 3.15).margin(1e-9));
+  // Out_Of_Reach forced by the sensor (door.mmca maps it nowhere): the fault stop, exit 3, at
+  // the cycle after the injection.
+  const Result f = mmca(
+      "run examples/door_opening/door.mmca --world none --init ex=0.3 --event Out_Of_Reach@0.5 "
+      "--format json");
   CHECK(f.code == 3);
   const auto jf = nlohmann::json::parse(f.out);
   CHECK(jf["fault"]["kind"] == "fault_event");
-  CHECK(jf["end_time_s"].get<double>() == Approx(1.01).margin(1e-9));
+  CHECK(jf["end_time_s"].get<double>() == Approx(0.51).margin(1e-9));
 }
 
 TEST_CASE("e2e: a sensor-driven event injected into the door run", "[e2e]") {

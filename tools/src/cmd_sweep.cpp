@@ -8,6 +8,7 @@
 #include <unistd.h>
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -117,6 +118,16 @@ void print_text(const nlohmann::json& doc) {
   for (const auto& [k, v] : s["classes"].items())
     if (v.get<int>() > 0) std::cout << " " << k << "=" << v;
   std::cout << "\n";
+  // The most frequent paths through the automaton (which nodes the sweep exercised).
+  std::vector<std::pair<int, std::string>> paths;
+  if (s.contains("paths"))
+    for (const auto& [path, n] : s["paths"].items()) paths.emplace_back(n.get<int>(), path);
+  std::sort(paths.begin(), paths.end(), [](const auto& a, const auto& b) { return a > b; });
+  constexpr std::size_t kShownPaths = 5;
+  for (std::size_t k = 0; k < std::min(paths.size(), kShownPaths); ++k)
+    std::cout << "path: " << paths[k].first << " runs " << paths[k].second << "\n";
+  if (paths.size() > kShownPaths)
+    std::cout << "path: ... and " << paths.size() - kShownPaths << " other paths\n";
   if (!s["boundary"].empty())
     std::cout << "boundary: " << s["boundary"].size() << " neighbouring pairs of different "
               << "classes, e.g. " << s["boundary"][0]["classes"].dump() << " near "

@@ -29,7 +29,8 @@ constexpr double kForceLimit = 60.0;    // N: Follow_Arc holds its reference abo
 constexpr double kRadialDamping = 300;  // N s/m: the radial admittance of Follow_Arc
 constexpr double kLead = 0.15;          // m: how far the servo reference may lead the tool
 constexpr double kRateSlack = 10.0;     // rad/s: |phi' - Speed| in Follow_Arc's library model
-constexpr double kErrorRate = 0.75;     // m/s: |e_i'| in Visual_Servo's library model
+// m/s: Visual_Servo's library model e_i' = -Min_Approach + w_i, w_i in [kApproachLo, kApproachHi]
+constexpr double kApproachLo = -0.57, kApproachHi = 0.93;
 constexpr double kHandleFilter = 0.25;  // the servo's handle estimate: weight of a new sample
 constexpr double kMaxJointStep = 0.3;   // rad: the largest IK step from the measured joints
 
@@ -331,9 +332,9 @@ class Servo {
 
 // The library's model (robots/lib/Puma560_XR4000.mmca): the exposed state is the servo error's
 // magnitudes along the world axes (ex, ey, ez) = |e| and e0 = ex + ey + ez at entry; each moves at
-// most kErrorRate (else a fault: the run left the model), End_Position when every one is within
-// Tolerance, then Out_Of_Reach when one of them is above e0 - Min_Approach (t_node - Grace), in
-// that order, on the state the guards see.
+// a rate -Min_Approach + w, w in [kApproachLo, kApproachHi] (else a fault: the run left the
+// model), End_Position when every one is within Tolerance, then Out_Of_Reach when one of them is
+// above e0 - Min_Approach (t_node - Grace), in that order, on the state the guards see.
 class VisualServo final : public runtime::Primitive {
  public:
   VisualServo(std::shared_ptr<DoorRobot> r, const BindContext& b)
@@ -358,15 +359,17 @@ class VisualServo final : public runtime::Primitive {
     servo_.cycle(*r_, ctx, desired, gain_);
     const robots::Vector3 before = e_;
     e_ = servo_.error_now(*r_).cwiseAbs();
-    // The model's rate interval |e_i'| <= kErrorRate over this cycle: outside it the model does
+    // The model's rate set over this cycle, w_i = e_i' + Min_Approach in [kApproachLo,
+    // kApproachHi] (at the default Min_Approach, |e_i'| <= 0.75 m/s): outside it the model does
     // not describe this run, so it stops here.
-    const robots::Vector3 rate = (e_ - before) / ctx.dt;
-    Eigen::Index axis = 0;
-    if (rate.cwiseAbs().maxCoeff(&axis) > kErrorRate)
-      fault(
-          "Visual_Servo: the servo error's magnitude moved at %.2f m/s along axis %.0f (0 x, "
-          "1 y, 2 z), outside its model's rate interval +- 0.75 m/s (t=%.2f s)",
-          rate[axis], static_cast<double>(axis), ctx.t);
+    const robots::Vector3 w = (e_ - before) / ctx.dt + robots::Vector3::Constant(min_approach_);
+    for (Eigen::Index axis = 0; axis < 3; ++axis)
+      if (w[axis] < kApproachLo || w[axis] > kApproachHi)
+        fault(
+            "Visual_Servo: the servo error's magnitude moved at %.2f m/s along axis %.0f (0 x, "
+            "1 y, 2 z), outside its model's rate set -Min_Approach + [-0.57, 0.93] m/s (t=%.2f "
+            "s)",
+            w[axis] - min_approach_, static_cast<double>(axis), ctx.t);
     expose();
   }
   // End_Position, then Out_Of_Reach (the model's guard: one magnitude above the progress bound
@@ -453,8 +456,6 @@ class FollowArc final : public runtime::Primitive {
     phi_ref_ = 0.0;
     delta_ = 0.0;
     phi_ = 0.0;
-    progress_t_ = ctx.t;
-    progress_phi_ = 0.0;
     x_.set(0, 0.0);
   }
 
@@ -486,15 +487,6 @@ class FollowArc final : public runtime::Primitive {
              std::clamp((angle_ - phi_) / (10.0 * kDeg), 0.15, 1.0);
       phi_ref_ += rate * ctx.dt;
     }
-    if (phi_ > progress_phi_ + 0.5 * kDeg) {
-      progress_phi_ = phi_;
-      progress_t_ = ctx.t;
-    } else if (ctx.t - progress_t_ > 3.0) {
-      fault(
-          "Follow_Arc: the door does not open (no progress for 3 s; handle force %.0f N, door "
-          "at %.1f deg): locked?",
-          f.norm(), phi_ / kDeg);
-    }
     const Vector2 u = std::cos(phi_ref_) * l0_ + std::sin(phi_ref_) * n0_;
     delta_ = std::clamp(delta_ + ctx.dt * f.head<2>().dot(u) / kRadialDamping, -0.3 * radius_,
                         0.3 * radius_);
@@ -518,7 +510,9 @@ class FollowArc final : public runtime::Primitive {
   }
 
   // Ready, then Stalled (the model's guard: phi below the progress bound Min_Speed (t_node -
-  // Grace)), in the declared order. Stalled is a fault event: unmapped, the runtime stops.
+  // Grace)), in the declared order. Stalled is a fault event: unmapped, the runtime stops. It is
+  // the primitive's only progress fault (a locked or stuck door): the bound grows without limit,
+  // so a door that stops short of Angle is Stalled by t_node = Grace + Angle / Min_Speed.
   int jump(const Context& ctx) override {
     if (phi_ >= angle_) return 0;
     if (phi_ < min_speed_ * (ctx.t_node - grace_)) return 1;
@@ -532,7 +526,6 @@ class FollowArc final : public runtime::Primitive {
   Matrix4 entry_ = Matrix4::Identity();
   Vector2 l0_ = Vector2::UnitX(), n0_ = Vector2::UnitY(), hinge_ = Vector2::Zero();
   double sigma_ = 1.0, z_ = 0.0, phi_ref_ = 0.0, delta_ = 0.0, phi_ = 0.0;
-  double progress_t_ = 0.0, progress_phi_ = 0.0;
 };
 
 runtime::ParamSpec quantity(const char* name, ir::Dim dim) {

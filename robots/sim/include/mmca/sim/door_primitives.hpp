@@ -21,18 +21,21 @@
 //     (ex, ey, ez) = |p_handle - p_tool| along the world axes and e0 = ex + ey + ez at entry;
 //     End_Position when every one is within Tolerance, then the fault event Out_Of_Reach when one
 //     is above e0 - Min_Approach (t_node - Grace) (the model's guards, in their order). Faults:
-//     the handle not visible at entry or for 1 s; one of ex, ey, ez moving faster than 0.75 m/s
-//     over a cycle (outside the model's rate interval).
+//     the handle not visible at entry or for 1 s; one of ex, ey, ez moving at a rate outside the
+//     model's rate set -Min_Approach + [-0.57, 0.93] m/s over a cycle (+-0.75 m/s at the default).
 //   Grasp_Object (Object, Close_Rate): keeps servoing onto the handle and closes the gripper with
 //     g' = Close_Rate (exposes g); Got_Grip when g >= 1 and the grip detector reports a firm
 //     grip; Lost_Grip when g >= 1 and no grip 0.3 s later, or a grip lost.
-//   Follow_Arc (Radius, Angle, Speed): the arc about the hinge estimate h = p0 - Radius l0 (p0
+//   Follow_Arc (Radius, Angle, Speed, Min_Speed, Grace): the arc about the hinge estimate h = p0 -
+//   Radius l0 (p0
 //     the grasp point, l0 the leaf direction from the camera at entry); the reference angle
 //     advances at Speed (slowed within 10 degrees of the goal, held while the handle force is
 //     above 60 N); Cartesian compliance in the radial direction: the reference radius moves by
 //     delta' = f_r / B (B = 300 N s/m, f_r the radial wrist force); exposes phi = the door angle
-//     the camera measures (the leaf's turn since entry); Ready when phi >= Angle. Faults: the
-//     handle slipped out of the fingers; no progress for 3 s (a locked door).
+//     the camera measures (the leaf's turn since entry); Ready when phi >= Angle, then the fault
+//     event Stalled when phi < Min_Speed (t_node - Grace) (the model's guards, in their order: a
+//     locked or stuck door; no other progress fault). Faults: the handle slipped out of the
+//     fingers; phi moving outside Speed +- 10 rad/s over a cycle; the arc point out of reach.
 #pragma once
 
 #include <functional>
