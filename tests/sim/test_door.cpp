@@ -317,12 +317,17 @@ TEST_CASE("door: an unreachable handle is a fault, never a success", "[door]") {
   w.door.handle_height = 2.6;  // above anything the arm on the base can reach
   const DoorRun r = run_door(w);
   print("handle at 2.6 m", r);
-  // Reaching up into the shoulder's singular stretch the arm swings faster than Visual_Servo's
-  // model allows (|e_i'| <= 0.75 m/s at the default Min_Approach), or its progress bound breaks
-  // first (Out_Of_Reach): either way a fault in Approach, never a grasp.
+  // Reaching up into the shoulder's singular stretch a small Cartesian step is a large joint
+  // step. The arm's setpoint runs at most 1.5 rad/s ahead of the measured joints, so the servo
+  // error keeps inside Visual_Servo's rate set (before that limit the arm swung up at 0.86 m/s,
+  // outside it, and the primitive threw): the run ends where the model says, in the fault event
+  // Out_Of_Reach once the error stops shrinking.
   REQUIRE(r.result.fault);
   CHECK(r.path == std::vector<std::string>{"Approach"});
-  CHECK(r.result.fault->message.find("Visual_Servo") != std::string::npos);
+  CHECK(r.result.fault->kind == runtime::FaultKind::FaultEvent);
+  CHECK(r.result.fault->message ==
+        "node 'Approach' (type Visual_Servo): fault event 'Out_Of_Reach' has no TRANSITION: "
+        "safe stop");
   CHECK_FALSE(r.stats.collided);  // the base approaches the wall, not into it
 }
 

@@ -32,7 +32,8 @@ constexpr double kRateSlack = 10.0;     // rad/s: |phi' - Speed| in Follow_Arc's
 // m/s: Visual_Servo's library model e_i' = -Min_Approach + w_i, w_i in [kApproachLo, kApproachHi]
 constexpr double kApproachLo = -0.57, kApproachHi = 0.93;
 constexpr double kHandleFilter = 0.25;  // the servo's handle estimate: weight of a new sample
-constexpr double kMaxJointStep = 0.3;   // rad: the largest IK step from the measured joints
+constexpr double kMaxJointStep = 0.3;   // rad: an IK solution further away is another branch
+constexpr double kMaxJointRate = 1.5;   // rad/s: the setpoint runs at most this far ahead per s
 
 Matrix3 rot_z(double a) {
   return Eigen::AngleAxisd(a, robots::Vector3::UnitZ()).toRotationMatrix();
@@ -138,8 +139,14 @@ class DoorRobot {
       return false;
     // A solution far from the measured joints is another branch (the target crossed the
     // workspace boundary or a singularity): not a motion for one cycle.
-    if ((result_.q - q_).cwiseAbs().maxCoeff() > kMaxJointStep) return false;
-    for (int i = 0; i < 6; ++i) desired.at(c_arm_, i) = result_.q[i];
+    Vector6 step = result_.q - q_;
+    const double largest = step.cwiseAbs().maxCoeff();
+    if (largest > kMaxJointStep) return false;
+    // Towards the solution at most kMaxJointRate per cycle (the direction kept): near the
+    // workspace boundary a small Cartesian step is a large joint step, which the joint servo
+    // could follow only with several times its torque limits.
+    if (largest > kMaxJointRate * dt_) step *= kMaxJointRate * dt_ / largest;
+    for (int i = 0; i < 6; ++i) desired.at(c_arm_, i) = q_[i] + step[i];
     desired.set_updated(c_arm_);
     return true;
   }
