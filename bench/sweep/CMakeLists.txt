@@ -5,3 +5,5 @@ add_executable(bench_sweep bench_sweep.cpp)
 target_link_libraries(bench_sweep PRIVATE mmca::simulation mmca::compiler nlohmann_json::nlohmann_json)
 target_compile_definitions(bench_sweep PRIVATE MMCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                MMCA_EXE="${PROJECT_BINARY_DIR}/bin/mmca")
+# bench_spin: the register-only CPU loop that scaling.sh runs as its control.
+add_executable(bench_spin spin.cpp)

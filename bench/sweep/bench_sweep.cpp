@@ -258,9 +258,13 @@ int main(int argc, char** argv) {
       "per simulation, rtol %g atol %g, continuous-time events (mmca: %d runs of one Simulator; "
       "scipy solve_ivp; wall and CPU microseconds; load average %.2f)\n",
       kRtol, kAtol, repeats, load_average());
-  std::printf("%-10s %6s %6s %9s %9s %10s %10s %8s %8s %10s %10s %6s %6s\n", "model", "mmca",
-              "scipy", "mmca_us", "mmca_cpu", "scipy_us", "scipy_cpu", "speedup", "cpu_x",
-              "max|dx|", "|dt_end|", "steps", "rhs");
+  std::printf(
+      "(the work of one run: steps, rhs = right-hand sides, jac = Jacobians, lu = factorizations; "
+      "mmca's first, then scipy's as solve_ivp counts them, summed over the run's segments)\n");
+  std::printf("%-10s %6s %6s %9s %9s %10s %10s %8s %8s %10s %10s %6s %6s %5s %7s %6s %5s %5s\n",
+              "model", "mmca", "scipy", "mmca_us", "mmca_cpu", "scipy_us", "scipy_cpu", "speedup",
+              "cpu_x", "max|dx|", "|dt_end|", "steps", "rhs", "jac", "s_steps", "s_rhs", "s_jac",
+              "s_lu");
   for (const auto& row : rows) {
     const Model& m = models[static_cast<std::size_t>(row.model)];
     if (!only.empty() && only != m.name &&
@@ -287,19 +291,24 @@ int main(int argc, char** argv) {
         std::chrono::duration<double, std::micro>(Clock::now() - t0).count() / repeats;
     const double cpu_us = (process_cpu_s() - c0) * 1e6 / repeats;
     double scipy_us = std::nan(""), scipy_cpu = std::nan(""), dx = std::nan(""), dt = std::nan("");
+    std::array<long, 4> work{-1, -1, -1, -1};  // scipy's steps, nfev, njev, nlu
     if (ref.contains(key(row))) {
       const auto& s = ref[key(row)];
       scipy_us = s["seconds"].get<double>() * 1e6;
       scipy_cpu = s["cpu_seconds"].get<double>() * 1e6;
       dt = std::abs(s["t"].get<double>() - r.time_s);
+      for (std::size_t k = 0; k < work.size(); ++k)
+        work[k] = s.value(std::array{"steps", "nfev", "njev", "nlu"}[k], -1L);
       dx = 0.0;
       for (std::size_t k = 0; k < r.x.size() && k < s["state"].size(); ++k)
         dx = std::max(dx, std::abs(s["state"][k].get<double>() - r.x[k]));
     }
-    std::printf("%-10s %6s %6s %9.1f %9.1f %10.1f %10.1f %7.0fx %7.0fx %10.2e %10.2e %6ld %6ld\n",
-                m.name, simulation::method_name(row.method), row.scipy, us, cpu_us, scipy_us,
-                scipy_cpu, scipy_us / us, scipy_cpu / cpu_us, dx, dt, r.stats.steps,
-                r.stats.rhs_evals);
+    std::printf(
+        "%-10s %6s %6s %9.1f %9.1f %10.1f %10.1f %7.0fx %7.0fx %10.2e %10.2e %6ld %6ld %5ld %7ld "
+        "%6ld %5ld %5ld\n",
+        m.name, simulation::method_name(row.method), row.scipy, us, cpu_us, scipy_us, scipy_cpu,
+        scipy_us / us, scipy_cpu / cpu_us, dx, dt, r.stats.steps, r.stats.rhs_evals,
+        r.stats.jac_evals, work[0], work[1], work[2], work[3]);
   }
 
   if (only.empty()) dimension_table(repeats);

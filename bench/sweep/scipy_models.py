@@ -4,9 +4,10 @@
 Same hybrid semantics as mmca's simulator: integrate a node's flow until the first terminal
 event (guard witness crossing upward), apply the target's entry reset, restart. Prints one JSON
 object: per MODEL:METHOD the mean wall and CPU time of one simulation (s), the final time and
-state. METHOD is solve_ivp's: RK45 (Dormand-Prince 5(4), the peer of mmca's dopri5), BDF or Radau
-(implicit, the peers of mmca's bdf), LSODA (Adams/BDF with automatic stiffness switching, the
-peer of mmca's auto).
+state, and the work of the last run summed over its segments (steps, nfev, njev, nlu as
+solve_ivp counts them). METHOD is solve_ivp's: RK45 (Dormand-Prince 5(4), the peer of mmca's
+dopri5), BDF or Radau (implicit, the peers of mmca's bdf), LSODA (Adams/BDF with automatic
+stiffness switching, the peer of mmca's auto).
 Usage: scipy_models.py RTOL ATOL REPEATS MODEL:METHOD...   (MODEL: ball, door, robertson)
 """
 import json
@@ -19,6 +20,17 @@ import warnings
 from scipy.integrate import solve_ivp
 
 warnings.simplefilter("ignore")
+
+COUNTS = {}
+
+
+def solve(*args, **kwargs):
+    """solve_ivp, its work added to COUNTS (one simulation may be several segments)."""
+    sol = solve_ivp(*args, **kwargs)
+    for key, value in (("steps", len(sol.t) - 1), ("nfev", sol.nfev), ("njev", sol.njev),
+                       ("nlu", sol.nlu)):
+        COUNTS[key] = COUNTS.get(key, 0) + int(value)
+    return sol
 
 RTOL, ATOL, REPEATS = float(sys.argv[1]), float(sys.argv[2]), int(sys.argv[3])
 
@@ -35,7 +47,7 @@ def ball(method):
     t, y = 0.0, [1.0, 0.0]
     while t < 20.0:
         floor = event(lambda _t, s: -s[0])
-        sol = solve_ivp(lambda _t, s: [s[1], -g], (t, 20.0), y, method=method, rtol=RTOL,
+        sol = solve(lambda _t, s: [s[1], -g], (t, 20.0), y, method=method, rtol=RTOL,
                         atol=ATOL, events=floor)
         t, y = sol.t[-1], list(sol.y[:, -1])
         if sol.status != 1:
@@ -51,17 +63,17 @@ def door(method):
     gain, tol, close_rate, speed, angle = 2.0, 0.005, 1.0, 0.5, math.pi / 2
     x = [0.0, 0.0, 0.35, 0.0, 0.0]  # ex ey ez g phi
     ep = event(lambda _t, s: min(tol - abs(s[0]), tol - abs(s[1]), tol - abs(s[2])))
-    sol = solve_ivp(lambda _t, s: [-gain * s[0], -gain * s[1], -gain * s[2], 0, 0], (0, 30), x,
+    sol = solve(lambda _t, s: [-gain * s[0], -gain * s[1], -gain * s[2], 0, 0], (0, 30), x,
                     method=method, rtol=RTOL, atol=ATOL, events=ep)
     t, x = sol.t[-1], list(sol.y[:, -1])
     x[3] = 0.0
     grip = event(lambda _t, s: s[3] - 1.0)
-    sol = solve_ivp(lambda _t, s: [0, 0, 0, close_rate, 0], (t, 30), x, method=method,
+    sol = solve(lambda _t, s: [0, 0, 0, close_rate, 0], (t, 30), x, method=method,
                     rtol=RTOL, atol=ATOL, events=grip)
     t, x = sol.t[-1], list(sol.y[:, -1])
     x[4] = 0.0
     ready = event(lambda _t, s: s[4] - angle)
-    sol = solve_ivp(lambda _t, s: [0, 0, 0, 0, speed], (t, 30), x, method=method, rtol=RTOL,
+    sol = solve(lambda _t, s: [0, 0, 0, 0, speed], (t, 30), x, method=method, rtol=RTOL,
                     atol=ATOL, events=ready)
     return sol.t[-1], list(sol.y[:, -1])
 
@@ -72,7 +84,7 @@ def robertson(method):
         return [-0.04 * y[0] + 1e4 * y[1] * y[2],
                 0.04 * y[0] - 1e4 * y[1] * y[2] - 3e7 * y[1] ** 2, 3e7 * y[1] ** 2]
     never = event(lambda _t, y: y[2] - 2.0)
-    sol = solve_ivp(f, (0, 40), [1.0, 0.0, 0.0], method=method, rtol=RTOL, atol=ATOL,
+    sol = solve(f, (0, 40), [1.0, 0.0, 0.0], method=method, rtol=RTOL, atol=ATOL,
                     events=never)
     return sol.t[-1], list(sol.y[:, -1])
 
@@ -84,7 +96,8 @@ for key in sys.argv[4:]:
     model = MODELS[name]
     start, cpu = time.perf_counter(), time.process_time()
     for _ in range(REPEATS):
+        COUNTS.clear()
         t, y = model(method)
     out[key] = {"seconds": (time.perf_counter() - start) / REPEATS,
-                "cpu_seconds": (time.process_time() - cpu) / REPEATS, "t": t, "state": y}
+                "cpu_seconds": (time.process_time() - cpu) / REPEATS, "t": t, "state": y, **COUNTS}
 print(json.dumps(out))

@@ -78,17 +78,10 @@ int Cvode::jac_fn(realtype, N_Vector y, N_Vector, SUNMatrix J, void* user, N_Vec
                   N_Vector) {
   SimState& s = static_cast<Cvode*>(user)->s_;
   SUNMatZero(J);
+  if (const int rc = s.jacobian(N_VGetArrayPointer(y)); rc != 0) return rc;
   const NodeData& d = s.nodes[static_cast<std::size_t>(s.node)];
-  try {
-    const ir::EvalPoint p = s.at(N_VGetArrayPointer(y));
-    for (const auto& e : d.jac) {
-      const double v = e.expr.eval(p);
-      if (!std::isfinite(v)) return 1;
-      SM_ELEMENT_D(J, e.row, e.col) = v;
-    }
-  } catch (...) {
-    return -1;
-  }
+  for (std::size_t k = 0; k < d.jac.size(); ++k)
+    SM_ELEMENT_D(J, d.jac[k].row, d.jac[k].col) = s.jac_values[k];
   return 0;
 }
 void Cvode::err_fn(int code, const char*, const char* function, char* msg, void* user) {

@@ -1,7 +1,9 @@
 #include "mmca/simulation/mpi.hpp"
 
 #include <algorithm>
+#include <climits>
 #include <cstdlib>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -66,6 +68,32 @@ World world() {
   return w;
 }
 
+std::vector<std::pair<std::uint64_t, int>> message_plan(std::uint64_t bytes,
+                                                        std::size_t max_message) {
+  if (max_message == 0 || max_message > static_cast<std::size_t>(INT_MAX))
+    throw std::invalid_argument("message_plan: the message size must be in [1, INT_MAX]");
+  std::vector<std::pair<std::uint64_t, int>> plan;
+  for (std::uint64_t off = 0; off < bytes; off += max_message)
+    plan.emplace_back(off, static_cast<int>(std::min<std::uint64_t>(max_message, bytes - off)));
+  return plan;
+}
+
+std::pair<std::vector<std::uint64_t>, std::uint64_t> gather_offsets(
+    const std::vector<std::uint64_t>& lengths, std::uint64_t limit) {
+  std::vector<std::uint64_t> offs;
+  std::uint64_t total = 0;
+  for (std::size_t r = 0; r < lengths.size(); ++r) {
+    offs.push_back(total);
+    if (lengths[r] > limit - total)  // total + lengths[r] > limit, without overflow
+      throw std::runtime_error(
+          "the sweep's records are too large to gather on rank 0: " + std::to_string(lengths[r]) +
+          " bytes from rank " + std::to_string(r) + " after " + std::to_string(total) +
+          " bytes exceed the limit of " + std::to_string(limit) + " bytes");
+    total += lengths[r];
+  }
+  return {offs, total};
+}
+
 nlohmann::json gather_runs(const World& w, nlohmann::json mine) {
   std::vector<nlohmann::json> all_runs;
   all_runs.reserve(mine.size() * static_cast<std::size_t>(std::max(1, w.size)));
@@ -73,26 +101,33 @@ nlohmann::json gather_runs(const World& w, nlohmann::json mine) {
   if (!w.active || w.size == 1) return sorted(std::move(all_runs));
 #ifdef MMCA_HAVE_MPI
   // JSON text round-trips doubles exactly, so rank 0 sees the very values the ranks computed.
-  // Rank 0 keeps its own records as they are (no text, no parse).
+  // Rank 0 keeps its own records as they are (no text, no parse). The lengths are 64-bit and a
+  // text travels in messages of at most kMaxMessage bytes (an MPI count is an int: a single
+  // MPI_Gatherv would overflow past 2 GiB, ~5 million runs per rank).
   const std::string text = w.rank == 0 ? std::string() : mine.dump();
-  int len = static_cast<int>(text.size());
-  std::vector<int> lens(static_cast<std::size_t>(w.size)), offs(static_cast<std::size_t>(w.size));
-  PMPI_Gather(&len, 1, MPI_INT, lens.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+  std::uint64_t len = text.size();
+  std::vector<std::uint64_t> lens(static_cast<std::size_t>(w.size));
+  PMPI_Allgather(&len, 1, MPI_UINT64_T, lens.data(), 1, MPI_UINT64_T, MPI_COMM_WORLD);
+  // Every rank knows every length, so when rank 0 cannot hold them all, every rank throws the
+  // same error before any text is sent (none waits for a receive that never comes).
   std::string all;
-  if (w.rank == 0) {
-    int total = 0;
-    for (int r = 0; r < w.size; ++r) {
-      offs[static_cast<std::size_t>(r)] = total;
-      total += lens[static_cast<std::size_t>(r)];
-    }
-    all.resize(static_cast<std::size_t>(total));
+  const auto [offs, total] = gather_offsets(lens, all.max_size());
+  if (w.rank != 0) {
+    for (const auto& [off, count] : message_plan(len))
+      PMPI_Send(text.data() + off, count, MPI_CHAR, 0, 0, MPI_COMM_WORLD);
+    return nlohmann::json::array();
   }
-  PMPI_Gatherv(text.data(), len, MPI_CHAR, all.data(), lens.data(), offs.data(), MPI_CHAR, 0,
-               MPI_COMM_WORLD);
-  if (w.rank != 0) return nlohmann::json::array();
+  all.resize(total);
   for (int r = 1; r < w.size; ++r) {
-    const auto* first = all.data() + offs[static_cast<std::size_t>(r)];
-    move_into(all_runs, nlohmann::json::parse(first, first + lens[static_cast<std::size_t>(r)]));
+    const auto rs = static_cast<std::size_t>(r);
+    for (const auto& [off, count] : message_plan(lens[rs]))
+      PMPI_Recv(all.data() + offs[rs] + off, count, MPI_CHAR, r, 0, MPI_COMM_WORLD,
+                MPI_STATUS_IGNORE);
+  }
+  for (int r = 1; r < w.size; ++r) {
+    const auto rs = static_cast<std::size_t>(r);
+    const char* first = all.data() + offs[rs];
+    move_into(all_runs, nlohmann::json::parse(first, first + lens[rs]));
   }
   return sorted(std::move(all_runs));
 #else

@@ -83,11 +83,19 @@ class Rodas4 final : public OneStep {
     reject_ = f0_valid_ = false;
     naccpt_ = 0;
   }
-  bool jacobian();              // jac_ at y0_ (f0_ = f(y0_))
-  bool symbolic_jacobian();     // false: none, or not finite there
-  bool decompose(double h);     // lu_ = LU of I/(γh) − jac_; false: singular
+  bool jacobian();           // jac_ at y0_ (f0_ = f(y0_))
+  bool symbolic_jacobian();  // false: none, or not finite there
+  // The arithmetic of a step for n = N variables (N = 0: n_ at run time). A small system's
+  // loops are then unrolled by the compiler: they are half of a step's instructions at n = 3.
+  template <std::size_t N>
+  bool step_n(double t_stop);
+  template <std::size_t N>
+  bool decompose(double h);  // lu_ = LU of I/(γh) − jac_; false: singular
+  template <std::size_t N>
   void solve(double* b) const;  // b := E⁻¹ b
-  int stages(double h);         // k_1..k_6 and y1_ (SimState::rhs's codes)
+  template <std::size_t N>
+  int stages(double h);  // k_1..k_6 and y1_ (SimState::rhs's codes)
+  template <std::size_t N>
   bool accept(double h, double err, bool last, double t, double t_stop);
 
   std::vector<double> y0_, f0_, fy_, ytmp_, cont3_, cont4_;
@@ -103,18 +111,11 @@ class Rodas4 final : public OneStep {
 
 bool Rodas4::symbolic_jacobian() {
   const NodeData& d = s_.nodes[static_cast<std::size_t>(s_.node)];
-  if (!d.analytic_jac) return false;
+  if (!d.analytic_jac || s_.jacobian(y0_.data()) != 0) return false;
   std::fill(jac_.begin(), jac_.end(), 0.0);
-  try {
-    const ir::EvalPoint p = s_.at(y0_.data());
-    for (const auto& e : d.jac) {
-      const double v = e.expr.eval(p);
-      if (!std::isfinite(v)) return false;
-      jac_[static_cast<std::size_t>(e.row) * n_ + static_cast<std::size_t>(e.col)] = v;
-    }
-  } catch (...) {
-    return false;
-  }
+  for (std::size_t k = 0; k < d.jac.size(); ++k)
+    jac_[static_cast<std::size_t>(d.jac[k].row) * n_ + static_cast<std::size_t>(d.jac[k].col)] =
+        s_.jac_values[k];
   return true;
 }
 
@@ -136,8 +137,9 @@ bool Rodas4::jacobian() {
 }
 
 // Doolittle with row exchanges (LAPACK's getrf order): P·E = L·U, L unit lower, in place.
+template <std::size_t N>
 bool Rodas4::decompose(double h) {
-  const std::size_t n = n_;
+  const std::size_t n = N > 0 ? N : n_;
   const double diag = 1.0 / (kGamma * h);
   for (std::size_t i = 0; i < n * n; ++i) lu_[i] = -jac_[i];
   for (std::size_t i = 0; i < n; ++i) lu_[i * n + i] += diag;
@@ -164,11 +166,13 @@ bool Rodas4::decompose(double h) {
   return true;
 }
 
-// The forward and back substitutions on the factored E (n = N when N > 0: unrolled by the
-// compiler, a small system's solves being a fifth of a step).
+// The forward and back substitutions on the factored E.
 template <std::size_t N>
-void substitute(std::size_t n_run, const double* lu, const double* inv_diag, double* b) {
-  const std::size_t n = N > 0 ? N : n_run;
+void Rodas4::solve(double* b) const {
+  const std::size_t n = N > 0 ? N : n_;
+  if (permuted_)
+    for (std::size_t k = 0; k < n; ++k) std::swap(b[k], b[static_cast<std::size_t>(piv_[k])]);
+  const double *lu = lu_.data(), *d = inv_diag_.data();
   for (std::size_t i = 1; i < n; ++i) {
     double s = b[i];
     for (std::size_t j = 0; j < i; ++j) s -= lu[i * n + j] * b[j];
@@ -177,72 +181,50 @@ void substitute(std::size_t n_run, const double* lu, const double* inv_diag, dou
   for (std::size_t i = n; i-- > 0;) {
     double s = b[i];
     for (std::size_t j = i + 1; j < n; ++j) s -= lu[i * n + j] * b[j];
-    b[i] = s * inv_diag[i];
-  }
-}
-
-void Rodas4::solve(double* b) const {
-  const std::size_t n = n_;
-  if (permuted_)
-    for (std::size_t k = 0; k < n; ++k) std::swap(b[k], b[static_cast<std::size_t>(piv_[k])]);
-  const double *lu = lu_.data(), *d = inv_diag_.data();
-  switch (n) {
-    case 1:
-      b[0] *= d[0];
-      return;
-    case 2:
-      return substitute<2>(n, lu, d, b);
-    case 3:
-      return substitute<3>(n, lu, d, b);
-    case 4:
-      return substitute<4>(n, lu, d, b);
-    case 5:
-      return substitute<5>(n, lu, d, b);
-    case 6:
-      return substitute<6>(n, lu, d, b);
-    default:
-      return substitute<0>(n, lu, d, b);
+    b[i] = s * d[i];
   }
 }
 
 // The six stages of one step of size h from y0_ (f0_ = f(y0_)); y1_ the 4th-order solution.
+template <std::size_t N>
 int Rodas4::stages(double h) {
-  const std::size_t n = n_;
+  const std::size_t n = N > 0 ? N : n_;
   const double ih = 1.0 / h;
   const double* y0 = y0_.data();
   double *k1 = k_[0].data(), *k2 = k_[1].data(), *k3 = k_[2].data(), *k4 = k_[3].data(),
          *k5 = k_[4].data(), *k6 = k_[5].data(), *y = ytmp_.data(), *f = fy_.data();
   int bad = 0;
   std::copy(f0_.begin(), f0_.end(), k1);
-  solve(k1);
+  solve<N>(k1);
   for (std::size_t i = 0; i < n; ++i) y[i] = y0[i] + a21 * k1[i];
   bad |= eval_rhs(y, f);
   for (std::size_t i = 0; i < n; ++i) k2[i] = f[i] + c21 * k1[i] * ih;
-  solve(k2);
+  solve<N>(k2);
   for (std::size_t i = 0; i < n; ++i) y[i] = y0[i] + a31 * k1[i] + a32 * k2[i];
   bad |= eval_rhs(y, f);
   for (std::size_t i = 0; i < n; ++i) k3[i] = f[i] + (c31 * k1[i] + c32 * k2[i]) * ih;
-  solve(k3);
+  solve<N>(k3);
   for (std::size_t i = 0; i < n; ++i) y[i] = y0[i] + a41 * k1[i] + a42 * k2[i] + a43 * k3[i];
   bad |= eval_rhs(y, f);
   for (std::size_t i = 0; i < n; ++i) k4[i] = f[i] + (c41 * k1[i] + c42 * k2[i] + c43 * k3[i]) * ih;
-  solve(k4);
+  solve<N>(k4);
   for (std::size_t i = 0; i < n; ++i)
     y[i] = y0[i] + a51 * k1[i] + a52 * k2[i] + a53 * k3[i] + a54 * k4[i];
   bad |= eval_rhs(y, f);
   for (std::size_t i = 0; i < n; ++i)
     k5[i] = f[i] + (c51 * k1[i] + c52 * k2[i] + c53 * k3[i] + c54 * k4[i]) * ih;
-  solve(k5);
+  solve<N>(k5);
   for (std::size_t i = 0; i < n; ++i) y[i] += k5[i];  // the embedded 3rd-order solution
   bad |= eval_rhs(y, f);
   for (std::size_t i = 0; i < n; ++i)
     k6[i] = f[i] + (c61 * k1[i] + c62 * k2[i] + c63 * k3[i] + c64 * k4[i] + c65 * k5[i]) * ih;
-  solve(k6);
+  solve<N>(k6);
   for (std::size_t i = 0; i < n; ++i) y1_[i] = y[i] + k6[i];
   return bad;
 }
 
 // An accepted step: the next step size (rodas.f's controller), the dense output, the times.
+template <std::size_t N>
 bool Rodas4::accept(double h, double err, bool last, double t, double t_stop) {
   double fac = std::clamp(root4(err) / kSafe, kFacLo, kFacHi);
   if (naccpt_ > 0) {  // Gustafsson's predictive controller
@@ -256,7 +238,7 @@ bool Rodas4::accept(double h, double err, bool last, double t, double t_stop) {
   double hnew = h / fac;
   if (reject_) hnew = std::min(hnew, h);
   reject_ = false;
-  const std::size_t n = n_;
+  const std::size_t n = N > 0 ? N : n_;
   for (std::size_t i = 0; i < n; ++i) {
     cont3_[i] = d21 * k_[0][i] + d22 * k_[1][i] + d23 * k_[2][i] + d24 * k_[3][i] + d25 * k_[4][i];
     cont4_[i] = d31 * k_[0][i] + d32 * k_[1][i] + d33 * k_[2][i] + d34 * k_[3][i] + d35 * k_[4][i];
@@ -270,6 +252,26 @@ bool Rodas4::accept(double h, double err, bool last, double t, double t_stop) {
 
 // One accepted step from t1_ (its state y1_) towards t_stop, never past it.
 bool Rodas4::take_step(double t_stop) {
+  switch (n_) {
+    case 1:
+      return step_n<1>(t_stop);
+    case 2:
+      return step_n<2>(t_stop);
+    case 3:
+      return step_n<3>(t_stop);
+    case 4:
+      return step_n<4>(t_stop);
+    case 5:
+      return step_n<5>(t_stop);
+    case 6:
+      return step_n<6>(t_stop);
+    default:
+      return step_n<0>(t_stop);
+  }
+}
+
+template <std::size_t N>
+bool Rodas4::step_n(double t_stop) {
   const double t = t1_;
   std::copy(y1_.begin(), y1_.end(), y0_.begin());
   if (!f0_valid_ && eval_rhs(y0_.data(), f0_.data()) != 0) {
@@ -286,12 +288,12 @@ bool Rodas4::take_step(double t_stop) {
   for (int tries = 0;; ++tries) {
     bool last = false;
     if (!try_size(t, t_stop, tries, h, last)) return false;
-    if (!decompose(h)) {  // I/(γh) − J singular: a smaller step moves the diagonal
+    if (!decompose<N>(h)) {  // I/(γh) − J singular: a smaller step moves the diagonal
       h *= 0.5;
       reject_ = true;
       continue;
     }
-    const int bad = stages(h);
+    const int bad = stages<N>(h);
     if (bad < 0) {
       error_ = "the flow could not be evaluated at t = " + std::to_string(t) + " s";
       return false;
@@ -304,7 +306,7 @@ bool Rodas4::take_step(double t_stop) {
       reject_ = true;
       continue;
     }
-    return accept(h, err, last, t, t_stop);
+    return accept<N>(h, err, last, t, t_stop);
   }
 }
 

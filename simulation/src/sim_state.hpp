@@ -7,6 +7,7 @@
 #include "integrator.hpp"
 
 #include "mmca/ir/expr.hpp"
+#include "mmca/ir/expr_block.hpp"
 #include "mmca/simulation/simulator.hpp"
 
 namespace mmca::simulation::detail {
@@ -20,15 +21,15 @@ struct Assign {
   ir::CompiledExpr expr;
 };
 
-// One nonzero entry of the flow's Jacobian, d f_row / d x_col (symbolic, ir::derivative).
+// Where a nonzero entry of the flow's Jacobian, d f_row / d x_col (symbolic, ir::derivative),
+// goes: NodeData::jac_block's output of the same position.
 struct JacEntry {
   int row = -1, col = -1;
-  ir::CompiledExpr expr;
 };
 
 struct NodeData {
   std::vector<double> u;  // held inputs
-  std::vector<Assign> flows;
+  ir::ExprBlock flows;    // output v: the flow of variable v (or 0), shared subexpressions once
   std::vector<Assign> resets;
   std::vector<ir::CompiledExpr> guard;  // per event, witness; empty(): sensor-driven
   std::vector<ir::CompiledExpr> rate;   // per event, d(witness)/dt along the flows
@@ -36,7 +37,8 @@ struct NodeData {
   std::vector<ir::CompiledExpr> inv;  // per invariant conjunct, witness
   std::vector<std::vector<int>> inv_vars;
   std::vector<std::string> inv_text;
-  std::vector<JacEntry> jac;  // BDF (and auto): the analytic Jacobian's nonzero entries
+  std::vector<JacEntry> jac;  // BDF, rodas (and auto): the analytic Jacobian's nonzero entries
+  ir::ExprBlock jac_block;    // their values, in jac's order, in one pass
   bool analytic_jac = false;  // false: CVODE's difference quotients
 };
 
@@ -53,7 +55,13 @@ struct SimState {
   // rhs: 0, 1 when a value is not finite (recoverable: a smaller step), -1 on an exception.
   int rhs(const double* x, double* dx) noexcept;
   int roots(const double* x, double* g) noexcept;
-  ir::EvalPoint at(const double* x) const;
+  // The active node's Jacobian entries at x: jac_values[k] = d f_row / d x_col of its jac[k]
+  // (the codes of rhs).
+  int jacobian(const double* x) noexcept;
+  ir::EvalPoint at(const double* x) const {
+    return {std::span<const double>(x, static_cast<std::size_t>(nvars)),
+            nodes[static_cast<std::size_t>(node)].u, node};
+  }
 
   const ir::Program& program;
   const Options& options;
@@ -71,9 +79,11 @@ struct SimState {
   /// The crossing direction of root function k: +1 a guard rising into it, −1 an invariant
   /// conjunct or monitor falling out of it.
   int direction(int k) const { return k < ev_roots ? 1 : -1; }
-  std::vector<double> scratch, reset_values;
-  std::vector<double> xinst;  // the state at a cycle instant (dense output)
-  std::vector<double> xtmp;   // a trace row (dense output)
+  std::vector<double> reset_values;
+  std::vector<double> regs;        // the ExprBlocks' registers (the largest block's)
+  std::vector<double> jac_values;  // jacobian()'s
+  std::vector<double> xinst;       // the state at a cycle instant (dense output)
+  std::vector<double> xtmp;        // a trace row (dense output)
   std::unique_ptr<Integrator> integ;
 };
 

@@ -111,13 +111,16 @@ ir::CompiledExpr compiled(const ir::Expr& e) {
 // nonzero entries only. A flow without a derivative leaves the node to difference quotients.
 void analytic_jacobian(const ir::Node& pn, NodeData& d) {
   try {
+    std::vector<ir::Expr> entries;
     for (const auto& f : pn.flows) {
       for (const int j : variables_of(f.rhs)) {
-        const ir::Expr e = ir::derivative(f.rhs, ir::LeafKind::Var, j);
+        ir::Expr e = ir::derivative(f.rhs, ir::LeafKind::Var, j);
         if (e.op == ir::Op::Const && e.value == 0.0) continue;
-        d.jac.push_back({f.var, j, compiled(e)});
+        d.jac.push_back({f.var, j});
+        entries.push_back(squares_as_products(std::move(e)));
       }
     }
+    d.jac_block = ir::ExprBlock(entries);
     d.analytic_jac = true;
   } catch (const std::exception&) {
     d.jac.clear();
@@ -133,10 +136,15 @@ void SimState::load() {
   nodes.clear();
   monitors.clear();
   max_events = max_inv = 0;
+  std::size_t regs_size = 1, jac_size = 1;
   for (const auto& pn : p.nodes) {
     NodeData d;
     d.u = held_inputs(pn);
-    for (const auto& f : pn.flows) d.flows.push_back({f.var, compiled(f.rhs)});
+    // one output per variable, its flow or 0 (then rhs writes dx whole, in one pass)
+    std::vector<ir::Expr> flows(p.variables.size(), ir::make_const(0.0));
+    for (const auto& f : pn.flows)
+      flows[static_cast<std::size_t>(f.var)] = squares_as_products(f.rhs);
+    d.flows = ir::ExprBlock(flows);
     for (const auto& r : pn.entry) d.resets.push_back({r.var, compiled(r.value)});
     d.target.assign(pn.events.size(), kNoTransition);
     for (std::size_t e = 0; e < pn.events.size(); ++e)
@@ -170,6 +178,8 @@ void SimState::load() {
       analytic_jacobian(pn, d);
     max_events = std::max(max_events, static_cast<int>(d.guard.size()));
     max_inv = std::max(max_inv, static_cast<int>(d.inv.size()));
+    regs_size = std::max({regs_size, d.flows.scratch_size(), d.jac_block.scratch_size()});
+    jac_size = std::max(jac_size, d.jac_block.outputs());
     nodes.push_back(std::move(d));
   }
   for (const auto& m : options.monitors) monitors.push_back(compiled(witness(m)));
@@ -177,7 +187,8 @@ void SimState::load() {
   ev_roots = sampled ? 0 : max_events;
   inv_roots = sampled ? 0 : max_inv;
   nroots = ev_roots + inv_roots + static_cast<int>(monitors.size());
-  scratch.assign(static_cast<std::size_t>(n), 0.0);
+  regs.assign(regs_size, 0.0);
+  jac_values.assign(jac_size, 0.0);
   reset_values.assign(static_cast<std::size_t>(n), 0.0);
   xinst.assign(static_cast<std::size_t>(n), 0.0);
   xtmp.assign(static_cast<std::size_t>(n), 0.0);
@@ -212,25 +223,33 @@ void SimState::reload() {
   if (nroots != old_roots) integ->roots_changed();
 }
 
-ir::EvalPoint SimState::at(const double* x) const {
-  return {std::span<const double>(x, static_cast<std::size_t>(nvars)),
-          nodes[static_cast<std::size_t>(node)].u, node};
-}
-
+// The flows in one pass of the node's block, straight into dx (a variable without a flow: 0).
 int SimState::rhs(const double* x, double* dx) noexcept {
-  const int n = std::max(1, nvars);
-  std::fill(dx, dx + n, 0.0);
   const NodeData& d = nodes[static_cast<std::size_t>(node)];
+  const auto n = static_cast<std::size_t>(nvars);
+  if (n == 0) {
+    dx[0] = 0.0;
+    return 0;
+  }
   try {
-    const ir::EvalPoint p = at(x);
-    for (const auto& f : d.flows) {
-      const double v = f.expr.eval(p);
-      if (!std::isfinite(v)) return 1;  // recoverable: CVODE retries with a smaller step
-      dx[f.var] = v;
-    }
+    d.flows.eval(at(x), {dx, n}, regs);
   } catch (...) {
     return -1;
   }
+  for (std::size_t i = 0; i < n; ++i)
+    if (!std::isfinite(dx[i])) return 1;  // recoverable: CVODE retries with a smaller step
+  return 0;
+}
+
+int SimState::jacobian(const double* x) noexcept {
+  const NodeData& d = nodes[static_cast<std::size_t>(node)];
+  try {
+    d.jac_block.eval(at(x), jac_values, regs);
+  } catch (...) {
+    return -1;
+  }
+  for (std::size_t k = 0; k < d.jac.size(); ++k)
+    if (!std::isfinite(jac_values[k])) return 1;
   return 0;
 }
 

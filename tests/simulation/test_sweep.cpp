@@ -4,12 +4,14 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <set>
 
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
+#include "mmca/simulation/mpi.hpp"
 #include "mmca/simulation/sweep.hpp"
 #include "models.hpp"
 
@@ -185,6 +187,49 @@ TEST_CASE("sweep output is byte-identical under mpirun -np 2", "[simulation][swe
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   CHECK(slurp(dir / "threads.json") == slurp(dir / "mpi.json"));
+}
+
+TEST_CASE("MPI gather: texts past 2 GiB travel in int-sized messages", "[simulation][sweep][mpi]") {
+  using mpi::kMaxMessage;
+  using mpi::message_plan;
+  CHECK(message_plan(0).empty());
+  // 5 GiB + 3 bytes from one rank (~12 million runs): five full messages and a short one, each
+  // an int count, together exactly the text
+  const std::uint64_t big = 5 * (std::uint64_t{1} << 30) + 3;
+  const auto plan = message_plan(big);
+  REQUIRE(plan.size() == 6);
+  std::uint64_t next = 0;
+  for (const auto& [off, count] : plan) {
+    CHECK(off == next);
+    CHECK(count > 0);
+    CHECK(static_cast<std::size_t>(count) <= kMaxMessage);
+    next += static_cast<std::uint64_t>(count);
+  }
+  CHECK(next == big);
+  CHECK(plan.back().second == 3);
+  CHECK(static_cast<long long>(INT32_MAX) >= static_cast<long long>(kMaxMessage));
+  // a message size an int cannot count is refused
+  CHECK_THROWS_AS(message_plan(10, std::size_t{1} << 31), std::invalid_argument);
+  CHECK_THROWS_AS(message_plan(10, 0), std::invalid_argument);
+  // exact boundaries: 2^31 - 1 bytes in messages of 2^31 - 1, and one byte more
+  CHECK(message_plan(INT32_MAX, INT32_MAX).size() == 1);
+  CHECK(message_plan(std::uint64_t{1} << 31, INT32_MAX).size() == 2);
+
+  // rank 0's buffer: offsets are the prefix sums, past 4 GiB in 64 bits
+  const std::uint64_t three_gib = 3 * (std::uint64_t{1} << 30);
+  const auto [offs, total] = mpi::gather_offsets({0, three_gib, three_gib, 7}, UINT64_MAX);
+  CHECK(offs == std::vector<std::uint64_t>{0, 0, three_gib, 2 * three_gib});
+  CHECK(total == 2 * three_gib + 7);
+  // more than rank 0 can hold, or more than 64 bits: refused with the rank and the sizes
+  try {
+    (void)mpi::gather_offsets({10, 20, 30}, 40);
+    FAIL("no error");
+  } catch (const std::runtime_error& e) {
+    const std::string m = e.what();
+    CHECK(m.find("30 bytes from rank 2 after 30 bytes exceed the limit of 40") !=
+          std::string::npos);
+  }
+  CHECK_THROWS_AS(mpi::gather_offsets({UINT64_MAX - 5, 10}, UINT64_MAX), std::runtime_error);
 }
 
 TEST_CASE("sweep: bad input exits 2 with the reason", "[simulation][sweep]") {

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "expr_ops.hpp"
 #include "mmca/ir/expr.hpp"
 
 namespace mmca::ir {
@@ -349,11 +350,10 @@ std::string to_string(const Expr& e, const ExprNames& names) {
 
 namespace {
 
-// Internal opcodes beyond the Op values: a binary operator whose right (or left) operand is a
-// constant carries it as an immediate, saving a push and a dispatch ("abs(ex) <= 0.005" is
-// var, abs, <=imm instead of var, abs, const, <=).
-constexpr unsigned kImmRight = 64;
-constexpr unsigned kImmLeft = 128;
+// A binary operator whose right (or left) operand is a constant carries it as an immediate
+// (expr_ops.hpp: "abs(ex) <= 0.005" is var, abs, <=imm instead of var, abs, const, <=).
+using detail::kImmLeft;
+using detail::kImmRight;
 static_assert(static_cast<unsigned>(Op::Max) < kImmRight);
 
 // Emits the postfix code of `e`; `depth` is the stack height before `e` is evaluated. Only the
@@ -428,10 +428,7 @@ double CompiledExpr::eval(const EvalPoint& at) const {
   double* sp = base;  // one past the top of the stack
   const double* x = at.x.data();
   const double* u = at.u.data();
-  // min/max are written out rather than std::fmin/fmax: those may return either zero for
-  // min(-0, +0), and compilers may swap their operands. Here a tie returns the first operand and
-  // a NaN operand is ignored (as fmin/fmax do), so every evaluator of the library agrees bit for
-  // bit.
+  // The operators' arithmetic: expr_ops.hpp (shared with ExprBlock, bit for bit).
   for (const Instr& in : code_) {
     switch (static_cast<unsigned>(in.op)) {
       case static_cast<unsigned>(Op::Const):
@@ -446,12 +443,12 @@ double CompiledExpr::eval(const EvalPoint& at) const {
       case static_cast<unsigned>(Op::InNode):
         *sp++ = at.node == in.index ? 1.0 : 0.0;
         break;
-      case static_cast<unsigned>(Op::Neg):
-        sp[-1] = -sp[-1];
-        break;
-      case static_cast<unsigned>(Op::Not):
-        sp[-1] = sp[-1] == 0.0 ? 1.0 : 0.0;
-        break;
+#define MMCA_UNARY(OP, EXPR)            \
+  case static_cast<unsigned>(Op::OP): { \
+    const double v = sp[-1];            \
+    sp[-1] = (EXPR);                    \
+    break;                              \
+  }
 #define MMCA_BINARY(OP, EXPR)                       \
   case static_cast<unsigned>(Op::OP): {             \
     const double b = *--sp;                         \
@@ -471,53 +468,10 @@ double CompiledExpr::eval(const EvalPoint& at) const {
     sp[-1] = (EXPR);                                \
     break;                                          \
   }
-        MMCA_BINARY(Add, a + b)
-        MMCA_BINARY(Sub, a - b)
-        MMCA_BINARY(Mul, a * b)
-        MMCA_BINARY(Div, a / b)
-        MMCA_BINARY(Pow, std::pow(a, b))
-        MMCA_BINARY(Lt, a < b ? 1.0 : 0.0)
-        MMCA_BINARY(Le, a <= b ? 1.0 : 0.0)
-        MMCA_BINARY(Gt, a > b ? 1.0 : 0.0)
-        MMCA_BINARY(Ge, a >= b ? 1.0 : 0.0)
-        MMCA_BINARY(Eq, a == b ? 1.0 : 0.0)
-        MMCA_BINARY(Ne, a != b ? 1.0 : 0.0)
-        MMCA_BINARY(And, (a != 0.0 && b != 0.0) ? 1.0 : 0.0)
-        MMCA_BINARY(Or, (a != 0.0 || b != 0.0) ? 1.0 : 0.0)
-        MMCA_BINARY(Atan2, std::atan2(a, b))
-        MMCA_BINARY(Min, (b < a || std::isnan(a)) ? b : a)
-        MMCA_BINARY(Max, (b > a || std::isnan(a)) ? b : a)
+        MMCA_IR_UNARY_OPS(MMCA_UNARY)
+        MMCA_IR_BINARY_OPS(MMCA_BINARY)
 #undef MMCA_BINARY
-      case static_cast<unsigned>(Op::Sin):
-        sp[-1] = std::sin(sp[-1]);
-        break;
-      case static_cast<unsigned>(Op::Cos):
-        sp[-1] = std::cos(sp[-1]);
-        break;
-      case static_cast<unsigned>(Op::Tan):
-        sp[-1] = std::tan(sp[-1]);
-        break;
-      case static_cast<unsigned>(Op::Asin):
-        sp[-1] = std::asin(sp[-1]);
-        break;
-      case static_cast<unsigned>(Op::Acos):
-        sp[-1] = std::acos(sp[-1]);
-        break;
-      case static_cast<unsigned>(Op::Atan):
-        sp[-1] = std::atan(sp[-1]);
-        break;
-      case static_cast<unsigned>(Op::Exp):
-        sp[-1] = std::exp(sp[-1]);
-        break;
-      case static_cast<unsigned>(Op::Log):
-        sp[-1] = std::log(sp[-1]);
-        break;
-      case static_cast<unsigned>(Op::Sqrt):
-        sp[-1] = std::sqrt(sp[-1]);
-        break;
-      case static_cast<unsigned>(Op::Abs):
-        sp[-1] = std::fabs(sp[-1]);
-        break;
+#undef MMCA_UNARY
       default:  // not produced by emit()
         break;
     }

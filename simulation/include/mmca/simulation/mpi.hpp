@@ -4,6 +4,11 @@
 // MPI found), every process is rank 0 of 1.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
 #include <nlohmann/json.hpp>
 
 namespace mmca::simulation::mpi {
@@ -21,7 +26,23 @@ World world();
 bool available();
 
 /// Gathers every rank's run records (arrays of objects with "index") on rank 0, in index
-/// order; the other ranks get an empty array. Without MPI: `mine` itself.
+/// order; the other ranks get an empty array. Without MPI: `mine` itself. A rank's records travel
+/// as JSON text of any length (64-bit sizes, sent in messages of at most kMaxMessage bytes, since
+/// an MPI count is an int); when rank 0 cannot hold the sum of all ranks' texts in one string,
+/// every rank throws the same std::runtime_error (with the sizes) before anything is sent.
 nlohmann::json gather_runs(const World& world, nlohmann::json mine);
+
+/// The largest MPI message of gather_runs: 1 GiB, well inside an int count.
+inline constexpr std::size_t kMaxMessage = std::size_t{1} << 30;
+
+/// The messages that carry `bytes` bytes: (offset, count) pairs covering [0, bytes) in order,
+/// each count in (0, max_message]; none for 0 bytes.
+std::vector<std::pair<std::uint64_t, int>> message_plan(std::uint64_t bytes,
+                                                        std::size_t max_message = kMaxMessage);
+
+/// The offset of each rank's text in rank 0's buffer and their sum; throws std::runtime_error
+/// when the sum overflows 64 bits or exceeds `limit` (a std::string's max_size()).
+std::pair<std::vector<std::uint64_t>, std::uint64_t> gather_offsets(
+    const std::vector<std::uint64_t>& lengths, std::uint64_t limit);
 
 }  // namespace mmca::simulation::mpi

@@ -1,0 +1,81 @@
+#!/usr/bin/env bash
+# bench/sweep/scaling.sh [BUILD_DIR] [ROUNDS]: does sweep throughput scale over 2 workers, and
+# is what it loses ours or the machine's? One table, every row measured in the same window:
+#   control   bench_spin (a register-only CPU loop) and `mmca sweep --jobs 1`, each alone and as
+#             two independent processes at once (the work doubles; no shared state at all);
+#   sweep     the 60000-run oscillator sweep with --jobs 1, --jobs 2, mpirun -np 1, -np 2
+#             (the same work), its output compared byte for byte with --jobs 1's.
+# wall = the command's elapsed seconds (for a pair: until both ended); cpu = user + system of
+# all its processes and threads; cpu/work = cpu against the one-worker run of the same work
+# (1.00: the second worker costs nothing extra); scaling = throughput against one worker.
+# ROUNDS (default 1) repeats the whole table (interleaved, so a load change hits every row).
+set -euo pipefail
+root=$(cd "$(dirname "$0")/../.." && pwd)
+build=${1:-$root/build}
+rounds=${2:-1}
+mmca=$build/bin/mmca
+spin=$build/bin/bench_spin
+for exe in "$mmca" "$spin"; do
+  [[ -x $exe ]] || { echo "scaling.sh: $exe not built (cmake --build $build)" >&2; exit 2; }
+done
+tmp=$(mktemp -d /tmp/scaling.XXXXXX)
+trap 'rm -rf "$tmp"' EXIT
+spin_n=${SPIN_ITERATIONS:-600000000}
+sweep=("$mmca" sweep "$root/examples/simulation/oscillator.mmca" --axis Swing.C=-0.3:1:250
+       --axis Swing.K=0.5:4:240 -q)
+mpi=(env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np)
+have_mpi=$(command -v mpirun >/dev/null && echo 1 || echo 0)
+
+now() { date +%s.%N; }
+sub() { awk -v a="$1" -v b="$2" 'BEGIN {printf "%.3f", a - b}'; }
+# cpu seconds of one command (GNU time: user + system of it and its children) into file $1
+timed() { local f=$1; shift; /usr/bin/time -f "%U %S" -o "$f" "$@" >/dev/null; }
+cpu_of() { awk '{s += $1 + $2} END {printf "%.2f", s}' "$@"; }
+
+# row LABEL WORK WALL CPU BASE_WALL BASE_CPU SAME: WORK = units of work (2 for a pair)
+row() {
+  awk -v l="$1" -v w="$2" -v wall="$3" -v cpu="$4" -v bw="$5" -v bc="$6" -v same="$7" 'BEGIN {
+    printf "%-34s %8.2f %8.2f %9.3f %8.2fx %5s\n", l, wall, cpu, cpu / (w * bc), w * bw / wall, same
+  }'
+}
+
+echo "scaling.sh: $(nproc) CPUs ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)); load average $(cut -d' ' -f1-3 /proc/loadavg) before; $(date -u +%H:%M:%S) UTC"
+printf "%-34s %8s %8s %9s %9s %5s\n" configuration wall_s cpu_s cpu/work scaling same
+for ((round = 1; round <= rounds; ++round)); do
+  ((rounds == 1)) || echo "round $round"
+  # control 1: the register-only loop, alone and two at once
+  t0=$(now); timed "$tmp/s1" "$spin" "$spin_n"; t1=$(now)
+  sw=$(sub "$t1" "$t0"); sc=$(cpu_of "$tmp/s1")
+  row "control: bench_spin x1" 1 "$sw" "$sc" "$sw" "$sc" -
+  t0=$(now)
+  timed "$tmp/s2a" "$spin" "$spin_n" & timed "$tmp/s2b" "$spin" "$spin_n" & wait
+  t1=$(now)
+  row "control: bench_spin x2 (2 processes)" 2 "$(sub "$t1" "$t0")" \
+    "$(cpu_of "$tmp/s2a" "$tmp/s2b")" "$sw" "$sc" -
+  # control 2: the sweep itself, one process alone and two independent ones at once
+  t0=$(now); timed "$tmp/j1" "${sweep[@]}" --jobs 1 -o "$tmp/jobs1.json"; t1=$(now)
+  jw=$(sub "$t1" "$t0"); jc=$(cpu_of "$tmp/j1")
+  t0=$(now)
+  timed "$tmp/p2a" "${sweep[@]}" --jobs 1 -o "$tmp/pa.json" &
+  timed "$tmp/p2b" "${sweep[@]}" --jobs 1 -o "$tmp/pb.json" &
+  wait
+  t1=$(now)
+  same=$(cmp -s "$tmp/jobs1.json" "$tmp/pa.json" && cmp -s "$tmp/jobs1.json" "$tmp/pb.json" &&
+    echo yes || echo NO)
+  row "control: sweep --jobs 1 x2 (2 proc.)" 2 "$(sub "$t1" "$t0")" \
+    "$(cpu_of "$tmp/p2a" "$tmp/p2b")" "$jw" "$jc" "$same"
+  # the sweep over workers: the same 60000 runs
+  row "sweep --jobs 1" 1 "$jw" "$jc" "$jw" "$jc" yes
+  t0=$(now); timed "$tmp/j2" "${sweep[@]}" --jobs 2 -o "$tmp/jobs2.json"; t1=$(now)
+  same=$(cmp -s "$tmp/jobs1.json" "$tmp/jobs2.json" && echo yes || echo NO)
+  row "sweep --jobs 2" 1 "$(sub "$t1" "$t0")" "$(cpu_of "$tmp/j2")" "$jw" "$jc" "$same"
+  if ((have_mpi)); then
+    for np in 1 2; do
+      t0=$(now); timed "$tmp/n$np" "${mpi[@]}" "$np" "${sweep[@]}" -o "$tmp/np$np.json"; t1=$(now)
+      same=$(cmp -s "$tmp/jobs1.json" "$tmp/np$np.json" && echo yes || echo NO)
+      row "sweep mpirun -np $np" 1 "$(sub "$t1" "$t0")" "$(cpu_of "$tmp/n$np")" \
+        "$jw" "$jc" "$same"
+    done
+  fi
+done
+echo "load average $(cut -d' ' -f1-3 /proc/loadavg) after; $(date -u +%H:%M:%S) UTC"
