@@ -318,16 +318,19 @@ TEST_CASE("door: an unreachable handle is a fault, never a success", "[door]") {
   const DoorRun r = run_door(w);
   print("handle at 2.6 m", r);
   // Reaching up into the shoulder's singular stretch a small Cartesian step is a large joint
-  // step. The arm's setpoint runs at most 1.5 rad/s ahead of the measured joints, so the servo
-  // error keeps inside Visual_Servo's rate set (before that limit the arm swung up at 0.86 m/s,
-  // outside it, and the primitive threw): the run ends where the model says, in the fault event
-  // Out_Of_Reach once the error stops shrinking.
+  // step. The arm's setpoint moves within 1.5 rad/s and an acceleration that takes half a
+  // joint's torque limit (a_i = 0.5 tau_max,i / M_ii), so the servo error keeps inside
+  // Visual_Servo's rate set (when the setpoint could jump 0.3 rad a cycle the arm swung up at
+  // 0.86 m/s, outside it, and the primitive threw) and the joint servo within its torque limits
+  // (it asked 6.7 times one): the run ends where the model says, in the fault event Out_Of_Reach
+  // once the error stops shrinking.
   REQUIRE(r.result.fault);
   CHECK(r.path == std::vector<std::string>{"Approach"});
   CHECK(r.result.fault->kind == runtime::FaultKind::FaultEvent);
   CHECK(r.result.fault->message ==
         "node 'Approach' (type Visual_Servo): fault event 'Out_Of_Reach' has no TRANSITION: "
         "safe stop");
+  CHECK(r.stats.max_torque_ratio < 1.0);
   CHECK_FALSE(r.stats.collided);  // the base approaches the wall, not into it
 }
 
@@ -362,6 +365,7 @@ TEST_CASE("door: a blocked base ends in Out_Of_Reach where the model's guard fir
   CHECK(static_cast<std::size_t>(m.first_break) == r.approach.size() - 1);
   CHECK(r.result.fault->t_s == Approx(r.approach.back()[0] + 0.01).margin(1e-9));
   CHECK(m.rate > 0.0);
+  CHECK(r.stats.max_torque_ratio < 1.0);  // the arm stretched out: within the torque limits
   const auto& last = r.approach.back();
   std::printf(
       "blocked base: Out_Of_Reach at t = %.2f s, e0 = %.3f m, last max(ex, ey, ez) = %.3f m, "

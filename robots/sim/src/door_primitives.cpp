@@ -33,7 +33,8 @@ constexpr double kRateSlack = 10.0;     // rad/s: |phi' - Speed| in Follow_Arc's
 constexpr double kApproachLo = -0.57, kApproachHi = 0.93;
 constexpr double kHandleFilter = 0.25;  // the servo's handle estimate: weight of a new sample
 constexpr double kMaxJointStep = 0.3;   // rad: an IK solution further away is another branch
-constexpr double kMaxJointRate = 1.5;   // rad/s: the setpoint runs at most this far ahead per s
+constexpr double kMaxJointRate = 1.5;   // rad/s: the arm setpoint's speed limit (every joint)
+constexpr double kTorqueShare = 0.5;  // of a joint's torque limit, for the setpoint's acceleration
 
 Matrix3 rot_z(double a) {
   return Eigen::AngleAxisd(a, robots::Vector3::UnitZ()).toRotationMatrix();
@@ -72,6 +73,11 @@ class DoorRobot {
     // The comfortable grasp offset: the start configuration's grasp point in the base frame.
     const Matrix4 t = model_.base().mount() * robots::fk(model_.arm(), data_, sim.config().q0);
     offset_ = t.topRightCorner<3, 1>();
+    // The joint servo's Kp = M_ii(q0) wn^2: the setpoint's acceleration limit a_i = kTorqueShare
+    // tau_max,i / M_ii, so that following it takes a share of the joint's torque limit.
+    const double wn2 = sim.config().servo_bandwidth_radps * sim.config().servo_bandwidth_radps;
+    for (int i = 0; i < 6; ++i)
+      max_accel_[i] = kTorqueShare * sim.config().torque_limit_Nm[i] * wn2 / sim.kp()[i];
   }
 
   void update(const Context& ctx) {
@@ -131,24 +137,50 @@ class DoorRobot {
     return n;
   }
 
-  // Arm joints for a world-frame grasp target; false (desired untouched) without a solution.
+  // Arm joints for a world-frame grasp target; false without a solution (the setpoint then
+  // slows down to rest). The setpoint moves towards the IK solution within kMaxJointRate and
+  // max_accel_: near the workspace boundary a small Cartesian step is a large joint step, and a
+  // setpoint that jumped there (or stopped at once) would ask the joint servo for several times
+  // its torque limits.
   bool solve_arm(const Matrix4& target, State& desired) {
     if (compensation_ == Compensation::NullSpace) return null_space_arm(target, desired);
     const Matrix4 t3 = robots::inverse_transform(world_arm_) * target;
-    if (robots::ik_nearest(model_.arm(), t3, q_, work_, result_) != robots::IkStatus::kOk)
-      return false;
+    bool ok = robots::ik_nearest(model_.arm(), t3, q_, work_, result_) == robots::IkStatus::kOk;
     // A solution far from the measured joints is another branch (the target crossed the
     // workspace boundary or a singularity): not a motion for one cycle.
-    Vector6 step = result_.q - q_;
-    const double largest = step.cwiseAbs().maxCoeff();
-    if (largest > kMaxJointStep) return false;
-    // Towards the solution at most kMaxJointRate per cycle (the direction kept): near the
-    // workspace boundary a small Cartesian step is a large joint step, which the joint servo
-    // could follow only with several times its torque limits.
-    if (largest > kMaxJointRate * dt_) step *= kMaxJointRate * dt_ / largest;
-    for (int i = 0; i < 6; ++i) desired.at(c_arm_, i) = q_[i] + step[i];
+    ok = ok && (result_.q - q_).cwiseAbs().maxCoeff() <= kMaxJointStep;
+    if (!cmd_started_) {
+      q_cmd_ = q_;
+      v_cmd_.setZero();
+      cmd_started_ = true;
+    }
+    // The velocity that reaches the solution in one cycle, but no faster than a stop at the
+    // acceleration limit allows (|v| <= sqrt(2 a |d|)); at rest when there is none.
+    Vector6 want = Vector6::Zero();
+    if (ok)
+      for (int i = 0; i < 6; ++i) {
+        const double d = result_.q[i] - q_cmd_[i];
+        want[i] = std::copysign(
+            std::min(std::abs(d) / dt_, std::sqrt(2.0 * max_accel_[i] * std::abs(d))), d);
+      }
+    step_setpoint(want);
+    for (int i = 0; i < 6; ++i) desired.at(c_arm_, i) = q_cmd_[i];
     desired.set_updated(c_arm_);
-    return true;
+    return ok;
+  }
+
+  // One cycle of the arm setpoint towards the velocity `want` (rad/s): its change limited to
+  // max_accel_ dt (every joint, the direction of the change kept), the velocity to
+  // kMaxJointRate (scaled as a whole).
+  void step_setpoint(const Vector6& want) {
+    Vector6 dv = want - v_cmd_;
+    double scale = 1.0;
+    for (int i = 0; i < 6; ++i)
+      scale = std::min(scale, max_accel_[i] * dt_ / std::max(std::abs(dv[i]), 1e-12));
+    v_cmd_ += scale * dv;
+    const double fastest = v_cmd_.cwiseAbs().maxCoeff();
+    if (fastest > kMaxJointRate) v_cmd_ *= kMaxJointRate / fastest;
+    q_cmd_ += v_cmd_ * dt_;
   }
 
   // The null-space mode (eq. (1), null_space.hpp): the nine coordinates' rates
@@ -246,6 +278,9 @@ class DoorRobot {
   Compensation compensation_ = Compensation::Ik;
   NullSpaceKeeper keeper_;
   bool keeper_started_ = false;
+  Vector6 q_cmd_ = Vector6::Zero(), v_cmd_ = Vector6::Zero();  // the arm setpoint, rad, rad/s
+  Vector6 max_accel_ = Vector6::Zero();                        // its acceleration limit, rad/s^2
+  bool cmd_started_ = false;
   double dt_ = 0.01;
 };
 

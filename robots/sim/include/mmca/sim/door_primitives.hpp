@@ -6,7 +6,9 @@
 // Shared by all three: the base pose estimate (the `predict` estimator: odometry carried forward
 // with the commanded twist, base_estimator.hpp), the tool's estimated world pose
 // T1(est) T2 T3(q), a short history of it (to place a camera sample taken `latency` ago), and the
-// arm's joints from the closed-form IK of a world-frame grasp target (the nearest branch), so
+// arm's joints from the closed-form IK of a world-frame grasp target (the nearest branch; the
+// arm's setpoint moves towards it within 1.5 rad/s and, per joint, an acceleration of half the
+// torque limit over the joint's inertia, and slows to rest where there is none), so
 // that the arm compensates the base's motion as Stay does (or, with the primitive option
 // compensation=null_space, the null-space resolution of eq. (1), null_space.hpp). Follow_Arc's
 // base suggestion puts the base where the grasp point sits at the arm's comfortable offset (the
