@@ -80,11 +80,10 @@ class Rodas4 final : public OneStep {
   void interpolate(double theta, double* out) const override;
   void forget() override {
     h_ = 0.0;
-    reject_ = f0_valid_ = false;
+    reject_ = false;
     naccpt_ = 0;
   }
-  bool jacobian();           // jac_ at y0_ (f0_ = f(y0_))
-  bool symbolic_jacobian();  // false: none, or not finite there
+  int flow_and_jacobian();  // f0_ and jac_ at y0_
   // The arithmetic of a step for n = N variables (N = 0: n_ at run time). A small system's
   // loops are then unrolled by the compiler: they are half of a step's instructions at n = 3.
   template <std::size_t N>
@@ -105,35 +104,42 @@ class Rodas4 final : public OneStep {
   std::vector<int> piv_;
   bool permuted_ = false;  // some row exchange in piv_
   double h_ = 0.0, hacc_ = 0.0, erracc_ = 0.0;
-  bool reject_ = false, f0_valid_ = false;
+  bool reject_ = false;
   long naccpt_ = 0;
 };
 
-bool Rodas4::symbolic_jacobian() {
+// f0_ = f(y0_) and jac_ = ∂f/∂x there. With a symbolic Jacobian both come from one pass of the
+// node's flows_jac block (what flows and derivatives share computed once); where it has none,
+// or an entry is not finite (sqrt's slope at 0), forward differences. 0, or 1: f not finite,
+// 2: J not finite.
+int Rodas4::flow_and_jacobian() {
   const NodeData& d = s_.nodes[static_cast<std::size_t>(s_.node)];
-  if (!d.analytic_jac || s_.jacobian(y0_.data()) != 0) return false;
-  std::fill(jac_.begin(), jac_.end(), 0.0);
-  for (std::size_t k = 0; k < d.jac.size(); ++k)
-    jac_[static_cast<std::size_t>(d.jac[k].row) * n_ + static_cast<std::size_t>(d.jac[k].col)] =
-        s_.jac_values[k];
-  return true;
-}
-
-// The symbolic Jacobian where it is finite; else (no derivative, or an infinite slope such as
-// sqrt's at 0) forward differences.
-bool Rodas4::jacobian() {
   ++stats_.jac_evals;
-  if (symbolic_jacobian()) return true;
+  int rc = 2;
+  if (d.analytic_jac) {
+    ++stats_.rhs_evals;
+    rc = s_.rhs_and_jacobian(y0_.data(), f0_.data());
+    if (rc == 0) {
+      std::fill(jac_.begin(), jac_.end(), 0.0);
+      for (std::size_t k = 0; k < d.jac.size(); ++k)
+        jac_[static_cast<std::size_t>(d.jac[k].row) * n_ + static_cast<std::size_t>(d.jac[k].col)] =
+            s_.jac_values[k];
+      return 0;
+    }
+    if (rc != 2) return 1;
+  } else if (eval_rhs(y0_.data(), f0_.data()) != 0) {
+    return 1;
+  }
   const std::size_t n = n_;
   std::copy(y0_.begin(), y0_.end(), ytmp_.begin());
   for (std::size_t j = 0; j < n; ++j) {
     const double delt = std::sqrt(kUround * std::max(1e-5, std::abs(y0_[j])));
     ytmp_[j] = y0_[j] + delt;
-    if (eval_rhs(ytmp_.data(), fy_.data()) != 0) return false;
+    if (eval_rhs(ytmp_.data(), fy_.data()) != 0) return 2;
     for (std::size_t i = 0; i < n; ++i) jac_[i * n + j] = (fy_[i] - f0_[i]) / delt;
     ytmp_[j] = y0_[j];
   }
-  return true;
+  return 0;
 }
 
 // Doolittle with row exchanges (LAPACK's getrf order): P·E = L·U, L unit lower, in place.
@@ -246,7 +252,6 @@ bool Rodas4::accept(double h, double err, bool last, double t, double t_stop) {
   t0_ = t;
   t1_ = last ? t_stop : t + h;
   h_ = hnew;
-  f0_valid_ = false;  // y1_ is not a stage: the next step evaluates f there
   return true;
 }
 
@@ -274,13 +279,10 @@ template <std::size_t N>
 bool Rodas4::step_n(double t_stop) {
   const double t = t1_;
   std::copy(y1_.begin(), y1_.end(), y0_.begin());
-  if (!f0_valid_ && eval_rhs(y0_.data(), f0_.data()) != 0) {
-    error_ = "the flow is not finite at t = " + std::to_string(t) + " s";
-    return false;
-  }
-  f0_valid_ = true;
-  if (!jacobian()) {
-    error_ = "the flow's Jacobian is not finite at t = " + std::to_string(t) + " s";
+  // y1_ is not a stage of the last step: f is evaluated anew there
+  if (const int rc = flow_and_jacobian(); rc != 0) {
+    error_ = std::string(rc == 1 ? "the flow" : "the flow's Jacobian") + " is not finite at t = " +
+             std::to_string(t) + " s";
     return false;
   }
   double h =

@@ -39,6 +39,7 @@ struct NodeData {
   std::vector<std::string> inv_text;
   std::vector<JacEntry> jac;  // BDF, rodas (and auto): the analytic Jacobian's nonzero entries
   ir::ExprBlock jac_block;    // their values, in jac's order, in one pass
+  ir::ExprBlock flows_jac;    // the outputs of `flows`, then those of jac_block: one pass
   bool analytic_jac = false;  // false: CVODE's difference quotients
 };
 
@@ -58,6 +59,9 @@ struct SimState {
   // The active node's Jacobian entries at x: jac_values[k] = d f_row / d x_col of its jac[k]
   // (the codes of rhs).
   int jacobian(const double* x) noexcept;
+  // Both at once (rodas at a step's start, sharing what flows and derivatives have in common):
+  // 0, 1 a flow not finite, 2 a Jacobian entry not finite (dx is then valid), −1 an exception.
+  int rhs_and_jacobian(const double* x, double* dx) noexcept;
   ir::EvalPoint at(const double* x) const {
     return {std::span<const double>(x, static_cast<std::size_t>(nvars)),
             nodes[static_cast<std::size_t>(node)].u, node};
@@ -82,6 +86,7 @@ struct SimState {
   std::vector<double> reset_values;
   std::vector<double> regs;        // the ExprBlocks' registers (the largest block's)
   std::vector<double> jac_values;  // jacobian()'s
+  std::vector<double> fj_values;   // rhs_and_jacobian()'s flows_jac outputs
   std::vector<double> xinst;       // the state at a cycle instant (dense output)
   std::vector<double> xtmp;        // a trace row (dense output)
   std::unique_ptr<Integrator> integ;

@@ -109,7 +109,8 @@ ir::CompiledExpr compiled(const ir::Expr& e) {
 
 // d f_i / d x_j of a node's flows, symbolically (ir::derivative: piecewise for abs, min, max),
 // nonzero entries only. A flow without a derivative leaves the node to difference quotients.
-void analytic_jacobian(const ir::Node& pn, NodeData& d) {
+// Also the flows (one per variable, as NodeData::flows) and the entries as one block.
+void analytic_jacobian(const ir::Node& pn, const std::vector<ir::Expr>& flows, NodeData& d) {
   try {
     std::vector<ir::Expr> entries;
     for (const auto& f : pn.flows) {
@@ -121,6 +122,8 @@ void analytic_jacobian(const ir::Node& pn, NodeData& d) {
       }
     }
     d.jac_block = ir::ExprBlock(entries);
+    entries.insert(entries.begin(), flows.begin(), flows.end());
+    d.flows_jac = ir::ExprBlock(entries);
     d.analytic_jac = true;
   } catch (const std::exception&) {
     d.jac.clear();
@@ -175,11 +178,12 @@ void SimState::load() {
     }
     if (options.method != Method::Adams && options.method != Method::Dopri5 &&
         options.analytic_jacobian)
-      analytic_jacobian(pn, d);
+      analytic_jacobian(pn, flows, d);
     max_events = std::max(max_events, static_cast<int>(d.guard.size()));
     max_inv = std::max(max_inv, static_cast<int>(d.inv.size()));
-    regs_size = std::max({regs_size, d.flows.scratch_size(), d.jac_block.scratch_size()});
-    jac_size = std::max(jac_size, d.jac_block.outputs());
+    regs_size = std::max({regs_size, d.flows.scratch_size(), d.jac_block.scratch_size(),
+                          d.flows_jac.scratch_size()});
+    jac_size = std::max(jac_size, d.flows_jac.outputs());
     nodes.push_back(std::move(d));
   }
   for (const auto& m : options.monitors) monitors.push_back(compiled(witness(m)));
@@ -189,6 +193,7 @@ void SimState::load() {
   nroots = ev_roots + inv_roots + static_cast<int>(monitors.size());
   regs.assign(regs_size, 0.0);
   jac_values.assign(jac_size, 0.0);
+  fj_values.assign(jac_size, 0.0);
   reset_values.assign(static_cast<std::size_t>(n), 0.0);
   xinst.assign(static_cast<std::size_t>(n), 0.0);
   xtmp.assign(static_cast<std::size_t>(n), 0.0);
@@ -250,6 +255,24 @@ int SimState::jacobian(const double* x) noexcept {
   }
   for (std::size_t k = 0; k < d.jac.size(); ++k)
     if (!std::isfinite(jac_values[k])) return 1;
+  return 0;
+}
+
+int SimState::rhs_and_jacobian(const double* x, double* dx) noexcept {
+  const NodeData& d = nodes[static_cast<std::size_t>(node)];
+  const auto n = static_cast<std::size_t>(nvars);
+  try {
+    d.flows_jac.eval(at(x), fj_values, regs);
+  } catch (...) {
+    return -1;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(fj_values[i])) return 1;
+    dx[i] = fj_values[i];
+  }
+  if (n == 0) dx[0] = 0.0;
+  for (std::size_t k = 0; k < d.jac.size(); ++k)
+    if (!std::isfinite(jac_values[k] = fj_values[n + k])) return 2;
   return 0;
 }
 

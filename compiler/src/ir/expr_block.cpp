@@ -132,7 +132,14 @@ class Builder {
   std::uint32_t add(unsigned op, std::uint32_t a, std::uint32_t b, double value) {
     const auto key = std::tuple{op, a, b, std::bit_cast<std::uint64_t>(value)};
     const auto [it, fresh] = seen_.try_emplace(key, first_ + code_.size());
-    if (fresh) code_.push_back({static_cast<std::uint8_t>(op), a, b, value});
+    if (fresh) {
+      Instr in{static_cast<std::uint8_t>(op), a, {}};
+      if (op >= kImmRight || op == static_cast<unsigned>(Op::Const))
+        in.value = value;
+      else
+        in.b = b;  // a register (unary operators and InNode: unused)
+      code_.push_back(in);
+    }
     return static_cast<std::uint32_t>(it->second);
   }
 
@@ -164,8 +171,10 @@ void ExprBlock::eval(const EvalPoint& at, std::span<double> out, std::span<doubl
       scratch.size() < nregs_)
     throw_sizes(at, out.size(), scratch.size());
   double* const r = scratch.data();
-  std::copy_n(at.x.data(), num_vars_, r);
-  std::copy_n(at.u.data(), num_inputs_, r + num_vars_);
+  // the leaves into the first registers (a loop: a call of memcpy costs more for a few doubles)
+  const double *x = at.x.data(), *u = at.u.data();
+  for (int i = 0; i < num_vars_; ++i) r[i] = x[i];
+  for (int i = 0; i < num_inputs_; ++i) r[num_vars_ + i] = u[i];
   double* dst = r + first_;
   for (const Instr& in : code_) {
     switch (in.op) {  // every opcode the builder emits has its case

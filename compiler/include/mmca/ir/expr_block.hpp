@@ -40,10 +40,13 @@ class ExprBlock {
 
  private:
   [[noreturn]] void throw_sizes(const EvalPoint& at, std::size_t out, std::size_t scratch) const;
-  struct Instr {
-    std::uint8_t op;             // an Op, or an Op + detail::kImmRight / kImmLeft
-    std::uint32_t a = 0, b = 0;  // operand registers (a: also InNode's node)
-    double value = 0.0;          // Const, the immediate
+  struct Instr {  // 16 bytes
+    std::uint8_t op;  // an Op, or an Op + detail::kImmRight / kImmLeft
+    std::uint32_t a;  // the first operand's register (InNode: the node)
+    union {
+      std::uint32_t b;  // the second operand's register
+      double value;     // Const, the immediate
+    };
   };
   std::vector<Instr> code_;         // instruction i writes register first_ + i
   std::vector<std::uint32_t> out_;  // the register of each output
