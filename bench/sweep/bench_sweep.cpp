@@ -1,8 +1,9 @@
-// bench_sweep [REPEATS]: one table, one run.
+// bench_sweep [REPEATS] [--no-sweeps | --sim-only [MODEL[:METHOD]]]: one table, one run.
 //  1. Per simulation: mmca's Simulator (one Simulator reused as a sweep does) against
 //     scipy.integrate.solve_ivp with terminal events (bench/sweep/scipy_models.py: the same
 //     models, tolerances rtol 1e-8, atol 1e-10), like with like (dopri5 against RK45, bdf and
-//     rodas against BDF and Radau, auto against LSODA), with the difference of the final states.
+//     rodas against BDF and Radau, auto against LSODA), with the difference of the final states
+//     and the work of one run on both sides (steps, right-hand sides, Jacobians, LUs).
 //  2. Rodas4 against CVODE's BDF on stiff chains of growing size (Options::auto_rodas_max_vars).
 //  3. Sweep throughput (runs/s) of `mmca sweep` over --jobs 1, 2 and mpirun -np 1, 2, with the
 //     outputs compared byte for byte: a model sweep over two parameters (compiled once; long
@@ -226,6 +227,9 @@ int main(int argc, char** argv) {
   // --sim-only [MODEL[:METHOD]]: mmca's per-simulation loop alone (for a profiler; only the
   // rows of MODEL, and of mmca's METHOD, when given), no scipy, no sweeps.
   const bool sim_only = argc > 2 && std::string(argv[2]) == "--sim-only";
+  // --no-sweeps: the per-simulation tables with scipy, without the sweep table (which
+  // bench/sweep/scaling.sh measures with its controls).
+  const bool no_sweeps = argc > 2 && std::string(argv[2]) == "--no-sweeps";
   const std::string only = sim_only && argc > 3 ? argv[3] : "";
   const std::string src = MMCA_SOURCE_DIR;
   const std::vector<Model> models = {
@@ -313,7 +317,7 @@ int main(int argc, char** argv) {
 
   if (only.empty()) dimension_table(repeats);
   if (sim_only) return 0;
-  sweep_table(src);
+  if (!no_sweeps) sweep_table(src);
   std::printf("load average %.2f after\n", load_average());
   return 0;
 }

@@ -9,6 +9,8 @@
 # all its processes and threads; cpu/work = cpu against the one-worker run of the same work
 # (1.00: the second worker costs nothing extra); scaling = throughput against one worker.
 # ROUNDS (default 1) repeats the whole table (interleaved, so a load change hits every row).
+# Smaller work for a busy machine: SWEEP_GRID="100 60" (6000 runs; default "250 240", 60000),
+# SPIN_ITERATIONS (default 6e8, ~4 s of CPU).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build=${1:-$root/build}
@@ -21,8 +23,9 @@ done
 tmp=$(mktemp -d /tmp/scaling.XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
 spin_n=${SPIN_ITERATIONS:-600000000}
-sweep=("$mmca" sweep "$root/examples/simulation/oscillator.mmca" --axis Swing.C=-0.3:1:250
-       --axis Swing.K=0.5:4:240 -q)
+read -r grid_c grid_k <<<"${SWEEP_GRID:-250 240}"
+sweep=("$mmca" sweep "$root/examples/simulation/oscillator.mmca" --axis "Swing.C=-0.3:1:$grid_c"
+       --axis "Swing.K=0.5:4:$grid_k" -q)
 mpi=(env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np)
 have_mpi=$(command -v mpirun >/dev/null && echo 1 || echo 0)
 
@@ -39,7 +42,7 @@ row() {
   }'
 }
 
-echo "scaling.sh: $(nproc) CPUs ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)); load average $(cut -d' ' -f1-3 /proc/loadavg) before; $(date -u +%H:%M:%S) UTC"
+echo "scaling.sh: oscillator sweep of $((grid_c * grid_k)) runs, bench_spin $spin_n; $(nproc) CPUs ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)); load average $(cut -d' ' -f1-3 /proc/loadavg) before; $(date -u +%H:%M:%S) UTC"
 printf "%-34s %8s %8s %9s %9s %5s\n" configuration wall_s cpu_s cpu/work scaling same
 for ((round = 1; round <= rounds; ++round)); do
   ((rounds == 1)) || echo "round $round"
@@ -64,7 +67,7 @@ for ((round = 1; round <= rounds; ++round)); do
     echo yes || echo NO)
   row "control: sweep --jobs 1 x2 (2 proc.)" 2 "$(sub "$t1" "$t0")" \
     "$(cpu_of "$tmp/p2a" "$tmp/p2b")" "$jw" "$jc" "$same"
-  # the sweep over workers: the same 60000 runs
+  # the sweep over workers: the same runs
   row "sweep --jobs 1" 1 "$jw" "$jc" "$jw" "$jc" yes
   t0=$(now); timed "$tmp/j2" "${sweep[@]}" --jobs 2 -o "$tmp/jobs2.json"; t1=$(now)
   same=$(cmp -s "$tmp/jobs1.json" "$tmp/jobs2.json" && echo yes || echo NO)
