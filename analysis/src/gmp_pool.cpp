@@ -13,100 +13,41 @@
 
 #include <gmp.h>
 
-#include <array>
 #include <cstddef>
 #include <cstring>
+
+#include "block_pool.hpp"
 
 namespace mmca::analysis::detail {
 
 namespace {
-
-constexpr std::size_t kLimbBytes = sizeof(mp_limb_t);
-constexpr std::size_t kClasses = 8;     // exact sizes of 1..8 limbs (up to 512-bit numbers)
-constexpr std::size_t kMaxFree = 4096;  // blocks kept per size and thread (at most 1.2 MB)
 
 // The allocation functions in place before the pool (set once, before any pool call).
 void* (*g_next_allocate)(std::size_t) = nullptr;
 void* (*g_next_reallocate)(void*, std::size_t, std::size_t) = nullptr;
 void (*g_next_free)(void*, std::size_t) = nullptr;
 
-struct FreeBlock {
-  FreeBlock* next;
+struct NextFunctions {
+  static void* allocate(std::size_t n) { return g_next_allocate(n); }  // GMP aborts on failure
+  static void release(void* p, std::size_t n) { g_next_free(p, n); }
 };
-
-// A thread's free lists. Trivially destructible, so every access is a plain thread-local
-// load (no initialization guard on the hot path); the lists are released by Release below.
-struct Pool {
-  std::array<FreeBlock*, kClasses> head;
-  std::array<std::size_t, kClasses> count;
-  bool release_registered;
-  bool gone;  // released: frees from later thread-exit destructors go to the next functions
-};
-thread_local Pool t_pool{};
-
-// Gives a thread's pooled blocks back when the thread ends (registered on the first push).
-struct Release {
-  Release() = default;
-  Release(const Release&) = delete;
-  Release& operator=(const Release&) = delete;
-  ~Release() {
-    for (std::size_t c = 0; c < kClasses; ++c)
-      for (FreeBlock* b = t_pool.head[c]; b;) {
-        FreeBlock* next = b->next;
-        g_next_free(b, (c + 1) * kLimbBytes);
-        b = next;
-      }
-    t_pool.head = {};
-    t_pool.count = {};
-    t_pool.gone = true;
-  }
-};
-
-void register_release() {
-  thread_local Release release;
-  (void)release;
-  t_pool.release_registered = true;
-}
-
-// The size class of an n-byte block, or kClasses when it is not pooled.
-std::size_t size_class(std::size_t n) {
-  if (n == 0 || n % kLimbBytes != 0) return kClasses;
-  const std::size_t c = n / kLimbBytes - 1;
-  return c < kClasses ? c : kClasses;
-}
+// exact sizes of 1..8 limbs (up to 512-bit numbers), at most 4,096 blocks each per thread
+using LimbPool = BlockPool<NextFunctions, sizeof(mp_limb_t), 8>;
 
 void* pool_allocate(std::size_t n) {
-  const std::size_t c = size_class(n);
-  Pool& pool = t_pool;
-  if (c < kClasses && pool.head[c]) {
-    FreeBlock* b = pool.head[c];
-    pool.head[c] = b->next;
-    --pool.count[c];
-    return b;
-  }
-  return g_next_allocate(n);  // GMP's contract: it does not return on failure
+  return LimbPool::allocate(n);
 }
 
 void pool_free(void* p, std::size_t n) {
-  const std::size_t c = size_class(n);
-  Pool& pool = t_pool;
-  if (c < kClasses && pool.count[c] < kMaxFree && !pool.gone) {
-    if (!pool.release_registered) register_release();
-    auto* b = static_cast<FreeBlock*>(p);
-    b->next = pool.head[c];
-    pool.head[c] = b;
-    ++pool.count[c];
-    return;
-  }
-  g_next_free(p, n);
+  LimbPool::release(p, n);
 }
 
 void* pool_reallocate(void* p, std::size_t old_n, std::size_t new_n) {
-  if (size_class(old_n) == kClasses && size_class(new_n) == kClasses)
+  if (!LimbPool::pooled(old_n) && !LimbPool::pooled(new_n))
     return g_next_reallocate(p, old_n, new_n);
-  void* q = pool_allocate(new_n);
+  void* q = LimbPool::allocate(new_n);
   std::memcpy(q, p, old_n < new_n ? old_n : new_n);
-  pool_free(p, old_n);
+  LimbPool::release(p, old_n);
   return q;
 }
 

@@ -5,9 +5,28 @@
 #include <limits>
 #include <stdexcept>
 
+#include "block_pool.hpp"
 #include "mmca/analysis/linear.hpp"
 
 namespace mmca::analysis {
+
+namespace detail {
+namespace {
+struct GlobalNew {
+  static void* allocate(std::size_t n) { return ::operator new(n); }
+  static void release(void* p, std::size_t n) { ::operator delete(p, n); }
+};
+// arrays of 1..8 terms, at most 4,096 each per thread
+using TermPool = BlockPool<GlobalNew, sizeof(LinTerm), 8>;
+}  // namespace
+
+void* term_allocate(std::size_t bytes) {
+  return TermPool::allocate(bytes);
+}
+void term_release(void* p, std::size_t bytes) noexcept {
+  TermPool::release(p, bytes);
+}
+}  // namespace detail
 
 Rational to_rational(double v) {
   if (!std::isfinite(v)) throw std::invalid_argument("to_rational: value is not finite");
@@ -59,9 +78,9 @@ bool by_var(const LinTerm& t, std::size_t j) {
 }
 
 // a += sign * b over sorted term lists (one merge, zero sums dropped).
-void merge_into(std::vector<LinTerm>& a, const std::vector<LinTerm>& b, bool subtract) {
+void merge_into(LinTerms& a, const LinTerms& b, bool subtract) {
   if (b.empty()) return;
-  std::vector<LinTerm> out;
+  LinTerms out;
   out.reserve(a.size() + b.size());
   std::size_t i = 0, k = 0;
   while (i < a.size() || k < b.size()) {

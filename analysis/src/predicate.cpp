@@ -202,6 +202,78 @@ std::optional<Pieces> pieces_of(const Expr& e, const Space& space, std::size_t m
   }
 }
 
+// The common case of pieces_of without its piece lists: an expression affine without a case
+// split (no abs, min or max), built in one LinExpr. nullopt wherever pieces_of would split or
+// fail; the callers then take pieces_of, and either way the value is the same exact LinExpr
+// (every step is the same rational arithmetic on a normalized sparse form).
+std::optional<LinExpr> affine_of(const Expr& e, const Space& space) {
+  switch (e.op) {
+    case Op::Const:
+      if (e.boolean || !std::isfinite(e.value)) return std::nullopt;
+      return lin_const(to_rational(e.value));
+    case Op::Var:
+      if (e.index < 0 || e.index >= space.num_vars) return std::nullopt;
+      return lin_var(static_cast<std::size_t>(e.index));
+    case Op::Input:
+      if (e.index < 0 || e.index >= space.num_inputs) return std::nullopt;
+      return lin_var(static_cast<std::size_t>(space.num_vars) + static_cast<std::size_t>(e.index));
+    case Op::Neg: {
+      auto a = affine_of(e.args[0], space);
+      if (a) *a *= Rational(-1);
+      return a;
+    }
+    case Op::Add:
+    case Op::Sub:
+    case Op::Mul: {
+      auto acc = affine_of(e.args[0], space);
+      for (std::size_t i = 1; acc && i < e.args.size(); ++i) {
+        auto b = affine_of(e.args[i], space);
+        if (!b) return std::nullopt;
+        if (e.op == Op::Add) {
+          *acc += *b;
+        } else if (e.op == Op::Sub) {
+          *acc -= *b;
+        } else if (is_zero_const(*acc)) {
+          const Rational k = acc->constant;
+          acc = std::move(*b);
+          *acc *= k;
+        } else if (is_zero_const(*b)) {
+          *acc *= b->constant;
+        } else {
+          return std::nullopt;  // product of two non-constant factors
+        }
+      }
+      return acc;
+    }
+    case Op::Div: {
+      auto a = affine_of(e.args[0], space), b = affine_of(e.args[1], space);
+      if (!a || !b || !is_zero_const(*b) || b->constant == 0) return std::nullopt;
+      *a *= Rational(1 / b->constant);
+      return a;
+    }
+    case Op::Pow: {
+      auto a = affine_of(e.args[0], space);
+      if (!a || e.args[1].op != Op::Const) return std::nullopt;
+      const double n = e.args[1].value;
+      if (n == 1.0) return a;
+      if (n == 0.0) return lin_const(1);
+      if (!is_zero_const(*a)) return std::nullopt;
+      auto r = rational_pow(a->constant, n);
+      if (!r) return std::nullopt;
+      return lin_const(*r);
+    }
+    default:
+      return std::nullopt;  // abs, min, max (case splits), transcendental functions, predicates
+  }
+}
+
+// pieces_of, through affine_of when the expression needs no case split.
+std::optional<Pieces> pieces(const Expr& e, const Space& space, std::size_t max_pieces) {
+  if (max_pieces >= 1)
+    if (auto v = affine_of(e, space)) return single(std::move(*v));
+  return pieces_of(e, space, max_pieces);
+}
+
 Dnf dnf_false() {
   return Dnf{};
 }
@@ -217,8 +289,8 @@ Dnf dnf_incomplete() {
 // lhs rel rhs as DNF (rel Le, Lt or Eq after normalizing >, >= by swapping).
 Dnf comparison(const Expr& lhs, const Expr& rhs, Rel rel, const Space& space,
                std::size_t max_cells) {
-  auto a = pieces_of(lhs, space, max_cells);
-  auto b = pieces_of(rhs, space, max_cells);
+  auto a = pieces(lhs, space, max_cells);
+  auto b = pieces(rhs, space, max_cells);
   if (a && b && a->size() * b->size() <= max_cells) {
     Dnf d;
     for (const Piece& pa : *a)
@@ -369,6 +441,7 @@ Dnf to_dnf(const Expr& predicate, const Space& space, bool negate, std::size_t m
 }
 
 std::optional<LinExpr> exact_affine(const Expr& e, const Space& space) {
+  if (auto v = affine_of(e, space)) return v;
   auto p = pieces_of(e, space, 1);
   if (!p || p->size() != 1 || !(*p)[0].conditions.empty()) return std::nullopt;
   return std::move((*p)[0].value);
@@ -376,7 +449,7 @@ std::optional<LinExpr> exact_affine(const Expr& e, const Space& space) {
 
 std::optional<std::vector<Piece>> affine_pieces(const Expr& e, const Space& space,
                                                 std::size_t max_pieces) {
-  return pieces_of(e, space, max_pieces);
+  return pieces(e, space, max_pieces);
 }
 
 bool atom_holds(const Atom& atom, std::span<const double> x, std::span<const double> u) {

@@ -48,11 +48,33 @@ struct LinTerm {
   LinTerm& operator=(LinTerm&&) noexcept = default;
 };
 
+namespace detail {
+/// LinExpr's term arrays come from per-thread free lists of exact sizes (lin_expr.cpp): the
+/// exact analyses copy millions of short forms, and glibc's malloc was a fifth of their time.
+void* term_allocate(std::size_t bytes);
+void term_release(void* p, std::size_t bytes) noexcept;
+
+template <class T>
+struct TermAllocator {
+  using value_type = T;
+  TermAllocator() = default;
+  template <class U>
+  TermAllocator(const TermAllocator<U>& /*other*/) noexcept {
+  }  // the rebind of a stateless allocator
+  T* allocate(std::size_t n) { return static_cast<T*>(term_allocate(n * sizeof(T))); }
+  void deallocate(T* p, std::size_t n) noexcept { term_release(p, n * sizeof(T)); }
+  friend bool operator==(const TermAllocator&, const TermAllocator&) { return true; }
+};
+}  // namespace detail
+
+/// The nonzero terms of a LinExpr, sorted by variable.
+using LinTerms = std::vector<LinTerm, detail::TermAllocator<LinTerm>>;
+
 /// sum_j c_j * w_j + constant, over the variables w of one problem, stored sparsely: `terms`
 /// holds the nonzero coefficients, sorted by variable (the rows of the analyses read two or
 /// three of a dozen variables, and every stored rational costs GMP two allocations to copy).
 struct LinExpr {
-  std::vector<LinTerm> terms;  // sorted by var, no zero coefficient
+  LinTerms terms;  // sorted by var, no zero coefficient
   Rational constant = 0;
 
   LinExpr() = default;
