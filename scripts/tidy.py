@@ -25,6 +25,7 @@ Usage: scripts/tidy.py [-p BUILD_DIR] [--batch N] [--jobs J] [REGEX]
 """
 import argparse
 import collections
+import fcntl
 import json
 import os
 import re
@@ -113,8 +114,11 @@ def run_tidy(args, tidy_dir, src_dir, path):
     cmd = ["nice", "-n", "15", args.clang_tidy, "-p", tidy_dir, "--quiet",
            f"--config-file={os.path.join(src_dir, '.clang-tidy')}",
            "--extra-arg=-Wno-unknown-warning-option", path]
-    r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    return r.returncode, r.stdout
+    with subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True) as p:
+        out = p.stdout.read()
+        _, status, usage = os.wait4(p.pid, 0)  # this child's own CPU time, whatever the load
+        p.returncode = os.waitstatus_to_exitcode(status)
+    return p.returncode, out, usage.ru_utime + usage.ru_stime
 
 
 def diagnostics(output):
@@ -144,6 +148,12 @@ def main():
         db = json.load(f)
     tidy_dir = os.path.join(build, "tidy-batches")
     os.makedirs(tidy_dir, exist_ok=True)
+    lock = open(os.path.join(tidy_dir, ".lock"), "w")  # noqa: SIM115 (held until exit)
+    try:  # one run per build dir: a second one would rewrite the batches under the first
+        fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        print(f"tidy.py: another run uses {tidy_dir}", file=sys.stderr)
+        return 2
     batches = plan(db, args.regex, max(1, args.batch))
     if not batches:
         print("tidy.py: no source matches", file=sys.stderr)
@@ -168,7 +178,7 @@ def main():
     def check(batch):
         name, _, _, srcs = batch
         s = time.time()
-        rc, out = run_tidy(args, tidy_dir, src_dir, os.path.join(tidy_dir, name + ".cpp"))
+        _, out, cpu = run_tidy(args, tidy_dir, src_dir, os.path.join(tidy_dir, name + ".cpp"))
         found = diagnostics(out)
         if any(d[3] == "clang-diagnostic-error" for d in found) and len(srcs) > 1:
             first = next(d for d in found if d[3] == "clang-diagnostic-error")
@@ -176,12 +186,14 @@ def main():
                            "checked file by file")
             found = []
             for single in singles[name]:
-                _, o = run_tidy(args, tidy_dir, src_dir, os.path.join(tidy_dir, single + ".cpp"))
+                _, o, c = run_tidy(args, tidy_dir, src_dir, os.path.join(tidy_dir, single + ".cpp"))
                 found += diagnostics(o)
+                cpu += c
         done[0] += 1
         with open(os.path.join(tidy_dir, name + ".log"), "w", encoding="utf-8") as f:
             f.write(out)
-        print(f"[{done[0]}/{len(batches)}] {name} ({len(srcs)} sources) {time.time() - s:.0f} s, "
+        print(f"[{done[0]}/{len(batches)}] {name} ({len(srcs)} sources) {time.time() - s:.0f} s "
+              f"wall, {cpu:.0f} s CPU, "
               f"{len(found)} diagnostics, {time.time() - t0:.0f} s so far", file=sys.stderr,
               flush=True)
         return found

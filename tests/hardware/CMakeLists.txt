@@ -14,9 +14,8 @@ target_include_directories(hardware_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
                                                   ${PROJECT_SOURCE_DIR}/tests/runtime
                                                   ${PROJECT_SOURCE_DIR}/tests/common)
 add_dependencies(hardware_tests mmca test_driver_ok test_driver_bad_abi)
-target_compile_definitions(hardware_tests PRIVATE
-  MMCA_TEST_DRIVER_OK="$<TARGET_FILE:test_driver_ok>"
-  MMCA_TEST_DRIVER_BAD_ABI="$<TARGET_FILE:test_driver_bad_abi>")
+mmca_test_paths(hardware_tests MMCA_TEST_DRIVER_OK "$<TARGET_FILE:test_driver_ok>"
+                MMCA_TEST_DRIVER_BAD_ABI "$<TARGET_FILE:test_driver_bad_abi>")
 
 # Two driver libraries for load_driver_library: a good one and one built with another ABI
 # version.

@@ -10,6 +10,12 @@
 
 #include "mmca/hardware/server.hpp"
 
+// The two driver libraries of test_driver.cpp (mmca_test_paths in CMakeLists.txt).
+extern const char* const mmca_test_path_MMCA_TEST_DRIVER_OK;
+extern const char* const mmca_test_path_MMCA_TEST_DRIVER_BAD_ABI;
+#define MMCA_TEST_DRIVER_OK (mmca_test_path_MMCA_TEST_DRIVER_OK)
+#define MMCA_TEST_DRIVER_BAD_ABI (mmca_test_path_MMCA_TEST_DRIVER_BAD_ABI)
+
 namespace mmca::hardware::test {
 
 /// A fresh directory under the build tree for test `name`.
