@@ -31,7 +31,7 @@ function(mmca_add_test_suite name)
   target_link_libraries(${name} PRIVATE Catch2::Catch2 ${ARG_LIBS})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
   # MMCA_SOURCE_DIR, MMCA_BINARY_DIR, MMCA_EXE in every source of the suite (test_paths.hpp).
-  target_compile_options(${name} PRIVATE -include test_paths.hpp)
+  target_compile_options(${name} PRIVATE "SHELL:-include test_paths.hpp")
   mmca_test_paths(${name} MMCA_SOURCE_DIR "${PROJECT_SOURCE_DIR}"
                   MMCA_BINARY_DIR "${PROJECT_BINARY_DIR}" MMCA_EXE "${PROJECT_BINARY_DIR}/bin/mmca")
   catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT 600)

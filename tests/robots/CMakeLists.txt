@@ -25,6 +25,8 @@ target_include_directories(robots_tests PRIVATE ${PROJECT_SOURCE_DIR}/robots/inc
                                                 ${PROJECT_SOURCE_DIR}/robots/src
                                                 ${orocos_kdl_INCLUDE_DIRS})
 target_compile_definitions(robots_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+# SHELL: keeps "-include" with its file (CMake folds a repeated option: the suite's own
+# -include test_paths.hpp would swallow this one's flag).
 target_compile_options(robots_tests PRIVATE
-                       -include ${CMAKE_CURRENT_SOURCE_DIR}/eigen_check_config.hpp)
+                       "SHELL:-include ${CMAKE_CURRENT_SOURCE_DIR}/eigen_check_config.hpp")
 add_dependencies(robots_tests mmca)
