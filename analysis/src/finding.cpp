@@ -43,6 +43,9 @@ constexpr std::array<KindRow, kFindingKindCount> kKinds{{
      "A guard region thinner than the largest speed through it times the sample period."},
     {FindingKind::Unknown, "undecided", dsl::Severity::Warning,
      "A check that neither the exact nor the nonlinear procedures could decide."},
+    {FindingKind::EntryRange, "entry_range", dsl::Severity::Error,
+     "An ENTRY range [lo, hi] that is empty (lo > hi) in a state from which the node can be "
+     "entered: no behaviour of the model enters it there, the runtime faults."},
 }};
 
 const KindRow& row(FindingKind kind) {

@@ -162,7 +162,8 @@ PassResult GuardPass::run(const AnalysisContext& ctx) const {
     Reporter rep(out, v);
     live[k].assign(program.nodes[k].events.size(), true);
     // an initial set entirely outside the invariant is reported here (the entry set is empty)
-    const bool entry_flagged = check_entry(v, rep);
+    const bool range_flagged = check_entry_ranges(v, rep);
+    const bool entry_flagged = check_entry(v, rep) || range_flagged;
     if (entry_flagged) trusted[k] = false;
     if (nm.domain.empty()) {
       // Not checked: never a silent pass (a finding, counted in the summary).

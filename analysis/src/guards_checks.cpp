@@ -129,6 +129,11 @@ void check_shadowed(const NodeView& v, Reporter& rep, std::vector<bool>& live,
 // The notes of an entry_invariant finding: the node's invariant and each of its entry resets.
 static void add_entry_notes(const NodeView& v, Finding& f) {
   f.notes.push_back({"invariant of '" + v.node.name + "'", v.node.invariant->loc});
+  for (const ir::RangeReset& r : v.node.entry_ranges)
+    f.notes.push_back({"entry reset " + v.program.variables[static_cast<std::size_t>(r.var)].name +
+                           " IN [" + ir::to_string(r.lo, v.names()) + ", " +
+                           ir::to_string(r.hi, v.names()) + "]",
+                       r.loc});
   for (const ir::Reset& r : v.node.entry)
     f.notes.push_back({"entry reset " + v.program.variables[static_cast<std::size_t>(r.var)].name +
                            " = " + ir::to_string(r.value, v.names()),
@@ -258,6 +263,36 @@ bool check_entry(const NodeView& v, Reporter& rep) {
     } else if (a.status == Status::Unknown) {
       rep.unknown("entry_invariant",
                   "whether the states entered " + from + " satisfy the invariant", site, a.method);
+      flagged = true;
+    }
+  }
+  return flagged;
+}
+
+// entry_range: for each `ENTRY x IN [lo, hi]`, a state from which the node can be entered (the
+// pre-state of the jump, or an initial state) where lo > hi. The entry set silently loses such
+// states (no value satisfies lo <= x <= hi), so this is where they are reported.
+bool check_entry_ranges(const NodeView& v, Reporter& rep) {
+  bool flagged = false;
+  for (const ir::RangeReset& r : v.node.entry_ranges) {
+    const Expr empty = ir::make_op(ir::Op::Gt, {r.lo, r.hi}, r.loc);
+    const Dnf dnf = to_dnf(empty, v.nm.space, false);
+    const Dnf* dnfs[] = {&dnf};
+    const Answer a = ask(v, v.nm.pre_entry, dnfs, {empty}, false, PointKind::Any);
+    const std::string what = "the ENTRY range of " +
+                             v.program.variables[static_cast<std::size_t>(r.var)].name + " [" +
+                             ir::to_string(r.lo, v.names()) + ", " +
+                             ir::to_string(r.hi, v.names()) + "] of node '" + v.node.name + "'";
+    if (a.status == Status::Witness) {
+      Finding& f = rep.add(FindingKind::EntryRange,
+                           what + " is empty in a state from which the node can be entered "
+                                  "(the runtime faults there): " +
+                               witness_text(v, a, {r.lo, r.hi}),
+                           r.loc);
+      f.witness = witness_of(v, a, false);
+      flagged = true;
+    } else if (a.status == Status::Unknown) {
+      rep.unknown("entry_range", "whether " + what + " is non-empty on entry", r.loc, a.method);
       flagged = true;
     }
   }

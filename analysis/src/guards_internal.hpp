@@ -162,6 +162,8 @@ void check_shadowed(const NodeView& v, Reporter& rep, std::vector<bool>& live,
                     const std::vector<bool>& overlapped);
 /// entry_invariant; returns whether a violation (or an undecided one) was reported.
 bool check_entry(const NodeView& v, Reporter& rep);
+/// entry_range (an empty ENTRY range where the node is entered); returns whether reported.
+bool check_entry_ranges(const NodeView& v, Reporter& rep);
 /// blocking; returns whether a blocking point (or an undecided check) was reported.
 bool check_blocking(const NodeView& v, Reporter& rep);
 /// Sampled cycle: whether the flow can cross the invariant's boundary outward between two

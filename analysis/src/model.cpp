@@ -180,14 +180,43 @@ NodeModel node_model(const ir::Node& node, int n, const ModelOptions& options) {
     nm.reset[v] = exact_affine(r.value, pre_space);
     nm.reset_nonlinear[v] = !nm.reset[v].has_value();
   }
+  nm.ranged.assign(static_cast<std::size_t>(n), false);
+  nm.range_lo.assign(static_cast<std::size_t>(n), std::nullopt);
+  nm.range_hi.assign(static_cast<std::size_t>(n), std::nullopt);
+  for (const ir::RangeReset& r : node.entry_ranges) {
+    if (r.var < 0 || r.var >= n) continue;
+    const auto v = static_cast<std::size_t>(r.var);
+    nm.ranged[v] = true;
+    nm.range_lo[v] = exact_affine(r.lo, pre_space);
+    nm.range_hi[v] = exact_affine(r.hi, pre_space);
+  }
   return nm;
 }
 
-// The jump into `target` from the pre-state z: x_i := R_i(z) for a reset variable, a fresh base
-// variable for a nonlinear reset (inexact), x_i := z_i for the others.
-void entry_map(DomainCell& c, const NodeModel& target, const std::vector<LinExpr>& z) {
-  const std::size_t n = z.size();
-  c.pre = z;
+// The state after the range resets of `target` (language.md 5.6): z with each range-reset
+// variable replaced by a fresh base variable w, lo(z) <= w <= hi(z). A side that is not affine
+// is dropped (the cell is inexact, and w is then bounded only by the declared range).
+std::vector<LinExpr> range_map(DomainCell& c, const NodeModel& target,
+                               const std::vector<LinExpr>& z) {
+  std::vector<LinExpr> mid = z;
+  for (std::size_t i = 0; i < z.size(); ++i) {
+    if (!target.ranged[i]) continue;
+    mid[i] = lin_var(static_cast<std::size_t>(c.add_base(std::nullopt)));
+    if (target.range_lo[i])  // lo(z) - w <= 0
+      c.constraints.push_back({substitute(*target.range_lo[i], z) - mid[i], Rel::Le});
+    if (target.range_hi[i])  // w - hi(z) <= 0
+      c.constraints.push_back({mid[i] - substitute(*target.range_hi[i], z), Rel::Le});
+    if (!target.range_lo[i] || !target.range_hi[i]) c.exact = false;
+  }
+  return mid;
+}
+
+// The jump into `target` from the pre-state: the range resets (z), then x_i := R_i(z) for a reset
+// variable, a fresh base variable for a nonlinear reset (inexact), x_i := z_i for the others.
+void entry_map(DomainCell& c, const NodeModel& target, const std::vector<LinExpr>& pre) {
+  const std::size_t n = pre.size();
+  c.pre = pre;
+  const std::vector<LinExpr> z = range_map(c, target, pre);
   c.x.assign(n, LinExpr{});
   for (std::size_t i = 0; i < n; ++i) {
     if (target.reset[i]) {
@@ -241,6 +270,10 @@ void initial_entry(const ir::Program& program, ProgramModel& model, std::size_t 
       c.constraints.push_back({std::move(hi), Rel::Le});
     }
   const bool covered = node_invariant_covered(program, static_cast<int>(k), model.init_covered);
+  if (!program.nodes[k].entry_ranges.empty()) {
+    nm.pre_entry.push_back(c);
+    nm.pre_entry.back().x = z;
+  }
   entry_map(c, nm, z);
   nm.initial.push_back(c);
   prune(nm.initial);
@@ -264,7 +297,8 @@ void initial_entry(const ir::Program& program, ProgramModel& model, std::size_t 
 // ranges ∩ Inv_M ∩ guard_e, through k's entry resets.
 void transition_entries(const ir::Program& program, ProgramModel& model, std::size_t k,
                         const ModelOptions& options, std::vector<DomainCell>& entry) {
-  const NodeModel& nm = model.nodes[k];
+  NodeModel& nm = model.nodes[k];
+  const bool ranged = !program.nodes[k].entry_ranges.empty();
   for (std::size_t m = 0; m < program.nodes.size(); ++m) {
     const ir::Node& src = program.nodes[m];
     const NodeModel& sm = model.nodes[m];
@@ -283,6 +317,10 @@ void transition_entries(const ir::Program& program, ProgramModel& model, std::si
       cells = multiply(std::move(cells), sm.events[static_cast<std::size_t>(tr.event)].guard,
                        bind_src, options.max_domain_cells);
       for (DomainCell& d : cells) {
+        if (ranged) {
+          nm.pre_entry.push_back(d);
+          nm.pre_entry.back().x = z;
+        }
         entry_map(d, nm, z);
         entry.push_back(std::move(d));
       }
@@ -301,7 +339,7 @@ std::vector<DomainCell> domain_of(const ir::Program& program, const NodeModel& n
     for (std::size_t v = 0; v < program.variables.size(); ++v) {
       // a variable that flows is free (within its range); one that kept its pre-state value
       // already carries the range on the pre-state: only new values get the range again
-      const bool moved = nm.flowing[v] || nm.reset[v] || nm.reset_nonlinear[v];
+      const bool moved = nm.flowing[v] || nm.reset[v] || nm.reset_nonlinear[v] || nm.ranged[v];
       if (nm.flowing[v]) d.x[v] = lin_var(static_cast<std::size_t>(d.add_base({})));
       const auto& r = program.variables[v].range;
       if (!moved || !r) continue;
@@ -341,6 +379,7 @@ ProgramModel build_model(const ir::Program& program, const ModelOptions& options
     nm.entered = !entry.empty();
     nm.domain = domain_of(program, nm, program.nodes[k], entry, options);
     nm.entry = std::move(entry);
+    prune(nm.pre_entry);
   }
   return model;
 }

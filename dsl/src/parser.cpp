@@ -975,8 +975,20 @@ class Parser {
         case TK::KwEntry: {
           advance();
           ast::EntryDecl d;
-          if (parse_ident(d.var, "the variable to reset") &&
-              expect(TK::Assign, "after the ENTRY variable")) {
+          const bool named = parse_ident(d.var, "the variable to reset");
+          if (named && at(TK::KwIn)) {
+            advance();  // ENTRY x IN [lo, hi]: the bounds are expressions (of the pre-state)
+            if (expect(TK::LBracket, "after 'IN' (write ENTRY x IN [lo, hi])")) {
+              d.value = parse_expr();
+              if (!panic_ && expect(TK::Comma, "between the bounds of the ENTRY range")) {
+                d.hi = parse_expr();
+                if (!panic_ && expect(TK::RBracket, "to close the ENTRY range")) {
+                  d.range = from(begin);
+                  p.entries.push_back(std::move(d));
+                }
+              }
+            }
+          } else if (named && expect(TK::Assign, "after the ENTRY variable (or IN [lo, hi])")) {
             d.value = parse_expr();
             d.range = from(begin);
             if (!panic_) p.entries.push_back(std::move(d));

@@ -129,6 +129,35 @@ Automaton::Automaton(std::shared_ptr<const ir::Program> program, AutomatonOption
   for (std::size_t n = 0; n < p.nodes.size(); ++n) {
     primitives_.push_back(bind_node(p, static_cast<int>(n)));
   }
+  entry_ranges_.resize(p.nodes.size());
+  pre_x_.assign(x_.size(), 0.0);
+  for (std::size_t n = 0; n < p.nodes.size(); ++n)
+    for (const ir::RangeReset& r : p.nodes[n].entry_ranges) {
+      if (r.var < 0 || r.var >= static_cast<int>(x_.size()))
+        throw BindError(location_prefix(p, r.loc) + "node '" + p.nodes[n].name +
+                        "': ENTRY range of an undeclared variable");
+      entry_ranges_[n].push_back({r.var, ir::CompiledExpr(r.lo), ir::CompiledExpr(r.hi)});
+    }
+}
+
+bool Automaton::enter_node(const Context& ctx) {
+  const auto& checks = entry_ranges_[static_cast<std::size_t>(node_)];
+  if (!checks.empty()) std::copy(x_.begin(), x_.end(), pre_x_.begin());
+  primitives_[static_cast<std::size_t>(node_)]->enter(ctx);
+  const ir::EvalPoint pre{pre_x_, {}, node_};
+  for (const EntryRangeCheck& c : checks) {
+    const double lo = c.lo.eval(pre), hi = c.hi.eval(pre);
+    const double x = x_[static_cast<std::size_t>(c.var)];
+    if (lo <= x && x <= hi) continue;  // NaN anywhere: outside
+    const ir::Node& n = program_->nodes[static_cast<std::size_t>(node_)];
+    set_fault(FaultKind::EntryRange,
+              "node '%s' (type %s): on entry %s = %.9g lies outside its ENTRY range [%.9g, %.9g]: "
+              "the run left the model, safe stop",
+              n.name.c_str(), n.type.c_str(),
+              program_->variables[static_cast<std::size_t>(c.var)].name.c_str(), x, lo, hi);
+    return false;
+  }
+  return true;
 }
 
 Automaton::~Automaton() = default;
@@ -236,17 +265,18 @@ CycleOutcome Automaton::cycle(std::int64_t t_ns, const State& measured, int inje
 
   const char* phase = "enter";
   const ir::Program& p = *program_;
+  bool entered = true;
   try {
     if (!started_) {
       started_ = true;
       node_ = p.initial_node;
       entry_ns_ = t_ns;
       start_ns_ = t_ns;
-      primitives_[static_cast<std::size_t>(node_)]->enter(ctx);
+      entered = enter_node(ctx);
     } else if (reenter_) {
       reenter_ = false;
       entry_ns_ = t_ns;
-      primitives_[static_cast<std::size_t>(node_)]->enter(ctx);
+      entered = enter_node(ctx);
     } else {
       ctx.t_node = static_cast<double>(t_ns - entry_ns_) * 1e-9;
       phase = "jump";
@@ -290,9 +320,14 @@ CycleOutcome Automaton::cycle(std::int64_t t_ns, const State& measured, int inje
           entry_ns_ = t_ns;
           ctx.t_node = 0.0;
           phase = "enter";
-          primitives_[static_cast<std::size_t>(node_)]->enter(ctx);
+          entered = enter_node(ctx);
         }
       }
+    }
+    if (!entered) {
+      out.result = CycleResult::Fault;
+      out.from = node_;
+      return out;
     }
     // The monitor (monitor.hpp) at the cycle instant, after the event decision: the node the
     // automaton stays in or has just entered, on the state at this instant (language.md 5.6:

@@ -63,6 +63,8 @@ const char* fault_kind_name(FaultKind kind) {
       return "monitor_violation";
     case FaultKind::FaultEvent:
       return "fault_event";
+    case FaultKind::EntryRange:
+      return "entry_range";
   }
   return "?";
 }

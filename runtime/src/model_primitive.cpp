@@ -50,6 +50,14 @@ ModelPrimitive::ModelPrimitive(const BindContext& ctx)
     }
     resets_.push_back({r.var, compile_checked(ctx, r.value, "an ENTRY reset")});
   }
+  for (const auto& r : n.entry_ranges) {
+    if (r.var < 0 || r.var >= static_cast<int>(x_.size())) {
+      throw BindError(location_prefix(ctx.program, r.loc) + "node '" + n.name +
+                      "': reset of an undeclared variable");
+    }
+    ranges_.push_back({r.var, compile_checked(ctx, r.lo, "an ENTRY range"),
+                       compile_checked(ctx, r.hi, "an ENTRY range")});
+  }
   for (const auto& e : n.events) {
     guards_.push_back(e.guard ? compile_checked(ctx, *e.guard, "a guard") : ir::CompiledExpr{});
   }
@@ -60,14 +68,23 @@ ModelPrimitive::ModelPrimitive(const BindContext& ctx)
   k4_.assign(nx, 0.0);
   xtmp_.assign(nx, 0.0);
   comp_.assign(nx, 0.0);
-  reset_values_.assign(resets_.size(), 0.0);
+  reset_values_.assign(std::max(resets_.size(), ranges_.size()), 0.0);
 }
 
 void ModelPrimitive::enter(const Context& /*ctx*/) {
   // Other nodes may have changed the shared state since this node last ran.
   std::fill(comp_.begin(), comp_.end(), 0.0);
   const ir::EvalPoint at{x_, u_, node_};
-  // All resets see the pre-state, then all are applied.
+  // language.md 5.6: the range resets on the pre-state (the held value clamped into [lo, hi];
+  // an empty range keeps it, and the automaton's entry check then faults), then the others, all
+  // reading that state, then all applied.
+  for (std::size_t i = 0; i < ranges_.size(); ++i) {
+    const double held = x_[static_cast<std::size_t>(ranges_[i].var)];
+    reset_values_[i] =
+        ir::range_reset_choice(held, ranges_[i].lo.eval(at), ranges_[i].hi.eval(at)).value_or(held);
+  }
+  for (std::size_t i = 0; i < ranges_.size(); ++i)
+    x_[static_cast<std::size_t>(ranges_[i].var)] = reset_values_[i];
   for (std::size_t i = 0; i < resets_.size(); ++i) reset_values_[i] = resets_[i].expr.eval(at);
   for (std::size_t i = 0; i < resets_.size(); ++i) {
     x_[static_cast<std::size_t>(resets_[i].var)] = reset_values_[i];

@@ -169,11 +169,28 @@ bool Runner::zeno(double t) {
   return true;
 }
 
-// Applies the target's ENTRY resets (evaluated in the pre-state), then checks its invariant.
+// Applies the target's ENTRY resets (language.md 5.6: the range resets on the pre-state, the
+// held value clamped into [lo, hi]; then the others on that state), then checks its invariant.
 bool Runner::enter(int target, double t) {
   s_.node = target;
   const auto& d = nd();
   const ir::EvalPoint p = s_.at(x());
+  for (std::size_t i = 0; i < d.ranges.size(); ++i) {
+    const auto v = static_cast<std::size_t>(d.ranges[i].var);
+    const double lo = d.ranges[i].lo.eval(p), hi = d.ranges[i].hi.eval(p);
+    const auto chosen = ir::range_reset_choice(x()[v], lo, hi);
+    if (!chosen) {
+      std::ostringstream msg;
+      msg << "node '" << s_.program.nodes[static_cast<std::size_t>(target)].name
+          << "': the ENTRY range of '" << s_.program.variables[v].name << "' is empty ([" << lo
+          << ", " << hi << "]): no behaviour of the model enters it";
+      finish(Outcome::Fault, t, msg.str());
+      return false;
+    }
+    s_.reset_values[i] = *chosen;
+  }
+  for (std::size_t i = 0; i < d.ranges.size(); ++i)
+    x()[d.ranges[i].var] = s_.reset_values[i];
   for (std::size_t i = 0; i < d.resets.size(); ++i) s_.reset_values[i] = d.resets[i].expr.eval(p);
   for (std::size_t i = 0; i < d.resets.size(); ++i) x()[d.resets[i].var] = s_.reset_values[i];
   auto& first = r_.first_entry_s[static_cast<std::size_t>(target)];

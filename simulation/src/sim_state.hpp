@@ -26,9 +26,16 @@ struct JacEntry {
   ir::CompiledExpr expr;
 };
 
+// ENTRY x IN [lo, hi] (the bounds read the pre-state).
+struct RangeAssign {
+  int var = -1;
+  ir::CompiledExpr lo, hi;
+};
+
 struct NodeData {
   std::vector<double> u;  // held inputs
   std::vector<Assign> flows;
+  std::vector<RangeAssign> ranges;  // applied before `resets` (language.md 5.6)
   std::vector<Assign> resets;
   std::vector<ir::CompiledExpr> guard;  // per event, witness; empty(): sensor-driven
   std::vector<ir::CompiledExpr> rate;   // per event, d(witness)/dt along the flows

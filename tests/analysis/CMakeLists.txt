@@ -14,5 +14,6 @@ mmca_add_test_suite(analysis_tests
     test_render.cpp
     test_cli.cpp
     test_fault_events.cpp
+    test_entry_ranges.cpp
   LIBS mmca::analysis mmca::compiler)
 add_dependencies(analysis_tests mmca)

@@ -30,6 +30,10 @@ void use(const ir::Program& p) {
     const std::vector<double> u(n.inputs.size(), 0.0);
     for (const auto& f : n.flows) evaluate(f.rhs, x, u);
     for (const auto& r : n.entry) evaluate(r.value, x, u);
+    for (const auto& r : n.entry_ranges) {
+      evaluate(r.lo, x, u);
+      evaluate(r.hi, x, u);
+    }
     if (n.invariant) evaluate(*n.invariant, x, u);
     for (const auto& ev : n.events)
       if (ev.guard) evaluate(*ev.guard, x, u);

@@ -84,6 +84,10 @@ Program full_program() {
   a.flows = {{0, rhs, L(1, 14, 3)},
              {1, make_const(1.0 / 3.0, m / Dim::time(), L(1, 15, 3)), L(1, 15, 3)}};
   a.entry = {{2, make_const(0.0, Dim::none(), L(1, 23, 13)), L(1, 23, 3)}};
+  // ENTRY x IN [0, 2*ex]: a range reset (a bound reading the pre-state)
+  a.entry_ranges = {{1, make_const(0.0, m, L(1, 22, 15)),
+                     make_op(Op::Mul, {make_const(2.0), var(0, m, L(1, 22, 20))}, L(1, 22, 18)),
+                     L(1, 22, 3)}};
   a.invariant = make_op(Op::Le, {var(2, Dim::none(), L(1, 24, 13)), make_const(1.0)}, L(1, 24, 13));
   Expr guard = make_op(
       Op::And,
@@ -311,6 +315,28 @@ TEST_CASE("fault events: bad flags are rejected at their pointer", "[json][fault
              Catch::Contains("/nodes/0/events/1/fault"));
   CHECK_THAT(error_after([](json& d) { d["nodes"][0]["events"][1]["fault"] = "yes"; }),
              Catch::Contains("/nodes/0/events/1/fault"));
+}
+
+TEST_CASE("range resets: the first entries, lo and hi, one form per reset", "[json][entry_range]") {
+  const json doc = to_json(full_program());
+  const json& entry = doc["nodes"][0]["entry"];
+  REQUIRE(entry.size() == 2);
+  CHECK(entry[0].contains("lo"));  // the range reset first (applied first)
+  CHECK(entry[0].contains("hi"));
+  CHECK_FALSE(entry[0].contains("value"));
+  CHECK(entry[1].contains("value"));
+  CHECK(program_from_json(doc).nodes[0].entry_ranges == full_program().nodes[0].entry_ranges);
+  CHECK_THAT(error_after([](json& d) { d["nodes"][0]["entry"][0]["value"] = d["nodes"][0]["entry"][0]["lo"]; }),
+             Catch::Contains("/nodes/0/entry/0") && Catch::Contains("unknown key 'value'"));
+  CHECK_THAT(error_after([](json& d) { d["nodes"][0]["entry"][0].erase("hi"); }),
+             Catch::Contains("/nodes/0/entry/0") && Catch::Contains("'hi'"));
+  CHECK_THAT(error_after([](json& d) { d["nodes"][0]["entry"][1]["var"] = 1; }),
+             Catch::Contains("/nodes/0/entry/1") && Catch::Contains("a second entry reset"));
+  // a bound is a number, not a condition
+  CHECK_THAT(error_after([](json& d) {
+               d["nodes"][0]["entry"][0]["hi"] = to_json(make_bool(true));
+             }),
+             Catch::Contains("/nodes/0/entry/0/hi"));
 }
 
 TEST_CASE("malformed documents name the JSON pointer of the offending value", "[json]") {

@@ -306,3 +306,85 @@ TEST_CASE("Van der Pol: y < 2.75 is proved safe over 7 s, every sampled run stay
   CHECK(ybound >= ymax);
   CHECK(ybound < 2.75);
 }
+
+TEST_CASE("a range reset: the reach set is the projection times [lo, hi], by hand",
+          "[hybrid][entry_range]") {
+  // A: x from 0 at 1 m/s until x >= 1 (the 1 kHz instant t = 1 s, or one cycle later). B is
+  // entered with x somewhere in [2, 3] and y := x + 1, so in B: y in [3, 4] (no flow), x falls
+  // from at most 3 to 0 at 1 m/s, and End is reached by 1.001 + 3 + 0.001 s at the latest and
+  // not before 1 + 3 s for the run entered at x = 3. y <= 3.9 fails only for runs the range allows
+  // but the counterexample simulator (held value 1 clamped to 2: y = 3) does not take: unknown.
+  const ir::Program p = compile(kHeader + R"(INITNODE = A;
+PRIMITIVE Go
+  VAR x : m;
+  FLOW x' = 1 m/s;
+  EVENT Next WHEN x >= 1 m;
+END
+PRIMITIVE Hold
+  VAR x : m;
+  VAR y : m;
+  ENTRY x IN [2, 3];
+  ENTRY y = x + 1 m;
+  FLOW x' = -1 m/s;
+  EVENT Done WHEN x <= 0 m;
+END
+BEGIN  NAME = A;  TYPE = Go;  TRANSITION[Next] = B;  END
+BEGIN  NAME = B;  TYPE = Hold;  TRANSITION[Done] = End;  END
+VERIFY INIT x = 0; INIT y = 0; HORIZON = 5 s;
+  SAFE y <= 4.001 m; SAFE y <= 3.9 m; REACH End WITHIN 4.1 s; END
+)");
+  const ReachResult r = analyze(p);
+  const Box& b = r.nodes[1].box;
+  REQUIRE_FALSE(b.is_empty());
+  CHECK(b.lo()[1] == Approx(3.0).margin(1e-6));  // y = x + 1 over the fresh x in [2, 3]
+  CHECK(b.hi()[1] == Approx(4.0).margin(1e-6));
+  CHECK(b.hi()[0] == Approx(3.0).margin(1e-6));  // x's projection replaced by [2, 3]
+  // x falls below 0: the set entered at [2, 3] flows on until its last part meets x <= 0, so the
+  // part entered at 2 is carried 1 s further (a sound over-approximation), one cycle more
+  CHECK(b.lo()[0] >= -1.0016);
+  CHECK(b.lo()[0] <= -0.999);
+  CHECK(r.nodes[0].box.hi()[1] == Approx(0.0).margin(1e-9));  // y is 0 in A
+  REQUIRE(r.properties.size() == 3);
+  CHECK(r.properties[0].verdict == Verdict::Safe);
+  INFO(r.properties[1].reason);
+  CHECK(r.properties[1].verdict != Verdict::Safe);  // y = 4 is reachable (x entered at 3)
+  INFO(r.properties[2].reason);
+  CHECK(r.properties[2].verdict == Verdict::Reached);
+  REQUIRE(r.properties[2].time);
+  CHECK(*r.properties[2].time >= 4.0);
+  CHECK(*r.properties[2].time <= 4.01);
+}
+
+TEST_CASE("a range reset whose bounds may cross is a possible fault stop, never reached",
+          "[hybrid][entry_range]") {
+  // B's range [y, 2] is empty where y > 2: the runtime faults there, so End is not proved.
+  const auto spec = [](const std::string& y_init) {
+    return kHeader + R"(INITNODE = A;
+PRIMITIVE Go
+  VAR x : m;
+  VAR y : m;
+  FLOW x' = 1 m/s;
+  EVENT Next WHEN x >= 1 m;
+END
+PRIMITIVE Hold
+  VAR x : m;
+  VAR y : m;
+  ENTRY x IN [y, 2];
+  FLOW x' = -1 m/s;
+  EVENT Done WHEN x <= 0 m;
+END
+BEGIN  NAME = A;  TYPE = Go;  TRANSITION[Next] = B;  END
+BEGIN  NAME = B;  TYPE = Hold;  TRANSITION[Done] = End;  END
+VERIFY INIT x = 0; INIT y IN )" + y_init + R"(; HORIZON = 5 s; REACH End WITHIN 4 s; END
+)";
+  };
+  const ReachResult bad = analyze(compile(spec("[1, 3]")));
+  REQUIRE(bad.properties.size() == 1);
+  INFO(bad.properties[0].reason);
+  CHECK(bad.properties[0].verdict != Verdict::Reached);
+  CHECK_THAT(bad.properties[0].reason, Catch::Contains("B.(empty ENTRY range)"));
+  // Near case: y in [1, 1.5] keeps the range non-empty; x enters in [1, 2], End by 1.001 + 2.
+  const ReachResult good = analyze(compile(spec("[1, 1.5]")));
+  INFO(good.properties[0].reason);
+  CHECK(good.properties[0].verdict == Verdict::Reached);
+}

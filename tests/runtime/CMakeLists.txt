@@ -5,6 +5,7 @@ mmca_add_test_suite(runtime_tests
     test_registry.cpp
     test_faults.cpp
     test_fault_events.cpp
+    test_entry_range.cpp
     test_realtime.cpp
     test_support.cpp
     $<TARGET_OBJECTS:mmca_alloc_counter>

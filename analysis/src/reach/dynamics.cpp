@@ -184,6 +184,7 @@ std::vector<NodeDyn> build_dynamics(const ir::Program& program, const ProgramMod
     }
     for (int e : d.nonlinear_resets)
       d.kept[static_cast<std::size_t>(node.entry[static_cast<std::size_t>(e)].var)] = false;
+    for (const ir::RangeReset& r : node.entry_ranges) d.kept[static_cast<std::size_t>(r.var)] = false;
     out.push_back(std::move(d));
   }
   return out;
@@ -376,11 +377,40 @@ std::optional<StepResult> nonlinear_step(const NodeDyn& d, const Zonotope& x, do
   return std::nullopt;
 }
 
+namespace {
+// The pre-state box after the range resets: x_r IN [lo, hi] takes the hull of [lo, hi] over the
+// box (an interval evaluation: sound, and exact for constant bounds). Sets `may_be_empty` where
+// lo > hi is possible on the box.
+Box after_ranges(const ir::Program& program, const ir::Node& node, const Box& pre,
+                 bool& may_be_empty) {
+  if (node.entry_ranges.empty()) return pre;
+  std::vector<ir::Interval> xs;
+  for (Eigen::Index i = 0; i < static_cast<Eigen::Index>(program.variables.size()); ++i)
+    xs.push_back({pre.lo()[i], pre.hi()[i]});
+  const ir::IntervalBox box{xs, {}};
+  Box mid = pre;
+  for (const ir::RangeReset& r : node.entry_ranges) {
+    const ir::Interval lo = ir::eval_interval(r.lo, box), hi = ir::eval_interval(r.hi, box);
+    if (lo.empty() || hi.empty() || !std::isfinite(lo.lo) || !std::isfinite(hi.hi))
+      throw std::domain_error("the ENTRY range of " +
+                              program.variables[static_cast<std::size_t>(r.var)].name +
+                              " is unbounded or undefined on the entry set");
+    if (lo.hi > hi.lo) may_be_empty = true;  // some pre-state may have lo > hi
+    mid.lo()[r.var] = std::min(lo.lo, hi.hi);
+    mid.hi()[r.var] = std::max(lo.lo, hi.hi);
+  }
+  return mid;
+}
+}  // namespace
+
 Zonotope apply_reset(const ir::Program& program, const NodeDyn& target, int target_index,
-                     const Box& pre) {
+                     const Box& pre_box, bool* range_may_be_empty) {
+  const ir::Node& node = program.nodes[static_cast<std::size_t>(target_index)];
+  bool may_be_empty = false;
+  const Box pre = after_ranges(program, node, pre_box, may_be_empty);
+  if (range_may_be_empty) *range_may_be_empty = may_be_empty;
   Zonotope z = Zonotope::from_box(pre).linear_map(target.reset);
   if (target.nonlinear_resets.empty()) return z;
-  const ir::Node& node = program.nodes[static_cast<std::size_t>(target_index)];
   std::vector<ir::Interval> xs;
   xs.reserve(static_cast<std::size_t>(target.n));
   for (int i = 0; i < target.n; ++i) xs.push_back({pre.lo()[i], pre.hi()[i]});

@@ -232,8 +232,7 @@ void Explorer::flow(const Branch& b, std::deque<Branch>& work) {
     if (target == kFaultStopTarget) {  // the fault stop: a terminal that is not End
       const std::string& name =
           p_.nodes[static_cast<std::size_t>(b.node)].events[static_cast<std::size_t>(e)].name;
-      const std::string stop = p_.nodes[static_cast<std::size_t>(b.node)].name + "." + name;
-      if (std::find(faults_.begin(), faults_.end(), stop) == faults_.end()) faults_.push_back(stop);
+      add_fault(p_.nodes[static_cast<std::size_t>(b.node)].name + "." + name);
       continue;
     }
     if (target == ir::kEndNode) {
@@ -246,7 +245,10 @@ void Explorer::flow(const Branch& b, std::deque<Branch>& work) {
       continue;
     }
     const NodeDyn& td = dyn_[static_cast<std::size_t>(target)];
-    Zonotope z0 = apply_reset(p_, td, target, pre[e]).reduce(s_.order);
+    bool may_fault = false;
+    Zonotope z0 = apply_reset(p_, td, target, pre[e], &may_fault).reduce(s_.order);
+    if (may_fault)
+      add_fault(p_.nodes[static_cast<std::size_t>(target)].name + "." + kEmptyEntryRange);
     const Box zb = z0.interval_hull();
     Box exact = zb;  // the pre-state's bounds where the target keeps the variable
     for (int i = 0; i < n; ++i)
@@ -269,6 +271,10 @@ void Explorer::flow(const Branch& b, std::deque<Branch>& work) {
     }
     work.push_back({target, std::move(z0), b.jumps + 1, std::move(exact)});
   }
+}
+
+void Explorer::add_fault(const std::string& stop) {
+  if (std::find(faults_.begin(), faults_.end(), stop) == faults_.end()) faults_.push_back(stop);
 }
 
 bool Explorer::covered_by_seen(int target, const Box& zb) const {

@@ -65,6 +65,8 @@ class Explorer {
   bool jump_bound_hit() const { return jump_bound_hit_; }
   /// The fault stops (unmapped fault events) whose guard the reach set meets, "Node.Event".
   const std::vector<std::string>& faults() const { return faults_; }
+  /// Records a fault stop "Node.what" (once).
+  void add_fault(const std::string& stop);
 
  private:
   void flow(const Branch& b, std::deque<Branch>& work);

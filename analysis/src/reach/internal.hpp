@@ -78,9 +78,12 @@ IBox interval_box(const Box& joint_box, const NodeDyn& d);
 std::optional<StepResult> nonlinear_step(const NodeDyn& d, const Zonotope& x, double delta,
                                          int order, int terms, double& taken, Box& hint);
 
-/// Applies node `target`'s entry resets to a pre-state box (dimension dim).
+/// Applies node `target`'s entry resets to a pre-state box (dimension dim): the range resets
+/// x_r IN [lo, hi] first (x_r takes the interval hull of [lo, hi] over the box), then the others
+/// on that state (language.md 5.6). `range_may_be_empty` (optional) is set when some range's
+/// lo > hi is possible on the box: the runtime faults there (a fault stop, not End).
 Zonotope apply_reset(const ir::Program& program, const NodeDyn& target, int target_index,
-                     const Box& pre);
+                     const Box& pre, bool* range_may_be_empty = nullptr);
 
 // ---- counterexample simulation (the runtime's semantics, docs/language.md §5.6) -------------
 
@@ -101,6 +104,8 @@ struct SimTrace {
   double end_time = 0;
   std::string fault;  // the fault event whose stop ended the run (empty: none)
 };
+/// SimTrace::fault of a run that entered a node whose ENTRY range was empty (lo > hi).
+inline constexpr const char* kEmptyEntryRange = "(empty ENTRY range)";
 
 /// Simulates the automaton from `x0`; `stop(t, node, x)` ends the run early when it returns
 /// true (the sample is kept).

@@ -87,9 +87,9 @@ struct Context {
   Frame frame;
 };
 
-Zonotope start_set(const Context& c, const Box& init) {
+Zonotope start_set(const Context& c, const Box& init, bool* range_may_be_empty = nullptr) {
   const NodeDyn& d = c.dyn[static_cast<std::size_t>(c.p.initial_node)];
-  return detail::apply_reset(c.p, d, c.p.initial_node, init);
+  return detail::apply_reset(c.p, d, c.p.initial_node, init, range_may_be_empty);
 }
 
 // Random and corner points of the initial box (program variables only).
@@ -392,7 +392,12 @@ ReachResult analyze(const ir::Program& program, const ReachSettings& settings, b
     ex.emplace(program, settings, dyn, c.frame, r);
     ex->keep_segments(keep_segments);
     ex->safe() = safe_checks(program, dyn);
-    ex->run(start_set(c, init));
+    bool may_fault = false;
+    const Zonotope x0 = start_set(c, init, &may_fault);
+    if (may_fault)
+      ex->add_fault(program.nodes[static_cast<std::size_t>(program.initial_node)].name + "." +
+                    detail::kEmptyEntryRange);
+    ex->run(x0);
     if (r.complete || !ex->jump_bound_hit()) break;
   }
   if (program.verify) {

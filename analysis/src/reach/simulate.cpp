@@ -1,5 +1,6 @@
 // The counterexample simulator: the runtime's semantics (docs/language.md §5.6) on the IR —
-// cycles of period T, entry resets read the pre-state, no event on the cycle of entry, then the
+// cycles of period T, range resets clamp the held value into [lo, hi] of the pre-state, then the
+// entry resets read that state, no event on the cycle of entry, then the
 // first guarded event in declaration order whose guard holds (an unmapped one keeps the node; an
 // unmapped fault event stops the run, SimTrace::fault),
 // the flow integrated by RK4 with `substeps` steps per cycle (as the model primitive does).
@@ -20,6 +21,8 @@ struct CompiledNode {
   std::vector<int> target;              // per event: -2 unmapped, kFaultStopTarget
   std::vector<int> reset_var;
   std::vector<ir::CompiledExpr> reset;
+  std::vector<int> range_var;
+  std::vector<ir::CompiledExpr> range_lo, range_hi;
   std::vector<double> u;
 };
 
@@ -43,6 +46,11 @@ std::vector<CompiledNode> compile_nodes(const ir::Program& p, const SimOptions& 
     for (const ir::Reset& r : node.entry) {
       c.reset_var.push_back(r.var);
       c.reset.emplace_back(r.value);
+    }
+    for (const ir::RangeReset& r : node.entry_ranges) {
+      c.range_var.push_back(r.var);
+      c.range_lo.emplace_back(r.lo);
+      c.range_hi.emplace_back(r.hi);
     }
     for (const ir::Input& in : node.inputs) {
       const double s = slot < o.input_choice.size() ? o.input_choice[slot] : 0.5;
@@ -74,12 +82,23 @@ void rk4(const CompiledNode& c, std::vector<double>& x, double h) {
   for (std::size_t i = 0; i < n; ++i) x[i] += h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
 }
 
-void enter(const CompiledNode& c, std::vector<double>& x) {
+// The entry resets (language.md 5.6); false when a range is empty (the run faults).
+bool enter(const CompiledNode& c, std::vector<double>& x) {
+  const std::vector<double> pre = x;
+  const ir::EvalPoint at_pre{pre, {}};
+  for (std::size_t k = 0; k < c.range_var.size(); ++k) {
+    const auto i = static_cast<std::size_t>(c.range_var[k]);
+    const auto v =
+        ir::range_reset_choice(pre[i], c.range_lo[k].eval(at_pre), c.range_hi[k].eval(at_pre));
+    if (!v) return false;
+    x[i] = *v;
+  }
   std::vector<double> v(c.reset.size());
   const ir::EvalPoint at{x, {}};
   for (std::size_t k = 0; k < c.reset.size(); ++k) v[k] = c.reset[k].eval(at);
   for (std::size_t k = 0; k < c.reset.size(); ++k)
     x[static_cast<std::size_t>(c.reset_var[k])] = v[k];
+  return true;
 }
 
 }  // namespace
@@ -90,7 +109,6 @@ SimTrace simulate(const ir::Program& program, const std::vector<double>& x0, con
   SimTrace tr;
   std::vector<double> x = x0;
   int node = program.initial_node;
-  enter(nodes[static_cast<std::size_t>(node)], x);
   double t = 0;
   long cycle = 0;  // cycles since entry
   const long total = static_cast<long>(std::ceil(o.horizon / o.period - 1e-9));
@@ -100,6 +118,11 @@ SimTrace simulate(const ir::Program& program, const std::vector<double>& x0, con
     tr.x.push_back(x);
     return stop && stop(t, node, x);
   };
+  if (!enter(nodes[static_cast<std::size_t>(node)], x)) {
+    tr.fault = kEmptyEntryRange;
+    record();
+    return tr;
+  }
   if (record()) return tr;
   for (long k = 0; k < total; ++k) {
     const CompiledNode& c = nodes[static_cast<std::size_t>(node)];
@@ -127,7 +150,11 @@ SimTrace simulate(const ir::Program& program, const std::vector<double>& x0, con
         }
         node = target;
         cycle = 0;
-        enter(nodes[static_cast<std::size_t>(node)], x);
+        if (!enter(nodes[static_cast<std::size_t>(node)], x)) {
+          tr.fault = kEmptyEntryRange;
+          record();
+          return tr;
+        }
         if (record()) return tr;
       }
     }

@@ -15,6 +15,10 @@ void for_each_expr(P& p, F&& f) {
   for (auto& n : p.nodes) {
     for (auto& fl : n.flows) f(fl.rhs);
     for (auto& r : n.entry) f(r.value);
+    for (auto& r : n.entry_ranges) {
+      f(r.lo);
+      f(r.hi);
+    }
     if (n.invariant) f(*n.invariant);
     for (auto& e : n.events)
       if (e.guard) f(*e.guard);
@@ -45,6 +49,7 @@ void move_variable(ir::Program& p, int k, bool keep) {
   for (ir::Node& node : p.nodes) {
     for (ir::Flow& fl : node.flows) remap(fl.var);
     for (ir::Reset& r : node.entry) remap(r.var);
+    for (ir::RangeReset& r : node.entry_ranges) remap(r.var);
   }
   if (p.verify) {
     for (ir::InitRange& r : p.verify->init) remap(r.var);

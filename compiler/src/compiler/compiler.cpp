@@ -33,6 +33,7 @@ int rebind_param(ir::Node& node, std::size_t param, double value) {
   int n = 0;
   for (auto& f : node.flows) n += rebind(f.rhs, p, value);
   for (auto& r : node.entry) n += rebind(r.value, p, value);
+  for (auto& r : node.entry_ranges) n += rebind(r.lo, p, value) + rebind(r.hi, p, value);
   if (node.invariant) n += rebind(*node.invariant, p, value);
   for (auto& ev : node.events)
     if (ev.guard) n += rebind(*ev.guard, p, value);

@@ -59,6 +59,13 @@ struct FlowInfo {
   ir::SourceLoc loc;
 };
 
+struct RangeEntryInfo {  // ENTRY x IN [lo, hi]
+  int var = -1;          // type-local
+  ir::Expr lo, hi;
+  ir::SourceLoc loc;
+  SourceRange declared;
+};
+
 struct TypeInfo {
   const ast::Primitive* decl = nullptr;
   int index = -1;
@@ -71,6 +78,7 @@ struct TypeInfo {
   std::vector<ir::Input> inputs;
   std::vector<FlowInfo> flows;
   std::vector<FlowInfo> entries;
+  std::vector<RangeEntryInfo> range_entries;
   std::optional<ir::Expr> invariant;
   std::vector<EventInfo> events;
   std::unordered_map<std::string_view, int> event_index;
@@ -150,6 +158,9 @@ class Sema {
   void check_type_inputs(TypeInfo& t);
   void check_type_model(TypeInfo& t);
   void check_type_events(TypeInfo& t, TypeScope& scope);
+  /// lo <= hi of an ENTRY range where both are constants; reports E0507 otherwise.
+  bool entry_range_ordered(const ir::Expr& lo, const ir::Expr& hi, SourceRange where,
+                           const std::string& what);
   void declare_clock(TypeInfo& t);
   bool clock_used() const;
 
@@ -165,6 +176,8 @@ class Sema {
   // ---- lowering (sema_lower.cpp) ------------------------------------------------------------
   void map_type_vars(TypeInfo& type);
   void lower_node_model(const TypeInfo& type, ir::Node& out);
+  /// The type's ENTRY ranges with this node's parameter values: E0507 where one is empty.
+  bool node_entry_ranges(const ast::Node& n, const TypeInfo& type, const std::string& who);
 
   // ---- VERIFY (sema_verify.cpp) -------------------------------------------------------------
   void check_verify(const ast::File& spec);

@@ -59,6 +59,7 @@ ir::Node Sema::check_node(const ast::Node& n) {
   if (!type || !type->checkable) return out;
   if (!node_params(n, *type, who, out)) return out;
   map_type_vars(*type);
+  if (!node_entry_ranges(n, *type, who)) return out;
   if (check_only_) return out;  // the checks are done; instantiation reports nothing
   lower_node_model(*type, out);
   return out;

@@ -41,6 +41,7 @@ void Sema::check_type(TypeInfo& t) {
   check_type_model(t);
   // More VARs than the built-in clock, or any model item.
   t.ir.has_model = t.vars.size() > 1 || !t.flows.empty() || !t.entries.empty() ||
+                   !t.range_entries.empty() ||
                    t.invariant.has_value() ||
                    std::any_of(t.events.begin(), t.events.end(),
                                [](const EventInfo& e) { return e.guard.has_value(); });
@@ -75,6 +76,8 @@ bool Sema::clock_used() const {
       if (reads(f.tmpl)) return true;
     for (const auto& f : t.entries)
       if (reads(f.tmpl)) return true;
+    for (const auto& r : t.range_entries)
+      if (reads(r.lo) || reads(r.hi)) return true;
     if (t.invariant && reads(*t.invariant)) return true;
     for (const auto& e : t.events)
       if (e.guard && reads(*e.guard)) return true;
@@ -203,6 +206,13 @@ void Sema::check_type_inputs(TypeInfo& t) {
   }
 }
 
+namespace {
+bool reads_input(const ir::Expr& e) {
+  if (e.op == ir::Op::Input) return true;
+  return std::any_of(e.args.begin(), e.args.end(), [](const ir::Expr& a) { return reads_input(a); });
+}
+}  // namespace
+
 void Sema::check_type_model(TypeInfo& t) {
   const ast::Primitive& p = *t.decl;
   TypeScope scope(t);
@@ -239,12 +249,31 @@ void Sema::check_type_model(TypeInfo& t) {
   std::unordered_map<std::string_view, SourceRange> seen_entry, seen_flow;
   for (const auto& d : p.entries) {
     Typed v = lower_expr(d.value, scope, ctx_);
+    std::optional<Typed> hi;
+    if (d.hi) hi = lower_expr(*d.hi, scope, ctx_);
     const int var = model_target(d.var, "ENTRY", seen_entry);
     if (var < 0) continue;
     const auto& vi = t.vars[static_cast<std::size_t>(var)];
-    if (!require_dim(v, vi.unit.dim, d.value, "the ENTRY value of '" + str(d.var.text) + "'", ctx_))
+    const std::string name = "'" + str(d.var.text) + "'";
+    if (!hi) {
+      if (require_dim(v, vi.unit.dim, d.value, "the ENTRY value of " + name, ctx_))
+        t.entries.push_back({var, std::move(v.e), loc_(d.range)});
       continue;
-    t.entries.push_back({var, std::move(v.e), loc_(d.range)});
+    }
+    const bool lo_ok = require_dim(v, vi.unit.dim, d.value, "the ENTRY lower bound of " + name, ctx_);
+    if (!require_dim(*hi, vi.unit.dim, *d.hi, "the ENTRY upper bound of " + name, ctx_) || !lo_ok)
+      continue;
+    const ast::Expr* input_at = reads_input(v.e) ? &d.value : reads_input(hi->e) ? &*d.hi : nullptr;
+    if (input_at) {
+      report(DiagKind::InputInEntryRange, input_at->range,
+             "the ENTRY range of " + name +
+                 " reads an INPUT: its bounds are fixed on entry by the parameters and the "
+                 "state before it");
+      continue;
+    }
+    RangeEntryInfo r{var, std::move(v.e), std::move(hi->e), loc_(d.range), d.range};
+    if (!entry_range_ordered(r.lo, r.hi, r.declared, "ENTRY " + str(d.var.text))) continue;
+    t.range_entries.push_back(std::move(r));
   }
   for (const auto& d : p.flows) {
     Typed v = lower_expr(d.rhs, scope, ctx_);

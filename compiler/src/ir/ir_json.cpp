@@ -216,13 +216,25 @@ class Writer {
       put_loc(jf, "loc", f.loc);
       jn["flows"].push_back(std::move(jf));
     }
+    // the range resets first (applied first), then the assignments: one list, two forms
     jn["entry"] = json::array();
-    for (std::size_t k = 0; k < n.entry.size(); ++k) {
-      const Reset& r = n.entry[k];
+    for (std::size_t k = 0; k < n.entry_ranges.size(); ++k) {
+      const RangeReset& r = n.entry_ranges[k];
       json jr;
       jr["var"] = r.var;
       put_var_name(jr, "var_name", r.var);
-      jr["value"] = expr(r.value, child(child(child(nptr, "entry"), k), "value"), &n);
+      jr["lo"] = expr(r.lo, child(child(child(nptr, "entry"), k), "lo"), &n);
+      jr["hi"] = expr(r.hi, child(child(child(nptr, "entry"), k), "hi"), &n);
+      put_loc(jr, "loc", r.loc);
+      jn["entry"].push_back(std::move(jr));
+    }
+    for (std::size_t k = 0; k < n.entry.size(); ++k) {
+      const Reset& r = n.entry[k];
+      const std::size_t at = n.entry_ranges.size() + k;
+      json jr;
+      jr["var"] = r.var;
+      put_var_name(jr, "var_name", r.var);
+      jr["value"] = expr(r.value, child(child(child(nptr, "entry"), at), "value"), &n);
       put_loc(jr, "loc", r.loc);
       jn["entry"].push_back(std::move(jr));
     }

@@ -404,7 +404,19 @@ void read_node_dynamics(const Obj& o, const Program& p, const ExprContext& ctx, 
     fl.loc = f.loc("loc", ctx);
     n.flows.push_back(std::move(fl));
   });
+  // `value` (x := value) or `lo` and `hi` (x in [lo, hi]); never both forms in one reset
   for_each(o, "entry", [&](const json& jr, const std::string& rptr) {
+    const bool ranged = jr.is_object() && (jr.contains("lo") || jr.contains("hi"));
+    if (ranged) {
+      Obj r(jr, rptr, {"var", "var_name", "lo", "hi", "loc"});
+      RangeReset rs;
+      var_ref(r, rs.var);
+      rs.lo = read_expr(r.req("lo"), r.at("lo"), nctx, 1);
+      rs.hi = read_expr(r.req("hi"), r.at("hi"), nctx, 1);
+      rs.loc = r.loc("loc", ctx);
+      n.entry_ranges.push_back(std::move(rs));
+      return;
+    }
     Obj r(jr, rptr, {"var", "var_name", "value", "loc"});
     Reset rs;
     var_ref(r, rs.var);

@@ -122,11 +122,19 @@ class Validator {
         problem(at(ptr + "/flows", k), "a second flow for one variable");
       expr(n.flows[k].rhs, at(ptr + "/flows", k) + "/rhs", false, false);
     }
-    vars.clear();
-    for (std::size_t k = 0; k < n.entry.size(); ++k) {
-      if (!vars.insert(n.entry[k].var).second)
+    vars.clear();  // the JSON's entry list: the range resets, then the assignments
+    for (std::size_t k = 0; k < n.entry_ranges.size(); ++k) {
+      const RangeReset& r = n.entry_ranges[k];
+      if (!vars.insert(r.var).second)
         problem(at(ptr + "/entry", k), "a second entry reset for one variable");
-      expr(n.entry[k].value, at(ptr + "/entry", k) + "/value", false, false);
+      expr(r.lo, at(ptr + "/entry", k) + "/lo", false, false);
+      expr(r.hi, at(ptr + "/entry", k) + "/hi", false, false);
+    }
+    for (std::size_t k = 0; k < n.entry.size(); ++k) {
+      const std::size_t j = n.entry_ranges.size() + k;
+      if (!vars.insert(n.entry[k].var).second)
+        problem(at(ptr + "/entry", j), "a second entry reset for one variable");
+      expr(n.entry[k].value, at(ptr + "/entry", j) + "/value", false, false);
     }
     if (n.invariant) expr(*n.invariant, ptr + "/invariant", true, false);
     for (std::size_t k = 0; k < n.events.size(); ++k)

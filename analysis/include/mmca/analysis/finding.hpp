@@ -36,8 +36,9 @@ enum class FindingKind : std::uint8_t {
   EntryInvariant,  // a state in which the node is entered violates its invariant
   SampleSkip,      // a guard region thin enough for a sampled runtime to step over it
   Unknown,         // a check that could not be decided (never a guess)
+  EntryRange,      // an ENTRY x IN [lo, hi] that is empty where the node can be entered
 };
-inline constexpr int kFindingKindCount = 11;
+inline constexpr int kFindingKindCount = 12;
 
 /// "unreachable", "no_path_to_end", ... (the JSON `kind` and the diagnostic code).
 const char* kind_name(FindingKind kind);

@@ -8,7 +8,9 @@
 //     reads a variable without INIT, the result is also intersected with the invariant: runs
 //     are assumed to start inside it (the set before that is kept in `initial`);
 //   - for every transition M --e--> N: the states z in ranges ∩ Inv_M ∩ guard_e;
-//   then the entry resets of N: x_i := R_i(z) for a reset variable, x_i := z_i for the others.
+//   then the entry resets of N: first each range reset x_r IN [lo_r(z), hi_r(z)] gives a fresh
+//   value w_r with lo_r(z) <= w_r <= hi_r(z) (z' = z with z'_r = w_r), then x_i := R_i(z') for a
+//   reset variable, x_i := z'_i for the others.
 // Domain of N (where it can be while active): the entry set with every variable that flows in N
 // freed (a variable without a flow keeps its entry value), intersected with ranges ∩ Inv_N.
 // Both are sound over-approximations; a constraint that is not linear is dropped (the cell is
@@ -68,10 +70,18 @@ struct NodeModel {
   /// x_i' over the node's space: zero for a variable without a flow; nullopt if not affine.
   std::vector<std::optional<LinExpr>> flow;
   std::vector<bool> flowing;  // the variable changes in this node (a flow other than 0)
-  /// Reset value over the variables (pre-state), per variable: nullopt = not reset.
+  /// Reset value per variable, over the state after the range resets (language.md 5.6): the
+  /// pre-state, with each range-reset variable at its chosen value. nullopt = not reset.
   std::vector<std::optional<LinExpr>> reset;
-  std::vector<bool> reset_nonlinear;  // reset present but not affine in the pre-state
+  std::vector<bool> reset_nonlinear;  // reset present but not affine
+  /// `ENTRY x IN [lo, hi]`, per variable: the bounds over the pre-state (nullopt: not affine,
+  /// that side is dropped and the cell is inexact).
+  std::vector<bool> ranged;
+  std::vector<std::optional<LinExpr>> range_lo, range_hi;
 
+  /// Only when the node has a range reset: the states from which it can be entered (x = the
+  /// pre-state, one cell per entry source), for the check that no range is empty there.
+  std::vector<DomainCell> pre_entry;
   std::vector<DomainCell> entry;   // entry set
   std::vector<DomainCell> domain;  // where the node can be
   bool entered = false;            // has an entry source at all (initial or a transition)

@@ -139,11 +139,30 @@ struct Flow {
 };
 
 struct Reset {
-  int var = -1;  // x_var := value, evaluated in the pre-state on entry
+  int var = -1;  // x_var := value, evaluated on entry after the range resets (language.md 5.6)
   Expr value;
   SourceLoc loc;
   friend bool operator==(const Reset&, const Reset&) = default;
 };
+
+/// `ENTRY x IN [lo, hi];`: on entry x takes some value in [lo, hi], the bounds evaluated in the
+/// pre-state (a nondeterministic reset: the analyses take every value, a run one of them).
+struct RangeReset {
+  int var = -1;
+  Expr lo, hi;
+  SourceLoc loc;
+  friend bool operator==(const RangeReset&, const RangeReset&) = default;
+};
+
+/// The one value a run takes for a range reset (the runtime's model primitives, the simulator,
+/// reach's counterexample runs): the held value clamped into [lo, hi], so a run that enters
+/// with its value inside keeps it and INIT sweeps still vary it. nullopt when the range is empty
+/// or undefined (lo > hi, NaN): no behaviour of the model exists, the run faults.
+inline std::optional<double> range_reset_choice(double held, double lo, double hi) {
+  if (!(lo <= hi)) return std::nullopt;
+  if (!(held >= lo)) return lo;  // NaN held: lo
+  return held > hi ? hi : held;
+}
 
 struct Event {
   std::string name;
@@ -169,6 +188,8 @@ struct Node {
   std::vector<Input> inputs;
   std::vector<Flow> flows;
   std::vector<Reset> entry;
+  /// Applied first on entry (reading the pre-state); `entry` then reads their chosen values.
+  std::vector<RangeReset> entry_ranges;
   std::optional<Expr> invariant;  // absent: TRUE
   std::vector<Event> events;      // in the type's declaration order
   std::vector<Transition> transitions;

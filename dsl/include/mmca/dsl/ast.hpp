@@ -166,9 +166,10 @@ struct InputDecl {  // INPUT name : unit IN range;
   Range range;
   SourceRange decl_range;
 };
-struct EntryDecl {  // ENTRY var = expr;
+struct EntryDecl {  // ENTRY var = expr;  or  ENTRY var IN [lo, hi];
   Ident var;
-  Expr value;
+  Expr value;              // the value, or the lower bound of a range reset
+  std::optional<Expr> hi;  // present: a range reset (value is its lower bound)
   SourceRange range;
 };
 struct FlowDecl {  // FLOW var ' = expr;

@@ -118,6 +118,15 @@ class Automaton {
 
  private:
   void set_fault(FaultKind kind, const char* fmt, ...) __attribute__((format(printf, 3, 4)));
+  /// enter() of the current node, then the check that every `ENTRY x IN [lo, hi]` of it holds
+  /// (bounds on the state before entry): a model primitive chooses inside, a C++ primitive
+  /// exposes what it measured; outside (or an empty range) is an EntryRange fault. False then.
+  bool enter_node(const Context& ctx);
+
+  struct EntryRangeCheck {
+    int var = -1;
+    ir::CompiledExpr lo, hi;
+  };
 
   std::shared_ptr<const ir::Program> program_;
   AutomatonOptions options_;
@@ -133,6 +142,8 @@ class Automaton {
   std::vector<std::unique_ptr<Primitive>> primitives_;
   std::vector<std::vector<int>> table_;  // [node][event] -> target
   std::vector<double> x_;
+  std::vector<std::vector<EntryRangeCheck>> entry_ranges_;  // per node
+  std::vector<double> pre_x_;                               // x_ before enter() (same size)
   State desired_;
   int node_ = -1;
   std::int64_t entry_ns_ = 0;

@@ -17,6 +17,7 @@ enum class FaultKind : std::uint8_t {
   InterfaceThrew,    // the interface threw while reading, writing or advancing
   MonitorViolation,  // a runtime monitor saw the state leave the node's verified invariant
   FaultEvent,        // a FAULT EVENT without a TRANSITION in the node was raised
+  EntryRange,        // after enter(), a variable of an ENTRY x IN [lo, hi] lies outside it
 };
 
 const char* fault_kind_name(FaultKind kind);

@@ -45,6 +45,11 @@ class ModelPrimitive final : public Primitive {
   std::span<double> x_;
   std::vector<double> u_;
   std::vector<Assign> flows_;
+  struct RangeAssign {  // ENTRY x IN [lo, hi]
+    int var = -1;
+    ir::CompiledExpr lo, hi;
+  };
+  std::vector<RangeAssign> ranges_;
   std::vector<Assign> resets_;
   std::vector<ir::CompiledExpr> guards_;  // empty(): sensor-driven event
   std::vector<double> k1_, k2_, k3_, k4_, xtmp_, comp_, reset_values_;

@@ -1,0 +1,114 @@
+// ENTRY x IN [lo, hi] at run time (language.md 5.6): a model primitive takes the held value
+// clamped into the range; after any primitive's enter() the automaton checks the value in the
+// model state against the range (bounds on the state before entry) and otherwise takes the safe
+// stop, FaultKind::EntryRange. The oracle is the range itself.
+#include <catch2/catch.hpp>
+
+#include "mmca/runtime/engine.hpp"
+#include "mmca/runtime/model_primitive.hpp"
+#include "programs.hpp"
+
+using namespace mmca;
+using namespace mmca::runtime;
+using namespace mmca::runtime::test;
+
+namespace {
+
+// One node Approach: ex IN [0, hi] on entry, Done WHEN t >= 50 ms (a model primitive sees its
+// own guard; the C++ one below reports Done itself) -> End. ex starts at `held` (VERIFY INIT).
+std::shared_ptr<ir::Program> range_program(double held, double hi) {
+  auto p = std::make_shared<ir::Program>(skeleton());
+  const int t = add_type(*p, "Measure", {"Done"}, true);
+  const int ex = add_var(*p, "ex", Dim::length());
+  const int s = add_var(*p, "s", Dim::time());
+  auto& n = add_node(*p, "Approach", t, {op(Op::Ge, {var(s, Dim::time()), num(0.045, Dim::time())})});
+  n.entry_ranges.push_back({ex, num(0.0, Dim::length()), num(hi, Dim::length()), {}});
+  add_reset(n, s, num(0.0, Dim::time()));
+  add_flow(n, s, num(1.0));
+  add_transition(*p, 0, 0, ir::kEndNode);
+  p->initial_node = 0;
+  ir::Verify v;
+  v.init.push_back({ex, {held, held}, {}});
+  p->verify = v;
+  return p;
+}
+
+/// A C++ primitive that "measures" ex on entry and exposes it in the model state.
+class Measure : public Primitive {
+ public:
+  Measure(std::span<double> x, double measured) : x_(x), measured_(measured) {}
+  void enter(const Context&) override { x_[0] = measured_; }
+  void desired_state(const Context&, State&) override {}
+  int jump(const Context& ctx) override { return ctx.t_node >= 0.045 ? 0 : kNoEvent; }
+
+ private:
+  std::span<double> x_;
+  double measured_;
+};
+
+RunResult run(std::shared_ptr<ir::Program> p, const PrimitiveRegistry& reg) {
+  FakeInterface iface;
+  Engine e(iface);
+  e.add(std::move(p), {}, reg);
+  return e.run_for(1.0);
+}
+
+PrimitiveRegistry measuring(double measured) {
+  PrimitiveRegistry reg;
+  reg.add({"Measure", {}, {"Done"}, [measured](const BindContext& b) {
+             return std::make_unique<Measure>(b.model_state, measured);
+           }});
+  return reg;
+}
+
+}  // namespace
+
+TEST_CASE("entry range: a C++ primitive that exposes a value outside faults", "[entry_range]") {
+  const auto r = run(range_program(0.2, 1.0), measuring(1.5));
+  CHECK(r.reason == StopReason::Fault);
+  REQUIRE(r.fault);
+  CHECK(r.fault->kind == FaultKind::EntryRange);
+  CHECK(std::string(fault_kind_name(r.fault->kind)) == "entry_range");
+  CHECK(r.fault->message ==
+        "node 'Approach' (type Measure): on entry ex = 1.5 lies outside its ENTRY range [0, 1]: "
+        "the run left the model, safe stop");
+  CHECK(r.fault->t_s == Approx(0.0).margin(1e-12));  // on the first cycle, before any command
+}
+
+TEST_CASE("entry range: a C++ primitive inside the range runs on", "[entry_range]") {
+  for (const double measured : {0.0, 0.7, 1.0}) {  // both bounds belong to the range
+    const auto r = run(range_program(0.2, 1.0), measuring(measured));
+    INFO("measured " << measured);
+    CHECK(r.reason == StopReason::AllEnded);
+    CHECK_FALSE(r.fault);
+  }
+  const auto nan = run(range_program(0.2, 1.0), measuring(std::nan("")));
+  REQUIRE(nan.fault);
+  CHECK(nan.fault->kind == FaultKind::EntryRange);
+}
+
+TEST_CASE("entry range: a model primitive clamps the held value into the range",
+          "[entry_range]") {
+  const auto p = range_program(0.4, 1.0);
+  for (const auto& [held, expect] :
+       std::vector<std::pair<double, double>>{{0.4, 0.4}, {3.0, 1.0}, {-2.0, 0.0}}) {
+    std::vector<double> x = {held, 7.0};
+    ModelPrimitive m(BindContext{*p, 0, {}, {}, std::span<double>(x), 0.01, 4, nullptr});
+    m.enter(Context{});
+    INFO("held " << held);
+    CHECK(x[0] == expect);
+    CHECK(x[1] == 0.0);  // the = reset of the clock s
+  }
+  // Through the engine: the run enters and ends (no fault: the clamped value is inside).
+  PrimitiveRegistry none;
+  const auto ok = run(range_program(3.0, 1.0), none);
+  CHECK(ok.reason == StopReason::AllEnded);
+  CHECK_FALSE(ok.fault);
+  // An empty range (lo > hi): no value; the model primitive keeps the held one and the check
+  // faults.
+  auto bad = range_program(0.5, 1.0);
+  bad->nodes[0].entry_ranges[0].hi = num(-1.0, Dim::length());
+  const auto r = run(bad, none);
+  REQUIRE(r.fault);
+  CHECK(r.fault->kind == FaultKind::EntryRange);
+}
