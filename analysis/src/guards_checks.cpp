@@ -285,8 +285,9 @@ bool check_entry_ranges(const NodeView& v, Reporter& rep) {
                              ir::to_string(r.hi, v.names()) + "] of node '" + v.node.name + "'";
     if (a.status == Status::Witness) {
       Finding& f = rep.add(FindingKind::EntryRange,
-                           what + " is empty in a state from which the node can be entered "
-                                  "(the runtime faults there): " +
+                           what +
+                               " is empty in a state from which the node can be entered "
+                               "(the runtime faults there): " +
                                witness_text(v, a, {r.lo, r.hi}),
                            r.loc);
       f.witness = witness_of(v, a, false);

@@ -189,8 +189,7 @@ bool Runner::enter(int target, double t) {
     }
     s_.reset_values[i] = *chosen;
   }
-  for (std::size_t i = 0; i < d.ranges.size(); ++i)
-    x()[d.ranges[i].var] = s_.reset_values[i];
+  for (std::size_t i = 0; i < d.ranges.size(); ++i) x()[d.ranges[i].var] = s_.reset_values[i];
   for (std::size_t i = 0; i < d.resets.size(); ++i) s_.reset_values[i] = d.resets[i].expr.eval(p);
   for (std::size_t i = 0; i < d.resets.size(); ++i) x()[d.resets[i].var] = s_.reset_values[i];
   auto& first = r_.first_entry_s[static_cast<std::size_t>(target)];

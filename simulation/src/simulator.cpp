@@ -137,7 +137,8 @@ void SimState::load() {
     NodeData d;
     d.u = held_inputs(pn);
     for (const auto& f : pn.flows) d.flows.push_back({f.var, compiled(f.rhs)});
-    for (const auto& r : pn.entry_ranges) d.ranges.push_back({r.var, compiled(r.lo), compiled(r.hi)});
+    for (const auto& r : pn.entry_ranges)
+      d.ranges.push_back({r.var, compiled(r.lo), compiled(r.hi)});
     for (const auto& r : pn.entry) d.resets.push_back({r.var, compiled(r.value)});
     d.target.assign(pn.events.size(), kNoTransition);
     for (std::size_t e = 0; e < pn.events.size(); ++e)

@@ -23,10 +23,12 @@ END
 PRIMITIVE Hold
   VAR x : m IN [0, 10];
   VAR y : m IN [0, 20];
-  ENTRY x IN [)" + lo + ", " + hi + R"(];
+  ENTRY x IN [)" +
+         lo + ", " + hi + R"(];
   ENTRY y = x + 1 m;
   FLOW x' = -1 m/s;
-  INVARIANT )" + inv + R"(;
+  INVARIANT )" +
+         inv + R"(;
   EVENT Done WHEN x <= 0 m;
 END
 BEGIN  NAME = A;  TYPE = Go;  TRANSITION[Next] = B;  END
@@ -115,7 +117,8 @@ PRIMITIVE Go
   VAR x : m IN [0, 10];
   VAR y : m IN [0, 10];
   FLOW x' = 1 m/s;
-  INVARIANT )" + a_invariant + R"(;
+  INVARIANT )" +
+           a_invariant + R"(;
   EVENT Next WHEN x >= 1 m;
 END
 PRIMITIVE Hold

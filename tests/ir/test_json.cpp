@@ -289,9 +289,8 @@ TEST_CASE("fault events: written only when present and read back", "[json][fault
   // a version-1 document is not read (its operators are binary; recompile the spec)
   json v1 = doc;
   v1["schema_version"] = 1;
-  CHECK_THROWS_WITH(program_from_json(v1),
-                    Catch::Contains("unsupported schema_version 1") &&
-                        Catch::Contains("supports schema_version 2"));
+  CHECK_THROWS_WITH(program_from_json(v1), Catch::Contains("unsupported schema_version 1") &&
+                                               Catch::Contains("supports schema_version 2"));
 }
 
 TEST_CASE("fault events: bad flags are rejected at their pointer", "[json][fault_event]") {
@@ -326,17 +325,21 @@ TEST_CASE("range resets: the first entries, lo and hi, one form per reset", "[js
   CHECK_FALSE(entry[0].contains("value"));
   CHECK(entry[1].contains("value"));
   CHECK(program_from_json(doc).nodes[0].entry_ranges == full_program().nodes[0].entry_ranges);
-  CHECK_THAT(error_after([](json& d) { d["nodes"][0]["entry"][0]["value"] = d["nodes"][0]["entry"][0]["lo"]; }),
+  CHECK_THAT(error_after([](json& d) {
+               d["nodes"][0]["entry"][0]["value"] = d["nodes"][0]["entry"][0]["lo"];
+             }),
              Catch::Contains("/nodes/0/entry/0") && Catch::Contains("unknown key 'value'"));
   CHECK_THAT(error_after([](json& d) { d["nodes"][0]["entry"][0].erase("hi"); }),
              Catch::Contains("/nodes/0/entry/0") && Catch::Contains("'hi'"));
-  CHECK_THAT(error_after([](json& d) { d["nodes"][0]["entry"][1]["var"] = 1; }),
+  CHECK_THAT(error_after([](json& d) {
+               d["nodes"][0]["entry"][1]["var"] = 1;
+               d["nodes"][0]["entry"][1].erase("var_name");
+             }),
              Catch::Contains("/nodes/0/entry/1") && Catch::Contains("a second entry reset"));
   // a bound is a number, not a condition
-  CHECK_THAT(error_after([](json& d) {
-               d["nodes"][0]["entry"][0]["hi"] = to_json(make_bool(true));
-             }),
-             Catch::Contains("/nodes/0/entry/0/hi"));
+  CHECK_THAT(
+      error_after([](json& d) { d["nodes"][0]["entry"][0]["hi"] = to_json(make_bool(true)); }),
+      Catch::Contains("/nodes/0/entry/0/hi"));
 }
 
 TEST_CASE("malformed documents name the JSON pointer of the offending value", "[json]") {
@@ -394,8 +397,8 @@ TEST_CASE("malformed documents name the JSON pointer of the offending value", "[
        "/nodes/0/loc/file: file index 2 out of range"},
       {"loc field", [](json& d) { d["nodes"][0]["loc"].erase("end_column"); },
        "/nodes/0/loc: missing required key 'end_column'"},
-      {"null expr", [](json& d) { d["nodes"][0]["entry"][0]["value"] = nullptr; },
-       "/nodes/0/entry/0/value: expected an object, found null"},
+      {"null expr", [](json& d) { d["nodes"][0]["entry"][1]["value"] = nullptr; },
+       "/nodes/0/entry/1/value: expected an object, found null"},
       {"files entry", [](json& d) { d["files"][1] = 5; }, "/files/1: expected a string"},
       {"args on leaf", [](json& d) { d["nodes"][0]["flows"][1]["rhs"]["args"] = json::array({1}); },
        "/nodes/0/flows/1/rhs/args: operator 'const' takes 0 arguments, found 1"},

@@ -375,7 +375,8 @@ PRIMITIVE Hold
 END
 BEGIN  NAME = A;  TYPE = Go;  TRANSITION[Next] = B;  END
 BEGIN  NAME = B;  TYPE = Hold;  TRANSITION[Done] = End;  END
-VERIFY INIT x = 0; INIT y IN )" + y_init + R"(; HORIZON = 5 s; REACH End WITHIN 4 s; END
+VERIFY INIT x = 0; INIT y IN )" +
+           y_init + R"(; HORIZON = 5 s; REACH End WITHIN 4 s; END
 )";
   };
   const ReachResult bad = analyze(compile(spec("[1, 3]")));

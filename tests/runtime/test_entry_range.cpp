@@ -21,7 +21,8 @@ std::shared_ptr<ir::Program> range_program(double held, double hi) {
   const int t = add_type(*p, "Measure", {"Done"}, true);
   const int ex = add_var(*p, "ex", Dim::length());
   const int s = add_var(*p, "s", Dim::time());
-  auto& n = add_node(*p, "Approach", t, {op(Op::Ge, {var(s, Dim::time()), num(0.045, Dim::time())})});
+  auto& n =
+      add_node(*p, "Approach", t, {op(Op::Ge, {var(s, Dim::time()), num(0.045, Dim::time())})});
   n.entry_ranges.push_back({ex, num(0.0, Dim::length()), num(hi, Dim::length()), {}});
   add_reset(n, s, num(0.0, Dim::time()));
   add_flow(n, s, num(1.0));
@@ -87,8 +88,7 @@ TEST_CASE("entry range: a C++ primitive inside the range runs on", "[entry_range
   CHECK(nan.fault->kind == FaultKind::EntryRange);
 }
 
-TEST_CASE("entry range: a model primitive clamps the held value into the range",
-          "[entry_range]") {
+TEST_CASE("entry range: a model primitive clamps the held value into the range", "[entry_range]") {
   const auto p = range_program(0.4, 1.0);
   for (const auto& [held, expect] :
        std::vector<std::pair<double, double>>{{0.4, 0.4}, {3.0, 1.0}, {-2.0, 0.0}}) {

@@ -28,7 +28,8 @@ END
 PRIMITIVE Hold
   VAR x : m;
   VAR y : m;
-  ENTRY x IN [)" + std::to_string(lo) + ", " + std::to_string(hi) + R"(];
+  ENTRY x IN [)" +
+         std::to_string(lo) + ", " + std::to_string(hi) + R"(];
   ENTRY y = x + 1 m;
   FLOW x' = -1 m/s;
   EVENT Done WHEN x <= 0 m;
@@ -91,6 +92,7 @@ TEST_CASE("simulate: an empty range ends the run in a fault", "[simulator][entry
   Simulator sim(q, o);
   const Result r = sim.run(std::vector<double>{2.5, 0.0});
   CHECK(r.outcome == Outcome::Fault);
-  CHECK(r.message == "node 'B': the ENTRY range of 'x' is empty ([2, 1]): no behaviour of the "
-                     "model enters it");
+  CHECK(r.message ==
+        "node 'B': the ENTRY range of 'x' is empty ([2, 1]): no behaviour of the "
+        "model enters it");
 }

@@ -184,7 +184,8 @@ std::vector<NodeDyn> build_dynamics(const ir::Program& program, const ProgramMod
     }
     for (int e : d.nonlinear_resets)
       d.kept[static_cast<std::size_t>(node.entry[static_cast<std::size_t>(e)].var)] = false;
-    for (const ir::RangeReset& r : node.entry_ranges) d.kept[static_cast<std::size_t>(r.var)] = false;
+    for (const ir::RangeReset& r : node.entry_ranges)
+      d.kept[static_cast<std::size_t>(r.var)] = false;
     out.push_back(std::move(d));
   }
   return out;

@@ -41,8 +41,7 @@ void Sema::check_type(TypeInfo& t) {
   check_type_model(t);
   // More VARs than the built-in clock, or any model item.
   t.ir.has_model = t.vars.size() > 1 || !t.flows.empty() || !t.entries.empty() ||
-                   !t.range_entries.empty() ||
-                   t.invariant.has_value() ||
+                   !t.range_entries.empty() || t.invariant.has_value() ||
                    std::any_of(t.events.begin(), t.events.end(),
                                [](const EventInfo& e) { return e.guard.has_value(); });
   program_.types.push_back(t.ir);
@@ -209,7 +208,8 @@ void Sema::check_type_inputs(TypeInfo& t) {
 namespace {
 bool reads_input(const ir::Expr& e) {
   if (e.op == ir::Op::Input) return true;
-  return std::any_of(e.args.begin(), e.args.end(), [](const ir::Expr& a) { return reads_input(a); });
+  return std::any_of(e.args.begin(), e.args.end(),
+                     [](const ir::Expr& a) { return reads_input(a); });
 }
 }  // namespace
 
@@ -260,7 +260,8 @@ void Sema::check_type_model(TypeInfo& t) {
         t.entries.push_back({var, std::move(v.e), loc_(d.range)});
       continue;
     }
-    const bool lo_ok = require_dim(v, vi.unit.dim, d.value, "the ENTRY lower bound of " + name, ctx_);
+    const bool lo_ok =
+        require_dim(v, vi.unit.dim, d.value, "the ENTRY lower bound of " + name, ctx_);
     if (!require_dim(*hi, vi.unit.dim, *d.hi, "the ENTRY upper bound of " + name, ctx_) || !lo_ok)
       continue;
     const ast::Expr* input_at = reads_input(v.e) ? &d.value : reads_input(hi->e) ? &*d.hi : nullptr;
