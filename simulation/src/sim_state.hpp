@@ -27,9 +27,16 @@ struct JacEntry {
   int row = -1, col = -1;
 };
 
+// ENTRY x IN [lo, hi] (the bounds read the pre-state).
+struct RangeAssign {
+  int var = -1;
+  ir::CompiledExpr lo, hi;
+};
+
 struct NodeData {
   std::vector<double> u;  // held inputs
   ir::ExprBlock flows;    // output v: the flow of variable v (or 0), shared subexpressions once
+  std::vector<RangeAssign> ranges;  // applied before `resets` (language.md 5.6)
   std::vector<Assign> resets;
   std::vector<ir::CompiledExpr> guard;  // per event, witness; empty(): sensor-driven
   std::vector<ir::CompiledExpr> rate;   // per event, d(witness)/dt along the flows

@@ -148,6 +148,8 @@ void SimState::load() {
     for (const auto& f : pn.flows)
       flows[static_cast<std::size_t>(f.var)] = squares_as_products(f.rhs);
     d.flows = ir::ExprBlock(flows);
+    for (const auto& r : pn.entry_ranges)
+      d.ranges.push_back({r.var, compiled(r.lo), compiled(r.hi)});
     for (const auto& r : pn.entry) d.resets.push_back({r.var, compiled(r.value)});
     d.target.assign(pn.events.size(), kNoTransition);
     for (std::size_t e = 0; e < pn.events.size(); ++e)

@@ -84,6 +84,10 @@ Program full_program() {
   a.flows = {{0, rhs, L(1, 14, 3)},
              {1, make_const(1.0 / 3.0, m / Dim::time(), L(1, 15, 3)), L(1, 15, 3)}};
   a.entry = {{2, make_const(0.0, Dim::none(), L(1, 23, 13)), L(1, 23, 3)}};
+  // ENTRY x IN [0, 2*ex]: a range reset (a bound reading the pre-state)
+  a.entry_ranges = {{1, make_const(0.0, m, L(1, 22, 15)),
+                     make_op(Op::Mul, {make_const(2.0), var(0, m, L(1, 22, 20))}, L(1, 22, 18)),
+                     L(1, 22, 3)}};
   a.invariant = make_op(Op::Le, {var(2, Dim::none(), L(1, 24, 13)), make_const(1.0)}, L(1, 24, 13));
   Expr guard = make_op(
       Op::And,
@@ -285,9 +289,8 @@ TEST_CASE("fault events: written only when present and read back", "[json][fault
   // a version-1 document is not read (its operators are binary; recompile the spec)
   json v1 = doc;
   v1["schema_version"] = 1;
-  CHECK_THROWS_WITH(program_from_json(v1),
-                    Catch::Contains("unsupported schema_version 1") &&
-                        Catch::Contains("supports schema_version 2"));
+  CHECK_THROWS_WITH(program_from_json(v1), Catch::Contains("unsupported schema_version 1") &&
+                                               Catch::Contains("supports schema_version 2"));
 }
 
 TEST_CASE("fault events: bad flags are rejected at their pointer", "[json][fault_event]") {
@@ -311,6 +314,32 @@ TEST_CASE("fault events: bad flags are rejected at their pointer", "[json][fault
              Catch::Contains("/nodes/0/events/1/fault"));
   CHECK_THAT(error_after([](json& d) { d["nodes"][0]["events"][1]["fault"] = "yes"; }),
              Catch::Contains("/nodes/0/events/1/fault"));
+}
+
+TEST_CASE("range resets: the first entries, lo and hi, one form per reset", "[json][entry_range]") {
+  const json doc = to_json(full_program());
+  const json& entry = doc["nodes"][0]["entry"];
+  REQUIRE(entry.size() == 2);
+  CHECK(entry[0].contains("lo"));  // the range reset first (applied first)
+  CHECK(entry[0].contains("hi"));
+  CHECK_FALSE(entry[0].contains("value"));
+  CHECK(entry[1].contains("value"));
+  CHECK(program_from_json(doc).nodes[0].entry_ranges == full_program().nodes[0].entry_ranges);
+  CHECK_THAT(error_after([](json& d) {
+               d["nodes"][0]["entry"][0]["value"] = d["nodes"][0]["entry"][0]["lo"];
+             }),
+             Catch::Contains("/nodes/0/entry/0") && Catch::Contains("unknown key 'value'"));
+  CHECK_THAT(error_after([](json& d) { d["nodes"][0]["entry"][0].erase("hi"); }),
+             Catch::Contains("/nodes/0/entry/0") && Catch::Contains("'hi'"));
+  CHECK_THAT(error_after([](json& d) {
+               d["nodes"][0]["entry"][1]["var"] = 1;
+               d["nodes"][0]["entry"][1].erase("var_name");
+             }),
+             Catch::Contains("/nodes/0/entry/1") && Catch::Contains("a second entry reset"));
+  // a bound is a number, not a condition
+  CHECK_THAT(
+      error_after([](json& d) { d["nodes"][0]["entry"][0]["hi"] = to_json(make_bool(true)); }),
+      Catch::Contains("/nodes/0/entry/0/hi"));
 }
 
 TEST_CASE("malformed documents name the JSON pointer of the offending value", "[json]") {
@@ -368,8 +397,8 @@ TEST_CASE("malformed documents name the JSON pointer of the offending value", "[
        "/nodes/0/loc/file: file index 2 out of range"},
       {"loc field", [](json& d) { d["nodes"][0]["loc"].erase("end_column"); },
        "/nodes/0/loc: missing required key 'end_column'"},
-      {"null expr", [](json& d) { d["nodes"][0]["entry"][0]["value"] = nullptr; },
-       "/nodes/0/entry/0/value: expected an object, found null"},
+      {"null expr", [](json& d) { d["nodes"][0]["entry"][1]["value"] = nullptr; },
+       "/nodes/0/entry/1/value: expected an object, found null"},
       {"files entry", [](json& d) { d["files"][1] = 5; }, "/files/1: expected a string"},
       {"args on leaf", [](json& d) { d["nodes"][0]["flows"][1]["rhs"]["args"] = json::array({1}); },
        "/nodes/0/flows/1/rhs/args: operator 'const' takes 0 arguments, found 1"},
