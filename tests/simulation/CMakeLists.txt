@@ -12,6 +12,7 @@ mmca_add_test_suite(simulation_tests
     test_integrators.cpp
     test_rodas.cpp
     test_fault_event.cpp
+    test_entry_range.cpp
     $<TARGET_OBJECTS:mmca_alloc_counter>
   LIBS mmca::simulation mmca::compiler mmca::analysis mmca::runtime)
 target_include_directories(simulation_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

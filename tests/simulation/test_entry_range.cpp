@@ -23,7 +23,7 @@ std::string spec(const std::string& initial, double lo, double hi) {
 PRIMITIVE Go
   VAR x : m;
   FLOW x' = 1 m/s;
-  EVENT Next WHEN x >= 1 m;
+  EVENT Next WHEN x >= 0.995 m;
 END
 PRIMITIVE Hold
   VAR x : m;
@@ -32,7 +32,7 @@ PRIMITIVE Hold
          std::to_string(lo) + ", " + std::to_string(hi) + R"(];
   ENTRY y = x + 1 m;
   FLOW x' = -1 m/s;
-  EVENT Done WHEN x <= 0 m;
+  EVENT Done WHEN x <= 0.005 m;
 END
 BEGIN  NAME = A;  TYPE = Go;  TRANSITION[Next] = B;  END
 BEGIN  NAME = B;  TYPE = Hold;  TRANSITION[Done] = End;  END
@@ -54,15 +54,16 @@ TEST_CASE("simulate: a range reset takes the held value clamped into the range",
     const Result r = sim.run(std::vector<double>{held, 0.0});
     REQUIRE(r.outcome == Outcome::End);
     REQUIRE(r.t_end);
-    CHECK(*r.t_end == Approx(chosen).margin(1e-6));
+    CHECK(*r.t_end == Approx(chosen - 0.005).margin(1e-6));
     CHECK(r.x[1] == Approx(chosen + 1.0).margin(1e-12));  // y = the fresh x + 1
   }
-  // A jump into B: x arrives at 1 (< lo = 2) and enters at 2; End 2 s later.
+  // A jump into B at t = 0.995 s: x arrives at 0.995 (< lo = 2) and enters at 2; End 1.995 s
+  // later. (The guards sit 5 mm off the 100 Hz instants: no tie for the sampled comparison.)
   const ir::Program q = compile(spec("A", 2.0, 3.0));
   Simulator sim(q, o);
   const Result r = sim.run(std::vector<double>{0.0, 0.0});
   REQUIRE(r.outcome == Outcome::End);
-  CHECK(*r.t_end == Approx(3.0).margin(1e-6));
+  CHECK(*r.t_end == Approx(2.99).margin(1e-6));
   CHECK(r.x[1] == Approx(3.0).margin(1e-9));
 }
 
