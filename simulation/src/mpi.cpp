@@ -74,6 +74,7 @@ nlohmann::json gather_runs(const World& w, nlohmann::json mine) {
 #ifdef MMCA_HAVE_MPI
   // JSON text round-trips doubles exactly, so rank 0 sees the very values the ranks computed.
   // Rank 0 keeps its own records as they are (no text, no parse).
+  // NOLINTNEXTLINE(bugprone-use-after-move): moved above only on rank 0, which does not read it
   const std::string text = w.rank == 0 ? std::string() : mine.dump();
   int len = static_cast<int>(text.size());
   std::vector<int> lens(static_cast<std::size_t>(w.size)), offs(static_cast<std::size_t>(w.size));

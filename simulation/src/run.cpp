@@ -151,7 +151,11 @@ bool Runner::zeno(double t) {
   const int cur = r_.events.back().to;
   std::vector<int> cycle{cur};
   std::string names;
-  for (const auto& jump : std::ranges::reverse_view(r_.events)) {
+  // An index, not std::ranges::reverse_view: clang 14 (clang-tidy) cannot check libstdc++ 12's
+  // reverse_view (a clang-diagnostic-error), and modernize-loop-convert turns reverse
+  // iterators back into one.
+  for (std::size_t k = r_.events.size(); k-- > 0;) {
+    const auto& jump = r_.events[k];
     if (jump.ignored) continue;
     cycle.push_back(jump.from);
     const auto& ev = s_.program.nodes[static_cast<std::size_t>(jump.from)].events;

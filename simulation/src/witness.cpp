@@ -63,8 +63,11 @@ std::vector<const Expr*> conjuncts(const Expr& p) {
     const Expr* e = stack.back();
     stack.pop_back();
     if (e->op == Op::And) {
-      for (const Expr& a : std::ranges::reverse_view(e->args))
-        stack.push_back(&a);  // popped first to last: declaration order
+      // An index, not std::ranges::reverse_view: clang 14 (clang-tidy) cannot check libstdc++
+      // 12's reverse_view (a clang-diagnostic-error), and modernize-loop-convert turns reverse
+      // iterators back into one.
+      for (std::size_t k = e->args.size(); k-- > 0;)
+        stack.push_back(&e->args[k]);  // popped first to last: declaration order
     } else {
       out.push_back(e);
     }

@@ -2,11 +2,11 @@
 // net; the loopback trace against the in-process one, verified-only execution, a killed client.
 #include <catch2/catch.hpp>
 
-#include <signal.h>
 #include <sys/wait.h>
 
 #include <chrono>
 #include <cmath>
+#include <csignal>  // kill, SIGKILL, SIGTERM (POSIX, through glibc's signal.h)
 #include <cstdio>
 #include <fstream>
 #include <sstream>

@@ -2,10 +2,10 @@
 // in-process run, CURVE admission, dropped messages, the watchdog, certificates, a dead server.
 #include <catch2/catch.hpp>
 
-#include <signal.h>
 #include <sys/wait.h>
 
 #include <chrono>
+#include <csignal>  // kill, SIGKILL, SIGTERM (POSIX, through glibc's signal.h)
 #include <cstdlib>
 #include <fstream>
 #include <sstream>

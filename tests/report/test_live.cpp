@@ -4,7 +4,6 @@
 // headless Chromium showing the active node change on the live page.
 #include <catch2/catch.hpp>
 
-#include <signal.h>
 #include <sys/socket.h>
 
 #include <boost/asio/ip/tcp.hpp>
@@ -14,6 +13,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <csignal>  // kill, SIGKILL, SIGTERM (POSIX, through glibc's signal.h)
 #include <fstream>
 #include <set>
 #include <string>

@@ -5,12 +5,12 @@
 // --format json.
 // Exit status: 0 stopped by a signal or --duration, 1 bad keys, certificate or driver options,
 // 2 usage or I/O error (cannot listen, cannot load the driver library).
-#include <signal.h>
 
 #include <CLI/CLI.hpp>
 
 #include <atomic>
 #include <chrono>
+#include <csignal>  // sigaction, SIGINT, SIGTERM (POSIX, through glibc's signal.h)
 #include <iostream>
 #include <thread>
 
