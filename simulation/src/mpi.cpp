@@ -104,6 +104,7 @@ nlohmann::json gather_runs(const World& w, nlohmann::json mine) {
   // Rank 0 keeps its own records as they are (no text, no parse). The lengths are 64-bit and a
   // text travels in messages of at most kMaxMessage bytes (an MPI count is an int: a single
   // MPI_Gatherv would overflow past 2 GiB, ~5 million runs per rank).
+  // NOLINTNEXTLINE(bugprone-use-after-move): moved above only on rank 0, which does not read it
   const std::string text = w.rank == 0 ? std::string() : mine.dump();
   std::uint64_t len = text.size();
   std::vector<std::uint64_t> lens(static_cast<std::size_t>(w.size));
