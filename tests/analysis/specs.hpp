@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,13 @@ inline ir::Program compile(const std::string& text) {
 /// Runs the given passes (default: all) and returns the merged report.
 inline VerifyReport analyze(const ir::Program& p, const AnalysisOptions& options = {}) {
   return run_verify(p, options);
+}
+
+/// Runs the guard pass alone.
+inline VerifyReport guards_only(const ir::Program& p, const AnalysisOptions& options = {}) {
+  std::vector<std::unique_ptr<Pass>> passes;
+  passes.push_back(std::make_unique<GuardPass>());
+  return run_verify(p, options, passes);
 }
 
 inline std::vector<Finding> of_kind(const VerifyReport& r, FindingKind kind) {

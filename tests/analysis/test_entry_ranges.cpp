@@ -40,12 +40,6 @@ END
 )";
 }
 
-VerifyReport guards_only(const ir::Program& p) {
-  std::vector<std::unique_ptr<Pass>> passes;
-  passes.push_back(std::make_unique<GuardPass>());
-  return run_verify(p, {}, passes);
-}
-
 }  // namespace
 
 TEST_CASE("a range reset that leaves the invariant is an entry_invariant finding",

@@ -41,12 +41,6 @@ std::string one_node(const std::string& body, const std::vector<std::string>& ev
   return s + "END\n";
 }
 
-VerifyReport guards_only(const ir::Program& p, const AnalysisOptions& o = {}) {
-  std::vector<std::unique_ptr<Pass>> passes;
-  passes.push_back(std::make_unique<GuardPass>());
-  return run_verify(p, o, passes);
-}
-
 }  // namespace
 
 TEST_CASE("overlapping half-planes: a witness that satisfies both guards", "[guards][overlap]") {

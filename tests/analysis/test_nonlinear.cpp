@@ -28,12 +28,6 @@ BEGIN  NAME = N;  TYPE = Curved;  TRANSITION[A] = End;  TRANSITION[B] = End;  EN
 )";
 }
 
-VerifyReport guards_only(const ir::Program& p) {
-  std::vector<std::unique_ptr<Pass>> passes;
-  passes.push_back(std::make_unique<GuardPass>());
-  return run_verify(p, {}, passes);
-}
-
 }  // namespace
 
 TEST_CASE("a nonlinear overlap: the witness satisfies both guards", "[nonlinear][overlap]") {

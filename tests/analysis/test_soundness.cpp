@@ -13,12 +13,6 @@ namespace {
 const std::string kHeader =
     "INTERFACE Sim\n  CHANNEL s[1] : m RATE 100 Hz;\nEND\nINTERFACE = Sim;\nINITNODE = A;\n";
 
-VerifyReport guards_only(const ir::Program& p) {
-  std::vector<std::unique_ptr<Pass>> passes;
-  passes.push_back(std::make_unique<GuardPass>());
-  return run_verify(p, {}, passes);
-}
-
 std::vector<Finding> not_checked(const VerifyReport& r) {
   std::vector<Finding> out;
   for (const Finding& f : of_kind(r, FindingKind::Unknown))
