@@ -25,10 +25,12 @@
 #include "mmca/analysis/verify.hpp"
 #include "mmca/compiler/compiler.hpp"
 #include "mmca/simulation/verify_pass.hpp"
+#include "verify_sweep.hpp"
 
 using namespace mmca;
 using analysis::PropertyStatus;
 using simulation::test::TempDir;
+using simulation::test::verify_with_sweep;
 
 namespace {
 
@@ -37,14 +39,6 @@ const std::string kDoorVerified =
 constexpr double kCycle = 0.01;  // s: the interface's fastest channel, 100 Hz
 const char* const kThroughPull =
     "Approach -[End_Position]-> Grasp -[Got_Grip]-> Pull -[Ready]-> End";
-
-analysis::VerifyReport verify_with_sweep(const std::string& path) {
-  auto c = compiler::compile_file(path);
-  REQUIRE(c.program);
-  std::vector<std::unique_ptr<analysis::Pass>> passes;
-  passes.push_back(simulation::make_sweep_pass({path, {}}));
-  return analysis::run_verify(*c.program, {}, passes);
-}
 
 // End's analytic entry time from the sweep point (before the cycle rounding).
 double end_time(const nlohmann::json& point) {

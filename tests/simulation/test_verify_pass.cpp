@@ -11,6 +11,7 @@
 #include "cli.hpp"
 #include "mmca/analysis/verify.hpp"
 #include "mmca/simulation/verify_pass.hpp"
+#include "verify_sweep.hpp"
 #include "models.hpp"
 
 using namespace mmca;
@@ -18,16 +19,9 @@ using analysis::PropertyKind;
 using analysis::PropertyStatus;
 using simulation::test::run_mmca;
 using simulation::test::TempDir;
+using simulation::test::verify_with_sweep;
 
 namespace {
-
-analysis::VerifyReport verify_with_sweep(const std::string& path) {
-  auto c = compiler::compile_file(path);
-  REQUIRE(c.program);
-  std::vector<std::unique_ptr<analysis::Pass>> passes;
-  passes.push_back(simulation::make_sweep_pass({path, {}}));
-  return analysis::run_verify(*c.program, {}, passes);
-}
 
 double witness(const analysis::PropertyOutcome& p, const std::string& name) {
   for (const auto& w : p.witness)
