@@ -11,8 +11,8 @@
 #include "cli.hpp"
 #include "mmca/analysis/verify.hpp"
 #include "mmca/simulation/verify_pass.hpp"
-#include "verify_sweep.hpp"
 #include "models.hpp"
+#include "verify_sweep.hpp"
 
 using namespace mmca;
 using analysis::PropertyKind;
