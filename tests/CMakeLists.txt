@@ -23,6 +23,11 @@ function(mmca_test_paths target)
   target_sources(${target} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/${target}_${first}.cpp)
 endfunction()
 
+# Per-test limit of the Catch2 suites (s). The coverage preset raises it: at -O0 with gcov's
+# atomic counters the door and end-to-end runs take several times longer, and a test killed at
+# its limit writes no .gcda, so its coverage would be lost.
+set(MMCA_TEST_TIMEOUT 600 CACHE STRING "ctest TIMEOUT of each Catch2 test case, in seconds")
+
 # mmca_add_test_suite(NAME SOURCES... LIBS ...): one Catch2 executable per component,
 # every TEST_CASE discovered as its own ctest.
 function(mmca_add_test_suite name)
@@ -34,7 +39,7 @@ function(mmca_add_test_suite name)
   target_compile_options(${name} PRIVATE "SHELL:-include test_paths.hpp")
   mmca_test_paths(${name} MMCA_SOURCE_DIR "${PROJECT_SOURCE_DIR}"
                   MMCA_BINARY_DIR "${PROJECT_BINARY_DIR}" MMCA_EXE "${PROJECT_BINARY_DIR}/bin/mmca")
-  catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT 600)
+  catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT ${MMCA_TEST_TIMEOUT})
   set_property(GLOBAL APPEND PROPERTY MMCA_TEST_SUITES ${name})
 endfunction()
 
