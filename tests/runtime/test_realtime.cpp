@@ -8,6 +8,7 @@
 #include "mmca/runtime/engine.hpp"
 #include "primitives.hpp"
 #include "programs.hpp"
+#include "wait_for.hpp"
 
 using namespace mmca;
 using namespace mmca::runtime;
@@ -63,7 +64,12 @@ TEST_CASE("realtime: access functions and a swap while the loop runs", "[realtim
     if (r.kind == TraceKind::Swap) swaps.push_back(r);
   });
   e.start(Engine::kForever);
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  // At 1 kHz, 100 ms is ~100 cycles; a loaded machine may give the loop far fewer, so wait for
+  // the state the checks need instead of sleeping a fixed time.
+  mmca::test::wait_for([&] {
+    const auto s = e.status(0);
+    return s.cycles > 3 && s.time_in_node_s > 0.03;
+  });
   const auto s1 = e.status(0);
   CHECK(e.running());
   CHECK(s1.node_name == "Only");
@@ -71,7 +77,10 @@ TEST_CASE("realtime: access functions and a swap while the loop runs", "[realtim
   CHECK(s1.cycles > 3);
   const auto t_swap = std::chrono::steady_clock::now();
   e.swap_program(0, hold_program(2.0));
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  mmca::test::wait_for([&] {
+    const auto s = e.status(0);
+    return s.generation == 1 && s.cycles > s1.cycles;
+  });
   const auto s2 = e.status(0);
   const double since_swap =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_swap).count();
