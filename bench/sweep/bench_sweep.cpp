@@ -10,6 +10,7 @@
 //     enough to amortize mpirun's launch), its fixed cost, and a robot sweep (Stay runs).
 #include <sys/resource.h>
 #include <sys/time.h>
+#include <unistd.h>
 #include <time.h>
 
 #include <array>
@@ -65,6 +66,20 @@ std::string num(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.17g", v);
   return b;
+}
+
+// The door's run as the structure check compares it: the events [from, event, to] (to null when
+// ignored or a fault stop) and the result.
+nlohmann::json structure_of(const ir::Program& p, const simulation::Result& r) {
+  nlohmann::json events = nlohmann::json::array();
+  for (const auto& e : r.events) {
+    const auto& from = p.nodes[static_cast<std::size_t>(e.from)];
+    events.push_back({from.name,
+                      e.event >= 0 ? from.events[static_cast<std::size_t>(e.event)].name : "",
+                      e.ignored || e.fault ? nlohmann::json(nullptr)
+                                           : nlohmann::json(p.node_name(e.to))});
+  }
+  return {{"events", events}, {"result", simulation::outcome_name(r.outcome)}};
 }
 
 // CPU seconds (user + system) of the children that have ended so far.
@@ -247,11 +262,24 @@ int main(int argc, char** argv) {
   for (const auto& r : rows)
     if (keys.find(" " + key(r) + " ") == std::string::npos && !keys.ends_with(" " + key(r)))
       keys += " " + key(r);
+  // scipy's door is read from the IR of the same spec (mmca compile), never written by hand.
+  const auto ir_dir = std::filesystem::temp_directory_path() /
+                      ("bench_sweep_ir_" + std::to_string(static_cast<long>(getpid())));
+  std::filesystem::create_directories(ir_dir);
+  const std::string door_ir = (ir_dir / "door.ir.json").string();
+  const bool ir_ok =
+      sim_only || std::system((std::string(MMCA_EXE) + " compile " + src + models[1].spec +
+                               " -o " + door_ir + " > /dev/null")
+                                  .c_str()) == 0;
+  if (!ir_ok) std::cerr << "bench_sweep: mmca compile of the door sample failed\n";
   const std::string py =
-      sim_only
-          ? std::string("{}")
-          : run_capture("/usr/bin/python3 " + src + "/bench/sweep/scipy_models.py " + num(kRtol) +
-                        " " + num(kAtol) + " " + std::to_string(std::max(3, repeats / 20)) + keys);
+      sim_only ? std::string("{}")
+               : run_capture("/usr/bin/python3 " + src + "/bench/sweep/scipy_models.py " +
+                             num(kRtol) + " " + num(kAtol) + " " +
+                             std::to_string(std::max(3, repeats / 20)) + " --ir door=" + door_ir +
+                             keys);
+  std::filesystem::remove_all(ir_dir);
+  bool drift = false;  // a model of scipy's side whose structure is not mmca's
   nlohmann::json ref = nlohmann::json::object();
   try {
     ref = nlohmann::json::parse(py);
@@ -306,6 +334,22 @@ int main(int argc, char** argv) {
       dx = 0.0;
       for (std::size_t k = 0; k < r.x.size() && k < s["state"].size(); ++k)
         dx = std::max(dx, std::abs(s["state"][k].get<double>() - r.x[k]));
+      // A model read from the IR: the same initial state and the same event sequence, or the
+      // row compares two different models.
+      if (s.contains("events")) {
+        const auto mine = structure_of(p, r);
+        const nlohmann::json x0_json = x0;
+        if (s["x0"] != x0_json || s["events"] != mine["events"] || s["result"] != mine["result"]) {
+          drift = true;
+          std::cerr << "bench_sweep: MODEL DRIFT in " << m.name << ": mmca x0 " << x0_json.dump()
+                    << " events " << mine["events"].dump() << " " << mine["result"].dump()
+                    << "; scipy x0 " << s["x0"].dump() << " events " << s["events"].dump() << " "
+                    << s["result"].dump() << "\n";
+        }
+      }
+    } else if (!sim_only) {
+      drift = true;
+      std::cerr << "bench_sweep: scipy gave no result for " << key(row) << "\n";
     }
     std::printf(
         "%-10s %6s %6s %9.1f %9.1f %10.1f %10.1f %7.0fx %7.0fx %10.2e %10.2e %6ld %6ld %5ld %7ld "
@@ -315,6 +359,10 @@ int main(int argc, char** argv) {
         r.stats.jac_evals, work[0], work[1], work[2], work[3]);
   }
 
+  if (drift || (!sim_only && !ir_ok)) {
+    std::cerr << "bench_sweep: scipy's models are not mmca's (above): the table is invalid\n";
+    return 1;
+  }
   if (only.empty()) dimension_table(repeats);
   if (sim_only) return 0;
   if (!no_sweeps) sweep_table(src);

@@ -8,7 +8,12 @@ state, and the work of the last run summed over its segments (steps, nfev, njev,
 solve_ivp counts them). METHOD is solve_ivp's: RK45 (Dormand-Prince 5(4), the peer of mmca's
 dopri5), BDF or Radau (implicit, the peers of mmca's bdf), LSODA (Adams/BDF with automatic
 stiffness switching, the peer of mmca's auto).
-Usage: scipy_models.py RTOL ATOL REPEATS MODEL:METHOD...   (MODEL: ball, door, robertson)
+The door is not written here: it is read from the IR of examples/door_opening/door_verified.mmca
+(`--ir door=IR.json`, from `mmca compile`) and run by ir_model.py's rules, so it is always the
+spec's current model; its entry also has "x0" (the initial state the rules give), "events" (the
+run's [from, event, to]) and "result", which bench_sweep compares with mmca's run.
+Usage: scipy_models.py RTOL ATOL REPEATS [--ir door=IR.json] MODEL:METHOD...
+       (MODEL: ball, door, robertson)
 """
 import json
 import math
@@ -18,6 +23,8 @@ import time
 import warnings
 
 from scipy.integrate import solve_ivp
+
+from ir_model import IrModel
 
 warnings.simplefilter("ignore")
 
@@ -58,24 +65,12 @@ def ball(method):
     return t, y
 
 
+DOOR = None  # the IrModel of the door sample (--ir door=IR.json)
+
+
 def door(method):
-    """examples/door_opening/door_verified.mmca: Approach, Grasp, Pull, End."""
-    gain, tol, close_rate, speed, angle = 2.0, 0.005, 1.0, 0.5, math.pi / 2
-    x = [0.0, 0.0, 0.35, 0.0, 0.0]  # ex ey ez g phi
-    ep = event(lambda _t, s: min(tol - abs(s[0]), tol - abs(s[1]), tol - abs(s[2])))
-    sol = solve(lambda _t, s: [-gain * s[0], -gain * s[1], -gain * s[2], 0, 0], (0, 30), x,
-                    method=method, rtol=RTOL, atol=ATOL, events=ep)
-    t, x = sol.t[-1], list(sol.y[:, -1])
-    x[3] = 0.0
-    grip = event(lambda _t, s: s[3] - 1.0)
-    sol = solve(lambda _t, s: [0, 0, 0, close_rate, 0], (t, 30), x, method=method,
-                    rtol=RTOL, atol=ATOL, events=grip)
-    t, x = sol.t[-1], list(sol.y[:, -1])
-    x[4] = 0.0
-    ready = event(lambda _t, s: s[4] - angle)
-    sol = solve(lambda _t, s: [0, 0, 0, 0, speed], (t, 30), x, method=method, rtol=RTOL,
-                    atol=ATOL, events=ready)
-    return sol.t[-1], list(sol.y[:, -1])
+    """examples/door_opening/door_verified.mmca, read from its IR (mmca compile)."""
+    return DOOR.run(method, RTOL, ATOL)
 
 
 def robertson(method):
@@ -91,13 +86,24 @@ def robertson(method):
 
 MODELS = {"ball": ball, "door": door, "robertson": robertson}
 out = {}
-for key in sys.argv[4:]:
+args = sys.argv[4:]
+while args and args[0] == "--ir":
+    name, path = args[1].split("=", 1)
+    if name != "door":
+        sys.exit(f"scipy_models.py: --ir {name}=...: only the door is read from its IR")
+    DOOR = IrModel(path, solve)
+    args = args[2:]
+for key in args:
     name, method = key.split(":")
     model = MODELS[name]
+    if model is door and DOOR is None:
+        sys.exit("scipy_models.py: door needs --ir door=IR.json (mmca compile)")
     start, cpu = time.perf_counter(), time.process_time()
     for _ in range(REPEATS):
         COUNTS.clear()
-        t, y = model(method)
+        t, y, *structure = model(method)
     out[key] = {"seconds": (time.perf_counter() - start) / REPEATS,
                 "cpu_seconds": (time.process_time() - cpu) / REPEATS, "t": t, "state": y, **COUNTS}
+    if structure:
+        out[key].update(x0=DOOR.x0, events=structure[0], result=structure[1])
 print(json.dumps(out))
