@@ -47,6 +47,10 @@ struct NodeData {
   std::vector<JacEntry> jac;  // BDF, rodas (and auto): the analytic Jacobian's nonzero entries
   ir::ExprBlock jac_block;    // their values, in jac's order, in one pass
   ir::ExprBlock flows_jac;    // the outputs of `flows`, then those of jac_block: one pass
+  // The root functions of SimState::roots in one pass, output k = root function k: the guard
+  // witnesses (1 for a sensor-driven event and past the node's events), the invariant conjuncts
+  // (1 past the node's), the monitors.
+  ir::ExprBlock roots;
   bool analytic_jac = false;  // false: CVODE's difference quotients
 };
 
@@ -58,6 +62,7 @@ struct SimState {
 
   void load();    // the compiled expressions of the program (as it is now)
   void reload();  // load() again, keeping the integrator
+  std::vector<ir::Expr> root_functions(const ir::Node& pn) const;  // NodeData::roots' outputs
 
   // The active node's flow and root functions (the integrators' callbacks): no allocation.
   // rhs: 0, 1 when a value is not finite (recoverable: a smaller step), -1 on an exception.

@@ -130,6 +130,24 @@ void analytic_jacobian(const ir::Node& pn, const std::vector<ir::Expr>& flows, N
   }
 }
 
+// Root function k of node n as SimState::roots evaluates it (NodeData::roots): the guard
+// witnesses padded to ev_roots, the invariant conjuncts padded to inv_roots (1: never a root),
+// then the monitors, each as compiled() compiles it.
+std::vector<ir::Expr> SimState::root_functions(const ir::Node& pn) const {
+  std::vector<ir::Expr> out(static_cast<std::size_t>(nroots), ir::make_const(1.0));
+  for (std::size_t e = 0; e < pn.events.size() && e < static_cast<std::size_t>(ev_roots); ++e)
+    if (pn.events[e].guard) out[e] = squares_as_products(witness(*pn.events[e].guard));
+  if (pn.invariant) {
+    const auto cs = conjuncts(*pn.invariant);
+    for (std::size_t c = 0; c < cs.size() && c < static_cast<std::size_t>(inv_roots); ++c)
+      out[static_cast<std::size_t>(ev_roots) + c] = squares_as_products(witness(*cs[c]));
+  }
+  for (std::size_t m = 0; m < options.monitors.size(); ++m)
+    out[static_cast<std::size_t>(ev_roots + inv_roots) + m] =
+        squares_as_products(witness(options.monitors[m]));
+  return out;
+}
+
 // The compiled expressions of every node (flows, resets, guard witnesses and their rates,
 // invariant conjuncts) and of the monitors; the number of root functions they need.
 void SimState::load() {
@@ -193,6 +211,10 @@ void SimState::load() {
   ev_roots = sampled ? 0 : max_events;
   inv_roots = sampled ? 0 : max_inv;
   nroots = ev_roots + inv_roots + static_cast<int>(monitors.size());
+  for (std::size_t k = 0; k < nodes.size(); ++k) {
+    nodes[k].roots = ir::ExprBlock(root_functions(p.nodes[k]));
+    regs_size = std::max(regs_size, nodes[k].roots.scratch_size());
+  }
   regs.assign(regs_size, 0.0);
   jac_values.assign(jac_size, 0.0);
   fj_values.assign(jac_size, 0.0);
@@ -278,20 +300,11 @@ int SimState::rhs_and_jacobian(const double* x, double* dx) noexcept {
   return 0;
 }
 
+// Every root function of the active node in one pass of its block, straight into g.
 int SimState::roots(const double* x, double* g) noexcept {
   const NodeData& d = nodes[static_cast<std::size_t>(node)];
   try {
-    const ir::EvalPoint p = at(x);
-    for (int k = 0; k < ev_roots; ++k) {
-      const auto ks = static_cast<std::size_t>(k);
-      g[k] = ks < d.guard.size() && !d.guard[ks].empty() ? d.guard[ks].eval(p) : 1.0;
-    }
-    for (int k = 0; k < inv_roots; ++k) {
-      const auto ks = static_cast<std::size_t>(k);
-      g[ev_roots + k] = ks < d.inv.size() ? d.inv[ks].eval(p) : 1.0;
-    }
-    for (std::size_t m = 0; m < monitors.size(); ++m)
-      g[ev_roots + inv_roots + static_cast<int>(m)] = monitors[m].eval(p);
+    d.roots.eval(at(x), {g, static_cast<std::size_t>(nroots)}, regs);
   } catch (...) {
     return -1;
   }
