@@ -10,8 +10,8 @@
 //     enough to amortize mpirun's launch), its fixed cost, and a robot sweep (Stay runs).
 #include <sys/resource.h>
 #include <sys/time.h>
-#include <unistd.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <array>
 #include <chrono>
@@ -74,10 +74,9 @@ nlohmann::json structure_of(const ir::Program& p, const simulation::Result& r) {
   nlohmann::json events = nlohmann::json::array();
   for (const auto& e : r.events) {
     const auto& from = p.nodes[static_cast<std::size_t>(e.from)];
-    events.push_back({from.name,
-                      e.event >= 0 ? from.events[static_cast<std::size_t>(e.event)].name : "",
-                      e.ignored || e.fault ? nlohmann::json(nullptr)
-                                           : nlohmann::json(p.node_name(e.to))});
+    events.push_back(
+        {from.name, e.event >= 0 ? from.events[static_cast<std::size_t>(e.event)].name : "",
+         e.ignored || e.fault ? nlohmann::json(nullptr) : nlohmann::json(p.node_name(e.to))});
   }
   return {{"events", events}, {"result", simulation::outcome_name(r.outcome)}};
 }
@@ -267,17 +266,16 @@ int main(int argc, char** argv) {
                       ("bench_sweep_ir_" + std::to_string(static_cast<long>(getpid())));
   std::filesystem::create_directories(ir_dir);
   const std::string door_ir = (ir_dir / "door.ir.json").string();
-  const bool ir_ok =
-      sim_only || std::system((std::string(MMCA_EXE) + " compile " + src + models[1].spec +
-                               " -o " + door_ir + " > /dev/null")
-                                  .c_str()) == 0;
+  const bool ir_ok = sim_only || std::system((std::string(MMCA_EXE) + " compile " + src +
+                                              models[1].spec + " -o " + door_ir + " > /dev/null")
+                                                 .c_str()) == 0;
   if (!ir_ok) std::cerr << "bench_sweep: mmca compile of the door sample failed\n";
   const std::string py =
-      sim_only ? std::string("{}")
-               : run_capture("/usr/bin/python3 " + src + "/bench/sweep/scipy_models.py " +
-                             num(kRtol) + " " + num(kAtol) + " " +
-                             std::to_string(std::max(3, repeats / 20)) + " --ir door=" + door_ir +
-                             keys);
+      sim_only
+          ? std::string("{}")
+          : run_capture("/usr/bin/python3 " + src + "/bench/sweep/scipy_models.py " + num(kRtol) +
+                        " " + num(kAtol) + " " + std::to_string(std::max(3, repeats / 20)) +
+                        " --ir door=" + door_ir + keys);
   std::filesystem::remove_all(ir_dir);
   bool drift = false;  // a model of scipy's side whose structure is not mmca's
   nlohmann::json ref = nlohmann::json::object();

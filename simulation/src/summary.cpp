@@ -178,4 +178,44 @@ nlohmann::json sweep_document(const ir::Program& p, const std::string& file,
   return doc;
 }
 
+// nlohmann's dump(1) writes an element of a top-level array at depth 2: its first line indented
+// by 2, every further line by 2 more than in the element's own dump(1) (a JSON string holds no
+// raw newline, so every "\n" of that text is a line break). An empty array is "[]".
+std::string dump_document(const nlohmann::json& doc, int jobs) {
+  const auto runs = doc.find("runs");
+  constexpr std::size_t kChunk = 256;  // records per task
+  if (!doc.is_object() || runs == doc.end() || !runs->is_array() || runs->size() < 2 * kChunk ||
+      jobs <= 1)
+    return doc.dump(1);
+  nlohmann::json shell = nlohmann::json::object();
+  for (auto it = doc.begin(); it != doc.end(); ++it)
+    shell[it.key()] = it.key() == "runs" ? nlohmann::json::array() : it.value();
+  std::string text = shell.dump(1);
+  const std::string marker = "\n \"runs\": []";  // a top-level key: indented by exactly 1
+  const auto at = text.find(marker);
+  if (at == std::string::npos) return doc.dump(1);
+  const std::size_t n = runs->size(), chunks = (n + kChunk - 1) / kChunk;
+  std::vector<std::string> parts(chunks);
+  parallel_for<int>(
+      chunks, jobs, [] { return 0; },
+      [&](int&, std::size_t c) {
+        std::string& out = parts[c];
+        for (std::size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
+          out += i == 0 ? "  " : ",\n  ";
+          for (const char ch : (*runs)[i].dump(1)) {
+            out += ch;
+            if (ch == '\n') out += "  ";
+          }
+        }
+      });
+  std::string body = "\n \"runs\": [\n";
+  std::size_t size = body.size() + 3;
+  for (const auto& part : parts) size += part.size();
+  body.reserve(size);
+  for (const auto& part : parts) body += part;
+  body += "\n ]";
+  text.replace(at, marker.size(), body);
+  return text;
+}
+
 }  // namespace mmca::simulation

@@ -254,3 +254,31 @@ TEST_CASE("sweep: bad input exits 2 with the reason", "[simulation][sweep]") {
   CHECK(r.err.find("nothing to sweep") != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir / "o.json"));
 }
+
+// The oracle is nlohmann's own serializer: the threaded dump must give its very bytes, for
+// records with nested objects and arrays (empty ones too), escaped newlines and quotes,
+// non-ASCII text, doubles, nulls, and for run counts around the chunk size.
+TEST_CASE("dump_document: the runs serialized on threads give doc.dump(1)'s bytes",
+          "[simulation][sweep]") {
+  for (const std::size_t n : {0U, 1U, 511U, 512U, 513U, 2049U}) {
+    nlohmann::json runs = nlohmann::json::array();
+    for (std::size_t i = 0; i < n; ++i)
+      runs.push_back({{"index", i},
+                      {"point", {{"A.b", 0.1 * static_cast<double>(i)}, {"x", -1e-300}}},
+                      {"path", "Approach -[End_Position]-> \"Grasp\"\n\u00e9\t"},
+                      {"safe", i % 3 == 0 ? nlohmann::json::array()
+                                          : nlohmann::json{{{"label", "s"}, {"t", nullptr}}}},
+                      {"metrics", nlohmann::json::object()},
+                      {"ok", i % 2 == 0}});
+    const nlohmann::json doc = {{"axes", {{{"name", "x"}}}},
+                                {"command", "sweep"},
+                                {"runs", runs},
+                                {"summary", {{"runs", n}, {"worst", {{"runs", 1}}}}},
+                                {"zzz", nlohmann::json::array()}};
+    for (const int jobs : {1, 2, 3}) {
+      INFO("runs " << n << " jobs " << jobs);
+      CHECK(dump_document(doc, jobs) == doc.dump(1));
+    }
+  }
+  CHECK(dump_document(nlohmann::json::array({1, 2}), 2) == nlohmann::json::array({1, 2}).dump(1));
+}

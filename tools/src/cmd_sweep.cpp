@@ -146,8 +146,11 @@ void print_text(const nlohmann::json& doc) {
 // error (nothing half-written).
 int finish(const SweepCliOptions& o, const nlohmann::json& doc, const std::string& svg_name,
            const std::string& svg, void (*print)(const nlohmann::json&)) {
+  // Serialized once, on the sweep's --jobs threads (the largest piece of its serial tail).
+  std::string text;
+  if (!o.output.empty() || o.format == "json") text = simulation::dump_document(doc, o.jobs);
   try {
-    if (!o.output.empty()) write_file_atomically(o.output, doc.dump(1) + "\n");
+    if (!o.output.empty()) write_file_atomically(o.output, text + "\n");
     if (!o.plot.empty() && !svg.empty()) {
       std::filesystem::create_directories(o.plot);
       const char* prolog =
@@ -159,7 +162,7 @@ int finish(const SweepCliOptions& o, const nlohmann::json& doc, const std::strin
     return kExitUsage;
   }
   if (o.format == "json")
-    std::cout << doc.dump(1) << "\n";
+    std::cout << text << "\n";
   else
     print(doc);
   return kExitOk;
@@ -275,11 +278,12 @@ int run(const SweepCliOptions& o) {
     return kExitUsage;
   }
   Progress progress(!o.quiet && root);
-  so.progress = [&progress, &world, n = points.size()](std::size_t done, std::size_t mine) {
-    // Rank 0 reports its own share, scaled to the whole sweep.
-    progress(done * n / std::max<std::size_t>(1, mine), n);
-    (void)world;
-  };
+  // Rank 0 reports its own share, scaled to the whole sweep; without a progress line no
+  // callback at all (parallel_for then takes no lock per run).
+  if (!o.quiet && root)
+    so.progress = [&progress, n = points.size()](std::size_t done, std::size_t mine) {
+      progress(done * n / std::max<std::size_t>(1, mine), n);
+    };
   nlohmann::json runs;
   try {
     simulation::SweepRunner runner(o.front.spec, o.front.compiler_options(), p, axes, so);

@@ -134,6 +134,11 @@ nlohmann::json summarize(const std::vector<Axis>& axes, Sampling method,
 
 const char* sampling_name(Sampling s);
 
+/// doc.dump(1), byte for byte, with the elements of its top-level "runs" array serialized on
+/// `jobs` threads (parallel_for): a 60000-run document is ~16 MB of text, and its serialization
+/// was the largest piece of a sweep's serial tail (docs/simulation.md, "Sweeps over --jobs").
+std::string dump_document(const nlohmann::json& doc, int jobs);
+
 /// The document of `mmca sweep --format json` (docs/simulation.md): command, file, sampling,
 /// samples, seed, axes, options (integrator, tolerances, the horizon used), runs and summary.
 nlohmann::json sweep_document(const ir::Program& program, const std::string& file,
@@ -144,7 +149,9 @@ template <typename State>
 void parallel_for(std::size_t n, int jobs, const std::function<State()>& make_state,
                   const std::function<void(State&, std::size_t)>& task,
                   const std::function<void(std::size_t, std::size_t)>& progress) {
-  std::atomic<std::size_t> next{0}, done{0};
+  // Each on its own cache line: every worker writes both once per task.
+  alignas(64) std::atomic<std::size_t> next{0};
+  alignas(64) std::atomic<std::size_t> done{0};
   std::mutex mutex;
   std::exception_ptr error;
   auto worker = [&] {
