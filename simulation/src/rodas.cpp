@@ -281,8 +281,8 @@ bool Rodas4::step_n(double t_stop) {
   std::copy(y1_.begin(), y1_.end(), y0_.begin());
   // y1_ is not a stage of the last step: f is evaluated anew there
   if (const int rc = flow_and_jacobian(); rc != 0) {
-    error_ = std::string(rc == 1 ? "the flow" : "the flow's Jacobian") + " is not finite at t = " +
-             std::to_string(t) + " s";
+    error_ = std::string(rc == 1 ? "the flow" : "the flow's Jacobian") +
+             " is not finite at t = " + std::to_string(t) + " s";
     return false;
   }
   double h =

@@ -135,7 +135,7 @@ int Runner::enabled_at_entry() {
     if (d.guard[e].empty() || d.target[e] == detail::kNoTransition) continue;
     const double w = d.guard[e].eval(p);
     if (w < 0.0) continue;
-    if (w <= o_.event_tol && d.rate[e].eval(p) < 0.0) continue;
+    if (w <= o_.event_tol && s_.rate(e).eval(p) < 0.0) continue;
     return static_cast<int>(e);
   }
   return -1;

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "integrator.hpp"
@@ -39,7 +40,8 @@ struct NodeData {
   std::vector<RangeAssign> ranges;  // applied before `resets` (language.md 5.6)
   std::vector<Assign> resets;
   std::vector<ir::CompiledExpr> guard;  // per event, witness; empty(): sensor-driven
-  std::vector<ir::CompiledExpr> rate;   // per event, d(witness)/dt along the flows
+  // per event, d(witness)/dt along the flows: SimState::rate() compiles it on first use
+  std::vector<std::optional<ir::CompiledExpr>> rate;
   std::vector<int> target;            // per event: node, ir::kEndNode, kNoTransition or kFaultStop
   std::vector<ir::CompiledExpr> inv;  // per invariant conjunct, witness
   std::vector<std::vector<int>> inv_vars;
@@ -63,6 +65,7 @@ struct SimState {
   void load();    // the compiled expressions of the program (as it is now)
   void reload();  // load() again, keeping the integrator
   std::vector<ir::Expr> root_functions(const ir::Node& pn) const;  // NodeData::roots' outputs
+  const ir::CompiledExpr& rate(std::size_t event);  // the active node's (NodeData::rate)
 
   // The active node's flow and root functions (the integrators' callbacks): no allocation.
   // rhs: 0, 1 when a value is not finite (recoverable: a smaller step), -1 on an exception.

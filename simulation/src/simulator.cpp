@@ -174,21 +174,9 @@ void SimState::load() {
       if (pn.events[e].fault) d.target[e] = kFaultStop;  // unmapped: the fault stop
     for (const auto& t : pn.transitions) d.target[static_cast<std::size_t>(t.event)] = t.target;
     for (const auto& ev : pn.events) {
-      if (!ev.guard) {
-        d.guard.emplace_back();
-        d.rate.emplace_back();
-        continue;
-      }
-      const ir::Expr w = witness(*ev.guard);
-      d.guard.push_back(compiled(w));
-      ir::Expr rate = ir::make_const(0.0);
-      try {
-        rate = lie_derivative(w, pn.flows);
-      } catch (const std::exception&) {
-        // no derivative (e.g. a predicate inside): treat as not leaving at entry
-      }
-      d.rate.push_back(compiled(rate));
+      d.guard.push_back(ev.guard ? compiled(witness(*ev.guard)) : ir::CompiledExpr());
     }
+    d.rate.assign(pn.events.size(), std::nullopt);  // compiled when first needed (rate())
     if (pn.invariant) {
       for (const ir::Expr* c : conjuncts(*pn.invariant)) {
         d.inv.push_back(compiled(witness(*c)));
@@ -298,6 +286,24 @@ int SimState::rhs_and_jacobian(const double* x, double* dx) noexcept {
   for (std::size_t k = 0; k < d.jac.size(); ++k)
     if (!std::isfinite(jac_values[k] = fj_values[n + k])) return 2;
   return 0;
+}
+
+// d(witness)/dt of the active node's event e along its flows, symbolic (lie_derivative), compiled
+// on the first entry that needs it: the grazing test is rare, and its derivative and
+// simplification were 80 % of a parameter sweep's instructions when every reload built them.
+const ir::CompiledExpr& SimState::rate(std::size_t e) {
+  auto& r = nodes[static_cast<std::size_t>(node)].rate[e];
+  if (!r) {
+    const ir::Node& pn = program.nodes[static_cast<std::size_t>(node)];
+    ir::Expr rate = ir::make_const(0.0);
+    try {
+      rate = lie_derivative(witness(*pn.events[e].guard), pn.flows);
+    } catch (const std::exception&) {
+      // no derivative (e.g. a predicate inside): treat as not leaving at entry
+    }
+    r = compiled(rate);
+  }
+  return *r;
 }
 
 // Every root function of the active node in one pass of its block, straight into g.
