@@ -14,6 +14,7 @@ mmca_add_test_suite(simulation_tests
     test_fault_event.cpp
     test_door_sweep.cpp
     test_entry_range.cpp
+    test_scipy_door.cpp
     $<TARGET_OBJECTS:mmca_alloc_counter>
   LIBS mmca::simulation mmca::compiler mmca::analysis mmca::runtime)
 target_include_directories(simulation_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
