@@ -109,7 +109,13 @@ ir::Expr instantiate(const ir::Expr& tmpl, const std::vector<double>& param_si,
                      const std::vector<int>& var_map, const std::vector<char>& slots = {});
 /// Folds constant subtrees of `e` in place (never placeholders; never to a non-finite value).
 void fold_constants(ir::Expr& e);
+/// Folds one node whose arguments are already folded (fold_constants without the recursion).
+void fold_node(ir::Expr& e);
+/// A constant that is not a parameter's placeholder.
+bool is_plain_const(const ir::Expr& e);
 
+// Dimension exponents are int8 in the IR; anything beyond +-32 is a mistake, not physics.
+inline constexpr int kMaxDimPower = 32;  // |exponent| of m, kg, s, rad in any unit of a model
 /// A resolved unit: dimension and factor to SI. nullopt if a factor is unknown (the parser has
 /// reported it) or, reported here (E0606), if a power leaves [-32, 32] or the factor to SI is
 /// not a finite nonzero number.

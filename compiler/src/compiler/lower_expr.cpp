@@ -38,113 +38,6 @@ std::vector<std::string> function_names() {
   return names;
 }
 
-// Dimension exponents are int8 in the IR; anything beyond +-32 is a mistake, not physics.
-constexpr int kMaxDimPower = 32;  // |exponent| of m, kg, s, rad in any unit of a model
-
-bool is_placeholder(const ir::Expr& e) {
-  return e.op == Op::Const && e.index >= 0;
-}
-bool is_plain_const(const ir::Expr& e) {
-  return e.op == Op::Const && e.index < 0;
-}
-
-// The value of `op` applied to constant arguments (the first two; `first`, if given, replaces
-// the first argument's value: one step of an n-ary left fold).
-double apply_op(Op op, const std::vector<ir::Expr>& a, std::optional<double> first = {}) {
-  auto v = [&](std::size_t i) { return i == 0 && first ? *first : a[i].value; };
-  switch (op) {
-    case Op::Neg:
-      return -v(0);
-    case Op::Not:
-      return v(0) != 0.0 ? 0.0 : 1.0;
-    case Op::Add:
-      return v(0) + v(1);
-    case Op::Sub:
-      return v(0) - v(1);
-    case Op::Mul:
-      return v(0) * v(1);
-    case Op::Div:
-      return v(0) / v(1);
-    case Op::Pow:
-      return std::pow(v(0), v(1));
-    case Op::Lt:
-      return v(0) < v(1);
-    case Op::Le:
-      return v(0) <= v(1);
-    case Op::Gt:
-      return v(0) > v(1);
-    case Op::Ge:
-      return v(0) >= v(1);
-    case Op::Eq:
-      return v(0) == v(1);
-    case Op::Ne:
-      return v(0) != v(1);
-    case Op::And:
-      return (v(0) != 0.0 && v(1) != 0.0) ? 1.0 : 0.0;
-    case Op::Or:
-      return (v(0) != 0.0 || v(1) != 0.0) ? 1.0 : 0.0;
-    case Op::Sin:
-      return std::sin(v(0));
-    case Op::Cos:
-      return std::cos(v(0));
-    case Op::Tan:
-      return std::tan(v(0));
-    case Op::Asin:
-      return std::asin(v(0));
-    case Op::Acos:
-      return std::acos(v(0));
-    case Op::Atan:
-      return std::atan(v(0));
-    case Op::Atan2:
-      return std::atan2(v(0), v(1));
-    case Op::Exp:
-      return std::exp(v(0));
-    case Op::Log:
-      return std::log(v(0));
-    case Op::Sqrt:
-      return std::sqrt(v(0));
-    case Op::Abs:
-      return std::abs(v(0));
-    case Op::Min:
-      return std::min(v(0), v(1));
-    case Op::Max:
-      return std::max(v(0), v(1));
-    default:
-      return std::nan("");
-  }
-}
-
-// An n-ary node's leading run of constants is the first steps of its left fold: folded into
-// one constant (1 + 2 + x is 3 + x; x + 1 + 2 stays, as (x + 1) + 2 always did).
-void fold_leading(ir::Expr& e) {
-  std::size_t lead = 0;
-  while (lead < e.args.size() && is_plain_const(e.args[lead])) ++lead;
-  if (lead < 2 || lead == e.args.size()) return;
-  double value = e.args[0].value;
-  for (std::size_t i = 1; i < lead; ++i) value = apply_op(e.op, {e.args[0], e.args[i]}, value);
-  if (!std::isfinite(value)) return;
-  ir::Dim dim = e.args[0].dim;
-  for (std::size_t i = 1; i < lead && e.op == Op::Mul; ++i) dim = dim * e.args[i].dim;
-  e.args.erase(e.args.begin() + 1, e.args.begin() + static_cast<std::ptrdiff_t>(lead));
-  e.args[0].value = value;
-  e.args[0].dim = dim;
-}
-
-// Folds one node whose arguments are already folded.
-void fold_node(ir::Expr& e) {
-  if (e.args.empty()) return;
-  for (const auto& a : e.args)
-    if (!is_plain_const(a)) return fold_leading(e);
-  double value = apply_op(e.op, e.args);
-  for (std::size_t i = 2; i < e.args.size(); ++i)  // the rest of an n-ary left fold
-    value = apply_op(e.op, {e.args[0], e.args[i]}, value);
-  if (!std::isfinite(value)) return;  // 1/0 stays as written: the analyses report it
-  e.op = Op::Const;
-  e.value = value;
-  e.index = -1;
-  e.args.clear();
-}
-
 ir::Expr node(Op op, std::vector<ir::Expr> args, Dim dim, bool boolean, ir::SourceLoc loc) {
   ir::Expr e;
   e.op = op;
@@ -269,27 +162,9 @@ class Lowerer {
 
   Typed call(const ast::Expr& e, const ir::SourceLoc& loc) {
     const FunctionInfo* f = find_function(e.name.text);
-    if (!f) {
-      std::string message = "unknown function '" + std::string(e.name.text) + "'";
-      if (scope_.find(e.name.text))
-        message = "'" + std::string(e.name.text) + "' is not a function";
-      const auto names = function_names();
-      ctx_.diagnostics.report(DiagKind::UnknownFunction, e.name.range,
-                              message + dsl::did_you_mean(e.name.text, names) +
-                                  " (functions: sin cos tan asin acos atan atan2 exp log sqrt "
-                                  "abs min max)");
+    if (!f) return unknown_function(e);
+    if (!arity_ok(*f, e)) {
       for (const auto& a : e.args) lower(a);  // report errors inside the arguments too
-      return fail();
-    }
-    const bool variadic = ir::op_is_nary(f->op);  // min(a, b, c, ...), max(...)
-    if (variadic ? static_cast<int>(e.args.size()) < f->arity
-                 : static_cast<int>(e.args.size()) != f->arity) {
-      ctx_.diagnostics.report(DiagKind::WrongArity, e.range,
-                              "'" + std::string(f->name) + "' takes " +
-                                  (variadic ? "at least " : "") + std::to_string(f->arity) +
-                                  (f->arity == 1 ? " argument" : " arguments") + ", found " +
-                                  std::to_string(e.args.size()));
-      for (const auto& a : e.args) lower(a);
       return fail();
     }
     std::vector<Typed> args;
@@ -301,39 +176,83 @@ class Lowerer {
     if (!ok) return fail();
     for (std::size_t i = 0; i < args.size(); ++i)
       if (!numeric(args[i], e.args[i], "argument of '" + std::string(f->name) + "'")) return fail();
-
     Dim result;
-    const std::string fname(f->name);
-    switch (f->op) {
+    if (!call_dim(*f, args, e, result)) return fail();
+    bool literal = true;
+    for (const auto& a : args) literal = literal && a.unitless_literal;
+    std::vector<ir::Expr> irargs;
+    irargs.reserve(args.size());
+    for (auto& a : args) irargs.push_back(std::move(a.e));
+    Typed t;
+    t.e = node(f->op, std::move(irargs), result, false, loc);
+    t.unitless_literal = literal && is_plain_const(t.e) && f->op != Op::Asin && f->op != Op::Acos &&
+                         f->op != Op::Atan && f->op != Op::Atan2;
+    return t;
+  }
+
+  // A call of a name that is no function: reported, and the arguments lowered for their errors.
+  Typed unknown_function(const ast::Expr& e) {
+    std::string message = "unknown function '" + std::string(e.name.text) + "'";
+    if (scope_.find(e.name.text)) message = "'" + std::string(e.name.text) + "' is not a function";
+    const auto names = function_names();
+    ctx_.diagnostics.report(DiagKind::UnknownFunction, e.name.range,
+                            message + dsl::did_you_mean(e.name.text, names) +
+                                " (functions: sin cos tan asin acos atan atan2 exp log sqrt "
+                                "abs min max)");
+    for (const auto& a : e.args) lower(a);  // report errors inside the arguments too
+    return fail();
+  }
+
+  // The number of arguments; min and max are variadic (at least two).
+  bool arity_ok(const FunctionInfo& f, const ast::Expr& e) {
+    const bool variadic = ir::op_is_nary(f.op);  // min(a, b, c, ...), max(...)
+    if (variadic ? static_cast<int>(e.args.size()) >= f.arity
+                 : static_cast<int>(e.args.size()) == f.arity)
+      return true;
+    ctx_.diagnostics.report(DiagKind::WrongArity, e.range,
+                            "'" + std::string(f.name) + "' takes " + (variadic ? "at least " : "") +
+                                std::to_string(f.arity) +
+                                (f.arity == 1 ? " argument" : " arguments") + ", found " +
+                                std::to_string(e.args.size()));
+    return false;
+  }
+
+  // The unit each function accepts and the unit of its result (`result`, dimensionless unless
+  // set); false when an argument's unit does not fit (reported).
+  bool call_dim(const FunctionInfo& f, std::vector<Typed>& args, const ast::Expr& e, Dim& result) {
+    const std::string fname(f.name);
+    switch (f.op) {
       case Op::Sin:
       case Op::Cos:
       case Op::Tan:
         // An angle (rad) or a pure number; a bare literal is taken as rad.
         if (args[0].unitless_literal) args[0].e.dim = Dim::angle();
         if (args[0].e.dim != Dim::angle() && !args[0].e.dim.dimensionless())
-          return mismatch(e.args[0], "the argument of '" + fname + "'", args[0].e.dim, "rad or 1");
+          return mismatch(e.args[0], "the argument of '" + fname + "'", args[0].e.dim, "rad or 1")
+              .ok;
         break;
       case Op::Asin:
       case Op::Acos:
       case Op::Atan:
         if (!args[0].e.dim.dimensionless())
-          return mismatch(e.args[0], "the argument of '" + fname + "'", args[0].e.dim, "1");
+          return mismatch(e.args[0], "the argument of '" + fname + "'", args[0].e.dim, "1").ok;
         result = Dim::angle();
         break;
       case Op::Atan2:
-        if (!unify(args[0], args[1], e, "the arguments of 'atan2'")) return fail();
+        if (!unify(args[0], args[1], e, "the arguments of 'atan2'")) return false;
         result = Dim::angle();
         break;
       case Op::Exp:
       case Op::Log:
         if (!args[0].e.dim.dimensionless())
-          return mismatch(e.args[0], "the argument of '" + fname + "'", args[0].e.dim, "1");
+          return mismatch(e.args[0], "the argument of '" + fname + "'", args[0].e.dim, "1").ok;
         break;
       case Op::Sqrt: {
         for (auto x : args[0].e.dim.exp)
           if (x % 2 != 0)
             return mismatch(e.args[0], "the argument of 'sqrt'", args[0].e.dim,
-                            "a unit with even powers");
+                            "a unit with even powers")
+                .ok;
         for (int i = 0; i < 4; ++i)
           result.exp[i] = static_cast<std::int8_t>(args[0].e.dim.exp[i] / 2);
         break;
@@ -347,22 +266,13 @@ class Lowerer {
           ctx_.diagnostics.report(DiagKind::UnitMismatch, e.range,
                                   "the arguments of '" + fname + "' have different units: " +
                                       dim_text(result) + " and " + dim_text(args[bad].e.dim));
-          return fail();
+          return false;
         }
         break;
       default:
         break;
     }
-    bool literal = true;
-    for (const auto& a : args) literal = literal && a.unitless_literal;
-    std::vector<ir::Expr> irargs;
-    irargs.reserve(args.size());
-    for (auto& a : args) irargs.push_back(std::move(a.e));
-    Typed t;
-    t.e = node(f->op, std::move(irargs), result, false, loc);
-    t.unitless_literal = literal && is_plain_const(t.e) && f->op != Op::Asin && f->op != Op::Acos &&
-                         f->op != Op::Atan && f->op != Op::Atan2;
-    return t;
+    return true;
   }
 
   Typed unary(const ast::Expr& e, const ir::SourceLoc& loc) {
@@ -655,86 +565,6 @@ bool require_predicate(const Typed& t, const ast::Expr& where, const std::string
   ctx.diagnostics.report(DiagKind::PredicateExpected, where.range,
                          what + " must be a condition, found a number");
   return false;
-}
-
-void fold_constants(ir::Expr& e) {
-  for (auto& a : e.args) fold_constants(a);
-  fold_node(e);
-}
-
-ir::Expr instantiate(const ir::Expr& tmpl, const std::vector<double>& param_si,
-                     const std::vector<int>& var_map, const std::vector<char>& slots) {
-  ir::Expr e;
-  e.op = tmpl.op;
-  e.value = tmpl.value;
-  e.index = tmpl.index;
-  e.boolean = tmpl.boolean;
-  e.dim = tmpl.dim;
-  e.loc = tmpl.loc;
-  if (is_placeholder(tmpl)) {
-    const auto i = static_cast<std::size_t>(tmpl.index);
-    e.value = param_si[i];
-    if (i >= slots.size() || slots[i] == 0) e.index = -1;  // a slot keeps its index: not folded
-    return e;
-  }
-  if (tmpl.op == Op::Var) e.index = var_map[static_cast<std::size_t>(tmpl.index)];
-  if (!tmpl.args.empty()) {
-    e.args.reserve(tmpl.args.size());
-    for (const auto& a : tmpl.args) e.args.push_back(instantiate(a, param_si, var_map, slots));
-    fold_node(e);
-  }
-  return e;
-}
-
-std::optional<Dim> checked_product(Dim a, Dim b, bool divide) {
-  for (std::size_t i = 0; i < a.exp.size(); ++i) {
-    const int e = int{a.exp[i]} + (divide ? -int{b.exp[i]} : int{b.exp[i]});
-    if (e < -kMaxDimPower || e > kMaxDimPower) return std::nullopt;
-    a.exp[i] = static_cast<std::int8_t>(e);
-  }
-  return a;
-}
-
-std::optional<Dim> checked_power(Dim a, int n) {
-  for (auto& x : a.exp) {
-    const long e = long{x} * n;
-    if (e < -kMaxDimPower || e > kMaxDimPower) return std::nullopt;
-    x = static_cast<std::int8_t>(e);
-  }
-  return a;
-}
-
-std::optional<ir::Unit> resolve_unit(const ast::Unit& unit, dsl::DiagnosticEngine& diagnostics) {
-  ir::Unit u{Dim::none(), 1.0};
-  for (const auto& f : unit.factors) {
-    auto base = ir::lookup_unit(f.name);
-    if (!base) return std::nullopt;  // reported by the parser
-    auto powered = checked_power(base->dim, f.exponent);
-    auto dim = powered ? checked_product(u.dim, *powered, false) : std::nullopt;
-    if (!dim) {
-      diagnostics.report(DiagKind::InvalidExponent, unit.range,
-                         "this unit has powers beyond 32 (of m, kg, s or rad)");
-      return std::nullopt;
-    }
-    u.dim = *dim;
-    u.to_si *= std::pow(base->to_si, f.exponent);
-  }
-  if (!std::isfinite(u.to_si) || u.to_si == 0.0) {
-    diagnostics.report(DiagKind::InvalidExponent, unit.range,
-                       "this unit's factor to SI is not representable as a number");
-    return std::nullopt;
-  }
-  return u;
-}
-
-std::string unit_text(const dsl::SourceManager& sources, const ast::Unit& unit) {
-  std::string_view t = sources.text(unit.range);
-  return t.empty() ? std::string("1") : std::string(t);
-}
-
-std::string dim_text(ir::Dim dim) {
-  if (dim.dimensionless()) return "1 (dimensionless)";
-  return ir::to_string(dim);
 }
 
 }  // namespace mmca::compiler::detail

@@ -157,6 +157,9 @@ class Sema {
   void check_type_vars(TypeInfo& t);
   void check_type_inputs(TypeInfo& t);
   void check_type_model(TypeInfo& t);
+  using SeenTargets = std::unordered_map<std::string_view, SourceRange>;
+  int model_target(TypeInfo& t, const ast::Ident& var, const char* what, SeenTargets& seen);
+  void check_type_entry(TypeInfo& t, TypeScope& scope, const ast::EntryDecl& d, SeenTargets& seen);
   void check_type_events(TypeInfo& t, TypeScope& scope);
   /// lo <= hi of an ENTRY range where both are constants; reports E0507 otherwise.
   bool entry_range_ordered(const ir::Expr& lo, const ir::Expr& hi, SourceRange where,

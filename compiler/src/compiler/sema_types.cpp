@@ -213,72 +213,73 @@ bool reads_input(const ir::Expr& e) {
 }
 }  // namespace
 
+// ENTRY and FLOW: the VAR they set, once each. The variable's index, or -1 (reported).
+int Sema::model_target(TypeInfo& t, const ast::Ident& var, const char* what, SeenTargets& seen) {
+  if (var.text == ir::kClockName) {
+    report(DiagKind::ReservedName, var.range,
+           std::string(what) +
+               " for the built-in clock t_node: its flow is 1 and it is "
+               "reset to 0 on entering every node");
+    return -1;
+  }
+  auto it = t.var_index.find(var.text);
+  if (it == t.var_index.end()) {
+    std::vector<std::string> vars;
+    for (const auto& v : t.vars) vars.emplace_back(v.name);
+    std::string msg = std::string(what) + " for '" + str(var.text) + "', which is not a VAR of '" +
+                      t.ir.name + "'" + dsl::did_you_mean(var.text, vars);
+    report(DiagKind::FlowForUndeclaredVar, var.range, msg);
+    return -1;
+  }
+  auto [sit, inserted] = seen.emplace(var.text, var.range);
+  if (!inserted) {
+    report(DiagKind::DuplicateFlow, var.range,
+           std::string("a second ") + what + " for '" + str(var.text) + "' in '" + t.ir.name + "'")
+        .note("the first is here", sit->second);
+    return -1;
+  }
+  return it->second;
+}
+
+// ENTRY x = e (a reset), or ENTRY x IN [lo, hi] (a range: bounds that read no INPUT, lo <= hi).
+void Sema::check_type_entry(TypeInfo& t, TypeScope& scope, const ast::EntryDecl& d,
+                            SeenTargets& seen) {
+  Typed v = lower_expr(d.value, scope, ctx_);
+  std::optional<Typed> hi;
+  if (d.hi) hi = lower_expr(*d.hi, scope, ctx_);
+  const int var = model_target(t, d.var, "ENTRY", seen);
+  if (var < 0) return;
+  const auto& vi = t.vars[static_cast<std::size_t>(var)];
+  const std::string name = "'" + str(d.var.text) + "'";
+  if (!hi) {
+    if (require_dim(v, vi.unit.dim, d.value, "the ENTRY value of " + name, ctx_))
+      t.entries.push_back({var, std::move(v.e), loc_(d.range)});
+    return;
+  }
+  const bool lo_ok = require_dim(v, vi.unit.dim, d.value, "the ENTRY lower bound of " + name, ctx_);
+  if (!require_dim(*hi, vi.unit.dim, *d.hi, "the ENTRY upper bound of " + name, ctx_) || !lo_ok)
+    return;
+  const ast::Expr* input_at = reads_input(v.e) ? &d.value : reads_input(hi->e) ? &*d.hi : nullptr;
+  if (input_at) {
+    report(DiagKind::InputInEntryRange, input_at->range,
+           "the ENTRY range of " + name +
+               " reads an INPUT: its bounds are fixed on entry by the parameters and the "
+               "state before it");
+    return;
+  }
+  RangeEntryInfo r{var, std::move(v.e), std::move(hi->e), loc_(d.range), d.range};
+  if (!entry_range_ordered(r.lo, r.hi, r.declared, "ENTRY " + str(d.var.text))) return;
+  t.range_entries.push_back(std::move(r));
+}
+
 void Sema::check_type_model(TypeInfo& t) {
   const ast::Primitive& p = *t.decl;
   TypeScope scope(t);
-  // ENTRY and FLOW: the VAR they set, once each.
-  auto model_target = [&](const ast::Ident& var, const char* what,
-                          std::unordered_map<std::string_view, SourceRange>& seen) -> int {
-    if (var.text == ir::kClockName) {
-      report(DiagKind::ReservedName, var.range,
-             std::string(what) +
-                 " for the built-in clock t_node: its flow is 1 and it is "
-                 "reset to 0 on entering every node");
-      return -1;
-    }
-    auto it = t.var_index.find(var.text);
-    if (it == t.var_index.end()) {
-      std::vector<std::string> vars;
-      for (const auto& v : t.vars) vars.emplace_back(v.name);
-      std::string msg = std::string(what) + " for '" + str(var.text) +
-                        "', which is not a VAR of '" + t.ir.name + "'" +
-                        dsl::did_you_mean(var.text, vars);
-      report(DiagKind::FlowForUndeclaredVar, var.range, msg);
-      return -1;
-    }
-    auto [sit, inserted] = seen.emplace(var.text, var.range);
-    if (!inserted) {
-      report(
-          DiagKind::DuplicateFlow, var.range,
-          std::string("a second ") + what + " for '" + str(var.text) + "' in '" + t.ir.name + "'")
-          .note("the first is here", sit->second);
-      return -1;
-    }
-    return it->second;
-  };
-  std::unordered_map<std::string_view, SourceRange> seen_entry, seen_flow;
-  for (const auto& d : p.entries) {
-    Typed v = lower_expr(d.value, scope, ctx_);
-    std::optional<Typed> hi;
-    if (d.hi) hi = lower_expr(*d.hi, scope, ctx_);
-    const int var = model_target(d.var, "ENTRY", seen_entry);
-    if (var < 0) continue;
-    const auto& vi = t.vars[static_cast<std::size_t>(var)];
-    const std::string name = "'" + str(d.var.text) + "'";
-    if (!hi) {
-      if (require_dim(v, vi.unit.dim, d.value, "the ENTRY value of " + name, ctx_))
-        t.entries.push_back({var, std::move(v.e), loc_(d.range)});
-      continue;
-    }
-    const bool lo_ok =
-        require_dim(v, vi.unit.dim, d.value, "the ENTRY lower bound of " + name, ctx_);
-    if (!require_dim(*hi, vi.unit.dim, *d.hi, "the ENTRY upper bound of " + name, ctx_) || !lo_ok)
-      continue;
-    const ast::Expr* input_at = reads_input(v.e) ? &d.value : reads_input(hi->e) ? &*d.hi : nullptr;
-    if (input_at) {
-      report(DiagKind::InputInEntryRange, input_at->range,
-             "the ENTRY range of " + name +
-                 " reads an INPUT: its bounds are fixed on entry by the parameters and the "
-                 "state before it");
-      continue;
-    }
-    RangeEntryInfo r{var, std::move(v.e), std::move(hi->e), loc_(d.range), d.range};
-    if (!entry_range_ordered(r.lo, r.hi, r.declared, "ENTRY " + str(d.var.text))) continue;
-    t.range_entries.push_back(std::move(r));
-  }
+  SeenTargets seen_entry, seen_flow;
+  for (const auto& d : p.entries) check_type_entry(t, scope, d, seen_entry);
   for (const auto& d : p.flows) {
     Typed v = lower_expr(d.rhs, scope, ctx_);
-    const int var = model_target(d.var, "FLOW", seen_flow);
+    const int var = model_target(t, d.var, "FLOW", seen_flow);
     if (var < 0) continue;
     const auto& vi = t.vars[static_cast<std::size_t>(var)];
     if (!require_dim(v, vi.unit.dim / Dim::time(), d.rhs, "the flow " + str(d.var.text) + "'",

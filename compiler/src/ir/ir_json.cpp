@@ -180,22 +180,8 @@ class Writer {
     jn["type"] = n.type;
     jn["type_index"] = n.type_index;
     jn["params"] = json::array();
-    for (std::size_t k = 0; k < n.params.size(); ++k) {
-      const ParamValue& v = n.params[k];
-      const std::string ptr = child(child(nptr, "params"), k);
-      json jv;
-      jv["name"] = v.name;
-      jv["kind"] = param_kind_name(v.kind);
-      jv["number"] = number(v.number, child(ptr, "number"));
-      jv["numbers"] = json::array();
-      for (std::size_t i = 0; i < v.numbers.size(); ++i)
-        jv["numbers"].push_back(number(v.numbers[i], child(child(ptr, "numbers"), i)));
-      jv["symbol"] = v.symbol;
-      jv["dim"] = to_string(v.dim);
-      jv["is_default"] = v.is_default;
-      put_loc(jv, "loc", v.loc);
-      jn["params"].push_back(std::move(jv));
-    }
+    for (std::size_t k = 0; k < n.params.size(); ++k)
+      jn["params"].push_back(param_value(n.params[k], child(child(nptr, "params"), k)));
     jn["inputs"] = json::array();
     for (std::size_t k = 0; k < n.inputs.size(); ++k) {
       const Input& in = n.inputs[k];
@@ -216,28 +202,7 @@ class Writer {
       put_loc(jf, "loc", f.loc);
       jn["flows"].push_back(std::move(jf));
     }
-    // the range resets first (applied first), then the assignments: one list, two forms
-    jn["entry"] = json::array();
-    for (std::size_t k = 0; k < n.entry_ranges.size(); ++k) {
-      const RangeReset& r = n.entry_ranges[k];
-      json jr;
-      jr["var"] = r.var;
-      put_var_name(jr, "var_name", r.var);
-      jr["lo"] = expr(r.lo, child(child(child(nptr, "entry"), k), "lo"), &n);
-      jr["hi"] = expr(r.hi, child(child(child(nptr, "entry"), k), "hi"), &n);
-      put_loc(jr, "loc", r.loc);
-      jn["entry"].push_back(std::move(jr));
-    }
-    for (std::size_t k = 0; k < n.entry.size(); ++k) {
-      const Reset& r = n.entry[k];
-      const std::size_t at = n.entry_ranges.size() + k;
-      json jr;
-      jr["var"] = r.var;
-      put_var_name(jr, "var_name", r.var);
-      jr["value"] = expr(r.value, child(child(child(nptr, "entry"), at), "value"), &n);
-      put_loc(jr, "loc", r.loc);
-      jn["entry"].push_back(std::move(jr));
-    }
+    jn["entry"] = entry(n, nptr);
     jn["invariant"] =
         n.invariant ? expr(*n.invariant, child(nptr, "invariant"), &n) : json(nullptr);
     jn["events"] = json::array();
@@ -251,7 +216,55 @@ class Writer {
       put_loc(je, "loc", ev.loc);
       jn["events"].push_back(std::move(je));
     }
-    jn["transitions"] = json::array();
+    jn["transitions"] = transitions(n);
+    put_loc(jn, "loc", n.loc);
+    put_loc(jn, "name_loc", n.name_loc);
+    return jn;
+  }
+
+  json param_value(const ParamValue& v, const std::string& ptr) const {
+    json jv;
+    jv["name"] = v.name;
+    jv["kind"] = param_kind_name(v.kind);
+    jv["number"] = number(v.number, child(ptr, "number"));
+    jv["numbers"] = json::array();
+    for (std::size_t i = 0; i < v.numbers.size(); ++i)
+      jv["numbers"].push_back(number(v.numbers[i], child(child(ptr, "numbers"), i)));
+    jv["symbol"] = v.symbol;
+    jv["dim"] = to_string(v.dim);
+    jv["is_default"] = v.is_default;
+    put_loc(jv, "loc", v.loc);
+    return jv;
+  }
+
+  // The range resets first (applied first), then the assignments: one list, two forms.
+  json entry(const Node& n, const std::string& nptr) const {
+    json list = json::array();
+    for (std::size_t k = 0; k < n.entry_ranges.size(); ++k) {
+      const RangeReset& r = n.entry_ranges[k];
+      json jr;
+      jr["var"] = r.var;
+      put_var_name(jr, "var_name", r.var);
+      jr["lo"] = expr(r.lo, child(child(child(nptr, "entry"), k), "lo"), &n);
+      jr["hi"] = expr(r.hi, child(child(child(nptr, "entry"), k), "hi"), &n);
+      put_loc(jr, "loc", r.loc);
+      list.push_back(std::move(jr));
+    }
+    for (std::size_t k = 0; k < n.entry.size(); ++k) {
+      const Reset& r = n.entry[k];
+      const std::size_t at = n.entry_ranges.size() + k;
+      json jr;
+      jr["var"] = r.var;
+      put_var_name(jr, "var_name", r.var);
+      jr["value"] = expr(r.value, child(child(child(nptr, "entry"), at), "value"), &n);
+      put_loc(jr, "loc", r.loc);
+      list.push_back(std::move(jr));
+    }
+    return list;
+  }
+
+  json transitions(const Node& n) const {
+    json list = json::array();
     for (const Transition& t : n.transitions) {
       json jt;
       jt["event"] = t.event;
@@ -260,11 +273,9 @@ class Writer {
       jt["target"] = t.target;
       put_node_name(jt, "target_name", t.target);
       put_loc(jt, "loc", t.loc);
-      jn["transitions"].push_back(std::move(jt));
+      list.push_back(std::move(jt));
     }
-    put_loc(jn, "loc", n.loc);
-    put_loc(jn, "name_loc", n.name_loc);
-    return jn;
+    return list;
   }
 
   json verify(const Verify& v) const {
