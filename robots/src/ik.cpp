@@ -117,16 +117,16 @@ std::string to_string(IkStatus status) {
   return "unknown";
 }
 
-const IkSolutions& ik(const ArmModel& model, const Matrix4& target, IkSolutions& out,
-                      const Vector6* q_ref) {
-  out.count = 0;
-  out.wrist_singular = false;
-  out.message.clear();
+namespace {
+
+// The model has the Puma's structure and the target is a rigid transform; otherwise `out` says
+// why not.
+bool ik_input_ok(const ArmModel& model, const Matrix4& target, IkSolutions& out) {
   std::string why;
   if (!has_puma_structure(model, why)) {
     out.status = IkStatus::kUnsupportedModel;
     out.message = "closed-form IK needs the Puma's structure: " + why;
-    return out;
+    return false;
   }
   const double rigid_error = detail::rigid_error(target);
   if (!(rigid_error <= kRigidTolerance)) {
@@ -135,16 +135,29 @@ const IkSolutions& ik(const ArmModel& model, const Matrix4& target, IkSolutions&
         "the target is not a rigid transform (finite, orthonormal rotation with det 1, "
         "last row 0 0 0 1; error " +
         fmt(rigid_error) + ")";
-    return out;
+    return false;
   }
-  Vector6 ref = q_ref != nullptr ? *q_ref : Vector6::Zero();
-  if (!ref.allFinite()) ref.setZero();
+  return true;
+}
 
-  // The flange in frame 0: T06 = base^-1 T tool^-1.
-  Matrix4 t06 = target;
-  if (!model.base_is_identity()) t06 = (inverse_transform(model.base()) * t06).eval();
-  if (!model.tool_is_identity()) t06 = (t06 * inverse_transform(model.tool())).eval();
-  const Matrix3 r06 = t06.topLeftCorner<3, 3>();
+// The first three joints of the four (arm, elbow) branches, k = 2 arm + elbow: theta1 (and its
+// cosine and sine) per arm, theta2 and theta3 per branch, and sin/cos of theta2 + theta3.
+struct ArmAngles {
+  double th1[2], th2[4], th3[4];
+  double c1[2], s1[2];
+  Eigen::Array4d s23, c23;
+};
+
+// The wrist's three joints of one (arm, elbow) branch, noflip (theta5 >= 0).
+struct WristAngles {
+  double w4 = 0, w5 = 0, w6 = 0;
+  bool singular = false;
+};
+
+// Position: theta1..3 from the wrist centre of the flange pose T06 (rotation r06); false, with
+// `out` saying why, when the wrist centre is out of reach.
+bool solve_arm(const ArmModel& model, const Matrix4& t06, const Matrix3& r06, ArmAngles& a,
+               IkSolutions& out) {
   const DhLink& l1 = model.link(0).dh;
   const DhLink& l2 = model.link(1).dh;
   const DhLink& l3 = model.link(2).dh;
@@ -166,7 +179,7 @@ const IkSolutions& ik(const ArmModel& model, const Matrix4& target, IkSolutions&
       out.message = "unreachable: the wrist centre is " + fmt(std::sqrt(rho2)) +
                     " m from the shoulder axis, closer than the shoulder offset " +
                     fmt(std::abs(shoulder_offset)) + " m";
-      return out;
+      return false;
     }
     r2 = 0;
   }
@@ -179,7 +192,7 @@ const IkSolutions& ik(const ArmModel& model, const Matrix4& target, IkSolutions&
     out.message = "unreachable: the wrist centre is " + fmt(std::sqrt(r2 + vertical * vertical)) +
                   " m from the shoulder, outside the arm's reach [" + fmt(std::abs(a2 - forearm)) +
                   ", " + fmt(a2 + forearm) + "] m";
-    return out;
+    return false;
   }
   // psi = theta3 + phi = +-acos(K); its sine and cosine are known without trigonometry.
   const double cpsi = std::min(1.0, std::max(-1.0, k_cos));
@@ -191,19 +204,17 @@ const IkSolutions& ik(const ArmModel& model, const Matrix4& target, IkSolutions&
 
   // Per (arm, elbow): theta1..3, and theta2 + theta3 for R03 = Rz(t1) Rx(a1) Rz(t2 + t3) Rx(a3)
   // (alpha2 = 0 merges the two middle rotations).
-  double th1[2], th2[4], th3[4];
   Eigen::Array4d th23;
-  double c1[2], s1[2];
   for (int arm = 0; arm < 2; ++arm) {  // 0 left (x1 < 0), 1 right (x1 > 0)
     const double x = arm == 1 ? horizontal : -horizontal;
-    th1[arm] = gamma - std::atan2(-shoulder_offset, x);
+    a.th1[arm] = gamma - std::atan2(-shoulder_offset, x);
     // (px, py) = Rz(theta1) (x, -offset), so cos/sin theta1 follow algebraically.
     const double inv = rho2 > 0 ? 1.0 / rho2 : 0.0;
-    c1[arm] = (pw.x() * x - pw.y() * shoulder_offset) * inv;
-    s1[arm] = (pw.y() * x + pw.x() * shoulder_offset) * inv;
+    a.c1[arm] = (pw.x() * x - pw.y() * shoulder_offset) * inv;
+    a.s1[arm] = (pw.y() * x + pw.x() * shoulder_offset) * inv;
     if (rho2 <= 0) {  // the wrist centre on the shoulder axis (only with no shoulder offset)
-      c1[arm] = std::cos(th1[arm]);
-      s1[arm] = std::sin(th1[arm]);
+      a.c1[arm] = std::cos(a.th1[arm]);
+      a.s1[arm] = std::sin(a.th1[arm]);
     }
     const double elevation = std::atan2(vertical, x);
     for (int elbow = 0; elbow < 2; ++elbow) {  // 0 up, 1 down
@@ -211,13 +222,91 @@ const IkSolutions& ik(const ArmModel& model, const Matrix4& target, IkSolutions&
       const bool up = elbow == 0;
       const double sign = ((arm == 1) == up) ? -1.0 : 1.0;
       const int k = arm * 2 + elbow;
-      th3[k] = sign * acos_k - phi;
-      th2[k] = elevation - sign * beta;
-      th23(k) = th2[k] + th3[k];
+      a.th3[k] = sign * acos_k - phi;
+      a.th2[k] = elevation - sign * beta;
+      th23(k) = a.th2[k] + a.th3[k];
     }
   }
-  Eigen::Array4d s23, c23;
-  detail::fast_sincos(th23, s23, c23);
+  detail::fast_sincos(th23, a.s23, a.c23);
+  return true;
+}
+
+// Orientation: R36 = Rz(theta4) Ry(-theta5) Rz(theta6), noflip. At the wrist singularity
+// (theta5 = 0 or pi) only theta4 +- theta6 is determined: theta4 is kept at ref4.
+WristAngles solve_wrist(const Matrix3& r36, double ref4) {
+  WristAngles w;
+  const double sb = std::sqrt(r36(0, 2) * r36(0, 2) + r36(1, 2) * r36(1, 2));
+  w.singular = sb < kWristSingularTolerance;
+  if (w.singular) {
+    w.w4 = ref4;
+    if (r36(2, 2) > 0) {  // theta5 = 0: R36 = Rz(theta4 + theta6)
+      w.w5 = 0;
+      w.w6 = std::atan2(r36(1, 0), r36(0, 0)) - w.w4;
+    } else {  // theta5 = pi: R36 = Rz(theta4 - theta6) Ry(pi)
+      w.w5 = kPi;
+      w.w6 = w.w4 - std::atan2(-r36(0, 1), r36(1, 1));
+    }
+  } else {
+    w.w4 = std::atan2(-r36(1, 2), -r36(0, 2));
+    w.w5 = std::atan2(sb, r36(2, 2));
+    w.w6 = std::atan2(-r36(2, 1), r36(2, 0));
+  }
+  return w;
+}
+
+// The two solutions (noflip, flip) of branch k, in joint coordinates fitted into the limits
+// nearest `ref`; returns how many of them are within the limits.
+int store_branch(const ArmModel& model, const ArmAngles& a, int k, const WristAngles& w,
+                 const Vector6& ref, IkSolutions& out) {
+  const int arm = k / 2;
+  const bool right = arm == 1;
+  const bool up = k % 2 == 0;
+  int within = 0;
+  for (int wrist = 0; wrist < 2; ++wrist) {
+    // Flip: (theta4 + pi, -theta5, theta6 + pi) gives the same R36.
+    const double thetas[kArmDof] = {a.th1[arm],
+                                    a.th2[k],
+                                    a.th3[k],
+                                    wrist == 0 ? w.w4 : w.w4 + kPi,
+                                    wrist == 0 ? w.w5 : -w.w5,
+                                    wrist == 0 ? w.w6 : (w.singular ? w.w6 - kPi : w.w6 + kPi)};
+    IkSolution& sol =
+        out.solutions[2 * static_cast<std::size_t>(k) + static_cast<std::size_t>(wrist)];
+    sol.branch = IkBranch{right ? ArmSide::kRight : ArmSide::kLeft, up ? Elbow::kUp : Elbow::kDown,
+                          wrist == 0 ? Wrist::kNoFlip : Wrist::kFlip};
+    sol.within_limits = true;
+    for (int j = 0; j < kArmDof; ++j) {
+      const JointLimit& lim = model.link(j).limit;
+      const double qj = wrap(thetas[j] - model.link(j).dh.offset_rad);
+      double fitted = qj;
+      if (!fit_into_limits(qj, lim.lower_rad, lim.upper_rad, ref(j), fitted)) {
+        sol.within_limits = false;
+      }
+      sol.q(j) = fitted;
+    }
+    if (sol.within_limits) ++within;
+  }
+  return within;
+}
+
+}  // namespace
+
+const IkSolutions& ik(const ArmModel& model, const Matrix4& target, IkSolutions& out,
+                      const Vector6* q_ref) {
+  out.count = 0;
+  out.wrist_singular = false;
+  out.message.clear();
+  if (!ik_input_ok(model, target, out)) return out;
+  Vector6 ref = q_ref != nullptr ? *q_ref : Vector6::Zero();
+  if (!ref.allFinite()) ref.setZero();
+
+  // The flange in frame 0: T06 = base^-1 T tool^-1.
+  Matrix4 t06 = target;
+  if (!model.base_is_identity()) t06 = (inverse_transform(model.base()) * t06).eval();
+  if (!model.tool_is_identity()) t06 = (t06 * inverse_transform(model.tool())).eval();
+  const Matrix3 r06 = t06.topLeftCorner<3, 3>();
+  ArmAngles a;
+  if (!solve_arm(model, t06, r06, a, out)) return out;
 
   const double ca1 = model.cos_alpha(0), sa1 = model.sin_alpha(0);
   const double ca3 = model.cos_alpha(2), sa3 = model.sin_alpha(2);
@@ -225,57 +314,14 @@ const IkSolutions& ik(const ArmModel& model, const Matrix4& target, IkSolutions&
   int within = 0;
   for (int k = 0; k < 4; ++k) {
     const int arm = k / 2;
-    const bool right = arm == 1;
-    const bool up = k % 2 == 0;
     // R03 = Rz(theta1) Rx(alpha1) Rz(theta23) Rx(alpha3); R36 = R03^T R06.
-    const Matrix3 r01 = link_rotation(c1[arm], s1[arm], ca1, sa1);
-    const Matrix3 r13 = link_rotation(c23(k), s23(k), ca3, sa3);
+    const Matrix3 r01 = link_rotation(a.c1[arm], a.s1[arm], ca1, sa1);
+    const Matrix3 r13 = link_rotation(a.c23(k), a.s23(k), ca3, sa3);
     const Matrix3 r03 = r01 * r13;
     const Matrix3 r36 = r03.transpose() * r06;
-    const double sb = std::sqrt(r36(0, 2) * r36(0, 2) + r36(1, 2) * r36(1, 2));
-    // R36 = Rz(theta4) Ry(-theta5) Rz(theta6). Noflip (theta5 >= 0):
-    double w4 = 0, w5 = 0, w6 = 0;
-    const bool singular = sb < kWristSingularTolerance;
-    if (singular) {
-      out.wrist_singular = true;
-      w4 = ref4;
-      if (r36(2, 2) > 0) {  // theta5 = 0: R36 = Rz(theta4 + theta6)
-        w5 = 0;
-        w6 = std::atan2(r36(1, 0), r36(0, 0)) - w4;
-      } else {  // theta5 = pi: R36 = Rz(theta4 - theta6) Ry(pi)
-        w5 = kPi;
-        w6 = w4 - std::atan2(-r36(0, 1), r36(1, 1));
-      }
-    } else {
-      w4 = std::atan2(-r36(1, 2), -r36(0, 2));
-      w5 = std::atan2(sb, r36(2, 2));
-      w6 = std::atan2(-r36(2, 1), r36(2, 0));
-    }
-    for (int wrist = 0; wrist < 2; ++wrist) {
-      // Flip: (theta4 + pi, -theta5, theta6 + pi) gives the same R36.
-      const double thetas[kArmDof] = {th1[arm],
-                                      th2[k],
-                                      th3[k],
-                                      wrist == 0 ? w4 : w4 + kPi,
-                                      wrist == 0 ? w5 : -w5,
-                                      wrist == 0 ? w6 : (singular ? w6 - kPi : w6 + kPi)};
-      IkSolution& sol =
-          out.solutions[2 * static_cast<std::size_t>(k) + static_cast<std::size_t>(wrist)];
-      sol.branch =
-          IkBranch{right ? ArmSide::kRight : ArmSide::kLeft, up ? Elbow::kUp : Elbow::kDown,
-                   wrist == 0 ? Wrist::kNoFlip : Wrist::kFlip};
-      sol.within_limits = true;
-      for (int j = 0; j < kArmDof; ++j) {
-        const JointLimit& lim = model.link(j).limit;
-        const double qj = wrap(thetas[j] - model.link(j).dh.offset_rad);
-        double fitted = qj;
-        if (!fit_into_limits(qj, lim.lower_rad, lim.upper_rad, ref(j), fitted)) {
-          sol.within_limits = false;
-        }
-        sol.q(j) = fitted;
-      }
-      if (sol.within_limits) ++within;
-    }
+    const WristAngles w = solve_wrist(r36, ref4);
+    if (w.singular) out.wrist_singular = true;
+    within += store_branch(model, a, k, w, ref, out);
   }
   out.count = 8;
   if (within == 0) {
