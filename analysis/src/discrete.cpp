@@ -175,6 +175,153 @@ ir::SourceLoc transition_loc(const ir::Program& program, const Step& s) {
   return node.name_loc;
 }
 
+Finding* add_finding(PassResult& out, FindingKind kind, std::string message, ir::SourceLoc loc,
+                     std::string node) {
+  Finding f;
+  f.kind = kind;
+  f.severity = default_severity(kind);
+  f.message = std::move(message);
+  f.loc = loc;
+  f.node = std::move(node);
+  f.pass = out.pass;
+  out.findings.push_back(std::move(f));
+  return &out.findings.back();
+}
+
+ir::SourceLoc node_where(const ir::Program& program, std::size_t k) {
+  const ir::Node& node = program.nodes[k];
+  return node.name_loc.valid() ? node.name_loc : node.loc;
+}
+
+// One node of the details' "nodes": reachable, by which path, from where, its fault stops.
+nlohmann::json node_json(const ir::Program& program, const Reachability& reach, std::size_t k) {
+  const ir::Node& node = program.nodes[k];
+  const int ki = static_cast<int>(k);
+  nlohmann::json incoming = nlohmann::json::array();
+  for (std::size_t m = 0; m < program.nodes.size(); ++m)
+    for (const ir::Transition& t : program.nodes[m].transitions)
+      if (t.target == ki && reach.reachable[m])
+        incoming.push_back({{"from", program.nodes[m].name},
+                            {"event", ir::event_name(program, static_cast<int>(m), t.event)}});
+  // Unmapped fault events: terminals that are not End (a safe stop), not findings.
+  nlohmann::json fault_stops = nlohmann::json::array();
+  for (const ir::UnmappedEvent& u : reach.fault_stops)
+    if (u.node == ki) fault_stops.push_back(ir::event_name(program, ki, u.event));
+  return {{"name", node.name},
+          {"reachable", static_cast<bool>(reach.reachable[k])},
+          {"path", steps_json(program, reach.path[k])},
+          {"incoming", incoming},
+          {"reaches_end", static_cast<bool>(reach.reaches_end[k])},
+          {"fault_stops", fault_stops}};
+}
+
+// Unreachable nodes, nodes with no path to End, unmapped events; the summary's reachability
+// lines. Returns the details' "nodes".
+nlohmann::json report_reachability(const ir::Program& program, const Reachability& reach,
+                                   const std::string& init_name, PassResult& out) {
+  nlohmann::json nodes = nlohmann::json::array();
+  out.summary.push_back("reachability from INITNODE " + init_name + ":");
+  for (std::size_t k = 0; k < program.nodes.size(); ++k) {
+    const ir::Node& node = program.nodes[k];
+    const int ki = static_cast<int>(k);
+    if (!reach.reachable[k]) {
+      add_finding(out, FindingKind::Unreachable, ir::unreachable_message(program, ki),
+                  node_where(program, k), node.name);
+      out.summary.push_back("  " + node.name + ": not reachable");
+    } else {
+      if (!reach.reaches_end[k])
+        add_finding(out, FindingKind::NoPathToEnd, ir::no_path_to_end_message(program, ki),
+                    node_where(program, k), node.name);
+      out.summary.push_back("  " + node.name + ": " +
+                            (ki == program.initial_node
+                                 ? std::string("initial node")
+                                 : "by " + format_path(program, reach.path[k])));
+    }
+    nodes.push_back(node_json(program, reach, k));
+  }
+  for (const ir::UnmappedEvent& u : reach.fault_stops)
+    if (reach.reachable[static_cast<std::size_t>(u.node)])
+      out.summary.push_back("  fault stop: " + ir::fault_stop_message(program, u));
+  // Declared events with no transition.
+  for (const ir::UnmappedEvent& u : reach.unmapped) {
+    const auto k = static_cast<std::size_t>(u.node);
+    const ir::Node& node = program.nodes[k];
+    Finding* f =
+        add_finding(out, FindingKind::UnmappedEvent, ir::unmapped_event_message(program, u),
+                    node_where(program, k), node.name);
+    f->events.push_back(ir::event_name(program, u.node, u.event));
+    if (static_cast<std::size_t>(u.event) < node.events.size())
+      f->notes.push_back({"'" + f->events.back() + "' is declared here",
+                          node.events[static_cast<std::size_t>(u.event)].loc});
+  }
+  out.summary.push_back(std::string("  End: ") + (reach.end_reachable
+                                                      ? "by " + format_path(program, reach.end_path)
+                                                      : "not reachable"));
+  return nodes;
+}
+
+// One zero-time cycle as a finding: Zeno when decided (a note when a sensor-driven event must
+// fire on the first cycle after entry: the sensor's timing decides, not the model; language.md
+// 5.6), unknown when an over-approximation left it undecided.
+void report_zero_time_cycle(const ir::Program& program, const ZeroTimeCycle& c, PassResult& out) {
+  const std::string path = format_path(program, c.steps);
+  const FindingKind kind = c.decided ? FindingKind::Zeno : FindingKind::Unknown;
+  std::string sensor;
+  for (const Step& s : c.steps) {
+    const ir::Event& ev =
+        program.nodes[static_cast<std::size_t>(s.from)].events[static_cast<std::size_t>(s.event)];
+    if (!ev.guard && sensor.empty()) sensor = ev.name;
+  }
+  std::string message =
+      c.decided ? "zero-time cycle (Zeno candidate): " + path + " can fire with no time passing"
+                : "cycle " + path +
+                      " may fire with no time passing: not decided (a nonlinear guard, "
+                      "invariant or reset was over-approximated)";
+  if (c.decided && !sensor.empty())
+    message += " if the sensor-driven event '" + sensor +
+               "' fires on the first cycle after entry (the sensor decides, not the model)";
+  if (c.decided && !c.witness.empty()) {
+    message += ", e.g. from " + format_witness(c.witness);
+  }
+  Finding* f = add_finding(out, kind, message, transition_loc(program, c.steps.front()),
+                           program.node_name(c.steps.front().from));
+  if (c.decided && !sensor.empty()) f->severity = dsl::Severity::Note;
+  f->check = c.decided ? "" : "zeno";
+  f->witness = c.witness;
+  for (const Step& s : c.steps) {
+    const ir::Node& node = program.nodes[static_cast<std::size_t>(s.from)];
+    const ir::Event& ev = node.events[static_cast<std::size_t>(s.event)];
+    f->events.push_back(ev.name);
+    f->cycle.push_back(node.name);
+    f->notes.push_back(
+        {node.name + " -[" + ev.name + "]-> " + program.node_name(s.to) +
+             (ev.guard ? "" : " ('" + ev.name + "' is sensor-driven: it may fire at any time)"),
+         transition_loc(program, s)});
+  }
+  f->cycle.push_back(program.node_name(c.steps.front().from));
+}
+
+// REACH: a node that no path of transitions reaches is never reached, in any time.
+void reach_properties(const ir::Program& program, const Reachability& reach, PassResult& out) {
+  if (!program.verify) return;
+  for (std::size_t i = 0; i < program.verify->reach.size(); ++i) {
+    const int target = program.verify->reach[i].node;
+    const bool reachable = target == ir::kEndNode
+                               ? reach.end_reachable
+                               : target >= 0 &&
+                                     static_cast<std::size_t>(target) < reach.reachable.size() &&
+                                     reach.reachable[static_cast<std::size_t>(target)];
+    if (!reachable)
+      out.properties.push_back(
+          {PropertyKind::Reach,
+           static_cast<int>(i),
+           PropertyStatus::Failed,
+           "no path of transitions from INITNODE reaches " + program.node_name(target),
+           {},
+           ""});
+  }
+}
+
 }  // namespace
 
 PassResult DiscretePass::run(const AnalysisContext& ctx) const {
@@ -186,121 +333,17 @@ PassResult DiscretePass::run(const AnalysisContext& ctx) const {
       program.initial_node >= 0 && program.initial_node < static_cast<int>(program.nodes.size())
           ? program.node_name(program.initial_node)
           : std::string("(none)");
-
-  auto add = [&](FindingKind kind, std::string message, ir::SourceLoc loc, std::string node) {
-    Finding f;
-    f.kind = kind;
-    f.severity = default_severity(kind);
-    f.message = std::move(message);
-    f.loc = loc;
-    f.node = std::move(node);
-    f.pass = out.pass;
-    out.findings.push_back(std::move(f));
-    return &out.findings.back();
-  };
-
-  nlohmann::json nodes = nlohmann::json::array();
-  out.summary.push_back("reachability from INITNODE " + init_name + ":");
-  auto where = [&](std::size_t k) {
-    const ir::Node& node = program.nodes[k];
-    return node.name_loc.valid() ? node.name_loc : node.loc;
-  };
-  for (std::size_t k = 0; k < program.nodes.size(); ++k) {
-    const ir::Node& node = program.nodes[k];
-    const int ki = static_cast<int>(k);
-    if (!reach.reachable[k]) {
-      add(FindingKind::Unreachable, ir::unreachable_message(program, ki), where(k), node.name);
-      out.summary.push_back("  " + node.name + ": not reachable");
-    } else {
-      if (!reach.reaches_end[k])
-        add(FindingKind::NoPathToEnd, ir::no_path_to_end_message(program, ki), where(k), node.name);
-      out.summary.push_back("  " + node.name + ": " +
-                            (ki == program.initial_node
-                                 ? std::string("initial node")
-                                 : "by " + format_path(program, reach.path[k])));
-    }
-    nlohmann::json incoming = nlohmann::json::array();
-    for (std::size_t m = 0; m < program.nodes.size(); ++m)
-      for (const ir::Transition& t : program.nodes[m].transitions)
-        if (t.target == ki && reach.reachable[m])
-          incoming.push_back({{"from", program.nodes[m].name},
-                              {"event", ir::event_name(program, static_cast<int>(m), t.event)}});
-    // Unmapped fault events: terminals that are not End (a safe stop), not findings.
-    nlohmann::json fault_stops = nlohmann::json::array();
-    for (const ir::UnmappedEvent& u : reach.fault_stops)
-      if (u.node == ki) fault_stops.push_back(ir::event_name(program, ki, u.event));
-    nodes.push_back({{"name", node.name},
-                     {"reachable", static_cast<bool>(reach.reachable[k])},
-                     {"path", steps_json(program, reach.path[k])},
-                     {"incoming", incoming},
-                     {"reaches_end", static_cast<bool>(reach.reaches_end[k])},
-                     {"fault_stops", fault_stops}});
-  }
-  for (const ir::UnmappedEvent& u : reach.fault_stops)
-    if (reach.reachable[static_cast<std::size_t>(u.node)])
-      out.summary.push_back("  fault stop: " + ir::fault_stop_message(program, u));
-  // Declared events with no transition.
-  for (const ir::UnmappedEvent& u : reach.unmapped) {
-    const auto k = static_cast<std::size_t>(u.node);
-    const ir::Node& node = program.nodes[k];
-    Finding* f = add(FindingKind::UnmappedEvent, ir::unmapped_event_message(program, u), where(k),
-                     node.name);
-    f->events.push_back(ir::event_name(program, u.node, u.event));
-    if (static_cast<std::size_t>(u.event) < node.events.size())
-      f->notes.push_back({"'" + f->events.back() + "' is declared here",
-                          node.events[static_cast<std::size_t>(u.event)].loc});
-  }
-  out.summary.push_back(std::string("  End: ") + (reach.end_reachable
-                                                      ? "by " + format_path(program, reach.end_path)
-                                                      : "not reachable"));
+  const nlohmann::json nodes = report_reachability(program, reach, init_name, out);
 
   // Zero-time cycles.
   bool truncated = false;
   const auto cycles = find_zero_time_cycles(program, ctx.model, ctx.options.max_cycles, truncated);
-  for (const ZeroTimeCycle& c : cycles) {
-    const std::string path = format_path(program, c.steps);
-    const FindingKind kind = c.decided ? FindingKind::Zeno : FindingKind::Unknown;
-    // A cycle through a sensor-driven event repeats only if the sensor fires on the first cycle
-    // after each entry: the sensor's timing decides, not the model (a note; language.md 5.6).
-    std::string sensor;
-    for (const Step& s : c.steps) {
-      const ir::Event& ev =
-          program.nodes[static_cast<std::size_t>(s.from)].events[static_cast<std::size_t>(s.event)];
-      if (!ev.guard && sensor.empty()) sensor = ev.name;
-    }
-    std::string message =
-        c.decided ? "zero-time cycle (Zeno candidate): " + path + " can fire with no time passing"
-                  : "cycle " + path +
-                        " may fire with no time passing: not decided (a nonlinear guard, "
-                        "invariant or reset was over-approximated)";
-    if (c.decided && !sensor.empty())
-      message += " if the sensor-driven event '" + sensor +
-                 "' fires on the first cycle after entry (the sensor decides, not the model)";
-    if (c.decided && !c.witness.empty()) {
-      message += ", e.g. from " + format_witness(c.witness);
-    }
-    Finding* f = add(kind, message, transition_loc(program, c.steps.front()),
-                     program.node_name(c.steps.front().from));
-    if (c.decided && !sensor.empty()) f->severity = dsl::Severity::Note;
-    f->check = c.decided ? "" : "zeno";
-    f->witness = c.witness;
-    for (const Step& s : c.steps) {
-      const ir::Node& node = program.nodes[static_cast<std::size_t>(s.from)];
-      const ir::Event& ev = node.events[static_cast<std::size_t>(s.event)];
-      f->events.push_back(ev.name);
-      f->cycle.push_back(node.name);
-      f->notes.push_back(
-          {node.name + " -[" + ev.name + "]-> " + program.node_name(s.to) +
-               (ev.guard ? "" : " ('" + ev.name + "' is sensor-driven: it may fire at any time)"),
-           transition_loc(program, s)});
-    }
-    f->cycle.push_back(program.node_name(c.steps.front().from));
-  }
+  for (const ZeroTimeCycle& c : cycles) report_zero_time_cycle(program, c, out);
   if (truncated) {
-    Finding* f = add(FindingKind::Unknown,
-                     "more than " + std::to_string(ctx.options.max_cycles) +
-                         " candidate zero-time cycles: the rest were not examined",
-                     program.initial_loc, "");
+    Finding* f = add_finding(out, FindingKind::Unknown,
+                             "more than " + std::to_string(ctx.options.max_cycles) +
+                                 " candidate zero-time cycles: the rest were not examined",
+                             program.initial_loc, "");
     f->check = "zeno";
   }
 
@@ -308,25 +351,7 @@ PassResult DiscretePass::run(const AnalysisContext& ctx) const {
                  {"nodes", nodes},
                  {"end_reachable", reach.end_reachable},
                  {"end_path", steps_json(program, reach.end_path)}};
-
-  // REACH: a node that no path of transitions reaches is never reached, in any time.
-  if (program.verify)
-    for (std::size_t i = 0; i < program.verify->reach.size(); ++i) {
-      const int target = program.verify->reach[i].node;
-      const bool reachable = target == ir::kEndNode
-                                 ? reach.end_reachable
-                                 : target >= 0 &&
-                                       static_cast<std::size_t>(target) < reach.reachable.size() &&
-                                       reach.reachable[static_cast<std::size_t>(target)];
-      if (!reachable)
-        out.properties.push_back(
-            {PropertyKind::Reach,
-             static_cast<int>(i),
-             PropertyStatus::Failed,
-             "no path of transitions from INITNODE reaches " + program.node_name(target),
-             {},
-             ""});
-    }
+  reach_properties(program, reach, out);
   return out;
 }
 

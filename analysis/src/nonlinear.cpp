@@ -43,6 +43,71 @@ std::vector<double> centre(const Box& b) {
   return c;
 }
 
+// Some predicate is false on the whole box (by interval evaluation): no point of it holds.
+bool pruned(const NonlinearQuery& q, const Box& b) {
+  const ir::IntervalBox ib{
+      std::span<const ir::Interval>(b.iv.data(), static_cast<std::size_t>(q.num_vars)),
+      std::span<const ir::Interval>(b.iv.data() + q.num_vars,
+                                    static_cast<std::size_t>(q.num_inputs)),
+      -1};
+  for (const ir::Expr& p : q.predicates)
+    if (ir::eval_truth(p, ib) == ir::Truth::False) return true;
+  return false;
+}
+
+// The axis to split: the widest side relative to the initial box; `dims` when every side is
+// too small to split.
+std::size_t split_axis(const Box& b, const std::vector<double>& width0) {
+  const std::size_t dims = width0.size();
+  std::size_t best = dims;
+  double best_rel = 0;
+  for (std::size_t i = 0; i < dims; ++i) {
+    if (width0[i] <= 0) continue;
+    const double rel = b.iv[i].width() / width0[i];
+    if (rel > best_rel) {
+      best_rel = rel;
+      best = i;
+    }
+  }
+  return best == dims || best_rel < 1e-12 ? dims : best;
+}
+
+// Largest first, by the log-volume relative to the initial box.
+void sort_largest_first(std::vector<Box>& boxes, const std::vector<double>& width0) {
+  std::sort(boxes.begin(), boxes.end(), [&](const Box& a, const Box& b) {
+    double va = 0, vb = 0;
+    for (std::size_t i = 0; i < width0.size(); ++i)
+      if (width0[i] > 0) {
+        va += std::log(a.iv[i].width() / width0[i] + 1e-300);
+        vb += std::log(b.iv[i].width() / width0[i] + 1e-300);
+      }
+    return va > vb;
+  });
+}
+
+// Ipopt from the centres of the first `starts` boxes, per cell; a point it finds is clamped into
+// the query's box and must hold by evaluation to be a witness.
+bool ipopt_witness(const NonlinearQuery& q, const std::vector<ir::CompiledExpr>& compiled,
+                   const std::vector<Box>& open, int starts, NonlinearResult& result) {
+  const std::size_t dims = q.box.size();
+  for (int s = 0; s < starts; ++s) {
+    const std::vector<double> start = centre(open[static_cast<std::size_t>(s)]);
+    for (const Cell& cell : q.cells) {
+      std::vector<double> p;
+      if (!ipopt_find_point(cell, q.num_vars, q.num_inputs, q.box, start, p)) continue;
+      for (std::size_t i = 0; i < dims && i < p.size(); ++i)
+        p[i] = std::clamp(p[i], q.box[i].lo, q.box[i].hi);
+      if (p.size() == dims && holds_at(q, compiled, p)) {
+        result.status = NonlinearStatus::Witness;
+        result.point = std::move(p);
+        result.method = "Ipopt, witness checked by evaluation";
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
 }  // namespace
 
 NonlinearResult solve_nonlinear(const NonlinearQuery& q, const NonlinearOptions& options) {
@@ -59,18 +124,7 @@ NonlinearResult solve_nonlinear(const NonlinearQuery& q, const NonlinearOptions&
     Box b = std::move(stack.back());
     stack.pop_back();
     ++result.boxes;
-    const ir::IntervalBox ib{
-        std::span<const ir::Interval>(b.iv.data(), static_cast<std::size_t>(q.num_vars)),
-        std::span<const ir::Interval>(b.iv.data() + q.num_vars,
-                                      static_cast<std::size_t>(q.num_inputs)),
-        -1};
-    bool pruned = false;
-    for (const ir::Expr& p : q.predicates)
-      if (ir::eval_truth(p, ib) == ir::Truth::False) {
-        pruned = true;
-        break;
-      }
-    if (pruned) continue;
+    if (pruned(q, b)) continue;
     // The centre is a candidate whatever the interval verdict: it is checked by evaluation.
     const std::vector<double> c = centre(b);
     if (holds_at(q, compiled, c)) {
@@ -79,18 +133,8 @@ NonlinearResult solve_nonlinear(const NonlinearQuery& q, const NonlinearOptions&
       result.method = "interval branch-and-prune, witness checked by evaluation";
       return result;
     }
-    // split along the widest side relative to the initial box
-    std::size_t best = dims;
-    double best_rel = 0;
-    for (std::size_t i = 0; i < dims; ++i) {
-      if (width0[i] <= 0) continue;
-      const double rel = b.iv[i].width() / width0[i];
-      if (rel > best_rel) {
-        best_rel = rel;
-        best = i;
-      }
-    }
-    if (best == dims || best_rel < 1e-12) {
+    const std::size_t best = split_axis(b, width0);
+    if (best == dims) {
       open.push_back(std::move(b));
       continue;
     }
@@ -109,31 +153,9 @@ NonlinearResult solve_nonlinear(const NonlinearQuery& q, const NonlinearOptions&
   // Ipopt from the centres of the largest undecided boxes.
   open.insert(open.end(), std::make_move_iterator(stack.begin()),
               std::make_move_iterator(stack.end()));
-  std::sort(open.begin(), open.end(), [&](const Box& a, const Box& b) {
-    double va = 0, vb = 0;
-    for (std::size_t i = 0; i < dims; ++i)
-      if (width0[i] > 0) {
-        va += std::log(a.iv[i].width() / width0[i] + 1e-300);
-        vb += std::log(b.iv[i].width() / width0[i] + 1e-300);
-      }
-    return va > vb;
-  });
+  sort_largest_first(open, width0);
   const int starts = std::min<int>(options.ipopt_starts, static_cast<int>(open.size()));
-  for (int s = 0; s < starts; ++s) {
-    const std::vector<double> start = centre(open[static_cast<std::size_t>(s)]);
-    for (const Cell& cell : q.cells) {
-      std::vector<double> p;
-      if (!ipopt_find_point(cell, q.num_vars, q.num_inputs, q.box, start, p)) continue;
-      for (std::size_t i = 0; i < dims && i < p.size(); ++i)
-        p[i] = std::clamp(p[i], q.box[i].lo, q.box[i].hi);
-      if (p.size() == dims && holds_at(q, compiled, p)) {
-        result.status = NonlinearStatus::Witness;
-        result.point = std::move(p);
-        result.method = "Ipopt, witness checked by evaluation";
-        return result;
-      }
-    }
-  }
+  if (ipopt_witness(q, compiled, open, starts, result)) return result;
   result.status = NonlinearStatus::Unknown;
   result.method = "interval branch-and-prune left " + std::to_string(open.size()) +
                   " boxes undecided after " + std::to_string(result.boxes) +

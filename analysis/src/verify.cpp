@@ -197,57 +197,56 @@ bool gate_fails(const VerifyReport& report) {
   return false;
 }
 
-std::string render_junit(const std::string& spec, const std::vector<std::string>& compile_errors,
-                         const VerifyReport* report, const LocationMap* locations) {
-  struct Case {
-    std::string classname, name, failure, failure_text, skipped, out;
-    double seconds = 0;
-  };
-  std::vector<Case> cases;
-  Case compile{"mmca.verify", "compile", "", "", "", "", 0};
-  if (!compile_errors.empty()) {
-    compile.failure = std::to_string(compile_errors.size()) + " compile error(s)";
-    for (const std::string& e : compile_errors) compile.failure_text += e + "\n";
-  }
-  cases.push_back(compile);
-  if (report) {
-    for (const PassOutcome& o : report->passes) {
-      Case c{"mmca.verify.pass", o.name, "", "", "", "", o.seconds};
-      int errors = 0;
-      // the merged findings carry the final severities (after --werror)
-      for (const Finding& f : report->findings) {
-        if (f.pass != o.name) continue;
-        const std::string line = where(f.loc, locations) + dsl::severity_name(f.severity) + ": " +
-                                 f.message + " [" + kind_name(f.kind) + "]\n";
-        if (f.severity == dsl::Severity::Error) {
-          ++errors;
-          c.failure_text += line;
-        } else {
-          c.out += line;
-        }
-      }
-      if (errors) c.failure = std::to_string(errors) + " error finding(s)";
-      for (const std::string& s : o.result.summary) c.out += s + "\n";
-      cases.push_back(std::move(c));
-    }
-    for (const PropertyOutcome& p : report->properties) {
-      Case c{"mmca.verify.property", p.text, "", "", "", "", 0};
-      if (p.status == PropertyStatus::Failed) {
-        c.failure = "failed (" + p.decided_by + "): " + p.reason;
-        c.failure_text =
-            where(p.loc, locations) + p.reason +
-            (p.witness.empty() ? "" : "\ncounterexample: " + format_witness(p.witness)) + "\n";
-      } else if (p.status == PropertyStatus::NotChecked) {
-        c.skipped = "not checked: " + p.reason;
-      } else {
-        c.out = "passed (" + p.decided_by + "): " + p.reason + "\n";
-      }
-      cases.push_back(std::move(c));
+namespace {
+
+// One JUnit testcase: a failure (message and text), a skip, or the system-out of a pass.
+struct JunitCase {
+  std::string classname, name, failure, failure_text, skipped, out;
+  double seconds = 0;
+};
+
+// A pass: its error findings are the failure, the other findings and its summary the output
+// (the merged findings carry the final severities, after --werror).
+JunitCase pass_case(const PassOutcome& o, const VerifyReport& report,
+                    const LocationMap* locations) {
+  JunitCase c{"mmca.verify.pass", o.name, "", "", "", "", o.seconds};
+  int errors = 0;
+  for (const Finding& f : report.findings) {
+    if (f.pass != o.name) continue;
+    const std::string line = where(f.loc, locations) + dsl::severity_name(f.severity) + ": " +
+                             f.message + " [" + kind_name(f.kind) + "]\n";
+    if (f.severity == dsl::Severity::Error) {
+      ++errors;
+      c.failure_text += line;
+    } else {
+      c.out += line;
     }
   }
+  if (errors) c.failure = std::to_string(errors) + " error finding(s)";
+  for (const std::string& s : o.result.summary) c.out += s + "\n";
+  return c;
+}
+
+// A VERIFY property: failed (with its counterexample), not checked (skipped), or passed.
+JunitCase property_case(const PropertyOutcome& p, const LocationMap* locations) {
+  JunitCase c{"mmca.verify.property", p.text, "", "", "", "", 0};
+  if (p.status == PropertyStatus::Failed) {
+    c.failure = "failed (" + p.decided_by + "): " + p.reason;
+    c.failure_text = where(p.loc, locations) + p.reason +
+                     (p.witness.empty() ? "" : "\ncounterexample: " + format_witness(p.witness)) +
+                     "\n";
+  } else if (p.status == PropertyStatus::NotChecked) {
+    c.skipped = "not checked: " + p.reason;
+  } else {
+    c.out = "passed (" + p.decided_by + "): " + p.reason + "\n";
+  }
+  return c;
+}
+
+std::string junit_xml(const std::string& spec, const std::vector<JunitCase>& cases) {
   int failures = 0, skipped = 0;
   double total = 0;
-  for (const Case& c : cases) {
+  for (const JunitCase& c : cases) {
     failures += !c.failure.empty();
     skipped += !c.skipped.empty();
     total += c.seconds;
@@ -261,7 +260,7 @@ std::string render_junit(const std::string& spec, const std::vector<std::string>
   x << "  <testsuite name=\"" << ir::xml_escape("mmca verify " + spec) << "\" tests=\""
     << cases.size() << "\" failures=\"" << failures << R"(" errors="0" skipped=")" << skipped
     << "\" time=\"" << time_buf << "\">\n";
-  for (const Case& c : cases) {
+  for (const JunitCase& c : cases) {
     std::snprintf(time_buf, sizeof time_buf, "%.6f", c.seconds);
     x << "    <testcase classname=\"" << ir::xml_escape(c.classname) << "\" name=\""
       << ir::xml_escape(c.name) << "\" time=\"" << time_buf << "\"";
@@ -280,6 +279,25 @@ std::string render_junit(const std::string& spec, const std::vector<std::string>
   }
   x << "  </testsuite>\n</testsuites>\n";
   return x.str();
+}
+
+}  // namespace
+
+std::string render_junit(const std::string& spec, const std::vector<std::string>& compile_errors,
+                         const VerifyReport* report, const LocationMap* locations) {
+  std::vector<JunitCase> cases;
+  JunitCase compile{"mmca.verify", "compile", "", "", "", "", 0};
+  if (!compile_errors.empty()) {
+    compile.failure = std::to_string(compile_errors.size()) + " compile error(s)";
+    for (const std::string& e : compile_errors) compile.failure_text += e + "\n";
+  }
+  cases.push_back(compile);
+  if (report) {
+    for (const PassOutcome& o : report->passes) cases.push_back(pass_case(o, *report, locations));
+    for (const PropertyOutcome& p : report->properties)
+      cases.push_back(property_case(p, locations));
+  }
+  return junit_xml(spec, cases);
 }
 
 }  // namespace mmca::analysis

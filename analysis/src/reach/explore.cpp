@@ -169,50 +169,9 @@ void Explorer::flow(const Branch& b, std::deque<Branch>& work) {
     // a cycle instant strictly inside the run of segments that lie inside some mapped guard
     const double window_start = inside_since;
     const bool instant = cycle_instant(window_start, tau + h - window_start);
-    bool blocked = false, must = false, inside_any = false;
-    for (std::size_t e = 0; e < d.events.size(); ++e) {
-      const EventDyn& ev = d.events[e];
-      if (!ev.guarded) {
-        if (ev.target != -2) {
-          Box hb = hull;
-          clamp(hb, still, n);
-          pre[e] = pre[e].hull(hb);
-        }
-        // an injected event without a transition is ignored: the node stays on that cycle
-        if (ev.target == -2) blocked = true;
-        continue;
-      }
-      // the whole segment inside the guard, for every input: by intervals (a union of cells)
-      if (ev.target != -2 && !blocked) {
-        const IBox ib = interval_box(jbox, d);
-        if (ir::eval_truth(ev.guard_expr, ir::IntervalBox{ib.x, ib.u, b.node}) == ir::Truth::True)
-          inside_any = true;
-      }
-      for (const LinCell& cell : ev.guard) {
-        if (!cell_meets(js, jbox, cell, d, still)) continue;
-        if (ev.target == -2) {
-          blocked = true;  // an unmapped earlier event may win: the node may stay
-          continue;
-        }
-        const std::vector<LinAtom> atoms = concat(cell.atoms, still);
-        if (auto hb = intersection_hull(js, atoms)) {
-          Box cut(hb->lo().head(d.dim), hb->hi().head(d.dim));
-          clamp(cut, atoms, n);  // exact where the guard bounds one variable (g >= 1)
-          pre[e] = pre[e].hull(cut);
-        }
-        if (!blocked && cell_holds(js, cell)) inside_any = true;
-      }
-    }
-    // inside the union of the mapped guards (no cell of "none holds" meets the segment)
-    if (!inside_any && !blocked && d.stay_known) {
-      inside_any = true;
-      for (const LinCell& cell : d.stay)
-        if (cell_meets(js, jbox, cell, d, still)) {
-          inside_any = false;
-          break;
-        }
-    }
-    must = inside_any && instant && !blocked;
+    const GuardHits g = guard_hits(b, d, js, jbox, hull, still, pre);
+    const bool inside_any = g.inside_any;
+    const bool must = inside_any && instant && !g.blocked;
     x = std::move(r.next);
     tau += h;
     if (!inside_any) inside_since = tau;
@@ -223,54 +182,113 @@ void Explorer::flow(const Branch& b, std::deque<Branch>& work) {
   }
   if (!stopped) all_must_ = false;
   if (std::isfinite(last_t)) latest_ = std::max(latest_, last_t);
+  for (std::size_t e = 0; e < d.events.size(); ++e)
+    if (!pre[e].is_empty()) jump(b, e, pre[e], work);
+}
+
+// The events' guards against one segment: each mapped event's jump set grows by the part of the
+// segment inside its guard (pre), clamped by the variables that stay constant.
+Explorer::GuardHits Explorer::guard_hits(const Branch& b, const NodeDyn& d, const Zonotope& js,
+                                         const Box& jbox, const Box& hull,
+                                         std::span<const LinAtom> still, std::vector<Box>& pre) {
+  const int n = d.n;
+  bool blocked = false, inside_any = false;
   for (std::size_t e = 0; e < d.events.size(); ++e) {
-    if (pre[e].is_empty()) continue;
-    const int target = d.events[e].target;
-    ++out_.nodes[static_cast<std::size_t>(b.node)].jumps;
-    ++out_.total_jumps;
-    if (target == f_.sink) continue;
-    if (target == kFaultStopTarget) {  // the fault stop: a terminal that is not End
-      const std::string& name =
-          p_.nodes[static_cast<std::size_t>(b.node)].events[static_cast<std::size_t>(e)].name;
-      add_fault(p_.nodes[static_cast<std::size_t>(b.node)].name + "." + name);
-      continue;
-    }
-    if (target == ir::kEndNode) {
-      end_entered_ = true;
-      continue;
-    }
-    if (b.jumps + 1 > s_.max_jumps) {
-      jump_bound_hit_ = true;
-      cut("the jump bound (--max-jumps " + std::to_string(s_.max_jumps) + ") was reached");
-      continue;
-    }
-    const NodeDyn& td = dyn_[static_cast<std::size_t>(target)];
-    bool may_fault = false;
-    Zonotope z0 = apply_reset(p_, td, target, pre[e], &may_fault).reduce(s_.order);
-    if (may_fault)
-      add_fault(p_.nodes[static_cast<std::size_t>(target)].name + "." + kEmptyEntryRange);
-    const Box zb = z0.interval_hull();
-    Box exact = zb;  // the pre-state's bounds where the target keeps the variable
-    for (int i = 0; i < n; ++i)
-      if (td.kept[static_cast<std::size_t>(i)]) {
-        exact.lo()[i] = pre[e].lo()[i];
-        exact.hi()[i] = pre[e].hi()[i];
+    const EventDyn& ev = d.events[e];
+    if (!ev.guarded) {
+      if (ev.target != -2) {
+        Box hb = hull;
+        clamp(hb, still, n);
+        pre[e] = pre[e].hull(hb);
       }
-    if (covered_by_seen(target, zb)) {
-      fixpoint_ = true;
+      // an injected event without a transition is ignored: the node stays on that cycle
+      if (ev.target == -2) blocked = true;
       continue;
     }
-    auto& seen = seen_[static_cast<std::size_t>(target)];
-    if (!seen.empty() && f_.widen) {
-      const Box w = widen(target, zb);
-      z0 = Zonotope::from_box(w);
-      exact = w;
-      seen.push_back(w);
-    } else {
-      seen.push_back(zb);
+    // the whole segment inside the guard, for every input: by intervals (a union of cells)
+    if (ev.target != -2 && !blocked) {
+      const IBox ib = interval_box(jbox, d);
+      if (ir::eval_truth(ev.guard_expr, ir::IntervalBox{ib.x, ib.u, b.node}) == ir::Truth::True)
+        inside_any = true;
     }
-    work.push_back({target, std::move(z0), b.jumps + 1, std::move(exact)});
+    for (const LinCell& cell : ev.guard) {
+      if (!cell_meets(js, jbox, cell, d, still)) continue;
+      if (ev.target == -2) {
+        blocked = true;  // an unmapped earlier event may win: the node may stay
+        continue;
+      }
+      const std::vector<LinAtom> atoms = concat(cell.atoms, still);
+      if (auto hb = intersection_hull(js, atoms)) {
+        Box cut(hb->lo().head(d.dim), hb->hi().head(d.dim));
+        clamp(cut, atoms, n);  // exact where the guard bounds one variable (g >= 1)
+        pre[e] = pre[e].hull(cut);
+      }
+      if (!blocked && cell_holds(js, cell)) inside_any = true;
+    }
   }
+  // inside the union of the mapped guards (no cell of "none holds" meets the segment)
+  if (!inside_any && !blocked && d.stay_known) {
+    inside_any = true;
+    for (const LinCell& cell : d.stay)
+      if (cell_meets(js, jbox, cell, d, still)) {
+        inside_any = false;
+        break;
+      }
+  }
+  return {blocked, inside_any};
+}
+
+// The jump set of event e from branch b: counted, then a terminal (the sink, a fault stop, End)
+// or a new entry set of the target, unless the jump bound is reached or an explored entry set
+// covers it (a fixpoint); widened when the target was entered before.
+void Explorer::jump(const Branch& b, std::size_t e, const Box& pre, std::deque<Branch>& work) {
+  const NodeDyn& d = dyn_[static_cast<std::size_t>(b.node)];
+  const int n = d.n;
+  const int target = d.events[e].target;
+  ++out_.nodes[static_cast<std::size_t>(b.node)].jumps;
+  ++out_.total_jumps;
+  if (target == f_.sink) return;
+  if (target == kFaultStopTarget) {  // the fault stop: a terminal that is not End
+    const std::string& name =
+        p_.nodes[static_cast<std::size_t>(b.node)].events[static_cast<std::size_t>(e)].name;
+    add_fault(p_.nodes[static_cast<std::size_t>(b.node)].name + "." + name);
+    return;
+  }
+  if (target == ir::kEndNode) {
+    end_entered_ = true;
+    return;
+  }
+  if (b.jumps + 1 > s_.max_jumps) {
+    jump_bound_hit_ = true;
+    cut("the jump bound (--max-jumps " + std::to_string(s_.max_jumps) + ") was reached");
+    return;
+  }
+  const NodeDyn& td = dyn_[static_cast<std::size_t>(target)];
+  bool may_fault = false;
+  Zonotope z0 = apply_reset(p_, td, target, pre, &may_fault).reduce(s_.order);
+  if (may_fault)
+    add_fault(p_.nodes[static_cast<std::size_t>(target)].name + "." + kEmptyEntryRange);
+  const Box zb = z0.interval_hull();
+  Box exact = zb;  // the pre-state's bounds where the target keeps the variable
+  for (int i = 0; i < n; ++i)
+    if (td.kept[static_cast<std::size_t>(i)]) {
+      exact.lo()[i] = pre.lo()[i];
+      exact.hi()[i] = pre.hi()[i];
+    }
+  if (covered_by_seen(target, zb)) {
+    fixpoint_ = true;
+    return;
+  }
+  auto& seen = seen_[static_cast<std::size_t>(target)];
+  if (!seen.empty() && f_.widen) {
+    const Box w = widen(target, zb);
+    z0 = Zonotope::from_box(w);
+    exact = w;
+    seen.push_back(w);
+  } else {
+    seen.push_back(zb);
+  }
+  work.push_back({target, std::move(z0), b.jumps + 1, std::move(exact)});
 }
 
 void Explorer::add_fault(const std::string& stop) {

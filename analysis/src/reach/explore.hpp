@@ -70,6 +70,14 @@ class Explorer {
 
  private:
   void flow(const Branch& b, std::deque<Branch>& work);
+  // What one segment's jump sets say: an unmapped event may win (blocked), the segment lies
+  // inside the union of the mapped guards (inside_any).
+  struct GuardHits {
+    bool blocked = false, inside_any = false;
+  };
+  GuardHits guard_hits(const Branch& b, const NodeDyn& d, const Zonotope& js, const Box& jbox,
+                       const Box& hull, std::span<const LinAtom> still, std::vector<Box>& pre);
+  void jump(const Branch& b, std::size_t e, const Box& pre, std::deque<Branch>& work);
   void on_segment(int node, const Zonotope& seg, const Box& hull, const Zonotope& js,
                   const Box& jbox, std::span<const LinAtom> still);
   bool cycle_instant(double tau, double h) const;

@@ -188,58 +188,81 @@ std::vector<std::pair<int, int>> plot_pairs(const ir::Program& p) {
   return out;
 }
 
+namespace {
+
+// The plot's data ranges and their map to SVG pixels (y grows downwards).
+struct PlotFrame {
+  static constexpr double W = 640, H = 480, M = 60;
+  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+  double sx(double v) const { return M + (v - x0) / (x1 - x0) * (W - 2 * M); }
+  double sy(double v) const { return H - M - (v - y0) / (y1 - y0) * (H - 2 * M); }
+};
+
+PlotFrame plot_frame(const ReachResult& r, int i, int j) {
+  PlotFrame f;
+  for (const Segment& s : r.segments) {
+    f.x0 = std::min(f.x0, s.box.lo()[i]);
+    f.x1 = std::max(f.x1, s.box.hi()[i]);
+    f.y0 = std::min(f.y0, s.box.lo()[j]);
+    f.y1 = std::max(f.y1, s.box.hi()[j]);
+  }
+  if (r.segments.empty()) f.x0 = f.y0 = 0, f.x1 = f.y1 = 1;
+  if (f.x1 <= f.x0) f.x1 = f.x0 + 1;
+  if (f.y1 <= f.y0) f.y1 = f.y0 + 1;
+  return f;
+}
+
+// The violating region of SAFE property `safe_index`, sampled on a grid of cells over the plot
+// (the other variables at the first segment's centre); one rectangle per run of bad cells.
+void draw_bad_region(std::ostream& o, const ReachResult& r, const ir::Program& p, int i, int j,
+                     int safe_index, const PlotFrame& f) {
+  const int n = static_cast<int>(p.variables.size());
+  const double W = f.W, H = f.H, M = f.M, x0 = f.x0, x1 = f.x1, y0 = f.y0, y1 = f.y1;
+  const ir::CompiledExpr pred(p.verify->safe[static_cast<std::size_t>(safe_index)].predicate);
+  const int g = 80;
+  std::vector<double> x(static_cast<std::size_t>(n), 0.0);
+  for (const Segment& s : r.segments) {
+    for (int k = 0; k < n; ++k) x[static_cast<std::size_t>(k)] = s.box.center()[k];
+    break;
+  }
+  for (int a = 0; a < g; ++a)
+    for (int b = 0, run = 0; b <= g; ++b) {
+      bool bad = false;
+      if (b < g) {
+        const double vx = x0 + (a + 0.5) / g * (x1 - x0), vy = y0 + (b + 0.5) / g * (y1 - y0);
+        if (i < n) x[static_cast<std::size_t>(i)] = vx;
+        if (j < n) x[static_cast<std::size_t>(j)] = vy;
+        for (int node = 0; node < static_cast<int>(p.nodes.size()) && !bad; ++node)
+          bad = !pred.holds(ir::EvalPoint{x, {}, node});
+      }
+      if (bad) {
+        ++run;
+        continue;
+      }
+      if (run > 0)
+        o << "<rect x=\"" << f.sx(x0 + a * (x1 - x0) / g) << "\" y=\""
+          << f.sy(y0 + b * (y1 - y0) / g) << "\" width=\"" << (W - 2 * M) / g + 0.5
+          << "\" height=\"" << run * (H - 2 * M) / g + 0.5 << "\" fill=\"#f4b6b6\"/>\n";
+      run = 0;
+    }
+}
+
+}  // namespace
+
 std::string render_svg(const ReachResult& r, const ir::Program& p, int i, int j, int safe_index) {
   const int n = static_cast<int>(p.variables.size());
   auto name = [&](int k) {
     return k == n ? std::string("t") : p.variables[static_cast<std::size_t>(k)].name;
   };
-  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
-  for (const Segment& s : r.segments) {
-    x0 = std::min(x0, s.box.lo()[i]);
-    x1 = std::max(x1, s.box.hi()[i]);
-    y0 = std::min(y0, s.box.lo()[j]);
-    y1 = std::max(y1, s.box.hi()[j]);
-  }
-  if (r.segments.empty()) x0 = y0 = 0, x1 = y1 = 1;
-  if (x1 <= x0) x1 = x0 + 1;
-  if (y1 <= y0) y1 = y0 + 1;
-  const double W = 640, H = 480, M = 60;
-  auto sx = [&](double v) { return M + (v - x0) / (x1 - x0) * (W - 2 * M); };
-  auto sy = [&](double v) { return H - M - (v - y0) / (y1 - y0) * (H - 2 * M); };
+  const PlotFrame f = plot_frame(r, i, j);
+  const double W = f.W, H = f.H, M = f.M;
+  auto sx = [&](double v) { return f.sx(v); };
+  auto sy = [&](double v) { return f.sy(v); };
   std::ostringstream o;
   o << R"(<svg xmlns="http://www.w3.org/2000/svg" width=")" << W << "\" height=\"" << H
     << "\" viewBox=\"0 0 " << W << " " << H
     << "\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  // the violating region of the property, sampled on a grid of cells over the plot
-  if (safe_index >= 0 && p.verify) {
-    const ir::CompiledExpr pred(p.verify->safe[static_cast<std::size_t>(safe_index)].predicate);
-    const int g = 80;
-    std::vector<double> x(static_cast<std::size_t>(n), 0.0);
-    for (const Segment& s : r.segments) {
-      for (int k = 0; k < n; ++k) x[static_cast<std::size_t>(k)] = s.box.center()[k];
-      break;
-    }
-    for (int a = 0; a < g; ++a)
-      for (int b = 0, run = 0; b <= g; ++b) {  // one rectangle per run of bad cells
-        bool bad = false;
-        if (b < g) {
-          const double vx = x0 + (a + 0.5) / g * (x1 - x0), vy = y0 + (b + 0.5) / g * (y1 - y0);
-          if (i < n) x[static_cast<std::size_t>(i)] = vx;
-          if (j < n) x[static_cast<std::size_t>(j)] = vy;
-          for (int node = 0; node < static_cast<int>(p.nodes.size()) && !bad; ++node)
-            bad = !pred.holds(ir::EvalPoint{x, {}, node});
-        }
-        if (bad) {
-          ++run;
-          continue;
-        }
-        if (run > 0)
-          o << "<rect x=\"" << sx(x0 + a * (x1 - x0) / g) << "\" y=\"" << sy(y0 + b * (y1 - y0) / g)
-            << "\" width=\"" << (W - 2 * M) / g + 0.5 << "\" height=\""
-            << run * (H - 2 * M) / g + 0.5 << "\" fill=\"#f4b6b6\"/>\n";
-        run = 0;
-      }
-  }
+  if (safe_index >= 0 && p.verify) draw_bad_region(o, r, p, i, j, safe_index, f);
   // The decimated hulls (projection_hulls), coordinates to 0.1 px.
   o << std::fixed << std::setprecision(1);
   for (const auto& [node, hull] : projection_hulls(r, i, j)) {
@@ -261,11 +284,11 @@ std::string render_svg(const ReachResult& r, const ir::Program& p, int i, int j,
     << H - 2 * M << "\" fill=\"none\" stroke=\"black\"/>\n";
   o << "<text x=\"" << W / 2 << "\" y=\"" << H - 15
     << R"(" text-anchor="middle" font-family="sans-serif" font-size="14">)" << name(i) << " ["
-    << format_number(x0) << ", " << format_number(x1) << "]</text>\n";
+    << format_number(f.x0) << ", " << format_number(f.x1) << "]</text>\n";
   o << R"(<text x="18" y=")" << H / 2
     << R"(" text-anchor="middle" font-family="sans-serif" font-size="14" )"
        "transform=\"rotate(-90 18 "
-    << H / 2 << ")\">" << name(j) << " [" << format_number(y0) << ", " << format_number(y1)
+    << H / 2 << ")\">" << name(j) << " [" << format_number(f.y0) << ", " << format_number(f.y1)
     << "]</text>\n";
   o << "</svg>\n";
   return o.str();
