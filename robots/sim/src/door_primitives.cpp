@@ -624,7 +624,10 @@ void register_door_primitives(runtime::PrimitiveRegistry& registry,
                quantity("Gain", per_s),
                quantity("Tolerance", ir::Dim::length()),
                quantity("Min_Approach", ir::Dim{{1, 0, -1, 0}}),
-               quantity("Grace", ir::Dim::time())};
+               quantity("Grace", ir::Dim::time()),
+               // The model's ENTRY ex/ey/ez IN [0, Max_Error]: the runtime checks the exposed
+               // errors against it after enter() (fault entry_range), so the primitive need not.
+               quantity("Max_Error", ir::Dim::length())};
   vs.events = {"End_Position", "Out_Of_Reach"};
   vs.make = [robot](const BindContext& b) -> std::unique_ptr<runtime::Primitive> {
     return std::make_unique<VisualServo>(robot(b), b);

@@ -14,7 +14,7 @@
 // base suggestion puts the base where the grasp point sits at the arm's comfortable offset (the
 // start configuration's grasp point in the base frame), facing the leaf.
 //
-//   Visual_Servo (Object, Gain, Tolerance, Min_Approach, Grace): position-based visual servoing
+//   Visual_Servo (Object, Gain, Tolerance, Min_Approach, Grace, Max_Error): position-based visual servoing
 //     of the grasp point onto the handle (its world position from the camera samples, low-pass
 //     filtered); the reference moves as p' = sat(Gain (p_handle - p), 0.25 m/s), at most 0.15 m
 //     ahead of the tool; the base helps with the base part of a weighted redundancy resolution
@@ -24,7 +24,9 @@
 //     End_Position when every one is within Tolerance, then the fault event Out_Of_Reach when one
 //     is above e0 - Min_Approach (t_node - Grace) (the model's guards, in their order). Faults:
 //     the handle not visible at entry or for 1 s; one of ex, ey, ez moving at a rate outside the
-//     model's rate set -Min_Approach + [-0.57, 0.93] m/s over a cycle (+-0.75 m/s at the default).
+//     model's rate set -Min_Approach + [-0.57, 0.93] m/s over a cycle (+-0.75 m/s at the default);
+//     and (the runtime's check of the model's ENTRY ... IN [0, Max_Error]) an error above
+//     Max_Error along one axis at entry: fault entry_range.
 //   Grasp_Object (Object, Close_Rate): keeps servoing onto the handle and closes the gripper with
 //     g' = Close_Rate (exposes g); Got_Grip when g >= 1 and the grip detector reports a firm
 //     grip; Lost_Grip when g >= 1 and no grip 0.3 s later, or a grip lost.
