@@ -129,15 +129,23 @@ Automaton::Automaton(std::shared_ptr<const ir::Program> program, AutomatonOption
   for (std::size_t n = 0; n < p.nodes.size(); ++n) {
     primitives_.push_back(bind_node(p, static_cast<int>(n)));
   }
-  entry_ranges_.resize(p.nodes.size());
   pre_x_.assign(x_.size(), 0.0);
   for (std::size_t n = 0; n < p.nodes.size(); ++n)
-    for (const ir::RangeReset& r : p.nodes[n].entry_ranges) {
-      if (r.var < 0 || r.var >= static_cast<int>(x_.size()))
-        throw BindError(location_prefix(p, r.loc) + "node '" + p.nodes[n].name +
-                        "': ENTRY range of an undeclared variable");
-      entry_ranges_[n].push_back({r.var, ir::CompiledExpr(r.lo), ir::CompiledExpr(r.hi)});
-    }
+    entry_ranges_.push_back(entry_checks(p, static_cast<int>(n)));
+}
+
+Automaton::EntryChecks Automaton::entry_checks(const ir::Program& p, int n) const {
+  if (n < 0 || n >= static_cast<int>(p.nodes.size()))
+    throw BindError("entry_checks: no node " + std::to_string(n));
+  const ir::Node& node = p.nodes[static_cast<std::size_t>(n)];
+  EntryChecks checks;
+  for (const ir::RangeReset& r : node.entry_ranges) {
+    if (r.var < 0 || r.var >= static_cast<int>(x_.size()))
+      throw BindError(location_prefix(p, r.loc) + "node '" + node.name +
+                      "': ENTRY range of an undeclared variable");
+    checks.push_back({r.var, ir::CompiledExpr(r.lo), ir::CompiledExpr(r.hi)});
+  }
+  return checks;
 }
 
 bool Automaton::enter_node(const Context& ctx) {
@@ -220,8 +228,10 @@ int Automaton::find_event(const char* event) const {
   return kNoEvent;
 }
 
-void Automaton::exchange_primitive(int node, std::unique_ptr<Primitive>& replacement) {
+void Automaton::exchange_primitive(int node, std::unique_ptr<Primitive>& replacement,
+                                   EntryChecks& checks) {
   primitives_[static_cast<std::size_t>(node)].swap(replacement);
+  entry_ranges_[static_cast<std::size_t>(node)].swap(checks);  // std::vector::swap: no allocation
   if (node == node_) reenter_ = true;
 }
 

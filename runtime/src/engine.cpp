@@ -85,6 +85,7 @@ struct Engine::Slot {
   };
   struct NodeSwap {
     std::unique_ptr<Primitive> primitive;
+    Automaton::EntryChecks checks;  // the replacement node's ENTRY ranges, its own bounds
     int node = -1;
     int generation = 0;
   };
@@ -134,7 +135,7 @@ struct Engine::Slot {
   SpscQueue<ProgramSwap> swap_in{4};
   SpscQueue<std::unique_ptr<Automaton>> retired{16};
   SpscQueue<NodeSwap> node_in{16};
-  SpscQueue<std::unique_ptr<Primitive>> prim_retired{64};
+  SpscQueue<NodeSwap> prim_retired{64};  // replaced primitives and their entry checks
   SpscQueue<Injection> events_in{16};
 
   // non-control side, under Engine::mutex_
@@ -425,10 +426,11 @@ void Engine::apply_mailboxes(std::size_t index, std::int64_t t_ns) {
   }
   Slot::NodeSwap ns;
   while (s.node_in.try_pop(ns)) {
-    if (ns.generation == s.generation) s.current->exchange_primitive(ns.node, ns.primitive);
-    // The replaced (or stale) primitive is freed off the control thread; when that queue is
-    // full it is freed here, as a last resort, when `ns` is next reassigned.
-    (void)s.prim_retired.try_push(std::move(ns.primitive));
+    if (ns.generation == s.generation)
+      s.current->exchange_primitive(ns.node, ns.primitive, ns.checks);
+    // The replaced (or stale) primitive and checks are freed off the control thread; when that
+    // queue is full they are freed here, as a last resort, when `ns` is next reassigned.
+    (void)s.prim_retired.try_push(std::move(ns));
   }
 }
 
@@ -800,8 +802,8 @@ std::shared_ptr<const ir::Program> Engine::program(int a, int generation) const 
 void Engine::reclaim(Slot& s) {
   std::unique_ptr<Automaton> a;
   while (s.retired.try_pop(a)) a.reset();
-  std::unique_ptr<Primitive> p;
-  while (s.prim_retired.try_pop(p)) p.reset();
+  Slot::NodeSwap p;
+  while (s.prim_retired.try_pop(p)) p = {};
 }
 
 void Engine::swap_program(int a, std::shared_ptr<const ir::Program> program,
@@ -865,7 +867,10 @@ void Engine::swap_node(int a, const ir::Node& replacement) {
   }
   ir::Program modified = base;
   modified.nodes[static_cast<std::size_t>(*index)] = replacement;
-  Slot::NodeSwap request{s.latest->bind_node(modified, *index), *index, s.latest_generation};
+  // The primitive and the entry-range checks both from the replacement: a swap that changes a
+  // parameter in a range bound (folded into it) is checked against the new bound.
+  Slot::NodeSwap request{s.latest->bind_node(modified, *index),
+                         s.latest->entry_checks(modified, *index), *index, s.latest_generation};
   if (!s.node_in.try_push(std::move(request))) {
     throw std::runtime_error("swap_node: earlier node swaps are still pending");
   }

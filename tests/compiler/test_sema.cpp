@@ -255,12 +255,12 @@ TEST_CASE("door: every IR object has a source location", "[door]") {
   REQUIRE(p.verify);
   CHECK(p.verify->loc.valid());
   for (const auto& s : p.verify->safe) all_locs(s.predicate);
-  // Positions are exact: "Pull" in "  NAME = Pull;" is line 20, columns 10..13 of the spec.
+  // Positions are exact: "Pull" in "  NAME = Pull;" is line 21, columns 10..13 of the spec.
   const auto& nl = p.nodes[2].name_loc;
   CHECK(p.files[static_cast<std::size_t>(nl.file)] == kDoorVerified);
-  CHECK(nl.line == 20);
+  CHECK(nl.line == 21);
   CHECK(nl.column == 10);
-  CHECK(nl.end_line == 20);
+  CHECK(nl.end_line == 21);
   CHECK(nl.end_column == 13);
   // The guard of Ready is in the library: "phi >= Angle" in its EVENT line.
   const auto& gl = p.nodes[2].events[0].guard->loc;
@@ -279,12 +279,20 @@ TEST_CASE("door with VERIFY: initial set, horizon, SAFE, REACH and SWEEP in SI",
   REQUIRE(r.program);
   const auto& v = *r.program->verify;
   REQUIRE(v.init.size() == 4);
-  CHECK(v.init[2].var == 2);  // ez
-  CHECK(v.init[2].range == ir::Range{0.2, 0.5});
+  CHECK(v.init[2].var == 2);                      // ez
+  CHECK(v.init[2].range == ir::Range{0.0, 0.8});  // INIT ez IN [0, 0.8] (m)
+  // Approach's ENTRY ex, ey, ez IN [0, Max_Error] with its Max_Error = 0.8 m folded in.
+  const auto& ranges = r.program->nodes[0].entry_ranges;
+  REQUIRE(ranges.size() == 3);
+  for (int i = 0; i < 3; ++i) {
+    CHECK(ranges[static_cast<std::size_t>(i)].var == i);
+    CHECK(test::eval(ranges[static_cast<std::size_t>(i)].lo, {}, {}, 0) == 0.0);
+    CHECK(test::eval(ranges[static_cast<std::size_t>(i)].hi, {}, {}, 0) == 0.8);
+  }
   CHECK(r.program->variables.at(6).name == "retries");  // the Retry node's counter
   CHECK(v.init[3].var == 6);
   CHECK(v.init[3].range == ir::Range{0.0, 0.0});
-  CHECK(*v.horizon_s == 30.0);
+  CHECK(*v.horizon_s == 75.0);
   REQUIRE(v.safe.size() == 1);
   CHECK(v.safe[0].label == "never pull before the grip");
   // NOT (Pull AND g < 1): false only in Pull (node 2) with g < 1.
@@ -294,7 +302,7 @@ TEST_CASE("door with VERIFY: initial set, horizon, SAFE, REACH and SWEEP in SI",
   CHECK(test::eval(pred, {0, 0, 0, 0, 0.5, 0}, {}, 1) == 1.0);
   REQUIRE(v.reach.size() == 1);
   CHECK(v.reach[0].node == ir::kEndNode);
-  CHECK(v.reach[0].within_s == 30.0);
+  CHECK(v.reach[0].within_s == 75.0);
   REQUIRE(v.sweeps.size() == 1);
   CHECK(v.sweeps[0].node == 2);
   CHECK(v.sweeps[0].param == "Speed");

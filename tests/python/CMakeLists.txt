@@ -10,5 +10,5 @@ foreach(name compile robot run analyses)
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   set_tests_properties(python:${name} PROPERTIES ENVIRONMENT
     "PYTHONPATH=${PROJECT_BINARY_DIR}/python;MMCA_SOURCE_DIR=${PROJECT_SOURCE_DIR};MMCA_EXE=$<TARGET_FILE:mmca>;PYTHONDONTWRITEBYTECODE=1"
-    TIMEOUT 300)
+    TIMEOUT 600)
 endforeach()

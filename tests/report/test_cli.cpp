@@ -50,9 +50,10 @@ TEST_CASE("mmca report --from a run's JSON and trace: the time line", "[report][
   const std::string html = rt::slurp(page);
   CHECK(html.find("run read from " + run.string()) != std::string::npos);
   // The model run's first switch: Visual_Servo's model run (inputs at 0) approaches at
-  // ex' = -Min_Approach = -0.18 m/s per axis, so from the INIT midpoint (0.15, 0.15, 0.35) m
-  // End_Position holds once 0.35 - 0.18 t <= 0.005, t >= 1.917 s: at the cycle instant 1.92 s.
-  CHECK(html.find("Approach: 0 s to 1.92 s") != std::string::npos);
+  // ex' = -Min_Approach = -0.18 m/s per axis, so from the INIT midpoint (0.4, 0.4, 0.4) m (inside
+  // the ENTRY range [0, 0.8] m: the clamp keeps it) End_Position holds once 0.4 - 0.18 t <=
+  // 0.005, t >= 2.194 s: at the cycle instant 2.20 s.
+  CHECK(html.find("Approach: 0 s to 2.2 s") != std::string::npos);
   CHECK(html.find("data-name=\"q1\"") != std::string::npos);
   CHECK(html.find(">Joint angles<") != std::string::npos);
 }

@@ -112,3 +112,77 @@ TEST_CASE("entry range: a model primitive clamps the held value into the range",
   REQUIRE(r.fault);
   CHECK(r.fault->kind == FaultKind::EntryRange);
 }
+
+namespace {
+
+/// Exposes `measured` (read when bound) as ex on every entry and never ends the node.
+class Keep : public Primitive {
+ public:
+  Keep(std::span<double> x, double measured) : x_(x), measured_(measured) {}
+  void enter(const Context&) override { x_[0] = measured_; }
+  void desired_state(const Context&, State&) override {}
+  int jump(const Context&) override { return kNoEvent; }
+
+ private:
+  std::span<double> x_;
+  double measured_;
+};
+
+}  // namespace
+
+// A hot node swap (Engine::swap_node) brings the node's new parameter values, folded into its
+// ENTRY range bounds (as compiling again, or compiler::rebind_param, gives them): the check
+// after the re-entry must use the replacement's bounds, not those of the program the automaton
+// was built with. The oracle is the range: 1.5 lies inside [0, 2] and outside [0, 1.2].
+TEST_CASE("entry range: a node swap that widens or narrows the bound moves the check with it",
+          "[entry_range][engine]") {
+  auto measured = std::make_shared<double>(0.5);
+  PrimitiveRegistry reg;
+  reg.add({"Measure", {}, {"Done"}, [measured](const BindContext& b) {
+             return std::make_unique<Keep>(b.model_state, *measured);
+           }});
+  const auto p = range_program(0.2, 1.0);  // ex IN [0, 1]
+  FakeInterface iface;
+  Engine e(iface);
+  e.add(p, {}, reg);
+  auto r = e.run_for(0.1);
+  REQUIRE_FALSE(r.fault);  // 0.5 in [0, 1]
+  // Widen to [0, 2] and expose 1.5 (outside the old bound) from the swapped-in primitive.
+  ir::Node wide = p->nodes[0];
+  wide.entry_ranges[0].hi = num(2.0, Dim::length());
+  *measured = 1.5;
+  e.swap_node(0, wide);
+  r = e.run_for(0.1);
+  INFO((r.fault ? r.fault->message : std::string("no fault")));
+  CHECK_FALSE(r.fault);                     // re-entered with 1.5 in [0, 2]
+  CHECK(e.status(0).time_in_node_s < 0.1);  // the swap re-entered the node
+  // Narrow to [0, 1.2] with the same 1.5: the re-entry faults, naming the new bound.
+  ir::Node narrow = p->nodes[0];
+  narrow.entry_ranges[0].hi = num(1.2, Dim::length());
+  e.swap_node(0, narrow);
+  r = e.run_for(0.1);
+  REQUIRE(r.fault);
+  CHECK(r.fault->kind == FaultKind::EntryRange);
+  CHECK(r.fault->message ==
+        "node 'Approach' (type Measure): on entry ex = 1.5 lies outside its ENTRY range [0, 1.2]: "
+        "the run left the model, safe stop");
+}
+
+// A program swap builds a new automaton: its checks are the new program's (the same oracle).
+TEST_CASE("entry range: a program swap checks with the new program's bound",
+          "[entry_range][engine]") {
+  auto measured = std::make_shared<double>(1.5);
+  PrimitiveRegistry reg;
+  reg.add({"Measure", {}, {"Done"}, [measured](const BindContext& b) {
+             return std::make_unique<Keep>(b.model_state, *measured);
+           }});
+  FakeInterface iface;
+  Engine e(iface);
+  e.add(range_program(0.2, 2.0), {}, reg);
+  REQUIRE_FALSE(e.run_for(0.1).fault);  // 1.5 in [0, 2]
+  e.swap_program(0, range_program(0.2, 1.0));
+  const auto r = e.run_for(0.1);
+  REQUIRE(r.fault);
+  CHECK(r.fault->kind == FaultKind::EntryRange);
+  CHECK(r.fault->message.find("[0, 1]") != std::string::npos);
+}

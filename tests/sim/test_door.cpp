@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "door_fixture.hpp"
+#include "temp_dir.hpp"
 
 using namespace mmca;
 using namespace mmca::sim;
@@ -377,9 +378,30 @@ TEST_CASE("door: a blocked base ends in Out_Of_Reach where the model's guard fir
 
 TEST_CASE("door: a blocked base takes the spec's Out_Of_Reach path in door_verified.mmca",
           "[door]") {
-  const DoorRun r = run_door(blocked_world(), {}, 40.0,
-                             source_dir() + "/examples/door_opening/door_verified.mmca");
-  print("blocked base, door_verified", r);
+  // door_verified's Approach has Max_Error = 0.8 m (ENTRY ex, ey, ez IN [0, Max_Error]): the far
+  // start's measured |e_x| (1.67 m) lies outside the verified model, so the runtime's entry check
+  // stops it on the first cycle, before any command.
+  const std::string verified = source_dir() + "/examples/door_opening/door_verified.mmca";
+  const DoorRun far = run_door(blocked_world(), {}, 40.0, verified);
+  print("blocked base, door_verified", far);
+  REQUIRE(far.result.fault);
+  CHECK(far.result.fault->kind == runtime::FaultKind::EntryRange);
+  CHECK_THAT(far.result.fault->message,
+             Catch::StartsWith("node 'Approach' (type Visual_Servo): on entry ex = 1.6"));
+  CHECK_THAT(far.result.fault->message, Catch::Contains("outside its ENTRY range [0, 0.8]"));
+  CHECK(far.result.fault->t_s == Approx(0.0).margin(1e-12));
+  // With the library's Max_Error (2.5 m) the same start is inside the model: the spec's path.
+  const mmca::test::TempDir dir("door-blocked");
+  std::stringstream text;
+  text << std::ifstream(verified).rdbuf();
+  std::string spec = text.str();
+  const std::string from = "  Max_Error = 0.8;";
+  REQUIRE(spec.find(from) != std::string::npos);
+  spec.replace(spec.find(from), from.size(), "  Max_Error = 2.5;");
+  const std::string wide = (dir / "door_wide.mmca").string();
+  std::ofstream(wide) << spec;
+  const DoorRun r = run_door(blocked_world(), {}, 40.0, wide);
+  print("blocked base, door_verified with Max_Error = 2.5 m", r);
   REQUIRE_FALSE(r.result.fault);
   CHECK(r.path == std::vector<std::string>{"Approach", "End"});
   CHECK(r.last_event == "Out_Of_Reach");

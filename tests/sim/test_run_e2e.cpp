@@ -214,14 +214,18 @@ TEST_CASE("e2e: a blocked base ends in Visual_Servo's fault stop or the spec's p
         "node 'Approach' (type Visual_Servo): fault event 'Out_Of_Reach' has no TRANSITION: "
         "safe stop");
   CHECK(j["final_node"] == "Approach");
+  // door_verified's Approach has Max_Error = 0.8 m: this start's error (1.67 m along x) is
+  // outside its verified ENTRY range, so the run stops on the first cycle (the spec's
+  // Out_Of_Reach path with a wider Max_Error: sim_tests "door: a blocked base takes*").
   const Result v =
       mmca("run examples/door_opening/door_verified.mmca --world " + path + " --format json", err);
-  CHECK(v.code == 0);
+  CHECK(v.code == 3);
   const auto jv = nlohmann::json::parse(v.out);
-  REQUIRE(jv["transitions"].size() == 1);
-  CHECK(jv["transitions"][0]["event"] == "Out_Of_Reach");
-  CHECK(jv["transitions"][0]["to"] == "End");
-  CHECK(jv["final_node"] == "End");
+  CHECK(jv["transitions"].empty());
+  CHECK(jv["fault"]["kind"] == "entry_range");
+  CHECK(jv["fault"]["message"].get<std::string>().find("outside its ENTRY range [0, 0.8]") !=
+        std::string::npos);
+  CHECK(jv["final_node"] == "Approach");
 }
 
 TEST_CASE("e2e: a stalled interface ends in the safe stop with exit status 3", "[e2e]") {

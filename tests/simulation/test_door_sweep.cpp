@@ -2,10 +2,13 @@
 // nominal of every rate set): the runs must go through Pull, and the sweep must then decide
 // properties of Pull. The expectations come from the library's models
 // (robots/lib/Puma560_XR4000.mmca), solved by hand, not from an earlier run:
-//  - Visual_Servo, ex' = -Min_Approach + wx (per axis, Min_Approach = 0.18 m/s): every axis
-//    shrinks at 0.18 m/s, so End_Position (all three <= Tolerance = 0.005 m) holds from
-//    (max(ex, ey, ez) - 0.005) / 0.18; Out_Of_Reach (one axis above e0 - 0.18 (t_node - 1 s),
-//    e0 = ex + ey + ez >= max) never holds on the way: the largest axis stays 0.18 m below it.
+//  - Visual_Servo, ENTRY ex, ey, ez IN [0, Max_Error = 0.8 m] (a run takes its held value, the
+//    INIT grid point, clamped into the range: the grid lies inside it), then ex' = -Min_Approach
+//    + wx (per axis, Min_Approach = 0.18 m/s): every axis shrinks at 0.18 m/s, so End_Position
+//    (all three <= Tolerance = 0.005 m) holds from max(0, (max(ex, ey, ez) - 0.005) / 0.18) (at
+//    the grid point 0, 0, 0 on entry; events are taken from the next cycle on); Out_Of_Reach (one
+//    axis above e0 - 0.18 (t_node - 1 s), e0 = ex + ey + ez >= max) never holds on the way: the
+//    largest axis stays 0.18 m below it.
 //  - Grasp_Object, g' = 1/s from 0: Got_Grip (g >= 1) after 1 s.
 //  - Follow_Arc, phi' = Speed from 0: Ready (phi >= 90 deg) after (pi/2) / Speed; Stalled (phi <
 //    0.15 (t_node - 2 s)) never for Speed >= 0.2 rad/s > Min_Speed = 0.15 rad/s.
@@ -44,7 +47,8 @@ const char* const kThroughPull =
 double end_time(const nlohmann::json& point) {
   const double largest =
       std::max({point["ex"].get<double>(), point["ey"].get<double>(), point["ez"].get<double>()});
-  return (largest - 0.005) / 0.18 + 1.0 + (M_PI / 2) / point["Pull.Speed"].get<double>();
+  return std::max(0.0, (largest - 0.005) / 0.18) + 1.0 +
+         (M_PI / 2) / point["Pull.Speed"].get<double>();
 }
 
 std::string read(const std::string& path) {
@@ -60,7 +64,7 @@ TEST_CASE("door_verified: every sweep run goes through Pull at the times the mod
           "[simulation][verify][door]") {
   const auto r = verify_with_sweep(kDoorVerified);
   const auto& details = r.passes.back().result.details;
-  // 9 Pull.Speed steps times 5 points on each of the three INIT ranges.
+  // 9 Pull.Speed steps times 5 points (0, 0.2, 0.4, 0.6, 0.8 m) on each of the INIT ranges.
   REQUIRE(details["runs"].get<int>() == 9 * 5 * 5 * 5);
   const auto& paths = details["summary"]["paths"];
   INFO(paths.dump());
@@ -94,22 +98,24 @@ TEST_CASE("door_verified: the sweep's end times follow Pull.Speed as the models 
     CHECK(t <= analytic + 3 * kCycle + 1e-9);
     slowest = std::max(slowest, t);
   }
-  // The slowest: the largest error (ez = 0.5 m) at the slowest pull (0.2 rad/s).
-  CHECK(slowest == Approx((0.5 - 0.005) / 0.18 + 1.0 + M_PI / 2 / 0.2).margin(3 * kCycle));
+  // The slowest: the largest error (0.8 m) at the slowest pull (0.2 rad/s), 13.27 s.
+  CHECK(slowest == Approx((0.8 - 0.005) / 0.18 + 1.0 + M_PI / 2 / 0.2).margin(3 * kCycle));
 }
 
 TEST_CASE("door_verified: a REACH deadline Pull misses at 0.2 rad/s fails with the sweep point",
           "[simulation][verify][door]") {
-  // REACH End WITHIN 10 s: End at (max - 0.005)/0.18 + 1 + (pi/2)/Speed, which passes 10 s only
-  // at Speed = 0.2 rad/s ((pi/2)/0.2 = 7.85 s) with max(ex, ey, ez) above 0.2118 m: every point
-  // of that step except the 3 x 3 with ez = 0.2 and ex, ey <= 0.15 (End at 9.95 s). Before Pull
-  // was reached (every run ending in Out_Of_Reach by 4.34 s) this passed in every run.
+  // REACH End WITHIN 11 s: End at (max - 0.005)/0.18 + 1 + (pi/2)/Speed (up to 3 cycles later),
+  // which passes 11 s only at Speed = 0.2 rad/s ((pi/2)/0.2 = 7.854 s) with max(ex, ey, ez)
+  // above 0.005 + 0.18 (11 - 8.854) = 0.391 m: every point of that step but the 2 x 2 x 2 with
+  // every axis in {0, 0.2} m (End by 9.94 s + 3 cycles); the next value, 0.4 m, ends at 11.05 s.
+  // At 0.3 rad/s the slowest point (0.8 m) ends at 10.65 s + 3 cycles < 11 s. Before Pull was
+  // reached (every run ending in Out_Of_Reach by 4.34 s) this passed in every run.
   TempDir dir;
   std::string spec = read(kDoorVerified);
-  const std::string from = "REACH End WITHIN 30 s;";
+  const std::string from = "REACH End WITHIN 75 s;";
   REQUIRE(spec.find(from) != std::string::npos);
-  spec.replace(spec.find(from), from.size(), "REACH End WITHIN 10 s;");
-  const std::string path = dir / "door_10s.mmca";
+  spec.replace(spec.find(from), from.size(), "REACH End WITHIN 11 s;");
+  const std::string path = dir / "door_11s.mmca";
   std::ofstream(path) << spec;
   const auto r = verify_with_sweep(path);
   const auto& reach = r.properties[1];
@@ -121,7 +127,7 @@ TEST_CASE("door_verified: a REACH deadline Pull misses at 0.2 rad/s fails with t
   CHECK(reach.reason.find("Pull.Speed = 0.2") != std::string::npos);
   const auto& details = r.passes.back().result.details;
   const auto& miss = details["summary"]["reach"][0];
-  CHECK(miss["missed_runs"].get<int>() == 125 - 9);
+  CHECK(miss["missed_runs"].get<int>() == 125 - 8);
   // The counterexample's trajectory is the models' run: phi = 0.2 rad/s (t_node in Pull) at
   // the deadline, below 90 deg.
   REQUIRE_FALSE(details["counterexamples"].empty());

@@ -24,11 +24,16 @@ using runtime::Context;
 using runtime::State;
 
 constexpr double kDeg = M_PI / 180.0;
-constexpr double kServoSpeed = 0.25;    // m/s, the grasp reference's speed limit
-constexpr double kForceLimit = 60.0;    // N: Follow_Arc holds its reference above this force
-constexpr double kRadialDamping = 300;  // N s/m: the radial admittance of Follow_Arc
-constexpr double kLead = 0.15;          // m: how far the servo reference may lead the tool
-constexpr double kRateSlack = 10.0;     // rad/s: |phi' - Speed| in Follow_Arc's library model
+constexpr double kServoSpeed = 0.25;  // m/s, the grasp reference's speed limit
+constexpr double kForceLimit = 60.0;  // N: Follow_Arc holds its reference above this force
+// N: ... and above this tangential force (the door holding the handle back) it stops advancing
+// and moves back along the arc at (f_t - kForceHold) / kTangentDamping: a tangential admittance
+// that makes the reference follow a stuck door, so the force settles at kForceHold
+constexpr double kForceHold = 40.0;
+constexpr double kTangentDamping = 300;  // N s/m
+constexpr double kRadialDamping = 300;   // N s/m: the radial admittance of Follow_Arc
+constexpr double kLead = 0.15;           // m: how far the servo reference may lead the tool
+constexpr double kRateSlack = 10.0;      // rad/s: |phi' - Speed| in Follow_Arc's library model
 // m/s: Visual_Servo's library model e_i' = -Min_Approach + w_i, w_i in [kApproachLo, kApproachHi]
 constexpr double kApproachLo = -0.57, kApproachHi = 0.93;
 constexpr double kHandleFilter = 0.25;  // the servo's handle estimate: weight of a new sample
@@ -520,15 +525,21 @@ class FollowArc final : public runtime::Primitive {
           "interval Speed +- 10 rad/s (t=%.2f s)",
           (phi_ - before) / ctx.dt, ctx.t);
     const robots::Vector3 f = r_->wrist_force_world();
+    // The door's resistance along the arc at the reference: the force on the gripper against
+    // the opening direction t = d u / d phi (N; > 0 when the handle holds the gripper back).
+    const double f_t = -f.head<2>().dot(std::cos(phi_ref_) * n0_ - std::sin(phi_ref_) * l0_);
     // The reference angle: at Speed, slower near the goal, held while the force is too high.
     double rate = 0.0;
-    if (phi_ < angle_ && f.norm() < kForceLimit) {
+    if (phi_ < angle_ && f.norm() < kForceLimit && f_t < kForceHold) {
       // Ramped up over the first second (the base starts with its acceleration limits), slowed
       // within 10 degrees of the goal.
       rate = speed_ * std::min(1.0, std::max(ctx.t_node, ctx.dt) / 1.0) *
              std::clamp((angle_ - phi_) / (10.0 * kDeg), 0.15, 1.0);
-      phi_ref_ += rate * ctx.dt;
     }
+    // Tangential compliance above kForceHold: the reference gives way along the arc (rad/s =
+    // (m/s) / Radius), so a door that stops (stuck, at its stop) is not pushed harder.
+    if (f_t > kForceHold) rate -= (f_t - kForceHold) / (kTangentDamping * radius_);
+    phi_ref_ += rate * ctx.dt;
     const Vector2 u = std::cos(phi_ref_) * l0_ + std::sin(phi_ref_) * n0_;
     delta_ = std::clamp(delta_ + ctx.dt * f.head<2>().dot(u) / kRadialDamping, -0.3 * radius_,
                         0.3 * radius_);

@@ -73,6 +73,17 @@ class Automaton {
   /// automaton's: used to swap a node's parameters). Throws BindError.
   std::unique_ptr<Primitive> bind_node(const ir::Program& program, int node) const;
 
+  /// One `ENTRY x IN [lo, hi]` of a node, compiled: the runtime checks the exposed x against
+  /// [lo, hi] (on the state before entry) after enter().
+  struct EntryRangeCheck {
+    int var = -1;
+    ir::CompiledExpr lo, hi;
+  };
+  using EntryChecks = std::vector<EntryRangeCheck>;
+  /// The entry-range checks of node `node` as it appears in `program` (its bounds folded with
+  /// that node's parameter values: a node swap brings its own). Throws BindError.
+  EntryChecks entry_checks(const ir::Program& program, int node) const;
+
   // ---- control thread ----------------------------------------------------------------------
   /// One control cycle at engine time t_ns (the deadline): on the first cycle enter the initial
   /// node; else ask jump() (or take an injected event) and take the transition; then
@@ -81,9 +92,10 @@ class Automaton {
   CycleOutcome cycle(std::int64_t t_ns, const State& measured, int injected_event = kNoEvent);
   /// Index of `event` among the current node's events, or kNoEvent (no allocation).
   int find_event(const char* event) const;
-  /// Replaces node `node`'s primitive by `replacement` (the old one is returned through it). If
-  /// the node is active it is re-entered at the next cycle. No allocation.
-  void exchange_primitive(int node, std::unique_ptr<Primitive>& replacement);
+  /// Replaces node `node`'s primitive by `replacement` and its entry-range checks by `checks`
+  /// (the old ones are returned through both, to be freed off the control thread). If the node
+  /// is active it is re-entered at the next cycle. No allocation.
+  void exchange_primitive(int node, std::unique_ptr<Primitive>& replacement, EntryChecks& checks);
   /// Carries over the commanded values of a previous automaton (so that a swap holds the robot).
   void adopt_desired(const State& previous);
 
@@ -123,11 +135,6 @@ class Automaton {
   /// exposes what it measured; outside (or an empty range) is an EntryRange fault. False then.
   bool enter_node(const Context& ctx);
 
-  struct EntryRangeCheck {
-    int var = -1;
-    ir::CompiledExpr lo, hi;
-  };
-
   std::shared_ptr<const ir::Program> program_;
   AutomatonOptions options_;
   const InterfaceInfo* iface_ = nullptr;
@@ -142,8 +149,8 @@ class Automaton {
   std::vector<std::unique_ptr<Primitive>> primitives_;
   std::vector<std::vector<int>> table_;  // [node][event] -> target
   std::vector<double> x_;
-  std::vector<std::vector<EntryRangeCheck>> entry_ranges_;  // per node
-  std::vector<double> pre_x_;                               // x_ before enter() (same size)
+  std::vector<EntryChecks> entry_ranges_;  // per node
+  std::vector<double> pre_x_;              // x_ before enter() (same size)
   State desired_;
   int node_ = -1;
   std::int64_t entry_ns_ = 0;
