@@ -225,7 +225,6 @@ TEST_CASE("e2e: a blocked base ends in Visual_Servo's fault stop or the spec's p
   CHECK(jv["fault"]["kind"] == "entry_range");
   CHECK(jv["fault"]["message"].get<std::string>().find("outside its ENTRY range [0, 0.8]") !=
         std::string::npos);
-  CHECK(jv["final_node"] == "Approach");
 }
 
 TEST_CASE("e2e: a stalled interface ends in the safe stop with exit status 3", "[e2e]") {

@@ -14,7 +14,8 @@
 // base suggestion puts the base where the grasp point sits at the arm's comfortable offset (the
 // start configuration's grasp point in the base frame), facing the leaf.
 //
-//   Visual_Servo (Object, Gain, Tolerance, Min_Approach, Grace, Max_Error): position-based visual servoing
+//   Visual_Servo (Object, Gain, Tolerance, Min_Approach, Grace, Max_Error): position-based visual
+//   servoing
 //     of the grasp point onto the handle (its world position from the camera samples, low-pass
 //     filtered); the reference moves as p' = sat(Gain (p_handle - p), 0.25 m/s), at most 0.15 m
 //     ahead of the tool; the base helps with the base part of a weighted redundancy resolution
@@ -34,12 +35,14 @@
 //   Radius l0 (p0
 //     the grasp point, l0 the leaf direction from the camera at entry); the reference angle
 //     advances at Speed (slowed within 10 degrees of the goal, held while the handle force is
-//     above 60 N); Cartesian compliance in the radial direction: the reference radius moves by
-//     delta' = f_r / B (B = 300 N s/m, f_r the radial wrist force); exposes phi = the door angle
-//     the camera measures (the leaf's turn since entry); Ready when phi >= Angle, then the fault
-//     event Stalled when phi < Min_Speed (t_node - Grace) (the model's guards, in their order: a
-//     locked or stuck door; no other progress fault). Faults: the handle slipped out of the
-//     fingers; phi moving outside Speed +- 10 rad/s over a cycle; the arc point out of reach.
+//     above 60 N and above 40 N of tangential force f_t, beyond which it gives way along the
+//     arc at (f_t - 40 N) / (300 N s/m)); Cartesian compliance in the radial direction: the
+//     reference radius moves by delta' = f_r / B (B = 300 N s/m, f_r the radial wrist force);
+//     exposes phi = the door angle the camera measures (the leaf's turn since entry); Ready when
+//     phi >= Angle, then the fault event Stalled when phi < Min_Speed (t_node - Grace) (the model's
+//     guards, in their order: a locked or stuck door; no other progress fault). Faults: the handle
+//     slipped out of the fingers; phi moving outside Speed +- 10 rad/s over a cycle; the arc point
+//     out of reach.
 #pragma once
 
 #include <functional>
