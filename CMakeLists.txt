@@ -25,6 +25,7 @@ file(RELATIVE_PATH MMCA_ROBOT_LIB_RELDIR /${CMAKE_INSTALL_BINDIR} /${CMAKE_INSTA
 set(MMCA_ROBOT_LIB_DIR ${PROJECT_SOURCE_DIR}/robots/lib)
 
 include(cmake/Dependencies.cmake)
+include(cmake/Paths.cmake)
 
 # One component, one folder, one target, added in dependency order.
 foreach(component dsl compiler robots runtime robots/sim plot analysis simulation hardware report

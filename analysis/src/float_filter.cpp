@@ -187,7 +187,7 @@ class Tableau {
 }  // namespace
 
 FilterResult float_slack_lp(int n, const std::vector<FloatBound>& box,
-                            const std::vector<FloatRow>& rows) {
+                            std::span<const FloatRow> rows) {
   Tableau t(n, box, static_cast<int>(rows.size()));
   if (t.rows() == 0) return {};
   for (const FloatRow& r : rows)

@@ -8,6 +8,7 @@
 // (t* ~ 0: touching sets) or verification fails, the question goes to CGAL.
 #pragma once
 
+#include <span>
 #include <vector>
 
 namespace mmca::analysis::detail {
@@ -29,6 +30,6 @@ struct FilterResult {
 };
 
 FilterResult float_slack_lp(int n, const std::vector<FloatBound>& box,
-                            const std::vector<FloatRow>& rows);
+                            std::span<const FloatRow> rows);
 
 }  // namespace mmca::analysis::detail

@@ -17,14 +17,18 @@
 // exact, so the answer is exact; the filter only saves CGAL calls (touching sets, where t* = 0,
 // always reach CGAL).
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <optional>
 #include <stdexcept>
 
 #include "mmca/analysis/linear.hpp"
 
+#include "fast_lp.hpp"
 #include "float_filter.hpp"
+#include "float_signs.hpp"
 #include "gmp_pool.hpp"
 
 namespace mmca::analysis {
@@ -39,11 +43,14 @@ namespace {
 
 namespace {
 
-// v as a double within one ulp (exact when exact_double can tell cheaply).
-double near(const Rational& v) {
-  if (const auto e = exact_double(v)) return *e;
-  return v.get_d();
-}
+using detail::certain_sign;
+using detail::near;
+using detail::range_signs;
+using detail::row_fate;
+using detail::RowFate;
+using detail::sign_at;
+using detail::SpanSigns;
+
 // Outward-rounded double images of a rational: down(v) <= v <= up(v). mpq_get_d truncates
 // toward zero within one ulp, so one step away from zero on the truncated side contains v; a
 // value too large for a double becomes an infinity (and the interval filter then abstains).
@@ -151,97 +158,6 @@ void range_over_box(const LinExpr& e, const std::vector<Bound>& box, Span& s) {
       }
     }
   }
-}
-
-// The sign of a computed sum of n + 1 terms whose magnitudes add to mag, when it is certain:
-// +1 or -1 only when v is farther from 0 than 4 (n + 4) u mag + 2^-1000, else 0 (undecided).
-int certain_sign(double v, double mag, std::size_t n) {
-  if (!std::isfinite(v) || !std::isfinite(mag)) return 0;
-  const double margin = 4.0 * (static_cast<double>(n) + 4.0) * 0x1p-53 * mag + 0x1p-1000;
-  return v > margin ? 1 : v < -margin ? -1 : 0;
-}
-
-struct SpanSigns {
-  bool has_lo = true, has_hi = true;
-  int lo = 0, hi = 0;  // 0: undecided (a default SpanSigns decides nothing)
-};
-
-// The signs of the ends of e's range over the box, decided in double precision with a rigorous
-// error bound, so most rows of the presolve never touch a rational. With u = 2^-53, the computed
-// sum c~ + sum fl(a~_j b_j) of n terms differs from c + sum a_j b_j (b_j the outward-rounded box
-// ends, themselves on the safe side) by at most about (n + 3) u S, S = |c~| + sum |a~_j b_j|
-// (Higham, Accuracy and Stability, 3.1: gamma_n for the sum, u per product, 2u per converted
-// coefficient); the margin used is 4 (n + 4) u S plus an absolute 2^-1000 for underflow. A sign is
-// +1 or -1 only when the computed end is farther from 0 than the margin, else 0 (undecided).
-SpanSigns range_signs(const LinExpr& e, const std::vector<Bound>& box) {
-  SpanSigns s;
-  const double c = near(e.constant);
-  double lo = c, hi = c, mag_lo = std::abs(c), mag_hi = std::abs(c);
-  for (const LinTerm& t : e.terms) {
-    const double a = near(t.c);
-    // a coefficient below the normal range has no relative error bound: abstain
-    if (!(std::abs(a) >= std::numeric_limits<double>::min())) return {};
-    const Bound& b = box[t.var];
-    // the min of a*w takes w's low end when a > 0 and its high end otherwise; the max the
-    // other way round
-    const auto add = [&](bool& has, bool low_end, double& sum, double& mag) {
-      if (!has) return;
-      if (!(low_end ? b.has_lo : b.has_hi)) {
-        has = false;
-        return;
-      }
-      const double p = a * (low_end ? b.lo_d : b.hi_d);
-      sum += p;
-      mag += std::abs(p);
-    };
-    add(s.has_lo, a > 0, lo, mag_lo);
-    add(s.has_hi, a < 0, hi, mag_hi);
-  }
-  s.lo = certain_sign(lo, mag_lo, e.terms.size());
-  s.hi = certain_sign(hi, mag_hi, e.terms.size());
-  return s;
-}
-
-// The sign of e(w) decided in double precision (w_d: the point's coordinates within one ulp),
-// with the margin of certain_sign; 0 when too close to call.
-int sign_at(const LinExpr& e, std::span<const double> w_d) {
-  const double c = near(e.constant);
-  double v = c, mag = std::abs(c);
-  for (const LinTerm& t : e.terms) {
-    const double a = near(t.c);
-    if (!(std::abs(a) >= std::numeric_limits<double>::min())) return 0;
-    const double p = a * w_d[t.var];
-    v += p;
-    mag += std::abs(p);
-  }
-  return certain_sign(v, mag, e.terms.size());
-}
-
-// A row's fate over the closed box: empty (it excludes the box), implied (it holds on all of
-// it), kept, or undecided by the interval filter (then the exact range decides).
-enum class RowFate : std::uint8_t { Empty, Implied, Kept, Undecided };
-
-// The fate from the signs of the range's ends (sgn of lo and hi, has_lo/has_hi false for an
-// infinite end); `exact` says a zero sign is a true zero, not an undecided one.
-RowFate row_fate(Rel rel, bool has_lo, int lo, bool has_hi, int hi, bool exact) {
-  const auto known = [exact](int v) { return exact || v != 0; };
-  switch (rel) {
-    case Rel::Le:  // empty: lo > 0; implied: hi <= 0
-      if (has_lo && known(lo) && lo > 0) return RowFate::Empty;
-      if (has_lo && !known(lo)) return RowFate::Undecided;
-      if (has_hi && known(hi)) return hi <= 0 ? RowFate::Implied : RowFate::Kept;
-      return has_hi ? RowFate::Undecided : RowFate::Kept;
-    case Rel::Lt:  // empty: lo >= 0; implied: hi < 0
-      if (has_lo && known(lo) && lo >= 0) return RowFate::Empty;
-      if (has_lo && !known(lo)) return RowFate::Undecided;
-      if (has_hi && known(hi)) return hi < 0 ? RowFate::Implied : RowFate::Kept;
-      return has_hi ? RowFate::Undecided : RowFate::Kept;
-    case Rel::Eq:  // empty: lo > 0 or hi < 0; implied: lo == hi == 0
-      if ((has_lo && known(lo) && lo > 0) || (has_hi && known(hi) && hi < 0)) return RowFate::Empty;
-      if ((has_lo && !known(lo)) || (has_hi && !known(hi))) return RowFate::Undecided;
-      return has_lo && has_hi && lo == 0 && hi == 0 ? RowFate::Implied : RowFate::Kept;
-  }
-  return RowFate::Undecided;
 }
 
 enum class Presolve : std::uint8_t { Empty, Open };
@@ -547,7 +463,37 @@ Filtered float_filter(int num_vars, const Presolved& p, std::vector<Rational>& p
 FeasibleResult decide(int num_vars, Presolved p, PointKind kind);
 FeasibleResult find_point_eq(int num_vars, Parts parts, const LinAtom& eq, PointKind kind);
 
+// MMCA_LP_MODE=exact|check in the environment sets the mode at startup (a whole test suite can
+// then run with every fast decision checked against the exact path).
+LpMode mode_from_environment() {
+  const char* m = std::getenv("MMCA_LP_MODE");
+  if (!m) return LpMode::Fast;
+  const std::string v = m;
+  return v == "exact" ? LpMode::Exact : v == "check" ? LpMode::Check : LpMode::Fast;
+}
+std::atomic<LpMode> g_lp_mode{mode_from_environment()};
+
+// LpMode::Check: the exact path's answer on the same system must be the mirror's (the counters
+// are left as the mirror set them).
+void check_fast(int num_vars, Parts parts, PointKind kind, const FeasibleResult& fast) {
+  const LpStats saved = lp_stats();
+  const FeasibleResult exact = decide(num_vars, presolve(num_vars, parts, false), kind);
+  lp_stats() = saved;
+  if (exact.feasible != fast.feasible || exact.point != fast.point)
+    throw std::logic_error(std::string("find_point: the double mirror answered ") +
+                           (fast.feasible ? "feasible" : "empty") + " where the exact path says " +
+                           (exact.feasible ? "feasible" : "empty") +
+                           (exact.feasible == fast.feasible ? " at another point" : ""));
+}
+
 }  // namespace
+
+void set_lp_mode(LpMode mode) {
+  g_lp_mode.store(mode, std::memory_order_relaxed);
+}
+LpMode lp_mode() {
+  return g_lp_mode.load(std::memory_order_relaxed);
+}
 
 FeasibleResult find_point(int num_vars, std::span<const LinAtom> atoms, PointKind kind) {
   const std::span<const LinAtom> one[] = {atoms};
@@ -560,6 +506,12 @@ FeasibleResult find_point(int num_vars, std::span<const std::span<const LinAtom>
     for (const LinAtom& a : part)
       if (a.rel == Rel::Eq && a.e.support_size() >= 2)
         return find_point_eq(num_vars, parts, a, kind);
+  const LpMode mode = lp_mode();
+  if (mode != LpMode::Exact)
+    if (auto fast = detail::fast_find_point(num_vars, parts, kind)) {
+      if (mode == LpMode::Check) check_fast(num_vars, parts, kind, *fast);
+      return std::move(*fast);
+    }
   ++lp_stats().systems;
   Presolved p = presolve(num_vars, parts, false);
   return decide(num_vars, std::move(p), kind);

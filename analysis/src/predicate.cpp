@@ -440,11 +440,19 @@ Dnf to_dnf(const Expr& predicate, const Space& space, bool negate, std::size_t m
   return dnf_of(predicate, space, negate, max_cells);
 }
 
-std::optional<LinExpr> exact_affine(const Expr& e, const Space& space) {
-  if (auto v = affine_of(e, space)) return v;
+std::optional<LinExpr> affine_walk(const Expr& e, const Space& space) {
+  return affine_of(e, space);
+}
+
+std::optional<LinExpr> pieces_walk(const Expr& e, const Space& space) {
   auto p = pieces_of(e, space, 1);
   if (!p || p->size() != 1 || !(*p)[0].conditions.empty()) return std::nullopt;
   return std::move((*p)[0].value);
+}
+
+std::optional<LinExpr> exact_affine(const Expr& e, const Space& space) {
+  if (auto v = affine_of(e, space)) return v;
+  return pieces_walk(e, space);
 }
 
 std::optional<std::vector<Piece>> affine_pieces(const Expr& e, const Space& space,

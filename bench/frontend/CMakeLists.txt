@@ -2,4 +2,4 @@
 # lower to the IR) on generated specs of 100 to 100,000 nodes.
 add_executable(bench_check bench_check.cpp)
 target_link_libraries(bench_check PRIVATE mmca::compiler benchmark::benchmark)
-target_compile_definitions(bench_check PRIVATE MMCA_BINARY_DIR="${PROJECT_BINARY_DIR}")
+mmca_target_paths(bench_check MMCA_BINARY_DIR "${PROJECT_BINARY_DIR}")  # not a -D path: ccache hits across clones

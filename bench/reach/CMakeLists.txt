@@ -4,4 +4,4 @@
 # program that prints its table; not part of ctest.
 add_executable(bench_reach bench_reach.cpp)
 target_link_libraries(bench_reach PRIVATE mmca::analysis mmca::compiler)
-target_compile_definitions(bench_reach PRIVATE MMCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+mmca_target_paths(bench_reach MMCA_SOURCE_DIR "${PROJECT_SOURCE_DIR}")  # not a -D path: ccache hits across clones

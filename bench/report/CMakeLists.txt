@@ -3,4 +3,4 @@
 add_executable(bench_monitor bench_monitor.cpp)
 target_link_libraries(bench_monitor PRIVATE mmca::report mmca::sim mmca::runtime mmca_compiler
                                             Boost::headers)
-target_compile_definitions(bench_monitor PRIVATE MMCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+mmca_target_paths(bench_monitor MMCA_SOURCE_DIR "${PROJECT_SOURCE_DIR}")  # not a -D path: ccache hits across clones

@@ -15,5 +15,9 @@ mmca_add_test_suite(analysis_tests
     test_cli.cpp
     test_fault_events.cpp
     test_entry_ranges.cpp
+    test_fast_lp.cpp
+    test_affine_walks.cpp
   LIBS mmca::analysis mmca::compiler)
 add_dependencies(analysis_tests mmca)
+# test_fast_lp.cpp compares the guard pass's two LP paths on bench_guards's generated automaton.
+target_include_directories(analysis_tests PRIVATE ${PROJECT_SOURCE_DIR}/bench/analysis)

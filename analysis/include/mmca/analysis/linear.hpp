@@ -172,6 +172,16 @@ BoundResult box_upper_bound(int num_vars, std::span<const LinAtom> atoms, const 
 BoundResult box_upper_bound(int num_vars, std::span<const std::span<const LinAtom>> parts,
                             const LinExpr& objective);
 
+/// How find_point decides (process-wide; for tests and measurements). Fast (the default) first
+/// runs the exact path's presolve and verified float filter on doubles where every number is a
+/// double exactly and every sign certain (src/fast_lp.cpp), and takes the rational path whenever
+/// that mirror cannot follow it; Exact takes the rational path only; Check runs both on every
+/// system and throws std::logic_error when they differ (in feasibility or in the point). The
+/// environment variable MMCA_LP_MODE=exact|check sets it at startup.
+enum class LpMode : std::uint8_t { Fast, Exact, Check };
+void set_lp_mode(LpMode mode);
+LpMode lp_mode();
+
 /// Counters of the decision procedure (for benchmarks and tests): how many systems the presolve
 /// settled and how many reached CGAL. Thread-local.
 struct LpStats {
@@ -179,6 +189,7 @@ struct LpStats {
   long long presolved = 0;
   long long filtered = 0;  // settled by the verified floating-point filter
   long long cgal_calls = 0;
+  long long fast = 0;  // of the presolved and filtered, decided by the double mirror (LpMode)
 };
 LpStats& lp_stats();
 

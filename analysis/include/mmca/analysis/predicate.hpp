@@ -67,6 +67,13 @@ struct Piece {
   std::vector<LinAtom> conditions;
   LinExpr value;
 };
+/// The two walks of an affine expression, exposed for the test that compares them (they must
+/// give the same exact LinExpr, or both nothing): the one-LinExpr walk that exact_affine and
+/// the DNF builder take first (nullopt wherever a case split would be needed), and the piece
+/// lists' walk (pieces_of with one piece allowed, its single unconditioned piece).
+std::optional<LinExpr> affine_walk(const ir::Expr& e, const Space& space);
+std::optional<LinExpr> pieces_walk(const ir::Expr& e, const Space& space);
+
 /// The pieces of a piecewise-affine expression (abs/min/max of affine terms), nullopt if the
 /// expression is not piecewise affine or has more than `max_pieces` pieces.
 std::optional<std::vector<Piece>> affine_pieces(const ir::Expr& e, const Space& space,
