@@ -300,4 +300,39 @@ std::string render_junit(const std::string& spec, const std::vector<std::string>
   return junit_xml(spec, cases);
 }
 
+nlohmann::json report_to_json(const VerifyReport& report, const LocationMap& locations) {
+  nlohmann::json findings = nlohmann::json::array();
+  for (const Finding& f : report.findings) findings.push_back(finding_to_json(f, locations));
+  nlohmann::json properties = nlohmann::json::array();
+  for (const PropertyOutcome& p : report.properties)
+    properties.push_back(property_to_json(p, locations));
+  nlohmann::json passes = nlohmann::json::array();
+  for (const PassOutcome& o : report.passes)
+    passes.push_back({{"name", o.name},
+                      {"description", o.description},
+                      {"seconds", o.seconds},
+                      {"findings", o.result.findings.size()},
+                      {"summary", o.result.summary},
+                      {"details", o.result.details}});
+  return {{"findings", findings}, {"properties", properties}, {"passes", passes}};
+}
+
+std::string render_text_summary(const VerifyReport& report, int errors, int warnings, bool fails) {
+  std::ostringstream out;
+  for (const PassOutcome& o : report.passes)
+    for (const std::string& line : o.result.summary) out << line << "\n";
+  int failed = 0, passed = 0, unchecked = 0;
+  for (const PropertyOutcome& p : report.properties) {
+    out << "property " << property_status_name(p.status) << ": " << p.text << "\n";
+    failed += p.status == PropertyStatus::Failed;
+    passed += p.status == PropertyStatus::Passed;
+    unchecked += p.status == PropertyStatus::NotChecked;
+  }
+  out << "verify: " << (fails ? "FAILED" : "passed") << " (" << errors << " error"
+      << (errors == 1 ? "" : "s") << ", " << warnings << " warning" << (warnings == 1 ? "" : "s")
+      << "; properties: " << passed << " passed, " << failed << " failed, " << unchecked
+      << " not checked)\n";
+  return out.str();
+}
+
 }  // namespace mmca::analysis

@@ -215,6 +215,62 @@ plot::Axis chart_axis(const SweepAxis& a) {
 
 }  // namespace
 
+namespace {
+
+// Per run: its class index (a simulation sweep) or its peak deviation in mm (a robot sweep).
+std::vector<double> run_values(const nlohmann::json& runs, bool robot) {
+  std::vector<double> value;
+  for (const auto& r : runs) {
+    if (robot) {
+      value.push_back(r.value("peak_deviation_mm", NAN));
+    } else {
+      const auto it = std::find(kClasses.begin(), kClasses.end(), str(r, "class", ""));
+      value.push_back(it == kClasses.end() ? NAN : static_cast<double>(it - kClasses.begin()));
+    }
+  }
+  return value;
+}
+
+// A full grid as cells: the class a cell's runs share, else "mixed" (a robot sweep: the worst
+// peak over the cell's runs).
+plot::HeatMap sweep_heatmap(const std::vector<std::vector<double>>& cell, const SweepAxis& ax,
+                            const SweepAxis& ay, bool robot) {
+  plot::HeatMap h;
+  h.x = ax.cells;
+  h.y = ay.cells;
+  for (const auto& v : cell) {
+    const bool same = std::all_of(v.begin(), v.end(), [&](double w) { return w == v[0]; });
+    h.values.push_back(robot  ? *std::max_element(v.begin(), v.end())
+                       : same ? v[0]
+                              : static_cast<double>(kClasses.size()));
+  }
+  h.label = robot ? "peak deviation (mm)" : "";
+  if (!robot) {
+    h.categories = kClasses, h.colors = kClassColors;
+    h.categories.emplace_back("mixed");
+    h.colors.emplace_back("#c7c7c7");
+  }
+  return h;
+}
+
+// Scattered samples: one dot series per class (or one of every run for a robot sweep).
+void scatter_runs(plot::Chart& c, std::size_t n_runs, const std::vector<double>& value,
+                  const SweepAxis& ax, const SweepAxis& ay, bool two_axes, bool robot) {
+  for (std::size_t cls = 0; cls < (robot ? 1 : kClasses.size()); ++cls) {
+    std::vector<double> x, y;
+    for (std::size_t k = 0; k < n_runs; ++k) {
+      if (!robot && value[k] != static_cast<double>(cls)) continue;
+      x.push_back(ax.at[k]);
+      y.push_back(two_axes ? ay.at[k] : 0.0);
+    }
+    if (!x.empty())
+      c.series.push_back(plot::scatter(robot ? "runs" : kClasses[cls], std::move(x), std::move(y),
+                                       robot ? "" : kClassColors[cls]));
+  }
+}
+
+}  // namespace
+
 // The map of a `mmca sweep --format json` document (schema: docs/simulation.md): every run at
 // its point in the first two axes (one axis: a single row), coloured by its class (a
 // simulation sweep) or by its peak end-effector deviation (a robot sweep, "kind": "robot").
@@ -237,15 +293,7 @@ std::string section_sweep(const PageInput& in) {
   const SweepAxis ax = sweep_axis(runs, str(axes[0], "name", ""));
   const SweepAxis ay =
       axes.size() > 1 ? sweep_axis(runs, str(axes[1], "name", "")) : SweepAxis{"", {}, {0.0}, {}};
-  std::vector<double> value;  // per run: class index or peak deviation (mm)
-  for (const auto& r : runs) {
-    if (robot) {
-      value.push_back(r.value("peak_deviation_mm", NAN));
-    } else {
-      const auto it = std::find(kClasses.begin(), kClasses.end(), str(r, "class", ""));
-      value.push_back(it == kClasses.end() ? NAN : static_cast<double>(it - kClasses.begin()));
-    }
-  }
+  const std::vector<double> value = run_values(runs, robot);
   plot::Chart c;
   c.title = (robot ? "Peak end-effector deviation, " : "Run class, ") +
             std::to_string(runs.size()) + " runs (" + str(*doc, "sampling", "grid") + ")";
@@ -266,36 +314,10 @@ std::string section_sweep(const PageInput& in) {
   const bool grid = nx * ny > 0 && runs.size() % (nx * ny) == 0 &&
                     std::all_of(cell.begin(), cell.end(),
                                 [&](const auto& v) { return v.size() == runs.size() / (nx * ny); });
-  if (grid) {
-    plot::HeatMap h;
-    h.x = ax.cells;
-    h.y = ay.cells;
-    for (const auto& v : cell) {
-      const bool same = std::all_of(v.begin(), v.end(), [&](double w) { return w == v[0]; });
-      h.values.push_back(robot  ? *std::max_element(v.begin(), v.end())
-                         : same ? v[0]
-                                : static_cast<double>(kClasses.size()));
-    }
-    h.label = robot ? "peak deviation (mm)" : "";
-    if (!robot) {
-      h.categories = kClasses, h.colors = kClassColors;
-      h.categories.emplace_back("mixed");
-      h.colors.emplace_back("#c7c7c7");
-    }
-    c.heatmap = h;
-  } else {  // scattered samples: one dot series per class (or per run for robot sweeps)
-    for (std::size_t cls = 0; cls < (robot ? 1 : kClasses.size()); ++cls) {
-      std::vector<double> x, y;
-      for (std::size_t k = 0; k < runs.size(); ++k) {
-        if (!robot && value[k] != static_cast<double>(cls)) continue;
-        x.push_back(ax.at[k]);
-        y.push_back(axes.size() > 1 ? ay.at[k] : 0.0);
-      }
-      if (!x.empty())
-        c.series.push_back(plot::scatter(robot ? "runs" : kClasses[cls], std::move(x), std::move(y),
-                                         robot ? "" : kClassColors[cls]));
-    }
-  }
+  if (grid)
+    c.heatmap = sweep_heatmap(cell, ax, ay, robot);
+  else
+    scatter_runs(c, runs.size(), value, ax, ay, axes.size() > 1, robot);
   o << figure(plot::to_svg(c));
   if (axes.size() > 2)
     o << "<p class=\"caption\">The sweep has " << axes.size()

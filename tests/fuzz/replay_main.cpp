@@ -219,13 +219,15 @@ std::string mutate(const std::vector<std::string>& seeds, std::mt19937_64& rng) 
   return s;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+struct ReplayArgs {
   long mutations = 3000;
   unsigned long long seed = 20240601;
   long timeout_ms = 5000;
   std::vector<fs::path> paths;
+};
+
+ReplayArgs parse_args(int argc, char** argv) {
+  ReplayArgs r;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -236,17 +238,23 @@ int main(int argc, char** argv) {
       return argv[++i];
     };
     if (a == "--mutations")
-      mutations = std::stol(value());
+      r.mutations = std::stol(value());
     else if (a == "--seed")
-      seed = std::stoull(value());
+      r.seed = std::stoull(value());
     else if (a == "--timeout-ms")
-      timeout_ms = std::stol(value());
+      r.timeout_ms = std::stol(value());
     else if (a == "--save-failures")
       g_failure_dir = value();
     else
-      paths.emplace_back(a);
+      r.paths.emplace_back(a);
   }
-  std::vector<std::pair<std::string, std::string>> inputs;  // name, bytes
+  return r;
+}
+
+// The files named, and those under the directories named (sorted; seeds over kMaxSeedBytes
+// left out); false (said) when a path does not exist.
+bool collect_inputs(const std::vector<fs::path>& paths,
+                    std::vector<std::pair<std::string, std::string>>& inputs) {
   for (const auto& p : paths) {
     std::error_code ec;
     if (fs::is_directory(p, ec)) {
@@ -260,35 +268,21 @@ int main(int argc, char** argv) {
       inputs.emplace_back(p.string(), read(p));
     } else {
       std::cerr << "fuzz_replay: no such file or directory: " << p << "\n";
-      return 2;
+      return false;
     }
   }
-  if (inputs.empty()) {
-    std::cerr << "fuzz_replay: no inputs\n";
-    return 2;
+  return true;
+}
+
+// Runs inputs one by one under a SIGALRM timeout, and keeps the slowest.
+class Runner {
+ public:
+  explicit Runner(long timeout_ms) : timeout_ms_(timeout_ms) {
+    struct sigaction sa {};
+    sa.sa_handler = on_alarm;
+    sigaction(SIGALRM, &sa, nullptr);
   }
-  std::vector<std::string> seeds;
-  for (const auto& in : inputs) seeds.push_back(in.second);
-
-  struct sigaction sa {};
-  sa.sa_handler = on_alarm;
-  sigaction(SIGALRM, &sa, nullptr);
-  auto arm = [&](const std::string& name) {
-    g_current = name;
-    itimerval t{};
-    t.it_value.tv_sec = timeout_ms / 1000;
-    t.it_value.tv_usec = (timeout_ms % 1000) * 1000;
-    setitimer(ITIMER_REAL, &t, nullptr);
-  };
-  auto disarm = [] {
-    itimerval t{};
-    setitimer(ITIMER_REAL, &t, nullptr);
-  };
-
-  const auto start = std::chrono::steady_clock::now();
-  double slowest = 0.0;
-  std::string slowest_name;
-  auto run = [&](const std::string& name, const std::string& bytes) {
+  void run(const std::string& name, const std::string& bytes) {
     if (!g_failure_dir.empty()) {
       // Saved before running: if the input crashes the process, it is on disk.
       fs::create_directories(g_failure_dir);
@@ -305,21 +299,56 @@ int main(int argc, char** argv) {
     const double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     disarm();
-    if (ms > slowest) {
-      slowest = ms;
-      slowest_name = name;
+    if (ms > slowest_) {
+      slowest_ = ms;
+      slowest_name_ = name;
     }
-  };
-  for (const auto& [name, bytes] : inputs) run(name, bytes);
-  std::mt19937_64 rng(seed);
-  for (long k = 0; k < mutations; ++k) {
+  }
+  double slowest() const { return slowest_; }
+  const std::string& slowest_name() const { return slowest_name_; }
+
+ private:
+  void arm(const std::string& name) {
+    g_current = name;
+    itimerval t{};
+    t.it_value.tv_sec = timeout_ms_ / 1000;
+    t.it_value.tv_usec = (timeout_ms_ % 1000) * 1000;
+    setitimer(ITIMER_REAL, &t, nullptr);
+  }
+  static void disarm() {
+    itimerval t{};
+    setitimer(ITIMER_REAL, &t, nullptr);
+  }
+  long timeout_ms_;
+  double slowest_ = 0.0;
+  std::string slowest_name_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const ReplayArgs args = parse_args(argc, argv);
+  std::vector<std::pair<std::string, std::string>> inputs;  // name, bytes
+  if (!collect_inputs(args.paths, inputs)) return 2;
+  if (inputs.empty()) {
+    std::cerr << "fuzz_replay: no inputs\n";
+    return 2;
+  }
+  std::vector<std::string> seeds;
+  for (const auto& in : inputs) seeds.push_back(in.second);
+
+  Runner runner(args.timeout_ms);
+  const auto start = std::chrono::steady_clock::now();
+  for (const auto& [name, bytes] : inputs) runner.run(name, bytes);
+  std::mt19937_64 rng(args.seed);
+  for (long k = 0; k < args.mutations; ++k) {
     const std::string m = mutate(seeds, rng);
-    run("mutation #" + std::to_string(k) + " (seed " + std::to_string(seed) + ")", m);
+    runner.run("mutation #" + std::to_string(k) + " (seed " + std::to_string(args.seed) + ")", m);
   }
   const double total =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::cout << "fuzz_replay: " << inputs.size() << " corpus inputs and " << mutations
-            << " mutations (seed " << seed << ") clean in " << total << " s; slowest input "
-            << slowest << " ms (" << slowest_name << ")\n";
+  std::cout << "fuzz_replay: " << inputs.size() << " corpus inputs and " << args.mutations
+            << " mutations (seed " << args.seed << ") clean in " << total << " s; slowest input "
+            << runner.slowest() << " ms (" << runner.slowest_name() << ")\n";
   return 0;
 }

@@ -19,6 +19,7 @@
 #include "mmca/analysis/certificate.hpp"
 #include "mmca/hardware/drivers.hpp"
 #include "mmca/hardware/server.hpp"
+#include "mmca/hardware/stats_json.hpp"
 #include "mmca/ir/limits.hpp"
 #include "mmca/tools/command.hpp"
 #include "mmca/tools/option_checks.hpp"
@@ -44,8 +45,28 @@ void on_signal(int) {
   g_stop.store(true);
 }
 
-int run(const ServerArgs& args) {
-  runtime::DriverRegistry& drivers = runtime::global_drivers();
+// Serves until SIGINT or SIGTERM, or for duration_s seconds when it is positive.
+void serve_until_stopped(hardware::Server& server, double duration_s) {
+  g_stop.store(false);
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  std::thread timer;
+  if (duration_s > 0) {
+    timer = std::thread([d = duration_s] {
+      const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(d);
+      while (!g_stop.load() && std::chrono::steady_clock::now() < end)
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      g_stop.store(true);
+    });
+  }
+  server.serve(g_stop);
+  if (timer.joinable()) timer.join();
+}
+
+// The built-in drivers, then those of --driver-lib; false (said) when a library fails to load.
+bool load_drivers(const ServerArgs& args, runtime::DriverRegistry& drivers) {
   hardware::register_builtin_drivers(drivers);
   for (const auto& lib : args.driver_libs) {
     try {
@@ -53,9 +74,15 @@ int run(const ServerArgs& args) {
                 << "' from " << lib << "\n";
     } catch (const runtime::DriverError& e) {
       std::cerr << "mmca hw-server: error: " << e.what() << "\n";
-      return kExitUsage;
+      return false;
     }
   }
+  return true;
+}
+
+int run(const ServerArgs& args) {
+  runtime::DriverRegistry& drivers = runtime::global_drivers();
+  if (!load_drivers(args, drivers)) return kExitUsage;
   runtime::InterfaceOptions options;
   for (const auto& kv : args.options) {
     const auto eq = kv.find('=');
@@ -97,43 +124,11 @@ int run(const ServerArgs& args) {
             << " authorised client key(s), watchdog " << args.watchdog << " cycles"
             << (args.require_certificate ? ", certificate required" : "") << ")" << std::endl;
 
-  g_stop.store(false);
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-  std::thread timer;
-  if (args.duration_s > 0) {
-    timer = std::thread([d = args.duration_s] {
-      const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(d);
-      while (!g_stop.load() && std::chrono::steady_clock::now() < end)
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
-      g_stop.store(true);
-    });
-  }
-  server->serve(g_stop);
-  if (timer.joinable()) timer.join();
+  serve_until_stopped(*server, args.duration_s);
 
   const hardware::ServerStats& st = server->stats();
-  nlohmann::json j{{"command", "hw-server"},
-                   {"endpoint", server->endpoint()},
-                   {"driver", info.name},
-                   {"received", st.received.load()},
-                   {"cycles", st.cycles.load()},
-                   {"dropped",
-                    {{"malformed", st.malformed.load()},
-                     {"oversized", st.oversized.load()},
-                     {"out_of_order", st.out_of_order.load()},
-                     {"replayed", st.replayed.load()},
-                     {"no_session", st.no_session.load()}}},
-                   {"refused", st.refused.load()},
-                   {"auth_denied", st.auth_denied.load()},
-                   {"sessions", st.sessions.load()},
-                   {"holds", st.holds.load()},
-                   {"watchdog_holds", st.watchdog_holds.load()}};
-  std::cerr << "hw-server: stopped: " << st.sessions << " session(s), " << st.cycles << " cycles, "
-            << st.dropped() << " messages dropped, " << st.auth_denied
-            << " clients refused by CURVE, " << st.holds << " hold(s)\n";
+  const nlohmann::json j = hardware::server_stats_json(st, server->endpoint(), info.name);
+  std::cerr << "hw-server: stopped: " << hardware::server_stats_summary(st) << "\n";
   if (args.format == "json") std::cout << j.dump(2) << "\n";
   return kExitOk;
 }

@@ -301,31 +301,11 @@ std::unique_ptr<report::Monitor> start_monitor(const RunOptions& opts, runtime::
 // ---- the command
 // ------------------------------------------------------------------------------
 
-int run(const RunOptions& given) {
-  RunOptions opts = given;
-  const bool monitoring = opts.monitor && opts.monitor->count() > 0;
-  if (monitoring && !opts.realtime) {
-    std::cerr << "mmca run: note: --monitor runs against the wall clock (as with --realtime)\n";
-    opts.realtime = true;
-  }
-  const bool json = opts.format == "json";
-  FrontendOptions front = opts.front;
-  if (json) front.format = OutputFormat::Json;
-  if (!spec_readable(front, "run")) return kExitUsage;
-  int warnings = 0;
-  auto program = load_program(front, "run", json, &warnings);
-  if (!program) return kExitErrors;
-
-  runtime::SessionOptions so;
-  if (!session_options(opts, so) || !check_names(*program, so)) return kExitUsage;
-  RunVerification verification;
-  if (!check_verification({opts.backend, opts.certificate, opts.allow_unverified}, *program,
-                          verification, so))
-    return kExitErrors;
-  sim::register_sim(runtime::global_primitives(), runtime::global_interfaces());
-  // A world (--world, or world.json beside the spec): the door world, the behavior-based base
-  // and the C++ door primitives, from registries of this run.
-  std::unique_ptr<sim::WorldRegistries> world;
+// A world (--world, or world.json beside the spec): the door world, the behavior-based base
+// and the C++ door primitives, from registries of this run; --behaviors; the net backend.
+// Returns the exit status of a refusal (said), or -1 to go on.
+int configure_backend(const RunOptions& opts, const ir::Program& program,
+                      runtime::SessionOptions& so, std::unique_ptr<sim::WorldRegistries>& world) {
   const std::string world_path =
       opts.backend == "sim" ? sim::world_path_for(opts.front.spec, opts.world) : std::string();
   if (!world_path.empty()) {
@@ -356,24 +336,77 @@ int run(const RunOptions& given) {
   }
   if (opts.backend == "net") {
     if (opts.keys.empty()) return usage_error("--backend net needs --keys DIR"), kExitUsage;
-    so.interface_options.emplace("rate",
-                                 format_fixed(ir::cycle_rate_hz(*program, opts.rate_hz), 6));
-    hardware::register_net_backend(runtime::global_interfaces(), program->interface.name.empty()
+    so.interface_options.emplace("rate", format_fixed(ir::cycle_rate_hz(program, opts.rate_hz), 6));
+    hardware::register_net_backend(runtime::global_interfaces(), program.interface.name.empty()
                                                                      ? "Puma560_XR4000"
-                                                                     : program->interface.name);
+                                                                     : program.interface.name);
   }
-  std::unique_ptr<runtime::Session> session;
+  return -1;
+}
+
+// A fault or a signal ends the run with the safe stop taken: said, and its exit status.
+int exit_status(const runtime::RunResult& result, int signal) {
+  if (const auto& fault = result.fault) {
+    std::cerr << "mmca run: fault at t=" << format_fixed(fault->t_s) << " s ("
+              << runtime::fault_kind_name(fault->kind) << "): " << fault->message
+              << "; safe stop taken (arm held, base velocity zero)\n";
+    return kExitFault;
+  }
+  if (signal != 0) {
+    std::cerr << "mmca run: stopped by signal " << signal
+              << " at t=" << format_fixed(result.t_end_s)
+              << " s; safe stop taken (arm held, base velocity zero)\n";
+    return exit_status_for_signal(signal);
+  }
+  return kExitOk;
+}
+
+// The session of the engine over the interface (the world's registries when there is a
+// world); null with `status` set (said) when binding fails.
+std::unique_ptr<runtime::Session> make_session(const std::shared_ptr<const ir::Program>& program,
+                                               const runtime::SessionOptions& so,
+                                               sim::WorldRegistries* world, int& status) {
   try {
-    session = world ? std::make_unique<runtime::Session>(program, so, world->interfaces,
-                                                         world->primitives)
-                    : std::make_unique<runtime::Session>(program, so);
+    return world ? std::make_unique<runtime::Session>(program, so, world->interfaces,
+                                                      world->primitives)
+                 : std::make_unique<runtime::Session>(program, so);
   } catch (const runtime::BindError& e) {
     std::cerr << "mmca run: error: " << e.what() << "\n";
-    return kExitErrors;
+    status = kExitErrors;
   } catch (const std::invalid_argument& e) {
     std::cerr << "mmca run: error: " << e.what() << "\n";
-    return kExitUsage;
+    status = kExitUsage;
   }
+  return nullptr;
+}
+
+int run(const RunOptions& given) {
+  RunOptions opts = given;
+  const bool monitoring = opts.monitor && opts.monitor->count() > 0;
+  if (monitoring && !opts.realtime) {
+    std::cerr << "mmca run: note: --monitor runs against the wall clock (as with --realtime)\n";
+    opts.realtime = true;
+  }
+  const bool json = opts.format == "json";
+  FrontendOptions front = opts.front;
+  if (json) front.format = OutputFormat::Json;
+  if (!spec_readable(front, "run")) return kExitUsage;
+  int warnings = 0;
+  auto program = load_program(front, "run", json, &warnings);
+  if (!program) return kExitErrors;
+
+  runtime::SessionOptions so;
+  if (!session_options(opts, so) || !check_names(*program, so)) return kExitUsage;
+  RunVerification verification;
+  if (!check_verification({opts.backend, opts.certificate, opts.allow_unverified}, *program,
+                          verification, so))
+    return kExitErrors;
+  sim::register_sim(runtime::global_primitives(), runtime::global_interfaces());
+  std::unique_ptr<sim::WorldRegistries> world;
+  if (const int status = configure_backend(opts, *program, so, world); status >= 0) return status;
+  int status = kExitOk;
+  const std::unique_ptr<runtime::Session> session = make_session(program, so, world.get(), status);
+  if (!session) return status;
   session->on_transition([json](const runtime::TransitionRow& row) {
     if (!json) print_transition(row);
     warn_forced(row);
@@ -417,19 +450,98 @@ int run(const RunOptions& given) {
       warnings,    written,
       verification};
   json ? print_json_summary(summary) : print_text_summary(summary);
-  if (const auto& fault = result.fault) {
-    std::cerr << "mmca run: fault at t=" << format_fixed(fault->t_s) << " s ("
-              << runtime::fault_kind_name(fault->kind) << "): " << fault->message
-              << "; safe stop taken (arm held, base velocity zero)\n";
-    return kExitFault;
-  }
-  if (signal != 0) {
-    std::cerr << "mmca run: stopped by signal " << signal
-              << " at t=" << format_fixed(result.t_end_s)
-              << " s; safe stop taken (arm held, base velocity zero)\n";
-    return exit_status_for_signal(signal);
-  }
-  return kExitOk;
+  return exit_status(result, signal);
+}
+
+// The scripted base disturbance and how Stay keeps the end-effector.
+void add_scenario_options(CLI::App& app, RunOptions& opts) {
+  app.add_option("--scenario", opts.scenario.scenario,
+                 "scripted base disturbance: none, translate, rotate")
+      ->check(CLI::IsMember({"none", "translate", "rotate"}));
+  app.add_option("--speed", opts.scenario.speed,
+                 "base speed of the scenario: m/s for translate (default 0.2), rad/s for "
+                 "rotate (0.4)")
+      ->check(in_range({1e-6, 10.0, "m/s or rad/s"}))
+      ->type_name("V");
+  app.add_option("--odometry-delay", opts.scenario.odometry_delay_s,
+                 "odometry latency, s (default 0.1)")
+      ->check(in_range({0.0, 60.0, "s"}))
+      ->type_name("S");
+  app.add_option("--odometry-rate", opts.scenario.odometry_rate_hz,
+                 "odometry rate, Hz (default 10)")
+      ->check(in_range({0.01, ir::kMaxRateHz, "Hz"}))
+      ->type_name("HZ");
+  app.add_option("--estimator", opts.scenario.estimator,
+                 "base pose estimator of Stay: none, predict, kalman")
+      ->check(CLI::IsMember({"none", "predict", "kalman"}));
+  app.add_option("--compensation", opts.scenario.compensation,
+                 "how Stay and the door primitives keep the end-effector while the base moves: "
+                 "ik (closed-form IK, default) or null_space (eq. (1): Jbar and the projector)")
+      ->check(CLI::IsMember({"ik", "null_space"}));
+}
+
+// The trace, the plots, and the world the sim backend runs in.
+void add_output_options(CLI::App& app, RunOptions& opts) {
+  app.add_option("--trace", opts.trace, "write a CSV row per cycle")
+      ->check(non_empty_path())
+      ->type_name("FILE");
+  app.add_option("--plot", opts.plot,
+                 "write SVG plots (nodes.svg, model.svg, base.svg, ee.svg, figure.svg) into DIR")
+      ->check(non_empty_path())
+      ->type_name("DIR");
+  app.add_option("--behaviors", opts.behaviors,
+                 "the base arbiter's JSON file (arbiter, gains, priorities, enabled behaviors); "
+                 "replaces the world's \"base\" object")
+      ->type_name("FILE");
+  app.add_option("--world", opts.world,
+                 "a JSON world file (the door world; default: world.json beside the spec), or "
+                 "none")
+      ->type_name("FILE|none");
+}
+
+// The live view and the wall clock.
+void add_live_options(CLI::App& app, RunOptions& opts) {
+  opts.monitor =
+      app.add_option("--monitor", opts.monitor_address,
+                     "serve the live view (read-only) on [HOST:]PORT, default 127.0.0.1 and a free "
+                     "port (printed); implies --realtime")
+          ->expected(0, 1)
+          ->type_name("[HOST:PORT]");
+  app.add_option("--monitor-wait", opts.monitor_wait_s,
+                 "with --monitor: wait up to S seconds for a first viewer before starting")
+      ->check(in_range({0.0, 600.0, "s"}))
+      ->type_name("S");
+  app.add_flag("--realtime", opts.realtime,
+               "run against the wall clock (absolute-deadline sleeps, SCHED_FIFO when permitted)");
+}
+
+// Initial values, injected events, backend options and the model primitives' steps.
+void add_model_options(CLI::App& app, RunOptions& opts) {
+  app.add_option("--init", opts.init, "initial value of a model variable, SI (repeatable)")
+      ->type_name("VAR=VALUE");
+  app.add_option("--event", opts.events, "inject a sensor-driven event at a time (repeatable)")
+      ->type_name("EVENT@S");
+  app.add_option("--sim", opts.sim,
+                 "an interface option of the backend (repeatable; see docs/runtime.md)")
+      ->type_name("KEY=VALUE");
+  app.add_option("--substeps", opts.substeps, "RK4 steps per cycle of model primitives (default 4)")
+      ->check(in_range({1, 1000, "", false, true}));
+}
+
+// A non-sim backend: the net endpoint and keys, the certificate, the invariant monitors.
+void add_backend_options(CLI::App& app, RunOptions& opts) {
+  app.add_option("--connect", opts.connect,
+                 "backend net: the hw-server's endpoint (default tcp://127.0.0.1:7700)")
+      ->type_name("ENDPOINT");
+  app.add_option("--keys", opts.keys, "backend net: key directory (mmca keygen)")->type_name("DIR");
+  app.add_option("--certificate", opts.certificate,
+                 "the program's certificate (mmca verify --certificate); required on every "
+                 "backend but sim")
+      ->type_name("FILE");
+  app.add_flag("--allow-unverified", opts.allow_unverified,
+               "run without a certificate on a non-sim backend (printed and recorded)");
+  app.add_flag("--invariant-monitors", opts.invariant_monitors,
+               "check the node invariants every cycle on backend sim too (always on otherwise)");
 }
 
 CommandAction setup(CLI::App& app) {
@@ -448,80 +560,11 @@ CommandAction setup(CLI::App& app) {
          "engine time to run, s (default: the scenario plus 0.5 s, else 120 s or until End)")
       ->check(in_range({0.0, 1e6, "s", true}))
       ->type_name("S");
-  app.add_option("--scenario", opts->scenario.scenario,
-                 "scripted base disturbance: none, translate, rotate")
-      ->check(CLI::IsMember({"none", "translate", "rotate"}));
-  app.add_option("--speed", opts->scenario.speed,
-                 "base speed of the scenario: m/s for translate (default 0.2), rad/s for "
-                 "rotate (0.4)")
-      ->check(in_range({1e-6, 10.0, "m/s or rad/s"}))
-      ->type_name("V");
-  app.add_option("--odometry-delay", opts->scenario.odometry_delay_s,
-                 "odometry latency, s (default 0.1)")
-      ->check(in_range({0.0, 60.0, "s"}))
-      ->type_name("S");
-  app.add_option("--odometry-rate", opts->scenario.odometry_rate_hz,
-                 "odometry rate, Hz (default 10)")
-      ->check(in_range({0.01, ir::kMaxRateHz, "Hz"}))
-      ->type_name("HZ");
-  app.add_option("--estimator", opts->scenario.estimator,
-                 "base pose estimator of Stay: none, predict, kalman")
-      ->check(CLI::IsMember({"none", "predict", "kalman"}));
-  app.add_option("--compensation", opts->scenario.compensation,
-                 "how Stay and the door primitives keep the end-effector while the base moves: "
-                 "ik (closed-form IK, default) or null_space (eq. (1): Jbar and the projector)")
-      ->check(CLI::IsMember({"ik", "null_space"}));
-  app.add_option("--trace", opts->trace, "write a CSV row per cycle")
-      ->check(non_empty_path())
-      ->type_name("FILE");
-  app.add_option("--plot", opts->plot,
-                 "write SVG plots (nodes.svg, model.svg, base.svg, ee.svg, figure.svg) into DIR")
-      ->check(non_empty_path())
-      ->type_name("DIR");
-  app.add_option("--behaviors", opts->behaviors,
-                 "the base arbiter's JSON file (arbiter, gains, priorities, enabled behaviors); "
-                 "replaces the world's \"base\" object")
-      ->type_name("FILE");
-  app.add_option("--world", opts->world,
-                 "a JSON world file (the door world; default: world.json beside the spec), or "
-                 "none")
-      ->type_name("FILE|none");
-
-  opts->monitor =
-      app.add_option("--monitor", opts->monitor_address,
-                     "serve the live view (read-only) on [HOST:]PORT, default 127.0.0.1 and a free "
-                     "port (printed); implies --realtime")
-          ->expected(0, 1)
-          ->type_name("[HOST:PORT]");
-  app.add_option("--monitor-wait", opts->monitor_wait_s,
-                 "with --monitor: wait up to S seconds for a first viewer before starting")
-      ->check(in_range({0.0, 600.0, "s"}))
-      ->type_name("S");
-  app.add_flag("--realtime", opts->realtime,
-               "run against the wall clock (absolute-deadline sleeps, SCHED_FIFO when permitted)");
-  app.add_option("--init", opts->init, "initial value of a model variable, SI (repeatable)")
-      ->type_name("VAR=VALUE");
-  app.add_option("--event", opts->events, "inject a sensor-driven event at a time (repeatable)")
-      ->type_name("EVENT@S");
-  app.add_option("--sim", opts->sim,
-                 "an interface option of the backend (repeatable; see docs/runtime.md)")
-      ->type_name("KEY=VALUE");
-  app.add_option("--substeps", opts->substeps,
-                 "RK4 steps per cycle of model primitives (default 4)")
-      ->check(in_range({1, 1000, "", false, true}));
-  app.add_option("--connect", opts->connect,
-                 "backend net: the hw-server's endpoint (default tcp://127.0.0.1:7700)")
-      ->type_name("ENDPOINT");
-  app.add_option("--keys", opts->keys, "backend net: key directory (mmca keygen)")
-      ->type_name("DIR");
-  app.add_option("--certificate", opts->certificate,
-                 "the program's certificate (mmca verify --certificate); required on every "
-                 "backend but sim")
-      ->type_name("FILE");
-  app.add_flag("--allow-unverified", opts->allow_unverified,
-               "run without a certificate on a non-sim backend (printed and recorded)");
-  app.add_flag("--invariant-monitors", opts->invariant_monitors,
-               "check the node invariants every cycle on backend sim too (always on otherwise)");
+  add_scenario_options(app, *opts);
+  add_output_options(app, *opts);
+  add_live_options(app, *opts);
+  add_model_options(app, *opts);
+  add_backend_options(app, *opts);
   app.footer(
       "Exit status: 0 the run ended (End or duration), 1 errors in the spec or binding, 2 "
       "usage "

@@ -42,6 +42,27 @@ std::vector<std::string> error_lines(const std::vector<dsl::Diagnostic>& diagnos
   return lines;
 }
 
+// --certificate: written only when the gate passed (a failed gate is said, not an error).
+bool write_certificate(const VerifyArgs& args, const ir::Program& program,
+                       const analysis::VerifyReport& report, bool fails) {
+  if (fails) {
+    std::cerr << "mmca verify: no certificate written: the gate failed\n";
+    return true;
+  }
+  try {
+    const analysis::Certificate c =
+        analysis::make_certificate(program, report, MMCA_VERSION, args.frontend.spec);
+    write_file_atomically(args.certificate, analysis::certificate_to_json(c).dump(2) + "\n");
+    if (args.frontend.format == OutputFormat::Text)
+      std::cout << "wrote certificate " << args.certificate << " (IR sha256 " << c.ir_sha256
+                << ")\n";
+  } catch (const std::exception& e) {
+    std::cerr << "mmca verify: error: " << e.what() << "\n";
+    return false;
+  }
+  return true;
+}
+
 int run(VerifyArgs& args) {
   FrontendOptions& opts = args.frontend;
   if (!spec_readable(opts, "verify")) return kExitUsage;
@@ -97,66 +118,19 @@ int run(VerifyArgs& args) {
   for (const analysis::PropertyOutcome& p : report.properties)
     diagnostics.push_back(analysis::property_diagnostic(p, locations));
 
-  nlohmann::json findings = nlohmann::json::array();
-  for (const analysis::Finding& f : report.findings)
-    findings.push_back(analysis::finding_to_json(f, locations));
-  nlohmann::json properties = nlohmann::json::array();
-  for (const analysis::PropertyOutcome& p : report.properties)
-    properties.push_back(analysis::property_to_json(p, locations));
-  nlohmann::json passes = nlohmann::json::array();
-  for (const analysis::PassOutcome& o : report.passes)
-    passes.push_back({{"name", o.name},
-                      {"description", o.description},
-                      {"seconds", o.seconds},
-                      {"findings", o.result.findings.size()},
-                      {"summary", o.result.summary},
-                      {"details", o.result.details}});
   const bool fails = analysis::gate_fails(report) || dsl::has_errors(diagnostics);
   std::vector<dsl::RuleInfo> rules = analysis::analysis_rules();
   for (const dsl::RuleInfo& r : analysis::property_rules()) rules.push_back(r);
-  print_diagnostics(opts, "verify", diagnostics, result.sources,
-                    {{"findings", findings},
-                     {"properties", properties},
-                     {"passes", passes},
-                     {"gate", fails ? "failed" : "passed"}},
-                    rules);
-
-  if (opts.format == OutputFormat::Text) {
-    for (const analysis::PassOutcome& o : report.passes)
-      for (const std::string& line : o.result.summary) std::cout << line << "\n";
-    int failed = 0, passed = 0, unchecked = 0;
-    for (const analysis::PropertyOutcome& p : report.properties) {
-      std::cout << "property " << analysis::property_status_name(p.status) << ": " << p.text
-                << "\n";
-      failed += p.status == analysis::PropertyStatus::Failed;
-      passed += p.status == analysis::PropertyStatus::Passed;
-      unchecked += p.status == analysis::PropertyStatus::NotChecked;
-    }
-    const int errors = dsl::count(diagnostics, dsl::Severity::Error);
-    const int warnings = dsl::count(diagnostics, dsl::Severity::Warning);
-    std::cout << "verify: " << (fails ? "FAILED" : "passed") << " (" << errors << " error"
-              << (errors == 1 ? "" : "s") << ", " << warnings << " warning"
-              << (warnings == 1 ? "" : "s") << "; properties: " << passed << " passed, " << failed
-              << " failed, " << unchecked << " not checked)\n";
-  }
+  nlohmann::json extra = analysis::report_to_json(report, locations);
+  extra["gate"] = fails ? "failed" : "passed";
+  print_diagnostics(opts, "verify", diagnostics, result.sources, extra, rules);
+  if (opts.format == OutputFormat::Text)
+    std::cout << analysis::render_text_summary(
+        report, dsl::count(diagnostics, dsl::Severity::Error),
+        dsl::count(diagnostics, dsl::Severity::Warning), fails);
   if (!write_junit(&report, &locations)) return kExitUsage;
-  if (!args.certificate.empty()) {
-    if (fails) {
-      std::cerr << "mmca verify: no certificate written: the gate failed\n";
-    } else {
-      try {
-        const analysis::Certificate c =
-            analysis::make_certificate(program, report, MMCA_VERSION, opts.spec);
-        write_file_atomically(args.certificate, analysis::certificate_to_json(c).dump(2) + "\n");
-        if (opts.format == OutputFormat::Text)
-          std::cout << "wrote certificate " << args.certificate << " (IR sha256 " << c.ir_sha256
-                    << ")\n";
-      } catch (const std::exception& e) {
-        std::cerr << "mmca verify: error: " << e.what() << "\n";
-        return kExitUsage;
-      }
-    }
-  }
+  if (!args.certificate.empty() && !write_certificate(args, program, report, fails))
+    return kExitUsage;
   return fails ? kExitErrors : kExitOk;
 }
 

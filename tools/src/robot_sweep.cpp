@@ -209,6 +209,71 @@ nlohmann::json robot_summary(const std::vector<RobotAxis>& axes, const nlohmann:
   return s;
 }
 
+namespace {
+
+// Fixed axis ranges: the cells' outer edges (the worst-case marker must not widen them).
+void cell_edges(plot::Axis& a, const std::vector<double>& v) {
+  const double half = v.size() > 1 ? 0.5 * (v[1] - v[0]) : 0.5;
+  a.min = v.front() - half;
+  a.max = v.back() + half;
+}
+
+// An empty heat map of the peak deviation over ax (and ay), titled by its panel key.
+plot::Chart map_panel(const std::string& key, const RobotAxis& ax, const RobotAxis* ay) {
+  plot::Chart c;
+  c.title = key.empty() ? "peak end-effector deviation" : key;
+  const AxisInfo& ix = info(ax.name);
+  c.x = plot::axis(ix.label, ax.unit);
+  c.y = ay ? plot::axis(info(ay->name).label, ay->unit) : plot::axis("", "");
+  plot::HeatMap h;
+  h.x = ax.values;
+  h.y = ay ? ay->values : std::vector<double>{0.0};
+  h.values.assign(h.x.size() * h.y.size(), NAN);
+  h.label = "peak deviation (mm)";
+  cell_edges(c.x, h.x);
+  cell_edges(c.y, h.y);
+  c.heatmap = h;
+  c.width = 640;
+  c.legend = false;
+  c.height = 300;
+  return c;
+}
+
+// One run's cell of the map; the worst run is also a red dot, named in the title (the panels
+// need no legend).
+void put_run(plot::Chart& c, const nlohmann::json& r, const RobotAxis& ax, const RobotAxis* ay,
+             bool is_worst) {
+  const double x = r["point"][ax.name].get<double>();
+  const double y = ay ? r["point"][ay->name].get<double>() : 0.0;
+  const auto i = static_cast<std::size_t>(std::find(c.heatmap->x.begin(), c.heatmap->x.end(), x) -
+                                          c.heatmap->x.begin());
+  const auto j = static_cast<std::size_t>(std::find(c.heatmap->y.begin(), c.heatmap->y.end(), y) -
+                                          c.heatmap->y.begin());
+  if (i < c.heatmap->x.size() && j < c.heatmap->y.size())
+    c.heatmap->values[j * c.heatmap->x.size() + i] = r["peak_deviation_mm"].get<double>();
+  if (is_worst) {
+    c.series.push_back(plot::scatter("worst case", {x}, {y}, "#d62728", 7.0));
+    char label[96];
+    std::snprintf(label, sizeof label, "; red dot: the worst case, %.1f mm",
+                  r["peak_deviation_mm"].get<double>());
+    c.title += label;
+  }
+}
+
+// The panel's range of peaks, in its title before the red dot's note.
+void title_peak_range(plot::Chart& c) {
+  double lo = INFINITY, hi = -INFINITY;
+  for (double v : c.heatmap->values)
+    if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  char range[64];
+  std::snprintf(range, sizeof range, " (peak %.1f to %.1f mm", lo, hi);
+  const auto note = c.title.find("; red dot");
+  c.title.insert(note == std::string::npos ? c.title.size() : note, range);
+  c.title += ")";
+}
+
+}  // namespace
+
 std::string robot_map_svg(const std::string& title, const std::vector<RobotAxis>& axes,
                           const nlohmann::json& runs) {
   std::vector<std::size_t> numeric, other;
@@ -222,12 +287,6 @@ std::string robot_map_svg(const std::string& title, const std::vector<RobotAxis>
     if (!worst ||
         r["peak_deviation_mm"].get<double>() > (*worst)["peak_deviation_mm"].get<double>())
       worst = &r;
-  // Fixed axis ranges: the cells' outer edges (the worst-case marker must not widen them).
-  auto edges = [](plot::Axis& a, const std::vector<double>& v) {
-    const double half = v.size() > 1 ? 0.5 * (v[1] - v[0]) : 0.5;
-    a.min = v.front() - half;
-    a.max = v.back() + half;
-  };
   // One panel per combination of the other axes' values, in grid order.
   std::map<std::string, plot::Chart> panels;
   std::vector<std::string> order;
@@ -242,53 +301,17 @@ std::string robot_map_svg(const std::string& title, const std::vector<RobotAxis>
   for (const auto& r : runs) {
     const std::string k = key_of(r);
     auto [it, fresh] = panels.try_emplace(k);
-    plot::Chart& c = it->second;
     if (fresh) {
       order.push_back(k);
-      c.title = k.empty() ? "peak end-effector deviation" : k;
-      const AxisInfo& ix = info(ax.name);
-      c.x = plot::axis(ix.label, ax.unit);
-      c.y = ay ? plot::axis(info(ay->name).label, ay->unit) : plot::axis("", "");
-      plot::HeatMap h;
-      h.x = ax.values;
-      h.y = ay ? ay->values : std::vector<double>{0.0};
-      h.values.assign(h.x.size() * h.y.size(), NAN);
-      h.label = "peak deviation (mm)";
-      edges(c.x, h.x);
-      edges(c.y, h.y);
-      c.heatmap = h;
-      c.width = 640;
-      c.legend = false;
-      c.height = 300;
+      it->second = map_panel(k, ax, ay);
     }
-    const double x = r["point"][ax.name].get<double>();
-    const double y = ay ? r["point"][ay->name].get<double>() : 0.0;
-    const auto i = static_cast<std::size_t>(std::find(c.heatmap->x.begin(), c.heatmap->x.end(), x) -
-                                            c.heatmap->x.begin());
-    const auto j = static_cast<std::size_t>(std::find(c.heatmap->y.begin(), c.heatmap->y.end(), y) -
-                                            c.heatmap->y.begin());
-    if (i < c.heatmap->x.size() && j < c.heatmap->y.size())
-      c.heatmap->values[j * c.heatmap->x.size() + i] = r["peak_deviation_mm"].get<double>();
-    if (&r == worst) {  // a red dot, named in the title (the panels need no legend)
-      c.series.push_back(plot::scatter("worst case", {x}, {y}, "#d62728", 7.0));
-      char label[96];
-      std::snprintf(label, sizeof label, "; red dot: the worst case, %.1f mm",
-                    r["peak_deviation_mm"].get<double>());
-      c.title += label;
-    }
+    put_run(it->second, r, ax, ay, &r == worst);
   }
   plot::Figure f;
   f.title = title;
   for (const auto& k : order) {
     plot::Chart& c = panels[k];
-    double lo = INFINITY, hi = -INFINITY;
-    for (double v : c.heatmap->values)
-      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
-    char range[64];
-    std::snprintf(range, sizeof range, " (peak %.1f to %.1f mm", lo, hi);
-    const auto note = c.title.find("; red dot");
-    c.title.insert(note == std::string::npos ? c.title.size() : note, range);
-    c.title += ")";
+    title_peak_range(c);
     f.panels.push_back(std::move(c));
   }
   return plot::to_svg(f);

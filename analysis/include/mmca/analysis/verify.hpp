@@ -61,6 +61,14 @@ nlohmann::json property_to_json(const PropertyOutcome& p, const LocationMap& loc
 /// promote_warnings).
 bool gate_fails(const VerifyReport& report);
 
+/// The report's findings, properties and passes as the JSON of `mmca verify --format json`:
+/// {"findings": [...], "properties": [...], "passes": [...]} (docs/commands.md).
+nlohmann::json report_to_json(const VerifyReport& report, const LocationMap& locations);
+
+/// Text output of `mmca verify` after the diagnostics: each pass's summary lines, one line per
+/// property, and the gate's verdict with the counts of errors, warnings and properties.
+std::string render_text_summary(const VerifyReport& report, int errors, int warnings, bool fails);
+
 /// JUnit XML: one testsuite "mmca verify" with a testcase "compile", one per pass (failed by
 /// its error findings) and one per property (failed, passed, or skipped = not checked).
 /// `compile_errors` are the compiler's error messages (empty when it compiled).
