@@ -97,7 +97,7 @@ std::string to_dot(const ir::Program& p, const dsl::SourceManager& sources,
   }
   for (const ir::UnmappedEvent& u : structure.fault_stops)
     d << "  n" << u.node << " -> Fault [label=" << dot_id(ir::event_name(p, u.node, u.event))
-      << ", style=dashed, color=\"#c0392b\", fontcolor=\"#c0392b\", tooltip="
+      << R"(, style=dashed, color="#c0392b", fontcolor="#c0392b", tooltip=)"
       << dot_id(ir::fault_stop_message(p, u)) << "];\n";
   d << "}\n";
   return d.str();
