@@ -311,6 +311,24 @@ class Exposed {
   std::vector<int> idx_;
 };
 
+// The time over which a primitive's exposed value last changed (s): from the previous cycle's
+// t to this one's. In simulated time that is the cycle period; against the wall clock a late
+// wake-up makes it longer, and the interface has advanced the world by that much, so a measured
+// rate is the change over this time (its mean over the interval lies in a model's rate set
+// whenever the derivative does), not over the nominal period ctx.dt.
+class RateClock {
+ public:
+  void start(const Context& ctx) { t_prev_ = ctx.t; }
+  double elapsed(const Context& ctx) {
+    const double h = ctx.t - t_prev_;
+    t_prev_ = ctx.t;
+    return h > 0.0 ? h : ctx.dt;  // a second call at the same t: no time, no change
+  }
+
+ private:
+  double t_prev_ = 0.0;
+};
+
 [[noreturn]] void fault(const char* fmt, double a, double b = 0.0, double c = 0.0) {
   char msg[256];
   std::snprintf(msg, sizeof msg, fmt, a, b, c);
@@ -399,6 +417,7 @@ class VisualServo final : public runtime::Primitive {
       fault("Visual_Servo: the camera does not see the handle at entry (t=%.2f s)", ctx.t);
     e_ = servo_.error_now(*r_).cwiseAbs();
     e0_ = e_.sum();  // the model's ENTRY e0 = ex + ey + ez
+    clock_.start(ctx);
     expose();
   }
   void desired_state(const Context& ctx, State& desired) override {
@@ -409,7 +428,8 @@ class VisualServo final : public runtime::Primitive {
     // The model's rate set over this cycle, w_i = e_i' + Min_Approach in [kApproachLo,
     // kApproachHi] (at the default Min_Approach, |e_i'| <= 0.75 m/s): outside it the model does
     // not describe this run, so it stops here.
-    const robots::Vector3 w = (e_ - before) / ctx.dt + robots::Vector3::Constant(min_approach_);
+    const robots::Vector3 w =
+        (e_ - before) / clock_.elapsed(ctx) + robots::Vector3::Constant(min_approach_);
     for (Eigen::Index axis = 0; axis < 3; ++axis)
       if (w[axis] < kApproachLo || w[axis] > kApproachHi)
         fault(
@@ -437,6 +457,7 @@ class VisualServo final : public runtime::Primitive {
   Exposed x_;
   double gain_, tol_, min_approach_, grace_;
   Servo servo_;
+  RateClock clock_;
   robots::Vector3 e_ = robots::Vector3::Zero();  // |servo error| per world axis, m
   double e0_ = 0.0;
 };
@@ -503,6 +524,7 @@ class FollowArc final : public runtime::Primitive {
     phi_ref_ = 0.0;
     delta_ = 0.0;
     phi_ = 0.0;
+    clock_.start(ctx);
     x_.set(0, 0.0);
   }
 
@@ -519,11 +541,12 @@ class FollowArc final : public runtime::Primitive {
     }
     // The model's rate interval phi' = Speed + w, |w| <= kRateSlack: outside it the model does
     // not describe this run, so it stops here.
-    if (std::abs((phi_ - before) / ctx.dt - speed_) > kRateSlack)
+    const double phi_rate = (phi_ - before) / clock_.elapsed(ctx);
+    if (std::abs(phi_rate - speed_) > kRateSlack)
       fault(
           "Follow_Arc: the measured door angle moved at %.2f rad/s, outside its model's rate "
           "interval Speed +- 10 rad/s (t=%.2f s)",
-          (phi_ - before) / ctx.dt, ctx.t);
+          phi_rate, ctx.t);
     const robots::Vector3 f = r_->wrist_force_world();
     // The door's resistance along the arc at the reference: the force on the gripper against
     // the opening direction t = d u / d phi (N; > 0 when the handle holds the gripper back).
@@ -579,6 +602,7 @@ class FollowArc final : public runtime::Primitive {
   Matrix4 entry_ = Matrix4::Identity();
   Vector2 l0_ = Vector2::UnitX(), n0_ = Vector2::UnitY(), hinge_ = Vector2::Zero();
   double sigma_ = 1.0, z_ = 0.0, phi_ref_ = 0.0, delta_ = 0.0, phi_ = 0.0;
+  RateClock clock_;
 };
 
 runtime::ParamSpec quantity(const char* name, ir::Dim dim) {
