@@ -89,31 +89,19 @@ py::dict verify(const Program& p, std::optional<double> rate_hz) {
     options.rate_hz = rate_hz;
   }
   analysis::VerifyReport report;
-  nlohmann::json findings = nlohmann::json::array(), properties = nlohmann::json::array(),
-                 passes = nlohmann::json::array();
+  nlohmann::json json;  // findings, properties, passes: `mmca verify --format json`'s members
   {
     py::gil_scoped_release release;
     auto all_passes = analysis::default_passes();  // as `mmca verify`: then the spec's SWEEP
     if (p.spec_options)
       all_passes.push_back(simulation::make_sweep_pass({p.name, *p.spec_options}));
     report = analysis::run_verify(*p.ir, options, all_passes);
-    const analysis::LocationMap locations(*p.ir, *p.sources);
-    for (const auto& f : report.findings)
-      findings.push_back(analysis::finding_to_json(f, locations));
-    for (const auto& pr : report.properties)
-      properties.push_back(analysis::property_to_json(pr, locations));
-    for (const auto& o : report.passes)
-      passes.push_back({{"name", o.name},
-                        {"description", o.description},
-                        {"seconds", o.seconds},
-                        {"findings", o.result.findings.size()},
-                        {"summary", o.result.summary},
-                        {"details", o.result.details}});
+    json = analysis::report_to_json(report, analysis::LocationMap(*p.ir, *p.sources));
   }
   py::dict out;
-  out["findings"] = to_python(findings);
-  out["properties"] = to_python(properties);
-  out["passes"] = to_python(passes);
+  out["findings"] = to_python(json["findings"]);
+  out["properties"] = to_python(json["properties"]);
+  out["passes"] = to_python(json["passes"]);
   out["gate"] = analysis::gate_fails(report) ? "failed" : "passed";
   return out;
 }
