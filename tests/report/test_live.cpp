@@ -63,11 +63,11 @@ struct LiveRun {
     const auto until = Clock::now() + std::chrono::seconds(40);
     while (pid > 0 && ::kill(pid, 0) == 0 && Clock::now() < until)
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    if (pid > 0 && ::kill(pid, 0) == 0) ::kill(pid, SIGKILL);
+    if (pid > 0 && ::kill(pid, 0) == 0) ::kill(-pid, SIGKILL);  // timeout(1)'s group, mmca too
     return nlohmann::json::parse(rt::slurp(dir / "out.json"), nullptr, false);
   }
   ~LiveRun() {
-    if (pid > 0 && ::kill(pid, 0) == 0) ::kill(pid, SIGKILL);
+    if (pid > 0 && ::kill(pid, 0) == 0) ::kill(-pid, SIGKILL);
   }
 };
 
@@ -205,7 +205,9 @@ struct Browser {
     ws.handshake("127.0.0.1:" + std::to_string(port), page);
   }
   ~Browser() {
-    if (pid > 0) ::kill(pid, SIGKILL);
+    // pid is timeout(1)'s, which leads its own process group with chromium and every process
+    // chromium starts (zygotes, GPU, renderers): signalling timeout alone left them running.
+    if (pid > 0) ::kill(-pid, SIGKILL);
   }
   /// One DevTools command; its "result".
   nlohmann::json call(const std::string& method, const nlohmann::json& params) {
