@@ -1,6 +1,4 @@
 // `mmca verify` and `mmca guards` end to end: exit codes, JSON, SARIF and the JUnit report.
-#include <sys/wait.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "run_command.hpp"
 #include "specs.hpp"
 #include "temp_dir.hpp"
 
@@ -19,22 +18,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Run {
-  int code = -1;
-  std::string out;
-};
+using Run = mmca::test::CommandResult;
 
 Run run(const std::string& args) {
-  const std::string cmd = std::string(MMCA_EXE) + " " + args + " 2>/dev/null";
-  Run r;
-  FILE* p = popen(cmd.c_str(), "r");
-  REQUIRE(p);
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return mmca::test::run_command(std::string(MMCA_EXE) + " " + args + " 2>/dev/null");
 }
 
 // Every test case writes into its own directory (ctest -j2 runs cases as parallel processes).

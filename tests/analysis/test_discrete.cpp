@@ -43,6 +43,7 @@ END
 
 std::vector<std::string> nodes_of(const std::vector<Finding>& fs) {
   std::vector<std::string> n;
+  n.reserve(fs.size());
   for (const Finding& f : fs) n.push_back(f.node);
   std::sort(n.begin(), n.end());
   return n;

@@ -65,7 +65,7 @@ const std::string kDoor = "examples/door_opening/door.mmca";
 
 std::string chain(const std::string& term, const std::string& op, int n) {
   std::string s = term;
-  for (int i = 1; i < n; ++i) s += " " + op + " " + term;
+  for (int i = 1; i < n; ++i) s.append(" ").append(op).append(" ").append(term);
   return s;
 }
 
@@ -213,7 +213,7 @@ TEST_CASE("depth is still bounded: deep nesting and long divisions are E0205", "
   // neg). 90 fit; 130 are refused by the parser.
   auto nested = [](int levels) {
     std::string e = "x";
-    for (int i = 0; i < levels; ++i) e = "(1 - " + e + ")";
+    for (int i = 0; i < levels; ++i) e.insert(0, "(1 - ").push_back(')');
     return compile(spec_with("  VAR x : 1;\n  EVENT Done WHEN " + e + " > 0;\n"));
   };
   const auto fits = nested(90);

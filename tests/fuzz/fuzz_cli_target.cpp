@@ -46,6 +46,7 @@ void run_one(const std::uint8_t* data, std::size_t size) {
   std::vector<std::string> args =
       split_lines(std::string(reinterpret_cast<const char*>(data), size));
   std::vector<char*> argv;
+  argv.reserve(args.size() + 1);
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   std::ostringstream discarded;

@@ -335,6 +335,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::vector<std::string> seeds;
+  seeds.reserve(inputs.size());
   for (const auto& in : inputs) seeds.push_back(in.second);
 
   Runner runner(args.timeout_ms);

@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "run_command.hpp"
 #include "support.hpp"
 #include "wait_for.hpp"
 
@@ -31,16 +32,8 @@ Result run_mmca(const std::string& args, const std::filesystem::path& dir) {
   const auto err = dir / "cmd.err";
   const std::string cmd =
       std::string("cd ") + MMCA_SOURCE_DIR + " && " + MMCA_EXE + " " + args + " 2>" + err.string();
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  REQUIRE(p != nullptr);
-  char buf[4096];
-  std::size_t n = 0;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = test::slurp(err);
-  return r;
+  auto [code, out] = mmca::test::run_command(cmd);
+  return {code, std::move(out), test::slurp(err)};
 }
 
 /// A `mmca hw-server` child; killed (SIGTERM) and reaped on destruction.
@@ -83,7 +76,7 @@ bool eventually_log(const std::filesystem::path& log, const std::string& text) {
 }
 
 std::filesystem::path setup(const std::string& name) {
-  const auto dir = test::scratch(name);
+  auto dir = test::scratch(name);
   std::filesystem::create_directories(dir / "keys");
   test::write_keys(dir / "keys");
   return dir;

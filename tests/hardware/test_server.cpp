@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 #include <thread>
+#include <utility>
 #include <zmq.hpp>
 
 #include "mmca/hardware/client.hpp"
@@ -65,7 +66,7 @@ std::vector<runtime::TraceRecord> run_engine(runtime::Interface& iface,
                                              std::shared_ptr<const ir::Program> program,
                                              double seconds) {
   runtime::Engine engine(iface);
-  engine.add(program, {}, runtime::global_primitives());
+  engine.add(std::move(program), {}, runtime::global_primitives());
   std::vector<runtime::TraceRecord> cycles;
   engine.set_trace_sink([&](const runtime::TraceRecord& r) {
     if (r.kind == runtime::TraceKind::Cycle) cycles.push_back(r);

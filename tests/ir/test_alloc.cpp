@@ -11,6 +11,7 @@ using namespace mmca::ir;
 TEST_CASE("CompiledExpr::eval does not allocate", "[expr][alloc]") {
   test::ExprGen gen(7, {});
   std::vector<CompiledExpr> programs;
+  programs.reserve(301);
   for (int i = 0; i < 300; ++i) programs.emplace_back(gen.any());
   Expr deep = make_var(0, {});
   for (int i = 0; i < 150; ++i) deep = make_op(Op::Add, {make_var(1, {}), deep});

@@ -20,6 +20,7 @@ bool same_bits(double got, double want) {
 // (the case the block is for), plus a few unrelated trees.
 std::vector<Expr> sharing_outputs(test::ExprGen& gen) {
   std::vector<Expr> pool;
+  pool.reserve(4);
   for (int i = 0; i < 4; ++i) pool.push_back(gen.arith(2));
   auto any_of_pool = [&] { return pool[static_cast<std::size_t>(gen.pick(0, 3))]; };
   std::vector<Expr> out;
@@ -120,6 +121,7 @@ TEST_CASE("ExprBlock computes a repeated subexpression once", "[expr][block]") {
 TEST_CASE("ExprBlock checks its point and buffers and does not allocate", "[expr][block][alloc]") {
   test::ExprGen gen(11, {});
   std::vector<Expr> outs;
+  outs.reserve(40);
   for (int i = 0; i < 40; ++i) outs.push_back(gen.any());
   const ExprBlock block(outs);
   std::vector<double> out(outs.size()), regs(block.scratch_size());

@@ -122,6 +122,7 @@ TEST_CASE("a 30000-term sum is one level and linear through the library", "[nary
 TEST_CASE("a 30000-operand AND and OR evaluate, enclose and round-trip", "[nary]") {
   constexpr int n = 30000;
   std::vector<Expr> atoms;
+  atoms.reserve(n);
   for (int i = 0; i < n; ++i)
     atoms.push_back(make_op(Op::Le, {x(i % 2), make_const(1.0 + i * 1e-4)}));
   const Expr all = make_op(Op::And, atoms);
@@ -176,6 +177,7 @@ TEST_CASE("derivatives of n-ary products and min max match finite differences", 
 
 TEST_CASE("the product rule over 2000 factors stays n log n", "[nary]") {
   std::vector<Expr> factors;
+  factors.reserve(2000);
   for (int i = 0; i < 2000; ++i) factors.push_back(make_op(Op::Add, {x(0), make_const(i * 1e-3)}));
   const Expr e = make_op(Op::Mul, factors);
   const Expr d = derivative(e, LeafKind::Var, 0);
@@ -190,6 +192,7 @@ TEST_CASE("the product rule over 2000 factors stays n log n", "[nary]") {
   }
   if (std::isfinite(prod)) CHECK(CompiledExpr(d).eval({p, {}}) == Approx(prod * recip));
   std::vector<Expr> mins;
+  mins.reserve(3000);
   for (int i = 0; i < 3000; ++i)
     mins.push_back(make_op(Op::Mul, {make_const(1.0 + i % 7), x(i % 2)}));
   const Expr m = make_op(Op::Min, mins);

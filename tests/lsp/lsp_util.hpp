@@ -92,9 +92,12 @@ struct Client {
   }
   /// The diagnostics of the last publish for `uri` (null if none was published).
   json diagnostics(const std::string& uri) const {
-    for (auto it = notifications.rbegin(); it != notifications.rend(); ++it)
-      if ((*it)["method"] == "textDocument/publishDiagnostics" && (*it)["params"]["uri"] == uri)
-        return (*it)["params"]["diagnostics"];
+    // Backwards by index: clang 14 cannot parse libstdc++ 12's std::ranges::reverse_view.
+    for (std::size_t i = notifications.size(); i-- > 0;) {
+      const json& n = notifications[i];
+      if (n["method"] == "textDocument/publishDiagnostics" && n["params"]["uri"] == uri)
+        return n["params"]["diagnostics"];
+    }
     return nullptr;
   }
   int publishes(const std::string& uri) const {

@@ -49,7 +49,7 @@ TEST_CASE("file URIs: percent-decoding and encoding", "[protocol]") {
 TEST_CASE("positions count UTF-16 code units (or bytes when negotiated)", "[protocol]") {
   // "é" is 2 bytes, 1 unit; "€" 3 bytes, 1 unit; "😀" 4 bytes, 2 units (a surrogate pair).
   const std::string text = "ab\r\né€😀x\nlast";
-  const std::uint32_t x = static_cast<std::uint32_t>(text.find('x'));
+  const auto x = static_cast<std::uint32_t>(text.find('x'));
   CHECK(offset_to_position(text, x, false) == nlohmann::json{{"line", 1}, {"character", 4}});
   CHECK(offset_to_position(text, x, true) == nlohmann::json{{"line", 1}, {"character", 9}});
   CHECK(position_to_offset(text, 1, 4, false) == x);

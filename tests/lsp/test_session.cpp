@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "lsp_util.hpp"
+#include "run_command.hpp"
 
 using namespace lsptest;
 
@@ -21,14 +22,7 @@ std::string door_uri() {
 json cli_check(const fs::path& spec) {
   const std::string cmd =
       std::string(MMCA_EXE) + " check --format json '" + spec.string() + "' 2>/dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
-  REQUIRE(p != nullptr);
-  std::string out;
-  char buf[4096];
-  std::size_t n = 0;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  pclose(p);
-  return json::parse(out);
+  return json::parse(mmca::test::run_command(cmd).out);
 }
 
 std::vector<std::string> labels(const json& completion) {

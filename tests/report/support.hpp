@@ -11,12 +11,14 @@
 #include <sstream>
 #include <string>
 
+#include "run_command.hpp"
+
 namespace rt {
 
 namespace fs = std::filesystem;
 
 inline fs::path temp_dir(const std::string& name) {
-  const fs::path d =
+  fs::path d =
       fs::temp_directory_path() / ("mmca-report-test-" + name + "-" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
@@ -30,22 +32,11 @@ inline std::string slurp(const fs::path& p) {
   return s.str();
 }
 
-struct Result {
-  int code = -1;
-  std::string out;
-};
+using Result = mmca::test::CommandResult;
 
 /// Runs a shell command (stdout captured, stderr to `err` or discarded).
 inline Result sh(const std::string& cmd, const std::string& err = "/dev/null") {
-  Result r;
-  FILE* p = popen((cmd + " 2>" + err).c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return mmca::test::run_command(cmd + " 2>" + err);
 }
 
 inline std::string mmca(const std::string& args) {

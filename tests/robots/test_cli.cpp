@@ -16,6 +16,7 @@
 #include <string>
 
 #include "kdl_puma560.hpp"
+#include "run_command.hpp"
 #include "mmca/robots/robots.hpp"
 
 using namespace mmca::robots;
@@ -43,14 +44,8 @@ Run run_mmca(const std::vector<std::string>& args) {
   std::string cmd = quote(MMCA_EXE);
   for (const auto& a : args) cmd += " " + quote(a);
   cmd += " 2>" + quote(err_path);
-  Run r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  REQUIRE(pipe != nullptr);
-  char buf[4096];
-  std::size_t n = 0;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  auto [code, out] = mmca::test::run_command(cmd);
+  Run r{code, std::move(out), {}};
   std::ifstream in(err_path);
   std::stringstream ss;
   ss << in.rdbuf();

@@ -174,10 +174,10 @@ inline std::shared_ptr<ir::Program> door_program(const DoorNumbers& d = {}) {
 /// A program with one node of a C++ type `type` with the given events (all sensor-driven),
 /// every event mapped to End unless `unmapped` lists it.
 inline std::shared_ptr<ir::Program> single_node_program(const std::string& type,
-                                                        std::vector<std::string> events,
+                                                        const std::vector<std::string>& events,
                                                         std::vector<ir::ParamDecl> decls = {},
                                                         std::vector<ir::ParamValue> values = {},
-                                                        std::vector<int> unmapped = {}) {
+                                                        const std::vector<int>& unmapped = {}) {
   auto p = std::make_shared<ir::Program>(skeleton());
   const int t = add_type(*p, type, events, false, std::move(decls));
   auto& n = add_node(*p, "Only", t);

@@ -35,7 +35,7 @@ class Fixed final : public runtime::Behavior {
 
 TEST_CASE("arbiter: gain-weighted sum, saturation and priorities", "[behavior]") {
   bool on = true, off = false;
-  auto make = [&](runtime::ArbiterKind kind, Vector3d limit) {
+  auto make = [&](runtime::ArbiterKind kind, const Vector3d& limit) {
     runtime::ArbiterConfig c;
     c.kind = kind;
     c.weights["a"] = {2.0, 1, true};

@@ -11,25 +11,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include "run_command.hpp"
+
 namespace {
-struct Result {
-  int code = -1;
-  std::string out;
-};
+using Result = mmca::test::CommandResult;
 
 /// Runs `mmca ARGS` from the source tree; stdout captured, stderr into a file.
 Result mmca(const std::string& args, const std::string& err_file = "/dev/null") {
   const std::string cmd =
       std::string("cd ") + MMCA_SOURCE_DIR + " && " + MMCA_EXE + " " + args + " 2>" + err_file;
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  REQUIRE(p != nullptr);
-  char buf[4096];
-  std::size_t n = 0;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return mmca::test::run_command(cmd);
 }
 
 std::string slurp(const std::string& path) {

@@ -57,6 +57,7 @@ int run_self(const std::vector<std::string>& args, const fs::path& out, std::str
   std::vector<std::string> argv{"/proc/self/exe"};
   argv.insert(argv.end(), args.begin(), args.end());
   std::vector<char*> cargs;
+  cargs.reserve(argv.size() + 1);
   for (auto& a : argv) cargs.push_back(a.data());
   cargs.push_back(nullptr);
   posix_spawn_file_actions_t fa;

@@ -65,6 +65,11 @@ mmca::ir::Bounds item_bounds(const std::string& what) {
   return {-4.0 * M_PI, 4.0 * M_PI, "rad"};  // Q, --near
 }
 
+// "WHAT: item 3: why" for the third comma-separated item of an argument.
+std::string item_error(const std::string& what, std::size_t index, const std::string& why) {
+  return what + ": item " + std::to_string(index) + ": " + why;
+}
+
 // "a,b,c" -> exactly n admissible numbers, or an error naming the argument and the item.
 std::vector<double> parse_numbers(const std::string& text, std::size_t n, const std::string& what,
                                   const std::string& unit) {
@@ -77,7 +82,7 @@ std::vector<double> parse_numbers(const std::string& text, std::size_t n, const 
     ++index;
     const std::string t = trim(item);
     if (const std::string why = mmca::ir::bounds_error(t, bounds); !why.empty())
-      throw std::invalid_argument(what + ": item " + std::to_string(index) + ": " + why);
+      throw std::invalid_argument(item_error(what, index, why));
     out.push_back(*mmca::ir::parse_finite(t));
   }
   if (!text.empty() && text.back() == ',') {
@@ -105,7 +110,8 @@ Matrix4 parse_pose(const std::string& text) {
   const auto v = parse_numbers(text, 16, "--pose", "a 4x4 transform, row-major, m");
   Matrix4 t;
   for (int r = 0; r < 4; ++r) {
-    for (int c = 0; c < 4; ++c) t(r, c) = v[static_cast<std::size_t>(4 * r + c)];
+    for (int c = 0; c < 4; ++c)
+      t(r, c) = v[4 * static_cast<std::size_t>(r) + static_cast<std::size_t>(c)];
   }
   return t;
 }
