@@ -17,7 +17,7 @@ namespace {
 using Result = mmca::test::CommandResult;
 
 /// Runs `mmca ARGS` from the source tree; stdout captured, stderr into a file.
-Result mmca(const std::string& args, const std::string& err_file = "/dev/null") {
+Result run_mmca(const std::string& args, const std::string& err_file = "/dev/null") {
   const std::string cmd =
       std::string("cd ") + MMCA_SOURCE_DIR + " && " + MMCA_EXE + " " + args + " 2>" + err_file;
   return mmca::test::run_command(cmd);
@@ -43,8 +43,9 @@ TEST_CASE("e2e: mmca run stay --scenario translate writes trace, plots and a JSO
   const auto dir = scratch("translate");
   const auto trace = (dir / "t.csv").string();
   const auto plots = (dir / "plots").string();
-  const Result r = mmca("run examples/stay/stay.mmca --scenario translate --duration 3 --trace " +
-                        trace + " --plot " + plots + " --format json");
+  const Result r =
+      run_mmca("run examples/stay/stay.mmca --scenario translate --duration 3 --trace " + trace +
+               " --plot " + plots + " --format json");
   REQUIRE(r.code == 0);
   const auto j = nlohmann::json::parse(r.out);
   CHECK(j["cycles"] == 301);
@@ -68,10 +69,10 @@ TEST_CASE("e2e: mmca run stay --scenario translate writes trace, plots and a JSO
 
 TEST_CASE("e2e: the predictor takes the delay out (translate and rotate)", "[e2e]") {
   for (const std::string scenario : {"translate", "rotate"}) {
-    const Result none =
-        mmca("run examples/stay/stay.mmca --scenario " + scenario + " --duration 4 --format json");
-    const Result predict = mmca("run examples/stay/stay.mmca --scenario " + scenario +
-                                " --duration 4 --estimator predict --format json");
+    const Result none = run_mmca("run examples/stay/stay.mmca --scenario " + scenario +
+                                 " --duration 4 --format json");
+    const Result predict = run_mmca("run examples/stay/stay.mmca --scenario " + scenario +
+                                    " --duration 4 --estimator predict --format json");
     REQUIRE(none.code == 0);
     REQUIRE(predict.code == 0);
     const double a = nlohmann::json::parse(none.out)["peak_deviation_mm"];
@@ -81,14 +82,14 @@ TEST_CASE("e2e: the predictor takes the delay out (translate and rotate)", "[e2e
 }
 
 TEST_CASE("e2e: mmca run door.mmca --world none runs the model primitives to End", "[e2e]") {
-  const Result text = mmca("run examples/door_opening/door.mmca --world none");
+  const Result text = run_mmca("run examples/door_opening/door.mmca --world none");
   REQUIRE(text.code == 0);
   CHECK(text.out.find("Approach -> Grasp  [End_Position]") != std::string::npos);
   CHECK(text.out.find("Pull -> End  [Ready]") != std::string::npos);
   // The servo error starts 4 mm off, inside the 5 mm Tolerance: End_Position at the first
   // jump, 10 ms in; 1 s of grasping; (pi/2) / 0.5 s of pulling, seen at the next 10 ms cycle.
   const Result r =
-      mmca("run examples/door_opening/door.mmca --world none --init ex=0.004 --format json");
+      run_mmca("run examples/door_opening/door.mmca --world none --init ex=0.004 --format json");
   REQUIRE(r.code == 0);
   const auto j = nlohmann::json::parse(r.out);
   CHECK(j["stop_reason"] == "all_ended");
@@ -107,7 +108,7 @@ TEST_CASE("e2e: mmca run door.mmca --world none runs the model primitives to End
   // ex' = -Min_Approach = -0.18 m/s, so End_Position holds from (0.3 - 0.005) / 0.18 = 1.639 s,
   // seen at the 1.64 s cycle; then the same 1 s of grasping and 3.15 s of pulling.
   const Result a =
-      mmca("run examples/door_opening/door.mmca --world none --init ex=0.3 --format json");
+      run_mmca("run examples/door_opening/door.mmca --world none --init ex=0.3 --format json");
   REQUIRE(a.code == 0);
   const auto ja = nlohmann::json::parse(a.out);
   const auto& ta = ja["transitions"];
@@ -117,7 +118,7 @@ TEST_CASE("e2e: mmca run door.mmca --world none runs the model primitives to End
   CHECK(ta[2]["t"].get<double>() == Approx(ta[0]["t"].get<double>() + 1.0 + 3.15).margin(1e-9));
   // Out_Of_Reach forced by the sensor (door.mmca maps it nowhere): the fault stop, exit 3, at
   // the cycle after the injection.
-  const Result f = mmca(
+  const Result f = run_mmca(
       "run examples/door_opening/door.mmca --world none --init ex=0.3 --event Out_Of_Reach@0.5 "
       "--format json");
   CHECK(f.code == 3);
@@ -127,8 +128,8 @@ TEST_CASE("e2e: mmca run door.mmca --world none runs the model primitives to End
 }
 
 TEST_CASE("e2e: a sensor-driven event injected into the door run", "[e2e]") {
-  const Result r =
-      mmca("run examples/door_opening/door.mmca --world none --event Lost_Grip@0.5 --format json");
+  const Result r = run_mmca(
+      "run examples/door_opening/door.mmca --world none --event Lost_Grip@0.5 --format json");
   REQUIRE(r.code == 0);
   const auto tr = nlohmann::json::parse(r.out)["transitions"];
   REQUIRE(tr.size() == 5);
@@ -140,8 +141,8 @@ TEST_CASE("e2e: a sensor-driven event injected into the door run", "[e2e]") {
 TEST_CASE("e2e: mmca run door.mmca opens the door of the default world", "[e2e][door]") {
   const auto dir = scratch("door_world");
   const auto csv = (dir / "t.csv").string();
-  const Result r = mmca("run examples/door_opening/door.mmca --format json --trace " + csv +
-                        " --plot " + dir.string());
+  const Result r = run_mmca("run examples/door_opening/door.mmca --format json --trace " + csv +
+                            " --plot " + dir.string());
   REQUIRE(r.code == 0);
   const auto j = nlohmann::json::parse(r.out);
   CHECK(j["final_node"] == "End");
@@ -168,7 +169,7 @@ TEST_CASE("e2e: a locked door ends in a fault, a bad world file is an error", "[
   const auto dir = scratch("door_locked");
   const auto err = (dir / "err.txt").string();
   const Result locked =
-      mmca("run examples/door_opening/door.mmca --sim locked=1 --format json", err);
+      run_mmca("run examples/door_opening/door.mmca --sim locked=1 --format json", err);
   CHECK(locked.code == 3);
   const auto j = nlohmann::json::parse(locked.out);
   // Follow_Arc's fault event Stalled, which the paper's door.mmca does not map: the fault stop
@@ -178,8 +179,9 @@ TEST_CASE("e2e: a locked door ends in a fault, a bad world file is an error", "[
   CHECK(j["world"]["door_angle_deg"].get<double>() < 1.0);
   const auto bad = (dir / "bad.json").string();
   std::ofstream(bad) << R"({"door": {"leaf_width": -1}})";
-  CHECK(mmca("run examples/door_opening/door.mmca --world " + bad, err).code == 1);
-  CHECK(mmca("run examples/door_opening/door.mmca --world " + (dir / "missing.json").string(), err)
+  CHECK(run_mmca("run examples/door_opening/door.mmca --world " + bad, err).code == 1);
+  CHECK(run_mmca("run examples/door_opening/door.mmca --world " + (dir / "missing.json").string(),
+                 err)
             .code == 2);
 }
 
@@ -197,7 +199,7 @@ TEST_CASE("e2e: a blocked base ends in Visual_Servo's fault stop or the spec's p
   const auto path = (dir / "blocked.json").string();
   std::ofstream(path) << world.dump();
   const Result r =
-      mmca("run examples/door_opening/door.mmca --world " + path + " --format json", err);
+      run_mmca("run examples/door_opening/door.mmca --world " + path + " --format json", err);
   CHECK(r.code == 3);
   const auto j = nlohmann::json::parse(r.out);
   CHECK(j["fault"]["kind"] == "fault_event");
@@ -208,8 +210,8 @@ TEST_CASE("e2e: a blocked base ends in Visual_Servo's fault stop or the spec's p
   // door_verified's Approach has Max_Error = 0.8 m: this start's error (1.67 m along x) is
   // outside its verified ENTRY range, so the run stops on the first cycle (the spec's
   // Out_Of_Reach path with a wider Max_Error: sim_tests "door: a blocked base takes*").
-  const Result v =
-      mmca("run examples/door_opening/door_verified.mmca --world " + path + " --format json", err);
+  const Result v = run_mmca(
+      "run examples/door_opening/door_verified.mmca --world " + path + " --format json", err);
   CHECK(v.code == 3);
   const auto jv = nlohmann::json::parse(v.out);
   CHECK(jv["transitions"].empty());
@@ -221,7 +223,7 @@ TEST_CASE("e2e: a blocked base ends in Visual_Servo's fault stop or the spec's p
 TEST_CASE("e2e: a stalled interface ends in the safe stop with exit status 3", "[e2e]") {
   const auto dir = scratch("stall");
   const auto err = (dir / "err.txt").string();
-  const Result r = mmca(
+  const Result r = run_mmca(
       "run examples/stay/stay.mmca --scenario translate --sim stall_at=1.5 --format json", err);
   CHECK(r.code == 3);
   const auto j = nlohmann::json::parse(r.out);
@@ -234,25 +236,24 @@ TEST_CASE("e2e: a stalled interface ends in the safe stop with exit status 3", "
 TEST_CASE("e2e: bad input gives clear errors, no crash", "[e2e]") {
   const auto dir = scratch("bad");
   const auto err = (dir / "err.txt").string();
-  CHECK(mmca("run examples/stay/no_such.mmca", err).code == 2);
+  CHECK(run_mmca("run examples/stay/no_such.mmca", err).code == 2);
   CHECK(slurp(err).find("cannot open") != std::string::npos);
-  CHECK(mmca("run examples/stay/stay.mmca --estimator magic", err).code == 2);
-  CHECK(mmca("run examples/stay/stay.mmca --sim warp=9", err).code == 2);
+  CHECK(run_mmca("run examples/stay/stay.mmca --estimator magic", err).code == 2);
+  CHECK(run_mmca("run examples/stay/stay.mmca --sim warp=9", err).code == 2);
   CHECK(slurp(err).find("unknown sim option 'warp'") != std::string::npos);
-  CHECK(mmca("run examples/stay/stay.mmca --init ex", err).code == 2);
+  CHECK(run_mmca("run examples/stay/stay.mmca --init ex", err).code == 2);
   // A library file has no automaton to run.
-  CHECK(mmca("run examples/stay/stay_lib.mmca", err).code == 1);
+  CHECK(run_mmca("run examples/stay/stay_lib.mmca", err).code == 1);
   // A trace that cannot be written: usage/I-O error, nothing half-written.
-  CHECK(
-      mmca("run examples/stay/stay.mmca --duration 0.1 --trace /nonexistent/dir/t.csv", err).code ==
-      2);
+  CHECK(run_mmca("run examples/stay/stay.mmca --duration 0.1 --trace /nonexistent/dir/t.csv", err)
+            .code == 2);
 }
 
 TEST_CASE("e2e: mmca run reads a compiled .ir.json as well", "[e2e]") {
   const auto dir = scratch("ir");
   const auto ir = (dir / "door.ir.json").string();
-  REQUIRE(mmca("compile examples/door_opening/door.mmca -o " + ir).code == 0);
-  const Result r = mmca("run " + ir + " --init ex=0.004 --format json");
+  REQUIRE(run_mmca("compile examples/door_opening/door.mmca -o " + ir).code == 0);
+  const Result r = run_mmca("run " + ir + " --init ex=0.004 --format json");
   REQUIRE(r.code == 0);
   const auto tr = nlohmann::json::parse(r.out)["transitions"];
   REQUIRE(tr.size() == 3);
@@ -262,7 +263,7 @@ TEST_CASE("e2e: mmca run reads a compiled .ir.json as well", "[e2e]") {
 
 TEST_CASE("e2e: mmca run --realtime paces the run by the wall clock", "[e2e]") {
   const auto t0 = std::chrono::steady_clock::now();
-  const Result r = mmca("run examples/stay/stay.mmca --realtime --duration 0.5 --format json");
+  const Result r = run_mmca("run examples/stay/stay.mmca --realtime --duration 0.5 --format json");
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   REQUIRE(r.code == 0);
   const auto j = nlohmann::json::parse(r.out);
@@ -278,10 +279,10 @@ TEST_CASE("e2e: --compensation and --behaviors on mmca run", "[e2e][null_space]"
   double peak[2] = {0.0, 0.0};
   int k = 0;
   for (const char* mode : {"ik", "null_space"}) {
-    const Result r = mmca(std::string("run examples/stay/stay.mmca --scenario translate "
-                                      "--estimator predict --format json --compensation ") +
-                              mode,
-                          err);
+    const Result r = run_mmca(std::string("run examples/stay/stay.mmca --scenario translate "
+                                          "--estimator predict --format json --compensation ") +
+                                  mode,
+                              err);
     REQUIRE(r.code == 0);
     const auto j = nlohmann::json::parse(r.out);
     CHECK(j["stop_reason"] == "duration");
@@ -292,20 +293,23 @@ TEST_CASE("e2e: --compensation and --behaviors on mmca run", "[e2e][null_space]"
       peak[0], peak[1]);
   CHECK(peak[0] < 5.0);
   CHECK(peak[1] < 5.0);
-  CHECK(mmca("run examples/stay/stay.mmca --compensation magic", err).code == 2);
+  CHECK(run_mmca("run examples/stay/stay.mmca --compensation magic", err).code == 2);
   // The arbiter's own file: a good one runs, bad content is 1 naming the key, missing is 2.
   const auto good = (dir / "good.json").string();
   std::ofstream(good)
       << R"({"arbiter": "priority", "behaviors": {"avoid_obstacles": {"priority": 9}}})";
-  CHECK(mmca("run examples/door_opening/door.mmca --duration 1 --behaviors " + good, err).code ==
-        0);
+  CHECK(
+      run_mmca("run examples/door_opening/door.mmca --duration 1 --behaviors " + good, err).code ==
+      0);
   const auto bad = (dir / "bad.json").string();
   std::ofstream(bad) << R"({"behaviors": {"teleop": {"gain": -2}}})";
-  CHECK(mmca("run examples/door_opening/door.mmca --behaviors " + bad, err).code == 1);
+  CHECK(run_mmca("run examples/door_opening/door.mmca --behaviors " + bad, err).code == 1);
   CHECK(slurp(err).find(bad + ": behaviors.teleop.gain: expected a finite number >= 0") !=
         std::string::npos);
-  CHECK(mmca("run examples/door_opening/door.mmca --behaviors " + (dir / "no.json").string(), err)
-            .code == 2);
-  CHECK(mmca("run examples/door_opening/door.mmca --world none --behaviors " + good, err).code ==
-        2);
+  CHECK(
+      run_mmca("run examples/door_opening/door.mmca --behaviors " + (dir / "no.json").string(), err)
+          .code == 2);
+  CHECK(
+      run_mmca("run examples/door_opening/door.mmca --world none --behaviors " + good, err).code ==
+      2);
 }
