@@ -134,6 +134,17 @@ class Automaton {
   /// (bounds on the state before entry): a model primitive chooses inside, a C++ primitive
   /// exposes what it measured; outside (or an empty range) is an EntryRange fault. False then.
   bool enter_node(const Context& ctx);
+  // the steps of the constructor and of cycle() (automaton.cpp)
+  void own_channels(const std::vector<int>& declared);
+  void mark_due(Context& ctx, std::int64_t t_ns);
+  bool decide_node(Context& ctx, std::int64_t t_ns, int injected_event, CycleOutcome& out,
+                   const char*& phase);
+  enum class Taken : std::uint8_t { Stop, Stay, Enter };
+  Taken take_event(int event, CycleOutcome& out);
+  bool monitor_holds(std::int64_t t_ns, const State& measured);
+  void check_desired(CycleOutcome& out);
+  /// `out` as a Fault outcome of the current node.
+  CycleOutcome fault_outcome(CycleOutcome out) const;
 
   std::shared_ptr<const ir::Program> program_;
   AutomatonOptions options_;
