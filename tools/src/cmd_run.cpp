@@ -38,7 +38,6 @@
 #include "mmca/report/graph.hpp"
 #include "mmca/report/monitor.hpp"
 #include "mmca/runtime/session.hpp"
-#include "mmca/sim/base_behaviors.hpp"
 #include "mmca/sim/door_primitives.hpp"
 #include "mmca/sim/register.hpp"
 #include "mmca/sim/run_setup.hpp"
@@ -152,8 +151,10 @@ bool check_names(const ir::Program& program, const runtime::SessionOptions& so) 
     std::vector<std::string> events;
     for (const auto& n : program.nodes)
       for (const auto& e : n.events) events.push_back(e.name);
-    usage_error("--event " + name + "@...: no node declares an event '" + name + "'" +
-                dsl::did_you_mean(name, events));
+    std::string message = "--event " + name;
+    message += "@...: no node declares an event '" + name + "'";
+    message += dsl::did_you_mean(name, events);
+    usage_error(message);
     return false;
   }
   std::vector<std::string> vars;
@@ -161,8 +162,10 @@ bool check_names(const ir::Program& program, const runtime::SessionOptions& so) 
     if (!v.builtin) vars.push_back(v.name);
   for (const auto& [name, value] : so.automaton.initial_values) {
     if (std::find(vars.begin(), vars.end(), name) != vars.end()) continue;
-    usage_error("--init " + name + "=...: the program has no model variable '" + name + "'" +
-                dsl::did_you_mean(name, vars));
+    std::string message = "--init " + name;
+    message += "=...: the program has no model variable '" + name + "'";
+    message += dsl::did_you_mean(name, vars);
+    usage_error(message);
     return false;
   }
   return true;
@@ -301,38 +304,16 @@ std::unique_ptr<report::Monitor> start_monitor(const RunOptions& opts, runtime::
 // ---- the command
 // ------------------------------------------------------------------------------
 
-// A world (--world, or world.json beside the spec): the door world, the behavior-based base
-// and the C++ door primitives, from registries of this run; --behaviors; the net backend.
+// The world of the run (sim::configure_world) and the net backend's endpoint and rate.
 // Returns the exit status of a refusal (said), or -1 to go on.
 int configure_backend(const RunOptions& opts, const ir::Program& program,
                       runtime::SessionOptions& so, std::unique_ptr<sim::WorldRegistries>& world) {
-  const std::string world_path =
-      opts.backend == "sim" ? sim::world_path_for(opts.front.spec, opts.world) : std::string();
-  if (!world_path.empty()) {
-    try {
-      (void)sim::load_world(world_path);
-    } catch (const std::invalid_argument& e) {
-      std::cerr << "mmca run: error: " << e.what() << "\n";
-      std::error_code ec;
-      return std::filesystem::is_regular_file(world_path, ec) ? kExitErrors : kExitUsage;
-    }
-    so.interface_options["world"] = world_path;
-    world = sim::make_world_registries();
-  }
-  if (!opts.behaviors.empty()) {
-    if (world_path.empty())
-      return usage_error("--behaviors needs a world (--world FILE, or world.json beside the spec)"),
-             kExitUsage;
-    try {
-      (void)sim::load_behaviors_file(opts.behaviors);
-    } catch (const std::invalid_argument& e) {
-      std::cerr << "mmca run: error: " << e.what() << "\n";
-      return kExitErrors;
-    } catch (const std::runtime_error& e) {
-      std::cerr << "mmca run: error: " << e.what() << "\n";
-      return kExitUsage;
-    }
-    so.interface_options["behaviors"] = opts.behaviors;
+  try {
+    world = sim::configure_world({opts.backend, opts.front.spec, opts.world, opts.behaviors},
+                                 so.interface_options);
+  } catch (const sim::RunSetupError& e) {
+    usage_error(e.what());
+    return e.kind() == sim::RunSetupError::Kind::Input ? kExitErrors : kExitUsage;
   }
   if (opts.backend == "net") {
     if (opts.keys.empty()) return usage_error("--backend net needs --keys DIR"), kExitUsage;

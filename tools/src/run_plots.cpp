@@ -98,7 +98,7 @@ std::vector<std::string> write_timeline_plots(const std::string& dir,
   const auto d = std::filesystem::path(dir);
   std::vector<std::string> rows_names;
   for (const auto& n : program.nodes) rows_names.push_back(n.name);
-  rows_names.push_back("End");
+  rows_names.emplace_back("End");
   std::vector<std::string> written;
   const std::string nodes = (d / "nodes.svg").string();
   write_file_atomically(

@@ -1,10 +1,14 @@
 #include "mmca/sim/run_setup.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <iomanip>
 #include <sstream>
+#include <system_error>
 
+#include "mmca/sim/base_behaviors.hpp"
 #include "mmca/sim/sim_interface.hpp"
+#include "mmca/sim/world.hpp"
 
 namespace mmca::sim {
 namespace {
@@ -93,6 +97,37 @@ std::vector<runtime::CsvColumn> trace_csv_columns(const runtime::TraceTable& tra
   cols.push_back({"latency_us", [t](std::size_t i) { return t->record(i).latency_ns * 1e-3; }});
   cols.push_back({"exec_us", [t](std::size_t i) { return t->record(i).exec_ns * 1e-3; }});
   return cols;
+}
+
+std::unique_ptr<WorldRegistries> configure_world(const RunWorld& w,
+                                                 runtime::InterfaceOptions& options) {
+  using Kind = RunSetupError::Kind;
+  const std::string world_path = w.backend == "sim" ? world_path_for(w.spec, w.world) : "";
+  std::unique_ptr<WorldRegistries> registries;
+  if (!world_path.empty()) {
+    try {
+      (void)load_world(world_path);
+    } catch (const std::invalid_argument& e) {
+      std::error_code ec;  // a file that is there but wrong is bad input; a missing one is I/O
+      throw RunSetupError(
+          std::filesystem::is_regular_file(world_path, ec) ? Kind::Input : Kind::Usage, e.what());
+    }
+    options["world"] = world_path;
+    registries = make_world_registries();
+  }
+  if (w.behaviors.empty()) return registries;
+  if (world_path.empty())
+    throw RunSetupError(Kind::Usage,
+                        "--behaviors needs a world (--world FILE, or world.json beside the spec)");
+  try {
+    (void)load_behaviors_file(w.behaviors);
+  } catch (const std::invalid_argument& e) {
+    throw RunSetupError(Kind::Input, e.what());
+  } catch (const std::runtime_error& e) {
+    throw RunSetupError(Kind::Usage, e.what());
+  }
+  options["behaviors"] = w.behaviors;
+  return registries;
 }
 
 }  // namespace mmca::sim

@@ -1,10 +1,13 @@
 // What `mmca run` (and anything else that runs a spec on the simulated Puma560_XR4000) needs
 // beside the engine: the interface and Stay options of a scripted run, its default duration,
-// the end-effector deviation statistics of the seed paper's Figures 6-7, and the trace's CSV
-// columns for this interface.
+// the end-effector deviation statistics of the seed paper's Figures 6-7, the trace's CSV
+// columns for this interface, and the world a run takes place in.
 #pragma once
 
 #include <array>
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -12,6 +15,7 @@
 #include "mmca/runtime/interface.hpp"
 #include "mmca/runtime/session.hpp"
 #include "mmca/runtime/trace_table.hpp"
+#include "mmca/sim/door_primitives.hpp"
 
 namespace mmca::sim {
 
@@ -56,5 +60,35 @@ Deviation end_effector_deviation(const runtime::TraceTable& trace);
 /// deviation, the desired joints, odometry, base twist, wake-up latency and cycle compute time.
 std::vector<runtime::CsvColumn> trace_csv_columns(const runtime::TraceTable& trace,
                                                   const Deviation& deviation);
+
+/// A world set-up refused: what() is the message; kind() says whether the content is bad
+/// (Input: exit status 1) or the request or a file cannot be used (Usage: exit status 2).
+class RunSetupError : public std::runtime_error {
+ public:
+  enum class Kind : std::uint8_t { Input, Usage };
+  RunSetupError(Kind kind, const std::string& message) : std::runtime_error(message), kind_(kind) {}
+  Kind kind() const { return kind_; }
+
+ private:
+  Kind kind_;
+};
+
+/// Where a run takes place: the world file (`world`: FILE, "none", or "" for world.json beside
+/// `spec`; only on backend sim) and the base arbiter's file (`behaviors`, "" for the world's own).
+struct RunWorld {
+  std::string backend = "sim";
+  std::string spec;
+  std::string world;
+  std::string behaviors;
+};
+
+/// Loads and checks the world and the behaviors file of `w`, sets them as the interface options
+/// "world" and "behaviors", and returns the registries of a run in that world (the door world,
+/// the behavior-based base, Stay and the C++ door primitives; make_world_registries), or null
+/// when there is no world. Throws RunSetupError: a malformed world or behaviors file (Input), a
+/// world file that is not there, an unreadable behaviors file, or --behaviors without a world
+/// (Usage).
+std::unique_ptr<WorldRegistries> configure_world(const RunWorld& w,
+                                                 runtime::InterfaceOptions& options);
 
 }  // namespace mmca::sim
