@@ -8,8 +8,12 @@ mmca_add_test_suite(compiler_tests
     test_e2e.cpp
     test_hardening.cpp
     test_cli_options.cpp
+    test_fold.cpp
   LIBS mmca::compiler mmca::ir)
 target_include_directories(compiler_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# test_fold.cpp: the folding internals and the IR tests' random trees and reference evaluator
+target_include_directories(compiler_tests PRIVATE ${PROJECT_SOURCE_DIR}/compiler/src/compiler
+                                                  ${PROJECT_SOURCE_DIR}/tests/ir)
 add_dependencies(compiler_tests mmca)
 
 # The golden files' update mode (scripts/update_golden.py) against the hand-written expectations.

@@ -14,70 +14,12 @@ bool is_placeholder(const ir::Expr& e) {
   return e.op == Op::Const && e.index >= 0;
 }
 
-// The value of `op` applied to constant arguments (the first two; `first`, if given, replaces
-// the first argument's value: one step of an n-ary left fold).
-double apply_op(Op op, const std::vector<ir::Expr>& a, std::optional<double> first = {}) {
-  auto v = [&](std::size_t i) { return i == 0 && first ? *first : a[i].value; };
-  switch (op) {
-    case Op::Neg:
-      return -v(0);
-    case Op::Not:
-      return v(0) != 0.0 ? 0.0 : 1.0;
-    case Op::Add:
-      return v(0) + v(1);
-    case Op::Sub:
-      return v(0) - v(1);
-    case Op::Mul:
-      return v(0) * v(1);
-    case Op::Div:
-      return v(0) / v(1);
-    case Op::Pow:
-      return std::pow(v(0), v(1));
-    case Op::Lt:
-      return v(0) < v(1);
-    case Op::Le:
-      return v(0) <= v(1);
-    case Op::Gt:
-      return v(0) > v(1);
-    case Op::Ge:
-      return v(0) >= v(1);
-    case Op::Eq:
-      return v(0) == v(1);
-    case Op::Ne:
-      return v(0) != v(1);
-    case Op::And:
-      return (v(0) != 0.0 && v(1) != 0.0) ? 1.0 : 0.0;
-    case Op::Or:
-      return (v(0) != 0.0 || v(1) != 0.0) ? 1.0 : 0.0;
-    case Op::Sin:
-      return std::sin(v(0));
-    case Op::Cos:
-      return std::cos(v(0));
-    case Op::Tan:
-      return std::tan(v(0));
-    case Op::Asin:
-      return std::asin(v(0));
-    case Op::Acos:
-      return std::acos(v(0));
-    case Op::Atan:
-      return std::atan(v(0));
-    case Op::Atan2:
-      return std::atan2(v(0), v(1));
-    case Op::Exp:
-      return std::exp(v(0));
-    case Op::Log:
-      return std::log(v(0));
-    case Op::Sqrt:
-      return std::sqrt(v(0));
-    case Op::Abs:
-      return std::abs(v(0));
-    case Op::Min:
-      return std::min(v(0), v(1));
-    case Op::Max:
-      return std::max(v(0), v(1));
-    default:
-      return std::nan("");
-  }
+// The value of a node whose arguments are constants, computed by CompiledExpr: the one
+// evaluator of the runtime and the analyses (its arithmetic is compiler/src/ir/expr_ops.hpp; an
+// n-ary node is its left fold; min/max ignore a NaN operand, docs/language.md 5.3), so a folded
+// constant is the value the unfolded expression has at run time, bit for bit.
+double constant_value(const ir::Expr& e) {
+  return ir::CompiledExpr(e).eval({});
 }
 
 // An n-ary node's leading run of constants is the first steps of its left fold: folded into
@@ -86,8 +28,10 @@ void fold_leading(ir::Expr& e) {
   std::size_t lead = 0;
   while (lead < e.args.size() && is_plain_const(e.args[lead])) ++lead;
   if (lead < 2 || lead == e.args.size()) return;
-  double value = e.args[0].value;
-  for (std::size_t i = 1; i < lead; ++i) value = apply_op(e.op, {e.args[0], e.args[i]}, value);
+  ir::Expr head;  // the first `lead` steps of the left fold
+  head.op = e.op;
+  head.args.assign(e.args.begin(), e.args.begin() + static_cast<std::ptrdiff_t>(lead));
+  const double value = constant_value(head);
   if (!std::isfinite(value)) return;
   ir::Dim dim = e.args[0].dim;
   for (std::size_t i = 1; i < lead && e.op == Op::Mul; ++i) dim = dim * e.args[i].dim;
@@ -105,11 +49,10 @@ bool is_plain_const(const ir::Expr& e) {
 // Folds one node whose arguments are already folded.
 void fold_node(ir::Expr& e) {
   if (e.args.empty()) return;
+  if (!ir::arity_fits(e.op, e.args.size())) return;  // not an operator node (reported elsewhere)
   for (const auto& a : e.args)
     if (!is_plain_const(a)) return fold_leading(e);
-  double value = apply_op(e.op, e.args);
-  for (std::size_t i = 2; i < e.args.size(); ++i)  // the rest of an n-ary left fold
-    value = apply_op(e.op, {e.args[0], e.args[i]}, value);
+  const double value = constant_value(e);
   if (!std::isfinite(value)) return;  // 1/0 stays as written: the analyses report it
   e.op = Op::Const;
   e.value = value;
