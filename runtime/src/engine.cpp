@@ -187,7 +187,9 @@ AutomatonStatus Engine::status(int a) const {
   const auto& programs = s.programs;
   if (st.generation >= 0 && st.generation < static_cast<int>(programs.size())) {
     const ir::Program& p = *programs[static_cast<std::size_t>(st.generation)];
-    if (st.node == ir::kEndNode || (st.node >= 0 && st.node < static_cast<int>(p.nodes.size()))) {
+    // -1 is End only once ended; before the first cycle there is no node to name.
+    if ((st.node == ir::kEndNode && st.ended) ||
+        (st.node >= 0 && st.node < static_cast<int>(p.nodes.size()))) {
       st.node_name = p.node_name(st.node);
     }
     if (st.last_event_node >= 0 && st.last_event_node < static_cast<int>(p.nodes.size())) {

@@ -106,6 +106,7 @@ bool Engine::run_cycle(std::size_t a, std::int64_t now_ns, bool answered, std::i
   if (out.result == CycleResult::Fault) {
     raise_fault(s.current->fault_kind(), static_cast<int>(a), out.from, deadline,
                 s.current->fault_message());
+    publish_status(s, deadline);  // the node it stopped in (also a first entry that failed)
     return false;
   }
   any_write = merge_commands(s, static_cast<double>(now_ns) * 1e-9) || any_write;

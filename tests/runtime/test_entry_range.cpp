@@ -76,6 +76,22 @@ TEST_CASE("entry range: a C++ primitive that exposes a value outside faults", "[
   CHECK(r.fault->t_s == Approx(0.0).margin(1e-12));  // on the first cycle, before any command
 }
 
+TEST_CASE("entry range: the status names the node a failed first entry stopped in",
+          "[entry_range]") {
+  FakeInterface iface;
+  Engine e(iface);
+  e.add(range_program(0.2, 1.0), {}, measuring(1.5));
+  CHECK(e.status(0).node_name.empty());  // no cycle yet: no node (in particular not End)
+  const auto r = e.run_for(1.0);
+  REQUIRE(r.fault);
+  CHECK(r.fault->node == 0);
+  const AutomatonStatus st = e.status(0);
+  CHECK(st.node == 0);
+  CHECK(st.node_name == "Approach");
+  CHECK_FALSE(st.ended);
+  CHECK(st.cycles == 1);
+}
+
 TEST_CASE("entry range: a C++ primitive inside the range runs on", "[entry_range]") {
   for (const double measured : {0.0, 0.7, 1.0}) {  // both bounds belong to the range
     const auto r = run(range_program(0.2, 1.0), measuring(measured));

@@ -225,6 +225,10 @@ TEST_CASE("e2e: a blocked base ends in Visual_Servo's fault stop or the spec's p
   CHECK(jv["fault"]["kind"] == "entry_range");
   CHECK(jv["fault"]["message"].get<std::string>().find("outside its ENTRY range [0, 0.8]") !=
         std::string::npos);
+  CHECK(jv["final_node"] == "Approach");  // where it stopped: the first entry failed there
+  const Result t = mmca("run examples/door_opening/door_verified.mmca --world " + path, err);
+  CHECK(t.code == 3);
+  CHECK(t.out.find("stopped: fault at t=0.000 s in Approach\n") != std::string::npos);
 }
 
 TEST_CASE("e2e: a stalled interface ends in the safe stop with exit status 3", "[e2e]") {

@@ -74,10 +74,10 @@ struct RunResult {
 
 /// What an automaton is doing (a consistent snapshot).
 struct AutomatonStatus {
-  int generation = 0;  // 0 for the program given to add(), +1 per applied swap_program
-  int node = -1;       // -1 before the first cycle, ir::kEndNode after End
-  std::string node_name;
-  double t_s = 0.0;  // deadline of its last cycle
+  int generation = 0;     // 0 for the program given to add(), +1 per applied swap_program
+  int node = -1;          // -1 before the first cycle, ir::kEndNode (also -1) after End
+  std::string node_name;  // "" before the first cycle; after a fault the node it stopped in
+  double t_s = 0.0;       // deadline of its last cycle
   double time_in_node_s = 0.0;
   int last_event = -1;  // -1: none yet
   std::string last_event_name;
