@@ -119,24 +119,11 @@ TEST_CASE("the door sample compiles clean, with the library found by the interfa
   CHECK(p.variables[4].range->hi == 1.0);
 }
 
-TEST_CASE("door: parameters folded in SI — Angle = 90 (deg) is pi/2 rad, Radius = 0.8 m",
-          "[door]") {
-  const auto r = compiler::compile_file(kDoor, opts());
-  REQUIRE(r.program);
-  const ir::Node& pull = r.program->nodes[2];
-  const double half_pi = std::acos(-1.0) / 2;  // independent of the compiler's deg factor
-  CHECK(param(pull, "Angle").number == Approx(half_pi).epsilon(1e-15));
-  CHECK(param(pull, "Angle").dim == ir::Dim::angle());
-  CHECK_FALSE(param(pull, "Angle").is_default);
-  CHECK(param(pull, "Radius").number == 0.8);
-  CHECK(param(pull, "Radius").dim == ir::Dim::length());
-  CHECK(param(pull, "Speed").is_default);
-  CHECK(param(pull, "Speed").number == 0.5);
-  const ir::Node& approach = r.program->nodes[0];
-  CHECK(param(approach, "Object").symbol == "Door_Handle");
-  CHECK(param(approach, "Gain").number == 2.0);
-  CHECK(param(approach, "Tolerance").number == 0.005);
+namespace {
 
+// Pull's invariant phi <= Angle, its guards and its flow hold Angle, Min_Speed, Grace and Speed
+// folded to constants in SI (half_pi: Angle = 90 deg).
+void check_pull_model(const ir::Program& program, const ir::Node& pull, double half_pi) {
   // The invariant phi <= Angle and the guard phi >= Angle hold the folded constant.
   const int phi = 5, t_node = 6;
   std::vector<double> x(7, 0.0);
@@ -147,7 +134,7 @@ TEST_CASE("door: parameters folded in SI — Angle = 90 (deg) is pi/2 rad, Radiu
   // FAULT EVENT Stalled WHEN phi < Min_Speed*(t_node - Grace), Min_Speed = 0.15 rad/s, Grace = 2 s
   REQUIRE(pull.events[1].guard);
   CHECK(pull.events[1].fault);
-  CHECK(p_types_fault(*r.program, pull) == std::vector<std::string>{"Stalled"});
+  CHECK(p_types_fault(program, pull) == std::vector<std::string>{"Stalled"});
   x[t_node] = 3.0;  // the bound is 0.15 rad
   x[phi] = 0.149;
   CHECK(test::eval(*pull.events[1].guard, x) == 1.0);
@@ -172,6 +159,11 @@ TEST_CASE("door: parameters folded in SI — Angle = 90 (deg) is pi/2 rad, Radiu
     }
   });
   CHECK(found_constant);
+}
+
+void check_pull_flow(const ir::Node& pull) {
+  const int phi = 5;
+  std::vector<double> x(7, 0.0);
   // phi' = Speed + w with Speed = 0.5 rad/s; entry phi := 0.
   REQUIRE(pull.flows.size() == 2);  // phi and the clock t_node
   CHECK(pull.flows[0].var == phi);
@@ -184,7 +176,9 @@ TEST_CASE("door: parameters folded in SI — Angle = 90 (deg) is pi/2 rad, Radiu
   CHECK(pull.flows[0].rhs.dim == ir::Dim::angle() / ir::Dim::time());
   REQUIRE(pull.entry.size() == 2);  // phi := 0 and the clock's t_node := 0
   CHECK(test::eval(pull.entry[0].value, x) == 0.0);
+}
 
+void check_approach_model(const ir::Node& approach) {
   // Approach: a rate interval per axis about the nominal approach, ex' = -Min_Approach + wx
   // with wx in [-0.57, 0.93] m/s (no contraction; at Min_Approach = 0.18 m/s the rate set is
   // [-0.75, 0.75] m/s); the entry e0 = ex + ey + ez; End_Position uses Tolerance = 0.005 m; the
@@ -215,6 +209,31 @@ TEST_CASE("door: parameters folded in SI — Angle = 90 (deg) is pi/2 rad, Radiu
   CHECK(test::eval(reach, {0.31, 0.3, 0.31, 0.5, 0, 0, 2.0}) == 0.0);
   CHECK(test::eval(reach, {0.1, 0.33, 0.1, 0.5, 0, 0, 2.0}) == 1.0);
   CHECK(test::eval(reach, {0.58, 0.0, 0.0, 0.5, 0, 0, 0.5}) == 0.0);  // inside Grace: e0 + 0.09 m
+}
+
+}  // namespace
+
+TEST_CASE("door: parameters folded in SI — Angle = 90 (deg) is pi/2 rad, Radius = 0.8 m",
+          "[door]") {
+  const auto r = compiler::compile_file(kDoor, opts());
+  REQUIRE(r.program);
+  const ir::Node& pull = r.program->nodes[2];
+  const double half_pi = std::acos(-1.0) / 2;  // independent of the compiler's deg factor
+  CHECK(param(pull, "Angle").number == Approx(half_pi).epsilon(1e-15));
+  CHECK(param(pull, "Angle").dim == ir::Dim::angle());
+  CHECK_FALSE(param(pull, "Angle").is_default);
+  CHECK(param(pull, "Radius").number == 0.8);
+  CHECK(param(pull, "Radius").dim == ir::Dim::length());
+  CHECK(param(pull, "Speed").is_default);
+  CHECK(param(pull, "Speed").number == 0.5);
+  const ir::Node& approach = r.program->nodes[0];
+  CHECK(param(approach, "Object").symbol == "Door_Handle");
+  CHECK(param(approach, "Gain").number == 2.0);
+  CHECK(param(approach, "Tolerance").number == 0.005);
+
+  check_pull_model(*r.program, pull, half_pi);
+  check_pull_flow(pull);
+  check_approach_model(approach);
 }
 
 TEST_CASE("door: every IR object has a source location", "[door]") {

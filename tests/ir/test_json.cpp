@@ -25,17 +25,19 @@ Expr var(int i, Dim d, SourceLoc loc) {
   return make_var(i, d, loc);
 }
 
-// Every field of every IR type set to a non-default value.
-Program full_program() {
+// The pieces of full_program(): every field of every IR type set to a non-default value.
+void full_interface(Program& p) {
   const Dim m = Dim::length();
-  const Dim per_s = Dim::none() / Dim::time();
-  Program p;
   p.files = {"examples/door_opening/door.mmca", "robots/lib/Puma560_XR4000.mmca"};
   p.interface.name = "Puma560_XR4000";
   p.interface.loc = L(1, 1, 1, 24);
   p.interface.channels = {{"arm", 6, std::vector<Dim>(6, Dim::angle()), 100.0, L(1, 2, 3)},
                           {"platform", 3, {m, m, Dim::angle()}, 10.0, L(1, 3, 3)}};
+}
 
+std::vector<PrimitiveType> full_types() {
+  const Dim m = Dim::length();
+  const Dim per_s = Dim::none() / Dim::time();
   PrimitiveType servo;
   servo.name = "Visual_Servo";
   servo.params = {{"Object", ParamKind::Symbol, Dim::none(), std::nullopt, false, L(1, 7, 9)},
@@ -51,29 +53,13 @@ Program full_program() {
   grasp.name = "Grasp_Object";
   grasp.events = {"Got_Grip"};
   grasp.loc = L(1, 20, 1);
-  p.types = {servo, grasp};
+  return {servo, grasp};
+}
 
-  p.variables = {{"ex", m, Range{-1, 1}, L(1, 12, 7)},
-                 {"ey", m, std::nullopt, L(1, 12, 18)},
-                 {"g", Dim::none(), Range{0, 1}, L(1, 22, 7)}};
-
-  Node a;
-  a.name = "Servo";
-  a.type = "Visual_Servo";
-  a.type_index = 0;
-  a.params = {{"Object", ParamKind::Symbol, 0, {}, "Door_Handle", Dim::none(), false, L(0, 5, 3)},
-              {"Gain", ParamKind::Quantity, 2.0, {}, "", per_s, true, L(1, 8, 9)},
-              {"Tolerance",
-               ParamKind::Quantity,
-               0.005,
-               {0.1, -0.0, 1e-300, DBL_MAX, 4.9e-324},
-               "",
-               m,
-               false,
-               L(0, 6, 3)},
-              {"Count", ParamKind::Int, 3, {}, "", Dim::none(), false, L(0, 7, 3)},
-              {"Flag", ParamKind::Bool, 1, {}, "", Dim::none(), true, L(1, 11, 9)}};
-  a.inputs = {{"w", m / Dim::time(), Range{-0.002, 0.002}, L(1, 13, 9)}};
+// The Servo node's model: flows, entry resets and ranges, invariant, guards.
+void servo_model(Node& a) {
+  const Dim m = Dim::length();
+  const Dim per_s = Dim::none() / Dim::time();
   // FLOW ex' = -2*ex + w
   Expr rhs =
       make_op(Op::Add,
@@ -97,10 +83,36 @@ Program full_program() {
       L(1, 16, 25, 40));
   guard.args[0].args[0].loc = L(1, 16, 26, 7);
   a.events = {{"End_Position", guard, L(1, 16, 3)}, {"Lost", std::nullopt, L(1, 17, 3), true}};
+}
+
+Node servo_node() {
+  const Dim m = Dim::length();
+  const Dim per_s = Dim::none() / Dim::time();
+  Node a;
+  a.name = "Servo";
+  a.type = "Visual_Servo";
+  a.type_index = 0;
+  a.params = {{"Object", ParamKind::Symbol, 0, {}, "Door_Handle", Dim::none(), false, L(0, 5, 3)},
+              {"Gain", ParamKind::Quantity, 2.0, {}, "", per_s, true, L(1, 8, 9)},
+              {"Tolerance",
+               ParamKind::Quantity,
+               0.005,
+               {0.1, -0.0, 1e-300, DBL_MAX, 4.9e-324},
+               "",
+               m,
+               false,
+               L(0, 6, 3)},
+              {"Count", ParamKind::Int, 3, {}, "", Dim::none(), false, L(0, 7, 3)},
+              {"Flag", ParamKind::Bool, 1, {}, "", Dim::none(), true, L(1, 11, 9)}};
+  a.inputs = {{"w", m / Dim::time(), Range{-0.002, 0.002}, L(1, 13, 9)}};
+  servo_model(a);
   a.transitions = {{0, 1, L(0, 8, 3)}, {1, kEndNode, L(0, 9, 3)}};
   a.loc = {0, 3, 1, 10, 3};
   a.name_loc = L(0, 4, 10, 5);
+  return a;
+}
 
+Node grasp_node() {
   Node b;
   b.name = "Grasp";
   b.type = "Grasp_Object";
@@ -110,10 +122,10 @@ Program full_program() {
   b.transitions = {{0, kEndNode, L(0, 14, 3)}};
   b.loc = {0, 12, 1, 16, 3};
   b.name_loc = L(0, 13, 10, 5);
-  p.nodes = {a, b};
-  p.initial_node = 0;
-  p.initial_loc = L(0, 2, 12, 5);
+  return b;
+}
 
+Verify full_verify() {
   Verify v;
   v.init = {{0, Range{-0.3, 0.3}, L(0, 20, 3)}, {2, Range{0, 0}, L(0, 21, 3)}};
   v.horizon_s = 30.0;
@@ -134,7 +146,22 @@ Program full_program() {
   v.sweeps = {{-1, 0, "Gain", Range{0.2, 1.0}, 9, L(0, 27, 3)},
               {1, -1, "", Range{-0.1, 0.1}, 5, L(0, 28, 3)}};
   v.loc = {0, 19, 1, 29, 3};
-  p.verify = v;
+  return v;
+}
+
+// Every field of every IR type set to a non-default value.
+Program full_program() {
+  const Dim m = Dim::length();
+  Program p;
+  full_interface(p);
+  p.types = full_types();
+  p.variables = {{"ex", m, Range{-1, 1}, L(1, 12, 7)},
+                 {"ey", m, std::nullopt, L(1, 12, 18)},
+                 {"g", Dim::none(), Range{0, 1}, L(1, 22, 7)}};
+  p.nodes = {servo_node(), grasp_node()};
+  p.initial_node = 0;
+  p.initial_loc = L(0, 2, 12, 5);
+  p.verify = full_verify();
   return p;
 }
 
