@@ -25,24 +25,39 @@ void Engine::begin(double duration_s) {
   begun_ = true;
 }
 
-bool Engine::step() {
-  if (options_.mode != ClockMode::Simulated)
-    throw std::logic_error("Engine::step: simulated mode only");
-  if (!begun_) begin(kForever);
-  if (over_) return false;
-  if (stop_requested_.load(std::memory_order_relaxed)) {
-    finish(StopReason::Requested, now_ns_.load(std::memory_order_relaxed));
-    return false;
-  }
+// The earliest deadline of an automaton that has not ended (INT64_MAX: none).
+std::int64_t Engine::next_deadline() const {
   std::int64_t next = std::numeric_limits<std::int64_t>::max();
   for (const auto& s : slots_) {
     if (!s->ended) next = std::min(next, s->next_ns);
   }
+  return next;
+}
+
+// The deadline of the next wake-up into `next`; false when the run stops instead: a stop was
+// requested (StopReason::Requested), or the deadline lies past the run's end (Duration, the
+// engine clock at the end).
+bool Engine::next_wake(std::int64_t& next) {
+  if (stop_requested_.load(std::memory_order_relaxed)) {
+    finish(StopReason::Requested, now_ns_.load(std::memory_order_relaxed));
+    return false;
+  }
+  next = next_deadline();
   if (next > end_ns_) {
     now_ns_.store(end_ns_, std::memory_order_relaxed);
     reason_ = StopReason::Duration;
     return false;
   }
+  return true;
+}
+
+bool Engine::step() {
+  if (options_.mode != ClockMode::Simulated)
+    throw std::logic_error("Engine::step: simulated mode only");
+  if (!begun_) begin(kForever);
+  if (over_) return false;
+  std::int64_t next = 0;
+  if (!next_wake(next)) return false;
   wake(next, monotonic_ns());
   if (sink_) drain_trace();
   return !over_;
@@ -91,25 +106,10 @@ void Engine::control_thread_main() {
   // Engine time continues from where a previous run stopped; the first deadline is 1 ms away
   // so that it is not already in the past.
   const std::int64_t engine_now = now_ns_.load(std::memory_order_relaxed);
-  std::int64_t first = std::numeric_limits<std::int64_t>::max();
-  for (const auto& s : slots_) {
-    if (!s->ended) first = std::min(first, s->next_ns);
-  }
-  t0_ns_ = monotonic_ns() + 1'000'000 - std::max(first, engine_now);
+  t0_ns_ = monotonic_ns() + 1'000'000 - std::max(next_deadline(), engine_now);
   while (!over_) {
-    if (stop_requested_.load(std::memory_order_relaxed)) {
-      finish(StopReason::Requested, now_ns_.load(std::memory_order_relaxed));
-      break;
-    }
-    std::int64_t next = std::numeric_limits<std::int64_t>::max();
-    for (const auto& s : slots_) {
-      if (!s->ended) next = std::min(next, s->next_ns);
-    }
-    if (next > end_ns_) {
-      now_ns_.store(end_ns_, std::memory_order_relaxed);
-      reason_ = StopReason::Duration;
-      break;
-    }
+    std::int64_t next = 0;
+    if (!next_wake(next)) break;
     sleep_until_ns(t0_ns_ + next);
     const std::int64_t wall = monotonic_ns();
     wake(wall - t0_ns_, wall);

@@ -160,6 +160,8 @@ class Engine {
   struct FaultCell;
   void attach_monitor(Automaton& automaton) const;
   void begin(double duration_s);
+  std::int64_t next_deadline() const;
+  bool next_wake(std::int64_t& next);
   void wake(std::int64_t now_ns, std::int64_t wall_ns);
   // the steps of a wake-up (each returns false when it raised a fault)
   bool sample_interface(std::int64_t now_ns, bool& answered);
