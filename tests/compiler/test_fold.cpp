@@ -99,8 +99,9 @@ TEST_CASE("fold: min and max ignore a NaN operand as the runtime does", "[fold]"
   using mmca::ir::make_const;
   using mmca::ir::make_op;
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  auto folded = [](Op op, std::vector<double> values) {
+  auto folded = [](Op op, const std::vector<double>& values) {
     std::vector<Expr> args;
+    args.reserve(values.size());
     for (double v : values) args.push_back(make_const(v));
     Expr e = make_op(op, std::move(args));
     mmca::compiler::detail::fold_constants(e);

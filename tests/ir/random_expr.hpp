@@ -93,11 +93,8 @@ inline double tree_eval(const Expr& e, const std::vector<double>& x, const std::
       double l = a(0);
       for (std::size_t i = 1; i < e.args.size(); ++i) {
         const double r = a(i);
-        if (std::isnan(l)) {
-          l = r;
-        } else if (!std::isnan(r) && (e.op == Op::Min ? r < l : r > l)) {
-          l = r;  // ties: the first operand
-        }
+        // a NaN so far gives way to anything; a NaN operand is ignored; ties: the first operand
+        if (std::isnan(l) || (!std::isnan(r) && (e.op == Op::Min ? r < l : r > l))) l = r;
       }
       return l;
     }
