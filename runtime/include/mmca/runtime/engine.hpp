@@ -74,10 +74,10 @@ struct RunResult {
 
 /// What an automaton is doing (a consistent snapshot).
 struct AutomatonStatus {
-  int generation = 0;  // 0 for the program given to add(), +1 per applied swap_program
-  int node = -1;       // -1 before the first cycle, ir::kEndNode after End
-  std::string node_name;
-  double t_s = 0.0;  // deadline of its last cycle
+  int generation = 0;     // 0 for the program given to add(), +1 per applied swap_program
+  int node = -1;          // -1 before the first cycle, ir::kEndNode (also -1) after End
+  std::string node_name;  // "" before the first cycle; after a fault the node it stopped in
+  double t_s = 0.0;       // deadline of its last cycle
   double time_in_node_s = 0.0;
   int last_event = -1;  // -1: none yet
   std::string last_event_name;
@@ -160,6 +160,8 @@ class Engine {
   struct FaultCell;
   void attach_monitor(Automaton& automaton) const;
   void begin(double duration_s);
+  std::int64_t next_deadline() const;
+  bool next_wake(std::int64_t& next);
   void wake(std::int64_t now_ns, std::int64_t wall_ns);
   // the steps of a wake-up (each returns false when it raised a fault)
   bool sample_interface(std::int64_t now_ns, bool& answered);
