@@ -20,7 +20,10 @@ namespace {
 constexpr double kUround = std::numeric_limits<double>::epsilon();
 }
 
-OneStep::OneStep(SimState& s) : s_(s), n_(static_cast<std::size_t>(std::max(1, s.nvars))) {
+OneStep::OneStep(SimState& s)
+    : s_(s),
+      n_(static_cast<std::size_t>(std::max(1, s.nvars))),
+      inv_n_(1.0 / static_cast<double>(n_)) {
   for (auto* v : {&y_, &y1_, &yroot_}) v->assign(n_, 0.0);
   OneStep::roots_changed();
 }
@@ -60,6 +63,20 @@ double OneStep::wrms(const double* e, const double* y) const {
     sum += w * w;
   }
   return std::sqrt(sum / static_cast<double>(n_));
+}
+
+void OneStep::error_weights(const double* y, double* w) const {
+  for (std::size_t i = 0; i < n_; ++i)
+    w[i] = 1.0 / (s_.options.rtol * std::abs(y[i]) + s_.options.atol);
+}
+
+double OneStep::wrms_weighted(const double* e, const double* w) const {
+  double sum = 0.0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    const double v = e[i] * w[i];
+    sum += v * v;
+  }
+  return std::sqrt(sum * inv_n_);
 }
 
 // HNW I, II.4: h from ‖y‖/‖f‖, then from an estimate of the second derivative (sums of

@@ -48,6 +48,10 @@ class OneStep : public Integrator {
   /// ‖e‖ = sqrt(mean((e_i·w_i)²)), w_i = 1/(rtol·|y_i| + atol): CVODE's norm, so that rtol
   /// and atol mean the same for every integrator.
   double wrms(const double* e, const double* y) const;
+  /// The same norm with the weights w_i = 1/(rtol·|y_i| + atol) computed beforehand (error_weights,
+  /// at the start of a step) and the mean as a product: no division waits for the error.
+  void error_weights(const double* y, double* w) const;
+  double wrms_weighted(const double* e, const double* w) const;
   /// Hairer's "hinit" (HNW I, II.4) for a method of the given order from y0 with f0 = f(y0);
   /// one right-hand side (scratch ytmp, f1).
   double initial_step(const double* y0, const double* f0, double hmax, int order, double* ytmp,
@@ -59,6 +63,7 @@ class OneStep : public Integrator {
 
   SimState& s_;
   std::size_t n_;
+  double inv_n_;                // 1/n_
   std::vector<double> y_, y1_;  // the reported state; the state at t1_
   double t0_ = 0.0, t1_ = 0.0;  // the last step
   Stats stats_;

@@ -67,19 +67,20 @@ double root4(double v) {  // v^(1/4), without pow's cost
 class Rodas4 final : public OneStep {
  public:
   explicit Rodas4(SimState& s) : OneStep(s) {
-    for (auto* v : {&y0_, &f0_, &fy_, &ytmp_, &cont3_, &cont4_}) v->assign(n_, 0.0);
+    for (auto* v : {&y0_, &f0_, &fy_, &ytmp_, &cont3_, &cont4_, &w_}) v->assign(n_, 0.0);
     for (auto& k : k_) k.assign(n_, 0.0);
     jac_.assign(n_ * n_, 0.0);
     lu_.assign(n_ * n_, 0.0);
     inv_diag_.assign(n_, 0.0);
-    piv_.assign(n_, 0);
+    perm_.assign(n_, 0);
+    pb_.assign(n_, 0.0);
   }
 
  private:
   bool take_step(double t_stop) override;
   void interpolate(double theta, double* out) const override;
   void forget() override {
-    h_ = 0.0;
+    h_ = ih_ = 0.0;
     reject_ = false;
     naccpt_ = 0;
   }
@@ -89,21 +90,24 @@ class Rodas4 final : public OneStep {
   template <std::size_t N>
   bool step_n(double t_stop);
   template <std::size_t N>
-  bool decompose(double h);  // lu_ = LU of I/(γh) − jac_; false: singular
+  bool decompose(double ih);  // lu_ = LU of I/(γh) − jac_ (ih = 1/h); false: singular
   template <std::size_t N>
-  void solve(double* b) const;  // b := E⁻¹ b
+  [[gnu::always_inline]] void solve(double* b) const;  // b := E⁻¹ b (inlined: b stays in registers)
   template <std::size_t N>
-  int stages(double h);  // k_1..k_6 and y1_ (SimState::rhs's codes)
+  int stages(double ih);  // k_1..k_6 and y1_ (SimState::rhs's codes)
   template <std::size_t N>
-  bool accept(double h, double err, bool last, double t, double t_stop);
+  bool accept(double h, double ih, double err, bool last, double t, double t_stop);
 
   std::vector<double> y0_, f0_, fy_, ytmp_, cont3_, cont4_;
+  std::vector<double> w_;  // the error weights at y0_ (OneStep::error_weights)
   std::array<std::vector<double>, 6> k_;
-  std::vector<double> jac_, lu_;  // n×n, row-major
-  std::vector<double> inv_diag_;  // 1/U_kk: six solves per factorization multiply, not divide
-  std::vector<int> piv_;
-  bool permuted_ = false;  // some row exchange in piv_
-  double h_ = 0.0, hacc_ = 0.0, erracc_ = 0.0;
+  std::vector<double> jac_, lu_;    // n×n, row-major
+  std::vector<double> inv_diag_;    // 1/U_kk: six solves per factorization multiply, not divide
+  std::vector<int> perm_;           // the row exchanges composed: row k of P·b is b[perm_[k]]
+  mutable std::vector<double> pb_;  // solve's P·b for N = 0
+  // The next step size and its reciprocal (ih_ = fac/h: no division between the error and the
+  // next step's matrix); the last accepted step and erracc^(-1/4) for Gustafsson's controller.
+  double h_ = 0.0, ih_ = 0.0, hacc_ = 0.0, r_erracc_ = 0.0;
   bool reject_ = false;
   long naccpt_ = 0;
 };
@@ -144,21 +148,20 @@ int Rodas4::flow_and_jacobian() {
 
 // Doolittle with row exchanges (LAPACK's getrf order): P·E = L·U, L unit lower, in place.
 template <std::size_t N>
-bool Rodas4::decompose(double h) {
+bool Rodas4::decompose(double ih) {
   const std::size_t n = N > 0 ? N : n_;
-  const double diag = 1.0 / (kGamma * h);
+  const double diag = ih / kGamma;
   for (std::size_t i = 0; i < n * n; ++i) lu_[i] = -jac_[i];
   for (std::size_t i = 0; i < n; ++i) lu_[i * n + i] += diag;
-  permuted_ = false;
+  for (std::size_t k = 0; k < n; ++k) perm_[k] = static_cast<int>(k);
   for (std::size_t k = 0; k < n; ++k) {
     std::size_t p = k;
     for (std::size_t i = k + 1; i < n; ++i)
       if (std::abs(lu_[i * n + k]) > std::abs(lu_[p * n + k])) p = i;
     const double pivot = lu_[p * n + k];
     if (pivot == 0.0 || !std::isfinite(pivot)) return false;
-    piv_[k] = static_cast<int>(p);
     if (p != k) {
-      permuted_ = true;
+      std::swap(perm_[k], perm_[p]);
       for (std::size_t j = 0; j < n; ++j) std::swap(lu_[k * n + j], lu_[p * n + j]);
     }
     inv_diag_[k] = 1.0 / pivot;
@@ -172,33 +175,48 @@ bool Rodas4::decompose(double h) {
   return true;
 }
 
-// The forward and back substitutions on the factored E.
+// The forward and back substitutions on the factored E, on the rows of P·b. For a fixed N the
+// vector lives in registers (the loops unrolled): in memory, every substitution waited for the
+// store of the one before, a quarter of a Robertson run's time.
 template <std::size_t N>
-void Rodas4::solve(double* b) const {
+inline void Rodas4::solve(double* b) const {
   const std::size_t n = N > 0 ? N : n_;
-  if (permuted_)
-    for (std::size_t k = 0; k < n; ++k) std::swap(b[k], b[static_cast<std::size_t>(piv_[k])]);
+  std::array<double, (N > 0 ? N : 1)> local{};
+  double* v = N > 0 ? local.data() : pb_.data();
   const double *lu = lu_.data(), *d = inv_diag_.data();
+  const int* perm = perm_.data();
+#pragma GCC unroll 6
+  for (std::size_t k = 0; k < n; ++k) v[k] = b[static_cast<std::size_t>(perm[k])];
+#pragma GCC unroll 6
   for (std::size_t i = 1; i < n; ++i) {
-    double s = b[i];
-    for (std::size_t j = 0; j < i; ++j) s -= lu[i * n + j] * b[j];
-    b[i] = s;
+    double s = v[i];
+#pragma GCC unroll 6
+    for (std::size_t j = 0; j < i; ++j) s -= lu[i * n + j] * v[j];
+    v[i] = s;
   }
-  for (std::size_t i = n; i-- > 0;) {
-    double s = b[i];
-    for (std::size_t j = i + 1; j < n; ++j) s -= lu[i * n + j] * b[j];
-    b[i] = s * d[i];
+#pragma GCC unroll 6
+  for (std::size_t r = 0; r < n; ++r) {
+    const std::size_t i = n - 1 - r;
+    double s = v[i];
+#pragma GCC unroll 6
+    for (std::size_t j = i + 1; j < n; ++j) s -= lu[i * n + j] * v[j];
+    v[i] = s * d[i];
   }
+#pragma GCC unroll 6
+  for (std::size_t k = 0; k < n; ++k) b[k] = v[k];
 }
 
-// The six stages of one step of size h from y0_ (f0_ = f(y0_)); y1_ the 4th-order solution.
+// The six stages of one step of size h = 1/ih from y0_ (f0_ = f(y0_)); y1_ the 4th-order
+// solution. For a fixed N the k_j are locals until the end (the compiler then knows that no
+// store to y or f changes them) and are copied to k_ for the error and the dense output.
 template <std::size_t N>
-int Rodas4::stages(double h) {
+int Rodas4::stages(double ih) {
   const std::size_t n = N > 0 ? N : n_;
-  const double ih = 1.0 / h;
   const double* y0 = y0_.data();
-  double *k1 = k_[0].data(), *k2 = k_[1].data(), *k3 = k_[2].data(), *k4 = k_[3].data(),
-         *k5 = k_[4].data(), *k6 = k_[5].data(), *y = ytmp_.data(), *f = fy_.data();
+  std::array<std::array<double, (N > 0 ? N : 1)>, 6> kl{};
+  const auto k = [&](std::size_t j) { return N > 0 ? kl[j].data() : k_[j].data(); };
+  double *k1 = k(0), *k2 = k(1), *k3 = k(2), *k4 = k(3), *k5 = k(4), *k6 = k(5);
+  double *y = ytmp_.data(), *f = fy_.data();
   int bad = 0;
   std::copy(f0_.begin(), f0_.end(), k1);
   solve<N>(k1);
@@ -226,23 +244,30 @@ int Rodas4::stages(double h) {
     k6[i] = f[i] + (c61 * k1[i] + c62 * k2[i] + c63 * k3[i] + c64 * k4[i] + c65 * k5[i]) * ih;
   solve<N>(k6);
   for (std::size_t i = 0; i < n; ++i) y1_[i] = y[i] + k6[i];
+  if constexpr (N > 0)
+    for (std::size_t j = 0; j < 6; ++j) std::copy(kl[j].begin(), kl[j].end(), k_[j].begin());
   return bad;
 }
 
 // An accepted step: the next step size (rodas.f's controller), the dense output, the times.
+// With q = err^(1/4): fac = q/safe and Gustafsson's (hacc/h)·(err²/erracc)^(1/4)/safe =
+// P·q² with P = hacc/(h·safe)·erracc^(-1/4) known before the error; the next 1/h is fac/h.
+// Only multiplications then stand between the error and the next step's matrix.
 template <std::size_t N>
-bool Rodas4::accept(double h, double err, bool last, double t, double t_stop) {
-  double fac = std::clamp(root4(err) / kSafe, kFacLo, kFacHi);
-  if (naccpt_ > 0) {  // Gustafsson's predictive controller
-    const double facgus =
-        std::clamp(hacc_ / h * root4(err * err / erracc_) / kSafe, kFacLo, kFacHi);
-    fac = std::max(fac, facgus);
-  }
+bool Rodas4::accept(double h, double ih, double err, bool last, double t, double t_stop) {
+  constexpr double kInvSafe = 1.0 / kSafe;
+  const double p = hacc_ * ih * kInvSafe * r_erracc_;
+  const double q = root4(err);
+  double fac = std::clamp(q * kInvSafe, kFacLo, kFacHi);
+  if (naccpt_ > 0) fac = std::max(fac, std::clamp(p * (q * q), kFacLo, kFacHi));
   ++naccpt_;
   hacc_ = h;
-  erracc_ = std::max(1e-2, err);
-  double hnew = h / fac;
-  if (reject_) hnew = std::min(hnew, h);
+  r_erracc_ = 1.0 / root4(std::max(1e-2, err));
+  double hnew = h / fac, ihnew = ih * fac;
+  if (reject_ && hnew > h) {
+    hnew = h;
+    ihnew = ih;
+  }
   reject_ = false;
   const std::size_t n = N > 0 ? N : n_;
   for (std::size_t i = 0; i < n; ++i) {
@@ -252,6 +277,7 @@ bool Rodas4::accept(double h, double err, bool last, double t, double t_stop) {
   t0_ = t;
   t1_ = last ? t_stop : t + h;
   h_ = hnew;
+  ih_ = ihnew;
   return true;
 }
 
@@ -285,30 +311,38 @@ bool Rodas4::step_n(double t_stop) {
              " is not finite at t = " + std::to_string(t) + " s";
     return false;
   }
-  double h =
-      h_ > 0.0 ? h_ : initial_step(y0_.data(), f0_.data(), t_stop - t, 4, ytmp_.data(), fy_.data());
+  error_weights(y0_.data(), w_.data());
+  double h = h_, ih = ih_;
+  if (!(h > 0.0)) {
+    h = initial_step(y0_.data(), f0_.data(), t_stop - t, 4, ytmp_.data(), fy_.data());
+    ih = 1.0 / h;
+  }
   for (int tries = 0;; ++tries) {
     bool last = false;
+    const double h_tried = h;
     if (!try_size(t, t_stop, tries, h, last)) return false;
-    if (!decompose<N>(h)) {  // I/(γh) − J singular: a smaller step moves the diagonal
+    if (h != h_tried) ih = 1.0 / h;  // cut to end on t_stop
+    if (!decompose<N>(ih)) {         // I/(γh) − J singular: a smaller step moves the diagonal
       h *= 0.5;
+      ih = 1.0 / h;
       reject_ = true;
       continue;
     }
-    const int bad = stages<N>(h);
+    const int bad = stages<N>(ih);
     if (bad < 0) {
       error_ = "the flow could not be evaluated at t = " + std::to_string(t) + " s";
       return false;
     }
-    const double err =
-        bad != 0 ? std::numeric_limits<double>::quiet_NaN() : wrms(k_[5].data(), y0_.data());
+    const double err = bad != 0 ? std::numeric_limits<double>::quiet_NaN()
+                                : wrms_weighted(k_[5].data(), w_.data());
     if (!(err <= 1.0)) {  // rejected (not finite: a quarter of the step)
       const double fac = root4(err) / kSafe;
       h /= std::isfinite(fac) ? std::clamp(fac, kFacLo, kFacHi) : 4.0;
+      ih = 1.0 / h;
       reject_ = true;
       continue;
     }
-    return accept<N>(h, err, last, t, t_stop);
+    return accept<N>(h, ih, err, last, t, t_stop);
   }
 }
 
