@@ -79,6 +79,7 @@ class Rodas4 final : public OneStep {
  private:
   bool take_step(double t_stop) override;
   void interpolate(double theta, double* out) const override;
+  void dense_coefficients() const;
   void forget() override {
     h_ = ih_ = 0.0;
     reject_ = false;
@@ -92,13 +93,15 @@ class Rodas4 final : public OneStep {
   template <std::size_t N>
   bool decompose(double ih);  // lu_ = LU of I/(γh) − jac_ (ih = 1/h); false: singular
   template <std::size_t N>
-  [[gnu::always_inline]] void solve(double* b) const;  // b := E⁻¹ b (inlined: b stays in registers)
+  [[gnu::always_inline]] void solve(double* b) const;  // b := E⁻¹ b (inlined: b in registers)
   template <std::size_t N>
   int stages(double ih);  // k_1..k_6 and y1_ (SimState::rhs's codes)
   template <std::size_t N>
   bool accept(double h, double ih, double err, bool last, double t, double t_stop);
 
-  std::vector<double> y0_, f0_, fy_, ytmp_, cont3_, cont4_;
+  std::vector<double> y0_, f0_, fy_, ytmp_;
+  mutable std::vector<double> cont3_, cont4_;  // the dense output (dense_coefficients)
+  mutable bool dense_ready_ = false;
   std::vector<double> w_;  // the error weights at y0_ (OneStep::error_weights)
   std::array<std::vector<double>, 6> k_;
   std::vector<double> jac_, lu_;    // n×n, row-major
@@ -151,25 +154,32 @@ template <std::size_t N>
 bool Rodas4::decompose(double ih) {
   const std::size_t n = N > 0 ? N : n_;
   const double diag = ih / kGamma;
-  for (std::size_t i = 0; i < n * n; ++i) lu_[i] = -jac_[i];
-  for (std::size_t i = 0; i < n; ++i) lu_[i * n + i] += diag;
-  for (std::size_t k = 0; k < n; ++k) perm_[k] = static_cast<int>(k);
+  double* __restrict lu = lu_.data();
+  const double* __restrict jac = jac_.data();
+  int* __restrict perm = perm_.data();
+#pragma GCC unroll 36
+  for (std::size_t i = 0; i < n * n; ++i) lu[i] = -jac[i];
+#pragma GCC unroll 6
+  for (std::size_t i = 0; i < n; ++i) lu[i * n + i] += diag;
+#pragma GCC unroll 6
+  for (std::size_t k = 0; k < n; ++k) perm[k] = static_cast<int>(k);
   for (std::size_t k = 0; k < n; ++k) {
     std::size_t p = k;
     for (std::size_t i = k + 1; i < n; ++i)
-      if (std::abs(lu_[i * n + k]) > std::abs(lu_[p * n + k])) p = i;
-    const double pivot = lu_[p * n + k];
+      if (std::abs(lu[i * n + k]) > std::abs(lu[p * n + k])) p = i;
+    const double pivot = lu[p * n + k];
     if (pivot == 0.0 || !std::isfinite(pivot)) return false;
     if (p != k) {
-      std::swap(perm_[k], perm_[p]);
-      for (std::size_t j = 0; j < n; ++j) std::swap(lu_[k * n + j], lu_[p * n + j]);
+      std::swap(perm[k], perm[p]);
+      for (std::size_t j = 0; j < n; ++j) std::swap(lu[k * n + j], lu[p * n + j]);
     }
-    inv_diag_[k] = 1.0 / pivot;
+    const double inv = 1.0 / pivot;
+    inv_diag_[k] = inv;
     for (std::size_t i = k + 1; i < n; ++i) {
-      const double l = lu_[i * n + k] * inv_diag_[k];
-      lu_[i * n + k] = l;
+      const double l = lu[i * n + k] * inv;
+      lu[i * n + k] = l;
       if (l != 0.0)
-        for (std::size_t j = k + 1; j < n; ++j) lu_[i * n + j] -= l * lu_[k * n + j];
+        for (std::size_t j = k + 1; j < n; ++j) lu[i * n + j] -= l * lu[k * n + j];
     }
   }
   return true;
@@ -213,7 +223,7 @@ template <std::size_t N>
 int Rodas4::stages(double ih) {
   const std::size_t n = N > 0 ? N : n_;
   const double* y0 = y0_.data();
-  std::array<std::array<double, (N > 0 ? N : 1)>, 6> kl{};
+  std::array<std::array<double, (N > 0 ? N : 1)>, 6> kl;  // every entry written before read
   const auto k = [&](std::size_t j) { return N > 0 ? kl[j].data() : k_[j].data(); };
   double *k1 = k(0), *k2 = k(1), *k3 = k(2), *k4 = k(3), *k5 = k(4), *k6 = k(5);
   double *y = ytmp_.data(), *f = fy_.data();
@@ -269,11 +279,7 @@ bool Rodas4::accept(double h, double ih, double err, bool last, double t, double
     ihnew = ih;
   }
   reject_ = false;
-  const std::size_t n = N > 0 ? N : n_;
-  for (std::size_t i = 0; i < n; ++i) {
-    cont3_[i] = d21 * k_[0][i] + d22 * k_[1][i] + d23 * k_[2][i] + d24 * k_[3][i] + d25 * k_[4][i];
-    cont4_[i] = d31 * k_[0][i] + d32 * k_[1][i] + d33 * k_[2][i] + d34 * k_[3][i] + d35 * k_[4][i];
-  }
+  dense_ready_ = false;  // the dense output's coefficients when first needed
   t0_ = t;
   t1_ = last ? t_stop : t + h;
   h_ = hnew;
@@ -346,7 +352,18 @@ bool Rodas4::step_n(double t_stop) {
   }
 }
 
+// The continuous extension's coefficients of the last accepted step (its k_), computed when a
+// root is located or a point interpolated, not at every step.
+void Rodas4::dense_coefficients() const {
+  for (std::size_t i = 0; i < n_; ++i) {
+    cont3_[i] = d21 * k_[0][i] + d22 * k_[1][i] + d23 * k_[2][i] + d24 * k_[3][i] + d25 * k_[4][i];
+    cont4_[i] = d31 * k_[0][i] + d32 * k_[1][i] + d33 * k_[2][i] + d34 * k_[3][i] + d35 * k_[4][i];
+  }
+  dense_ready_ = true;
+}
+
 void Rodas4::interpolate(double th, double* out) const {
+  if (!dense_ready_) dense_coefficients();
   const double th1 = 1.0 - th;
   for (std::size_t i = 0; i < n_; ++i)
     out[i] = th1 * y0_[i] + th * (y1_[i] + th1 * (cont3_[i] + th * cont4_[i]));

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <iterator>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -29,6 +30,47 @@ void leaf_counts(const Expr& e, int& nv, int& nu) {
     n = std::max(n, e.index + 1);
   }
   for (const auto& a : e.args) leaf_counts(a, nv, nu);
+}
+
+// ExprBlock's own opcodes: the handlers of eval() numbered densely (Const, InNode, the unary
+// operators, each binary operator with two registers, an immediate right and an immediate left,
+// and End, the sentinel after the last instruction), the index into eval()'s table of handlers.
+enum Handler : std::uint8_t {
+  kHConst,
+  kHInNode,
+#define MMCA_UNARY(OP, EXPR) kH##OP,
+#define MMCA_BINARY(OP, EXPR) kH##OP, kH##OP##ImmRight, kH##OP##ImmLeft,
+  MMCA_IR_UNARY_OPS(MMCA_UNARY) MMCA_IR_BINARY_OPS(MMCA_BINARY)
+#undef MMCA_BINARY
+#undef MMCA_UNARY
+      kHEnd,
+  kHandlers
+};
+
+// The handler of a builder opcode (an Op, or an Op + kImmRight / kImmLeft).
+std::uint8_t handler_of(unsigned op) {
+  switch (op) {
+    case static_cast<unsigned>(Op::Const):
+      return kHConst;
+    case static_cast<unsigned>(Op::InNode):
+      return kHInNode;
+#define MMCA_UNARY(OP, EXPR)          \
+  case static_cast<unsigned>(Op::OP): \
+    return kH##OP;
+#define MMCA_BINARY(OP, EXPR)                     \
+  case static_cast<unsigned>(Op::OP):             \
+    return kH##OP;                                \
+  case kImmRight + static_cast<unsigned>(Op::OP): \
+    return kH##OP##ImmRight;                      \
+  case kImmLeft + static_cast<unsigned>(Op::OP):  \
+    return kH##OP##ImmLeft;
+      MMCA_IR_UNARY_OPS(MMCA_UNARY)
+      MMCA_IR_BINARY_OPS(MMCA_BINARY)
+#undef MMCA_BINARY
+#undef MMCA_UNARY
+    default:
+      throw std::logic_error("ExprBlock: no handler for opcode " + std::to_string(op));
+  }
 }
 
 bool commutes(Op op) {  // a + b and a·b are b + a and b·a exactly (IEEE 754)
@@ -155,6 +197,8 @@ ExprBlock::ExprBlock(std::span<const Expr> outputs) {
   Builder<Instr> b(static_cast<std::uint32_t>(num_vars_), first_, code_);
   for (const auto& e : outputs) out_.push_back(b.emit(e));
   nregs_ = first_ + code_.size();
+  for (auto& in : code_) in.op = handler_of(in.op);
+  code_.push_back({kHEnd, 0, {}});  // eval() stops there: no bound check per instruction
 }
 
 void ExprBlock::throw_sizes(const EvalPoint& at, std::size_t out, std::size_t scratch) const {
@@ -165,7 +209,14 @@ void ExprBlock::throw_sizes(const EvalPoint& at, std::size_t out, std::size_t sc
       std::to_string(at.u.size()) + ", " + std::to_string(out) + " and " + std::to_string(scratch));
 }
 
-void ExprBlock::eval(const EvalPoint& at, std::span<double> out, std::span<double> scratch) const {
+// GCC would merge the handlers' identical tails back into one dispatch (cross-jumping).
+#if defined(__GNUC__) && !defined(__clang__)
+#define MMCA_THREADED __attribute__((optimize("no-crossjumping")))
+#else
+#define MMCA_THREADED
+#endif
+MMCA_THREADED void ExprBlock::eval(const EvalPoint& at, std::span<double> out,
+                                   std::span<double> scratch) const {
   if (at.x.size() < static_cast<std::size_t>(num_vars_) ||
       at.u.size() < static_cast<std::size_t>(num_inputs_) || out.size() < out_.size() ||
       scratch.size() < nregs_)
@@ -175,49 +226,68 @@ void ExprBlock::eval(const EvalPoint& at, std::span<double> out, std::span<doubl
   const double *x = at.x.data(), *u = at.u.data();
   for (int i = 0; i < num_vars_; ++i) r[i] = x[i];
   for (int i = 0; i < num_inputs_; ++i) r[num_vars_ + i] = u[i];
+  if (code_.empty()) return;  // a default-constructed block: no outputs
   double* dst = r + first_;
-  for (const Instr& in : code_) {
-    switch (in.op) {  // every opcode the builder emits has its case
-      case static_cast<unsigned>(Op::Const):
-        *dst = in.value;
-        break;
-      case static_cast<unsigned>(Op::InNode):
-        *dst = at.node == static_cast<int>(in.a) ? 1.0 : 0.0;
-        break;
-#define MMCA_UNARY(OP, EXPR)            \
-  case static_cast<unsigned>(Op::OP): { \
-    const double v = r[in.a];           \
-    *dst = (EXPR);                      \
-    break;                              \
-  }
-#define MMCA_BINARY(OP, EXPR)                       \
-  case static_cast<unsigned>(Op::OP): {             \
-    const double a = r[in.a];                       \
-    const double b = r[in.b];                       \
-    *dst = (EXPR);                                  \
-    break;                                          \
-  }                                                 \
-  case kImmRight + static_cast<unsigned>(Op::OP): { \
-    const double a = r[in.a];                       \
-    const double b = in.value;                      \
-    *dst = (EXPR);                                  \
-    break;                                          \
-  }                                                 \
-  case kImmLeft + static_cast<unsigned>(Op::OP): {  \
-    const double a = in.value;                      \
-    const double b = r[in.a];                       \
-    *dst = (EXPR);                                  \
-    break;                                          \
-  }
-        MMCA_IR_UNARY_OPS(MMCA_UNARY)
-        MMCA_IR_BINARY_OPS(MMCA_BINARY)
+  // Threaded dispatch (labels as values, a GNU extension that GCC and Clang have): every handler
+  // ends in its own jump to the next, five instructions, and the sentinel End leaves the loop.
+  // Through a switch in a loop an operation cost 13 instructions, 4 of them its own.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpedantic"
+  static const void* const kLabels[] = {
+      &&h_const,
+      &&h_in_node,
+#define MMCA_UNARY(OP, EXPR) &&h_##OP,
+#define MMCA_BINARY(OP, EXPR) &&h_##OP, &&h_##OP##_imm_right, &&h_##OP##_imm_left,
+      MMCA_IR_UNARY_OPS(MMCA_UNARY) MMCA_IR_BINARY_OPS(MMCA_BINARY)
 #undef MMCA_BINARY
 #undef MMCA_UNARY
-      default:
-        __builtin_unreachable();
-    }
-    ++dst;
-  }
+          && h_end,
+  };
+  static_assert(std::size(kLabels) == kHandlers);
+  const Instr* in = code_.data();
+#define MMCA_NEXT \
+  ++dst;          \
+  ++in;           \
+  goto* kLabels[in->op]
+  goto* kLabels[in->op];
+h_const:
+  *dst = in->value;
+  MMCA_NEXT;
+h_in_node:
+  *dst = at.node == static_cast<int>(in->a) ? 1.0 : 0.0;
+  MMCA_NEXT;
+#define MMCA_UNARY(OP, EXPR)   \
+  h_##OP : {                   \
+    const double v = r[in->a]; \
+    *dst = (EXPR);             \
+  }                            \
+  MMCA_NEXT;
+#define MMCA_BINARY(OP, EXPR)   \
+  h_##OP : {                    \
+    const double a = r[in->a];  \
+    const double b = r[in->b];  \
+    *dst = (EXPR);              \
+  }                             \
+  MMCA_NEXT;                    \
+  h_##OP##_imm_right : {        \
+    const double a = r[in->a];  \
+    const double b = in->value; \
+    *dst = (EXPR);              \
+  }                             \
+  MMCA_NEXT;                    \
+  h_##OP##_imm_left : {         \
+    const double a = in->value; \
+    const double b = r[in->a];  \
+    *dst = (EXPR);              \
+  }                             \
+  MMCA_NEXT;
+  MMCA_IR_UNARY_OPS(MMCA_UNARY)
+  MMCA_IR_BINARY_OPS(MMCA_BINARY)
+#undef MMCA_BINARY
+#undef MMCA_UNARY
+#undef MMCA_NEXT
+#pragma GCC diagnostic pop
+h_end:
   for (std::size_t i = 0; i < out_.size(); ++i) out[i] = r[out_[i]];
 }
 

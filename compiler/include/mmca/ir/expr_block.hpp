@@ -33,22 +33,22 @@ class ExprBlock {
 
   std::size_t outputs() const { return out_.size(); }
   /// Number of instructions (the distinct operations of all outputs together).
-  std::size_t size() const { return code_.size(); }
+  std::size_t size() const { return code_.empty() ? 0 : code_.size() - 1; }
   std::size_t scratch_size() const { return nregs_; }
   int num_vars() const { return num_vars_; }
   int num_inputs() const { return num_inputs_; }
 
  private:
   [[noreturn]] void throw_sizes(const EvalPoint& at, std::size_t out, std::size_t scratch) const;
-  struct Instr {  // 16 bytes
-    std::uint8_t op;  // an Op, or an Op + detail::kImmRight / kImmLeft
+  struct Instr {      // 16 bytes
+    std::uint8_t op;  // eval()'s handler (expr_block.cpp: Handler)
     std::uint32_t a;  // the first operand's register (InNode: the node)
     union {
       std::uint32_t b;  // the second operand's register
       double value;     // Const, the immediate
     };
   };
-  std::vector<Instr> code_;         // instruction i writes register first_ + i
+  std::vector<Instr> code_;         // instruction i writes register first_ + i; then End
   std::vector<std::uint32_t> out_;  // the register of each output
   std::uint32_t first_ = 0;         // num_vars_ + num_inputs_
   std::size_t nregs_ = 0;           // first_ + code_.size()
