@@ -171,9 +171,7 @@ void Cvode::restart(double t) {
   total_.jac_evals += now.jac_evals - base_.jac_evals;
   check(CVodeReInit(mem_, t, y_), "CVodeReInit");
   if (ls_ != nullptr)
-    check(CVodeSetJacFn(
-              mem_, s_.nodes[static_cast<std::size_t>(s_.node)].analytic_jac ? jac_fn : nullptr),
-          "CVodeSetJacFn");
+    check(CVodeSetJacFn(mem_, s_.has_analytic_jacobian() ? jac_fn : nullptr), "CVodeSetJacFn");
   stop_set_ = false;
   read(base_);
 }

@@ -120,10 +120,11 @@ class Rodas4 final : public OneStep {
 // or an entry is not finite (sqrt's slope at 0), forward differences. 0, or 1: f not finite,
 // 2: J not finite.
 int Rodas4::flow_and_jacobian() {
+  const bool analytic = s_.has_analytic_jacobian();
   const NodeData& d = s_.nodes[static_cast<std::size_t>(s_.node)];
   ++stats_.jac_evals;
   int rc = 2;
-  if (d.analytic_jac) {
+  if (analytic) {
     ++stats_.rhs_evals;
     rc = s_.rhs_and_jacobian(y0_.data(), f0_.data());
     if (rc == 0) {

@@ -46,14 +46,17 @@ struct NodeData {
   std::vector<ir::CompiledExpr> inv;  // per invariant conjunct, witness
   std::vector<std::vector<int>> inv_vars;
   std::vector<std::string> inv_text;
-  std::vector<JacEntry> jac;  // BDF, rodas (and auto): the analytic Jacobian's nonzero entries
-  ir::ExprBlock jac_block;    // their values, in jac's order, in one pass
-  ir::ExprBlock flows_jac;    // the outputs of `flows`, then those of jac_block: one pass
+  // BDF, rodas (and auto): the analytic Jacobian's nonzero entries; it, jac_block, flows_jac
+  // and analytic_jac are built by SimState::has_analytic_jacobian on first use (jac_built)
+  std::vector<JacEntry> jac;
+  ir::ExprBlock jac_block;  // their values, in jac's order, in one pass
+  ir::ExprBlock flows_jac;  // the outputs of `flows`, then those of jac_block: one pass
   // The root functions of SimState::roots in one pass, output k = root function k: the guard
   // witnesses (1 for a sensor-driven event and past the node's events), the invariant conjuncts
   // (1 past the node's), the monitors.
   ir::ExprBlock roots;
   bool analytic_jac = false;  // false: CVODE's difference quotients
+  bool jac_built = false;
 };
 
 struct SimState {
@@ -71,6 +74,9 @@ struct SimState {
   // rhs: 0, 1 when a value is not finite (recoverable: a smaller step), -1 on an exception.
   int rhs(const double* x, double* dx) noexcept;
   int roots(const double* x, double* g) noexcept;
+  // Whether the active node has a symbolic Jacobian (jacobian(), rhs_and_jacobian()); built on
+  // the first call after a (re)load. Callers ask before they use NodeData::jac.
+  bool has_analytic_jacobian();
   // The active node's Jacobian entries at x: jac_values[k] = d f_row / d x_col of its jac[k]
   // (the codes of rhs).
   int jacobian(const double* x) noexcept;

@@ -157,7 +157,7 @@ void SimState::load() {
   nodes.clear();
   monitors.clear();
   max_events = max_inv = 0;
-  std::size_t regs_size = 1, jac_size = 1;
+  std::size_t regs_size = 1;
   for (const auto& pn : p.nodes) {
     NodeData d;
     d.u = held_inputs(pn);
@@ -184,14 +184,9 @@ void SimState::load() {
         d.inv_text.push_back(ir::to_string(*c, p.names(static_cast<int>(&pn - p.nodes.data()))));
       }
     }
-    if (options.method != Method::Adams && options.method != Method::Dopri5 &&
-        options.analytic_jacobian)
-      analytic_jacobian(pn, flows, d);
     max_events = std::max(max_events, static_cast<int>(d.guard.size()));
     max_inv = std::max(max_inv, static_cast<int>(d.inv.size()));
-    regs_size = std::max({regs_size, d.flows.scratch_size(), d.jac_block.scratch_size(),
-                          d.flows_jac.scratch_size()});
-    jac_size = std::max(jac_size, d.flows_jac.outputs());
+    regs_size = std::max(regs_size, d.flows.scratch_size());
     nodes.push_back(std::move(d));
   }
   for (const auto& m : options.monitors) monitors.push_back(compiled(witness(m)));
@@ -204,8 +199,8 @@ void SimState::load() {
     regs_size = std::max(regs_size, nodes[k].roots.scratch_size());
   }
   regs.assign(regs_size, 0.0);
-  jac_values.assign(jac_size, 0.0);
-  fj_values.assign(jac_size, 0.0);
+  jac_values.assign(1, 0.0);
+  fj_values.assign(1, 0.0);
   reset_values.assign(static_cast<std::size_t>(n), 0.0);
   xinst.assign(static_cast<std::size_t>(n), 0.0);
   xtmp.assign(static_cast<std::size_t>(n), 0.0);
@@ -304,6 +299,28 @@ const ir::CompiledExpr& SimState::rate(std::size_t e) {
     r = compiled(rate);
   }
   return *r;
+}
+
+// The active node's symbolic Jacobian (analytic_jacobian), derived and compiled when a stiff
+// method first asks for it after a (re)load, as rate() does: auto runs most sweep points with
+// dopri5 alone, and the derivatives were 2.9 % of the oscillator sweep's instructions when every
+// reload built them. The same expressions and the same compile as before, so the same bits.
+bool SimState::has_analytic_jacobian() {
+  NodeData& d = nodes[static_cast<std::size_t>(node)];
+  if (d.jac_built) return d.analytic_jac;
+  d.jac_built = true;
+  if (options.method == Method::Adams || options.method == Method::Dopri5 ||
+      !options.analytic_jacobian)
+    return false;
+  const ir::Node& pn = program.nodes[static_cast<std::size_t>(node)];
+  std::vector<ir::Expr> flows(program.variables.size(), ir::make_const(0.0));
+  for (const auto& f : pn.flows)
+    flows[static_cast<std::size_t>(f.var)] = squares_as_products(f.rhs);
+  analytic_jacobian(pn, flows, d);
+  regs.resize(std::max({regs.size(), d.jac_block.scratch_size(), d.flows_jac.scratch_size()}));
+  jac_values.resize(std::max(jac_values.size(), d.flows_jac.outputs()));
+  fj_values.resize(std::max(fj_values.size(), d.flows_jac.outputs()));
+  return d.analytic_jac;
 }
 
 // Every root function of the active node in one pass of its block, straight into g.
