@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
 #include <nlohmann/json.hpp>
 
@@ -136,4 +137,22 @@ TEST_CASE("mmca simulate: every --method gives the analytic first bounce", "[sim
     CHECK(j["events"][0]["time"].get<double>() == Approx(t1).margin(1e-6));
     CHECK(j["stats"]["stiff_switch"].is_null());
   }
+}
+
+TEST_CASE("mmca simulate: an unmapped fault event ends the text output in the fault result",
+          "[simulation][cli][fault_event]") {
+  TempDir dir;
+  const std::string spec = dir / "fault.mmca";
+  std::ofstream(spec)
+      << "INTERFACE Sim\n  CHANNEL s[1] : m RATE 100 Hz;\nEND\nINTERFACE = Sim;\n"
+         "INITNODE = Wait;\nPRIMITIVE Wait_Or_Give_Up\n  VAR x : s;\n  ENTRY x = 0;\n"
+         "  FLOW x' = 1;\n  EVENT Done WHEN x >= 2 s;\n"
+         "  FAULT EVENT Give_Up WHEN x >= 0.495 s;\nEND\nBEGIN\n  NAME = Wait;\n"
+         "  TYPE = Wait_Or_Give_Up;\n  TRANSITION[Done] = End;\nEND\n";
+  const auto r = run_mmca(dir, "simulate '" + spec + "' --rate 0");
+  INFO(r.out << r.err);
+  REQUIRE(r.exit_code == 0);
+  // x' = 1 from 0: the fault guard x >= 0.495 s holds first at t = 0.495 s
+  CHECK(r.out.find("t=0.495 s  Wait --Give_Up--> (fault stop)\n") != std::string::npos);
+  CHECK(r.out.find("result: fault at t=0.495 s") != std::string::npos);
 }

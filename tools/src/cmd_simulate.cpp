@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -85,32 +86,26 @@ bool parse_words(const SimulateOptions& o, std::vector<std::pair<std::string, do
   return true;
 }
 
-int run(const SimulateOptions& o) {
-  if (!spec_readable(o.front, "simulate")) return kExitUsage;
-  std::vector<std::pair<std::string, double>> inits, params;
-  simulation::Options so;
-  if (!parse_words(o, inits, params, so.schedule)) return kExitUsage;
-  compiler::CompileResult compiled;
+// The spec compiled with the --param values; nullopt, or the exit status after printing why.
+std::optional<int> compile_spec(const SimulateOptions& o,
+                                const std::vector<std::pair<std::string, double>>& params,
+                                compiler::CompileResult& compiled) {
   try {
     compiled = simulation::compile_with_params(o.front.spec, o.front.compiler_options(), params);
   } catch (const std::exception& e) {
     std::cerr << "mmca simulate: error: --param: " << e.what() << "\n";
     return kExitUsage;
   }
-  if (!compiled.program) {
-    FrontendOptions text = o.front;
-    text.format = o.format == "json" ? OutputFormat::Json : OutputFormat::Text;
-    print_diagnostics(text, "simulate", compiled.diagnostics, compiled.sources);
-    return kExitErrors;
-  }
-  const ir::Program& p = *compiled.program;
-  std::vector<double> x0 = simulation::initial_state(p);
-  try {
-    simulation::apply_inits(p, x0, inits);
-  } catch (const std::exception& e) {
-    std::cerr << "mmca simulate: error: --init: " << e.what() << "\n";
-    return kExitUsage;
-  }
+  if (compiled.program) return std::nullopt;
+  FrontendOptions text = o.front;
+  text.format = o.format == "json" ? OutputFormat::Json : OutputFormat::Text;
+  print_diagnostics(text, "simulate", compiled.diagnostics, compiled.sources);
+  return kExitErrors;
+}
+
+// The simulator's options from the command line's (the schedule is already in so); false after
+// printing why (a --rate the interface cannot have).
+bool simulator_options(const SimulateOptions& o, const ir::Program& p, simulation::Options& so) {
   so.method = *simulation::parse_method(o.method);
   so.rtol = o.rtol;
   so.atol = o.atol;
@@ -122,20 +117,16 @@ int run(const SimulateOptions& o) {
     so.cycle_s = simulation::cycle_for_rate(p, o.rate);
   } catch (const std::exception& e) {
     std::cerr << "mmca simulate: error: " << e.what() << "\n";
-    return kExitUsage;
+    return false;
   }
   so.trace_dt_s = o.trace_dt;
-  auto [monitors, labels] = simulation::safe_monitors(p);
-  so.monitors = std::move(monitors);
-  simulation::Result r;
-  try {
-    simulation::Simulator sim(p, so);
-    r = sim.run(x0);
-  } catch (const std::exception& e) {
-    std::cerr << "mmca simulate: error: " << e.what() << "\n";
-    return kExitUsage;
-  }
+  return true;
+}
 
+// --trace (CSV) and --plot (SVG), atomically; the files written, or nullopt after printing why.
+std::optional<std::vector<std::string>> write_outputs(const SimulateOptions& o,
+                                                      const ir::Program& p,
+                                                      const simulation::Result& r) {
   std::vector<std::string> written;
   try {
     if (!o.trace.empty()) {
@@ -150,53 +141,94 @@ int run(const SimulateOptions& o) {
     }
   } catch (const std::exception& e) {
     std::cerr << "mmca simulate: error: " << e.what() << "\n";
+    return std::nullopt;
+  }
+  return written;
+}
+
+void print_json(const SimulateOptions& o, const simulation::Options& so, const nlohmann::json& j,
+                const std::vector<std::string>& written) {
+  nlohmann::json doc = {
+      {"command", "simulate"},
+      {"file", o.front.spec},
+      {"options",
+       {{"method", o.method},
+        {"rtol", so.rtol},
+        {"atol", so.atol},
+        {"cycle", so.cycle_s},
+        {"horizon", so.horizon_s ? nlohmann::json(*so.horizon_s) : nlohmann::json(nullptr)}}}};
+  doc.update(j);
+  doc["written"] = written;
+  std::cout << doc.dump(2) << "\n";
+}
+
+void print_text(const ir::Program& p, const simulation::Options& so, const simulation::Result& r,
+                const nlohmann::json& j, const std::vector<std::string>& written) {
+  for (const auto& e : j["events"])
+    std::cout << "t=" << e["time"].get<double>() << " s  " << e["from"].get<std::string>() << " --"
+              << (e["event"].is_null() ? "?" : e["event"].get<std::string>()) << "--> "
+              << (e["ignored"].get<bool>() ? "(ignored)"
+                  : e["fault"].get<bool>() ? "(fault stop)"
+                                           : e["to"].get<std::string>())
+              << "\n";
+  std::cout << (so.cycle_s > 0.0 ? "sampled cycle, T = " + std::to_string(so.cycle_s) + " s"
+                                 : std::string("continuous time"))
+            << "\n";
+  std::cout << "result: " << simulation::outcome_name(r.outcome) << " at t=" << r.time_s << " s in "
+            << p.node_name(r.node) << "\n";
+  if (!r.message.empty()) std::cout << "  " << r.message << "\n";
+  std::cout << "final state:";
+  for (const auto& [k, v] : j["final"]["state"].items()) std::cout << " " << k << "=" << v;
+  std::cout << "\nsolver: " << r.stats.steps << " steps, " << r.stats.rhs_evals
+            << " RHS evaluations, " << r.stats.root_evals << " root evaluations, " << r.stats.jumps
+            << " jumps";
+  if (r.stiff_switch_s)
+    std::cout << "; stiff from t=" << *r.stiff_switch_s << " s: "
+              << simulation::method_name(
+                     simulation::auto_stiff_method(so, static_cast<int>(p.variables.size())));
+  std::cout << "\n";
+  for (const auto& s : j["safe"])
+    std::cout << "SAFE " << s["label"].get<std::string>() << ": worst margin " << s["worst_margin"]
+              << " at t=" << s["worst_time"]
+              << (s["first_violation"].is_null() ? std::string()
+                                                 : ", violated at t=" + s["first_violation"].dump())
+              << "\n";
+  for (const auto& f : written) std::cout << "wrote " << f << "\n";
+}
+
+int run(const SimulateOptions& o) {
+  if (!spec_readable(o.front, "simulate")) return kExitUsage;
+  std::vector<std::pair<std::string, double>> inits, params;
+  simulation::Options so;
+  if (!parse_words(o, inits, params, so.schedule)) return kExitUsage;
+  compiler::CompileResult compiled;
+  if (const auto rc = compile_spec(o, params, compiled)) return *rc;
+  const ir::Program& p = *compiled.program;
+  std::vector<double> x0 = simulation::initial_state(p);
+  try {
+    simulation::apply_inits(p, x0, inits);
+  } catch (const std::exception& e) {
+    std::cerr << "mmca simulate: error: --init: " << e.what() << "\n";
     return kExitUsage;
   }
-
-  nlohmann::json j = simulation::to_json(p, r, labels);
-  if (o.format == "json") {
-    nlohmann::json doc = {
-        {"command", "simulate"},
-        {"file", o.front.spec},
-        {"options",
-         {{"method", o.method},
-          {"rtol", so.rtol},
-          {"atol", so.atol},
-          {"cycle", so.cycle_s},
-          {"horizon", so.horizon_s ? nlohmann::json(*so.horizon_s) : nlohmann::json(nullptr)}}}};
-    doc.update(j);
-    doc["written"] = written;
-    std::cout << doc.dump(2) << "\n";
-  } else {
-    for (const auto& e : j["events"])
-      std::cout << "t=" << e["time"].get<double>() << " s  " << e["from"].get<std::string>()
-                << " --" << (e["event"].is_null() ? "?" : e["event"].get<std::string>()) << "--> "
-                << (e["ignored"].get<bool>() ? "(ignored)" : e["to"].get<std::string>()) << "\n";
-    std::cout << (so.cycle_s > 0.0 ? "sampled cycle, T = " + std::to_string(so.cycle_s) + " s"
-                                   : std::string("continuous time"))
-              << "\n";
-    std::cout << "result: " << simulation::outcome_name(r.outcome) << " at t=" << r.time_s
-              << " s in " << p.node_name(r.node) << "\n";
-    if (!r.message.empty()) std::cout << "  " << r.message << "\n";
-    std::cout << "final state:";
-    for (const auto& [k, v] : j["final"]["state"].items()) std::cout << " " << k << "=" << v;
-    std::cout << "\nsolver: " << r.stats.steps << " steps, " << r.stats.rhs_evals
-              << " RHS evaluations, " << r.stats.root_evals << " root evaluations, "
-              << r.stats.jumps << " jumps";
-    if (r.stiff_switch_s)
-      std::cout << "; stiff from t=" << *r.stiff_switch_s << " s: "
-                << simulation::method_name(
-                       simulation::auto_stiff_method(so, static_cast<int>(p.variables.size())));
-    std::cout << "\n";
-    for (const auto& s : j["safe"])
-      std::cout << "SAFE " << s["label"].get<std::string>() << ": worst margin "
-                << s["worst_margin"] << " at t=" << s["worst_time"]
-                << (s["first_violation"].is_null()
-                        ? std::string()
-                        : ", violated at t=" + s["first_violation"].dump())
-                << "\n";
-    for (const auto& f : written) std::cout << "wrote " << f << "\n";
+  if (!simulator_options(o, p, so)) return kExitUsage;
+  auto [monitors, labels] = simulation::safe_monitors(p);
+  so.monitors = std::move(monitors);
+  simulation::Result r;
+  try {
+    simulation::Simulator sim(p, so);
+    r = sim.run(x0);
+  } catch (const std::exception& e) {
+    std::cerr << "mmca simulate: error: " << e.what() << "\n";
+    return kExitUsage;
   }
+  const auto written = write_outputs(o, p, r);
+  if (!written) return kExitUsage;
+  const nlohmann::json j = simulation::to_json(p, r, labels);
+  if (o.format == "json")
+    print_json(o, so, j, *written);
+  else
+    print_text(p, so, r, j, *written);
   return r.outcome == simulation::Outcome::Error ? kExitSolver : kExitOk;
 }
 

@@ -15,6 +15,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -217,8 +218,8 @@ int run_robot(const SweepCliOptions& o, const simulation::mpi::World& world,
   };
   nlohmann::json runs;
   try {
-    runs = simulation::mpi::gather_runs(world,
-                                        run_robot_sweep(program, axes, ro, world.rank, world.size));
+    runs = simulation::mpi::gather_runs(
+        world, run_robot_sweep(std::move(program), axes, ro, world.rank, world.size));
   } catch (const std::exception& e) {
     std::cerr << "mmca sweep: error: " << e.what() << "\n";
     return kExitErrors;

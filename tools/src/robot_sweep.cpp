@@ -114,6 +114,21 @@ nlohmann::json run_point(const std::shared_ptr<const ir::Program>& program,
           {"rms_deviation_mm", dev.rms_mm}};
 }
 
+std::string joined(const std::vector<std::string>& items, const char* sep) {
+  std::string out;
+  for (const auto& k : items) {
+    if (!out.empty()) out += sep;
+    out += k;
+  }
+  return out;
+}
+
+// "--axis TEXT: 'LEVEL' WHAT": a level of a categorical axis that cannot be taken.
+std::invalid_argument bad_level(const std::string& text, const std::string& level,
+                                const std::string& what) {
+  return std::invalid_argument("--axis " + text + ": '" + level + "' " + what);
+}
+
 }  // namespace
 
 bool is_robot_axis(const std::string& text) {
@@ -131,13 +146,10 @@ RobotAxis parse_robot_axis(const std::string& text) {
   const std::string spec = text.substr(eq + 1);
   if (!in.levels.empty()) {
     for (const auto& l : split(spec, ',')) {
-      if (std::find(in.levels.begin(), in.levels.end(), l) == in.levels.end()) {
-        std::string allowed;
-        for (const auto& k : in.levels) allowed += (allowed.empty() ? "" : ", ") + k;
-        throw std::invalid_argument("--axis " + text + ": '" + l + "' is not one of " + allowed);
-      }
+      if (std::find(in.levels.begin(), in.levels.end(), l) == in.levels.end())
+        throw bad_level(text, l, "is not one of " + joined(in.levels, ", "));
       if (std::find(ax.levels.begin(), ax.levels.end(), l) != ax.levels.end())
-        throw std::invalid_argument("--axis " + text + ": '" + l + "' twice");
+        throw bad_level(text, l, "twice");
       ax.levels.push_back(l);
     }
     return ax;
