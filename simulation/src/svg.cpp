@@ -114,87 +114,109 @@ std::string time_series(const std::string& title, const std::string& x_label,
   return o.str();
 }
 
-std::string stability_map(const Map& m) {
-  const double w = 760, h = 560, left = 90, right = 170, top = 50, bottom = 70;
-  const double pw = w - left - right, ph = h - top - bottom;
-  std::ostringstream o;
-  header(o, w, h, m.title);
+namespace {
+// The stability map's plot area (pixels) and its class colours.
+struct MapFrame {
+  double w = 760, h = 560, left = 90, right = 170, top = 50, bottom = 70;
+  double pw = w - left - right, ph = h - top - bottom;
+  const Map& m;
+  std::string color(int c) const {
+    return c >= 0 && c < static_cast<int>(m.class_colors.size())
+               ? m.class_colors[static_cast<std::size_t>(c)]
+               : std::string("#888");
+  }
+};
+
+// One or two axes: cells centred on the distinct coordinates of each axis.
+void map_cells(std::ostringstream& o, const MapFrame& f) {
+  const Map& m = f.m;
   const std::size_t na = m.axes.size();
+  const double left = f.left, top = f.top, pw = f.pw, ph = f.ph;
+  std::vector<std::vector<double>> vals(2);
+  for (const auto& p : m.points)
+    for (std::size_t a = 0; a < na; ++a) vals[a].push_back(p.coords[a]);
+  if (na == 1) vals[1] = {0.0};
+  for (auto& v : vals) {
+    std::sort(v.begin(), v.end());
+    v.erase(std::unique(v.begin(), v.end()), v.end());
+  }
+  const double cw = pw / static_cast<double>(vals[0].size());
+  const double ch = (na == 1 ? ph / 3 : ph / static_cast<double>(vals[1].size()));
+  auto index = [](const std::vector<double>& v, double x) {
+    return static_cast<double>(std::lower_bound(v.begin(), v.end(), x) - v.begin());
+  };
+  for (std::size_t i = 0; i < m.points.size(); ++i) {
+    const auto& p = m.points[i];
+    const double cx = left + index(vals[0], p.coords[0]) * cw;
+    const double cy = top + ph - (na == 1 ? ch : (index(vals[1], p.coords[1]) + 1) * ch);
+    o << "<rect x=\"" << num(cx) << "\" y=\"" << num(cy) << "\" width=\"" << num(cw)
+      << "\" height=\"" << num(ch) << "\" fill=\"" << f.color(p.cls) << "\"";
+    if (static_cast<int>(i) == m.worst) o << R"( stroke="black" stroke-width="3")";
+    o << "><title>" << ir::xml_escape(p.label) << "</title></rect>\n";
+  }
+  Span sx{vals[0].front(), vals[0].back()};
+  sx.widen();
+  axis_ticks(o, sx, true, top + ph, left + cw / 2, left + pw - cw / 2);
+  o << "<text x=\"" << left + pw / 2 << "\" y=\"" << top + ph + 40 << R"(" text-anchor="middle">)"
+    << ir::xml_escape(m.axes[0]) << "</text>\n";
+  if (na == 2) {
+    Span sy{vals[1].front(), vals[1].back()};
+    sy.widen();
+    axis_ticks(o, sy, false, left, top + ch / 2, top + ph - ch / 2);
+    o << R"(<text x="20" y=")" << top + ph / 2 << "\" transform=\"rotate(-90 20 " << top + ph / 2
+      << ")\" text-anchor=\"middle\">" << ir::xml_escape(m.axes[1]) << "</text>\n";
+  }
+}
+
+// Three axes or more: parallel coordinates, one vertical axis per sweep axis, one polyline per
+// point.
+void map_parallel(std::ostringstream& o, const MapFrame& f) {
+  const Map& m = f.m;
+  const std::size_t na = m.axes.size();
+  const double left = f.left, top = f.top, pw = f.pw, ph = f.ph;
   std::vector<Span> spans(na);
   for (const auto& p : m.points)
     for (std::size_t a = 0; a < na && a < p.coords.size(); ++a) spans[a].add(p.coords[a]);
   for (auto& s : spans) s.widen();
-  auto color = [&](int c) {
-    return c >= 0 && c < static_cast<int>(m.class_colors.size())
-               ? m.class_colors[static_cast<std::size_t>(c)]
-               : std::string("#888");
-  };
-  if (na <= 2) {
-    // Cells centred on the distinct coordinates of each axis.
-    std::vector<std::vector<double>> vals(2);
-    for (const auto& p : m.points)
-      for (std::size_t a = 0; a < na; ++a) vals[a].push_back(p.coords[a]);
-    if (na == 1) vals[1] = {0.0};
-    for (auto& v : vals) {
-      std::sort(v.begin(), v.end());
-      v.erase(std::unique(v.begin(), v.end()), v.end());
-    }
-    const double cw = pw / static_cast<double>(vals[0].size());
-    const double ch = (na == 1 ? ph / 3 : ph / static_cast<double>(vals[1].size()));
-    auto index = [](const std::vector<double>& v, double x) {
-      return static_cast<double>(std::lower_bound(v.begin(), v.end(), x) - v.begin());
-    };
-    for (std::size_t i = 0; i < m.points.size(); ++i) {
-      const auto& p = m.points[i];
-      const double cx = left + index(vals[0], p.coords[0]) * cw;
-      const double cy = top + ph - (na == 1 ? ch : (index(vals[1], p.coords[1]) + 1) * ch);
-      o << "<rect x=\"" << num(cx) << "\" y=\"" << num(cy) << "\" width=\"" << num(cw)
-        << "\" height=\"" << num(ch) << "\" fill=\"" << color(p.cls) << "\"";
-      if (static_cast<int>(i) == m.worst) o << R"( stroke="black" stroke-width="3")";
-      o << "><title>" << ir::xml_escape(p.label) << "</title></rect>\n";
-    }
-    Span sx{vals[0].front(), vals[0].back()};
-    sx.widen();
-    axis_ticks(o, sx, true, top + ph, left + cw / 2, left + pw - cw / 2);
-    o << "<text x=\"" << left + pw / 2 << "\" y=\"" << top + ph + 40 << R"(" text-anchor="middle">)"
-      << ir::xml_escape(m.axes[0]) << "</text>\n";
-    if (na == 2) {
-      Span sy{vals[1].front(), vals[1].back()};
-      sy.widen();
-      axis_ticks(o, sy, false, left, top + ch / 2, top + ph - ch / 2);
-      o << R"(<text x="20" y=")" << top + ph / 2 << "\" transform=\"rotate(-90 20 " << top + ph / 2
-        << ")\" text-anchor=\"middle\">" << ir::xml_escape(m.axes[1]) << "</text>\n";
-    }
-  } else {
-    // Parallel coordinates: one vertical axis per sweep axis, one polyline per point.
-    auto ax = [&](std::size_t a) { return left + pw * static_cast<double>(a) / (na - 1); };
-    for (std::size_t a = 0; a < na; ++a) {
-      o << "<line x1=\"" << ax(a) << "\" y1=\"" << top << "\" x2=\"" << ax(a) << "\" y2=\""
-        << top + ph << "\" stroke=\"#333\"/>\n<text x=\"" << ax(a) << "\" y=\"" << top + ph + 20
-        << R"(" text-anchor="middle">)" << ir::xml_escape(m.axes[a]) << "</text>\n<text x=\""
-        << ax(a) << "\" y=\"" << top - 6 << R"(" text-anchor="middle">)" << num(spans[a].hi)
-        << "</text>\n<text x=\"" << ax(a) << "\" y=\"" << top + ph + 36
-        << R"(" text-anchor="middle">)" << num(spans[a].lo) << "</text>\n";
-    }
-    for (std::size_t i = 0; i < m.points.size(); ++i) {
-      const auto& p = m.points[i];
-      const bool worst = static_cast<int>(i) == m.worst;
-      o << R"(<polyline fill="none" stroke=")" << (worst ? "black" : color(p.cls))
-        << "\" stroke-width=\"" << (worst ? 3 : 1) << "\" opacity=\"" << (worst ? 1 : 0.6)
-        << "\" points=\"";
-      for (std::size_t a = 0; a < na; ++a) {
-        const double f = (p.coords[a] - spans[a].lo) / (spans[a].hi - spans[a].lo);
-        o << num(ax(a)) << "," << num(top + ph - f * ph) << " ";
-      }
-      o << "\"><title>" << ir::xml_escape(p.label) << "</title></polyline>\n";
-    }
+  auto ax = [&](std::size_t a) { return left + pw * static_cast<double>(a) / (na - 1); };
+  for (std::size_t a = 0; a < na; ++a) {
+    o << "<line x1=\"" << ax(a) << "\" y1=\"" << top << "\" x2=\"" << ax(a) << "\" y2=\""
+      << top + ph << "\" stroke=\"#333\"/>\n<text x=\"" << ax(a) << "\" y=\"" << top + ph + 20
+      << R"(" text-anchor="middle">)" << ir::xml_escape(m.axes[a]) << "</text>\n<text x=\"" << ax(a)
+      << "\" y=\"" << top - 6 << R"(" text-anchor="middle">)" << num(spans[a].hi)
+      << "</text>\n<text x=\"" << ax(a) << "\" y=\"" << top + ph + 36
+      << R"(" text-anchor="middle">)" << num(spans[a].lo) << "</text>\n";
   }
+  for (std::size_t i = 0; i < m.points.size(); ++i) {
+    const auto& p = m.points[i];
+    const bool worst = static_cast<int>(i) == m.worst;
+    o << R"(<polyline fill="none" stroke=")" << (worst ? "black" : f.color(p.cls))
+      << "\" stroke-width=\"" << (worst ? 3 : 1) << "\" opacity=\"" << (worst ? 1 : 0.6)
+      << "\" points=\"";
+    for (std::size_t a = 0; a < na; ++a) {
+      const double fa = (p.coords[a] - spans[a].lo) / (spans[a].hi - spans[a].lo);
+      o << num(ax(a)) << "," << num(top + ph - fa * ph) << " ";
+    }
+    o << "\"><title>" << ir::xml_escape(p.label) << "</title></polyline>\n";
+  }
+}
+}  // namespace
+
+std::string stability_map(const Map& m) {
+  const MapFrame f{.m = m};
+  std::ostringstream o;
+  header(o, f.w, f.h, m.title);
+  if (m.axes.size() <= 2)
+    map_cells(o, f);
+  else
+    map_parallel(o, f);
+  const double x = f.left + f.pw, top = f.top;
   for (std::size_t c = 0; c < m.class_names.size(); ++c)
-    o << "<rect x=\"" << left + pw + 20 << "\" y=\"" << top + 20 * c << R"(" width="14" )"
-      << R"(height="14" fill=")" << color(static_cast<int>(c)) << "\"/><text x=\"" << left + pw + 40
+    o << "<rect x=\"" << x + 20 << "\" y=\"" << top + 20 * c << R"(" width="14" )"
+      << R"(height="14" fill=")" << f.color(static_cast<int>(c)) << "\"/><text x=\"" << x + 40
       << "\" y=\"" << top + 20 * c + 12 << "\">" << ir::xml_escape(m.class_names[c]) << "</text>\n";
   if (m.worst >= 0)
-    o << "<text x=\"" << left + pw + 20 << "\" y=\"" << top + 20 * m.class_names.size() + 20
+    o << "<text x=\"" << x + 20 << "\" y=\"" << top + 20 * m.class_names.size() + 20
       << "\">bold outline: worst case</text>\n";
   o << "</svg>\n";
   return o.str();
