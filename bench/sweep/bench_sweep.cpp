@@ -22,6 +22,7 @@
 #include <fstream>
 #include <iostream>
 #include <iterator>
+#include <stdexcept>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -234,6 +235,131 @@ void sweep_table(const std::string& src) {
   }
   std::filesystem::remove_all(dir);
 }
+// The per-simulation table's models and rows.
+const std::vector<Model>& models() {
+  static const std::vector<Model> m = {
+      {"ball", "/examples/simulation/bouncing_ball.mmca", {{"h", 1.0}}},
+      {"door", "/examples/door_opening/door_verified.mmca", {}},
+      {"robertson", "/bench/sweep/robertson.mmca", {}},
+  };
+  return m;
+}
+
+const std::vector<Row>& rows() {
+  using M = simulation::Method;
+  static const std::vector<Row> r = {
+      {0, M::Dopri5, "RK45"}, {0, M::Auto, "LSODA"}, {1, M::Dopri5, "RK45"}, {1, M::Auto, "LSODA"},
+      {2, M::Bdf, "BDF"},     {2, M::Bdf, "Radau"},  {2, M::Rodas, "BDF"},   {2, M::Rodas, "Radau"},
+      {2, M::Rodas, "LSODA"}, {2, M::Auto, "LSODA"}};
+  return r;
+}
+
+std::string row_key(const Row& r) {
+  return std::string(models()[static_cast<std::size_t>(r.model)].name) + ":" + r.scipy;
+}
+
+// scipy's side of every row (bench/sweep/scipy_models.py), its door read from the IR of the same
+// spec (mmca compile), never written by hand; an empty object when it failed. ir_ok: the compile
+// of the door worked.
+nlohmann::json scipy_reference(const std::string& src, int repeats, bool& ir_ok) {
+  std::string keys;
+  for (const auto& r : rows())
+    if (keys.find(" " + row_key(r) + " ") == std::string::npos && !keys.ends_with(" " + row_key(r)))
+      keys += " " + row_key(r);
+  const auto ir_dir = std::filesystem::temp_directory_path() /
+                      ("bench_sweep_ir_" + std::to_string(static_cast<long>(getpid())));
+  std::filesystem::create_directories(ir_dir);
+  const std::string door_ir = (ir_dir / "door.ir.json").string();
+  ir_ok = std::system((std::string(MMCA_EXE) + " compile " + src + models()[1].spec + " -o " +
+                       door_ir + " > /dev/null")
+                          .c_str()) == 0;
+  if (!ir_ok) std::cerr << "bench_sweep: mmca compile of the door sample failed\n";
+  const std::string py = run_capture(
+      "/usr/bin/python3 " + src + "/bench/sweep/scipy_models.py " + num(kRtol) + " " + num(kAtol) +
+      " " + std::to_string(std::max(3, repeats / 20)) + " --ir door=" + door_ir + keys);
+  std::filesystem::remove_all(ir_dir);
+  try {
+    return nlohmann::json::parse(py);
+  } catch (const std::exception&) {
+    std::cerr << "bench_sweep: scipy reference failed (is /usr/bin/python3 with scipy there?)\n";
+  }
+  return nlohmann::json::object();
+}
+
+// The table's line of one row: mmca's Simulator over `repeats` runs (the first excluded) against
+// scipy's figures for the same model (ref, when it has them). False when the row is invalid: a
+// model read from the IR whose initial state or events are not mmca's, or no scipy result.
+bool measure_row(const Row& row, const nlohmann::json& ref, int repeats, bool sim_only,
+                 const std::string& src) {
+  const Model& m = models()[static_cast<std::size_t>(row.model)];
+  auto c = compiler::compile_file(src + m.spec);
+  if (!c.program) throw std::runtime_error(std::string(m.spec) + " does not compile");
+  const ir::Program& p = *c.program;
+  simulation::Options o;
+  o.method = row.method;
+  o.rtol = kRtol;
+  o.atol = kAtol;
+  simulation::Simulator sim(p, o);
+  auto x0 = simulation::initial_state(p);
+  for (const auto& [k, v] : m.init) x0[static_cast<std::size_t>(*p.find_variable(k))] = v;
+  simulation::Result r = sim.run(x0);
+  const auto t0 = Clock::now();
+  const double c0 = process_cpu_s();
+  for (int i = 0; i < repeats; ++i) r = sim.run(x0);
+  const double us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count() / repeats;
+  const double cpu_us = (process_cpu_s() - c0) * 1e6 / repeats;
+  double scipy_us = std::nan(""), scipy_cpu = std::nan(""), dx = std::nan(""), dt = std::nan("");
+  std::array<long, 4> work{-1, -1, -1, -1};  // scipy's steps, nfev, njev, nlu
+  bool valid = true;
+  if (ref.contains(row_key(row))) {
+    const auto& s = ref[row_key(row)];
+    scipy_us = s["seconds"].get<double>() * 1e6;
+    scipy_cpu = s["cpu_seconds"].get<double>() * 1e6;
+    dt = std::abs(s["t"].get<double>() - r.time_s);
+    for (std::size_t k = 0; k < work.size(); ++k)
+      work[k] = s.value(std::array{"steps", "nfev", "njev", "nlu"}[k], -1L);
+    dx = 0.0;
+    for (std::size_t k = 0; k < r.x.size() && k < s["state"].size(); ++k)
+      dx = std::max(dx, std::abs(s["state"][k].get<double>() - r.x[k]));
+    // A model read from the IR: the same initial state and the same event sequence, or the row
+    // compares two different models.
+    if (s.contains("events")) {
+      const auto mine = structure_of(p, r);
+      const nlohmann::json x0_json = x0;
+      if (s["x0"] != x0_json || s["events"] != mine["events"] || s["result"] != mine["result"]) {
+        valid = false;
+        std::cerr << "bench_sweep: MODEL DRIFT in " << m.name << ": mmca x0 " << x0_json.dump()
+                  << " events " << mine["events"].dump() << " " << mine["result"].dump()
+                  << "; scipy x0 " << s["x0"].dump() << " events " << s["events"].dump() << " "
+                  << s["result"].dump() << "\n";
+      }
+    }
+  } else if (!sim_only) {
+    valid = false;
+    std::cerr << "bench_sweep: scipy gave no result for " << row_key(row) << "\n";
+  }
+  std::printf(
+      "%-10s %6s %6s %9.1f %9.1f %10.1f %10.1f %7.0fx %7.0fx %10.2e %10.2e %6ld %6ld %5ld %7ld "
+      "%6ld %5ld %5ld\n",
+      m.name, simulation::method_name(row.method), row.scipy, us, cpu_us, scipy_us, scipy_cpu,
+      scipy_us / us, scipy_cpu / cpu_us, dx, dt, r.stats.steps, r.stats.rhs_evals,
+      r.stats.jac_evals, work[0], work[1], work[2], work[3]);
+  return valid;
+}
+
+void table_header(int repeats) {
+  std::printf(
+      "per simulation, rtol %g atol %g, continuous-time events (mmca: %d runs of one Simulator; "
+      "scipy solve_ivp; wall and CPU microseconds; load average %.2f)\n",
+      kRtol, kAtol, repeats, load_average());
+  std::printf(
+      "(the work of one run: steps, rhs = right-hand sides, jac = Jacobians, lu = factorizations; "
+      "mmca's first, then scipy's as solve_ivp counts them, summed over the run's segments)\n");
+  std::printf("%-10s %6s %6s %9s %9s %10s %10s %8s %8s %10s %10s %6s %6s %5s %7s %6s %5s %5s\n",
+              "model", "mmca", "scipy", "mmca_us", "mmca_cpu", "scipy_us", "scipy_cpu", "speedup",
+              "cpu_x", "max|dx|", "|dt_end|", "steps", "rhs", "jac", "s_steps", "s_rhs", "s_jac",
+              "s_lu");
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -246,118 +372,24 @@ int main(int argc, char** argv) {
   const bool no_sweeps = argc > 2 && std::string(argv[2]) == "--no-sweeps";
   const std::string only = sim_only && argc > 3 ? argv[3] : "";
   const std::string src = MMCA_SOURCE_DIR;
-  const std::vector<Model> models = {
-      {"ball", "/examples/simulation/bouncing_ball.mmca", {{"h", 1.0}}},
-      {"door", "/examples/door_opening/door_verified.mmca", {}},
-      {"robertson", "/bench/sweep/robertson.mmca", {}},
-  };
-  using M = simulation::Method;
-  const std::vector<Row> rows = {
-      {0, M::Dopri5, "RK45"}, {0, M::Auto, "LSODA"}, {1, M::Dopri5, "RK45"}, {1, M::Auto, "LSODA"},
-      {2, M::Bdf, "BDF"},     {2, M::Bdf, "Radau"},  {2, M::Rodas, "BDF"},   {2, M::Rodas, "Radau"},
-      {2, M::Rodas, "LSODA"}, {2, M::Auto, "LSODA"}};
-  auto key = [&](const Row& r) { return std::string(models[r.model].name) + ":" + r.scipy; };
-  std::string keys;
-  for (const auto& r : rows)
-    if (keys.find(" " + key(r) + " ") == std::string::npos && !keys.ends_with(" " + key(r)))
-      keys += " " + key(r);
-  // scipy's door is read from the IR of the same spec (mmca compile), never written by hand.
-  const auto ir_dir = std::filesystem::temp_directory_path() /
-                      ("bench_sweep_ir_" + std::to_string(static_cast<long>(getpid())));
-  std::filesystem::create_directories(ir_dir);
-  const std::string door_ir = (ir_dir / "door.ir.json").string();
-  const bool ir_ok = sim_only || std::system((std::string(MMCA_EXE) + " compile " + src +
-                                              models[1].spec + " -o " + door_ir + " > /dev/null")
-                                                 .c_str()) == 0;
-  if (!ir_ok) std::cerr << "bench_sweep: mmca compile of the door sample failed\n";
-  const std::string py =
-      sim_only
-          ? std::string("{}")
-          : run_capture("/usr/bin/python3 " + src + "/bench/sweep/scipy_models.py " + num(kRtol) +
-                        " " + num(kAtol) + " " + std::to_string(std::max(3, repeats / 20)) +
-                        " --ir door=" + door_ir + keys);
-  std::filesystem::remove_all(ir_dir);
-  bool drift = false;  // a model of scipy's side whose structure is not mmca's
-  nlohmann::json ref = nlohmann::json::object();
-  try {
-    ref = nlohmann::json::parse(py);
-  } catch (const std::exception&) {
-    std::cerr << "bench_sweep: scipy reference failed (is /usr/bin/python3 with scipy there?)\n";
-  }
-  std::printf(
-      "per simulation, rtol %g atol %g, continuous-time events (mmca: %d runs of one Simulator; "
-      "scipy solve_ivp; wall and CPU microseconds; load average %.2f)\n",
-      kRtol, kAtol, repeats, load_average());
-  std::printf(
-      "(the work of one run: steps, rhs = right-hand sides, jac = Jacobians, lu = factorizations; "
-      "mmca's first, then scipy's as solve_ivp counts them, summed over the run's segments)\n");
-  std::printf("%-10s %6s %6s %9s %9s %10s %10s %8s %8s %10s %10s %6s %6s %5s %7s %6s %5s %5s\n",
-              "model", "mmca", "scipy", "mmca_us", "mmca_cpu", "scipy_us", "scipy_cpu", "speedup",
-              "cpu_x", "max|dx|", "|dt_end|", "steps", "rhs", "jac", "s_steps", "s_rhs", "s_jac",
-              "s_lu");
-  for (const auto& row : rows) {
-    const Model& m = models[static_cast<std::size_t>(row.model)];
+  bool ir_ok = true;
+  const nlohmann::json ref =
+      sim_only ? nlohmann::json::object() : scipy_reference(src, repeats, ir_ok);
+  bool drift = false;  // a row whose scipy model is not mmca's, or has no scipy result
+  table_header(repeats);
+  for (const auto& row : rows()) {
+    const Model& m = models()[static_cast<std::size_t>(row.model)];
     if (!only.empty() && only != m.name &&
         only != std::string(m.name) + ":" + simulation::method_name(row.method))
       continue;
-    auto c = compiler::compile_file(src + m.spec);
-    if (!c.program) {
-      std::cerr << "bench_sweep: " << m.spec << " does not compile\n";
+    try {
+      drift = !measure_row(row, ref, repeats, sim_only, src) || drift;
+    } catch (const std::exception& e) {
+      std::cerr << "bench_sweep: " << e.what() << "\n";
       return 1;
     }
-    const ir::Program& p = *c.program;
-    simulation::Options o;
-    o.method = row.method;
-    o.rtol = kRtol;
-    o.atol = kAtol;
-    simulation::Simulator sim(p, o);
-    auto x0 = simulation::initial_state(p);
-    for (const auto& [k, v] : m.init) x0[static_cast<std::size_t>(*p.find_variable(k))] = v;
-    simulation::Result r = sim.run(x0);
-    const auto t0 = Clock::now();
-    const double c0 = process_cpu_s();
-    for (int i = 0; i < repeats; ++i) r = sim.run(x0);
-    const double us =
-        std::chrono::duration<double, std::micro>(Clock::now() - t0).count() / repeats;
-    const double cpu_us = (process_cpu_s() - c0) * 1e6 / repeats;
-    double scipy_us = std::nan(""), scipy_cpu = std::nan(""), dx = std::nan(""), dt = std::nan("");
-    std::array<long, 4> work{-1, -1, -1, -1};  // scipy's steps, nfev, njev, nlu
-    if (ref.contains(key(row))) {
-      const auto& s = ref[key(row)];
-      scipy_us = s["seconds"].get<double>() * 1e6;
-      scipy_cpu = s["cpu_seconds"].get<double>() * 1e6;
-      dt = std::abs(s["t"].get<double>() - r.time_s);
-      for (std::size_t k = 0; k < work.size(); ++k)
-        work[k] = s.value(std::array{"steps", "nfev", "njev", "nlu"}[k], -1L);
-      dx = 0.0;
-      for (std::size_t k = 0; k < r.x.size() && k < s["state"].size(); ++k)
-        dx = std::max(dx, std::abs(s["state"][k].get<double>() - r.x[k]));
-      // A model read from the IR: the same initial state and the same event sequence, or the
-      // row compares two different models.
-      if (s.contains("events")) {
-        const auto mine = structure_of(p, r);
-        const nlohmann::json x0_json = x0;
-        if (s["x0"] != x0_json || s["events"] != mine["events"] || s["result"] != mine["result"]) {
-          drift = true;
-          std::cerr << "bench_sweep: MODEL DRIFT in " << m.name << ": mmca x0 " << x0_json.dump()
-                    << " events " << mine["events"].dump() << " " << mine["result"].dump()
-                    << "; scipy x0 " << s["x0"].dump() << " events " << s["events"].dump() << " "
-                    << s["result"].dump() << "\n";
-        }
-      }
-    } else if (!sim_only) {
-      drift = true;
-      std::cerr << "bench_sweep: scipy gave no result for " << key(row) << "\n";
-    }
-    std::printf(
-        "%-10s %6s %6s %9.1f %9.1f %10.1f %10.1f %7.0fx %7.0fx %10.2e %10.2e %6ld %6ld %5ld %7ld "
-        "%6ld %5ld %5ld\n",
-        m.name, simulation::method_name(row.method), row.scipy, us, cpu_us, scipy_us, scipy_cpu,
-        scipy_us / us, scipy_cpu / cpu_us, dx, dt, r.stats.steps, r.stats.rhs_evals,
-        r.stats.jac_evals, work[0], work[1], work[2], work[3]);
   }
-
-  if (drift || (!sim_only && !ir_ok)) {
+  if (drift || !ir_ok) {
     std::cerr << "bench_sweep: scipy's models are not mmca's (above): the table is invalid\n";
     return 1;
   }
