@@ -15,6 +15,7 @@ add_library(mmca_simulation
   src/sampling.cpp
   src/sweep.cpp
   src/summary.cpp
+  src/compact.cpp
   src/mpi.cpp
   src/verify_pass.cpp)
 add_library(mmca::simulation ALIAS mmca_simulation)

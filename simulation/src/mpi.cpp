@@ -94,46 +94,57 @@ std::pair<std::vector<std::uint64_t>, std::uint64_t> gather_offsets(
   return {offs, total};
 }
 
-nlohmann::json gather_runs(const World& w, nlohmann::json mine) {
-  std::vector<nlohmann::json> all_runs;
-  all_runs.reserve(mine.size() * static_cast<std::size_t>(std::max(1, w.size)));
-  if (!w.active || w.size == 1 || w.rank == 0) move_into(all_runs, std::move(mine));
-  if (!w.active || w.size == 1) return sorted(std::move(all_runs));
+std::vector<std::string> gather_bytes(const World& w, std::string mine) {
+  std::vector<std::string> out;
+  if (!w.active || w.size == 1) {
+    out.push_back(std::move(mine));
+    return out;
+  }
 #ifdef MMCA_HAVE_MPI
-  // JSON text round-trips doubles exactly, so rank 0 sees the very values the ranks computed.
-  // Rank 0 keeps its own records as they are (no text, no parse). The lengths are 64-bit and a
-  // text travels in messages of at most kMaxMessage bytes (an MPI count is an int: a single
-  // MPI_Gatherv would overflow past 2 GiB, ~5 million runs per rank).
-  // NOLINTNEXTLINE(bugprone-use-after-move): moved above only on rank 0, which does not read it
-  const std::string text = w.rank == 0 ? std::string() : mine.dump();
-  std::uint64_t len = text.size();
+  // The lengths are 64-bit and a text travels in messages of at most kMaxMessage bytes (an MPI
+  // count is an int: a single MPI_Gatherv would overflow past 2 GiB, ~5 million runs per rank).
+  std::uint64_t len = w.rank == 0 ? 0 : mine.size();
   std::vector<std::uint64_t> lens(static_cast<std::size_t>(w.size));
   PMPI_Allgather(&len, 1, MPI_UINT64_T, lens.data(), 1, MPI_UINT64_T, MPI_COMM_WORLD);
   // Every rank knows every length, so when rank 0 cannot hold them all, every rank throws the
-  // same error before any text is sent (none waits for a receive that never comes).
-  std::string all;
-  const auto [offs, total] = gather_offsets(lens, all.max_size());
+  // same error before any byte is sent (none waits for a receive that never comes).
+  (void)gather_offsets(lens, std::string().max_size());
   if (w.rank != 0) {
     for (const auto& [off, count] : message_plan(len))
-      PMPI_Send(text.data() + off, count, MPI_CHAR, 0, 0, MPI_COMM_WORLD);
-    return nlohmann::json::array();
+      PMPI_Send(mine.data() + off, count, MPI_CHAR, 0, 0, MPI_COMM_WORLD);
+    return out;
   }
-  all.resize(total);
+  out.resize(static_cast<std::size_t>(w.size));
+  out[0] = std::move(mine);
   for (int r = 1; r < w.size; ++r) {
-    const auto rs = static_cast<std::size_t>(r);
-    for (const auto& [off, count] : message_plan(lens[rs]))
-      PMPI_Recv(all.data() + offs[rs] + off, count, MPI_CHAR, r, 0, MPI_COMM_WORLD,
-                MPI_STATUS_IGNORE);
+    auto& text = out[static_cast<std::size_t>(r)];
+    text.resize(lens[static_cast<std::size_t>(r)]);
+    for (const auto& [off, count] : message_plan(text.size()))
+      PMPI_Recv(text.data() + off, count, MPI_CHAR, r, 0, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
   }
-  for (int r = 1; r < w.size; ++r) {
-    const auto rs = static_cast<std::size_t>(r);
-    const char* first = all.data() + offs[rs];
-    move_into(all_runs, nlohmann::json::parse(first, first + lens[rs]));
-  }
-  return sorted(std::move(all_runs));
+  return out;
 #else
-  return sorted(std::move(all_runs));
+  out.push_back(std::move(mine));
+  return out;
 #endif
+}
+
+nlohmann::json gather_runs(const World& w, nlohmann::json mine) {
+  std::vector<nlohmann::json> all_runs;
+  all_runs.reserve(mine.size() * static_cast<std::size_t>(std::max(1, w.size)));
+  if (!w.active || w.size == 1) {
+    move_into(all_runs, std::move(mine));
+    return sorted(std::move(all_runs));
+  }
+  // JSON text round-trips doubles exactly, so rank 0 sees the very values the ranks computed.
+  // Rank 0 keeps its own records as they are (no text, no parse).
+  std::string text = w.rank == 0 ? std::string() : mine.dump();
+  if (w.rank == 0) move_into(all_runs, std::move(mine));
+  const auto texts = gather_bytes(w, std::move(text));
+  if (w.rank != 0) return nlohmann::json::array();
+  for (std::size_t r = 1; r < texts.size(); ++r)
+    move_into(all_runs, nlohmann::json::parse(texts[r]));
+  return sorted(std::move(all_runs));
 }
 
 }  // namespace mmca::simulation::mpi

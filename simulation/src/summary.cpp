@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <stdexcept>
 
 #include "mmca/simulation/sweep.hpp"
 
@@ -181,12 +182,24 @@ nlohmann::json sweep_document(const ir::Program& p, const std::string& file,
 // nlohmann's dump(1) writes an element of a top-level array at depth 2: its first line indented
 // by 2, every further line by 2 more than in the element's own dump(1) (a JSON string holds no
 // raw newline, so every "\n" of that text is a line break). An empty array is "[]".
-std::string dump_document(const nlohmann::json& doc, int jobs) {
+std::string run_text(const nlohmann::json& record) {
+  std::string out;
+  for (const char ch : record.dump(1)) {
+    out += ch;
+    if (ch == '\n') out += "  ";
+  }
+  return out;
+}
+
+std::string dump_document(const nlohmann::json& doc, int jobs,
+                          const std::vector<std::string>* texts) {
   const auto runs = doc.find("runs");
   constexpr std::size_t kChunk = 256;  // records per task
-  if (!doc.is_object() || runs == doc.end() || !runs->is_array() || runs->size() < 2 * kChunk ||
-      jobs <= 1)
+  if (!doc.is_object() || runs == doc.end() || !runs->is_array() || runs->empty() ||
+      (texts == nullptr && (runs->size() < 2 * kChunk || jobs <= 1)))
     return doc.dump(1);
+  if (texts != nullptr && texts->size() != runs->size())
+    throw std::invalid_argument("dump_document: one text per run expected");
   nlohmann::json shell = nlohmann::json::object();
   for (auto it = doc.begin(); it != doc.end(); ++it)
     shell[it.key()] = it.key() == "runs" ? nlohmann::json::array() : it.value();
@@ -197,15 +210,15 @@ std::string dump_document(const nlohmann::json& doc, int jobs) {
   const std::size_t n = runs->size(), chunks = (n + kChunk - 1) / kChunk;
   std::vector<std::string> parts(chunks);
   parallel_for<int>(
-      chunks, jobs, [] { return 0; },
+      chunks, std::max(1, jobs), [] { return 0; },
       [&](int&, std::size_t c) {
         std::string& out = parts[c];
         for (std::size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
           out += i == 0 ? "  " : ",\n  ";
-          for (const char ch : (*runs)[i].dump(1)) {
-            out += ch;
-            if (ch == '\n') out += "  ";
-          }
+          if (texts != nullptr && !(*texts)[i].empty())
+            out += (*texts)[i];
+          else
+            out += run_text((*runs)[i]);
         }
       });
   std::string body = "\n \"runs\": [\n";

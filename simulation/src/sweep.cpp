@@ -225,12 +225,16 @@ nlohmann::json SweepRunner::run_one(std::size_t index, const std::vector<double>
   return rec;
 }
 
-nlohmann::json SweepRunner::run(const std::vector<std::vector<double>>& points, int rank,
-                                int ranks) const {
+// The points with index ≡ rank (mod ranks), on options.jobs threads (one Simulator per thread);
+// take(k, record) gets the record of the share's k-th point from the thread that ran it.
+std::size_t SweepRunner::run_share(
+    const std::vector<std::vector<double>>& points, int rank, int ranks,
+    const std::function<void(std::size_t)>& reserve,
+    const std::function<void(std::size_t, nlohmann::json&&)>& take) const {
   std::vector<std::size_t> mine;
   for (std::size_t i = 0; i < points.size(); ++i)
     if (static_cast<int>(i % static_cast<std::size_t>(ranks)) == rank) mine.push_back(i);
-  std::vector<nlohmann::json> records(mine.size());
+  reserve(mine.size());
   parallel_for<Worker>(
       mine.size(), options_.jobs,
       [this] {
@@ -239,10 +243,33 @@ nlohmann::json SweepRunner::run(const std::vector<std::vector<double>>& points, 
         w.sim = std::make_unique<Simulator>(*w.program, options_.sim);
         return w;
       },
-      [&](Worker& w, std::size_t k) { records[k] = run_one(mine[k], points[mine[k]], w); },
+      [&](Worker& w, std::size_t k) { take(k, run_one(mine[k], points[mine[k]], w)); },
       options_.progress);
+  return mine.size();
+}
+
+nlohmann::json SweepRunner::run(const std::vector<std::vector<double>>& points, int rank,
+                                int ranks) const {
+  std::vector<nlohmann::json> records;
+  run_share(
+      points, rank, ranks, [&](std::size_t n) { records.resize(n); },
+      [&](std::size_t k, nlohmann::json&& r) { records[k] = std::move(r); });
   nlohmann::json out = nlohmann::json::array();
   for (auto& r : records) out.push_back(std::move(r));
+  return out;
+}
+
+std::string SweepRunner::run_encoded(const std::vector<std::vector<double>>& points, int rank,
+                                     int ranks) const {
+  std::vector<std::string> encoded;
+  run_share(
+      points, rank, ranks, [&](std::size_t n) { encoded.resize(n); },
+      [&](std::size_t k, nlohmann::json&& r) { encode_run(axes_, r, encoded[k]); });
+  std::size_t size = 0;
+  for (const auto& e : encoded) size += e.size();
+  std::string out;
+  out.reserve(size);
+  for (const auto& e : encoded) out += e;
   return out;
 }
 

@@ -11,7 +11,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
+#include "mmca/compiler/compiler.hpp"
 #include "mmca/simulation/mpi.hpp"
+#include "mmca/simulation/simulator.hpp"
 #include "mmca/simulation/sweep.hpp"
 #include "models.hpp"
 
@@ -281,4 +283,59 @@ TEST_CASE("dump_document: the runs serialized on threads give doc.dump(1)'s byte
     }
   }
   CHECK(dump_document(nlohmann::json::array({1, 2}), 2) == nlohmann::json::array({1, 2}).dump(1));
+}
+
+// The oracle is the JSON path itself: rank 0 must get from another rank's compact records the
+// same summary, the same stability-map fields and, spliced in, the same document bytes as from
+// the JSON records (the door's sweep: SAFE margins, REACH deadlines, every class it takes).
+TEST_CASE("compact records: decoded runs give the JSON records' summary and document",
+          "[simulation][sweep][mpi]") {
+  auto c = compiler::compile_file(std::string(MMCA_SOURCE_DIR) +
+                                  "/examples/door_opening/door_verified.mmca");
+  REQUIRE(c.program);
+  const ir::Program& p = *c.program;
+  SweepOptions so;
+  so.sim.cycle_s = runtime_period_s(p);
+  const SweepRunner runner(
+      std::string(MMCA_SOURCE_DIR) + "/examples/door_opening/door_verified.mmca", {}, p,
+      spec_axes(p, 3), so);
+  const auto points = sample(runner.axes(), Sampling::Lhs, 40, 3);
+  const nlohmann::json records = runner.run(points);
+  REQUIRE(records.size() == 40);
+  REQUIRE(!records[0]["reach"].empty());
+  REQUIRE(!records[0]["safe"].empty());
+  // "rank 1" of 2: the odd indices, encoded by the workers
+  const std::string bytes = runner.run_encoded(points, 1, 2);
+  std::string by_hand;
+  for (std::size_t i = 1; i < records.size(); i += 2)
+    encode_run(runner.axes(), records[i], by_hand);
+  CHECK(bytes == by_hand);
+  std::vector<DecodedRun> decoded;
+  decode_runs(runner.axes(), bytes, decoded);
+  REQUIRE(decoded.size() == 20);
+  nlohmann::json mixed = nlohmann::json::array();
+  std::vector<std::string> texts;
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    const bool other = i % 2 == 1;
+    if (other) {
+      const auto& d = decoded[i / 2];
+      CHECK(d.fields["index"] == records[i]["index"]);
+      CHECK(d.fields["point"] == records[i]["point"]);
+      CHECK(d.fields["class"] == records[i]["class"]);
+      CHECK(d.fields["path"] == records[i]["path"]);
+      CHECK(d.text == run_text(records[i]));
+    }
+    mixed.push_back(other ? decoded[i / 2].fields : records[i]);
+    texts.push_back(other ? decoded[i / 2].text : std::string());
+  }
+  for (const auto m : {Sampling::Lhs, Sampling::Grid})
+    CHECK(summarize(runner.axes(), m, mixed) == summarize(runner.axes(), m, records));
+  const nlohmann::json doc = {{"command", "sweep"}, {"runs", records}, {"summary", 1}};
+  nlohmann::json doc_mixed = doc;
+  doc_mixed["runs"] = mixed;
+  for (const int jobs : {1, 2}) CHECK(dump_document(doc_mixed, jobs, &texts) == doc.dump(1));
+  // bytes cut short are refused, not read past their end
+  std::vector<DecodedRun> cut;
+  CHECK_THROWS_AS(decode_runs(runner.axes(), bytes.substr(0, bytes.size() - 3), cut),
+                  std::runtime_error);
 }

@@ -146,10 +146,11 @@ void print_text(const nlohmann::json& doc) {
 // to a bare <svg>), then prints the document (json) or its text form. Exit 0, or 2 on an I/O
 // error (nothing half-written).
 int finish(const SweepCliOptions& o, const nlohmann::json& doc, const std::string& svg_name,
-           const std::string& svg, void (*print)(const nlohmann::json&)) {
+           const std::string& svg, void (*print)(const nlohmann::json&),
+           const std::vector<std::string>* texts = nullptr) {
   // Serialized once, on the sweep's --jobs threads (the largest piece of its serial tail).
   std::string text;
-  if (!o.output.empty() || o.format == "json") text = simulation::dump_document(doc, o.jobs);
+  if (!o.output.empty() || o.format == "json") text = simulation::dump_document(doc, o.jobs, texts);
   try {
     if (!o.output.empty()) write_file_atomically(o.output, text + "\n");
     if (!o.plot.empty() && !svg.empty()) {
@@ -187,6 +188,42 @@ void print_robot_text(const nlohmann::json& doc) {
     for (const auto& [level, v] : levels.items())
       std::cout << axis << " = " << level << ": worst peak " << mm(v["worst_peak_mm"])
                 << ", mean peak " << mm(v["mean_peak_mm"]) << "\n";
+}
+
+// A model sweep over MPI ranks: rank r runs the points i ≡ r (mod ranks). Rank 0 keeps its own
+// records as JSON; every other rank sends its records compact (simulation::encode_run: the text
+// of each, made by the worker that ran it, and the fields the summary and the map read), so rank 0
+// parses no JSON and serializes only its own share. Returns, on rank 0, the records in index
+// order (another rank's: their summary fields only) with `texts` (non-empty for those); on the
+// other ranks an empty array.
+nlohmann::json gather_compact(const simulation::mpi::World& world,
+                              const std::vector<simulation::Axis>& axes,
+                              const simulation::SweepRunner& runner,
+                              const std::vector<std::vector<double>>& points,
+                              std::vector<std::string>& texts) {
+  if (world.rank != 0) {
+    simulation::mpi::gather_bytes(world, runner.run_encoded(points, world.rank, world.size));
+    return nlohmann::json::array();
+  }
+  nlohmann::json own = runner.run(points, 0, world.size);
+  const auto bytes = simulation::mpi::gather_bytes(world, std::string());
+  std::vector<simulation::DecodedRun> all;
+  all.reserve(points.size());
+  for (auto& r : own) all.push_back({std::move(r), std::string()});
+  for (std::size_t r = 1; r < bytes.size(); ++r) simulation::decode_runs(axes, bytes[r], all);
+  // rank r's k-th record is point r + k·ranks: sorting by index interleaves them
+  std::sort(all.begin(), all.end(), [](const auto& a, const auto& b) {
+    return a.fields["index"].template get<std::size_t>() <
+           b.fields["index"].template get<std::size_t>();
+  });
+  nlohmann::json runs = nlohmann::json::array();
+  texts.clear();
+  texts.reserve(all.size());
+  for (auto& d : all) {
+    runs.push_back(std::move(d.fields));
+    texts.push_back(std::move(d.text));
+  }
+  return runs;
 }
 
 // A sweep of `mmca run` on the simulated robot (every --axis is run.*): robot_sweep.hpp.
@@ -286,9 +323,13 @@ int run(const SweepCliOptions& o) {
       progress(done * n / std::max<std::size_t>(1, mine), n);
     };
   nlohmann::json runs;
+  std::vector<std::string> texts;  // under MPI: the other ranks' records as text, by index
   try {
     simulation::SweepRunner runner(o.front.spec, o.front.compiler_options(), p, axes, so);
-    runs = simulation::mpi::gather_runs(world, runner.run(points, world.rank, world.size));
+    if (world.active && world.size > 1)
+      runs = gather_compact(world, axes, runner, points, texts);
+    else
+      runs = runner.run(points);
   } catch (const std::exception& e) {
     std::cerr << "mmca sweep: error: " << e.what() << "\n";
     return kExitUsage;
@@ -298,7 +339,7 @@ int run(const SweepCliOptions& o) {
                                                         points.size(), o.seed, so, std::move(runs));
   const std::string svg =
       o.plot.empty() ? std::string() : map_svg(o.front.spec, axes, doc["runs"], doc["summary"]);
-  return finish(o, doc, "stability.svg", svg, print_text);
+  return finish(o, doc, "stability.svg", svg, print_text, texts.empty() ? nullptr : &texts);
 }
 
 CommandAction setup(CLI::App& app) {

@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -31,6 +32,12 @@ bool available();
 /// an MPI count is an int); when rank 0 cannot hold the sum of all ranks' texts in one string,
 /// every rank throws the same std::runtime_error (with the sizes) before anything is sent.
 nlohmann::json gather_runs(const World& world, nlohmann::json mine);
+
+/// Every rank's bytes on rank 0: element r is rank r's `mine` (rank 0's own moved in), the
+/// other ranks get an empty vector. Without MPI (or one rank): {mine}. The lengths are 64-bit and
+/// travel first, so when rank 0 cannot hold them all every rank throws the same
+/// std::runtime_error before anything is sent; the bytes go in messages of at most kMaxMessage.
+std::vector<std::string> gather_bytes(const World& world, std::string mine);
 
 /// The largest MPI message of gather_runs: 1 GiB, well inside an int count.
 inline constexpr std::size_t kMaxMessage = std::size_t{1} << 30;

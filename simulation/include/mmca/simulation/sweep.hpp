@@ -98,6 +98,11 @@ class SweepRunner {
   nlohmann::json run(const std::vector<std::vector<double>>& points, int rank = 0,
                      int ranks = 1) const;
 
+  /// The same runs for another rank's share under MPI, each record encoded by the worker that
+  /// ran it (encode_run): what rank 0 needs of it without building JSON from text.
+  std::string run_encoded(const std::vector<std::vector<double>>& points, int rank,
+                          int ranks) const;
+
   /// The program and the initial state of one point: the parameter axes bound in the IR, the
   /// variable axes set in the initial state. Throws std::invalid_argument for a value its
   /// parameter does not take (an INT parameter at a fraction).
@@ -114,6 +119,9 @@ class SweepRunner {
  private:
   struct Worker;
   nlohmann::json run_one(std::size_t index, const std::vector<double>& point, Worker& w) const;
+  std::size_t run_share(const std::vector<std::vector<double>>& points, int rank, int ranks,
+                        const std::function<void(std::size_t)>& reserve,
+                        const std::function<void(std::size_t, nlohmann::json&&)>& take) const;
 
   const ir::Program& program_;
   std::vector<Axis> axes_;
@@ -137,7 +145,30 @@ const char* sampling_name(Sampling s);
 /// doc.dump(1), byte for byte, with the elements of its top-level "runs" array serialized on
 /// `jobs` threads (parallel_for): a 60000-run document is ~16 MB of text, and its serialization
 /// was the largest piece of a sweep's serial tail (docs/simulation.md, "Sweeps over --jobs").
-std::string dump_document(const nlohmann::json& doc, int jobs);
+/// With `texts` (one per run), a non-empty texts[i] is run i's run_text, already made (another
+/// rank's record: doc's runs[i] then holds only its summary fields, decode_runs).
+std::string dump_document(const nlohmann::json& doc, int jobs,
+                          const std::vector<std::string>* texts = nullptr);
+
+/// A record as an element of the document's top-level "runs" array in dump(1): its own dump(1)
+/// with every line after the first indented by 2 more (the first line's indent is the array's).
+std::string run_text(const nlohmann::json& record);
+
+/// Records of another rank, compact (mmca sweep under mpirun): per record its run_text and, in
+/// binary, the fields summarize() and the stability map read (index, point, class, path, the
+/// SAFE margins and their times, whether each was violated, whether each REACH was met).
+/// Appends one record to `out`; decode_runs reads them back.
+void encode_run(const std::vector<Axis>& axes, const nlohmann::json& record, std::string& out);
+
+/// One decoded record: `fields` holds what summarize() and the map read ({index, point, class,
+/// path, safe [{worst_margin, time, violated_at}], reach [{ok}]}, the values bit for bit),
+/// `text` its run_text. Throws std::runtime_error on bytes that encode_run did not write.
+struct DecodedRun {
+  nlohmann::json fields;
+  std::string text;
+};
+void decode_runs(const std::vector<Axis>& axes, const std::string& bytes,
+                 std::vector<DecodedRun>& out);
 
 /// The document of `mmca sweep --format json` (docs/simulation.md): command, file, sampling,
 /// samples, seed, axes, options (integrator, tolerances, the horizon used), runs and summary.
