@@ -183,11 +183,16 @@ nlohmann::json sweep_document(const ir::Program& p, const std::string& file,
 // by 2, every further line by 2 more than in the element's own dump(1) (a JSON string holds no
 // raw newline, so every "\n" of that text is a line break). An empty array is "[]".
 std::string run_text(const nlohmann::json& record) {
+  const std::string d = record.dump(1);
   std::string out;
-  for (const char ch : record.dump(1)) {
-    out += ch;
-    if (ch == '\n') out += "  ";
+  out.reserve(d.size() + d.size() / 8);
+  std::size_t from = 0;
+  for (std::size_t nl = d.find('\n'); nl != std::string::npos; nl = d.find('\n', from)) {
+    out.append(d, from, nl + 1 - from);
+    out += "  ";
+    from = nl + 1;
   }
+  out.append(d, from, std::string::npos);
   return out;
 }
 

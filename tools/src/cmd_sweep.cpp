@@ -207,21 +207,21 @@ nlohmann::json gather_compact(const simulation::mpi::World& world,
   }
   nlohmann::json own = runner.run(points, 0, world.size);
   const auto bytes = simulation::mpi::gather_bytes(world, std::string());
-  std::vector<simulation::DecodedRun> all;
-  all.reserve(points.size());
-  for (auto& r : own) all.push_back({std::move(r), std::string()});
-  for (std::size_t r = 1; r < bytes.size(); ++r) simulation::decode_runs(axes, bytes[r], all);
-  // rank r's k-th record is point r + k·ranks: sorting by index interleaves them
-  std::sort(all.begin(), all.end(), [](const auto& a, const auto& b) {
-    return a.fields["index"].template get<std::size_t>() <
-           b.fields["index"].template get<std::size_t>();
-  });
+  std::vector<std::vector<simulation::DecodedRun>> other(bytes.size());
+  for (std::size_t r = 1; r < bytes.size(); ++r) simulation::decode_runs(axes, bytes[r], other[r]);
+  // Point i is rank (i mod ranks)'s (i div ranks)-th record: the ranks' lists interleave.
   nlohmann::json runs = nlohmann::json::array();
-  texts.clear();
-  texts.reserve(all.size());
-  for (auto& d : all) {
-    runs.push_back(std::move(d.fields));
-    texts.push_back(std::move(d.text));
+  texts.assign(points.size(), std::string());
+  const std::size_t ranks = bytes.size();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const std::size_t r = i % ranks, k = i / ranks;
+    if (r == 0) {
+      runs.push_back(std::move(own.at(k)));
+    } else {
+      auto& d = other[r].at(k);
+      runs.push_back(std::move(d.fields));
+      texts[i] = std::move(d.text);
+    }
   }
   return runs;
 }
