@@ -26,11 +26,10 @@ bool fits(double d) {
   return std::trunc(scaled) == scaled;
 }
 
-// The exact value of a rational that fits, or nullopt.
+// The exact value of a rational that fits, or nullopt. Whatever exact_double() returns fits: a
+// numerator below 2^53 over a power of two up to 2^62 is below 2^53 and an integer times 2^-62.
 std::optional<double> exact(const Rational& q) {
-  const auto d = exact_double(q);
-  if (!d || !fits(*d)) return std::nullopt;
-  return d;
+  return exact_double(q);
 }
 
 // linear.cpp's Bound on doubles: lo_d/hi_d (the names range_signs reads) are the exact ends.

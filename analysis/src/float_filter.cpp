@@ -20,10 +20,17 @@ struct Col {
 
 // The tableau of  a'.x - tau + slack = b - a.shift - 1  per row, then the objective row (max
 // -tau: reduced costs -c, so +1 under tau). Columns: structural (x, then tau), slacks, rhs. The
-// storage is a per-thread buffer (no allocation once warm).
+// storage is per-thread (Buffers): one solve at a time per thread, never re-entered.
 class Tableau {
  public:
-  Tableau(int n, const std::vector<FloatBound>& box, int rows) : n_(n), T_(buffer()), box_(box) {
+  Tableau(int n, const std::vector<FloatBound>& box, int rows)
+      : n_(n),
+        T_(buffers().T),
+        box_(box),
+        cols_(buffers().cols),
+        shift_(buffers().shift),
+        basis_(buffers().basis) {
+    cols_.clear();
     shift_.assign(static_cast<std::size_t>(n), 0.0);
     for (int j = 0; j < n; ++j) {
       const FloatBound& b = box[static_cast<std::size_t>(j)];
@@ -101,7 +108,8 @@ class Tableau {
 
   // t* > 0: a point; t* < 0: the multipliers of the first `general` rows; else unsure.
   FilterResult result(int general) const {
-    std::vector<double> v(static_cast<std::size_t>(ns_ + m_), 0.0);
+    std::vector<double>& v = buffers().values;
+    v.assign(static_cast<std::size_t>(ns_ + m_), 0.0);
     for (int i = 0; i < m_; ++i)
       v[static_cast<std::size_t>(basis_[static_cast<std::size_t>(i)])] = rhs(i);
     const double t = 1.0 - v[static_cast<std::size_t>(tau_)];
@@ -122,14 +130,17 @@ class Tableau {
   }
 
  private:
-  static std::vector<double>& buffer() {
-    thread_local std::vector<double> T;
-    return T;
+  // Per-thread storage of every array of a solve (no allocation once warm).
+  struct Buffers {
+    std::vector<double> T, shift, values;
+    std::vector<Col> cols;
+    std::vector<int> basis, nz;
+  };
+  static Buffers& buffers() {
+    thread_local Buffers b;
+    return b;
   }
-  static std::vector<int>& nonzeros() {
-    thread_local std::vector<int> nz;
-    return nz;
-  }
+  static std::vector<int>& nonzeros() { return buffers().nz; }
   // row-major tableau cell (i, j), in size_t so the product cannot overflow int
   std::size_t index(int i, int j) const {
     return static_cast<std::size_t>(i) * static_cast<std::size_t>(width_) +
@@ -178,9 +189,9 @@ class Tableau {
   int n_;
   std::vector<double>& T_;
   const std::vector<FloatBound>& box_;
-  std::vector<Col> cols_;
-  std::vector<double> shift_;
-  std::vector<int> basis_;
+  std::vector<Col>& cols_;
+  std::vector<double>& shift_;
+  std::vector<int>& basis_;
   int nx_ = 0, tau_ = 0, ns_ = 0, m_ = 0, width_ = 0, row_ = 0;
 };
 

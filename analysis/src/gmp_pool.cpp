@@ -31,8 +31,9 @@ struct NextFunctions {
   static void* allocate(std::size_t n) { return g_next_allocate(n); }  // GMP aborts on failure
   static void release(void* p, std::size_t n) { g_next_free(p, n); }
 };
-// exact sizes of 1..8 limbs (up to 512-bit numbers), at most 4,096 blocks each per thread
-using LimbPool = BlockPool<NextFunctions, sizeof(mp_limb_t), 8>;
+// exact sizes of 1..8 limbs (up to 512-bit numbers), at most 2^20 blocks each per thread (a
+// pure cache: the guard pass frees and re-creates tens of thousands of rationals at a time)
+using LimbPool = BlockPool<NextFunctions, sizeof(mp_limb_t), 8, std::size_t{1} << 20>;
 
 void* pool_allocate(std::size_t n) {
   return LimbPool::allocate(n);

@@ -16,8 +16,8 @@ struct GlobalNew {
   static void* allocate(std::size_t n) { return ::operator new(n); }
   static void release(void* p, std::size_t n) { ::operator delete(p, n); }
 };
-// arrays of 1..8 terms, at most 4,096 each per thread
-using TermPool = BlockPool<GlobalNew, sizeof(LinTerm), 8>;
+// arrays of 1..8 terms, at most 2^20 each per thread
+using TermPool = BlockPool<GlobalNew, sizeof(LinTerm), 8, std::size_t{1} << 20>;
 }  // namespace
 
 void* term_allocate(std::size_t bytes) {
