@@ -32,38 +32,76 @@ std::optional<double> exact(const Rational& q) {
   return exact_double(q);
 }
 
-// linear.cpp's Bound on doubles: lo_d/hi_d (the names range_signs reads) are the exact ends.
+// A bound's value: a double exactly (q null), or a rational that is not one (or not one that
+// exact_double recognizes), by address.
+struct Value {
+  double d = 0;
+  const Rational* q = nullptr;
+};
+
+// The sign of a - b, exactly (a double against a rational through a per-thread rational).
+int compare(const Value& a, const Value& b) {
+  if (!a.q && !b.q) return (a.d > b.d) - (a.d < b.d);
+  thread_local Rational t;
+  int c = 0;
+  if (a.q && b.q) {
+    c = mpq_cmp(a.q->get_mpq_t(), b.q->get_mpq_t());
+  } else if (a.q) {
+    mpq_set_d(t.get_mpq_t(), b.d);
+    c = mpq_cmp(a.q->get_mpq_t(), t.get_mpq_t());
+  } else {
+    mpq_set_d(t.get_mpq_t(), a.d);
+    c = mpq_cmp(t.get_mpq_t(), b.q->get_mpq_t());
+  }
+  return (c > 0) - (c < 0);
+}
+
+// linear.cpp's Bound, with each end a double exactly where it is one (the common case) and a
+// rational otherwise: lo_d/hi_d (the names range_signs reads) are the exact path's outward
+// images down(lo)/up(hi) (the ends themselves when doubles), lo_t/hi_t its get_d() of them
+// (truncated toward zero: the float filter's box).
 struct FBound {
   bool has_lo = false, has_hi = false;
   bool lo_strict = false, hi_strict = false;
-  double lo_d = 0, hi_d = 0;
+  bool lo_q = false, hi_q = false;  // the end is the rational lo/hi
+  double lo_d = 0, hi_d = 0, lo_t = 0, hi_t = 0;
+  Rational lo, hi;  // kept across systems (their limbs with them): read only when lo_q/hi_q
 
-  void tighten_lo(double v, bool strict) {
-    if (!has_lo || v > lo_d) {
-      lo_d = v;
+  void reset() { has_lo = has_hi = lo_strict = hi_strict = lo_q = hi_q = false; }
+  Value lo_value() const { return {lo_d, lo_q ? &lo : nullptr}; }
+  Value hi_value() const { return {hi_d, hi_q ? &hi : nullptr}; }
+
+  void tighten_lo(const Value& v, bool strict) {
+    const int c = has_lo ? compare(v, lo_value()) : 1;
+    if (c > 0) {
+      set(v, lo, lo_q, lo_d, lo_t, false);
       lo_strict = strict;
       has_lo = true;
-    } else if (v == lo_d) {
+    } else if (c == 0) {
       lo_strict = lo_strict || strict;
     }
   }
-  void tighten_hi(double v, bool strict) {
-    if (!has_hi || v < hi_d) {
-      hi_d = v;
+  void tighten_hi(const Value& v, bool strict) {
+    const int c = has_hi ? compare(v, hi_value()) : -1;
+    if (c < 0) {
+      set(v, hi, hi_q, hi_d, hi_t, true);
       hi_strict = strict;
       has_hi = true;
-    } else if (v == hi_d) {
+    } else if (c == 0) {
       hi_strict = hi_strict || strict;
     }
   }
   bool empty() const {
     if (!has_lo || !has_hi) return false;
-    return lo_d > hi_d || (lo_d == hi_d && (lo_strict || hi_strict));
+    const int c = compare(lo_value(), hi_value());
+    return c > 0 || (c == 0 && (lo_strict || hi_strict));
   }
-  bool fixed() const { return has_lo && has_hi && lo_d == hi_d; }
+  bool fixed() const { return has_lo && has_hi && compare(lo_value(), hi_value()) == 0; }
+  bool rational() const { return (has_lo && lo_q) || (has_hi && hi_q); }
+
   // Bound::pick as hi + lo exactly (two doubles: the centre or the strict one-sided point may
   // need up to 106 bits), with `near` = linear.cpp's near() of that rational; nullopt where a
-  // halving would lose bits.
+  // halving would lose bits. Both ends doubles only (rational(): pick_exact).
   struct Picked {
     double near = 0, hi = 0, lo = 0;
   };
@@ -85,8 +123,39 @@ struct FBound {
     }
     return Picked{};
   }
+  // Bound::pick in rationals (an end is rational): (lo + hi) / 2, or one unit inside a strict
+  // one-sided bound; its near() is mpq_get_d's (exact_double's, where it answers, is the same).
+  double pick_exact(Rational& w) const {
+    thread_local Rational t;
+    const auto load = [](Rational& out, const Value& v) {
+      if (v.q)
+        mpq_set(out.get_mpq_t(), v.q->get_mpq_t());
+      else
+        mpq_set_d(out.get_mpq_t(), v.d);
+    };
+    if (has_lo && has_hi) {
+      load(w, lo_value());
+      load(t, hi_value());
+      mpq_add(w.get_mpq_t(), w.get_mpq_t(), t.get_mpq_t());
+      mpq_div_2exp(w.get_mpq_t(), w.get_mpq_t(), 1);
+    } else {
+      load(w, has_lo ? lo_value() : hi_value());
+      if (has_lo ? lo_strict : hi_strict) w += has_lo ? 1 : -1;
+    }
+    return w.get_d();
+  }
 
  private:
+  static void set(const Value& v, Rational& end, bool& is_q, double& d, double& t, bool upper) {
+    is_q = v.q != nullptr;
+    if (!is_q) {
+      d = t = v.d;
+      return;
+    }
+    mpq_set(end.get_mpq_t(), v.q->get_mpq_t());
+    d = upper ? up(end) : down(end);
+    t = end.get_d();
+  }
   // Knuth's two-sum: a + b = sum + err exactly (sum = fl(a + b)).
   static std::pair<double, double> two_sum(double a, double b) {
     const double sum = a + b, back = sum - a;
@@ -109,7 +178,10 @@ struct Scratch {
   std::vector<FBound> box;
   std::vector<FRow> rest;
   std::vector<double> w;           // the point, rounded as near() rounds it
-  std::vector<double> w_hi, w_lo;  // exactly: w_hi + w_lo
+  std::vector<double> w_hi, w_lo;  // exactly: w_hi + w_lo, unless w_q
+  std::vector<char> w_q;           // the point's coordinate is the rational wq (a rational box)
+  std::vector<Rational> wq;
+  Rational bound;  // a one-variable row's bound when it is not a double
   std::vector<int> index;
   std::vector<FloatBound> fbox;
   std::vector<FloatRow> frows;
@@ -138,11 +210,18 @@ std::optional<double> bound_of(double a, double c) {
   return v + 0.0;  // -0 as +0
 }
 
+// The bound -c/a of a one-variable row a*w + c rel 0 in rationals (when it is not a double).
+void rational_bound(const LinExpr& e, Rational& v) {
+  mpq_div(v.get_mpq_t(), e.constant.get_mpq_t(), e.terms.front().c.get_mpq_t());
+  mpq_neg(v.get_mpq_t(), v.get_mpq_t());
+}
+
 enum class Step : std::uint8_t { Empty, Open, GiveUp };
 
 // linear.cpp's presolve (relax_strict false) into s.box and s.rest.
 Step presolve(int num_vars, std::span<const std::span<const LinAtom>> parts, Scratch& s) {
-  s.box.assign(static_cast<std::size_t>(num_vars), FBound{});
+  s.box.resize(static_cast<std::size_t>(num_vars));
+  for (FBound& b : s.box) b.reset();
   s.rest.clear();
   for (const auto& part : parts)
     for (const LinAtom& atom : part) {
@@ -159,19 +238,26 @@ Step presolve(int num_vars, std::span<const std::span<const LinAtom>> parts, Scr
         s.rest.push_back({&atom.e, atom.rel});
         continue;
       }
-      const auto a = exact(atom.e.terms.front().c), c = exact(atom.e.constant);
-      if (!a || !c) return Step::GiveUp;
-      const auto v = bound_of(*a, *c);
-      if (!v) return Step::GiveUp;
+      const auto a = exact(atom.e.terms.front().c);
+      if (!a) return Step::GiveUp;
+      const auto c = exact(atom.e.constant);
+      const auto d = c ? bound_of(*a, *c) : std::nullopt;
+      Value v;
+      if (d) {
+        v.d = *d;
+      } else {  // not a double: the rational (as the exact path has it)
+        rational_bound(atom.e, s.bound);
+        v.q = &s.bound;
+      }
       FBound& b = s.box[atom.e.terms.front().var];
       const bool strict = atom.rel == Rel::Lt;
       if (atom.rel == Rel::Eq) {
-        b.tighten_lo(*v, false);
-        b.tighten_hi(*v, false);
+        b.tighten_lo(v, false);
+        b.tighten_hi(v, false);
       } else if (*a > 0) {
-        b.tighten_hi(*v, strict);
+        b.tighten_hi(v, strict);
       } else {
-        b.tighten_lo(*v, strict);
+        b.tighten_lo(v, strict);
       }
     }
   for (const FBound& b : s.box)
@@ -214,6 +300,10 @@ FeasibleResult answer(const Scratch& s) {
   r.point.resize(s.w_hi.size());
   thread_local Rational lo;
   for (std::size_t j = 0; j < s.w_hi.size(); ++j) {
+    if (s.w_q[j]) {
+      r.point[j] = s.wq[j];
+      continue;
+    }
     mpq_set_d(r.point[j].get_mpq_t(), s.w_hi[j]);
     if (s.w_lo[j] == 0) continue;
     mpq_set_d(lo.get_mpq_t(), s.w_lo[j]);
@@ -242,7 +332,7 @@ bool filter_input(int num_vars, Scratch& s, int& n) {
     const FBound& b = s.box[static_cast<std::size_t>(j)];
     if (b.fixed()) continue;
     s.index[static_cast<std::size_t>(j)] = n++;
-    s.fbox.push_back({b.has_lo, b.has_hi, b.has_lo ? b.lo_d : 0.0, b.has_hi ? b.hi_d : 0.0});
+    s.fbox.push_back({b.has_lo, b.has_hi, b.has_lo ? b.lo_t : 0.0, b.has_hi ? b.hi_t : 0.0});
   }
   if (s.frows.size() < s.rest.size()) s.frows.resize(s.rest.size());
   for (std::size_t i = 0; i < s.rest.size(); ++i) {
@@ -268,7 +358,7 @@ bool filter_input(int num_vars, Scratch& s, int& n) {
     for (const LinTerm& t : row.e->terms) {
       if (s.index[t.var] >= 0) continue;
       const auto a = exact(t.c);
-      if (!c || !a) return false;
+      if (!c || !a || s.box[t.var].lo_q) return false;
       c = exact_sum(*c, *a, s.box[t.var].lo_d);
     }
     if (!c) return false;
@@ -297,9 +387,8 @@ bool certificate_proves_empty(const Scratch& s, std::span<const double> y, int n
     const double yi = y[i];
     if (!(yi > 0) || !std::isfinite(yi)) continue;
     any = true;
-    const auto c = exact(s.rest[i].e->constant);
-    if (!c) return false;
-    const double pc = yi * *c;
+    // c_i or a double below it (y_i > 0: a lower bound of the sum stays one)
+    const double pc = yi * down(s.rest[i].e->constant);
     C += pc;
     magC += std::abs(pc);
     for (const LinTerm& t : s.rest[i].e->terms) {
@@ -358,7 +447,14 @@ std::optional<FeasibleResult> fast_find_point(int num_vars,
   s.w.resize(static_cast<std::size_t>(num_vars));
   s.w_hi.resize(s.w.size());
   s.w_lo.resize(s.w.size());
+  s.w_q.assign(s.w.size(), 0);
+  if (s.wq.size() < s.w.size()) s.wq.resize(s.w.size());
   for (std::size_t j = 0; j < s.box.size(); ++j) {
+    if (s.box[j].rational()) {
+      s.w[j] = s.box[j].pick_exact(s.wq[j]);
+      s.w_q[j] = 1;
+      continue;
+    }
     const auto v = s.box[j].pick();
     if (!v) return std::nullopt;
     s.w[j] = v->near;
@@ -386,13 +482,15 @@ std::optional<FeasibleResult> fast_find_point(int num_vars,
       if (!std::isfinite(v)) return std::nullopt;
       s.w[static_cast<std::size_t>(j)] = s.w_hi[static_cast<std::size_t>(j)] = v;
       s.w_lo[static_cast<std::size_t>(j)] = 0;
+      s.w_q[static_cast<std::size_t>(j)] = 0;
     }
     for (std::size_t j = 0; j < s.box.size(); ++j) {
+      // a fixed variable keeps its centre, its value (the box is not empty: no end is strict)
+      if (s.index[j] < 0) continue;
       const FBound& b = s.box[j];
-      const double v = s.w[j];
-      if (s.w_lo[j] != 0) return std::nullopt;  // a fixed variable's centre is its value
-      if (b.has_lo && (b.lo_strict ? !(v > b.lo_d) : !(v >= b.lo_d))) return std::nullopt;
-      if (b.has_hi && (b.hi_strict ? !(v < b.hi_d) : !(v <= b.hi_d))) return std::nullopt;
+      const Value v{s.w[j], nullptr};
+      if (b.has_lo && compare(v, b.lo_value()) < (b.lo_strict ? 1 : 0)) return std::nullopt;
+      if (b.has_hi && compare(v, b.hi_value()) > (b.hi_strict ? -1 : 0)) return std::nullopt;
     }
     if (all_hold(s.rest, s.w, false) != 1) return std::nullopt;
     ++lp_stats().systems;

@@ -18,6 +18,20 @@ inline double near(const Rational& v) {
   return v.get_d();
 }
 
+// Outward-rounded double images of a rational: down(v) <= v <= up(v). mpq_get_d truncates
+// toward zero within one ulp, so one step away from zero on the truncated side contains v; a
+// value too large for a double becomes an infinity (and the interval filter then abstains).
+inline double down(const Rational& v) {
+  if (const auto e = exact_double(v)) return *e;
+  const double d = v.get_d();
+  return sgn(v) < 0 ? std::nextafter(d, -std::numeric_limits<double>::infinity()) : d;
+}
+inline double up(const Rational& v) {
+  if (const auto e = exact_double(v)) return *e;
+  const double d = v.get_d();
+  return sgn(v) > 0 ? std::nextafter(d, std::numeric_limits<double>::infinity()) : d;
+}
+
 // The sign of a computed sum of n + 1 terms whose magnitudes add to mag, when it is certain:
 // +1 or -1 only when v is farther from 0 than 4 (n + 4) u mag + 2^-1000, else 0 (undecided).
 inline int certain_sign(double v, double mag, std::size_t n) {

@@ -44,26 +44,15 @@ namespace {
 namespace {
 
 using detail::certain_sign;
+using detail::down;
 using detail::near;
 using detail::range_signs;
 using detail::row_fate;
 using detail::RowFate;
 using detail::sign_at;
 using detail::SpanSigns;
+using detail::up;
 
-// Outward-rounded double images of a rational: down(v) <= v <= up(v). mpq_get_d truncates
-// toward zero within one ulp, so one step away from zero on the truncated side contains v; a
-// value too large for a double becomes an infinity (and the interval filter then abstains).
-double down(const Rational& v) {
-  if (const auto e = exact_double(v)) return *e;
-  const double d = v.get_d();
-  return sgn(v) < 0 ? std::nextafter(d, -std::numeric_limits<double>::infinity()) : d;
-}
-double up(const Rational& v) {
-  if (const auto e = exact_double(v)) return *e;
-  const double d = v.get_d();
-  return sgn(v) > 0 ? std::nextafter(d, std::numeric_limits<double>::infinity()) : d;
-}
 
 struct Bound {
   bool has_lo = false, has_hi = false;

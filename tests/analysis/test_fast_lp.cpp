@@ -207,3 +207,109 @@ TEST_CASE("the guard pass finds the same with and without the double mirror", "[
     }
   }
 }
+
+namespace {
+
+// A one-variable row a*w + c rel 0.
+LinAtom row1(const Rational& a, const Rational& c, Rel rel) {
+  LinAtom r;
+  r.e.add_term(0, a);
+  r.e.constant = c;
+  r.rel = rel;
+  return r;
+}
+// w >= v and w <= v as rows through a coefficient k (the bound -c/a is v exactly).
+LinAtom at_least(const Rational& v, const Rational& k = 1, Rel rel = Rel::Le) {
+  return row1(-k, k * v, rel);  // -k w + k v <= 0
+}
+LinAtom at_most(const Rational& v, const Rational& k = 1, Rel rel = Rel::Le) {
+  return row1(k, -k * v, rel);  // k w - k v <= 0
+}
+
+// find_point in Fast mode, which must be decided by the mirror (lp_stats().fast counts it).
+FeasibleResult mirrored(int n, const std::vector<LinAtom>& s, PointKind kind = PointKind::Any) {
+  set_lp_mode(LpMode::Fast);
+  const long long before = lp_stats().fast;
+  FeasibleResult r = find_point(n, s, kind);
+  CHECK(lp_stats().fast == before + 1);
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("the double mirror decides rational bounds exactly (mpq oracle)", "[linear][fast]") {
+  ModeGuard guard;
+  const Rational third(1, 3);
+  const Rational eps52 = to_rational(0x1p-52), eps105 = to_rational(0x1p-105);
+  const double third_d = 1.0 / 3;  // rounds below 1/3 (1/3 = 0x1.5555...p-2, the next bit 0)
+  REQUIRE(to_rational(third_d) < third);
+  const double third_up = std::nextafter(third_d, 1.0);
+  REQUIRE(to_rational(third_up) > third);
+
+  SECTION("a tie of two rational ends is a fixed variable; strict, it is empty") {
+    const FeasibleResult r = mirrored(1, {at_least(third, 3), at_most(third, 3)});
+    REQUIRE(r.feasible);
+    CHECK(r.point[0] == third);
+    CHECK_FALSE(mirrored(1, {at_least(third, 3, Rel::Lt), at_most(third, 3)}).feasible);
+    CHECK_FALSE(mirrored(1, {at_least(third, 3), at_most(third, 3, Rel::Lt)}).feasible);
+  }
+  SECTION("a rational end tied with a double end of the same value") {
+    // 3 w <= 3 (1 + 2^-52): the constant needs 54 bits, the bound 1 + 2^-52 is a double
+    const Rational v = 1 + eps52;
+    const FeasibleResult r = mirrored(1, {at_most(v, 3), at_least(v)});
+    REQUIRE(r.feasible);
+    CHECK(r.point[0] == v);
+    CHECK_FALSE(mirrored(1, {at_most(v, 3, Rel::Lt), at_least(v)}).feasible);
+  }
+  SECTION("signed zeros: a rational box centred on 0 and a strict bound at 0") {
+    const FeasibleResult r = mirrored(1, {at_least(-third, 3), at_most(third, 3)});
+    REQUIRE(r.feasible);
+    CHECK(r.point[0] == 0);
+    CHECK_FALSE(mirrored(1, {at_most(Rational(0), 3, Rel::Lt), at_least(Rational(0), 3)}).feasible);
+    const FeasibleResult z = mirrored(1, {at_most(Rational(0), 3), at_least(-third, 3)});
+    REQUIRE(z.feasible);
+    CHECK(z.point[0] == -third / 2);
+  }
+  SECTION("centres at the 53- and 106-bit boundaries") {
+    // [1, 1 + 2^-105]: the end needs 106 bits, the centre 1 + 2^-106 needs 107
+    for (const int sign : {1, -1}) {
+      const Rational lo = sign > 0 ? Rational(1) : Rational(-1 - eps105);
+      const Rational hi = sign > 0 ? Rational(1 + eps105) : Rational(-1);
+      const FeasibleResult r = mirrored(1, {at_least(lo), at_most(hi)});
+      REQUIRE(r.feasible);
+      CHECK(r.point[0] == (lo + hi) / 2);
+    }
+    // 0.1 and 0.1 + 2^-56 (57 bits): the exact centre, not a rounded one
+    const Rational a = to_rational(0.1), b = a + to_rational(0x1p-56);
+    const FeasibleResult r = mirrored(1, {at_least(a), at_most(b)});
+    REQUIRE(r.feasible);
+    CHECK(r.point[0] == (a + b) / 2);
+    // one-sided strict: one unit inside a rational end
+    const FeasibleResult s = mirrored(1, {at_least(third, 3, Rel::Lt)});
+    REQUIRE(s.feasible);
+    CHECK(s.point[0] == third + 1);
+  }
+  SECTION("empty or not by less than one ulp") {
+    // 1/3 <= w <= fl(1/3): empty by 2^-54 / 3; w <= the next double: feasible
+    CHECK_FALSE(mirrored(1, {at_least(third, 3), at_most(to_rational(third_d))}).feasible);
+    const FeasibleResult r = mirrored(1, {at_least(third, 3), at_most(to_rational(third_up))});
+    REQUIRE(r.feasible);
+    CHECK(r.point[0] == (third + to_rational(third_up)) / 2);
+    // w in [1/3, 1], x in [0, 1] and w + x <= fl(1/3): empty (the row's range over the box
+    // excludes it); w + x <= the next double: feasible
+    LinAtom sum, x_lo, x_hi;
+    sum.e.add_term(0, 1);
+    sum.e.add_term(1, 1);
+    sum.e.constant = -to_rational(third_d);
+    x_lo.e.add_term(1, -1);  // -x <= 0
+    x_hi.e.add_term(1, 1);   // x - 1 <= 0
+    x_hi.e.constant = -1;
+    std::vector<LinAtom> sys = {at_least(third, 3), at_most(Rational(1)), x_lo, x_hi, sum};
+    set_lp_mode(LpMode::Check);  // throws when the mirror and the exact path differ
+    CHECK_FALSE(find_point(2, sys).feasible);
+    sys.back().e.constant = -to_rational(third_up);
+    const FeasibleResult t = find_point(2, sys);
+    REQUIRE(t.feasible);
+    for (const LinAtom& a : sys) CHECK(a.holds(t.point));
+  }
+}
