@@ -245,6 +245,9 @@ LinExpr substitute(const LinExpr& e, std::span<const LinExpr> map) {
       mpq_add(r.constant.get_mpq_t(), r.constant.get_mpq_t(), prod.get_mpq_t());
     }
   }
+  std::size_t nonzero = 0;  // the terms' array at its final size at once (no regrowth)
+  for (std::size_t k = 0; k < width; ++k) nonzero += touched[k] && acc[k] != 0 ? 1 : 0;
+  r.terms.reserve(nonzero);
   for (std::size_t k = 0; k < width; ++k) {
     if (!touched[k]) continue;
     touched[k] = 0;

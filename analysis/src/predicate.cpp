@@ -100,8 +100,82 @@ std::optional<Pieces> fold(const Expr& e, Arg&& arg, std::size_t max_pieces, F&&
   return acc;
 }
 
-std::optional<Pieces> pieces_of(const Expr& e, const Space& space, std::size_t max_pieces) {
-  auto arg = [&](std::size_t i) { return pieces_of(e.args[i], space, max_pieces); };
+// -a: every piece's value negated.
+std::optional<Pieces> negated_pieces(std::optional<Pieces> a) {
+  if (!a) return std::nullopt;
+  for (Piece& p : *a) p.value *= Rational(-1);
+  return a;
+}
+
+// x * y with a constant factor (a product of two non-constant factors is not affine).
+std::optional<Pieces> product(const LinExpr& x, const LinExpr& y) {
+  if (is_zero_const(x)) return single(y * x.constant);
+  if (is_zero_const(y)) return single(x * y.constant);
+  return std::nullopt;
+}
+
+// x / y with a nonzero constant divisor.
+std::optional<Pieces> quotient(const LinExpr& x, const LinExpr& y) {
+  if (!is_zero_const(y) || y.constant == 0) return std::nullopt;
+  return single(x * Rational(1 / y.constant));
+}
+
+// a ^ n for a constant exponent: 1 for n = 0, a for n = 1, else a constant base only.
+std::optional<Pieces> power(std::optional<Pieces> a, const Expr& exponent) {
+  if (!a || exponent.op != Op::Const) return std::nullopt;
+  const double n = exponent.value;
+  if (n == 1.0) return a;
+  Pieces out;
+  for (Piece& p : *a) {
+    if (n == 0.0) {
+      p.value = lin_const(1);
+    } else {
+      if (!is_zero_const(p.value)) return std::nullopt;
+      auto r = rational_pow(p.value.constant, n);
+      if (!r) return std::nullopt;
+      p.value = lin_const(*r);
+    }
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+// |a|: a constant piece keeps its absolute value; another splits at its sign.
+std::optional<Pieces> absolute(std::optional<Pieces> a, std::size_t max_pieces) {
+  if (!a) return std::nullopt;
+  Pieces out;
+  for (Piece& p : *a) {
+    if (is_zero_const(p.value)) {
+      p.value.constant = abs(p.value.constant);
+      out.push_back(std::move(p));
+      continue;
+    }
+    Piece pos = p, neg = p;
+    pos.conditions.push_back({-p.value, Rel::Le});  // value >= 0
+    neg.conditions.push_back({p.value, Rel::Le});   // value <= 0
+    neg.value *= Rational(-1);
+    out.push_back(std::move(pos));
+    out.push_back(std::move(neg));
+  }
+  if (out.size() > max_pieces) return std::nullopt;
+  return out;
+}
+
+// min(x, y) or max(x, y): one piece when x - y is constant, else split where x - y changes sign.
+std::optional<Pieces> extremum(const LinExpr& x, const LinExpr& y, bool is_min) {
+  const LinExpr d = x - y;
+  if (is_zero_const(d)) return single(is_min == (d.constant <= 0) ? x : y);
+  // min: x where x <= y, y where y <= x; max the other way round
+  Pieces two(2);
+  two[0].conditions.push_back({is_min ? d : -d, Rel::Le});
+  two[0].value = x;
+  two[1].conditions.push_back({is_min ? -d : d, Rel::Le});
+  two[1].value = y;
+  return two;
+}
+
+// A leaf: a finite constant, a state variable or an input (after the state variables).
+std::optional<Pieces> leaf(const Expr& e, const Space& space) {
   switch (e.op) {
     case Op::Const:
       if (e.boolean || !std::isfinite(e.value)) return std::nullopt;
@@ -109,16 +183,22 @@ std::optional<Pieces> pieces_of(const Expr& e, const Space& space, std::size_t m
     case Op::Var:
       if (e.index < 0 || e.index >= space.num_vars) return std::nullopt;
       return single(lin_var(static_cast<std::size_t>(e.index)));
-    case Op::Input:
+    default:  // Op::Input
       if (e.index < 0 || e.index >= space.num_inputs) return std::nullopt;
       return single(
           lin_var(static_cast<std::size_t>(space.num_vars) + static_cast<std::size_t>(e.index)));
-    case Op::Neg: {
-      auto a = arg(0);
-      if (!a) return std::nullopt;
-      for (Piece& p : *a) p.value *= Rational(-1);
-      return a;
-    }
+  }
+}
+
+std::optional<Pieces> pieces_of(const Expr& e, const Space& space, std::size_t max_pieces) {
+  auto arg = [&](std::size_t i) { return pieces_of(e.args[i], space, max_pieces); };
+  switch (e.op) {
+    case Op::Const:
+    case Op::Var:
+    case Op::Input:
+      return leaf(e, space);
+    case Op::Neg:
+      return negated_pieces(arg(0));
     case Op::Add:
     case Op::Sub: {
       const bool add = e.op == Op::Add;
@@ -127,75 +207,21 @@ std::optional<Pieces> pieces_of(const Expr& e, const Space& space, std::size_t m
       });
     }
     case Op::Mul:
-      return fold(e, arg, max_pieces,
-                  [](const LinExpr& x, const LinExpr& y) -> std::optional<Pieces> {
-                    if (is_zero_const(x)) return single(y * x.constant);
-                    if (is_zero_const(y)) return single(x * y.constant);
-                    return std::nullopt;  // product of two non-constant factors
-                  });
+      return fold(e, arg, max_pieces, product);
     case Op::Div: {
       auto a = arg(0), b = arg(1);
       if (!a || !b) return std::nullopt;
-      return combine(*a, *b, max_pieces,
-                     [](const LinExpr& x, const LinExpr& y) -> std::optional<Pieces> {
-                       if (!is_zero_const(y) || y.constant == 0) return std::nullopt;
-                       return single(x * Rational(1 / y.constant));
-                     });
+      return combine(*a, *b, max_pieces, quotient);
     }
-    case Op::Pow: {
-      auto a = arg(0);
-      if (!a || e.args[1].op != Op::Const) return std::nullopt;
-      const double n = e.args[1].value;
-      if (n == 1.0) return a;
-      Pieces out;
-      for (Piece& p : *a) {
-        if (n == 0.0) {
-          p.value = lin_const(1);
-        } else {
-          if (!is_zero_const(p.value)) return std::nullopt;
-          auto r = rational_pow(p.value.constant, n);
-          if (!r) return std::nullopt;
-          p.value = lin_const(*r);
-        }
-        out.push_back(std::move(p));
-      }
-      return out;
-    }
-    case Op::Abs: {
-      auto a = arg(0);
-      if (!a) return std::nullopt;
-      Pieces out;
-      for (Piece& p : *a) {
-        if (is_zero_const(p.value)) {
-          p.value.constant = abs(p.value.constant);
-          out.push_back(std::move(p));
-          continue;
-        }
-        Piece pos = p, neg = p;
-        pos.conditions.push_back({-p.value, Rel::Le});  // value >= 0
-        neg.conditions.push_back({p.value, Rel::Le});   // value <= 0
-        neg.value *= Rational(-1);
-        out.push_back(std::move(pos));
-        out.push_back(std::move(neg));
-      }
-      if (out.size() > max_pieces) return std::nullopt;
-      return out;
-    }
+    case Op::Pow:
+      return power(arg(0), e.args[1]);
+    case Op::Abs:
+      return absolute(arg(0), max_pieces);
     case Op::Min:
     case Op::Max: {
       const bool is_min = e.op == Op::Min;
       return fold(e, arg, max_pieces,
-                  [is_min](const LinExpr& x, const LinExpr& y) -> std::optional<Pieces> {
-                    const LinExpr d = x - y;
-                    if (is_zero_const(d)) return single(is_min == (d.constant <= 0) ? x : y);
-                    // min: x where x <= y, y where y <= x; max the other way round
-                    Pieces two(2);
-                    two[0].conditions.push_back({is_min ? d : -d, Rel::Le});
-                    two[0].value = x;
-                    two[1].conditions.push_back({is_min ? -d : d, Rel::Le});
-                    two[1].value = y;
-                    return two;
-                  });
+                  [is_min](const LinExpr& x, const LinExpr& y) { return extremum(x, y, is_min); });
     }
     default:
       return std::nullopt;  // transcendental functions, predicates
