@@ -22,7 +22,8 @@ Status violation(const NodeView& v, std::span<const DomainCell> cells, const Dnf
                  const Expr& negated, bool domain_question, Answer* witness = nullptr) {
   if (cells.empty()) return Status::Empty;
   const Dnf* dnfs[] = {&neg};
-  Answer a = ask(v, cells, dnfs, {negated}, domain_question, PointKind::Any);
+  const Expr* preds[] = {&negated};
+  Answer a = ask(v, cells, dnfs, preds, domain_question, PointKind::Any);
   const Status st = a.status;
   if (witness) *witness = std::move(a);
   return st;
@@ -42,9 +43,10 @@ void note_end_entries(const ir::Program& program, const ProgramModel& model,
       const Expr bound = bind_node(prop.predicate, ir::kEndNode);
       const Dnf neg = to_dnf(bound, sm.space, true);
       const Dnf* dnfs[] = {&neg, &sm.events[static_cast<std::size_t>(t.event)].guard};
-      std::vector<Expr> checks{ir::make_op(ir::Op::Not, {bound}, prop.loc)};
+      const Expr not_bound = ir::make_op(ir::Op::Not, {bound}, prop.loc);
+      std::vector<const Expr*> checks{&not_bound};
       if (src.events[static_cast<std::size_t>(t.event)].guard)
-        checks.push_back(*src.events[static_cast<std::size_t>(t.event)].guard);
+        checks.push_back(&*src.events[static_cast<std::size_t>(t.event)].guard);
       if (note(ask(v, sm.domain, dnfs, checks, true, PointKind::Any).status)) return;
     }
   }

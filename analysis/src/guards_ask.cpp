@@ -129,7 +129,7 @@ void bind_cell(const NodeView& v, DomainCache* cache, const DomainCell& cell, st
 // settle the question (a nonlinear atom fails there).
 std::optional<Answer> answer_at(const NodeView& v, const DomainCell& cell,
                                 const std::vector<LinExpr>& map, FeasibleResult& r, bool linear,
-                                const std::vector<Expr>& checks) {
+                                Preds checks) {
   Answer a;
   a.cell = &cell;
   a.w = r.point;
@@ -145,8 +145,8 @@ std::optional<Answer> answer_at(const NodeView& v, const DomainCell& cell,
     a.method = "exact LP";
     return a;
   }
-  for (const Expr& p : checks)
-    if (!predicate_holds(p, a.x, a.u)) return std::nullopt;
+  for (const Expr* p : checks)
+    if (!predicate_holds(*p, a.x, a.u)) return std::nullopt;
   a.status = Status::Witness;
   a.method = "exact LP on the linear part, checked by evaluation";
   return a;
@@ -156,7 +156,7 @@ std::optional<Answer> answer_at(const NodeView& v, const DomainCell& cell,
 // is found and confirmed; else Empty, with `need_nonlinear` set when an incomplete DNF or a
 // nonlinear atom leaves the emptiness unproved.
 Answer ask_linear(const NodeView& v, std::span<const DomainCell> cells,
-                  std::span<const Dnf* const> dnfs, const std::vector<Expr>& checks, PointKind kind,
+                  std::span<const Dnf* const> dnfs, Preds checks, PointKind kind,
                   bool& need_nonlinear) {
   for (const Dnf* d : dnfs)
     if (!d->complete || d->cells.empty()) return Answer{};  // nothing to walk
@@ -202,15 +202,14 @@ Answer ask_linear(const NodeView& v, std::span<const DomainCell> cells,
 
 // Nonlinear: the bounding box of the cells, then branch-and-prune and Ipopt.
 Answer ask_nonlinear(const NodeView& v, std::span<const DomainCell> cells,
-                     std::span<const Dnf* const> dnfs, const std::vector<Expr>& checks,
-                     bool domain_question) {
+                     std::span<const Dnf* const> dnfs, Preds checks, bool domain_question) {
   Answer a;
   a.status = Status::Unknown;
   const int n = v.model.num_vars;
   const int m = static_cast<int>(v.node.inputs.size());
   std::vector<bool> used_x(static_cast<std::size_t>(n), false),
       used_u(static_cast<std::size_t>(m), false);
-  for (const Expr& p : checks) mark_used(p, used_x, used_u);
+  for (const Expr* p : checks) mark_used(*p, used_x, used_u);
   std::vector<bool> used(used_x);
   used.insert(used.end(), used_u.begin(), used_u.end());
   const auto box = bounding_box(v, cells, used);
@@ -228,7 +227,8 @@ Answer ask_nonlinear(const NodeView& v, std::span<const DomainCell> cells,
   for (std::size_t i = 0; i < q.box.size(); ++i)
     empty_box |= used[i] && (*box)[i].lo > (*box)[i].hi;
   if (empty_box) return Answer{};  // every cell is empty
-  q.predicates = checks;
+  q.predicates.reserve(checks.size());
+  for (const Expr* p : checks) q.predicates.push_back(*p);
   // Ipopt's cells: the first complete product of the DNFs (with the invariant's cells).
   {
     Dnf all{{Cell{}}, true};
@@ -282,10 +282,10 @@ Answer ask_nonlinear(const NodeView& v, std::span<const DomainCell> cells,
 }  // namespace
 
 Answer ask(const NodeView& v, std::span<const DomainCell> cells, std::span<const Dnf* const> dnfs,
-           const std::vector<Expr>& predicates, bool domain_question, PointKind kind) {
+           Preds predicates, bool domain_question, PointKind kind) {
   bool need_nonlinear = false;
-  std::vector<Expr> checks = predicates;
-  if (domain_question && v.node.invariant) checks.push_back(*v.node.invariant);
+  std::vector<const Expr*> checks(predicates.begin(), predicates.end());
+  if (domain_question && v.node.invariant) checks.push_back(&*v.node.invariant);
   for (const Dnf* d : dnfs)
     if (!d->complete) need_nonlinear = true;
   Answer a = ask_linear(v, cells, dnfs, checks, kind, need_nonlinear);

@@ -14,7 +14,8 @@ std::vector<bool> check_dead(const NodeView& v, Reporter& rep) {
     const EventModel& em = v.nm.events[e];
     if (!em.guarded) continue;
     const Dnf* dnfs[] = {&em.guard};
-    const Answer a = ask(v, v.nm.domain, dnfs, {*v.node.events[e].guard}, true, PointKind::Any);
+    const Expr* preds[] = {&*v.node.events[e].guard};
+    const Answer a = ask(v, v.nm.domain, dnfs, preds, true, PointKind::Any);
     const int ev = static_cast<int>(e);
     if (a.status == Status::Empty) {
       live[e] = false;
@@ -54,7 +55,8 @@ std::vector<bool> check_overlap(const NodeView& v, Reporter& rep, const std::vec
       const Expr& g1 = *v.node.events[e1].guard;
       const Expr& g2 = *v.node.events[e2].guard;
       const Dnf* dnfs[] = {&a1.guard, &a2.guard};
-      const Answer a = ask(v, v.nm.domain, dnfs, {g1, g2}, true, PointKind::Central);
+      const Expr* preds[] = {&g1, &g2};
+      const Answer a = ask(v, v.nm.domain, dnfs, preds, true, PointKind::Central);
       const int i1 = static_cast<int>(e1), i2 = static_cast<int>(e2);
       if (a.status == Status::Witness) {
         overlapped[e2] = true;
@@ -101,7 +103,10 @@ void check_shadowed(const NodeView& v, Reporter& rep, std::vector<bool>& live,
       checks.push_back(ir::make_op(ir::Op::Not, {*v.node.events[k].guard}, v.node.events[k].loc));
       earlier.push_back(static_cast<int>(k));
     }
-    const Answer a = ask(v, v.nm.domain, dnfs, checks, true, PointKind::Any);
+    std::vector<const Expr*> preds;
+    preds.reserve(checks.size());
+    for (const Expr& c : checks) preds.push_back(&c);
+    const Answer a = ask(v, v.nm.domain, dnfs, preds, true, PointKind::Any);
     const int ev = static_cast<int>(e);
     if (a.status == Status::Empty) {
       live[e] = false;
@@ -193,7 +198,8 @@ bool check_initial_assumed(const NodeView& v, Reporter& rep) {
     return false;  // a union of pieces: the assumption stands (analysis.md)
   }
   const Dnf* dnfs[] = {&negated};
-  const Answer a = ask(v, v.nm.initial, dnfs, {not_inv}, false, PointKind::Any);
+  const Expr* preds[] = {&not_inv};
+  const Answer a = ask(v, v.nm.initial, dnfs, preds, false, PointKind::Any);
   if (a.status == Status::Witness) {
     Finding& f =
         rep.add(FindingKind::EntryInvariant, how + witness_text(v, a, {*v.node.invariant}), site);
@@ -226,7 +232,8 @@ bool check_entry(const NodeView& v, Reporter& rep) {
     for (const DomainCell& c : v.nm.entry)
       if (c.source_node == source.first && c.source_event == source.second) group.push_back(c);
     const Dnf* dnfs[] = {&v.nm.not_invariant};
-    const Answer a = ask(v, group, dnfs, {not_inv}, false, PointKind::Any);
+    const Expr* preds[] = {&not_inv};
+    const Answer a = ask(v, group, dnfs, preds, false, PointKind::Any);
     std::string from;
     ir::SourceLoc site;
     if (source.first < 0) {
@@ -278,7 +285,8 @@ bool check_entry_ranges(const NodeView& v, Reporter& rep) {
     const Expr empty = ir::make_op(ir::Op::Gt, {r.lo, r.hi}, r.loc);
     const Dnf dnf = to_dnf(empty, v.nm.space, false);
     const Dnf* dnfs[] = {&dnf};
-    const Answer a = ask(v, v.nm.pre_entry, dnfs, {empty}, false, PointKind::Any);
+    const Expr* preds[] = {&empty};
+    const Answer a = ask(v, v.nm.pre_entry, dnfs, preds, false, PointKind::Any);
     const std::string what = "the ENTRY range of " +
                              v.program.variables[static_cast<std::size_t>(r.var)].name + " [" +
                              ir::to_string(r.lo, v.names()) + ", " +

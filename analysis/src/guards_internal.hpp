@@ -101,12 +101,16 @@ void mark_used(const Expr& e, std::vector<bool>& used_x, std::vector<bool>& used
 std::string lin_text(const LinExpr& e, const ir::Program& program);
 bool predicate_holds(const Expr& p, std::span<const double> x, std::span<const double> u);
 
+/// The source expressions of a question, by address (the caller's, which outlive the question:
+/// an expression tree is never copied to be asked about).
+using Preds = std::span<const Expr* const>;
+
 /// Is there a point of `cells` (x and the node's inputs) where a cell of each DNF holds (and,
 /// for a domain question, the node's invariant)? Exact for linear data; the nonlinear procedure
 /// otherwise. `predicates` are the DNFs' source expressions, evaluated to check a witness that
 /// did not come from an exact linear system.
 Answer ask(const NodeView& v, std::span<const DomainCell> cells, std::span<const Dnf* const> dnfs,
-           const std::vector<Expr>& predicates, bool domain_question, PointKind kind);
+           Preds predicates, bool domain_question, PointKind kind);
 
 std::vector<WitnessValue> witness_of(const NodeView& v, const Answer& a, bool with_inputs);
 /// Only the coordinates that matter to the finding, for the message: the variables the
