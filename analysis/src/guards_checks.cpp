@@ -228,9 +228,24 @@ bool check_entry(const NodeView& v, Reporter& rep) {
     if (cell.assumed_invariant) continue;  // the initial set was assumed inside the invariant
     if (done.count(source)) continue;
     done.insert(source);
-    std::vector<DomainCell> group;
-    for (const DomainCell& c : v.nm.entry)
-      if (c.source_node == source.first && c.source_event == source.second) group.push_back(c);
+    // the source's cells in order: a view of the entry set when they are one run (build_model
+    // appends each source's cells together), else copies
+    const auto from_source = [&](const DomainCell& c) {
+      return c.source_node == source.first && c.source_event == source.second;
+    };
+    std::size_t first = 0, count = 0, last = 0;
+    for (std::size_t i = 0; i < v.nm.entry.size(); ++i)
+      if (from_source(v.nm.entry[i])) {
+        if (count++ == 0) first = i;
+        last = i;
+      }
+    std::vector<DomainCell> copies;
+    std::span<const DomainCell> group(v.nm.entry.data() + first, count);
+    if (last + 1 - first != count) {
+      for (const DomainCell& c : v.nm.entry)
+        if (from_source(c)) copies.push_back(c);
+      group = copies;
+    }
     const Dnf* dnfs[] = {&v.nm.not_invariant};
     const Expr* preds[] = {&not_inv};
     const Answer a = ask(v, group, dnfs, preds, false, PointKind::Any);

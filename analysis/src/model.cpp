@@ -1,6 +1,7 @@
 // Construction of the analysis model (see model.hpp for the sets and why they are sound).
 #include "mmca/analysis/model.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace mmca::analysis {
@@ -59,8 +60,9 @@ bool is_zero(const ir::Expr& e) {
 }
 
 // Multiplies a list of cells by the cells of a DNF whose atoms are bound through `map_for`
-// (called once per cell: it may append input base variables). Nonlinear atoms are dropped and
-// mark the cell inexact; an incomplete DNF is dropped altogether (over-approximation).
+// (called once per cell: it may append input base variables; it returns the cell's map, built
+// in the storage it is given only when that is not an existing vector). Nonlinear atoms are dropped
+// and mark the cell inexact; an incomplete DNF is dropped altogether (over-approximation).
 template <class MapFor>
 std::vector<DomainCell> multiply(std::vector<DomainCell> cells, const Dnf& dnf, MapFor&& map_for,
                                  std::size_t max_cells) {
@@ -76,7 +78,8 @@ std::vector<DomainCell> multiply(std::vector<DomainCell> cells, const Dnf& dnf, 
       // the last product of c takes c itself (most DNFs have one cell: no copy at all)
       // NOLINTNEXTLINE(bugprone-use-after-move): moved only at the last k, then c is not read
       DomainCell n = k + 1 == dnf.cells.size() ? std::move(c) : c;
-      const std::vector<LinExpr> map = map_for(n);
+      std::vector<LinExpr> storage;
+      const std::vector<LinExpr>& map = map_for(n, storage);
       if (!d.linear()) n.exact = false;
       add_atoms(n.constraints, d, map);
       out.push_back(std::move(n));
@@ -216,7 +219,11 @@ std::vector<LinExpr> range_map(DomainCell& c, const NodeModel& target,
 void entry_map(DomainCell& c, const NodeModel& target, const std::vector<LinExpr>& pre) {
   const std::size_t n = pre.size();
   c.pre = pre;
-  const std::vector<LinExpr> z = range_map(c, target, pre);
+  std::vector<LinExpr> ranged_z;  // only when a variable is range-reset (else z is pre itself)
+  const bool any_ranged =
+      std::find(target.ranged.begin(), target.ranged.end(), true) != target.ranged.end();
+  if (any_ranged) ranged_z = range_map(c, target, pre);
+  const std::vector<LinExpr>& z = any_ranged ? ranged_z : pre;
   c.x.assign(n, LinExpr{});
   for (std::size_t i = 0; i < n; ++i) {
     if (target.reset[i]) {
@@ -240,13 +247,15 @@ std::vector<LinExpr> fresh_state(DomainCell& c, const ProgramModel& model) {
   return z;
 }
 
-// The inputs of `node` bound as fresh base variables after the state map `x`.
-std::vector<LinExpr> with_inputs(DomainCell& cell, const std::vector<LinExpr>& x,
-                                 const ir::Node& node) {
-  std::vector<LinExpr> map = x;
+// The inputs of `node` bound as fresh base variables after the state map `x`: x itself when the
+// node has no inputs, else x and the inputs in `storage`.
+const std::vector<LinExpr>& with_inputs(DomainCell& cell, const std::vector<LinExpr>& x,
+                                        const ir::Node& node, std::vector<LinExpr>& storage) {
+  if (node.inputs.empty()) return x;
+  storage = x;
   for (const ir::Input& in : node.inputs)
-    map.push_back(lin_var(static_cast<std::size_t>(cell.add_base(in.range))));
-  return map;
+    storage.push_back(lin_var(static_cast<std::size_t>(cell.add_base(in.range))));
+  return storage;
 }
 
 // The initial node's entry cells: the VERIFY INIT box within the ranges, through the entry
@@ -288,7 +297,9 @@ void initial_entry(const ir::Program& program, ProgramModel& model, std::size_t 
   start.push_back(std::move(c));
   for (DomainCell& d : multiply(
            std::move(start), nm.invariant,
-           [&](DomainCell& cell) { return with_inputs(cell, cell.x, init_node); },
+           [&](DomainCell&cell, std::vector<LinExpr>&storage) -> const std::vector<LinExpr>& {
+             return with_inputs(cell, cell.x, init_node, storage);
+           },
            options.max_domain_cells))
     entry.push_back(std::move(d));
 }
@@ -312,7 +323,10 @@ void transition_entries(const ir::Program& program, ProgramModel& model, std::si
       const std::vector<LinExpr> z = fresh_state(c, model);
       std::vector<DomainCell> cells;
       cells.push_back(std::move(c));
-      auto bind_src = [&](DomainCell& d) { return with_inputs(d, z, src); };
+      auto bind_src = [&](DomainCell& d,
+                          std::vector<LinExpr>& storage) -> const std::vector<LinExpr>& {
+        return with_inputs(d, z, src, storage);
+      };
       cells = multiply(std::move(cells), sm.invariant, bind_src, options.max_domain_cells);
       cells = multiply(std::move(cells), sm.events[static_cast<std::size_t>(tr.event)].guard,
                        bind_src, options.max_domain_cells);
@@ -353,7 +367,10 @@ std::vector<DomainCell> domain_of(const ir::Program& program, const NodeModel& n
     domain.push_back(std::move(d));
   }
   domain = multiply(
-      std::move(domain), nm.invariant, [&](DomainCell& d) { return d.bind_space(node); },
+      std::move(domain), nm.invariant,
+      [&](DomainCell& d, std::vector<LinExpr>& storage) -> const std::vector<LinExpr>& {
+        return with_inputs(d, d.x, node, storage);  // bind_space without copying x
+      },
       options.max_domain_cells);
   prune(domain);
   return domain;
