@@ -5,15 +5,21 @@
 //
 //   build/bin/bench_guards                      # table for 100, 300 and 1000 nodes
 //   build/bin/bench_guards --benchmark_filter=/1000
+//   build/bin/bench_guards --write-ir=1000:/tmp/g1000.ir.json   # the automaton, for mmca guards
 //
 // Counters: lp = linear systems decided, fast = those the double-precision mirror of the exact
 // path decided (analysis/src/fast_lp.cpp; MMCA_LP_MODE=exact turns it off), cgal = those that
 // reached CGAL's exact solver, findings = findings reported.
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
+#include <exception>
+#include <string>
+
 #include "guard_automaton.hpp"
 #include "mmca/analysis/guards.hpp"
 #include "mmca/analysis/model.hpp"
+#include "mmca/ir/ir_json.hpp"
 
 namespace {
 
@@ -49,4 +55,28 @@ BENCHMARK(BM_guards)->Arg(100)->Arg(300)->Arg(1000)->Unit(benchmark::kMillisecon
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// --write-ir=N:PATH writes the benchmark's N-node automaton (seed 42) as an .ir.json and exits:
+// `mmca guards` on it compares two builds' findings on exactly the benchmark's system.
+int main(int argc, char** argv) {
+  const std::string flag = "--write-ir=";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a.rfind(flag, 0) != 0) continue;
+    const std::size_t colon = a.find(':', flag.size());
+    try {
+      if (colon == std::string::npos) throw std::invalid_argument("expected N:PATH");
+      const int nodes = std::stoi(a.substr(flag.size(), colon - flag.size()));
+      if (nodes < 1) throw std::invalid_argument("N must be positive");
+      mmca::ir::write_ir_file(guard_automaton(nodes, 42), a.substr(colon + 1));
+      return 0;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "bench_guards: %s: %s\n", a.c_str(), e.what());
+      return 2;
+    }
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
