@@ -16,8 +16,8 @@ struct GlobalNew {
   static void* allocate(std::size_t n) { return ::operator new(n); }
   static void release(void* p, std::size_t n) { ::operator delete(p, n); }
 };
-// arrays of 1..8 terms, at most 4,096 each per thread
-using TermPool = BlockPool<GlobalNew, sizeof(LinTerm), 8>;
+// arrays of 1..8 terms, at most 2^20 each per thread
+using TermPool = BlockPool<GlobalNew, sizeof(LinTerm), 8, std::size_t{1} << 20>;
 }  // namespace
 
 void* term_allocate(std::size_t bytes) {
@@ -245,6 +245,9 @@ LinExpr substitute(const LinExpr& e, std::span<const LinExpr> map) {
       mpq_add(r.constant.get_mpq_t(), r.constant.get_mpq_t(), prod.get_mpq_t());
     }
   }
+  std::size_t nonzero = 0;  // the terms' array at its final size at once (no regrowth)
+  for (std::size_t k = 0; k < width; ++k) nonzero += touched[k] && acc[k] != 0 ? 1 : 0;
+  r.terms.reserve(nonzero);
   for (std::size_t k = 0; k < width; ++k) {
     if (!touched[k]) continue;
     touched[k] = 0;
