@@ -102,7 +102,8 @@ void decode_runs(const std::vector<Axis>& axes, const std::string& bytes,
     f["path"] = in.get_string();
     nlohmann::json safe = nlohmann::json::array();
     for (auto n = in.get<std::uint64_t>(); n > 0; --n) {
-      const double margin = in.get<double>(), time = in.get<double>();
+      const auto margin = in.get<double>();
+      const auto time = in.get<double>();
       const bool violated = in.get<std::uint8_t>() != 0;
       safe.push_back(
           {{"worst_margin", std::isnan(margin) ? nlohmann::json(nullptr) : nlohmann::json(margin)},
