@@ -1,5 +1,6 @@
-// find_point's double-precision mirror (see fast_lp.hpp): linear.cpp's presolve, box point and
-// verified float filter, step by step, on numbers that are doubles exactly.
+// find_point's double-precision mirror (see fast_lp.hpp): the exact path's presolve, box point and
+// verified float filter, step by step, on numbers that are doubles exactly (and on the rational
+// itself for a bound that is not one).
 #include "fast_lp.hpp"
 
 #include <algorithm>
