@@ -163,11 +163,14 @@ Answer ask_linear(const NodeView& v, std::span<const DomainCell> cells,
   // the domain: bound once per node (the cache); other sets: bound here, once per cell
   DomainCache* cache =
       cells.data() == v.nm.domain.data() && cells.size() == v.nm.domain.size() ? v.cache : nullptr;
+  // per question, reused across its cells
+  std::vector<BoundDnf> local(dnfs.size());
+  std::vector<const BoundDnf*> subs(dnfs.size());
+  std::vector<std::span<const LinAtom>> parts(dnfs.size() + 1);
+  std::vector<std::size_t> idx(dnfs.size(), 0);
   for (std::size_t ci = 0; ci < cells.size(); ++ci) {
     BoundCell b;
     bind_cell(v, cache, cells[ci], ci, b);
-    std::vector<BoundDnf> local(dnfs.size());
-    std::vector<const BoundDnf*> subs(dnfs.size());
     for (std::size_t j = 0; j < dnfs.size(); ++j) {
       if (cache && cache->owns(dnfs[j])) {
         subs[j] = &cache->bound(dnfs[j], ci);
@@ -176,10 +179,8 @@ Answer ask_linear(const NodeView& v, std::span<const DomainCell> cells,
         subs[j] = &local[j];
       }
     }
-    std::vector<std::span<const LinAtom>> parts(dnfs.size() + 1);
     parts[0] = b.cell->constraints;
-    // walk the product of the DNFs' cells
-    std::vector<std::size_t> idx(dnfs.size(), 0);
+    // walk the product of the DNFs' cells (idx is all zeros again after a full walk)
     while (true) {
       bool linear = true;
       for (std::size_t j = 0; j < dnfs.size(); ++j) {
