@@ -109,7 +109,7 @@ class Tableau {
   // t* > 0: a point; t* < 0: the multipliers of the first `general` rows; else unsure.
   FilterResult result(int general) const {
     std::vector<double>& v = buffers().values;
-    v.assign(static_cast<std::size_t>(ns_ + m_), 0.0);
+    v.assign(static_cast<std::size_t>(ns_) + static_cast<std::size_t>(m_), 0.0);
     for (int i = 0; i < m_; ++i)
       v[static_cast<std::size_t>(basis_[static_cast<std::size_t>(i)])] = rhs(i);
     const double t = 1.0 - v[static_cast<std::size_t>(tau_)];

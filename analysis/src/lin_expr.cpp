@@ -14,7 +14,8 @@ namespace detail {
 namespace {
 struct GlobalNew {
   static void* allocate(std::size_t n) { return ::operator new(n); }
-  static void release(void* p, std::size_t n) { ::operator delete(p, n); }
+  // Unsized: clang (14) does not declare the sized ::operator delete without -fsized-deallocation.
+  static void release(void* p, std::size_t /*bytes*/) { ::operator delete(p); }
 };
 // arrays of 1..8 terms, at most 2^20 each per thread
 using TermPool = BlockPool<GlobalNew, sizeof(LinTerm), 8, std::size_t{1} << 20>;
