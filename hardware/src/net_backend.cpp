@@ -1,5 +1,9 @@
 #include "mmca/hardware/net_backend.hpp"
 
+#include <cstdio>
+#include <stdexcept>
+
+#include "mmca/ir/cycle.hpp"
 #include "mmca/analysis/certificate.hpp"
 #include "mmca/hardware/client.hpp"
 
@@ -28,6 +32,17 @@ void register_net_backend(runtime::InterfaceRegistry& registry, const std::strin
       throw runtime::BindError(e.what());
     }
   });
+}
+
+void configure_net_backend(runtime::InterfaceRegistry& registry, const ir::Program& program,
+                           double requested_hz, runtime::InterfaceOptions& options) {
+  if (auto keys = options.find("keys"); keys == options.end() || keys->second.empty())
+    throw std::invalid_argument("--backend net needs --keys DIR");
+  char rate[32];
+  std::snprintf(rate, sizeof rate, "%.6f", ir::cycle_rate_hz(program, requested_hz));
+  options.emplace("rate", rate);
+  const std::string& name = program.interface.name;
+  register_net_backend(registry, name.empty() ? "Puma560_XR4000" : name);
 }
 
 }  // namespace mmca::hardware

@@ -1,5 +1,5 @@
-// Helpers of report_tests: a temporary directory per test case, running a command with a time
-// limit, and headless Chromium.
+// Helpers of report_tests: running a command with a time limit, and headless Chromium (the
+// temporary directory per test case is tests/common/temp_dir.hpp's TempDir).
 #pragma once
 
 #include <sys/wait.h>
@@ -12,18 +12,11 @@
 #include <string>
 
 #include "run_command.hpp"
+#include "temp_dir.hpp"
 
 namespace rt {
 
 namespace fs = std::filesystem;
-
-inline fs::path temp_dir(const std::string& name) {
-  fs::path d =
-      fs::temp_directory_path() / ("mmca-report-test-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
 
 inline std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

@@ -14,7 +14,8 @@ const std::string kDoor =
 
 TEST_CASE("mmca report on the door sample: graph linked to the source - findings - verdicts",
           "[report][cli]") {
-  const auto dir = rt::temp_dir("door");
+  const mmca::test::TempDir tmp("report-door");
+  const auto& dir = tmp.path();
   const auto page = dir / "report.html";
   const auto r = rt::sh(rt::mmca("report " + kDoor + " -o " + page.string()));
   REQUIRE(r.code == 0);
@@ -39,7 +40,8 @@ TEST_CASE("mmca report on the door sample: graph linked to the source - findings
 }
 
 TEST_CASE("mmca report --from a run's JSON and trace: the time line", "[report][cli]") {
-  const auto dir = rt::temp_dir("from");
+  const mmca::test::TempDir tmp("report-from");
+  const auto& dir = tmp.path();
   const auto run = dir / "run.json", trace = dir / "trace.csv", page = dir / "r.html";
   REQUIRE(rt::sh(rt::mmca("run " + kDoor + " --world none --format json --trace " + trace.string() +
                           " > " + run.string()))
@@ -59,7 +61,8 @@ TEST_CASE("mmca report --from a run's JSON and trace: the time line", "[report][
 }
 
 TEST_CASE("mmca report: bad input is an error and writes nothing", "[report][cli]") {
-  const auto dir = rt::temp_dir("bad");
+  const mmca::test::TempDir tmp("report-bad");
+  const auto& dir = tmp.path();
   const auto page = dir / "r.html";
   CHECK(rt::sh(rt::mmca("report " + kDoor + " -o " + (dir / "r.txt").string())).code == 2);
   CHECK(rt::sh(rt::mmca("report " + kDoor + " -o " + page.string() + " --from " +
@@ -96,7 +99,8 @@ TEST_CASE("headless Chromium renders the report: graph nodes - findings - plots"
     WARN("skipped: /usr/bin/chromium is missing (scripts/bootstrap.sh installs it)");
     return;
   }
-  const auto dir = rt::temp_dir("browser");
+  const mmca::test::TempDir tmp("report-browser");
+  const auto& dir = tmp.path();
   const auto page = dir / "report.html";
   REQUIRE(rt::sh(rt::mmca("report " + kDoor + " -o " + page.string() + " --run")).code == 0);
   const auto dom = rt::sh(rt::chromium(dir / "profile", 60) + "--dump-dom file://" + page.string());

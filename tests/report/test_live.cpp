@@ -35,12 +35,13 @@ const std::string kDoor =
 
 // `mmca run --monitor` in the background (bounded by timeout 60), its port read from stderr.
 struct LiveRun {
+  mmca::test::TempDir tmp;
   rt::fs::path dir;
   int pid = -1;
   unsigned short port = 0;
 
-  explicit LiveRun(const std::string& name, const std::string& extra = "") {
-    dir = rt::temp_dir(name);
+  explicit LiveRun(const std::string& name, const std::string& extra = "")
+      : tmp("report-" + name), dir(tmp.path()) {
     const std::string cmd =
         "sh -c 'echo $$ > " + (dir / "pid").string() + "; exec timeout 60 " +
         rt::mmca("run " + kDoor + " --format json --monitor 127.0.0.1:0 " + extra + " > " +

@@ -76,7 +76,8 @@ bool inside(const std::vector<std::pair<double, double>>& p, double x, double y,
 
 TEST_CASE("mmca run --trace records model variables: x' = -k x against exp(-k t)",
           "[report][trace]") {
-  const auto dir = rt::temp_dir("decay");
+  const mmca::test::TempDir tmp("report-decay");
+  const auto& dir = tmp.path();
   const auto spec = dir / "decay.mmca", csv = dir / "t.csv", plots = dir / "p";
   std::ofstream(spec) << kDecay;
   const auto r = rt::sh(rt::mmca("run " + spec.string() + " --init x=2 --duration 6 --trace " +
@@ -118,7 +119,8 @@ TEST_CASE("mmca run --trace records model variables: x' = -k x against exp(-k t)
 
 TEST_CASE("mmca report --from a real mmca sweep: one cell per grid point in its class",
           "[report][sweep]") {
-  const auto dir = rt::temp_dir("sweep");
+  const mmca::test::TempDir tmp("report-sweep");
+  const auto& dir = tmp.path();
   const auto json = dir / "sweep.json", page = dir / "r.html";
   REQUIRE(rt::sh(rt::mmca("sweep " + kExamples +
                           "oscillator.mmca --axis Swing.C=-0.3:1:6 --axis Swing.K=0.5:4:4 -q "
@@ -152,7 +154,8 @@ TEST_CASE("mmca report --from a real mmca sweep: one cell per grid point in its 
 
 TEST_CASE("mmca reach projections: filled polygons that contain a simulated run",
           "[report][reach]") {
-  const auto dir = rt::temp_dir("reach");
+  const mmca::test::TempDir tmp("report-reach");
+  const auto& dir = tmp.path();
   const auto json = dir / "reach.json", csv = dir / "sim.csv", page = dir / "r.html";
   // The damped oscillator: one node, no jump, so the flowpipe covers (t, x) to the horizon.
   const std::string spec = kExamples + "oscillator.mmca";

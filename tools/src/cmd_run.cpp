@@ -33,7 +33,6 @@
 #include "mmca/hardware/client.hpp"
 #include "mmca/hardware/net_backend.hpp"
 #include "mmca/ir/bounds.hpp"
-#include "mmca/ir/cycle.hpp"
 #include "mmca/ir/limits.hpp"
 #include "mmca/report/graph.hpp"
 #include "mmca/report/monitor.hpp"
@@ -316,11 +315,12 @@ int configure_backend(const RunOptions& opts, const ir::Program& program,
     return e.kind() == sim::RunSetupError::Kind::Input ? kExitErrors : kExitUsage;
   }
   if (opts.backend == "net") {
-    if (opts.keys.empty()) return usage_error("--backend net needs --keys DIR"), kExitUsage;
-    so.interface_options.emplace("rate", format_fixed(ir::cycle_rate_hz(program, opts.rate_hz), 6));
-    hardware::register_net_backend(runtime::global_interfaces(), program.interface.name.empty()
-                                                                     ? "Puma560_XR4000"
-                                                                     : program.interface.name);
+    try {
+      hardware::configure_net_backend(runtime::global_interfaces(), program, opts.rate_hz,
+                                      so.interface_options);
+    } catch (const std::invalid_argument& e) {
+      return usage_error(e.what()), kExitUsage;
+    }
   }
   return -1;
 }
