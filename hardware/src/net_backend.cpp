@@ -3,9 +3,9 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "mmca/ir/cycle.hpp"
 #include "mmca/analysis/certificate.hpp"
 #include "mmca/hardware/client.hpp"
+#include "mmca/ir/cycle.hpp"
 
 namespace mmca::hardware {
 
