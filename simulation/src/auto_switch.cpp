@@ -72,8 +72,14 @@ class AutoSwitch final : public Integrator {
 }  // namespace
 
 std::unique_ptr<Integrator> make_auto(SimState& s) {
-  const bool rodas = auto_stiff_method(s.options, s.nvars) == Method::Rodas;
-  return std::make_unique<AutoSwitch>(s, rodas ? make_rodas(s) : make_cvode(s, true));
+  switch (auto_stiff_method(s.options, s.nvars)) {
+    case Method::Rodas:
+      return std::make_unique<AutoSwitch>(s, make_rodas(s));
+    case Method::Ros4:
+      return std::make_unique<AutoSwitch>(s, make_ros4(s));
+    default:
+      return std::make_unique<AutoSwitch>(s, make_cvode(s, true));
+  }
 }
 
 }  // namespace mmca::simulation::detail

@@ -148,7 +148,7 @@ bool Dopri5::take_step(double t_stop) {
   }
 }
 
-void Dopri5::interpolate(double th, double* out) const {
+void Dopri5::interpolate(double th, double* out) {
   const double th1 = 1.0 - th;
   for (std::size_t i = 0; i < n_; ++i)
     out[i] = rcont_[0][i] +

@@ -21,7 +21,7 @@ class Dopri5 final : public OneStep {
 
  private:
   bool take_step(double t_stop) override;
-  void interpolate(double theta, double* out) const override;
+  void interpolate(double theta, double* out) override;
   void forget() override;
   void detect_stiffness(double h);
 

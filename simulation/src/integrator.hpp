@@ -55,5 +55,6 @@ std::unique_ptr<Integrator> make_cvode(SimState& s, bool bdf);
 std::unique_ptr<Integrator> make_dopri5(SimState& s, bool detect_stiffness);
 std::unique_ptr<Integrator> make_auto(SimState& s);
 std::unique_ptr<Integrator> make_rodas(SimState& s);
+std::unique_ptr<Integrator> make_ros4(SimState& s);  // rodas.cpp
 
 }  // namespace mmca::simulation::detail

@@ -39,7 +39,7 @@ class OneStep : public Integrator {
   /// why.
   virtual bool take_step(double t_stop) = 0;
   /// The continuous extension of the last step [t0_, t1_] at θ = (t − t0_)/(t1_ − t0_).
-  virtual void interpolate(double theta, double* out) const = 0;
+  virtual void interpolate(double theta, double* out) = 0;
   /// restart(): forget the step size and everything kept from the last step.
   virtual void forget() = 0;
 

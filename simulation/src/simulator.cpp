@@ -43,12 +43,15 @@ const char* method_name(Method m) {
       return "auto";
     case Method::Rodas:
       return "rodas";
+    case Method::Ros4:
+      return "ros4";
   }
   return "bdf";
 }
 
 std::optional<Method> parse_method(std::string_view name) {
-  for (const Method m : {Method::Bdf, Method::Adams, Method::Dopri5, Method::Auto, Method::Rodas})
+  for (const Method m :
+       {Method::Bdf, Method::Adams, Method::Dopri5, Method::Auto, Method::Rodas, Method::Ros4})
     if (name == method_name(m)) return m;
   return std::nullopt;
 }
@@ -221,6 +224,9 @@ SimState::SimState(const ir::Program& p, const Options& o) : program(p), options
       break;
     case Method::Rodas:
       integ = make_rodas(*this);
+      break;
+    case Method::Ros4:
+      integ = make_ros4(*this);
       break;
   }
 }

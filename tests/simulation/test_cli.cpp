@@ -127,7 +127,7 @@ TEST_CASE("mmca simulate: bad input is reported with exit 1 or 2", "[simulation]
 TEST_CASE("mmca simulate: every --method gives the analytic first bounce", "[simulation][cli]") {
   TempDir dir;
   const double t1 = std::sqrt(2.0 / 9.81);  // from h = 1 m
-  for (const char* m : {"auto", "dopri5", "bdf", "adams", "rodas"}) {
+  for (const char* m : {"auto", "dopri5", "bdf", "adams", "rodas", "ros4"}) {
     const auto r = run_mmca(dir, std::string("simulate examples/simulation/bouncing_ball.mmca ") +
                                      "--rate 0 --init h=1 --format json --method " + m);
     INFO("method " << m);

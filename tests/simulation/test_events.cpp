@@ -18,7 +18,7 @@ namespace {
 // the explicit Dormand–Prince pair and auto.
 Options with_method() {
   Options o;
-  o.method = GENERATE(Method::Bdf, Method::Dopri5, Method::Auto, Method::Rodas);
+  o.method = GENERATE(Method::Bdf, Method::Dopri5, Method::Auto, Method::Rodas, Method::Ros4);
   return o;
 }
 }  // namespace

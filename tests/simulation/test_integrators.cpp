@@ -67,7 +67,7 @@ TEST_CASE("dopri5 and rodas: a harmonic oscillator keeps its closed form and its
           "[integrators]") {
   const double w = 2.0, horizon = 10.0 * M_PI;  // ten periods
   const ir::Program p = compile(oscillator_spec(horizon));
-  for (const Method m : {Method::Dopri5, Method::Auto, Method::Rodas}) {
+  for (const Method m : {Method::Dopri5, Method::Auto, Method::Rodas, Method::Ros4}) {
     INFO("method " << method_name(m));
     Options o = with(m);
     o.trace = true;
@@ -87,7 +87,7 @@ TEST_CASE("dopri5 and rodas: a harmonic oscillator keeps its closed form and its
     }
     CHECK(worst < 1e-7);
     CHECK_FALSE(r.stiff_switch_s);  // imaginary eigenvalues, accuracy-limited steps
-    CHECK((r.stats.jac_evals > 0) == (m == Method::Rodas));  // Rodas: one Jacobian per step
+    CHECK((r.stats.jac_evals > 0) == (m == Method::Rodas || m == Method::Ros4));  // one Jacobian a step
   }
 }
 
@@ -104,7 +104,7 @@ TEST_CASE("dopri5 and rodas agree with CVODE on the door models", "[integrators]
       ref.schedule = {{3.0, "Lost_Grip"}};  // exercised where the model declares it
       Simulator cvode(p, ref);
       const Result a = cvode.run(initial_state(p));
-      for (const Method m : {Method::Dopri5, Method::Auto, Method::Rodas}) {
+      for (const Method m : {Method::Dopri5, Method::Auto, Method::Rodas, Method::Ros4}) {
         Options o = ref;
         o.method = m;
         Simulator rk(p, o);
@@ -168,7 +168,7 @@ VERIFY
   HORIZON = 2 s;
 END
 )");
-  for (const Method m : {Method::Dopri5, Method::Rodas}) {
+  for (const Method m : {Method::Dopri5, Method::Rodas, Method::Ros4}) {
     INFO("method " << method_name(m));
     Simulator sim(p, with(m, 1e-8, 1e-10));
     const Result r = sim.run(initial_state(p));

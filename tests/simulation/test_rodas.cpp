@@ -6,12 +6,15 @@
 // (the error's fall under step halving with fixed steps, dopri5 too).
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "mmca/compiler/compiler.hpp"
+#include "mmca/simulation/rosenbrock.hpp"
 #include "mmca/simulation/simulator.hpp"
 #include "models.hpp"
 
@@ -70,6 +73,126 @@ std::string van_der_pol_spec(bool stop) {
 }
 }  // namespace
 
+namespace {
+// A Rosenbrock method in the transformed form of mmca/simulation/rosenbrock.hpp (s ≤ 6 stages).
+struct Tableau {
+  int s = 0;
+  double gamma = 0.0;
+  std::array<std::array<double, 6>, 6> a{}, c{};
+  std::array<double, 6> m{}, e{};
+};
+
+Tableau rodas4() {
+  using R = rosenbrock::Rodas4;
+  Tableau t;
+  t.s = 6;
+  t.gamma = R::gamma;
+  t.a[1] = {R::a21};
+  t.a[2] = {R::a31, R::a32};
+  t.a[3] = {R::a41, R::a42, R::a43};
+  t.a[4] = {R::a51, R::a52, R::a53, R::a54};
+  t.a[5] = {R::a51, R::a52, R::a53, R::a54, 1.0};  // stiffly accurate
+  t.c[1] = {R::c21};
+  t.c[2] = {R::c31, R::c32};
+  t.c[3] = {R::c41, R::c42, R::c43};
+  t.c[4] = {R::c51, R::c52, R::c53, R::c54};
+  t.c[5] = {R::c61, R::c62, R::c63, R::c64, R::c65};
+  t.m = {R::a51, R::a52, R::a53, R::a54, 1.0, 1.0};
+  t.e = {0, 0, 0, 0, 0, 1.0};
+  return t;
+}
+
+Tableau ros4() {
+  using L = rosenbrock::Ros4;
+  Tableau t;
+  t.s = 4;
+  t.gamma = L::gamma;
+  t.a[1] = {L::a21};
+  t.a[2] = {L::a31, L::a32};
+  t.a[3] = {L::a31, L::a32, 0.0};  // the 4th stage's argument is the 3rd's
+  t.c[1] = {L::c21};
+  t.c[2] = {L::c31, L::c32};
+  t.c[3] = {L::c41, L::c42, L::c43};
+  t.m = {L::m1, L::m2, L::m3, L::m4};
+  t.e = {L::e1, L::e2, L::e3, L::e4};
+  return t;
+}
+
+// The residuals of the eight order conditions up to order 4 of HNW II, Table IV.7.1 (autonomous
+// problems) for the weights w: back in the original form, Γ = (diag(1/γ) − C)⁻¹ (lower
+// triangular, forward substitution), α = A·Γ, β = α + Γ, b = w·Γ; α_i = Σ_j α_ij,
+// β'_i = Σ_{j<i} β_ij.
+std::array<double, 8> order_residuals(const Tableau& t, const std::array<double, 6>& w) {
+  const int s = t.s;
+  const double g = t.gamma;
+  std::array<std::array<double, 6>, 6> gam{}, al{}, be{};
+  for (int j = 0; j < s; ++j)  // column j of Γ: (diag(1/γ) − C)·x = e_j
+    for (int i = j; i < s; ++i) {
+      double r = i == j ? 1.0 : 0.0;
+      for (int k = j; k < i; ++k) r += t.c[i][k] * gam[k][j];
+      gam[i][j] = r * g;
+    }
+  std::array<double, 6> b{}, alpha{}, bp{};
+  for (int i = 0; i < s; ++i)
+    for (int j = 0; j <= i; ++j) {
+      for (int k = j; k < i; ++k) al[i][j] += t.a[i][k] * gam[k][j];
+      be[i][j] = al[i][j] + (j < i ? gam[i][j] : 0.0);  // the strict lower part of α + Γ
+      b[j] += w[i] * gam[i][j];
+      alpha[i] += al[i][j];
+      bp[i] += be[i][j];
+    }
+  const auto sum = [&](auto f) {
+    double r = 0.0;
+    for (int i = 0; i < s; ++i) r += f(i);
+    return r;
+  };
+  const auto bsum = [&](const std::array<double, 6>& v, int i) {
+    double r = 0.0;
+    for (int j = 0; j < i; ++j) r += be[i][j] * v[j];
+    return r;
+  };
+  const auto asum = [&](const std::array<double, 6>& v, int i) {
+    double r = 0.0;
+    for (int j = 0; j < i; ++j) r += al[i][j] * v[j];
+    return r;
+  };
+  std::array<double, 6> a2{}, bbp{};
+  for (int i = 0; i < s; ++i) a2[i] = alpha[i] * alpha[i];
+  for (int i = 0; i < s; ++i) bbp[i] = bsum(bp, i);
+  return {sum([&](int i) { return b[i]; }) - 1.0,
+          sum([&](int i) { return b[i] * bp[i]; }) - (0.5 - g),
+          sum([&](int i) { return b[i] * a2[i]; }) - 1.0 / 3.0,
+          sum([&](int i) { return b[i] * bbp[i]; }) - (1.0 / 6.0 - g + g * g),
+          sum([&](int i) { return b[i] * a2[i] * alpha[i]; }) - 0.25,
+          sum([&](int i) { return b[i] * alpha[i] * asum(bp, i); }) - (1.0 / 8.0 - g / 3.0),
+          sum([&](int i) { return b[i] * bsum(a2, i); }) - (1.0 / 12.0 - g / 3.0),
+          sum([&](int i) { return b[i] * bsum(bbp, i); }) -
+              (1.0 / 24.0 - g / 2.0 + 1.5 * g * g - g * g * g)};
+}
+}  // namespace
+
+TEST_CASE("rosenbrock: the coefficients satisfy the order conditions", "[integrators][rodas]") {
+  for (const bool four_stages : {false, true}) {
+    const Tableau t = four_stages ? ros4() : rodas4();
+    INFO((four_stages ? "ros4" : "rodas4"));
+    const std::array<double, 8> r = order_residuals(t, t.m);
+    for (std::size_t k = 0; k < r.size(); ++k) {
+      INFO("condition " << k + 1);
+      CHECK(std::abs(r[k]) < 1e-12);  // order 4
+    }
+    std::array<double, 6> embedded{};
+    for (std::size_t i = 0; i < 6; ++i) embedded[i] = t.m[i] - t.e[i];
+    const std::array<double, 8> re = order_residuals(t, embedded);
+    double worst4 = 0.0;
+    for (std::size_t k = 0; k < re.size(); ++k) {
+      INFO("embedded, condition " << k + 1);
+      if (k < 4) CHECK(std::abs(re[k]) < 1e-12);  // order 3
+      if (k >= 4) worst4 = std::max(worst4, std::abs(re[k]));
+    }
+    CHECK(worst4 > 1e-3);  // exactly order 3: the estimate is the 4th-order term
+  }
+}
+
 TEST_CASE("rodas: Robertson's kinetics match the Radau reference with the sum conserved",
           "[integrators][rodas]") {
   // Reference (Hairer & Wanner's stiff test problem; Radau IIA at rtol 1e-12): y1 = 0.715827069,
@@ -77,16 +200,20 @@ TEST_CASE("rodas: Robertson's kinetics match the Radau reference with the sum co
   auto c = compiler::compile_file(std::string(MMCA_SOURCE_DIR) + "/bench/sweep/robertson.mmca");
   REQUIRE(c.program);
   const ir::Program& p = *c.program;
+  const Method m = GENERATE(Method::Rodas, Method::Ros4);
+  INFO("method " << method_name(m));
   for (const bool analytic : {true, false}) {
     INFO((analytic ? "symbolic Jacobian" : "difference quotients"));
-    Options o = with(Method::Rodas, 1e-8, 1e-10);
+    Options o = with(m, 1e-8, 1e-10);
     o.analytic_jacobian = analytic;
     Simulator sim(p, o);
     const Result r = sim.run(initial_state(p));
     REQUIRE(r.outcome == Outcome::Horizon);
     CHECK(r.time_s == 40.0);
     CHECK(r.x[0] == Approx(0.715827069).epsilon(1e-6));
-    CHECK(r.x[1] == Approx(9.18553476e-6).epsilon(1e-5));
+    // y2 ≈ 9e-6 is below atol/rtol = 1e-2: its error is bounded by atol's scale. Rodas4 stays
+    // within 1e-5 relative (1e-10); the 4-stage method within 5e-5 (4.6e-10, under 5·atol).
+    CHECK(r.x[1] == Approx(9.18553476e-6).epsilon(m == Method::Rodas ? 1e-5 : 5e-5));
     CHECK(r.x[2] == Approx(0.284163746).epsilon(1e-6));
     CHECK(r.x[0] + r.x[1] + r.x[2] == Approx(1.0).margin(1e-9));  // a linear invariant
     CHECK(r.stats.jac_evals == r.stats.steps);  // rejected tries reuse the step's Jacobian
@@ -97,7 +224,9 @@ TEST_CASE("rodas: Robertson's kinetics match the Radau reference with the sum co
 TEST_CASE("rodas: a linear system with eigenvalues -1 and -1e4 follows its closed form",
           "[integrators][rodas]") {
   const ir::Program p = compile(linear_spec(false));
-  Options o = with(Method::Rodas, 1e-8, 1e-10);
+  const Method m = GENERATE(Method::Rodas, Method::Ros4);
+  INFO("method " << method_name(m));
+  Options o = with(m, 1e-8, 1e-10);
   o.trace = true;
   o.trace_dt_s = 0.01;  // the dense output between the steps
   Simulator sim(p, o);
@@ -128,9 +257,11 @@ TEST_CASE("rodas: a linear system with eigenvalues -1 and -1e4 follows its close
 TEST_CASE("rodas: an event is located on the dense output at its analytic time",
           "[integrators][rodas]") {
   const ir::Program p = compile(linear_spec(true));
+  const Method m = GENERATE(Method::Rodas, Method::Ros4);
+  INFO("method " << method_name(m));
   for (const double rtol : {1e-6, 1e-10}) {
     INFO("rtol " << rtol);
-    Simulator sim(p, with(Method::Rodas, rtol, rtol * 1e-2));
+    Simulator sim(p, with(m, rtol, rtol * 1e-2));
     const Result r = sim.run(initial_state(p));
     REQUIRE(r.outcome == Outcome::End);
     REQUIRE(r.t_end);
@@ -147,7 +278,7 @@ TEST_CASE("rodas: Van der Pol at mu 1000 agrees with CVODE's BDF", "[integrators
     INFO((stop ? "the first crossing of x = 0" : "the state at t = 1200 s"));
     Simulator bdf(p, with(Method::Bdf, 1e-11, 1e-13));
     const Result ref = bdf.run(initial_state(p));
-    for (const Method m : {Method::Rodas, Method::Auto}) {
+    for (const Method m : {Method::Rodas, Method::Ros4, Method::Auto}) {
       INFO("method " << method_name(m));
       Simulator sim(p, with(m, 1e-9, 1e-11));
       const Result r = sim.run(initial_state(p));
@@ -197,6 +328,12 @@ TEST_CASE("rodas and dopri5: the global error falls with the order under step ha
   const std::vector<double> rodas = errors(Method::Rodas);  // 1.5e-7 at h = 1/8
   for (std::size_t k = 0; k + 1 < rodas.size(); ++k)
     CHECK(rodas[k] / rodas[k + 1] == Approx(16.0).epsilon(0.15));
+  // The 4-stage L-stable method: order 4 as well.
+  const std::vector<double> ros4 = errors(Method::Ros4);
+  for (std::size_t k = 0; k + 1 < ros4.size(); ++k) {
+    INFO("ros4 halving " << k << ": " << ros4[k] << " / " << ros4[k + 1]);
+    CHECK(ros4[k] / ros4[k + 1] == Approx(16.0).epsilon(0.15));
+  }
   // Dormand–Prince: 93, 65, 50, 42 from h = 1/4 on (the h^6 term still counts): at least h^5.
   const std::vector<double> rk = errors(Method::Dopri5);
   CHECK(rk[2] / rk[3] > 0.9 * 32.0);

@@ -31,7 +31,7 @@ TEST_CASE("bouncing ball: bounce times and speeds match the analytic ones", "[si
   const double h0 = 1.0;
   const double e = 0.75;
   const ir::Program p = compile(simulation::test::ball_spec(h0, 3.0, e));
-  for (Method m : {Method::Bdf, Method::Adams, Method::Dopri5, Method::Auto, Method::Rodas}) {
+  for (Method m : {Method::Bdf, Method::Adams, Method::Dopri5, Method::Auto, Method::Rodas, Method::Ros4}) {
     Options o = tight(m);
     o.monitors = {p.verify->safe.at(0).predicate};  // h >= -0.001 m
     Simulator sim(p, o);
@@ -59,7 +59,7 @@ TEST_CASE("bouncing ball: bounce times and speeds match the analytic ones", "[si
 
 TEST_CASE("bouncing ball: impact speeds follow v_k = g t1 e^(k-1)", "[simulation]") {
   const ir::Program p = compile(simulation::test::ball_spec(2.0, 2.5));
-  Options o = tight(GENERATE(Method::Bdf, Method::Dopri5, Method::Rodas));
+  Options o = tight(GENERATE(Method::Bdf, Method::Dopri5, Method::Rodas, Method::Ros4));
   o.trace = true;  // pre- and post-jump states are in the trace
   Simulator sim(p, o);
   const Result r = sim.run(initial_state(p));
@@ -83,7 +83,7 @@ TEST_CASE("bouncing ball: impact speeds follow v_k = g t1 e^(k-1)", "[simulation
 TEST_CASE("bouncing ball: the Zeno guard stops the run and names the cycle", "[simulation]") {
   const ir::Program p = compile(simulation::test::ball_spec(1.0, 10.0));
   Options o;  // default tolerances
-  o.method = GENERATE(Method::Bdf, Method::Dopri5, Method::Auto, Method::Rodas);
+  o.method = GENERATE(Method::Bdf, Method::Dopri5, Method::Auto, Method::Rodas, Method::Ros4);
   o.zeno_jumps = 20;
   o.zeno_window_s = 0.05;
   Simulator sim(p, o);
@@ -98,7 +98,7 @@ TEST_CASE("bouncing ball: the Zeno guard stops the run and names the cycle", "[s
 
 TEST_CASE("x' = -k x decays as x0 exp(-k t) and End is reached at ln(20)/k", "[simulation]") {
   const ir::Program p = compile(simulation::test::decay_spec());
-  for (Method m : {Method::Bdf, Method::Adams, Method::Dopri5, Method::Auto, Method::Rodas}) {
+  for (Method m : {Method::Bdf, Method::Adams, Method::Dopri5, Method::Auto, Method::Rodas, Method::Ros4}) {
     INFO("method " << method_name(m));
     Options o = tight(m);
     o.trace = true;
@@ -121,7 +121,7 @@ TEST_CASE("x' = -k x decays as x0 exp(-k t) and End is reached at ln(20)/k", "[s
 
 TEST_CASE("thermostat: switching times give the analytic period", "[simulation]") {
   const ir::Program p = compile(simulation::test::thermostat_spec());
-  const Method m = GENERATE(Method::Bdf, Method::Dopri5, Method::Auto, Method::Rodas);
+  const Method m = GENERATE(Method::Bdf, Method::Dopri5, Method::Auto, Method::Rodas, Method::Ros4);
   INFO("method " << method_name(m));
   Simulator sim(p, tight(m));
   const Result r = sim.run(initial_state(p));
@@ -141,7 +141,7 @@ TEST_CASE("no allocation per step: cost does not grow with the horizon", "[simul
   const ir::Program p = compile(simulation::test::thermostat_spec());
   // Continuous time, and the sampled cycle (100 and 200 instants, each deciding on the dense
   // output), with the analytic Jacobian of BDF.
-  const Method m = GENERATE(Method::Bdf, Method::Dopri5, Method::Auto, Method::Rodas);
+  const Method m = GENERATE(Method::Bdf, Method::Dopri5, Method::Auto, Method::Rodas, Method::Ros4);
   for (const double cycle : {0.0, 0.01}) {
     auto allocations_for = [&](double horizon) {
       Options o = tight(m);

@@ -383,8 +383,8 @@ CommandAction setup(CLI::App& app) {
       ->check(in_range({1e-15, 1.0}));
   app.add_option("--atol", o->atol, "absolute tolerance (default 1e-10)")
       ->check(in_range({1e-300, 1e6}));
-  app.add_option("--integrator", o->integrator, "auto (default), bdf, rodas, adams or dopri5")
-      ->check(CLI::IsMember({"bdf", "adams", "dopri5", "auto", "rodas"}));
+  app.add_option("--integrator", o->integrator, "auto (default), bdf, rodas, ros4, adams or dopri5")
+      ->check(CLI::IsMember({"bdf", "adams", "dopri5", "auto", "rodas", "ros4"}));
   app.add_option("--zeno-jumps", o->zeno_jumps, "Zeno guard: jumps (default 100)")
       ->check(in_range({1, 1e8, "", false, true}));
   app.add_option("--zeno-window", o->zeno_window, "Zeno guard: window, s (default 1e-3)")

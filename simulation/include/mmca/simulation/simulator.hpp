@@ -52,8 +52,8 @@ namespace mmca::simulation {
 /// explicit Dormand–Prince 5(4) pair with its dense output and event location, the Rosenbrock
 /// method Rodas4 (stiff, small systems), or Auto: the explicit pair until Hairer's stiffness
 /// test fires, then an implicit method for the rest of the run (auto_stiff_method).
-enum class Method { Bdf, Adams, Dopri5, Auto, Rodas };
-/// "bdf", "adams", "dopri5", "auto", "rodas".
+enum class Method { Bdf, Adams, Dopri5, Auto, Rodas, Ros4 };
+/// "bdf", "adams", "dopri5", "auto", "rodas", "ros4".
 const char* method_name(Method m);
 /// The Method of a name (method_name's), or nullopt.
 std::optional<Method> parse_method(std::string_view name);
