@@ -71,7 +71,9 @@ class Rosenbrock final : public OneStep {
   bool take_step(double t_stop) override;
   void interpolate(double theta, double* out) override;
   void dense_coefficients();
-  void forget() override {
+  void forget() override {  // at a restart: the node may have changed
+    analytic_ = -1;
+    jac_pattern_only_ = false;
     ih_ = 0.0;
     reject_ = false;
     naccpt_ = 0;
@@ -110,6 +112,10 @@ class Rosenbrock final : public OneStep {
   double ih_ = 0.0, hacc_ = 0.0, r_erracc_ = 0.0;
   bool reject_ = false;
   long naccpt_ = 0;
+  // Per node (reset at a restart): whether it has a symbolic Jacobian (-1: not asked yet), and
+  // whether jac_ is zero outside its pattern (only the pattern's entries written since).
+  int analytic_ = -1;
+  bool jac_pattern_only_ = false;
 };
 
 // f0_ = f(y0_) and jac_ = ∂f/∂x there. With a symbolic Jacobian both come from one pass of the
@@ -117,7 +123,8 @@ class Rosenbrock final : public OneStep {
 // or an entry is not finite (sqrt's slope at 0), forward differences. 0, or 1: f not finite,
 // 2: J not finite.
 int Rosenbrock::flow_and_jacobian() {
-  const bool analytic = s_.has_analytic_jacobian();
+  if (analytic_ < 0) analytic_ = s_.has_analytic_jacobian() ? 1 : 0;
+  const bool analytic = analytic_ == 1;
   const NodeData& d = s_.nodes[static_cast<std::size_t>(s_.node)];
   ++stats_.jac_evals;
   int rc = 2;
@@ -125,7 +132,8 @@ int Rosenbrock::flow_and_jacobian() {
     ++stats_.rhs_evals;
     rc = s_.rhs_and_jacobian(y0_.data(), f0_.data());
     if (rc == 0) {
-      std::fill(jac_.begin(), jac_.end(), 0.0);
+      if (!jac_pattern_only_) std::fill(jac_.begin(), jac_.end(), 0.0);
+      jac_pattern_only_ = true;
       for (std::size_t k = 0; k < d.jac.size(); ++k)
         jac_[static_cast<std::size_t>(d.jac[k].row) * n_ + static_cast<std::size_t>(d.jac[k].col)] =
             s_.jac_values[k];
@@ -136,6 +144,7 @@ int Rosenbrock::flow_and_jacobian() {
     return 1;
   }
   const std::size_t n = n_;
+  jac_pattern_only_ = false;  // every entry written below
   std::copy(y0_.begin(), y0_.end(), ytmp_.begin());
   for (std::size_t j = 0; j < n; ++j) {
     const double delt = std::sqrt(kUround * std::max(1e-5, std::abs(y0_[j])));
