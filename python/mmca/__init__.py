@@ -192,7 +192,7 @@ def simulate(program, *, init=None, params=None, events=(), horizon=None, method
     events: [(EVENT, t_s)] sensor-driven events; trace_dt: s between trace points (0: every
     solver step); rate: the cycle rate in Hz (default: the interface's, the runtime's sampled
     cycle; 0: continuous time); method: "auto" (the explicit Dormand-Prince pair, Rodas4 or
-    CVODE's BDF once stiffness is detected), "bdf", "adams" (CVODE), "rodas" (Rosenbrock) or
+    CVODE's BDF once stiffness is detected), "bdf", "adams" (CVODE), "rodas" or "ros4" (Rosenbrock) or
     "dopri5" (docs/simulation.md)."""
     a = _mmca._SimulateArgs()
     a.init = {str(k): float(v) for k, v in (init or {}).items()}

@@ -32,7 +32,7 @@ class SimulateTest(unittest.TestCase):
                                    rtol=1e-6)
 
     def test_continuous_time_switches_at_the_crossing(self):
-        for method in ("auto", "dopri5", "bdf", "adams", "rodas"):
+        for method in ("auto", "dopri5", "bdf", "adams", "rodas", "ros4"):
             r = mmca.simulate(THERMOSTAT, horizon=5, rate=0, method=method)
             self.assertAlmostEqual(r["events"][0]["time"], T_HOT, places=6, msg=method)
             self.assertIsNone(r["stats"]["stiff_switch"])  # not stiff: auto stays explicit
