@@ -250,7 +250,7 @@ const std::vector<Row>& rows() {
   static const std::vector<Row> r = {
       {0, M::Dopri5, "RK45"}, {0, M::Auto, "LSODA"}, {1, M::Dopri5, "RK45"}, {1, M::Auto, "LSODA"},
       {2, M::Bdf, "BDF"},     {2, M::Bdf, "Radau"},  {2, M::Rodas, "BDF"},   {2, M::Rodas, "Radau"},
-      {2, M::Rodas, "LSODA"}, {2, M::Ros4, "BDF"},   {2, M::Ros4, "Radau"}, {2, M::Ros4, "LSODA"},
+      {2, M::Rodas, "LSODA"}, {2, M::Ros4, "BDF"},   {2, M::Ros4, "Radau"},  {2, M::Ros4, "LSODA"},
       {2, M::Auto, "LSODA"}};
   return r;
 }

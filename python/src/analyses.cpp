@@ -140,7 +140,8 @@ std::shared_ptr<const ir::Program> with_params(const Program& p,
 
 py::dict simulate_program(const Program& p, const SimulateArgs& a) {
   if (!simulation::parse_method(a.method))
-    throw py::value_error("simulate: method must be 'bdf', 'adams', 'dopri5', 'rodas', 'ros4' or 'auto'");
+    throw py::value_error(
+        "simulate: method must be 'bdf', 'adams', 'dopri5', 'rodas', 'ros4' or 'auto'");
   check_positive(a.horizon, "simulate: horizon");
   if (!(a.rtol > 0) || !(a.atol > 0) || !(a.trace_dt >= 0) || !std::isfinite(a.trace_dt))
     throw py::value_error("simulate: rtol and atol must be > 0, trace_dt >= 0");
@@ -222,7 +223,8 @@ simulation::Sampling sampling_of(const std::string& s) {
 py::dict sweep_program(const Program& p, const SweepArgs& a) {
   const simulation::Sampling sampling = sampling_of(a.sampling);
   if (!simulation::parse_method(a.method))
-    throw py::value_error("sweep: method must be 'bdf', 'adams', 'dopri5', 'rodas', 'ros4' or 'auto'");
+    throw py::value_error(
+        "sweep: method must be 'bdf', 'adams', 'dopri5', 'rodas', 'ros4' or 'auto'");
   if (a.samples < 1 || a.init_steps < 1 || a.jobs < 1 || a.jobs > 1024)
     throw py::value_error("sweep: samples, init_steps >= 1 and jobs in [1, 1024]");
   check_positive(a.horizon, "sweep: horizon");

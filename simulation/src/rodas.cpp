@@ -95,10 +95,10 @@ class Rosenbrock final : public OneStep {
   double error_norm() const;
   void accept(double h, double ih, double err, bool last, double t, double t_stop);
 
-  const bool ros4_;          // Ros4, else Rodas4
-  const double inv_gamma_;   // 1/γ
+  const bool ros4_;         // Ros4, else Rodas4
+  const double inv_gamma_;  // 1/γ
   std::vector<double> y0_, f0_, fy_, ytmp_;
-  std::vector<double> f1_;   // Ros4's dense output: f(y1_), when first needed
+  std::vector<double> f1_;             // Ros4's dense output: f(y1_), when first needed
   std::vector<double> cont3_, cont4_;  // the dense output (dense_coefficients)
   bool dense_ready_ = false;
   std::vector<double> w_;  // the error weights at y0_ (OneStep::error_weights)
@@ -261,10 +261,9 @@ int Rosenbrock::stages_rodas4(double ih) {
   for (std::size_t i = 0; i < n; ++i) y[i] += k5[i];  // the embedded 3rd-order solution
   bad |= eval_rhs(y, f);
   for (std::size_t i = 0; i < n; ++i)
-    k6[i] = f[i] +
-            (R4::c61 * k1[i] + R4::c62 * k2[i] + R4::c63 * k3[i] + R4::c64 * k4[i] +
-             R4::c65 * k5[i]) *
-                ih;
+    k6[i] = f[i] + (R4::c61 * k1[i] + R4::c62 * k2[i] + R4::c63 * k3[i] + R4::c64 * k4[i] +
+                    R4::c65 * k5[i]) *
+                       ih;
   solve<N>(k6);
   for (std::size_t i = 0; i < n; ++i) y1_[i] = y[i] + k6[i];
   if constexpr (N > 0)
@@ -369,7 +368,7 @@ bool Rosenbrock::step_n(double t_stop) {
     bool last = false;
     double h = 1.0 / ih;  // the step's one size: its stages' 1/h and its time advance
     if (!try_size(t, t_stop, tries, h, last)) return false;
-    if (last) ih = 1.0 / h;  // cut to end on t_stop
+    if (last) ih = 1.0 / h;   // cut to end on t_stop
     if (!decompose<N>(ih)) {  // I/(γh) − J singular: a smaller step moves the diagonal
       ih *= 2.0;
       reject_ = true;
@@ -410,10 +409,10 @@ void Rosenbrock::dense_coefficients() {
     return;
   }
   for (std::size_t i = 0; i < n_; ++i) {
-    cont3_[i] = R4::d21 * k_[0][i] + R4::d22 * k_[1][i] + R4::d23 * k_[2][i] +
-                R4::d24 * k_[3][i] + R4::d25 * k_[4][i];
-    cont4_[i] = R4::d31 * k_[0][i] + R4::d32 * k_[1][i] + R4::d33 * k_[2][i] +
-                R4::d34 * k_[3][i] + R4::d35 * k_[4][i];
+    cont3_[i] = R4::d21 * k_[0][i] + R4::d22 * k_[1][i] + R4::d23 * k_[2][i] + R4::d24 * k_[3][i] +
+                R4::d25 * k_[4][i];
+    cont4_[i] = R4::d31 * k_[0][i] + R4::d32 * k_[1][i] + R4::d33 * k_[2][i] + R4::d34 * k_[3][i] +
+                R4::d35 * k_[4][i];
   }
 }
 

@@ -87,7 +87,8 @@ TEST_CASE("dopri5 and rodas: a harmonic oscillator keeps its closed form and its
     }
     CHECK(worst < 1e-7);
     CHECK_FALSE(r.stiff_switch_s);  // imaginary eigenvalues, accuracy-limited steps
-    CHECK((r.stats.jac_evals > 0) == (m == Method::Rodas || m == Method::Ros4));  // one Jacobian a step
+    CHECK((r.stats.jac_evals > 0) ==
+          (m == Method::Rodas || m == Method::Ros4));  // one Jacobian a step
   }
 }
 

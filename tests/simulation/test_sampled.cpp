@@ -96,7 +96,8 @@ TEST_CASE("sampled cycle: x' = -K x leaves at the first instant after ln(x0 / c)
   const ir::Program p = compile(simulation::test::decay_spec());  // x0 = 2, K = 1.5, c = 0.1
   const double t_star = std::log(20.0) / 1.5;                     // 1.99715 s
   for (const double period : {0.01, 0.05, 0.1, 0.3, 0.7}) {
-    for (Method m : {Method::Bdf, Method::Adams, Method::Dopri5, Method::Auto, Method::Rodas, Method::Ros4}) {
+    for (Method m :
+         {Method::Bdf, Method::Adams, Method::Dopri5, Method::Auto, Method::Rodas, Method::Ros4}) {
       Simulator sim(p, sampled(period, m));
       const Result r = sim.run(initial_state(p));
       INFO("T = " << period);
@@ -197,7 +198,8 @@ TEST_CASE("sampled cycle: the node switches of the runtime engine on the same cy
     const ir::Program p = compile(simulation::test::thermostat_spec());
     const auto rt = runtime_switches(p, 60.0, {});
     REQUIRE(rt.size() > 8);
-    for (Method m : {Method::Bdf, Method::Adams, Method::Dopri5, Method::Auto, Method::Rodas, Method::Ros4}) {
+    for (Method m :
+         {Method::Bdf, Method::Adams, Method::Dopri5, Method::Auto, Method::Rodas, Method::Ros4}) {
       const auto sim = simulated_switches(p, 60.0, {}, m);
       INFO("runtime " << describe(rt) << "\nsimulator " << describe(sim));
       CHECK(sim == rt);

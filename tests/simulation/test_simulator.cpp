@@ -31,7 +31,8 @@ TEST_CASE("bouncing ball: bounce times and speeds match the analytic ones", "[si
   const double h0 = 1.0;
   const double e = 0.75;
   const ir::Program p = compile(simulation::test::ball_spec(h0, 3.0, e));
-  for (Method m : {Method::Bdf, Method::Adams, Method::Dopri5, Method::Auto, Method::Rodas, Method::Ros4}) {
+  for (Method m :
+       {Method::Bdf, Method::Adams, Method::Dopri5, Method::Auto, Method::Rodas, Method::Ros4}) {
     Options o = tight(m);
     o.monitors = {p.verify->safe.at(0).predicate};  // h >= -0.001 m
     Simulator sim(p, o);
@@ -98,7 +99,8 @@ TEST_CASE("bouncing ball: the Zeno guard stops the run and names the cycle", "[s
 
 TEST_CASE("x' = -k x decays as x0 exp(-k t) and End is reached at ln(20)/k", "[simulation]") {
   const ir::Program p = compile(simulation::test::decay_spec());
-  for (Method m : {Method::Bdf, Method::Adams, Method::Dopri5, Method::Auto, Method::Rodas, Method::Ros4}) {
+  for (Method m :
+       {Method::Bdf, Method::Adams, Method::Dopri5, Method::Auto, Method::Rodas, Method::Ros4}) {
     INFO("method " << method_name(m));
     Options o = tight(m);
     o.trace = true;

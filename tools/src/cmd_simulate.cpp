@@ -258,7 +258,8 @@ CommandAction setup(CLI::App& app) {
       ->check(in_range({1e-300, 1e6}));
   app.add_option("--method", o->method,
                  "auto (default: dopri5, rodas or bdf once stiffness is detected), bdf (stiff), "
-                 "rodas (stiff, Rosenbrock Rodas4), ros4 (stiff, 4-stage Rosenbrock), adams or dopri5 (explicit Dormand-Prince 5(4))")
+                 "rodas (stiff, Rosenbrock Rodas4), ros4 (stiff, 4-stage Rosenbrock), adams or "
+                 "dopri5 (explicit Dormand-Prince 5(4))")
       ->check(CLI::IsMember({"bdf", "adams", "dopri5", "auto", "rodas", "ros4"}));
   app.add_option("--zeno-jumps", o->zeno_jumps, "Zeno guard: more than N jumps ... (default 100)")
       ->check(in_range({1, 1e8, "", false, true}));
