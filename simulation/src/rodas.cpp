@@ -236,7 +236,7 @@ int Rosenbrock::stages_rodas4(double ih) {
   double *k1 = k(0), *k2 = k(1), *k3 = k(2), *k4 = k(3), *k5 = k(4), *k6 = k(5);
   double *y = ytmp_.data(), *f = fy_.data();
   int bad = 0;
-  std::copy(f0_.begin(), f0_.end(), k1);
+  for (std::size_t i = 0; i < n; ++i) k1[i] = f0_[i];  // not memmove: n is known for N > 0
   solve<N>(k1);
   for (std::size_t i = 0; i < n; ++i) y[i] = y0[i] + R4::a21 * k1[i];
   bad |= eval_rhs(y, f);
@@ -283,7 +283,7 @@ int Rosenbrock::stages_ros4(double ih) {
   double *k1 = k(0), *k2 = k(1), *k3 = k(2), *k4 = k(3);
   double *y = ytmp_.data(), *f = fy_.data(), *e = k_[5].data();
   int bad = 0;
-  std::copy(f0_.begin(), f0_.end(), k1);
+  for (std::size_t i = 0; i < n; ++i) k1[i] = f0_[i];  // not memmove: n is known for N > 0
   solve<N>(k1);
   for (std::size_t i = 0; i < n; ++i) y[i] = y0[i] + L4::a21 * k1[i];
   bad |= eval_rhs(y, f);
@@ -353,7 +353,7 @@ template <std::size_t N>
 bool Rosenbrock::step_n(double t_stop) {
   const double t = t1_;
   dense_ready_ = false;  // y0_ and y1_ change from here: the coefficients, when next needed
-  std::copy(y1_.begin(), y1_.end(), y0_.begin());
+  for (std::size_t i = 0; i < (N > 0 ? N : n_); ++i) y0_[i] = y1_[i];
   // y1_ is not a stage of the last step: f is evaluated anew there
   if (const int rc = flow_and_jacobian(); rc != 0) {
     error_ = std::string(rc == 1 ? "the flow" : "the flow's Jacobian") +
