@@ -134,9 +134,10 @@ int Rosenbrock::flow_and_jacobian() {
     if (rc == 0) {
       if (!jac_pattern_only_) std::fill(jac_.begin(), jac_.end(), 0.0);
       jac_pattern_only_ = true;
+      const double* entries = s_.fj_values.data() + s_.nvars;  // after the flows
       for (std::size_t k = 0; k < d.jac.size(); ++k)
         jac_[static_cast<std::size_t>(d.jac[k].row) * n_ + static_cast<std::size_t>(d.jac[k].col)] =
-            s_.jac_values[k];
+            entries[k];
       return 0;
     }
     if (rc != 2) return 1;

@@ -82,6 +82,7 @@ struct SimState {
   int jacobian(const double* x) noexcept;
   // Both at once (rodas at a step's start, sharing what flows and derivatives have in common):
   // 0, 1 a flow not finite, 2 a Jacobian entry not finite (dx is then valid), −1 an exception.
+  // The entries stay in fj_values (jac[k]'s at fj_values[nvars + k]: not copied).
   int rhs_and_jacobian(const double* x, double* dx) noexcept;
   ir::EvalPoint at(const double* x) const {
     return {std::span<const double>(x, static_cast<std::size_t>(nvars)),

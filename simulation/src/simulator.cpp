@@ -285,7 +285,7 @@ int SimState::rhs_and_jacobian(const double* x, double* dx) noexcept {
   }
   if (n == 0) dx[0] = 0.0;
   for (std::size_t k = 0; k < d.jac.size(); ++k)
-    if (!std::isfinite(jac_values[k] = fj_values[n + k])) return 2;
+    if (!std::isfinite(fj_values[n + k])) return 2;
   return 0;
 }
 
