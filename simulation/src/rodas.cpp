@@ -88,6 +88,8 @@ class Rosenbrock final : public OneStep {
   template <std::size_t N>
   [[gnu::always_inline]] void solve(double* b) const;  // b := E⁻¹ b (inlined: b in registers)
   // The stages from y0_: y1_ and the error estimate in k_[5] (SimState::rhs's codes).
+  template <class T, std::size_t N>
+  int first_stages(double ih, double* k1, double* k2, double* k3);
   template <std::size_t N>
   int stages_rodas4(double ih);
   template <std::size_t N>
@@ -224,6 +226,28 @@ inline void Rosenbrock::solve(double* b) const {
   for (std::size_t k = 0; k < n; ++k) b[k] = v[k];
 }
 
+// The first three stages, the same shape in both methods (T: their coefficients): k_1..k_3 from
+// y0_ and f0_; fy_ is left holding f at the 3rd stage's argument (Ros4's 4th stage reuses it).
+template <class T, std::size_t N>
+[[gnu::always_inline]] inline int Rosenbrock::first_stages(double ih, double* k1, double* k2,
+                                                           double* k3) {
+  const std::size_t n = N > 0 ? N : n_;
+  const double* y0 = y0_.data();
+  double *y = ytmp_.data(), *f = fy_.data();
+  int bad = 0;
+  for (std::size_t i = 0; i < n; ++i) k1[i] = f0_[i];  // not memmove: n is known for N > 0
+  solve<N>(k1);
+  for (std::size_t i = 0; i < n; ++i) y[i] = y0[i] + T::a21 * k1[i];
+  bad |= eval_rhs(y, f);
+  for (std::size_t i = 0; i < n; ++i) k2[i] = f[i] + T::c21 * k1[i] * ih;
+  solve<N>(k2);
+  for (std::size_t i = 0; i < n; ++i) y[i] = y0[i] + T::a31 * k1[i] + T::a32 * k2[i];
+  bad |= eval_rhs(y, f);
+  for (std::size_t i = 0; i < n; ++i) k3[i] = f[i] + (T::c31 * k1[i] + T::c32 * k2[i]) * ih;
+  solve<N>(k3);
+  return bad;
+}
+
 // Rodas4's six stages of one step of size h = 1/ih from y0_ (f0_ = f(y0_)); y1_ the 4th-order
 // solution, k_6 the error estimate. For a fixed N the k_j are locals until the end (the
 // compiler then knows that no store to y or f changes them) and are copied to k_ for the error
@@ -236,17 +260,7 @@ int Rosenbrock::stages_rodas4(double ih) {
   const auto k = [&](std::size_t j) { return N > 0 ? kl[j].data() : k_[j].data(); };
   double *k1 = k(0), *k2 = k(1), *k3 = k(2), *k4 = k(3), *k5 = k(4), *k6 = k(5);
   double *y = ytmp_.data(), *f = fy_.data();
-  int bad = 0;
-  for (std::size_t i = 0; i < n; ++i) k1[i] = f0_[i];  // not memmove: n is known for N > 0
-  solve<N>(k1);
-  for (std::size_t i = 0; i < n; ++i) y[i] = y0[i] + R4::a21 * k1[i];
-  bad |= eval_rhs(y, f);
-  for (std::size_t i = 0; i < n; ++i) k2[i] = f[i] + R4::c21 * k1[i] * ih;
-  solve<N>(k2);
-  for (std::size_t i = 0; i < n; ++i) y[i] = y0[i] + R4::a31 * k1[i] + R4::a32 * k2[i];
-  bad |= eval_rhs(y, f);
-  for (std::size_t i = 0; i < n; ++i) k3[i] = f[i] + (R4::c31 * k1[i] + R4::c32 * k2[i]) * ih;
-  solve<N>(k3);
+  int bad = first_stages<R4, N>(ih, k1, k2, k3);
   for (std::size_t i = 0; i < n; ++i)
     y[i] = y0[i] + R4::a41 * k1[i] + R4::a42 * k2[i] + R4::a43 * k3[i];
   bad |= eval_rhs(y, f);
@@ -282,18 +296,9 @@ int Rosenbrock::stages_ros4(double ih) {
   std::array<std::array<double, (N > 0 ? N : 1)>, 4> kl;  // every entry written before read
   const auto k = [&](std::size_t j) { return N > 0 ? kl[j].data() : k_[j].data(); };
   double *k1 = k(0), *k2 = k(1), *k3 = k(2), *k4 = k(3);
-  double *y = ytmp_.data(), *f = fy_.data(), *e = k_[5].data();
-  int bad = 0;
-  for (std::size_t i = 0; i < n; ++i) k1[i] = f0_[i];  // not memmove: n is known for N > 0
-  solve<N>(k1);
-  for (std::size_t i = 0; i < n; ++i) y[i] = y0[i] + L4::a21 * k1[i];
-  bad |= eval_rhs(y, f);
-  for (std::size_t i = 0; i < n; ++i) k2[i] = f[i] + L4::c21 * k1[i] * ih;
-  solve<N>(k2);
-  for (std::size_t i = 0; i < n; ++i) y[i] = y0[i] + L4::a31 * k1[i] + L4::a32 * k2[i];
-  bad |= eval_rhs(y, f);
-  for (std::size_t i = 0; i < n; ++i) k3[i] = f[i] + (L4::c31 * k1[i] + L4::c32 * k2[i]) * ih;
-  solve<N>(k3);
+  const double* f = fy_.data();  // the 3rd stage's flow (first_stages)
+  double* e = k_[5].data();
+  const int bad = first_stages<L4, N>(ih, k1, k2, k3);
   for (std::size_t i = 0; i < n; ++i)  // the same f: a_4j = a_3j
     k4[i] = f[i] + (L4::c41 * k1[i] + L4::c42 * k2[i] + L4::c43 * k3[i]) * ih;
   solve<N>(k4);
