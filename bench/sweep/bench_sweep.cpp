@@ -138,13 +138,13 @@ std::pair<double, simulation::Result> cpu_us_per_run(const ir::Program& p,
   return {(process_cpu_s() - c0) * 1e6 / repeats, r};
 }
 
-// Rodas4 against CVODE's BDF on stiff chains of growing size: the numbers behind
+// Rodas4 (and ros4) against CVODE's BDF on stiff chains of growing size: the numbers behind
 // Options::auto_rodas_max_vars (Rodas4 factors its matrix on every step, BDF rarely).
 void dimension_table(int repeats) {
   std::printf("\nstiff chain of n cells (rtol %g atol %g): rodas against bdf, CPU us per run\n",
               kRtol, kAtol);
-  std::printf("%5s %10s %10s %8s %7s %7s %10s\n", "n", "rodas_cpu", "bdf_cpu", "bdf/rodas",
-              "r_steps", "b_steps", "max|dx|");
+  std::printf("%5s %10s %10s %8s %7s %7s %10s %9s %7s\n", "n", "rodas_cpu", "bdf_cpu", "bdf/rodas",
+              "r_steps", "b_steps", "max|dx|", "ros4_cpu", "4_steps");
   for (const int n : {2, 4, 8, 16, 32, 64}) {
     auto c = compiler::compile_source("chain.mmca", chain_spec(n));
     if (!c.program) {
@@ -161,10 +161,12 @@ void dimension_table(int repeats) {
     const auto [ur, rr] = cpu_us_per_run(p, o, x0, reps);
     o.method = simulation::Method::Bdf;
     const auto [ub, rb] = cpu_us_per_run(p, o, x0, reps);
+    o.method = simulation::Method::Ros4;
+    const auto [u4, r4] = cpu_us_per_run(p, o, x0, reps);
     double dx = 0.0;
     for (std::size_t k = 0; k < rr.x.size(); ++k) dx = std::max(dx, std::abs(rr.x[k] - rb.x[k]));
-    std::printf("%5d %10.1f %10.1f %7.2fx %7ld %7ld %10.2e\n", n, ur, ub, ub / ur, rr.stats.steps,
-                rb.stats.steps, dx);
+    std::printf("%5d %10.1f %10.1f %7.2fx %7ld %7ld %10.2e %9.1f %7ld\n", n, ur, ub, ub / ur,
+                rr.stats.steps, rb.stats.steps, dx, u4, r4.stats.steps);
   }
 }
 
