@@ -65,8 +65,8 @@ std::uint8_t class_id(const std::string& cls) {
 }
 }  // namespace
 
-// index | point[axes] | class | path | nsafe × (margin or NaN for null, time, violated) |
-// nreach × ok | text
+// index | point[axes] | class | path |
+// nsafe × (margin or NaN for null, time, violated, the violation's time or 0) | nreach × ok | text
 void encode_run(const std::vector<Axis>& axes, const nlohmann::json& record, std::string& out) {
   put<std::uint64_t>(out, record["index"].get<std::uint64_t>());
   for (const auto& a : axes) put<double>(out, record["point"][a.name].get<double>());
@@ -78,7 +78,9 @@ void encode_run(const std::vector<Axis>& axes, const nlohmann::json& record, std
     // num(): a margin that is not finite is null in the record
     put<double>(out, s["worst_margin"].is_null() ? std::nan("") : s["worst_margin"].get<double>());
     put<double>(out, s["time"].get<double>());
-    put<std::uint8_t>(out, s["violated_at"].is_null() ? 0 : 1);
+    const auto& at = s["violated_at"];
+    put<std::uint8_t>(out, at.is_null() ? 0 : 1);
+    put<double>(out, at.is_null() ? 0.0 : at.get<double>());
   }
   const auto& reach = record["reach"];
   put<std::uint64_t>(out, reach.size());
@@ -105,10 +107,11 @@ void decode_runs(const std::vector<Axis>& axes, const std::string& bytes,
       const auto margin = in.get<double>();
       const auto time = in.get<double>();
       const bool violated = in.get<std::uint8_t>() != 0;
+      const auto at = in.get<double>();
       safe.push_back(
           {{"worst_margin", std::isnan(margin) ? nlohmann::json(nullptr) : nlohmann::json(margin)},
            {"time", time},
-           {"violated_at", violated ? nlohmann::json(true) : nlohmann::json(nullptr)}});
+           {"violated_at", violated ? nlohmann::json(at) : nlohmann::json(nullptr)}});
     }
     f["safe"] = std::move(safe);
     nlohmann::json reach = nlohmann::json::array();

@@ -94,39 +94,88 @@ std::pair<std::vector<std::uint64_t>, std::uint64_t> gather_offsets(
   return {offs, total};
 }
 
-std::vector<std::string> gather_bytes(const World& w, std::string mine) {
+RankFailure::RankFailure(int s, std::vector<std::pair<int, std::string>> e)
+    : std::runtime_error(e.empty() ? std::string("a rank of the sweep failed") : e.front().second),
+      status(s),
+      errors(std::move(e)) {}
+
+#ifdef MMCA_HAVE_MPI
+namespace {
+// A text of any length as messages of at most kMaxMessage bytes (an MPI count is an int: one
+// message would overflow past 2 GiB, ~5 million runs per rank).
+void send_text(const std::string& text) {
+  for (const auto& [off, count] : message_plan(text.size()))
+    PMPI_Send(text.data() + off, count, MPI_CHAR, 0, 0, MPI_COMM_WORLD);
+}
+
+std::string receive_text(int from, std::uint64_t length) {
+  std::string text(length, '\0');
+  for (const auto& [off, count] : message_plan(length))
+    PMPI_Recv(text.data() + off, count, MPI_CHAR, from, 0, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  return text;
+}
+
+// Statuses travel as 64-bit two's complement in the (status, length) heads.
+std::uint64_t encode_status(int s) {
+  return static_cast<std::uint64_t>(static_cast<std::int64_t>(s));
+}
+int decode_status(std::uint64_t v) {
+  return static_cast<int>(static_cast<std::int64_t>(v));
+}
+}  // namespace
+#endif
+
+std::vector<std::string> gather_shares(const World& w, Share mine) {
   std::vector<std::string> out;
   if (!w.active || w.size == 1) {
-    out.push_back(std::move(mine));
+    if (mine.status != 0) throw RankFailure(mine.status, {{0, std::move(mine.bytes)}});
+    out.push_back(std::move(mine.bytes));
     return out;
   }
 #ifdef MMCA_HAVE_MPI
-  // The lengths are 64-bit and a text travels in messages of at most kMaxMessage bytes (an MPI
-  // count is an int: a single MPI_Gatherv would overflow past 2 GiB, ~5 million runs per rank).
-  std::uint64_t len = w.rank == 0 ? 0 : mine.size();
-  std::vector<std::uint64_t> lens(static_cast<std::size_t>(w.size));
-  PMPI_Allgather(&len, 1, MPI_UINT64_T, lens.data(), 1, MPI_UINT64_T, MPI_COMM_WORLD);
+  const auto n = static_cast<std::size_t>(w.size);
+  const bool failed = mine.status != 0;
+  // Every rank's (status, length) on every rank, so all of them take the same branch below and
+  // every send has its receive: none is left waiting, whichever rank failed.
+  const std::uint64_t head[2] = {encode_status(mine.status),
+                                 w.rank == 0 && !failed ? 0 : mine.bytes.size()};
+  std::vector<std::uint64_t> heads(2 * n);
+  PMPI_Allgather(head, 2, MPI_UINT64_T, heads.data(), 2, MPI_UINT64_T, MPI_COMM_WORLD);
+  std::size_t first = n;  // the lowest failing rank
+  for (std::size_t r = 0; r < n && first == n; ++r)
+    if (heads[2 * r] != 0) first = r;
+  if (first < n) {  // only the error texts travel, to rank 0
+    std::vector<std::pair<int, std::string>> errors;
+    if (w.rank != 0 && failed) send_text(mine.bytes);
+    for (std::size_t r = 0; w.rank == 0 && r < n; ++r)
+      if (heads[2 * r] != 0)
+        errors.emplace_back(
+            static_cast<int>(r),
+            r == 0 ? std::move(mine.bytes) : receive_text(static_cast<int>(r), heads[2 * r + 1]));
+    throw RankFailure(decode_status(heads[2 * first]), std::move(errors));
+  }
+  std::vector<std::uint64_t> lens(n);
+  for (std::size_t r = 0; r < n; ++r) lens[r] = heads[2 * r + 1];
   // Every rank knows every length, so when rank 0 cannot hold them all, every rank throws the
   // same error before any byte is sent (none waits for a receive that never comes).
   (void)gather_offsets(lens, std::string().max_size());
   if (w.rank != 0) {
-    for (const auto& [off, count] : message_plan(len))
-      PMPI_Send(mine.data() + off, count, MPI_CHAR, 0, 0, MPI_COMM_WORLD);
+    send_text(mine.bytes);
     return out;
   }
-  out.resize(static_cast<std::size_t>(w.size));
-  out[0] = std::move(mine);
-  for (int r = 1; r < w.size; ++r) {
-    auto& text = out[static_cast<std::size_t>(r)];
-    text.resize(lens[static_cast<std::size_t>(r)]);
-    for (const auto& [off, count] : message_plan(text.size()))
-      PMPI_Recv(text.data() + off, count, MPI_CHAR, r, 0, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-  }
+  out.resize(n);
+  out[0] = std::move(mine.bytes);
+  for (std::size_t r = 1; r < n; ++r) out[r] = receive_text(static_cast<int>(r), lens[r]);
   return out;
 #else
-  out.push_back(std::move(mine));
+  if (mine.status != 0) throw RankFailure(mine.status, {{0, std::move(mine.bytes)}});
+  out.push_back(std::move(mine.bytes));
   return out;
 #endif
+}
+
+std::vector<std::string> gather_bytes(const World& w, std::string mine) {
+  return gather_shares(w, Share{0, std::move(mine)});
 }
 
 nlohmann::json gather_runs(const World& w, nlohmann::json mine) {

@@ -4,6 +4,7 @@ mmca_add_test_suite(simulation_tests
     test_events.cpp
     test_cli.cpp
     test_sweep.cpp
+    test_sweep_mpi.cpp
     test_rebind.cpp
     test_verify_pass.cpp
     test_robot_sweep.cpp

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -190,23 +191,107 @@ void print_robot_text(const nlohmann::json& doc) {
                 << ", mean peak " << mm(v["mean_peak_mm"]) << "\n";
 }
 
+// Under mpirun (more than one rank) every rank reaches the run's one gather exactly once — with
+// its share, or with the exit status it stopped with and its messages — because a rank that left
+// early would leave the others waiting in the gather forever (mpi::gather_shares). Until then a
+// rank's std::cerr is captured; after it rank 0 prints its own messages and every other rank's
+// distinct ones (prefixed "[rank r] ") and exits with the lowest failing rank's status; the other
+// ranks exit 0 (mpirun stops every process as soon as one exits non-zero, which could cut rank
+// 0's report short; mpirun's own status is rank 0's). With one process nothing changes.
+class RankGuard {
+ public:
+  explicit RankGuard(const simulation::mpi::World& w) : world_(w) {
+    if (multi()) saved_ = std::cerr.rdbuf(captured_.rdbuf());
+  }
+  RankGuard(const RankGuard&) = delete;
+  RankGuard& operator=(const RankGuard&) = delete;
+  ~RankGuard() { release(); }
+  bool multi() const { return world_.active && world_.size > 1; }
+
+  /// Runs `gather` (the gather of this rank's share); a failed rank's RankFailure is reported
+  /// and becomes a Stop with the run's exit status.
+  template <typename F>
+  auto gather(F&& gather) {
+    gathered_ = true;
+    try {
+      auto out = gather();
+      release();
+      return out;
+    } catch (const simulation::mpi::RankFailure& f) {
+      throw Stop{report(f)};
+    }
+  }
+
+  /// This rank stops with `status` (its message written to std::cerr): before the gather it
+  /// brings both to the gather. Returns the run's exit status.
+  int stop(int status) {
+    if (!multi() || gathered_) {
+      release();
+      return status;
+    }
+    gathered_ = true;
+    try {
+      simulation::mpi::gather_shares(world_, {status, captured_.str()});
+    } catch (const simulation::mpi::RankFailure& f) {
+      return report(f);
+    }
+    return status;  // not reached: a failed share always throws
+  }
+
+  struct Stop {
+    int status;
+  };
+
+ private:
+  void release() {
+    if (saved_ == nullptr) return;
+    std::cerr.rdbuf(saved_);
+    saved_ = nullptr;
+    if (world_.rank == 0) std::cerr << captured_.str() << std::flush;
+  }
+  int report(const simulation::mpi::RankFailure& f) {
+    const std::string own = captured_.str();
+    release();
+    std::vector<std::string> shown{own};
+    for (const auto& [rank, error] : f.errors) {
+      // a message printed on rank 0 only (the spec's diagnostics) is not in another's text
+      const std::string text = error.empty() ? "mmca sweep: error: stopped (exit status " +
+                                                   std::to_string(f.status) + ")"
+                                             : error;
+      if (std::find(shown.begin(), shown.end(), text) != shown.end()) continue;
+      shown.push_back(text);
+      std::istringstream lines(text);
+      for (std::string line; std::getline(lines, line);)
+        std::cerr << "[rank " << rank << "] " << line << "\n";
+    }
+    return world_.rank == 0 ? f.status : kExitOk;
+  }
+
+  simulation::mpi::World world_;
+  std::ostringstream captured_;
+  std::streambuf* saved_ = nullptr;
+  bool gathered_ = false;
+};
+
 // A model sweep over MPI ranks: rank r runs the points i ≡ r (mod ranks). Rank 0 keeps its own
 // records as JSON; every other rank sends its records compact (simulation::encode_run: the text
 // of each, made by the worker that ran it, and the fields the summary and the map read), so rank 0
 // parses no JSON and serializes only its own share. Returns, on rank 0, the records in index
 // order (another rank's: their summary fields only) with `texts` (non-empty for those); on the
 // other ranks an empty array.
-nlohmann::json gather_compact(const simulation::mpi::World& world,
+nlohmann::json gather_compact(RankGuard& guard, const simulation::mpi::World& world,
                               const std::vector<simulation::Axis>& axes,
                               const simulation::SweepRunner& runner,
                               const std::vector<std::vector<double>>& points,
                               std::vector<std::string>& texts) {
   if (world.rank != 0) {
-    simulation::mpi::gather_bytes(world, runner.run_encoded(points, world.rank, world.size));
+    std::string mine = runner.run_encoded(points, world.rank, world.size);
+    guard.gather([&] { return simulation::mpi::gather_bytes(world, std::move(mine)); });
     return nlohmann::json::array();
   }
   nlohmann::json own = runner.run(points, 0, world.size);
-  const auto bytes = simulation::mpi::gather_bytes(world, std::string());
+  const auto bytes =
+      guard.gather([&] { return simulation::mpi::gather_bytes(world, std::string()); });
   std::vector<std::vector<simulation::DecodedRun>> other(bytes.size());
   for (std::size_t r = 1; r < bytes.size(); ++r) simulation::decode_runs(axes, bytes[r], other[r]);
   // Point i is rank (i mod ranks)'s (i div ranks)-th record: the ranks' lists interleave.
@@ -227,7 +312,7 @@ nlohmann::json gather_compact(const simulation::mpi::World& world,
 }
 
 // A sweep of `mmca run` on the simulated robot (every --axis is run.*): robot_sweep.hpp.
-int run_robot(const SweepCliOptions& o, const simulation::mpi::World& world,
+int run_robot(const SweepCliOptions& o, const simulation::mpi::World& world, RankGuard& guard,
               std::shared_ptr<const ir::Program> program) {
   const bool root = world.rank == 0;
   std::vector<RobotAxis> axes;
@@ -240,8 +325,8 @@ int run_robot(const SweepCliOptions& o, const simulation::mpi::World& world,
       if (axes.back().name == "run.speed" && o.scenario == "rotate") axes.back().unit = "rad/s";
     }
   } catch (const std::exception& e) {
-    if (root) std::cerr << "mmca sweep: error: " << e.what() << "\n";
-    return kExitUsage;
+    std::cerr << "mmca sweep: error: " << e.what() << "\n";
+    return guard.stop(kExitUsage);
   }
   sim::register_sim(runtime::global_primitives(), runtime::global_interfaces());
   RobotSweepOptions ro;
@@ -255,11 +340,13 @@ int run_robot(const SweepCliOptions& o, const simulation::mpi::World& world,
   };
   nlohmann::json runs;
   try {
-    runs = simulation::mpi::gather_runs(
-        world, run_robot_sweep(std::move(program), axes, ro, world.rank, world.size));
+    auto mine = run_robot_sweep(std::move(program), axes, ro, world.rank, world.size);
+    runs = guard.gather([&] { return simulation::mpi::gather_runs(world, std::move(mine)); });
+  } catch (const RankGuard::Stop& stop) {
+    return stop.status;
   } catch (const std::exception& e) {
     std::cerr << "mmca sweep: error: " << e.what() << "\n";
-    return kExitErrors;
+    return guard.stop(kExitErrors);
   }
   if (!root) return kExitOk;
   nlohmann::json ax = nlohmann::json::array();
@@ -281,14 +368,17 @@ int run_robot(const SweepCliOptions& o, const simulation::mpi::World& world,
 int run(const SweepCliOptions& o) {
   const simulation::mpi::World world = simulation::mpi::world();
   const bool root = world.rank == 0;
-  if (!spec_readable(o.front, "sweep")) return kExitUsage;
+  RankGuard guard(world);
+  if (!spec_readable(o.front, "sweep")) return guard.stop(kExitUsage);
   auto compiled = compile_spec(o.front);
   if (!compiled.program) {
+    // JSON diagnostics go to stdout: rank 0's alone
     if (root) print_diagnostics(o.front, "sweep", compiled.diagnostics, compiled.sources);
-    return kExitErrors;
+    return guard.stop(kExitErrors);
   }
   if (std::any_of(o.axes.begin(), o.axes.end(), is_robot_axis))
-    return run_robot(o, world, std::make_shared<const ir::Program>(std::move(*compiled.program)));
+    return run_robot(o, world, guard,
+                     std::make_shared<const ir::Program>(std::move(*compiled.program)));
   const ir::Program& p = *compiled.program;
   std::vector<simulation::Axis> axes;
   std::vector<std::vector<double>> points;
@@ -312,8 +402,8 @@ int run(const SweepCliOptions& o) {
     so.metrics = o.metrics;
     so.jobs = o.jobs;
   } catch (const std::exception& e) {
-    if (root) std::cerr << "mmca sweep: error: " << e.what() << "\n";
-    return kExitUsage;
+    std::cerr << "mmca sweep: error: " << e.what() << "\n";
+    return guard.stop(kExitUsage);
   }
   Progress progress(!o.quiet && root);
   // Rank 0 reports its own share, scaled to the whole sweep; without a progress line no
@@ -326,13 +416,15 @@ int run(const SweepCliOptions& o) {
   std::vector<std::string> texts;  // under MPI: the other ranks' records as text, by index
   try {
     simulation::SweepRunner runner(o.front.spec, o.front.compiler_options(), p, axes, so);
-    if (world.active && world.size > 1)
-      runs = gather_compact(world, axes, runner, points, texts);
+    if (guard.multi())
+      runs = gather_compact(guard, world, axes, runner, points, texts);
     else
       runs = runner.run(points);
+  } catch (const RankGuard::Stop& stop) {
+    return stop.status;
   } catch (const std::exception& e) {
     std::cerr << "mmca sweep: error: " << e.what() << "\n";
-    return kExitUsage;
+    return guard.stop(kExitUsage);
   }
   if (!root) return kExitOk;
   const nlohmann::json doc = simulation::sweep_document(p, o.front.spec, axes, sampling,

@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -38,6 +39,29 @@ nlohmann::json gather_runs(const World& world, nlohmann::json mine);
 /// travel first, so when rank 0 cannot hold them all every rank throws the same
 /// std::runtime_error before anything is sent; the bytes go in messages of at most kMaxMessage.
 std::vector<std::string> gather_bytes(const World& world, std::string mine);
+
+/// What one rank brings to the gather: its payload, or — status != 0 — the exit status it
+/// stopped with and the text of its error. Every rank must call gather_shares exactly once,
+/// failed or not: a rank that left early would leave the others waiting in the gather forever.
+struct Share {
+  int status = 0;
+  std::string bytes;  // status 0: the payload; else the error's text
+};
+
+/// Thrown by gather_shares on every rank when some rank's share failed (no payload is sent
+/// then). `status` is the lowest failing rank's; on rank 0 `errors` holds (rank, text) of every
+/// failing rank in rank order, elsewhere it is empty.
+class RankFailure : public std::runtime_error {
+ public:
+  RankFailure(int status, std::vector<std::pair<int, std::string>> errors);
+  int status;
+  std::vector<std::pair<int, std::string>> errors;
+};
+
+/// gather_bytes with failures: first every rank's (status, length) to every rank (one
+/// Allgather), then either the payloads to rank 0 (all succeeded: as gather_bytes) or the error
+/// texts to rank 0 and RankFailure everywhere. Without MPI (or one rank) the same on {mine}.
+std::vector<std::string> gather_shares(const World& world, Share mine);
 
 /// The largest MPI message of gather_runs: 1 GiB, well inside an int count.
 inline constexpr std::size_t kMaxMessage = std::size_t{1} << 30;

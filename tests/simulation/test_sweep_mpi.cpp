@@ -1,0 +1,134 @@
+// Sweeps under MPI: a rank that fails reports to rank 0 instead of leaving it waiting in the
+// gather, and the compact records another rank sends decode to the very fields of the JSON
+// records (the oracle is the JSON path: the record the threaded run writes).
+#include <catch2/catch.hpp>
+
+#include <cstdlib>
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "cli.hpp"
+#include "mmca/compiler/compiler.hpp"
+#include "mmca/simulation/mpi.hpp"
+#include "mmca/simulation/sweep.hpp"
+
+using namespace mmca;
+using namespace mmca::simulation;
+using simulation::test::run_mmca;
+using simulation::test::slurp;
+using simulation::test::TempDir;
+
+namespace {
+// Every key of `part` is in `whole` with an equal value (objects key by key, arrays element by
+// element): the decoded fields are a part of the record, bit for bit.
+void check_part_of(const nlohmann::json& part, const nlohmann::json& whole,
+                   const std::string& where) {
+  INFO(where);
+  REQUIRE(part.type() == whole.type());
+  if (part.is_object()) {
+    for (const auto& [k, v] : part.items()) {
+      REQUIRE(whole.contains(k));
+      check_part_of(v, whole[k], where + "." + k);
+    }
+  } else if (part.is_array()) {
+    REQUIRE(part.size() == whole.size());
+    for (std::size_t i = 0; i < part.size(); ++i)
+      check_part_of(part[i], whole[i], where + "[" + std::to_string(i) + "]");
+  } else {
+    CHECK(part == whole);
+  }
+}
+
+// The oscillator with an INT parameter nothing reads: an axis Swing.Tries=0:1:3 passes the
+// axis check (both ends are integers) but its middle point 0.5 does not, so with two ranks
+// only rank 1 (index 1) meets the bad value; a second axis of 2 steps puts it on both ranks.
+std::string int_spec(const TempDir& dir) {
+  std::ifstream in(std::string(MMCA_SOURCE_DIR) + "/examples/simulation/oscillator.mmca");
+  std::string text, line;
+  while (std::getline(in, line)) {
+    text += line + "\n";
+    if (line.find("PARAM Limit") != std::string::npos)
+      text += "  PARAM Tries : INT IN [0, 10] = 1;\n";
+  }
+  const std::string path = dir / "tries.mmca";
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::size_t count(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+const char* const kMpirun =
+    "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
+    "OMPI_MCA_rmaps_base_oversubscribe=1 timeout -k 5 90 mpirun -np 2 --oversubscribe";
+}  // namespace
+
+TEST_CASE("compact records: every decoded field equals the JSON record's",
+          "[simulation][sweep][mpi]") {
+  const std::string spec = std::string(MMCA_SOURCE_DIR) + "/examples/simulation/oscillator.mmca";
+  auto c = compiler::compile_file(spec);
+  REQUIRE(c.program);
+  const ir::Program& p = *c.program;
+  SweepOptions so;
+  so.sim.horizon_s = 30.0;
+  // C < 0 spirals out through |x| = 5 (SAFE "bounded" violated, at a time) and on to Limit
+  const std::vector<Axis> axes = {parse_axis(p, "Swing.C=-0.3:1:5"),
+                                  parse_axis(p, "Swing.K=0.5:4:4")};
+  const SweepRunner runner(spec, {}, p, axes, so);
+  const auto points = sample(axes, Sampling::Grid, 0);
+  const nlohmann::json records = runner.run(points);
+  std::vector<DecodedRun> decoded;
+  decode_runs(axes, runner.run_encoded(points, 0, 1), decoded);
+  REQUIRE(decoded.size() == records.size());
+  std::size_t violated = 0;
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    const auto& f = decoded[i].fields;
+    for (const char* key : {"index", "point", "class", "path", "safe", "reach"})
+      CHECK(f.contains(key));
+    CHECK(f.size() == 6);
+    check_part_of(f, records[i], "run " + std::to_string(i));
+    for (const auto& s : records[i]["safe"]) {
+      if (s["violated_at"].is_null()) continue;
+      ++violated;
+      CHECK(s["violated_at"].is_number());
+    }
+  }
+  CHECK(violated >= 4);  // the C < 0 column: the decoded times were compared above
+}
+
+TEST_CASE("sweep under mpirun: a rank that fails reports on rank 0 and ends the run",
+          "[simulation][sweep][mpi]") {
+  if (std::system("command -v mpirun >/dev/null 2>&1") != 0) {
+    WARN("mpirun not found: MPI part skipped");
+    return;
+  }
+  TempDir dir;
+  const std::string spec = int_spec(dir);
+  const std::string base =
+      "sweep '" + spec + "' -q --axis Swing.Tries=0:1:3 -o '" + dir / "out.json" + "'";
+  const std::string reason = "Swing.Tries is an INT parameter: 0.500000";
+  // the threaded run: its error and exit status are what the ranks must give
+  const auto threads = run_mmca(dir, base + " --jobs 2");
+  CHECK(threads.exit_code == 2);
+  CHECK(threads.err.find(reason) != std::string::npos);
+  SECTION("only rank 1 meets the bad point: rank 0 prints its error and exits 2") {
+    const auto r = run_mmca(dir, base, kMpirun);
+    INFO(r.err);
+    CHECK(r.exit_code == 2);  // 124: the timeout, i.e. a rank hung
+    CHECK(count(r.err, "[rank 1] mmca sweep: error: " + reason) == 1);
+    CHECK(count(r.err, reason) == 1);
+  }
+  SECTION("both ranks meet it: the one error once, without a rank") {
+    const auto r = run_mmca(dir, base + " --axis x=0.5:1.5:2", kMpirun);
+    INFO(r.err);
+    CHECK(r.exit_code == 2);
+    CHECK(count(r.err, "mmca sweep: error: " + reason) == 1);
+    CHECK(count(r.err, "[rank") == 0);
+  }
+  CHECK(!std::filesystem::exists(dir / "out.json"));
+}
