@@ -1,10 +1,12 @@
 #include "mmca/simulation/mpi.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <climits>
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #ifdef MMCA_HAVE_MPI
@@ -40,6 +42,34 @@ void move_into(std::vector<nlohmann::json>& v, nlohmann::json&& runs) {
 }
 }  // namespace
 
+#ifdef MMCA_HAVE_MPI
+namespace {
+// Waits for a request without taking a core: a blocking MPI call polls its progress engine
+// without pause (Open MPI's, even with mpi_yield_when_idle), so a rank that finished its share
+// first kept one core busy until the slowest rank arrived (2 s of waiting in MPI_Allgather cost
+// 1.28 s of CPU at load 7; with this loop 0.035 s). The pause grows from 50 µs to 2 ms: a wait
+// ends at most ~2 ms after its request completed.
+void wait_patiently(MPI_Request& request) {
+  auto pause = std::chrono::microseconds(50);
+  for (int done = 0;;) {
+    PMPI_Test(&request, &done, MPI_STATUS_IGNORE);
+    if (done != 0) return;
+    std::this_thread::sleep_for(pause);
+    pause = std::min(pause * 2, std::chrono::microseconds(2000));
+  }
+}
+
+// At exit every rank meets the others before MPI_Finalize, whose own wait (a PMIx fence) costs
+// ~11 % of a core while rank 0 writes the output.
+void finalize() {
+  MPI_Request barrier = MPI_REQUEST_NULL;
+  PMPI_Ibarrier(MPI_COMM_WORLD, &barrier);
+  wait_patiently(barrier);
+  PMPI_Finalize();
+}
+}  // namespace
+#endif
+
 bool available() {
 #ifdef MMCA_HAVE_MPI
   return true;
@@ -56,7 +86,7 @@ World world() {
     int provided = 0;
     if (PMPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS)
       return out;
-    std::atexit([] { PMPI_Finalize(); });
+    std::atexit(finalize);
     PMPI_Comm_rank(MPI_COMM_WORLD, &out.rank);
     PMPI_Comm_size(MPI_COMM_WORLD, &out.size);
     out.active = true;
@@ -104,14 +134,20 @@ namespace {
 // A text of any length as messages of at most kMaxMessage bytes (an MPI count is an int: one
 // message would overflow past 2 GiB, ~5 million runs per rank).
 void send_text(const std::string& text) {
-  for (const auto& [off, count] : message_plan(text.size()))
-    PMPI_Send(text.data() + off, count, MPI_CHAR, 0, 0, MPI_COMM_WORLD);
+  for (const auto& [off, count] : message_plan(text.size())) {
+    MPI_Request r = MPI_REQUEST_NULL;
+    PMPI_Isend(text.data() + off, count, MPI_CHAR, 0, 0, MPI_COMM_WORLD, &r);
+    wait_patiently(r);
+  }
 }
 
 std::string receive_text(int from, std::uint64_t length) {
   std::string text(length, '\0');
-  for (const auto& [off, count] : message_plan(length))
-    PMPI_Recv(text.data() + off, count, MPI_CHAR, from, 0, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  for (const auto& [off, count] : message_plan(length)) {
+    MPI_Request r = MPI_REQUEST_NULL;
+    PMPI_Irecv(text.data() + off, count, MPI_CHAR, from, 0, MPI_COMM_WORLD, &r);
+    wait_patiently(r);
+  }
   return text;
 }
 
@@ -140,7 +176,9 @@ std::vector<std::string> gather_shares(const World& w, Share mine) {
   const std::uint64_t head[2] = {encode_status(mine.status),
                                  w.rank == 0 && !failed ? 0 : mine.bytes.size()};
   std::vector<std::uint64_t> heads(2 * n);
-  PMPI_Allgather(head, 2, MPI_UINT64_T, heads.data(), 2, MPI_UINT64_T, MPI_COMM_WORLD);
+  MPI_Request request = MPI_REQUEST_NULL;
+  PMPI_Iallgather(head, 2, MPI_UINT64_T, heads.data(), 2, MPI_UINT64_T, MPI_COMM_WORLD, &request);
+  wait_patiently(request);
   std::size_t first = n;  // the lowest failing rank
   for (std::size_t r = 0; r < n && first == n; ++r)
     if (heads[2 * r] != 0) first = r;
