@@ -3,14 +3,19 @@
 # is what it loses ours or the machine's? One table, every row measured in the same window:
 #   control   bench_spin (a register-only CPU loop) and `mmca sweep --jobs 1`, each alone and as
 #             two independent processes at once (the work doubles; no shared state at all);
-#   sweep     the 60000-run oscillator sweep with --jobs 1, --jobs 2, mpirun -np 1, -np 2
-#             (the same work), its output compared byte for byte with --jobs 1's.
+#   sweep     the 60000-run oscillator sweep with --jobs 1, --jobs 2, mpirun -np 1, -np 2 (with
+#             mpirun's defaults, and with the recommended line of docs/simulation.md), the same
+#             work, its output compared byte for byte with --jobs 1's.
 # wall = the command's elapsed seconds (for a pair: until both ended); cpu = user + system of
 # all its processes and threads; cpu/work = cpu against the one-worker run of the same work
 # (1.00: the second worker costs nothing extra); scaling = throughput against one worker.
+# fixed = the wall of the same command on a 2-run sweep (the least of 3): process start, the
+# compile, MPI's launch and finalize, the output; net = scaling with every row's fixed cost
+# taken off, work·(wall₁ − fixed₁)/(wall − fixed): what the workers give once started.
 # ROUNDS (default 1) repeats the whole table (interleaved, so a load change hits every row).
 # Smaller work for a busy machine: SWEEP_GRID="100 60" (6000 runs; default "250 240", 60000),
-# SPIN_ITERATIONS (default 6e8, ~4 s of CPU).
+# SPIN_ITERATIONS (default 6e8, ~4 s of CPU). MPIRUN_RECOMMENDED: the options of the last row
+# (default "--bind-to none --mca pml ob1").
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build=${1:-$root/build}
@@ -24,9 +29,11 @@ tmp=$(mktemp -d /tmp/scaling.XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
 spin_n=${SPIN_ITERATIONS:-600000000}
 read -r grid_c grid_k <<<"${SWEEP_GRID:-250 240}"
-sweep=("$mmca" sweep "$root/examples/simulation/oscillator.mmca" --axis "Swing.C=-0.3:1:$grid_c"
-       --axis "Swing.K=0.5:4:$grid_k" -q)
-mpi=(env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np)
+osc=$root/examples/simulation/oscillator.mmca
+sweep=("$mmca" sweep "$osc" --axis "Swing.C=-0.3:1:$grid_c" --axis "Swing.K=0.5:4:$grid_k" -q)
+tiny=("$mmca" sweep "$osc" --axis "Swing.C=-0.3:1:2" --axis "Swing.K=0.5:4:1" -q)
+mpi=(env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe)
+read -r -a recommended <<<"${MPIRUN_RECOMMENDED:---bind-to none --mca pml ob1}"
 have_mpi=$(command -v mpirun >/dev/null && echo 1 || echo 0)
 
 now() { date +%s.%N; }
@@ -34,30 +41,52 @@ sub() { awk -v a="$1" -v b="$2" 'BEGIN {printf "%.3f", a - b}'; }
 # cpu seconds of one command (GNU time: user + system of it and its children) into file $1
 timed() { local f=$1; shift; /usr/bin/time -f "%U %S" -o "$f" "$@" >/dev/null; }
 cpu_of() { awk '{s += $1 + $2} END {printf "%.2f", s}' "$@"; }
+# fixed PREFIX...: the least wall of 3 runs of the 2-run sweep behind PREFIX ("pair" for two
+# independent processes at once)
+fixed() {
+  local best=1e9 t0 t1 k
+  for k in 1 2 3; do
+    t0=$(now)
+    if [[ $1 == pair ]]; then
+      "${tiny[@]}" --jobs 1 -o "$tmp/f1.json" >/dev/null &
+      "${tiny[@]}" --jobs 1 -o "$tmp/f2.json" >/dev/null &
+      wait
+    else
+      "$@" "${tiny[@]}" -o "$tmp/f.json" >/dev/null
+    fi
+    t1=$(now)
+    best=$(awk -v a="$best" -v b="$(sub "$t1" "$t0")" 'BEGIN {print (b < a ? b : a)}')
+  done
+  echo "$best"
+}
 
-# row LABEL WORK WALL CPU BASE_WALL BASE_CPU SAME: WORK = units of work (2 for a pair)
+# row LABEL WORK WALL CPU FIXED SAME: WORK = units of work (2 for a pair); against $bw $bc $bf,
+# the one-worker row's wall, cpu and fixed cost
 row() {
-  awk -v l="$1" -v w="$2" -v wall="$3" -v cpu="$4" -v bw="$5" -v bc="$6" -v same="$7" 'BEGIN {
-    printf "%-34s %8.2f %8.2f %9.3f %8.2fx %5s\n", l, wall, cpu, cpu / (w * bc), w * bw / wall, same
-  }'
+  awk -v l="$1" -v w="$2" -v wall="$3" -v cpu="$4" -v f="$5" -v same="$6" -v bw="$bw" -v bc="$bc" \
+    -v bf="$bf" 'BEGIN {
+      net = (f == "-" || wall - f <= 0) ? "-" : sprintf("%.2fx", w * (bw - bf) / (wall - f))
+      printf "%-50s %7.2f %7.2f %8.3f %7.2fx %6s %6s %4s\n", l, wall, cpu, cpu / (w * bc),
+        w * bw / wall, f, net, same
+    }'
 }
 
 echo "scaling.sh: oscillator sweep of $((grid_c * grid_k)) runs, bench_spin $spin_n; $(nproc) CPUs ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)); load average $(cut -d' ' -f1-3 /proc/loadavg) before; $(date -u +%H:%M:%S) UTC"
-printf "%-34s %8s %8s %9s %9s %5s\n" configuration wall_s cpu_s cpu/work scaling same
+printf "%-50s %7s %7s %8s %8s %6s %6s %4s\n" configuration wall_s cpu_s cpu/work scaling fixed net same
 for ((round = 1; round <= rounds; ++round)); do
   ((rounds == 1)) || echo "round $round"
-  # control 1: the register-only loop, alone and two at once
+  # control 1: the register-only loop, alone and two at once (no fixed cost to speak of)
   t0=$(now); timed "$tmp/s1" "$spin" "$spin_n"; t1=$(now)
-  sw=$(sub "$t1" "$t0"); sc=$(cpu_of "$tmp/s1")
-  row "control: bench_spin x1" 1 "$sw" "$sc" "$sw" "$sc" -
+  bw=$(sub "$t1" "$t0"); bc=$(cpu_of "$tmp/s1"); bf=0
+  row "control: bench_spin x1" 1 "$bw" "$bc" - -
   t0=$(now)
   timed "$tmp/s2a" "$spin" "$spin_n" & timed "$tmp/s2b" "$spin" "$spin_n" & wait
   t1=$(now)
   row "control: bench_spin x2 (2 processes)" 2 "$(sub "$t1" "$t0")" \
-    "$(cpu_of "$tmp/s2a" "$tmp/s2b")" "$sw" "$sc" -
+    "$(cpu_of "$tmp/s2a" "$tmp/s2b")" - -
   # control 2: the sweep itself, one process alone and two independent ones at once
   t0=$(now); timed "$tmp/j1" "${sweep[@]}" --jobs 1 -o "$tmp/jobs1.json"; t1=$(now)
-  jw=$(sub "$t1" "$t0"); jc=$(cpu_of "$tmp/j1")
+  bw=$(sub "$t1" "$t0"); bc=$(cpu_of "$tmp/j1"); bf=$(fixed env)
   t0=$(now)
   timed "$tmp/p2a" "${sweep[@]}" --jobs 1 -o "$tmp/pa.json" &
   timed "$tmp/p2b" "${sweep[@]}" --jobs 1 -o "$tmp/pb.json" &
@@ -66,18 +95,23 @@ for ((round = 1; round <= rounds; ++round)); do
   same=$(cmp -s "$tmp/jobs1.json" "$tmp/pa.json" && cmp -s "$tmp/jobs1.json" "$tmp/pb.json" &&
     echo yes || echo NO)
   row "control: sweep --jobs 1 x2 (2 proc.)" 2 "$(sub "$t1" "$t0")" \
-    "$(cpu_of "$tmp/p2a" "$tmp/p2b")" "$jw" "$jc" "$same"
+    "$(cpu_of "$tmp/p2a" "$tmp/p2b")" "$(fixed pair)" "$same"
   # the sweep over workers: the same runs
-  row "sweep --jobs 1" 1 "$jw" "$jc" "$jw" "$jc" yes
+  row "sweep --jobs 1" 1 "$bw" "$bc" "$bf" yes
   t0=$(now); timed "$tmp/j2" "${sweep[@]}" --jobs 2 -o "$tmp/jobs2.json"; t1=$(now)
   same=$(cmp -s "$tmp/jobs1.json" "$tmp/jobs2.json" && echo yes || echo NO)
-  row "sweep --jobs 2" 1 "$(sub "$t1" "$t0")" "$(cpu_of "$tmp/j2")" "$jw" "$jc" "$same"
+  row "sweep --jobs 2" 1 "$(sub "$t1" "$t0")" "$(cpu_of "$tmp/j2")" "$(fixed env)" "$same"
   if ((have_mpi)); then
-    for np in 1 2; do
-      t0=$(now); timed "$tmp/n$np" "${mpi[@]}" "$np" "${sweep[@]}" -o "$tmp/np$np.json"; t1=$(now)
-      same=$(cmp -s "$tmp/jobs1.json" "$tmp/np$np.json" && echo yes || echo NO)
-      row "sweep mpirun -np $np" 1 "$(sub "$t1" "$t0")" "$(cpu_of "$tmp/n$np")" \
-        "$jw" "$jc" "$same"
+    for cfg in "1" "2" "2 ${recommended[*]}"; do
+      read -r -a args <<<"$cfg"
+      np=${args[0]}
+      opts=("${args[@]:1}")
+      t0=$(now)
+      timed "$tmp/n" "${mpi[@]}" "${opts[@]}" -np "$np" "${sweep[@]}" -o "$tmp/np.json"
+      t1=$(now)
+      same=$(cmp -s "$tmp/jobs1.json" "$tmp/np.json" && echo yes || echo NO)
+      row "sweep mpirun -np $np${opts[*]:+ ${opts[*]}}" 1 "$(sub "$t1" "$t0")" \
+        "$(cpu_of "$tmp/n")" "$(fixed "${mpi[@]}" "${opts[@]}" -np "$np")" "$same"
     done
   fi
 done

@@ -5,6 +5,7 @@
 // runs; the output is byte-identical whatever their numbers.
 //
 // Exit status: 0 the sweep ran, 1 errors in the spec, 2 usage or I/O errors.
+#include <sched.h>
 #include <unistd.h>
 #include <CLI/CLI.hpp>
 
@@ -191,6 +192,19 @@ void print_robot_text(const nlohmann::json& doc) {
                 << ", mean peak " << mm(v["mean_peak_mm"]) << "\n";
 }
 
+// A rank that may run on fewer CPUs than its --jobs threads (mpirun binds each rank to one core
+// by default when it starts at most 2) runs them in turn on those: said by rank 0, on stderr.
+void warn_if_bound(const simulation::mpi::World& world, int jobs) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (!world.active || sched_getaffinity(0, sizeof set, &set) != 0) return;
+  const int cpus = CPU_COUNT(&set);
+  if (cpus >= jobs) return;
+  std::cerr << "mmca sweep: warning: --jobs " << jobs << " but this rank may run on " << cpus
+            << " CPU" << (cpus == 1 ? "" : "s") << " (mpirun's binding): start it with "
+            << "mpirun --bind-to none, or --map-by slot:PE=" << jobs << "\n";
+}
+
 // Under mpirun (more than one rank) every rank reaches the run's one gather exactly once — with
 // its share, or with the exit status it stopped with and its messages — because a rank that left
 // early would leave the others waiting in the gather forever (mpi::gather_shares). Until then a
@@ -368,6 +382,7 @@ int run_robot(const SweepCliOptions& o, const simulation::mpi::World& world, Ran
 int run(const SweepCliOptions& o) {
   const simulation::mpi::World world = simulation::mpi::world();
   const bool root = world.rank == 0;
+  if (root) warn_if_bound(world, o.jobs);  // before the capture: at the start, not at the end
   RankGuard guard(world);
   if (!spec_readable(o.front, "sweep")) return guard.stop(kExitUsage);
   auto compiled = compile_spec(o.front);
