@@ -4,8 +4,8 @@
 #   control   bench_spin (a register-only CPU loop) and `mmca sweep --jobs 1`, each alone and as
 #             two independent processes at once (the work doubles; no shared state at all);
 #   sweep     the 60000-run oscillator sweep with --jobs 1, --jobs 2, mpirun -np 1, -np 2 (with
-#             mpirun's defaults, and with the recommended line of docs/simulation.md), the same
-#             work, its output compared byte for byte with --jobs 1's.
+#             mpirun's defaults, with --mca pml ob1, and with the recommended line of
+#             docs/simulation.md), the same work, its output compared byte for byte with --jobs 1's.
 # wall = the command's elapsed seconds (for a pair: until both ended); cpu = user + system of
 # all its processes and threads; cpu/work = cpu against the one-worker run of the same work
 # (1.00: the second worker costs nothing extra); scaling = throughput against one worker.
@@ -102,7 +102,7 @@ for ((round = 1; round <= rounds; ++round)); do
   same=$(cmp -s "$tmp/jobs1.json" "$tmp/jobs2.json" && echo yes || echo NO)
   row "sweep --jobs 2" 1 "$(sub "$t1" "$t0")" "$(cpu_of "$tmp/j2")" "$(fixed env)" "$same"
   if ((have_mpi)); then
-    for cfg in "1" "2" "2 ${recommended[*]}"; do
+    for cfg in "1" "2" "2 --mca pml ob1" "2 ${recommended[*]}"; do
       read -r -a args <<<"$cfg"
       np=${args[0]}
       opts=("${args[@]:1}")

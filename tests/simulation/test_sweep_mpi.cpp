@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <string>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -131,4 +132,32 @@ TEST_CASE("sweep under mpirun: a rank that fails reports on rank 0 and ends the 
     CHECK(count(r.err, "[rank") == 0);
   }
   CHECK(!std::filesystem::exists(dir / "out.json"));
+}
+
+TEST_CASE("sweep under mpirun: a rank bound to fewer CPUs than --jobs is warned about",
+          "[simulation][sweep][mpi]") {
+  if (std::system("command -v mpirun >/dev/null 2>&1") != 0) {
+    WARN("mpirun not found: MPI part skipped");
+    return;
+  }
+  TempDir dir;
+  const std::string args =
+      "sweep examples/simulation/oscillator.mmca -q --axis Swing.C=0.2:0.3:2 --jobs 2 -o '" +
+      dir / "out.json" + "'";
+  const std::string mpirun =
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout -k 5 90 mpirun -np 1 ";
+  const std::string warning = "mmca sweep: warning: --jobs 2 but this rank may run on 1 CPU";
+  const auto bound = run_mmca(dir, args, mpirun + "--bind-to core");
+  INFO(bound.err);
+  CHECK(bound.exit_code == 0);
+  CHECK(bound.err.find(warning) != std::string::npos);
+  // the same run without the binding, or without mpirun, says nothing of it
+  if (std::thread::hardware_concurrency() >= 2) {
+    const auto free = run_mmca(dir, args, mpirun + "--bind-to none");
+    CHECK(free.exit_code == 0);
+    CHECK(free.err.find("warning") == std::string::npos);
+  }
+  const auto plain = run_mmca(dir, args, "taskset -c 0");
+  CHECK(plain.exit_code == 0);
+  CHECK(plain.err.find("warning") == std::string::npos);
 }
