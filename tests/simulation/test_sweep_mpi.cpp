@@ -131,6 +131,15 @@ TEST_CASE("sweep under mpirun: a rank that fails reports on rank 0 and ends the 
     CHECK(count(r.err, "mmca sweep: error: " + reason) == 1);
     CHECK(count(r.err, "[rank") == 0);
   }
+  SECTION("a spec that does not compile on any rank: its diagnostics once, exit 1") {
+    const std::string bad = dir / "bad.mmca";
+    std::ofstream(bad) << "garbage\n";
+    const auto r = run_mmca(dir, "sweep '" + bad + "' -q", kMpirun);
+    INFO(r.err);
+    CHECK(r.exit_code == 1);
+    CHECK(count(r.err, "E0201") == 1);
+    CHECK(count(r.err, "[rank") == 0);
+  }
   CHECK(!std::filesystem::exists(dir / "out.json"));
 }
 

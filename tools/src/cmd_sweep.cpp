@@ -267,8 +267,11 @@ class RankGuard {
     const std::string own = captured_.str();
     release();
     std::vector<std::string> shown{own};
+    const bool root_failed = !f.errors.empty() && f.errors.front().first == 0;
     for (const auto& [rank, error] : f.errors) {
-      // a message printed on rank 0 only (the spec's diagnostics) is not in another's text
+      // A message only rank 0 prints (the spec's diagnostics) is not in another rank's text:
+      // said by rank 0 when it failed too, else named by the status.
+      if (error.empty() && root_failed) continue;
       const std::string text = error.empty() ? "mmca sweep: error: stopped (exit status " +
                                                    std::to_string(f.status) + ")"
                                              : error;
