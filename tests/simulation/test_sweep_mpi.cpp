@@ -64,6 +64,12 @@ std::size_t count(const std::string& text, const std::string& what) {
   return n;
 }
 
+bool have_mpirun() {
+  if (std::system("command -v mpirun >/dev/null 2>&1") == 0) return true;
+  WARN("mpirun not found: MPI part skipped");
+  return false;
+}
+
 const char* const kMpirun =
     "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
     "OMPI_MCA_rmaps_base_oversubscribe=1 timeout -k 5 90 mpirun -np 2 --oversubscribe";
@@ -104,10 +110,7 @@ TEST_CASE("compact records: every decoded field equals the JSON record's",
 
 TEST_CASE("sweep under mpirun: a rank that fails reports on rank 0 and ends the run",
           "[simulation][sweep][mpi]") {
-  if (std::system("command -v mpirun >/dev/null 2>&1") != 0) {
-    WARN("mpirun not found: MPI part skipped");
-    return;
-  }
+  if (!have_mpirun()) return;
   TempDir dir;
   const std::string spec = int_spec(dir);
   const std::string base =
@@ -145,10 +148,7 @@ TEST_CASE("sweep under mpirun: a rank that fails reports on rank 0 and ends the 
 
 TEST_CASE("sweep under mpirun: a rank bound to fewer CPUs than --jobs is warned about",
           "[simulation][sweep][mpi]") {
-  if (std::system("command -v mpirun >/dev/null 2>&1") != 0) {
-    WARN("mpirun not found: MPI part skipped");
-    return;
-  }
+  if (!have_mpirun()) return;
   TempDir dir;
   const std::string args =
       "sweep examples/simulation/oscillator.mmca -q --axis Swing.C=0.2:0.3:2 --jobs 2 -o '" +
