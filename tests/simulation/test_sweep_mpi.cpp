@@ -31,12 +31,20 @@ void check_part_of(const nlohmann::json& part, const nlohmann::json& whole,
   if (part.is_object()) {
     for (const auto& [k, v] : part.items()) {
       REQUIRE(whole.contains(k));
-      check_part_of(v, whole[k], where + "." + k);
+      std::string at = where;
+      at += '.';
+      at += k;
+      check_part_of(v, whole[k], at);
     }
   } else if (part.is_array()) {
     REQUIRE(part.size() == whole.size());
-    for (std::size_t i = 0; i < part.size(); ++i)
-      check_part_of(part[i], whole[i], where + "[" + std::to_string(i) + "]");
+    for (std::size_t i = 0; i < part.size(); ++i) {
+      std::string at = where;
+      at += '[';
+      at += std::to_string(i);
+      at += ']';
+      check_part_of(part[i], whole[i], at);
+    }
   } else {
     CHECK(part == whole);
   }
@@ -53,7 +61,7 @@ std::string int_spec(const TempDir& dir) {
     if (line.find("PARAM Limit") != std::string::npos)
       text += "  PARAM Tries : INT IN [0, 10] = 1;\n";
   }
-  const std::string path = dir / "tries.mmca";
+  std::string path = dir / "tries.mmca";
   std::ofstream(path) << text;
   return path;
 }
