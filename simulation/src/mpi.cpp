@@ -216,7 +216,7 @@ std::vector<std::string> gather_bytes(const World& w, std::string mine) {
   return gather_shares(w, Share{0, std::move(mine)});
 }
 
-nlohmann::json gather_runs(const World& w, nlohmann::json mine) {
+nlohmann::json gather_runs(const World& w, nlohmann::json mine, int error_status) {
   std::vector<nlohmann::json> all_runs;
   all_runs.reserve(mine.size() * static_cast<std::size_t>(std::max(1, w.size)));
   if (!w.active || w.size == 1) {
@@ -225,9 +225,14 @@ nlohmann::json gather_runs(const World& w, nlohmann::json mine) {
   }
   // JSON text round-trips doubles exactly, so rank 0 sees the very values the ranks computed.
   // Rank 0 keeps its own records as they are (no text, no parse).
-  std::string text = w.rank == 0 ? std::string() : mine.dump();
+  Share share;
+  try {
+    if (w.rank != 0) share.bytes = mine.dump();
+  } catch (const std::exception& e) {
+    share = {error_status, std::string("mmca sweep: error: ") + e.what() + "\n"};
+  }
   if (w.rank == 0) move_into(all_runs, std::move(mine));
-  const auto texts = gather_bytes(w, std::move(text));
+  const auto texts = gather_shares(w, std::move(share));
   if (w.rank != 0) return nlohmann::json::array();
   for (std::size_t r = 1; r < texts.size(); ++r)
     move_into(all_runs, nlohmann::json::parse(texts[r]));

@@ -358,7 +358,8 @@ int run_robot(const SweepCliOptions& o, const simulation::mpi::World& world, Ran
   nlohmann::json runs;
   try {
     auto mine = run_robot_sweep(std::move(program), axes, ro, world.rank, world.size);
-    runs = guard.gather([&] { return simulation::mpi::gather_runs(world, std::move(mine)); });
+    runs = guard.gather(
+        [&] { return simulation::mpi::gather_runs(world, std::move(mine), kExitErrors); });
   } catch (const RankGuard::Stop& stop) {
     return stop.status;
   } catch (const std::exception& e) {

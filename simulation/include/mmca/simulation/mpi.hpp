@@ -32,7 +32,9 @@ bool available();
 /// as JSON text of any length (64-bit sizes, sent in messages of at most kMaxMessage bytes, since
 /// an MPI count is an int); when rank 0 cannot hold the sum of all ranks' texts in one string,
 /// every rank throws the same std::runtime_error (with the sizes) before anything is sent.
-nlohmann::json gather_runs(const World& world, nlohmann::json mine);
+/// A rank whose records cannot be written as text (a string that is not UTF-8) still reaches
+/// the gather, with `error_status` and the reason: every rank then throws RankFailure.
+nlohmann::json gather_runs(const World& world, nlohmann::json mine, int error_status = 1);
 
 /// Every rank's bytes on rank 0: element r is rank r's `mine` (rank 0's own moved in), the
 /// other ranks get an empty vector. Without MPI (or one rank): {mine}. The lengths are 64-bit and
