@@ -142,6 +142,20 @@ TEST_CASE("sweep under mpirun: a rank that fails reports on rank 0 and ends the 
     CHECK(count(r.err, "mmca sweep: error: " + reason) == 1);
     CHECK(count(r.err, "[rank") == 0);
   }
+  SECTION("the spec is on rank 0's file system only: rank 1's error, exit 2") {
+    // each rank reads only_<rank>.mmca, as on cluster nodes without a shared file system
+    std::filesystem::copy_file(spec, dir / "only_0.mmca");
+    std::ofstream(dir / "rank.sh") << "exec '" << MMCA_EXE
+                                   << "' sweep only_$OMPI_COMM_WORLD_RANK.mmca -q "
+                                      "--axis Swing.Tries=0:2:3\n";
+    const std::string cmd = "cd '" + dir.path.string() + "' && " + kMpirun + " sh rank.sh > '" +
+                            dir / "out" + "' 2> '" + dir / "err" + "'";
+    const int status = std::system(cmd.c_str());
+    const std::string err = slurp(dir / "err");
+    INFO(err);
+    CHECK((WIFEXITED(status) ? WEXITSTATUS(status) : -1) == 2);
+    CHECK(count(err, "[rank 1] mmca sweep: error: cannot open 'only_1.mmca': no such file") == 1);
+  }
   SECTION("a spec that does not compile on any rank: its diagnostics once, exit 1") {
     const std::string bad = dir / "bad.mmca";
     std::ofstream(bad) << "garbage\n";
