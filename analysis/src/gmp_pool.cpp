@@ -31,9 +31,9 @@ struct NextFunctions {
   static void* allocate(std::size_t n) { return g_next_allocate(n); }  // GMP aborts on failure
   static void release(void* p, std::size_t n) { g_next_free(p, n); }
 };
-// exact sizes of 1..8 limbs (up to 512-bit numbers), at most 2^20 blocks each per thread (a
-// pure cache: the guard pass frees and re-creates tens of thousands of rationals at a time)
-using LimbPool = BlockPool<NextFunctions, sizeof(mp_limb_t), 8, std::size_t{1} << 20>;
+// exact sizes of 1..8 limbs (up to 512-bit numbers), a pure cache of at most kPoolBudgetBytes
+// per thread (the guard pass frees and re-creates tens of thousands of rationals at a time)
+using LimbPool = BlockPool<NextFunctions, sizeof(mp_limb_t), 8, kPoolBudgetBytes>;
 
 void* pool_allocate(std::size_t n) {
   return LimbPool::allocate(n);
@@ -53,6 +53,13 @@ void* pool_reallocate(void* p, std::size_t old_n, std::size_t new_n) {
 }
 
 }  // namespace
+
+std::size_t gmp_pool_free_bytes() {
+  return LimbPool::free_bytes();
+}
+std::size_t gmp_pool_returned_bytes() {
+  return LimbPool::returned_bytes();
+}
 
 void install_gmp_pool() {
   static const bool installed = [] {

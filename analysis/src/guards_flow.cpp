@@ -51,6 +51,11 @@ std::vector<LinAtom> outward_face(const NodeView& v, std::size_t ci, const LinEx
   return {{substitute(h, map), Rel::Eq}, {-substitute(lie, map), Rel::Lt}};
 }
 
+// Whether every atom holds at w, exactly.
+bool all_hold_at(std::span<const LinAtom> atoms, std::span<const Rational> w) {
+  return std::all_of(atoms.begin(), atoms.end(), [&](const LinAtom& a) { return a.holds(w); });
+}
+
 // A point of domain cell ci on the face h = 0 where the flow points outward (lie > 0) and no exit
 // is taken (one cell of each negated exit holds: depth first), central in that set; the exits
 // are bound into the cell once, in `subs`.
@@ -61,14 +66,25 @@ std::optional<std::vector<Rational>> blocking_point(const NodeView& v, std::size
   const DomainCell& bound = v.cache->cell(ci);
   const std::vector<LinAtom> face = outward_face(v, ci, h, lie);
   std::vector<std::span<const LinAtom>> parts{bound.constraints, face};
-  if (!find_point(bound.num_base, parts).feasible) return std::nullopt;
+  FeasibleResult on_face = find_point(bound.num_base, parts);
+  if (!on_face.feasible) return std::nullopt;
   if (subs.empty())
     for (const Dnf& d : negated) subs.push_back(bind_dnf(d, v.cache->map(ci)));
+  // w: an exact point of the conjunction of `parts` (and so of every shorter prefix of it). A
+  // cell that holds at w keeps the conjunction non-empty, which is all the search asks of the
+  // decision: the same cells are chosen in the same order, with one LP fewer each time.
+  std::vector<Rational> w = std::move(on_face.point);
   std::function<bool(std::size_t)> dfs = [&](std::size_t k) -> bool {
     if (k == negated.size()) return true;
     for (const std::vector<LinAtom>& chosen : subs[k]) {
       parts.emplace_back(chosen);
-      if (find_point(bound.num_base, parts).feasible && dfs(k + 1)) return true;
+      bool feasible = all_hold_at(chosen, w);
+      if (!feasible) {
+        FeasibleResult r = find_point(bound.num_base, parts);
+        feasible = r.feasible;
+        if (feasible) w = std::move(r.point);
+      }
+      if (feasible && dfs(k + 1)) return true;
       parts.pop_back();
     }
     return false;

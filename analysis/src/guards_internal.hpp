@@ -81,6 +81,14 @@ class DomainCache {
   std::map<const Dnf*, std::vector<BoundDnf>> subs_;
 };
 
+// The names for a node's messages: `shared` (program.names(-1), taken once per pass) when the
+// node has no inputs, else program.names(index). names() walks every node's name, so a pass that
+// called it once per node was quadratic in the number of nodes.
+inline ir::ExprNames names_for(const ir::Program& program, int index, const ir::ExprNames* shared) {
+  if (shared && program.nodes[static_cast<std::size_t>(index)].inputs.empty()) return *shared;
+  return program.names(index);
+}
+
 struct NodeView {
   const ir::Program& program;
   const ProgramModel& model;
@@ -88,8 +96,9 @@ struct NodeView {
   int index;
   const ir::Node& node;
   const NodeModel& nm;
-  DomainCache* cache = nullptr;                     // the node's domain, bound (set by the pass)
-  ir::ExprNames node_names = program.names(index);  // looked up once: names() is not free
+  DomainCache* cache = nullptr;                 // the node's domain, bound (set by the pass)
+  const ir::ExprNames* shared_names = nullptr;  // program.names(-1), when the caller has it
+  ir::ExprNames node_names = names_for(program, index, shared_names);  // looked up once
   const ir::ExprNames& names() const { return node_names; }
 };
 

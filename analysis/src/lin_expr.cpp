@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "block_pool.hpp"
+#include "gmp_pool.hpp"
 #include "mmca/analysis/linear.hpp"
 
 namespace mmca::analysis {
@@ -17,8 +18,8 @@ struct GlobalNew {
   // Unsized: clang (14) does not declare the sized ::operator delete without -fsized-deallocation.
   static void release(void* p, std::size_t /*bytes*/) { ::operator delete(p); }
 };
-// arrays of 1..8 terms, at most 2^20 each per thread
-using TermPool = BlockPool<GlobalNew, sizeof(LinTerm), 8, std::size_t{1} << 20>;
+// arrays of 1..8 terms, at most kPoolBudgetBytes of them per thread
+using TermPool = BlockPool<GlobalNew, sizeof(LinTerm), 8, kPoolBudgetBytes>;
 }  // namespace
 
 void* term_allocate(std::size_t bytes) {
@@ -255,6 +256,12 @@ LinExpr substitute(const LinExpr& e, std::span<const LinExpr> map) {
     if (acc[k] != 0) r.terms.emplace_back(k, acc[k]);
   }
   return r;
+}
+
+PoolBytes pool_free_bytes() {
+  return {detail::gmp_pool_free_bytes(), detail::TermPool::free_bytes(),
+          detail::gmp_pool_returned_bytes(), detail::TermPool::returned_bytes(),
+          detail::kPoolBudgetBytes};
 }
 
 LpStats& lp_stats() {

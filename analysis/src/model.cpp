@@ -239,11 +239,15 @@ void entry_map(DomainCell& c, const NodeModel& target, const std::vector<LinExpr
 
 // A fresh pre-state: one base variable per program variable, within the declared ranges.
 std::vector<LinExpr> fresh_state(DomainCell& c, const ProgramModel& model) {
+  const bool first = c.num_base == 0;  // then z_i = w_i: the ranges need no substitution
   std::vector<LinExpr> z;
   z.reserve(static_cast<std::size_t>(model.num_vars));
   for (int i = 0; i < model.num_vars; ++i)
     z.push_back(lin_var(static_cast<std::size_t>(c.add_base({}))));
-  add_atoms(c.constraints, model.ranges, z);
+  if (first)
+    c.constraints.insert(c.constraints.end(), model.ranges.begin(), model.ranges.end());
+  else
+    add_atoms(c.constraints, model.ranges, z);
   return z;
 }
 
@@ -304,19 +308,34 @@ void initial_entry(const ir::Program& program, ProgramModel& model, std::size_t 
     entry.push_back(std::move(d));
 }
 
+// The transitions into each node, as (source node, transition index), in the order of the
+// sources and of their transitions (one pass over the program, not one per target node).
+using Incoming = std::vector<std::vector<std::pair<std::size_t, std::size_t>>>;
+Incoming incoming_transitions(const ir::Program& program, const ProgramModel& model) {
+  Incoming in(program.nodes.size());
+  for (std::size_t m = 0; m < program.nodes.size(); ++m)
+    for (std::size_t t = 0; t < program.nodes[m].transitions.size(); ++t) {
+      const ir::Transition& tr = program.nodes[m].transitions[t];
+      if (tr.target < 0 || tr.target >= static_cast<int>(program.nodes.size()) || tr.event < 0 ||
+          tr.event >= static_cast<int>(model.nodes[m].events.size()))
+        continue;
+      in[static_cast<std::size_t>(tr.target)].emplace_back(m, t);
+    }
+  return in;
+}
+
 // The entry cells of node k from every transition M --e--> k: the states z in
 // ranges ∩ Inv_M ∩ guard_e, through k's entry resets.
 void transition_entries(const ir::Program& program, ProgramModel& model, std::size_t k,
-                        const ModelOptions& options, std::vector<DomainCell>& entry) {
+                        const Incoming& incoming, const ModelOptions& options,
+                        std::vector<DomainCell>& entry) {
   NodeModel& nm = model.nodes[k];
   const bool ranged = !program.nodes[k].entry_ranges.empty();
-  for (std::size_t m = 0; m < program.nodes.size(); ++m) {
+  for (const auto& [m, t] : incoming[k]) {
     const ir::Node& src = program.nodes[m];
     const NodeModel& sm = model.nodes[m];
-    for (const ir::Transition& tr : src.transitions) {
-      if (tr.target != static_cast<int>(k) || tr.event < 0 ||
-          tr.event >= static_cast<int>(sm.events.size()))
-        continue;
+    const ir::Transition& tr = src.transitions[t];
+    {
       DomainCell c;
       c.source_node = static_cast<int>(m);
       c.source_event = tr.event;
@@ -386,11 +405,12 @@ ProgramModel build_model(const ir::Program& program, const ModelOptions& options
   model.init_covered = init_covered(program);
   model.ranges = range_atoms(program);
   for (const ir::Node& node : program.nodes) model.nodes.push_back(node_model(node, n, options));
+  const Incoming incoming = incoming_transitions(program, model);
   for (std::size_t k = 0; k < program.nodes.size(); ++k) {
     std::vector<DomainCell> entry;
     if (static_cast<int>(k) == program.initial_node)
       initial_entry(program, model, k, options, entry);
-    transition_entries(program, model, k, options, entry);
+    transition_entries(program, model, k, incoming, options, entry);
     prune(entry);
     NodeModel& nm = model.nodes[k];
     nm.entered = !entry.empty();

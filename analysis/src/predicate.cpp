@@ -59,7 +59,8 @@ std::optional<Rational> rational_pow(const Rational& base, double exponent) {
 
 using Pieces = std::vector<Piece>;
 
-std::optional<Pieces> pieces_of(const Expr& e, const Space& space, std::size_t max_pieces);
+std::optional<Pieces> pieces_of(const Expr& e, const Space& space, std::size_t max_pieces,
+                                bool affine_first);
 
 // Combines every piece of a with every piece of b through `f`, conditions concatenated.
 template <class F>
@@ -190,8 +191,16 @@ std::optional<Pieces> leaf(const Expr& e, const Space& space) {
   }
 }
 
-std::optional<Pieces> pieces_of(const Expr& e, const Space& space, std::size_t max_pieces) {
-  auto arg = [&](std::size_t i) { return pieces_of(e.args[i], space, max_pieces); };
+std::optional<Pieces> pieces(const Expr& e, const Space& space, std::size_t max_pieces);
+
+// `affine_first`: an operand without a case split is built by affine_of in one LinExpr (the same
+// value, cheaper); pieces_walk leaves it off, to stay a second, independent walk.
+std::optional<Pieces> pieces_of(const Expr& e, const Space& space, std::size_t max_pieces,
+                                bool affine_first) {
+  auto arg = [&](std::size_t i) {
+    return affine_first ? pieces(e.args[i], space, max_pieces)
+                        : pieces_of(e.args[i], space, max_pieces, false);
+  };
   switch (e.op) {
     case Op::Const:
     case Op::Var:
@@ -297,7 +306,7 @@ std::optional<LinExpr> affine_of(const Expr& e, const Space& space) {
 std::optional<Pieces> pieces(const Expr& e, const Space& space, std::size_t max_pieces) {
   if (max_pieces >= 1)
     if (auto v = affine_of(e, space)) return single(std::move(*v));
-  return pieces_of(e, space, max_pieces);
+  return pieces_of(e, space, max_pieces, true);
 }
 
 Dnf dnf_false() {
@@ -471,7 +480,7 @@ std::optional<LinExpr> affine_walk(const Expr& e, const Space& space) {
 }
 
 std::optional<LinExpr> pieces_walk(const Expr& e, const Space& space) {
-  auto p = pieces_of(e, space, 1);
+  auto p = pieces_of(e, space, 1, false);
   if (!p || p->size() != 1 || !(*p)[0].conditions.empty()) return std::nullopt;
   return std::move((*p)[0].value);
 }

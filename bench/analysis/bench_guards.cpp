@@ -9,7 +9,8 @@
 //
 // Counters: lp = linear systems decided, fast = those the double-precision mirror of the exact
 // path decided (analysis/src/fast_lp.cpp; MMCA_LP_MODE=exact turns it off), cgal = those that
-// reached CGAL's exact solver, findings = findings reported.
+// reached CGAL's exact solver, findings = findings reported, pool_kb = the free blocks the
+// allocation pools keep afterwards (at most 8 MiB each: analysis/src/block_pool.hpp).
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -49,6 +50,8 @@ void BM_guards(benchmark::State& state) {
   state.counters["lp"] = static_cast<double>(lp);
   state.counters["cgal"] = static_cast<double>(cgal);
   state.counters["fast"] = static_cast<double>(fast);
+  const analysis::PoolBytes pools = analysis::pool_free_bytes();
+  state.counters["pool_kb"] = static_cast<double>(pools.gmp + pools.terms) / 1024;
 }
 
 BENCHMARK(BM_guards)->Arg(100)->Arg(300)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(1);

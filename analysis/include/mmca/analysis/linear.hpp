@@ -193,6 +193,17 @@ struct LpStats {
 };
 LpStats& lp_stats();
 
+/// The free blocks the calling thread's allocation pools keep for reuse, in bytes: GMP's limbs
+/// and LinExpr's term arrays (src/block_pool.hpp). Each pool keeps at most `budget` bytes per
+/// thread and gives whatever is freed beyond it back to the allocator at once (`*_returned`
+/// count those bytes, since the thread started).
+struct PoolBytes {
+  std::size_t gmp = 0, terms = 0;
+  std::size_t gmp_returned = 0, terms_returned = 0;
+  std::size_t budget = 0;
+};
+PoolBytes pool_free_bytes();
+
 // ---- the CGAL layer (src/exact_lp.cpp) ----------------------------------------------------
 
 /// A bound of one variable in the CGAL layer.
