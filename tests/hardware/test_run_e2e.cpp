@@ -149,9 +149,9 @@ TEST_CASE("e2e: an unverified or mismatched program is refused on backend net", 
   CHECK_THAT(r.err, Catch::Contains("UNVERIFIED") && Catch::Contains("certificate is required"));
 
   // No key directory: a usage error before any connection (a session is never unauthenticated).
-  r = run_mmca(
-      "run examples/stay/stay.mmca --backend net --connect " + server.endpoint + " --duration 0.2",
-      dir);
+  r = run_mmca("run examples/stay/stay.mmca --backend net --connect " + server.endpoint +
+                   " --allow-unverified --duration 0.2",
+               dir);
   CHECK(r.code == 2);
   CHECK_THAT(r.err, Catch::Contains("--backend net needs --keys DIR"));
 
