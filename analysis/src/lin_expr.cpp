@@ -129,9 +129,38 @@ void LinExpr::add_term(std::size_t j, const Rational& c) {
   if (it->c == 0) terms.erase(it);
 }
 
+namespace {
+bool is_unit(const Rational& q) {  // q = 1 or q = -1
+  return mpz_cmp_ui(mpq_denref(q.get_mpq_t()), 1) == 0 &&
+         mpz_cmpabs_ui(mpq_numref(q.get_mpq_t()), 1) == 0;
+}
+}  // namespace
+
 Rational LinExpr::eval(std::span<const Rational> w) const {
-  Rational s = constant;
-  for (const LinTerm& t : terms) s += t.c * w[t.var];
+  // through GMP's C interface: a unit coefficient adds or subtracts w_j (no product, whose
+  // canonicalization takes two gcds), and a form that is one term over 0 starts from it
+  Rational s;
+  std::size_t k = 0;
+  if (sgn(constant) == 0 && !terms.empty() && is_unit(terms[0].c)) {
+    mpq_set(s.get_mpq_t(), w[terms[0].var].get_mpq_t());
+    if (sgn(terms[0].c) < 0) mpq_neg(s.get_mpq_t(), s.get_mpq_t());
+    k = 1;
+  } else {
+    mpq_set(s.get_mpq_t(), constant.get_mpq_t());
+  }
+  thread_local Rational prod;
+  for (; k < terms.size(); ++k) {
+    const LinTerm& t = terms[k];
+    const mpq_srcptr x = w[t.var].get_mpq_t();
+    if (!is_unit(t.c)) {
+      mpq_mul(prod.get_mpq_t(), t.c.get_mpq_t(), x);
+      mpq_add(s.get_mpq_t(), s.get_mpq_t(), prod.get_mpq_t());
+    } else if (sgn(t.c) > 0) {
+      mpq_add(s.get_mpq_t(), s.get_mpq_t(), x);
+    } else {
+      mpq_sub(s.get_mpq_t(), s.get_mpq_t(), x);
+    }
+  }
   return s;
 }
 
@@ -193,11 +222,6 @@ bool LinAtom::holds_value(const Rational& v, Rel rel) {
 }
 
 namespace {
-
-bool is_unit(const Rational& q) {  // q = 1 or q = -1
-  return mpz_cmp_ui(mpq_denref(q.get_mpq_t()), 1) == 0 &&
-         mpz_cmpabs_ui(mpq_numref(q.get_mpq_t()), 1) == 0;
-}
 
 // out = a * b, a copy or a negation when either factor is +-1 (substitution maps are mostly
 // unit coefficients: GMP's product would still take two gcds).

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <tuple>
 
 namespace mmca::analysis {
 
@@ -148,15 +149,13 @@ NodeModel node_model(const ir::Node& node, int n, const ModelOptions& options) {
   nm.space = Space{n, static_cast<int>(node.inputs.size())};
   nm.has_invariant = node.invariant.has_value();
   const ir::Expr inv = node.invariant ? *node.invariant : ir::make_bool(true);
-  nm.invariant = to_dnf(inv, nm.space, false, options.max_cells);
-  nm.not_invariant = to_dnf(inv, nm.space, true, options.max_cells);
+  std::tie(nm.invariant, nm.not_invariant) = to_dnf_pair(inv, nm.space, options.max_cells);
   nm.events.resize(node.events.size());
   for (std::size_t e = 0; e < node.events.size(); ++e) {
     EventModel& em = nm.events[e];
     em.guarded = node.events[e].guard.has_value();
     const ir::Expr g = em.guarded ? *node.events[e].guard : ir::make_bool(true);
-    em.guard = to_dnf(g, nm.space, false, options.max_cells);
-    em.not_guard = to_dnf(g, nm.space, true, options.max_cells);
+    std::tie(em.guard, em.not_guard) = to_dnf_pair(g, nm.space, options.max_cells);
     em.fault_stop = node.events[e].fault;  // cleared below when a TRANSITION maps it
   }
   for (std::size_t t = 0; t < node.transitions.size(); ++t) {

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <deque>
 #include <iterator>
 #include <stdexcept>
 #include <string>
@@ -321,11 +322,26 @@ Dnf dnf_incomplete() {
   return d;
 }
 
+// The operands' pieces already built by the current to_dnf_pair call, by address (its predicate
+// outlives the call; a deque keeps references to them valid as it grows). Null outside one.
+using PieceMemo = std::deque<std::pair<const Expr*, std::optional<Pieces>>>;
+thread_local PieceMemo* t_memo = nullptr;
+
+// pieces(e), built once per to_dnf_pair call (into `local` outside one).
+const std::optional<Pieces>& operand_pieces(const Expr& e, const Space& space,
+                                            std::size_t max_cells, std::optional<Pieces>& local) {
+  if (!t_memo) return local = pieces(e, space, max_cells);
+  for (const auto& [at, p] : *t_memo)
+    if (at == &e) return p;
+  return t_memo->emplace_back(&e, pieces(e, space, max_cells)).second;
+}
+
 // lhs rel rhs as DNF (rel Le, Lt or Eq after normalizing >, >= by swapping).
 Dnf comparison(const Expr& lhs, const Expr& rhs, Rel rel, const Space& space,
                std::size_t max_cells) {
-  auto a = pieces(lhs, space, max_cells);
-  auto b = pieces(rhs, space, max_cells);
+  std::optional<Pieces> local_a, local_b;
+  const auto& a = operand_pieces(lhs, space, max_cells, local_a);
+  const auto& b = operand_pieces(rhs, space, max_cells, local_b);
   if (a && b && a->size() * b->size() <= max_cells) {
     Dnf d;
     for (const Piece& pa : *a)
@@ -473,6 +489,20 @@ Dnf disjoin(const Dnf& a, const Dnf& b, std::size_t max_cells) {
 
 Dnf to_dnf(const Expr& predicate, const Space& space, bool negate, std::size_t max_cells) {
   return dnf_of(predicate, space, negate, max_cells);
+}
+
+std::pair<Dnf, Dnf> to_dnf_pair(const Expr& predicate, const Space& space,
+                                std::size_t max_cells) {
+  PieceMemo memo;
+  PieceMemo* const outer = t_memo;
+  t_memo = &memo;
+  struct Restore {
+    PieceMemo* outer;
+    ~Restore() { t_memo = outer; }
+  } restore{outer};
+  Dnf positive = dnf_of(predicate, space, false, max_cells);
+  Dnf negative = dnf_of(predicate, space, true, max_cells);
+  return {std::move(positive), std::move(negative)};
 }
 
 std::optional<LinExpr> affine_walk(const Expr& e, const Space& space) {

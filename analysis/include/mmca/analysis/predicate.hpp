@@ -11,6 +11,7 @@
 
 #include <cstddef>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "mmca/analysis/linear.hpp"
@@ -58,6 +59,10 @@ inline constexpr std::size_t kDefaultMaxCells = 256;
 /// non-predicate expression.
 Dnf to_dnf(const ir::Expr& predicate, const Space& space, bool negate = false,
            std::size_t max_cells = kDefaultMaxCells);
+/// {to_dnf(predicate, space, false, max_cells), to_dnf(predicate, space, true, max_cells)}, the
+/// affine pieces of each comparison's operands built once for both.
+std::pair<Dnf, Dnf> to_dnf_pair(const ir::Expr& predicate, const Space& space,
+                                std::size_t max_cells = kDefaultMaxCells);
 
 /// The exact affine form of an arithmetic expression over the space, if it is affine.
 std::optional<LinExpr> exact_affine(const ir::Expr& e, const Space& space);
