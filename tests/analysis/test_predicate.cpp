@@ -1,6 +1,7 @@
 // Predicates to DNF: the rewriting (abs/min/max pieces, negation, AND/OR) must describe exactly
 // the set the predicate describes. Oracle: direct evaluation of the predicate (ir::CompiledExpr)
-// on a dyadic grid that hits the boundaries exactly.
+// on a dyadic grid that hits the boundaries exactly (for to_dnf and for to_dnf_pair, which builds
+// a predicate's DNF and its negation from one set of operand pieces).
 #include <catch2/catch.hpp>
 
 #include "mmca/analysis/predicate.hpp"
@@ -35,8 +36,14 @@ void check_exact(const ir::Expr& pred) {
   const Space space{2, 0};
   const Dnf d = to_dnf(pred, space);
   const Dnf n = to_dnf(pred, space, true);
+  // the pair (the operands' pieces built once for both) against the same oracle
+  const auto [pd, pn] = to_dnf_pair(pred, space);
   REQUIRE(d.complete);
   REQUIRE(n.complete);
+  REQUIRE(pd.complete);
+  REQUIRE(pn.complete);
+  CHECK(pd.cells.size() == d.cells.size());
+  CHECK(pn.cells.size() == n.cells.size());
   CHECK(d.linear());
   CHECK(n.linear());
   const ir::CompiledExpr c(pred);
@@ -48,6 +55,8 @@ void check_exact(const ir::Expr& pred) {
       INFO("x = " << x << ", y = " << y);
       CHECK(dnf_holds(d, x, y) == truth);
       CHECK(dnf_holds(n, x, y) == !truth);
+      CHECK(dnf_holds(pd, x, y) == truth);
+      CHECK(dnf_holds(pn, x, y) == !truth);
       (truth ? inside : outside)++;
     }
   CHECK(inside > 0);
