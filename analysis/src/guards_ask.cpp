@@ -134,6 +134,11 @@ std::optional<Answer> answer_at(const NodeView& v, const DomainCell& cell,
   a.cell = &cell;
   a.w = r.point;
   const int n = v.model.num_vars;
+  const std::size_t nx = std::min(map.size(), static_cast<std::size_t>(n));
+  a.xq.reserve(nx);
+  a.x.reserve(nx);
+  a.uq.reserve(map.size() - nx);
+  a.u.reserve(map.size() - nx);
   for (std::size_t i = 0; i < map.size(); ++i) {
     const Rational q = map[i].eval(r.point);
     (static_cast<int>(i) < n ? a.xq : a.uq).push_back(q);
@@ -345,8 +350,13 @@ const std::string& event_name(const NodeView& v, int e) {
 }
 
 std::string guard_text(const NodeView& v, int e) {
-  const auto& g = v.node.events[static_cast<std::size_t>(e)].guard;
-  return g ? ir::to_string(*g, v.names()) : "TRUE";
+  if (v.guard_texts.size() != v.node.events.size()) v.guard_texts.resize(v.node.events.size());
+  std::optional<std::string>& text = v.guard_texts[static_cast<std::size_t>(e)];
+  if (!text) {
+    const auto& g = v.node.events[static_cast<std::size_t>(e)].guard;
+    text = g ? ir::to_string(*g, v.names()) : "TRUE";
+  }
+  return *text;
 }
 
 }  // namespace mmca::analysis::guard_detail

@@ -100,6 +100,8 @@ struct NodeView {
   const ir::ExprNames* shared_names = nullptr;  // program.names(-1), when the caller has it
   ir::ExprNames node_names = names_for(program, index, shared_names);  // looked up once
   const ir::ExprNames& names() const { return node_names; }
+  // guard_text's strings, per event, built on first use (every finding notes its guards)
+  mutable std::vector<std::optional<std::string>> guard_texts{};
 };
 
 // ---- helpers (guards_ask.cpp) ---------------------------------------------------------------
