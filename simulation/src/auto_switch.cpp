@@ -72,14 +72,10 @@ class AutoSwitch final : public Integrator {
 }  // namespace
 
 std::unique_ptr<Integrator> make_auto(SimState& s) {
-  switch (auto_stiff_method(s.options, s.nvars)) {
-    case Method::Rodas:
-      return std::make_unique<AutoSwitch>(s, make_rodas(s));
-    case Method::Ros4:
-      return std::make_unique<AutoSwitch>(s, make_ros4(s));
-    default:
-      return std::make_unique<AutoSwitch>(s, make_cvode(s, true));
-  }
+  // auto_stiff_method returns Rodas or Bdf only (ros4 is not auto's: docs/simulation.md)
+  if (auto_stiff_method(s.options, s.nvars) == Method::Rodas)
+    return std::make_unique<AutoSwitch>(s, make_rodas(s));
+  return std::make_unique<AutoSwitch>(s, make_cvode(s, true));
 }
 
 }  // namespace mmca::simulation::detail

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <climits>
+#include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
@@ -47,15 +48,39 @@ namespace {
 // Waits for a request without taking a core: a blocking MPI call polls its progress engine
 // without pause (Open MPI's, even with mpi_yield_when_idle), so a rank that finished its share
 // first kept one core busy until the slowest rank arrived (2 s of waiting in MPI_Allgather cost
-// 1.28 s of CPU at load 7; with this loop 0.035 s). The pause grows from 50 µs to 2 ms: a wait
-// ends at most ~2 ms after its request completed.
-void wait_patiently(MPI_Request& request) {
-  auto pause = std::chrono::microseconds(50);
+// 1.28 s of CPU at load 7; with this loop 0.035 s). The pause grows from 50 µs to `cap`: a wait
+// ends at most `cap` after its request completed. Open MPI makes progress on a transfer only
+// inside PMPI_Test, so a large message sent in pieces (TCP, shared memory without CMA) moves
+// one test's worth per pause: the transfers after the Iallgather, when every rank has arrived
+// and none waits long, take kTransferCap.
+constexpr auto kArrivalCap = std::chrono::microseconds(2000);
+constexpr auto kTransferCap = std::chrono::microseconds(50);
+
+void wait_patiently(MPI_Request& request, std::chrono::microseconds cap = kArrivalCap) {
+  auto pause = std::min(std::chrono::microseconds(50), cap);
   for (int done = 0;;) {
     PMPI_Test(&request, &done, MPI_STATUS_IGNORE);
     if (done != 0) return;
     std::this_thread::sleep_for(pause);
-    pause = std::min(pause * 2, std::chrono::microseconds(2000));
+    pause = std::min(pause * 2, cap);
+  }
+}
+
+// After the Iallgather a rank that throws (bad_alloc in receive_text) would leave the ranks
+// it exchanges with waiting for ever in their sends or receives, and itself in the exit
+// barrier: such an error ends the whole job instead, with its message on stderr.
+template <typename F>
+void transfer_or_abort(const World& w, F&& transfer) {
+  try {
+    transfer();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mmca sweep: error: rank %d failed in the gather (%s): aborting the job\n",
+                 w.rank, e.what());
+    PMPI_Abort(MPI_COMM_WORLD, 2);
+  } catch (...) {
+    std::fprintf(stderr, "mmca sweep: error: rank %d failed in the gather: aborting the job\n",
+                 w.rank);
+    PMPI_Abort(MPI_COMM_WORLD, 2);
   }
 }
 
@@ -137,7 +162,7 @@ void send_text(const std::string& text) {
   for (const auto& [off, count] : message_plan(text.size())) {
     MPI_Request r = MPI_REQUEST_NULL;
     PMPI_Isend(text.data() + off, count, MPI_CHAR, 0, 0, MPI_COMM_WORLD, &r);
-    wait_patiently(r);
+    wait_patiently(r, kTransferCap);
   }
 }
 
@@ -146,7 +171,7 @@ std::string receive_text(int from, std::uint64_t length) {
   for (const auto& [off, count] : message_plan(length)) {
     MPI_Request r = MPI_REQUEST_NULL;
     PMPI_Irecv(text.data() + off, count, MPI_CHAR, from, 0, MPI_COMM_WORLD, &r);
-    wait_patiently(r);
+    wait_patiently(r, kTransferCap);
   }
   return text;
 }
@@ -184,12 +209,14 @@ std::vector<std::string> gather_shares(const World& w, Share mine) {
     if (heads[2 * r] != 0) first = r;
   if (first < n) {  // only the error texts travel, to rank 0
     std::vector<std::pair<int, std::string>> errors;
-    if (w.rank != 0 && failed) send_text(mine.bytes);
-    for (std::size_t r = 0; w.rank == 0 && r < n; ++r)
-      if (heads[2 * r] != 0)
-        errors.emplace_back(
-            static_cast<int>(r),
-            r == 0 ? std::move(mine.bytes) : receive_text(static_cast<int>(r), heads[2 * r + 1]));
+    transfer_or_abort(w, [&] {
+      if (w.rank != 0 && failed) send_text(mine.bytes);
+      for (std::size_t r = 0; w.rank == 0 && r < n; ++r)
+        if (heads[2 * r] != 0)
+          errors.emplace_back(
+              static_cast<int>(r),
+              r == 0 ? std::move(mine.bytes) : receive_text(static_cast<int>(r), heads[2 * r + 1]));
+    });
     throw RankFailure(decode_status(heads[2 * first]), std::move(errors));
   }
   std::vector<std::uint64_t> lens(n);
@@ -197,13 +224,15 @@ std::vector<std::string> gather_shares(const World& w, Share mine) {
   // Every rank knows every length, so when rank 0 cannot hold them all, every rank throws the
   // same error before any byte is sent (none waits for a receive that never comes).
   (void)gather_offsets(lens, std::string().max_size());
-  if (w.rank != 0) {
-    send_text(mine.bytes);
-    return out;
-  }
-  out.resize(n);
-  out[0] = std::move(mine.bytes);
-  for (std::size_t r = 1; r < n; ++r) out[r] = receive_text(static_cast<int>(r), lens[r]);
+  transfer_or_abort(w, [&] {
+    if (w.rank != 0) {
+      send_text(mine.bytes);
+      return;
+    }
+    out.resize(n);
+    out[0] = std::move(mine.bytes);
+    for (std::size_t r = 1; r < n; ++r) out[r] = receive_text(static_cast<int>(r), lens[r]);
+  });
   return out;
 #else
   if (mine.status != 0) throw RankFailure(mine.status, {{0, std::move(mine.bytes)}});

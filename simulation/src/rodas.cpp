@@ -5,9 +5,9 @@
 //    (RODCOE, METH = 1), compared digit by digit with an f2c translation of rodas.f and with
 //    Numerical Recipes' (3rd ed.) StepperRoss. Six right-hand sides a step.
 //  - Ros4: the L-stable 4-stage method of order 4 (embedded order 3) of HNW II §IV.7 (Hairer's
-//    ros4.f, METH = 5). Its 4th stage reuses the 3rd stage's flow: three right-hand sides a
-//    step. Dense output: cubic Hermite on y0, f(y0), y1, f(y1) (f(y1) computed when first
-//    needed), order 3 like Rodas4's.
+//    ros4.f, METH = 6: IWORK(2) = 6 selects LSTAB). Its 4th stage reuses the 3rd stage's flow:
+//    three right-hand sides a step. Dense output: cubic Hermite on y0, f(y0), y1, f(y1) (f(y1)
+//    computed when first needed), order 3 like Rodas4's.
 //  - The stages, for the autonomous flows of the IR (no flow reads the time: t_node is a state
 //    variable with the flow 1, so ∂f/∂t = 0 and the γ_i·h·f_t terms vanish), with
 //    E = I/(γh) − J and J = ∂f/∂x at the step's start:
@@ -405,6 +405,10 @@ void Rosenbrock::dense_coefficients() {
   dense_ready_ = true;
   if (ros4_) {
     const double h = t1_ - t0_;
+    // Invariant: eval_rhs takes the flows of s_.node, which must be the node this step was
+    // taken in. It is: every node change (a jump) goes through restart(), which sets
+    // t0_ = t1_, so until the next step dense() takes its h == 0 path (a copy of y1_) and never
+    // comes here with the old step's y0_, y1_ under the new node's flows.
     const bool f1_ok = eval_rhs(y1_.data(), f1_.data()) == 0;
     for (std::size_t i = 0; i < n_; ++i) {
       const double d = y1_[i] - y0_[i];

@@ -9,6 +9,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <complex>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <utility>
 #include <vector>
@@ -193,6 +196,40 @@ TEST_CASE("rosenbrock: the coefficients satisfy the order conditions", "[integra
   }
 }
 
+// R(z) of the transformed form on y' = λy (z = hλ, y0 = 1): (1/γ − z)·u_i =
+// z·(1 + Σ_j a_ij u_j) + Σ_j c_ij u_j, R(z) = 1 + Σ_j m_j u_j.
+std::complex<double> stability(const Tableau& t, std::complex<double> z) {
+  std::array<std::complex<double>, 6> u{};
+  std::complex<double> r = 1.0;
+  for (int i = 0; i < t.s; ++i) {
+    std::complex<double> arg = 1.0, cu = 0.0;
+    for (int j = 0; j < i; ++j) {
+      arg += t.a[i][j] * u[j];
+      cu += t.c[i][j] * u[j];
+    }
+    u[i] = (z * arg + cu) / (1.0 / t.gamma - z);
+    r += t.m[i] * u[i];
+  }
+  return r;
+}
+
+TEST_CASE("rosenbrock: both methods are L-stable", "[integrators][rodas]") {
+  for (const bool four_stages : {false, true}) {
+    const Tableau t = four_stages ? ros4() : rodas4();
+    INFO((four_stages ? "ros4" : "rodas4"));
+    // R(∞) = 0: Rodas4 exactly (stiffly accurate); ros4 up to its γ = 0.57282, rounded to 5
+    // digits (R(∞) ≈ −1.5e-5)
+    CHECK(std::abs(stability(t, -1e12)) < (four_stages ? 5e-5 : 1e-9));
+    CHECK(std::abs(stability(t, {0.0, 1e12})) < (four_stages ? 5e-5 : 1e-9));
+    // A-stable: |R| ≤ 1 on the imaginary axis and the negative real axis
+    for (double y = 1e-3; y < 1e9; y *= 1.7) {
+      CHECK(std::abs(stability(t, {0.0, y})) <= 1.0 + 1e-12);
+      CHECK(std::abs(stability(t, -y)) <= 1.0 + 1e-12);
+    }
+    CHECK(std::abs(stability(t, -1e-3) - std::exp(-1e-3)) < 1e-15);  // order ≥ 4 near 0
+  }
+}
+
 TEST_CASE("rodas: Robertson's kinetics match the Radau reference with the sum conserved",
           "[integrators][rodas]") {
   // Reference (Hairer & Wanner's stiff test problem; Radau IIA at rtol 1e-12): y1 = 0.715827069,
@@ -270,6 +307,62 @@ TEST_CASE("rodas: an event is located on the dense output at its analytic time",
     CHECK(r.x[0] == Approx(0.5).margin(1e-12));  // the guard's root, to the time tolerance
     CHECK(r.x[1] == Approx(y2_exact(std::log(2.0))).margin(20.0 * rtol));
   }
+}
+
+TEST_CASE("rodas: an event on the stiff component is located at its analytic time",
+          "[integrators][rodas]") {
+  // From y2 = 1.5 (off the slow manifold y2 ≈ A·e^(−t)) the guard y2 <= 1/2 is met on the
+  // manifold at t = ln(2A) (e^(−L t) < 1e-3000 there): the dense output's stiff component.
+  std::string spec = linear_spec(false);
+  spec.replace(spec.find("y1 <= -1"), 8, "y2 <= 0.5");
+  spec.replace(spec.find("INIT y2 = 0"), 11, "INIT y2 = 1.5");
+  const ir::Program p = compile(spec);
+  const double a = 1e4 / (1e4 - 1.0);
+  const Method m = GENERATE(Method::Rodas, Method::Ros4);
+  INFO("method " << method_name(m));
+  for (const double rtol : {1e-6, 1e-8, 1e-10}) {
+    INFO("rtol " << rtol);
+    Simulator sim(p, with(m, rtol, rtol * 1e-2));
+    const Result r = sim.run(initial_state(p));
+    REQUIRE(r.outcome == Outcome::End);
+    REQUIRE(r.t_end);
+    // measured: |Δt| ≤ 0.3·rtol for both (the error of y1, which y2 follows on the manifold)
+    CHECK(*r.t_end == Approx(std::log(2.0 * a)).margin(5.0 * rtol));
+  }
+}
+
+TEST_CASE("rodas: Robertson's y2 falls through a level at CVODE's time", "[integrators][rodas]") {
+  // y2 from 2e-5 rises to 3.6e-5, then falls (quasi-steady: y2 is the stiff component, its
+  // eigenvalue ≈ −3400/s there) through 1e-5 near t = 32.775 s. The reference: CVODE's BDF at
+  // rtol 1e-12, atol 1e-16 (a second algorithm), 32.7750930958618 s.
+  std::ifstream in(std::string(MMCA_SOURCE_DIR) + "/bench/sweep/robertson.mmca");
+  std::string spec((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto swap = [&spec](const std::string& from, const std::string& to) {
+    REQUIRE(spec.find(from) != std::string::npos);
+    spec.replace(spec.find(from), from.size(), to);
+  };
+  swap("EVENT Never WHEN y3 >= 2;", "EVENT Fell WHEN y2 <= 1e-5;");
+  swap("TYPE = Kinetics;", "TYPE = Kinetics;\n  TRANSITION[Fell] = End;");
+  swap("INIT y2 = 0;", "INIT y2 = 2e-5;");
+  const ir::Program p = compile(spec);
+  Simulator bdf(p, with(Method::Bdf, 1e-12, 1e-16));
+  const Result ref = bdf.run(initial_state(p));
+  REQUIRE(ref.t_end);
+  CHECK(*ref.t_end == Approx(32.7750930958618).margin(1e-6));  // CVODE against itself, once
+  const double t_ref = *ref.t_end;
+  // Rodas4's stage-based dense output: 5e-6 s measured, i.e. y2 within ~2e-12 (y2' ≈ −3e-7/s).
+  Simulator rodas(p, with(Method::Rodas, 1e-8, 1e-12));
+  const Result r = rodas.run(initial_state(p));
+  REQUIRE(r.t_end);
+  CHECK(*r.t_end == Approx(t_ref).margin(1e-4));
+  // ros4's cubic Hermite dense output takes the end slopes h·f(y1): on a stiff component they
+  // multiply the step's small offset from the slow manifold by h·|λ| (~100 here). Measured:
+  // 3.3e-3 s late, i.e. the interpolated y2 4.3e-10 off (the integrated y2 is within 1e-15 at
+  // the step ends). The documented limit (docs/simulation.md, ros4): bounded here, not hidden.
+  Simulator ros(p, with(Method::Ros4, 1e-8, 1e-12));
+  const Result q = ros.run(initial_state(p));
+  REQUIRE(q.t_end);
+  CHECK(*q.t_end == Approx(t_ref).margin(1e-2));
 }
 
 TEST_CASE("rodas: Van der Pol at mu 1000 agrees with CVODE's BDF", "[integrators][rodas]") {

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -166,6 +167,80 @@ TEST_CASE("sweep under mpirun: a rank that fails reports on rank 0 and ends the 
     CHECK(count(r.err, "[rank") == 0);
   }
   CHECK(!std::filesystem::exists(dir / "out.json"));
+}
+
+// Each rank runs `mmca sweep only_<rank>.ir.json` (no shared file system: every node has its
+// own file, or none) and writes its exit status to status_<rank>.
+struct RankRun {
+  int status = -1;  // mpirun's
+  std::string err;
+  std::vector<int> ranks;  // each rank's own exit status (-1: none written)
+};
+
+RankRun sweep_per_rank(const TempDir& dir) {
+  // an initial-value axis: a parameter axis recompiles the spec's source, which an IR lacks
+  std::ofstream(dir / "rank.sh") << "'" << MMCA_EXE
+                                 << "' sweep only_$OMPI_COMM_WORLD_RANK.ir.json -q "
+                                    "--axis x=0.5:1.5:2\n"
+                                    "s=$?; echo $s > status_$OMPI_COMM_WORLD_RANK; exit $s\n";
+  const std::string cmd = "cd '" + dir.path.string() + "' && " + kMpirun + " sh rank.sh < " +
+                          "/dev/null > '" + dir / "out" + "' 2> '" + dir / "err" + "'";
+  const int status = std::system(cmd.c_str());
+  RankRun r;
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.err = slurp(dir / "err");
+  for (int rank = 0; rank < 2; ++rank) {
+    std::ifstream in(dir / ("status_" + std::to_string(rank)));
+    int s = -1;
+    in >> s;
+    r.ranks.push_back(in ? s : -1);
+  }
+  return r;
+}
+
+TEST_CASE("sweep under mpirun: a corrupt IR on one rank and a missing spec on another",
+          "[simulation][sweep][mpi]") {
+  if (!have_mpirun()) return;
+  TempDir dir;
+  // a compiled IR that the reader refuses (IrFormatError, thrown by compile_spec)
+  const std::string corrupt = "{\"not\": \"an IR\"}\n";
+  const std::string reason = "(document root): missing 'schema_version'";
+  std::ofstream(dir / "bad.ir.json") << corrupt;
+  const auto threads = run_mmca(dir, "sweep '" + dir / "bad.ir.json" + "' -q --jobs 2");
+  CHECK(threads.exit_code == 1);  // the driver's status for an exception: what the ranks give
+  CHECK(count(threads.err, reason) == 1);
+  SECTION("rank 0 reads a corrupt IR, rank 1 has no spec: one report from rank 0, exit 1") {
+    std::ofstream(dir / "only_0.ir.json") << corrupt;
+    const auto r = sweep_per_rank(dir);
+    INFO(r.err);
+    CHECK(r.status == 1);  // 124: the timeout, i.e. the ranks hung in different collectives
+    CHECK(r.ranks == std::vector<int>{1, 0});
+    CHECK(count(r.err, "mmca sweep: error: only_0.ir.json: " + reason) == 1);
+    CHECK(count(r.err, "[rank 0]") == 0);
+    CHECK(count(r.err, "[rank 1] mmca sweep: error: cannot open 'only_1.ir.json': no such file") ==
+          1);
+  }
+  SECTION("only rank 1 reads a corrupt IR: rank 0 runs its share and reports rank 1's error") {
+    const std::string good = dir / "only_0.ir.json";
+    const auto compiled =
+        run_mmca(dir, "compile '" + std::string(MMCA_SOURCE_DIR) +
+                          "/examples/simulation/oscillator.mmca' -o '" + good + "'");
+    REQUIRE(compiled.exit_code == 0);
+    std::ofstream(dir / "only_1.ir.json") << corrupt;
+    const auto r = sweep_per_rank(dir);
+    INFO(r.err);
+    CHECK(r.status == 1);
+    CHECK(r.ranks == std::vector<int>{1, 0});
+    CHECK(count(r.err, "[rank 1] mmca sweep: error: only_1.ir.json: " + reason) == 1);
+    CHECK(count(r.err, reason) == 1);
+  }
+  SECTION("every rank reads the same corrupt IR: the error once, without a rank") {
+    const auto r = run_mmca(dir, "sweep '" + dir / "bad.ir.json" + "' -q", kMpirun);
+    INFO(r.err);
+    CHECK(r.exit_code == 1);
+    CHECK(count(r.err, reason) == 1);
+    CHECK(count(r.err, "[rank") == 0);
+  }
 }
 
 TEST_CASE("sweep under mpirun: a rank bound to fewer CPUs than --jobs is warned about",

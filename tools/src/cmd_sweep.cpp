@@ -22,6 +22,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mmca/ir/output_file.hpp"
 #include "mmca/runtime/registry.hpp"
 #include "mmca/sim/register.hpp"
 #include "mmca/simulation/mpi.hpp"
@@ -240,8 +241,10 @@ class RankGuard {
   /// brings both to the gather. Returns the run's exit status.
   int stop(int status) {
     if (!multi() || gathered_) {
+      // After the gather (an error every rank throws alike, e.g. the records too large for
+      // rank 0, or rank 0's output): rank 0 reports it, the others exit 0 as after a failure.
       release();
-      return status;
+      return multi() && world_.rank != 0 ? kExitOk : status;
     }
     gathered_ = true;
     try {
@@ -383,11 +386,9 @@ int run_robot(const SweepCliOptions& o, const simulation::mpi::World& world, Ran
   return finish(o, doc, "deviation.svg", svg, print_robot_text);
 }
 
-int run(const SweepCliOptions& o) {
-  const simulation::mpi::World world = simulation::mpi::world();
+// The sweep after the guard is up: every early return goes through guard.stop (run()).
+int run_spec(const SweepCliOptions& o, const simulation::mpi::World& world, RankGuard& guard) {
   const bool root = world.rank == 0;
-  if (root) warn_if_bound(world, o.jobs);  // before the capture: at the start, not at the end
-  RankGuard guard(world);
   if (!spec_readable(o.front, "sweep")) return guard.stop(kExitUsage);
   auto compiled = compile_spec(o.front);
   if (!compiled.program) {
@@ -451,6 +452,27 @@ int run(const SweepCliOptions& o) {
   const std::string svg =
       o.plot.empty() ? std::string() : map_svg(o.front.spec, axes, doc["runs"], doc["summary"]);
   return finish(o, doc, "stability.svg", svg, print_text, texts.empty() ? nullptr : &texts);
+}
+
+int run(const SweepCliOptions& o) {
+  const simulation::mpi::World world = simulation::mpi::world();
+  if (world.rank == 0) warn_if_bound(world, o.jobs);  // before the capture: at the start
+  RankGuard guard(world);
+  // Whatever throws after the guard (a corrupt .ir.json in compile_spec, bad_alloc, an output
+  // that cannot be written) ends as the driver would end it — the message, exit 2 for an
+  // output error, else 1 — but through guard.stop, so before the gather the rank still brings
+  // its failed share to it (no rank waits in a collective the others never enter).
+  try {
+    return run_spec(o, world, guard);
+  } catch (const RankGuard::Stop& stop) {
+    return stop.status;
+  } catch (const ir::OutputError& e) {
+    std::cerr << "mmca sweep: error: " << e.what() << "\n";
+    return guard.stop(kExitUsage);
+  } catch (const std::exception& e) {
+    std::cerr << "mmca sweep: error: " << e.what() << "\n";
+    return guard.stop(kExitErrors);
+  }
 }
 
 CommandAction setup(CLI::App& app) {

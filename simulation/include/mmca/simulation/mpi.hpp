@@ -63,6 +63,9 @@ class RankFailure : public std::runtime_error {
 /// gather_bytes with failures: first every rank's (status, length) to every rank (one
 /// Allgather), then either the payloads to rank 0 (all succeeded: as gather_bytes) or the error
 /// texts to rank 0 and RankFailure everywhere. Without MPI (or one rank) the same on {mine}.
+/// A rank that throws after the Allgather (bad_alloc while receiving) would leave its peers
+/// waiting for ever: it aborts the job instead (MPI_Abort, status 2, the reason on stderr).
+/// Waits pause (≤ 2 ms for the Allgather, ≤ 50 µs for the transfers) instead of spinning.
 std::vector<std::string> gather_shares(const World& world, Share mine);
 
 /// The largest MPI message of gather_runs: 1 GiB, well inside an int count.

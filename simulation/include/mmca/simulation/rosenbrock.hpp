@@ -40,7 +40,8 @@ struct Rodas4 {
 
 /// The L-stable 4-stage method of order 4 with an embedded method of order 3 of Hairer &
 /// Wanner (HNW II §IV.7, the "L-stable" entry of its table of 4th-order Rosenbrock methods,
-/// γ = 0.57282; Hairer's ros4.f, subroutine LSTAB, METH = 5). Its
+/// γ = 0.57282; Hairer's ros4.f, subroutine LSTAB, selected by IWORK(2) = 6;
+/// METH = 5 is van Veldhuizen's D-stable method). Its
 /// 4th stage takes its argument from the 3rd (a_4j = a_3j, a_43 = 0): three right-hand sides a
 /// step (one of them with the Jacobian) instead of Rodas4's six. No continuous extension is
 /// published: rodas.cpp interpolates by cubic Hermite on y0, f(y0), y1, f(y1).
