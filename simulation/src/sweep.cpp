@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string_view>
 
 #include "mmca/ir/structure.hpp"
 #include "mmca/simulation/report.hpp"
@@ -109,13 +110,22 @@ SweepRunner::SweepRunner(const std::string& spec, compiler::Options compile_opti
   }
   if (options_.jobs < 1) throw std::invalid_argument("--jobs must be >= 1");
   // Parameter axes: one more compile, with each swept parameter a slot at its low value.
+  std::string param_axis;  // the first parameter axis, for the message below
   for (const auto& a : axes_) {
     if (a.var >= 0) continue;
+    if (param_axis.empty()) param_axis = a.name;
     compiler::ParamOverride o = check_param(program_, a.name, a.lo);
     o.slot = true;
     compile_options.param_overrides.push_back(std::move(o));
   }
-  if (compile_options.param_overrides.empty()) return;
+  if (param_axis.empty()) return;
+  // A parameter is folded into the IR when it is compiled: sweeping one recompiles the source
+  // with the parameter as a slot, which a compiled .ir.json does not carry.
+  if (constexpr std::string_view ir = ".ir.json";
+      spec.size() > ir.size() && spec.compare(spec.size() - ir.size(), ir.size(), ir) == 0)
+    throw std::invalid_argument(
+        "a parameter axis (" + param_axis + ") recompiles the spec's source, and " + spec +
+        " is a compiled IR: sweep the .mmca spec, or initial values (--axis VAR=lo:hi:n)");
   slotted_ =
       std::make_unique<compiler::CompileResult>(compiler::compile_file(spec, compile_options));
   if (!slotted_->program) throw std::runtime_error("the spec no longer compiles: " + spec);

@@ -255,6 +255,17 @@ TEST_CASE("sweep: bad input exits 2 with the reason", "[simulation][sweep]") {
   CHECK(r.exit_code == 2);
   CHECK(r.err.find("nothing to sweep") != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir / "o.json"));
+  // A compiled IR has its parameters folded in: a parameter axis (here the spec's own SWEEP
+  // lines) is refused with the reason, and an axis over initial values still sweeps.
+  REQUIRE(
+      run_mmca(dir, "compile examples/simulation/oscillator.mmca -o '" + dir / "osc.ir.json" + "'")
+          .exit_code == 0);
+  r = run_mmca(dir, "sweep '" + dir / "osc.ir.json" + "' -q");
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("a parameter axis (Swing.C) recompiles the spec's source") != std::string::npos);
+  CHECK(r.err.find("is a compiled IR") != std::string::npos);
+  r = run_mmca(dir, "sweep '" + dir / "osc.ir.json" + "' -q --axis x=0.5:1.5:2");
+  CHECK(r.exit_code == 0);
 }
 
 // The oracle is nlohmann's own serializer: the threaded dump must give its very bytes, for
