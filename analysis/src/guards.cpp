@@ -84,8 +84,8 @@ void decide_safe(const ir::Program& program, const ProgramModel& model,
     for (std::size_t k = 0; k < program.nodes.size() && verdict.status != PropertyStatus::Failed;
          ++k) {
       const NodeModel& nm = model.nodes[k];
-      const NodeView v{program, model,   options, static_cast<int>(k), program.nodes[k],
-                       nm,      nullptr, &names};
+      const NodeView v{program,          model, options, static_cast<int>(k),
+                       program.nodes[k], nm,    nullptr, &names};
       const Expr bound = bind_node(prop.predicate, static_cast<int>(k));
       const Expr negated = ir::make_op(ir::Op::Not, {bound}, prop.loc);
       const Dnf neg = to_dnf(bound, nm.space, true);
@@ -149,8 +149,7 @@ std::string not_checked_reason(const ir::Program& program, const NodeModel& nm,
 }  // namespace
 
 PassResult GuardPass::run(const AnalysisContext& ctx) const {
-  PassResult out;
-  out.pass = std::string(name());
+  PassResult out{std::string(name()), {}, {}, {}, {}};
   const ir::Program& program = ctx.program;
   // The runtime's cycle (ir::cycle_rate_hz); an explicit rate 0 asks for continuous time.
   const double rate = ctx.options.rate_hz ? *ctx.options.rate_hz : ir::cycle_rate_hz(program);
@@ -163,8 +162,8 @@ PassResult GuardPass::run(const AnalysisContext& ctx) const {
   for (std::size_t k = 0; k < program.nodes.size(); ++k) {
     const NodeModel& nm = ctx.model.nodes[k];
     DomainCache cache(program.nodes[k], nm);
-    const NodeView v{program, ctx.model, ctx.options, static_cast<int>(k), program.nodes[k],
-                     nm,      &cache,    &names};
+    const NodeView v{program,          ctx.model, ctx.options, static_cast<int>(k),
+                     program.nodes[k], nm,        &cache,      &names};
     Reporter rep(out, v);
     live[k].assign(program.nodes[k].events.size(), true);
     // an initial set entirely outside the invariant is reported here (the entry set is empty)

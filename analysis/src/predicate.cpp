@@ -491,8 +491,7 @@ Dnf to_dnf(const Expr& predicate, const Space& space, bool negate, std::size_t m
   return dnf_of(predicate, space, negate, max_cells);
 }
 
-std::pair<Dnf, Dnf> to_dnf_pair(const Expr& predicate, const Space& space,
-                                std::size_t max_cells) {
+std::pair<Dnf, Dnf> to_dnf_pair(const Expr& predicate, const Space& space, std::size_t max_cells) {
   PieceMemo memo;
   PieceMemo* const outer = t_memo;
   t_memo = &memo;
