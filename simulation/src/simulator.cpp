@@ -43,12 +43,15 @@ const char* method_name(Method m) {
       return "auto";
     case Method::Rodas:
       return "rodas";
+    case Method::Ros4:
+      return "ros4";
   }
   return "bdf";
 }
 
 std::optional<Method> parse_method(std::string_view name) {
-  for (const Method m : {Method::Bdf, Method::Adams, Method::Dopri5, Method::Auto, Method::Rodas})
+  for (const Method m :
+       {Method::Bdf, Method::Adams, Method::Dopri5, Method::Auto, Method::Rodas, Method::Ros4})
     if (name == method_name(m)) return m;
   return std::nullopt;
 }
@@ -222,6 +225,9 @@ SimState::SimState(const ir::Program& p, const Options& o) : program(p), options
     case Method::Rodas:
       integ = make_rodas(*this);
       break;
+    case Method::Ros4:
+      integ = make_ros4(*this);
+      break;
   }
 }
 
@@ -279,7 +285,7 @@ int SimState::rhs_and_jacobian(const double* x, double* dx) noexcept {
   }
   if (n == 0) dx[0] = 0.0;
   for (std::size_t k = 0; k < d.jac.size(); ++k)
-    if (!std::isfinite(jac_values[k] = fj_values[n + k])) return 2;
+    if (!std::isfinite(fj_values[n + k])) return 2;
   return 0;
 }
 
