@@ -66,9 +66,9 @@ void wait_patiently(MPI_Request& request, std::chrono::microseconds cap = kArriv
   }
 }
 
-// After the Iallgather a rank that throws (bad_alloc in receive_text) would leave the ranks
-// it exchanges with waiting for ever in their sends or receives, and itself in the exit
-// barrier: such an error ends the whole job instead, with its message on stderr.
+// Inside the exchange a rank that throws (bad_alloc in receive_text) would leave the ranks it
+// exchanges with waiting for ever in the Iallgather, their sends or receives, and itself in the
+// exit barrier: such an error ends the whole job instead, with its message on stderr.
 template <typename F>
 void transfer_or_abort(const World& w, F&& transfer) {
   try {
@@ -200,10 +200,13 @@ std::vector<std::string> gather_shares(const World& w, Share mine) {
   // every send has its receive: none is left waiting, whichever rank failed.
   const std::uint64_t head[2] = {encode_status(mine.status),
                                  w.rank == 0 && !failed ? 0 : mine.bytes.size()};
-  std::vector<std::uint64_t> heads(2 * n);
-  MPI_Request request = MPI_REQUEST_NULL;
-  PMPI_Iallgather(head, 2, MPI_UINT64_T, heads.data(), 2, MPI_UINT64_T, MPI_COMM_WORLD, &request);
-  wait_patiently(request);
+  std::vector<std::uint64_t> heads;
+  transfer_or_abort(w, [&] {  // a rank that could not even hold the heads would not arrive
+    heads.resize(2 * n);
+    MPI_Request request = MPI_REQUEST_NULL;
+    PMPI_Iallgather(head, 2, MPI_UINT64_T, heads.data(), 2, MPI_UINT64_T, MPI_COMM_WORLD, &request);
+    wait_patiently(request);
+  });
   std::size_t first = n;  // the lowest failing rank
   for (std::size_t r = 0; r < n && first == n; ++r)
     if (heads[2 * r] != 0) first = r;

@@ -247,8 +247,13 @@ class RankGuard {
       return multi() && world_.rank != 0 ? kExitOk : status;
     }
     gathered_ = true;
+    std::string text;
     try {
-      simulation::mpi::gather_shares(world_, {status, captured_.str()});
+      text = captured_.str();
+    } catch (const std::exception&) {  // bad_alloc: the gather still, with the status alone
+    }
+    try {
+      simulation::mpi::gather_shares(world_, {status, std::move(text)});
     } catch (const simulation::mpi::RankFailure& f) {
       return report(f);
     }
