@@ -7,7 +7,9 @@
 //  - Ros4: the L-stable 4-stage method of order 4 (embedded order 3) of HNW II §IV.7 (Hairer's
 //    ros4.f, METH = 6: IWORK(2) = 6 selects LSTAB). Its 4th stage reuses the 3rd stage's flow:
 //    three right-hand sides a step. Dense output: cubic Hermite on y0, f(y0), y1, f(y1) (f(y1)
-//    computed when first needed), order 3 like Rodas4's.
+//    computed when first needed), order 3 like Rodas4's, but its end slopes h·f(y1) magnify a
+//    stiff component's offset from its slow manifold by h·|λ|: a guard on such a component is
+//    located less exactly than with Rodas4 (docs/simulation.md, ros4).
 //  - The stages, for the autonomous flows of the IR (no flow reads the time: t_node is a state
 //    variable with the flow 1, so ∂f/∂t = 0 and the γ_i·h·f_t terms vanish), with
 //    E = I/(γh) − J and J = ∂f/∂x at the step's start:
