@@ -5,7 +5,6 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
-#include <string_view>
 
 #include "mmca/ir/structure.hpp"
 #include "mmca/simulation/report.hpp"
@@ -121,8 +120,7 @@ SweepRunner::SweepRunner(const std::string& spec, compiler::Options compile_opti
   if (param_axis.empty()) return;
   // A parameter is folded into the IR when it is compiled: sweeping one recompiles the source
   // with the parameter as a slot, which a compiled .ir.json does not carry.
-  if (constexpr std::string_view ir = ".ir.json";
-      spec.size() > ir.size() && spec.compare(spec.size() - ir.size(), ir.size(), ir) == 0)
+  if (spec.ends_with(".ir.json"))
     throw std::invalid_argument(
         "a parameter axis (" + param_axis + ") recompiles the spec's source, and " + spec +
         " is a compiled IR: sweep the .mmca spec, or initial values (--axis VAR=lo:hi:n)");
