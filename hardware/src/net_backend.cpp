@@ -6,6 +6,7 @@
 #include "mmca/analysis/certificate.hpp"
 #include "mmca/hardware/client.hpp"
 #include "mmca/ir/cycle.hpp"
+#include "mmca/runtime/session.hpp"
 
 namespace mmca::hardware {
 
@@ -41,8 +42,7 @@ void configure_net_backend(runtime::InterfaceRegistry& registry, const ir::Progr
   char rate[32];
   std::snprintf(rate, sizeof rate, "%.6f", ir::cycle_rate_hz(program, requested_hz));
   options.emplace("rate", rate);
-  const std::string& name = program.interface.name;
-  register_net_backend(registry, name.empty() ? "Puma560_XR4000" : name);
+  register_net_backend(registry, runtime::interface_name_of(program));
 }
 
 }  // namespace mmca::hardware

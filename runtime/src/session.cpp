@@ -9,9 +9,8 @@ namespace mmca::runtime {
 Session::Session(std::shared_ptr<const ir::Program> program, SessionOptions options,
                  const InterfaceRegistry& interfaces, const PrimitiveRegistry& primitives)
     : options_(std::move(options)) {
-  interface_name_ = !options_.interface_name.empty()  ? options_.interface_name
-                    : program->interface.name.empty() ? std::string("Puma560_XR4000")
-                                                      : program->interface.name;
+  interface_name_ =
+      options_.interface_name.empty() ? interface_name_of(*program) : options_.interface_name;
   iface_ = interfaces.create(interface_name_, options_.backend, options_.interface_options);
   engine_ = std::make_unique<Engine>(*iface_, options_.engine);
   engine_->add(std::move(program), options_.automaton, primitives);

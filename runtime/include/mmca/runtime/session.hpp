@@ -27,6 +27,11 @@
 
 namespace mmca::runtime {
 
+/// The interface a program runs on: the one its spec names, else the default Puma560_XR4000.
+inline std::string interface_name_of(const ir::Program& program) {
+  return program.interface.name.empty() ? std::string("Puma560_XR4000") : program.interface.name;
+}
+
 /// A sensor-driven event reported to the automaton at an engine time.
 struct EventInjection {
   double t_s = 0.0;
