@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "mmca/ir/ir_json.hpp"
 #include "mmca/ir/structure.hpp"
 #include "mmca/simulation/report.hpp"
 #include "mmca/simulation/setup.hpp"
@@ -120,7 +121,7 @@ SweepRunner::SweepRunner(const std::string& spec, compiler::Options compile_opti
   if (param_axis.empty()) return;
   // A parameter is folded into the IR when it is compiled: sweeping one recompiles the source
   // with the parameter as a slot, which a compiled .ir.json does not carry.
-  if (spec.ends_with(".ir.json"))
+  if (ir::is_ir_path(spec))
     throw std::invalid_argument(
         "a parameter axis (" + param_axis + ") recompiles the spec's source, and " + spec +
         " is a compiled IR: sweep the .mmca spec, or initial values (--axis VAR=lo:hi:n)");

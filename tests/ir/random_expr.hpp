@@ -3,11 +3,23 @@
 
 #include <cmath>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "mmca/ir/expr.hpp"
 
 namespace mmca::ir::test {
+
+// Short builders for hand-written trees: op(Op::Add, {x(0), c(2)}) is x0 + 2 (dimensionless).
+inline Expr op(Op o, std::vector<Expr> a) {
+  return make_op(o, std::move(a));
+}
+inline Expr c(double v) {
+  return make_const(v);
+}
+inline Expr x(int i) {
+  return make_var(i, {});
+}
 
 // Reference evaluator: a direct recursion over the tree, written independently of the postfix
 // machine in CompiledExpr (same IEEE/libm semantics for each operator).

@@ -11,15 +11,9 @@ using namespace mmca::ir;
 
 namespace {
 
-Expr op(Op o, std::vector<Expr> a) {
-  return make_op(o, std::move(a));
-}
-Expr c(double v) {
-  return make_const(v);
-}
-Expr x(int i) {
-  return make_var(i, {});
-}
+using test::c;
+using test::op;
+using test::x;
 Expr u(int i) {
   return make_input(i, {});
 }

@@ -15,15 +15,9 @@ namespace {
 
 using Quad = __float128;  // 113-bit significand: sums and products of doubles are exact
 
-Expr op(Op o, std::vector<Expr> a) {
-  return make_op(o, std::move(a));
-}
-Expr c(double v) {
-  return make_const(v);
-}
-Expr x(int i) {
-  return make_var(i, {});
-}
+using test::c;
+using test::op;
+using test::x;
 
 Interval eval1(const Expr& e, Interval a) {
   return eval_interval(e, {std::span<const Interval>(&a, 1), {}});

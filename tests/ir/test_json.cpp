@@ -482,3 +482,13 @@ TEST_CASE("a default-constructed Program round-trips", "[json]") {
   const Program p;
   CHECK(program_from_json(json::parse(to_json(p).dump())) == p);
 }
+
+TEST_CASE("is_ir_path names compiled programs by their suffix only", "[ir][json]") {
+  CHECK(mmca::ir::is_ir_path("door.ir.json"));
+  CHECK(mmca::ir::is_ir_path("out/door.ir.json"));
+  CHECK_FALSE(mmca::ir::is_ir_path(".ir.json"));  // a suffix with no name before it
+  CHECK_FALSE(mmca::ir::is_ir_path("door.json"));
+  CHECK_FALSE(mmca::ir::is_ir_path("door.ir.json.bak"));
+  CHECK_FALSE(mmca::ir::is_ir_path("door.mmca"));
+  CHECK_FALSE(mmca::ir::is_ir_path(""));
+}

@@ -31,9 +31,7 @@ Expr unflatten(const Expr& e) {
   return acc;
 }
 
-Expr x(int i) {
-  return make_var(i, {});
-}
+using test::x;
 
 // 0.5 x0 - x1 + 0.25 x2 - x0 ... : n terms, as the compiler lowers a long sum.
 Expr long_sum(int n) {

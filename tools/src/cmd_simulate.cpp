@@ -252,10 +252,7 @@ CommandAction setup(CLI::App& app) {
                  "continuous time, events located by root finding)")
       ->check(in_range({0.0, 1e5, "Hz"}))
       ->type_name("HZ");
-  app.add_option("--rtol", o->rtol, "relative tolerance (default 1e-8)")
-      ->check(in_range({1e-15, 1.0}));
-  app.add_option("--atol", o->atol, "absolute tolerance (default 1e-10)")
-      ->check(in_range({1e-300, 1e6}));
+  add_tolerance_options(app, o->rtol, o->atol);
   app.add_option("--method", o->method,
                  "auto (default: dopri5, rodas or bdf once stiffness is detected), bdf (stiff), "
                  "rodas (stiff, Rosenbrock Rodas4), ros4 (stiff, 4-stage Rosenbrock), adams or "

@@ -517,10 +517,7 @@ CommandAction setup(CLI::App& app) {
                  "runtime; 0: continuous time)")
       ->check(in_range({0.0, 1e5, "Hz"}))
       ->type_name("HZ");
-  app.add_option("--rtol", o->rtol, "relative tolerance (default 1e-8)")
-      ->check(in_range({1e-15, 1.0}));
-  app.add_option("--atol", o->atol, "absolute tolerance (default 1e-10)")
-      ->check(in_range({1e-300, 1e6}));
+  add_tolerance_options(app, o->rtol, o->atol);
   app.add_option("--integrator", o->integrator, "auto (default), bdf, rodas, ros4, adams or dopri5")
       ->check(CLI::IsMember({"bdf", "adams", "dopri5", "auto", "rodas", "ros4"}));
   app.add_option("--zeno-jumps", o->zeno_jumps, "Zeno guard: jumps (default 100)")

@@ -83,7 +83,7 @@ compiler::CompileResult read_ir_result(const std::string& path) {
 }  // namespace
 
 compiler::CompileResult load_spec(const FrontendOptions& opts, const compiler::Options& options) {
-  if (is_ir_path(opts.spec)) return read_ir_result(opts.spec);
+  if (ir::is_ir_path(opts.spec)) return read_ir_result(opts.spec);
   return compiler::compile_file(opts.spec, options);
 }
 
@@ -100,12 +100,6 @@ compiler::CompileResult compile_spec(const FrontendOptions& opts, bool check_onl
     if (dsl::has_errors(result.diagnostics)) result.program.reset();
   }
   return result;
-}
-
-bool is_ir_path(const std::string& path) {
-  constexpr std::string_view suffix = ".ir.json";
-  return path.size() > suffix.size() &&
-         path.compare(path.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 std::shared_ptr<const ir::Program> load_program(const FrontendOptions& opts,

@@ -468,6 +468,11 @@ Expr expr_from_json(const json& j, const std::string& pointer) {
   return read_expr(j, pointer, ExprContext{}, 1);
 }
 
+bool is_ir_path(std::string_view path) {
+  constexpr std::string_view suffix = ".ir.json";
+  return path.size() > suffix.size() && path.ends_with(suffix);
+}
+
 Program read_ir_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot open '" + path + "' for reading");

@@ -3,6 +3,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 #include <nlohmann/json_fwd.hpp>
 
@@ -31,5 +32,9 @@ Program read_ir_file(const std::string& path);
 /// refused, the shape checks, then ir::validate. Throws IrFormatError.
 Program read_ir_text(const std::string& text, const std::string& name);
 void write_ir_file(const Program& program, const std::string& path);
+
+/// Whether a path names a compiled program (ends in ".ir.json", with a name before it): the
+/// commands read such a file as IR instead of compiling it as a spec.
+bool is_ir_path(std::string_view path);
 
 }  // namespace mmca::ir

@@ -67,9 +67,6 @@ std::shared_ptr<const ir::Program> load_program(const FrontendOptions& opts,
                                                 const std::string& command, bool quiet,
                                                 int* warnings = nullptr);
 
-/// True for a path naming a compiled IR (`*.ir.json`).
-bool is_ir_path(const std::string& path);
-
 /// Prints diagnostics in opts.format. JSON is
 ///   {"command", "file", "ok", "diagnostics": [...], "errors", "warnings"} + `extra` keys
 /// (each diagnostic with severity, code, message, file, line, column, end_line, end_column,

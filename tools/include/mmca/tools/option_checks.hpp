@@ -16,4 +16,7 @@ CLI::Validator in_range(ir::Bounds b);
 /// A path that is not the empty string.
 CLI::Validator non_empty_path();
 
+/// The integrators' --rtol and --atol (simulate, sweep), in their ranges.
+void add_tolerance_options(CLI::App& app, double& rtol, double& atol);
+
 }  // namespace mmca::tools
