@@ -226,7 +226,9 @@ Step presolve(int num_vars, std::span<const std::span<const LinAtom>> parts, Scr
   s.rest.clear();
   for (const auto& part : parts)
     for (const LinAtom& atom : part) {
-      const int support = atom.e.support_size();
+      int support = atom.e.support_size();
+      // a lone zero coefficient (outside LinExpr's invariant) is a constant row, as in presolve.cpp
+      if (support == 1 && sgn(atom.e.terms.front().c) == 0) support = 0;
       if (support == 0) {
         const int c = sgn(atom.e.constant);
         const bool ok = atom.rel == Rel::Le ? c <= 0 : atom.rel == Rel::Lt ? c < 0 : c == 0;

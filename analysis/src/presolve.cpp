@@ -85,10 +85,13 @@ Presolved presolve(int num_vars, Parts parts, bool relax_strict) {
   for (const auto& part : parts)
     for (const LinAtom& atom : part) {
       const Rel rel = relax_strict && atom.rel == Rel::Lt ? Rel::Le : atom.rel;
-      const int support = atom.e.support_size();
+      int support = atom.e.support_size();
       const std::size_t var = support > 0 ? atom.e.terms.back().var : 0;
       if (var >= p.box.size() && support > 0)
         throw std::out_of_range("find_point: constraint on a variable past num_vars");
+      // A zero coefficient breaks LinExpr's invariant (a non-canonical input can leave one);
+      // 0*w + c is the constant row c, never a division by zero.
+      if (support == 1 && sgn(atom.e.terms.front().c) == 0) support = 0;
       if (support == 0) {
         const Rational& c = atom.e.constant;
         const bool ok = rel == Rel::Le ? c <= 0 : rel == Rel::Lt ? c < 0 : c == 0;

@@ -48,8 +48,13 @@ Rational number(std::mt19937& rng, bool coefficient) {
       return to_rational(std::ldexp(small(rng) + 0.5, 60));  // huge
     case 8:
       return to_rational(std::ldexp(small(rng) + 0.5, -70));  // tiny
-    default:
-      return Rational(big(rng), 1 << 10);
+    default: {
+      // gmpxx's (num, den) constructor does not reduce, and GMP's functions require canonical
+      // operands (a non-canonical 0/4 survived as a "nonzero" coefficient): reduce it
+      Rational q(big(rng), 1 << 10);
+      q.canonicalize();
+      return q;
+    }
   }
 }
 

@@ -371,3 +371,31 @@ TEST_CASE("the presolve's double-precision range filter decides only what is cer
   REQUIRE(near_zero.feasible);
   for (const LinAtom& r : cube) CHECK(r.holds(near_zero.point));
 }
+
+TEST_CASE("a one-variable row whose coefficient is zero is its constant row", "[linear]") {
+  // LinExpr's invariant excludes zero coefficients, but a non-canonical input (gmpxx's
+  // (num, den) constructor without canonicalize) could leave one: 0*w + c rel 0 must read as
+  // c rel 0, not divide by zero (the -O0 SIGFPE of round 9).
+  const auto zero_row = [](const Rational& c, Rel rel) {
+    LinAtom a;
+    a.e.terms.emplace_back(0, Rational(0));  // bypasses add_term, which drops zeros
+    a.e.constant = c;
+    a.rel = rel;
+    return a;
+  };
+  for (const LpMode mode : {LpMode::Exact, LpMode::Fast}) {
+    set_lp_mode(mode);
+    INFO("mode " << static_cast<int>(mode));
+    // 0*w + 1 <= 0 is false: empty whatever w's bounds
+    CHECK_FALSE(find_point(1, std::vector<LinAtom>{zero_row(1, Rel::Le), le({1}, 2)}).feasible);
+    // 0*w - 1 < 0 holds: the set is w <= 2 and w >= 2, the point 2
+    const FeasibleResult r =
+        find_point(1, std::vector<LinAtom>{zero_row(-1, Rel::Lt), le({1}, 2), le({-1}, -2)});
+    REQUIRE(r.feasible);
+    CHECK(r.point[0] == 2);
+    // 0*w = 0 holds, 0*w + 3 = 0 does not
+    CHECK(find_point(1, std::vector<LinAtom>{zero_row(0, Rel::Eq)}).feasible);
+    CHECK_FALSE(find_point(1, std::vector<LinAtom>{zero_row(3, Rel::Eq)}).feasible);
+  }
+  set_lp_mode(LpMode::Fast);
+}

@@ -22,6 +22,10 @@
 
 namespace mmca::analysis {
 
+/// GMP's rule holds for every Rational the analyses are given: canonical (numerator and
+/// denominator coprime, denominator positive). gmpxx's mpq_class(num, den) constructor does not
+/// reduce; call canonicalize() after it. A non-canonical zero such as 0/4 compares equal to 0 or
+/// not depending on whether the compiler folded the literal (gmpxx's __GMPXX_CONSTANT).
 using Rational = mpq_class;
 
 /// The exact rational value of a finite double (throws std::invalid_argument for NaN/inf).
