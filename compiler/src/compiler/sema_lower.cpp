@@ -78,10 +78,15 @@ bool Sema::node_entry_ranges(const ast::Node& n, const TypeInfo& type, const std
     const ir::Expr hi = instantiate(r.hi, scratch_param_si_, type.var_map, scratch_slots_);
     const auto a = constant_of(lo), b = constant_of(hi);
     if (!a || !b || *a <= *b) continue;
-    const std::string var = str(type.vars[static_cast<std::size_t>(r.var)].name);
-    report(DiagKind::InvalidRange, n.names[0].value.range,
-           who + ": with its parameters the ENTRY range of '" + var + "' is empty (lower bound " +
-               format_number(*a) + " exceeds upper bound " + format_number(*b) + ", SI)")
+    std::string message = who;
+    message += ": with its parameters the ENTRY range of '";
+    message += str(type.vars[static_cast<std::size_t>(r.var)].name);
+    message += "' is empty (lower bound ";
+    message += format_number(*a);
+    message += " exceeds upper bound ";
+    message += format_number(*b);
+    message += ", SI)";
+    report(DiagKind::InvalidRange, n.names[0].value.range, message)
         .note("the ENTRY range is declared here", r.declared);
     ok = false;
   }
