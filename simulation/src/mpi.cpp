@@ -56,10 +56,11 @@ namespace {
 constexpr auto kArrivalCap = std::chrono::microseconds(2000);
 constexpr auto kTransferCap = std::chrono::microseconds(50);
 
-void wait_patiently(MPI_Request& request, std::chrono::microseconds cap = kArrivalCap) {
+void wait_patiently(MPI_Request& request, std::chrono::microseconds cap = kArrivalCap,
+                    MPI_Status* status = MPI_STATUS_IGNORE) {
   auto pause = std::min(std::chrono::microseconds(50), cap);
   for (int done = 0;;) {
-    PMPI_Test(&request, &done, MPI_STATUS_IGNORE);
+    PMPI_Test(&request, &done, status);
     if (done != 0) return;
     std::this_thread::sleep_for(pause);
     pause = std::min(pause * 2, cap);
@@ -149,6 +150,118 @@ std::pair<std::vector<std::uint64_t>, std::uint64_t> gather_offsets(
   return {offs, total};
 }
 
+// The failure notices (FailureNotice): one int from a failing rank to every other, on a tag of
+// their own (the gather's transfers use tag 0).
+#ifdef MMCA_HAVE_MPI
+namespace {
+constexpr int kNoticeTag = 1;
+
+// A notice without a failed share behind it would let a rank bring a cut share to a gather
+// that then succeeds: not possible by construction (gather_shares announces failed shares
+// only), so a rank that finds one stops the job rather than write a partial sweep.
+[[noreturn]] void broken_notice(const World& w, const char* what) {
+  std::fprintf(stderr, "mmca sweep: error: rank %d: %s: aborting the job\n", w.rank, what);
+  PMPI_Abort(MPI_COMM_WORLD, 2);
+  std::abort();  // not reached
+}
+}  // namespace
+
+struct FailureNotice::State {
+  int word = 0;                          // the notice received (its sender's rank)
+  int mine = 0;                          // the notice this rank sends
+  MPI_Request watch = MPI_REQUEST_NULL;  // the receive from any rank
+  int source = -1;                       // the rank the watch heard
+  std::vector<MPI_Request> sends;
+};
+#else
+struct FailureNotice::State {};
+#endif
+
+FailureNotice::FailureNotice(const World& w) : world_(w) {
+  if (!world_.active || world_.size == 1) return;
+#ifdef MMCA_HAVE_MPI
+  state_ = std::make_unique<State>();
+  PMPI_Irecv(&state_->word, 1, MPI_INT, MPI_ANY_SOURCE, kNoticeTag, MPI_COMM_WORLD, &state_->watch);
+#endif
+}
+
+FailureNotice::~FailureNotice() {
+#ifdef MMCA_HAVE_MPI
+  // Not settled: the gather was not reached (a rank that throws past it aborts the job), so
+  // nothing will match; the requests are released, not waited for.
+  if (!state_ || settled_) return;
+  if (state_->watch != MPI_REQUEST_NULL) {
+    PMPI_Cancel(&state_->watch);
+    PMPI_Request_free(&state_->watch);
+  }
+  for (auto& q : state_->sends) PMPI_Request_free(&q);
+#endif
+}
+
+bool FailureNotice::heard() {
+  if (heard_ || !state_ || settled_) return heard_;
+  const auto now = std::chrono::steady_clock::now();
+  if (now < next_poll_) return false;
+  next_poll_ = now + kPollInterval;
+#ifdef MMCA_HAVE_MPI
+  int done = 0;
+  MPI_Status status;
+  PMPI_Test(&state_->watch, &done, &status);
+  if (done != 0) {
+    heard_ = true;
+    state_->source = status.MPI_SOURCE;
+  }
+#endif
+  return heard_;
+}
+
+void FailureNotice::announce() {
+  if (!state_ || announced_ || settled_) return;
+  announced_ = true;
+#ifdef MMCA_HAVE_MPI
+  state_->mine = world_.rank;
+  for (int r = 0; r < world_.size; ++r) {
+    if (r == world_.rank) continue;
+    state_->sends.push_back(MPI_REQUEST_NULL);
+    PMPI_Isend(&state_->mine, 1, MPI_INT, r, kNoticeTag, MPI_COMM_WORLD, &state_->sends.back());
+  }
+#endif
+}
+
+void FailureNotice::settle(const std::vector<bool>& failed) {
+  if (!state_ || settled_) return;
+  settled_ = true;
+#ifdef MMCA_HAVE_MPI
+  // Every failed rank announced before the heads' Allgather: one notice from each other one is
+  // due here (the watch may have taken one of them already).
+  std::vector<int> due;
+  for (std::size_t r = 0; r < failed.size(); ++r)
+    if (failed[r] && static_cast<int>(r) != world_.rank) due.push_back(static_cast<int>(r));
+  if (due.empty()) {
+    if (heard_) broken_notice(world_, "a failure notice from a rank whose share did not fail");
+    PMPI_Cancel(&state_->watch);
+    wait_patiently(state_->watch, kTransferCap);
+  } else {
+    if (state_->watch != MPI_REQUEST_NULL) {
+      MPI_Status status;
+      wait_patiently(state_->watch, kTransferCap, &status);
+      state_->source = status.MPI_SOURCE;
+    }
+    if (std::find(due.begin(), due.end(), state_->source) == due.end())
+      broken_notice(world_, "a failure notice from a rank whose share did not fail");
+    for (int r : due) {
+      if (r == state_->source) continue;
+      MPI_Request q = MPI_REQUEST_NULL;
+      PMPI_Irecv(&state_->word, 1, MPI_INT, r, kNoticeTag, MPI_COMM_WORLD, &q);
+      wait_patiently(q, kTransferCap);
+    }
+  }
+  for (auto& q : state_->sends) wait_patiently(q, kTransferCap);
+#else
+  (void)failed;
+#endif
+}
+
 RankFailure::RankFailure(int s, std::vector<std::pair<int, std::string>> e)
     : std::runtime_error(e.empty() ? std::string("a rank of the sweep failed") : e.front().second),
       status(s),
@@ -186,7 +299,7 @@ int decode_status(std::uint64_t v) {
 }  // namespace
 #endif
 
-std::vector<std::string> gather_shares(const World& w, Share mine) {
+std::vector<std::string> gather_shares(const World& w, Share mine, FailureNotice* notice) {
   std::vector<std::string> out;
   if (!w.active || w.size == 1) {
     if (mine.status != 0) throw RankFailure(mine.status, {{0, std::move(mine.bytes)}});
@@ -196,6 +309,7 @@ std::vector<std::string> gather_shares(const World& w, Share mine) {
 #ifdef MMCA_HAVE_MPI
   const auto n = static_cast<std::size_t>(w.size);
   const bool failed = mine.status != 0;
+  if (failed && notice != nullptr) notice->announce();  // the others stop taking points
   // Every rank's (status, length) on every rank, so all of them take the same branch below and
   // every send has its receive: none is left waiting, whichever rank failed.
   const std::uint64_t head[2] = {encode_status(mine.status),
@@ -208,8 +322,12 @@ std::vector<std::string> gather_shares(const World& w, Share mine) {
     wait_patiently(request);
   });
   std::size_t first = n;  // the lowest failing rank
-  for (std::size_t r = 0; r < n && first == n; ++r)
-    if (heads[2 * r] != 0) first = r;
+  std::vector<bool> failed_ranks(n);
+  for (std::size_t r = 0; r < n; ++r) {
+    failed_ranks[r] = heads[2 * r] != 0;
+    if (failed_ranks[r] && first == n) first = r;
+  }
+  if (notice != nullptr) transfer_or_abort(w, [&] { notice->settle(failed_ranks); });
   if (first < n) {  // only the error texts travel, to rank 0
     std::vector<std::pair<int, std::string>> errors;
     transfer_or_abort(w, [&] {
@@ -244,11 +362,12 @@ std::vector<std::string> gather_shares(const World& w, Share mine) {
 #endif
 }
 
-std::vector<std::string> gather_bytes(const World& w, std::string mine) {
-  return gather_shares(w, Share{0, std::move(mine)});
+std::vector<std::string> gather_bytes(const World& w, std::string mine, FailureNotice* notice) {
+  return gather_shares(w, Share{0, std::move(mine)}, notice);
 }
 
-nlohmann::json gather_runs(const World& w, nlohmann::json mine, int error_status) {
+nlohmann::json gather_runs(const World& w, nlohmann::json mine, int error_status,
+                           FailureNotice* notice) {
   std::vector<nlohmann::json> all_runs;
   all_runs.reserve(mine.size() * static_cast<std::size_t>(std::max(1, w.size)));
   if (!w.active || w.size == 1) {
@@ -264,7 +383,7 @@ nlohmann::json gather_runs(const World& w, nlohmann::json mine, int error_status
     share = {error_status, std::string("mmca sweep: error: ") + e.what() + "\n"};
   }
   if (w.rank == 0) move_into(all_runs, std::move(mine));
-  const auto texts = gather_shares(w, std::move(share));
+  const auto texts = gather_shares(w, std::move(share), notice);
   if (w.rank != 0) return nlohmann::json::array();
   for (std::size_t r = 1; r < texts.size(); ++r)
     move_into(all_runs, nlohmann::json::parse(texts[r]));

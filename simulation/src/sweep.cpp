@@ -252,7 +252,7 @@ std::size_t SweepRunner::run_share(
         return w;
       },
       [&](Worker& w, std::size_t k) { take(k, run_one(mine[k], points[mine[k]], w)); },
-      options_.progress);
+      options_.progress, options_.stop);
   return mine.size();
 }
 

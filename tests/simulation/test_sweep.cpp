@@ -3,10 +3,13 @@
 // byte-identical output whatever the number of threads and MPI ranks.
 #include <catch2/catch.hpp>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <set>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -349,4 +352,67 @@ TEST_CASE("compact records: decoded runs give the JSON records' summary and docu
   std::vector<DecodedRun> cut;
   CHECK_THROWS_AS(decode_runs(runner.axes(), bytes.substr(0, bytes.size() - 3), cut),
                   std::runtime_error);
+}
+
+// The stop hook of the thread pool (an MPI rank's failure notice, polled between runs): it is
+// asked on the calling thread alone, after each of its tasks and never before the first, and
+// once it says stop no task starts; the count returned is the tasks that ran (counted apart).
+TEST_CASE("parallel_for: stop ends the loop between tasks and counts the tasks run",
+          "[simulation][sweep]") {
+  const std::size_t n = 1000;
+  std::atomic<std::size_t> ran{0};
+  const auto task = [&](int&, std::size_t) { ++ran; };
+  const auto state = [] { return 0; };
+  SECTION("one thread: stop after the third task leaves exactly three run") {
+    std::size_t asked = 0;
+    const auto done = parallel_for<int>(n, 1, state, task, {}, [&] { return ++asked == 3; });
+    CHECK(asked == 3);  // after tasks 1, 2 and 3: not before the first
+    CHECK(done == 3);
+    CHECK(ran == 3);
+  }
+  SECTION("a stop that is always true still lets the first task run") {
+    CHECK(parallel_for<int>(n, 1, state, task, {}, [] { return true; }) == 1);
+    CHECK(ran == 1);
+  }
+  SECTION("two threads: asked on the calling thread only, the other stops after its task") {
+    // the other thread's tasks wait until the caller stopped, then take 1 ms each: it can take
+    // one more between the caller's stop and its word to the pool, not hundreds
+    const auto caller = std::this_thread::get_id();
+    std::atomic<bool> stopped{false};
+    const auto held = [&](int&, std::size_t) {
+      if (std::this_thread::get_id() != caller) {
+        while (!stopped) std::this_thread::yield();
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
+      ++ran;
+    };
+    bool elsewhere = false;
+    std::size_t asked = 0;
+    const auto done = parallel_for<int>(n, 2, state, held, {}, [&] {
+      elsewhere = elsewhere || std::this_thread::get_id() != caller;
+      stopped = ++asked == 5;
+      return stopped.load();
+    });
+    CHECK_FALSE(elsewhere);
+    CHECK(asked == 5);
+    CHECK(done == ran);
+    CHECK(done >= 5);
+    CHECK(done < 100);  // a stop ignored: all 1000
+  }
+  SECTION("without a stop every task runs") {
+    CHECK(parallel_for<int>(n, 2, state, task) == n);
+    CHECK(ran == n);
+  }
+}
+
+TEST_CASE("failure notice: a process outside mpirun hears nothing and settles at once",
+          "[simulation][sweep][mpi]") {
+  mpi::World alone;  // rank 0 of 1, MPI not initialised
+  mpi::FailureNotice notice(alone);
+  CHECK_FALSE(notice.heard());
+  notice.announce();
+  notice.settle({true});
+  CHECK_FALSE(notice.heard());
+  // the gather of one process with a notice: as without it
+  CHECK(mpi::gather_bytes(alone, "abc", &notice) == std::vector<std::string>{"abc"});
 }

@@ -54,13 +54,13 @@ void check_part_of(const nlohmann::json& part, const nlohmann::json& whole,
 // The oscillator with an INT parameter nothing reads: an axis Swing.Tries=0:1:3 passes the
 // axis check (both ends are integers) but its middle point 0.5 does not, so with two ranks
 // only rank 1 (index 1) meets the bad value; a second axis of 2 steps puts it on both ranks.
-std::string int_spec(const TempDir& dir) {
+std::string int_spec(const TempDir& dir, int most = 10) {
   std::ifstream in(std::string(MMCA_SOURCE_DIR) + "/examples/simulation/oscillator.mmca");
   std::string text, line;
   while (std::getline(in, line)) {
     text += line + "\n";
     if (line.find("PARAM Limit") != std::string::npos)
-      text += "  PARAM Tries : INT IN [0, 10] = 1;\n";
+      text += "  PARAM Tries : INT IN [0, " + std::to_string(most) + "] = 1;\n";
   }
   std::string path = dir / "tries.mmca";
   std::ofstream(path) << text;
@@ -136,12 +136,17 @@ TEST_CASE("sweep under mpirun: a rank that fails reports on rank 0 and ends the 
     CHECK(count(r.err, "[rank 1] mmca sweep: error: " + reason) == 1);
     CHECK(count(r.err, reason) == 1);
   }
-  SECTION("both ranks meet it: the one error once, without a rank") {
+  SECTION("both ranks have it: the one error once") {
+    // each rank's second point is bad (indices 2 and 3): a rank meets its own, or stops on the
+    // other's failure notice before it. Either the error is rank 0's (rank 1's, the same text,
+    // is not repeated) or rank 0 was stopped: then it says so, and the error is rank 1's.
     const auto r = run_mmca(dir, base + " --axis x=0.5:1.5:2", kMpirun);
     INFO(r.err);
     CHECK(r.exit_code == 2);
     CHECK(count(r.err, "mmca sweep: error: " + reason) == 1);
-    CHECK(count(r.err, "[rank") == 0);
+    CHECK(count(r.err, "[rank 1] mmca sweep: error: " + reason) ==
+          count(r.err, "mmca sweep: note: rank 0 stopped after 1 of its 3 runs"));
+    CHECK(count(r.err, "[rank 0]") == 0);
   }
   SECTION("the spec is on rank 0's file system only: rank 1's error, exit 2") {
     // each rank reads only_<rank>.mmca, as on cluster nodes without a shared file system
@@ -166,6 +171,81 @@ TEST_CASE("sweep under mpirun: a rank that fails reports on rank 0 and ends the 
     CHECK(count(r.err, "E0201") == 1);
     CHECK(count(r.err, "[rank") == 0);
   }
+  CHECK(!std::filesystem::exists(dir / "out.json"));
+}
+
+// The runs rank 0 made before it stopped, from its note ("rank 0 stopped after D of its N
+// runs"); -1 without the note.
+long runs_before_stop(const std::string& err, long share) {
+  const std::string head = "mmca sweep: note: rank 0 stopped after ";
+  const auto at = err.find(head);
+  if (at == std::string::npos) return -1;
+  const long done = std::stol(err.substr(at + head.size()));
+  const std::string tail = " of its " + std::to_string(share) + " runs: another rank failed";
+  return err.find(tail, at) == std::string::npos ? -1 : done;
+}
+
+TEST_CASE("sweep under mpirun: a rank that fails at once cuts the other rank's long share",
+          "[simulation][sweep][mpi]") {
+  if (!have_mpirun()) return;
+  TempDir dir;
+  const std::string spec = int_spec(dir, 100);
+  // Tries = 0, 0.5, 1, ..., 100: rank 0 has the 101 whole values, each a long run (C = 0, an
+  // undamped swing to a horizon of 5000 s: ~75 ms), and rank 1 fails at its first point (0.5)
+  // before any run
+  const std::string args = "sweep '" + spec + "' -q --axis Swing.Tries=0:100:201 " +
+                           "--axis Swing.C=0:0:1 --horizon 5000 -o '" + dir / "out.json" + "'";
+  const std::string reason = "Swing.Tries is an INT parameter: 0.500000";
+  const auto threads = run_mmca(dir, args + " --jobs 2");
+  REQUIRE(threads.exit_code == 2);
+  REQUIRE(count(threads.err, reason) == 1);
+  for (const int jobs : {1, 2}) {
+    INFO("--jobs " << jobs);
+    const auto r = run_mmca(dir, args + " --jobs " + std::to_string(jobs), kMpirun);
+    INFO(r.err);
+    CHECK(r.exit_code == threads.exit_code);
+    CHECK(count(r.err, "[rank 1] mmca sweep: error: " + reason) == 1);
+    CHECK(count(r.err, reason) == 1);
+    // rank 0 heard rank 1's notice between its runs and took no more points: without the
+    // notice it would have run all 101 before the gather (the count, not the time, is tested)
+    const long done = runs_before_stop(r.err, 101);
+    CHECK(done >= 1);   // a rank runs its first point before it listens
+    CHECK(done <= 25);  // a quarter of the share: rank 1 fails within its first second
+    CHECK(!std::filesystem::exists(dir / "out.json"));
+  }
+}
+
+// The robot sweep (run.* axes) under mpirun with a bad point on one rank: run.speed 20 m/s is
+// outside the simulated base's range (the sim option speed, 1e-6 to 10 m/s), which the run of
+// that point refuses, and only rank 1's points (indices 1 and 3) have it. Hidden ([.]): it is
+// registered apart with a ctest TIMEOUT of its own, the guard against a hang in the gather
+// (tests/simulation/CMakeLists.txt).
+TEST_CASE("robot sweep under mpirun: an out-of-range speed on one rank ends the run",
+          "[.][simulation][sweep][mpi][robot]") {
+  if (!have_mpirun()) return;
+  TempDir dir;
+  const std::string args =
+      "sweep examples/stay/stay.mmca -q --axis run.estimator=none,kalman "
+      "--axis run.speed=0.2:20:2 -o '" +
+      dir / "out.json" + "'";
+  const std::string range = "speed";  // the sim option's name in the reason
+  const auto threads = run_mmca(dir, args + " --jobs 2");
+  INFO(threads.err);
+  REQUIRE(threads.exit_code != 0);
+  // the threaded run's one error line: what rank 1 reports under mpirun
+  const auto line_end = threads.err.find('\n');
+  const std::string error = threads.err.substr(0, line_end);
+  REQUIRE(error.rfind("mmca sweep: error: ", 0) == 0);
+  CHECK(error.find(range) != std::string::npos);
+  CHECK(error.find("10") != std::string::npos);  // the top of the range
+  CHECK(count(threads.err, "mmca sweep: error: ") == 1);
+  const auto r = run_mmca(dir, args,
+                          "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
+                          "OMPI_MCA_rmaps_base_oversubscribe=1 mpirun -np 2 --oversubscribe");
+  INFO(r.err);
+  CHECK(r.exit_code == threads.exit_code);
+  CHECK(count(r.err, "[rank 1] " + error + "\n") == 1);
+  CHECK(count(r.err, "mmca sweep: error: ") == 1);
   CHECK(!std::filesystem::exists(dir / "out.json"));
 }
 

@@ -34,6 +34,7 @@
 #include "mmca/tools/frontend_options.hpp"
 #include "mmca/tools/option_checks.hpp"
 #include "mmca/tools/robot_sweep.hpp"
+#include "sweep_ranks.hpp"
 
 namespace mmca::tools {
 namespace {
@@ -55,6 +56,7 @@ struct SweepCliOptions {
   double zeno_window = 1e-3;
   bool quiet = false;
   std::string scenario = "translate";  // robot sweeps
+  std::string rank_times;              // --rank-times PREFIX
 };
 
 const std::vector<std::string> kColors = {"#2ca02c", "#98df8a", "#ff7f0e", "#ffbb78",
@@ -206,117 +208,36 @@ void warn_if_bound(const simulation::mpi::World& world, int jobs) {
             << "mpirun --bind-to none, or --map-by slot:PE=" << jobs << "\n";
 }
 
-// Under mpirun (more than one rank) every rank reaches the run's one gather exactly once — with
-// its share, or with the exit status it stopped with and its messages — because a rank that left
-// early would leave the others waiting in the gather forever (mpi::gather_shares). Until then a
-// rank's std::cerr is captured; after it rank 0 prints its own messages and every other rank's
-// distinct ones (prefixed "[rank r] ") and exits with the lowest failing rank's status; the other
-// ranks exit 0 (mpirun stops every process as soon as one exits non-zero, which could cut rank
-// 0's report short; mpirun's own status is rank 0's). With one process nothing changes.
-class RankGuard {
- public:
-  explicit RankGuard(const simulation::mpi::World& w) : world_(w) {
-    if (multi()) saved_ = std::cerr.rdbuf(captured_.rdbuf());
-  }
-  RankGuard(const RankGuard&) = delete;
-  RankGuard& operator=(const RankGuard&) = delete;
-  ~RankGuard() { release(); }
-  bool multi() const { return world_.active && world_.size > 1; }
-
-  /// Runs `gather` (the gather of this rank's share); a failed rank's RankFailure is reported
-  /// and becomes a Stop with the run's exit status.
-  template <typename F>
-  auto gather(F&& gather) {
-    gathered_ = true;
-    try {
-      auto out = gather();
-      release();
-      return out;
-    } catch (const simulation::mpi::RankFailure& f) {
-      throw Stop{report(f)};
-    }
-  }
-
-  /// This rank stops with `status` (its message written to std::cerr): before the gather it
-  /// brings both to the gather. Returns the run's exit status.
-  int stop(int status) {
-    if (!multi() || gathered_) {
-      // After the gather (an error every rank throws alike, e.g. the records too large for
-      // rank 0, or rank 0's output): rank 0 reports it, the others exit 0 as after a failure.
-      release();
-      return multi() && world_.rank != 0 ? kExitOk : status;
-    }
-    gathered_ = true;
-    std::string text;
-    try {
-      text = captured_.str();
-    } catch (const std::exception&) {  // bad_alloc: the gather still, with the status alone
-    }
-    try {
-      simulation::mpi::gather_shares(world_, {status, std::move(text)});
-    } catch (const simulation::mpi::RankFailure& f) {
-      return report(f);
-    }
-    return status;  // not reached: a failed share always throws
-  }
-
-  struct Stop {
-    int status;
-  };
-
- private:
-  void release() {
-    if (saved_ == nullptr) return;
-    std::cerr.rdbuf(saved_);
-    saved_ = nullptr;
-    if (world_.rank == 0) std::cerr << captured_.str() << std::flush;
-  }
-  int report(const simulation::mpi::RankFailure& f) {
-    const std::string own = captured_.str();
-    release();
-    std::vector<std::string> shown{own};
-    const bool root_failed = !f.errors.empty() && f.errors.front().first == 0;
-    for (const auto& [rank, error] : f.errors) {
-      // A message only rank 0 prints (the spec's diagnostics) is not in another rank's text:
-      // said by rank 0 when it failed too, else named by the status.
-      if (error.empty() && root_failed) continue;
-      const std::string text = error.empty() ? "mmca sweep: error: stopped (exit status " +
-                                                   std::to_string(f.status) + ")"
-                                             : error;
-      if (std::find(shown.begin(), shown.end(), text) != shown.end()) continue;
-      shown.push_back(text);
-      std::istringstream lines(text);
-      for (std::string line; std::getline(lines, line);)
-        std::cerr << "[rank " << rank << "] " << line << "\n";
-    }
-    return world_.rank == 0 ? f.status : kExitOk;
-  }
-
-  simulation::mpi::World world_;
-  std::ostringstream captured_;
-  std::streambuf* saved_ = nullptr;
-  bool gathered_ = false;
-};
-
 // A model sweep over MPI ranks: rank r runs the points i ≡ r (mod ranks). Rank 0 keeps its own
 // records as JSON; every other rank sends its records compact (simulation::encode_run: the text
 // of each, made by the worker that ran it, and the fields the summary and the map read), so rank 0
 // parses no JSON and serializes only its own share. Returns, on rank 0, the records in index
 // order (another rank's: their summary fields only) with `texts` (non-empty for those); on the
 // other ranks an empty array.
-nlohmann::json gather_compact(RankGuard& guard, const simulation::mpi::World& world,
+nlohmann::json gather_compact(RankGuard& guard, ShareTimes& times,
+                              const simulation::mpi::World& world,
                               const std::vector<simulation::Axis>& axes,
                               const simulation::SweepRunner& runner,
                               const std::vector<std::vector<double>>& points,
                               std::vector<std::string>& texts) {
+  const std::size_t share =
+      (points.size() + static_cast<std::size_t>(world.size - world.rank) - 1) /
+      static_cast<std::size_t>(world.size);
+  times.start();
   if (world.rank != 0) {
     std::string mine = runner.run_encoded(points, world.rank, world.size);
-    guard.gather([&] { return simulation::mpi::gather_bytes(world, std::move(mine)); });
+    times.share_done(share);
+    guard.gather(
+        [&] { return simulation::mpi::gather_bytes(world, std::move(mine), guard.notice()); });
+    times.gathered();
     return nlohmann::json::array();
   }
   nlohmann::json own = runner.run(points, 0, world.size);
-  const auto bytes =
-      guard.gather([&] { return simulation::mpi::gather_bytes(world, std::string()); });
+  times.share_done(share);
+  guard.note_cut(own);
+  const auto bytes = guard.gather(
+      [&] { return simulation::mpi::gather_bytes(world, std::string(), guard.notice()); });
+  times.gathered();
   std::vector<std::vector<simulation::DecodedRun>> other(bytes.size());
   for (std::size_t r = 1; r < bytes.size(); ++r) simulation::decode_runs(axes, bytes[r], other[r]);
   // Point i is rank (i mod ranks)'s (i div ranks)-th record: the ranks' lists interleave.
@@ -338,7 +259,7 @@ nlohmann::json gather_compact(RankGuard& guard, const simulation::mpi::World& wo
 
 // A sweep of `mmca run` on the simulated robot (every --axis is run.*): robot_sweep.hpp.
 int run_robot(const SweepCliOptions& o, const simulation::mpi::World& world, RankGuard& guard,
-              std::shared_ptr<const ir::Program> program) {
+              ShareTimes& times, std::shared_ptr<const ir::Program> program) {
   const bool root = world.rank == 0;
   std::vector<RobotAxis> axes;
   try {
@@ -363,17 +284,24 @@ int run_robot(const SweepCliOptions& o, const simulation::mpi::World& world, Ran
   ro.progress = [&progress, n = world.size](std::size_t done, std::size_t mine) {
     progress(done * static_cast<std::size_t>(n), mine * static_cast<std::size_t>(n));
   };
+  if (guard.multi()) ro.stop = [&guard] { return guard.heard(); };
   nlohmann::json runs;
   try {
+    times.start();
     auto mine = run_robot_sweep(std::move(program), axes, ro, world.rank, world.size);
-    runs = guard.gather(
-        [&] { return simulation::mpi::gather_runs(world, std::move(mine), kExitErrors); });
+    times.share_done(mine.size());
+    guard.note_cut(mine);
+    runs = guard.gather([&] {
+      return simulation::mpi::gather_runs(world, std::move(mine), kExitErrors, guard.notice());
+    });
+    times.gathered();
   } catch (const RankGuard::Stop& stop) {
     return stop.status;
   } catch (const std::exception& e) {
     std::cerr << "mmca sweep: error: " << e.what() << "\n";
     return guard.stop(kExitErrors);
   }
+  times.write(o.rank_times, world);
   if (!root) return kExitOk;
   nlohmann::json ax = nlohmann::json::array();
   for (const auto& a : axes)
@@ -393,6 +321,7 @@ int run_robot(const SweepCliOptions& o, const simulation::mpi::World& world, Ran
 
 // The sweep after the guard is up: every early return goes through guard.stop (run()).
 int run_spec(const SweepCliOptions& o, const simulation::mpi::World& world, RankGuard& guard) {
+  ShareTimes times;
   const bool root = world.rank == 0;
   if (!spec_readable(o.front, "sweep")) return guard.stop(kExitUsage);
   auto compiled = compile_spec(o.front);
@@ -402,7 +331,7 @@ int run_spec(const SweepCliOptions& o, const simulation::mpi::World& world, Rank
     return guard.stop(kExitErrors);
   }
   if (std::any_of(o.axes.begin(), o.axes.end(), is_robot_axis))
-    return run_robot(o, world, guard,
+    return run_robot(o, world, guard, times,
                      std::make_shared<const ir::Program>(std::move(*compiled.program)));
   const ir::Program& p = *compiled.program;
   std::vector<simulation::Axis> axes;
@@ -437,20 +366,26 @@ int run_spec(const SweepCliOptions& o, const simulation::mpi::World& world, Rank
     so.progress = [&progress, n = points.size()](std::size_t done, std::size_t mine) {
       progress(done * n / std::max<std::size_t>(1, mine), n);
     };
+  if (guard.multi()) so.stop = [&guard] { return guard.heard(); };
   nlohmann::json runs;
   std::vector<std::string> texts;  // under MPI: the other ranks' records as text, by index
   try {
     simulation::SweepRunner runner(o.front.spec, o.front.compiler_options(), p, axes, so);
-    if (guard.multi())
-      runs = gather_compact(guard, world, axes, runner, points, texts);
-    else
+    if (guard.multi()) {
+      runs = gather_compact(guard, times, world, axes, runner, points, texts);
+    } else {
+      times.start();
       runs = runner.run(points);
+      times.share_done(runs.size());
+      times.gathered();
+    }
   } catch (const RankGuard::Stop& stop) {
     return stop.status;
   } catch (const std::exception& e) {
     std::cerr << "mmca sweep: error: " << e.what() << "\n";
     return guard.stop(kExitUsage);
   }
+  times.write(o.rank_times, world);
   if (!root) return kExitOk;
   const nlohmann::json doc = simulation::sweep_document(p, o.front.spec, axes, sampling,
                                                         points.size(), o.seed, so, std::move(runs));
@@ -531,6 +466,11 @@ CommandAction setup(CLI::App& app) {
   app.add_option("--scenario", o->scenario,
                  "robot sweeps (run.* axes): the base motion, translate (default) or rotate")
       ->check(CLI::IsMember({"translate", "rotate"}));
+  app.add_option("--rank-times", o->rank_times,
+                 "write PREFIX.<rank>: the runs of this rank's share, its CPU and wall seconds "
+                 "(the load balance of a sweep under mpirun)")
+      ->check(non_empty_path())
+      ->type_name("PREFIX");
   app.footer(
       "Under mpirun the runs are distributed over the ranks and gathered on rank 0, which alone "
       "writes. Exit status: 0 the sweep ran, 1 errors in the spec, 2 usage or I/O error.");

@@ -184,7 +184,7 @@ nlohmann::json run_robot_sweep(std::shared_ptr<const ir::Program> program,
   simulation::parallel_for<int>(
       mine.size(), options.jobs, [] { return 0; },
       [&](int&, std::size_t k) { records[k] = run_point(program, axes, options, mine[k]); },
-      options.progress);
+      options.progress, options.stop);
   nlohmann::json out = nlohmann::json::array();
   for (auto& r : records) out.push_back(std::move(r));
   return out;

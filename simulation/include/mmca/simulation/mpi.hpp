@@ -4,8 +4,10 @@
 // MPI found), every process is rank 0 of 1.
 #pragma once
 
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -27,6 +29,45 @@ World world();
 /// True when this build has MPI.
 bool available();
 
+/// A failing rank's early word to the others, so that they stop taking points and come to the
+/// gather instead of finishing a share for a sweep that will write nothing. Every rank makes one
+/// before its share (all ranks or none: gather_shares settles it collectively) and keeps one
+/// receive from any rank posted; a rank whose share fails sends every other rank a one-int
+/// notice (gather_shares does, before the gather's first collective, so it reaches the others
+/// at most one run of its threads after the failure). heard() tests the receive, at most once
+/// per kPollInterval (a clock read otherwise): call it between runs, from the thread that
+/// initialised MPI. A run in progress is never interrupted: a rank stops taking points after
+/// the runs its threads are in. gather_shares then settles the notices: after the (status,
+/// length) heads every rank knows which ranks failed, receives the notices still due to it,
+/// waits for its own, and cancels its receive when no rank failed, so nothing is left pending
+/// at MPI_Finalize. Without MPI (or one rank) it does nothing and heard() is false.
+class FailureNotice {
+ public:
+  explicit FailureNotice(const World& world);
+  ~FailureNotice();
+  FailureNotice(const FailureNotice&) = delete;
+  FailureNotice& operator=(const FailureNotice&) = delete;
+
+  /// True once another rank's notice has arrived (and from then on).
+  bool heard();
+  /// Tells every other rank that this rank failed (once; non-blocking). gather_shares calls it
+  /// for a failed share.
+  void announce();
+  /// gather_shares: `failed[r]` whether rank r's share failed (the heads, every rank alike).
+  void settle(const std::vector<bool>& failed);
+
+  /// The least time between two tests of the receive: a test costs Open MPI's progress
+  /// engine (microseconds), a run of the oscillator sweep 0.25 ms.
+  static constexpr std::chrono::milliseconds kPollInterval{10};
+
+ private:
+  struct State;
+  World world_;
+  std::unique_ptr<State> state_;
+  bool heard_ = false, announced_ = false, settled_ = false;
+  std::chrono::steady_clock::time_point next_poll_{};
+};
+
 /// Gathers every rank's run records (arrays of objects with "index") on rank 0, in index
 /// order; the other ranks get an empty array. Without MPI: `mine` itself. A rank's records travel
 /// as JSON text of any length (64-bit sizes, sent in messages of at most kMaxMessage bytes, since
@@ -34,13 +75,16 @@ bool available();
 /// every rank throws the same std::runtime_error (with the sizes) before anything is sent.
 /// A rank whose records cannot be written as text (a string that is not UTF-8) still reaches
 /// the gather, with `error_status` and the reason: every rank then throws RankFailure.
-nlohmann::json gather_runs(const World& world, nlohmann::json mine, int error_status = 1);
+/// `notice` (every rank's, or none) is settled by the gather (gather_shares).
+nlohmann::json gather_runs(const World& world, nlohmann::json mine, int error_status = 1,
+                           FailureNotice* notice = nullptr);
 
 /// Every rank's bytes on rank 0: element r is rank r's `mine` (rank 0's own moved in), the
 /// other ranks get an empty vector. Without MPI (or one rank): {mine}. The lengths are 64-bit and
 /// travel first, so when rank 0 cannot hold them all every rank throws the same
 /// std::runtime_error before anything is sent; the bytes go in messages of at most kMaxMessage.
-std::vector<std::string> gather_bytes(const World& world, std::string mine);
+std::vector<std::string> gather_bytes(const World& world, std::string mine,
+                                      FailureNotice* notice = nullptr);
 
 /// What one rank brings to the gather: its payload, or — status != 0 — the exit status it
 /// stopped with and the text of its error. Every rank must call gather_shares exactly once,
@@ -66,7 +110,11 @@ class RankFailure : public std::runtime_error {
 /// A rank that throws after the Allgather (bad_alloc while receiving) would leave its peers
 /// waiting for ever: it aborts the job instead (MPI_Abort, status 2, the reason on stderr).
 /// Waits pause (≤ 2 ms for the Allgather, ≤ 50 µs for the transfers) instead of spinning.
-std::vector<std::string> gather_shares(const World& world, Share mine);
+/// With `notice` (every rank's, or none): a failed share announces itself before the Allgather,
+/// and the notices are settled after it. A rank that heard a notice may bring a cut share
+/// (status 0): some rank failed, so its payload never travels.
+std::vector<std::string> gather_shares(const World& world, Share mine,
+                                       FailureNotice* notice = nullptr);
 
 /// The largest MPI message of gather_runs: 1 GiB, well inside an int count.
 inline constexpr std::size_t kMaxMessage = std::size_t{1} << 30;

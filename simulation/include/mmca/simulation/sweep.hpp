@@ -67,6 +67,11 @@ struct SweepOptions {
   int jobs = 1;  // worker threads
   /// Called (from one thread at a time) after each run with (runs done, runs total).
   std::function<void(std::size_t, std::size_t)> progress;
+  /// Polled on the calling thread after each of its runs (mmca sweep under MPI: another
+  /// rank's failure notice, mpi::FailureNotice). Once it returns true no further run starts and
+  /// run()/run_encoded() return a cut share — the runs done, the others null in run() and
+  /// absent from run_encoded() — fit only for a gather that is bound to fail.
+  std::function<bool()> stop;
 };
 
 /// The stability classes, in the order of the summary's counts.
@@ -77,11 +82,15 @@ inline const char* const kClasses[] = {"converged", "settled", "oscillating",   
 /// Runs task(state, k) for every k in [0, n) on `jobs` threads (the calling thread is one);
 /// each thread makes its own state once with make_state() (a Simulator, a robot session) and
 /// reuses it for its tasks. progress(done, n) is called from one thread at a time. The first
-/// exception a task throws is rethrown after every thread stopped.
+/// exception a task throws is rethrown after every thread stopped. stop() is called on the
+/// calling thread alone, after each of its tasks (never before the first): once it returns
+/// true no task starts any more (those under way finish). Returns the number of tasks run (n
+/// unless stopped).
 template <typename State>
-void parallel_for(std::size_t n, int jobs, const std::function<State()>& make_state,
-                  const std::function<void(State&, std::size_t)>& task,
-                  const std::function<void(std::size_t, std::size_t)>& progress = {});
+std::size_t parallel_for(std::size_t n, int jobs, const std::function<State()>& make_state,
+                         const std::function<void(State&, std::size_t)>& task,
+                         const std::function<void(std::size_t, std::size_t)>& progress = {},
+                         const std::function<bool()>& stop = {});
 
 class SweepRunner {
  public:
@@ -177,18 +186,24 @@ nlohmann::json sweep_document(const ir::Program& program, const std::string& fil
                               std::uint64_t seed, const SweepOptions& options, nlohmann::json runs);
 
 template <typename State>
-void parallel_for(std::size_t n, int jobs, const std::function<State()>& make_state,
-                  const std::function<void(State&, std::size_t)>& task,
-                  const std::function<void(std::size_t, std::size_t)>& progress) {
+std::size_t parallel_for(std::size_t n, int jobs, const std::function<State()>& make_state,
+                         const std::function<void(State&, std::size_t)>& task,
+                         const std::function<void(std::size_t, std::size_t)>& progress,
+                         const std::function<bool()>& stop) {
   // Each on its own cache line: every worker writes both once per task.
   alignas(64) std::atomic<std::size_t> next{0};
   alignas(64) std::atomic<std::size_t> done{0};
   std::mutex mutex;
   std::exception_ptr error;
-  auto worker = [&] {
+  auto worker = [&](bool caller) {
     try {
       State state = make_state();
-      for (std::size_t k; (k = next.fetch_add(1)) < n;) {
+      for (std::size_t k, runs = 0;; ++runs) {
+        if (caller && runs > 0 && stop && stop()) {
+          next = n;  // the others stop after their current task
+          break;
+        }
+        if ((k = next.fetch_add(1)) >= n) break;
         task(state, k);
         const std::size_t d = done.fetch_add(1) + 1;
         if (progress) {
@@ -205,10 +220,11 @@ void parallel_for(std::size_t n, int jobs, const std::function<State()>& make_st
   const std::size_t threads = std::min<std::size_t>(static_cast<std::size_t>(std::max(1, jobs)),
                                                     std::max<std::size_t>(1, n));
   std::vector<std::thread> pool;
-  for (std::size_t j = 1; j < threads; ++j) pool.emplace_back(worker);
-  worker();
+  for (std::size_t j = 1; j < threads; ++j) pool.emplace_back(worker, false);
+  worker(true);
   for (auto& t : pool) t.join();
   if (error) std::rethrow_exception(error);
+  return done.load();
 }
 
 }  // namespace mmca::simulation

@@ -39,6 +39,9 @@ struct RobotSweepOptions {
   double duration_s = 0.0;             // 0: the scripted motion plus 0.5 s
   int jobs = 1;
   std::function<void(std::size_t, std::size_t)> progress;
+  /// As simulation::SweepOptions::stop: once true no further run starts; the records of the
+  /// runs not done are null.
+  std::function<bool()> stop;
 };
 
 /// Runs the grid (the product of the axes, the last fastest), the points with index ≡ rank
