@@ -35,6 +35,7 @@ rounds=${2:-1}
 mmca=$build/bin/mmca
 spin=$build/bin/bench_spin
 for exe in "$mmca" "$spin"; do
+  [[ ${IMBALANCE_ONLY:-0} == 1 && $exe == "$spin" ]] && continue  # not used then
   [[ -x $exe ]] || { echo "scaling.sh: $exe not built (cmake --build $build)" >&2; exit 2; }
 done
 tmp=$(mktemp -d /tmp/scaling.XXXXXX)
@@ -101,7 +102,7 @@ imbalance() {
 mpi_row() {
   local runs=$((mpi_c * mpi_k)) t0 t1 w1 f1 w2 su cpu1 per imb
   [[ ${IMBALANCE_ONLY:-0} == 1 ]] || {
-    t0=$(now); "${long[@]}" --jobs 1 --rank-times "$tmp/j1t" -o "$tmp/long1.json"; t1=$(now)
+    t0=$(now); "${long[@]}" --jobs 1 --rank-times "$tmp/j1t" -o "$tmp/long1.json" >/dev/null; t1=$(now)
     w1=$(sub "$t1" "$t0")
     cpu1=$(awk '{for (i = 1; i < NF; i += 2) if ($i == "cpu_s") print $(i + 1)}' "$tmp/j1t.0")
     per=$(awk -v c="$cpu1" -v n="$runs" 'BEGIN {printf "%.3f", 1000 * c / n}')
@@ -109,7 +110,8 @@ mpi_row() {
   }
   rm -f "$tmp"/rt.*
   t0=$(now)
-  "${mpi[@]}" "${recommended[@]}" -np 2 "${long[@]}" --rank-times "$tmp/rt" -o "$tmp/long2.json"
+  "${mpi[@]}" "${recommended[@]}" -np 2 "${long[@]}" --rank-times "$tmp/rt" -o "$tmp/long2.json" \
+    >/dev/null
   t1=$(now)
   w2=$(sub "$t1" "$t0")
   read -r imb c0 c1 gather <<<"$(imbalance "$tmp/rt")"
@@ -121,16 +123,17 @@ mpi_row() {
   fi
   su=1e9
   for k in 1 2 3; do
-    t0=$(now); "${mpi[@]}" "${recommended[@]}" -np 2 "${one[@]}" -o "$tmp/one.json"; t1=$(now)
+    t0=$(now); "${mpi[@]}" "${recommended[@]}" -np 2 "${one[@]}" -o "$tmp/one.json" >/dev/null; t1=$(now)
     su=$(awk -v a="$su" -v b="$(sub "$t1" "$t0")" 'BEGIN {print (b < a ? b : a)}')
   done
   same=$(cmp -s "$tmp/long1.json" "$tmp/long2.json" && echo yes || echo NO)
   awk -v n="$runs" -v h="$mpi_h" -v per="$per" -v w1="$w1" -v f1="$f1" -v w2="$w2" -v su="$su" \
-    -v imb="$imb" -v c0="$c0" -v c1="$c1" -v g="$gather" -v same="$same" 'BEGIN {
+    -v imb="$imb" -v c0="$c0" -v c1="$c1" -v g="$gather" -v same="$same" \
+    -v rec="${recommended[*]}" 'BEGIN {
       printf "mpi row: %d runs (--horizon %s), work per run %s ms; --jobs 1 wall %.2f s (fixed %.2f);", n, h, per, w1, f1
       printf " mpirun -np 2 %s wall %.2f s, start-up %.2f s; scaling %.2fx, net %.2fx;", rec, w2, su, w1 / w2, (w1 - f1) / (w2 - su)
       printf " rank CPU in runs %s %s s, imbalance %s; gather %.3f s (%.1f %% of the wall); same %s\n", c0, c1, imb, g, 100 * g / w2, same
-    }' rec="${recommended[*]}"
+    }'
 }
 
 load=$(cut -d' ' -f1 /proc/loadavg)
