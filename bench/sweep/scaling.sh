@@ -141,7 +141,8 @@ if awk -v l="$load" 'BEGIN {exit !(l > 2.5)}'; then
   echo "scaling.sh: warning: load average $load > 2.5: the walls below are not a scaling figure" >&2
 fi
 echo "scaling.sh: oscillator sweep of $((grid_c * grid_k)) runs, bench_spin $spin_n; $(nproc) CPUs ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)); load average $(cut -d' ' -f1-3 /proc/loadavg) before; $(date -u +%H:%M:%S) UTC"
-printf "%-50s %7s %7s %8s %8s %6s %6s %4s\n" configuration wall_s cpu_s cpu/work scaling fixed net same
+[[ ${IMBALANCE_ONLY:-0} == 1 ]] ||
+  printf "%-50s %7s %7s %8s %8s %6s %6s %4s\n" configuration wall_s cpu_s cpu/work scaling fixed net same
 for ((round = 1; round <= rounds; ++round)); do
   ((rounds == 1)) || echo "round $round"
   if [[ ${IMBALANCE_ONLY:-0} == 1 ]]; then
