@@ -189,11 +189,13 @@ TEST_CASE("sweep under mpirun: a rank that fails at once cuts the other rank's l
           "[simulation][sweep][mpi]") {
   if (!have_mpirun()) return;
   TempDir dir;
-  const std::string spec = int_spec(dir, 100);
-  // Tries = 0, 0.5, 1, ..., 100: rank 0 has the 101 whole values, each a long run (C = 0, an
-  // undamped swing to a horizon of 5000 s: ~75 ms), and rank 1 fails at its first point (0.5)
-  // before any run
-  const std::string args = "sweep '" + spec + "' -q --axis Swing.Tries=0:100:201 " +
+  const std::string spec = int_spec(dir, 128);
+  // Tries = 0, 0.5, 1, ..., 128: rank 0 has the 129 whole values, each a long run (C = 0, an
+  // undamped swing to a horizon of 5000 s: ~65 ms, 8 s for the share), and rank 1 fails at its
+  // first point (0.5) before any run. The grid's point k is 0 + (k / 256) · 128, exact for a
+  // power-of-two step count: every even point is a whole number (with 0:100:201 point 14 is
+  // 7.000000000000001, an INT error of rank 0's own).
+  const std::string args = "sweep '" + spec + "' -q --axis Swing.Tries=0:128:257 " +
                            "--axis Swing.C=0:0:1 --horizon 5000 -o '" + dir / "out.json" + "'";
   const std::string reason = "Swing.Tries is an INT parameter: 0.500000";
   const auto threads = run_mmca(dir, args + " --jobs 2");
@@ -207,10 +209,10 @@ TEST_CASE("sweep under mpirun: a rank that fails at once cuts the other rank's l
     CHECK(count(r.err, "[rank 1] mmca sweep: error: " + reason) == 1);
     CHECK(count(r.err, reason) == 1);
     // rank 0 heard rank 1's notice between its runs and took no more points: without the
-    // notice it would have run all 101 before the gather (the count, not the time, is tested)
-    const long done = runs_before_stop(r.err, 101);
+    // notice it would have run all 129 before the gather (the count, not the time, is tested)
+    const long done = runs_before_stop(r.err, 129);
     CHECK(done >= 1);   // a rank runs its first point before it listens
-    CHECK(done <= 25);  // a quarter of the share: rank 1 fails within its first second
+    CHECK(done <= 32);  // a quarter of the share: rank 1 fails within its first 2 s
     CHECK(!std::filesystem::exists(dir / "out.json"));
   }
 }
