@@ -230,7 +230,8 @@ TEST_CASE("robot sweep under mpirun: an out-of-range speed on one rank ends the 
       "sweep examples/stay/stay.mmca -q --axis run.estimator=none,kalman "
       "--axis run.speed=0.2:20:2 -o '" +
       dir / "out.json" + "'";
-  const std::string range = "speed";  // the sim option's name in the reason
+  // the sim option's range (robots/sim: speed 1e-6 to 10 m/s) in the reason
+  const std::string range = "speed=20: 20 is outside [1e-06, 10]";
   const auto threads = run_mmca(dir, args + " --jobs 2");
   INFO(threads.err);
   REQUIRE(threads.exit_code != 0);
@@ -239,7 +240,6 @@ TEST_CASE("robot sweep under mpirun: an out-of-range speed on one rank ends the 
   const std::string error = threads.err.substr(0, line_end);
   REQUIRE(error.rfind("mmca sweep: error: ", 0) == 0);
   CHECK(error.find(range) != std::string::npos);
-  CHECK(error.find("10") != std::string::npos);  // the top of the range
   CHECK(count(threads.err, "mmca sweep: error: ") == 1);
   const auto r = run_mmca(dir, args,
                           "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
