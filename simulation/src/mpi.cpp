@@ -356,6 +356,7 @@ std::vector<std::string> gather_shares(const World& w, Share mine, FailureNotice
   });
   return out;
 #else
+  (void)notice;
   if (mine.status != 0) throw RankFailure(mine.status, {{0, std::move(mine.bytes)}});
   out.push_back(std::move(mine.bytes));
   return out;
