@@ -6,10 +6,9 @@
 //    Numerical Recipes' (3rd ed.) StepperRoss. Six right-hand sides a step.
 //  - Ros4: the L-stable 4-stage method of order 4 (embedded order 3) of HNW II §IV.7 (Hairer's
 //    ros4.f, METH = 6: IWORK(2) = 6 selects LSTAB). Its 4th stage reuses the 3rd stage's flow:
-//    three right-hand sides a step. Dense output: cubic Hermite on y0, f(y0), y1, f(y1) (f(y1)
-//    computed when first needed), order 3 like Rodas4's, but its end slopes h·f(y1) magnify a
-//    stiff component's offset from its slow manifold by h·|λ|: a guard on such a component is
-//    located less exactly than with Rodas4 (docs/simulation.md, ros4).
+//    three right-hand sides a step. Dense output: a continuous extension of order 3 from its
+//    stages and one auxiliary stage w = (hE)⁻¹u_1 (a substitution, no right-hand side), with
+//    the stiff limit (1−θ)³ (its derivation: mmca/simulation/rosenbrock.hpp, Ros4).
 //  - The stages, for the autonomous flows of the IR (no flow reads the time: t_node is a state
 //    variable with the flow 1, so ∂f/∂t = 0 and the γ_i·h·f_t terms vanish), with
 //    E = I/(γh) − J and J = ∂f/∂x at the step's start:
@@ -60,7 +59,7 @@ class Rosenbrock final : public OneStep {
  public:
   Rosenbrock(SimState& s, bool ros4)
       : OneStep(s), ros4_(ros4), inv_gamma_(1.0 / (ros4 ? L4::gamma : R4::gamma)) {
-    for (auto* v : {&y0_, &f0_, &f1_, &fy_, &ytmp_, &cont3_, &cont4_, &w_}) v->assign(n_, 0.0);
+    for (auto* v : {&y0_, &f0_, &aux_, &fy_, &ytmp_, &cont3_, &cont4_, &w_}) v->assign(n_, 0.0);
     for (auto& k : k_) k.assign(n_, 0.0);
     jac_.assign(n_ * n_, 0.0);
     lu_.assign(n_ * n_, 0.0);
@@ -102,7 +101,7 @@ class Rosenbrock final : public OneStep {
   const bool ros4_;         // Ros4, else Rodas4
   const double inv_gamma_;  // 1/γ
   std::vector<double> y0_, f0_, fy_, ytmp_;
-  std::vector<double> f1_;             // Ros4's dense output: f(y1_), when first needed
+  std::vector<double> aux_;            // Ros4's dense output: w = (hE)⁻¹ u_1
   std::vector<double> cont3_, cont4_;  // the dense output (dense_coefficients)
   bool dense_ready_ = false;
   std::vector<double> w_;  // the error weights at y0_ (OneStep::error_weights)
@@ -112,8 +111,9 @@ class Rosenbrock final : public OneStep {
   std::vector<int> perm_;           // the row exchanges composed: row k of P·b is b[perm_[k]]
   mutable std::vector<double> pb_;  // solve's P·b for N = 0
   // 1/h of the next step (fac/h: no division between the error and the next step's matrix;
-  // 0: none yet); the last accepted step and erracc^(-1/4) for Gustafsson's controller.
-  double ih_ = 0.0, hacc_ = 0.0, r_erracc_ = 0.0;
+  // 0: none yet); the last accepted step and erracc^(-1/4) for Gustafsson's controller; the
+  // 1/h of the accepted step's stages and lu_ (Ros4's dense output: t1_ − t0_ is h rounded).
+  double ih_ = 0.0, hacc_ = 0.0, r_erracc_ = 0.0, ih_acc_ = 0.0;
   bool reject_ = false;
   long naccpt_ = 0;
   // Per node (reset at a restart): whether it has a symbolic Jacobian (-1: not asked yet), and
@@ -289,8 +289,8 @@ int Rosenbrock::stages_rodas4(double ih) {
 }
 
 // Ros4's four stages (three right-hand sides: the 4th stage's argument is the 3rd's); y1_ the
-// 4th-order solution, k_[5] the error estimate Σ e_j k_j. k_[0..3] are not kept: the dense
-// output is Hermite's, from y0, y1 and the flows there.
+// 4th-order solution, k_[5] the error estimate Σ e_j k_j; k_[0..3] the stages, for the dense
+// output.
 template <std::size_t N>
 int Rosenbrock::stages_ros4(double ih) {
   const std::size_t n = N > 0 ? N : n_;
@@ -308,6 +308,8 @@ int Rosenbrock::stages_ros4(double ih) {
     y1_[i] = y0[i] + L4::m1 * k1[i] + L4::m2 * k2[i] + L4::m3 * k3[i] + L4::m4 * k4[i];
     e[i] = L4::e1 * k1[i] + L4::e2 * k2[i] + L4::e3 * k3[i] + L4::e4 * k4[i];
   }
+  if constexpr (N > 0)
+    for (std::size_t j = 0; j < 4; ++j) std::copy(kl[j].begin(), kl[j].end(), k_[j].begin());
   return bad;
 }
 
@@ -330,6 +332,7 @@ void Rosenbrock::accept(double h, double ih, double err, bool last, double t, do
   if (naccpt_ > 0) fac = std::max(fac, std::clamp(p * (q * q), kFacLo, kFacHi));
   ++naccpt_;
   hacc_ = h;
+  ih_acc_ = ih;
   r_erracc_ = 1.0 / root4(std::max(1e-2, err));
   ih_ = reject_ && fac < 1.0 ? ih : ih * fac;  // no growth right after a rejection
   reject_ = false;
@@ -400,27 +403,26 @@ bool Rosenbrock::step_n(double t_stop) {
 }
 
 // The continuous extension's coefficients of the last accepted step, computed when a root is
-// located or a point interpolated, not at every step. Rodas4: HNW's (its k_); Ros4: cubic
-// Hermite, c3 = p, c4 = −(p + q) with p = h·f(y0) − Δ, q = h·f(y1) − Δ, Δ = y1 − y0 (where
-// f(y1) is not finite the secant's slope, q = 0).
+// located or a point interpolated, not at every step. Rodas4: HNW's (its k_); Ros4: from its
+// stages and w = (hE)⁻¹ u_1 = E⁻¹(u_1/h), one substitution with the accepted step's LU.
+// Invariant: lu_ and k_ are still the accepted step's: the next factorization and stages come
+// only with the next step, which marks these coefficients stale first (step_n).
 void Rosenbrock::dense_coefficients() {
   dense_ready_ = true;
+  const std::size_t n = n_;
   if (ros4_) {
-    const double h = t1_ - t0_;
-    // Invariant: eval_rhs takes the flows of s_.node, which must be the node this step was
-    // taken in. It is: every node change (a jump) goes through restart(), which sets
-    // t0_ = t1_, so until the next step dense() takes its h == 0 path (a copy of y1_) and never
-    // comes here with the old step's y0_, y1_ under the new node's flows.
-    const bool f1_ok = eval_rhs(y1_.data(), f1_.data()) == 0;
-    for (std::size_t i = 0; i < n_; ++i) {
-      const double d = y1_[i] - y0_[i];
-      const double p = h * f0_[i] - d, q = f1_ok ? h * f1_[i] - d : 0.0;
-      cont3_[i] = p;
-      cont4_[i] = -(p + q);
+    double* w = aux_.data();
+    for (std::size_t i = 0; i < n; ++i) w[i] = k_[0][i] * ih_acc_;
+    solve<0>(w);
+    for (std::size_t i = 0; i < n; ++i) {
+      cont3_[i] = L4::d21 * k_[0][i] + L4::d22 * k_[1][i] + L4::d23 * k_[2][i] +
+                  L4::d24 * k_[3][i] + L4::d2w * w[i];
+      cont4_[i] = L4::d31 * k_[0][i] + L4::d32 * k_[1][i] + L4::d33 * k_[2][i] +
+                  L4::d34 * k_[3][i] + L4::d3w * w[i];
     }
     return;
   }
-  for (std::size_t i = 0; i < n_; ++i) {
+  for (std::size_t i = 0; i < n; ++i) {
     cont3_[i] = R4::d21 * k_[0][i] + R4::d22 * k_[1][i] + R4::d23 * k_[2][i] + R4::d24 * k_[3][i] +
                 R4::d25 * k_[4][i];
     cont4_[i] = R4::d31 * k_[0][i] + R4::d32 * k_[1][i] + R4::d33 * k_[2][i] + R4::d34 * k_[3][i] +

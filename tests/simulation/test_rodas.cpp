@@ -121,11 +121,38 @@ Tableau ros4() {
   return t;
 }
 
+// ros4 with its dense output's auxiliary stage as a 5th stage of the same tableau: the 3rd
+// stage's argument (a_5j = a_3j) and c_5j = c_4j + δ_1j, so that u_5 = u_4 + (hE)⁻¹u_1 (what
+// rodas.cpp computes as w = E⁻¹(u_1/h)); no weight in the step (m_5 = 0).
+Tableau ros4_dense() {
+  Tableau t = ros4();
+  t.s = 5;
+  t.a[4] = t.a[3];
+  t.c[4] = t.c[3];
+  t.c[4][0] += 1.0;
+  return t;
+}
+
+// The weights of u_1..u_5 of ros4's dense output at θ: y(θ) − y0 = θ·(y1 − y0) +
+// θ(1−θ)(c3 + θ·c4) with c3 = Σ d2j u_j + d2w·(u_5 − u_4), c4 likewise.
+std::array<double, 6> ros4_dense_weights(double th) {
+  using L = rosenbrock::Ros4;
+  const std::array<double, 5> c3 = {L::d21, L::d22, L::d23, L::d24 - L::d2w, L::d2w};
+  const std::array<double, 5> c4 = {L::d31, L::d32, L::d33, L::d34 - L::d3w, L::d3w};
+  const std::array<double, 5> m = {L::m1, L::m2, L::m3, L::m4, 0.0};
+  std::array<double, 6> w{};
+  for (std::size_t j = 0; j < 5; ++j) w[j] = th * m[j] + th * (1.0 - th) * (c3[j] + th * c4[j]);
+  return w;
+}
+
 // The residuals of the eight order conditions up to order 4 of HNW II, Table IV.7.1 (autonomous
 // problems) for the weights w: back in the original form, Γ = (diag(1/γ) − C)⁻¹ (lower
 // triangular, forward substitution), α = A·Γ, β = α + Γ, b = w·Γ; α_i = Σ_j α_ij,
-// β'_i = Σ_{j<i} β_ij.
-std::array<double, 8> order_residuals(const Tableau& t, const std::array<double, 6>& w) {
+// β'_i = Σ_{j<i} β_ij. For a continuous extension's weights at θ (th): the same trees over
+// [0, θh], i.e. with the diagonal, Φ(t) = θ^|t|/γ(t), written in β' = β − γI (th = 1: the
+// table's right-hand sides).
+std::array<double, 8> order_residuals(const Tableau& t, const std::array<double, 6>& w,
+                                      double th = 1.0) {
   const int s = t.s;
   const double g = t.gamma;
   std::array<std::array<double, 6>, 6> gam{}, al{}, be{};
@@ -162,15 +189,16 @@ std::array<double, 8> order_residuals(const Tableau& t, const std::array<double,
   std::array<double, 6> a2{}, bbp{};
   for (int i = 0; i < s; ++i) a2[i] = alpha[i] * alpha[i];
   for (int i = 0; i < s; ++i) bbp[i] = bsum(bp, i);
-  return {sum([&](int i) { return b[i]; }) - 1.0,
-          sum([&](int i) { return b[i] * bp[i]; }) - (0.5 - g),
-          sum([&](int i) { return b[i] * a2[i]; }) - 1.0 / 3.0,
-          sum([&](int i) { return b[i] * bbp[i]; }) - (1.0 / 6.0 - g + g * g),
-          sum([&](int i) { return b[i] * a2[i] * alpha[i]; }) - 0.25,
-          sum([&](int i) { return b[i] * alpha[i] * asum(bp, i); }) - (1.0 / 8.0 - g / 3.0),
-          sum([&](int i) { return b[i] * bsum(a2, i); }) - (1.0 / 12.0 - g / 3.0),
+  const double t2 = th * th, t3 = t2 * th, t4 = t3 * th;
+  return {sum([&](int i) { return b[i]; }) - th,
+          sum([&](int i) { return b[i] * bp[i]; }) - (t2 / 2.0 - g * th),
+          sum([&](int i) { return b[i] * a2[i]; }) - t3 / 3.0,
+          sum([&](int i) { return b[i] * bbp[i]; }) - (t3 / 6.0 - g * t2 + g * g * th),
+          sum([&](int i) { return b[i] * a2[i] * alpha[i]; }) - t4 / 4.0,
+          sum([&](int i) { return b[i] * alpha[i] * asum(bp, i); }) - (t4 / 8.0 - g * t3 / 3.0),
+          sum([&](int i) { return b[i] * bsum(a2, i); }) - (t4 / 12.0 - g * t3 / 3.0),
           sum([&](int i) { return b[i] * bsum(bbp, i); }) -
-              (1.0 / 24.0 - g / 2.0 + 1.5 * g * g - g * g * g)};
+              (t4 / 24.0 - g * t3 / 2.0 + 1.5 * g * g * t2 - g * g * g * th)};
 }
 }  // namespace
 
@@ -197,8 +225,10 @@ TEST_CASE("rosenbrock: the coefficients satisfy the order conditions", "[integra
 }
 
 // R(z) of the transformed form on y' = λy (z = hλ, y0 = 1): (1/γ − z)·u_i =
-// z·(1 + Σ_j a_ij u_j) + Σ_j c_ij u_j, R(z) = 1 + Σ_j m_j u_j.
-std::complex<double> stability(const Tableau& t, std::complex<double> z) {
+// z·(1 + Σ_j a_ij u_j) + Σ_j c_ij u_j, R(z) = 1 + Σ_j m_j u_j (other weights w: a continuous
+// extension's R(θ, z)).
+std::complex<double> stability(const Tableau& t, std::complex<double> z,
+                               const std::array<double, 6>* w = nullptr) {
   std::array<std::complex<double>, 6> u{};
   std::complex<double> r = 1.0;
   for (int i = 0; i < t.s; ++i) {
@@ -208,7 +238,7 @@ std::complex<double> stability(const Tableau& t, std::complex<double> z) {
       cu += t.c[i][j] * u[j];
     }
     u[i] = (z * arg + cu) / (1.0 / t.gamma - z);
-    r += t.m[i] * u[i];
+    r += (w ? (*w)[static_cast<std::size_t>(i)] : t.m[i]) * u[i];
   }
   return r;
 }
@@ -227,6 +257,57 @@ TEST_CASE("rosenbrock: both methods are L-stable", "[integrators][rodas]") {
       CHECK(std::abs(stability(t, -y)) <= 1.0 + 1e-12);
     }
     CHECK(std::abs(stability(t, -1e-3) - std::exp(-1e-3)) < 1e-15);  // order ≥ 4 near 0
+  }
+}
+
+TEST_CASE("ros4: the dense output satisfies the continuous order conditions",
+          "[integrators][rodas]") {
+  // Order 3 for every θ (the conditions of Table IV.7.1 over [0, θh]); the 4th-order ones fail
+  // (a cubic in θ), so exactly order 3, as Rodas4's extension. At θ = 1 the weights are the
+  // step's (continuity with y1): 1e-15 is their rounding.
+  const Tableau t = ros4_dense();
+  for (const double th : {0.1, 0.25, 1.0 / 3.0, 0.5, 0.7, 0.9, 1.0}) {
+    INFO("theta " << th);
+    const std::array<double, 8> r = order_residuals(t, ros4_dense_weights(th), th);
+    double worst4 = 0.0;
+    for (std::size_t k = 0; k < r.size(); ++k) {
+      INFO("condition " << k + 1);
+      if (k < 4) CHECK(std::abs(r[k]) < 1e-12);
+      if (k >= 4) worst4 = std::max(worst4, std::abs(r[k]));
+    }
+    if (th < 1.0) CHECK(worst4 > 1e-3);
+  }
+  const std::array<double, 6> w1 = ros4_dense_weights(1.0);
+  for (std::size_t j = 0; j < 5; ++j) CHECK(w1[j] == Approx(j < 4 ? t.m[j] : 0.0).margin(1e-15));
+}
+
+TEST_CASE("ros4: the dense output's stiff limit is (1 - theta)^3", "[integrators][rodas]") {
+  // y' = λy, z = hλ: R(θ, z) → r(θ) = (1−θ)³ + R(∞)·θ³ as |z| → ∞ (the derivation,
+  // mmca/simulation/rosenbrock.hpp), with |R(θ, z) − r(θ)| ≈ 2.21/|z| (measured, every
+  // direction); a cubic Hermite's grows like θ(1−θ)²·|z| (its slope h·f(y0) = z). On z < 0 it
+  // stays in [−0.11, 1]: the fast component decays through the step, never magnified.
+  const Tableau t = ros4_dense();
+  const double r_inf = stability(ros4(), -1e15).real();  // the step's R(∞) ≈ −1.5e-5
+  for (int k = 0; k <= 20; ++k) {
+    const double th = k / 20.0;
+    INFO("theta " << th);
+    const std::array<double, 6> w = ros4_dense_weights(th);
+    const double r = std::pow(1.0 - th, 3) + r_inf * th * th * th;
+    for (const double mag : {1e4, 1e6, 1e9})
+      for (const std::complex<double> dir : {std::complex<double>(-1.0, 0.0),
+                                             {0.0, 1.0},
+                                             std::complex<double>(-1.0, 1.0) / std::sqrt(2.0)}) {
+        INFO("z = " << mag << " * (" << dir.real() << ", " << dir.imag() << ")");
+        CHECK(std::abs(stability(t, mag * dir, &w) - r) * mag < 2.5);
+      }
+    for (double y = 1e-3; y < 1e9; y *= 1.7) {
+      const std::complex<double> rz = stability(t, -y, &w);
+      CHECK(std::abs(rz) <= 1.0 + 1e-12);
+      CHECK(rz.real() >= -0.11);
+      CHECK(std::abs(stability(t, {0.0, y}, &w)) <= 1.006);  // measured sup 1.0052
+    }
+    // order 3 near 0: R(θ, z) − e^(θz) = O(z⁴)
+    CHECK(std::abs(stability(t, -1e-2, &w) - std::exp(-1e-2 * th)) < 1e-9);  // measured 8.1e-10
   }
 }
 
@@ -431,6 +512,57 @@ TEST_CASE("rodas and dopri5: the global error falls with the order under step ha
   const std::vector<double> rk = errors(Method::Dopri5);
   CHECK(rk[2] / rk[3] > 0.9 * 32.0);
   CHECK(rk[2] / rk[3] < 2.0 * 32.0);
+}
+
+TEST_CASE("ros4: the dense output converges with order 3 inside the steps",
+          "[integrators][rodas]") {
+  // x' = −K x² from 1 (x = 1/(1 + t), nonlinear) and y' = −L y from 1 (y = e^(−2t)), fixed
+  // steps h as in the test above, but with the stop times at (k + s)·h: the trace points j·h
+  // then all lie at θ = 1 − s inside a step. The error there is the step ends' global error
+  // (order 4) plus the extension's local error (order 3: h⁴), so it falls by 2^4 = 16 per
+  // halving; an order-2 extension (the four stages alone can give no more) by 8.
+  const ir::Program p = compile(one_node(R"(  PARAM K : 1/s = 1;
+  PARAM L : 1/s = 2;
+  VAR x : 1;
+  VAR y : 1;
+  FLOW x' = -K * x * x;
+  FLOW y' = -L * y;
+  EVENT Stop WHEN x <= -1;
+)",
+                                         "  INIT x = 1;\n  INIT y = 1;\n  HORIZON = 1 s;\n"));
+  for (const double s : {0.5, 0.3}) {
+    INFO("theta " << 1.0 - s);
+    std::array<std::vector<double>, 2> err;
+    for (const int steps : {8, 16, 32, 64}) {
+      const double h = 1.0 / steps;
+      Options o = with(Method::Ros4, 1.0, 1.0);
+      for (int k = 0; k < steps; ++k) o.schedule.push_back({(k + s) * h, "Tick"});
+      o.trace = true;
+      o.trace_dt_s = h;
+      Simulator sim(p, o);
+      const Result r = sim.run(initial_state(p));
+      REQUIRE(r.outcome == Outcome::Horizon);
+      REQUIRE(r.stats.steps == steps + 1);  // s·h, then h, …, then (1 − s)·h
+      std::array<double, 2> worst{};
+      int points = 0;
+      for (std::size_t k = 0; k < r.trace.time.size(); ++k) {
+        const double t = r.trace.time[k], j = std::round(t / h);
+        if (std::abs(t - j * h) > 1e-12 || j < 1 || j >= steps) continue;  // a step's end
+        ++points;
+        worst[0] = std::max(worst[0], std::abs(r.trace.x[2 * k] - 1.0 / (1.0 + t)));
+        worst[1] = std::max(worst[1], std::abs(r.trace.x[2 * k + 1] - std::exp(-2.0 * t)));
+      }
+      REQUIRE(points == steps - 1);
+      err[0].push_back(worst[0]);
+      err[1].push_back(worst[1]);
+    }
+    for (std::size_t v = 0; v < 2; ++v)
+      for (std::size_t k = 0; k + 1 < err[v].size(); ++k) {
+        INFO((v == 0 ? "x' = -x^2" : "y' = -2y")
+             << ", halving " << k << ": " << err[v][k] << " / " << err[v][k + 1]);
+        CHECK(err[v][k] / err[v][k + 1] == Approx(16.0).epsilon(0.2));
+      }
+  }
 }
 
 TEST_CASE("rodas: an infinite slope at the start falls back to difference quotients",

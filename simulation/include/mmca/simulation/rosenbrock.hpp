@@ -43,8 +43,24 @@ struct Rodas4 {
 /// γ = 0.57282; Hairer's ros4.f, subroutine LSTAB, selected by IWORK(2) = 6;
 /// METH = 5 is van Veldhuizen's D-stable method). Its
 /// 4th stage takes its argument from the 3rd (a_4j = a_3j, a_43 = 0): three right-hand sides a
-/// step (one of them with the Jacobian) instead of Rodas4's six. No continuous extension is
-/// published: rodas.cpp interpolates by cubic Hermite on y0, f(y0), y1, f(y1).
+/// step (one of them with the Jacobian) instead of Rodas4's six.
+///
+/// Its continuous extension (none is published; derived here, docs/simulation.md, ros4):
+/// y(θ) = (1−θ)·y0 + θ·(y1 + (1−θ)·(c3 + θ·c4)), c3 = Σ d2j u_j + d2w·w,
+/// c4 = Σ d3j u_j + d3w·w, with w = (hE)⁻¹ u_1 an auxiliary stage: a 5th stage built like the
+/// 4th (the 3rd stage's flow, a_5j = a_3j; c_5j = c_4j + δ_1j, so u_5 = u_4 + w), one
+/// substitution with the step's LU and no right-hand side. The derivation, in the original
+/// form (β_ij = α_ij + γ_ij with β_ii = γ, β_i = Σ_j β_ij, B = (β_ij)): the four stages cannot
+/// give order 3 for θ ∉ {0, ½, 1}: the rows 𝟙, β, α², Bβ of the conditions Σb_i(θ) = θ,
+/// Σb_i(θ)β_i = θ²/2, Σb_i(θ)α_i² = θ³/3, Σb_i(θ)(Bβ)_i = θ³/6 are dependent for these
+/// coefficients (singular values 2.6, 2.1, 0.47, 2.8e-16; not for every method with a_4j = a_3j)
+/// with a left null vector v, vᵀ(θ, θ²/2, θ³/3, θ³/6) ∝ θ(1−θ)(1−2θ) ≠ 0. With the 5th stage the
+/// four conditions hold for every θ, and the one freedom left fixes the stiff limit:
+/// R(θ, z) = 1 + z b(θ)ᵀ(I − zB)⁻¹𝟙 → r(θ) = (1−θ)³ + R(∞)·θ³ as z → −∞ (R(∞) ≈ −1.5e-5, the
+/// step's), so a fast component off its slow manifold decays monotonically through the step
+/// (0 ≤ R(θ, z) ≤ 1 on z < 0) instead of being magnified by h·|λ| as by a Hermite interpolant.
+/// b(θ) = θ·b + θ(1−θ)(d1 + θ·d2) is cubic and equals b at θ = 1 by construction; the d are the
+/// exact solution of the five conditions (sympy, from the decimals below), rounded.
 struct Ros4 {
   static constexpr double gamma = 0.57282;
   static constexpr double a21 = 0.2000000000000000e+01;
@@ -57,6 +73,13 @@ struct Ros4 {
                           m3 = 0.4353179431840180e+00, m4 = 0.1093502252409163e+01;
   static constexpr double e1 = -0.2815431932141155e+00, e2 = -0.7276199124938920e-01,
                           e3 = -0.1082196201495311e+00, e4 = -0.1093502252409163e+01;
+  // the dense output: c3's and c4's weights of u_1..u_4 and of w = (hE)⁻¹ u_1
+  static constexpr double d21 = 4.2136583163258987, d22 = 9.7087866713222581e-1,
+                          d23 = -1.3725746937978777, d24 = 3.3343702054774528,
+                          d2w = 2.1209530965050683;
+  static constexpr double d31 = -1.3190795956006273, d32 = -9.1774619420749842e-1,
+                          d33 = 7.2084213815939878e-1, d34 = 2.2419819394151907e-1,
+                          d3w = -4.2419061930101479;
 };
 
 }  // namespace mmca::simulation::rosenbrock
