@@ -11,6 +11,7 @@
 #include <cmath>
 #include <complex>
 #include <fstream>
+#include <iomanip>
 #include <iterator>
 #include <string>
 #include <utility>
@@ -429,21 +430,28 @@ TEST_CASE("rodas: Robertson's y2 falls through a level at CVODE's time", "[integ
   Simulator bdf(p, with(Method::Bdf, 1e-12, 1e-16));
   const Result ref = bdf.run(initial_state(p));
   REQUIRE(ref.t_end);
-  CHECK(*ref.t_end == Approx(32.7750930958618).margin(1e-6));  // CVODE against itself, once
-  const double t_ref = *ref.t_end;
-  // Rodas4's stage-based dense output: 5e-6 s measured, i.e. y2 within ~2e-12 (y2' ≈ −3e-7/s).
+  // (explicit differences: Approx's default relative epsilon, 1.2e-5 · 32.8 s = 3.9e-4 s, would
+  // swallow every margin below)
+  CHECK(std::abs(*ref.t_end - 32.7750930958618) < 1e-6);  // CVODE against itself, once
+  const double t_ref = *ref.t_end;  // scipy's Radau at rtol 1e-13: 32.7750930945273 (1.3e-9)
+  // Rodas4's stage-based dense output: −4.9e-6 s measured, i.e. y2 within ~1.5e-12
+  // (y2' ≈ −3e-7/s).
   Simulator rodas(p, with(Method::Rodas, 1e-8, 1e-12));
   const Result r = rodas.run(initial_state(p));
   REQUIRE(r.t_end);
-  CHECK(*r.t_end == Approx(t_ref).margin(1e-4));
-  // ros4's cubic Hermite dense output takes the end slopes h·f(y1): on a stiff component they
-  // multiply the step's small offset from the slow manifold by h·|λ| (~100 here). Measured:
-  // 3.3e-3 s late, i.e. the interpolated y2 4.3e-10 off (the integrated y2 is within 1e-15 at
-  // the step ends). The documented limit (docs/simulation.md, ros4): bounded here, not hidden.
+  CHECK(std::abs(*r.t_end - t_ref) < 1e-5);
+  // ros4's stage-based extension (rodas.cpp; a cubic Hermite on y0, f(y0), y1, f(y1) was 3.3e-3 s
+  // late: its end slopes h·f(y1) multiply the step's offset from the slow manifold by h·|λ|).
+  // Measured: 2.1e-5 s early. What is left is the integration's, not the interpolation's: at
+  // the step ends before the crossing (h ≈ 0.15 s) the integrated y2 is 1.04e-11 below the
+  // solution (Radau at rtol 1e-13), 8e-5 s in time, ros4's stiff error (it is not stiffly
+  // accurate); the extension stays within that offset inside the step. The bound: 2.4× the
+  // measured error, under the step ends' offset.
   Simulator ros(p, with(Method::Ros4, 1e-8, 1e-12));
   const Result q = ros.run(initial_state(p));
   REQUIRE(q.t_end);
-  CHECK(*q.t_end == Approx(t_ref).margin(1e-2));
+  INFO("ros4 " << std::setprecision(15) << *q.t_end - t_ref << " s, rodas " << *r.t_end - t_ref);
+  CHECK(std::abs(*q.t_end - t_ref) < 5e-5);
 }
 
 TEST_CASE("rodas: Van der Pol at mu 1000 agrees with CVODE's BDF", "[integrators][rodas]") {
@@ -520,7 +528,10 @@ TEST_CASE("ros4: the dense output converges with order 3 inside the steps",
   // steps h as in the test above, but with the stop times at (k + s)·h: the trace points j·h
   // then all lie at θ = 1 − s inside a step. The error there is the step ends' global error
   // (order 4) plus the extension's local error (order 3: h⁴), so it falls by 2^4 = 16 per
-  // halving; an order-2 extension (the four stages alone can give no more) by 8.
+  // halving; an order-2 extension (the four stages alone can give no more) by 8. Measured
+  // from h = 1/16: 12.0, 13.8, 14.8, 15.4 (x, θ = ½), 13.3 … 15.6 (x, θ = 0.7), 13.4 … 15.6 (y);
+  // x is 3.2e-7 off at h = 1/16, θ = ½ (the extension's h⁴ constant is ~30× a Hermite
+  // interpolant's here: docs/simulation.md, ros4).
   const ir::Program p = compile(one_node(R"(  PARAM K : 1/s = 1;
   PARAM L : 1/s = 2;
   VAR x : 1;
@@ -533,7 +544,7 @@ TEST_CASE("ros4: the dense output converges with order 3 inside the steps",
   for (const double s : {0.5, 0.3}) {
     INFO("theta " << 1.0 - s);
     std::array<std::vector<double>, 2> err;
-    for (const int steps : {8, 16, 32, 64}) {
+    for (const int steps : {16, 32, 64, 128, 256}) {
       const double h = 1.0 / steps;
       Options o = with(Method::Ros4, 1.0, 1.0);
       for (int k = 0; k < steps; ++k) o.schedule.push_back({(k + s) * h, "Tick"});
@@ -560,7 +571,8 @@ TEST_CASE("ros4: the dense output converges with order 3 inside the steps",
       for (std::size_t k = 0; k + 1 < err[v].size(); ++k) {
         INFO((v == 0 ? "x' = -x^2" : "y' = -2y")
              << ", halving " << k << ": " << err[v][k] << " / " << err[v][k + 1]);
-        CHECK(err[v][k] / err[v][k + 1] == Approx(16.0).epsilon(0.2));
+        if (k == 0) CHECK(err[v][k] / err[v][k + 1] > 11.0);  // order 2: 8
+        if (k > 0) CHECK(err[v][k] / err[v][k + 1] == Approx(16.0).epsilon(0.15));
       }
   }
 }
