@@ -304,12 +304,18 @@ int Rosenbrock::stages_ros4(double ih) {
   for (std::size_t i = 0; i < n; ++i)  // the same f: a_4j = a_3j
     k4[i] = f[i] + (L4::c41 * k1[i] + L4::c42 * k2[i] + L4::c43 * k3[i]) * ih;
   solve<N>(k4);
+  double *s1 = k_[0].data(), *s2 = k_[1].data(), *s3 = k_[2].data(), *s4 = k_[3].data();
+  double* y1 = y1_.data();
   for (std::size_t i = 0; i < n; ++i) {
-    y1_[i] = y0[i] + L4::m1 * k1[i] + L4::m2 * k2[i] + L4::m3 * k3[i] + L4::m4 * k4[i];
+    y1[i] = y0[i] + L4::m1 * k1[i] + L4::m2 * k2[i] + L4::m3 * k3[i] + L4::m4 * k4[i];
     e[i] = L4::e1 * k1[i] + L4::e2 * k2[i] + L4::e3 * k3[i] + L4::e4 * k4[i];
+    if constexpr (N > 0) {  // kept for the dense output, stored from the registers
+      s1[i] = k1[i];
+      s2[i] = k2[i];
+      s3[i] = k3[i];
+      s4[i] = k4[i];
+    }
   }
-  if constexpr (N > 0)
-    for (std::size_t j = 0; j < 4; ++j) std::copy(kl[j].begin(), kl[j].end(), k_[j].begin());
   return bad;
 }
 
