@@ -530,8 +530,8 @@ TEST_CASE("ros4: the dense output converges with order 3 inside the steps",
   // (order 4) plus the extension's local error (order 3: h⁴), so it falls by 2^4 = 16 per
   // halving; an order-2 extension (the four stages alone can give no more) by 8. Measured
   // from h = 1/16: 12.0, 13.8, 14.8, 15.4 (x, θ = ½), 13.3 … 15.6 (x, θ = 0.7), 13.4 … 15.6 (y);
-  // x is 3.2e-7 off at h = 1/16, θ = ½ (the extension's h⁴ constant is ~30× a Hermite
-  // interpolant's here: docs/simulation.md, ros4).
+  // x is 3.2e-7 off at h = 1/16, θ = ½ (a Hermite interpolant: 8.5e-7; on y 1.4e-5 against
+  // Hermite's 2.3e-6, docs/simulation.md, ros4).
   const ir::Program p = compile(one_node(R"(  PARAM K : 1/s = 1;
   PARAM L : 1/s = 2;
   VAR x : 1;
