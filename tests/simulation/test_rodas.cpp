@@ -391,6 +391,35 @@ TEST_CASE("rodas: an event is located on the dense output at its analytic time",
   }
 }
 
+TEST_CASE("rodas: an event among seven variables is located at its analytic time",
+          "[integrators][rodas]") {
+  // Above six variables the step runs its generic-n path (the stages in k_, no unrolling):
+  // the dense output there too. y_i' = −i·K·y_i from 1 (eigenvalues −1 … −7000); `Stop` at
+  // y_1 = 1/2, t = ln 2.
+  std::string vars, flows, init;
+  for (int i = 1; i <= 7; ++i) {
+    const std::string y = "y" + std::to_string(i);
+    vars += "  VAR " + y + " : 1;\n";
+    flows +=
+        "  FLOW " + y + "' = -" + std::to_string(i == 1 ? 1 : 1000 * i) + " * K * " + y + ";\n";
+    init += "  INIT " + y + " = 1;\n";
+  }
+  const ir::Program p =
+      compile(one_node("  PARAM K : 1/s = 1;\n" + vars + flows + "  EVENT Stop WHEN y1 <= 0.5;\n",
+                       init + "  HORIZON = 5 s;\n"));
+  const Method m = GENERATE(Method::Rodas, Method::Ros4);
+  INFO("method " << method_name(m));
+  for (const double rtol : {1e-6, 1e-10}) {
+    INFO("rtol " << rtol);
+    Simulator sim(p, with(m, rtol, rtol * 1e-2));
+    const Result r = sim.run(initial_state(p));
+    REQUIRE(r.outcome == Outcome::End);
+    REQUIRE(r.t_end);
+    CHECK(std::abs(*r.t_end - std::log(2.0)) < 20.0 * rtol);
+    CHECK(r.x[0] == Approx(0.5).margin(1e-12));
+  }
+}
+
 TEST_CASE("rodas: an event on the stiff component is located at its analytic time",
           "[integrators][rodas]") {
   // From y2 = 1.5 (off the slow manifold y2 ≈ A·e^(−t)) the guard y2 <= 1/2 is met on the
