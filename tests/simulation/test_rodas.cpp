@@ -279,7 +279,7 @@ TEST_CASE("ros4: the dense output satisfies the continuous order conditions",
     if (th < 1.0) CHECK(worst4 > 1e-3);
   }
   const std::array<double, 6> w1 = ros4_dense_weights(1.0);
-  for (std::size_t j = 0; j < 5; ++j) CHECK(w1[j] == Approx(j < 4 ? t.m[j] : 0.0).margin(1e-15));
+  for (std::size_t j = 0; j < 5; ++j) CHECK(std::abs(w1[j] - (j < 4 ? t.m[j] : 0.0)) <= 1e-15);
 }
 
 TEST_CASE("ros4: the dense output's stiff limit is (1 - theta)^3", "[integrators][rodas]") {
@@ -334,7 +334,7 @@ TEST_CASE("rodas: Robertson's kinetics match the Radau reference with the sum co
     // within 1e-5 relative (1e-10); the 4-stage method within 5e-5 (4.6e-10, under 5·atol).
     CHECK(r.x[1] == Approx(9.18553476e-6).epsilon(m == Method::Rodas ? 1e-5 : 5e-5));
     CHECK(r.x[2] == Approx(0.284163746).epsilon(1e-6));
-    CHECK(r.x[0] + r.x[1] + r.x[2] == Approx(1.0).margin(1e-9));  // a linear invariant
+    CHECK(std::abs(r.x[0] + r.x[1] + r.x[2] - 1.0) <= 1e-9);  // a linear invariant
     CHECK(r.stats.jac_evals == r.stats.steps);  // rejected tries reuse the step's Jacobian
     CHECK(r.stats.steps < 2000);
   }
@@ -356,8 +356,8 @@ TEST_CASE("rodas: a linear system with eigenvalues -1 and -1e4 follows its close
   REQUIRE(r.trace.time.size() > 400);
   for (std::size_t k = 0; k < r.trace.time.size(); ++k) {
     const double t = r.trace.time[k];
-    CHECK(r.trace.x[2 * k] == Approx(std::exp(-t)).margin(1e-7));
-    CHECK(r.trace.x[2 * k + 1] == Approx(y2_exact(t)).margin(1e-7));
+    CHECK(std::abs(r.trace.x[2 * k] - std::exp(-t)) <= 1e-7);
+    CHECK(std::abs(r.trace.x[2 * k + 1] - y2_exact(t)) <= 1e-7);
   }
   // Stability, not accuracy, limits an explicit method here (h·1e4 ≤ 3.3): Rodas4 is L-stable.
   Simulator explicit_only(p, with(Method::Dopri5, 1e-8, 1e-10));
@@ -385,9 +385,9 @@ TEST_CASE("rodas: an event is located on the dense output at its analytic time",
     REQUIRE(r.outcome == Outcome::End);
     REQUIRE(r.t_end);
     // The crossing of y1 = 1/2 at ln 2: the time error is the state error over |y1'| = 1/2.
-    CHECK(*r.t_end == Approx(std::log(2.0)).margin(20.0 * rtol));
-    CHECK(r.x[0] == Approx(0.5).margin(1e-12));  // the guard's root, to the time tolerance
-    CHECK(r.x[1] == Approx(y2_exact(std::log(2.0))).margin(20.0 * rtol));
+    CHECK(std::abs(*r.t_end - std::log(2.0)) <= 20.0 * rtol);
+    CHECK(std::abs(r.x[0] - 0.5) <= 1e-12);  // the guard's root, to the time tolerance
+    CHECK(std::abs(r.x[1] - y2_exact(std::log(2.0))) <= 20.0 * rtol);
   }
 }
 
@@ -416,7 +416,7 @@ TEST_CASE("rodas: an event among seven variables is located at its analytic time
     REQUIRE(r.outcome == Outcome::End);
     REQUIRE(r.t_end);
     CHECK(std::abs(*r.t_end - std::log(2.0)) < 20.0 * rtol);
-    CHECK(r.x[0] == Approx(0.5).margin(1e-12));
+    CHECK(std::abs(r.x[0] - 0.5) <= 1e-12);
   }
 }
 
@@ -438,7 +438,7 @@ TEST_CASE("rodas: an event on the stiff component is located at its analytic tim
     REQUIRE(r.outcome == Outcome::End);
     REQUIRE(r.t_end);
     // measured: |Δt| ≤ 0.3·rtol for both (the error of y1, which y2 follows on the manifold)
-    CHECK(*r.t_end == Approx(std::log(2.0 * a)).margin(5.0 * rtol));
+    CHECK(std::abs(*r.t_end - std::log(2.0 * a)) <= 5.0 * rtol);
   }
 }
 
@@ -620,5 +620,5 @@ TEST_CASE("rodas: an infinite slope at the start falls back to difference quotie
   const Result r = sim.run(initial_state(p));
   INFO(r.message);
   REQUIRE(r.outcome == Outcome::End);
-  CHECK(*r.t_end == Approx(2.0 * std::log(2.0) - 1.0).margin(1e-8));
+  CHECK(std::abs(*r.t_end - (2.0 * std::log(2.0) - 1.0)) <= 1e-8);
 }
