@@ -13,6 +13,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iterator>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -312,6 +313,49 @@ TEST_CASE("ros4: the dense output's stiff limit is (1 - theta)^3", "[integrators
   }
 }
 
+TEST_CASE("ros4: the simulator's dense output is the tableau's R(theta z) on y' = lambda y",
+          "[integrators][rodas]") {
+  // One step of y' = −L·y over exactly h = 5e-5 s, traced at θ = 0.3, 0.6, 0.9. The first step
+  // of a run is hinit's (one_step.cpp): from y0 = 1e-6 (under 1e-5 of atol = 1) its h0 is 1e-6
+  // and it returns at most 100·h0 = 1e-4 (its second-derivative bound is larger for both L
+  // here), so the stop time at h clips that step to [0, h]; then one step of 2h to the
+  // horizon. The oracle is R(θ, z)·y0, z = −L·h, from the coefficient tables (stability() on
+  // ros4_dense(), a code path of its own): it exposes a w off the tableau in rodas.cpp (w =
+  // E⁻¹u_1 without the 1/h — h ≠ 1 —, the next step's 1/h or LU instead of the accepted
+  // step's, a wrong d).
+  const double h = 5e-5, y0 = 1e-6;
+  for (const double lh : {-1e3, -2.0}) {
+    INFO("lambda h = " << lh);
+    std::ostringstream params;
+    params << std::setprecision(17) << "  PARAM L : 1/s = " << -lh / h << ";\n";
+    const ir::Program p = compile(one_node(params.str() + R"(  VAR y : 1;
+  FLOW y' = -L * y;
+  EVENT Stop WHEN y <= -1;
+)",
+                                           "  INIT y = 0.000001;\n  HORIZON = 0.00015 s;\n"));
+    Options o = with(Method::Ros4, 1.0, 1.0);
+    o.schedule.push_back({h, "Tick"});
+    o.trace = true;
+    o.trace_dt_s = 0.3 * h;
+    Simulator sim(p, o);
+    const Result r = sim.run(initial_state(p));
+    REQUIRE(r.outcome == Outcome::Horizon);
+    REQUIRE(r.stats.steps == 2);  // [0, h], then [h, 3h]: the first step is exactly h
+    const double z = -(-lh / h) * h;
+    int inside = 0;
+    for (std::size_t k = 0; k < r.trace.time.size(); ++k) {
+      const double th = r.trace.time[k] / h;
+      if (th <= 0.0 || th >= 1.0) continue;
+      ++inside;
+      INFO("theta " << th);
+      const std::array<double, 6> w = ros4_dense_weights(th);
+      const double want = stability(ros4_dense(), z, &w).real();
+      CHECK(std::abs(r.trace.x[k] / y0 - want) <= 1e-12);
+    }
+    REQUIRE(inside == 3);
+  }
+}
+
 TEST_CASE("rodas: Robertson's kinetics match the Radau reference with the sum conserved",
           "[integrators][rodas]") {
   // Reference (Hairer & Wanner's stiff test problem; Radau IIA at rtol 1e-12): y1 = 0.715827069,
@@ -557,7 +601,11 @@ TEST_CASE("ros4: the dense output converges with order 3 inside the steps",
   // steps h as in the test above, but with the stop times at (k + s)·h: the trace points j·h
   // then all lie at θ = 1 − s inside a step. The error there is the step ends' global error
   // (order 4) plus the extension's local error (order 3: h⁴), so it falls by 2^4 = 16 per
-  // halving; an order-2 extension (the four stages alone can give no more) by 8. Measured
+  // halving; an order-2 extension (the four stages alone can give no more) by 8. What this can
+  // tell apart: the extension's order 3 from order 2 (a missing 1/h in w or a wrong LU break the
+  // order conditions). What it cannot: a cubic Hermite on y0, f0, y1, f1, the code this replaced,
+  // is locally O(h⁴) on these non-stiff problems too and would pass; the regression test against
+  // the Hermite is the Robertson event bound (5e-5 s; Hermite 3.3e-3 s) above. Measured
   // from h = 1/16: 12.0, 13.8, 14.8, 15.4 (x, θ = ½), 13.3 … 15.6 (x, θ = 0.7), 13.4 … 15.6 (y);
   // x is 3.2e-7 off at h = 1/16, θ = ½ (a Hermite interpolant: 8.5e-7; on y 1.4e-5 against
   // Hermite's 2.3e-6, docs/simulation.md, ros4).
@@ -600,7 +648,7 @@ TEST_CASE("ros4: the dense output converges with order 3 inside the steps",
       for (std::size_t k = 0; k + 1 < err[v].size(); ++k) {
         INFO((v == 0 ? "x' = -x^2" : "y' = -2y")
              << ", halving " << k << ": " << err[v][k] << " / " << err[v][k + 1]);
-        if (k == 0) CHECK(err[v][k] / err[v][k + 1] > 11.0);  // order 2: 8
+        if (k == 0) CHECK(err[v][k] / err[v][k + 1] > 11.0);  // a stage-only (order-2) extension: 8
         if (k > 0) CHECK(err[v][k] / err[v][k + 1] == Approx(16.0).epsilon(0.15));
       }
   }

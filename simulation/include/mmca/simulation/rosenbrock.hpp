@@ -57,8 +57,10 @@ struct Rodas4 {
 /// with a left null vector v, vᵀ(θ, θ²/2, θ³/3, θ³/6) ∝ θ(1−θ)(1−2θ) ≠ 0. With the 5th stage the
 /// four conditions hold for every θ, and the one freedom left fixes the stiff limit:
 /// R(θ, z) = 1 + z b(θ)ᵀ(I − zB)⁻¹𝟙 → r(θ) = (1−θ)³ + R(∞)·θ³ as z → −∞ (R(∞) ≈ −1.5e-5, the
-/// step's), so a fast component off its slow manifold decays monotonically through the step
-/// (0 ≤ R(θ, z) ≤ 1 on z < 0) instead of being magnified by h·|λ| as by a Hermite interpolant.
+/// step's), which is monotone in θ: in the stiff limit a fast component off its slow manifold
+/// decays through the step instead of being magnified by h·|λ| as by a Hermite interpolant. For
+/// finite z < 0, |R(θ, z)| ≤ 1 but R is not monotone in θ nor ≥ 0: its minimum, −0.102 at θ = 1,
+/// z ≈ −8.4, is the step's own R(z), which every extension inherits at θ = 1.
 /// b(θ) = θ·b + θ(1−θ)(d1 + θ·d2) is cubic and equals b at θ = 1 by construction; the d are the
 /// exact solution of the five conditions (sympy, from the decimals below), rounded.
 struct Ros4 {
