@@ -181,6 +181,9 @@ FailureNotice::FailureNotice(const World& w) : world_(w) {
   if (!world_.active || world_.size == 1) return;
 #ifdef MMCA_HAVE_MPI
   state_ = std::make_unique<State>();
+  // Sized here, so that announce (on a failed share, perhaps out of memory, before the gather)
+  // cannot throw: an exception there would leave the other ranks in the Allgather for ever.
+  state_->sends.reserve(static_cast<std::size_t>(world_.size - 1));
   PMPI_Irecv(&state_->word, 1, MPI_INT, MPI_ANY_SOURCE, kNoticeTag, MPI_COMM_WORLD, &state_->watch);
 #endif
 }
@@ -215,14 +218,14 @@ bool FailureNotice::heard() {
   return heard_;
 }
 
-void FailureNotice::announce() {
+void FailureNotice::announce() noexcept {
   if (!state_ || announced_ || settled_) return;
   announced_ = true;
 #ifdef MMCA_HAVE_MPI
   state_->mine = world_.rank;
   for (int r = 0; r < world_.size; ++r) {
     if (r == world_.rank) continue;
-    state_->sends.push_back(MPI_REQUEST_NULL);
+    state_->sends.push_back(MPI_REQUEST_NULL);  // within the reserved capacity: no allocation
     PMPI_Isend(&state_->mine, 1, MPI_INT, r, kNoticeTag, MPI_COMM_WORLD, &state_->sends.back());
   }
 #endif
@@ -314,15 +317,19 @@ std::vector<std::string> gather_shares(const World& w, Share mine, FailureNotice
   // every send has its receive: none is left waiting, whichever rank failed.
   const std::uint64_t head[2] = {encode_status(mine.status),
                                  w.rank == 0 && !failed ? 0 : mine.bytes.size()};
-  std::vector<std::uint64_t> heads;
-  transfer_or_abort(w, [&] {  // a rank that could not even hold the heads would not arrive
+  std::vector<std::uint64_t> heads, lens;
+  std::vector<bool> failed_ranks;
+  // Everything the rank allocates from here to the payloads is allocated here, before the
+  // Allgather: a rank that could not hold it would not arrive, so it aborts the job.
+  transfer_or_abort(w, [&] {
     heads.resize(2 * n);
+    failed_ranks.resize(n);
+    lens.resize(n);
     MPI_Request request = MPI_REQUEST_NULL;
     PMPI_Iallgather(head, 2, MPI_UINT64_T, heads.data(), 2, MPI_UINT64_T, MPI_COMM_WORLD, &request);
     wait_patiently(request);
   });
   std::size_t first = n;  // the lowest failing rank
-  std::vector<bool> failed_ranks(n);
   for (std::size_t r = 0; r < n; ++r) {
     failed_ranks[r] = heads[2 * r] != 0;
     if (failed_ranks[r] && first == n) first = r;
@@ -340,7 +347,6 @@ std::vector<std::string> gather_shares(const World& w, Share mine, FailureNotice
     });
     throw RankFailure(decode_status(heads[2 * first]), std::move(errors));
   }
-  std::vector<std::uint64_t> lens(n);
   for (std::size_t r = 0; r < n; ++r) lens[r] = heads[2 * r + 1];
   // Every rank knows every length, so when rank 0 cannot hold them all, every rank throws the
   // same error before any byte is sent (none waits for a receive that never comes).

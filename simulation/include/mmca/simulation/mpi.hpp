@@ -39,7 +39,9 @@ bool available();
 /// initialised MPI. A run in progress is never interrupted: a rank stops taking points after
 /// the runs its threads are in. gather_shares then settles the notices: after the (status,
 /// length) heads every rank knows which ranks failed, receives the notices still due to it,
-/// waits for its own, and cancels its receive when no rank failed, so nothing is left pending
+/// completes its own sends (their buffer is free again; a completed send does not say the
+/// notice was received, but every receiver's receive is posted from the start and it settles
+/// too), and cancels its receive when no rank failed, so nothing is left pending
 /// at MPI_Finalize. Without MPI (or one rank) it does nothing and heard() is false.
 class FailureNotice {
  public:
@@ -51,8 +53,9 @@ class FailureNotice {
   /// True once another rank's notice has arrived (and from then on).
   bool heard();
   /// Tells every other rank that this rank failed (once; non-blocking). gather_shares calls it
-  /// for a failed share.
-  void announce();
+  /// for a failed share. Allocates nothing (the requests are reserved by the constructor), so it
+  /// cannot throw before the gather's first collective.
+  void announce() noexcept;
   /// gather_shares: `failed[r]` whether rank r's share failed (the heads, every rank alike).
   void settle(const std::vector<bool>& failed);
 
