@@ -300,8 +300,7 @@ int run_robot(const SweepCliOptions& o, const simulation::mpi::World& world, Ran
     std::cerr << "mmca sweep: error: " << e.what() << "\n";
     return guard.stop(kExitErrors);
   }
-  times.write(o.rank_times, world);
-  if (!root) return kExitOk;
+  if (!root) return times.write_after(o.rank_times, world, kExitOk);
   nlohmann::json ax = nlohmann::json::array();
   for (const auto& a : axes)
     ax.push_back(a.categorical()
@@ -315,7 +314,8 @@ int run_robot(const SweepCliOptions& o, const simulation::mpi::World& world, Ran
                      : robot_map_svg(std::filesystem::path(o.front.spec).filename().string() +
                                          ": peak end-effector deviation, scenario " + o.scenario,
                                      axes, runs);
-  return finish(o, doc, "deviation.svg", svg, print_robot_text);
+  return times.write_after(o.rank_times, world,
+                           finish(o, doc, "deviation.svg", svg, print_robot_text));
 }
 
 // The sweep after the guard is up: every early return goes through guard.stop (run()).
@@ -384,13 +384,14 @@ int run_spec(const SweepCliOptions& o, const simulation::mpi::World& world, Rank
     std::cerr << "mmca sweep: error: " << e.what() << "\n";
     return guard.stop(kExitUsage);
   }
-  times.write(o.rank_times, world);
-  if (!root) return kExitOk;
+  if (!root) return times.write_after(o.rank_times, world, kExitOk);
   const nlohmann::json doc = simulation::sweep_document(p, o.front.spec, axes, sampling,
                                                         points.size(), o.seed, so, std::move(runs));
   const std::string svg =
       o.plot.empty() ? std::string() : map_svg(o.front.spec, axes, doc["runs"], doc["summary"]);
-  return finish(o, doc, "stability.svg", svg, print_text, texts.empty() ? nullptr : &texts);
+  return times.write_after(
+      o.rank_times, world,
+      finish(o, doc, "stability.svg", svg, print_text, texts.empty() ? nullptr : &texts));
 }
 
 int run(const SweepCliOptions& o) {

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <exception>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -152,6 +153,19 @@ class ShareTimes {
     share_end_ = steady_now();
   }
   void gathered() { gather_end_ = steady_now(); }
+  /// After the sweep's output (and on a rank other than 0 after the gather): writes
+  /// PREFIX.<rank>, nothing for an empty prefix, and returns `status`. A file that cannot be
+  /// written is a warning on stderr and leaves `status` alone: a diagnostic option does not
+  /// cost the sweep its output, and no rank exits non-zero for it (mpirun would stop rank 0,
+  /// perhaps while it still writes the output).
+  int write_after(const std::string& prefix, const simulation::mpi::World& w, int status) const {
+    try {
+      write(prefix, w);
+    } catch (const std::exception& e) {
+      std::cerr << "mmca sweep: warning: --rank-times: " << e.what() << "\n";
+    }
+    return status;
+  }
   /// Writes PREFIX.<rank> (nothing for an empty prefix); throws ir::OutputError.
   void write(const std::string& prefix, const simulation::mpi::World& w) const {
     if (prefix.empty()) return;
