@@ -143,6 +143,12 @@ std::vector<std::vector<double>> sobol_points(int n, int d) {
   return out;
 }
 
+double grid_point(double lo, double hi, std::size_t i, std::size_t n) {
+  if (i == 0 || n <= 1) return lo;
+  if (i + 1 == n) return hi;
+  return lo + (hi - lo) * static_cast<double>(i) / static_cast<double>(n - 1);
+}
+
 std::vector<std::vector<double>> sample(const std::vector<Axis>& axes, Sampling method, int samples,
                                         std::uint64_t seed) {
   std::vector<std::vector<double>> pts;
@@ -162,8 +168,7 @@ std::vector<std::vector<double>> sample(const std::vector<Axis>& axes, Sampling 
         const auto n = static_cast<std::size_t>(axes[a].steps);
         const std::size_t i = rest % n;
         rest /= n;
-        row[a] =
-            n == 1 ? axes[a].lo : scale(a, static_cast<double>(i) / static_cast<double>(n - 1));
+        row[a] = grid_point(axes[a].lo, axes[a].hi, i, n);
       }
       pts.push_back(std::move(row));
     }

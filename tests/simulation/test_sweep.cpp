@@ -3,6 +3,8 @@
 // byte-identical output whatever the number of threads and MPI ranks.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -89,6 +91,49 @@ TEST_CASE("grid: the product of the axes, last axis fastest", "[simulation][swee
   CHECK(pts[1] == std::vector<double>{0.0, 6.0});
   CHECK(pts[2] == std::vector<double>{0.5, 5.0});
   CHECK(pts[5] == std::vector<double>{1.0, 6.0});
+}
+
+TEST_CASE("grid: whole-number steps give whole numbers and the ends are exact",
+          "[simulation][sweep]") {
+  // The oracle for a whole-number step: lo + i·step in integer arithmetic (exact in a double).
+  // lo + (i/(n − 1))·(hi − lo) gave 7.000000000000001 at point 7 of 0:100:101 (8 of its 101
+  // points off a whole number: an INT parameter axis failed there).
+  for (const auto& [lo, step, n] :
+       std::vector<std::array<long, 3>>{{0, 1, 101}, {-50, 10, 11}, {3, 7, 300}, {0, 1, 201}}) {
+    INFO(lo << ":" << lo + step * (n - 1) << ":" << n);
+    std::vector<Axis> axes(1);
+    axes[0] = {"a",
+               0,
+               "",
+               "",
+               static_cast<double>(lo),
+               static_cast<double>(lo + step * (n - 1)),
+               static_cast<int>(n)};
+    const auto pts = sample(axes, Sampling::Grid, 0);
+    REQUIRE(pts.size() == static_cast<std::size_t>(n));
+    for (long i = 0; i < n; ++i) CHECK(pts[static_cast<std::size_t>(i)][0] == lo + step * i);
+  }
+  // Any axis: exactly lo and hi at the ends (lo + (hi − lo) is 2.8999999999999995 for
+  // −0.7:2.9), and inside within 4 ε·max(|lo|, |hi|) of the exact value (long double).
+  for (const auto& [lo, hi, n] : std::vector<std::array<double, 3>>{
+           {-0.7, 2.9, 7}, {0.1, 0.3, 3}, {1e-3, 1.0, 10}, {0.2, 20.0, 2}, {-3.0, -1e-9, 13}}) {
+    INFO(lo << ":" << hi << ":" << n);
+    std::vector<Axis> axes(1);
+    axes[0] = {"a", 0, "", "", lo, hi, static_cast<int>(n)};
+    const auto pts = sample(axes, Sampling::Grid, 0);
+    REQUIRE(pts.size() == static_cast<std::size_t>(n));
+    CHECK(pts.front()[0] == lo);
+    CHECK(pts.back()[0] == hi);
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const long double exact = static_cast<long double>(lo) + (static_cast<long double>(hi) - lo) *
+                                                                   static_cast<long double>(i) /
+                                                                   static_cast<long double>(n - 1);
+      CHECK(std::abs(static_cast<long double>(pts[i][0]) - exact) <=
+            4.0L * 2.2204460492503131e-16L * std::max(std::abs(lo), std::abs(hi)));
+      CHECK(pts[i][0] == grid_point(lo, hi, i, static_cast<std::size_t>(n)));
+    }
+  }
+  CHECK(grid_point(2.5, 9.0, 0, 1) == 2.5);  // one point: lo
 }
 
 TEST_CASE("axes: parsed and checked, and the spec's SWEEP lines and INIT ranges",

@@ -168,7 +168,8 @@ RobotAxis parse_robot_axis(const std::string& text) {
                                 (delay ? "non-negative" : "positive"));
   const auto steps = static_cast<int>(n);
   for (int k = 0; k < steps; ++k)
-    ax.values.push_back(steps == 1 ? lo : lo + (hi - lo) * k / (steps - 1));
+    ax.values.push_back(simulation::grid_point(lo, hi, static_cast<std::size_t>(k),
+                                               static_cast<std::size_t>(steps)));
   return ax;
 }
 

@@ -47,6 +47,12 @@ std::vector<Axis> spec_axes(const ir::Program& program, int init_steps);
 
 enum class Sampling { Grid, Lhs, Sobol };
 
+/// Grid point i of n on [lo, hi]: lo + (hi − lo)·i/(n − 1), multiplied before it is divided, so
+/// that a whole-number step gives whole numbers exactly (0:100:101's point 7 is 7, where
+/// lo + (i/(n − 1))·(hi − lo) gave 7.000000000000001); exactly lo at i = 0 and hi at i = n − 1
+/// (lo + (hi − lo) may round off hi); lo when n = 1.
+double grid_point(double lo, double hi, std::size_t i, std::size_t n);
+
 /// Points in axis units, row per run. Grid: the product of the axes' steps, the last axis
 /// fastest (`samples` ignored). Lhs: `samples` points, one per stratum of every axis, from a
 /// seeded 64-bit Mersenne Twister. Sobol: the first `samples` points of the unscrambled Sobol
