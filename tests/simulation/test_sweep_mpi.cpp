@@ -174,6 +174,45 @@ TEST_CASE("sweep under mpirun: a rank that fails reports on rank 0 and ends the 
   CHECK(!std::filesystem::exists(dir / "out.json"));
 }
 
+TEST_CASE("sweep: an INT parameter axis of 101 whole values runs every point",
+          "[simulation][sweep]") {
+  // Swing.Tries=0:100:101: every point a whole number (the old grid gave 7.000000000000001 at
+  // point 7 and 8 of the 101 runs failed "is an INT parameter").
+  TempDir dir;
+  const std::string spec = int_spec(dir, 100);
+  const auto r = run_mmca(dir, "sweep '" + spec + "' -q --jobs 2 --axis Swing.Tries=0:100:101 " +
+                                   "--horizon 1 --format json");
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto doc = nlohmann::json::parse(r.out);
+  REQUIRE(doc["runs"].size() == 101);
+  for (std::size_t i = 0; i < 101; ++i)
+    CHECK(doc["runs"][i]["point"]["Swing.Tries"].get<double>() == static_cast<double>(i));
+}
+
+TEST_CASE("sweep --rank-times: a timing file that cannot be written costs no output",
+          "[simulation][sweep][mpi]") {
+  // Written after the sweep's output: an unwritable PREFIX is a warning on stderr, the output
+  // is written and the exit status is the sweep's (before, rank 0 exited 2 and wrote nothing).
+  TempDir dir;
+  const std::string spec = int_spec(dir);
+  const std::string args = "sweep '" + spec + "' -q --axis Swing.Tries=0:2:3 -o '" +
+                           dir / "out.json" + "' --rank-times '" + dir / "no/such/dir/t" + "'";
+  const std::string warning = "mmca sweep: warning: --rank-times: ";
+  std::vector<std::string> launchers = {""};
+  if (have_mpirun()) launchers.push_back(kMpirun);
+  for (const auto& launcher : launchers) {
+    INFO((launcher.empty() ? "one process" : "mpirun -np 2"));
+    std::filesystem::remove(dir / "out.json");
+    const auto r = run_mmca(dir, args, launcher);
+    INFO(r.err);
+    CHECK(r.exit_code == 0);
+    CHECK(count(r.err, warning) == (launcher.empty() ? 1 : 2));  // each rank its own file
+    REQUIRE(std::filesystem::exists(dir / "out.json"));
+    CHECK(nlohmann::json::parse(slurp(dir / "out.json"))["runs"].size() == 3);
+  }
+}
+
 // The runs rank 0 made before it stopped, from its note ("rank 0 stopped after D of its N
 // runs"); -1 without the note.
 long runs_before_stop(const std::string& err, long share) {
@@ -192,9 +231,8 @@ TEST_CASE("sweep under mpirun: a rank that fails at once cuts the other rank's l
   const std::string spec = int_spec(dir, 128);
   // Tries = 0, 0.5, 1, ..., 128: rank 0 has the 129 whole values, each a long run (C = 0, an
   // undamped swing to a horizon of 5000 s: ~65 ms, 8 s for the share), and rank 1 fails at its
-  // first point (0.5) before any run. The grid's point k is 0 + (k / 256) · 128, exact for a
-  // power-of-two step count: every even point is a whole number (with 0:100:201 point 14 is
-  // 7.000000000000001, an INT error of rank 0's own).
+  // first point (0.5) before any run. The grid's point k is 128·k/256 (sampling's grid_point):
+  // every even point is a whole number.
   const std::string args = "sweep '" + spec + "' -q --axis Swing.Tries=0:128:257 " +
                            "--axis Swing.C=0:0:1 --horizon 5000 -o '" + dir / "out.json" + "'";
   const std::string reason = "Swing.Tries is an INT parameter: 0.500000";
@@ -241,13 +279,20 @@ TEST_CASE("robot sweep under mpirun: an out-of-range speed on one rank ends the 
   REQUIRE(error.rfind("mmca sweep: error: ", 0) == 0);
   CHECK(error.find(range) != std::string::npos);
   CHECK(count(threads.err, "mmca sweep: error: ") == 1);
-  const auto r = run_mmca(dir, args,
-                          "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
-                          "OMPI_MCA_rmaps_base_oversubscribe=1 mpirun -np 2 --oversubscribe");
+  const auto r = run_mmca(dir, args, kMpirun);  // timeout: a hang fails, run by name too
   INFO(r.err);
-  CHECK(r.exit_code == threads.exit_code);
+  CHECK(r.exit_code == threads.exit_code);  // 124: the timeout, i.e. a rank hung
   CHECK(count(r.err, "[rank 1] " + error + "\n") == 1);
   CHECK(count(r.err, "mmca sweep: error: ") == 1);
+  // Rank 0 (indices 0 and 2) stops after its first run when rank 1's notice has arrived by
+  // then, else it runs both and says nothing: which one is timing (a share of 2), so the note
+  // is asserted at most once and, when there, with these counts (a rank runs its first point
+  // before it listens: never "0 of").
+  CHECK(count(r.err, "mmca sweep: note: rank 0 stopped after ") ==
+        count(r.err,
+              "mmca sweep: note: rank 0 stopped after 1 of its 2 runs: another rank "
+              "failed\n"));
+  CHECK(count(r.err, "mmca sweep: note: ") <= 1);
   CHECK(!std::filesystem::exists(dir / "out.json"));
 }
 
