@@ -147,7 +147,7 @@ TEST_CASE("monitor: the bounds of a real reach analysis contain the sampled run"
   const RunResult run = run_monitored(p, b, 6.0);
   CHECK_FALSE(run.fault.has_value());
   CHECK(run.reason == StopReason::AllEnded);
-  CHECK(run.t_end_s == Approx(std::log(60.0)).margin(0.011));
+  CHECK_THAT(run.t_end_s, Catch::Matchers::WithinAbs(std::log(60.0), 0.011));
 }
 
 TEST_CASE("monitor: narrowed bounds are left at the analytic time and end at the horizon",
@@ -157,7 +157,7 @@ TEST_CASE("monitor: narrowed bounds are left at the analytic time and end at the
   const RunResult r = run_monitored(p, servo_bounds(0.1, 0.3, 5.0));
   REQUIRE(r.fault.has_value());
   CHECK(r.fault->kind == FaultKind::MonitorViolation);
-  CHECK(r.fault->t_s == Approx(std::log(3.0)).margin(0.011));
+  CHECK_THAT(r.fault->t_s, Catch::Matchers::WithinAbs(std::log(3.0), 0.011));
   CHECK_THAT(r.fault->message, Catch::Contains("node Servo left its verified bounds") &&
                                    Catch::Contains("ex = 0.09") &&
                                    Catch::Contains("bound [0.1, 0.3]"));
@@ -202,7 +202,7 @@ TEST_CASE("monitor: a swapped-in program is monitored with its own invariant and
   const RunResult r = m.engine.run_for(2.0);
   REQUIRE(r.fault.has_value());
   CHECK(r.fault->kind == FaultKind::MonitorViolation);
-  CHECK(r.fault->t_s == Approx(0.5 + std::log(1.5)).margin(0.021));
+  CHECK_THAT(r.fault->t_s, Catch::Matchers::WithinAbs(0.5 + std::log(1.5), 0.021));
   CHECK_THAT(r.fault->message, Catch::Contains("bound [0.2, 0.3]"));
 
   // Swapped in without bounds, its invariant still is checked (x <= 0.25 fails at once).

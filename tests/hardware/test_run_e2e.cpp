@@ -243,7 +243,8 @@ TEST_CASE("e2e: the certificate's reach bounds are monitored and narrowed ones s
                         Catch::Contains("node Approach left its verified bounds") &&
                         Catch::Contains("ez = 0.29") && Catch::Contains("bound [0.3, 0.5]"));
   j = nlohmann::json::parse(r.out);
-  CHECK(j["fault"]["t"].get<double>() == Approx(std::log(0.35 / 0.3) / 2).margin(0.011));
+  CHECK_THAT(j["fault"]["t"].get<double>(),
+             Catch::Matchers::WithinAbs(std::log(0.35 / 0.3) / 2, 0.011));
 
   // At another rate the bounds prove nothing about the run: not used, and said so.
   r = run_mmca(base + cert + " --rate 50", dir);

@@ -161,14 +161,14 @@ TEST_CASE("a line chart: well formed - data recovered through the ticks - NaN br
   std::size_t k = 0;
   for (int i = 0; i <= 30; ++i) {
     if (i == 15) continue;
-    CHECK(mx.value(pts[k].x) == Approx(i * 0.1).margin(1e-3));
-    CHECK(my.value(pts[k].y) == Approx(i * 0.1 * i * 0.1).margin(1e-3));
+    CHECK_THAT(mx.value(pts[k].x), Catch::Matchers::WithinAbs(i * 0.1, 1e-3));
+    CHECK_THAT(my.value(pts[k].y), Catch::Matchers::WithinAbs(i * 0.1 * i * 0.1, 1e-3));
     ++k;
   }
   const auto dots = series[1]->by_name("circle");
   REQUIRE(dots.size() == 2);
-  CHECK(mx.value(std::stod(dots[1]->attr("cx"))) == Approx(2.0).margin(1e-3));
-  CHECK(my.value(std::stod(dots[1]->attr("cy"))) == Approx(1.0).margin(1e-3));
+  CHECK_THAT(mx.value(std::stod(dots[1]->attr("cx"))), Catch::Matchers::WithinAbs(2.0, 1e-3));
+  CHECK_THAT(my.value(std::stod(dots[1]->attr("cy"))), Catch::Matchers::WithinAbs(1.0, 1e-3));
   CHECK(dots[1]->by_name("title").at(0)->text == "dots: 2, 1");
   // The y range covers the data (0..9) with the 5 % padding: ticks span at least 0..8.
   const auto yt = root->by_class("y-tick");
@@ -193,7 +193,7 @@ TEST_CASE("equal aspect: a unit square is drawn square - fixed ranges are kept",
   REQUIRE(p.size() == 4);
   const double w = p[1].x - p[0].x, h = p[1].y - p[2].y;
   CHECK(w > 10);
-  CHECK(w == Approx(h).margin(0.02));
+  CHECK_THAT(w, Catch::Matchers::WithinAbs(h, 0.02));
   CHECK(polys[0]->by_name("title").at(0)->text == "cell");
 
   Chart f;
@@ -226,8 +226,8 @@ TEST_CASE("heat maps: one cell per value - edges tile the area - colours by valu
   for (std::size_t k = 0; k < 15; ++k) {
     const double x0 = mx.value(std::stod(cells[k]->attr("x")));
     const double x1 = mx.value(std::stod(cells[k]->attr("x")) + std::stod(cells[k]->attr("width")));
-    CHECK(x0 == Approx(0.1 + 0.2 * static_cast<double>(k % 5)).margin(1e-3));
-    CHECK(x1 == Approx(0.3 + 0.2 * static_cast<double>(k % 5)).margin(1e-3));
+    CHECK_THAT(x0, Catch::Matchers::WithinAbs(0.1 + 0.2 * static_cast<double>(k % 5), 1e-3));
+    CHECK_THAT(x1, Catch::Matchers::WithinAbs(0.3 + 0.2 * static_cast<double>(k % 5), 1e-3));
   }
   CHECK(cells[0]->attr("fill") == mmca::plot::viridis(0.0));
   CHECK(cells[14]->attr("fill") == mmca::plot::viridis(1.0));

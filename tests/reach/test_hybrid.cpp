@@ -336,14 +336,16 @@ VERIFY INIT x = 0; INIT y = 0; HORIZON = 5 s;
   const ReachResult r = analyze(p);
   const Box& b = r.nodes[1].box;
   REQUIRE_FALSE(b.is_empty());
-  CHECK(b.lo()[1] == Approx(3.0).margin(1e-6));  // y = x + 1 over the fresh x in [2, 3]
-  CHECK(b.hi()[1] == Approx(4.0).margin(1e-6));
-  CHECK(b.hi()[0] == Approx(3.0).margin(1e-6));  // x's projection replaced by [2, 3]
+  CHECK_THAT(b.lo()[1],
+             Catch::Matchers::WithinAbs(3.0, 1e-6));  // y = x + 1 over the fresh x in [2, 3]
+  CHECK_THAT(b.hi()[1], Catch::Matchers::WithinAbs(4.0, 1e-6));
+  CHECK_THAT(b.hi()[0],
+             Catch::Matchers::WithinAbs(3.0, 1e-6));  // x's projection replaced by [2, 3]
   // x falls below 0: the set entered at [2, 3] flows on until its last part meets x <= 0, so the
   // part entered at 2 is carried 1 s further (a sound over-approximation), one cycle more
   CHECK(b.lo()[0] >= -1.0016);
   CHECK(b.lo()[0] <= -0.999);
-  CHECK(r.nodes[0].box.hi()[1] == Approx(0.0).margin(1e-9));  // y is 0 in A
+  CHECK_THAT(r.nodes[0].box.hi()[1], Catch::Matchers::WithinAbs(0.0, 1e-9));  // y is 0 in A
   REQUIRE(r.properties.size() == 3);
   CHECK(r.properties[0].verdict == Verdict::Safe);
   INFO(r.properties[1].reason);

@@ -131,8 +131,8 @@ TEST_CASE("polyhedra: exact emptiness, support and the hull of a zonotope ∩ po
   const std::vector<LinAtom> line = {atom(1, 0, -0.5), atom(-1, 0, 0.5)};
   const auto h = intersection_hull(sq, line);
   REQUIRE(h);
-  CHECK(h->lo()[0] == Approx(0.5).margin(1e-12));
-  CHECK(h->hi()[0] == Approx(0.5).margin(1e-12));
+  CHECK_THAT(h->lo()[0], Catch::Matchers::WithinAbs(0.5, 1e-12));
+  CHECK_THAT(h->hi()[0], Catch::Matchers::WithinAbs(0.5, 1e-12));
   CHECK(h->hi()[1] == Approx(1.0));
   // a rotated square (a diamond) cut by x = 0.5: |y| <= 0.5 exactly
   Eigen::Matrix2d g;
@@ -140,8 +140,8 @@ TEST_CASE("polyhedra: exact emptiness, support and the hull of a zonotope ∩ po
   const Zonotope dia(Eigen::Vector2d(0, 0), g);
   const auto hd = intersection_hull(dia, line);
   REQUIRE(hd);
-  CHECK(hd->hi()[1] == Approx(0.5).margin(1e-9));
-  CHECK(hd->lo()[1] == Approx(-0.5).margin(1e-9));
+  CHECK_THAT(hd->hi()[1], Catch::Matchers::WithinAbs(0.5, 1e-9));
+  CHECK_THAT(hd->lo()[1], Catch::Matchers::WithinAbs(-0.5, 1e-9));
   CHECK_FALSE(
       intersection_hull(dia, std::vector<LinAtom>{atom(-1, 0, 1.5)}).has_value());  // x >= 1.5
 }

@@ -103,16 +103,17 @@ TEST_CASE("mmca run --trace records model variables: x' = -k x against exp(-k t)
   CHECK(worst < 1e-8);  // the CSV's 9 significant digits; RK4's own error is far below
   // The guard is seen at the first cycle after x(t) <= 0.25: t* = ln 8 / k rounded up.
   const double expected = std::ceil(std::log(8.0) / k / dt) * dt;
-  CHECK(first_rest == Approx(expected).margin(1e-9));
+  CHECK_THAT(first_rest, Catch::Matchers::WithinAbs(expected, 1e-9));
   // The node time line's bars switch where the trace does.
   const auto b = bars(rt::slurp(plots / "nodes.svg"));
   REQUIRE(b.size() == 2);
   CHECK(b[0].node == "Fall");
-  CHECK(b[0].t0 == Approx(0.0).margin(1e-12));
-  CHECK(b[0].t1 == Approx(first_rest).margin(1e-9));
+  CHECK_THAT(b[0].t0, Catch::Matchers::WithinAbs(0.0, 1e-12));
+  CHECK_THAT(b[0].t1, Catch::Matchers::WithinAbs(first_rest, 1e-9));
   CHECK(b[1].node == "Rest");
-  CHECK(b[1].t0 == Approx(first_rest).margin(1e-9));
-  CHECK(b[1].t1 == Approx(tr.values.back()[static_cast<std::size_t>(ct)]).margin(1e-9));
+  CHECK_THAT(b[1].t0, Catch::Matchers::WithinAbs(first_rest, 1e-9));
+  CHECK_THAT(b[1].t1,
+             Catch::Matchers::WithinAbs(tr.values.back()[static_cast<std::size_t>(ct)], 1e-9));
   const std::string model = rt::slurp(plots / "model.svg");
   CHECK(model.find("data-name=\"x (m)\"") != std::string::npos);
 }

@@ -40,7 +40,8 @@ TEST_CASE("engine: a slow channel is commanded at its declared rate", "[engine]"
   CHECK(iface.arm_writes.size() == 101);
   REQUIRE(iface.platform_writes.size() == 11);
   for (std::size_t i = 0; i < iface.platform_writes.size(); ++i) {
-    CHECK(iface.platform_writes[i] == Approx(0.1 * static_cast<double>(i)).margin(1e-12));
+    CHECK_THAT(iface.platform_writes[i],
+               Catch::Matchers::WithinAbs(0.1 * static_cast<double>(i), 1e-12));
   }
   CHECK(e.stats(0).cycles == 101);
 }

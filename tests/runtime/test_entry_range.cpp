@@ -73,7 +73,8 @@ TEST_CASE("entry range: a C++ primitive that exposes a value outside faults", "[
   CHECK(r.fault->message ==
         "node 'Approach' (type Measure): on entry ex = 1.5 lies outside its ENTRY range [0, 1]: "
         "the run left the model, safe stop");
-  CHECK(r.fault->t_s == Approx(0.0).margin(1e-12));  // on the first cycle, before any command
+  CHECK_THAT(r.fault->t_s,
+             Catch::Matchers::WithinAbs(0.0, 1e-12));  // on the first cycle, before any command
 }
 
 TEST_CASE("entry range: the status names the node a failed first entry stopped in",

@@ -60,7 +60,7 @@ TEST_CASE("fault event: unmapped it is the safe stop naming the node and the eve
         "node 'Wait' (type Wait_Or_Give_Up): fault event 'Give_Up' has no TRANSITION: safe stop");
   CHECK(r.fault->node == 0);
   // the first instant with t_node >= 0.5 s is 0.5 s (exact at the instants)
-  CHECK(r.fault->t_s == Approx(0.5).margin(1e-9));
+  CHECK_THAT(r.fault->t_s, Catch::Matchers::WithinAbs(0.5, 1e-9));
   CHECK(iface.stopped);
   CHECK(iface.stop_reason == r.fault->message);
 }
@@ -70,7 +70,7 @@ TEST_CASE("fault event: mapped it is an ordinary transition", "[fault][fault_eve
   const auto r = run(wait_program(9.0, 0.5, 1.0, true), iface);
   CHECK(r.reason == StopReason::AllEnded);
   CHECK_FALSE(r.fault);
-  CHECK(r.t_end_s == Approx(0.5).margin(1e-9));
+  CHECK_THAT(r.t_end_s, Catch::Matchers::WithinAbs(0.5, 1e-9));
 }
 
 TEST_CASE("fault event: priority is the declaration order", "[fault][fault_event]") {
@@ -93,6 +93,6 @@ TEST_CASE("fault event: priority is the declaration order", "[fault][fault_event
     // Done at 0.3 s comes before Give_Up at 0.5 s in time: the run ends at Done.
     const auto r = run(wait_program(9.0, 0.5, 0.3, false), iface);
     CHECK(r.reason == StopReason::AllEnded);
-    CHECK(r.t_end_s == Approx(0.3).margin(1e-9));
+    CHECK_THAT(r.t_end_s, Catch::Matchers::WithinAbs(0.3, 1e-9));
   }
 }

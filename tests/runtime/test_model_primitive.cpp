@@ -69,7 +69,8 @@ TEST_CASE("model primitive: the guard fires at the first cycle after the analyti
   auto tr = run_and_collect(e, 10.0);
   REQUIRE(tr.size() == 1);
   CHECK(tr[0].to == ir::kEndNode);
-  CHECK(tr[0].t == Approx(sampled_crossing(std::log(60.0) / 2.0, 0.01)).margin(1e-9));
+  CHECK_THAT(tr[0].t,
+             Catch::Matchers::WithinAbs(sampled_crossing(std::log(60.0) / 2.0, 0.01), 1e-9));
   const auto st = e.status(0);
   CHECK(st.ended);
   CHECK(st.node_name == "End");
@@ -91,14 +92,14 @@ TEST_CASE("model primitive: the door automaton runs to End at the analytic times
   const double t_end = t_pull + sampled_crossing(d.angle / d.speed, 0.01);
   CHECK(tr[0].from == 0);
   CHECK(tr[0].to == 1);
-  CHECK(tr[0].t == Approx(t_grasp).margin(1e-9));
+  CHECK_THAT(tr[0].t, Catch::Matchers::WithinAbs(t_grasp, 1e-9));
   CHECK(tr[1].from == 1);
   CHECK(tr[1].event == 0);
   CHECK(tr[1].to == 2);
-  CHECK(tr[1].t == Approx(t_pull).margin(1e-9));
+  CHECK_THAT(tr[1].t, Catch::Matchers::WithinAbs(t_pull, 1e-9));
   CHECK(tr[2].to == ir::kEndNode);
-  CHECK(tr[2].t == Approx(t_end).margin(1e-9));
-  CHECK(tr[2].t == Approx(6.63).margin(1e-9));
+  CHECK_THAT(tr[2].t, Catch::Matchers::WithinAbs(t_end, 1e-9));
+  CHECK_THAT(tr[2].t, Catch::Matchers::WithinAbs(6.63, 1e-9));
 }
 
 TEST_CASE("model primitive: rate and substeps change the sampling, not the solution", "[model]") {
@@ -117,8 +118,9 @@ TEST_CASE("model primitive: rate and substeps change the sampling, not the solut
   REQUIRE(tr.size() == 3);
   const double t_grasp = sampled_crossing(std::log(d.ex0 / d.tol) / d.gain, 0.001);
   // One RK4 step per ms on exp(-2t): relative error ~ 1e-14; the crossing is not near a sample.
-  CHECK(tr[0].t == Approx(t_grasp).margin(1e-9));
-  CHECK(tr[2].t - tr[1].t == Approx(sampled_crossing(d.angle / d.speed, 0.001)).margin(1e-9));
+  CHECK_THAT(tr[0].t, Catch::Matchers::WithinAbs(t_grasp, 1e-9));
+  CHECK_THAT(tr[2].t - tr[1].t,
+             Catch::Matchers::WithinAbs(sampled_crossing(d.angle / d.speed, 0.001), 1e-9));
 }
 
 TEST_CASE("model primitive: ENTRY resets see the pre-state, inputs are held", "[model]") {

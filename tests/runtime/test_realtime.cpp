@@ -43,7 +43,7 @@ TEST_CASE("realtime: 1 kHz for 0.3 s keeps its period on average", "[realtime]")
   // Deadlines at 0, 1, ..., 300 ms; overruns skip deadlines, never add cycles.
   CHECK(s.cycles + s.missed_deadlines == 301);
   CHECK(s.cycles > 30);  // loaded machines without SCHED_FIFO skip deadlines, never add cycles
-  CHECK(wall == Approx(0.3).margin(0.1));
+  CHECK_THAT(wall, Catch::Matchers::WithinAbs(0.3, 0.1));
   if (s.missed_deadlines == 0) CHECK(s.period_mean_us == Approx(1000.0).epsilon(0.02));
   CHECK(s.jitter_us.p50 <= s.jitter_us.p99);
   CHECK(s.jitter_us.p99 <= s.jitter_us.max);

@@ -47,7 +47,7 @@ TEST_CASE("arm plant: without gravity the kinetic energy is conserved", "[plant]
   qd0 << 1.0, 0.5, -0.5, 2.0, 1.0, -1.0;
   plant.reset(0.0, q0, qd0);
   const double t0 = plant.kinetic_energy();
-  CHECK(plant.potential_energy() == Approx(0.0).margin(1e-12));
+  CHECK_THAT(plant.potential_energy(), Catch::Matchers::WithinAbs(0.0, 1e-12));
   plant.advance_to(1.0);
   CHECK(plant.kinetic_energy() == Approx(t0).epsilon(1e-7));
   CHECK((plant.q() - q0).norm() > 0.5);

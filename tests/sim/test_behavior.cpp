@@ -88,7 +88,7 @@ TEST_CASE("avoid_obstacles: Arkin's ramp by hand", "[behavior]") {
   // Clearance 1 - 0.5 - 0.31 = 0.19 m inside the 0.30 m influence: speed (0.30 - 0.19) / 0.25.
   REQUIRE(avoid_repulsion(w, 0.0, {0.5, 0.0}, 0.31, p, v));
   CHECK(v.x() == Approx(-p.avoid_speed * (0.30 - 0.19) / 0.25));
-  CHECK(v.y() == Approx(0.0).margin(1e-15));
+  CHECK_THAT(v.y(), Catch::Matchers::WithinAbs(0.0, 1e-15));
   // Out of the sphere of influence: nothing.
   CHECK_FALSE(avoid_repulsion(w, 0.0, {0.0, 0.0}, 0.31, p, v));
   // Closer than the safety clearance: full speed.

@@ -105,7 +105,7 @@ TEST_CASE("door: a locked door is a fault, never a success", "[door]") {
   CHECK(r.door_angle_deg == 0.0);
   // Raised at the first cycle with phi < Min_Speed (t_node - Grace), phi = 0: t_node ~ Grace.
   REQUIRE(r.times.size() == 2);
-  CHECK(r.result.fault->t_s - r.times[1] == Approx(r.pull_grace).margin(0.05));
+  CHECK_THAT(r.result.fault->t_s - r.times[1], Catch::Matchers::WithinAbs(r.pull_grace, 0.05));
 }
 
 TEST_CASE("door: the run's phi lies inside Follow_Arc's model bounds", "[door][model]") {
@@ -155,7 +155,7 @@ TEST_CASE("door: a locked door takes the spec's Stalled path in door_verified.mm
   CHECK(r.door_angle_deg < 1.0);
   // Stalled at the first cycle with phi < Min_Speed (t_node - Grace), phi ~ 0: t_node ~ Grace.
   REQUIRE(r.times.size() == 3);
-  CHECK(r.times[2] - r.times[1] == Approx(r.pull_grace).margin(0.05));
+  CHECK_THAT(r.times[2] - r.times[1], Catch::Matchers::WithinAbs(r.pull_grace, 0.05));
 }
 
 TEST_CASE("door: a door stuck at 45 degrees is Stalled where the model's guard first holds",
@@ -194,10 +194,11 @@ TEST_CASE("door: a door stuck at 45 degrees is Stalled where the model's guard f
         first_below = static_cast<long>(k);
     CHECK(first_below == static_cast<long>(r.pull_phi.size()) - 1);
     const auto& last = r.pull_phi.back();
-    CHECK(last[1] == Approx(M_PI / 4).margin(1.0 * M_PI / 180.0));
+    CHECK_THAT(last[1], Catch::Matchers::WithinAbs(M_PI / 4, 1.0 * M_PI / 180.0));
     // Where the analytic bound says, for the phi the door holds.
-    CHECK(last[0] + dt == Approx(r.pull_grace + last[1] / r.pull_min_speed).margin(dt + 1e-9));
-    CHECK(last[0] + dt == Approx(2.0 + (M_PI / 4) / 0.15).margin(0.15));
+    CHECK_THAT(last[0] + dt,
+               Catch::Matchers::WithinAbs(r.pull_grace + last[1] / r.pull_min_speed, dt + 1e-9));
+    CHECK_THAT(last[0] + dt, Catch::Matchers::WithinAbs(2.0 + (M_PI / 4) / 0.15, 0.15));
     std::printf("stuck at 45 deg%s: Stalled at t_node %.2f s (phi %.2f deg; analytic %.2f s)\n",
                 verified ? " (door_verified)" : "", last[0] + dt, last[1] * 180.0 / M_PI,
                 r.pull_grace + last[1] / r.pull_min_speed);
@@ -364,7 +365,7 @@ TEST_CASE("door: a blocked base ends in Out_Of_Reach where the model's guard fir
   const ServoMargins m = servo_margins(r);
   REQUIRE(m.first_break >= 0);
   CHECK(static_cast<std::size_t>(m.first_break) == r.approach.size() - 1);
-  CHECK(r.result.fault->t_s == Approx(r.approach.back()[0] + 0.01).margin(1e-9));
+  CHECK_THAT(r.result.fault->t_s, Catch::Matchers::WithinAbs(r.approach.back()[0] + 0.01, 1e-9));
   CHECK(m.rate > 0.0);
   CHECK(r.stats.max_torque_ratio < 1.0);  // the arm stretched out: within the torque limits
   const auto& last = r.approach.back();
@@ -389,7 +390,7 @@ TEST_CASE("door: a blocked base takes the spec's Out_Of_Reach path in door_verif
   CHECK_THAT(far.result.fault->message,
              Catch::StartsWith("node 'Approach' (type Visual_Servo): on entry ex = 1.6"));
   CHECK_THAT(far.result.fault->message, Catch::Contains("outside its ENTRY range [0, 0.8]"));
-  CHECK(far.result.fault->t_s == Approx(0.0).margin(1e-12));
+  CHECK_THAT(far.result.fault->t_s, Catch::Matchers::WithinAbs(0.0, 1e-12));
   // With the library's Max_Error (2.5 m) the same start is inside the model: the spec's path.
   const mmca::test::TempDir dir("door-blocked");
   std::stringstream text;

@@ -98,12 +98,12 @@ TEST_CASE("e2e: mmca run door.mmca --world none runs the model primitives to End
   REQUIRE(tr.size() == 3);
   CHECK(tr[0]["from"] == "Approach");
   CHECK(tr[0]["to"] == "Grasp");
-  CHECK(tr[0]["t"].get<double>() == Approx(0.01).margin(1e-9));
+  CHECK_THAT(tr[0]["t"].get<double>(), Catch::Matchers::WithinAbs(0.01, 1e-9));
   CHECK(tr[1]["to"] == "Pull");
-  CHECK(tr[1]["t"].get<double>() == Approx(1.01).margin(1e-9));
+  CHECK_THAT(tr[1]["t"].get<double>(), Catch::Matchers::WithinAbs(1.01, 1e-9));
   CHECK(tr[2]["to"] == "End");
   CHECK(tr[2]["event"] == "Ready");
-  CHECK(tr[2]["t"].get<double>() == Approx(1.01 + 3.15).margin(1e-9));
+  CHECK_THAT(tr[2]["t"].get<double>(), Catch::Matchers::WithinAbs(1.01 + 3.15, 1e-9));
   // 0.3 m off: Visual_Servo's model run (its inputs at 0) approaches at the nominal
   // ex' = -Min_Approach = -0.18 m/s, so End_Position holds from (0.3 - 0.005) / 0.18 = 1.639 s,
   // seen at the 1.64 s cycle; then the same 1 s of grasping and 3.15 s of pulling.
@@ -115,7 +115,8 @@ TEST_CASE("e2e: mmca run door.mmca --world none runs the model primitives to End
   REQUIRE(ta.size() == 3);
   CHECK(ta[0]["event"] == "End_Position");
   CHECK(ta[0]["t"].get<double>() == Approx(std::ceil((0.3 - 0.005) / 0.18 / 0.01) * 0.01));
-  CHECK(ta[2]["t"].get<double>() == Approx(ta[0]["t"].get<double>() + 1.0 + 3.15).margin(1e-9));
+  CHECK_THAT(ta[2]["t"].get<double>(),
+             Catch::Matchers::WithinAbs(ta[0]["t"].get<double>() + 1.0 + 3.15, 1e-9));
   // Out_Of_Reach forced by the sensor (door.mmca maps it nowhere): the fault stop, exit 3, at
   // the cycle after the injection.
   const Result f = run_mmca(
@@ -124,7 +125,7 @@ TEST_CASE("e2e: mmca run door.mmca --world none runs the model primitives to End
   CHECK(f.code == 3);
   const auto jf = nlohmann::json::parse(f.out);
   CHECK(jf["fault"]["kind"] == "fault_event");
-  CHECK(jf["end_time_s"].get<double>() == Approx(0.51).margin(1e-9));
+  CHECK_THAT(jf["end_time_s"].get<double>(), Catch::Matchers::WithinAbs(0.51, 1e-9));
 }
 
 TEST_CASE("e2e: a sensor-driven event injected into the door run", "[e2e]") {
@@ -150,7 +151,7 @@ TEST_CASE("e2e: mmca run door.mmca opens the door of the default world", "[e2e][
   CHECK(j["transitions"][2]["event"] == "Ready");
   const auto& w = j["world"];
   CHECK(w["hinge"][0].get<double>() == Approx(2.0));
-  CHECK(w["door_angle_deg"].get<double>() == Approx(90.0).margin(2.0));
+  CHECK_THAT(w["door_angle_deg"].get<double>(), Catch::Matchers::WithinAbs(90.0, 2.0));
   CHECK(w["max_handle_force_n"].get<double>() < 60.0);
   CHECK(w["min_base_clearance_m"].get<double>() > 0.0);
   CHECK(w["collision"] == false);
@@ -261,8 +262,8 @@ TEST_CASE("e2e: mmca run reads a compiled .ir.json as well", "[e2e]") {
   REQUIRE(r.code == 0);
   const auto tr = nlohmann::json::parse(r.out)["transitions"];
   REQUIRE(tr.size() == 3);
-  CHECK(tr[0]["t"].get<double>() == Approx(0.01).margin(1e-9));
-  CHECK(tr[2]["t"].get<double>() == Approx(1.01 + 3.15).margin(1e-9));
+  CHECK_THAT(tr[0]["t"].get<double>(), Catch::Matchers::WithinAbs(0.01, 1e-9));
+  CHECK_THAT(tr[2]["t"].get<double>(), Catch::Matchers::WithinAbs(1.01 + 3.15, 1e-9));
 }
 
 TEST_CASE("e2e: mmca run --realtime paces the run by the wall clock", "[e2e]") {

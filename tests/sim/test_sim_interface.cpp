@@ -8,12 +8,11 @@
 #include <map>
 #include <vector>
 
-#include "mmca/sim/sim_interface.hpp"
 #include "alloc_counter.hpp"
+#include "mmca/sim/sim_interface.hpp"
 
 using namespace mmca;
 using namespace mmca::sim;
-
 
 namespace {
 runtime::State sensors(const SimInterface& s) {
@@ -73,13 +72,14 @@ TEST_CASE("sim: the base follows a scripted command within its acceleration limi
   for (int k = 1; k <= 300; ++k) {
     s.advance_to(0.01 * k);
     v_max = std::max(v_max, s.base_velocity().x());
-    if (k == 60) CHECK(s.base_velocity().x() == Approx(a * 0.1).margin(2e-3));  // ramping
+    if (k == 60)
+      CHECK_THAT(s.base_velocity().x(), Catch::Matchers::WithinAbs(a * 0.1, 2e-3));  // ramping
   }
-  CHECK(v_max == Approx(0.2).margin(1e-9));
+  CHECK_THAT(v_max, Catch::Matchers::WithinAbs(0.2, 1e-9));
   // Trapezoid: the ramps up and down cancel, the distance is speed * command time.
-  CHECK(s.base_pose().x() == Approx(0.3).margin(1e-3));
-  CHECK(s.base_pose().y() == Approx(0.0).margin(1e-12));
-  CHECK(s.base_velocity().norm() == Approx(0.0).margin(1e-12));
+  CHECK_THAT(s.base_pose().x(), Catch::Matchers::WithinAbs(0.3, 1e-3));
+  CHECK_THAT(s.base_pose().y(), Catch::Matchers::WithinAbs(0.0, 1e-12));
+  CHECK_THAT(s.base_velocity().norm(), Catch::Matchers::WithinAbs(0.0, 1e-12));
 }
 
 TEST_CASE("sim: a rotation script turns the base by its leg", "[sim]") {
@@ -90,10 +90,10 @@ TEST_CASE("sim: a rotation script turns the base by its leg", "[sim]") {
   SimInterface s(c);
   const double leg_end = 0.2 + (M_PI / 6) / 0.4 + 0.5;  // after the first leg and its ramp
   s.advance_to(leg_end);
-  CHECK(s.base_pose().z() == Approx(M_PI / 6).margin(2e-3));
+  CHECK_THAT(s.base_pose().z(), Catch::Matchers::WithinAbs(M_PI / 6, 2e-3));
   CHECK(s.base_pose().head<2>().norm() < 1e-12);  // pure rotation about the base axis
   s.advance_to(c.script.end_s());
-  CHECK(s.base_pose().z() == Approx(0.0).margin(4e-3));
+  CHECK_THAT(s.base_pose().z(), Catch::Matchers::WithinAbs(0.0, 4e-3));
 }
 
 TEST_CASE("sim: odometry arrives at its rate, with its delay", "[sim]") {
@@ -115,10 +115,10 @@ TEST_CASE("sim: odometry arrives at its rate, with its delay", "[sim]") {
       // At t the newest sample measured at or before t - delay: a multiple of 100 ms.
       const long t_meas = static_cast<long>(std::floor((t - 0.1) * 10.0 + 1e-9)) * 100;
       const Vector3& p = truth.at(t_meas);
-      CHECK(m.at(1, 0) == Approx(p.x()).margin(1e-12));
-      CHECK(m.at(1, 1) == Approx(p.y()).margin(1e-12));
-      CHECK(m.at(1, 2) == Approx(p.z()).margin(1e-12));
-      CHECK(m.stamp(1) == Approx(t_meas * 1e-3 + 0.1).margin(1e-9));
+      CHECK_THAT(m.at(1, 0), Catch::Matchers::WithinAbs(p.x(), 1e-12));
+      CHECK_THAT(m.at(1, 1), Catch::Matchers::WithinAbs(p.y(), 1e-12));
+      CHECK_THAT(m.at(1, 2), Catch::Matchers::WithinAbs(p.z(), 1e-12));
+      CHECK_THAT(m.stamp(1), Catch::Matchers::WithinAbs(t_meas * 1e-3 + 0.1, 1e-9));
       CHECK((s.base_pose() - p).norm() > 0.0);  // the base did move since
     }
     // The commanded twist is known at once.
@@ -156,7 +156,8 @@ TEST_CASE("sim: the safe stop holds the arm and brings the base to rest", "[sim]
   const Vector6 q_stop = s.q();
   command_arm(s, 1.0, q_stop + Vector6::Constant(0.5));  // ignored after the stop
   s.advance_to(1.5);
-  CHECK(s.base_velocity().norm() == Approx(0.0).margin(1e-12));  // 0.3 m/s at 1 m/s^2: 0.3 s
+  CHECK_THAT(s.base_velocity().norm(),
+             Catch::Matchers::WithinAbs(0.0, 1e-12));  // 0.3 m/s at 1 m/s^2: 0.3 s
   CHECK((s.q() - q_stop).cwiseAbs().maxCoeff() < 0.01);
   s.advance_to(2.0);
   CHECK((s.q() - s.setpoint()).cwiseAbs().maxCoeff() < 1e-4);
@@ -172,9 +173,9 @@ TEST_CASE("sim: a platform pose command moves the base there", "[sim]") {
   d.set_updated(1);
   s.write(0.0, d);
   s.advance_to(10.0);
-  CHECK(s.base_pose().x() == Approx(0.2).margin(1e-3));
-  CHECK(s.base_pose().y() == Approx(-0.1).margin(1e-3));
-  CHECK(s.base_pose().z() == Approx(0.3).margin(1e-3));
+  CHECK_THAT(s.base_pose().x(), Catch::Matchers::WithinAbs(0.2, 1e-3));
+  CHECK_THAT(s.base_pose().y(), Catch::Matchers::WithinAbs(-0.1, 1e-3));
+  CHECK_THAT(s.base_pose().z(), Catch::Matchers::WithinAbs(0.3, 1e-3));
 }
 
 TEST_CASE("sim: options are parsed and checked", "[sim]") {

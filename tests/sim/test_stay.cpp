@@ -234,8 +234,9 @@ TEST_CASE("stay: null-space compensation beside the IK Stay in one run", "[stay]
                   o == &ik ? "ik" : "null_space", o->peak_mm, o->rms_mm, o->joint_path,
                   o->max_joint_step, o->base_travel);
     }
-    CHECK(ns.result.reason == runtime::StopReason::Duration);      // never Unreachable
-    CHECK(ns.base_travel == Approx(ik.base_travel).margin(1e-3));  // the same base motion
+    CHECK(ns.result.reason == runtime::StopReason::Duration);  // never Unreachable
+    CHECK_THAT(ns.base_travel,
+               Catch::Matchers::WithinAbs(ik.base_travel, 1e-3));  // the same base motion
     // The null-space arm follows the base like the IK one: the joints travel about as far
     // (the same compensating motion, found differently) and the end-effector stays put.
     CHECK(ns.joint_path == Approx(ik.joint_path).epsilon(0.25));

@@ -152,7 +152,7 @@ TEST_CASE("door: the camera delivers late, at its rate, with the noise asked for
       ++n;
     }
   }
-  CHECK(n == Approx(20.0 * o.camera_rate_hz).margin(2));
+  CHECK_THAT(n, Catch::Matchers::WithinAbs(20.0 * o.camera_rate_hz, 2));
   CHECK(std::abs(sum / n) < 4.0 * o.camera_noise_m / std::sqrt(n));
   CHECK(std::sqrt(sum2 / n) == Approx(o.camera_noise_m).epsilon(0.15));
 }

@@ -29,7 +29,7 @@ TEST_CASE("mmca simulate: the ball's bounces and End in JSON", "[simulation][cli
   REQUIRE(ev.size() >= 5);
   double t = t1, flight = 1.5 * t1;
   for (std::size_t k = 0; k < 5; ++k) {
-    CHECK(ev[k]["time"].get<double>() == Approx(t).margin(1e-6));
+    CHECK_THAT(ev[k]["time"].get<double>(), Catch::Matchers::WithinAbs(t, 1e-6));
     CHECK(ev[k]["event"] == "Bounce");
     CHECK(ev[k]["from"] == "Fall");
     CHECK(ev[k]["to"] == "Fall");
@@ -61,10 +61,10 @@ TEST_CASE("mmca simulate: the thermostat's period with a changed parameter", "[s
   const double heat = std::log(12.0 / 8.0) / 0.4, cool = std::log(12.0 / 8.0) / 0.1;
   const auto& ev = j["events"];
   REQUIRE(ev.size() >= 4);
-  CHECK(ev[0]["time"].get<double>() == Approx(heat).margin(1e-6));
-  CHECK(ev[1]["time"].get<double>() == Approx(heat + cool).margin(1e-6));
-  CHECK(ev[3]["time"].get<double>() - ev[1]["time"].get<double>() ==
-        Approx(heat + cool).margin(1e-6));
+  CHECK_THAT(ev[0]["time"].get<double>(), Catch::Matchers::WithinAbs(heat, 1e-6));
+  CHECK_THAT(ev[1]["time"].get<double>(), Catch::Matchers::WithinAbs(heat + cool, 1e-6));
+  CHECK_THAT(ev[3]["time"].get<double>() - ev[1]["time"].get<double>(),
+             Catch::Matchers::WithinAbs(heat + cool, 1e-6));
   CHECK(j["result"] == "horizon");
   CHECK(std::filesystem::exists(dir / "plot/trace.svg"));
 }
@@ -81,14 +81,14 @@ TEST_CASE("mmca simulate: the runtime's cycle by default at the analytic instant
     REQUIRE(r.exit_code == 0);
     const json j = json::parse(r.out);
     const double T = 1.0 / rate;
-    CHECK(j["options"]["cycle"].get<double>() == Approx(T).margin(1e-15));
+    CHECK_THAT(j["options"]["cycle"].get<double>(), Catch::Matchers::WithinAbs(T, 1e-15));
     const auto& ev = j["events"];
     REQUIRE(ev.size() >= 2);
     const double t1 = std::ceil(std::log(1.5) / 0.2 / T) * T;
     const double T1 = 30.0 - 12.0 * std::exp(-0.2 * t1);
     const double t2 = t1 + std::ceil(std::log((T1 - 10.0) / 8.0) / 0.2 / T) * T;
-    CHECK(ev[0]["time"].get<double>() == Approx(t1).margin(1e-9));
-    CHECK(ev[1]["time"].get<double>() == Approx(t2).margin(1e-9));
+    CHECK_THAT(ev[0]["time"].get<double>(), Catch::Matchers::WithinAbs(t1, 1e-9));
+    CHECK_THAT(ev[1]["time"].get<double>(), Catch::Matchers::WithinAbs(t2, 1e-9));
   }
   TempDir dir;
   CHECK(run_mmca(dir, "simulate examples/simulation/thermostat.mmca --rate 0.0001").exit_code == 2);
@@ -134,7 +134,7 @@ TEST_CASE("mmca simulate: every --method gives the analytic first bounce", "[sim
     REQUIRE(r.exit_code == 0);
     const json j = json::parse(r.out);
     CHECK(j["options"]["method"] == m);
-    CHECK(j["events"][0]["time"].get<double>() == Approx(t1).margin(1e-6));
+    CHECK_THAT(j["events"][0]["time"].get<double>(), Catch::Matchers::WithinAbs(t1, 1e-6));
     CHECK(j["stats"]["stiff_switch"].is_null());
   }
 }

@@ -99,7 +99,8 @@ TEST_CASE("door_verified: the sweep's end times follow Pull.Speed as the models 
     slowest = std::max(slowest, t);
   }
   // The slowest: the largest error (0.8 m) at the slowest pull (0.2 rad/s), 13.27 s.
-  CHECK(slowest == Approx((0.8 - 0.005) / 0.18 + 1.0 + M_PI / 2 / 0.2).margin(3 * kCycle));
+  CHECK_THAT(slowest,
+             Catch::Matchers::WithinAbs((0.8 - 0.005) / 0.18 + 1.0 + M_PI / 2 / 0.2, 3 * kCycle));
 }
 
 TEST_CASE("door_verified: a REACH deadline Pull misses at 0.2 rad/s fails with the sweep point",
@@ -136,7 +137,8 @@ TEST_CASE("door_verified: a REACH deadline Pull misses at 0.2 rad/s fails with t
   const auto& last = cx["trajectory"].back();
   CHECK(last["node"] == "Pull");
   const double t_pull = end_time(cx["point"]) - M_PI / 2 / 0.2;  // Pull's entry, analytic
-  CHECK(last["state"]["phi"].get<double>() ==
-        Approx(0.2 * (last["t"].get<double>() - t_pull)).margin(0.2 * 2 * kCycle));
+  CHECK_THAT(
+      last["state"]["phi"].get<double>(),
+      Catch::Matchers::WithinAbs(0.2 * (last["t"].get<double>() - t_pull), 0.2 * 2 * kCycle));
   CHECK(last["state"]["phi"].get<double>() < M_PI / 2);
 }

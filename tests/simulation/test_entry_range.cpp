@@ -54,8 +54,8 @@ TEST_CASE("simulate: a range reset takes the held value clamped into the range",
     const Result r = sim.run(std::vector<double>{held, 0.0});
     REQUIRE(r.outcome == Outcome::End);
     REQUIRE(r.t_end);
-    CHECK(*r.t_end == Approx(chosen - 0.005).margin(1e-6));
-    CHECK(r.x[1] == Approx(chosen + 1.0).margin(1e-12));  // y = the fresh x + 1
+    CHECK_THAT(*r.t_end, Catch::Matchers::WithinAbs(chosen - 0.005, 1e-6));
+    CHECK_THAT(r.x[1], Catch::Matchers::WithinAbs(chosen + 1.0, 1e-12));  // y = the fresh x + 1
   }
   // A jump into B at t = 0.995 s: x arrives at 0.995 (< lo = 2) and enters at 2; End 1.995 s
   // later. (The guards sit 5 mm off the 100 Hz instants: no tie for the sampled comparison.)
@@ -63,8 +63,8 @@ TEST_CASE("simulate: a range reset takes the held value clamped into the range",
   Simulator sim(q, o);
   const Result r = sim.run(std::vector<double>{0.0, 0.0});
   REQUIRE(r.outcome == Outcome::End);
-  CHECK(*r.t_end == Approx(2.99).margin(1e-6));
-  CHECK(r.x[1] == Approx(3.0).margin(1e-9));
+  CHECK_THAT(*r.t_end, Catch::Matchers::WithinAbs(2.99, 1e-6));
+  CHECK_THAT(r.x[1], Catch::Matchers::WithinAbs(3.0, 1e-9));
 }
 
 TEST_CASE("simulate: the range choice is the runtime's", "[simulator][entry_range]") {
@@ -81,7 +81,7 @@ TEST_CASE("simulate: the range choice is the runtime's", "[simulator][entry_rang
   engine.add(std::make_shared<const ir::Program>(p), {}, models_only);
   const auto rr = engine.run_for(10.0);
   CHECK(rr.reason == runtime::StopReason::AllEnded);
-  CHECK(rr.t_end_s == Approx(*r.t_end).margin(1e-9));
+  CHECK_THAT(rr.t_end_s, Catch::Matchers::WithinAbs(*r.t_end, 1e-9));
 }
 
 TEST_CASE("simulate: an empty range ends the run in a fault", "[simulator][entry_range]") {

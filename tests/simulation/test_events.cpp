@@ -70,7 +70,7 @@ TEST_CASE("simultaneous events: the first in declaration order is taken", "[simu
   Simulator sim(p, with_method());
   const Result r = sim.run(initial_state(p));
   REQUIRE(r.events.size() == 1);
-  CHECK(r.events[0].time_s == Approx(1.0).margin(1e-7));
+  CHECK_THAT(r.events[0].time_s, Catch::Matchers::WithinAbs(1.0, 1e-7));
   CHECK(p.nodes[static_cast<std::size_t>(r.events[0].to)].name == "A");
   CHECK(r.events[0].event == 0);
   CHECK(r.outcome == Outcome::Horizon);
@@ -87,7 +87,7 @@ TEST_CASE("sensor-driven events come from the schedule", "[simulation]") {
   CHECK(r.events[0].scheduled);
   CHECK(p.nodes[static_cast<std::size_t>(r.events[0].to)].name == "B");
   CHECK(r.events[1].ignored);
-  CHECK(r.x[0] == Approx(0.25).margin(1e-9));  // x stops flowing in B
+  CHECK_THAT(r.x[0], Catch::Matchers::WithinAbs(0.25, 1e-9));  // x stops flowing in B
 }
 
 TEST_CASE("an invariant left without an event stops the run and names the variable",
@@ -110,7 +110,7 @@ END
   Simulator sim(p, with_method());
   const Result r = sim.run(initial_state(p));
   REQUIRE(r.outcome == Outcome::InvariantViolation);
-  CHECK(r.time_s == Approx(3.0).margin(1e-6));
+  CHECK_THAT(r.time_s, Catch::Matchers::WithinAbs(3.0, 1e-6));
   CHECK(r.violated_vars == std::vector<int>{*p.find_variable("x")});
   CHECK(r.message.find("x <= 3") != std::string::npos);
 }
@@ -144,7 +144,7 @@ END
   INFO("method " << method_name(o.method));
   REQUIRE(r.outcome == Outcome::InvariantViolation);
   CHECK(r.time_s < 0.01);
-  CHECK(r.x[0] == Approx(1.0 + r.time_s).margin(1e-9));
+  CHECK_THAT(r.x[0], Catch::Matchers::WithinAbs(1.0 + r.time_s, 1e-9));
 }
 
 TEST_CASE("a guard that keeps holding across a self-loop is zero-time Zeno", "[simulation]") {
@@ -155,7 +155,7 @@ TEST_CASE("a guard that keeps holding across a self-loop is zero-time Zeno", "[s
   Simulator sim(p, o);
   const Result r = sim.run(initial_state(p));
   REQUIRE(r.outcome == Outcome::Zeno);
-  CHECK(r.time_s == Approx(1.0).margin(1e-7));
+  CHECK_THAT(r.time_s, Catch::Matchers::WithinAbs(1.0, 1e-7));
   CHECK(r.zeno_cycle == std::vector<int>{0, 0});
   CHECK(r.message.find("Run -(First)-> Run") != std::string::npos);
 }
@@ -172,7 +172,7 @@ TEST_CASE("a parameter override changes the folded model", "[simulation]") {
   Simulator sim(p, {});
   const Result r = sim.run(initial_state(p));
   REQUIRE(r.events.size() == 1);
-  CHECK(r.events[0].time_s == Approx(0.25).margin(1e-7));
+  CHECK_THAT(r.events[0].time_s, Catch::Matchers::WithinAbs(0.25, 1e-7));
 }
 
 TEST_CASE("command-line assignments are parsed and checked", "[simulation]") {

@@ -54,7 +54,7 @@ TEST_CASE("simulate: an unmapped fault event ends the run in the fault result",
     CHECK(r.outcome == Outcome::Fault);
     CHECK(std::string(outcome_name(r.outcome)) == "fault");
     CHECK(r.message == message);
-    CHECK(r.time_s == Approx(cycle > 0 ? 0.5 : 0.495).margin(1e-6));
+    CHECK_THAT(r.time_s, Catch::Matchers::WithinAbs(cycle > 0 ? 0.5 : 0.495, 1e-6));
     CHECK(r.node == 0);  // stopped in Wait, not End
     CHECK_FALSE(r.t_end);
     REQUIRE_FALSE(r.events.empty());
@@ -69,7 +69,7 @@ TEST_CASE("simulate: an unmapped fault event ends the run in the fault result",
   const auto rr = engine.run_for(5.0);
   REQUIRE(rr.fault);
   CHECK(rr.fault->message == message);
-  CHECK(rr.fault->t_s == Approx(0.5).margin(1e-9));
+  CHECK_THAT(rr.fault->t_s, Catch::Matchers::WithinAbs(0.5, 1e-9));
 }
 
 TEST_CASE("simulate: a mapped fault event is an ordinary jump", "[simulator][fault_event]") {
@@ -81,5 +81,5 @@ TEST_CASE("simulate: a mapped fault event is an ordinary jump", "[simulator][fau
   const Result r = sim.run(initial_state(p));
   CHECK(r.outcome == Outcome::End);
   REQUIRE(r.t_end);
-  CHECK(*r.t_end == Approx(0.5).margin(1e-6));  // the first instant after 0.495 s
+  CHECK_THAT(*r.t_end, Catch::Matchers::WithinAbs(0.5, 1e-6));  // the first instant after 0.495 s
 }

@@ -75,14 +75,15 @@ TEST_CASE("dopri5 and rodas: a harmonic oscillator keeps its closed form and its
     Simulator sim(p, o);
     const Result r = sim.run(initial_state(p));
     REQUIRE(r.outcome == Outcome::Horizon);
-    CHECK(r.time_s == Approx(horizon).margin(1e-6));  // the spec's horizon has 6 decimals
-    CHECK(r.x[0] == Approx(std::cos(w * r.time_s)).margin(1e-7));
-    CHECK(r.x[1] == Approx(-w * std::sin(w * r.time_s)).margin(1e-7));
+    CHECK_THAT(r.time_s,
+               Catch::Matchers::WithinAbs(horizon, 1e-6));  // the spec's horizon has 6 decimals
+    CHECK_THAT(r.x[0], Catch::Matchers::WithinAbs(std::cos(w * r.time_s), 1e-7));
+    CHECK_THAT(r.x[1], Catch::Matchers::WithinAbs(-w * std::sin(w * r.time_s), 1e-7));
     REQUIRE(r.trace.time.size() > 600);
     double worst = 0.0;
     for (std::size_t k = 0; k < r.trace.time.size(); ++k) {
       const double t = r.trace.time[k], x = r.trace.x[2 * k], v = r.trace.x[2 * k + 1];
-      CHECK(x == Approx(std::cos(w * t)).margin(1e-7));
+      CHECK_THAT(x, Catch::Matchers::WithinAbs(std::cos(w * t), 1e-7));
       worst = std::max(worst, std::abs(v * v + w * w * x * x - w * w) / (w * w));
     }
     CHECK(worst < 1e-7);
@@ -118,10 +119,11 @@ TEST_CASE("dopri5 and rodas agree with CVODE on the door models", "[integrators]
           CHECK(b.events[k].from == a.events[k].from);
           CHECK(b.events[k].to == a.events[k].to);
           CHECK(b.events[k].event == a.events[k].event);
-          CHECK(b.events[k].time_s == Approx(a.events[k].time_s).margin(1e-6));
+          CHECK_THAT(b.events[k].time_s, Catch::Matchers::WithinAbs(a.events[k].time_s, 1e-6));
         }
-        CHECK(b.time_s == Approx(a.time_s).margin(1e-6));
-        for (std::size_t v = 0; v < a.x.size(); ++v) CHECK(b.x[v] == Approx(a.x[v]).margin(1e-6));
+        CHECK_THAT(b.time_s, Catch::Matchers::WithinAbs(a.time_s, 1e-6));
+        for (std::size_t v = 0; v < a.x.size(); ++v)
+          CHECK_THAT(b.x[v], Catch::Matchers::WithinAbs(a.x[v], 1e-6));
         CHECK_FALSE(b.stiff_switch_s);
       }
     }
@@ -141,7 +143,7 @@ TEST_CASE("auto: Robertson's kinetics are detected stiff and finished implicitly
   CHECK(r.x[0] == Approx(0.715827069).epsilon(1e-6));
   CHECK(r.x[1] == Approx(9.18553476e-6).epsilon(1e-5));
   CHECK(r.x[2] == Approx(0.284163746).epsilon(1e-6));
-  CHECK(r.x[0] + r.x[1] + r.x[2] == Approx(1.0).margin(1e-9));
+  CHECK_THAT(r.x[0] + r.x[1] + r.x[2], Catch::Matchers::WithinAbs(1.0, 1e-9));
   CHECK(r.stats.jac_evals > 0);  // the implicit method (Rodas4 for 3 variables) ran
   // The same run without the switch needs the explicit method's stability-limited steps.
   Simulator explicit_only(p, with(Method::Dopri5, 1e-8, 1e-10));
@@ -174,7 +176,8 @@ END
     Simulator sim(p, with(m, 1e-8, 1e-10));
     const Result r = sim.run(initial_state(p));
     REQUIRE(r.outcome == Outcome::Error);
-    CHECK(r.time_s == Approx(1.0).margin(1e-6));  // x = 1 / (1 - t): the step size collapses
+    CHECK_THAT(r.time_s,
+               Catch::Matchers::WithinAbs(1.0, 1e-6));  // x = 1 / (1 - t): the step size collapses
     CHECK(r.x[0] > 1e6);
     CHECK(r.message.find(method_name(m)) != std::string::npos);
   }

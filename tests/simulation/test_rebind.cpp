@@ -68,7 +68,8 @@ TEST_CASE("a rebound parameter slot gives the model of a fresh compile", "[simul
     CHECK(ra.outcome == rb.outcome);
     CHECK(ra.events.size() == rb.events.size());
     CHECK(ra.time_s == Approx(rb.time_s).epsilon(1e-9));
-    for (std::size_t v = 0; v < ra.x.size(); ++v) CHECK(ra.x[v] == Approx(rb.x[v]).margin(1e-9));
+    for (std::size_t v = 0; v < ra.x.size(); ++v)
+      CHECK_THAT(ra.x[v], Catch::Matchers::WithinAbs(rb.x[v], 1e-9));
   }
   // A parameter not compiled as a slot has none to set; the model keeps its folded value.
   const auto plain = compiler::compile_file(kOscillator);

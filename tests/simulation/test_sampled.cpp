@@ -104,7 +104,7 @@ TEST_CASE("sampled cycle: x' = -K x leaves at the first instant after ln(x0 / c)
       REQUIRE(r.outcome == Outcome::End);
       REQUIRE(r.events.size() == 1);
       const double expected = std::ceil(t_star / period) * period;
-      CHECK(r.t_end.value() == Approx(expected).margin(1e-9));
+      CHECK_THAT(r.t_end.value(), Catch::Matchers::WithinAbs(expected, 1e-9));
       // The state of the instant, not of the located crossing.
       CHECK(r.x[0] == Approx(2.0 * std::exp(-1.5 * expected)).epsilon(1e-7));
     }
@@ -120,7 +120,7 @@ TEST_CASE("sampled cycle: no event on the cycle of entry and at most one transit
   const ir::Program decay = compile(simulation::test::decay_spec());
   Simulator sim(decay, sampled(0.02));
   const std::vector<double> x0{0.05};
-  CHECK(sim.run(x0).t_end.value() == Approx(0.02).margin(1e-12));
+  CHECK_THAT(sim.run(x0).t_end.value(), Catch::Matchers::WithinAbs(0.02, 1e-12));
   Simulator cont(decay, sampled(0.0));
   CHECK(cont.run(x0).t_end.value() == 0.0);
 
@@ -151,7 +151,8 @@ END
   CHECK(r.outcome == Outcome::Horizon);
   REQUIRE(r.events.size() == 100);  // instants 0.01 ... 1.00
   for (std::size_t i = 0; i < r.events.size(); ++i) {
-    CHECK(r.events[i].time_s == Approx(0.01 * static_cast<double>(i + 1)).margin(1e-12));
+    CHECK_THAT(r.events[i].time_s,
+               Catch::Matchers::WithinAbs(0.01 * static_cast<double>(i + 1), 1e-12));
     CHECK(r.events[i].from == static_cast<int>(i % 2));
   }
   CHECK(r.x[0] == Approx(1.0).epsilon(1e-9));  // the flow runs on across the switches
@@ -189,7 +190,7 @@ END
   r = fine.run(initial_state(p));
   REQUIRE(r.events.size() == 1);
   CHECK(r.events[0].event == 1);
-  CHECK(r.t_end.value() == Approx(0.6).margin(1e-12));
+  CHECK_THAT(r.t_end.value(), Catch::Matchers::WithinAbs(0.6, 1e-12));
 }
 
 TEST_CASE("sampled cycle: the node switches of the runtime engine on the same cycles",

@@ -45,7 +45,7 @@ TEST_CASE("bouncing ball: bounce times and speeds match the analytic ones", "[si
     double flight = 2.0 * e * t1;
     for (std::size_t k = 0; k < 8; ++k) {
       INFO("bounce " << k + 1 << " method " << method_name(m));
-      CHECK(r.events[k].time_s == Approx(t).margin(1e-6));
+      CHECK_THAT(r.events[k].time_s, Catch::Matchers::WithinAbs(t, 1e-6));
       CHECK(r.events[k].from == 0);
       CHECK(r.events[k].to == 0);
       t += flight;
@@ -53,7 +53,7 @@ TEST_CASE("bouncing ball: bounce times and speeds match the analytic ones", "[si
     }
     // Every bounce is located within the tolerance: the margin of h >= -1 mm is 1 mm.
     REQUIRE(r.monitors.size() == 1);
-    CHECK(r.monitors[0].worst_margin == Approx(0.001).margin(1e-6));
+    CHECK_THAT(r.monitors[0].worst_margin, Catch::Matchers::WithinAbs(0.001, 1e-6));
     CHECK_FALSE(r.monitors[0].first_violation_s);
   }
 }
@@ -73,8 +73,8 @@ TEST_CASE("bouncing ball: impact speeds follow v_k = g t1 e^(k-1)", "[simulation
     const double pre = r.trace.x[k * 2 + static_cast<std::size_t>(v)];
     const double post = r.trace.x[(k + 1) * 2 + static_cast<std::size_t>(v)];
     const double expected = kG * t1 * std::pow(0.75, found);
-    CHECK(-pre == Approx(expected).margin(1e-6));
-    CHECK(post == Approx(0.75 * expected).margin(1e-6));
+    CHECK_THAT(-pre, Catch::Matchers::WithinAbs(expected, 1e-6));
+    CHECK_THAT(post, Catch::Matchers::WithinAbs(0.75 * expected, 1e-6));
     CHECK(std::abs(r.trace.x[k * 2 + static_cast<std::size_t>(h)]) < 1e-6);
     ++found;
   }
@@ -109,7 +109,7 @@ TEST_CASE("x' = -k x decays as x0 exp(-k t) and End is reached at ln(20)/k", "[s
     const Result r = sim.run(initial_state(p));
     REQUIRE(r.outcome == Outcome::End);
     REQUIRE(r.t_end);
-    CHECK(*r.t_end == Approx(std::log(20.0) / 1.5).margin(1e-7));
+    CHECK_THAT(*r.t_end, Catch::Matchers::WithinAbs(std::log(20.0) / 1.5, 1e-7));
     CHECK(r.node == ir::kEndNode);
     // Dense output on the grid against the analytic solution.
     REQUIRE(r.trace.time.size() > 10);
@@ -131,10 +131,11 @@ TEST_CASE("thermostat: switching times give the analytic period", "[simulation]"
   const double heat = std::log((30.0 - 18.0) / (30.0 - 22.0)) / 0.2;
   const double cool = std::log((22.0 - 10.0) / (18.0 - 10.0)) / 0.2;
   REQUIRE(r.events.size() >= 6);
-  CHECK(r.events[0].time_s == Approx(heat).margin(1e-6));
-  CHECK(r.events[1].time_s == Approx(heat + cool).margin(1e-6));
+  CHECK_THAT(r.events[0].time_s, Catch::Matchers::WithinAbs(heat, 1e-6));
+  CHECK_THAT(r.events[1].time_s, Catch::Matchers::WithinAbs(heat + cool, 1e-6));
   for (std::size_t k = 2; k < r.events.size(); ++k)
-    CHECK(r.events[k].time_s - r.events[k - 2].time_s == Approx(heat + cool).margin(1e-6));
+    CHECK_THAT(r.events[k].time_s - r.events[k - 2].time_s,
+               Catch::Matchers::WithinAbs(heat + cool, 1e-6));
   CHECK(r.events[0].from == 0);
   CHECK(r.events[0].to == 1);
 }
@@ -184,7 +185,7 @@ TEST_CASE("BDF with the analytic Jacobian: Robertson's kinetics at t = 40 s", "[
     CHECK(r.x[0] == Approx(0.715827069).epsilon(1e-6));
     CHECK(r.x[1] == Approx(9.18553476e-6).epsilon(1e-5));
     CHECK(r.x[2] == Approx(0.284163746).epsilon(1e-6));
-    CHECK(r.x[0] + r.x[1] + r.x[2] == Approx(1.0).margin(1e-9));
+    CHECK_THAT(r.x[0] + r.x[1] + r.x[2], Catch::Matchers::WithinAbs(1.0, 1e-9));
     CHECK(r.stats.jac_evals > 0);
   }
 }

@@ -130,7 +130,7 @@ TEST_CASE("classes: captured, oscillating, escaping, settled runs", "[simulation
   const double envelope = std::log(5.0) / 0.15;
   CHECK(runs[0]["safe"][0]["violated_at"].get<double>() >= envelope - 0.1);
   CHECK(runs[0]["safe"][0]["violated_at"].get<double>() <= envelope + M_PI / 0.99);
-  CHECK(runs[3]["point"]["Swing.C"] == Approx(0.0).margin(1e-12));
+  CHECK_THAT(runs[3]["point"]["Swing.C"].get<double>(), Catch::Matchers::WithinAbs(0.0, 1e-12));
   CHECK(runs[3]["class"] == "oscillating");
   CHECK(runs[13]["class"] == "converged");
   CHECK(runs[13]["result"] == "end");
