@@ -417,6 +417,22 @@ TEST_CASE("rodas: a linear system with eigenvalues -1 and -1e4 follows its close
   CHECK(a.stats.steps < e.stats.steps / 10);
 }
 
+namespace {
+
+// Runs p (its event: y1 falls through 1/2 at t = ln 2) and checks the located time and the
+// guard's root: the time error is the state error over |y1'| = 1/2, the root to 1e-12.
+Result stop_at_ln2(const ir::Program& p, Method m, double rtol) {
+  Simulator sim(p, with(m, rtol, rtol * 1e-2));
+  Result r = sim.run(initial_state(p));
+  REQUIRE(r.outcome == Outcome::End);
+  REQUIRE(r.t_end);
+  CHECK(std::abs(*r.t_end - std::log(2.0)) <= 20.0 * rtol);
+  CHECK(std::abs(r.x[0] - 0.5) <= 1e-12);
+  return r;
+}
+
+}  // namespace
+
 TEST_CASE("rodas: an event is located on the dense output at its analytic time",
           "[integrators][rodas]") {
   const ir::Program p = compile(linear_spec(true));
@@ -424,13 +440,7 @@ TEST_CASE("rodas: an event is located on the dense output at its analytic time",
   INFO("method " << method_name(m));
   for (const double rtol : {1e-6, 1e-10}) {
     INFO("rtol " << rtol);
-    Simulator sim(p, with(m, rtol, rtol * 1e-2));
-    const Result r = sim.run(initial_state(p));
-    REQUIRE(r.outcome == Outcome::End);
-    REQUIRE(r.t_end);
-    // The crossing of y1 = 1/2 at ln 2: the time error is the state error over |y1'| = 1/2.
-    CHECK(std::abs(*r.t_end - std::log(2.0)) <= 20.0 * rtol);
-    CHECK(std::abs(r.x[0] - 0.5) <= 1e-12);  // the guard's root, to the time tolerance
+    const Result r = stop_at_ln2(p, m, rtol);
     CHECK(std::abs(r.x[1] - y2_exact(std::log(2.0))) <= 20.0 * rtol);
   }
 }
@@ -455,12 +465,7 @@ TEST_CASE("rodas: an event among seven variables is located at its analytic time
   INFO("method " << method_name(m));
   for (const double rtol : {1e-6, 1e-10}) {
     INFO("rtol " << rtol);
-    Simulator sim(p, with(m, rtol, rtol * 1e-2));
-    const Result r = sim.run(initial_state(p));
-    REQUIRE(r.outcome == Outcome::End);
-    REQUIRE(r.t_end);
-    CHECK(std::abs(*r.t_end - std::log(2.0)) < 20.0 * rtol);
-    CHECK(std::abs(r.x[0] - 0.5) <= 1e-12);
+    stop_at_ln2(p, m, rtol);
   }
 }
 
