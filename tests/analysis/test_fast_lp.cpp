@@ -130,7 +130,8 @@ TEST_CASE("the double mirror of find_point answers as the exact path or falls ba
 
 TEST_CASE("the double mirror on rounding traps", "[linear][fast]") {
   ModeGuard guard;
-  const auto le = [](std::vector<std::pair<std::size_t, Rational>> terms, Rational c, Rel rel) {
+  const auto le = [](const std::vector<std::pair<std::size_t, Rational>>& terms, Rational c,
+                     Rel rel) {
     LinAtom a;
     for (auto& [v, q] : terms) a.e.add_term(v, q);
     a.e.constant = std::move(c);
