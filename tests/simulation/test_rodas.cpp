@@ -454,8 +454,8 @@ TEST_CASE("rodas: an event among seven variables is located at its analytic time
   for (int i = 1; i <= 7; ++i) {
     const std::string y = "y" + std::to_string(i);
     vars += "  VAR " + y + " : 1;\n";
-    flows +=
-        "  FLOW " + y + "' = -" + std::to_string(i == 1 ? 1 : 1000 * i) + " * K * " + y + ";\n";
+    flows += "  FLOW " + y + "' = -";
+    flows += std::to_string(i == 1 ? 1 : 1000 * i) + " * K * " + y + ";\n";
     init += "  INIT " + y + " = 1;\n";
   }
   const ir::Program p =

@@ -200,7 +200,7 @@ TEST_CASE("sweep --rank-times: a timing file that cannot be written costs no out
                            dir / "out.json" + "' --rank-times '" + dir / "no/such/dir/t" + "'";
   const std::string warning = "mmca sweep: warning: --rank-times: ";
   std::vector<std::string> launchers = {""};
-  if (have_mpirun()) launchers.push_back(kMpirun);
+  if (have_mpirun()) launchers.emplace_back(kMpirun);
   for (const auto& launcher : launchers) {
     INFO((launcher.empty() ? "one process" : "mpirun -np 2"));
     std::filesystem::remove(dir / "out.json");

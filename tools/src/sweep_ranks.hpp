@@ -2,11 +2,10 @@
 // rank's share cost (ShareTimes, --rank-times). Private to cmd_sweep.cpp.
 #pragma once
 
-#include <time.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <exception>
 #include <iostream>
 #include <memory>
