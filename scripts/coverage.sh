@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Line coverage per component: build with the `coverage` preset (gcc --coverage -O0), run the
+# Line coverage per component: build with the `coverage` preset (gcc --coverage -Og), run the
 # whole suite, and print gcovr's line coverage of each component's own sources (include/ and src/;
 # tests/, bench/ and examples/ are not counted), one line each, then the total.
 #   scripts/coverage.sh            # configure, build, test, report
@@ -38,16 +38,17 @@ filter="($(tr ' ' '|' <<<"$components"))/(include|src)/"
 gcovr -r . "$out" -j"$jobs" --filter "$filter" --json-summary "$out/coverage-summary.json" \
   2>"$out/gcovr.log" || { cat "$out/gcovr.log" >&2; exit 2; }
 commit=$(git rev-parse --short HEAD 2>/dev/null || cat .coverage-commit 2>/dev/null || echo unknown)
-/usr/bin/python3 - "$out/coverage-summary.json" "$commit" $components <<'EOF'
+flags=$(sed -n 's/^CMAKE_CXX_FLAGS:STRING=//p' "$out/CMakeCache.txt")
+/usr/bin/python3 - "$out/coverage-summary.json" "$commit" "$flags" $components <<'EOF'
 import json, sys
-summary, commit, components = sys.argv[1], sys.argv[2], sys.argv[3:]
+summary, commit, flags, components = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4:]
 by_length = sorted(components, key=len, reverse=True)
 rows = {c: [0, 0] for c in components}
 for f in json.load(open(summary))["files"]:
     c = next(c for c in by_length if f["filename"].startswith(c + "/"))
     rows[c][0] += f["line_total"]
     rows[c][1] += f["line_covered"]
-print(f"line coverage at {commit} (gcovr, gcc --coverage -O0)")
+print(f"line coverage at {commit} (gcovr; gcc {flags})")
 print(f"{'component':<12} {'lines':>8} {'covered':>8} {'percent':>8}")
 total = [0, 0]
 for c in components:
