@@ -43,7 +43,7 @@ MaxResult cgal_solve(int num_vars, std::span<const VarBound> bounds, std::span<c
   for (const LinAtom& atom : atoms) {
     if (atom.rel == Rel::Lt) throw std::invalid_argument("cgal_solve: strict constraint");
     bool any = false;
-    for (const LinTerm& t : atom.e.terms) {
+    for (const LinTerm& t : atom.e.terms()) {
       if (static_cast<int>(t.var) >= num_vars)
         throw std::out_of_range("cgal_solve: constraint on a variable past num_vars");
       lp.set_a(static_cast<int>(t.var), row, to_gmpq(t.c));
@@ -61,7 +61,7 @@ MaxResult cgal_solve(int num_vars, std::span<const VarBound> bounds, std::span<c
   }
   if (objective) {
     // CGAL minimizes: minimize -objective.
-    for (const LinTerm& t : objective->terms) lp.set_c(static_cast<int>(t.var), to_gmpq(-t.c));
+    for (const LinTerm& t : objective->terms()) lp.set_c(static_cast<int>(t.var), to_gmpq(-t.c));
     lp.set_c0(to_gmpq(-objective->constant));
   }
   // A variable that appears in no row and has no objective still needs to exist for the solver:

@@ -213,7 +213,7 @@ std::optional<double> bound_of(double a, double c) {
 
 // The bound -c/a of a one-variable row a*w + c rel 0 in rationals (when it is not a double).
 void rational_bound(const LinExpr& e, Rational& v) {
-  mpq_div(v.get_mpq_t(), e.constant.get_mpq_t(), e.terms.front().c.get_mpq_t());
+  mpq_div(v.get_mpq_t(), e.constant.get_mpq_t(), e.terms().front().c.get_mpq_t());
   mpq_neg(v.get_mpq_t(), v.get_mpq_t());
 }
 
@@ -226,22 +226,20 @@ Step presolve(int num_vars, std::span<const std::span<const LinAtom>> parts, Scr
   s.rest.clear();
   for (const auto& part : parts)
     for (const LinAtom& atom : part) {
-      int support = atom.e.support_size();
-      // a lone zero coefficient (outside LinExpr's invariant) is a constant row, as in presolve.cpp
-      if (support == 1 && sgn(atom.e.terms.front().c) == 0) support = 0;
+      const int support = atom.e.support_size();  // no zero coefficient: LinExpr's invariant
       if (support == 0) {
         const int c = sgn(atom.e.constant);
         const bool ok = atom.rel == Rel::Le ? c <= 0 : atom.rel == Rel::Lt ? c < 0 : c == 0;
         if (!ok) return Step::Empty;
         continue;
       }
-      if (atom.e.terms.back().var >= s.box.size()) return Step::GiveUp;  // the exact path throws
+      if (atom.e.terms().back().var >= s.box.size()) return Step::GiveUp;  // the exact path throws
       if (support >= 2) {
         if (atom.rel == Rel::Eq) return Step::GiveUp;  // substituted away by the exact path
         s.rest.push_back({&atom.e, atom.rel});
         continue;
       }
-      const auto a = exact(atom.e.terms.front().c);
+      const auto a = exact(atom.e.terms().front().c);
       if (!a) return Step::GiveUp;
       const auto c = exact(atom.e.constant);
       const auto d = c ? bound_of(*a, *c) : std::nullopt;
@@ -252,7 +250,7 @@ Step presolve(int num_vars, std::span<const std::span<const LinAtom>> parts, Scr
         rational_bound(atom.e, s.bound);
         v.q = &s.bound;
       }
-      FBound& b = s.box[atom.e.terms.front().var];
+      FBound& b = s.box[atom.e.terms().front().var];
       const bool strict = atom.rel == Rel::Lt;
       if (atom.rel == Rel::Eq) {
         b.tighten_lo(v, false);
@@ -346,7 +344,7 @@ bool filter_input(int num_vars, Scratch& s, int& n) {
     // b = -(c + the fixed variables' terms), rounded as mpq_get_d does (toward zero, which
     // commutes with the sign): near(c) alone when no fixed variable is read, else exactly
     bool reads_fixed = false;
-    for (const LinTerm& t : row.e->terms) {
+    for (const LinTerm& t : row.e->terms()) {
       const int k = s.index[t.var];
       if (k >= 0)
         r.a[static_cast<std::size_t>(k)] = near(t.c);  // = t.c.get_d(): near is exact or get_d
@@ -358,7 +356,7 @@ bool filter_input(int num_vars, Scratch& s, int& n) {
       continue;
     }
     std::optional<double> c = exact(row.e->constant);
-    for (const LinTerm& t : row.e->terms) {
+    for (const LinTerm& t : row.e->terms()) {
       if (s.index[t.var] >= 0) continue;
       const auto a = exact(t.c);
       if (!c || !a || s.box[t.var].lo_q) return false;
@@ -394,7 +392,7 @@ bool certificate_proves_empty(const Scratch& s, std::span<const double> y, int n
     const double pc = yi * down(s.rest[i].e->constant);
     C += pc;
     magC += std::abs(pc);
-    for (const LinTerm& t : s.rest[i].e->terms) {
+    for (const LinTerm& t : s.rest[i].e->terms()) {
       const auto a = exact(t.c);
       if (!a) return false;
       const double p = yi * *a;

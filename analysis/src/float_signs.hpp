@@ -57,7 +57,7 @@ SpanSigns range_signs(const LinExpr& e, const Box& box) {
   SpanSigns s;
   const double c = near(e.constant);
   double lo = c, hi = c, mag_lo = std::abs(c), mag_hi = std::abs(c);
-  for (const LinTerm& t : e.terms) {
+  for (const LinTerm& t : e.terms()) {
     const double a = near(t.c);
     // a coefficient below the normal range has no relative error bound: abstain
     if (!(std::abs(a) >= std::numeric_limits<double>::min())) return {};
@@ -77,8 +77,8 @@ SpanSigns range_signs(const LinExpr& e, const Box& box) {
     add(s.has_lo, a > 0, lo, mag_lo);
     add(s.has_hi, a < 0, hi, mag_hi);
   }
-  s.lo = certain_sign(lo, mag_lo, e.terms.size());
-  s.hi = certain_sign(hi, mag_hi, e.terms.size());
+  s.lo = certain_sign(lo, mag_lo, e.terms().size());
+  s.hi = certain_sign(hi, mag_hi, e.terms().size());
   return s;
 }
 
@@ -87,14 +87,14 @@ SpanSigns range_signs(const LinExpr& e, const Box& box) {
 inline int sign_at(const LinExpr& e, std::span<const double> w_d) {
   const double c = near(e.constant);
   double v = c, mag = std::abs(c);
-  for (const LinTerm& t : e.terms) {
+  for (const LinTerm& t : e.terms()) {
     const double a = near(t.c);
     if (!(std::abs(a) >= std::numeric_limits<double>::min())) return 0;
     const double p = a * w_d[t.var];
     v += p;
     mag += std::abs(p);
   }
-  return certain_sign(v, mag, e.terms.size());
+  return certain_sign(v, mag, e.terms().size());
 }
 
 // A row's fate over the closed box: empty (it excludes the box), implied (it holds on all of

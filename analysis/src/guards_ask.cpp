@@ -26,7 +26,7 @@ void mark_used(const Expr& e, std::vector<bool>& used_x, std::vector<bool>& used
 // "x + 2*y" (rationals exact) for messages.
 std::string lin_text(const LinExpr& e, const ir::Program& program) {
   std::string s;
-  for (const LinTerm& t : e.terms) {
+  for (const LinTerm& t : e.terms()) {
     if (t.var >= program.variables.size()) break;
     const std::size_t i = t.var;
     const Rational& c = t.c;

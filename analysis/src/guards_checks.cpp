@@ -176,7 +176,7 @@ bool check_initial_assumed(const NodeView& v, Reporter& rep) {
       if (!atom.lin) continue;
       const LinExpr e = substitute(*atom.lin, map);
       bool free_of_assumption = true;
-      for (const LinTerm& t : e.terms)
+      for (const LinTerm& t : e.terms())
         if (static_cast<int>(t.var) >= n || !v.model.init_covered[t.var])
           free_of_assumption = false;
       if (!free_of_assumption) continue;

@@ -96,7 +96,7 @@ void merge_into(LinTerms& a, const LinTerms& b, bool subtract) {
         a[i].c -= b[k].c;
       else
         a[i].c += b[k].c;
-      if (a[i].c != 0) out.push_back(std::move(a[i]));
+      if (sgn(a[i].c) != 0) out.push_back(std::move(a[i]));
       ++i;
       ++k;
     }
@@ -109,24 +109,24 @@ LinExpr LinExpr::dense(std::span<const Rational> coeff, const Rational& constant
   LinExpr e;
   e.constant = constant;
   for (std::size_t j = 0; j < coeff.size(); ++j)
-    if (coeff[j] != 0) e.terms.emplace_back(j, coeff[j]);
+    if (sgn(coeff[j]) != 0) e.terms_.emplace_back(j, coeff[j]);
   return e;
 }
 
 const Rational& LinExpr::at(std::size_t j) const {
-  const auto it = std::lower_bound(terms.begin(), terms.end(), j, by_var);
-  return it != terms.end() && it->var == j ? it->c : kZero;
+  const auto it = std::lower_bound(terms_.begin(), terms_.end(), j, by_var);
+  return it != terms_.end() && it->var == j ? it->c : kZero;
 }
 
 void LinExpr::add_term(std::size_t j, const Rational& c) {
-  if (c == 0) return;
-  const auto it = std::lower_bound(terms.begin(), terms.end(), j, by_var);
-  if (it == terms.end() || it->var != j) {
-    terms.insert(it, LinTerm{j, c});
+  if (sgn(c) == 0) return;
+  const auto it = std::lower_bound(terms_.begin(), terms_.end(), j, by_var);
+  if (it == terms_.end() || it->var != j) {
+    terms_.insert(it, LinTerm{j, c});
     return;
   }
   it->c += c;
-  if (it->c == 0) terms.erase(it);
+  if (sgn(it->c) == 0) terms_.erase(it);
 }
 
 namespace {
@@ -141,16 +141,16 @@ Rational LinExpr::eval(std::span<const Rational> w) const {
   // canonicalization takes two gcds), and a form that is one term over 0 starts from it
   Rational s;
   std::size_t k = 0;
-  if (sgn(constant) == 0 && !terms.empty() && is_unit(terms[0].c)) {
-    mpq_set(s.get_mpq_t(), w[terms[0].var].get_mpq_t());
-    if (sgn(terms[0].c) < 0) mpq_neg(s.get_mpq_t(), s.get_mpq_t());
+  if (sgn(constant) == 0 && !terms_.empty() && is_unit(terms_[0].c)) {
+    mpq_set(s.get_mpq_t(), w[terms_[0].var].get_mpq_t());
+    if (sgn(terms_[0].c) < 0) mpq_neg(s.get_mpq_t(), s.get_mpq_t());
     k = 1;
   } else {
     mpq_set(s.get_mpq_t(), constant.get_mpq_t());
   }
   thread_local Rational prod;
-  for (; k < terms.size(); ++k) {
-    const LinTerm& t = terms[k];
+  for (; k < terms_.size(); ++k) {
+    const LinTerm& t = terms_[k];
     const mpq_srcptr x = w[t.var].get_mpq_t();
     if (!is_unit(t.c)) {
       mpq_mul(prod.get_mpq_t(), t.c.get_mpq_t(), x);
@@ -165,31 +165,31 @@ Rational LinExpr::eval(std::span<const Rational> w) const {
 }
 
 LinExpr& LinExpr::operator+=(const LinExpr& o) {
-  merge_into(terms, o.terms, false);
+  merge_into(terms_, o.terms_, false);
   constant += o.constant;
   return *this;
 }
 
 LinExpr& LinExpr::operator-=(const LinExpr& o) {
-  merge_into(terms, o.terms, true);
+  merge_into(terms_, o.terms_, true);
   constant -= o.constant;
   return *this;
 }
 
 LinExpr& LinExpr::operator*=(const Rational& c) {
-  if (c == 0) {
-    terms.clear();
+  if (sgn(c) == 0) {
+    terms_.clear();
   } else {
-    for (LinTerm& t : terms) t.c *= c;
+    for (LinTerm& t : terms_) t.c *= c;
   }
   constant *= c;
   return *this;
 }
 
 bool operator==(const LinExpr& a, const LinExpr& b) {
-  if (a.constant != b.constant || a.terms.size() != b.terms.size()) return false;
-  for (std::size_t k = 0; k < a.terms.size(); ++k)
-    if (a.terms[k].var != b.terms[k].var || a.terms[k].c != b.terms[k].c) return false;
+  if (a.constant != b.constant || a.terms_.size() != b.terms_.size()) return false;
+  for (std::size_t k = 0; k < a.terms_.size(); ++k)
+    if (a.terms_[k].var != b.terms_[k].var || a.terms_[k].c != b.terms_[k].c) return false;
   return true;
 }
 
@@ -201,7 +201,7 @@ LinExpr lin_const(const Rational& c) {
 
 LinExpr lin_var(std::size_t j) {
   LinExpr e;
-  e.terms.emplace_back(j, 1);
+  e.terms_.emplace_back(j, 1);
   return e;
 }
 
@@ -246,7 +246,7 @@ LinExpr substitute(const LinExpr& e, std::span<const LinExpr> map) {
   thread_local std::vector<unsigned char> touched;
   LinExpr r = lin_const(e.constant);
   std::size_t width = 0;
-  for (const LinTerm& t : e.terms) {
+  for (const LinTerm& t : e.terms_) {
     if (t.var >= map.size()) throw std::out_of_range("substitute: variable without a mapping");
     width = std::max(width, map[t.var].width());
   }
@@ -255,9 +255,9 @@ LinExpr substitute(const LinExpr& e, std::span<const LinExpr> map) {
     touched.resize(width, 0);
   }
   thread_local Rational prod;
-  for (const LinTerm& t : e.terms) {
+  for (const LinTerm& t : e.terms_) {
     const LinExpr& m = map[t.var];
-    for (const LinTerm& mt : m.terms) {
+    for (const LinTerm& mt : m.terms_) {
       if (touched[mt.var]) {
         mul_into(prod, t.c, mt.c);
         mpq_add(acc[mt.var].get_mpq_t(), acc[mt.var].get_mpq_t(), prod.get_mpq_t());
@@ -272,12 +272,12 @@ LinExpr substitute(const LinExpr& e, std::span<const LinExpr> map) {
     }
   }
   std::size_t nonzero = 0;  // the terms' array at its final size at once (no regrowth)
-  for (std::size_t k = 0; k < width; ++k) nonzero += touched[k] && acc[k] != 0 ? 1 : 0;
-  r.terms.reserve(nonzero);
+  for (std::size_t k = 0; k < width; ++k) nonzero += touched[k] && sgn(acc[k]) != 0 ? 1 : 0;
+  r.terms_.reserve(nonzero);
   for (std::size_t k = 0; k < width; ++k) {
     if (!touched[k]) continue;
     touched[k] = 0;
-    if (acc[k] != 0) r.terms.emplace_back(k, acc[k]);
+    if (sgn(acc[k]) != 0) r.terms_.emplace_back(k, acc[k]);
   }
   return r;
 }

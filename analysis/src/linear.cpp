@@ -164,7 +164,7 @@ Filtered float_filter(int num_vars, const Presolved& p, std::vector<Rational>& p
     detail::FloatRow r;
     r.a.assign(static_cast<std::size_t>(n), 0.0);
     Rational c = atom.e->constant;
-    for (const LinTerm& t : atom.e->terms) {
+    for (const LinTerm& t : atom.e->terms()) {
       if (index[t.var] < 0)
         c += t.c * p.box[t.var].lo;
       else
@@ -275,10 +275,10 @@ namespace {
 // first variable); w_k is substituted away in the atoms that read it (the others stay views of
 // the caller's atoms, in their order), the rest is solved, and w_k is recovered.
 FeasibleResult find_point_eq(int num_vars, Parts parts, const LinAtom& eq, PointKind kind) {
-  const std::size_t k = eq.e.terms.front().var;
+  const std::size_t k = eq.e.terms().front().var;
   LinExpr expr = eq.e;
-  const Rational ak = expr.terms.front().c;
-  expr.terms.erase(expr.terms.begin());
+  const Rational ak = expr.terms().front().c;
+  expr.add_term(k, Rational(-ak));  // the rest: a_k w_k removed
   expr *= Rational(-1 / ak);
   std::vector<LinAtom> rewritten;
   for (const auto& part : parts)

@@ -10,7 +10,7 @@ ir::Expr atom_expr(const Atom& atom, int num_vars, int num_inputs) {
   if (!atom.lin) return atom.f;
   // Rebuilt with double coefficients: only for the search, never for a decision.
   ir::Expr e = ir::make_const(to_double(atom.lin->constant));
-  for (const LinTerm& t : atom.lin->terms) {
+  for (const LinTerm& t : atom.lin->terms()) {
     const Rational& c = t.c;
     const int i = static_cast<int>(t.var);
     ir::Expr leaf = i < num_vars ? ir::make_var(i, {}) : ir::make_input(i - num_vars, {});

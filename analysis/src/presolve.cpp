@@ -9,7 +9,7 @@ void range_over_box(const LinExpr& e, const std::vector<Bound>& box, Span& s) {
   s.has_lo = s.has_hi = true;
   s.lo = e.constant;
   s.hi = e.constant;
-  for (const LinTerm& t : e.terms) {
+  for (const LinTerm& t : e.terms()) {
     const Rational& a = t.c;
     const Bound& b = box[t.var];
     const bool pos = a > 0;
@@ -85,15 +85,14 @@ Presolved presolve(int num_vars, Parts parts, bool relax_strict) {
   for (const auto& part : parts)
     for (const LinAtom& atom : part) {
       const Rel rel = relax_strict && atom.rel == Rel::Lt ? Rel::Le : atom.rel;
-      int support = atom.e.support_size();
-      const std::size_t var = support > 0 ? atom.e.terms.back().var : 0;
+      // LinExpr holds no zero coefficient (add_term tests the numerator's sign), so a row of
+      // support 1 has a coefficient to divide by
+      const int support = atom.e.support_size();
+      const std::size_t var = support > 0 ? atom.e.terms().back().var : 0;
       if (var >= p.box.size() && support > 0)
         throw std::out_of_range("find_point: constraint on a variable past num_vars");
-      // A zero coefficient breaks LinExpr's invariant (a non-canonical input can leave one);
-      // 0*w + c is the constant row c, never a division by zero.
-      if (support == 1 && sgn(atom.e.terms.front().c) == 0) support = 0;
       if (support == 0) {
-        const Rational& c = atom.e.constant;
+        const int c = sgn(atom.e.constant);
         const bool ok = rel == Rel::Le ? c <= 0 : rel == Rel::Lt ? c < 0 : c == 0;
         if (!ok) {
           p.status = Presolve::Empty;
@@ -103,7 +102,7 @@ Presolved presolve(int num_vars, Parts parts, bool relax_strict) {
       }
       if (support == 1) {
         // a*w + c rel 0  <=>  w rel' -c/a, flipped when a < 0
-        const Rational& a = atom.e.terms.front().c;
+        const Rational& a = atom.e.terms().front().c;
         thread_local Rational v;
         if (mpz_cmp_ui(mpq_denref(a.get_mpq_t()), 1) == 0 &&
             mpz_cmpabs_ui(mpq_numref(a.get_mpq_t()), 1) == 0) {

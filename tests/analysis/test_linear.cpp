@@ -373,16 +373,25 @@ TEST_CASE("the presolve's double-precision range filter decides only what is cer
 }
 
 TEST_CASE("a one-variable row whose coefficient is zero is its constant row", "[linear]") {
-  // LinExpr's invariant excludes zero coefficients, but a non-canonical input (gmpxx's
-  // (num, den) constructor without canonicalize) could leave one: 0*w + c rel 0 must read as
-  // c rel 0, not divide by zero (the -O0 SIGFPE of round 9).
-  const auto zero_row = [](const Rational& c, Rel rel) {
+  // 0/4 is gmpxx's (num, den) constructor without canonicalize: a zero whose `== 0` depends on
+  // whether the compiler folded the literal (the -O0 SIGFPE of round 9, a presolve division by
+  // it). add_term tests the numerator's sign, so the row is 0*w + c = c at every -O level, and
+  // find_point reads it as the constant row c rel 0.
+  const Rational odd_zero(0, 4);
+  REQUIRE(mpz_cmp_ui(mpq_denref(odd_zero.get_mpq_t()), 4) == 0);  // really not canonical
+  const auto zero_row = [&](const Rational& c, Rel rel) {
     LinAtom a;
-    a.e.terms.emplace_back(0, Rational(0));  // bypasses add_term, which drops zeros
+    a.e.add_term(0, odd_zero);
     a.e.constant = c;
     a.rel = rel;
     return a;
   };
+  CHECK(zero_row(1, Rel::Le).e.support_size() == 0);
+  LinExpr d = LinExpr::dense(std::vector<Rational>{odd_zero, Rational(3)});
+  CHECK(d.support_size() == 1);
+  CHECK(d.terms().front().var == 1);
+  d *= odd_zero;  // scaling by zero clears the terms
+  CHECK(d.is_constant());
   for (const LpMode mode : {LpMode::Exact, LpMode::Fast}) {
     set_lp_mode(mode);
     INFO("mode " << static_cast<int>(mode));

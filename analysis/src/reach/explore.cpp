@@ -44,8 +44,8 @@ double up(const Rational& q) {
 std::vector<LinAtom> concat(std::span<const LinAtom> a, std::span<const LinAtom> b) {
   std::vector<LinAtom> out(a.begin(), a.end());
   for (const LinAtom& x : b) {
-    if (x.e.terms.empty()) continue;
-    const std::size_t j = x.e.terms.front().var;  // the first variable it mentions
+    if (x.e.terms().empty()) continue;
+    const std::size_t j = x.e.terms().front().var;  // the first variable it mentions
     if (std::any_of(a.begin(), a.end(), [&](const LinAtom& y) { return y.e.at(j) != 0; }))
       out.push_back(x);
   }
@@ -73,10 +73,10 @@ std::vector<LinAtom> still_atoms(const NodeDyn& d, const Box& exact) {
 void clamp(Box& box, std::span<const LinAtom> atoms, int n) {
   for (const LinAtom& a : atoms) {
     if (a.rel == Rel::Eq || a.e.support_size() != 1) continue;
-    const int i = static_cast<int>(a.e.terms.front().var);  // the one variable
+    const int i = static_cast<int>(a.e.terms().front().var);  // the one variable
     if (i < 0 || i >= n) continue;
     // c x_i + k <= 0 (or < 0): x_i <= -k / c for c > 0, x_i >= -k / c for c < 0
-    const Rational c = a.e.terms.front().c;
+    const Rational c = a.e.terms().front().c;
     const Rational bound = -a.e.constant / c;
     if (c > 0)
       box.hi()[i] = std::min(box.hi()[i], up(bound));

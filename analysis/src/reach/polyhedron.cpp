@@ -71,7 +71,7 @@ enum class Side { Inside, Outside, Straddle };
 Side quick_side(const LinAtom& atom, const Zonotope& z) {
   const Eigen::Index n = z.dim();
   Eigen::VectorXd a = Eigen::VectorXd::Zero(n);
-  for (const LinTerm& t : atom.e.terms) {
+  for (const LinTerm& t : atom.e.terms()) {
     if (static_cast<Eigen::Index>(t.var) >= n) return Side::Straddle;
     const double d = t.c.get_d();
     if (to_rational(d) != t.c) return Side::Straddle;
@@ -143,7 +143,7 @@ bool Polyhedron::contains(const Eigen::VectorXd& x) const {
 Rational exact_sup(const LinExpr& e, const Zonotope& z) {
   const LinExpr g = in_generators(e, z);
   Rational s = g.constant;
-  for (const LinTerm& t : g.terms) s += abs(t.c);
+  for (const LinTerm& t : g.terms()) s += abs(t.c);
   return s;
 }
 

@@ -77,8 +77,8 @@ using LinTerms = std::vector<LinTerm, detail::TermAllocator<LinTerm>>;
 /// sum_j c_j * w_j + constant, over the variables w of one problem, stored sparsely: `terms`
 /// holds the nonzero coefficients, sorted by variable (the rows of the analyses read two or
 /// three of a dozen variables, and every stored rational costs GMP two allocations to copy).
-struct LinExpr {
-  LinTerms terms;  // sorted by var, no zero coefficient
+class LinExpr {
+ public:
   Rational constant = 0;
 
   LinExpr() = default;
@@ -92,15 +92,22 @@ struct LinExpr {
   /// sum_j coeff[j] * w_j + constant from a dense coefficient list.
   static LinExpr dense(std::span<const Rational> coeff, const Rational& constant = 0);
 
+  /// The nonzero terms, sorted by variable. Read-only: every write goes through add_term, the
+  /// arithmetic operators or substitute, which keep the invariant that no coefficient is zero.
+  const LinTerms& terms() const { return terms_; }
   /// Coefficient of w_j (0 when absent).
   const Rational& at(std::size_t j) const;
+  /// Adds c * w_j; a coefficient that becomes zero is removed. Zero is tested by the sign of the
+  /// numerator, so a non-canonical zero (0/4, from gmpxx's (num, den) constructor without
+  /// canonicalize) is still zero: `q == 0` reads the denominator too when the compiler has not
+  /// folded the literal (-O0), and presolve's one-variable bound -c/a divides by the coefficient.
   void add_term(std::size_t j, const Rational& c);
-  bool is_constant() const { return terms.empty(); }
+  bool is_constant() const { return terms_.empty(); }
   Rational eval(std::span<const Rational> w) const;
   /// The number of variables with a nonzero coefficient.
-  int support_size() const { return static_cast<int>(terms.size()); }
+  int support_size() const { return static_cast<int>(terms_.size()); }
   /// One past the largest variable with a nonzero coefficient (0 for a constant).
-  std::size_t width() const { return terms.empty() ? 0 : terms.back().var + 1; }
+  std::size_t width() const { return terms_.empty() ? 0 : terms_.back().var + 1; }
 
   LinExpr& operator+=(const LinExpr& o);
   LinExpr& operator-=(const LinExpr& o);
@@ -110,6 +117,11 @@ struct LinExpr {
   friend LinExpr operator*(LinExpr a, const Rational& c) { return a *= c; }
   friend LinExpr operator-(LinExpr a) { return a *= Rational(-1); }
   friend bool operator==(const LinExpr& a, const LinExpr& b);
+  friend LinExpr lin_var(std::size_t j);
+  friend LinExpr substitute(const LinExpr& e, std::span<const LinExpr> map);
+
+ private:
+  LinTerms terms_;  // sorted by var, no zero coefficient
 };
 
 /// A constant LinExpr.
