@@ -156,3 +156,25 @@ TEST_CASE("mmca simulate: an unmapped fault event ends the text output in the fa
   CHECK(r.out.find("t=0.495 s  Wait --Give_Up--> (fault stop)\n") != std::string::npos);
   CHECK(r.out.find("result: fault at t=0.495 s") != std::string::npos);
 }
+
+TEST_CASE("mmca simulate --help shows the tolerances a run without them uses", "[simulation][cli]") {
+  // the help's "[default]" is the option variable's value; the JSON echoes what the run used
+  TempDir dir;
+  const auto help = run_mmca(dir, "simulate --help");
+  REQUIRE(help.exit_code == 0);
+  const auto r = run_mmca(
+      dir, "simulate examples/simulation/bouncing_ball.mmca --rate 0 --format json --init h=2");
+  REQUIRE(r.exit_code == 0);
+  const json options = json::parse(r.out)["options"];
+  for (const char* name : {"rtol", "atol"}) {
+    const std::string line_start = std::string("--") + name;
+    const auto at = help.out.find(line_start);
+    REQUIRE(at != std::string::npos);
+    const std::string line = help.out.substr(at, help.out.find('\n', at) - at);
+    INFO(line);
+    const auto open = line.rfind('['), close = line.rfind(']');
+    REQUIRE(open != std::string::npos);
+    REQUIRE(close > open);
+    CHECK(std::stod(line.substr(open + 1, close - open - 1)) == options[name].get<double>());
+  }
+}

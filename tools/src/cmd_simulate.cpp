@@ -37,7 +37,7 @@ struct SimulateOptions {
   std::vector<std::string> init, params, events;
   double horizon = 0.0;
   double rate = -1.0;  // < 0: the interface's rate
-  double rtol = 1e-8, atol = 1e-10;
+  double rtol = simulation::Options{}.rtol, atol = simulation::Options{}.atol;
   std::string method = "auto";
   int zeno_jumps = 100;
   double zeno_window = 1e-3;

@@ -48,7 +48,7 @@ struct SweepCliOptions {
   int jobs = 1;
   int init_steps = 5;
   std::string output, plot;
-  double horizon = 0.0, rtol = 1e-8, atol = 1e-10;
+  double horizon = 0.0, rtol = simulation::Options{}.rtol, atol = simulation::Options{}.atol;
   double rate = -1.0;  // < 0: the interface's rate
   std::string integrator = "auto";
   int zeno_jumps = 100;

@@ -16,11 +16,13 @@ CLI::Validator non_empty_path() {
 }
 
 void add_tolerance_options(CLI::App& app, double& rtol, double& atol) {
-  // the defaults shown are simulation::Options' (the commands start from them)
-  app.add_option("--rtol", rtol, "relative tolerance (default 1e-8)")
-      ->check(in_range({1e-15, 1.0}));
-  app.add_option("--atol", atol, "absolute tolerance (default 1e-10)")
-      ->check(in_range({1e-300, 1e6}));
+  // the defaults shown are the variables' values: the commands start them at simulation::Options'
+  app.add_option("--rtol", rtol, "relative tolerance")
+      ->check(in_range({1e-15, 1.0}))
+      ->capture_default_str();
+  app.add_option("--atol", atol, "absolute tolerance")
+      ->check(in_range({1e-300, 1e6}))
+      ->capture_default_str();
 }
 
 }  // namespace mmca::tools
