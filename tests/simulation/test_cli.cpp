@@ -157,8 +157,9 @@ TEST_CASE("mmca simulate: an unmapped fault event ends the text output in the fa
   CHECK(r.out.find("result: fault at t=0.495 s") != std::string::npos);
 }
 
-TEST_CASE("mmca simulate --help shows the tolerances a run without them uses", "[simulation][cli]") {
-  // the help's "[default]" is the option variable's value; the JSON echoes what the run used
+TEST_CASE("mmca simulate --help shows the tolerances a run without them uses",
+          "[simulation][cli]") {
+  // the help's default is the option variable's value; the JSON echoes what the run used
   TempDir dir;
   const auto help = run_mmca(dir, "simulate --help");
   REQUIRE(help.exit_code == 0);
@@ -172,9 +173,10 @@ TEST_CASE("mmca simulate --help shows the tolerances a run without them uses", "
     REQUIRE(at != std::string::npos);
     const std::string line = help.out.substr(at, help.out.find('\n', at) - at);
     INFO(line);
-    const auto open = line.rfind('['), close = line.rfind(']');
-    REQUIRE(open != std::string::npos);
-    REQUIRE(close > open);
-    CHECK(std::stod(line.substr(open + 1, close - open - 1)) == options[name].get<double>());
+    // CLI11 2.3 prints "--rtol FLOAT:[1e-15, 1]=1e-08": the default follows the last '='
+    const auto eq = line.rfind('=');
+    REQUIRE(eq != std::string::npos);
+    const std::string shown = line.substr(eq + 1, line.find(' ', eq) - eq - 1);
+    CHECK(std::stod(shown) == options[name].get<double>());
   }
 }
