@@ -16,7 +16,11 @@ out=build-coverage
 status=0
 if [[ "${1:-}" != "--report" ]]; then
   start=$(date +%s)
+  # the commit the build compiles (the report may run later, at another HEAD)
+  { git rev-parse --short HEAD; git status --porcelain --untracked-files=no | grep -q . && echo dirty; } \
+    2>/dev/null | paste -sd+ >"$out.commit" || true
   cmake --preset coverage >/dev/null
+  mv "$out.commit" "$out/built-at"
   suites="${SUITES:-}"
   cmake --build "$out" -j"$jobs" ${suites:+--target $suites}
   built=$(date +%s)
@@ -37,7 +41,7 @@ components="dsl compiler robots runtime robots/sim plot analysis simulation hard
 filter="($(tr ' ' '|' <<<"$components"))/(include|src)/"
 gcovr -r . "$out" -j"$jobs" --filter "$filter" --json-summary "$out/coverage-summary.json" \
   2>"$out/gcovr.log" || { cat "$out/gcovr.log" >&2; exit 2; }
-commit=$(git rev-parse --short HEAD 2>/dev/null || cat .coverage-commit 2>/dev/null || echo unknown)
+commit=$(cat "$out/built-at" 2>/dev/null || echo "unknown commit")
 flags=$(sed -n 's/^CMAKE_CXX_FLAGS:STRING=//p' "$out/CMakeCache.txt")
 /usr/bin/python3 - "$out/coverage-summary.json" "$commit" "$flags" $components <<'EOF'
 import json, sys

@@ -16,6 +16,11 @@ trap 'rm -rf "$tmp"' EXIT
 fail() { echo "install test: FAIL: $*" >&2; exit 1; }
 step() { echo "install test: $*" >&2; }
 
+# A --coverage build (the coverage preset) installs instrumented code: its programs name their
+# .gcda counter files by absolute path, and its static archives need gcov at link time.
+coverage=()
+if grep -q -- '--coverage' "$build/CMakeCache.txt"; then coverage=(--coverage); fi
+
 prefix=$tmp/prefix
 step "installing into $prefix"
 cmake --install "$build" --prefix "$prefix" --strip >"$tmp/install.log" || { cat "$tmp/install.log"; fail "cmake --install"; }
@@ -30,14 +35,23 @@ step "no source or build path in the installed files"
 # The static archives keep their debug information (the compile directory in DWARF) for the
 # consumer's debugger; every other file (executables, the Python module, CMake/pkg-config/Python
 # text) must be free of the source tree.
-if grep -rlF --exclude='*.a' "$src" "$prefix" >"$tmp/leaks"; then
+# In a coverage build the .gcda paths, and only those, are allowed.
+grep -rlF --exclude='*.a' "$src" "$prefix" >"$tmp/named" || true
+if [[ ${#coverage[@]} -gt 0 ]]; then
+  while read -r f; do
+    if strings "$f" | grep -F "$src" | grep -qv '\.gcda$'; then echo "$f"; fi
+  done <"$tmp/named" >"$tmp/leaks"
+else
+  cp "$tmp/named" "$tmp/leaks"
+fi
+if [[ -s $tmp/leaks ]]; then
   cat "$tmp/leaks" >&2
   fail "the files above name $src"
 fi
 
 step "consumer project: find_package(mmca CONFIG)"
 cmake -S "$src/tests/install/consumer" -B "$tmp/consumer" -G Ninja -DCMAKE_BUILD_TYPE=Release \
-  -DCMAKE_PREFIX_PATH="$prefix" >"$tmp/consumer.log" 2>&1 || { cat "$tmp/consumer.log"; fail "consumer configure"; }
+  -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_EXE_LINKER_FLAGS="${coverage[*]}" >"$tmp/consumer.log" 2>&1 || { cat "$tmp/consumer.log"; fail "consumer configure"; }
 cmake --build "$tmp/consumer" >>"$tmp/consumer.log" 2>&1 || { cat "$tmp/consumer.log"; fail "consumer build"; }
 out=$("$tmp/consumer/consumer") || fail "consumer run: $out"
 # Countdown fires on its 25th jump() call; the 100 Hz automaton asks jump() first 10 ms in
@@ -59,7 +73,7 @@ int main(int argc, char** argv) {
 CPP
 flags=$(PKG_CONFIG_PATH=$prefix/lib/pkgconfig pkg-config --cflags --libs mmca) || fail "pkg-config"
 # shellcheck disable=SC2086
-g++ -O0 -o "$tmp/pc" "$tmp/pc.cpp" $flags || fail "building with pkg-config flags: $flags"
+g++ -O0 "${coverage[@]}" -o "$tmp/pc" "$tmp/pc.cpp" $flags || fail "building with pkg-config flags: $flags"
 out=$("$tmp/pc" "$src/examples/door_opening/door.mmca" \
       "$(PKG_CONFIG_PATH=$prefix/lib/pkgconfig pkg-config --variable=robotlibdir mmca)")
 [[ $out == "3 nodes, 3 types" ]] || fail "pkg-config program printed '$out'"
