@@ -78,7 +78,8 @@ TEST_CASE("an = reset reads the value its range reset chose", "[guards][entry_ra
   const std::vector<double> x = state_of(p, e[0]);
   CHECK(x[1] > 4.5);
   CHECK(x[1] <= 5.0);
-  CHECK(x[1] == Approx(x[0] + 1.0));  // the witness is a state the resets produce
+  CHECK_THAT(x[1], Catch::Matchers::WithinAbs(x[0] + 1.0,
+                                              1e-12));  // the witness is a state the resets produce
   CHECK(x[0] >= 2.0);
   CHECK(x[0] <= 4.0);
 }

@@ -120,7 +120,8 @@ TEST_CASE("mmca compile -o writes an IR that reads back equal to the in-process 
   fs::current_path(cwd);
   REQUIRE(in_process.program);
   CHECK(back == *in_process.program);
-  CHECK(back.nodes.at(2).params.at(1).number == Approx(std::acos(-1.0) / 2));
+  CHECK_THAT(back.nodes.at(2).params.at(1).number,
+             Catch::Matchers::WithinRel(std::acos(-1.0) / 2, 1e-12));
   for (const auto& e : fs::directory_iterator(dir))
     CHECK(e.path().filename() == "door.ir.json");  // no temporary left behind
 }

@@ -153,7 +153,7 @@ void check_pull_model(const ir::Program& program, const ir::Node& pull, double h
   test::walk(*pull.invariant, [&](const ir::Expr& e) {
     if (e.op == ir::Op::Const) {
       found_constant = true;
-      CHECK(e.value == Approx(half_pi));
+      CHECK_THAT(e.value, Catch::Matchers::WithinRel(half_pi, 1e-12));
       CHECK(e.dim == ir::Dim::angle());
       CHECK(e.index == -1);
     }
@@ -172,7 +172,7 @@ void check_pull_flow(const ir::Node& pull) {
   CHECK(pull.inputs[0].range.lo == -10.0);
   CHECK(pull.inputs[0].range.hi == 10.0);
   CHECK(test::eval(pull.flows[0].rhs, x, {0.0}) == 0.5);
-  CHECK(test::eval(pull.flows[0].rhs, x, {-0.2}) == Approx(0.3));
+  CHECK_THAT(test::eval(pull.flows[0].rhs, x, {-0.2}), Catch::Matchers::WithinAbs(0.3, 1e-12));
   CHECK(pull.flows[0].rhs.dim == ir::Dim::angle() / ir::Dim::time());
   REQUIRE(pull.entry.size() == 2);  // phi := 0 and the clock's t_node := 0
   CHECK(test::eval(pull.entry[0].value, x) == 0.0);
@@ -189,17 +189,23 @@ void check_approach_model(const ir::Node& approach) {
   for (const auto& in : approach.inputs) {
     CHECK(in.range.lo == -0.57);
     CHECK(in.range.hi == 0.93);
-    CHECK(in.range.lo - 0.18 == Approx(-0.75));  // the rate set's ends at the default
-    CHECK(in.range.hi - 0.18 == Approx(0.75));
+    // the rate set's ends at the default (differences of O(1) numbers: absolute 1e-12)
+    CHECK_THAT(in.range.lo - 0.18, Catch::Matchers::WithinAbs(-0.75, 1e-12));
+    CHECK_THAT(in.range.hi - 0.18, Catch::Matchers::WithinAbs(0.75, 1e-12));
   }
   std::vector<double> xs = {0.1, 0.2, 0.3, 0, 0, 0, 0};
-  CHECK(test::eval(approach.flows[0].rhs, xs, {0.3, -0.2, 0.1}) == Approx(0.3 - 0.18));
-  CHECK(test::eval(approach.flows[1].rhs, xs, {0.3, -0.2, 0.1}) == Approx(-0.2 - 0.18));
-  CHECK(test::eval(approach.flows[2].rhs, xs, {0.3, -0.2, 0.1}) == Approx(0.1 - 0.18));
-  CHECK(test::eval(approach.flows[0].rhs, xs, {0.0, 0.0, 0.0}) == Approx(-0.18));  // nominal
+  // Folded constants evaluated in double, differences again.
+  CHECK_THAT(test::eval(approach.flows[0].rhs, xs, {0.3, -0.2, 0.1}),
+             Catch::Matchers::WithinAbs(0.3 - 0.18, 1e-12));
+  CHECK_THAT(test::eval(approach.flows[1].rhs, xs, {0.3, -0.2, 0.1}),
+             Catch::Matchers::WithinAbs(-0.2 - 0.18, 1e-12));
+  CHECK_THAT(test::eval(approach.flows[2].rhs, xs, {0.3, -0.2, 0.1}),
+             Catch::Matchers::WithinAbs(0.1 - 0.18, 1e-12));
+  CHECK_THAT(test::eval(approach.flows[0].rhs, xs, {0.0, 0.0, 0.0}),
+             Catch::Matchers::WithinAbs(-0.18, 1e-12));  // nominal
   CHECK(approach.flows[0].rhs.dim == ir::Dim::length() / ir::Dim::time());
   REQUIRE(approach.entry.size() == 2);  // e0 and the clock
-  CHECK(test::eval(approach.entry[0].value, xs) == Approx(0.6));
+  CHECK_THAT(test::eval(approach.entry[0].value, xs), Catch::Matchers::WithinRel(0.6, 1e-12));
   const auto& guard = *approach.events[0].guard;
   CHECK(test::eval(guard, {0.004, 0.004, 0.0049, 0, 0, 0, 0}) == 1.0);
   CHECK(test::eval(guard, {0.004, 0.006, 0.0, 0, 0, 0, 0}) == 0.0);
@@ -334,26 +340,30 @@ TEST_CASE("a bare number takes the parameter's declared unit, written units conv
   SECTION("degrees") {
     auto r = pull_with("Angle = 45;");
     REQUIRE(r.program);
-    CHECK(param(r.program->nodes[0], "Angle").number == Approx(pi / 4));
+    CHECK_THAT(param(r.program->nodes[0], "Angle").number,
+               Catch::Matchers::WithinRel(pi / 4, 1e-12));
   }
   SECTION("radians written") {
     auto r = pull_with("Angle = 1.2 rad;");
     REQUIRE(r.program);
-    CHECK(param(r.program->nodes[0], "Angle").number == Approx(1.2));
+    CHECK_THAT(param(r.program->nodes[0], "Angle").number, Catch::Matchers::WithinRel(1.2, 1e-12));
   }
   SECTION("centimetres and millimetres to metres") {
     auto r = pull_with("Angle = 10; Radius = 80 cm;");
     REQUIRE(r.program);
-    CHECK(param(r.program->nodes[0], "Radius").number == Approx(0.8));
+    CHECK_THAT(param(r.program->nodes[0], "Radius").number, Catch::Matchers::WithinRel(0.8, 1e-12));
     auto r2 = pull_with("Angle = 10; Radius = 250 mm;");
     REQUIRE(r2.program);
-    CHECK(param(r2.program->nodes[0], "Radius").number == Approx(0.25));
+    CHECK_THAT(param(r2.program->nodes[0], "Radius").number,
+               Catch::Matchers::WithinRel(0.25, 1e-12));
   }
   SECTION("deg/s to rad/s, folded into the flow") {
     auto r = pull_with("Angle = 10; Speed = 30 deg/s;");
     REQUIRE(r.program);
-    CHECK(param(r.program->nodes[0], "Speed").number == Approx(pi / 6));
-    CHECK(test::eval(r.program->nodes[0].flows[0].rhs, {0, 0}, {0}) == Approx(pi / 6));
+    CHECK_THAT(param(r.program->nodes[0], "Speed").number,
+               Catch::Matchers::WithinRel(pi / 6, 1e-12));
+    CHECK_THAT(test::eval(r.program->nodes[0].flows[0].rhs, {0, 0}, {0}),
+               Catch::Matchers::WithinRel(pi / 6, 1e-12));
   }
   SECTION("negative values and the range check after conversion") {
     auto r = pull_with("Angle = -1;");
@@ -393,7 +403,8 @@ TEST_CASE("units of the model: literals take their context's unit, dimensions pr
   REQUIRE(r.diagnostics.empty());
   const ir::Node& n = r.program->nodes[0];
   // v' = (4 - 8 x + f) / 4 at x = 0.5, f = 1: (4 - 4 + 1) / 4 = 0.25 m/s^2.
-  CHECK(test::eval(n.flows[1].rhs, {0.5, 0.0}, {1.0}) == Approx(0.25));
+  CHECK_THAT(test::eval(n.flows[1].rhs, {0.5, 0.0}, {1.0}),
+             Catch::Matchers::WithinRel(0.25, 1e-12));
   CHECK(n.flows[1].rhs.dim == ir::Dim::length() / ir::Dim::time().pow(2));
   // INVARIANT: "x <= 2" takes m; -200 cm = -2 m.
   CHECK(test::eval(*n.invariant, {1.9, 1.0}) == 1.0);

@@ -84,23 +84,30 @@ TEST_CASE("derivative: exact values for every operator", "[derivative]") {
   };
   auto op = [](Op o, std::vector<Expr> a) { return make_op(o, std::move(a)); };
   const double a = 0.7, b = 1.3;
-  CHECK(D(op(Op::Sin, {x}), {a}) == Approx(std::cos(a)));
-  CHECK(D(op(Op::Cos, {x}), {a}) == Approx(-std::sin(a)));
-  CHECK(D(op(Op::Tan, {x}), {a}) == Approx(1 / (std::cos(a) * std::cos(a))));
-  CHECK(D(op(Op::Asin, {x}), {a}) == Approx(1 / std::sqrt(1 - a * a)));
-  CHECK(D(op(Op::Acos, {x}), {a}) == Approx(-1 / std::sqrt(1 - a * a)));
-  CHECK(D(op(Op::Atan, {x}), {a}) == Approx(1 / (1 + a * a)));
-  CHECK(D(op(Op::Exp, {x}), {a}) == Approx(std::exp(a)));
-  CHECK(D(op(Op::Log, {x}), {a}) == Approx(1 / a));
-  CHECK(D(op(Op::Sqrt, {x}), {a}) == Approx(0.5 / std::sqrt(a)));
+  CHECK_THAT(D(op(Op::Sin, {x}), {a}), Catch::Matchers::WithinRel(std::cos(a), 1e-12));
+  CHECK_THAT(D(op(Op::Cos, {x}), {a}), Catch::Matchers::WithinRel(-std::sin(a), 1e-12));
+  CHECK_THAT(D(op(Op::Tan, {x}), {a}),
+             Catch::Matchers::WithinRel(1 / (std::cos(a) * std::cos(a)), 1e-12));
+  CHECK_THAT(D(op(Op::Asin, {x}), {a}),
+             Catch::Matchers::WithinRel(1 / std::sqrt(1 - a * a), 1e-12));
+  CHECK_THAT(D(op(Op::Acos, {x}), {a}),
+             Catch::Matchers::WithinRel(-1 / std::sqrt(1 - a * a), 1e-12));
+  CHECK_THAT(D(op(Op::Atan, {x}), {a}), Catch::Matchers::WithinRel(1 / (1 + a * a), 1e-12));
+  CHECK_THAT(D(op(Op::Exp, {x}), {a}), Catch::Matchers::WithinRel(std::exp(a), 1e-12));
+  CHECK_THAT(D(op(Op::Log, {x}), {a}), Catch::Matchers::WithinRel(1 / a, 1e-12));
+  CHECK_THAT(D(op(Op::Sqrt, {x}), {a}), Catch::Matchers::WithinRel(0.5 / std::sqrt(a), 1e-12));
   // atan2(y, x): d/dx = -y/(x^2+y^2), d/dy = x/(x^2+y^2)
-  CHECK(D(op(Op::Atan2, {y, x}), {a, b}) == Approx(-b / (a * a + b * b)));
-  CHECK(D(op(Op::Atan2, {y, x}), {a, b}, 1) == Approx(a / (a * a + b * b)));
+  CHECK_THAT(D(op(Op::Atan2, {y, x}), {a, b}),
+             Catch::Matchers::WithinRel(-b / (a * a + b * b), 1e-12));
+  CHECK_THAT(D(op(Op::Atan2, {y, x}), {a, b}, 1),
+             Catch::Matchers::WithinRel(a / (a * a + b * b), 1e-12));
   // x^y with a non-constant exponent: d/dx = y x^(y-1), d/dy = x^y log x
-  CHECK(D(op(Op::Pow, {x, y}), {a, b}) == Approx(b * std::pow(a, b - 1)));
-  CHECK(D(op(Op::Pow, {x, y}), {a, b}, 1) == Approx(std::pow(a, b) * std::log(a)));
+  CHECK_THAT(D(op(Op::Pow, {x, y}), {a, b}),
+             Catch::Matchers::WithinRel(b * std::pow(a, b - 1), 1e-12));
+  CHECK_THAT(D(op(Op::Pow, {x, y}), {a, b}, 1),
+             Catch::Matchers::WithinRel(std::pow(a, b) * std::log(a), 1e-12));
   // integer power of a negative base stays defined: d(x^3)/dx = 3x^2
-  CHECK(D(op(Op::Pow, {x, make_const(3)}), {-2.0}) == Approx(12.0));
+  CHECK_THAT(D(op(Op::Pow, {x, make_const(3)}), {-2.0}), Catch::Matchers::WithinRel(12.0, 1e-12));
   // piecewise: abs, min, max (at a tie, the branch of the first operand / a >= 0)
   CHECK(D(op(Op::Abs, {x}), {-0.5}) == -1.0);
   CHECK(D(op(Op::Abs, {x}), {0.5}) == 1.0);

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -188,7 +189,13 @@ TEST_CASE("the product rule over 2000 factors stays n log n", "[nary]") {
     prod *= 0.5 + i * 1e-3;
     recip += 1.0 / (0.5 + i * 1e-3);
   }
-  if (std::isfinite(prod)) CHECK(CompiledExpr(d).eval({p, {}}) == Approx(prod * recip));
+  // Both sides round a 2000-factor product and a 2000-term sum in their own order: each is
+  // within n eps = 2000 eps of the exact value, so the two agree within 2 (2000 + 2000) eps
+  // (eps = 2.2e-16: 1.8e-12 relative).
+  if (std::isfinite(prod))
+    CHECK_THAT(CompiledExpr(d).eval({p, {}}),
+               Catch::Matchers::WithinRel(prod * recip,
+                                          4 * 2000 * std::numeric_limits<double>::epsilon()));
   std::vector<Expr> mins;
   mins.reserve(3000);
   for (int i = 0; i < 3000; ++i)

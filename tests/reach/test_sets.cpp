@@ -121,9 +121,9 @@ TEST_CASE("polyhedra: exact emptiness, support and the hull of a zonotope ∩ po
   };
   const Polyhedron tri(2, {atom(1, 1, -1), atom(-1, 0, 0), atom(0, -1, 0)});
   CHECK_FALSE(tri.is_empty());
-  CHECK(tri.support(Eigen::Vector2d(1, 2)) == Approx(2.0));
+  CHECK_THAT(tri.support(Eigen::Vector2d(1, 2)), Catch::Matchers::WithinRel(2.0, 1e-12));
   const Box hb = tri.interval_hull();
-  CHECK(hb.hi()[0] == Approx(1.0));
+  CHECK_THAT(hb.hi()[0], Catch::Matchers::WithinAbs(1.0, 1e-12));
   CHECK(Polyhedron(2, {atom(1, 0, -1), atom(-1, 0, 2)}).is_empty());  // x <= 1 and x >= 2
 
   // the square [-1, 1]^2 cut by x = 0.5 (two atoms): y stays in [-1, 1], x is pinned
@@ -133,7 +133,7 @@ TEST_CASE("polyhedra: exact emptiness, support and the hull of a zonotope ∩ po
   REQUIRE(h);
   CHECK_THAT(h->lo()[0], Catch::Matchers::WithinAbs(0.5, 1e-12));
   CHECK_THAT(h->hi()[0], Catch::Matchers::WithinAbs(0.5, 1e-12));
-  CHECK(h->hi()[1] == Approx(1.0));
+  CHECK_THAT(h->hi()[1], Catch::Matchers::WithinAbs(1.0, 1e-12));
   // a rotated square (a diamond) cut by x = 0.5: |y| <= 0.5 exactly
   Eigen::Matrix2d g;
   g << 0.5, 0.5, -0.5, 0.5;

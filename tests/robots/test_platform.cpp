@@ -48,7 +48,8 @@ TEST_CASE("XR4000 parameters, transforms and limits", "[robots][platform]") {
   CHECK_FALSE(base.within_acceleration_limits(Vector3(0, 0, 5)));
   const Vector3 sat = base.saturate_velocity(Vector3(2.0, 1.0, 0.0));
   CHECK(base.within_velocity_limits(sat, 1e-12));
-  CHECK(sat.normalized().isApprox(Vector3(2.0, 1.0, 0.0).normalized()));
+  // A uniform scaling keeps the direction to rounding (Eigen's default precision, written out).
+  CHECK(sat.normalized().isApprox(Vector3(2.0, 1.0, 0.0).normalized(), 1e-12));
   Xr4000Params bad;
   bad.mass_kg = -1;
   CHECK_THROWS_WITH(Xr4000Model(bad), Catch::Matchers::Contains("mass_kg"));

@@ -35,9 +35,11 @@ TEST_CASE("p560 DH parameters, limits and dynamics are the toolbox's", "[robots]
     CHECK(m.link(i).drive.gear_ratio == gear[i]);
     CHECK_THAT(m.reflected_motor_inertia(i), WithinAbs(gear[i] * gear[i] * jm[i], 1e-15));
   }
-  CHECK(m.link(1).inertia.com_m.isApprox(Vector3(-0.3638, 0.006, 0.2275)));
-  CHECK(m.link(2).inertia.com_m.isApprox(Vector3(-0.0203, -0.0141, 0.070)));
-  CHECK(m.link(1).inertia.inertia_kgm2.diagonal().isApprox(Vector3(0.13, 0.524, 0.539)));
+  // The centres of mass (m) and principal inertias (kg m^2) are the toolbox's literals, carried
+  // unchanged like d, a and the masses above: equal, not approximately equal.
+  CHECK(m.link(1).inertia.com_m == Vector3(-0.3638, 0.006, 0.2275));
+  CHECK(m.link(2).inertia.com_m == Vector3(-0.0203, -0.0141, 0.070));
+  CHECK(m.link(1).inertia.inertia_kgm2.diagonal() == Vector3(0.13, 0.524, 0.539));
   CHECK(m.link(0).drive.coulomb_pos_Nm == 0.395);
   CHECK(m.link(0).drive.coulomb_neg_Nm == -0.435);
   CHECK(m.gravity() == Vector3(0, 0, -9.81));

@@ -66,9 +66,11 @@ TEST_CASE("engine: several automata, each at its own rate on its own channels", 
   CHECK(iface.arm_writes.size() == 501);
   CHECK(iface.platform_writes.size() == 41);
   CHECK(iface.arm[3] == 0.5);
-  CHECK(iface.platform[2] == Approx(2.0));
-  CHECK(e.stats(0).period_mean_us == Approx(4000.0));
-  CHECK(e.stats(1).period_mean_us == Approx(50000.0));
+  // The engine's clock is integer ns: its times (t_ns 1e-9 s) and mean periods (a sum of
+  // integer periods over their count) are exact to rounding.
+  CHECK_THAT(iface.platform[2], Catch::Matchers::WithinAbs(2.0, 1e-12));
+  CHECK_THAT(e.stats(0).period_mean_us, Catch::Matchers::WithinRel(4000.0, 1e-12));
+  CHECK_THAT(e.stats(1).period_mean_us, Catch::Matchers::WithinRel(50000.0, 1e-12));
   // Simulated time: the loop wakes exactly at the deadline.
   CHECK(e.stats(0).jitter_us.max == 0.0);
 
@@ -101,7 +103,7 @@ TEST_CASE("engine: events without a transition are traced and ignored", "[engine
   const auto st = e.status(0);
   CHECK(st.node_name == "Only");
   CHECK(st.last_event_name == "Ping");
-  CHECK(st.last_event_t_s == Approx(0.5));
+  CHECK_THAT(st.last_event_t_s, Catch::Matchers::WithinAbs(0.5, 1e-12));
   CHECK_FALSE(st.ended);
 }
 
@@ -122,7 +124,7 @@ TEST_CASE("engine: injected sensor-driven events take their transition at the ne
   });
   e.run_for(2.2);  // Approach -> Grasp at 2.05 s
   REQUIRE(e.status(0).node_name == "Grasp");
-  CHECK(e.status(0).time_in_node_s == Approx(0.15));
+  CHECK_THAT(e.status(0).time_in_node_s, Catch::Matchers::WithinAbs(0.15, 1e-12));
   REQUIRE(e.inject_event(0, "Lost_Grip"));
   e.run_for(0.01);
   CHECK(e.status(0).node_name == "Approach");
@@ -132,9 +134,9 @@ TEST_CASE("engine: injected sensor-driven events take their transition at the ne
   CHECK(r.reason == StopReason::AllEnded);
   REQUIRE(moves.size() == 5);
   CHECK(moves[1].first == 0);
-  CHECK(moves[1].second == Approx(2.21));
+  CHECK_THAT(moves[1].second, Catch::Matchers::WithinAbs(2.21, 1e-12));
   CHECK(moves[2].first == 1);
-  CHECK(moves[2].second == Approx(2.22));
+  CHECK_THAT(moves[2].second, Catch::Matchers::WithinAbs(2.22, 1e-12));
   CHECK(moves[4].first == ir::kEndNode);
   // An event the node does not declare is ignored.
   CHECK(e.inject_event(0, "No_Such_Event"));
@@ -204,7 +206,7 @@ TEST_CASE("engine: swap_node replaces a node's parameters and re-enters it", "[e
   CHECK(iface.arm[5] == 3.0);
   CHECK(e.status(0).time_in_node_s == 0.0);  // re-entered at the boundary
   e.run_for(0.1);
-  CHECK(e.status(0).time_in_node_s == Approx(0.1));
+  CHECK_THAT(e.status(0).time_in_node_s, Catch::Matchers::WithinAbs(0.1, 1e-12));
   // A node swap keeps the type.
   replacement.type = "Other";
   CHECK_THROWS_AS(e.swap_node(0, replacement), BindError);
@@ -229,5 +231,6 @@ TEST_CASE("engine: a model node swap changes the flow mid-run", "[engine]") {
   e.swap_node(0, faster);
   const auto r = e.run_for(10.0);
   CHECK(r.reason == StopReason::AllEnded);
-  CHECK(e.status(0).last_event_t_s == Approx(1.01 + std::ceil(M_PI / 2 / 0.01) * 0.01));
+  CHECK_THAT(e.status(0).last_event_t_s,
+             Catch::Matchers::WithinAbs(1.01 + std::ceil(M_PI / 2 / 0.01) * 0.01, 1e-12));
 }

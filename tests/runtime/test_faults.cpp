@@ -24,18 +24,18 @@ TEST_CASE("fault: a primitive that throws", "[fault]") {
   CHECK(r.reason == StopReason::Fault);
   REQUIRE(r.fault);
   CHECK(r.fault->kind == FaultKind::PrimitiveThrew);
-  CHECK(r.fault->t_s == Approx(0.25));
+  CHECK_THAT(r.fault->t_s, Catch::Matchers::WithinAbs(0.25, 1e-12));  // s: integer-ns clock
   CHECK(r.fault->node == 0);
   CHECK_THAT(r.fault->message,
              Catch::Contains("node 'Only' (type Thrower) threw in desired_state()"));
   CHECK_THAT(r.fault->message, Catch::Contains("overcurrent"));
   CHECK(iface.stopped);
-  CHECK(iface.stop_time == Approx(0.25));
+  CHECK_THAT(iface.stop_time, Catch::Matchers::WithinAbs(0.25, 1e-12));
   CHECK(iface.stop_reason == r.fault->message);
   CHECK(traced);
   // The run is over: running again does nothing.
   CHECK(e.run_for(1.0).reason == StopReason::Fault);
-  CHECK(e.now_s() == Approx(0.25));
+  CHECK_THAT(e.now_s(), Catch::Matchers::WithinAbs(0.25, 1e-12));
 }
 
 TEST_CASE("fault: a NaN in the desired state never reaches the robot", "[fault]") {
@@ -48,7 +48,7 @@ TEST_CASE("fault: a NaN in the desired state never reaches the robot", "[fault]"
   REQUIRE(r.fault);
   CHECK(r.fault->kind == FaultKind::NonFiniteDesired);
   CHECK_THAT(r.fault->message, Catch::Contains("channel 'arm'[2]"));
-  CHECK(r.fault->t_s == Approx(0.1));
+  CHECK_THAT(r.fault->t_s, Catch::Matchers::WithinAbs(0.1, 1e-12));
   CHECK(iface.stopped);
   for (double v : iface.arm) CHECK(std::isfinite(v));
   CHECK(iface.arm_writes.size() == 10);  // 0 .. 90 ms
@@ -68,7 +68,7 @@ TEST_CASE("fault: an interface that stops answering", "[fault]") {
   REQUIRE(r.fault);
   CHECK(r.fault->kind == FaultKind::InterfaceTimeout);
   // Misses at 0.30, 0.31, 0.32, 0.33, 0.34 s: the fifth is the fault.
-  CHECK(r.fault->t_s == Approx(0.34));
+  CHECK_THAT(r.fault->t_s, Catch::Matchers::WithinAbs(0.34, 1e-12));
   CHECK_THAT(r.fault->message, Catch::Contains("stopped answering: 5 consecutive cycles"));
   CHECK_THAT(r.fault->message, Catch::Contains("since t=0.300000 s"));
   CHECK(iface.stopped);

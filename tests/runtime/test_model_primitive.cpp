@@ -149,7 +149,7 @@ TEST_CASE("model primitive: ENTRY resets see the pre-state, inputs are held", "[
   m.desired_state(ctx, d);
   CHECK(x[0] == 3.0);  // no flow: keeps its value
   CHECK(x[1] == Approx(2.0 + 0.15 * 0.5).epsilon(1e-14));
-  CHECK(m.inputs()[0] == Approx(0.15));
+  CHECK_THAT(m.inputs()[0], Catch::Matchers::WithinRel(0.15, 1e-12));
   CHECK(m.jump(ctx) == kNoEvent);
 }
 

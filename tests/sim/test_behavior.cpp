@@ -87,13 +87,13 @@ TEST_CASE("avoid_obstacles: Arkin's ramp by hand", "[behavior]") {
   Vector2 v;
   // Clearance 1 - 0.5 - 0.31 = 0.19 m inside the 0.30 m influence: speed (0.30 - 0.19) / 0.25.
   REQUIRE(avoid_repulsion(w, 0.0, {0.5, 0.0}, 0.31, p, v));
-  CHECK(v.x() == Approx(-p.avoid_speed * (0.30 - 0.19) / 0.25));
+  CHECK_THAT(v.x(), Catch::Matchers::WithinAbs(-p.avoid_speed * (0.30 - 0.19) / 0.25, 1e-12));
   CHECK_THAT(v.y(), Catch::Matchers::WithinAbs(0.0, 1e-15));
   // Out of the sphere of influence: nothing.
   CHECK_FALSE(avoid_repulsion(w, 0.0, {0.0, 0.0}, 0.31, p, v));
   // Closer than the safety clearance: full speed.
   REQUIRE(avoid_repulsion(w, 0.0, {0.66, 0.0}, 0.31, p, v));
-  CHECK(v.norm() == Approx(p.avoid_speed));
+  CHECK_THAT(v.norm(), Catch::Matchers::WithinRel(p.avoid_speed, 1e-12));
 }
 
 TEST_CASE("base: move_to_goal with avoid_obstacles goes around a polygon", "[behavior]") {

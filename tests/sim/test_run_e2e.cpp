@@ -114,7 +114,9 @@ TEST_CASE("e2e: mmca run door.mmca --world none runs the model primitives to End
   const auto& ta = ja["transitions"];
   REQUIRE(ta.size() == 3);
   CHECK(ta[0]["event"] == "End_Position");
-  CHECK(ta[0]["t"].get<double>() == Approx(std::ceil((0.3 - 0.005) / 0.18 / 0.01) * 0.01));
+  // The engine's integer-ns cycle time, printed in full: 1e-12 s (1.639 s is 1.1 ms from a cycle).
+  CHECK_THAT(ta[0]["t"].get<double>(),
+             Catch::Matchers::WithinAbs(std::ceil((0.3 - 0.005) / 0.18 / 0.01) * 0.01, 1e-12));
   CHECK_THAT(ta[2]["t"].get<double>(),
              Catch::Matchers::WithinAbs(ta[0]["t"].get<double>() + 1.0 + 3.15, 1e-9));
   // Out_Of_Reach forced by the sensor (door.mmca maps it nowhere): the fault stop, exit 3, at
@@ -136,7 +138,7 @@ TEST_CASE("e2e: a sensor-driven event injected into the door run", "[e2e]") {
   REQUIRE(tr.size() == 5);
   CHECK(tr[1]["event"] == "Lost_Grip");
   CHECK(tr[1]["to"] == "Approach");
-  CHECK(tr[1]["t"].get<double>() == Approx(0.51));
+  CHECK_THAT(tr[1]["t"].get<double>(), Catch::Matchers::WithinAbs(0.51, 1e-12));
 }
 
 TEST_CASE("e2e: mmca run door.mmca opens the door of the default world", "[e2e][door]") {
@@ -150,7 +152,7 @@ TEST_CASE("e2e: mmca run door.mmca opens the door of the default world", "[e2e][
   REQUIRE(j["transitions"].size() == 3);
   CHECK(j["transitions"][2]["event"] == "Ready");
   const auto& w = j["world"];
-  CHECK(w["hinge"][0].get<double>() == Approx(2.0));
+  CHECK_THAT(w["hinge"][0].get<double>(), Catch::Matchers::WithinAbs(2.0, 1e-12));
   CHECK_THAT(w["door_angle_deg"].get<double>(), Catch::Matchers::WithinAbs(90.0, 2.0));
   CHECK(w["max_handle_force_n"].get<double>() < 60.0);
   CHECK(w["min_base_clearance_m"].get<double>() > 0.0);
@@ -234,7 +236,7 @@ TEST_CASE("e2e: a stalled interface ends in the safe stop with exit status 3", "
   const auto j = nlohmann::json::parse(r.out);
   CHECK(j["stop_reason"] == "fault");
   CHECK(j["fault"]["kind"] == "interface_timeout");
-  CHECK(j["end_time_s"].get<double>() == Approx(1.54));
+  CHECK_THAT(j["end_time_s"].get<double>(), Catch::Matchers::WithinAbs(1.54, 1e-12));
   CHECK(slurp(err).find("safe stop taken") != std::string::npos);
 }
 

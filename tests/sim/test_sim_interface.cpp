@@ -57,7 +57,9 @@ TEST_CASE("sim: servo torques are limited", "[sim]") {
   target[1] += 1.0;  // Kp * 1 rad is far above joint 2's 186.4 N m
   command_arm(s, 0.0, target);
   s.advance_to(0.002);
-  CHECK(std::abs(s.torque()[1]) == Approx(s.config().torque_limit_Nm[1]));
+  // Clamped to the limit: equal to rounding.
+  CHECK_THAT(std::abs(s.torque()[1]),
+             Catch::Matchers::WithinRel(s.config().torque_limit_Nm[1], 1e-12));
   for (int i = 0; i < 6; ++i) CHECK(std::abs(s.torque()[i]) <= s.config().torque_limit_Nm[i]);
 }
 
@@ -122,7 +124,7 @@ TEST_CASE("sim: odometry arrives at its rate, with its delay", "[sim]") {
       CHECK((s.base_pose() - p).norm() > 0.0);  // the base did move since
     }
     // The commanded twist is known at once.
-    CHECK(m.at(2, 0) == Approx(k * 0.01 < 5.0 ? 0.1 : 0.0));
+    CHECK_THAT(m.at(2, 0), Catch::Matchers::WithinAbs(k * 0.01 < 5.0 ? 0.1 : 0.0, 1e-12));
   }
   // The initial pose at t = 0, then the samples of 0 .. 2.9 s, arrived by 3.0 s.
   CHECK(updates == 31);
@@ -149,7 +151,8 @@ TEST_CASE("sim: the safe stop holds the arm and brings the base to rest", "[sim]
     command_arm(s, 0.01 * k, moving);
     s.advance_to(0.01 * k);
   }
-  CHECK(s.base_velocity().x() == Approx(0.3));
+  // The ramp's last step lands on the command (m/s): equal to rounding.
+  CHECK_THAT(s.base_velocity().x(), Catch::Matchers::WithinAbs(0.3, 1e-12));
   s.safe_stop(1.0, "test");
   CHECK(s.stopped());
   CHECK(s.stop_reason() == "test");
@@ -190,7 +193,7 @@ TEST_CASE("sim: options are parsed and checked", "[sim]") {
   CHECK(c.friction);
   CHECK(c.q0.norm() == 0.0);
   CHECK(c.script.segments().size() == 3);
-  CHECK(c.script.segments()[0].twist.z() == Approx(0.3));
+  CHECK_THAT(c.script.segments()[0].twist.z(), Catch::Matchers::WithinRel(0.3, 1e-12));
   CHECK_THROWS_WITH(sim_config_from_options({{"odometry_dealy", "1"}}),
                     Catch::Contains("unknown sim option 'odometry_dealy'"));
   CHECK_THROWS_WITH(sim_config_from_options({{"odometry_rate", "fast"}}),

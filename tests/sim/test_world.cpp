@@ -19,10 +19,11 @@ Polygon2 unit_square() {
 
 TEST_CASE("world: distances to a polygon and a disk test, by hand", "[world]") {
   const Polygon2 sq = unit_square();
-  CHECK(signed_distance(sq, {2.0, 0.5}) == Approx(1.0));
-  CHECK(signed_distance(sq, {0.5, 0.5}) == Approx(-0.5));
-  CHECK(signed_distance(sq, {0.5, 0.9}) == Approx(-0.1));
-  CHECK(signed_distance(sq, {2.0, 2.0}) == Approx(std::sqrt(2.0)));
+  // Closed-form geometry (m): exact to rounding, hence 1e-12 m.
+  CHECK_THAT(signed_distance(sq, {2.0, 0.5}), Catch::Matchers::WithinAbs(1.0, 1e-12));
+  CHECK_THAT(signed_distance(sq, {0.5, 0.5}), Catch::Matchers::WithinAbs(-0.5, 1e-12));
+  CHECK_THAT(signed_distance(sq, {0.5, 0.9}), Catch::Matchers::WithinAbs(-0.1, 1e-12));
+  CHECK_THAT(signed_distance(sq, {2.0, 2.0}), Catch::Matchers::WithinAbs(std::sqrt(2.0), 1e-12));
   CHECK((nearest_point(sq, {2.0, 2.0}) - Vector2(1.0, 1.0)).norm() < 1e-12);
   CHECK((nearest_point(sq, {0.5, -3.0}) - Vector2(0.5, 0.0)).norm() < 1e-12);
   CHECK(disk_intersects(sq, {1.5, 0.5}, 0.6));
@@ -37,21 +38,24 @@ TEST_CASE("world: the door's leaf and handle, by hand", "[world]") {
   // Closed: the leaf runs along +y from the hinge (2, 0); the handle 0.8 m along it, 0.02 + 0.06
   // m off its face towards the robot (-x), 0.95 m up.
   const Vector3 h0 = handle_position(d, 0.0);
-  CHECK(h0.x() == Approx(1.92));
-  CHECK(h0.y() == Approx(0.8));
-  CHECK(h0.z() == Approx(0.95));
+  CHECK_THAT(h0.x(), Catch::Matchers::WithinAbs(1.92, 1e-12));
+  CHECK_THAT(h0.y(), Catch::Matchers::WithinAbs(0.8, 1e-12));
+  CHECK_THAT(h0.z(), Catch::Matchers::WithinAbs(0.95, 1e-12));
   // Open 90 degrees (counter-clockwise): the leaf along -x, the handle at (1.2, -0.08).
   const Vector3 h90 = handle_position(d, M_PI / 2);
-  CHECK(h90.x() == Approx(1.2));
-  CHECK(h90.y() == Approx(-0.08));
-  CHECK(leaf_distance(d, 0.0, {1.0, 0.5}, nullptr) == Approx(0.98));
-  CHECK(leaf_distance(d, M_PI / 2, {1.5, 0.5}, nullptr) == Approx(0.48));
+  CHECK_THAT(h90.x(), Catch::Matchers::WithinAbs(1.2, 1e-12));
+  CHECK_THAT(h90.y(), Catch::Matchers::WithinAbs(-0.08, 1e-12));
+  CHECK_THAT(leaf_distance(d, 0.0, {1.0, 0.5}, nullptr), Catch::Matchers::WithinAbs(0.98, 1e-12));
+  CHECK_THAT(leaf_distance(d, M_PI / 2, {1.5, 0.5}, nullptr),
+             Catch::Matchers::WithinAbs(0.48, 1e-12));
   // The base at (1.0, 0.5), radius 0.31: nearest is the leaf at 0.98 - 0.31; the table
   // (x in [-0.2, 0.6], y from 1.6) is sqrt(0.4^2 + 1.1^2) - 0.31 away.
   std::string what;
-  CHECK(base_clearance(w, 0.0, {1.0, 0.5}, 0.31, &what) == Approx(0.67));
+  CHECK_THAT(base_clearance(w, 0.0, {1.0, 0.5}, 0.31, &what),
+             Catch::Matchers::WithinAbs(0.67, 1e-12));
   CHECK(what == "the door leaf");
-  CHECK(base_clearance(w, 0.0, {0.2, 1.4}, 0.31, &what) == Approx(0.2 - 0.31));
+  CHECK_THAT(base_clearance(w, 0.0, {0.2, 1.4}, 0.31, &what),
+             Catch::Matchers::WithinAbs(0.2 - 0.31, 1e-12));
   CHECK(what == "obstacle 'table'");
 }
 
@@ -103,14 +107,16 @@ TEST_CASE("door: constraint forces against statics", "[world]") {
     const double s = 0.01;
     const Vector3& f = d.step(2.0, 1e-3, h + s * radial, Vector3::Zero(), Matrix3::Identity());
     CHECK((f + o.grasp_stiffness * s * radial).norm() < 1e-9);
-    CHECK(d.radial_force() == Approx(o.grasp_stiffness * s));
+    // K (p_h - p_g) differences 2 m coordinates 1 cm apart: ulp(2 m) / 1 cm = 4e-14 relative.
+    CHECK_THAT(d.radial_force(), Catch::Matchers::WithinRel(o.grasp_stiffness * s, 1e-12));
     CHECK(std::abs(d.tangential_force()) < 1e-9);
     CHECK(d.angle() == 0.0);
   }
   SECTION("the latch holds below its force and releases above it") {
     DoorWorld d = grasped(w);
     d.step(2.0, 1e-3, h + 0.002 * tangent, Vector3::Zero(), Matrix3::Identity());  // 6 N
-    CHECK(d.tangential_force() == Approx(6.0));
+    // 2 mm apart: ulp(2 m) / 2 mm = 2e-13 relative.
+    CHECK_THAT(d.tangential_force(), Catch::Matchers::WithinRel(6.0, 1e-12));
     CHECK(d.latched());
     CHECK(d.rate() == 0.0);
     const double dx = 0.005;  // 15 N > 10 N
@@ -142,9 +148,11 @@ TEST_CASE("door: the camera delivers late, at its rate, with the noise asked for
     d.step(t, 1e-3, grasp, Vector3::Zero(), Matrix3::Identity());
     const CameraSample& s = d.camera(t);
     if (s.t_meas >= 0.0 && s.t_meas != last) {
-      CHECK(s.t_deliver == Approx(s.t_meas + o.camera_latency_s));
+      // Times (s) on the 1 ms step grid, up to 20 s: exact to rounding (ulp(20 s) = 4e-15 s).
+      CHECK_THAT(s.t_deliver, Catch::Matchers::WithinAbs(s.t_meas + o.camera_latency_s, 1e-12));
       CHECK(t - s.t_meas >= o.camera_latency_s - 1e-9);
-      if (last >= 0.0) CHECK(s.t_meas - last == Approx(1.0 / o.camera_rate_hz));
+      if (last >= 0.0)
+        CHECK_THAT(s.t_meas - last, Catch::Matchers::WithinAbs(1.0 / o.camera_rate_hz, 1e-12));
       last = s.t_meas;
       const double e = s.handle_tool.x() - 0.3;
       sum += e;

@@ -133,7 +133,7 @@ TEST_CASE("door_verified: a REACH deadline Pull misses at 0.2 rad/s fails with t
   // the deadline, below 90 deg.
   REQUIRE_FALSE(details["counterexamples"].empty());
   const auto& cx = details["counterexamples"][0];
-  CHECK(cx["point"]["Pull.Speed"].get<double>() == Approx(0.2));
+  CHECK_THAT(cx["point"]["Pull.Speed"].get<double>(), Catch::Matchers::WithinAbs(0.2, 1e-12));
   const auto& last = cx["trajectory"].back();
   CHECK(last["node"] == "Pull");
   const double t_pull = end_time(cx["point"]) - M_PI / 2 / 0.2;  // Pull's entry, analytic
