@@ -209,7 +209,7 @@ nlohmann::json node_json(const ir::Program& program, const Reachability& reach, 
     if (u.node == ki) fault_stops.push_back(ir::event_name(program, ki, u.event));
   return {{"name", node.name},
           {"reachable", static_cast<bool>(reach.reachable[k])},
-          {"path", steps_json(program, reach.path[k])},
+          {"path", steps_json(program, reach.path_to(ki))},
           {"incoming", incoming},
           {"reaches_end", static_cast<bool>(reach.reaches_end[k])},
           {"fault_stops", fault_stops}};
@@ -235,7 +235,7 @@ nlohmann::json report_reachability(const ir::Program& program, const Reachabilit
       out.summary.push_back("  " + node.name + ": " +
                             (ki == program.initial_node
                                  ? std::string("initial node")
-                                 : "by " + format_path(program, reach.path[k])));
+                                 : "by " + format_path(program, reach.path_to(ki))));
     }
     nodes.push_back(node_json(program, reach, k));
   }

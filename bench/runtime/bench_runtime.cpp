@@ -131,6 +131,7 @@ void BM_ModelPrimitiveCycle(benchmark::State& state) {
   ir::Channel ch;
   ch.name = "c0";
   ch.size = 1;
+  ch.rate_hz = 1000.0;  // a channel needs a rate the engine can represent (BindError otherwise)
   p->interface.channels = {ch};
   ir::PrimitiveType t;
   t.name = "Visual_Servo";

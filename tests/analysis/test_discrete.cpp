@@ -1,4 +1,7 @@
 // The discrete pass on automata whose answers are known by hand.
+#include <algorithm>
+#include <random>
+
 #include "specs.hpp"
 
 using namespace mmca;
@@ -67,7 +70,9 @@ TEST_CASE("reachability, paths to End and unmapped events", "[discrete]") {
   const Reachability reach = compute_reachability(p);
   CHECK(reach.reachable == std::vector<bool>{true, true, false});
   CHECK(reach.reaches_end == std::vector<bool>{true, false, true});
-  CHECK(format_path(p, reach.path[1]) == "A -[Done]-> B");
+  CHECK(format_path(p, reach.path_to(1)) == "A -[Done]-> B");
+  CHECK(reach.path_to(0).empty());  // INITNODE
+  CHECK(reach.path_to(2).empty());  // unreachable
   CHECK(format_path(p, reach.end_path) == "A -[Extra]-> End");
 
   // REACH C fails (no path). REACH End is a bounded-time question the graph cannot decide; the
@@ -173,4 +178,92 @@ TEST_CASE("an event that priority never lets fire makes a REACH fail", "[discret
   REQUIRE(r.properties.size() == 2);
   CHECK(r.properties[1].status == PropertyStatus::Failed);  // REACH End
   CHECK(r.properties[1].decided_by == "guards");
+}
+
+namespace {
+
+// n nodes and End (index n in the distance table); each node gets 0..3 transitions to random
+// targets (End among them), some usable only per a filter.
+ir::Program random_graph(std::mt19937& rng, int n) {
+  ir::Program p;
+  std::uniform_int_distribution<int> fanout(0, 3), target(-1, n - 1);
+  for (int k = 0; k < n; ++k) {
+    ir::Node node;
+    node.name = "N" + std::to_string(k);
+    const int f = fanout(rng);
+    for (int t = 0; t < f; ++t) node.transitions.push_back({t, target(rng), {}});
+    p.nodes.push_back(std::move(node));
+  }
+  p.initial_node = 0;
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("the structure's searches agree with Floyd-Warshall distances on random graphs",
+          "[discrete]") {
+  // The oracle: all-pairs shortest distances (Floyd-Warshall) over the usable transitions,
+  // End as node n. reachable = finite distance from INITNODE, reaches_end = finite distance to
+  // End, path_to(k) has exactly that many steps and each is a usable transition in sequence.
+  std::mt19937 rng(20261217);
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n = 1 + trial % 23;
+    const ir::Program p = random_graph(rng, n);
+    const auto usable = [](int m, int t) { return (m + t) % 5 != 0; };
+    const int inf = 1 << 20;
+    std::vector<std::vector<int>> d(n + 1, std::vector<int>(n + 1, inf));
+    for (int k = 0; k <= n; ++k) d[k][k] = 0;
+    for (int m = 0; m < n; ++m)
+      for (std::size_t t = 0; t < p.nodes[m].transitions.size(); ++t) {
+        if (!usable(m, static_cast<int>(t))) continue;
+        const int to = p.nodes[m].transitions[t].target;
+        d[m][to == ir::kEndNode ? n : to] = std::min(d[m][to == ir::kEndNode ? n : to], 1);
+      }
+    for (int k = 0; k <= n; ++k)
+      for (int i = 0; i <= n; ++i)
+        for (int j = 0; j <= n; ++j) d[i][j] = std::min(d[i][j], d[i][k] + d[k][j]);
+    const ir::Structure s = ir::compute_structure(p, usable);
+    INFO("trial " << trial << " with " << n << " nodes");
+    for (int k = 0; k < n; ++k) {
+      CHECK(s.reachable[k] == (d[0][k] < inf));
+      CHECK(s.reaches_end[k] == (d[k][n] < inf));
+      const std::vector<ir::Step> path = s.path_to(k);
+      CHECK(static_cast<int>(path.size()) == (d[0][k] < inf ? d[0][k] : 0));
+      int at = 0;
+      for (const ir::Step& st : path) {
+        CHECK(st.from == at);
+        CHECK(usable(st.from, st.event));  // the generator's event index is its transition's
+        CHECK(p.nodes[st.from].transitions[st.event].target == st.to);
+        at = st.to;
+      }
+      if (!path.empty()) CHECK(at == k);
+    }
+    CHECK(s.end_reachable == (d[0][n] < inf));
+    CHECK(static_cast<int>(s.end_path.size()) == (d[0][n] < inf ? d[0][n] : 0));
+  }
+}
+
+TEST_CASE("a chain of 20000 nodes: every node reaches End and its path has all the steps",
+          "[discrete]") {
+  // Node k -> k+1 (the last -> End) and k -> k-1: the backward search must climb the whole
+  // chain, the forward one must keep one parent per node (whole paths would be 2e8 steps).
+  const int n = 20000;
+  ir::Program p;
+  for (int k = 0; k < n; ++k) {
+    ir::Node node;
+    node.name = "N" + std::to_string(k);
+    node.transitions.push_back({0, k + 1 < n ? k + 1 : ir::kEndNode, {}});
+    if (k > 0) node.transitions.push_back({1, k - 1, {}});
+    p.nodes.push_back(std::move(node));
+  }
+  p.initial_node = 0;
+  const ir::Structure s = ir::compute_structure(p);
+  CHECK(std::count(s.reachable.begin(), s.reachable.end(), true) == n);
+  CHECK(std::count(s.reaches_end.begin(), s.reaches_end.end(), true) == n);
+  const std::vector<ir::Step> last = s.path_to(n - 1);
+  REQUIRE(last.size() == static_cast<std::size_t>(n - 1));
+  CHECK(last.front().from == 0);
+  CHECK(last.back().to == n - 1);
+  CHECK(s.end_path.size() == static_cast<std::size_t>(n));
+  CHECK(s.end_path.back().to == ir::kEndNode);
 }

@@ -1,6 +1,8 @@
 // The automaton's graph structure (see structure.hpp).
 #include "mmca/ir/structure.hpp"
 
+#include <algorithm>
+
 namespace mmca::ir {
 
 namespace {
@@ -40,14 +42,21 @@ bool is_fault_event(const Program& program, int node, int event) {
   return false;
 }
 
-Structure compute_structure(const Program& program, const TransitionFilter& usable) {
-  const std::size_t n = program.nodes.size();
-  auto ok = [&](int m, int t) { return !usable || usable(m, t); };
-  Structure r;
-  r.reachable.assign(n, false);
-  r.path.assign(n, {});
-  r.reaches_end.assign(n, false);
-  // forward BFS from INITNODE: shortest event paths
+std::vector<Step> Structure::path_to(int node) const {
+  std::vector<Step> steps;
+  if (node < 0 || static_cast<std::size_t>(node) >= parent.size()) return steps;
+  for (int k = node; parent[static_cast<std::size_t>(k)].from >= 0;
+       k = parent[static_cast<std::size_t>(k)].from)
+    steps.push_back(parent[static_cast<std::size_t>(k)]);
+  std::reverse(steps.begin(), steps.end());
+  return steps;
+}
+
+namespace {
+
+// Forward breadth-first search from INITNODE: reachable, the tree's parent steps, and the first
+// transition to End met in breadth-first order (a shortest path to End ends with it).
+void search_forward(const Program& program, const TransitionFilter& usable, Structure& r) {
   std::vector<int> queue;
   if (valid_node(program, program.initial_node)) {
     r.reachable[static_cast<std::size_t>(program.initial_node)] = true;
@@ -57,12 +66,12 @@ Structure compute_structure(const Program& program, const TransitionFilter& usab
     const int m = queue[head];
     const Node& node = program.nodes[static_cast<std::size_t>(m)];
     for (std::size_t t = 0; t < node.transitions.size(); ++t) {
-      if (!ok(m, static_cast<int>(t))) continue;
+      if (usable && !usable(m, static_cast<int>(t))) continue;
       const Transition& tr = node.transitions[t];
       if (tr.target == kEndNode) {
         if (!r.end_reachable) {
           r.end_reachable = true;
-          r.end_path = r.path[static_cast<std::size_t>(m)];
+          r.end_path = r.path_to(m);
           r.end_path.push_back({m, tr.event, tr.target});
         }
         continue;
@@ -70,31 +79,53 @@ Structure compute_structure(const Program& program, const TransitionFilter& usab
       if (!valid_node(program, tr.target) || r.reachable[static_cast<std::size_t>(tr.target)])
         continue;
       r.reachable[static_cast<std::size_t>(tr.target)] = true;
-      std::vector<Step>& p = r.path[static_cast<std::size_t>(tr.target)];
-      p = r.path[static_cast<std::size_t>(m)];
-      p.push_back({m, tr.event, tr.target});
+      r.parent[static_cast<std::size_t>(tr.target)] = {m, tr.event, tr.target};
       queue.push_back(tr.target);
     }
   }
-  // backward fixpoint from End
-  for (bool changed = true; changed;) {
-    changed = false;
+}
+
+// Backward breadth-first search from End over the reversed usable transitions: reaches_end.
+void search_backward(const Program& program, const TransitionFilter& usable, Structure& r) {
+  const std::size_t n = program.nodes.size();
+  std::vector<std::size_t> start(n + 1, 0);  // predecessors of k: preds[start[k], start[k+1])
+  std::vector<int> queue;
+  auto each_usable = [&](auto&& visit) {
     for (std::size_t m = 0; m < n; ++m) {
+      const auto& trs = program.nodes[m].transitions;
+      for (std::size_t t = 0; t < trs.size(); ++t)
+        if (!usable || usable(static_cast<int>(m), static_cast<int>(t))) visit(m, trs[t].target);
+    }
+  };
+  each_usable([&](std::size_t m, int target) {
+    if (target == kEndNode) {
+      if (!r.reaches_end[m]) queue.push_back(static_cast<int>(m));
+      r.reaches_end[m] = true;
+    } else if (valid_node(program, target)) {
+      ++start[static_cast<std::size_t>(target) + 1];
+    }
+  });
+  for (std::size_t k = 0; k < n; ++k) start[k + 1] += start[k];
+  std::vector<int> preds(start[n]);
+  std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+  each_usable([&](std::size_t m, int target) {
+    if (target != kEndNode && valid_node(program, target))
+      preds[fill[static_cast<std::size_t>(target)]++] = static_cast<int>(m);
+  });
+  for (std::size_t head = 0; head < queue.size(); ++head) {
+    const auto k = static_cast<std::size_t>(queue[head]);
+    for (std::size_t i = start[k]; i < start[k + 1]; ++i) {
+      const auto m = static_cast<std::size_t>(preds[i]);
       if (r.reaches_end[m]) continue;
-      const Node& node = program.nodes[m];
-      for (std::size_t t = 0; t < node.transitions.size() && !r.reaches_end[m]; ++t) {
-        if (!ok(static_cast<int>(m), static_cast<int>(t))) continue;
-        const int target = node.transitions[t].target;
-        if (target == kEndNode ||
-            (valid_node(program, target) && r.reaches_end[static_cast<std::size_t>(target)])) {
-          r.reaches_end[m] = true;
-          changed = true;
-        }
-      }
+      r.reaches_end[m] = true;
+      queue.push_back(preds[i]);
     }
   }
-  // declared events without a TRANSITION
-  for (std::size_t m = 0; m < n; ++m) {
+}
+
+// Declared events without a TRANSITION: ordinary ones and fault stops.
+void find_unmapped(const Program& program, Structure& r) {
+  for (std::size_t m = 0; m < program.nodes.size(); ++m) {
     const Node& node = program.nodes[m];
     const int events = event_count(program, node);
     std::vector<bool> mapped(static_cast<std::size_t>(events), false);
@@ -106,6 +137,19 @@ Structure compute_structure(const Program& program, const TransitionFilter& usab
       (is_fault_event(program, u.node, e) ? r.fault_stops : r.unmapped).push_back(u);
     }
   }
+}
+
+}  // namespace
+
+Structure compute_structure(const Program& program, const TransitionFilter& usable) {
+  const std::size_t n = program.nodes.size();
+  Structure r;
+  r.reachable.assign(n, false);
+  r.parent.assign(n, Step{});
+  r.reaches_end.assign(n, false);
+  search_forward(program, usable, r);
+  search_backward(program, usable, r);
+  find_unmapped(program, r);
   return r;
 }
 

@@ -27,22 +27,29 @@ struct UnmappedEvent {
 };
 
 struct Structure {
-  std::vector<bool> reachable;          // per node, from INITNODE
-  std::vector<std::vector<Step>> path;  // per node: a shortest path from INITNODE
-  std::vector<bool> reaches_end;        // per node: End is reachable from it
+  std::vector<bool> reachable;  // per node, from INITNODE
+  /// Per node: the last step of a shortest path from INITNODE (the breadth-first tree's edge
+  /// into it; from = -1 for INITNODE and unreached nodes). path_to walks it back: storing each
+  /// node's whole path would be O(n^2) on a chain of n nodes.
+  std::vector<Step> parent;
+  std::vector<bool> reaches_end;  // per node: End is reachable from it
   bool end_reachable = false;
   std::vector<Step> end_path;           // a shortest path from INITNODE to End
   std::vector<UnmappedEvent> unmapped;  // ordinary events only: node order, then declaration
   /// Unmapped fault events (FAULT EVENT without a TRANSITION): where one is raised the automaton
   /// takes the fault stop. Node order, then declaration order.
   std::vector<UnmappedEvent> fault_stops;
+
+  /// A shortest event path from INITNODE to `node` (empty for INITNODE and unreached nodes).
+  std::vector<Step> path_to(int node) const;
 };
 
 /// Whether transition `transition` of node `node` may be taken (default: every one).
 using TransitionFilter = std::function<bool(int node, int transition)>;
 
-/// Breadth-first from INITNODE (shortest paths), a backward fixpoint from End, and the declared
-/// events (of the node's type) that no TRANSITION maps. Transitions out of range are skipped.
+/// Breadth-first from INITNODE (shortest paths), breadth-first backwards from End over the
+/// reversed transitions, and the declared events (of the node's type) that no TRANSITION maps.
+/// O(nodes + transitions). Transitions out of range are skipped.
 Structure compute_structure(const Program& program, const TransitionFilter& usable = {});
 
 /// The event's name: the node's own list, else its type's (a check-only compile has no list).
