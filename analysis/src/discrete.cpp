@@ -157,14 +157,16 @@ std::vector<ZeroTimeCycle> find_zero_time_cycles(const ir::Program& program,
 
 namespace {
 
+nlohmann::json step_json(const ir::Program& program, const Step& s) {
+  const ir::Node& node = program.nodes[static_cast<std::size_t>(s.from)];
+  return {{"from", node.name},
+          {"event", node.events[static_cast<std::size_t>(s.event)].name},
+          {"to", program.node_name(s.to)}};
+}
+
 nlohmann::json steps_json(const ir::Program& program, const std::vector<Step>& steps) {
   nlohmann::json a = nlohmann::json::array();
-  for (const Step& s : steps) {
-    const ir::Node& node = program.nodes[static_cast<std::size_t>(s.from)];
-    a.push_back({{"from", node.name},
-                 {"event", node.events[static_cast<std::size_t>(s.event)].name},
-                 {"to", program.node_name(s.to)}});
-  }
+  for (const Step& s : steps) a.push_back(step_json(program, s));
   return a;
 }
 
@@ -193,26 +195,56 @@ ir::SourceLoc node_where(const ir::Program& program, std::size_t k) {
   return node.name_loc.valid() ? node.name_loc : node.loc;
 }
 
-// One node of the details' "nodes": reachable, by which path, from where, its fault stops.
-nlohmann::json node_json(const ir::Program& program, const Reachability& reach, std::size_t k) {
-  const ir::Node& node = program.nodes[k];
-  const int ki = static_cast<int>(k);
-  nlohmann::json incoming = nlohmann::json::array();
-  for (std::size_t m = 0; m < program.nodes.size(); ++m)
+// The reachable transitions into each node, {from, event}: one pass over the transitions.
+std::vector<nlohmann::json> incoming_json(const ir::Program& program, const Reachability& reach) {
+  std::vector<nlohmann::json> in(program.nodes.size(), nlohmann::json::array());
+  for (std::size_t m = 0; m < program.nodes.size(); ++m) {
+    if (!reach.reachable[m]) continue;
     for (const ir::Transition& t : program.nodes[m].transitions)
-      if (t.target == ki && reach.reachable[m])
-        incoming.push_back({{"from", program.nodes[m].name},
-                            {"event", ir::event_name(program, static_cast<int>(m), t.event)}});
+      if (t.target >= 0 && static_cast<std::size_t>(t.target) < in.size())
+        in[static_cast<std::size_t>(t.target)].push_back(
+            {{"from", program.nodes[m].name},
+             {"event", ir::event_name(program, static_cast<int>(m), t.event)}});
+  }
+  return in;
+}
+
+// One node of the details' "nodes": reachable, the last step of a shortest path to it and the
+// path's length (each node's whole path would make the report O(n^2) on a chain), from where,
+// its fault stops.
+nlohmann::json node_json(const ir::Program& program, const Reachability& reach, std::size_t k,
+                         nlohmann::json incoming) {
+  const int ki = static_cast<int>(k);
   // Unmapped fault events: terminals that are not End (a safe stop), not findings.
   nlohmann::json fault_stops = nlohmann::json::array();
   for (const ir::UnmappedEvent& u : reach.fault_stops)
     if (u.node == ki) fault_stops.push_back(ir::event_name(program, ki, u.event));
-  return {{"name", node.name},
+  const bool has_parent = reach.reachable[k] && reach.parent[k].from >= 0;
+  return {{"name", program.nodes[k].name},
           {"reachable", static_cast<bool>(reach.reachable[k])},
-          {"path", steps_json(program, reach.path_to(ki))},
-          {"incoming", incoming},
+          {"parent", has_parent ? step_json(program, reach.parent[k]) : nlohmann::json(nullptr)},
+          {"depth", reach.reachable[k] ? nlohmann::json(reach.depth[k]) : nlohmann::json(nullptr)},
+          {"incoming", std::move(incoming)},
           {"reaches_end", static_cast<bool>(reach.reaches_end[k])},
           {"fault_stops", fault_stops}};
+}
+
+// The summary's "by ..." of a path: the whole path up to kShownSteps steps, else its length and
+// last step (the text stays linear in the number of nodes).
+constexpr std::size_t kShownSteps = 8;
+std::string by_steps(const ir::Program& program, std::size_t steps, const Step& last) {
+  return "by " + std::to_string(steps) + " steps from INITNODE, the last " +
+         format_path(program, {last});
+}
+std::string by_path(const ir::Program& program, const std::vector<Step>& path) {
+  if (path.size() <= kShownSteps) return "by " + format_path(program, path);
+  return by_steps(program, path.size(), path.back());
+}
+// Node k's: its path is walked back only when it is short enough to print.
+std::string by_path(const ir::Program& program, const Reachability& reach, std::size_t k) {
+  const auto depth = static_cast<std::size_t>(reach.depth[k]);
+  if (depth <= kShownSteps) return by_path(program, reach.path_to(static_cast<int>(k)));
+  return by_steps(program, depth, reach.parent[k]);
 }
 
 // Unreachable nodes, nodes with no path to End, unmapped events; the summary's reachability
@@ -220,6 +252,7 @@ nlohmann::json node_json(const ir::Program& program, const Reachability& reach, 
 nlohmann::json report_reachability(const ir::Program& program, const Reachability& reach,
                                    const std::string& init_name, PassResult& out) {
   nlohmann::json nodes = nlohmann::json::array();
+  std::vector<nlohmann::json> incoming = incoming_json(program, reach);
   out.summary.push_back("reachability from INITNODE " + init_name + ":");
   for (std::size_t k = 0; k < program.nodes.size(); ++k) {
     const ir::Node& node = program.nodes[k];
@@ -232,12 +265,11 @@ nlohmann::json report_reachability(const ir::Program& program, const Reachabilit
       if (!reach.reaches_end[k])
         add_finding(out, FindingKind::NoPathToEnd, ir::no_path_to_end_message(program, ki),
                     node_where(program, k), node.name);
-      out.summary.push_back("  " + node.name + ": " +
-                            (ki == program.initial_node
-                                 ? std::string("initial node")
-                                 : "by " + format_path(program, reach.path_to(ki))));
+      out.summary.push_back(
+          "  " + node.name + ": " +
+          (ki == program.initial_node ? std::string("initial node") : by_path(program, reach, k)));
     }
-    nodes.push_back(node_json(program, reach, k));
+    nodes.push_back(node_json(program, reach, k, std::move(incoming[k])));
   }
   for (const ir::UnmappedEvent& u : reach.fault_stops)
     if (reach.reachable[static_cast<std::size_t>(u.node)])
@@ -254,9 +286,8 @@ nlohmann::json report_reachability(const ir::Program& program, const Reachabilit
       f->notes.push_back({"'" + f->events.back() + "' is declared here",
                           node.events[static_cast<std::size_t>(u.event)].loc});
   }
-  out.summary.push_back(std::string("  End: ") + (reach.end_reachable
-                                                      ? "by " + format_path(program, reach.end_path)
-                                                      : "not reachable"));
+  out.summary.push_back(std::string("  End: ") +
+                        (reach.end_reachable ? by_path(program, reach.end_path) : "not reachable"));
   return nodes;
 }
 

@@ -75,6 +75,21 @@ TEST_CASE("reachability, paths to End and unmapped events", "[discrete]") {
   CHECK(reach.path_to(2).empty());  // unreachable
   CHECK(format_path(p, reach.end_path) == "A -[Extra]-> End");
 
+  // The details: per node the last step of a shortest path and its length (not the whole path:
+  // that is O(n^2) on a chain), null where there is none.
+  const PassOutcome* discrete = nullptr;
+  for (const PassOutcome& o : r.passes)
+    if (o.name == "discrete") discrete = &o;
+  REQUIRE(discrete);
+  const nlohmann::json& nodes = discrete->result.details["nodes"];
+  CHECK(nodes[0]["parent"].is_null());
+  CHECK(nodes[0]["depth"] == 0);
+  CHECK(nodes[1]["parent"] == nlohmann::json({{"from", "A"}, {"event", "Done"}, {"to", "B"}}));
+  CHECK(nodes[1]["depth"] == 1);
+  CHECK(nodes[2]["parent"].is_null());
+  CHECK(nodes[2]["depth"].is_null());
+  CHECK(discrete->result.details["end_path"].size() == 1);
+
   // REACH C fails (no path). REACH End is a bounded-time question the graph cannot decide; the
   // reach pass refutes it: every run takes Done at t = 1 s (Extra needs t >= 2 s) into B,
   // which loops forever — its counterexample run is in B at the deadline.
@@ -266,4 +281,31 @@ TEST_CASE("a chain of 20000 nodes: every node reaches End and its path has all t
   CHECK(last.back().to == n - 1);
   CHECK(s.end_path.size() == static_cast<std::size_t>(n));
   CHECK(s.end_path.back().to == ir::kEndNode);
+}
+
+TEST_CASE("the summary prints a path of up to 8 steps and the length and last step of a longer one",
+          "[discrete]") {
+  // Chain N0 -> N1 -> ... -> N11 -> End: N8 is 8 steps from N0 (printed whole), N9 is 9.
+  std::string spec =
+      std::string(kHeader) + "INITNODE = N0;\nPRIMITIVE Go\n  EVENT Next WHEN TRUE;\nEND\n";
+  for (int k = 0; k < 12; ++k)
+    spec += "BEGIN\n  NAME = N" + std::to_string(k) + "; TYPE = Go;\n  TRANSITION[Next] = " +
+            (k < 11 ? "N" + std::to_string(k + 1) : std::string("End")) + ";\nEND\n";
+  const VerifyReport r = analyze(compile(spec));
+  const PassOutcome* discrete = nullptr;
+  for (const PassOutcome& o : r.passes)
+    if (o.name == "discrete") discrete = &o;
+  REQUIRE(discrete);
+  const auto& lines = discrete->result.summary;
+  const auto has = [&](const std::string& line) {
+    return std::find(lines.begin(), lines.end(), line) != lines.end();
+  };
+  INFO(dump(r));
+  std::string eight = "  N8: by N0";
+  for (int k = 1; k <= 8; ++k) eight += " -[Next]-> N" + std::to_string(k);
+  CHECK(has(eight));
+  CHECK(has("  N9: by 9 steps from INITNODE, the last N8 -[Next]-> N9"));
+  CHECK(has("  End: by 12 steps from INITNODE, the last N11 -[Next]-> End"));
+  CHECK(discrete->result.details["nodes"][9]["depth"] == 9);
+  CHECK(discrete->result.details["end_path"].size() == 12);
 }

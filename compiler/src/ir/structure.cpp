@@ -60,6 +60,7 @@ void search_forward(const Program& program, const TransitionFilter& usable, Stru
   std::vector<int> queue;
   if (valid_node(program, program.initial_node)) {
     r.reachable[static_cast<std::size_t>(program.initial_node)] = true;
+    r.depth[static_cast<std::size_t>(program.initial_node)] = 0;
     queue.push_back(program.initial_node);
   }
   for (std::size_t head = 0; head < queue.size(); ++head) {
@@ -80,6 +81,7 @@ void search_forward(const Program& program, const TransitionFilter& usable, Stru
         continue;
       r.reachable[static_cast<std::size_t>(tr.target)] = true;
       r.parent[static_cast<std::size_t>(tr.target)] = {m, tr.event, tr.target};
+      r.depth[static_cast<std::size_t>(tr.target)] = r.depth[static_cast<std::size_t>(m)] + 1;
       queue.push_back(tr.target);
     }
   }
@@ -146,6 +148,7 @@ Structure compute_structure(const Program& program, const TransitionFilter& usab
   Structure r;
   r.reachable.assign(n, false);
   r.parent.assign(n, Step{});
+  r.depth.assign(n, -1);
   r.reaches_end.assign(n, false);
   search_forward(program, usable, r);
   search_backward(program, usable, r);

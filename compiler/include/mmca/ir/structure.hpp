@@ -32,6 +32,7 @@ struct Structure {
   /// into it; from = -1 for INITNODE and unreached nodes). path_to walks it back: storing each
   /// node's whole path would be O(n^2) on a chain of n nodes.
   std::vector<Step> parent;
+  std::vector<int> depth;         // per node: steps from INITNODE (-1: not reachable)
   std::vector<bool> reaches_end;  // per node: End is reachable from it
   bool end_reachable = false;
   std::vector<Step> end_path;           // a shortest path from INITNODE to End
