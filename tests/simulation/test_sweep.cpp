@@ -11,6 +11,8 @@
 #include <cstdint>
 #include <cstdlib>
 #include <set>
+#include <stdexcept>
+#include <string>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -447,6 +449,36 @@ TEST_CASE("parallel_for: stop ends the loop between tasks and counts the tasks r
   SECTION("without a stop every task runs") {
     CHECK(parallel_for<int>(n, 2, state, task) == n);
     CHECK(ran == n);
+  }
+}
+
+// Two tasks that both throw, the higher-numbered one first: what is rethrown is the lower one's
+// error, the one a single thread would meet (an MPI rank whose points all fail reported its
+// second point's error under load, which made its report depend on timing).
+TEST_CASE("parallel_for: the lowest-numbered task's error is rethrown whichever threw first",
+          "[simulation][sweep]") {
+  std::atomic<bool> second_threw{false};
+  const auto task = [&](int&, std::size_t k) {
+    if (k == 1) {
+      second_threw = true;
+      throw std::runtime_error("task 1");
+    }
+    // task 0 waits (at most 10 s) until task 1, on the other thread, has thrown
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (!second_threw && std::chrono::steady_clock::now() < until) std::this_thread::yield();
+    throw std::runtime_error("task " + std::to_string(k));
+  };
+  for (int round = 0; round < 20; ++round) {
+    second_threw = false;
+    std::string what;
+    try {
+      parallel_for<int>(
+          8, 2, [] { return 0; }, task);
+    } catch (const std::runtime_error& e) {
+      what = e.what();
+    }
+    REQUIRE(second_threw);
+    CHECK(what == "task 0");
   }
 }
 

@@ -87,8 +87,11 @@ inline const char* const kClasses[] = {"converged", "settled", "oscillating",   
 
 /// Runs task(state, k) for every k in [0, n) on `jobs` threads (the calling thread is one);
 /// each thread makes its own state once with make_state() (a Simulator, a robot session) and
-/// reuses it for its tasks. progress(done, n) is called from one thread at a time. The first
-/// exception a task throws is rethrown after every thread stopped. stop() is called on the
+/// reuses it for its tasks. progress(done, n) is called from one thread at a time. After every
+/// thread stopped, the exception of the lowest-numbered task that threw is rethrown: tasks start
+/// in index order and every lower one ran to its end, so it is the one a single thread would
+/// throw, whichever thread threw first (a state make_state() could not make ranks after every
+/// task). stop() is called on the
 /// calling thread alone, after each of its tasks (never before the first): once it returns
 /// true no task starts any more (those under way finish). Returns the number of tasks run (n
 /// unless stopped).
@@ -201,10 +204,12 @@ std::size_t parallel_for(std::size_t n, int jobs, const std::function<State()>& 
   alignas(64) std::atomic<std::size_t> done{0};
   std::mutex mutex;
   std::exception_ptr error;
+  std::size_t error_task = n;  // the task `error` came from; n: make_state()
   auto worker = [&](bool caller) {
+    std::size_t k = n;
     try {
       State state = make_state();
-      for (std::size_t k, runs = 0;; ++runs) {
+      for (std::size_t runs = 0;; ++runs) {
         if (caller && runs > 0 && stop && stop()) {
           next = n;  // the others stop after their current task
           break;
@@ -219,7 +224,10 @@ std::size_t parallel_for(std::size_t n, int jobs, const std::function<State()>& 
       }
     } catch (...) {
       std::lock_guard<std::mutex> lock(mutex);
-      if (!error) error = std::current_exception();
+      if (!error || k < error_task) {
+        error = std::current_exception();
+        error_task = k;
+      }
       next = n;  // the others stop after their current task
     }
   };
