@@ -32,15 +32,15 @@ Status violation(const NodeView& v, std::span<const DomainCell> cells, const Dnf
 // The states in which End is entered (source domain ∩ guard) against the property: `note` gets
 // each question's status.
 template <class Note>
-void note_end_entries(const ir::Program& program, const ProgramModel& model,
-                      const AnalysisOptions& options, const ir::SafeProperty& prop, Note&& note) {
-  const ir::ExprNames names = program.names(-1);
+void note_end_entries(const ir::Program& program, const ir::ProgramNames& names,
+                      const ProgramModel& model, const AnalysisOptions& options,
+                      const ir::SafeProperty& prop, Note&& note) {
   for (std::size_t m = 0; m < program.nodes.size(); ++m) {
     const ir::Node& src = program.nodes[m];
     const NodeModel& sm = model.nodes[m];
     for (const ir::Transition& t : src.transitions) {
       if (t.target != ir::kEndNode || sm.domain.empty()) continue;
-      const NodeView v{program, model, options, static_cast<int>(m), src, sm, nullptr, &names};
+      const NodeView v{program, model, options, static_cast<int>(m), src, sm, nullptr, names};
       const Expr bound = bind_node(prop.predicate, ir::kEndNode);
       const Dnf neg = to_dnf(bound, sm.space, true);
       const Dnf* dnfs[] = {&neg, &sm.events[static_cast<std::size_t>(t.event)].guard};
@@ -59,11 +59,10 @@ void note_end_entries(const ir::Program& program, const ProgramModel& model,
 // finding, decided or not, and, sampled, no outward flow on its boundary), since the domains
 // assume it. A violation in the initial set (after
 // the entry resets) found by an exact LP is a real counterexample at time 0.
-void decide_safe(const ir::Program& program, const ProgramModel& model,
-                 const AnalysisOptions& options, const std::vector<bool>& trusted,
-                 PassResult& out) {
+void decide_safe(const ir::Program& program, const ir::ProgramNames& names,
+                 const ProgramModel& model, const AnalysisOptions& options,
+                 const std::vector<bool>& trusted, PassResult& out) {
   if (!program.verify) return;
-  const ir::ExprNames names = program.names(-1);
   std::string untrusted;
   int count = 0;
   for (std::size_t k = 0; k < trusted.size(); ++k)
@@ -85,7 +84,7 @@ void decide_safe(const ir::Program& program, const ProgramModel& model,
          ++k) {
       const NodeModel& nm = model.nodes[k];
       const NodeView v{program,          model, options, static_cast<int>(k),
-                       program.nodes[k], nm,    nullptr, &names};
+                       program.nodes[k], nm,    nullptr, names};
       const Expr bound = bind_node(prop.predicate, static_cast<int>(k));
       const Expr negated = ir::make_op(ir::Op::Not, {bound}, prop.loc);
       const Dnf neg = to_dnf(bound, nm.space, true);
@@ -113,7 +112,7 @@ void decide_safe(const ir::Program& program, const ProgramModel& model,
       out.properties.push_back(std::move(verdict));
       continue;
     }
-    if (!violated_somewhere) note_end_entries(program, model, options, prop, note);
+    if (!violated_somewhere) note_end_entries(program, names, model, options, prop, note);
     if (!violated_somewhere && !undecided && untrusted.empty()) {
       verdict.reason =
           "holds in every state of every node's entry set and domain (declared ranges, "
@@ -154,7 +153,7 @@ PassResult GuardPass::run(const AnalysisContext& ctx) const {
   // The runtime's cycle (ir::cycle_rate_hz); an explicit rate 0 asks for continuous time.
   const double rate = ctx.options.rate_hz ? *ctx.options.rate_hz : ir::cycle_rate_hz(program);
   const Reachability graph = compute_reachability(program);
-  const ir::ExprNames names = program.names(-1);
+  const ir::ProgramNames names(program);
   std::vector<std::vector<bool>> live(program.nodes.size());
   // trusted[k]: node k is known to stay inside its invariant while active (or is never entered)
   std::vector<bool> trusted(program.nodes.size(), true);
@@ -163,7 +162,7 @@ PassResult GuardPass::run(const AnalysisContext& ctx) const {
     const NodeModel& nm = ctx.model.nodes[k];
     DomainCache cache(program.nodes[k], nm);
     const NodeView v{program,          ctx.model, ctx.options, static_cast<int>(k),
-                     program.nodes[k], nm,        &cache,      &names};
+                     program.nodes[k], nm,        &cache,      names};
     Reporter rep(out, v);
     live[k].assign(program.nodes[k].events.size(), true);
     // an initial set entirely outside the invariant is reported here (the entry set is empty)
@@ -225,7 +224,7 @@ PassResult GuardPass::run(const AnalysisContext& ctx) const {
                                   ""});
     }
   }
-  decide_safe(program, ctx.model, ctx.options, trusted, out);
+  decide_safe(program, names, ctx.model, ctx.options, trusted, out);
   return out;
 }
 

@@ -11,6 +11,7 @@
 
 #include "mmca/analysis/guards.hpp"
 #include "mmca/analysis/model.hpp"
+#include "mmca/ir/program_names.hpp"
 
 namespace mmca::analysis::guard_detail {
 
@@ -81,24 +82,6 @@ class DomainCache {
   std::map<const Dnf*, std::vector<BoundDnf>> subs_;
 };
 
-// The names for a node's messages: `shared` (program.names(-1), taken once per pass) with the
-// node's own `inputs`, else program.names(index). names() walks every node's name, so a pass
-// that called it once per node was quadratic in the number of nodes.
-inline ir::ExprNames names_for(const ir::Program& program, int index, const ir::ExprNames* shared,
-                               std::span<const std::string> inputs) {
-  if (!shared) return program.names(index);
-  ir::ExprNames n = *shared;
-  n.inputs = inputs;
-  return n;
-}
-
-inline std::vector<std::string> input_names_of(const ir::Node& node) {
-  std::vector<std::string> names;
-  names.reserve(node.inputs.size());
-  for (const ir::Input& in : node.inputs) names.push_back(in.name);
-  return names;
-}
-
 struct NodeView {
   const ir::Program& program;
   const ProgramModel& model;
@@ -106,11 +89,9 @@ struct NodeView {
   int index;
   const ir::Node& node;
   const NodeModel& nm;
-  DomainCache* cache = nullptr;                 // the node's domain, bound (set by the pass)
-  const ir::ExprNames* shared_names = nullptr;  // program.names(-1), when the caller has it
-  // node_names.inputs points into input_names: a NodeView is built in place and never copied
-  std::vector<std::string> input_names = input_names_of(node);
-  ir::ExprNames node_names = names_for(program, index, shared_names, input_names);  // once
+  DomainCache* cache = nullptr;           // the node's domain, bound (set by the pass)
+  const ir::ProgramNames& program_names;  // the pass's snapshot (one per pass, not per node)
+  ir::ExprNames node_names = program_names.of(index);  // spans into program_names
   const ir::ExprNames& names() const { return node_names; }
   // guard_text's strings, per event, built on first use (every finding notes its guards)
   mutable std::vector<std::optional<std::string>> guard_texts{};

@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "mmca/ir/program_names.hpp"
+
 namespace mmca::runtime {
 namespace {
 
@@ -70,11 +72,12 @@ Monitor::Monitor(const ir::Program& program, std::span<const ChannelSpec> sensor
     }
   }
   nodes_.resize(program.nodes.size());
+  const ir::ProgramNames all_names(program);
   for (std::size_t n = 0; n < program.nodes.size(); ++n) {
     const ir::Node& node = program.nodes[n];
     node_names_.push_back(node.name);
     if (!node.invariant) continue;
-    const ir::ExprNames names = program.names(static_cast<int>(n));
+    const ir::ExprNames names = all_names.of(static_cast<int>(n));
     std::vector<const ir::Expr*> atoms;
     flatten_and(*node.invariant, atoms);
     for (const ir::Expr* a : atoms) {

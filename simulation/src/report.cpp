@@ -4,6 +4,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "mmca/ir/program_names.hpp"
 #include "mmca/simulation/setup.hpp"
 
 namespace mmca::simulation {
@@ -88,9 +89,10 @@ std::string trace_csv(const ir::Program& p, const Result& r) {
 std::pair<std::vector<ir::Expr>, std::vector<std::string>> safe_monitors(const ir::Program& p) {
   std::pair<std::vector<ir::Expr>, std::vector<std::string>> out;
   if (!p.verify) return out;
+  const ir::ProgramNames names(p);
   for (const auto& s : p.verify->safe) {
     out.first.push_back(s.predicate);
-    out.second.push_back(s.label.empty() ? ir::to_string(s.predicate, p.names()) : s.label);
+    out.second.push_back(s.label.empty() ? ir::to_string(s.predicate, names.all()) : s.label);
   }
   return out;
 }

@@ -4,10 +4,12 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
 #include "mmca/ir/cycle.hpp"
+#include "mmca/ir/program_names.hpp"
 #include "mmca/simulation/witness.hpp"
 #include "sim_state.hpp"
 
@@ -161,6 +163,7 @@ void SimState::load() {
   monitors.clear();
   max_events = max_inv = 0;
   std::size_t regs_size = 1;
+  std::optional<ir::ProgramNames> names;  // for the invariants' texts, made at the first one
   for (const auto& pn : p.nodes) {
     NodeData d;
     d.u = held_inputs(pn);
@@ -184,7 +187,8 @@ void SimState::load() {
       for (const ir::Expr* c : conjuncts(*pn.invariant)) {
         d.inv.push_back(compiled(witness(*c)));
         d.inv_vars.push_back(variables_of(*c));
-        d.inv_text.push_back(ir::to_string(*c, p.names(static_cast<int>(&pn - p.nodes.data()))));
+        if (!names) names.emplace(p);
+        d.inv_text.push_back(ir::to_string(*c, names->of(static_cast<int>(&pn - p.nodes.data()))));
       }
     }
     max_events = std::max(max_events, static_cast<int>(d.guard.size()));

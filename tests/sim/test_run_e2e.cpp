@@ -94,16 +94,17 @@ TEST_CASE("e2e: mmca run door.mmca --world none runs the model primitives to End
   const auto j = nlohmann::json::parse(r.out);
   CHECK(j["stop_reason"] == "all_ended");
   CHECK(j["final_node"] == "End");
+  // The transition times: the engine's integer-ns clock printed in full, so 1e-12 s.
   const auto& tr = j["transitions"];
   REQUIRE(tr.size() == 3);
   CHECK(tr[0]["from"] == "Approach");
   CHECK(tr[0]["to"] == "Grasp");
-  CHECK_THAT(tr[0]["t"].get<double>(), Catch::Matchers::WithinAbs(0.01, 1e-9));
+  CHECK_THAT(tr[0]["t"].get<double>(), Catch::Matchers::WithinAbs(0.01, 1e-12));
   CHECK(tr[1]["to"] == "Pull");
-  CHECK_THAT(tr[1]["t"].get<double>(), Catch::Matchers::WithinAbs(1.01, 1e-9));
+  CHECK_THAT(tr[1]["t"].get<double>(), Catch::Matchers::WithinAbs(1.01, 1e-12));
   CHECK(tr[2]["to"] == "End");
   CHECK(tr[2]["event"] == "Ready");
-  CHECK_THAT(tr[2]["t"].get<double>(), Catch::Matchers::WithinAbs(1.01 + 3.15, 1e-9));
+  CHECK_THAT(tr[2]["t"].get<double>(), Catch::Matchers::WithinAbs(1.01 + 3.15, 1e-12));
   // 0.3 m off: Visual_Servo's model run (its inputs at 0) approaches at the nominal
   // ex' = -Min_Approach = -0.18 m/s, so End_Position holds from (0.3 - 0.005) / 0.18 = 1.639 s,
   // seen at the 1.64 s cycle; then the same 1 s of grasping and 3.15 s of pulling.
@@ -118,7 +119,7 @@ TEST_CASE("e2e: mmca run door.mmca --world none runs the model primitives to End
   CHECK_THAT(ta[0]["t"].get<double>(),
              Catch::Matchers::WithinAbs(std::ceil((0.3 - 0.005) / 0.18 / 0.01) * 0.01, 1e-12));
   CHECK_THAT(ta[2]["t"].get<double>(),
-             Catch::Matchers::WithinAbs(ta[0]["t"].get<double>() + 1.0 + 3.15, 1e-9));
+             Catch::Matchers::WithinAbs(ta[0]["t"].get<double>() + 1.0 + 3.15, 1e-12));
   // Out_Of_Reach forced by the sensor (door.mmca maps it nowhere): the fault stop, exit 3, at
   // the cycle after the injection.
   const Result f = run_mmca(
@@ -127,7 +128,7 @@ TEST_CASE("e2e: mmca run door.mmca --world none runs the model primitives to End
   CHECK(f.code == 3);
   const auto jf = nlohmann::json::parse(f.out);
   CHECK(jf["fault"]["kind"] == "fault_event");
-  CHECK_THAT(jf["end_time_s"].get<double>(), Catch::Matchers::WithinAbs(0.51, 1e-9));
+  CHECK_THAT(jf["end_time_s"].get<double>(), Catch::Matchers::WithinAbs(0.51, 1e-12));
 }
 
 TEST_CASE("e2e: a sensor-driven event injected into the door run", "[e2e]") {
@@ -264,8 +265,8 @@ TEST_CASE("e2e: mmca run reads a compiled .ir.json as well", "[e2e]") {
   REQUIRE(r.code == 0);
   const auto tr = nlohmann::json::parse(r.out)["transitions"];
   REQUIRE(tr.size() == 3);
-  CHECK_THAT(tr[0]["t"].get<double>(), Catch::Matchers::WithinAbs(0.01, 1e-9));
-  CHECK_THAT(tr[2]["t"].get<double>(), Catch::Matchers::WithinAbs(1.01 + 3.15, 1e-9));
+  CHECK_THAT(tr[0]["t"].get<double>(), Catch::Matchers::WithinAbs(0.01, 1e-12));
+  CHECK_THAT(tr[2]["t"].get<double>(), Catch::Matchers::WithinAbs(1.01 + 3.15, 1e-12));
 }
 
 TEST_CASE("e2e: mmca run --realtime paces the run by the wall clock", "[e2e]") {
