@@ -3,6 +3,7 @@
 // the reporter, and the checks.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <span>

@@ -16,12 +16,8 @@ std::string property_text(const ir::Program& program, PropertyKind kind, int ind
   switch (kind) {
     case PropertyKind::Safe: {
       const ir::SafeProperty& s = v.safe[static_cast<std::size_t>(index)];
-      ir::ExprNames names = program.names();
-      std::vector<std::string> nodes;
-      for (const ir::Node& n : program.nodes) nodes.push_back(n.name);
-      names.nodes = nodes;
       return "SAFE " + (s.label.empty() ? "" : "\"" + s.label + "\": ") +
-             ir::to_string(s.predicate, names);
+             ir::to_string(s.predicate, program.names());
     }
     case PropertyKind::Reach: {
       const ir::ReachProperty& r = v.reach[static_cast<std::size_t>(index)];

@@ -106,7 +106,9 @@ TEST_CASE("ProgramNames: every node's names in one walk", "[program]") {
   const Expr e = make_op(Op::Add, {make_var(0, Dim::length()), make_input(1, {})});
   CHECK(to_string(e, names.of(2)) == "ex + tau");
   CHECK_THROWS_AS(names.of(3), std::out_of_range);
-  CHECK_THROWS_AS(names.of(-1), std::out_of_range);
+  CHECK_THROWS_AS(names.of(-2), std::out_of_range);
+  CHECK(names.of(-1).inputs.empty());  // no node, as Program::names(-1)
+  CHECK(same(names.of(-1).nodes, names.all().nodes));
   // a snapshot: the rename is in the program's names, not in the one taken before it
   p.variables[0].name = "ey";
   CHECK(to_string(e, names.of(2)) == "ex + tau");

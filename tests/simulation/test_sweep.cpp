@@ -463,9 +463,11 @@ TEST_CASE("parallel_for: the lowest-numbered task's error is rethrown whichever 
       second_threw = true;
       throw std::runtime_error("task 1");
     }
-    // task 0 waits (at most 10 s) until task 1, on the other thread, has thrown
+    // task 0 waits (at most 10 s) until task 1, on the other thread, is about to throw, and
+    // 20 ms more: task 1's error is recorded first (the old code rethrew it)
     const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
     while (!second_threw && std::chrono::steady_clock::now() < until) std::this_thread::yield();
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
     throw std::runtime_error("task " + std::to_string(k));
   };
   for (int round = 0; round < 20; ++round) {
@@ -480,6 +482,22 @@ TEST_CASE("parallel_for: the lowest-numbered task's error is rethrown whichever 
     REQUIRE(second_threw);
     CHECK(what == "task 0");
   }
+}
+
+// A state that cannot be made ranks after every task: with no task run, its error is the one.
+TEST_CASE("parallel_for: a state no thread can make is the error and no task runs",
+          "[simulation][sweep]") {
+  std::atomic<int> ran{0};
+  std::string what;
+  try {
+    parallel_for<int>(
+        8, 2, []() -> int { throw std::runtime_error("no state"); },
+        [&](int&, std::size_t) { ++ran; });
+  } catch (const std::runtime_error& e) {
+    what = e.what();
+  }
+  CHECK(what == "no state");
+  CHECK(ran == 0);
 }
 
 TEST_CASE("failure notice: a process outside mpirun hears nothing and settles at once",

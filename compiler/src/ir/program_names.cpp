@@ -17,14 +17,15 @@ ProgramNames::ProgramNames(const Program& program) {
   }
 }
 
-ExprNames ProgramNames::all() const {
+ExprNames ProgramNames::all() const& {
   ExprNames out;
   out.variables = variables_;
   out.nodes = nodes_;
   return out;
 }
 
-ExprNames ProgramNames::of(int node) const {
+ExprNames ProgramNames::of(int node) const& {
+  if (node == -1) return all();
   if (node < 0 || static_cast<std::size_t>(node) >= inputs_.size())
     throw std::out_of_range("ProgramNames::of: node index " + std::to_string(node) +
                             " out of range (program has " + std::to_string(inputs_.size()) +

@@ -275,8 +275,8 @@ struct Program {
   std::optional<int> find_variable(const std::string& name) const;
   /// "End" for kEndNode, else the node's name.
   const std::string& node_name(int index) const;
-  /// Names for printing expressions of node `node` (its inputs; -1: none), O(nodes) a call: a
-  /// loop over the nodes takes ir::ProgramNames. Spans valid while the names do not change.
+  /// Names for printing expressions of node `node` (its inputs; -1: none), O(nodes) a call (a
+  /// loop takes ir::ProgramNames); spans valid while the program lives and names do not change.
   ExprNames names(int node = -1) const;
 
   friend bool operator==(const Program&, const Program&) = default;

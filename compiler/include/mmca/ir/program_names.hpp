@@ -17,13 +17,17 @@ class ProgramNames {
  public:
   explicit ProgramNames(const Program& program);
 
-  /// The variable and node names (no inputs: expressions outside any node).
-  ExprNames all() const;
-  /// The names for expressions of node `node`: all() with that node's inputs. Throws
-  /// std::out_of_range for an index outside the program.
-  ExprNames of(int node) const;
+  // The spans point into this object: they stay valid while it lives (a move keeps them), so
+  // a temporary's are refused.
 
-  // The spans point into this object: they stay valid while it lives (a move keeps them).
+  /// The variable and node names (no inputs: expressions outside any node).
+  ExprNames all() const&;
+  ExprNames all() const&& = delete;
+  /// The names for expressions of node `node`: all() with that node's inputs; -1 (no node),
+  /// all(), as Program::names(-1). Throws std::out_of_range for another index outside the
+  /// program.
+  ExprNames of(int node) const&;
+  ExprNames of(int node) const&& = delete;
 
  private:
   std::vector<std::string> variables_;

@@ -11,6 +11,7 @@
 // number of threads or ranks: runs are computed independently and kept in point order.
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <exception>
@@ -88,13 +89,14 @@ inline const char* const kClasses[] = {"converged", "settled", "oscillating",   
 /// Runs task(state, k) for every k in [0, n) on `jobs` threads (the calling thread is one);
 /// each thread makes its own state once with make_state() (a Simulator, a robot session) and
 /// reuses it for its tasks. progress(done, n) is called from one thread at a time. After every
-/// thread stopped, the exception of the lowest-numbered task that threw is rethrown: tasks start
-/// in index order and every lower one ran to its end, so it is the one a single thread would
-/// throw, whichever thread threw first (a state make_state() could not make ranks after every
-/// task). stop() is called on the
-/// calling thread alone, after each of its tasks (never before the first): once it returns
-/// true no task starts any more (those under way finish). Returns the number of tasks run (n
-/// unless stopped).
+/// thread stopped, the exception of the lowest-numbered task that threw is rethrown, whichever
+/// thread threw first: tasks are claimed in index order and a claimed task runs to its end, so
+/// every lower one ran. When a task's outcome does not depend on the thread that runs it, and
+/// neither make_state() nor stop() cut the run, that is the exception one thread would throw. A
+/// state make_state() could not make ranks after every task. stop() is called on the calling
+/// thread alone, after each of its tasks (never before the first): once it returns true no task
+/// starts any more (those under way finish). Returns the number of tasks run (n unless
+/// stopped).
 template <typename State>
 std::size_t parallel_for(std::size_t n, int jobs, const std::function<State()>& make_state,
                          const std::function<void(State&, std::size_t)>& task,
