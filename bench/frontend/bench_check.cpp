@@ -3,6 +3,12 @@
 //               robot library, every check of the language reference);
 //   BM_compile  the same plus lowering every node's model to the IR (what `mmca compile` runs
 //               before writing the JSON).
+//   BM_setup    on the compiled IR, the per-node setup of a run: a simulation::Simulator
+//               (every node's flows, guards and invariant texts) and a runtime::Monitor (every
+//               invariant's atoms and texts). Both printed per-node texts through
+//               Program::names(node), which re-reads every name: O(nodes^2) until the loops
+//               took an ir::ProgramNames (10,000 nodes: 881 ms, now 117 ms; mmca simulate on
+//               100,000 nodes: 221 s, now 3.9 s).
 // After the Google Benchmark output, a table of nodes, bytes, ms and ns/node per benchmark;
 // linear cost shows as a flat ns/node column. Goal: 100,000 nodes checked in under 1 s.
 //
@@ -17,6 +23,8 @@
 #include <string>
 
 #include "mmca/compiler/compiler.hpp"
+#include "mmca/runtime/monitor.hpp"
+#include "mmca/simulation/simulator.hpp"
 
 namespace {
 
@@ -96,6 +104,26 @@ void BM_check(benchmark::State& state) {
 void BM_compile(benchmark::State& state) {
   run(state, false);
 }
+void BM_setup(benchmark::State& state) {
+  const int nodes = static_cast<int>(state.range(0));
+  const Spec& spec = spec_file(nodes);
+  mmca::compiler::Options options;
+  options.use_mmca_path = false;
+  auto result = mmca::compiler::compile_file(spec.path, options);
+  if (!result.program) {
+    state.SkipWithError("the generated spec did not compile");
+    return;
+  }
+  const mmca::ir::Program& program = *result.program;
+  for (auto _ : state) {
+    mmca::simulation::Simulator sim(program, mmca::simulation::Options{});
+    mmca::runtime::Monitor monitor(program, {});
+    benchmark::DoNotOptimize(monitor.monitored_atoms());
+    benchmark::DoNotOptimize(&sim);
+  }
+  state.counters["nodes"] = nodes;
+  state.counters["bytes"] = static_cast<double>(spec.bytes);
+}
 BENCHMARK(BM_check)
     ->Arg(100)
     ->Arg(1000)
@@ -104,6 +132,13 @@ BENCHMARK(BM_check)
     ->Unit(benchmark::kMillisecond)
     ->MinTime(1.0);
 BENCHMARK(BM_compile)
+    ->Arg(100)
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Arg(100000)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(1.0);
+BENCHMARK(BM_setup)
     ->Arg(100)
     ->Arg(1000)
     ->Arg(10000)
