@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <iostream>
 #include <memory>
+#include <utility>
 
 #include "mmca/analysis/certificate.hpp"
 #include "mmca/analysis/verify.hpp"
@@ -123,7 +124,7 @@ int run(VerifyArgs& args) {
   for (const dsl::RuleInfo& r : analysis::property_rules()) rules.push_back(r);
   nlohmann::json extra = analysis::report_to_json(report, locations);
   extra["gate"] = fails ? "failed" : "passed";
-  print_diagnostics(opts, "verify", diagnostics, result.sources, extra, rules);
+  print_diagnostics(opts, "verify", diagnostics, result.sources, std::move(extra), rules);
   if (opts.format == OutputFormat::Text)
     std::cout << analysis::render_text_summary(
         report, dsl::count(diagnostics, dsl::Severity::Error),

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string_view>
+#include <utility>
 
 #include "mmca/ir/ir_json.hpp"
 #include "mmca/ir/output_file.hpp"
@@ -128,7 +129,7 @@ std::shared_ptr<const ir::Program> load_program(const FrontendOptions& opts,
 
 void print_diagnostics(const FrontendOptions& opts, const std::string& command,
                        const std::vector<dsl::Diagnostic>& diagnostics,
-                       const dsl::SourceManager& sources, const nlohmann::json& extra,
+                       const dsl::SourceManager& sources, nlohmann::json extra,
                        const std::vector<dsl::RuleInfo>& rules) {
   switch (opts.format) {
     case OutputFormat::Text: {
@@ -142,10 +143,10 @@ void print_diagnostics(const FrontendOptions& opts, const std::string& command,
       j["command"] = command;
       j["file"] = opts.spec;
       j["ok"] = !dsl::has_errors(diagnostics);
-      const nlohmann::json d = dsl::render_json(diagnostics, sources);
-      for (auto it = d.begin(); it != d.end(); ++it) j[it.key()] = it.value();
+      nlohmann::json d = dsl::render_json(diagnostics, sources);
+      for (auto& [key, value] : d.items()) j[key] = std::move(value);
       if (extra.is_object())
-        for (auto it = extra.begin(); it != extra.end(); ++it) j[it.key()] = it.value();
+        for (auto& [key, value] : extra.items()) j[key] = std::move(value);
       std::cout << j.dump(2) << "\n";
       break;
     }

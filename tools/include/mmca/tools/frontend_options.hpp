@@ -72,10 +72,12 @@ std::shared_ptr<const ir::Program> load_program(const FrontendOptions& opts,
 /// (each diagnostic with severity, code, message, file, line, column, end_line, end_column,
 /// notes, and extra when set). SARIF is a 2.1.0 log; `rules` describe codes outside the
 /// front-end table (an analysis' own codes). Text prints nothing when there is nothing to say.
+/// `extra` is taken by value and its keys are moved into the document: a caller that gives up
+/// its report (std::move) does not hold it twice (a 100,000-node verify's report is GBs).
 void print_diagnostics(const FrontendOptions& opts, const std::string& command,
                        const std::vector<dsl::Diagnostic>& diagnostics,
                        const dsl::SourceManager& sources,
-                       const nlohmann::json& extra = nlohmann::json::object(),
+                       nlohmann::json extra = nlohmann::json::object(),
                        const std::vector<dsl::RuleInfo>& rules = {});
 
 /// kExitErrors if any diagnostic is an error (after --werror), else kExitOk.
