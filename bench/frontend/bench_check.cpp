@@ -124,27 +124,13 @@ void BM_setup(benchmark::State& state) {
   state.counters["nodes"] = nodes;
   state.counters["bytes"] = static_cast<double>(spec.bytes);
 }
-BENCHMARK(BM_check)
-    ->Arg(100)
-    ->Arg(1000)
-    ->Arg(10000)
-    ->Arg(100000)
-    ->Unit(benchmark::kMillisecond)
-    ->MinTime(1.0);
-BENCHMARK(BM_compile)
-    ->Arg(100)
-    ->Arg(1000)
-    ->Arg(10000)
-    ->Arg(100000)
-    ->Unit(benchmark::kMillisecond)
-    ->MinTime(1.0);
-BENCHMARK(BM_setup)
-    ->Arg(100)
-    ->Arg(1000)
-    ->Arg(10000)
-    ->Arg(100000)
-    ->Unit(benchmark::kMillisecond)
-    ->MinTime(1.0);
+// Every benchmark over the same chains, at least 1 s each.
+void chain_sizes(benchmark::internal::Benchmark* b) {
+  b->Arg(100)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+}
+BENCHMARK(BM_check)->Apply(chain_sizes);
+BENCHMARK(BM_compile)->Apply(chain_sizes);
+BENCHMARK(BM_setup)->Apply(chain_sizes);
 
 // Collects the runs to print the summary table.
 class TableReporter : public benchmark::ConsoleReporter {
