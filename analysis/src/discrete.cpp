@@ -219,7 +219,7 @@ nlohmann::json node_json(const ir::Program& program, const Reachability& reach, 
   nlohmann::json fault_stops = nlohmann::json::array();
   for (const ir::UnmappedEvent& u : reach.fault_stops)
     if (u.node == ki) fault_stops.push_back(ir::event_name(program, ki, u.event));
-  const bool has_parent = reach.reachable[k] && reach.parent[k].from >= 0;
+  const bool has_parent = reach.parent[k].from >= 0;  // not INITNODE, not unreached
   return {{"name", program.nodes[k].name},
           {"reachable", static_cast<bool>(reach.reachable[k])},
           {"parent", has_parent ? step_json(program, reach.parent[k]) : nlohmann::json(nullptr)},

@@ -54,6 +54,13 @@ inline std::vector<Finding> of_kind(const VerifyReport& r, FindingKind kind) {
   return out;
 }
 
+/// The outcome of the pass called `name`, or null when the report has none.
+inline const PassOutcome* pass_named(const VerifyReport& r, const std::string& name) {
+  for (const PassOutcome& o : r.passes)
+    if (o.name == name) return &o;
+  return nullptr;
+}
+
 inline std::string dump(const VerifyReport& r) {
   std::string s;
   for (const Finding& f : r.findings) s += std::string(kind_name(f.kind)) + ": " + f.message + "\n";

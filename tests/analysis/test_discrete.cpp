@@ -77,9 +77,7 @@ TEST_CASE("reachability, paths to End and unmapped events", "[discrete]") {
 
   // The details: per node the last step of a shortest path and its length (not the whole path:
   // that is O(n^2) on a chain), null where there is none.
-  const PassOutcome* discrete = nullptr;
-  for (const PassOutcome& o : r.passes)
-    if (o.name == "discrete") discrete = &o;
+  const PassOutcome* discrete = pass_named(r, "discrete");
   REQUIRE(discrete);
   const nlohmann::json& nodes = discrete->result.details["nodes"];
   CHECK(nodes[0]["parent"].is_null());
@@ -292,9 +290,7 @@ TEST_CASE("the summary prints a path of up to 8 steps and the length and last st
     spec += "BEGIN\n  NAME = N" + std::to_string(k) + "; TYPE = Go;\n  TRANSITION[Next] = " +
             (k < 11 ? "N" + std::to_string(k + 1) : std::string("End")) + ";\nEND\n";
   const VerifyReport r = analyze(compile(spec));
-  const PassOutcome* discrete = nullptr;
-  for (const PassOutcome& o : r.passes)
-    if (o.name == "discrete") discrete = &o;
+  const PassOutcome* discrete = pass_named(r, "discrete");
   REQUIRE(discrete);
   const auto& lines = discrete->result.summary;
   const auto has = [&](const std::string& line) {

@@ -61,9 +61,7 @@ BEGIN  NAME = Wait;  TYPE = Wait_Or_Give_Up;  TRANSITION[Done] = End;  END
   const auto unmapped = of_kind(r, FindingKind::UnmappedEvent);
   REQUIRE(unmapped.size() == 1);
   CHECK(unmapped[0].events == std::vector<std::string>{"Poke"});
-  const PassOutcome* discrete = nullptr;
-  for (const PassOutcome& o : r.passes)
-    if (o.name == "discrete") discrete = &o;
+  const PassOutcome* discrete = pass_named(r, "discrete");
   REQUIRE(discrete);
   CHECK(discrete->result.details["nodes"][0]["fault_stops"] == nlohmann::json::array({"Give_Up"}));
   bool line = false;
